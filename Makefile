@@ -1,0 +1,37 @@
+# pragmata: two entry points. `make demo` runs the main job, `make test` the tests.
+# Each creates .venv (or reuses it) and installs what it needs.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test bench lint clean
+
+$(BIN)/python:
+	@$(PY) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' || \
+	  { echo "pragmata needs Python >= 3.11 (found: $$($(PY) --version))"; exit 1; }
+	@command -v java >/dev/null || echo "note: java not found; 'pragmata check' (HermiT) needs it: apt-get install -y default-jre-headless"
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e '.[dev]'
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/python -m scenes.demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	$(BIN)/python bench/kb_bench.py
+	$(BIN)/python bench/plan_bench.py
+	$(BIN)/python bench/ground_bench.py
+	$(BIN)/python bench/scenes_bench.py
+
+lint: $(STAMP)
+	$(BIN)/pragmata lint
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,1 @@
+"""pragmata's grounding: robots, SAPIEN simulation, template bodies, backtracking."""

@@ -1,0 +1,69 @@
+"""The one exceptions module of pragmata: every error the library raises on bad
+input derives from :class:`PragmataError`.
+
+Messages quote the offending value and say where it came from: ``file:line``
+for ontology and scene files, the position for SPARQL and PDDL text.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class PragmataError(Exception):
+    """Root of every error pragmata raises on bad input or a failed task."""
+
+
+def where(path: str | Path | None, line: int | None = None) -> str:
+    """Format a source location as ``path:line`` (or ``path``, or ``<unknown>``)."""
+    if path is None:
+        return "<unknown>"
+    text = str(path)
+    try:
+        rel = Path(text).resolve().relative_to(Path.cwd().resolve())
+        text = str(rel)
+    except (ValueError, OSError):
+        pass
+    return f"{text}:{line}" if line else text
+
+
+class LocatedError(PragmataError):
+    """An error about a place in a file; ``str()`` starts with ``file:line:``."""
+
+    def __init__(self, message: str, *, path: str | Path | None = None, line: int | None = None) -> None:
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.message = message
+        super().__init__(f"{where(path, line)}: {message}" if path is not None else message)
+
+
+class OntologyError(LocatedError):
+    """A malformed or inconsistent ontology file (syntax, unknown class, bad value)."""
+
+
+class SceneError(LocatedError):
+    """A malformed scene file or a scene that names what the ontology lacks."""
+
+
+class QueryError(PragmataError):
+    """A SPARQL query or update that does not parse or fails to run."""
+
+
+class WorldError(PragmataError):
+    """A world-graph operation on something that does not exist or does not fit."""
+
+
+class TemplateError(LocatedError):
+    """An action template whose header or body is wrong (parse, types, body name)."""
+
+
+class DomainError(PragmataError):
+    """A PDDL domain or problem that cannot be built (unknown object, predicate, ...)."""
+
+
+class PlanningError(PragmataError):
+    """A planner that fails, is unknown, or finds no plan."""
+
+
+class GroundingError(PragmataError):
+    """Grounding a plan in simulation failed in a way that is not a geometric alternative."""

@@ -1,0 +1,160 @@
+"""Loading ontology folders and the functional object class hierarchy.
+
+Folders load in order: the packaged ``ontology/``, then the folders of the
+environment variable ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated), then the
+ones passed explicitly (``--ontology DIR``). Within a folder, ``*.ttl`` files
+load recursively in sorted path order. Later files may add classes, subclasses
+of existing ones, and instances.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import pyoxigraph as ox
+
+from .errors import OntologyError
+from .locate import statement_line, subject_line
+from .namespaces import OBJ, ONTOLOGY_GRAPH, OWL, RDFS
+from .store import Store
+
+PACKAGED_ONTOLOGY = Path(__file__).resolve().parent.parent / "ontology"
+ENV_VAR = "PRAGMATA_ONTOLOGY_PATH"
+
+
+def ontology_dirs(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> list[Path]:
+    """The folders to load, in order; each must exist."""
+    dirs: list[Path] = [PACKAGED_ONTOLOGY]
+    if use_env:
+        for part in os.environ.get(ENV_VAR, "").split(":"):
+            if part.strip():
+                dirs.append(Path(part.strip()))
+    dirs.extend(Path(d) for d in extra)
+    for d in dirs:
+        if not d.is_dir():
+            origin = f" (from {ENV_VAR})" if str(d) in os.environ.get(ENV_VAR, "") else ""
+            raise OntologyError(f"ontology folder does not exist{origin}", path=d)
+    return dirs
+
+
+def ontology_files(dirs: Iterable[Path]) -> list[Path]:
+    files: list[Path] = []
+    for d in dirs:
+        found = sorted(d.rglob("*.ttl"))
+        files.extend(f for f in found if f not in files)
+    return files
+
+
+def graph_file(graph: ox.NamedNode | ox.DefaultGraph | None) -> Path | None:
+    """The ontology file a named graph was loaded from."""
+    if isinstance(graph, ox.NamedNode) and graph.value.startswith(ONTOLOGY_GRAPH):
+        return Path("/" + graph.value[len(ONTOLOGY_GRAPH):])
+    return None
+
+
+@dataclass(frozen=True)
+class ClassInfo:
+    """One OWL class of the object namespace."""
+
+    name: str
+    parents: tuple[str, ...]
+    file: Path | None
+    line: int | None
+    comment: str = ""
+
+    @property
+    def abstract(self) -> bool:
+        """Abstract functional object classes start with an underscore (the paper's convention)."""
+        return self.name.startswith("_")
+
+
+_CLASSES = f"""
+SELECT ?c ?g ?comment WHERE {{
+  GRAPH ?g {{ ?c a owl:Class }}
+  FILTER(STRSTARTS(STR(?c), "{OBJ}"))
+  OPTIONAL {{ ?c rdfs:comment ?comment }}
+}}"""
+
+_PARENTS = f"""
+SELECT ?c ?parent ?g WHERE {{
+  GRAPH ?g {{ ?c rdfs:subClassOf ?parent }}
+  FILTER(STRSTARTS(STR(?c), "{OBJ}") && isIRI(?parent))
+}}"""
+
+
+def closest(name: str, candidates: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest candidate, or nothing."""
+    match = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.5)
+    return f" (did you mean {match[0]!r}?)" if match else ""
+
+
+def read_hierarchy(store: Store) -> dict[str, ClassInfo]:
+    """All classes of the object namespace with their parents, validated."""
+    found: dict[str, tuple[Path | None, str]] = {}
+    for row in store.query(_CLASSES).rows:
+        c, g, comment = row
+        name = c.value[len(OBJ):]
+        if name not in found or found[name][0] is None:
+            found[name] = (graph_file(g), comment.value if comment is not None else "")
+    parents: dict[str, list[str]] = {n: [] for n in found}
+    for c, parent, g in store.query(_PARENTS).rows:
+        name = c.value[len(OBJ):]
+        file = graph_file(g)
+        if parent.value == OWL + "Thing":
+            continue
+        if not parent.value.startswith(OBJ):
+            raise OntologyError(f"class p:{name} is a subclass of <{parent.value}>, outside the object namespace",
+                                path=file, line=statement_line(file, f"p:{name}", "rdfs:subClassOf") if file else None)
+        pname = parent.value[len(OBJ):]
+        if name not in found:
+            raise OntologyError(f"p:{name} has rdfs:subClassOf but is not declared 'a owl:Class'"
+                                f"{closest(name, found)}",
+                                path=file, line=subject_line(file, f"p:{name}") if file else None)
+        if pname not in found:
+            raise OntologyError(f"class p:{name} derives from unknown class p:{pname}{closest(pname, found)}",
+                                path=file, line=statement_line(file, f"p:{name}", f"p:{pname}") if file else None)
+        if pname not in parents[name]:
+            parents[name].append(pname)
+    classes = {}
+    for name, (file, comment) in found.items():
+        line = subject_line(file, f"p:{name}") if file else None
+        classes[name] = ClassInfo(name, tuple(sorted(parents[name])), file, line, comment)
+    _check_cycles(classes)
+    return classes
+
+
+def _check_cycles(classes: dict[str, ClassInfo]) -> None:
+    state: dict[str, int] = {}
+
+    def visit(n: str, path: list[str]) -> None:
+        if state.get(n) == 2:
+            return
+        if state.get(n) == 1:
+            cyc = " -> ".join(path[path.index(n):] + [n])
+            c = classes[n]
+            raise OntologyError(f"class hierarchy has a cycle: {cyc}", path=c.file, line=c.line)
+        state[n] = 1
+        for p in classes[n].parents:
+            visit(p, path + [n])
+        state[n] = 2
+
+    for n in sorted(classes):
+        visit(n, [])
+
+
+def linearize(classes: dict[str, ClassInfo], name: str) -> tuple[str, ...]:
+    """``name`` and its ancestors, most specific first (breadth first, no repeats)."""
+    order: list[str] = []
+    frontier = [name]
+    while frontier:
+        nxt: list[str] = []
+        for n in frontier:
+            if n not in order:
+                order.append(n)
+                nxt.extend(classes[n].parents)
+        frontier = nxt
+    return tuple(order)

@@ -1,0 +1,205 @@
+"""Typed values the knowledge base hands out: shapes, links, joints, grasps, frames.
+
+These are what :meth:`kb.KnowledgeBase.get_prop` returns for the structured
+properties of a functional object class. They are immutable; the ontology
+loader (:mod:`kb.knowledge`) builds them from the Turtle files.
+
+Object frame convention: every object's frame sits at the centre of its
+footprint on the supporting surface (the bottom), ``+z`` up. A shape's
+``offset`` is its centre's pose in the frame of the link it belongs to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .pose import IDENTITY, Pose
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A primitive or mesh collision shape of one link.
+
+    ``kind`` is ``box`` (``size`` = full extents x y z), ``cylinder`` (``radius``,
+    ``height``, axis along the link's z), ``sphere`` (``radius``) or ``mesh``
+    (``mesh`` path, ``scale``).
+    """
+
+    kind: str
+    offset: Pose = IDENTITY
+    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float = 0.0
+    height: float = 0.0
+    mesh: str | None = None
+    scale: float = 1.0
+    link: str = "base"
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("box", "cylinder", "sphere", "mesh"):
+            raise ValueError(f"unknown shape kind {self.kind!r}; expected box, cylinder, sphere or mesh")
+        if self.kind == "box" and min(self.size) <= 0:
+            raise ValueError(f"box size {self.size} must be three positive extents")
+        if self.kind in ("cylinder", "sphere") and self.radius <= 0:
+            raise ValueError(f"{self.kind} radius {self.radius} must be positive")
+        if self.kind == "cylinder" and self.height <= 0:
+            raise ValueError(f"cylinder height {self.height} must be positive")
+        if self.kind == "mesh" and not self.mesh:
+            raise ValueError("a mesh shape needs a mesh file")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint of an articulated object: ``child`` moves relative to ``parent``.
+
+    ``origin`` is the joint frame in the parent link's frame; the child link's
+    frame coincides with the joint frame at position 0. ``axis`` is in the
+    joint frame. Limits are metres (prismatic) or radians (revolute).
+    """
+
+    name: str
+    kind: str  # "prismatic" | "revolute"
+    parent: str
+    child: str
+    origin: Pose = IDENTITY
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    lower: float = 0.0
+    upper: float = 0.0
+    rest: float = 0.0
+    stiffness: float = 0.0  # a spring back to ``rest`` (a pump returns up)
+    damping: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("prismatic", "revolute"):
+            raise ValueError(f"joint {self.name!r}: kind {self.kind!r} must be prismatic or revolute")
+        if self.lower > self.upper:
+            raise ValueError(f"joint {self.name!r}: lower limit {self.lower} exceeds upper {self.upper}")
+
+    def transform(self, value: float) -> Pose:
+        """Pose of the child link in the parent link's frame at joint ``value``."""
+        from .pose import quat_from_axis_angle
+
+        if self.kind == "prismatic":
+            ax = self.axis
+            return self.origin * Pose((ax[0] * value, ax[1] * value, ax[2] * value))
+        return self.origin * Pose((0, 0, 0), quat_from_axis_angle(self.axis, value))
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """All shapes of an object, grouped by link, with its joints (empty if rigid)."""
+
+    shapes: tuple[Shape, ...]
+    joints: tuple[Joint, ...] = ()
+
+    @property
+    def links(self) -> tuple[str, ...]:
+        names = ["base"]
+        for j in self.joints:
+            if j.child not in names:
+                names.append(j.child)
+        for s in self.shapes:
+            if s.link not in names:
+                names.append(s.link)
+        return tuple(names)
+
+    @property
+    def articulated(self) -> bool:
+        return bool(self.joints)
+
+    def link_pose(self, link: str, joint_values: dict[str, float] | None = None) -> Pose:
+        """Pose of ``link`` in the object frame for the given joint values (rest otherwise)."""
+        if link == "base":
+            return IDENTITY
+        values = joint_values or {}
+        for j in self.joints:
+            if j.child == link:
+                v = values.get(j.name, j.rest)
+                return self.link_pose(j.parent, values) * j.transform(v)
+        raise KeyError(f"no link {link!r} in this geometry (links: {', '.join(self.links)})")
+
+    def height(self) -> float:
+        """Top of the highest shape above the object frame (rest configuration)."""
+        top = 0.0
+        for s in self.shapes:
+            c = self.link_pose(s.link) * s.offset
+            half = {"box": s.size[2] / 2, "cylinder": s.height / 2, "sphere": s.radius}.get(s.kind, 0.0)
+            top = max(top, c.p[2] + half)
+        return top
+
+
+@dataclass(frozen=True)
+class Footprint:
+    """The area an object covers on a surface: an axis-aligned rectangle or a circle."""
+
+    kind: str  # "rectangle" | "circle"
+    size: tuple[float, float] = (0.0, 0.0)  # rectangle extents x y
+    radius: float = 0.0
+
+    def half_extents(self) -> tuple[float, float]:
+        if self.kind == "circle":
+            return (self.radius, self.radius)
+        return (self.size[0] / 2, self.size[1] / 2)
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """One grasp of a grasp set, as in the paper's pick listing.
+
+    Frames are poses of the hand's tool frame relative to ``link`` of the object
+    (``base`` for rigid objects). Hand configurations are finger openings in
+    metres (gap between the two fingers). ``tags`` restrict the grasp to the
+    actions they name (a ``serve``-tagged pump grasp); an untagged grasp is for
+    any action.
+    """
+
+    name: str
+    grasp_frame: Pose
+    approach_frame: Pose
+    approach_hand: float
+    pre_grasp: float
+    grasp: float
+    link: str = "base"
+    tags: frozenset[str] = field(default_factory=frozenset)
+    rank: int = 0
+    source: str = ""  # the class that defined it
+
+    def usable_for(self, action: str) -> bool:
+        """A tagged grasp serves only the actions its tags name."""
+        return not self.tags or action in self.tags
+
+
+@dataclass(frozen=True)
+class Articulation:
+    """How an articulated tool moves: a joint driven as a function of a parameter.
+
+    For a shear: the blade joint's opening angle goes ``open`` → ``closed``
+    (radians), expressed about the tool's task frame ``task_frame``;
+    :func:`discretize` samples it at run time.
+    """
+
+    joint: str
+    task_frame: str
+    open: float
+    closed: float
+    steps: int = 10
+
+    def discretize(self, steps: int | None = None) -> tuple[float, ...]:
+        n = max(2, steps or self.steps)
+        return tuple(self.open + (self.closed - self.open) * i / (n - 1) for i in range(n))
+
+
+@dataclass(frozen=True)
+class TaskFrame:
+    """A named frame of an object (nozzle outlet, fill point, cut point), on a link."""
+
+    name: str
+    pose: Pose
+    link: str = "base"
+
+
+@dataclass(frozen=True)
+class SupportArea:
+    """Where objects can be placed: a rectangle ``size`` centred at ``offset`` (top surface)."""
+
+    size: tuple[float, float]
+    offset: Pose = IDENTITY

@@ -1,0 +1,339 @@
+"""The world graph: instances of physical classes with poses, and symbolic facts.
+
+Stored in the store's default graph (``w:`` namespace)::
+
+    w:small_bottle a p:small_bottle ; pc:position "0.55 -0.35 0.75 0 0 0" ; pc:probability 1.0 .
+    w:small_bottle p:on w:table .          # a binary predicate is a triple
+    w:right_arm p:free true .              # a unary predicate has the value true
+
+Failure facts written by grounding go to their own named graph
+(:data:`kb.namespaces.FAILURES_GRAPH`) together with a ``pc:Failure`` node
+saying why and what was tried, so SPARQL can answer "why is this unreachable?".
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Iterable
+
+import pyoxigraph as ox
+
+from .errors import WorldError
+from .namespaces import CORE, FAILURES_GRAPH, OBJ, PREFIXES, RDF, WORLD, XSD
+from .ontology import closest
+from .pose import Pose
+
+if TYPE_CHECKING:
+    from .knowledge import KnowledgeBase
+
+NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+TYPE = ox.NamedNode(RDF + "type")
+POSITION = ox.NamedNode(CORE + "position")
+PROBABILITY = ox.NamedNode(CORE + "probability")
+JOINTS = ox.NamedNode(CORE + "jointValues")
+ROBOT = ox.NamedNode(CORE + "robot")
+OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
+TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
+DEFAULT = ox.DefaultGraph()
+FAILURES = ox.NamedNode(FAILURES_GRAPH)
+WORLD_NODE = ox.NamedNode(WORLD + "world")
+
+Fact = tuple[str, ...]  # ("on", "small_bottle", "table")
+
+
+@dataclass(frozen=True)
+class Signature:
+    """A predicate's name and parameter types, from its ``pc:predicate`` declaration."""
+
+    name: str
+    types: tuple[str, ...]
+
+    @classmethod
+    def parse(cls, text: str) -> "Signature":
+        toks = text.replace("(", " ").replace(")", " ").split()
+        if not toks:
+            raise WorldError(f"empty predicate signature {text!r}")
+        name, rest, types = toks[0], toks[1:], []
+        i = 0
+        pending = 0
+        while i < len(rest):
+            if rest[i].startswith("?"):
+                pending += 1
+                i += 1
+            elif rest[i] == "-" and i + 1 < len(rest):
+                types += [rest[i + 1]] * pending
+                pending = 0
+                i += 2
+            else:
+                raise WorldError(f"predicate signature {text!r}: unexpected {rest[i]!r}")
+        types += ["object"] * pending
+        return cls(name, tuple(types))
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A saved world state; :meth:`World.restore` puts it back exactly."""
+
+    quads: tuple[ox.Quad, ...]
+
+
+@dataclass(frozen=True)
+class Failure:
+    fact: Fact
+    reason: str
+    tried: str
+
+
+def inst(name: str) -> ox.NamedNode:
+    return ox.NamedNode(WORLD + name)
+
+
+class World:
+    """The robot's belief state: what is where, and which facts hold."""
+
+    def __init__(self, kb: "KnowledgeBase") -> None:
+        self.kb = kb
+        self._sigs: dict[str, Signature] | None = None
+
+    # predicates -----------------------------------------------------------
+    def signatures(self) -> dict[str, Signature]:
+        if self._sigs is None:
+            sigs = {}
+            for rec in self.kb.predicates():
+                sig = Signature.parse(rec.signature)
+                if len(sig.types) not in (1, 2):
+                    raise WorldError(f"predicate {rec.name} has {len(sig.types)} parameters; the world graph "
+                                     f"stores predicates of one or two ({rec.file}:{rec.line})")
+                sigs[rec.name] = sig
+            self._sigs = sigs
+        return self._sigs
+
+    def signature(self, pred: str) -> Signature:
+        sigs = self.signatures()
+        if pred not in sigs:
+            raise WorldError(f"unknown predicate {pred!r}{closest(pred, sigs)}; declared: {', '.join(sorted(sigs))}")
+        return sigs[pred]
+
+    # instances ------------------------------------------------------------
+    def has(self, name: str) -> bool:
+        return any(True for _ in self.kb.store.quads(inst(name), TYPE, None, DEFAULT))
+
+    def class_of(self, name: str) -> str:
+        for q in self.kb.store.quads(inst(name), TYPE, None, DEFAULT):
+            if q.object.value.startswith(OBJ):
+                return q.object.value[len(OBJ):]
+        raise WorldError(f"no instance {name!r} in the world{closest(name, self.instances())}")
+
+    def instances(self, cls: str | None = None) -> list[str]:
+        """Instances in the world, of ``cls`` or any subclass of it, sorted by name."""
+        wanted = set(self.kb.subclasses(cls)) if cls else None
+        out = []
+        for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
+            if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
+                continue
+            c = q.object.value[len(OBJ):] if q.object.value.startswith(OBJ) else None
+            if c is None or (wanted is not None and c not in wanted):
+                continue
+            out.append(q.subject.value[len(WORLD):])
+        return sorted(set(out))
+
+    def add_instance(self, name: str, cls: str, *, pose: Pose | None = None, probability: float = 1.0,
+                     joint_values: dict[str, float] | None = None) -> None:
+        if not NAME.match(name):
+            raise WorldError(f"instance name {name!r} must start with a letter and use letters, digits, _ or -")
+        if self.has(name):
+            raise WorldError(f"instance {name!r} already exists (a {self.class_of(name)})")
+        self.kb.require_class(cls)
+        if not 0.0 <= probability <= 1.0:
+            raise WorldError(f"probability {probability} of {name!r} must be within 0..1")
+        node = inst(name)
+        quads = [ox.Quad(node, TYPE, ox.NamedNode(OBJ + cls), DEFAULT),
+                 ox.Quad(node, PROBABILITY, ox.Literal(repr(float(probability)), datatype=ox.NamedNode(XSD + "double")),
+                         DEFAULT)]
+        self.kb.store.add(quads)
+        if pose is not None:
+            self.set_pose(name, pose)
+        if joint_values:
+            self.set_joint_values(name, joint_values)
+
+    def remove_instance(self, name: str) -> None:
+        """Remove an instance, its pose and every fact that mentions it."""
+        self.class_of(name)
+        node = inst(name)
+        store = self.kb.store
+        store.remove(list(store.quads(node, None, None, None)))
+        store.remove(list(store.quads(None, None, node, None)))
+
+    def _set(self, name: str, pred: ox.NamedNode, value: ox.Literal) -> None:
+        self.class_of(name)
+        node = inst(name)
+        store = self.kb.store
+        store.remove(list(store.quads(node, pred, None, DEFAULT)))
+        store.add([ox.Quad(node, pred, value, DEFAULT)])
+
+    def set_pose(self, name: str, pose: Pose) -> None:
+        self._set(name, POSITION, ox.Literal(pose.lexical()))
+
+    def pose(self, name: str) -> Pose:
+        self.class_of(name)
+        vals = self.kb.store.objects(inst(name), POSITION)
+        if not vals:
+            raise WorldError(f"instance {name!r} has no pose")
+        return Pose.parse(vals[0].value)
+
+    def has_pose(self, name: str) -> bool:
+        return bool(self.kb.store.objects(inst(name), POSITION))
+
+    def probability(self, name: str) -> float:
+        vals = self.kb.store.objects(inst(name), PROBABILITY)
+        return float(vals[0].value) if vals else 1.0
+
+    def set_joint_values(self, name: str, values: dict[str, float]) -> None:
+        self._set(name, JOINTS, ox.Literal(" ".join(f"{k}={v:.6g}" for k, v in sorted(values.items()))))
+
+    def joint_values(self, name: str) -> dict[str, float]:
+        vals = self.kb.store.objects(inst(name), JOINTS)
+        if not vals:
+            return {}
+        return {k: float(v) for k, v in (kv.split("=") for kv in vals[0].value.split())}
+
+    # robot ------------------------------------------------------------------
+    def set_robot(self, robot: str) -> list[str]:
+        """Put ``robot`` into the world: one ``_manipulator`` instance per arm, each free."""
+        info = self.kb.robot(robot)
+        store = self.kb.store
+        store.remove(list(store.quads(WORLD_NODE, ROBOT, None, DEFAULT)))
+        store.add([ox.Quad(WORLD_NODE, ROBOT, ox.Literal(robot), DEFAULT)])
+        names = []
+        for m in info.manipulators:
+            if not self.has(m.name):
+                self.add_instance(m.name, m.cls)
+                store.add([ox.Quad(inst(m.name), OF_ROBOT, ox.Literal(robot), DEFAULT)])
+                self.assert_fact("free", m.name)
+            names.append(m.name)
+        return names
+
+    def robot(self) -> str | None:
+        vals = self.kb.store.objects(WORLD_NODE, ROBOT)
+        return vals[0].value if vals else None
+
+    # facts ------------------------------------------------------------------
+    def _fact_quad(self, pred: str, args: tuple[str, ...], graph: ox.NamedNode | ox.DefaultGraph) -> ox.Quad:
+        sig = self.signature(pred)
+        if len(args) != len(sig.types):
+            raise WorldError(f"({pred} {' '.join(args)}): {pred} takes {len(sig.types)} argument(s) "
+                             f"({' '.join(sig.types)})")
+        for a, t in zip(args, sig.types):
+            c = self.class_of(a)
+            if t != "object" and t in self.kb.classes and not self.kb.is_subclass(c, t):
+                raise WorldError(f"({pred} {' '.join(args)}): {a} is a {c}, not a {t}")
+        p = ox.NamedNode(OBJ + pred)
+        obj = TRUE if len(args) == 1 else inst(args[1])
+        return ox.Quad(inst(args[0]), p, obj, graph)
+
+    def assert_fact(self, pred: str, *args: str) -> None:
+        self.kb.store.add([self._fact_quad(pred, tuple(args), DEFAULT)])
+
+    def retract_fact(self, pred: str, *args: str) -> None:
+        self.kb.store.remove([self._fact_quad(pred, tuple(args), DEFAULT)])
+
+    def holds(self, pred: str, *args: str) -> bool:
+        q = self._fact_quad(pred, tuple(args), DEFAULT)
+        return any(True for _ in self.kb.store.quads(q.subject, q.predicate, q.object, None))
+
+    def facts(self, pred: str | None = None) -> list[Fact]:
+        """All facts (world and failure graphs) as tuples, sorted."""
+        sigs = self.signatures()
+        preds = [pred] if pred else list(sigs)
+        out: set[Fact] = set()
+        for name in preds:
+            self.signature(name)
+            for q in self.kb.store.quads(None, ox.NamedNode(OBJ + name), None, None):
+                if not q.subject.value.startswith(WORLD):
+                    continue
+                s = q.subject.value[len(WORLD):]
+                if len(sigs[name].types) == 1:
+                    out.add((name, s))
+                elif isinstance(q.object, ox.NamedNode) and q.object.value.startswith(WORLD):
+                    out.add((name, s, q.object.value[len(WORLD):]))
+        return sorted(out)
+
+    # failures ---------------------------------------------------------------
+    def add_failure(self, pred: str, *args: str, reason: str, tried: str = "") -> None:
+        """Write a failure fact into the failure graph with why and what was tried."""
+        fact = self._fact_quad(pred, tuple(args), FAILURES)
+        store = self.kb.store
+        n = sum(1 for _ in store.quads(None, TYPE, ox.NamedNode(CORE + "Failure"), FAILURES)) + 1
+        node = ox.NamedNode(f"{WORLD}failure_{n}")
+        lit = ox.Literal
+        store.add([fact,
+                   ox.Quad(node, TYPE, ox.NamedNode(CORE + "Failure"), FAILURES),
+                   ox.Quad(node, ox.NamedNode(CORE + "fact"), lit(f"({pred} {' '.join(args)})"), FAILURES),
+                   ox.Quad(node, ox.NamedNode(CORE + "subject"), fact.subject, FAILURES),
+                   ox.Quad(node, ox.NamedNode(CORE + "object"), fact.object, FAILURES),
+                   ox.Quad(node, ox.NamedNode(CORE + "reason"), lit(reason), FAILURES),
+                   ox.Quad(node, ox.NamedNode(CORE + "tried"), lit(tried), FAILURES)])
+
+    def failures(self) -> list[Failure]:
+        res = self.kb.query(f"""SELECT ?fact ?reason ?tried WHERE {{ GRAPH <{FAILURES_GRAPH}> {{
+            ?f a pc:Failure ; pc:fact ?fact ; pc:reason ?reason ; pc:tried ?tried }} }} ORDER BY ?f""")
+        out = []
+        for fact, reason, tried in res.rows:
+            out.append(Failure(tuple(fact.value.strip("()").split()), reason.value, tried.value))
+        return out
+
+    def clear_failures(self) -> None:
+        self.kb.store.ox.clear_graph(FAILURES)
+
+    # snapshots and files ----------------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        store = self.kb.store
+        return Snapshot(tuple(store.quads(None, None, None, DEFAULT)) + tuple(store.quads(None, None, None, FAILURES)))
+
+    def restore(self, snap: Snapshot) -> None:
+        ox_store = self.kb.store.ox
+        ox_store.clear_graph(DEFAULT)
+        ox_store.clear_graph(FAILURES)
+        ox_store.extend(snap.quads)
+
+    def triples(self) -> list[ox.Triple]:
+        """The world and failure graphs as triples (for saving)."""
+        store = self.kb.store
+        quads = list(store.quads(None, None, None, DEFAULT)) + list(store.quads(None, None, None, FAILURES))
+        return sorted({ox.Triple(q.subject, q.predicate, q.object) for q in quads}, key=str)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the world as Turtle atomically: a temp file in the same folder, then rename."""
+        target = Path(path)
+        data = ox.serialize(self.triples(), format=ox.RdfFormat.TURTLE,
+                            prefixes={k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")})
+        header = b"# pragmata world graph (failure facts are described by pc:Failure nodes)\n"
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or Path("."))
+        try:
+            with os.fdopen(fd, "wb") as f:
+                f.write(header + (data or b""))
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, target)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return target
+
+    def load_triples(self, triples: Iterable[ox.Triple]) -> None:
+        """Add saved world triples; failure facts and their nodes go back to the failure graph."""
+        triples = list(triples)
+        failure_nodes = {t.subject for t in triples if t.predicate == TYPE and t.object.value == CORE + "Failure"}
+        fail_facts = set()
+        for t in triples:
+            if t.subject in failure_nodes and t.predicate.value == CORE + "fact":
+                pred, *args = t.object.value.strip("()").split()
+                obj = TRUE if len(args) == 1 else inst(args[1])
+                fail_facts.add(ox.Triple(inst(args[0]), ox.NamedNode(OBJ + pred), obj))
+        quads = [ox.Quad(t.subject, t.predicate, t.object,
+                         FAILURES if (t.subject in failure_nodes or t in fail_facts) else DEFAULT) for t in triples]
+        self.kb.store.add(quads)

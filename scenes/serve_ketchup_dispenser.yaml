@@ -1,0 +1,12 @@
+# Serve ketchup from a dispenser: one hand holds the bowl under the nozzle,
+# the other presses the pump (paper Fig. 6, bottom).
+description: Serve ketchup with a dispenser (two hands)
+robot: justin
+goal: (filled bowl ketchup)
+objects:
+  table:             {class: table, pose: "0.85 0 0"}
+  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: "0.82 0.1"}
+  bowl:              {class: bowl, on: table, at: "0.55 -0.25"}
+  ketchup:           {class: ketchup}
+facts:
+  - (filled ketchup_dispenser ketchup)
