@@ -1,0 +1,80 @@
+"""The registry of template bodies: the only code an ontology can name.
+
+An action template's ``pc:body "object.pick"`` resolves here and nowhere
+else; an unknown name is an error that lists the registered ones. Nothing
+from an ontology file is ever imported or evaluated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from kb import KnowledgeBase, Pose
+from kb.errors import TemplateError
+
+from ..ops import Alternative
+
+
+@dataclass
+class BodyContext:
+    """What a body may read while it grounds one step.
+
+    ``history`` is the step's object history (labels of alternatives already
+    tried, the paper's ``self.history``); ``rng`` is seeded per step and
+    attempt by the grounding engine; ``pose``/``joints``/``holding`` read the
+    *simulated* world as it stands before the step.
+    """
+
+    kb: KnowledgeBase
+    template: str
+    action: str
+    history: list[str]
+    rng: np.random.Generator
+    pose: Callable[[str], Pose]
+    joints: Callable[[str], dict[str, float]]
+    holding: Callable[[str], tuple[str, str] | None]  # manipulator -> (object, grasp name)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def setting(self, name: str, default: Any) -> Any:
+        return self.settings.get(name, default)
+
+
+class Body(Protocol):
+    def __call__(self, ctx: BodyContext, *args: str) -> Alternative | None: ...
+
+
+BODIES: dict[str, Body] = {}
+
+
+def register(name: str) -> Callable[[Body], Body]:
+    """Decorator: make a body available to ontology templates under ``name``."""
+
+    def deco(fn: Body) -> Body:
+        if name in BODIES:
+            raise ValueError(f"template body {name!r} is registered twice")
+        BODIES[name] = fn
+        return fn
+
+    return deco
+
+
+def resolve(name: str, *, template: str = "", path: Any = None, line: int | None = None) -> Body:
+    """The registered body called ``name``; :class:`TemplateError` if there is none."""
+    _load_builtin()
+    if name not in BODIES:
+        who = f"template {template}: " if template else ""
+        raise TemplateError(f"{who}unknown template body {name!r}; registered bodies: {', '.join(sorted(BODIES))}",
+                            path=path, line=line)
+    return BODIES[name]
+
+
+def registered() -> list[str]:
+    _load_builtin()
+    return sorted(BODIES)
+
+
+def _load_builtin() -> None:
+    from . import manipulation, serving, tools  # noqa: F401  (registers on import)
