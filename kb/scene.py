@@ -65,8 +65,12 @@ def support_top(kb: KnowledgeBase, support: str) -> Pose:
     return base * area.offset if area is not None else base
 
 
-def load_scene(kb: KnowledgeBase, path: str | Path) -> Scene:
-    """Create the world of a scene file in ``kb.world`` (which should be empty)."""
+def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None) -> Scene:
+    """Create the world of a scene file in ``kb.world`` (which should be empty).
+
+    ``robot`` replaces the robot the scene names (e.g. ``single_arm``).
+    """
+    override = robot
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -86,9 +90,14 @@ def load_scene(kb: KnowledgeBase, path: str | Path) -> Scene:
         if k.value not in TOP_KEYS:
             raise SceneError(f"unknown key {k.value!r}{closest(k.value, TOP_KEYS)}", path=path, line=_line(k))
     world = kb.world
-    robot = None
-    if "robot" in top:
-        robot = str(_value(top["robot"]))
+    robot = str(_value(top["robot"])) if "robot" in top else None
+    if override is not None:
+        try:
+            world.set_robot(override)
+        except OntologyError as e:
+            raise SceneError(f"--robot: {e.message}", path=path) from None
+        robot = override
+    elif robot is not None:
         try:
             world.set_robot(robot)
         except OntologyError as e:

@@ -1,0 +1,183 @@
+"""The PDDL domain and problem of the current world graph.
+
+* **Types** are the OWL classes of the instances present and their ancestors
+  (``child - parent``).
+* **Actions** are the templates whose parameters can all be bound to present
+  instances; a template needing more distinct manipulators than the robot has
+  is left out (and the reason kept, for "no plan" messages). A subclass's
+  template of the same action name overrides its ancestor's for the instances
+  of that subclass: the ancestor's action then carries a static guard
+  ``(<template>-applies ?self)`` listing the instances it still governs.
+* **Failure guards**: a predicate declared with ``pc:forbids Q`` (``unreachable``
+  forbids ``bound``) adds ``(not (P ?x ?y))`` to every action that needs or makes
+  ``(Q ?x ?y)`` — only while the world holds some ``P`` fact.
+* **Predicates** are the declared ones the chosen actions and the goal use.
+* **Problem**: the instances with their most specific class, the world's facts
+  (failure facts included), one object per manipulator, and the user's goal.
+
+With ``prune=True`` only goal-relevant objects are kept (:mod:`reasoner.relevance`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from kb import KnowledgeBase
+from kb.errors import DomainError
+
+from .pddl import Action, And, Atom, Domain, Not, Predicate, Problem, Type, TypeHierarchy, parse_goal
+from .relevance import relevant_objects
+from .templates import Template, load_templates, ontology_predicates, ontology_types
+
+MANIPULATOR = "_manipulator"
+
+
+@dataclass(frozen=True)
+class Task:
+    """A built planning task and what went into it."""
+
+    domain: Domain
+    problem: Problem
+    templates: dict[str, Template]  # by PDDL action name
+    goal: str
+    excluded: tuple[tuple[str, str], ...] = ()  # (template, why it is not in the domain)
+    pruned: bool = False
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
+    world = kb.world
+    return {name: world.class_of(name) for name in world.instances()}
+
+
+def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name: str = "pragmata") -> Task:
+    """Build the domain and problem for reaching ``goal`` (PDDL text) from the current world.
+
+    Without a goal the task holds the whole world (no pruning) and an empty goal.
+    """
+    classes = _world_classes(kb)
+    all_types = ontology_types(kb)
+    all_preds = ontology_predicates(kb)
+    pred_map = {p.name: p for p in all_preds}
+    if goal is None or not goal.strip():
+        goal_formula, prune = And(), False
+    else:
+        goal_formula = parse_goal(goal, objects=sorted(classes.items()), predicates=all_preds, types=all_types)
+    manipulators = sorted(o for o, c in classes.items() if kb.is_subclass(c, MANIPULATOR))
+    robot = kb.world.robot() or "the robot"
+
+    present: set[str] = set()
+    for c in set(classes.values()):
+        present.update(kb.ancestors(c))
+
+    def has_instance(t: str) -> bool:
+        return t in present
+
+    chosen: list[Template] = []
+    excluded: list[tuple[str, str]] = []
+    for t in load_templates(kb):
+        missing = [typ for _, typ in t.action.params if not has_instance(typ)]
+        if missing:
+            excluded.append((t.name, f"no {missing[0]} in the world"))
+            continue
+        k = sum(1 for _, typ in t.action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR))
+        if k > len(manipulators):
+            have = f"{len(manipulators)} ({', '.join(manipulators)})" if manipulators else "none"
+            excluded.append((t.name, f"{t.name} needs {k} manipulators; {robot} has {have}"))
+            continue
+        chosen.append(t)
+
+    actions, extra_preds, extra_init = _overrides(kb, chosen, classes, excluded)
+    facts = kb.world.facts()
+    actions = _failure_guards(kb, actions, facts, pred_map)
+
+    init = {Atom(f[0], tuple(f[1:])) for f in facts} | extra_init
+    objects = dict(classes)
+    stats: dict[str, Any] = {"objects_total": len(objects), "facts_total": len(init)}
+    if prune:
+        hierarchy = TypeHierarchy({t.name: t.parent for t in all_types})
+        goal_lits = [(a, True) for a in goal_formula.positive] + [(a, False) for a in goal_formula.negative]
+        rel = relevant_objects(actions, init, goal_lits, objects, hierarchy.fits, manipulators)
+        objects = {o: c for o, c in objects.items() if o in rel.objects}
+        kept_types: set[str] = set()
+        for c in set(objects.values()):
+            kept_types.update(kb.ancestors(c))
+        actions = [a for a in actions if all(typ in kept_types for _, typ in a.params)]
+        stats["patterns"] = rel.patterns
+
+    used = {a.pred for act in actions for a in (*act.precondition.atoms(), *act.effect.atoms())}
+    used |= {a.pred for a in goal_formula.atoms()}
+    preds = [pred_map[p] for p in sorted(used) if p in pred_map] + [p for p in extra_preds if p.name in used]
+    keep_preds = {p.name for p in preds}
+    init = {a for a in init if a.pred in keep_preds and all(x in objects for x in a.args)}
+    stats.update(objects_kept=len(objects), facts_kept=len(init), actions=len(actions))
+
+    needed: set[str] = set()
+    for c in set(objects.values()):
+        needed.update(kb.ancestors(c))
+    for typ in {t for p in preds for t in p.types} | {t for a in actions for _, t in a.params}:
+        if typ in kb.classes:
+            needed.update(kb.ancestors(typ))
+    type_objs = tuple(Type(t, kb.classes[t].parents[0] if kb.classes[t].parents else None) for t in sorted(needed))
+    domain = Domain(name, type_objs, tuple(preds), tuple(actions))
+    problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(init), goal_formula)
+    by_name = {t.name: t for t in chosen}
+    return Task(domain, problem, {a.name: by_name[a.name] for a in actions}, goal or "", tuple(excluded), prune,
+                stats)
+
+
+def _overrides(kb: KnowledgeBase, chosen: list[Template], classes: dict[str, str],
+               excluded: list[tuple[str, str]]) -> tuple[list[Action], list[Predicate], set[Atom]]:
+    """Apply overriding: a subclass's template of the same action name wins for its instances."""
+    actions: list[Action] = []
+    preds: list[Predicate] = []
+    init: set[Atom] = set()
+    by_action: dict[str, list[Template]] = {}
+    for t in chosen:
+        by_action.setdefault(t.action_name, []).append(t)
+    for t in chosen:
+        rivals = [r for r in by_action[t.action_name] if r is not t and kb.is_subclass(r.owner, t.owner)]
+        if not rivals:
+            actions.append(t.action)
+            continue
+        governed = []
+        for obj, cls in sorted(classes.items()):
+            if not kb.is_subclass(cls, t.owner):
+                continue
+            owners = [r.owner for r in by_action[t.action_name] if kb.is_subclass(cls, r.owner)]
+            most_specific = next(c for c in kb.ancestors(cls) if c in owners)
+            if most_specific == t.owner:
+                governed.append(obj)
+        if not governed:
+            excluded.append((t.name, f"overridden by {', '.join(r.name for r in rivals)} for every instance"))
+            continue
+        guard = f"{t.name}-applies"
+        var, typ = t.self_param
+        preds.append(Predicate(guard, ((var, typ),)))
+        init.update(Atom(guard, (o,)) for o in governed)
+        pre = And(*t.action.precondition.parts, Atom(guard, (var,)))
+        actions.append(Action(t.action.name, t.action.params, pre, t.action.effect))
+    return actions, preds, init
+
+
+def _failure_guards(kb: KnowledgeBase, actions: list[Action], facts: list[tuple[str, ...]],
+                    preds: dict[str, Predicate]) -> list[Action]:
+    """Add ``(not (P ...))`` for failure predicates P that forbid a predicate the action needs or makes."""
+    present = {f[0] for f in facts}
+    rules = [(rec.name, q) for rec in kb.predicates() for q in rec.forbids if rec.name in present]
+    if not rules:
+        return actions
+    out = []
+    for act in actions:
+        extra = []
+        for p, q in rules:
+            if p not in preds or q not in preds or preds[p].arity != preds[q].arity:
+                raise DomainError(f"predicate {p} forbids {q}, but their arities differ")
+            for atom in (*act.precondition.positive, *act.add_effects):
+                if atom.pred == q:
+                    extra.append(Not(Atom(p, atom.args)))
+        if extra:
+            act = Action(act.name, act.params, And(*act.precondition.parts, *extra), act.effect)
+        out.append(act)
+    return out
