@@ -1,17 +1,23 @@
-"""pragmata's knowledge base: ontology files, the world graph, SPARQL."""
+"""pragmata's knowledge base: ontology files, the world graph, SPARQL, the OWL reasoner bridge."""
 
+from .describe import Description as Description, describe as describe
 from .errors import (DomainError as DomainError, GroundingError as GroundingError, OntologyError as OntologyError,
                      PlanningError as PlanningError, PragmataError as PragmataError, QueryError as QueryError,
-                     SceneError as SceneError, TemplateError as TemplateError, WorldError as WorldError)
-from .knowledge import (KnowledgeBase as KnowledgeBase, ManipulatorInfo as ManipulatorInfo,
-                        PredicateRecord as PredicateRecord, PropSource as PropSource, RobotInfo as RobotInfo,
-                        TemplateRecord as TemplateRecord, load_kb as load_kb)
+                     ReasonerError as ReasonerError, SceneError as SceneError, TemplateError as TemplateError,
+                     WorldError as WorldError)
+from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
+from .ontology import ClassInfo as ClassInfo
+from .owl import OwlReport as OwlReport, check_owl as check_owl, owl_world as owl_world
 from .pose import Pose as Pose
+from .records import (ManipulatorInfo as ManipulatorInfo, PredicateRecord as PredicateRecord,
+                      PropSource as PropSource, RobotInfo as RobotInfo, TemplateRecord as TemplateRecord,
+                      TemplateUse as TemplateUse)
 from .scene import Scene as Scene, load_scene as load_scene
 from .store import QueryResult as QueryResult
 from .world import Snapshot as Snapshot, World as World
 
-__all__ = ["DomainError", "GroundingError", "KnowledgeBase", "ManipulatorInfo", "OntologyError", "PlanningError",
-           "Pose", "PragmataError", "PredicateRecord", "PropSource", "QueryError", "QueryResult", "RobotInfo",
-           "Scene", "SceneError", "Snapshot", "TemplateError", "TemplateRecord", "World", "WorldError",
-           "load_kb", "load_scene"]
+__all__ = ["ClassInfo", "Description", "DomainError", "GroundingError", "KnowledgeBase", "ManipulatorInfo",
+           "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
+           "QueryError", "QueryResult", "ReasonerError", "RobotInfo", "Scene", "SceneError", "Snapshot",
+           "TemplateError", "TemplateRecord", "TemplateUse", "World", "WorldError", "check_owl", "describe",
+           "load_kb", "load_scene", "owl_world"]

@@ -65,5 +65,9 @@ class PlanningError(PragmataError):
     """A planner that fails, is unknown, or finds no plan."""
 
 
+class ReasonerError(PragmataError):
+    """The OWL reasoner cannot run (no Java) or fails; an inconsistency is a result, not this."""
+
+
 class GroundingError(PragmataError):
     """Grounding a plan in simulation failed in a way that is not a geometric alternative."""

@@ -6,95 +6,41 @@ properties (:meth:`KnowledgeBase.get_prop`, the paper's
 ``odb.get_prop(self.type, 'graspset', manip)``), action templates, predicates
 and robots — and holds the :class:`~kb.world.World`. Class knowledge is read
 with SPARQL once per class and cached; the ontology does not change while a
-knowledge base is in use (an UPDATE that touches it clears the caches).
+knowledge base is in use (an UPDATE that touches named graphs clears the
+caches and bumps :attr:`KnowledgeBase.generation`).
+
+Inheritance: a property's value comes from the most specific class in the
+ancestor chain that states it. Within one class, a single-valued property
+stated in several files takes the value of the file loaded last (an extra
+ontology folder may refine a packaged class); several-valued properties
+(shapes, joints) add up. Task frames merge by name and grasp sets by hand,
+again most specific first.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import pyoxigraph as ox
 
-from .errors import OntologyError, WorldError
-from .locate import statement_line
-from .namespaces import CORE, OBJ
+from .catalog import read_predicates, read_robot, read_templates, templates_for
+from .errors import OntologyError, PragmataError, QueryError, WorldError
+from .locate import statement_line, subject_line
+from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
-from .props import (Fields, ValueError_, body_dims, expand_pattern, read_fields, scalar, to_articulation,
-                    to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
+from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, literal_value, read_fields, scalar,
+                    to_articulation, to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
+from .records import (ManipulatorInfo, PredicateRecord, PropSource, RobotInfo, TemplateRecord,
+                      TemplateUse)
 from .store import QueryResult, Store
-from .values import Footprint, Geometry, Grasp
+from .values import Footprint, Geometry, Grasp, TaskFrame
+
+__all__ = ["ALIASES", "DERIVED", "KEYED", "KnowledgeBase", "ManipulatorInfo", "PROPS", "PredicateRecord",
+           "PropSource", "RobotInfo", "TemplateRecord", "derive_footprint", "load_kb"]
 
 _MISSING: Any = object()
-
-
-@dataclass(frozen=True)
-class PropSource:
-    """Where an effective property value was defined."""
-
-    cls: str
-    file: Path | None
-    line: int | None
-
-
-@dataclass(frozen=True)
-class TemplateRecord:
-    """An action template as the ontology states it (the header is parsed by the reasoner)."""
-
-    name: str  # "_object.pick"
-    owner: str  # "_object"
-    action: str  # "pick"
-    body: str  # registered body name
-    header: str
-    file: Path | None
-    line: int | None  # line of the pc:header statement
-    header_line: int | None  # line where the header text starts (for PDDL positions)
-
-
-@dataclass(frozen=True)
-class PredicateRecord:
-    name: str
-    signature: str
-    forbids: tuple[str, ...]
-    file: Path | None
-    line: int | None
-
-
-@dataclass(frozen=True)
-class ManipulatorInfo:
-    name: str
-    cls: str
-    tcp: str
-    hand: str
-
-
-@dataclass(frozen=True)
-class RobotInfo:
-    name: str
-    urdf: str
-    srdf: str
-    manipulators: tuple[ManipulatorInfo, ...]
-    operations: tuple[str, ...]
-
-
-_CLASS_PROPS = """
-SELECT ?c ?p ?o ?g WHERE { GRAPH ?g { ?c ?p ?o } FILTER(STRSTARTS(STR(?p), STR(pc:))) }
-"""
-
-_TEMPLATES = """
-SELECT ?t ?owner ?action ?body ?header ?g WHERE {
-  GRAPH ?g { ?t a pc:ActionTemplate ; pc:templateOf ?owner ; pc:header ?header . }
-  OPTIONAL { ?t pc:action ?action } OPTIONAL { ?t pc:body ?body }
-} ORDER BY ?t
-"""
-
-_PREDICATES = """
-SELECT ?prop ?sig ?g (GROUP_CONCAT(STR(?f); separator=" ") AS ?forbids) WHERE {
-  GRAPH ?g { ?prop pc:predicate ?sig }
-  OPTIONAL { ?prop pc:forbids ?f }
-} GROUP BY ?prop ?sig ?g ORDER BY ?prop
-"""
 
 #: property name -> (pc: term, several values?, converter or None for a literal)
 PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
@@ -115,12 +61,23 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "operation": ("operation", True, None),
     "manipulator": ("manipulator", True, None),
 }
-ALIASES = {"graspset": "graspSet", "task_frame": "taskFrame", "taskframe": "taskFrame", "support_area": "supportArea"}
+ALIASES = {"graspset": "graspSet", "task_frame": "taskFrame", "taskframe": "taskFrame", "support_area": "supportArea",
+           "pump_stroke": "pumpStroke", "serving_height": "servingHeight"}
+#: computed from other properties
 DERIVED = ("geometry",)
+#: properties whose ``key`` selects one value: hand type (or manipulator), frame name, joint name
+KEYED = ("graspSet", "taskFrame", "joint")
+
+_TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
+Item = tuple[Any, Path | None]
 
 
 class KnowledgeBase:
-    """Prior object knowledge (the ontology) and the world representation, in one store."""
+    """Prior object knowledge (the ontology) and the world representation, in one store.
+
+    :param files: Turtle files, loaded in this order (see :func:`load_kb` for folders).
+    :raises OntologyError: for a file that does not parse or a malformed hierarchy.
+    """
 
     def __init__(self, files: Sequence[Path]) -> None:
         from .world import World
@@ -129,17 +86,32 @@ class KnowledgeBase:
         for f in files:
             self.store.load_file(f)
         self.files = tuple(files)
+        self._order = {Path(f).resolve(): i for i, f in enumerate(self.files)}
+        #: bumped whenever the ontology part changes (caches keyed on it must be dropped)
+        self.generation = 0
         self._reset_caches()
         self.world = World(self)
+        try:
+            self.world.check()
+        except WorldError as e:
+            name = getattr(e, "instance", "")
+            file = self.store.world_sources.get(WORLD + name)
+            raise OntologyError(str(e), path=file, line=subject_line(file, f"w:{name}") if file else None) from None
 
     def _reset_caches(self) -> None:
         self.classes: dict[str, ClassInfo] = read_hierarchy(self.store)
-        self._raw: dict[str, dict[str, list[tuple[Any, Path | None]]]] = {}
+        self._raw: dict[str, dict[str, list[Item]]] = {}
         self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource]] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
+        self._templates: list[TemplateRecord] | None = None
+        self.generation += 1
+        world = getattr(self, "world", None)
+        if world is not None:
+            world.reset_caches()
 
     # hierarchy ------------------------------------------------------------
     def require_class(self, name: str) -> ClassInfo:
+        """The class ``name``; :class:`OntologyError` with the closest name if there is none."""
         try:
             return self.classes[name]
         except KeyError:
@@ -153,6 +125,8 @@ class KnowledgeBase:
         return self._ancestors[name]
 
     def is_subclass(self, name: str, of: str) -> bool:
+        """Whether ``name`` is ``of`` or derives from it (both must exist)."""
+        self.require_class(of)
         return of in self.ancestors(name)
 
     def subclasses(self, name: str) -> list[str]:
@@ -161,84 +135,151 @@ class KnowledgeBase:
         return sorted(c for c in self.classes if name in self.ancestors(c))
 
     def children(self, name: str) -> list[str]:
+        """The direct subclasses of ``name``, sorted."""
         return sorted(c for c, info in self.classes.items() if name in info.parents)
+
+    def roots(self) -> list[str]:
+        """Classes without a superclass in the object namespace, sorted."""
+        return sorted(c for c, info in self.classes.items() if not info.parents)
+
+    def class_of(self, subject: str) -> str:
+        """``subject`` itself if it is a class, else the class of the world instance ``subject``."""
+        if subject in self.classes:
+            return subject
+        if self.world.has(subject):
+            return self.world.class_of(subject)
+        names = [*self.classes, *self.world.instances()]
+        raise OntologyError(f"no class or instance {subject!r}{closest(subject, names)}")
 
     # SPARQL --------------------------------------------------------------
     def query(self, text: str) -> QueryResult:
-        """SELECT / ASK / CONSTRUCT over ontology and world (prefixes pc:, p:, w:, rdf:, ... bound)."""
+        """SELECT / ASK / CONSTRUCT over ontology and world (prefixes pc:, p:, w:, rdf:, ... bound).
+
+        :raises QueryError: on a syntax error (with its position) or a failed evaluation.
+        """
         return self.store.query(text)
 
     def update(self, text: str) -> None:
-        """SPARQL UPDATE; edits without ``GRAPH`` go to the world; all or nothing."""
-        self.store.update(text)
-        self._reset_caches()
+        """SPARQL UPDATE; edits without ``GRAPH`` go to the world; all or nothing.
 
-    # properties ------------------------------------------------------------
-    def _class_raw(self, cls: str) -> dict[str, list[tuple[Any, Path | None]]]:
+        Unlike a query, an update's ``WHERE`` sees only the world graph unless
+        it names graphs (``GRAPH ?g { ... }``).
+
+        After the update the world must still be valid (every instance of a
+        known class) and, if named graphs were touched, the hierarchy too;
+        otherwise everything is put back.
+
+        :raises QueryError: on a syntax error, a failed operation or an invalid result; nothing changes.
+        """
+        touches_ontology = bool(_TOUCHES_NAMED.search(text))
+        before = list(self.store.ox) if touches_ontology else None
+        snap = None if touches_ontology else self.world.snapshot()
+        self.store.update(text)
+        try:
+            if touches_ontology:
+                self._reset_caches()
+            self.world.check()
+        except PragmataError as e:
+            if before is not None:
+                self.store.ox.clear()
+                self.store.ox.extend(before)
+                self._reset_caches()
+            elif snap is not None:
+                self.world.restore(snap)
+            raise QueryError(f"SPARQL update rejected, nothing was changed: {e}") from None
+
+    # raw class knowledge -------------------------------------------------------
+    def fields(self, node: Any) -> Fields:
+        """The ``pc:`` fields of a structured value node (a shape, a grasp, ...)."""
+        return read_fields(self.store, node)
+
+    _fields = fields
+
+    def _class_raw(self, cls: str) -> dict[str, list[Item]]:
         if cls not in self._raw:
-            res = self.store.query(_CLASS_PROPS, substitutions={"c": ox.NamedNode(OBJ + cls)})
-            raw: dict[str, list[tuple[Any, Path | None]]] = {}
-            for _, p, o, g in res.rows:
-                raw.setdefault(p.value[len(CORE):], []).append((o, graph_file(g)))
+            raw: dict[str, list[Item]] = {}
+            for q in self.store.quads(ox.NamedNode(OBJ + cls), None, None, None):
+                pred = q.predicate.value
+                if pred.startswith(CORE) and isinstance(q.graph_name, ox.NamedNode):
+                    raw.setdefault(pred[len(CORE):], []).append((q.object, graph_file(q.graph_name)))
+            for items in raw.values():  # file load order, then written order (blank node ids sort so)
+                items.sort(key=lambda it: (self._order.get(it[1], -1) if it[1] is not None else -1, str(it[0])))
             self._raw[cls] = raw
         return self._raw[cls]
 
-    def _convert(self, cls: str, prop: str, items: list[tuple[Any, Path | None]]) -> Any:
-        term, many, conv = PROPS[prop]
-        file = items[0][1]
-        line = statement_line(file, f"p:{cls}", f"pc:{term}") if file else None
-        try:
-            if prop == "graspSet":
-                return [(self._fields(o), f) for o, f in items]
-            if conv is None:
-                from .props import literal_value
+    def _source(self, cls: str, term: str, file: Path | None, note: str = "") -> PropSource:
+        return PropSource(cls, file, statement_line(file, f"p:{cls}", f"pc:{term}") if file else None, note)
 
+    def _items(self, cls: str, prop: str) -> list[Item]:
+        """The statements of ``prop`` on ``cls`` that count: all of them, or the last file's single one."""
+        term, many, _ = PROPS[prop]
+        items = self._class_raw(cls).get(term, [])
+        if many or not items:
+            return items
+        last = items[-1][1]
+        mine = [it for it in items if it[1] == last]
+        if len(mine) > 1:
+            src = self._source(cls, term, last)
+            raise OntologyError(f"p:{cls} has {len(mine)} values of pc:{term}; it takes one", path=src.file,
+                                line=src.line)
+        return mine
+
+    def _convert(self, cls: str, prop: str, items: list[Item]) -> Any:
+        term, many, conv = PROPS[prop]
+        src = self._source(cls, term, items[-1][1])
+        try:
+            if conv is None:
                 vals = [literal_value(o) if isinstance(o, ox.Literal) else o for o, _ in items]
                 return vals if many else vals[0]
-            if many:
-                out: list[Any] = []
-                for o, _ in items:
-                    v = conv(self._fields(o))
-                    out.extend(v if isinstance(v, list) else [v])
-                return out
-            return conv(self._fields(items[0][0]))
-        except (ValueError_, ValueError) as e:
-            raise OntologyError(f"p:{cls} pc:{term}: {e}", path=file, line=line) from None
-
-    def _fields(self, node: Any) -> Fields:
-        return read_fields(self.store, node)
+            out: list[Any] = []
+            for o, _ in items:
+                v = conv(self.fields(o))
+                out.extend(v if isinstance(v, list) else [v])
+            return out if many else out[0]
+        except ValueError as e:  # ValueError_ and the value types' own checks
+            raise OntologyError(f"p:{cls} pc:{term}: {e}", path=src.file, line=src.line) from None
 
     def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
         """The most specific class's value of ``prop`` for ``cls`` (no key)."""
         for c in self.ancestors(cls):
-            items = self._class_raw(c).get(PROPS[prop][0])
+            items = self._items(c, prop)
             if items:
-                file = items[0][1]
-                src = PropSource(c, file, statement_line(file, f"p:{c}", f"pc:{PROPS[prop][0]}") if file else None)
-                return self._convert(c, prop, items), src
+                return self._convert(c, prop, items), self._source(c, PROPS[prop][0], items[-1][1])
         return None
 
+    # properties ------------------------------------------------------------
     def get_prop(self, subject: str, prop: str, key: str | None = None, default: Any = _MISSING) -> Any:
         """The effective value of ``prop`` for a class or a world instance.
 
         Values come from the most specific class that defines them (derived
-        classes override). ``key`` selects among keyed values: the hand type or
-        a manipulator instance for ``graspSet`` (a list of :class:`Grasp`,
-        tried in rank order), the frame name for ``taskFrame``. Derived
-        properties: ``geometry`` (:class:`Geometry` of shapes and joints).
+        classes override). ``key`` selects among keyed values: the hand type,
+        a manipulator class or a manipulator instance for ``graspSet`` (a list
+        of :class:`~kb.values.Grasp`, in rank order), the frame name for
+        ``taskFrame``, the joint name for ``joint``. Without a key,
+        ``taskFrame`` is every frame (merged by name) and ``graspSet`` the
+        most specific class's first set. Derived: ``geometry``
+        (:class:`~kb.values.Geometry` of shapes and joints); ``footprint``
+        falls back to a rectangle around the shapes.
+
+        :param default: returned when nothing defines the value (instead of raising).
+        :raises OntologyError: for an unknown class, instance or property, a key on an
+            unkeyed property, or a missing value without ``default``.
         """
         value, _ = self.get_prop_with_source(subject, prop, key, default)
         return value
 
     def get_prop_with_source(self, subject: str, prop: str, key: str | None = None,
                              default: Any = _MISSING) -> tuple[Any, PropSource | None]:
-        cls = self.world.class_of(subject) if subject not in self.classes and self.world.has(subject) else subject
-        self.require_class(cls)
+        """Like :meth:`get_prop`, also returning where the value was defined (``None`` for a default)."""
+        cls = self.class_of(subject)
         prop = ALIASES.get(prop, prop)
         if prop not in PROPS and prop not in DERIVED:
             raise OntologyError(f"unknown property {prop!r}{closest(prop, [*PROPS, *DERIVED])}")
-        if prop == "graspSet" and key is not None and self.world.has(key):
-            key = self.hand_of(key)
+        if key is not None and prop not in KEYED:
+            raise OntologyError(f"property {prop!r} takes no key (keyed properties: {', '.join(KEYED)}); "
+                                f"got key {key!r}")
+        if prop == "graspSet" and key is not None:
+            key = self._hand_key(key)
         cache_key = (cls, prop, key)
         if cache_key not in self._values:
             found = self._compute(cls, prop, key)
@@ -248,7 +289,15 @@ class KnowledgeBase:
                 what = f" for {key!r}" if key is not None else ""
                 raise OntologyError(f"{cls} has no {prop}{what} (looked in {', '.join(self.ancestors(cls))})")
             self._values[cache_key] = found
-        return self._values[cache_key]
+        value, src = self._values[cache_key]
+        return (list(value) if isinstance(value, list) else value), src
+
+    def _hand_key(self, key: str) -> str:
+        if key in self.classes and "_manipulator" in self.classes and self.is_subclass(key, "_manipulator"):
+            return str(self.get_prop(key, "hand"))
+        if key not in self.classes and self.world.has(key):
+            return self.hand_of(key)
+        return key
 
     def _compute(self, cls: str, prop: str, key: str | None) -> tuple[Any, PropSource] | None:
         if prop == "geometry":
@@ -259,54 +308,79 @@ class KnowledgeBase:
             return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
-            if found is not None or key is not None:
+            if found is not None:
                 return found
             geo = self._compute(cls, "geometry", None)
-            return None if geo is None else (derive_footprint(geo[0]), geo[1])
+            if geo is None:
+                return None
+            src = geo[1]
+            return derive_footprint(geo[0]), PropSource(src.cls, src.file, src.line, "derived from pc:shape")
         if prop == "taskFrame":
-            for c in self.ancestors(cls):
-                found = self._lookup(c, "taskFrame") if self._class_raw(c).get("taskFrame") else None
-                if found is None:
-                    continue
-                frames = [f for f in found[0] if key is None or f.name == key]
-                if frames:
-                    return (frames[0] if key is not None else frames), found[1]
-            return None
+            frames = self.task_frames(cls)
+            if key is None:
+                return ([f for f, _ in frames], frames[0][1]) if frames else None
+            return next(((f, s) for f, s in frames if f.name == key), None)
+        if prop == "joint" and key is not None:
+            found = self._lookup(cls, "joint")
+            if found is None:
+                return None
+            return next(((j, found[1]) for j in found[0] if j.name == key), None)
         if prop == "graspSet":
             return self._grasps(cls, key)
         return self._lookup(cls, prop)
 
+    def task_frames(self, subject: str) -> list[tuple[TaskFrame, PropSource]]:
+        """Every task frame of a class or instance, merged by name (most specific class wins)."""
+        cls = self.class_of(subject)
+        seen: dict[str, tuple[TaskFrame, PropSource]] = {}
+        for c in self.ancestors(cls):
+            mine: dict[str, tuple[TaskFrame, PropSource]] = {}
+            for item in self._class_raw(c).get("taskFrame", []):
+                for frame in self._convert(c, "taskFrame", [item]):
+                    mine[frame.name] = (frame, self._source(c, "taskFrame", item[1]))  # later file wins
+            for name, value in mine.items():
+                seen.setdefault(name, value)
+        return list(seen.values())
+
     def _grasps(self, cls: str, hand: str | None) -> tuple[list[Grasp], PropSource] | None:
         for c in self.ancestors(cls):
-            items = self._class_raw(c).get("graspSet")
-            if not items:
+            chosen: tuple[Fields, Path | None] | None = None
+            for node, file in self._class_raw(c).get("graspSet", []):
+                fields = self.fields(node)
+                if hand is None or str(fields.get("hand", [""])[0]) == hand:
+                    chosen = (fields, file)  # the last file's set for this hand wins
+                    if hand is None:
+                        break
+            if chosen is None:
                 continue
-            file = items[0][1]
-            line = statement_line(file, f"p:{c}", "pc:graspSet") if file else None
-            for node, _ in items:
-                fields = self._fields(node)
-                try:
-                    set_hand = scalar(fields, "hand", str)
-                    if hand is not None and set_hand != hand:
-                        continue
-                    grasps = [to_grasp(self._fields(g), c) for g in fields.get("grasp", [])]
-                    if fields.get("pattern"):
-                        dims = self._dims(cls)
-                        for pat in fields["pattern"]:
-                            grasps.extend(expand_pattern(self._fields(pat), dims, c))
-                except (ValueError_, ValueError) as e:
-                    raise OntologyError(f"p:{c} pc:graspSet: {e}", path=file, line=line) from None
-                order = {id(g): i for i, g in enumerate(grasps)}
-                grasps.sort(key=lambda g: (g.rank, order[id(g)]))
-                return grasps, PropSource(c, file, line)
+            fields, file = chosen
+            src = self._source(c, "graspSet", file)
+            try:
+                scalar(fields, "hand", str)
+                grasps = [to_grasp(self.fields(g), c) for g in fields.get("grasp", [])]
+                for pat in fields.get("pattern", []):
+                    grasps.extend(expand_pattern(self.fields(pat), self._dims(cls), c))
+            except ValueError as e:
+                raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
+            order = {id(g): i for i, g in enumerate(grasps)}
+            grasps.sort(key=lambda g: (g.rank, order[id(g)]))
+            return grasps, src
         return None
 
-    def _dims(self, cls: str):  # noqa: ANN202 - BodyDims | None
+    def grasp_sets(self, subject: str) -> dict[str, tuple[list[Grasp], PropSource]]:
+        """Every hand type's effective grasp set for a class or instance (hand -> grasps, source)."""
+        cls = self.class_of(subject)
+        hands: set[str] = set()
+        for c in self.ancestors(cls):
+            for node, _ in self._class_raw(c).get("graspSet", []):
+                hands.add(str(self.fields(node).get("hand", ["?"])[0]))
+        return {h: self.get_prop_with_source(cls, "graspSet", h) for h in sorted(hands)}  # type: ignore[misc]
+
+    def _dims(self, cls: str) -> BodyDims | None:
         found = self._lookup(cls, "shape")
         if found is None:
             return None
-        src = found[1].cls
-        raw = [self._fields(o) for o, _ in self._class_raw(src).get("shape", [])]
+        raw = [self.fields(o) for o, _ in self._items(found[1].cls, "shape")]
         return body_dims(found[0], raw)
 
     def hand_of(self, manipulator: str) -> str:
@@ -314,78 +388,50 @@ class KnowledgeBase:
         return str(self.get_prop(self.world.class_of(manipulator), "hand"))
 
     def effective_props(self, subject: str) -> dict[str, tuple[Any, PropSource]]:
-        """Every property that has a value for a class or instance, with its source."""
+        """Every property that has a value for a class or instance, with its source.
+
+        Grasp sets appear once per hand as ``graspSet[two_finger]``.
+        """
         out: dict[str, tuple[Any, PropSource]] = {}
         for prop in [*PROPS, *DERIVED]:
-            if prop in ("graspSet",):
+            if prop == "graspSet":
                 continue
             value, src = self.get_prop_with_source(subject, prop, default=None)
             if src is not None:
                 out[prop] = (value, src)
-        cls = self.world.class_of(subject) if subject not in self.classes else subject
-        hands = set()
-        for c in self.ancestors(cls):
-            for node, _ in self._class_raw(c).get("graspSet", []):
-                hands.add(str(self._fields(node).get("hand", ["?"])[0]))
-        for hand in sorted(hands):
-            out[f"graspSet[{hand}]"] = self.get_prop_with_source(cls, "graspSet", hand)  # type: ignore[assignment]
+        for hand, found in self.grasp_sets(subject).items():
+            out[f"graspSet[{hand}]"] = found
         return out
 
     # templates, predicates, robots -------------------------------------------------
     def templates(self) -> list[TemplateRecord]:
-        out = []
-        for t, owner, action, body, header, g in self.store.query(_TEMPLATES).rows:
-            file = graph_file(g)
-            name = t.value[len(OBJ):] if t.value.startswith(OBJ) else t.value
-            subj = f"p:{name}"
-            line = statement_line(file, subj, "pc:header") if file else None
-            owner_name = owner.value[len(OBJ):] if owner.value.startswith(OBJ) else owner.value
-            if owner_name not in self.classes:
-                raise OntologyError(f"template {name} belongs to unknown class {owner_name!r}"
-                                    f"{closest(owner_name, self.classes)}",
-                                    path=file, line=statement_line(file, subj, "pc:templateOf") if file else None)
-            out.append(TemplateRecord(
-                name=name, owner=owner_name,
-                action=action.value if action is not None else name.rsplit(".", 1)[-1],
-                body=body.value if body is not None else "",
-                header=header.value, file=file, line=line,
-                header_line=line,
-            ))
-        return out
+        """Every action template of the ontology, sorted by name."""
+        if self._templates is None:
+            self._templates = read_templates(self)
+        return list(self._templates)
+
+    def templates_for(self, subject: str) -> list[TemplateUse]:
+        """The templates a class or instance has (``own``), ``inherited`` and ``overridden``."""
+        return templates_for(self, self.class_of(subject))
 
     def predicates(self) -> list[PredicateRecord]:
-        out = []
-        for prop, sig, g, forbids in self.store.query(_PREDICATES).rows:
-            file = graph_file(g)
-            name = prop.value[len(OBJ):] if prop.value.startswith(OBJ) else prop.value
-            fb = tuple(f[len(OBJ):] for f in (forbids.value.split() if forbids is not None else []))
-            out.append(PredicateRecord(name, sig.value, fb, file,
-                                       statement_line(file, f"p:{name}", "pc:predicate") if file else None))
-        return out
+        """Every declared symbolic predicate, sorted by name."""
+        return read_predicates(self)
 
     def robots(self) -> list[str]:
+        """The robot classes (subclasses of ``_robot``)."""
         return [c for c in self.subclasses("_robot") if c != "_robot"] if "_robot" in self.classes else []
 
     def robot(self, name: str) -> RobotInfo:
-        if name not in self.robots():
-            raise OntologyError(f"unknown robot {name!r}; known robots: {', '.join(self.robots()) or 'none'}")
-        manips = []
-        for node in self.get_prop(name, "manipulator"):
-            f = self._fields(node)
-            try:
-                cls_node = f["class"][0]
-                cls = cls_node.value[len(OBJ):]
-                manips.append((scalar(f, "rank", int, 0), ManipulatorInfo(
-                    scalar(f, "name", str), cls, scalar(f, "tcp", str, ""), str(self.get_prop(cls, "hand")))))
-            except (KeyError, ValueError_, AttributeError) as e:
-                raise OntologyError(f"robot {name}: malformed pc:manipulator ({e})") from None
-        return RobotInfo(name, str(self.get_prop(name, "urdf")), str(self.get_prop(name, "srdf", default="")),
-                         tuple(m for _, m in sorted(manips, key=lambda x: x[0])),
-                         tuple(sorted(str(o) for o in self.get_prop(name, "operation", default=[]))))
+        """A robot's manipulators and operations; :class:`OntologyError` if unknown or malformed."""
+        return read_robot(self, name)
 
 
 def derive_footprint(geo: Geometry) -> Footprint:
-    """Axis-aligned rectangle around the base link's shapes (for objects without one)."""
+    """Axis-aligned rectangle around the base link's shapes (for objects without one).
+
+    :raises OntologyError: for a geometry without shapes.
+    """
     xs: list[float] = []
     ys: list[float] = []
     for s in geo.shapes:
@@ -400,10 +446,15 @@ def derive_footprint(geo: Geometry) -> Footprint:
         xs += [c.p[0] - ex, c.p[0] + ex]
         ys += [c.p[1] - ey, c.p[1] + ey]
     if not xs:
-        raise WorldError("cannot derive a footprint from no shapes")
+        raise OntologyError("cannot derive a footprint from no shapes")
     return Footprint("rectangle", size=(max(xs) - min(xs), max(ys) - min(ys)))
 
 
 def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> KnowledgeBase:
-    """Load the packaged ontology, ``PRAGMATA_ONTOLOGY_PATH`` folders and ``extra`` folders."""
+    """Load the packaged ontology, the ``PRAGMATA_ONTOLOGY_PATH`` folders and ``extra`` folders.
+
+    :param extra: further ontology folders (``--ontology DIR``), loaded last.
+    :param use_env: read ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated folders).
+    :raises OntologyError: for a missing folder or a bad file (naming file and line).
+    """
     return KnowledgeBase(ontology_files(ontology_dirs(extra, use_env=use_env)))

@@ -5,6 +5,8 @@ This scans the file's text: the line where a subject (``p:_object.pick``) is
 described, then the first line after it that mentions a predicate
 (``pc:header``). It is exact for the hand-written layout of the ontology files
 (one subject block, ``prefix:local`` names) and falls back to the subject line.
+Each file is indexed once (per modification time), so lookups stay cheap for
+large generated files.
 """
 
 from __future__ import annotations
@@ -13,21 +15,33 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
+__all__ = ["statement_line", "subject_line", "text_line"]
+
 
 @lru_cache(maxsize=256)
-def _lines(path: str, mtime: float) -> tuple[str, ...]:
+def _read(path: str, mtime: float) -> tuple[tuple[str, ...], dict[str, int]]:
     try:
-        return tuple(Path(path).read_text(encoding="utf-8").splitlines())
-    except OSError:
-        return ()
+        lines = tuple(Path(path).read_text(encoding="utf-8").splitlines())
+    except (OSError, UnicodeDecodeError):
+        return (), {}
+    index: dict[str, int] = {}
+    for i, line in enumerate(lines, 1):
+        parts = line.split(None, 1)
+        if not parts or parts[0].startswith("#"):
+            continue
+        tok = parts[0].rstrip(";,")
+        if tok.endswith(".") and len(parts) == 1:
+            tok = tok[:-1]
+        index.setdefault(tok, i)
+    return lines, index
 
 
-def _file_lines(path: str | Path) -> tuple[str, ...]:
+def _file(path: str | Path) -> tuple[tuple[str, ...], dict[str, int]]:
     p = Path(path)
     try:
-        return _lines(str(p), p.stat().st_mtime)
+        return _read(str(p), p.stat().st_mtime)
     except OSError:
-        return ()
+        return (), {}
 
 
 def _token(name: str) -> re.Pattern[str]:
@@ -35,24 +49,16 @@ def _token(name: str) -> re.Pattern[str]:
 
 
 def subject_line(path: str | Path, subject: str) -> int | None:
-    """1-based line where ``subject`` (a prefixed name) starts a description."""
-    pat = _token(subject)
-    for i, line in enumerate(_file_lines(path), 1):
-        stripped = line.lstrip()
-        if stripped.startswith("#"):
-            continue
-        m = pat.search(line)
-        if m and line[: m.start()].strip() == "":
-            return i
-    return None
+    """1-based line where ``subject`` (a prefixed name) starts a description, or ``None``."""
+    return _file(path)[1].get(subject)
 
 
 def statement_line(path: str | Path, subject: str, predicate: str | None = None) -> int | None:
-    """1-based line of ``subject predicate ...`` (the subject's line if not found)."""
+    """1-based line of ``subject predicate ...`` (the subject's line if the predicate is not found)."""
     start = subject_line(path, subject)
     if start is None or predicate is None:
         return start
-    lines = _file_lines(path)
+    lines = _file(path)[0]
     pat = _token(predicate)
     for i in range(start - 1, len(lines)):
         if i > start - 1 and lines[i].strip() and not lines[i][0].isspace():
@@ -64,7 +70,7 @@ def statement_line(path: str | Path, subject: str, predicate: str | None = None)
 
 def text_line(path: str | Path, needle: str, after: int = 0) -> int | None:
     """1-based line of the first occurrence of ``needle`` at or after line ``after``."""
-    for i, line in enumerate(_file_lines(path), 1):
+    for i, line in enumerate(_file(path)[0], 1):
         if i >= after and needle in line:
             return i
     return None

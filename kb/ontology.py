@@ -3,8 +3,10 @@
 Folders load in order: the packaged ``ontology/``, then the folders of the
 environment variable ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated), then the
 ones passed explicitly (``--ontology DIR``). Within a folder, ``*.ttl`` files
-load recursively in sorted path order. Later files may add classes, subclasses
-of existing ones, and instances.
+load recursively in sorted path order; a file reached twice loads once. Later
+files may add classes, subclasses of existing ones, and instances (``w:``
+individuals, which join the world graph); a single-valued property a later
+file states again for an existing class replaces the earlier value.
 """
 
 from __future__ import annotations
@@ -27,25 +29,37 @@ ENV_VAR = "PRAGMATA_ONTOLOGY_PATH"
 
 
 def ontology_dirs(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> list[Path]:
-    """The folders to load, in order; each must exist."""
-    dirs: list[Path] = [PACKAGED_ONTOLOGY]
+    """The folders to load, in order: packaged, ``PRAGMATA_ONTOLOGY_PATH``, then ``extra``.
+
+    :raises OntologyError: if a folder does not exist or is not a folder (naming where it came from).
+    """
+    dirs: list[tuple[Path, str]] = [(PACKAGED_ONTOLOGY, "the packaged ontology")]
     if use_env:
         for part in os.environ.get(ENV_VAR, "").split(":"):
             if part.strip():
-                dirs.append(Path(part.strip()))
-    dirs.extend(Path(d) for d in extra)
-    for d in dirs:
+                dirs.append((Path(part.strip()), f"from {ENV_VAR}"))
+    dirs.extend((Path(d), "given as an extra folder, --ontology") for d in extra)
+    out: list[Path] = []
+    for d, origin in dirs:
+        if not d.exists():
+            raise OntologyError(f"ontology folder does not exist ({origin})", path=d)
         if not d.is_dir():
-            origin = f" (from {ENV_VAR})" if str(d) in os.environ.get(ENV_VAR, "") else ""
-            raise OntologyError(f"ontology folder does not exist{origin}", path=d)
-    return dirs
+            raise OntologyError(f"not a folder ({origin}); --ontology and {ENV_VAR} take folders of *.ttl files",
+                                path=d)
+        if d.resolve() not in [o.resolve() for o in out]:
+            out.append(d)
+    return out
 
 
 def ontology_files(dirs: Iterable[Path]) -> list[Path]:
+    """The ``*.ttl`` files of ``dirs``, recursively, each folder in sorted path order, no repeats."""
     files: list[Path] = []
+    seen: set[Path] = set()
     for d in dirs:
-        found = sorted(d.rglob("*.ttl"))
-        files.extend(f for f in found if f not in files)
+        for f in sorted(d.rglob("*.ttl")):
+            if f.resolve() not in seen:
+                seen.add(f.resolve())
+                files.append(f)
     return files
 
 
@@ -87,7 +101,7 @@ SELECT ?c ?parent ?g WHERE {{
 
 
 def closest(name: str, candidates: Iterable[str]) -> str:
-    """`` (did you mean 'x'?)`` for the closest candidate, or nothing."""
+    """`` (did you mean 'x'?)`` for the closest candidate, or an empty string."""
     match = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.5)
     return f" (did you mean {match[0]!r}?)" if match else ""
 

@@ -72,6 +72,7 @@ class Pose:
     # construction -------------------------------------------------------
     @classmethod
     def from_xyz_rpy(cls, xyz: Sequence[float], rpy_deg: Sequence[float] = (0, 0, 0)) -> "Pose":
+        """A pose from a position and fixed-axis roll, pitch, yaw in degrees."""
         r, p, y = (math.radians(a) for a in rpy_deg)
         return cls(tuple(xyz), quat_from_rpy(r, p, y))  # type: ignore[arg-type]
 
@@ -91,6 +92,7 @@ class Pose:
 
     @classmethod
     def from_matrix(cls, m: np.ndarray) -> "Pose":
+        """A pose from a 4x4 homogeneous matrix (its rotation block must be orthonormal)."""
         r = np.asarray(m, dtype=float)[:3, :3]
         t = np.asarray(m, dtype=float)[:3, 3]
         tr = r[0, 0] + r[1, 1] + r[2, 2]
@@ -110,6 +112,7 @@ class Pose:
 
     # algebra -------------------------------------------------------------
     def rotation(self) -> np.ndarray:
+        """The 3x3 rotation matrix."""
         w, x, y, z = self.q
         return np.array([
             [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -118,6 +121,7 @@ class Pose:
         ])
 
     def matrix(self) -> np.ndarray:
+        """The 4x4 homogeneous matrix."""
         m = np.eye(4)
         m[:3, :3] = self.rotation()
         m[:3, 3] = self.p
@@ -130,6 +134,7 @@ class Pose:
         return Pose(tuple(p), _quat_mul(self.q, other.q))  # type: ignore[arg-type]
 
     def inv(self) -> "Pose":
+        """The inverse transform (``p * p.inv()`` is the identity)."""
         w, x, y, z = self.q
         qi = (w, -x, -y, -z)
         p = -(Pose((0, 0, 0), qi).rotation() @ np.asarray(self.p))
@@ -146,6 +151,7 @@ class Pose:
         return d, 2 * math.acos(min(1.0, dot))
 
     def rpy_deg(self) -> tuple[float, float, float]:
+        """Fixed-axis roll, pitch, yaw in degrees (yaw takes all of it at gimbal lock)."""
         r = self.rotation()
         pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
         if abs(math.cos(pitch)) > 1e-9:

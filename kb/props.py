@@ -29,6 +29,7 @@ class ValueError_(ValueError):
 
 
 def scalar(fields: Fields, key: str, kind: Callable[[Any], Any] = float, default: Any = ...) -> Any:
+    """The first value of ``pc:key`` converted with ``kind``; ``default`` if absent (else :class:`ValueError_`)."""
     vals = fields.get(key, [])
     if not vals:
         if default is ...:
@@ -46,6 +47,7 @@ def scalar(fields: Fields, key: str, kind: Callable[[Any], Any] = float, default
 
 
 def numbers(text: Any, n: int, what: str) -> tuple[float, ...]:
+    """Exactly ``n`` numbers from ``"x y z"`` text; :class:`ValueError_` naming ``what`` otherwise."""
     parts = str(text).replace(",", " ").split()
     try:
         nums = tuple(float(s) for s in parts)
@@ -57,6 +59,7 @@ def numbers(text: Any, n: int, what: str) -> tuple[float, ...]:
 
 
 def pose(fields: Fields, key: str, default: Pose | None = None) -> Pose:
+    """The pose in ``pc:key`` (``default`` if absent and given, else :class:`ValueError_`)."""
     vals = fields.get(key, [])
     if not vals:
         if default is None:
@@ -69,12 +72,14 @@ def pose(fields: Fields, key: str, default: Pose | None = None) -> Pose:
 
 
 def node_type(fields: Fields) -> str | None:
+    """The ``rdf:type`` of a structured value, as a ``pc:`` local name (``Box``)."""
     types = fields.get("@type", [])
     return types[0] if types else None
 
 
 # --- converters --------------------------------------------------------------------
 def to_shapes(fields: Fields) -> list[Shape]:
+    """The collision shapes of one ``pc:shape`` value (a ring wall is several boxes)."""
     kind = node_type(fields)
     offset = pose(fields, "offset", Pose())
     link = scalar(fields, "link", str, "base")
@@ -104,6 +109,7 @@ def to_shapes(fields: Fields) -> list[Shape]:
 
 
 def to_footprint(fields: Fields) -> Footprint:
+    """A ``pc:Circle`` or ``pc:Rectangle`` footprint."""
     kind = node_type(fields)
     if kind == "Circle":
         return Footprint("circle", radius=scalar(fields, "radius"))
@@ -113,15 +119,18 @@ def to_footprint(fields: Fields) -> Footprint:
 
 
 def to_support(fields: Fields) -> SupportArea:
+    """A support area: a rectangle at an offset (the top surface)."""
     size = numbers(scalar(fields, "size", str), 2, "pc:size")
     return SupportArea(size, pose(fields, "offset", Pose()))  # type: ignore[arg-type]
 
 
 def to_task_frame(fields: Fields) -> TaskFrame:
+    """A named task frame on a link."""
     return TaskFrame(scalar(fields, "name", str), pose(fields, "pose"), scalar(fields, "link", str, "base"))
 
 
 def to_joint(fields: Fields) -> Joint:
+    """A joint of an articulated object."""
     name = scalar(fields, "name", str)
     try:
         return Joint(
@@ -136,11 +145,13 @@ def to_joint(fields: Fields) -> Joint:
 
 
 def to_articulation(fields: Fields) -> Articulation:
+    """How an articulated tool is driven (joint, task frame, open and closed values)."""
     return Articulation(scalar(fields, "joint", str), scalar(fields, "frame", str),
                         scalar(fields, "openValue"), scalar(fields, "closedValue"), scalar(fields, "steps", int, 10))
 
 
 def to_grasp(fields: Fields, source: str) -> Grasp:
+    """An explicit grasp; ``source`` is the class that defines it."""
     return Grasp(
         name=scalar(fields, "name", str),
         grasp_frame=pose(fields, "graspFrame"),

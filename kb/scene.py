@@ -35,6 +35,8 @@ TOP_KEYS = {"robot", "goal", "objects", "facts", "description", "name"}
 
 @dataclass(frozen=True)
 class Scene:
+    """What a scene file states besides the world it creates: robot, goal, objects in order."""
+
     name: str
     path: Path
     robot: str | None
@@ -52,6 +54,7 @@ def _value(node: yaml.Node) -> Any:
 
 
 def parse_fact(text: str) -> tuple[str, ...]:
+    """``"(on a b)"`` -> ``("on", "a", "b")``; ``ValueError`` for anything else."""
     toks = text.replace("(", " ( ").replace(")", " ) ").split()
     if len(toks) < 3 or toks[0] != "(" or toks[-1] != ")" or "(" in toks[1:] or ")" in toks[:-1]:
         raise ValueError(f"fact {text!r} must look like '(predicate arg ...)'")

@@ -3,8 +3,10 @@
 Layout: each ontology file is loaded into a named graph of its own (so every
 statement knows the file it came from); the world graph is the store's default
 graph; failure facts written by grounding live in :data:`FAILURES_GRAPH`.
-Queries see the union of all graphs; an UPDATE without ``GRAPH`` edits the
-world. Why pyoxigraph: see README ("SPARQL engine") and ``bench/kb_bench.py``.
+Statements about ``w:`` individuals found in ontology files (instances an
+ontology folder adds) go to the world graph. Queries see the union of all
+graphs; an UPDATE without ``GRAPH`` edits the world. Why pyoxigraph: see
+README ("SPARQL engine") and ``bench/kb_bench.py``.
 """
 
 from __future__ import annotations
@@ -17,9 +19,13 @@ from typing import Any, Iterator, Sequence
 import pyoxigraph as ox
 
 from .errors import OntologyError, QueryError
-from .namespaces import ONTOLOGY_GRAPH, PREFIXES, shorten
+from .namespaces import ONTOLOGY_GRAPH, PREFIXES, WORLD, shorten
 
-Term = ox.NamedNode | ox.BlankNode | ox.Literal
+Term = ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple
+#: a result row: one term (or ``None`` when unbound) per variable
+Row = tuple[Any, ...]
+
+__all__ = ["QueryResult", "Row", "Store", "Term", "is_update", "term_text"]
 
 
 @dataclass(frozen=True)
@@ -32,7 +38,7 @@ class QueryResult:
 
     kind: str
     variables: tuple[str, ...] = ()
-    rows: tuple[tuple[Term | None, ...], ...] = ()
+    rows: tuple[Row, ...] = ()
     boolean: bool | None = None
     triples: tuple[tuple[Term, Term, Term], ...] = ()
 
@@ -41,8 +47,20 @@ class QueryResult:
         return [{v: term_text(t) for v, t in zip(self.variables, row)} for row in self.rows]
 
     def column(self, var: str) -> list[str | None]:
+        """The readable values of one variable, in row order.
+
+        :raises QueryError: if the query has no such variable.
+        """
+        if var not in self.variables:
+            raise QueryError(f"no variable ?{var} in the result (variables: {', '.join(self.variables) or 'none'})")
         i = self.variables.index(var)
         return [term_text(row[i]) for row in self.rows]
+
+    def turtle(self) -> str:
+        """A CONSTRUCT result as Turtle text with the project's prefixes."""
+        triples = [ox.Triple(s, p, o) for s, p, o in self.triples]  # type: ignore[arg-type]
+        data = ox.serialize(triples, format=ox.RdfFormat.TURTLE, prefixes=PREFIXES)
+        return (data or b"").decode("utf-8")
 
 
 def term_text(t: Any) -> str | None:
@@ -58,21 +76,57 @@ def term_text(t: Any) -> str | None:
     return str(t)
 
 
-_POS = re.compile(r"(?:at|line) (\d+)(?::| column )(\d+)")
+_POS = re.compile(r"(?:error at|at line|line) (\d+)(?::| column )(\d+):?\s*")
+_UPDATE_WORDS = {"INSERT", "DELETE", "LOAD", "CLEAR", "CREATE", "DROP", "COPY", "MOVE", "ADD", "WITH"}
+_PROLOGUE = re.compile(r"\s*(?:#[^\n]*\n|PREFIX\s+[\w.-]*:\s*<[^>]*>|BASE\s*<[^>]*>)", re.IGNORECASE)
+
+
+def is_update(text: str) -> bool:
+    """Whether SPARQL ``text`` is an UPDATE (its first keyword after the prologue)."""
+    pos = 0
+    while True:
+        m = _PROLOGUE.match(text, pos)
+        if not m or m.end() == pos:
+            break
+        pos = m.end()
+    word = re.match(r"\s*([A-Za-z]+)", text[pos:])
+    return bool(word) and word.group(1).upper() in _UPDATE_WORDS  # type: ignore[union-attr]
+
+
+def _expected(msg: str) -> str:
+    """Shorten the parser's 'expected one of ...' list to its keywords (no character classes)."""
+    m = re.search(r"expected one of (.*)$", msg, re.DOTALL)
+    if not m:
+        return msg.strip() or "unexpected text"
+    items = [i.strip() for i in re.split(r",\s*(?![^\[]*\])", m.group(1).replace("\n", " "))]
+    words = [i for i in items if re.fullmatch(r"[A-Za-z]{2,}", i) and i.upper() == i]
+    return "unexpected text" + (f" (the parser expected e.g. {', '.join(words[:8])})" if words else "")
 
 
 def _sparql_error(kind: str, text: str, err: Exception) -> QueryError:
     msg = str(err)
     m = _POS.search(msg)
-    where = f" at line {m.group(1)}, column {m.group(2)}" if m else ""
-    line = ""
     if m:
-        lines = text.splitlines()
-        n = int(m.group(1))
+        msg = msg[: m.start()] + msg[m.end():]
+    lines = text.splitlines()
+    where = ""
+    pointer = ""
+    undefined = None
+    if m:
+        n, col = int(m.group(1)), int(m.group(2))
+        where = f" at line {n}, column {col}"
         if 1 <= n <= len(lines):
-            col = int(m.group(2))
-            line = f"\n    {lines[n - 1]}\n    {' ' * max(0, col - 1)}^"
-    return QueryError(f"SPARQL {kind} error{where}: {msg}{line}")
+            src = lines[n - 1]
+            pointer = f"\n    {src}\n    {' ' * max(0, col - 1)}^"
+            if "Prefix not found" in msg:
+                pm = re.search(r"([A-Za-z][\w.-]*|):[\w.-]*$", src[: max(0, col - 1)])
+                undefined = pm.group(1) if pm else None
+    if undefined is not None:
+        known = ", ".join(f"{k}:" for k in PREFIXES)
+        detail = f"undefined prefix '{undefined}:' (bound by default: {known}; declare others with PREFIX)"
+    else:
+        detail = _expected(msg)
+    return QueryError(f"SPARQL {kind} error{where}: {detail}{pointer}")
 
 
 class Store:
@@ -81,74 +135,120 @@ class Store:
     def __init__(self) -> None:
         self.ox = ox.Store()
         self.files: list[Path] = []
+        #: world instances declared in ontology files: IRI -> the file
+        self.world_sources: dict[str, Path] = {}
 
     # loading -------------------------------------------------------------
     def load_file(self, path: Path) -> ox.NamedNode:
-        """Load a Turtle file into its own named graph; :class:`OntologyError` names file and line."""
+        """Load a Turtle file into its own named graph (``w:`` subjects into the world graph).
+
+        :raises OntologyError: naming the file and line of a syntax error or an undefined prefix.
+        """
         graph = ox.NamedNode(ONTOLOGY_GRAPH + path.resolve().as_posix().lstrip("/"))
         try:
             data = path.read_bytes()
         except OSError as e:
             raise OntologyError(f"cannot read ontology file: {e.strerror}", path=path) from None
+        # Blank nodes get ids unique to this file that sort in file order (values keep their written
+        # order); statements about w: individuals go to the world graph. The loop is the hot path of
+        # loading, hence the local names.
+        bnodes: dict[ox.BlankNode, ox.BlankNode] = {}
+        tag = f"f{len(self.files):04d}n"
+        blank, named, quad, default = ox.BlankNode, ox.NamedNode, ox.Quad, ox.DefaultGraph()
+        world_subject: dict[Any, bool] = {}
+        out: list[ox.Quad] = []
+        add = out.append
         try:
-            quads = list(ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri(),
-                                  rename_blank_nodes=True))
+            for q in ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri()):
+                subj, obj = q.subject, q.object
+                if type(subj) is blank:
+                    subj = bnodes.get(subj) or bnodes.setdefault(subj, blank(f"{tag}{len(bnodes):08d}"))
+                    add(quad(subj, q.predicate, bnodes.get(obj) or bnodes.setdefault(
+                        obj, blank(f"{tag}{len(bnodes):08d}")) if type(obj) is blank else obj, graph))
+                    continue
+                if type(obj) is blank:
+                    obj = bnodes.get(obj) or bnodes.setdefault(obj, blank(f"{tag}{len(bnodes):08d}"))
+                is_world = world_subject.get(subj)
+                if is_world is None:
+                    is_world = world_subject[subj] = type(subj) is named and subj.value.startswith(WORLD)
+                    if is_world:
+                        self.world_sources.setdefault(subj.value, path)
+                add(quad(subj, q.predicate, obj, default if is_world else graph))
         except SyntaxError as e:
-            line = e.lineno if isinstance(e.lineno, int) else None
-            msg = getattr(e, "msg", str(e))
-            msg = re.sub(r"^Parser error at line \d+ column \d+: ", "", str(msg))
-            col = f" (column {e.offset})" if e.offset else ""
-            raise OntologyError(f"Turtle syntax error{col}: {msg}", path=path, line=line) from None
-        self.ox.extend([ox.Quad(q.subject, q.predicate, q.object, graph) for q in quads])
+            raise turtle_error(path, e) from None
+        self.ox.extend(out)
         self.files.append(path)
         return graph
 
     # SPARQL ----------------------------------------------------------------
     def query(self, text: str, *, substitutions: dict[str, Term] | None = None) -> QueryResult:
-        """Run a SELECT, ASK or CONSTRUCT over all graphs with the default prefixes."""
+        """Run a SELECT, ASK or CONSTRUCT over all graphs with the default prefixes.
+
+        :raises QueryError: on a syntax error (with line, column and a pointer) or a failed evaluation.
+        """
         subs = {ox.Variable(k): v for k, v in (substitutions or {}).items()}
         try:
             res = self.ox.query(text, prefixes=PREFIXES, use_default_graph_as_union=True,
                                 substitutions=subs or None)
+            if isinstance(res, ox.QueryBoolean):
+                return QueryResult("ask", boolean=bool(res))
+            if isinstance(res, ox.QuerySolutions):
+                variables = tuple(v.value for v in res.variables)
+                rows = tuple(tuple(sol[v] for v in variables) for sol in res)
+                return QueryResult("select", variables=variables, rows=rows)
+            triples = tuple((t.subject, t.predicate, t.object) for t in res)
         except SyntaxError as e:
             raise _sparql_error("syntax", text, e) from None
         except (OSError, ValueError, RuntimeError) as e:
             raise QueryError(f"SPARQL query failed: {e}") from None
-        if isinstance(res, ox.QueryBoolean):
-            return QueryResult("ask", boolean=bool(res))
-        if isinstance(res, ox.QuerySolutions):
-            variables = tuple(v.value for v in res.variables)
-            rows = tuple(tuple(sol[v] for v in variables) for sol in res)
-            return QueryResult("select", variables=variables, rows=rows)
-        triples = tuple((t.subject, t.predicate, t.object) for t in res)
         return QueryResult("construct", triples=triples)
 
     def update(self, text: str) -> None:
-        """Run a SPARQL UPDATE; on any failure the store is left exactly as before."""
-        before = list(self.ox)
+        """Run a SPARQL UPDATE; it is one transaction: on any failure nothing is changed.
+
+        :raises QueryError: on a syntax error or a failed operation (e.g. a ``LOAD`` that cannot read).
+        """
         try:
             self.ox.update(text, prefixes=PREFIXES)
         except SyntaxError as e:
             raise _sparql_error("update syntax", text, e) from None
-        except Exception as e:  # noqa: BLE001 - any failure must roll back
-            self.ox.clear()
-            self.ox.extend(before)
-            raise QueryError(f"SPARQL update failed, nothing was changed: {e}") from None
+        except (OSError, ValueError, RuntimeError) as e:
+            hint = ("; LOAD reads only http(s) IRIs here (add files with --ontology)"
+                    if re.search(r"\bLOAD\b", text, re.IGNORECASE) else "")
+            raise QueryError(f"SPARQL update failed, nothing was changed: {e}{hint}") from None
 
     # direct access ----------------------------------------------------------
-    def objects(self, s: Term, p: ox.NamedNode) -> list[Term]:
+    def objects(self, s: Any, p: ox.NamedNode) -> list[Any]:
+        """Objects of ``s p ?o`` in any graph."""
         return [q.object for q in self.ox.quads_for_pattern(s, p, None, None)]
 
-    def quads(self, s: Term | None = None, p: Term | None = None, o: Term | None = None,
-              g: Any = None) -> Iterator[ox.Quad]:
+    def quads(self, s: Any = None, p: Any = None, o: Any = None, g: Any = None) -> Iterator[ox.Quad]:
+        """Quads matching a pattern (``None`` matches anything; ``g=None`` means every graph)."""
         return iter(self.ox.quads_for_pattern(s, p, o, g))
 
     def add(self, quads: Sequence[ox.Quad]) -> None:
+        """Add quads (already present ones are ignored)."""
         self.ox.extend(quads)
 
     def remove(self, quads: Sequence[ox.Quad]) -> None:
+        """Remove quads (absent ones are ignored)."""
         for q in list(quads):
             self.ox.remove(q)
 
     def __len__(self) -> int:
         return len(self.ox)
+
+
+def turtle_error(path: Path, e: SyntaxError) -> OntologyError:
+    """An :class:`OntologyError` at the file and line of a Turtle parser error."""
+    line = e.lineno if isinstance(e.lineno, int) else None
+    msg = str(getattr(e, "msg", None) or e)
+    msg = re.sub(r"^Parser error (?:at line \d+(?: column \d+)?|between line \d+ column \d+ and line \d+ column \d+)"
+                 r"(?: between columns \d+ and \d+)?: ", "", msg)
+    col = f" at column {e.offset}" if e.offset else ""
+    m = re.match(r"The prefix (\S*): has not been declared", msg)
+    if m:
+        known = PREFIXES.get(m.group(1))
+        hint = f" (add: @prefix {m.group(1)}: <{known}> .)" if known else ""
+        return OntologyError(f"undefined prefix '{m.group(1)}:'{col}{hint}", path=path, line=line)
+    return OntologyError(f"Turtle syntax error{col}: {msg[:1].lower() + msg[1:]}", path=path, line=line)

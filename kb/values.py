@@ -93,6 +93,7 @@ class Geometry:
 
     @property
     def links(self) -> tuple[str, ...]:
+        """Link names, ``base`` first."""
         names = ["base"]
         for j in self.joints:
             if j.child not in names:
@@ -104,6 +105,7 @@ class Geometry:
 
     @property
     def articulated(self) -> bool:
+        """Whether the object has joints."""
         return bool(self.joints)
 
     def link_pose(self, link: str, joint_values: dict[str, float] | None = None) -> Pose:
@@ -136,6 +138,7 @@ class Footprint:
     radius: float = 0.0
 
     def half_extents(self) -> tuple[float, float]:
+        """Half the footprint's extent along x and y."""
         if self.kind == "circle":
             return (self.radius, self.radius)
         return (self.size[0] / 2, self.size[1] / 2)
@@ -184,6 +187,7 @@ class Articulation:
     steps: int = 10
 
     def discretize(self, steps: int | None = None) -> tuple[float, ...]:
+        """Joint values from open to closed in ``steps`` (at least 2) equal steps."""
         n = max(2, steps or self.steps)
         return tuple(self.open + (self.closed - self.open) * i / (n - 1) for i in range(n))
 

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Iterable
 
 import pyoxigraph as ox
 
-from .errors import WorldError
+from .errors import WorldError, where
 from .namespaces import CORE, FAILURES_GRAPH, OBJ, PREFIXES, RDF, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
@@ -54,6 +54,7 @@ class Signature:
 
     @classmethod
     def parse(cls, text: str) -> "Signature":
+        """Parse ``(name ?a - type ?b - type)``; untyped parameters are ``object``."""
         toks = text.replace("(", " ").replace(")", " ").split()
         if not toks:
             raise WorldError(f"empty predicate signature {text!r}")
@@ -83,12 +84,20 @@ class Snapshot:
 
 @dataclass(frozen=True)
 class Failure:
+    """A failure fact of the failure graph with its provenance."""
+
     fact: Fact
     reason: str
     tried: str
 
 
+def _text(t: object) -> str:
+    """The lexical value of an IRI, blank node or literal ('' for an RDF-star triple)."""
+    return t.value if isinstance(t, (ox.NamedNode, ox.BlankNode, ox.Literal)) else ""
+
+
 def inst(name: str) -> ox.NamedNode:
+    """The IRI of world instance ``name``."""
     return ox.NamedNode(WORLD + name)
 
 
@@ -99,8 +108,29 @@ class World:
         self.kb = kb
         self._sigs: dict[str, Signature] | None = None
 
+    def reset_caches(self) -> None:
+        """Forget what was read from the ontology (predicate signatures)."""
+        self._sigs = None
+
+    def check(self) -> None:
+        """Every instance must be of a known class.
+
+        :raises WorldError: naming the instance and the closest class name.
+        """
+        for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
+            if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
+                continue
+            if isinstance(q.object, ox.NamedNode) and q.object.value.startswith(OBJ):
+                cls = q.object.value[len(OBJ):]
+                if cls not in self.kb.classes:
+                    name = q.subject.value[len(WORLD):]
+                    err = WorldError(f"instance {name!r} is of unknown class {cls!r}{closest(cls, self.kb.classes)}")
+                    err.instance = name  # type: ignore[attr-defined]
+                    raise err
+
     # predicates -----------------------------------------------------------
     def signatures(self) -> dict[str, Signature]:
+        """Every declared predicate's signature, by name (read once from the ontology)."""
         if self._sigs is None:
             sigs = {}
             for rec in self.kb.predicates():
@@ -113,6 +143,7 @@ class World:
         return self._sigs
 
     def signature(self, pred: str) -> Signature:
+        """The signature of ``pred``; :class:`WorldError` with the closest name if undeclared."""
         sigs = self.signatures()
         if pred not in sigs:
             raise WorldError(f"unknown predicate {pred!r}{closest(pred, sigs)}; declared: {', '.join(sorted(sigs))}")
@@ -120,12 +151,14 @@ class World:
 
     # instances ------------------------------------------------------------
     def has(self, name: str) -> bool:
+        """Whether the world has an instance ``name``."""
         return any(True for _ in self.kb.store.quads(inst(name), TYPE, None, DEFAULT))
 
     def class_of(self, name: str) -> str:
+        """The class of instance ``name``; :class:`WorldError` with the closest name if absent."""
         for q in self.kb.store.quads(inst(name), TYPE, None, DEFAULT):
-            if q.object.value.startswith(OBJ):
-                return q.object.value[len(OBJ):]
+            if _text(q.object).startswith(OBJ):
+                return _text(q.object)[len(OBJ):]
         raise WorldError(f"no instance {name!r} in the world{closest(name, self.instances())}")
 
     def instances(self, cls: str | None = None) -> list[str]:
@@ -135,7 +168,7 @@ class World:
         for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
             if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
                 continue
-            c = q.object.value[len(OBJ):] if q.object.value.startswith(OBJ) else None
+            c = _text(q.object)[len(OBJ):] if _text(q.object).startswith(OBJ) else None
             if c is None or (wanted is not None and c not in wanted):
                 continue
             out.append(q.subject.value[len(WORLD):])
@@ -143,6 +176,11 @@ class World:
 
     def add_instance(self, name: str, cls: str, *, pose: Pose | None = None, probability: float = 1.0,
                      joint_values: dict[str, float] | None = None) -> None:
+        """Add an instance of a physical (or any known) class, optionally with pose and joint values.
+
+        :raises WorldError: for a bad or taken name or a probability outside 0..1.
+        :raises OntologyError: for an unknown class.
+        """
         if not NAME.match(name):
             raise WorldError(f"instance name {name!r} must start with a letter and use letters, digits, _ or -")
         if self.has(name):
@@ -176,9 +214,11 @@ class World:
         store.add([ox.Quad(node, pred, value, DEFAULT)])
 
     def set_pose(self, name: str, pose: Pose) -> None:
+        """Set the world pose of an instance (replacing the old one)."""
         self._set(name, POSITION, ox.Literal(pose.lexical()))
 
     def pose(self, name: str) -> Pose:
+        """The world pose of an instance; :class:`WorldError` if it has none."""
         self.class_of(name)
         vals = self.kb.store.objects(inst(name), POSITION)
         if not vals:
@@ -186,16 +226,20 @@ class World:
         return Pose.parse(vals[0].value)
 
     def has_pose(self, name: str) -> bool:
+        """Whether instance ``name`` has a pose (contents such as ketchup have none)."""
         return bool(self.kb.store.objects(inst(name), POSITION))
 
     def probability(self, name: str) -> float:
+        """The location probability of an instance (1.0 unless stated)."""
         vals = self.kb.store.objects(inst(name), PROBABILITY)
         return float(vals[0].value) if vals else 1.0
 
     def set_joint_values(self, name: str, values: dict[str, float]) -> None:
+        """Set the joint values of an articulated instance (replacing the old ones)."""
         self._set(name, JOINTS, ox.Literal(" ".join(f"{k}={v:.6g}" for k, v in sorted(values.items()))))
 
     def joint_values(self, name: str) -> dict[str, float]:
+        """The joint values of an instance (empty when none were set)."""
         vals = self.kb.store.objects(inst(name), JOINTS)
         if not vals:
             return {}
@@ -218,6 +262,7 @@ class World:
         return names
 
     def robot(self) -> str | None:
+        """The robot class acting in this world, if one was set."""
         vals = self.kb.store.objects(WORLD_NODE, ROBOT)
         return vals[0].value if vals else None
 
@@ -236,12 +281,15 @@ class World:
         return ox.Quad(inst(args[0]), p, obj, graph)
 
     def assert_fact(self, pred: str, *args: str) -> None:
+        """Add the fact ``(pred *args)`` to the world, checking arity and argument classes."""
         self.kb.store.add([self._fact_quad(pred, tuple(args), DEFAULT)])
 
     def retract_fact(self, pred: str, *args: str) -> None:
+        """Remove the fact ``(pred *args)`` from the world (absent facts are ignored)."""
         self.kb.store.remove([self._fact_quad(pred, tuple(args), DEFAULT)])
 
     def holds(self, pred: str, *args: str) -> bool:
+        """Whether ``(pred *args)`` holds in the world or the failure graph."""
         q = self._fact_quad(pred, tuple(args), DEFAULT)
         return any(True for _ in self.kb.store.quads(q.subject, q.predicate, q.object, None))
 
@@ -253,9 +301,9 @@ class World:
         for name in preds:
             self.signature(name)
             for q in self.kb.store.quads(None, ox.NamedNode(OBJ + name), None, None):
-                if not q.subject.value.startswith(WORLD):
+                if not _text(q.subject).startswith(WORLD):
                     continue
-                s = q.subject.value[len(WORLD):]
+                s = _text(q.subject)[len(WORLD):]
                 if len(sigs[name].types) == 1:
                     out.add((name, s))
                 elif isinstance(q.object, ox.NamedNode) and q.object.value.startswith(WORLD):
@@ -279,6 +327,7 @@ class World:
                    ox.Quad(node, ox.NamedNode(CORE + "tried"), lit(tried), FAILURES)])
 
     def failures(self) -> list[Failure]:
+        """The failure facts with why and what was tried, in the order they were written."""
         res = self.kb.query(f"""SELECT ?fact ?reason ?tried WHERE {{ GRAPH <{FAILURES_GRAPH}> {{
             ?f a pc:Failure ; pc:fact ?fact ; pc:reason ?reason ; pc:tried ?tried }} }} ORDER BY ?f""")
         out = []
@@ -287,14 +336,17 @@ class World:
         return out
 
     def clear_failures(self) -> None:
+        """Retract every failure fact (the geometry changed)."""
         self.kb.store.ox.clear_graph(FAILURES)
 
     # snapshots and files ----------------------------------------------------------
     def snapshot(self) -> Snapshot:
+        """The world and failure graphs as they are now (cheap to keep, exact to restore)."""
         store = self.kb.store
         return Snapshot(tuple(store.quads(None, None, None, DEFAULT)) + tuple(store.quads(None, None, None, FAILURES)))
 
     def restore(self, snap: Snapshot) -> None:
+        """Put the world and failure graphs back to ``snap`` exactly."""
         ox_store = self.kb.store.ox
         ox_store.clear_graph(DEFAULT)
         ox_store.clear_graph(FAILURES)
@@ -307,33 +359,87 @@ class World:
         return sorted({ox.Triple(q.subject, q.predicate, q.object) for q in quads}, key=str)
 
     def save(self, path: str | Path) -> Path:
-        """Write the world as Turtle atomically: a temp file in the same folder, then rename."""
+        """Write the world as Turtle atomically: a temp file in the same folder, then rename.
+
+        If anything fails, the temp file is removed and an existing file at
+        ``path`` is left exactly as it was.
+
+        :raises WorldError: naming the file when it cannot be written.
+        """
         target = Path(path)
         data = ox.serialize(self.triples(), format=ox.RdfFormat.TURTLE,
                             prefixes={k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")})
         header = b"# pragmata world graph (failure facts are described by pc:Failure nodes)\n"
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or Path("."))
+        folder = target.parent if str(target.parent) else Path(".")
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+        except OSError as e:
+            raise WorldError(f"cannot write the world to {where(target)}: {e.strerror or e}") from None
         try:
             with os.fdopen(fd, "wb") as f:
                 f.write(header + (data or b""))
                 f.flush()
                 os.fsync(f.fileno())
+            os.chmod(tmp, _file_mode(target))
             os.replace(tmp, target)
+        except OSError as e:
+            Path(tmp).unlink(missing_ok=True)
+            raise WorldError(f"cannot write the world to {where(target)} (nothing was changed): "
+                             f"{e.strerror or e}") from None
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
         return target
 
+    def load(self, path: str | Path) -> None:
+        """Add the world saved in a Turtle file by :meth:`save`.
+
+        :raises WorldError: naming the file (and line) if it cannot be read or parsed,
+            or names an unknown class.
+        """
+        p = Path(path)
+        try:
+            data = p.read_bytes()
+        except OSError as e:
+            raise WorldError(f"cannot read world file {where(p)}: {e.strerror or e}") from None
+        try:
+            triples = [ox.Triple(q.subject, q.predicate, q.object) for q in ox.parse(data, format=ox.RdfFormat.TURTLE)]
+        except SyntaxError as e:
+            raise WorldError(f"{where(p, e.lineno if isinstance(e.lineno, int) else None)}: "
+                             f"world file does not parse: {e.msg}") from None
+        snap = self.snapshot()
+        self.load_triples(triples)
+        try:
+            self.check()
+        except WorldError as e:
+            self.restore(snap)
+            raise WorldError(f"{where(p)}: {e}") from None
+
     def load_triples(self, triples: Iterable[ox.Triple]) -> None:
         """Add saved world triples; failure facts and their nodes go back to the failure graph."""
         triples = list(triples)
-        failure_nodes = {t.subject for t in triples if t.predicate == TYPE and t.object.value == CORE + "Failure"}
+        failure_nodes = {t.subject for t in triples if t.predicate == TYPE and _text(t.object) == CORE + "Failure"}
         fail_facts = set()
         for t in triples:
             if t.subject in failure_nodes and t.predicate.value == CORE + "fact":
-                pred, *args = t.object.value.strip("()").split()
+                pred, *args = _text(t.object).strip("()").split()
                 obj = TRUE if len(args) == 1 else inst(args[1])
                 fail_facts.add(ox.Triple(inst(args[0]), ox.NamedNode(OBJ + pred), obj))
         quads = [ox.Quad(t.subject, t.predicate, t.object,
                          FAILURES if (t.subject in failure_nodes or t in fail_facts) else DEFAULT) for t in triples]
         self.kb.store.add(quads)
+
+
+def _file_mode(target: Path) -> int:
+    """The mode a saved file gets: the existing file's, else ``0o666`` less the umask."""
+    try:
+        return target.stat().st_mode & 0o7777
+    except OSError:
+        pass
+    try:  # Linux shows the umask without changing it (os.umask would, racing other threads)
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0o644

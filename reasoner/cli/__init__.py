@@ -36,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.exit(code)
         return code
     except PragmataError as e:
-        console_err.print(f"[bold red]error:[/] {e}", highlight=False, markup=True, soft_wrap=True)
+        console_err.print(f"error: {e}", highlight=False, markup=False, soft_wrap=True)
         if argv is None:
             sys.exit(1)
         return 1

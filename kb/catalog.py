@@ -1,0 +1,127 @@
+"""Reading what the ontology declares beyond classes: action templates, predicates, robots.
+
+:class:`~kb.knowledge.KnowledgeBase` exposes these as methods; the functions
+here do the SPARQL and the validation (an unknown owner class, a malformed
+manipulator) with the file and line of the offending statement.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .errors import OntologyError
+from .locate import statement_line, subject_line
+from .namespaces import OBJ
+from .ontology import closest, graph_file
+from .props import ValueError_, scalar
+from .records import ManipulatorInfo, PredicateRecord, RobotInfo, TemplateRecord, TemplateUse
+
+if TYPE_CHECKING:
+    from .knowledge import KnowledgeBase
+
+__all__ = ["read_predicates", "read_robot", "read_templates", "templates_for"]
+
+_TEMPLATES = """
+SELECT ?t ?owner ?action ?body ?header ?g WHERE {
+  GRAPH ?g { ?t a pc:ActionTemplate ; pc:templateOf ?owner ; pc:header ?header . }
+  OPTIONAL { ?t pc:action ?action } OPTIONAL { ?t pc:body ?body }
+} ORDER BY ?t
+"""
+
+_PREDICATES = """
+SELECT ?prop ?sig ?g (GROUP_CONCAT(STR(?f); separator=" ") AS ?forbids) WHERE {
+  GRAPH ?g { ?prop pc:predicate ?sig }
+  OPTIONAL { ?prop pc:forbids ?f }
+} GROUP BY ?prop ?sig ?g ORDER BY ?prop
+"""
+
+
+def _local(iri: str) -> str:
+    return iri[len(OBJ):] if iri.startswith(OBJ) else iri
+
+
+def read_templates(kb: "KnowledgeBase") -> list[TemplateRecord]:
+    """Every ``pc:ActionTemplate`` with its owner, action name, body name and header text.
+
+    :raises OntologyError: if a template belongs to a class the ontology lacks.
+    """
+    out = []
+    for t, owner, action, body, header, g in kb.store.query(_TEMPLATES).rows:
+        file = graph_file(g)
+        name = _local(t.value)
+        subj = f"p:{name}"
+        line = statement_line(file, subj, "pc:header") if file else None
+        owner_name = _local(owner.value)
+        if owner_name not in kb.classes:
+            raise OntologyError(f"template {name} belongs to unknown class {owner_name!r}"
+                                f"{closest(owner_name, kb.classes)}",
+                                path=file, line=statement_line(file, subj, "pc:templateOf") if file else None)
+        out.append(TemplateRecord(
+            name=name, owner=owner_name,
+            action=action.value if action is not None else name.rsplit(".", 1)[-1],
+            body=body.value if body is not None else "",
+            header=header.value, file=file, line=line, header_line=line,
+        ))
+    return out
+
+
+def templates_for(kb: "KnowledgeBase", cls: str) -> list[TemplateUse]:
+    """The templates a class has, inherits, and those its own or nearer ones override.
+
+    For each action name the template of the most specific class in the
+    ancestor chain wins; the others with that name are ``overridden``.
+    Ordered by action name, the winner first.
+    """
+    chain = kb.ancestors(cls)
+    mine = [t for t in kb.templates() if t.owner in chain]
+    by_action: dict[str, list[TemplateRecord]] = {}
+    for t in sorted(mine, key=lambda t: (chain.index(t.owner), t.name)):
+        by_action.setdefault(t.action, []).append(t)
+    out: list[TemplateUse] = []
+    for action in sorted(by_action):
+        winner, *hidden = by_action[action]
+        status = "own" if winner.owner == cls else "inherited"
+        out.append(TemplateUse(winner, status, overrides=tuple(h.name for h in hidden)))
+        out.extend(TemplateUse(h, "overridden", overridden_by=winner.name) for h in hidden)
+    return out
+
+
+def read_predicates(kb: "KnowledgeBase") -> list[PredicateRecord]:
+    """Every OWL property marked with a ``pc:predicate`` signature."""
+    out = []
+    for prop, sig, g, forbids in kb.store.query(_PREDICATES).rows:
+        file = graph_file(g)
+        name = _local(prop.value)
+        fb = tuple(_local(f) for f in (forbids.value.split() if forbids is not None else []))
+        out.append(PredicateRecord(name, sig.value, fb, file,
+                                   statement_line(file, f"p:{name}", "pc:predicate") if file else None))
+    return out
+
+
+def read_robot(kb: "KnowledgeBase", name: str) -> RobotInfo:
+    """A robot class's description: manipulators in rank order, operations, URDF/SRDF.
+
+    :raises OntologyError: for an unknown robot or a malformed ``pc:manipulator``.
+    """
+    robots = kb.robots()
+    if name not in robots:
+        raise OntologyError(f"unknown robot {name!r}{closest(name, robots)}; "
+                            f"known robots: {', '.join(robots) or 'none'}")
+    manips = []
+    for node in kb.get_prop(name, "manipulator"):
+        f = kb.fields(node)
+        try:
+            cls_node = f["class"][0]
+            cls = _local(cls_node.value)
+            manips.append((scalar(f, "rank", int, 0), ManipulatorInfo(
+                scalar(f, "name", str), cls, scalar(f, "tcp", str, ""), str(kb.get_prop(cls, "hand")))))
+        except (KeyError, ValueError_, AttributeError, OntologyError) as e:
+            info = kb.classes[name]
+            line = subject_line(info.file, f"p:{name}") if info.file else None
+            detail = e.message if isinstance(e, OntologyError) else str(e)
+            raise OntologyError(f"robot {name}: malformed pc:manipulator ({detail})",
+                                path=info.file, line=statement_line(info.file, f"p:{name}", "pc:manipulator")
+                                if info.file else line) from None
+    return RobotInfo(name, str(kb.get_prop(name, "urdf")), str(kb.get_prop(name, "srdf", default="")),
+                     tuple(m for _, m in sorted(manips, key=lambda x: x[0])),
+                     tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[]))))

@@ -1,0 +1,167 @@
+"""The bridge to owlready2: OWL classes as Python classes, and the HermiT reasoner.
+
+owlready2 cannot read Turtle, so the store's graphs are handed over as
+N-Triples (without ``owl:imports``, which owlready2 would try to download, and
+without the ``owl:Ontology`` headers, so the result does not depend on file
+order). :func:`owl_world` returns the object namespace of a fresh owlready2
+world: ``onto._squeeze_bottle`` is a Python class and ``issubclass`` works.
+:func:`check_owl` runs HermiT (Java) and reports consistency, unsatisfiable
+classes, inferred subclass relations and class memberships.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import owlready2
+import pyoxigraph as ox
+
+from .errors import ReasonerError
+from .namespaces import OBJ, OWL, RDF, WORLD
+
+if TYPE_CHECKING:
+    from .knowledge import KnowledgeBase
+
+__all__ = ["JAVA_HINT", "OwlReport", "check_owl", "java_available", "owl_world", "to_ntriples"]
+
+#: how to get Java where it is missing (Debian/Ubuntu)
+JAVA_HINT = "install it with: apt-get install -y default-jre-headless"
+KB_ONTOLOGY = "https://w3id.org/pragmata/kb#"
+_IMPORTS = ox.NamedNode(OWL + "imports")
+_TYPE = ox.NamedNode(RDF + "type")
+_ONTOLOGY = ox.NamedNode(OWL + "Ontology")
+
+
+def to_ntriples(kb: "KnowledgeBase", *, include_world: bool = True) -> bytes:
+    """The ontology graphs (and the world and failure graphs) as one N-Triples document."""
+    quads = kb.store.ox.quads_for_pattern(None, None, None, None)
+    headers = {q.subject for q in kb.store.quads(None, _TYPE, _ONTOLOGY)}
+    triples = [ox.Triple(q.subject, q.predicate, q.object) for q in quads
+               if q.predicate != _IMPORTS and q.subject not in headers
+               and (include_world or isinstance(q.graph_name, ox.NamedNode) and
+                    q.graph_name.value.startswith("https://w3id.org/pragmata/graph/"))]
+    return ox.serialize(triples, format=ox.RdfFormat.N_TRIPLES) or b""
+
+
+def owl_world(kb: "KnowledgeBase", *, include_world: bool = True) -> Any:
+    """The object namespace ``p:`` of a new owlready2 world holding the knowledge base.
+
+    ``ns = owl_world(kb)``: ``ns._squeeze_bottle`` and ``ns["_object.pick"]``
+    are owlready2 entities (classes are Python classes), ``ns.world`` the
+    :class:`owlready2.World`, ``ns.ontology`` the loaded ontology, and
+    ``ns.world.get_namespace(kb.namespaces.WORLD)`` the instances.
+
+    :param include_world: also hand over the world and failure graphs (instances, facts).
+    """
+    world = owlready2.World()
+    onto = world.get_ontology(KB_ONTOLOGY)
+    onto.load(fileobj=io.BytesIO(to_ntriples(kb, include_world=include_world)), format="ntriples")
+    return onto.get_namespace(OBJ)
+
+
+def java_available() -> bool:
+    """Whether the Java that owlready2 runs HermiT with can be found."""
+    return shutil.which(owlready2.JAVA_EXE) is not None
+
+
+@dataclass(frozen=True)
+class OwlReport:
+    """What HermiT said about the knowledge base (see :func:`check_owl`)."""
+
+    consistent: bool
+    classes: int
+    individuals: int
+    unsatisfiable: tuple[str, ...] = ()
+    inferred_subclasses: tuple[tuple[str, str], ...] = ()  # (class, new superclass)
+    inferred_types: tuple[tuple[str, str], ...] = ()  # (instance, new class)
+    memberships: tuple[tuple[str, tuple[str, ...]], ...] = ()  # instance -> every class it belongs to
+    explanation: str = ""
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        """Consistent and without unsatisfiable classes."""
+        return self.consistent and not self.unsatisfiable
+
+
+def _name(entity: Any) -> str:
+    iri = entity.iri
+    for ns in (OBJ, WORLD):
+        if iri.startswith(ns):
+            return iri[len(ns):]
+    return iri
+
+
+def _ours(entity: Any, ns: str = OBJ) -> bool:
+    return isinstance(getattr(entity, "iri", None), str) and entity.iri.startswith(ns)
+
+
+def _hermit(ns: Any) -> bool:
+    """Run HermiT on the namespace's world; ``False`` if the world is inconsistent."""
+    try:
+        owlready2.sync_reasoner_hermit(ns.world, infer_property_values=False, debug=0)
+    except owlready2.OwlReadyInconsistentOntologyError:
+        return False
+    except owlready2.OwlReadyJavaError as e:
+        raise ReasonerError(f"HermiT failed: {str(e).strip()[:2000]}") from None
+    except FileNotFoundError:
+        raise ReasonerError(f"Java ({owlready2.JAVA_EXE!r}) is needed to run HermiT but was not found; "
+                            f"{JAVA_HINT}") from None
+    return True
+
+
+def check_owl(kb: "KnowledgeBase", *, include_world: bool = True) -> OwlReport:
+    """Classify the knowledge base with HermiT (through owlready2).
+
+    Inconsistency and unsatisfiable classes are results, not exceptions.
+    When the world makes an otherwise consistent ontology inconsistent, the
+    report says so and names the instances of unsatisfiable classes.
+
+    :raises ReasonerError: when Java is missing (with how to install it) or HermiT fails.
+    """
+    if not java_available():
+        raise ReasonerError(f"Java ({owlready2.JAVA_EXE!r}) is needed to run HermiT but was not found; {JAVA_HINT}")
+    t0 = time.perf_counter()
+    ns = owl_world(kb, include_world=include_world)
+    world = ns.world
+    try:
+        classes = [c for c in world.classes() if _ours(c)]
+        found = [world[WORLD + name] for name in kb.world.instances()] if include_world else []
+        individuals = [i for i in found if i is not None]
+        parents_before = {c: {p for p in c.is_a if _ours(p)} for c in classes}
+        types_before = {i: {t for t in i.is_a if _ours(t)} for i in individuals}
+        if not _hermit(ns):
+            explanation = _explain(kb) if include_world else "the ontology itself is inconsistent"
+            return OwlReport(False, len(classes), len(individuals), explanation=explanation,
+                             seconds=time.perf_counter() - t0)
+        unsat = sorted(_name(c) for c in world.inconsistent_classes() if _ours(c))
+        new_parents = sorted((_name(c), _name(p)) for c in classes for p in c.is_a
+                             if _ours(p) and p not in parents_before[c])
+        new_types = sorted((_name(i), _name(t)) for i in individuals for t in i.is_a
+                           if _ours(t) and t not in types_before[i])
+        members = tuple(sorted((_name(i), tuple(sorted(_name(c) for c in i.INDIRECT_is_a if _ours(c))))
+                               for i in individuals))
+        return OwlReport(True, len(classes), len(individuals), tuple(unsat), tuple(new_parents), tuple(new_types),
+                         members, seconds=time.perf_counter() - t0)
+    finally:
+        world.close()
+
+
+def _explain(kb: "KnowledgeBase") -> str:
+    """Why the ontology + world is inconsistent: the ontology alone, or instances of unsatisfiable classes."""
+    ns = owl_world(kb, include_world=False)
+    try:
+        if not _hermit(ns):
+            return "the ontology itself is inconsistent (without the world)"
+        unsat = {_name(c) for c in ns.world.inconsistent_classes() if _ours(c)}
+    finally:
+        ns.world.close()
+    bad = [f"{i} (a {kb.world.class_of(i)})" for i in kb.world.instances()
+           if unsat & set(kb.ancestors(kb.world.class_of(i)))]
+    if bad:
+        return f"instances of unsatisfiable classes: {', '.join(bad)}"
+    return "the ontology alone is consistent; the world's instances or facts contradict it"

@@ -1,0 +1,264 @@
+"""CLI commands of the knowledge base: ``query``, ``classes``, ``show``, ``check``.
+
+Each is a thin layer over :mod:`kb`: it loads the knowledge base (packaged
+ontology, ``PRAGMATA_ONTOLOGY_PATH``, ``--ontology DIR``), optionally a scene's
+world, calls one library function and prints the answer.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Annotated, Callable, Optional
+
+import typer
+
+from kb import KnowledgeBase, QueryResult
+from kb.describe import Description, describe, pose_text
+from kb.errors import QueryError, where
+from kb.owl import check_owl
+from kb.store import is_update, term_text
+
+from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
+
+
+def _cells(res: QueryResult) -> list[list[str]]:
+    return [["" if t is None else str(term_text(t)) for t in row] for row in res.rows]
+
+
+def _select_table(res: QueryResult) -> str:
+    n = len(res.rows)
+    return table_text(res.variables, _cells(res)) + f"\n({n} row{'s' if n != 1 else ''})"
+
+
+def _select_json(res: QueryResult) -> str:
+    return json.dumps([dict(zip(res.variables, row)) for row in _cells(res)], indent=2)
+
+
+def _select_csv(res: QueryResult) -> str:
+    return csv_text(res.variables, _cells(res))
+
+
+def _triple_cells(res: QueryResult) -> list[list[str]]:
+    return [[str(term_text(t)) for t in triple] for triple in res.triples]
+
+
+#: output format -> (SELECT renderer, CONSTRUCT renderer); ASK prints true/false in every format
+FORMATS: dict[str, tuple[Callable[[QueryResult], str], Callable[[QueryResult], str]]] = {
+    "table": (_select_table, lambda r: r.turtle().rstrip("\n")),
+    "json": (_select_json, lambda r: json.dumps([dict(zip(("s", "p", "o"), t)) for t in _triple_cells(r)], indent=2)),
+    "csv": (_select_csv, lambda r: csv_text(("s", "p", "o"), _triple_cells(r))),
+}
+Format = Enum("Format", {k: k for k in FORMATS}, type=str)  # type: ignore[misc]
+
+
+def _read_query(text: str | None, file: Path | None) -> str:
+    if text is not None and file is not None:
+        raise fail("give the query either as an argument or with -f FILE, not both", 2)
+    if file is not None:
+        try:
+            return file.read_text(encoding="utf-8")
+        except OSError as e:
+            raise fail(f"{where(file)}: cannot read query file: {e.strerror}", 2) from None
+    if text == "-" or (text is None and not sys.stdin.isatty()):
+        data = sys.stdin.read()
+        if data.strip():
+            return data
+    if text is None or not text.strip():
+        raise fail("no query: give SPARQL text, -f FILE, or '-' to read standard input", 2)
+    return text
+
+
+@app.command("query")
+def query_cmd(
+    text: Annotated[Optional[str], typer.Argument(help="SPARQL SELECT/ASK/CONSTRUCT or UPDATE text "
+                                                  "('-' reads standard input).", show_default=False)] = None,
+    file: Annotated[Optional[Path], typer.Option("--file", "-f", help="Read the query from this file.",
+                                                 show_default=False)] = None,
+    fmt: Annotated[Format, typer.Option("--format", help="Output format of SELECT and CONSTRUCT results.")]
+    = Format.table,  # type: ignore[attr-defined]
+    update: Annotated[bool, typer.Option("--update", "-u", help="Run as SPARQL UPDATE (detected from the "
+                                         "first keyword otherwise).")] = False,
+    save: Annotated[Optional[Path], typer.Option("--save", help="After an UPDATE, write the world to this "
+                                                 "Turtle file (atomically).", show_default=False)] = None,
+    scene: SceneOpt = None,
+    ontology: OntologyOpt = None,
+) -> None:
+    """Run SPARQL over ontology + world; prefixes pc: p: w: rdf: rdfs: owl: xsd: are bound.
+
+    Example: pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
+    """
+    sparql = _read_query(text, file)
+    with handle_errors():
+        kb = open_kb(ontology, scene)
+        if update or is_update(sparql):
+            before = len(kb.store)
+            kb.update(sparql)
+            typer.echo(f"update done: {before} -> {len(kb.store)} triples")
+            if save is not None:
+                typer.echo(f"world saved to {where(kb.world.save(save))}")
+            return
+        if save is not None:
+            raise QueryError("--save writes the world after an UPDATE; this is a query")
+        res = kb.query(sparql)
+    select, construct = FORMATS[fmt.value]
+    if res.kind == "ask":
+        typer.echo("true" if res.boolean else "false")
+    elif res.kind == "select":
+        typer.echo(select(res))
+    else:
+        typer.echo(construct(res))
+
+
+def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> list[str]:
+    lines: list[str] = []
+    shown: set[str] = set()
+
+    def label(c: str) -> str:
+        info = kb.classes[c]
+        text = f"{c} * (abstract)" if info.abstract else c
+        if instances and instances.get(c):
+            text += f"  [{', '.join(instances[c])}]"
+        return text
+
+    def walk(c: str, prefix: str, last: bool, top: bool) -> None:
+        branch = "" if top else ("└── " if last else "├── ")
+        again = c in shown and kb.children(c)
+        lines.append(prefix + branch + label(c) + ("  (see above)" if again else ""))
+        if again:
+            return
+        shown.add(c)
+        kids = kb.children(c)
+        inner = prefix + ("" if top else ("    " if last else "│   "))
+        for i, k in enumerate(kids):
+            walk(k, inner, i == len(kids) - 1, False)
+
+    for root in kb.roots():
+        walk(root, "", True, True)
+    return lines
+
+
+@app.command("classes")
+def classes_cmd(scene: SceneOpt = None, ontology: OntologyOpt = None) -> None:
+    """Print the functional object class tree from its roots; abstract classes are starred."""
+    with handle_errors():
+        kb = open_kb(ontology, scene)
+        by_class: dict[str, list[str]] | None = None
+        if scene is not None:
+            by_class = {}
+            for name in kb.world.instances():
+                by_class.setdefault(kb.world.class_of(name), []).append(name)
+        lines = _tree_lines(kb, by_class)
+    n_abs = sum(1 for c in kb.classes.values() if c.abstract)
+    typer.echo("\n".join(lines))
+    typer.echo(f"\n{len(kb.classes)} classes, {n_abs} abstract (* = abstract functional object class)")
+
+
+def _show_lines(d: Description) -> list[str]:
+    out: list[str] = []
+    if d.kind == "instance":
+        out.append(f"{d.name}: instance of {d.cls}")
+        st = d.instance
+        assert st is not None
+        out.append(f"  pose:        {pose_text(st.pose) if st.pose is not None else '(none)'}")
+        out.append(f"  probability: {st.probability:g}")
+        if st.joint_values:
+            out.append("  joints:      " + ", ".join(f"{k}={v:g}" for k, v in st.joint_values))
+        out.append("  facts:       " + (", ".join(f"({' '.join(f)})" for f in st.facts) or "(none)"))
+    else:
+        out.append(f"{d.name}: class{' (abstract)' if d.abstract else ''}, defined at {d.defined_at}")
+    if d.comment:
+        out.append(f"  {d.comment}")
+    out.append("class chain: " + " -> ".join(d.chain))
+    if d.kind == "class" and d.subclasses:
+        out.append("subclasses:  " + ", ".join(d.subclasses))
+    out.append("properties:")
+    if d.props:
+        rows = []
+        for p in d.props:
+            for i, text in enumerate(p.texts):
+                rows.append([p.name, text, str(p.source)] if i == 0 else ["", text, ""])
+        out += ["  " + line for line in table_text(["property", "value", "from"], rows).splitlines()]
+    else:
+        out.append("  (none)")
+    out.append("grasp sets:")
+    for gs in d.grasp_sets:
+        n = len(gs.grasps)
+        out.append(f"  {gs.hand} ({n} grasp{'s' if n != 1 else ''}, from {gs.source}): {', '.join(gs.names)}")
+    if not d.grasp_sets:
+        out.append("  (none)")
+    out.append("task frames:")
+    for frame, src in d.task_frames:
+        link = f" on {frame.link}" if frame.link != "base" else ""
+        out.append(f"  {frame.name:<8} at {pose_text(frame.pose)}{link}   from {src}")
+    if not d.task_frames:
+        out.append("  (none)")
+    out.append("templates:")
+    for use in d.templates:
+        t = use.template
+        if use.status == "own":
+            how = "own"
+        elif use.status == "inherited":
+            how = f"inherited from {t.owner}"
+        else:
+            how = f"overridden by {use.overridden_by}"
+        if use.overrides:
+            how += f", overrides {', '.join(use.overrides)}"
+        out.append(f"  {t.name:<24} {how:<34} {where(t.file, t.line)}")
+    if not d.templates:
+        out.append("  (none)")
+    return out
+
+
+@app.command("show")
+def show_cmd(
+    name: Annotated[str, typer.Argument(help="A class (small_bottle, _container) or, with --scene, an instance.",
+                                        show_default=False)],
+    scene: SceneOpt = None,
+    ontology: OntologyOpt = None,
+) -> None:
+    """Show a class or instance with its effective properties and where each came from.
+
+    Also: the class chain, grasp sets by hand, task frames, and the templates
+    it has, inherits or overrides.
+    """
+    with handle_errors():
+        kb = open_kb(ontology, scene)
+        lines = _show_lines(describe(kb, name))
+    typer.echo("\n".join(lines))
+
+
+@app.command("check")
+def check_cmd(
+    scene: SceneOpt = None,
+    ontology: OntologyOpt = None,
+) -> None:
+    """Run the OWL reasoner HermiT (through owlready2; needs Java) over ontology + world.
+
+    Exits 1 when the knowledge base is inconsistent or a class is unsatisfiable.
+    """
+    with handle_errors():
+        kb = open_kb(ontology, scene)
+        report = check_owl(kb)
+    counts = f"{report.classes} classes, {report.individuals} instances, {report.seconds:.1f} s"
+    if not report.consistent:
+        typer.echo(f"HermiT: INCONSISTENT ({counts})")
+        if report.explanation:
+            typer.echo(f"  {report.explanation}")
+        raise typer.Exit(1)
+    typer.echo(f"HermiT: consistent ({counts})")
+    typer.echo("unsatisfiable classes: " + (", ".join(report.unsatisfiable) or "none"))
+    typer.echo("inferred subclass relations: " + ("none" if not report.inferred_subclasses else ""))
+    for sub, sup in report.inferred_subclasses:
+        typer.echo(f"  {sub} subClassOf {sup}")
+    typer.echo("inferred class memberships: " + ("none" if not report.inferred_types else ""))
+    for inst, cls in report.inferred_types:
+        typer.echo(f"  {inst} a {cls}")
+    if report.memberships:
+        typer.echo("class memberships (entailed):")
+        rows = [[inst, ", ".join(classes)] for inst, classes in report.memberships]
+        typer.echo("\n".join("  " + line for line in table_text(["instance", "classes"], rows).splitlines()))
+    if report.unsatisfiable:
+        raise typer.Exit(1)
