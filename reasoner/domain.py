@@ -7,7 +7,9 @@
   is left out (and the reason kept, for "no plan" messages). A subclass's
   template of the same action name overrides its ancestor's for the instances
   of that subclass: the ancestor's action then carries a static guard
-  ``(<template>-applies ?self)`` listing the instances it still governs.
+  ``(<template>-applies ?self)`` listing the instances it still governs. An
+  instance whose own template is left out (too few manipulators) is not handed
+  to the ancestor's template.
 * **Failure guards**: a predicate declared with ``pc:forbids Q`` (``unreachable``
   forbids ``bound``) adds ``(not (P ?x ?y))`` to every action that needs or makes
   ``(Q ?x ?y)`` — only while the world holds some ``P`` fact.
@@ -16,18 +18,24 @@
   (failure facts included), one object per manipulator, and the user's goal.
 
 With ``prune=True`` only goal-relevant objects are kept (:mod:`reasoner.relevance`).
+:attr:`Task.hopeless` lists goal literals no action can change (a cheap, sound
+"no plan"). The goal is parsed against the objects it mentions only, so a big
+world costs nothing there; an unknown name gets the closest known one.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
 from kb import KnowledgeBase
 from kb.errors import DomainError
+from kb.ontology import closest
 
-from .pddl import Action, And, Atom, Domain, Not, Predicate, Problem, Type, TypeHierarchy, parse_goal
-from .relevance import relevant_objects
+from .pddl import (Action, And, Atom, Domain, DomainTextError, Not, Predicate, Problem, Type, TypeHierarchy,
+                   parse_goal)
+from .relevance import Fact, relevant_objects
 from .templates import Template, load_templates, ontology_predicates, ontology_types
 
 MANIPULATOR = "_manipulator"
@@ -44,6 +52,8 @@ class Task:
     excluded: tuple[tuple[str, str], ...] = ()  # (template, why it is not in the domain)
     pruned: bool = False
     stats: dict[str, Any] = field(default_factory=dict)
+    #: goal literals no action of the (unpruned) domain can change and init does not satisfy
+    hopeless: tuple[Atom, ...] = ()
 
 
 def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
@@ -51,10 +61,43 @@ def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
     return {name: world.class_of(name) for name in world.instances()}
 
 
+def _parse_goal(goal: str, classes: dict[str, str], preds: tuple[Predicate, ...],
+                types: tuple[Type, ...]) -> And:
+    """Parse the goal against the objects it mentions; unknown names get a did-you-mean hint."""
+    mentioned = set(re.findall(r"[^\s()]+", goal))
+    objects = sorted((o, c) for o, c in classes.items() if o in mentioned)
+    try:
+        return parse_goal(goal, objects=objects, predicates=preds, types=types)
+    except DomainTextError as e:
+        pools = {"object": classes, "predicate": [p.name for p in preds]}
+
+        def hint(m: re.Match[str]) -> str:
+            return m.group(0) + closest(m.group(2), pools[m.group(1)])
+
+        detail = re.sub(r"undeclared (object|predicate) '([^']+)'", hint, e.detail)
+        if detail == e.detail:
+            raise
+        raise DomainTextError(str(e).replace(e.detail, detail, 1), text_line=e.text_line,
+                              text_column=e.text_column, detail=detail) from None
+
+
+def _hopeless(goal: And, actions: list[Action], init: set[Fact]) -> tuple[Atom, ...]:
+    """Goal literals no action can change: a positive one false in init whose predicate no action adds,
+    a negated one true in init whose predicate no action deletes. Any of them means: no plan."""
+    adds = {a.pred for act in actions for a in act.add_effects}
+    dels = {a.pred for act in actions for a in act.del_effects}
+    out = [a for a in goal.positive if (a.pred, a.args) not in init and a.pred not in adds]
+    out += [a for a in goal.negative if (a.pred, a.args) in init and a.pred not in dels]
+    return tuple(out)
+
+
 def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name: str = "pragmata") -> Task:
     """Build the domain and problem for reaching ``goal`` (PDDL text) from the current world.
 
     Without a goal the task holds the whole world (no pruning) and an empty goal.
+
+    :raises DomainTextError: for a goal that does not parse or names an unknown object or predicate
+        (with its position in the goal text and the closest known name)
     """
     classes = _world_classes(kb)
     all_types = ontology_types(kb)
@@ -63,21 +106,18 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     if goal is None or not goal.strip():
         goal_formula, prune = And(), False
     else:
-        goal_formula = parse_goal(goal, objects=sorted(classes.items()), predicates=all_preds, types=all_types)
-    manipulators = sorted(o for o, c in classes.items() if kb.is_subclass(c, MANIPULATOR))
-    robot = kb.world.robot() or "the robot"
-
+        goal_formula = _parse_goal(goal, classes, all_preds, all_types)
     present: set[str] = set()
     for c in set(classes.values()):
         present.update(kb.ancestors(c))
+    manipulators = sorted(o for o, c in classes.items() if MANIPULATOR in kb.ancestors(c))
+    robot = kb.world.robot() or "the robot"
 
-    def has_instance(t: str) -> bool:
-        return t in present
-
+    templates = load_templates(kb)
     chosen: list[Template] = []
     excluded: list[tuple[str, str]] = []
-    for t in load_templates(kb):
-        missing = [typ for _, typ in t.action.params if not has_instance(typ)]
+    for t in templates:
+        missing = [typ for _, typ in t.action.params if typ not in present]
         if missing:
             excluded.append((t.name, f"no {missing[0]} in the world"))
             continue
@@ -88,11 +128,12 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
             continue
         chosen.append(t)
 
-    actions, extra_preds, extra_init = _overrides(kb, chosen, classes, excluded)
+    actions, extra_preds, extra_init = _overrides(kb, templates, chosen, present, classes, excluded)
     facts = kb.world.facts()
     actions = _failure_guards(kb, actions, facts, pred_map)
 
-    init = {Atom(f[0], tuple(f[1:])) for f in facts} | extra_init
+    init: set[Fact] = {(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init}
+    hopeless = _hopeless(goal_formula, actions, init)
     objects = dict(classes)
     stats: dict[str, Any] = {"objects_total": len(objects), "facts_total": len(init)}
     if prune:
@@ -110,8 +151,8 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     used |= {a.pred for a in goal_formula.atoms()}
     preds = [pred_map[p] for p in sorted(used) if p in pred_map] + [p for p in extra_preds if p.name in used]
     keep_preds = {p.name for p in preds}
-    init = {a for a in init if a.pred in keep_preds and all(x in objects for x in a.args)}
-    stats.update(objects_kept=len(objects), facts_kept=len(init), actions=len(actions))
+    kept = {Atom(p, args) for p, args in init if p in keep_preds and all(x in objects for x in args)}
+    stats.update(objects_kept=len(objects), facts_kept=len(kept), actions=len(actions))
 
     needed: set[str] = set()
     for c in set(objects.values()):
@@ -121,34 +162,41 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
             needed.update(kb.ancestors(typ))
     type_objs = tuple(Type(t, kb.classes[t].parents[0] if kb.classes[t].parents else None) for t in sorted(needed))
     domain = Domain(name, type_objs, tuple(preds), tuple(actions))
-    problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(init), goal_formula)
+    problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(kept), goal_formula)
     by_name = {t.name: t for t in chosen}
     return Task(domain, problem, {a.name: by_name[a.name] for a in actions}, goal or "", tuple(excluded), prune,
-                stats)
+                stats, hopeless)
 
 
-def _overrides(kb: KnowledgeBase, chosen: list[Template], classes: dict[str, str],
-               excluded: list[tuple[str, str]]) -> tuple[list[Action], list[Predicate], set[Atom]]:
-    """Apply overriding: a subclass's template of the same action name wins for its instances."""
+def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Template], present: set[str],
+               classes: dict[str, str], excluded: list[tuple[str, str]]
+               ) -> tuple[list[Action], list[Predicate], set[Atom]]:
+    """Apply overriding: a subclass's template of the same action name wins for its instances.
+
+    Which template governs an instance is decided over *all* templates of the
+    ontology, not only the chosen ones: an instance whose own template is not
+    available (a two-handed pick for a one-armed robot) is not handed to its
+    ancestor's template, it simply has no such action.
+    """
     actions: list[Action] = []
     preds: list[Predicate] = []
     init: set[Atom] = set()
     by_action: dict[str, list[Template]] = {}
-    for t in chosen:
-        by_action.setdefault(t.action_name, []).append(t)
+    for t in templates:
+        if t.owner in present:
+            by_action.setdefault(t.action_name, []).append(t)
     for t in chosen:
         rivals = [r for r in by_action[t.action_name] if r is not t and kb.is_subclass(r.owner, t.owner)]
         if not rivals:
             actions.append(t.action)
             continue
-        governed = []
-        for obj, cls in sorted(classes.items()):
-            if not kb.is_subclass(cls, t.owner):
-                continue
-            owners = [r.owner for r in by_action[t.action_name] if kb.is_subclass(cls, r.owner)]
-            most_specific = next(c for c in kb.ancestors(cls) if c in owners)
-            if most_specific == t.owner:
-                governed.append(obj)
+        owners = {r.owner for r in by_action[t.action_name]}
+        governs: dict[str, bool] = {}  # class -> is t the most specific template for it?
+        for cls in set(classes.values()):
+            chain = kb.ancestors(cls)
+            if t.owner in chain:
+                governs[cls] = next(c for c in chain if c in owners) == t.owner
+        governed = sorted(o for o, c in classes.items() if governs.get(c))
         if not governed:
             excluded.append((t.name, f"overridden by {', '.join(r.name for r in rivals)} for every instance"))
             continue

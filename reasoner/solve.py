@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 
@@ -14,8 +15,10 @@ from kb.errors import PlanningError
 
 from .assign import assign_manipulators
 from .domain import Task, build_task
-from .pddl import PlanResult, get_planner, validate_plan
+from .pddl import Action, PlanStatus, get_planner, validate_plan
 from .pddl.text import format_formula
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -47,24 +50,37 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
     """Plan ``goal`` from the current world; "no plan" is an outcome with a message, not an error.
 
     With pruning, a goal that the pruned task cannot reach is planned again on
-    the full task before "no plan" is concluded.
+    the full task before "no plan" is concluded (pruning is incomplete, see
+    :mod:`reasoner.relevance`). A goal literal that no action of the domain can
+    change (:attr:`Task.hopeless`) is "no plan" without asking a planner, and
+    a goal that holds already is the empty plan.
+
+    :raises PlanningError: for an unknown planner, a planner that fails, or an invalid plan
+    :raises DomainTextError: for a goal that does not parse or names what the world lacks
     """
     backend = get_planner(planner)
     t0 = time.perf_counter()
     task = build_task(kb, goal, prune=prune)
     t1 = time.perf_counter()
+    times = {"domain": t1 - t0, "search": 0.0}
+    if task.hopeless:
+        return PlanOutcome(False, (), task, planner, no_plan_message(task, kb), times, prune)
+    if validate_plan(task.domain, task.problem, ())[0]:  # the goal holds already (or is empty)
+        return PlanOutcome(True, (), task, planner, "the goal holds already", times, prune)
     result = backend.solve(task.domain, task.problem)
-    t2 = time.perf_counter()
-    times = {"domain": t1 - t0, "search": t2 - t1}
-    if not result.solved and prune and result.status.value == "unsolvable":
+    times["search"] = time.perf_counter() - t1
+    if not result.solved and prune and result.status is PlanStatus.UNSOLVABLE:
+        log.info("pruned task for %s has no plan; planning on the full task", goal)
+        t2 = time.perf_counter()
         full = build_task(kb, goal, prune=False)
         t3 = time.perf_counter()
         result2 = backend.solve(full.domain, full.problem)
         times["domain"] += t3 - t2
         times["search"] += time.perf_counter() - t3
-        if result2.solved or result2.status.value != "unsolvable":
+        times["fallback"] = time.perf_counter() - t2
+        if result2.solved or result2.status is not PlanStatus.UNSOLVABLE:
             task, result, prune = full, result2, False
-    if result.status.value == "error":
+    if result.status is PlanStatus.ERROR:
         raise PlanningError(f"planner {planner} failed: {result.reason}")
     if not result.solved:
         return PlanOutcome(False, (), task, planner, no_plan_message(task, kb), times, prune)
@@ -76,34 +92,41 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
 
 
 def goal_text(task: Task) -> str:
+    """The goal as the user wrote it: one atom bare, a conjunction as ``(and ...)``."""
     parts = task.problem.goal.parts
     return str(parts[0]) if len(parts) == 1 else format_formula(task.problem.goal)
 
 
 def no_plan_message(task: Task, kb: KnowledgeBase | None = None) -> str:
     """Why no plan exists: the goal, the actions that could reach it, and what kept others out."""
-    goal = goal_text(task)
-    goal_preds = {a.pred for a in task.problem.goal.atoms()}
+    text = goal_text(task)
+    goal = task.problem.goal
+    makes = {a.pred for a in goal.positive}
+    unmakes = {a.pred for a in goal.negative}
+
+    def can_reach(action: Action) -> bool:
+        return bool(makes & {e.pred for e in action.add_effects} or unmakes & {e.pred for e in action.del_effects})
+
     reaches: set[str] = set()
+    failure_preds = {"unreachable"}
     if kb is not None:
         from .templates import load_templates
 
-        reaches = {t.name for t in load_templates(kb) if goal_preds & {e.pred for e in t.action.effect.atoms()}}
-    reaching = [a.name for a in task.domain.actions if goal_preds & {e.pred for e in a.effect.atoms()}]
-    lines = [f"no plan: no sequence of actions reaches the goal {goal} from the current world"]
-    if reaching:
+        reaches = {t.name for t in load_templates(kb) if can_reach(t.action)}
+        failure_preds = {rec.name for rec in kb.predicates() if rec.forbids}
+    reaching = [a.name for a in task.domain.actions if can_reach(a)]
+    lines = [f"no plan: no sequence of actions reaches the goal {text} from the current world"]
+    if task.hopeless and len(goal.parts) > 1:
+        lines.append("  no action in the domain can change " + ", ".join(str(a) for a in task.hopeless))
+    elif task.hopeless or not reaching:
+        lines.append("  no action in the domain reaches it")
+    else:
         lines.append(f"  actions that could make it true: {', '.join(reaching)} — but their preconditions "
                      "cannot all be met")
-    else:
-        lines.append("  no action in the domain reaches it")
     for name, why in sorted(task.excluded, key=lambda e: (e[0] not in reaches, e[0])):
         if kb is None or name in reaches:
             lines.append(f"  {name} could reach it but is not available: {why}")
-    failures = [a for a in task.problem.init if a.pred == "unreachable"]
+    failures = [a for a in task.problem.init if a.pred in failure_preds]
     if failures:
         lines.append("  known failures: " + ", ".join(str(a) for a in sorted(failures, key=str)))
     return "\n".join(lines)
-
-
-def planner_result_text(result: PlanResult) -> str:
-    return "\n".join(" ".join((a, *args)) for a, args in result.steps)

@@ -9,16 +9,37 @@ problem with the file and line of the triple that holds the header.
 
 from __future__ import annotations
 
+import re
+import weakref
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
+from typing import Any, Callable, TypeVar
 
 from kb import KnowledgeBase, TemplateRecord
 from kb.errors import DomainError, TemplateError
+from kb.ontology import closest
 
 from .pddl import Action, HeaderError, Predicate, Type, check_action, parse_action_header, parse_domain
 
 ROOT_TYPE = "object"
+
+__all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "ontology_predicates", "ontology_types",
+           "parse_template"]
+
+_T = TypeVar("_T")
+#: per knowledge base: (generation, {what: value}); dropped with the kb, invalidated when its ontology changes
+_MEMO: "weakref.WeakKeyDictionary[KnowledgeBase, tuple[int, dict[str, Any]]]" = weakref.WeakKeyDictionary()
+
+
+def _memo(kb: KnowledgeBase, what: str, compute: Callable[[], _T]) -> _T:
+    """``compute()`` once per knowledge base and ontology generation."""
+    gen, values = _MEMO.get(kb, (-1, {}))
+    if gen != kb.generation:
+        values = {}
+        _MEMO[kb] = (kb.generation, values)
+    if what not in values:
+        values[what] = compute()
+    return values[what]  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True)
@@ -56,6 +77,10 @@ class LintIssue:
 
 def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
     """Every OWL class of the object namespace as a PDDL type (``child - parent``)."""
+    return _memo(kb, "types", lambda: _types(kb))
+
+
+def _types(kb: KnowledgeBase) -> tuple[Type, ...]:
     out = []
     for name, info in sorted(kb.classes.items()):
         parent = info.parents[0] if info.parents else None
@@ -64,8 +89,8 @@ def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
 
 
 def ontology_predicates(kb: KnowledgeBase) -> tuple[Predicate, ...]:
-    """The declared predicates, each signature parsed by the real PDDL parser."""
-    return _predicates(kb)[0]
+    """The declared predicates, each signature parsed by the real PDDL parser (bad ones left out)."""
+    return _memo(kb, "predicates", lambda: _predicates(kb))[0]
 
 
 def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssue]]:
@@ -80,7 +105,8 @@ def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssu
             dom = parse_domain(text)
         except DomainError as e:
             issues.append(LintIssue(rec.file, rec.line, f"predicate {rec.name}",
-                                    f"signature {rec.signature!r} does not parse: {getattr(e, 'detail', e)}"))
+                                    f"signature {rec.signature!r} does not parse: "
+                                    f"{_explain(getattr(e, 'detail', str(e)), types, ())}"))
             continue
         if len(dom.predicates) != 1 or dom.predicates[0].name != rec.name:
             issues.append(LintIssue(rec.file, rec.line, f"predicate {rec.name}",
@@ -90,14 +116,41 @@ def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssu
     return tuple(preds), issues
 
 
+_UNKNOWN_TYPE = re.compile(r"types \[([^\]]*)\] of term Variable\((\w+)\) are not in available types \{.*?\}")
+_UNDECLARED = re.compile(r"undeclared predicate '([^']+)'")
+
+
+def _explain(detail: str, types: tuple[Type, ...], preds: tuple[Predicate, ...]) -> str:
+    """The parser's words, with unknown names as such and the closest known one."""
+    type_names = [t.name for t in types]
+
+    def unknown_type(m: re.Match[str]) -> str:
+        names = re.findall(r"'([^']+)'", m.group(1))
+        return "; ".join(f"parameter ?{m.group(2)} has unknown type {n!r}{closest(n, type_names)}" for n in names)
+
+    detail = _UNKNOWN_TYPE.sub(unknown_type, detail)
+    return _UNDECLARED.sub(lambda m: m.group(0) + closest(m.group(1), [p.name for p in preds]), detail)
+
+
 def parse_template(rec: TemplateRecord, types: tuple[Type, ...], preds: tuple[Predicate, ...]) -> Template:
-    """Parse one template's header; :class:`TemplateError` located at its file and line."""
+    """Parse one template's header and check it against the ontology's types and predicates.
+
+    :raises TemplateError: at the file and line of the problem: the line within the header for a
+        syntax error, an unknown type or predicate, a wrong arity or an argument of the wrong type;
+        the ``pc:header`` line for a first parameter that is not of the owning class
+    """
     try:
         action = parse_action_header(rec.name, rec.header, types=types, predicates=preds)
     except HeaderError as e:
-        line = rec.line + (e.text_line or 1) - 1 if rec.line and e.text_line else rec.line
-        col = f", column {e.text_column}" if e.text_column else ""
-        raise TemplateError(f"template {rec.name}: header does not parse{col}: {e.detail}",
+        start = rec.header_line or rec.line
+        line = start + e.text_line - 1 if start and e.text_line else start
+        col = f" at column {e.text_column}" if e.text_column else ""
+        try:  # a syntax error, or a header that parses but does not fit the ontology?
+            parse_action_header(rec.name, rec.header, types=types, predicates=preds, check=False)
+            what = "header"
+        except HeaderError:
+            what = "header does not parse"
+        raise TemplateError(f"template {rec.name}: {what}{col}: {_explain(e.detail, types, preds)}",
                             path=rec.file, line=line) from None
     if not action.params:
         raise TemplateError(f"template {rec.name}: header has no parameters", path=rec.file, line=rec.line)
@@ -109,12 +162,14 @@ def parse_template(rec: TemplateRecord, types: tuple[Type, ...], preds: tuple[Pr
 
 
 def load_templates(kb: KnowledgeBase) -> list[Template]:
-    """All templates of the ontology, parsed and with resolvable bodies; the first problem raises."""
-    return list(_load(kb))
+    """All templates of the ontology, parsed and with resolvable bodies; the first problem raises.
+
+    :raises TemplateError: located at the file and line of the offending statement
+    """
+    return list(_memo(kb, "templates", lambda: _load(kb)))
 
 
-@lru_cache(maxsize=8)
-def _cached(kb_id: int, generation: int, kb: KnowledgeBase) -> tuple[Template, ...]:
+def _load(kb: KnowledgeBase) -> tuple[Template, ...]:
     from grounding.bodies import resolve
 
     types = ontology_types(kb)
@@ -125,10 +180,6 @@ def _cached(kb_id: int, generation: int, kb: KnowledgeBase) -> tuple[Template, .
         resolve(rec.body, template=rec.name, path=rec.file, line=_body_line(rec))
         out.append(t)
     return tuple(out)
-
-
-def _load(kb: KnowledgeBase) -> tuple[Template, ...]:
-    return _cached(id(kb), kb.generation, kb)
 
 
 def _body_line(rec: TemplateRecord) -> int | None:
@@ -150,7 +201,7 @@ def lint(kb: KnowledgeBase) -> list[LintIssue]:
             for msg in extra:
                 issues.append(LintIssue(rec.file, rec.line, f"template {rec.name}", msg))
         except TemplateError as e:
-            issues.append(LintIssue(e.path and Path(e.path), e.line, f"template {rec.name}",
+            issues.append(LintIssue(Path(e.path) if e.path else None, e.line, f"template {rec.name}",
                                     e.message.split(": ", 1)[-1] if e.message.startswith("template") else e.message))
         if not rec.body:
             issues.append(LintIssue(rec.file, rec.line, f"template {rec.name}", "has no pc:body"))
