@@ -63,7 +63,7 @@ ARM_LIMITS = (  # LWR-like joint ranges
     (-2.96, 2.96),
     (-2.09, 2.09),
     (-2.96, 2.96),
-    (-2.36, 2.36),
+    (-2.50, 2.50),  # wider than an LWR (±2.09): the fixed torso cannot lean to fold the arm
     (-2.96, 2.96),
     (-2.09, 2.09),
     (-3.05, 3.05),
@@ -174,9 +174,14 @@ def add_arm(robot: RobotSpec, arm: str, parent: str, xyz: tuple[float, float, fl
     links = [
         Link(f"{arm}_link1", 1.0, []),
         Link(f"{arm}_link2", 2.0, [Prim("sphere", radius=0.065)]),
-        Link(f"{arm}_link3", 2.5, [Prim("cylinder", (0, 0, 0.225), radius=0.05, length=0.25)]),
-        Link(f"{arm}_link4", 1.2, [Prim("sphere", radius=0.06)]),
-        Link(f"{arm}_link5", 1.8, [Prim("cylinder", (0, 0, 0.215), radius=0.045, length=0.27)]),
+        Link(f"{arm}_link3", 2.5, [Prim("cylinder", (0, 0, 0.21), radius=0.05, length=0.22)]),
+        # the forearm's shape sits on link4, not link5: joint 5 rolls about the
+        # forearm's axis, so the cylinder occupies the same space either way, and
+        # as link3's child it is exempt from upper-arm contact (joint 4's limit
+        # bounds the fold instead, as on a real arm)
+        Link(f"{arm}_link4", 2.2, [Prim("sphere", radius=0.06),
+                                   Prim("cylinder", (0, 0, 0.215), radius=0.045, length=0.27)]),
+        Link(f"{arm}_link5", 0.8, []),
         Link(f"{arm}_link6", 0.8, [Prim("sphere", radius=0.05)]),
         Link(f"{arm}_link7", 0.4, [Prim("cylinder", (0, 0, 0.06), radius=0.04, length=0.02)]),
     ]
@@ -191,11 +196,10 @@ def add_arm(robot: RobotSpec, arm: str, parent: str, xyz: tuple[float, float, fl
             axis=axes[i], lower=lo, upper=hi, effort=ARM_EFFORT[i], velocity=ARM_VELOCITY[i]))
         prev = f"{arm}_link{i + 1}"
 
-    palm_top = WRIST_TO_PALM + PALM_HEIGHT
     robot.links.append(Link(f"{arm}_palm", 0.6, [Prim("box", (0, 0, PALM_HEIGHT / 2), size=PALM_SIZE)]))
     robot.joints.append(JointSpec(f"{arm}_palm_joint", "fixed", f"{arm}_link7", f"{arm}_palm",
                                   xyz=(0, 0, WRIST_TO_PALM)))
-    fx, fy, fz = FINGER_SIZE
+    _, fy, fz = FINGER_SIZE
     for k, sign in ((1, 1.0), (2, -1.0)):
         robot.links.append(Link(f"{arm}_finger{k}", 0.05,
                                 [Prim("box", (0, sign * fy / 2, fz / 2), size=FINGER_SIZE)]))
@@ -205,7 +209,7 @@ def add_arm(robot: RobotSpec, arm: str, parent: str, xyz: tuple[float, float, fl
             effort=FINGER_EFFORT, velocity=FINGER_VELOCITY))
     robot.links.append(Link(f"{arm}_tcp", 0.0))
     robot.joints.append(JointSpec(f"{arm}_tcp_joint", "fixed", f"{arm}_palm", f"{arm}_tcp",
-                                  xyz=(0, 0, palm_top - WRIST_TO_PALM + FINGER_SIZE[2] - TIP_TO_TCP)))
+                                  xyz=(0, 0, TCP_Z - WRIST_TO_PALM)))
     robot.extra_disabled.append((f"{arm}_finger1", f"{arm}_finger2"))
 
 
@@ -326,9 +330,9 @@ def always_colliding(urdf_path: Path, srdf_text: str, samples: int = 2000, seed:
         q = rng.uniform(limits[:, 0], limits[:, 1])
         model.set_qpos(q, True)
         for c in fcl.check_self_collision():
-            key = tuple(sorted((c.link_name1, c.link_name2)))
-            counts[key] = counts.get(key, 0) + 1  # type: ignore[index]
-    return sorted(k for k, n in counts.items() if n == samples)  # type: ignore[misc]
+            a, b = sorted((c.link_name1, c.link_name2))
+            counts[(a, b)] = counts.get((a, b), 0) + 1
+    return sorted(k for k, n in counts.items() if n == samples)
 
 
 def build(name: str, out_dir: Path = HERE) -> tuple[Path, Path]:

@@ -49,22 +49,22 @@
   </link>
   <link name="arm_link3">
     <inertial>
-      <origin xyz="0 0 0.225" rpy="0 0 0" />
+      <origin xyz="0 0 0.21" rpy="0 0 0" />
       <mass value="2.5" />
-      <inertia ixx="0.0145833" ixy="0" ixz="0" iyy="0.0145833" iyz="0" izz="0.003125" />
+      <inertia ixx="0.0116458" ixy="0" ixz="0" iyy="0.0116458" iyz="0" izz="0.003125" />
     </inertial>
     <collision>
-      <origin xyz="0 0 0.225" rpy="0 0 0" />
+      <origin xyz="0 0 0.21" rpy="0 0 0" />
       <geometry>
-        <cylinder radius="0.05" length="0.25" />
+        <cylinder radius="0.05" length="0.22" />
       </geometry>
     </collision>
   </link>
   <link name="arm_link4">
     <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0" />
-      <mass value="1.2" />
-      <inertia ixx="0.001728" ixy="0" ixz="0" iyy="0.001728" iyz="0" izz="0.001728" />
+      <origin xyz="0 0 0.140822" rpy="0 0 0" />
+      <mass value="2.2" />
+      <inertia ixx="0.0335573" ixy="0" ixz="0" iyy="0.0335573" iyz="0" izz="0.00255199" />
     </inertial>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
@@ -72,19 +72,19 @@
         <sphere radius="0.06" />
       </geometry>
     </collision>
-  </link>
-  <link name="arm_link5">
-    <inertial>
-      <origin xyz="0 0 0.215" rpy="0 0 0" />
-      <mass value="1.8" />
-      <inertia ixx="0.0118463" ixy="0" ixz="0" iyy="0.0118463" iyz="0" izz="0.0018225" />
-    </inertial>
     <collision>
       <origin xyz="0 0 0.215" rpy="0 0 0" />
       <geometry>
         <cylinder radius="0.045" length="0.27" />
       </geometry>
     </collision>
+  </link>
+  <link name="arm_link5">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0.8" />
+      <inertia ixx="0.000512" ixy="0" ixz="0" iyy="0.000512" iyz="0" izz="0.000512" />
+    </inertial>
   </link>
   <link name="arm_link6">
     <inertial>
@@ -192,7 +192,7 @@
     <parent link="arm_link3" />
     <child link="arm_link4" />
     <axis xyz="0 1 0" />
-    <limit lower="-2.36" upper="2.36" effort="110" velocity="2.2" />
+    <limit lower="-2.5" upper="2.5" effort="110" velocity="2.2" />
     <dynamics damping="0.0" friction="0.0" />
   </joint>
   <joint name="arm_joint5" type="revolute">

@@ -1,0 +1,37 @@
+"""The geometric layer of grounding: robots, the physics scene, collision, motion, execution.
+
+All of it runs on CPU-only SAPIEN 3 (no render device) and mplib 0.2.1. Poses
+are :class:`kb.pose.Pose` (``w x y z`` quaternions, like SAPIEN's); joints are
+addressed by name everywhere; expected failures are result values with a
+status enum and a reason, exceptions (:class:`kb.errors.GroundingError`) mean
+bad input.
+"""
+
+from .collision import Allow as Allow
+from .collision import CollisionResult as CollisionResult
+from .collision import CollisionStatus as CollisionStatus
+from .collision import CollisionWorld as CollisionWorld
+from .collision import check_scene as check_scene
+from .execute import ExecutionResult as ExecutionResult
+from .execute import ExecutionStatus as ExecutionStatus
+from .execute import Executor as Executor
+from .motion import MotionPlanner as MotionPlanner
+from .motion import MotionResult as MotionResult
+from .motion import MotionStatus as MotionStatus
+from .motion import densify as densify
+from .motion import linear_poses as linear_poses
+from .robot import ROBOTS as ROBOTS
+from .robot import Manipulator as Manipulator
+from .robot import RobotDescription as RobotDescription
+from .robot import RobotModel as RobotModel
+from .scene import Attachment as Attachment
+from .scene import ObjectSpec as ObjectSpec
+from .scene import SimScene as SimScene
+from .scene import Snapshot as Snapshot
+
+__all__ = [
+    "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
+    "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionStatus",
+    "ObjectSpec", "ROBOTS", "RobotDescription", "RobotModel", "SimScene", "Snapshot", "check_scene",
+    "densify", "linear_poses",
+]

@@ -1,0 +1,307 @@
+"""Collision-free motion for one arm (mplib RRTConnect), straight Cartesian paths, two-arm follows.
+
+:class:`MotionPlanner` keeps, per arm, an mplib/OMPL RRTConnect planner over a
+:class:`~grounding.sim.collision.CollisionWorld` whose objects are padded by
+``padding`` (1 cm), plus one unpadded world for the post-check. Each call
+mirrors the scene first: object poses and joint values, held objects (attached
+to their tool frames) and the current configuration of every other joint — so
+the other arm is an obstacle where it stands.
+
+Pipeline of :meth:`MotionPlanner.plan`: check start and goal in the exact
+world (failures name the pair) → allow, for this call only, the pairs that
+collide at start or goal merely because of the padding → RRTConnect
+(``simplify=False``) → greedy shortcutting, segments checked in the padded
+world every ``shortcut_step`` rad → post-check of the whole path in the exact
+world every ``check_step`` rad. A path that fails the post-check is replaced by
+the unshortened RRT path if that passes, else planning is retried with the
+next seed.
+
+Determinism: ``mplib.pymp.set_global_seed(seed)`` is called before every
+RRTConnect run; it seeds OMPL's and FCL's generators, and repeated calls with
+the same seed and world return identical paths (tested). RRTConnect stops at
+its first solution, so the time limit matters only for failure; a machine
+slow enough to hit it would fail where a fast one succeeds. OMPL's own
+simplifier is not used (it took 0.5 s and is time-bounded); our shortcutting
+and post-check are deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+from mplib.pymp import set_global_seed
+from mplib.pymp.planning.ompl import OMPLPlanner
+
+from kb.errors import GroundingError
+from kb.pose import Pose
+
+from .collision import Allow, CollisionResult, CollisionWorld
+from .robot import JointValues, RobotModel
+from .scene import Attachment, SimScene
+
+
+class MotionStatus(Enum):
+    """Outcome of a motion query."""
+
+    OK = "ok"
+    NO_IK = "no_ik"
+    START_IN_COLLISION = "start_in_collision"
+    GOAL_IN_COLLISION = "goal_in_collision"
+    NO_PATH = "no_path"
+    COLLISION = "collision"
+
+
+@dataclass(frozen=True, eq=False)
+class MotionResult:
+    """A joint path for one or more arms, or why there is none.
+
+    ``paths`` maps each arm to an ``(N, 7)`` array (all arms the same ``N``;
+    row 0 is the start). ``collision`` is set for collision failures.
+    """
+
+    status: MotionStatus
+    reason: str = ""
+    paths: Mapping[str, np.ndarray] = field(default_factory=dict)
+    collision: CollisionResult | None = None
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status is MotionStatus.OK
+
+    @property
+    def path(self) -> np.ndarray:
+        """The path of the only arm (raises if there are several or none)."""
+        if len(self.paths) != 1:
+            raise GroundingError(f"motion result has paths for {sorted(self.paths)}, not exactly one arm")
+        return next(iter(self.paths.values()))
+
+
+def densify(path: np.ndarray, step: float) -> np.ndarray:
+    """Insert states so that no joint moves more than ``step`` between rows."""
+    path = np.atleast_2d(np.asarray(path, dtype=float))
+    rows = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(math.ceil(float(np.max(np.abs(b - a))) / step)))
+        rows.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
+    return np.array(rows)
+
+
+def linear_poses(start: Pose, goal: Pose, *, step: float = 0.01, angle_step: float = 0.05) -> list[Pose]:
+    """Tool poses on the straight line (and shortest rotation) from ``start`` to ``goal``,
+    at most ``step`` metres / ``angle_step`` radians apart, excluding ``start``."""
+    d, ang = start.distance(goal)
+    n = max(1, int(math.ceil(max(d / step, ang / angle_step))))
+    p0, p1 = np.asarray(start.p), np.asarray(goal.p)
+    q0, q1 = np.asarray(start.q), np.asarray(goal.q)
+    if np.dot(q0, q1) < 0:
+        q1 = -q1
+    out = []
+    for k in range(1, n + 1):
+        t = k / n
+        theta = math.acos(min(1.0, float(np.dot(q0, q1))))
+        if theta < 1e-9:
+            q = q1
+        else:
+            q = (math.sin((1 - t) * theta) * q0 + math.sin(t * theta) * q1) / math.sin(theta)
+        out.append(Pose(tuple(p0 + (p1 - p0) * t), tuple(q)))  # type: ignore[arg-type]
+    return out
+
+
+class MotionPlanner:
+    """Motion queries for one robot against a :class:`SimScene`.
+
+    :param robot: the robot model.
+    :param padding: obstacle growth for planning (metres).
+    :param check_step: joint resolution of the exact post-check (radians).
+    :param shortcut_step: joint resolution of shortcut checks in the padded world.
+    :param rrt_range: RRTConnect step size (radians); 0 lets OMPL choose (measured fastest:
+        0.17 s mean vs 0.38 s at 0.1 rad on wall scenes, same post-check record).
+    :param time_limit: RRTConnect time limit per attempt (seconds).
+    :param retries: further seeds tried when a path fails the post-check.
+    """
+
+    def __init__(self, robot: RobotModel, *, padding: float = 0.01, check_step: float = 0.005,
+                 shortcut_step: float = 0.02, rrt_range: float = 0.0, time_limit: float = 2.0,
+                 retries: int = 2) -> None:
+        self.robot = robot
+        self.padding = padding
+        self.check_step = check_step
+        self.shortcut_step = shortcut_step
+        self.rrt_range = rrt_range
+        self.time_limit = time_limit
+        self.retries = retries
+        self.padded = {arm: CollisionWorld(robot, padding=padding, move_group=arm) for arm in robot.arms}
+        self._ompl = {arm: OMPLPlanner(world=w.world) for arm, w in self.padded.items()}
+        self.exact = CollisionWorld(robot)
+
+    def sync(self, scene: SimScene, attachments: Mapping[str, Attachment] | None = None) -> None:
+        """Mirror ``scene`` into every world (done by each query)."""
+        if scene.robot.description is not self.robot.description:
+            raise GroundingError(f"planner is for robot {self.robot.name!r}, scene has {scene.robot.name!r}")
+        self.exact.sync(scene, attachments=attachments)
+        for w in self.padded.values():
+            w.sync(scene, attachments=attachments)
+
+    # -- checks -------------------------------------------------------------------------
+    def check_path(self, paths: Mapping[str, np.ndarray], *, allow: Iterable[Allow] = (),
+                   world: CollisionWorld | None = None, step: float | None = None) -> CollisionResult | None:
+        """First collision along joint paths (arms moving together), densified at ``step``; ``None`` if free."""
+        w = world or self.exact
+        arms = list(paths)
+        stacked = np.hstack([np.asarray(paths[a], dtype=float) for a in arms])
+        dense = densify(stacked, step or self.check_step)
+        joints = [j for a in arms for j in self.robot.arm(a).joints]
+        saved = w.robot_values()
+        try:
+            with w.allowing(allow):
+                for row in dense:
+                    w.set_robot_values(dict(zip(joints, row)))
+                    if w.colliding_pairs():
+                        return w.check()
+        finally:
+            w.set_robot_values(saved)
+        return None
+
+    def _segment_free(self, w: CollisionWorld, arm: str, a: np.ndarray, b: np.ndarray) -> bool:
+        return self.check_path({arm: np.vstack([a, b])}, world=w, step=self.shortcut_step) is None
+
+    def _shortcut(self, w: CollisionWorld, arm: str, path: np.ndarray) -> np.ndarray:
+        """Greedy shortcutting: from each kept state jump to the farthest of a halving series that is free."""
+        out = [path[0]]
+        i, n = 0, len(path)
+        while i < n - 1:
+            j = n - 1
+            while j > i + 1 and not self._segment_free(w, arm, path[i], path[j]):
+                j = i + (j - i) // 2
+            out.append(path[j])
+            i = j
+        return np.array(out)
+
+    # -- queries -------------------------------------------------------------------------
+    def plan(self, scene: SimScene, arm: str, goal_q: JointValues, *, start_q: JointValues | None = None,
+             seed: int = 0, allow: Iterable[Allow] = (),
+             attachments: Mapping[str, Attachment] | None = None) -> MotionResult:
+        """A collision-free joint path of ``arm`` from ``start_q`` (default: as in the scene) to ``goal_q``.
+
+        :param allow: contacts allowed along the whole path (see :mod:`grounding.sim.collision`).
+        :param attachments: held objects (default: ``scene.attachments``).
+        """
+        t0 = time.perf_counter()
+        m = self.robot.arm(arm)
+        allow = list(allow)
+        self.sync(scene, attachments)
+        start = np.asarray(scene.arm_q(arm) if start_q is None else start_q, dtype=float)
+        goal = np.asarray(goal_q, dtype=float)
+        for label, q in (("start", start), ("goal", goal)):
+            if q.shape != (m.dof,) or not m.within_limits(q, tol=1e-3):
+                raise GroundingError(f"{label} configuration of {arm!r} is not {m.dof} values within limits: {q}")
+        start = np.clip(start, m.lower, m.upper)  # measured values may overshoot a limit by float noise
+        goal = np.clip(goal, m.lower, m.upper)
+        res = self.exact.check_arm(arm, start, allow=allow)
+        if not res.ok:
+            return MotionResult(MotionStatus.START_IN_COLLISION, f"start: {res.reason}", collision=res,
+                                seconds=time.perf_counter() - t0)
+        res = self.exact.check_arm(arm, goal, allow=allow)
+        if not res.ok:
+            return MotionResult(MotionStatus.GOAL_IN_COLLISION, f"goal: {res.reason}", collision=res,
+                                seconds=time.perf_counter() - t0)
+        w = self.padded[arm]
+        grazing = set(w.check_arm(arm, start, allow=allow).pairs) | set(w.check_arm(arm, goal, allow=allow).pairs)
+        plan_allow = allow + sorted(grazing)
+        w.set_arm_q(arm, start)
+        last: CollisionResult | None = None
+        for attempt in range(self.retries + 1):
+            with w.allowing(plan_allow):
+                set_global_seed(1 + (int(seed) * 7919 + attempt) % 2_000_000_000)  # OMPL rejects seed 0
+                raw: np.ndarray
+                status, raw = self._ompl[arm].plan(start, [goal], time=self.time_limit, range=self.rrt_range,
+                                                   simplify=False, verbose=False)
+                w.set_arm_q(arm, start)
+                if status != "Exact solution":
+                    return MotionResult(MotionStatus.NO_PATH, f"RRTConnect found no path for {arm!r} ({status})",
+                                        seconds=time.perf_counter() - t0)
+                raw = np.vstack([start, np.asarray(raw)[1:-1], goal]) if len(raw) >= 2 else np.vstack([start, goal])
+                short = self._shortcut(w, arm, raw)
+            for candidate in (short, raw):
+                last = self.check_path({arm: candidate}, allow=allow)
+                if last is None:
+                    return MotionResult(MotionStatus.OK, paths={arm: candidate}, seconds=time.perf_counter() - t0)
+        assert last is not None
+        return MotionResult(MotionStatus.COLLISION, f"post-check: {last.reason}", collision=last,
+                            seconds=time.perf_counter() - t0)
+
+    def plan_to_pose(self, scene: SimScene, arm: str, target: Pose, *, rng: np.random.Generator, seed: int = 0,
+                     allow: Iterable[Allow] = (), attachments: Mapping[str, Attachment] | None = None,
+                     ik_attempts: int = 40, best_of: int = 8) -> MotionResult:
+        """IK for ``target`` then :meth:`plan`.
+
+        The goal is the most comfortable collision-free IK solution (see
+        :meth:`RobotModel.ik`) among the first ``best_of`` found (attempts start
+        from the current configuration, then random restarts from ``rng``).
+        """
+        t0 = time.perf_counter()
+        allow = list(allow)
+        self.sync(scene, attachments)
+        start = scene.arm_q(arm)
+
+        def free(q: np.ndarray) -> bool:
+            return self.exact.check_arm(arm, q, allow=allow).ok
+
+        goal = self.robot.ik(arm, target, seed_q=start, rng=rng, attempts=ik_attempts, accept=free, best_of=best_of)
+        if goal is None:
+            return MotionResult(MotionStatus.NO_IK, f"no collision-free IK for {arm!r} at {target}",
+                                seconds=time.perf_counter() - t0)
+        res = self.plan(scene, arm, goal, start_q=start, seed=seed, allow=allow, attachments=attachments)
+        return MotionResult(res.status, res.reason, res.paths, res.collision, time.perf_counter() - t0)
+
+    def cartesian(self, scene: SimScene, arm: str, poses: Sequence[Pose], *,
+                  start_q: JointValues | None = None, allow: Iterable[Allow] = (),
+                  attachments: Mapping[str, Attachment] | None = None, max_jump: float = 0.25) -> MotionResult:
+        """Follow tool poses in order (e.g. from :func:`linear_poses`) by IK continuity, then post-check."""
+        return self.follow(scene, {arm: poses}, start_q=None if start_q is None else {arm: start_q},
+                           allow=allow, attachments=attachments, max_jump=max_jump)
+
+    def follow(self, scene: SimScene, poses: Mapping[str, Sequence[Pose]], *,
+               start_q: Mapping[str, JointValues] | None = None, allow: Iterable[Allow] = (),
+               attachments: Mapping[str, Attachment] | None = None, max_jump: float = 0.25) -> MotionResult:
+        """Several arms follow their tool-pose sequences simultaneously (equal lengths required).
+
+        Each pose is solved from the arm's previous solution by
+        :meth:`RobotModel.track` (Newton steps with a null-space pull away from
+        the limits; no random restart, so the path stays continuous); a step
+        that moves a joint more than ``max_jump`` rad counts as a failure. The combined
+        motion is post-checked in the exact world. Paths have ``len(poses) + 1``
+        rows, row 0 being the start.
+        """
+        t0 = time.perf_counter()
+        lengths = {a: len(p) for a, p in poses.items()}
+        if len(set(lengths.values())) > 1:
+            raise GroundingError(f"pose sequences differ in length: {lengths}")
+        if not poses or not next(iter(lengths.values())):
+            raise GroundingError("follow needs at least one arm with at least one pose")
+        allow = list(allow)
+        self.sync(scene, attachments)
+        paths: dict[str, np.ndarray] = {}
+        for arm, seq in poses.items():
+            q = np.asarray(scene.arm_q(arm) if not start_q or arm not in start_q else start_q[arm], dtype=float)
+            rows = [q]
+            for k, pose in enumerate(seq):
+                nxt = self.robot.track(arm, pose, q)
+                if nxt is None or float(np.max(np.abs(nxt - q))) > max_jump:
+                    why = "no IK" if nxt is None else f"a joint jump of {float(np.max(np.abs(nxt - q))):.2f} rad"
+                    return MotionResult(MotionStatus.NO_IK, f"{arm}: {why} at waypoint {k} ({pose})",
+                                        seconds=time.perf_counter() - t0)
+                rows.append(nxt)
+                q = nxt
+            paths[arm] = np.array(rows)
+        hit = self.check_path(paths, allow=allow)
+        if hit is not None:
+            return MotionResult(MotionStatus.COLLISION, f"along the path: {hit.reason}", paths=paths,
+                                collision=hit, seconds=time.perf_counter() - t0)
+        return MotionResult(MotionStatus.OK, paths=paths, seconds=time.perf_counter() - t0)

@@ -1,0 +1,442 @@
+"""Robot models: the name-keyed registry :data:`ROBOTS`, manipulators, FK and IK.
+
+A :class:`RobotModel` loads a robot's URDF/SRDF (from :mod:`grounding.robots`)
+into a private, physics-only SAPIEN scene and uses SAPIEN's built-in
+pinocchio model for kinematics. Joints are always addressed by name: SAPIEN
+orders active joints breadth-first (interleaving two arms) and mplib orders
+them depth-first, so no index is ever shared between libraries.
+
+Conventions (see :mod:`grounding.robots.build`):
+
+* The robot's root link ``base_link`` is fixed at the world origin, facing
+  ``+x``; poses given to and returned by :meth:`RobotModel.fk` and
+  :meth:`RobotModel.ik` are world poses of the tool frame ``<arm>_tcp``.
+* The tool frame lies midway between the finger pads; ``+z`` points out of
+  the palm (approach), ``+y`` is the opening direction.
+* A hand's configuration is its *opening*: the gap between the fingers in
+  metres, split equally between the two prismatic finger joints.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Callable, Mapping, Sequence, Union
+
+import numpy as np
+import sapien
+
+from grounding.robots import ROBOT_DIR
+from kb.errors import GroundingError
+from kb.pose import Pose
+
+log = logging.getLogger(__name__)
+
+ARM_DOF = 7
+TWO_PI = 2.0 * math.pi
+
+JointValues = Union[Sequence[float], np.ndarray]
+"""Joint values of one arm, shoulder to wrist: a sequence or a 1-D array."""
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """Where a robot's files are and what its manipulators are called.
+
+    :param name: registry key.
+    :param urdf: URDF path (collision geometry only).
+    :param srdf: SRDF path (disabled collision pairs).
+    :param arms: manipulator names; each follows the naming scheme of
+        :mod:`grounding.robots.build` (``<arm>_joint1..7``, ``<arm>_tcp``, ...).
+    :param home: a collision-free parking configuration per arm (7 values).
+    """
+
+    name: str
+    urdf: Path
+    srdf: Path
+    arms: tuple[str, ...]
+    home: Mapping[str, tuple[float, ...]]
+
+    def __post_init__(self) -> None:
+        if set(self.home) != set(self.arms):
+            raise ValueError(f"robot {self.name!r}: home configurations {sorted(self.home)} "
+                             f"do not match arms {list(self.arms)}")
+        for arm, q in self.home.items():
+            if len(q) != ARM_DOF:
+                raise ValueError(f"robot {self.name!r}: home of {arm!r} has {len(q)} values, expected {ARM_DOF}")
+        object.__setattr__(self, "home", MappingProxyType(dict(self.home)))
+
+
+_RIGHT_HOME = (-1.57, -1.06, -0.99, -1.81, 0.51, -1.54, -0.94)
+_MIRROR = (-1, 1, -1, 1, -1, 1, -1)  # roll joints flip sign between the mirrored arms
+
+ROBOTS: dict[str, RobotDescription] = {
+    "justin": RobotDescription(
+        "justin", ROBOT_DIR / "justin.urdf", ROBOT_DIR / "justin.srdf", ("right_arm", "left_arm"),
+        {"right_arm": _RIGHT_HOME, "left_arm": tuple(m * q for m, q in zip(_MIRROR, _RIGHT_HOME))},
+    ),
+    "single_arm": RobotDescription(
+        "single_arm", ROBOT_DIR / "single_arm.urdf", ROBOT_DIR / "single_arm.srdf", ("arm",),
+        {"arm": (-1.93, 0.98, -1.21, 1.78, -0.32, 1.57, -0.33)},
+    ),
+}
+"""Robots by name; the CLI's choices come from its keys."""
+
+
+@dataclass(frozen=True)
+class Manipulator:
+    """One arm with its two-finger hand, everything by name.
+
+    :param name: manipulator name (``right_arm``, ``left_arm``, ``arm``).
+    :param joints: the seven arm joints, shoulder to wrist.
+    :param lower: lower joint limits (radians), in ``joints`` order.
+    :param upper: upper joint limits (radians).
+    :param tcp_link: the tool-frame link.
+    :param finger_joints: the two prismatic finger joints.
+    :param finger_max: travel of each finger (metres); the hand opens to ``2 * finger_max``.
+    :param finger_links: the two finger links.
+    :param hand_links: palm and finger links (what touches a grasped object).
+    :param links: every link that moves with this arm (``link1`` … hand).
+    :param home: the parking configuration.
+    """
+
+    name: str
+    joints: tuple[str, ...]
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    tcp_link: str
+    finger_joints: tuple[str, str]
+    finger_max: float
+    finger_links: tuple[str, str]
+    hand_links: tuple[str, ...]
+    links: tuple[str, ...]
+    home: tuple[float, ...]
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def max_opening(self) -> float:
+        """Widest gap between the fingers (metres)."""
+        return 2.0 * self.finger_max
+
+    def within_limits(self, q: JointValues, tol: float = 1e-6) -> bool:
+        """Whether every value of ``q`` lies within this arm's joint limits (± ``tol``)."""
+        a = np.asarray(q, dtype=float)
+        return bool(np.all(a >= np.asarray(self.lower) - tol) and np.all(a <= np.asarray(self.upper) + tol))
+
+    def wrap(self, q: JointValues) -> np.ndarray | None:
+        """Shift each angle by multiples of 2π into its limits; ``None`` if one cannot fit."""
+        lo = np.asarray(self.lower)
+        hi = np.asarray(self.upper)
+        a = np.asarray(q, dtype=float)
+        w = lo + np.mod(a - lo, TWO_PI)
+        w = np.where(w > hi + 1e-9, w - TWO_PI, w)  # allow values a hair below lo
+        if np.any(w < lo - 1e-6) or np.any(w > hi + 1e-6):
+            return None
+        return np.clip(w, lo, hi)
+
+    def fingers_for(self, opening: float) -> tuple[float, float]:
+        """Finger joint values for a gap of ``opening`` metres (clipped to the hand's range)."""
+        half = min(max(opening / 2.0, 0.0), self.finger_max)
+        return (half, half)
+
+
+class RobotModel:
+    """A robot loaded by name from :data:`ROBOTS`, with FK and IK per manipulator.
+
+    :param name: a key of :data:`ROBOTS`.
+    :raises GroundingError: for an unknown name (the message lists the valid
+        ones) or a URDF/SRDF that fails to load (the message names the file).
+    """
+
+    def __init__(self, name: str) -> None:
+        if name not in ROBOTS:
+            raise GroundingError(f"unknown robot {name!r}; valid robots: {', '.join(sorted(ROBOTS))}")
+        self.description = ROBOTS[name]
+        self.name = name
+        desc = self.description
+        self._scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
+        self.articulation = load_articulation(self._scene, desc.urdf, desc.srdf)
+        self.joint_names: tuple[str, ...] = tuple(j.name for j in self.articulation.get_active_joints())
+        self.link_names: tuple[str, ...] = tuple(link.name for link in self.articulation.get_links())
+        self._joint_index = {n: i for i, n in enumerate(self.joint_names)}
+        self._link_index = {n: i for i, n in enumerate(self.link_names)}
+        self._pin = self.articulation.create_pinocchio_model()
+        limits: dict[str, tuple[float, float]] = {}
+        for j in self.articulation.get_active_joints():
+            lo, hi = j.get_limits()[0]
+            limits[j.name] = (round(float(lo), 6), round(float(hi), 6))
+        self.limits: Mapping[str, tuple[float, float]] = MappingProxyType(limits)
+        self.manipulators: Mapping[str, Manipulator] = MappingProxyType(
+            {arm: self._manipulator(arm) for arm in desc.arms})
+        self._masks = {}
+        for arm, m in self.manipulators.items():
+            mask = np.zeros(len(self.joint_names), dtype=np.int32)
+            mask[self.indices(m.joints)] = 1
+            self._masks[arm] = mask
+
+    # -- structure --------------------------------------------------------------
+    def _manipulator(self, arm: str) -> Manipulator:
+        desc = self.description
+        joints = tuple(f"{arm}_joint{i}" for i in range(1, ARM_DOF + 1))
+        fingers = (f"{arm}_finger_joint1", f"{arm}_finger_joint2")
+        hand = (f"{arm}_palm", f"{arm}_finger1", f"{arm}_finger2")
+        tcp = f"{arm}_tcp"
+        missing = [j for j in joints + fingers if j not in self._joint_index]
+        missing += [lk for lk in hand + (tcp,) if lk not in self._link_index]
+        if missing:
+            raise GroundingError(f"{desc.urdf}: robot {self.name!r} lacks {', '.join(missing)} for arm {arm!r}")
+        links = tuple(n for n in self.link_names if n.startswith(f"{arm}_") and n != f"{arm}_link0")
+        return Manipulator(
+            name=arm, joints=joints,
+            lower=tuple(self.limits[j][0] for j in joints), upper=tuple(self.limits[j][1] for j in joints),
+            tcp_link=tcp, finger_joints=fingers, finger_max=self.limits[fingers[0]][1],
+            finger_links=(hand[1], hand[2]), hand_links=hand, links=links, home=tuple(desc.home[arm]),
+        )
+
+    @property
+    def arms(self) -> tuple[str, ...]:
+        return self.description.arms
+
+    def arm(self, name: str) -> Manipulator:
+        """The manipulator called ``name``; :class:`GroundingError` lists the valid names otherwise."""
+        try:
+            return self.manipulators[name]
+        except KeyError:
+            raise GroundingError(f"robot {self.name!r} has no manipulator {name!r}; "
+                                 f"it has {', '.join(self.arms)}") from None
+
+    def indices(self, joints: Sequence[str]) -> np.ndarray:
+        """Positions of ``joints`` (by name) in SAPIEN's active-joint order."""
+        try:
+            return np.array([self._joint_index[j] for j in joints], dtype=int)
+        except KeyError as e:
+            raise GroundingError(f"robot {self.name!r} has no joint {e.args[0]!r}") from None
+
+    def home_values(self) -> dict[str, float]:
+        """All joint values of the home configuration (hands open), by name."""
+        values: dict[str, float] = {}
+        for m in self.manipulators.values():
+            values.update(zip(m.joints, m.home))
+            values.update(zip(m.finger_joints, m.fingers_for(m.max_opening)))
+        return values
+
+    def full_qpos(self, values: Mapping[str, float], base: np.ndarray | None = None) -> np.ndarray:
+        """A SAPIEN-ordered qpos vector from joint values by name (others from ``base`` or 0)."""
+        q = np.zeros(len(self.joint_names)) if base is None else np.array(base, dtype=float)
+        for name, v in values.items():
+            q[self.indices([name])[0]] = v
+        return q
+
+    def values_of(self, qpos: JointValues) -> dict[str, float]:
+        """Joint values by name from a SAPIEN-ordered qpos vector."""
+        return {n: float(v) for n, v in zip(self.joint_names, qpos)}
+
+    # -- kinematics ---------------------------------------------------------------
+    def link_pose(self, link: str, values: Mapping[str, float]) -> Pose:
+        """World pose of ``link`` for joint values by name (missing joints are 0)."""
+        if link not in self._link_index:
+            raise GroundingError(f"robot {self.name!r} has no link {link!r}")
+        self._pin.compute_forward_kinematics(self.full_qpos(values))
+        p = self._pin.get_link_pose(self._link_index[link])
+        return Pose(tuple(p.p), tuple(p.q))  # type: ignore[arg-type]
+
+    def fk(self, arm: str, q: JointValues) -> Pose:
+        """World pose of ``arm``'s tool frame at arm joint values ``q`` (7 values)."""
+        m = self.arm(arm)
+        if len(q) != m.dof:
+            raise GroundingError(f"fk of {arm!r} needs {m.dof} joint values, got {len(q)}")
+        return self.link_pose(m.tcp_link, dict(zip(m.joints, q)))
+
+    def ik(
+        self,
+        arm: str,
+        target: Pose,
+        *,
+        seed_q: JointValues | None = None,
+        rng: np.random.Generator,
+        attempts: int = 20,
+        accept: Callable[[np.ndarray], bool] | None = None,
+        best_of: int = 1,
+        pos_tol: float = 0.005,
+        ang_tol: float = math.radians(2.0),
+        max_iterations: int = 150,
+    ) -> np.ndarray | None:
+        """Arm joint values that put ``arm``'s tool frame at ``target``, or ``None``.
+
+        The first attempt starts from ``seed_q`` (default: home), each further
+        one from a configuration drawn uniformly within the limits from
+        ``rng``, so a seeded generator gives the same answer every time.
+        Each solution is wrapped into the joint limits (rejected if it cannot
+        be), verified by FK (``pos_tol`` metres, ``ang_tol`` radians) and, if
+        ``accept`` is given, offered to it (e.g. a collision check). With
+        ``best_of=1`` the first solution that passes is returned; with
+        ``best_of=n`` up to ``n`` passing solutions are collected and the most
+        comfortable one is returned: the smallest sum of squared joint values,
+        each scaled by its half range. That leaves room for the Cartesian
+        motions that follow a grasp (measured: of 136 solutions for a side
+        pre-grasp, the 10 most comfortable all allowed approach + lift, the 10
+        with the largest limit margin 90 %, all 136 together 76 %).
+
+        :param arm: manipulator name.
+        :param target: world pose of the tool frame.
+        :param seed_q: starting arm configuration (7 values).
+        :param rng: source of the random restarts.
+        :param attempts: number of CLIK runs (the seeded one included).
+        :param accept: extra test a solution must pass.
+        :param best_of: how many passing solutions to choose from.
+        :returns: 7 joint values within limits, or ``None`` if no attempt succeeded.
+        """
+        m = self.arm(arm)
+        idx = self.indices(m.joints)
+        tcp = self._link_index[m.tcp_link]
+        goal = sapien.Pose(list(target.p), list(target.q))
+        lo, hi = np.asarray(m.lower), np.asarray(m.upper)
+        first = np.asarray(m.home if seed_q is None else seed_q, dtype=float)
+        if first.shape != (m.dof,):
+            raise GroundingError(f"ik seed for {arm!r} needs {m.dof} values, got {len(first)}")
+        full = np.zeros(len(self.joint_names))
+        found: list[np.ndarray] = []
+        for k in range(max(1, attempts)):
+            full[idx] = first if k == 0 else rng.uniform(lo, hi)
+            q, _ok, _err = self._pin.compute_inverse_kinematics(
+                tcp, goal, initial_qpos=full, active_qmask=self._masks[arm],
+                max_iterations=max_iterations, dt=0.3, damp=1e-6)
+            qa = m.wrap(np.asarray(q)[idx])
+            if qa is None:
+                continue
+            d, ang = self.fk(arm, qa).distance(target)
+            if d > pos_tol or ang > ang_tol:
+                continue
+            if accept is not None and not accept(qa):
+                continue
+            found.append(qa)
+            if len(found) >= best_of:
+                break
+        if not found:
+            return None
+        return min(found, key=lambda q: comfort(q, lo, hi))
+
+    def track(
+        self,
+        arm: str,
+        target: Pose,
+        q0: JointValues,
+        *,
+        iterations: int = 100,
+        pos_tol: float = 0.001,
+        ang_tol: float = math.radians(0.5),
+        null_gain: float = 0.1,
+        damping: float = 1e-3,
+    ) -> np.ndarray | None:
+        """Move ``arm`` from ``q0`` to the nearby solution for ``target`` (for path following).
+
+        Damped least-squares Newton steps from ``q0`` (each step limited to
+        5 cm / 0.2 rad of tool motion), with a null-space pull towards the
+        joint centres so a long straight motion does not drift into a limit;
+        a joint that a step would push past its limit is frozen for that step
+        and the others re-solve. Deterministic, no restarts.
+
+        :returns: the joint values, or ``None`` if the tolerances are not met.
+        """
+        m = self.arm(arm)
+        idx = self.indices(m.joints)
+        tcp = self._link_index[m.tcp_link]
+        lo, hi = np.asarray(m.lower), np.asarray(m.upper)
+        centre, half = (lo + hi) / 2.0, (hi - lo) / 2.0
+        full = np.zeros(len(self.joint_names))
+        q = np.clip(np.asarray(q0, dtype=float), lo, hi)
+        goal_p = np.asarray(target.p)
+        goal_r = target.rotation()
+        for _ in range(iterations):
+            full[idx] = q
+            self._pin.compute_forward_kinematics(full)
+            pose = self._pin.get_link_pose(tcp)
+            p = np.asarray(pose.p, dtype=float)
+            rot = Pose(tuple(p), tuple(float(v) for v in pose.q)).rotation()  # type: ignore[arg-type]
+            e_p = goal_p - p
+            e_r = _rotation_vector(goal_r @ rot.T)
+            if np.linalg.norm(e_p) < pos_tol and np.linalg.norm(e_r) < ang_tol:
+                return q
+            scale = min(1.0, 0.05 / max(float(np.linalg.norm(e_p)), 1e-12),
+                        0.2 / max(float(np.linalg.norm(e_r)), 1e-12))
+            self._pin.compute_full_jacobian(full)
+            js = self._pin.get_link_jacobian(tcp, local=False)[:, idx]  # spatial, at the world origin
+            jac = np.vstack([js[:3] - _skew(p) @ js[3:], js[3:]])  # linear velocity of the tool point
+            err = scale * np.concatenate([e_p, e_r])
+            free = np.ones(len(idx), dtype=bool)
+            for _pass in range(len(idx)):  # joints pushed into a limit drop out, the rest re-solve
+                jf = jac * free
+                inv = jf.T @ np.linalg.inv(jf @ jf.T + damping * np.eye(6))
+                dq = inv @ err + (np.eye(len(idx)) - inv @ jf) @ (-null_gain * free * (q - centre) / half**2)
+                blocked = free & (((q + dq) < lo) | ((q + dq) > hi))
+                if not blocked.any():
+                    break
+                free &= ~blocked
+            q = np.clip(q + dq, lo, hi)
+        return None
+
+    def random_q(self, arm: str, rng: np.random.Generator) -> np.ndarray:
+        """A configuration of ``arm`` drawn uniformly within its limits."""
+        m = self.arm(arm)
+        return rng.uniform(np.asarray(m.lower), np.asarray(m.upper))
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _rotation_vector(r: np.ndarray) -> np.ndarray:
+    """Axis × angle of rotation matrix ``r``."""
+    cos = max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))
+    angle = math.acos(cos)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    if angle < 1e-9:
+        return v / 2.0
+    if math.pi - angle < 1e-6:  # half turn: r = 2 a aᵀ - I
+        sym = (r + np.eye(3)) / 2.0
+        k = int(np.argmax(np.diag(sym)))
+        return sym[:, k] / math.sqrt(sym[k, k]) * angle
+    return v / (2.0 * math.sin(angle)) * angle
+
+
+def comfort(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
+    """Sum of squared joint values scaled by half ranges (0 at the centre, 1 per joint at a limit)."""
+    centre = (lower + upper) / 2.0
+    half = (upper - lower) / 2.0
+    return float(np.sum(((q - centre) / half) ** 2))
+
+
+def load_articulation(scene: sapien.Scene, urdf: Path, srdf: Path, *,
+                      finger_friction: float | None = None) -> sapien.physx.PhysxArticulation:
+    """Load a fixed-base robot into ``scene``; :class:`GroundingError` naming the file on failure.
+
+    :param finger_friction: friction coefficient of links whose name contains
+        ``finger`` (default: SAPIEN's default material).
+    """
+    if not Path(urdf).is_file():
+        raise GroundingError(f"{urdf}: robot file not found")
+    loader = scene.create_urdf_loader()
+    loader.fix_root_link = True
+    if finger_friction is not None:
+        import xml.etree.ElementTree as ET
+
+        try:
+            names = [el.get("name", "") for el in ET.parse(urdf).getroot().findall("link")]
+        except ET.ParseError as e:
+            raise GroundingError(f"{urdf}: not a readable URDF ({e})") from None
+        for n in names:
+            if "finger" in n:
+                loader.set_link_material(n, finger_friction, finger_friction, 0.0)
+    try:
+        art = loader.load(str(urdf), str(srdf) if Path(srdf).is_file() else None)
+    except Exception as e:  # SAPIEN raises bare Exceptions and XML errors here
+        raise GroundingError(f"{urdf}: cannot load robot ({type(e).__name__}: {e})") from e
+    if art is None:
+        raise GroundingError(f"{urdf}: no articulation in robot file")
+    return art
