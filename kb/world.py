@@ -161,18 +161,21 @@ class World:
                 return _text(q.object)[len(OBJ):]
         raise WorldError(f"no instance {name!r} in the world{closest(name, self.instances())}")
 
-    def instances(self, cls: str | None = None) -> list[str]:
-        """Instances in the world, of ``cls`` or any subclass of it, sorted by name."""
-        wanted = set(self.kb.subclasses(cls)) if cls else None
-        out = []
+    def classes(self) -> dict[str, str]:
+        """Every instance with its (most specific, object-namespace) class, in one pass, sorted by name."""
+        found: dict[str, str] = {}
         for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
             if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
                 continue
-            c = _text(q.object)[len(OBJ):] if _text(q.object).startswith(OBJ) else None
-            if c is None or (wanted is not None and c not in wanted):
-                continue
-            out.append(q.subject.value[len(WORLD):])
-        return sorted(set(out))
+            c = _text(q.object)
+            if c.startswith(OBJ):
+                found.setdefault(q.subject.value[len(WORLD):], c[len(OBJ):])
+        return dict(sorted(found.items()))
+
+    def instances(self, cls: str | None = None) -> list[str]:
+        """Instances in the world, of ``cls`` or any subclass of it, sorted by name."""
+        wanted = set(self.kb.subclasses(cls)) if cls else None
+        return [name for name, c in self.classes().items() if wanted is None or c in wanted]
 
     def add_instance(self, name: str, cls: str, *, pose: Pose | None = None, probability: float = 1.0,
                      joint_values: dict[str, float] | None = None) -> None:

@@ -57,8 +57,7 @@ class Task:
 
 
 def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
-    world = kb.world
-    return {name: world.class_of(name) for name in world.instances()}
+    return kb.world.classes()
 
 
 def _parse_goal(goal: str, classes: dict[str, str], preds: tuple[Predicate, ...],
