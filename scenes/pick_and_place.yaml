@@ -1,10 +1,17 @@
 # The paper's Fig. 4: put the small bottle on the tray; the big bottle already
-# stands in the middle of the tray and blocks most of it.
+# stands in the middle of the tray (3 cm behind its centre) and blocks most of it.
+#
+# Why the run backtracks (paper Fig. 5): the small bottle stands turned by
+# -135 degrees, so its first grasp (ring_180) takes it with the hand on its
+# back-left; held that way, no free spot of the tray leaves room for the hand
+# beside the big bottle, and the three placement samples fail. Its second
+# grasp (hand on its left) cannot even be reached past the tray; the grasps
+# with the hand between the robot and the bottle then find a placement.
 description: Pick and place with geometric backtracking (paper Fig. 4 and 5)
 robot: justin
 goal: (on small_bottle tray)
 objects:
   table:        {class: table, pose: "0.85 0 0"}
-  tray:         {class: tray, on: table, at: "0.62 -0.16"}
-  big_bottle:   {class: big_bottle, on: tray, at: "0.62 -0.16"}
-  small_bottle: {class: small_bottle, on: table, at: "0.58 -0.42"}
+  tray:         {class: tray, on: table, at: "0.64 -0.06"}
+  big_bottle:   {class: big_bottle, on: tray, at: "0.67 -0.06"}
+  small_bottle: {class: small_bottle, on: table, at: "0.58 -0.42 -135"}

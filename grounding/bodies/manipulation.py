@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
+from kb.errors import PragmataError
 from kb.pose import Pose
+from kb.values import Footprint, SupportArea
 
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
 from .registry import BodyContext, register
@@ -49,28 +53,43 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
 
 @register("object.place")
 def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
-    """Put ``o`` held by ``m`` on ``t`` at a sample drawn uniformly over ``t``'s support area.
+    """Put ``o`` held by ``m`` on ``t`` at a sample drawn uniformly over ``t``'s *free* surface.
 
-    The object's footprint keeps the sample inside the area; at most
-    ``place_samples`` samples (the paper uses three) are drawn per call.
+    The free surface is the support area, shrunk by ``o``'s footprint so that it
+    stays inside, without the footprints of what already stands there (each
+    grown by ``o``'s footprint): the paper's "surface of the tray and footprint
+    of the small bottle". A sample is drawn by rejection from the rng (at most
+    ``FREE_DRAWS`` draws); at most ``place_samples`` samples (the paper uses
+    three) are drawn per call. Whether the *hand* fits is for the robot to find out.
     """
     budget = int(ctx.setting("place_samples", 3))
     if len(ctx.history) >= budget:
         return None
     area = ctx.kb.get_prop(t, "supportArea")
-    hx, hy = ctx.kb.get_prop(o, "footprint").half_extents()
+    mine = ctx.kb.get_prop(o, "footprint")
+    hx, hy = mine.half_extents()
     free_x, free_y = area.size[0] / 2 - hx, area.size[1] / 2 - hy
     if free_x < 0 or free_y < 0:
         ctx.history.append("too small")
         return None  # the object does not fit on this surface at all
-    x = float(ctx.rng.uniform(-free_x, free_x))
-    y = float(ctx.rng.uniform(-free_y, free_y))
-    k = len(ctx.history) + 1
-    ctx.history.append(f"sample {k}")
     top = ctx.pose(t) * area.offset
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]
-    spot = top * Pose((x, y, 0.0))
+    me = _extent(mine, _yaw_in(top, current))
+    blocked = _standing_on(ctx, t, o, top, area)
+    spot_xy = None
+    for _ in range(FREE_DRAWS):
+        x = float(ctx.rng.uniform(-free_x, free_x))
+        y = float(ctx.rng.uniform(-free_y, free_y))
+        if all(_apart((x, y), me, other) for other in blocked):
+            spot_xy = (x, y)
+            break
+    if spot_xy is None:
+        ctx.history.append("no free spot")
+        return None  # what stands there covers the whole surface
+    k = len(ctx.history) + 1
+    ctx.history.append(f"sample {k}")
+    spot = top * Pose((spot_xy[0], spot_xy[1], 0.0))
     goal = Pose.from_xyz_rpy((spot.p[0], spot.p[1], spot.p[2] + PLACE_CLEARANCE), (0, 0, yaw))
     above = Pose((goal.p[0], goal.p[1], goal.p[2] + LIFT), goal.q)
     held = ctx.holding(m)
@@ -85,3 +104,62 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     )
     label = f"sample {k} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
     return Alternative(label, ops, {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k})
+
+
+#: rejection draws per placement sample before the free surface counts as empty
+FREE_DRAWS = 2000
+
+#: a footprint in the support frame: ("circle", x, y, r) or ("rect", x, y, hx, hy)
+Extent = tuple[str, float, float, float, float]
+
+
+def _yaw_in(top: Pose, pose: Pose) -> float:
+    """Yaw (degrees) of ``pose`` in the frame of ``top``."""
+    return (top.inv() * pose).rpy_deg()[2]
+
+
+def _extent(fp: Footprint, yaw: float, x: float = 0.0, y: float = 0.0) -> Extent:
+    """A footprint at ``(x, y)``: a circle, an axis-aligned rectangle, or (turned) its enclosing circle."""
+    if fp.kind == "circle":
+        return ("circle", x, y, fp.radius, fp.radius)
+    hx, hy = fp.half_extents()
+    quarter = abs(((yaw + 45.0) % 90.0) - 45.0)
+    if quarter > 1.0:
+        r = math.hypot(hx, hy)
+        return ("circle", x, y, r, r)
+    if abs(((yaw % 180.0) - 90.0)) < 1.0:  # turned by 90 degrees
+        hx, hy = hy, hx
+    return ("rect", x, y, hx, hy)
+
+
+def _apart(xy: tuple[float, float], me: Extent, other: Extent) -> bool:
+    """Whether ``me`` put at ``xy`` and ``other`` do not overlap."""
+    kind, _, _, ax, ay = me
+    okind, ox, oy, bx, by = other
+    dx, dy = xy[0] - ox, xy[1] - oy
+    if kind == "rect" and okind == "rect":
+        return abs(dx) >= ax + bx or abs(dy) >= ay + by
+    if kind == "circle" and okind == "circle":
+        return math.hypot(dx, dy) >= ax + bx
+    r, (hx, hy) = (ax, (bx, by)) if kind == "circle" else (bx, (ax, ay))
+    qx, qy = max(abs(dx) - hx, 0.0), max(abs(dy) - hy, 0.0)
+    return math.hypot(qx, qy) >= r
+
+
+def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[Extent]:
+    """Footprints (in ``t``'s support frame) of the objects standing on its support area now."""
+    out = []
+    for name in ctx.kb.world.instances():
+        if name in (t, o):
+            continue
+        try:
+            pose = ctx.pose(name)
+        except PragmataError:
+            continue  # not in the simulation (a manipulator, a content)
+        local = top.inv() * pose
+        if abs(local.p[0]) > area.size[0] / 2 or abs(local.p[1]) > area.size[1] / 2 or not -0.01 <= local.p[2] <= 0.02:
+            continue
+        fp = ctx.kb.get_prop(name, "footprint", default=None)
+        if fp is not None:
+            out.append(_extent(fp, _yaw_in(top, pose), local.p[0], local.p[1]))
+    return out

@@ -1,0 +1,233 @@
+"""The backtracking grounder: a symbolic plan's steps, grounded one alternative at a time.
+
+For step *i* the engine asks the step's template body for its next
+alternative (a grasp, a placement sample) given the step's *object history*
+(the labels it tried), and the robot simulates the alternative's operations
+from the state before the step. On failure the step's next alternative is
+tried; when the body has none left, the engine goes back to the latest earlier
+step that still has one — the states before each step are kept, so going back
+undoes the later steps' effects — and continues forward from there. A step
+entered anew (after an earlier step changed) starts with a fresh history,
+so a re-entered ``place`` gets its three samples again. The total number of
+simulated alternatives is bounded (``Settings.max_attempts``).
+
+Determinism: the body and the robot get one ``numpy.random.Generator`` each
+per (step, attempt), derived from the run seed, the replan number, the step
+and the number of times the step's body was called; the same world, plan and
+seed give the same attempts.
+
+When the plan has no geometric alternative left, :class:`GroundingResult`
+names the failure: the deepest step reached (the first that never
+succeeded), the manipulator whose operations failed there most often and the
+object they were about — what the reasoner writes as
+``(unreachable ?o ?m)``.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from kb import KnowledgeBase
+from kb.errors import GroundingError, PragmataError
+
+from .bodies import BodyContext, resolve
+from .ops import Alternative
+from .robot import Robot
+from .simstate import Segment, SimState
+from .trace import Attempt
+
+__all__ = ["ChosenStep", "Failure", "Grounder", "GroundingResult", "StepSpec"]
+
+log = logging.getLogger(__name__)
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class StepSpec:
+    """One plan step as grounding needs it: template, its body and action name, the arguments."""
+
+    template: str
+    body: str
+    action: str
+    args: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return " ".join((self.template, *self.args))
+
+
+@dataclass(frozen=True)
+class Failure:
+    """Why a whole plan has no geometric grounding: the object and manipulator concerned."""
+
+    obj: str
+    manipulator: str
+    step: int
+    template: str
+    reason: str
+    tried: str
+
+    @property
+    def fact(self) -> tuple[str, str, str]:
+        return ("unreachable", self.obj, self.manipulator)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
+                "manipulator": self.manipulator, "step": self.step, "template": self.template,
+                "reason": self.reason, "tried": self.tried}
+
+
+@dataclass(frozen=True, eq=False)
+class ChosenStep:
+    """The alternative that grounded a step in the successful chain, with what to execute."""
+
+    step: int
+    attempt: str
+    alternative: Alternative
+    segments: tuple[Segment, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class GroundingResult:
+    """The grounding of one plan: success with the chosen alternatives, or the failure."""
+
+    success: bool
+    attempts: tuple[Attempt, ...]
+    backtracks: int
+    final: SimState
+    chosen: tuple[ChosenStep, ...] = ()
+    failure: Failure | None = None
+    message: str = ""
+
+
+class Grounder:
+    """Grounds plans for one run: attempt ids count per action name across all its plans.
+
+    :param kb: the knowledge base the bodies read.
+    :param robot: the robot simulating the operations.
+    :param seed: the run seed.
+    :param body_settings: settings handed to every body (``place_samples``, ...).
+    :param progress: called with a line of text per attempt and backtrack.
+    """
+
+    def __init__(self, kb: KnowledgeBase, robot: Robot, *, seed: int = 0,
+                 body_settings: Mapping[str, Any] | None = None, progress: Progress | None = None) -> None:
+        self.kb = kb
+        self.robot = robot
+        self.seed = int(seed)
+        self.body_settings = dict(body_settings or {})
+        self.body_settings.setdefault("place_samples", robot.settings.place_samples)
+        self.progress = progress or (lambda text: None)
+        self.counters: Counter[str] = Counter()
+
+    def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
+        return np.random.default_rng([self.seed, replan, step, call, which])
+
+    def ground(self, steps: Sequence[StepSpec], start: SimState, *, replan: int = 0) -> GroundingResult:
+        """Ground ``steps`` from ``start`` with backtracking (see the module docstring).
+
+        :raises GroundingError: when a body raises or returns something other than an
+            alternative, or an operation meets bad input — naming the template and step.
+        """
+        n = len(steps)
+        bodies = [resolve(s.body, template=s.template) for s in steps]
+        states: list[SimState | None] = [start] + [None] * n
+        histories: list[list[str] | None] = [None] * n
+        calls = [0] * n
+        ever_ok = [False] * n
+        active: list[str | None] = [None] * n
+        chosen: list[ChosenStep | None] = [None] * n
+        failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
+        attempts: list[Attempt] = []
+        backtracks = 0
+        budget = self.robot.settings.max_attempts
+        exhausted = False
+        i = 0
+        while 0 <= i < n:
+            step, state = steps[i], states[i]
+            assert state is not None
+            if histories[i] is None:
+                histories[i] = []
+            history = histories[i]
+            assert history is not None
+            body_rng, robot_rng = self._rng(replan, i, calls[i], 0), self._rng(replan, i, calls[i], 1)
+            calls[i] += 1
+            ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
+                              state.joint_values, state.holding, dict(self.body_settings))
+            where = f"step {i + 1} ({step})"
+            try:
+                alt = bodies[i](ctx, *step.args)
+            except Exception as e:  # a bug or bad data in a body: not a geometric alternative
+                detail = e.message if isinstance(e, PragmataError) and hasattr(e, "message") else str(e)
+                raise GroundingError(f"{where}: template {step.template}, body {step.body!r} raised "
+                                     f"{type(e).__name__}: {detail}") from e
+            if alt is None:
+                histories[i] = None
+                if i > 0:
+                    backtracks += 1
+                    self.progress(f"  {where}: no alternative left; back to step {i}")
+                i -= 1
+                continue
+            if not isinstance(alt, Alternative):
+                raise GroundingError(f"{where}: template {step.template}, body {step.body!r} returned "
+                                     f"{type(alt).__name__}, not an Alternative or None")
+            if len(attempts) >= budget:
+                exhausted = True
+                break
+            self.counters[step.action] += 1
+            aid = f"{step.action}_{self.counters[step.action]}"
+            try:
+                sim = self.robot.simulate(state, alt.ops, rng=robot_rng, grasp=str(alt.params.get("grasp", "")),
+                                          removes=alt.removes)
+            except PragmataError as e:
+                raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
+            attempt = Attempt(aid, i, step.template, alt.label, dict(alt.params), "ok" if sim.ok else "failed",
+                              sim.reason, sim.op, active[i - 1] if i > 0 else None)
+            attempts.append(attempt)
+            self.progress(f"  {where}: {aid} [{alt.label}] " +
+                          ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
+            if not sim.ok:
+                failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
+                continue
+            ever_ok[i] = True
+            active[i] = aid
+            chosen[i] = ChosenStep(i, aid, alt, sim.segments)
+            states[i + 1] = sim.state
+            i += 1
+        if i == n:
+            final = states[n]
+            assert final is not None
+            return GroundingResult(True, tuple(attempts), backtracks, final,
+                                   tuple(c for c in chosen if c is not None))
+        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget)
+        what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
+        msg = f"grounding failed: {what}; {failure.reason}"
+        return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
+
+    def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
+                 attempts: list[Attempt], exhausted: bool, budget: int) -> Failure:
+        """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
+        k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
+        step = steps[k]
+        arms = [a for a in step.args if a in self.robot.model.arms]
+        tried = [a for a in attempts if a.step == k]
+        if failed[k]:
+            manip = Counter(m for m, _, _, _ in failed[k] if m).most_common(1)
+            m = manip[0][0] if manip else (arms[0] if arms else "")
+            objs = Counter(o for mm, o, _, _ in failed[k] if mm == m and o).most_common(1)
+            obj = objs[0][0] if objs else step.args[0]
+            last = next(f for f in reversed(failed[k]) if f[0] == m) if manip else failed[k][-1]
+            why = f"{len(tried)} alternative(s) of step {k + 1} ({step}) failed; last: {last[3].split('(')[0]}: {last[2]}"
+        else:
+            m = arms[0] if arms else ""
+            obj = step.args[0]
+            why = f"step {k + 1} ({step}) has no alternative at all"
+        if exhausted:
+            why += f" (stopped after {budget} attempts)"
+        summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
+        return Failure(obj, m, k, step.template, why, summary)

@@ -1,0 +1,281 @@
+"""The planning scene of a robot: simulated states, collision checks and motions, never the world.
+
+:class:`PlanningScene` owns a private, never-stepped SAPIEN scene built from
+the world's object specs and a :class:`~grounding.sim.MotionPlanner` whose FCL
+worlds mirror it. Asked about a :class:`~grounding.simstate.SimState`, it
+teleports its scene there (objects, joints, robot) and answers: tool poses,
+collision checks (held objects part of the arms), IK with joint limits and
+motions — a straight line for near goals, else IK + RRTConnect with a
+post-check. The operations themselves are in :mod:`grounding.robot`.
+
+Expected contacts are allowed explicitly and narrowly (:meth:`PlanningScene.allowed`):
+the fingers (not the palm) may touch the object the hand is moving to or
+closing on; a motion may keep the contacts that exist at its start between the
+moving hand (or what it holds) and the world (a lifted bottle leaving the
+table); a hand on a fixed object (a dispenser's pump) may touch the link it
+holds; a held tool may touch what its alternative consumes (the ribbon a shear
+cuts).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from kb.errors import GroundingError
+from kb.pose import Pose
+from kb.values import SupportArea
+
+from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResult, MotionStatus, ObjectSpec,
+                  RobotModel, SimScene, linear_poses)
+from .sim.scene import part_name
+from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
+
+__all__ = ["PlanningScene", "where"]
+
+
+class PlanningScene:
+    """A robot and the world's objects in a private scene, for questions about simulated states.
+
+    :param model: the robot's kinematic model.
+    :param specs: the objects of the world (as built by :func:`grounding.world_scene.object_specs`).
+    :param supports: support areas by object name (where a released object is set down).
+    :param settings: grounding settings.
+    :param stats: where query times and counts are added up.
+    :param provides: the operation names the kb says this robot provides (``None``: all).
+    """
+
+    def __init__(self, model: RobotModel, specs: Sequence[ObjectSpec], *,
+                 supports: Mapping[str, SupportArea] | None = None, settings: Settings | None = None,
+                 stats: Stats | None = None, provides: Sequence[str] | None = None) -> None:
+        self.model = model
+        self.settings = settings or Settings()
+        self.stats = stats or Stats()
+        self.specs = {s.name: s for s in specs}
+        self.supports = dict(supports or {})
+        self.provides = None if provides is None else frozenset(provides)
+        self.scene = SimScene(model, specs)
+        self.planner = MotionPlanner(model, time_limit=self.settings.rrt_time)
+        self._present = set(self.specs)
+        self._applied: SimState | None = None
+
+    # -- state -------------------------------------------------------------------------
+    def initial_state(self) -> SimState:
+        """The world as the specs describe it, the robot at home with open hands."""
+        return SimState({n: s.pose for n, s in self.specs.items()},
+                        {n: self.scene.joint_values(n) for n in self.specs if self.scene.is_articulated(n)},
+                        self.model.home_values())
+
+    def arm_q(self, state: SimState, arm: str) -> np.ndarray:
+        return np.array([state.robot[j] for j in self.model.arm(arm).joints])
+
+    def tcp(self, state: SimState, arm: str) -> Pose:
+        return self.model.fk(arm, self.arm_q(state, arm))
+
+    def link_world(self, state: SimState, obj: str, link: str = "base") -> Pose:
+        """World pose of ``link`` of ``obj`` in ``state``."""
+        spec = self._spec(obj)
+        try:
+            return state.pose(obj) * spec.geometry.link_pose(link, state.joint_values(obj))
+        except KeyError as e:
+            raise GroundingError(f"object {obj!r}: {e.args[0]}") from None
+
+    def _spec(self, obj: str) -> ObjectSpec:
+        if obj not in self.specs:
+            raise GroundingError(f"no object {obj!r} in the simulation (objects: {', '.join(sorted(self.specs))})")
+        return self.specs[obj]
+
+    def attachments(self, state: SimState) -> dict[str, Attachment]:
+        """Held objects that ride with their hand, as the collision layer takes them."""
+        return {a: Attachment(h.obj, a, h.relative, False, h.link) for a, h in state.held.items() if not h.fixed}
+
+    def apply(self, state: SimState) -> None:
+        """Teleport the planning scene to ``state`` (objects, joints, robot)."""
+        if self._applied is state:
+            return
+        for name, spec in self.specs.items():
+            gone = name in state.removed
+            if gone and name in self._present:
+                self.scene.remove_object(name)
+                self._present.discard(name)
+            elif not gone and name not in self._present:
+                self.scene.add_object(spec)
+                self._present.add(name)
+            if not gone:
+                self.scene.set_pose(name, state.poses[name])
+                if name in state.joints and state.joints[name]:
+                    self.scene.set_joint_values(name, state.joints[name])
+        self.scene.set_robot_values(state.robot, drive=False)
+        self._applied = state
+
+    def with_arm(self, state: SimState, arm: str, q: np.ndarray) -> SimState:
+        """``state`` with ``arm`` at ``q`` and what it holds carried along."""
+        robot = dict(state.robot)
+        robot.update(zip(self.model.arm(arm).joints, (float(v) for v in q)))
+        return self.carry(state.replace(robot=robot))
+
+    def carry(self, state: SimState) -> SimState:
+        """Object poses of held (riding) objects from the hands holding them.
+
+        An object in two hands follows the one on its base link, else the first arm (as the
+        collision layer does).
+        """
+        poses = dict(state.poses)
+        for obj in sorted({h.obj for h in state.held.values() if not h.fixed}):
+            arms = [a for a in self.model.arms if a in state.held and state.held[a].obj == obj]
+            primary = next((a for a in arms if state.held[a].link == "base"), arms[0])
+            h = state.held[primary]
+            geo = self._spec(obj).geometry
+            poses[obj] = self.tcp(state, primary) * h.relative * geo.link_pose(h.link, state.joint_values(obj)).inv()
+        return state.replace(poses=poses)
+
+    # -- checks ------------------------------------------------------------------------
+    def check(self, state: SimState, allow: Sequence[Allow] = ()) -> CollisionResult:
+        """Collision check of ``state`` (held objects part of the arms)."""
+        self.apply(state)
+        w = self.planner.exact
+        w.sync(self.scene, attachments=self.attachments(state))
+        with self.stats.timing("collision"):
+            return w.check(allow=list(allow))
+
+    def _robot_link(self, name: str) -> bool:
+        return name in self.model.link_names
+
+    def collision_text(self, res: CollisionResult) -> str:
+        """``collision between right_arm_palm and big_bottle`` (robot links first)."""
+        if res.pair is None:
+            return res.reason or "collision"
+        a, b = res.pair
+        held = {h.obj for h in self._applied.held.values()} if self._applied is not None else set()
+        if (self._robot_link(b) and not self._robot_link(a)) or (b.split("/")[0] in held and not self._robot_link(a)):
+            a, b = b, a
+        more = len(res.pairs) - 1
+        return f"collision between {a} and {b}" + (f" (and {more} more pair{'s' if more > 1 else ''})" if more else "")
+
+    def allowed(self, state: SimState, arms: Sequence[str], *, touching: str | None = None,
+                consumed: Sequence[str] = ()) -> list[Allow]:
+        """Contacts a motion of ``arms`` may keep or make (see the module docstring)."""
+        tools = sorted({h.obj for h in state.held.values()})
+        allow: list[Allow] = [(c, t) for c in consumed if c in self.specs and c not in state.removed for t in tools]
+        for a, h in state.held.items():
+            if h.fixed:
+                allow.append((f"{a}/hand", part_name(h.obj, h.link)))
+        if touching is not None and touching in self.specs and touching not in state.removed:
+            allow += [(touching, f) for a in arms for f in self.model.arm(a).finger_links]
+        res = self.check(state, allow)
+        if res.ok:
+            return allow
+        rigid = {lk for a in arms for lk in self.model.arm(a).links} - \
+            {lk for a in arms for lk in self.model.arm(a).hand_links}
+        for a, b in res.pairs:
+            if a not in rigid and b not in rigid:
+                allow.append((a, b))
+        return allow
+
+    # -- motion helpers ------------------------------------------------------------------
+    def _near(self, start: Pose, goal: Pose) -> bool:
+        d, ang = start.distance(goal)
+        return d <= self.settings.cartesian_reach and math.degrees(ang) <= self.settings.cartesian_angle
+
+    def _motion_text(self, res: MotionResult, arm: str, goal: Pose) -> str:
+        if res.collision is not None and res.status in (MotionStatus.GOAL_IN_COLLISION, MotionStatus.COLLISION,
+                                                        MotionStatus.START_IN_COLLISION):
+            at = {MotionStatus.GOAL_IN_COLLISION: " at the goal", MotionStatus.START_IN_COLLISION: " at the start",
+                  MotionStatus.COLLISION: " along the path"}[res.status]
+            return self.collision_text(res.collision) + at
+        if res.status is MotionStatus.NO_IK:
+            return f"no IK for {arm} along the straight line to {where(goal)}"
+        return f"no path for {arm} to {where(goal)} ({res.reason})"
+
+    def _ik(self, state: SimState, arm: str, goal: Pose, allow: Sequence[Allow],
+            rng: np.random.Generator) -> tuple[np.ndarray | None, str]:
+        """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none."""
+        self.apply(state)
+        w = self.planner.exact
+        w.sync(self.scene, attachments=self.attachments(state))
+        hits: list[CollisionResult] = []
+
+        def accept(q: np.ndarray) -> bool:
+            with self.stats.timing("collision"):
+                r = w.check_arm(arm, q, allow=list(allow))
+            if not r.ok:
+                hits.append(r)
+            return r.ok
+
+        s = self.settings
+        with self.stats.timing("ik"):
+            q = self.model.ik(arm, goal, seed_q=self.arm_q(state, arm), rng=rng, attempts=s.ik_attempts,
+                              accept=accept, best_of=s.best_of)
+        if q is not None:
+            return q, ""
+        if hits:
+            return None, f"no collision-free IK for {arm} at {where(goal)}: {self.collision_text(hits[-1])}"
+        return None, f"no IK for {arm} at {where(goal)}"
+
+    def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25) -> np.ndarray | None:
+        """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does."""
+        q = q0
+        with self.stats.timing("ik"):
+            for pose in poses:
+                nxt = self.model.track(arm, pose, q)
+                if nxt is None or float(np.max(np.abs(nxt - q))) > max_jump:
+                    return None
+                q = nxt
+        return q
+
+    def move_arm(self, state: SimState, arm: str, goal: Pose, ctx: OpContext, *, allow: Sequence[Allow],
+                 line: bool | None = None) -> OpOutcome:
+        """Move ``arm``'s tool frame to ``goal``: a straight line when near, else IK + RRTConnect."""
+        start = self.tcp(state, arm)
+        straight = self._near(start, goal) if line is None else line
+        q0 = self.arm_q(state, arm)
+        if ctx.dry:  # goal configuration only: IK (continuous for a straight line) + collision check
+            if straight:
+                q = self._track_line(arm, linear_poses(start, goal), q0)
+                if q is None:
+                    return OpOutcome.failed(state, f"no IK for {arm} along the straight line to {where(goal)}", arm)
+                after = self.with_arm(state, arm, q)
+                hit = self.check(after, allow)
+                if not hit.ok:
+                    return OpOutcome.failed(state, self.collision_text(hit) + " at the goal", arm)
+                return OpOutcome(True, after)
+            q, why = self._ik(state, arm, goal, allow, ctx.rng)
+            if q is None:
+                return OpOutcome.failed(state, why, arm)
+            ctx.memo["goal"] = q
+            return OpOutcome(True, self.with_arm(state, arm, q))
+        self.apply(state)
+        atts = self.attachments(state)
+        if straight:
+            with self.stats.timing("motion"):
+                res = self.planner.cartesian(self.scene, arm, linear_poses(start, goal), start_q=q0,
+                                             allow=allow, attachments=atts)
+            if not res.ok:
+                return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+            return self._moved(state, {arm: res.path})
+        if "goal" in ctx.memo:  # found and checked before any motion planning (filter-first)
+            q = ctx.memo["goal"]
+        else:
+            found, why = self._ik(state, arm, goal, allow, ctx.rng)
+            if found is None:
+                return OpOutcome.failed(state, why, arm)
+            q = found
+        seed = int(ctx.rng.integers(1, 2**31 - 1))
+        with self.stats.timing("motion"):
+            res = self.planner.plan(self.scene, arm, q, start_q=q0, seed=seed, allow=allow, attachments=atts)
+        if not res.ok:
+            return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+        return self._moved(state, {arm: res.path})
+
+    def _moved(self, state: SimState, paths: Mapping[str, np.ndarray]) -> OpOutcome:
+        after = state
+        for arm, path in paths.items():
+            after = self.with_arm(after, arm, path[-1])
+        return OpOutcome(True, after, segments=(Segment("path", tuple(paths), paths=dict(paths)),))
+
+
+def where(pose: Pose) -> str:
+    """A position for messages: ``(0.580, -0.420, 0.822)``."""
+    return "(" + ", ".join(f"{c:.3f}" for c in pose.p) + ")"

@@ -1,0 +1,119 @@
+"""Executing a grounded plan in a physics scene of its own, and checking where the objects end.
+
+The chosen alternatives' :class:`~grounding.simstate.Segment` pieces are
+replayed in a fresh :class:`~grounding.sim.SimScene` (never the planning
+scene) with :class:`~grounding.sim.Executor`: arms driven along the planned
+joint paths by their PD drives, fingers closed on the object with the grip
+force, held objects carried by a grasp constraint, released objects left to
+settle; an object a step consumes (a cut ribbon) leaves the physics before
+the step's last ``follow`` motion. Afterwards every object's pose is compared
+with the pose the simulation predicted.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+from .engine import ChosenStep
+from .sim import ExecutionResult, ExecutionStatus, Executor, ObjectSpec, RobotModel, SimScene
+from .simstate import Segment, SimState
+
+__all__ = ["ExecutionReport", "execute_plan"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ExecutionReport:
+    """How execution went: the first problem (if any) and each object's deviation from the simulation.
+
+    :param deviations: per object, (distance in metres, angle in degrees) between the
+        executed and the simulated final pose.
+    """
+
+    ok: bool
+    message: str
+    deviations: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    seconds: float = 0.0
+    simulated_seconds: float = 0.0
+    problems: tuple[str, ...] = ()
+
+    def to_json(self) -> dict[str, object]:
+        return {"ok": self.ok, "message": self.message, "seconds": round(self.seconds, 4),
+                "simulated_seconds": round(self.simulated_seconds, 3), "problems": list(self.problems),
+                "deviations": {k: {"distance": round(d, 5), "angle_deg": round(a, 3)}
+                               for k, (d, a) in sorted(self.deviations.items())}}
+
+
+def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequence[ChosenStep], expected: SimState,
+                 *, tolerance: float = 0.02, settle: float = 0.5) -> ExecutionReport:
+    """Run the chosen alternatives in a new physics scene and compare object poses with ``expected``.
+
+    :param tolerance: largest accepted distance (m) between an executed and a simulated pose.
+    :param settle: simulated seconds to let things come to rest before and after.
+    """
+    t0 = time.perf_counter()
+    sim = SimScene(model, specs)
+    ex = Executor(sim)
+    steps = int(settle / sim.timestep)
+    sim.step(steps)
+    clock = steps * sim.timestep
+    problems: list[str] = []
+    for c in chosen:
+        segments = _consume_early(c.segments)
+        for k, seg in enumerate(segments):
+            res: ExecutionResult | None = None
+            arm = seg.arms[0] if seg.arms else ""
+            if seg.kind == "path":
+                res = ex.follow(seg.paths)
+            elif seg.kind == "hand":
+                res = ex.gripper(arm, seg.value, force=ex.grip_force)
+            elif seg.kind == "squeeze":
+                res = ex.squeeze(arm) if seg.value > 0 else ex.gripper(arm, 0.0, force=ex.grip_force)
+            elif seg.kind == "bind" and not seg.fixed:
+                ex.bind(arm, seg.obj, link=seg.link)
+            elif seg.kind == "release" and not seg.fixed:
+                ex.release(arm)
+            elif seg.kind == "remove" and seg.obj in sim.objects:
+                sim.remove_object(seg.obj)
+            if res is not None:
+                clock += res.seconds
+                closing_on = seg.kind == "hand" and k + 1 < len(segments) and segments[k + 1].kind == "hand"
+                if not res.ok and not (res.status is ExecutionStatus.MISSED and closing_on):
+                    problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {arm}: {res.reason}")
+    sim.step(steps)
+    clock += steps * sim.timestep
+    deviations: dict[str, tuple[float, float]] = {}
+    for name in sim.objects:
+        if name in expected.removed or name not in expected.poses:
+            continue
+        d, ang = sim.get_pose(name).distance(expected.poses[name])
+        deviations[name] = (d, math.degrees(ang))
+    far = sorted((n for n, (d, _) in deviations.items() if d > tolerance), key=lambda n: -deviations[n][0])
+    if far:
+        worst = far[0]
+        message = (f"execution: {worst} ended {deviations[worst][0] * 1000:.0f} mm from where the simulation put it"
+                   + (f" ({len(far) - 1} more object(s) off)" if len(far) > 1 else ""))
+        if problems:
+            message += f"; first problem: {problems[0]}"
+    elif problems:
+        message = f"execution: objects ended where expected, but: {problems[0]}"
+    else:
+        message = "execution: every object ended where the simulation put it"
+    return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems))
+
+
+def _consume_early(segments: Sequence[Segment]) -> list[Segment]:
+    """Move a step's ``remove`` pieces before its last ``follow`` motion (the task motion that consumes them).
+
+    The physics cannot cut a ribbon: left in place it would stop the closing blades.
+    """
+    removes = [s for s in segments if s.kind == "remove"]
+    rest = [s for s in segments if s.kind != "remove"]
+    task = [k for k, s in enumerate(rest) if s.op == "follow"]
+    at = task[-1] if task else len(rest)
+    return rest[:at] + removes + rest[at:]

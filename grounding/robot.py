@@ -1,0 +1,317 @@
+"""The robot's own operations, simulated kinematically in a planning state.
+
+A template body only names operations (:mod:`grounding.ops`); the robot
+decides how to do them. :data:`OPERATIONS` is the one table from operation
+names to the :class:`Robot` methods that implement them (convention 4). Each
+method takes a :class:`~grounding.simstate.SimState`, simulates its operation
+— IK with joint limits, collision checks, collision-free motion planning —
+and returns an :class:`~grounding.simstate.OpOutcome`: ok or failed with a
+reason, the state after it and the trajectory pieces for execution. Nothing
+here touches the world graph or the execution scene: the robot is a
+:class:`~grounding.planning.PlanningScene`, a private, never-stepped SAPIEN
+scene that it teleports to the state it is asked about, mirrored by the
+motion planner's FCL worlds.
+
+How the operations are done:
+
+* ``plan_to``: the target is resolved in the current state — relative to an
+  object's (link's) pose, or, for a held object (``Target.moving``), the
+  object's goal composed with the grasp. A goal within
+  ``Settings.cartesian_reach`` is reached in a straight line (a final
+  approach, a lowering); a farther one by IK (limits respected, the most
+  comfortable of ``best_of`` solutions) and RRTConnect with a post-check.
+* Expected contacts are allowed explicitly and narrowly (see :mod:`grounding.planning`).
+* ``move_hand``: the fingers must not hit anything but what the hand closes
+  on; a pre-grasp opening (a closing ``move_hand`` followed by a narrower one)
+  must leave the fingers clear even of that object.
+* ``bind``: the object then moves with the hand and collides as part of the
+  arm. A static articulated object (a dispenser) does not move: the hand
+  follows its link as the joint moves (``follow``).
+* ``release`` lets go; an object within 1 cm above a support area is set
+  down on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from kb.errors import GroundingError
+from kb.pose import Pose
+
+from .ops import Op, Target
+from .planning import PlanningScene, where
+from .sim.scene import part_name
+from .simstate import Held, OpContext, OpOutcome, Segment, SimState
+
+__all__ = ["OPERATIONS", "OpContext", "Robot", "Simulation"]
+
+
+@dataclass(frozen=True, eq=False)
+class Simulation:
+    """The outcome of simulating one alternative's operations in order."""
+
+    ok: bool
+    state: SimState
+    segments: tuple[Segment, ...] = ()
+    reason: str = ""
+    op: str = ""  # the operation that failed, as text
+    op_index: int = -1
+    manipulator: str = ""
+    obj: str = ""
+    phase: str = ""  # "filter" when the goal check before motion planning failed
+
+
+class Robot(PlanningScene):
+    """One robot's operations (:data:`OPERATIONS`) against the objects of its planning scene.
+
+    Construction as :class:`~grounding.planning.PlanningScene`.
+    """
+
+    # -- operations ----------------------------------------------------------------------
+    def run(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Simulate one operation by its name in :data:`OPERATIONS`."""
+        if op.name not in OPERATIONS:
+            raise GroundingError(f"unknown operation {op.name!r}; operations: {', '.join(OPERATIONS)}")
+        if self.provides is not None and op.name not in self.provides:
+            return OpOutcome.failed(state, f"robot {self.model.name} does not provide operation {op.name}",
+                                    op.manipulators[0] if op.manipulators else "")
+        for m in op.manipulators:
+            self.model.arm(m)
+        out = OPERATIONS[op.name](self, state, op, ctx)
+        if not out.ok and not out.manipulator and op.manipulators:
+            out = OpOutcome.failed(out.state, out.reason, op.manipulators[0], out.obj)
+        return out
+
+    def move_hand(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Set the finger opening; the fingers must not hit anything but what the hand closes on."""
+        m, opening = op.manipulators[0], float(op.args[0])
+        arm = self.model.arm(m)
+        robot = dict(state.robot)
+        robot.update(zip(arm.finger_joints, arm.fingers_for(opening)))
+        after = state.replace(robot=robot)
+        before_opening = sum(state.robot[j] for j in arm.finger_joints)
+        closing = opening < before_opening - 1e-9
+        allow = self.allowed(state, (m,), touching=state.reach.get(m) if closing else None, consumed=ctx.consumed)
+        hit = self.check(after, allow)
+        if not hit.ok:
+            return OpOutcome.failed(state, f"{'closing' if closing else 'opening'} the hand: "
+                                    f"{self.collision_text(hit)}", m, state.reach.get(m, ""))
+        if closing and ctx.pregrasp:
+            cut = self._cuts_into(state, after, m, allow)
+            if cut:
+                return OpOutcome.failed(state, f"pre-grasp opening {opening:.3f} m: {cut}", m, cut.split()[-1])
+        return OpOutcome(True, after, segments=(Segment("hand", (m,), value=opening),))
+
+    def _cuts_into(self, state: SimState, after: SimState, m: str, allow: Sequence[Allow]) -> str:
+        """Why the fingers at a pre-grasp opening already intersect the object they close on ('' if they do not).
+
+        A pre-grasp is meant to leave the fingers clear of the object; contact
+        between a hand and what it holds is otherwise allowed, so the object is
+        checked here as if it were not held.
+        """
+        h = state.held.get(m)
+        obj = h.obj if h is not None else state.reach.get(m)
+        if obj is None or obj not in self.specs:
+            return ""
+        free = after.replace(held={a: x for a, x in after.held.items() if x.obj != obj})
+        fingers = set(self.model.arm(m).finger_links)
+        keep = [a for a in allow if not (isinstance(a, tuple) and obj in a)]
+        res = self.check(free, keep)
+        pairs = [(a, b) for a, b in res.pairs if (a in fingers and b.split("/")[0] == obj) or
+                 (b in fingers and a.split("/")[0] == obj)]
+        if not pairs:
+            return ""
+        a, b = pairs[0]
+        return f"collision between {a if a in fingers else b} and {b if a in fingers else a}"
+
+    def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, str]:
+        """The tool frame's world goal for ``target``, or why there is none."""
+        base = target.pose if target.ref is None else self.link_world(state, target.ref, target.link) * target.pose
+        if target.moving is None:
+            return base, ""
+        h = state.held.get(m)
+        if h is None or h.obj != target.moving:
+            return None, f"{m} does not hold {target.moving}"
+        geo = self._spec(h.obj).geometry
+        return base * geo.link_pose(h.link, state.joint_values(h.obj)) * h.relative.inv(), ""
+
+    def plan_to(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Move a manipulator so that its tool frame (or the object it holds) reaches a target."""
+        m, target = op.manipulators[0], op.args[0]
+        if not isinstance(target, Target):
+            raise GroundingError(f"plan_to needs a Target, got {target!r}")
+        obj = target.moving or target.ref or ""
+        goal, why = self.tool_goal(state, m, target)
+        if goal is None:
+            return OpOutcome.failed(state, why, m, obj)
+        touching = target.ref if target.moving is None and target.ref not in state.holder(target.ref or "") \
+            else None
+        allow = self.allowed(state, (m,), touching=touching, consumed=ctx.consumed)
+        out = self.move_arm(state, m, goal, ctx, allow=allow)
+        if not out.ok:
+            return OpOutcome.failed(state, out.reason, m, obj)
+        reach = dict(out.state.reach)
+        if target.moving is None and target.ref is not None:
+            reach[m] = target.ref
+        else:
+            reach.pop(m, None)
+        return OpOutcome(True, out.state.replace(reach=reach), segments=out.segments)
+
+    def retreat(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Move the tool frame straight by an offset (world axes or the tool's own)."""
+        m = op.manipulators[0]
+        offset, frame = op.args
+        start = self.tcp(state, m)
+        goal = start * Pose(tuple(offset)) if frame == "tool" else Pose(tuple(np.add(start.p, offset)), start.q)
+        held = state.held.get(m)
+        out = self.move_arm(state, m, goal, ctx, allow=self.allowed(state, (m,), consumed=ctx.consumed), line=True)
+        if not out.ok:
+            return OpOutcome.failed(state, out.reason, m, held.obj if held else state.reach.get(m, ""))
+        return out
+
+    def bind(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """From now on the object (its ``link``) moves with the hand, or the hand with a fixed link."""
+        m = op.manipulators[0]
+        obj, link = op.args[0], (op.args[1] if len(op.args) > 1 else "base")
+        spec = self._spec(obj)
+        if m in state.held:
+            return OpOutcome.failed(state, f"{m} already holds {state.held[m].obj}", m, obj)
+        if any(h.obj == obj and h.link == link for h in state.held.values()):
+            return OpOutcome.failed(state, f"{part_name(obj, link)} is already held", m, obj)
+        if spec.static and not spec.geometry.articulated:
+            return OpOutcome.failed(state, f"{obj} is static; it cannot be held", m, obj)
+        tcp, at = self.tcp(state, m), self.link_world(state, obj, link)
+        if at.distance(tcp)[0] > 0.5:
+            return OpOutcome.failed(state, f"{m} is {at.distance(tcp)[0]:.2f} m from {part_name(obj, link)}; "
+                                    "too far to hold it", m, obj)
+        held = dict(state.held)
+        held[m] = Held(obj, link, tcp.inv() * at, ctx.grasp, fixed=spec.static)
+        return OpOutcome(True, state.replace(held=held),
+                         segments=(Segment("bind", (m,), obj=obj, link=link, fixed=spec.static),))
+
+    def release(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Let go of the object; set it down on a support area just below it."""
+        m, obj = op.manipulators[0], op.args[0]
+        h = state.held.get(m)
+        if h is None or h.obj != obj:
+            return OpOutcome.failed(state, f"{m} does not hold {obj}", m, obj)
+        held = {a: x for a, x in state.held.items() if a != m}
+        after = state.replace(held=held)
+        if not h.fixed and not any(x.obj == obj for x in held.values()):
+            after = self._set_down(after, obj)
+        return OpOutcome(True, after, segments=(Segment("release", (m,), obj=obj, link=h.link, fixed=h.fixed),))
+
+    def _set_down(self, state: SimState, obj: str) -> SimState:
+        pose = state.poses[obj]
+        for name, area in sorted(self.supports.items()):
+            if name == obj or name in state.removed or name not in state.poses:
+                continue
+            top = state.poses[name] * area.offset
+            local = top.inv() * pose
+            if abs(local.p[0]) <= area.size[0] / 2 and abs(local.p[1]) <= area.size[1] / 2 and 0 <= local.p[2] <= 0.01:
+                poses = dict(state.poses)
+                poses[obj] = Pose((pose.p[0], pose.p[1], pose.p[2] - local.p[2]), pose.q)
+                return state.replace(poses=poses)
+        return state
+
+    def squeeze(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Raise the grip force on what the hand holds (0: back to the holding grip)."""
+        m, force = op.manipulators[0], float(op.args[0])
+        if m not in state.held:
+            return OpOutcome.failed(state, f"{m} holds nothing to squeeze", m)
+        return OpOutcome(True, state, segments=(Segment("squeeze", (m,), value=force),))
+
+    def follow(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
+        """Move the hands holding ``obj`` so that it passes through the waypoints (pose + joints)."""
+        arms, (obj, waypoints) = op.manipulators, op.args
+        geo = self._spec(obj).geometry
+        held = {}
+        for a in arms:
+            h = state.held.get(a)
+            if h is None or h.obj != obj:
+                return OpOutcome.failed(state, f"{a} does not hold {obj}", a, obj)
+            held[a] = h
+        values = state.joint_values(obj)
+        poses: dict[str, list[Pose]] = {a: [] for a in arms}
+        for wp in waypoints:
+            values = {**values, **dict(wp.joints)}
+            for a, h in held.items():
+                poses[a].append(wp.pose * geo.link_pose(h.link, values) * h.relative.inv())
+        allow = self.allowed(state, arms, consumed=ctx.consumed)
+        if ctx.dry:
+            after = state
+            for a in arms:
+                q = self._track_line(a, poses[a], self.arm_q(state, a))
+                if q is None:
+                    return OpOutcome.failed(state, f"no IK for {a} following {obj} to {where(poses[a][-1])}", a, obj)
+                after = self.with_arm(after, a, q)
+            done = self._followed(after, obj, waypoints[-1].pose, values)
+            hit = self.check(done, allow)
+            return OpOutcome(True, done) if hit.ok else \
+                OpOutcome.failed(state, self.collision_text(hit) + " at the end", arms[0], obj)
+        self.apply(state)
+        with self.stats.timing("motion"):
+            res = self.planner.follow(self.scene, poses, allow=allow, attachments=self.attachments(state))
+        if not res.ok:
+            return OpOutcome.failed(state, self._motion_text(res, arms[0], poses[arms[0]][-1]), arms[0], obj)
+        moved = self._moved(state, res.paths)
+        return OpOutcome(True, self._followed(moved.state, obj, waypoints[-1].pose, values), segments=moved.segments)
+
+    def _followed(self, state: SimState, obj: str, pose: Pose, values: Mapping[str, float]) -> SimState:
+        joints = {k: dict(v) for k, v in state.joints.items()}
+        if values:
+            joints[obj] = dict(values)
+        poses = dict(state.poses)
+        if not self._spec(obj).static:
+            poses[obj] = pose
+        return state.replace(joints=joints, poses=poses)
+
+    # -- alternatives --------------------------------------------------------------------
+    def simulate(self, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator, grasp: str = "",
+                 removes: Sequence[str] = ()) -> Simulation:
+        """Simulate an alternative's operations in order.
+
+        With ``Settings.filter_first`` a first pass checks only the goal configuration of every
+        operation (IK + collision, no motion planning); the second pass plans the motions to
+        exactly those configurations, so it meets the same states. Each operation has one random
+        generator for both passes, so the variants make the same choices: they differ only in
+        when a goal that cannot be reached is found out.
+        """
+        pregrasp = {k for k, (op, nxt) in enumerate(zip(ops, ops[1:])) if op.name == nxt.name == "move_hand"
+                    and op.manipulators == nxt.manipulators and float(nxt.args[0]) < float(op.args[0])}
+        passes = (True, False) if self.settings.filter_first else (False,)
+        memos: list[dict[str, np.ndarray]] = [{} for _ in ops]
+        rngs = [np.random.default_rng(int(x)) for x in rng.integers(2**62, size=len(ops))]  # one per operation,
+        for dry in passes:  # shared by both passes: the same draws with and without filter-first
+            s = state
+            segments: list[Segment] = []
+            for k, op in enumerate(ops):
+                out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
+                if not out.ok:
+                    return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
+                                      "filter" if dry else "")
+                s = out.state
+                segments.extend(replace(seg, op=op.name) for seg in out.segments)
+            if not dry:
+                if removes:
+                    s = s.replace(removed=s.removed | frozenset(removes))
+                    segments += [Segment("remove", obj=r) for r in removes]
+                return Simulation(True, s, tuple(segments))
+        raise AssertionError("unreachable")  # pragma: no cover
+
+
+Operation = Callable[[Robot, SimState, Op, OpContext], OpOutcome]
+
+#: the one table from operation names (as template bodies write them) to the robot's methods
+OPERATIONS: dict[str, Operation] = {
+    "move_hand": Robot.move_hand,
+    "plan_to": Robot.plan_to,
+    "bind": Robot.bind,
+    "release": Robot.release,
+    "squeeze": Robot.squeeze,
+    "follow": Robot.follow,
+    "retreat": Robot.retreat,
+}

@@ -1,0 +1,231 @@
+"""Values of the simulated grounding: the planning state, operation outcomes, settings, timing.
+
+A :class:`SimState` is what the simulated world looks like between two
+operations: object poses and joint values, the robot's joint values, what each
+hand holds. It is immutable, so the grounding engine keeps one per plan step
+and undoes a step's effects by going back to the state before it.
+
+An :class:`OpOutcome` is the value an operation returns (convention 6:
+expected failures are values): ``ok`` or failed with a reason ("no IK for
+right_arm at ...", "collision between right_arm_palm and big_bottle", "no
+path ..."), the state afterwards and the :class:`Segment` pieces needed to
+execute it later in the physics.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from dataclasses import dataclass, field, fields, replace
+from types import MappingProxyType
+from typing import Any, Iterator, Mapping
+
+import numpy as np
+
+from kb.errors import GroundingError
+from kb.pose import Pose
+
+__all__ = ["Held", "OpContext", "OpOutcome", "Segment", "Settings", "SimState", "Stats"]
+
+
+def _frozen(m: Mapping[str, Any]) -> Mapping[str, Any]:
+    return MappingProxyType(dict(m))
+
+
+@dataclass(frozen=True)
+class Held:
+    """What a hand holds: ``link`` of ``obj`` at ``relative`` (the link's pose in the tool frame).
+
+    ``fixed`` objects (static, e.g. a dispenser's pump on a fixed body) do not
+    ride with the hand: the hand follows the link instead.
+    """
+
+    obj: str
+    link: str
+    relative: Pose
+    grasp: str = ""
+    fixed: bool = False
+
+
+@dataclass(frozen=True)
+class SimState:
+    """The simulated world at one moment (immutable; see :meth:`replace`)."""
+
+    poses: Mapping[str, Pose]
+    joints: Mapping[str, Mapping[str, float]]
+    robot: Mapping[str, float]
+    held: Mapping[str, Held] = field(default_factory=dict)
+    reach: Mapping[str, str] = field(default_factory=dict)  # arm -> object it last moved to
+    removed: frozenset[str] = frozenset()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "poses", _frozen(self.poses))
+        object.__setattr__(self, "joints", _frozen({k: _frozen(v) for k, v in self.joints.items()}))
+        object.__setattr__(self, "robot", _frozen({k: float(v) for k, v in self.robot.items()}))
+        object.__setattr__(self, "held", _frozen(self.held))
+        object.__setattr__(self, "reach", _frozen(self.reach))
+
+    def replace(self, **changes: Any) -> "SimState":
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    def pose(self, obj: str) -> Pose:
+        """World pose of an object; :class:`GroundingError` if it is not in the simulation."""
+        if obj not in self.poses or obj in self.removed:
+            raise GroundingError(f"no object {obj!r} in the simulation (objects: {', '.join(sorted(self.poses))})")
+        return self.poses[obj]
+
+    def joint_values(self, obj: str) -> dict[str, float]:
+        return dict(self.joints.get(obj, {}))
+
+    def holder(self, obj: str) -> list[str]:
+        """The arms holding ``obj`` (in name order)."""
+        return sorted(a for a, h in self.held.items() if h.obj == obj)
+
+    def holding(self, arm: str) -> tuple[str, str] | None:
+        """``(object, grasp name)`` held by ``arm``, as a body's context reads it."""
+        h = self.held.get(arm)
+        return None if h is None else (h.obj, h.grasp)
+
+    def moved(self, other: "SimState", tol: float = 1e-6) -> list[str]:
+        """Objects whose pose or joint values differ between ``other`` and this state."""
+        out = []
+        for name, pose in self.poses.items():
+            old = other.poses.get(name)
+            jv, ojv = self.joints.get(name, {}), other.joints.get(name, {})
+            if old is None or max(pose.distance(old)) > tol or any(abs(jv[k] - ojv.get(k, jv[k])) > tol for k in jv):
+                out.append(name)
+        return sorted(out)
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """One piece of a grounded step to execute in the physics, in order.
+
+    ``kind``: ``path`` (``paths`` per arm, rows of 7 joint values), ``hand``
+    (finger opening ``value``), ``squeeze`` (force ``value``; 0 = back to the
+    holding grip), ``bind`` / ``release`` (``obj``, ``link``, ``fixed``),
+    ``remove`` (``obj`` leaves the world).
+    """
+
+    kind: str
+    arms: tuple[str, ...] = ()
+    paths: Mapping[str, np.ndarray] = field(default_factory=dict)
+    value: float = 0.0
+    obj: str = ""
+    link: str = "base"
+    fixed: bool = False
+    op: str = ""  # the operation it comes from
+
+    KINDS = ("path", "hand", "squeeze", "bind", "release", "remove")
+
+    def __post_init__(self) -> None:
+        if self.kind not in self.KINDS:
+            raise GroundingError(f"segment kind {self.kind!r} must be one of {', '.join(self.KINDS)}")
+
+
+@dataclass(frozen=True, eq=False)
+class OpOutcome:
+    """The value an operation returns: ok or why not, the state after it, what to execute."""
+
+    ok: bool
+    state: SimState
+    reason: str = ""
+    segments: tuple[Segment, ...] = ()
+    manipulator: str = ""
+    obj: str = ""  # the object the failed operation was about (for failure facts)
+
+    @classmethod
+    def failed(cls, state: SimState, reason: str, manipulator: str = "", obj: str = "") -> "OpOutcome":
+        return cls(False, state, reason, (), manipulator, obj)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How grounding works; a ``dict`` of the same names (``place_samples`` etc.) configures it.
+
+    :param filter_first: before any motion planning of an alternative, check the goal
+        configurations of all its operations (IK + collision check); the motions are then
+        planned to exactly those configurations. Off: each operation finds its goal (the same
+        collision-free IK) and plans its motion as it comes, so an alternative whose last goal
+        is unreachable has its first motions planned for nothing.
+    :param place_samples: placement samples per ``place`` call (the paper's three).
+    :param max_attempts: bound on the alternatives simulated per plan.
+    :param ik_attempts: CLIK restarts per IK query; ``best_of``: solutions compared for comfort.
+    :param cartesian_reach: a ``plan_to`` whose goal is nearer than this (metres, and within
+        ``cartesian_angle`` degrees) moves in a straight line instead of planning a path.
+    :param rrt_time: RRTConnect time limit (s) per attempt.
+    :param execute: execute the plan in a physics scene after grounding.
+    :param deviation: largest accepted distance (m) between simulated and executed object poses.
+    """
+
+    filter_first: bool = True
+    place_samples: int = 3
+    max_attempts: int = 60
+    ik_attempts: int = 40
+    best_of: int = 4
+    cartesian_reach: float = 0.16
+    cartesian_angle: float = 30.0
+    rrt_time: float = 2.0
+    execute: bool = True
+    deviation: float = 0.02
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":
+        """Settings from a dict; unknown names are kept for the bodies (see :meth:`body_settings`)."""
+        names = {f.name for f in fields(cls)}
+        known = {k: v for k, v in (values or {}).items() if k in names}
+        try:
+            return cls(**known)
+        except TypeError as e:  # pragma: no cover - only keyword names reach here
+            raise GroundingError(f"bad grounding settings: {e}") from None
+
+
+class Stats:
+    """Time and count per kind of geometric query (``ik``, ``collision``, ``motion``, ...).
+
+    Nested timers are exclusive: time spent in a collision check inside an IK
+    query counts as collision time, not IK time.
+    """
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+        self.counts: dict[str, int] = {}
+        self.samples: dict[str, list[float]] = {}
+        self._stack: list[list[float]] = []
+
+    @contextlib.contextmanager
+    def timing(self, kind: str) -> Iterator[None]:
+        """Time a query of ``kind`` (exclusive of nested timings)."""
+        t0 = time.perf_counter()
+        self._stack.append([0.0])
+        try:
+            yield
+        finally:
+            inner = self._stack.pop()[0]
+            total = time.perf_counter() - t0
+            own = total - inner
+            self.seconds[kind] = self.seconds.get(kind, 0.0) + own
+            self.counts[kind] = self.counts.get(kind, 0) + 1
+            self.samples.setdefault(kind, []).append(own)
+            if self._stack:
+                self._stack[-1][0] += total
+
+    def add(self, kind: str, seconds: float, count: int = 1) -> None:
+        """Add time measured elsewhere."""
+        self.seconds[kind] = self.seconds.get(kind, 0.0) + seconds
+        self.counts[kind] = self.counts.get(kind, 0) + count
+
+
+@dataclass(frozen=True)
+class OpContext:
+    """Per-operation inputs: the random source, whether only goals are checked, the grasp chosen."""
+
+    rng: np.random.Generator
+    dry: bool = False
+    grasp: str = ""
+    consumed: tuple[str, ...] = ()  # objects the alternative takes out of the world (a ribbon being cut)
+    #: shared by the goal-check pass and the planning pass of one operation: the goal configuration
+    #: found first is the one planned to, so both passes see the same states
+    memo: dict[str, np.ndarray] = field(default_factory=dict)
+    pregrasp: bool = False  # a closing move_hand that a narrower one follows: the fingers must stay clear

@@ -1,0 +1,186 @@
+"""The record of a run: every attempt of every plan, as data, JSON and a tree like the paper's Fig. 5.
+
+JSON schema (:meth:`Trace.to_json`; others plot it, so these keys stay)::
+
+    {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message",
+     "times": {"planning", "ik", "collision", "motion", "execution", "total"},
+     "counts": {"ik", "collision", "motion"},
+     "plans": [{"replan": 0, "steps": ["_object.pick small_bottle right_arm table", ...],
+                "result": "success" | "failed", "failure": {...} | null,
+                "attempts": [{"id": "pick_1", "step": 0, "template": "_object.pick",
+                              "alternative": "grasp ring_180", "params": {...}, "outcome": "ok" | "failed",
+                              "reason": "...", "op": "...", "parent": null | "<attempt id>"}]}],
+     "final_facts": [...], "learned": [...], "execution": {...}}
+
+Attempt ids number per action name across a run (``pick_1``, ``pick_2``, ...,
+``place_8``); ``parent`` is the attempt of the previous step whose result the
+attempt continued from.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+__all__ = ["Attempt", "PlanTrace", "Trace", "jsonable"]
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` with tuples as lists and numpy scalars as Python numbers (for JSON)."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [jsonable(v) for v in value]
+    if hasattr(value, "item") and callable(value.item):
+        return value.item()
+    return value
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One alternative of one step, simulated: what was tried and how it went."""
+
+    id: str
+    step: int
+    template: str
+    alternative: str
+    params: Mapping[str, Any]
+    outcome: str  # "ok" | "failed"
+    reason: str = ""
+    op: str = ""
+    parent: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.outcome not in ("ok", "failed"):
+            raise ValueError(f"attempt outcome {self.outcome!r} must be 'ok' or 'failed'")
+
+    @property
+    def ok(self) -> bool:
+        return self.outcome == "ok"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"id": self.id, "step": self.step, "template": self.template, "alternative": self.alternative,
+                "params": jsonable(self.params), "outcome": self.outcome, "reason": self.reason, "op": self.op,
+                "parent": self.parent}
+
+
+@dataclass(frozen=True)
+class PlanTrace:
+    """The grounding of one symbolic plan (``replan`` 0 is the first plan)."""
+
+    replan: int
+    steps: tuple[str, ...]
+    result: str  # "success" | "failed"
+    attempts: tuple[Attempt, ...]
+    failure: Mapping[str, Any] | None = None
+    backtracks: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {"replan": self.replan, "steps": list(self.steps), "result": self.result,
+                "failure": jsonable(self.failure) if self.failure is not None else None,
+                "backtracks": self.backtracks, "attempts": [a.to_json() for a in self.attempts]}
+
+    def per_step(self) -> list[tuple[str, int, int]]:
+        """Per step: its text, attempts tried, attempts that succeeded."""
+        out = []
+        for i, text in enumerate(self.steps):
+            mine = [a for a in self.attempts if a.step == i]
+            out.append((text, len(mine), sum(a.ok for a in mine)))
+        return out
+
+    def tree(self, *, final: Sequence[str] = ()) -> str:
+        """The attempts as a tree: each attempt under the attempt of the previous step it continued.
+
+        ``final`` names the attempts that were executed (marked ``*``).
+        """
+        children: dict[str | None, list[Attempt]] = {}
+        for a in self.attempts:
+            children.setdefault(a.parent, []).append(a)
+        lines: list[str] = []
+        chosen = set(final)
+
+        def label(a: Attempt) -> str:
+            mark = " *" if a.id in chosen else ""
+            why = "ok" if a.ok else f"failed: {a.op.split('(')[0] + ': ' if a.op else ''}{a.reason}"
+            return f"{a.id} [{a.alternative}] {why}{mark}"
+
+        def walk(parent: str | None, prefix: str) -> None:
+            kids = children.get(parent, [])
+            for k, a in enumerate(kids):
+                last = k == len(kids) - 1
+                branch = "" if parent is None else ("└─ " if last else "├─ ")
+                lines.append(prefix + branch + label(a))
+                walk(a.id, prefix + ("" if parent is None else ("   " if last else "│  ")))
+
+        walk(None, "")
+        return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class Trace:
+    """A whole run: every plan tried, the outcome, times and counts, what was learned."""
+
+    scene: str
+    goal: str
+    seed: int
+    robot: str
+    planner: str
+    success: bool
+    backtracks: int
+    replans: int
+    message: str
+    times: Mapping[str, float]
+    counts: Mapping[str, int]
+    plans: tuple[PlanTrace, ...]
+    final_facts: tuple[str, ...] = ()
+    learned: tuple[Mapping[str, Any], ...] = ()
+    execution: Mapping[str, Any] = field(default_factory=dict)
+    settings: Mapping[str, Any] = field(default_factory=dict)
+
+    TIME_KEYS = ("planning", "ik", "collision", "motion", "execution", "total")
+    COUNT_KEYS = ("ik", "collision", "motion")
+
+    @property
+    def attempts(self) -> tuple[Attempt, ...]:
+        """Every attempt of every plan, in order."""
+        return tuple(a for p in self.plans for a in p.attempts)
+
+    def final_attempts(self) -> tuple[str, ...]:
+        """Ids of the attempts of the successful plan that were executed (one per step)."""
+        if not self.success or not self.plans:
+            return ()
+        return tuple(str(x["attempt"]) for x in self.learned if "attempt" in x)
+
+    def to_json(self) -> dict[str, Any]:
+        """The trace as JSON-ready data (see the module docstring for the schema)."""
+        return {
+            "scene": self.scene, "goal": self.goal, "seed": self.seed, "robot": self.robot,
+            "planner": self.planner, "success": self.success, "backtracks": self.backtracks,
+            "replans": self.replans, "message": self.message,
+            "times": {k: round(float(self.times.get(k, 0.0)), 6) for k in self.TIME_KEYS},
+            "counts": {k: int(self.counts.get(k, 0)) for k in self.COUNT_KEYS},
+            "plans": [p.to_json() for p in self.plans],
+            "final_facts": list(self.final_facts), "learned": jsonable(list(self.learned)),
+            "execution": jsonable(self.execution), "settings": jsonable(self.settings),
+        }
+
+    def dumps(self) -> str:
+        """JSON text (indented, keys in schema order)."""
+        return json.dumps(self.to_json(), indent=2)
+
+    def tree(self) -> str:
+        """Every plan's attempt tree, headed by its steps (the executed attempts marked ``*``)."""
+        out = []
+        final = self.final_attempts()
+        for p in self.plans:
+            head = f"plan {p.replan}" + (" (replanned)" if p.replan else "") + f": {p.result}"
+            out.append(head)
+            out += [f"  {i + 1}. {s}" for i, s in enumerate(p.steps)]
+            body = p.tree(final=final)
+            if body:
+                out.append("\n".join("  " + line for line in body.splitlines()))
+            if p.failure:
+                f = p.failure
+                out.append(f"  -> {f.get('fact', '')}: {f.get('reason', '')}")
+        return "\n".join(out)

@@ -1,0 +1,274 @@
+"""The plan–ground–replan loop (the paper's Fig. 2): plan, ground with backtracking, learn from failure.
+
+:func:`run_task` plans the goal in the current world, grounds the plan in the
+simulation (:class:`grounding.engine.Grounder`) and, when no geometric
+alternative is left, writes ``(unreachable ?o ?m)`` with its reason and what
+was tried into the failure graph and plans again — the failure guards of the
+domain then keep the planner away from that pairing. After a bounded number
+of replans it gives up with a message naming what failed.
+
+On success the plan's symbolic effects (the domain's action effects) and its
+geometric effects (final object poses and joint values from the simulation;
+objects a step removed lose their pose) are applied to the world graph; the
+plan is executed in a physics scene of its own and every object's end pose is
+compared with the simulated one (a deviation beyond ``Settings.deviation``
+undoes the effects and fails the run). The alternatives that worked are
+recorded per template and object class in the named graph
+:data:`EXPERIENCE_GRAPH`. If anything raises, the world graph is put back
+exactly as it was before the run.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+import pyoxigraph as ox
+
+from grounding.engine import GroundingResult, Grounder, StepSpec
+from grounding.playback import ExecutionReport, execute_plan
+from grounding.robot import Robot
+from grounding.simstate import Settings, SimState, Stats
+from grounding.trace import PlanTrace, Trace
+from grounding.world_scene import load_robot, object_specs, robot_of
+from kb import KnowledgeBase
+from kb.errors import GroundingError, WorldError
+from kb.namespaces import CORE, OBJ, WORLD
+
+from .pddl import apply_step
+from .solve import PlanOutcome, PlanStep, plan_goal
+
+__all__ = ["EXPERIENCE_GRAPH", "RunResult", "run_task"]
+
+#: named graph of the parameters that worked, per template and object class
+EXPERIENCE_GRAPH = WORLD + "experience"
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """What a run did: success, the plan that was executed, the trace, a message.
+
+    :param failures: the failure facts written during the run (``("unreachable", o, m)``).
+    :param execution: how execution in the physics went (``None`` if not executed).
+    :param stats: time and count of every geometric query (per-call samples for benchmarks).
+    """
+
+    success: bool
+    steps: tuple[PlanStep, ...]
+    trace: Trace
+    message: str
+    failures: tuple[tuple[str, ...], ...] = ()
+    execution: ExecutionReport | None = None
+    stats: Stats | None = None
+
+
+def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
+             max_replans: int = 3, settings: Mapping[str, Any] | None = None, progress: Progress | None = None,
+             scene: str = "") -> RunResult:
+    """Plan, ground and execute ``goal`` in ``kb``'s world (see the module docstring).
+
+    :param robot: the robot acting (default: the world's).
+    :param seed: seeds every sampler; the same world, goal and seed give the same trace.
+    :param max_replans: how often to plan again after a geometric failure.
+    :param settings: grounding settings (:class:`grounding.simstate.Settings` names; others go to the bodies).
+    :param progress: called with a line of text as the run proceeds.
+    :param scene: the scene's name, for the trace.
+    :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
+        a body that raises — naming template and step); the world graph is then unchanged.
+    :raises PlanningError: for an unknown or failing planner.
+    """
+    snap = kb.world.snapshot()
+    try:
+        return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene).run()
+    except BaseException:
+        kb.world.restore(snap)
+        raise
+
+
+class _Run:
+    """One run's state (kept out of the public API)."""
+
+    def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
+                 settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
+        self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
+        self.max_replans = max(0, int(max_replans))
+        self.say = progress or (lambda text: None)
+        self.scene = scene
+        self.settings = Settings.from_dict(settings)
+        self.raw_settings = settings
+        self.robot_name = robot_of(kb, robot)
+        self.t0 = time.perf_counter()
+        self.stats = Stats()
+        self.plans: list[PlanTrace] = []
+        self.backtracks = 0
+        self.written: list[tuple[str, ...]] = []
+        self.replans = 0
+
+    def run(self) -> RunResult:
+        kb = self.kb
+        model = load_robot(kb, self.robot_name)
+        specs = object_specs(kb)
+        supports = {s.name: a for s in specs if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}
+        self.specs = specs
+        info = kb.robot(self.robot_name)
+        self.robot = Robot(model, specs, supports=supports, settings=self.settings, stats=self.stats,
+                           provides=info.operations or None)
+        start = self.robot.initial_state()
+        grounder = Grounder(kb, self.robot, seed=self.seed, body_settings=self.raw_settings, progress=self.say)
+        tried: set[tuple[str, ...]] = set()
+        last = ""
+        for replan in range(self.max_replans + 1):
+            self.replans = replan
+            self.say(f"planning {self.goal}" + (f" again ({replan}/{self.max_replans})" if replan else ""))
+            with self.stats.timing("planning"):
+                outcome = plan_goal(kb, self.goal, planner=self.planner)
+            if not outcome.solved:
+                why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
+                return self._finish(False, (), f"{outcome.message}{why}" if not last else
+                                    f"{last}\nreplanning found no other plan:\n{outcome.message}")
+            key = tuple(str(s) for s in outcome.steps)
+            if not outcome.steps:
+                return self._finish(True, (), "the goal holds already")
+            if key in tried:
+                return self._finish(False, outcome.steps, f"{last}\nreplanning returned a plan already tried "
+                                    f"({'; '.join(key)}); giving up")
+            tried.add(key)
+            self.say("plan: " + "; ".join(key))
+            steps = [StepSpec(s.template, outcome.task.templates[s.template].body,
+                              outcome.task.templates[s.template].action_name, s.args) for s in outcome.steps]
+            res = grounder.ground(steps, start, replan=replan)
+            self.backtracks += res.backtracks
+            self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,
+                                        res.failure.to_json() if res.failure else None, res.backtracks))
+            if res.success:
+                return self._succeed(outcome, res)
+            f = res.failure
+            assert f is not None
+            last = f"plan {replan} ({'; '.join(key)}): {res.message}"
+            if not f.manipulator or not f.obj:
+                return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame")
+            try:
+                kb.world.add_failure("unreachable", f.obj, f.manipulator, reason=f.reason, tried=f.tried)
+            except WorldError as e:
+                raise GroundingError(f"cannot record the failure of {f.obj} with {f.manipulator}: {e}") from None
+            self.written.append(f.fact)
+            self.say(f"  {_fact(f.fact)} written: {f.reason}")
+        facts = ", ".join(_fact(f) for f in self.written)
+        return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}")
+
+    # -- success ---------------------------------------------------------------------------
+    def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult:
+        kb = self.kb
+        before = kb.world.snapshot()
+        self._apply_symbolic(outcome)
+        self._apply_geometric(res.final)
+        report: ExecutionReport | None = None
+        if self.settings.execute:
+            self.say("executing the plan in the physics scene")
+            t = time.perf_counter()
+            report = execute_plan(self.robot.model, self.specs, res.chosen, res.final,
+                                  tolerance=self.settings.deviation)
+            self.stats.add("execution", time.perf_counter() - t)
+            if not report.ok:
+                kb.world.restore(before)
+                return self._finish(False, outcome.steps, report.message, report)
+        learned = self._learned(outcome, res)
+        self._record_experience(learned)
+        msg = (f"success: {len(outcome.steps)} step(s) grounded with {len(res.attempts)} attempt(s), "
+               f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
+        if report is not None:
+            msg += f"; {report.message}"
+        return self._finish(True, outcome.steps, msg, report, learned)
+
+    def _apply_symbolic(self, outcome: PlanOutcome) -> None:
+        """The plan's effects by the domain's action semantics, written to the world facts."""
+        task = outcome.task
+        init = task.problem.init
+        state = init
+        for s in outcome.steps:
+            state = apply_step(task.domain, state, (s.template, s.args))
+        world = self.kb.world
+        sigs = world.signatures()
+        for atom in sorted(init - state, key=str):
+            if atom.pred in sigs:
+                world.retract_fact(atom.pred, *atom.args)
+        for atom in sorted(state - init, key=str):
+            if atom.pred in sigs:
+                world.assert_fact(atom.pred, *atom.args)
+
+    def _apply_geometric(self, final: SimState) -> None:
+        """Final object poses and joint values from the simulation; removed objects lose their pose."""
+        world = self.kb.world
+        start = self.robot.initial_state()
+        for name in sorted(final.poses):
+            if name in final.removed:
+                self.kb.store.remove(list(self.kb.store.quads(ox.NamedNode(WORLD + name),
+                                                              ox.NamedNode(CORE + "position"), None,
+                                                              ox.DefaultGraph())))
+                continue
+            if name in final.moved(start):
+                world.set_pose(name, final.poses[name])
+                if final.joints.get(name):
+                    world.set_joint_values(name, dict(final.joints[name]))
+
+    def _learned(self, outcome: PlanOutcome, res: GroundingResult) -> list[dict[str, Any]]:
+        out = []
+        for c in res.chosen:
+            step = outcome.steps[c.step]
+            out.append({"template": step.template, "class": self.kb.class_of(step.args[0]), "object": step.args[0],
+                        "args": list(step.args), "attempt": c.attempt, "alternative": c.alternative.label,
+                        "params": dict(c.alternative.params)})
+        return out
+
+    def _record_experience(self, learned: list[dict[str, Any]]) -> None:
+        """What worked, per template and object class, in :data:`EXPERIENCE_GRAPH`."""
+        graph = ox.NamedNode(EXPERIENCE_GRAPH)
+        store = self.kb.store
+        kind = ox.NamedNode(CORE + "Experience")
+        n = sum(1 for _ in store.quads(None, ox.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"),
+                                       kind, graph))
+        quads = []
+        for k, item in enumerate(learned, start=n + 1):
+            node = ox.NamedNode(f"{WORLD}experience_{k}")
+            lit = ox.Literal
+            quads += [
+                ox.Quad(node, ox.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"), kind, graph),
+                ox.Quad(node, ox.NamedNode(CORE + "template"), ox.NamedNode(OBJ + item["template"]), graph),
+                ox.Quad(node, ox.NamedNode(CORE + "class"), ox.NamedNode(OBJ + item["class"]), graph),
+                ox.Quad(node, ox.NamedNode(CORE + "alternative"), lit(item["alternative"]), graph),
+                ox.Quad(node, ox.NamedNode(CORE + "params"), lit(json.dumps(_plain(item["params"]), sort_keys=True)),
+                        graph),
+                ox.Quad(node, ox.NamedNode(CORE + "args"), lit(" ".join(item["args"])), graph),
+                ox.Quad(node, ox.NamedNode(CORE + "seed"), lit(str(self.seed)), graph),
+            ]
+        store.add(quads)
+
+    # -- the trace ---------------------------------------------------------------------------
+    def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,
+                report: ExecutionReport | None = None, learned: list[dict[str, Any]] | None = None) -> RunResult:
+        st = self.stats
+        times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
+        times["total"] = time.perf_counter() - self.t0
+        counts = {k: st.counts.get(k, 0) for k in ("ik", "collision", "motion")}
+        trace = Trace(self.scene, self.goal, self.seed, self.robot_name, self.planner, success, self.backtracks,
+                      self.replans, message, times, counts, tuple(self.plans),
+                      tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
+                      report.to_json() if report is not None else {},
+                      {k: v for k, v in vars(self.settings).items()})
+        return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st)
+
+
+def _fact(f: tuple[str, ...]) -> str:
+    return "(" + " ".join(f) + ")"
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value

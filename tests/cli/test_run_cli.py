@@ -1,0 +1,85 @@
+"""``pragmata run``: progress on stderr, the summary with the attempt tree, the JSON trace, the saved world."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from kb import load_kb
+from reasoner.cli import app
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
+OUT_OF_REACH = str(ROOT / "tests" / "fixtures" / "grounding" / "out_of_reach.yaml")
+
+
+@pytest.fixture(autouse=True)
+def _no_env_ontology(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("PRAGMATA_ONTOLOGY_PATH", raising=False)
+
+
+def run(*args: str, code: int = 0) -> tuple[str, str]:
+    res = CliRunner().invoke(app, list(args))
+    assert res.exception is None or isinstance(res.exception, SystemExit), res.exception
+    assert res.exit_code == code, (res.stdout, res.stderr)
+    assert "Traceback" not in res.stdout + res.stderr
+    return res.stdout, res.stderr
+
+
+@pytest.fixture(scope="module")
+def pnp_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str, Path, Path]:
+    folder = tmp_path_factory.mktemp("run")
+    trace, saved = folder / "trace.json", folder / "world.ttl"
+    out, err = run("run", PNP, "--seed", "0", "--no-execute", "--trace", str(trace), "--save-world", str(saved))
+    return out, err, trace, saved
+
+
+def test_summary_shows_plan_tree_counts_and_times(pnp_run: tuple[str, str, Path, Path]) -> None:
+    out, err, _, _ = pnp_run
+    assert "plan:\n  1. _object.pick small_bottle right_arm table\n  2. _object.place small_bottle tray right_arm" in out
+    assert "pick_1 [grasp ring_180] ok" in out and "├─ place_1 [sample 1 at" in out and "└─ place_3" in out
+    assert "backtracks: 1   replans: 0" in out
+    for row in ("planning", "IK", "collision checks", "motion planning", "execution", "total"):
+        assert f"\n{row} " in out
+    assert out.rstrip().splitlines()[-1].startswith("success: 2 step(s) grounded")
+
+
+def test_progress_goes_to_stderr(pnp_run: tuple[str, str, Path, Path]) -> None:
+    _, err, trace, saved = pnp_run
+    assert err.startswith("planning (on small_bottle tray)\nplan: _object.pick small_bottle right_arm table;")
+    assert "step 2 (_object.place small_bottle tray right_arm): place_1 [sample 1 at" in err
+    assert "no alternative left; back to step 1" in err
+    assert f"trace written to {trace}" in err or "trace written to" in err
+
+
+def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
+    _, _, trace, saved = pnp_run
+    data = json.loads(trace.read_text())
+    assert data["success"] is True and data["backtracks"] == 1 and data["scene"] == "pick_and_place"
+    assert [a["id"] for a in data["plans"][0]["attempts"]][:4] == ["pick_1", "place_1", "place_2", "place_3"]
+    kb = load_kb(use_env=False)
+    kb.world.load(saved)
+    assert ("on", "small_bottle", "tray") in kb.world.facts()
+    assert kb.world.robot() == "justin" and kb.world.has_pose("small_bottle")
+
+
+def test_a_goal_out_of_reach_exits_1_with_the_reason(tmp_path: Path) -> None:
+    saved = tmp_path / "world.ttl"
+    out, err = run("run", OUT_OF_REACH, "--save-world", str(saved), code=1)
+    assert "error: plan 1 (_object.pick small_bottle left_arm table" in err
+    assert "known failures: (unreachable small_bottle left_arm), (unreachable small_bottle right_arm)" in err
+    assert "replans: 2" in out
+    kb = load_kb(use_env=False)
+    kb.world.load(saved)
+    assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "left_arm"),
+                                                    ("unreachable", "small_bottle", "right_arm")}
+
+
+def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
+    _, err = run("run", str(tmp_path / "nope.yaml"), code=1)
+    assert "no such scene file" in err
+    _, err = run("run", PNP, "--planner", "astar", code=2)
+    assert "unknown planner 'astar'" in err

@@ -1,0 +1,182 @@
+"""The plan–ground–replan loop on the paper's scenes, in real SAPIEN, seeded."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from grounding.bodies import BODIES
+from grounding.sim import SimScene
+from grounding.world_scene import object_specs
+from kb import GroundingError, KnowledgeBase, load_kb, load_scene
+from reasoner.run import EXPERIENCE_GRAPH, RunResult, run_task
+
+ROOT = Path(__file__).resolve().parents[2]
+FIXTURES = ROOT / "tests" / "fixtures"
+SCENES = ROOT / "scenes"
+
+GOAL = "(on small_bottle tray)"
+
+
+def world(scene: Path, extra: list[Path] | None = None) -> KnowledgeBase:
+    kb = load_kb(extra or [], use_env=False)
+    load_scene(kb, scene)
+    return kb
+
+
+@pytest.fixture(scope="module")
+def pnp() -> tuple[KnowledgeBase, RunResult]:
+    kb = world(SCENES / "pick_and_place.yaml")
+    return kb, run_task(kb, GOAL, seed=0, scene="pick_and_place")
+
+
+@pytest.fixture(scope="module")
+def unreachable() -> tuple[KnowledgeBase, RunResult]:
+    kb = world(SCENES / "pick_and_place_unreachable.yaml")
+    return kb, run_task(kb, GOAL, seed=0, settings={"execute": False})
+
+
+def test_backtracks_from_place_to_pick_and_succeeds(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    assert res.success, res.message
+    assert [str(s) for s in res.steps] == ["_object.pick small_bottle right_arm table",
+                                           "_object.place small_bottle tray right_arm"]
+    tr = res.trace
+    assert tr.backtracks >= 1 and tr.replans == 0
+    (plan,) = tr.plans
+    first = plan.attempts[0]
+    assert (first.id, first.outcome, first.alternative) == ("pick_1", "ok", "grasp ring_180")
+    under_first = [a for a in plan.attempts if a.parent == "pick_1"]
+    assert [a.id for a in under_first] == ["place_1", "place_2", "place_3"]  # three samples, then back to pick
+    assert all(not a.ok and "big_bottle" in a.reason for a in under_first)
+    assert any(a.template == "_object.pick" and not a.ok for a in plan.attempts)  # a grasp that cannot be had
+    picks = [a for a in plan.attempts if a.step == 0]
+    for p in picks:  # the tree: every place hangs under a successful pick, at most three per pick
+        kids = [a for a in plan.attempts if a.parent == p.id]
+        assert (len(kids) <= 3) and (p.ok or not kids)
+    assert plan.attempts[-1].ok and plan.attempts[-1].template == "_object.place"
+    assert tr.final_attempts() == (plan.attempts[-1].parent, plan.attempts[-1].id)
+    text = tr.tree()
+    assert "├─ place_1" in text and "└─ place_3" in text and text.count(" *") == 2
+
+
+def test_world_graph_has_the_small_bottle_on_the_tray(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, res = pnp
+    facts = kb.world.facts()
+    assert ("on", "small_bottle", "tray") in facts and ("on", "small_bottle", "table") not in facts
+    assert ("free", "right_arm") in facts and not any(f[0] == "bound" for f in facts)
+    tray = kb.world.pose("tray")
+    on_tray = tray.inv() * kb.world.pose("small_bottle")
+    assert abs(on_tray.p[0]) <= 0.124 and abs(on_tray.p[1]) <= 0.094 and on_tray.p[2] == pytest.approx(0.01, abs=1e-3)
+    assert "(on small_bottle tray)" in res.trace.final_facts
+
+
+def test_both_bottles_rest_collision_free_in_sapien(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, _ = pnp
+    specs = object_specs(kb)
+    sim = SimScene("justin", specs)
+    sim.step(480)
+    for name in ("small_bottle", "big_bottle"):
+        assert sim.contacts(name) == {"tray"}, f"{name} touches {sim.contacts(name)}"
+        moved = sim.get_pose(name).distance(kb.world.pose(name))
+        assert moved[0] < 0.005 and moved[1] < 0.05, f"{name} settled {moved} away from its world pose"
+
+
+def test_execution_ends_where_the_simulation_said(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    ex = res.execution
+    assert ex is not None and ex.ok, ex.message if ex else "not executed"
+    assert max(d for d, _ in ex.deviations.values()) < 0.01
+    assert res.trace.times["execution"] > 0 and res.trace.execution["ok"]
+
+
+def test_successful_parameters_are_recorded(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, res = pnp
+    learned = {x["template"]: x for x in res.trace.learned}
+    assert set(learned) == {"_object.pick", "_object.place"}
+    assert learned["_object.pick"]["class"] == "small_bottle" and learned["_object.pick"]["params"]["grasp"]
+    assert "placement" in learned["_object.place"]["params"]
+    rows = kb.query(f"""SELECT ?t ?c ?alt WHERE {{ GRAPH <{EXPERIENCE_GRAPH}> {{
+        ?e a pc:Experience ; pc:template ?t ; pc:class ?c ; pc:alternative ?alt }} }} ORDER BY ?t""").values()
+    assert [(r["t"], r["c"]) for r in rows] == [("p:_object.pick", "p:small_bottle"), ("p:_object.place", "p:small_bottle")]
+    assert rows[0]["alt"] == learned["_object.pick"]["alternative"]
+
+
+def test_same_seed_same_trace(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    again = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=0, settings={"execute": False})
+    key = [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in res.trace.attempts]
+    assert [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in again.trace.attempts] == key
+
+
+def test_trace_json_has_the_schema_keys(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    data = res.trace.to_json()
+    assert {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message", "times",
+            "counts", "plans", "final_facts", "learned"} <= set(data)
+    assert set(data["times"]) == {"planning", "ik", "collision", "motion", "execution", "total"}
+    assert set(data["counts"]) == {"ik", "collision", "motion"} and data["counts"]["motion"] > 0
+    plan = data["plans"][0]
+    assert {"replan", "steps", "result", "failure", "attempts"} <= set(plan) and plan["result"] == "success"
+    assert set(plan["attempts"][0]) == {"id", "step", "template", "alternative", "params", "outcome", "reason", "op",
+                                        "parent"}
+    assert data["scene"] == "pick_and_place" and data["seed"] == 0 and data["robot"] == "justin"
+
+
+def test_unreachable_right_arm_is_written_and_the_left_arm_replans(
+        unreachable: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, res = unreachable
+    assert res.success, res.message
+    assert res.failures == (("unreachable", "small_bottle", "right_arm"),)
+    assert kb.world.holds("unreachable", "small_bottle", "right_arm")
+    (failure,) = kb.world.failures()
+    assert failure.fact == ("unreachable", "small_bottle", "right_arm")
+    assert "_object.pick small_bottle right_arm table" in failure.reason and "cubby" in failure.reason
+    assert "pick_1 grasp ring_180: failed" in failure.tried
+    assert [str(s) for s in res.steps] == ["_object.pick small_bottle left_arm table",
+                                           "_object.place small_bottle tray left_arm"]
+    first, second = res.trace.plans
+    assert first.result == "failed" and first.failure["fact"] == "(unreachable small_bottle right_arm)"
+    assert second.replan == 1 and second.result == "success" and res.trace.replans == 1
+    assert ("on", "small_bottle", "tray") in kb.world.facts()
+
+
+def test_a_goal_out_of_reach_ends_with_facts_and_a_message() -> None:
+    kb = world(FIXTURES / "grounding" / "out_of_reach.yaml")
+    res = run_task(kb, GOAL, seed=0, max_replans=3)
+    assert not res.success
+    assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "right_arm"),
+                                                    ("unreachable", "small_bottle", "left_arm")}
+    assert "no plan" in res.message and "known failures" in res.message and res.trace.replans == 2
+    assert ("on", "small_bottle", "table") in kb.world.facts()  # nothing else changed
+
+
+def test_replanning_is_bounded() -> None:
+    kb = world(SCENES / "pick_and_place_unreachable.yaml")
+    res = run_task(kb, GOAL, seed=0, max_replans=0)
+    assert not res.success and "gave up after 0 replan(s)" in res.message
+    assert "(unreachable small_bottle right_arm)" in res.message and len(kb.world.failures()) == 1
+
+
+def test_a_body_that_raises_leaves_the_world_as_it_was(monkeypatch: pytest.MonkeyPatch) -> None:
+    kb = world(SCENES / "pick_and_place.yaml")
+    before = kb.world.snapshot()
+
+    def broken(ctx, o, t, m):  # type: ignore[no-untyped-def]
+        raise ZeroDivisionError("bad placement data")
+
+    monkeypatch.setitem(BODIES, "object.place", broken)
+    with pytest.raises(GroundingError, match=r"step 2 \(_object.place small_bottle tray right_arm\): template "
+                                             r"_object.place, body 'object.place' raised ZeroDivisionError: bad "
+                                             r"placement data"):
+        run_task(kb, GOAL, seed=0)
+    assert set(kb.world.snapshot().quads) == set(before.quads)
+
+
+def test_an_object_without_geometry_is_an_error_and_changes_nothing() -> None:
+    kb = world(FIXTURES / "grounding" / "ghost.yaml", [FIXTURES / "grounding" / "ghost"])
+    before = kb.world.snapshot()
+    with pytest.raises(GroundingError, match="object 'ghost' .* has no geometry"):
+        run_task(kb, GOAL, seed=0)
+    assert set(kb.world.snapshot().quads) == set(before.quads)
