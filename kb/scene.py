@@ -71,10 +71,14 @@ def support_top(kb: KnowledgeBase, support: str) -> Pose:
 def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None) -> Scene:
     """Create the world of a scene file in ``kb.world`` (which should be empty).
 
-    ``robot`` replaces the robot the scene names (e.g. ``single_arm``).
+    ``robot`` replaces the robot the scene names (e.g. ``single_arm``). A
+    Turtle file (``.ttl``) is a world saved by ``pragmata run --save-world``:
+    it is loaded as it is (with its failure facts), and has no goal.
     """
     override = robot
     path = Path(path)
+    if path.suffix in (".ttl", ".turtle"):
+        return _load_saved_world(kb, path, override)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
@@ -175,3 +179,14 @@ def _add_object(kb: KnowledgeBase, path: Path, name: str, key: yaml.Node, node: 
             world.assert_fact("on", name, support)
     except (WorldError, OntologyError) as e:
         raise SceneError(str(e), path=path, line=_line(key)) from None
+
+
+def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene:
+    try:
+        kb.world.load(path)
+    except WorldError as e:
+        raise SceneError(str(e).split(": ", 1)[-1] if str(e).startswith(str(path)) else str(e), path=path) from None
+    saved = kb.world.robot()
+    if robot is not None and robot != saved:
+        raise SceneError(f"a saved world keeps its robot ({saved}); --robot {robot} cannot replace it", path=path)
+    return Scene(path.stem, path, saved, None, "saved world", tuple(kb.world.instances()))
