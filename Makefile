@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/python -m scenes.demo
+	$(BIN)/python scenes/demo.py
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

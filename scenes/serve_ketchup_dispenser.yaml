@@ -5,8 +5,8 @@ robot: justin
 goal: (filled bowl ketchup)
 objects:
   table:             {class: table, pose: "0.85 0 0"}
-  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: "0.82 0.1"}
-  bowl:              {class: bowl, on: table, at: "0.55 -0.25"}
+  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: "0.84 -0.05"}
+  bowl:              {class: bowl, on: table, at: "0.6 -0.27"}
   ketchup:           {class: ketchup}
 facts:
   - (filled ketchup_dispenser ketchup)

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from kb.errors import GroundingError
 from kb.pose import Pose
 
-from ..ops import Alternative, Target, Waypoint, bind, follow, move_hand, plan_to, release, retreat, squeeze
+from ..ops import Alternative, Target, Waypoint, bind, follow, move_hand, plan_to, release, squeeze
 from .manipulation import next_grasp
 from .registry import BodyContext, register
 
@@ -20,6 +23,10 @@ from .registry import BodyContext, register
 SQUEEZE_FORCE = 40.0
 #: gap between the dispenser's outlet and the goal container's fill point
 DISPENSE_CLEARANCE = 0.03
+#: how far out from under the outlet the goal container starts its horizontal slide in
+SLIDE_IN = 0.07
+#: waypoints of each half (down, up) of the pump stroke
+PRESS_STEPS = 5
 #: tilt angles (degrees about the vertical) tried for holding a squeeze bottle over a bowl
 SERVE_YAWS = (0.0, 90.0, -90.0, 180.0)
 
@@ -61,25 +68,42 @@ def serve_squeeze(ctx: BodyContext, s: str, g: str, l: str, m: str) -> Alternati
 
 @register("dispenser.serve")
 def serve_dispenser(ctx: BodyContext, s: str, g: str, l: str, m1: str, m2: str) -> Alternative | None:  # noqa: E741
-    """``m1`` holds ``g`` under ``s``'s outlet; ``m2`` presses the pump with the serve-tagged grasp."""
+    """``m1`` holds ``g`` under ``s``'s outlet; ``m2`` presses the pump with the serve-tagged grasp.
+
+    The goal container keeps its heading and stays upright; its ``fill`` frame
+    goes ``DISPENSE_CLEARANCE`` under the dispenser's ``outlet`` frame. It
+    comes in horizontally from ``SLIDE_IN`` farther out, away from the
+    dispenser's body (the direction from the dispenser's frame to its outlet).
+    The pump's joint is the one moving the grasp's link; the hand presses it
+    by the stroke the physical class stores (``pc:pumpStroke``) and lets it
+    come back up, following the link as the joint moves.
+    """
     pump = next_grasp(ctx, s, m2)
     if pump is None:
         return None
     outlet = _world_frame(ctx, s, "outlet")
     fill_local = ctx.kb.get_prop(g, "taskFrame", key="fill").pose
     held = ctx.pose(g)
-    # keep the container upright with its current heading; its fill point just under the outlet
     fill_world = Pose((outlet.p[0], outlet.p[1], outlet.p[2] - DISPENSE_CLEARANCE), held.q)
     under = fill_world * fill_local.inv()
-    below = Pose((under.p[0] - 0.12, under.p[1], under.p[2]), under.q)
+    base = ctx.pose(s)
+    out = np.array([outlet.p[0] - base.p[0], outlet.p[1] - base.p[1]])
+    norm = float(np.linalg.norm(out))
+    if norm < 1e-6:
+        raise GroundingError(f"{s}: its outlet is straight above its frame; there is no side to bring "
+                             f"{g} in from")
+    dx, dy = out / norm * SLIDE_IN
+    before = Pose((under.p[0] + dx, under.p[1] + dy, under.p[2]), under.q)
     stroke = float(ctx.kb.get_prop(s, "pumpStroke"))
     geo = ctx.kb.get_prop(s, "geometry")
-    joint = next(j for j in geo.joints if j.child == pump.link)
-    base = ctx.pose(s)
+    joint = next((j for j in geo.joints if j.child == pump.link), None)
+    if joint is None:
+        raise GroundingError(f"{s}: no joint moves the link {pump.link!r} of its grasp {pump.name!r}")
     rest = ctx.joints(s).get(joint.name, joint.rest)
-    press = tuple(Waypoint(base, ((joint.name, rest + stroke * f),)) for f in (0.0, 0.5, 1.0, 0.5, 0.0))
+    down = tuple(Waypoint(base, ((joint.name, rest + stroke * k / PRESS_STEPS),)) for k in range(1, PRESS_STEPS + 1))
+    up = tuple(Waypoint(base, ((joint.name, rest + stroke * k / PRESS_STEPS),)) for k in range(PRESS_STEPS - 1, -1, -1))
     ops = (
-        plan_to(m1, Target(below, moving=g)),
+        plan_to(m1, Target(before, moving=g)),
         plan_to(m1, Target(under, moving=g)),
         move_hand(m2, pump.approach_hand),
         plan_to(m2, Target(pump.approach_frame, ref=s, link=pump.link)),
@@ -87,10 +111,11 @@ def serve_dispenser(ctx: BodyContext, s: str, g: str, l: str, m1: str, m2: str) 
         move_hand(m2, pump.pre_grasp),
         move_hand(m2, pump.grasp),
         bind(m2, s, pump.link),
-        follow((m2,), s, press),
+        follow((m2,), s, down),
+        follow((m2,), s, up),
         release(m2, s),
         move_hand(m2, pump.approach_hand),
-        retreat(m2, (0.0, 0.0, 0.10)),
+        plan_to(m2, Target(pump.approach_frame, ref=s, link=pump.link)),
     )
-    return Alternative(f"pump grasp {pump.name}", ops, {"pump_grasp": pump.name, "stroke": stroke,
-                                                        "bowl_yaw": round(math.degrees(2 * math.atan2(held.q[3], held.q[0])), 1)})
+    yaw = round(math.degrees(2 * math.atan2(held.q[3], held.q[0])), 1)
+    return Alternative(f"pump grasp {pump.name}", ops, {"pump_grasp": pump.name, "stroke": stroke, "bowl_yaw": yaw})

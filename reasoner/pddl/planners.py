@@ -23,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
@@ -134,10 +135,43 @@ class PyperplanPlanner:
         task = ground(pproblem)
         if compiled.complements:
             _repair(task, domain, compiled.complements)
+        _canonicalize(task)
         plan = greedy_best_first_search(task, hFFHeuristic(task))
         if plan is None:
             return None
         return tuple(_parse_fact(op.name) for op in plan)
+
+
+class _Fact(str):
+    """A fact name whose hash does not change between processes.
+
+    pyperplan keeps facts in (frozen)sets of strings, and Python salts string
+    hashes per process (``PYTHONHASHSEED``), so set iteration order — and with
+    it the successor order and h^FF's tie-breaking — would differ from run to
+    run. With a stable hash the same task gives the same plan in every process.
+    """
+
+    __slots__ = ()
+
+    def __hash__(self) -> int:
+        return zlib.crc32(self.encode())
+
+
+def _canonicalize(task: Any) -> None:
+    """Make a grounded pyperplan task iterate the same way in every process (see :class:`_Fact`)."""
+    memo: dict[str, _Fact] = {}
+
+    def conv(facts: Any) -> frozenset[_Fact]:
+        return frozenset(memo.setdefault(f, _Fact(f)) for f in sorted(facts))
+
+    task.facts = conv(task.facts)
+    task.initial_state = conv(task.initial_state)
+    task.goals = conv(task.goals)
+    for op in task.operators:
+        op.preconditions = conv(op.preconditions)
+        op.add_effects = conv(op.add_effects)
+        op.del_effects = conv(op.del_effects)
+    task.operators = sorted(task.operators, key=lambda op: op.name)
 
 
 def _repair(task: Any, domain: Domain, complements: Mapping[str, str]) -> None:

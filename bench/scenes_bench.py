@@ -1,0 +1,107 @@
+"""Benchmark of the paper's experiments: every scene, several seeds, end to end.
+
+Each run is what ``pragmata run SCENE --seed N`` does (plan, ground with
+backtracking and replanning, execute in SAPIEN's physics), through the public
+``run_task``. Per scene and robot it prints the success rate and the medians
+of the wall time and its parts — symbolic planning, IK, collision checks,
+motion planning (RRTConnect and Cartesian paths), physics execution — and of
+the number of attempts, backtracks and replans, as a Markdown table.
+
+Run: ``python bench/scenes_bench.py [--seeds 5] [--only cut_ribbon ...]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from kb import load_kb, load_scene  # noqa: E402
+from reasoner.run import run_task  # noqa: E402
+
+#: (scene, robot or None for the scene's own)
+CASES: tuple[tuple[str, str | None], ...] = (
+    ("pick_and_place", None),
+    ("serve_ketchup_bottle", None),
+    ("serve_ketchup_dispenser", None),
+    ("cut_ribbon", None),
+    ("serve_ketchup_both", None),
+    ("serve_ketchup_both", "single_arm"),
+)
+PARTS = ("planning", "ik", "collision", "motion", "execution")
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One run: success, wall time, the trace's time per part, attempts, backtracks, replans."""
+
+    ok: bool
+    wall: float
+    parts: dict[str, float]
+    attempts: int
+    backtracks: int
+    replans: int
+    how: str  # the serve / cut template that was executed, for the both-containers scene
+
+
+def run_once(scene: str, robot: str | None, seed: int) -> Sample:
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml", robot=robot)
+    t0 = time.perf_counter()
+    res = run_task(kb, sc.goal or "", robot=robot, seed=seed, scene=sc.name)
+    wall = time.perf_counter() - t0
+    tr = res.trace
+    last = str(res.steps[-1]).split()[0] if res.steps else "-"
+    return Sample(res.success, wall, {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts),
+                  tr.backtracks, tr.replans, last)
+
+
+def median(values: list[float]) -> float:
+    return statistics.median(values) if values else 0.0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=5, help="seeds 0 .. N-1 per scene")
+    ap.add_argument("--only", nargs="*", help="only these scenes")
+    args = ap.parse_args(argv)
+    logging.disable(logging.WARNING)
+    rows = []
+    t_all = time.perf_counter()
+    for scene, robot in CASES:
+        if args.only and scene not in args.only:
+            continue
+        samples = []
+        for seed in range(args.seeds):
+            s = run_once(scene, robot, seed)
+            samples.append(s)
+            print(f"  {scene} ({robot or 'scene robot'}) seed {seed}: {'ok' if s.ok else 'FAILED'} "
+                  f"{s.wall:.1f} s, {s.attempts} attempts, {s.backtracks} backtracks, {s.replans} replans",
+                  file=sys.stderr, flush=True)
+        rows.append((scene, robot or "justin", samples))
+    print(f"\n{args.seeds} seeds per scene, total {time.perf_counter() - t_all:.0f} s; times are medians in "
+          "seconds (collision = collision checks outside IK and motion planning)\n")
+    head = ["scene", "robot", "success", "wall", *PARTS, "attempts", "backtracks", "replans", "served/cut by"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for scene, robot, samples in rows:
+        ok = sum(s.ok for s in samples)
+        hows = sorted({s.how for s in samples})
+        cells = [scene, robot, f"{ok}/{len(samples)}", f"{median([s.wall for s in samples]):.1f}",
+                 *(f"{median([s.parts[k] for s in samples]):.2f}" for k in PARTS),
+                 f"{median([float(s.attempts) for s in samples]):g}",
+                 f"{median([float(s.backtracks) for s in samples]):g}",
+                 f"{median([float(s.replans) for s in samples]):g}", ", ".join(hows)]
+        print("| " + " | ".join(cells) + " |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

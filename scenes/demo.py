@@ -1,0 +1,120 @@
+"""``make demo``: the paper's experiments, one after the other.
+
+For each scene: load the knowledge base and the scene, solve the goal (plan,
+ground with backtracking, execute in physics), print the plan, the attempt
+tree, backtracks and replans, and the final facts; write pictures of the
+initial and final state and the attempt tree to ``out/`` (or ``--pictures``).
+Then the single-arm cases: the same ontology, a robot with one arm.
+
+Run: ``python scenes/demo.py [--seed N] [--pictures DIR] [--only NAME ...]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from kb import load_kb, load_scene  # noqa: E402
+from reasoner import plan_goal  # noqa: E402
+from reasoner.run import run_task  # noqa: E402
+
+EXPERIMENTS = [
+    ("pick_and_place", "pick and place with backtracking (paper Fig. 4/5)"),
+    ("pick_and_place_unreachable", "the right arm cannot reach: a failure fact and a replan"),
+    ("serve_ketchup_bottle", "serve ketchup with a squeeze bottle (one hand)"),
+    ("serve_ketchup_dispenser", "serve ketchup with a dispenser (two hands, backtracking into the bowl's pick)"),
+    ("cut_ribbon", "cut a ribbon with a hedge shear (two hands, articulated tool)"),
+]
+SINGLE_ARM = [
+    ("serve_ketchup_both", "bottle and dispenser, one arm: must use the bottle"),
+    ("serve_ketchup_dispenser", "dispenser only, one arm"),
+    ("cut_ribbon", "hedge shear, one arm"),
+]
+
+
+def banner(text: str) -> None:
+    print(f"\n{'=' * 78}\n{text}\n{'=' * 78}", flush=True)
+
+
+def pictures(kb, name: str, when: str, outdir: Path) -> Path | None:  # noqa: ANN001
+    from grounding.render import render_scene
+
+    path = outdir / f"{name}_{when}.png"
+    render_scene(kb, path=path, title=f"{name.replace('_', ' ')}: {when}")
+    return path
+
+
+def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
+    from grounding.plots import plot_attempt_tree
+
+    banner(f"{name}: {what}")
+    kb = load_kb()
+    scene = load_scene(kb, ROOT / "scenes" / f"{name}.yaml")
+    print(f"goal: {scene.goal}    robot: {scene.robot}    seed: {seed}")
+    pictures(kb, name, "start", outdir)
+    t0 = time.perf_counter()
+    result = run_task(kb, scene.goal or "", seed=seed, scene=name,
+                      progress=lambda line: print(f"  | {line}", flush=True))
+    dt = time.perf_counter() - t0
+    print("\nplan:")
+    for step in result.steps:
+        print(f"  {step}")
+    print("\nattempts:")
+    print(result.trace.tree())
+    print(f"\n{'solved' if result.success else 'FAILED'} in {dt:.1f} s: backtracks {result.trace.backtracks}, "
+          f"replans {result.trace.replans}")
+    print(result.message)
+    facts = [f"({' '.join(f)})" for f in kb.world.facts()]
+    print("final facts: " + " ".join(facts))
+    pictures(kb, name, "final", outdir)
+    plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png")
+    return result.success
+
+
+def single_arm(name: str, what: str) -> None:
+    kb = load_kb()
+    scene = load_scene(kb, ROOT / "scenes" / f"{name}.yaml", robot="single_arm")
+    outcome = plan_goal(kb, scene.goal or "")
+    print(f"\n{name} with single_arm ({what}):")
+    if outcome.solved:
+        for step in outcome.steps:
+            print(f"  {step}")
+    else:
+        print("  " + outcome.message.replace("\n", "\n  "))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--pictures", type=Path, default=ROOT / "out")
+    ap.add_argument("--only", nargs="*", help="run only these experiments")
+    args = ap.parse_args(argv)
+    args.pictures.mkdir(parents=True, exist_ok=True)
+
+    banner("the knowledge base")
+    kb = load_kb()
+    res = kb.query("SELECT ?c WHERE { ?c rdfs:subClassOf+ p:_container } ORDER BY ?c")
+    print(f"{len(kb.classes)} classes, {len(kb.templates())} action templates; "
+          f"SPARQL subclasses of p:_container: {', '.join(v or '' for v in res.column('c'))}")
+
+    ok = True
+    t0 = time.perf_counter()
+    for name, what in EXPERIMENTS:
+        if args.only and name not in args.only:
+            continue
+        ok = run_experiment(name, what, args.seed, args.pictures) and ok
+    banner("a robot with one arm: same objects, same knowledge")
+    for name, what in SINGLE_ARM:
+        if not args.only or name in args.only:
+            single_arm(name, what)
+    print(f"\npictures in {args.pictures}; total {time.perf_counter() - t0:.0f} s")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

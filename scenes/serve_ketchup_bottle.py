@@ -1,0 +1,24 @@
+"""Serve ketchup with a squeeze bottle (paper section V-A, Fig. 6 top).
+
+One hand picks the bottle, holds it upside down above the bowl (both
+objects' heights from the knowledge base) and squeezes.
+
+Run: ``python scenes/serve_ketchup_bottle.py [seed]``
+"""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from kb import load_kb, load_scene  # noqa: E402
+from reasoner.run import run_task  # noqa: E402
+
+kb = load_kb()
+scene = load_scene(kb, Path(__file__).with_suffix(".yaml"))
+result = run_task(kb, scene.goal, seed=int(sys.argv[1]) if len(sys.argv) > 1 else 0, scene=scene.name)
+
+print("plan:", *result.steps, sep="\n  ")
+print("attempts:", result.trace.tree(), sep="\n")
+print(f"backtracks {result.trace.backtracks}, replans {result.trace.replans}: {result.message}")
+print("final facts:", " ".join(f"({' '.join(f)})" for f in kb.world.facts()))

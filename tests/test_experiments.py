@@ -1,0 +1,213 @@
+"""The paper's experiments end to end (section V): plan, ground with backtracking, execute in SAPIEN.
+
+One seeded run per scene and robot (module-scoped fixtures), real physics, no
+time limits. Each test checks an outcome of the paper: the plan's steps, the
+backtracking of the dispenser run from ``_dispenser.serve`` into the bowl's
+``pick`` until a grasp from the side is chosen, the facts in the world graph
+afterwards, the joints of the dispenser's pump and the shear really moving in
+the physics, final object poses that do not interpenetrate in SAPIEN, and the
+plans or "no plan" messages of the single-arm robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator
+
+import pytest
+
+from grounding.sim import Executor, SimScene
+from grounding.world_scene import load_robot, object_specs, robot_of
+from kb import KnowledgeBase, load_kb, load_scene
+from reasoner.run import RunResult, run_task
+
+SCENES = Path(__file__).resolve().parent.parent / "scenes"
+SEED = 0
+#: deepest interpenetration (m) accepted between two objects at their final poses
+PENETRATION = 0.002
+
+
+@dataclass(frozen=True)
+class Run:
+    """A finished run: its knowledge base (world graph afterwards), result, and the joint values
+    of every articulated object after each arm motion executed in the physics."""
+
+    kb: KnowledgeBase
+    result: RunResult
+    joints: tuple[dict[str, dict[str, float]], ...]
+
+    def steps(self) -> list[str]:
+        return [str(s) for s in self.result.steps]
+
+    def holds(self, *fact: str) -> bool:
+        return self.kb.world.holds(*fact)
+
+    def joint_range(self, obj: str, joint: str) -> tuple[float, float]:
+        values = [j[obj][joint] for j in self.joints if obj in j]
+        return min(values), max(values)
+
+
+def run_scene(scene: str, robot: str | None = None) -> Run:
+    """Run a scene's goal with ``run_task``, recording articulated joints after each executed path."""
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, SCENES / f"{scene}.yaml", robot=robot)
+    record: list[dict[str, dict[str, float]]] = []
+    follow = Executor.follow
+
+    def recording(self: Executor, *args: Any, **kwargs: Any) -> Any:
+        out = follow(self, *args, **kwargs)
+        sim = self.scene
+        record.append({n: sim.joint_values(n) for n in sim.objects if sim.is_articulated(n)})
+        return out
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(Executor, "follow", recording)
+        result = run_task(kb, sc.goal or "", robot=robot, seed=SEED, scene=sc.name)
+    return Run(kb, result, tuple(record))
+
+
+def overlaps(kb: KnowledgeBase) -> list[tuple[str, str, float]]:
+    """Pairs of bodies (objects, and objects with the robot at home) interpenetrating at the world's poses."""
+    sim = SimScene(load_robot(kb, robot_of(kb)), object_specs(kb))
+    sim.step()
+    robot = set(sim.robot.link_names)
+    out = []
+    for c in sim.scene.get_contacts():
+        a, b = c.bodies[0].entity.name, c.bodies[1].entity.name
+        if a in robot and b in robot:
+            continue
+        depth = min(p.separation for p in c.points)
+        if depth < -PENETRATION:
+            out.append((a, b, depth))
+    return out
+
+
+def approach(kb: KnowledgeBase, obj: str, grasp: str) -> str:
+    """``above`` or ``side``: the direction a grasp approaches ``obj`` from (its tool ``z`` in the object frame)."""
+    g = next(g for g in kb.get_prop(obj, "graspSet", key="two_finger") if g.name == grasp)
+    z = float(g.grasp_frame.rotation()[2, 2])
+    return "above" if z < -0.9 else "side" if abs(z) < 0.1 else "oblique"
+
+
+def scene_fixture(scene: str, robot: str | None = None) -> Any:
+    @pytest.fixture(scope="module")
+    def fixture() -> Iterator[Run]:
+        yield run_scene(scene, robot)
+
+    return fixture
+
+
+bottle = scene_fixture("serve_ketchup_bottle")
+dispenser = scene_fixture("serve_ketchup_dispenser")
+ribbon = scene_fixture("cut_ribbon")
+both = scene_fixture("serve_ketchup_both")
+both_one_arm = scene_fixture("serve_ketchup_both", "single_arm")
+pick_place = scene_fixture("pick_and_place")
+
+
+# -- serve ketchup with a squeeze bottle --------------------------------------------------------
+def test_bottle_plan_and_facts(bottle: Run) -> None:
+    assert bottle.result.success, bottle.result.message
+    assert bottle.steps() == ["_object.pick ketchup_bottle right_arm table",
+                              "_squeeze_bottle.serve ketchup_bottle bowl ketchup right_arm"]
+    assert bottle.holds("filled", "bowl", "ketchup")
+    assert not bottle.holds("filled", "ketchup_bottle", "ketchup")
+    assert bottle.result.execution is not None and bottle.result.execution.ok
+    assert overlaps(bottle.kb) == []
+
+
+# -- serve ketchup with a dispenser: backtracking into the bowl's pick ----------------------------
+def test_dispenser_plan_and_facts(dispenser: Run) -> None:
+    assert dispenser.result.success, dispenser.result.message
+    assert dispenser.steps() == ["_object.pick bowl right_arm table",
+                                 "_dispenser.serve ketchup_dispenser bowl ketchup right_arm left_arm"]
+    assert dispenser.holds("filled", "bowl", "ketchup")
+    assert not dispenser.holds("filled", "ketchup_dispenser", "ketchup")
+    assert overlaps(dispenser.kb) == []
+
+
+def test_dispenser_backtracks_into_pick_until_a_side_grasp(dispenser: Run) -> None:
+    assert dispenser.result.success, dispenser.result.message
+    trace = dispenser.result.trace
+    attempts = trace.plans[-1].attempts
+    templates = [a.template for a in attempts]
+    failed_serves = [i for i, a in enumerate(attempts) if a.template == "_dispenser.serve" and not a.ok]
+    assert failed_serves, "no serve attempt failed"
+    assert any(t == "_object.pick" for t in templates[failed_serves[0] + 1:]), "no backtrack from serve to pick"
+    assert trace.backtracks >= 1
+    tried = [a.params["grasp"] for a in attempts if a.template == "_object.pick"]
+    style = [approach(dispenser.kb, "bowl", g) for g in tried]
+    assert style[0] == "above" and "side" in style  # the grasps from above come first ...
+    assert style.index("side") > max(i for i, s in enumerate(style) if s == "above")
+    chosen = {item["template"]: item["params"] for item in trace.learned}
+    assert approach(dispenser.kb, "bowl", chosen["_object.pick"]["grasp"]) == "side"  # ... the last from the side
+    assert chosen["_object.pick"]["grasp"] == tried[-1]
+    for i in failed_serves:  # every failed serve: the hand holding the bowl hit the dispenser
+        assert "ketchup_dispenser" in attempts[i].reason and "right_arm" in attempts[i].reason
+
+
+def test_dispenser_pump_is_pressed_in_the_physics(dispenser: Run) -> None:
+    stroke = float(dispenser.kb.get_prop("ketchup_dispenser", "pumpStroke"))
+    rest = dispenser.kb.get_prop("ketchup_dispenser", "joint", key="pump_joint").rest
+    low, high = dispenser.joint_range("ketchup_dispenser", "pump_joint")
+    assert high == pytest.approx(rest + stroke, abs=0.005)  # pressed down by the stroke ...
+    last = dispenser.joints[-1]["ketchup_dispenser"]["pump_joint"]
+    assert last == pytest.approx(rest, abs=0.005)  # ... and back up (the spring; it sags 3 mm)
+
+
+# -- cut a ribbon with a hedge shear ----------------------------------------------------------
+def test_ribbon_plan_and_facts(ribbon: Run) -> None:
+    assert ribbon.result.success, ribbon.result.message
+    steps = ribbon.steps()
+    assert len(steps) == 2 and steps[0].startswith("_object.pick hedge_shear ")
+    assert steps[1].startswith("_shear.cut hedge_shear ribbon ")
+    assert ribbon.holds("cut", "ribbon")
+    assert not ribbon.kb.world.has_pose("ribbon")  # the cut took it out of the world geometrically
+    assert overlaps(ribbon.kb) == []
+
+
+def test_ribbon_shear_opens_and_closes_in_the_physics(ribbon: Run) -> None:
+    art = ribbon.kb.get_prop("hedge_shear", "articulation")
+    low, high = ribbon.joint_range("hedge_shear", art.joint)
+    assert low == pytest.approx(art.open, abs=0.08)  # both hands opened the blades ...
+    last = ribbon.joints[-1]["hedge_shear"][art.joint]
+    assert last == pytest.approx(art.closed, abs=0.03)  # ... and closed them on the ribbon
+    cut = next(item for item in ribbon.result.trace.learned if item["template"] == "_shear.cut")
+    assert cut["params"]["handle_grasp"] == "handle2_under"  # the cut-tagged grasp of the other handle
+
+
+# -- both containers: a dual-arm robot may use either, a single-arm one only the bottle -------------
+def test_both_containers_dual_arm(both: Run) -> None:
+    assert both.result.success, both.result.message
+    serve = both.steps()[-1]
+    assert serve.startswith(("_squeeze_bottle.serve ketchup_bottle bowl", "_dispenser.serve ketchup_dispenser bowl"))
+    assert both.holds("filled", "bowl", "ketchup")
+    assert overlaps(both.kb) == []
+
+
+def test_both_containers_single_arm_uses_the_bottle(both_one_arm: Run) -> None:
+    assert both_one_arm.result.success, both_one_arm.result.message
+    assert both_one_arm.steps() == ["_object.pick ketchup_bottle arm table",
+                                    "_squeeze_bottle.serve ketchup_bottle bowl ketchup arm"]
+    assert both_one_arm.holds("filled", "bowl", "ketchup")
+    assert both_one_arm.holds("filled", "ketchup_dispenser", "ketchup")
+    assert overlaps(both_one_arm.kb) == []
+
+
+@pytest.mark.parametrize("scene, template", [("cut_ribbon", "_shear.cut"),
+                                             ("serve_ketchup_dispenser", "_dispenser.serve")])
+def test_single_arm_no_plan(scene: str, template: str) -> None:
+    run = run_scene(scene, "single_arm")
+    assert not run.result.success
+    assert run.result.message.startswith("no plan")
+    assert f"{template} needs 2 manipulators; single_arm has 1 (arm)" in run.result.message
+
+
+# -- pick and place (paper Fig. 4) ----------------------------------------------------------------
+def test_pick_and_place(pick_place: Run) -> None:
+    assert pick_place.result.success, pick_place.result.message
+    assert pick_place.steps()[-1].startswith("_object.place small_bottle tray ")
+    assert pick_place.holds("on", "small_bottle", "tray")
+    assert pick_place.holds("on", "big_bottle", "tray")
+    assert overlaps(pick_place.kb) == []
