@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench lint typecheck clean
 
 $(BIN)/python:
 	@$(PY) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' || \
@@ -32,6 +32,9 @@ bench: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/pragmata lint
+
+typecheck: $(STAMP)
+	$(BIN)/python -m mypy kb reasoner grounding
 
 clean:
 	rm -rf $(VENV) build *.egg-info

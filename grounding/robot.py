@@ -43,6 +43,7 @@ from kb.pose import Pose
 
 from .ops import Op, Target
 from .planning import PlanningScene, where
+from .sim.collision import Allow
 from .sim.scene import part_name
 from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 import pyoxigraph as ox
@@ -64,6 +64,8 @@ class RunResult:
     failures: tuple[tuple[str, ...], ...] = ()
     execution: ExecutionReport | None = None
     stats: Stats | None = None
+    #: the robot's joint values at the end of the grounded plan (empty unless it succeeded)
+    final_robot: Mapping[str, float] = field(default_factory=dict)
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -182,7 +184,7 @@ class _Run:
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
         if report is not None:
             msg += f"; {report.message}"
-        return self._finish(True, outcome.steps, msg, report, learned)
+        return self._finish(True, outcome.steps, msg, report, learned, dict(res.final.robot))
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
         """The plan's effects by the domain's action semantics, written to the world facts."""
@@ -249,7 +251,8 @@ class _Run:
 
     # -- the trace ---------------------------------------------------------------------------
     def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,
-                report: ExecutionReport | None = None, learned: list[dict[str, Any]] | None = None) -> RunResult:
+                report: ExecutionReport | None = None, learned: list[dict[str, Any]] | None = None,
+                final_robot: Mapping[str, float] | None = None) -> RunResult:
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
@@ -259,7 +262,7 @@ class _Run:
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
                       report.to_json() if report is not None else {},
                       {k: v for k, v in vars(self.settings).items()})
-        return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st)
+        return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}))
 
 
 def _fact(f: tuple[str, ...]) -> str:

@@ -41,11 +41,14 @@ def banner(text: str) -> None:
     print(f"\n{'=' * 78}\n{text}\n{'=' * 78}", flush=True)
 
 
-def pictures(kb, name: str, when: str, outdir: Path) -> Path | None:  # noqa: ANN001
+def pictures(kb, name: str, when: str, outdir: Path, robot_values=None) -> Path:  # noqa: ANN001
+    """The world as the kb holds it (with the robot in ``robot_values``, else at home) as a PNG."""
     from grounding.render import render_scene
 
     path = outdir / f"{name}_{when}.png"
-    render_scene(kb, path=path, title=f"{name.replace('_', ' ')}: {when}")
+    joints = {o: kb.world.joint_values(o) for o in kb.world.instances() if kb.world.joint_values(o)}
+    render_scene(kb, path=path, title=f"{name.replace('_', ' ')}: {when}", robot_values=robot_values or None,
+                 joint_values=joints or None)
     return path
 
 
@@ -71,7 +74,7 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     print(result.message)
     facts = [f"({' '.join(f)})" for f in kb.world.facts()]
     print("final facts: " + " ".join(facts))
-    pictures(kb, name, "final", outdir)
+    pictures(kb, name, "final", outdir, dict(result.final_robot))
     plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png")
     return result.success
 

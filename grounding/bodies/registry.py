@@ -8,7 +8,7 @@ from an ontology file is ever imported or evaluated.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Callable
 
 import numpy as np
 
@@ -42,8 +42,8 @@ class BodyContext:
         return self.settings.get(name, default)
 
 
-class Body(Protocol):
-    def __call__(self, ctx: BodyContext, *args: str) -> Alternative | None: ...
+#: a template body: ``body(ctx, *step_args) -> Alternative | None`` (None: no alternative left)
+Body = Callable[..., "Alternative | None"]
 
 
 BODIES: dict[str, Body] = {}
