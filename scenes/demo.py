@@ -99,11 +99,12 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     args.pictures.mkdir(parents=True, exist_ok=True)
 
-    banner("the knowledge base")
-    kb = load_kb()
-    res = kb.query("SELECT ?c WHERE { ?c rdfs:subClassOf+ p:_container } ORDER BY ?c")
-    print(f"{len(kb.classes)} classes, {len(kb.templates())} action templates; "
-          f"SPARQL subclasses of p:_container: {', '.join(v or '' for v in res.column('c'))}")
+    from reasoner.cli import main as pragmata
+
+    banner("the knowledge base: pragmata classes")
+    pragmata(["classes"])
+    print("\n$ pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf+ p:_container } ORDER BY ?c'")
+    pragmata(["query", "SELECT ?c WHERE { ?c rdfs:subClassOf+ p:_container } ORDER BY ?c"])
 
     ok = True
     t0 = time.perf_counter()
