@@ -40,7 +40,7 @@ from kb.namespaces import CORE, OBJ, WORLD
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
-__all__ = ["EXPERIENCE_GRAPH", "RunResult", "run_task"]
+__all__ = ["EXPERIENCE_GRAPH", "RunResult", "report", "run_task"]
 
 #: named graph of the parameters that worked, per template and object class
 EXPERIENCE_GRAPH = WORLD + "experience"
@@ -263,6 +263,14 @@ class _Run:
                       report.to_json() if report is not None else {},
                       {k: v for k, v in vars(self.settings).items()})
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}))
+
+
+def report(result: RunResult, kb: KnowledgeBase) -> str:
+    """A run as text, for task scripts: the plan, the attempt tree, backtracks and replans, the final facts."""
+    lines = ["plan:", *(f"  {step}" for step in result.steps), "attempts:", result.trace.tree(),
+             f"backtracks {result.trace.backtracks}, replans {result.trace.replans}: {result.message}",
+             "final facts: " + " ".join(_fact(f) for f in kb.world.facts())]
+    return "\n".join(lines)
 
 
 def _fact(f: tuple[str, ...]) -> str:

@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from kb import load_kb, load_scene  # noqa: E402
 from reasoner import plan_goal  # noqa: E402
-from reasoner.run import run_task  # noqa: E402
+from reasoner.run import report, run_task  # noqa: E402
 
 EXPERIMENTS = [
     ("pick_and_place", "pick and place with backtracking (paper Fig. 4/5)"),
@@ -64,16 +64,9 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     result = run_task(kb, scene.goal or "", seed=seed, scene=name,
                       progress=lambda line: print(f"  | {line}", flush=True))
     dt = time.perf_counter() - t0
-    print("\nplan:")
-    for step in result.steps:
-        print(f"  {step}")
-    print("\nattempts:")
-    print(result.trace.tree())
-    print(f"\n{'solved' if result.success else 'FAILED'} in {dt:.1f} s: backtracks {result.trace.backtracks}, "
-          f"replans {result.trace.replans}")
-    print(result.message)
-    facts = [f"({' '.join(f)})" for f in kb.world.facts()]
-    print("final facts: " + " ".join(facts))
+    print()
+    print(report(result, kb))
+    print(f"{'solved' if result.success else 'FAILED'} in {dt:.1f} s")
     pictures(kb, name, "final", outdir, dict(result.final_robot))
     plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png")
     return result.success

@@ -1,0 +1,19 @@
+"""The README's task scripts run as they are and report the solved task."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_serve_ketchup_bottle_script_solves_and_reports() -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, str(ROOT / "scenes" / "serve_ketchup_bottle.py"), "0"],
+                         capture_output=True, text=True, env=env, cwd=ROOT)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "_squeeze_bottle.serve ketchup_bottle bowl ketchup right_arm" in out.stdout
+    assert "(filled bowl ketchup)" in out.stdout.split("final facts:")[1]
