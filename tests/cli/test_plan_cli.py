@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from cli_run import run
 
 from reasoner.cli import app, main
 from reasoner.pddl import parse_domain, parse_problem
@@ -16,19 +16,6 @@ PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 DISPENSER = str(ROOT / "scenes" / "serve_ketchup_dispenser.yaml")
 BOTH = str(FIX / "scenes" / "serve_ketchup_both.yaml")
 PAPER_PLAN = "_object.pick small_bottle right_arm table\n_object.place small_bottle tray right_arm\n"
-
-
-@pytest.fixture(autouse=True)
-def _no_env_ontology(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.delenv("PRAGMATA_ONTOLOGY_PATH", raising=False)
-
-
-def run(*args: str, code: int = 0) -> tuple[str, str]:
-    res = CliRunner().invoke(app, list(args))
-    assert res.exception is None or isinstance(res.exception, SystemExit), res.exception
-    assert res.exit_code == code, (res.stdout, res.stderr)
-    assert "Traceback" not in res.stdout + res.stderr
-    return res.stdout, res.stderr
 
 
 @pytest.mark.parametrize("planner", ["pyperplan", "fd"])

@@ -6,27 +6,13 @@ import json
 from pathlib import Path
 
 import pytest
-from typer.testing import CliRunner
+from cli_run import run
 
 from kb import load_kb
-from reasoner.cli import app
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 OUT_OF_REACH = str(ROOT / "tests" / "fixtures" / "grounding" / "out_of_reach.yaml")
-
-
-@pytest.fixture(autouse=True)
-def _no_env_ontology(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.delenv("PRAGMATA_ONTOLOGY_PATH", raising=False)
-
-
-def run(*args: str, code: int = 0) -> tuple[str, str]:
-    res = CliRunner().invoke(app, list(args))
-    assert res.exception is None or isinstance(res.exception, SystemExit), res.exception
-    assert res.exit_code == code, (res.stdout, res.stderr)
-    assert "Traceback" not in res.stdout + res.stderr
-    return res.stdout, res.stderr
 
 
 @pytest.fixture(scope="module")
