@@ -9,9 +9,10 @@ motions — a straight line for near goals, else IK + RRTConnect with a
 post-check. The operations themselves are in :mod:`grounding.robot`.
 
 Expected contacts are allowed explicitly and narrowly (:meth:`PlanningScene.allowed`):
-the fingers (not the palm) may touch the object the hand is moving to or
-closing on; a motion may keep the contacts that exist at its start between the
-moving hand (or what it holds) and the world (a lifted bottle leaving the
+the fingers (not the palm) may touch the object the hand is closing on, or
+moving to on a final straight approach (a planned path to a pre-grasp pose
+must stay clear of it: in the physics a brush tips it over); a motion may
+keep the contacts that exist at its start between the moving hand (or what it holds) and the world (a lifted bottle leaving the
 table); a hand on a fixed object (a dispenser's pump) may touch the link it
 holds; a held tool may touch what its alternative consumes (the ribbon a shear
 cuts).

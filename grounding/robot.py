@@ -148,8 +148,10 @@ class Robot(PlanningScene):
         goal, why = self.tool_goal(state, m, target)
         if goal is None:
             return OpOutcome.failed(state, why, m, obj)
+        # The fingers may touch the object the hand moves to only on a final straight approach: a
+        # planned path (to a pre-grasp pose) must stay clear of it, or the physics knocks it over.
         touching = target.ref if target.moving is None and target.ref not in state.holder(target.ref or "") \
-            else None
+            and self._near(self.tcp(state, m), goal) else None
         allow = self.allowed(state, (m,), touching=touching, consumed=ctx.consumed)
         out = self.move_arm(state, m, goal, ctx, allow=allow)
         if not out.ok:

@@ -91,6 +91,15 @@ def test_execution_ends_where_the_simulation_said(pnp: tuple[KnowledgeBase, RunR
     assert res.trace.times["execution"] > 0 and res.trace.execution["ok"]
 
 
+@pytest.mark.parametrize("seed", [3, 7])
+def test_a_planned_approach_does_not_brush_the_object_over(seed: int) -> None:
+    """Seeds 3 and 7 once planned the path to the pre-grasp pose with the fingers allowed to touch the
+    small bottle: the physics tipped it over, the grasp missed and the big bottle was knocked off the tray."""
+    res = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=seed)
+    assert res.success, res.message
+    assert res.execution is not None and res.execution.ok and not res.execution.problems, res.execution
+
+
 def test_successful_parameters_are_recorded(pnp: tuple[KnowledgeBase, RunResult]) -> None:
     kb, res = pnp
     learned = {x["template"]: x for x in res.trace.learned}
