@@ -12,7 +12,8 @@ geometric effects (final object poses and joint values from the simulation;
 objects a step removed lose their pose) are applied to the world graph; the
 plan is executed in a physics scene of its own and every object's end pose is
 compared with the simulated one (a deviation beyond ``Settings.deviation``
-undoes the effects and fails the run). The alternatives that worked are
+undoes the effects and fails the run). The executed motion is kept as
+keyframes (:attr:`RunResult.motion`, see :func:`motion_keyframes`). The alternatives that worked are
 recorded per template and object class in the named graph
 :data:`EXPERIENCE_GRAPH`. If anything raises, the world graph is put back
 exactly as it was before the run.
@@ -23,29 +24,37 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from types import MappingProxyType
+from typing import Any, Callable, Mapping, Sequence
 
+import numpy as np
 import pyoxigraph as ox
 
-from grounding.engine import GroundingResult, Grounder, StepSpec
+from grounding.engine import ChosenStep, GroundingResult, Grounder, StepSpec
 from grounding.playback import ExecutionReport, execute_plan
 from grounding.robot import Robot
-from grounding.simstate import Settings, SimState, Stats
+from grounding.ops import Op
+from grounding.simstate import OpContext, Settings, SimState, Stats
 from grounding.trace import PlanTrace, Trace
 from grounding.world_scene import load_robot, object_specs, robot_of
 from kb import KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import CORE, OBJ, WORLD
+from kb.pose import Pose
 
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
-__all__ = ["EXPERIENCE_GRAPH", "RunResult", "report", "run_task"]
+__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "motion_keyframes", "report", "run_task"]
 
 #: named graph of the parameters that worked, per template and object class
 EXPERIENCE_GRAPH = WORLD + "experience"
 
 Progress = Callable[[str], None]
+
+#: one moment of the executed motion: ``(robot joint values, object poses, object joint values)``
+#: (read-only mappings), the frame format of :func:`grounding.render.render_frames`
+Keyframe = tuple[Mapping[str, float], Mapping[str, Pose], Mapping[str, Mapping[str, float]]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +75,10 @@ class RunResult:
     stats: Stats | None = None
     #: the robot's joint values at the end of the grounded plan (empty unless it succeeded)
     final_robot: Mapping[str, float] = field(default_factory=dict)
+    #: the successful plan's motion as keyframes (see :func:`motion_keyframes`; empty unless it succeeded)
+    motion: tuple[Keyframe, ...] = ()
+    #: a caption per keyframe of :attr:`motion` (``start``, ``2 pick: plan_to``, ...)
+    motion_labels: tuple[str, ...] = ()
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -184,7 +197,9 @@ class _Run:
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
         if report is not None:
             msg += f"; {report.message}"
-        return self._finish(True, outcome.steps, msg, report, learned, dict(res.final.robot))
+        motion = motion_keyframes(self.robot, self.robot.initial_state(), res.chosen,
+                                  [s.template.split(".")[-1] for s in outcome.steps])
+        return self._finish(True, outcome.steps, msg, report, learned, dict(res.final.robot), motion)
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
         """The plan's effects by the domain's action semantics, written to the world facts."""
@@ -252,7 +267,8 @@ class _Run:
     # -- the trace ---------------------------------------------------------------------------
     def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,
                 report: ExecutionReport | None = None, learned: list[dict[str, Any]] | None = None,
-                final_robot: Mapping[str, float] | None = None) -> RunResult:
+                final_robot: Mapping[str, float] | None = None,
+                motion: tuple[tuple[Keyframe, ...], tuple[str, ...]] = ((), ())) -> RunResult:
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
@@ -262,7 +278,71 @@ class _Run:
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
                       report.to_json() if report is not None else {},
                       {k: v for k, v in vars(self.settings).items()})
-        return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}))
+        return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
+                         *motion)
+
+
+def motion_keyframes(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
+                     names: Sequence[str] = ()) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
+    """The grounded plan's motion as keyframes and their captions: the start, then the end of every arm motion.
+
+    The chosen steps' segments are replayed kinematically from ``start``: the arms
+    take the last configuration of each joint path, held objects ride with their
+    hand (forward kinematics and the grasp, as in grounding), ``hand`` sets the
+    fingers, ``bind`` / ``release`` (with the set-down on a support) and
+    ``remove`` change what is held and present. An articulated object's joint
+    values change at the end of the ``follow`` motion that moves them (its last
+    waypoint), not in between. The last keyframe is the state after the last
+    segment, i.e. the grounded plan's final state. Cheap: forward kinematics only.
+
+    :param names: a short name per step for the captions (default ``step N``).
+    """
+    state = start
+    ctx = OpContext(np.random.default_rng(0))
+    frames: list[Keyframe] = []
+    labels: list[str] = []
+
+    def keep(label: str) -> None:
+        poses = {n: p for n, p in state.poses.items() if n not in state.removed}
+        joints = {n: MappingProxyType(dict(v)) for n, v in state.joints.items() if v and n not in state.removed}
+        frames.append((MappingProxyType(dict(state.robot)), MappingProxyType(poses), MappingProxyType(joints)))
+        labels.append(label)
+
+    keep("start")
+    for c in chosen:
+        name = names[c.step] if c.step < len(names) else f"step {c.step + 1}"
+        follows = iter([op for op in c.alternative.ops if op.name == "follow"])
+        removes = [seg for seg in c.segments if seg.kind == "remove"]
+        for seg in c.segments:
+            if seg.kind == "path":
+                for arm, path in seg.paths.items():
+                    state = robot.with_arm(state, arm, np.asarray(path)[-1])
+                if seg.op == "follow":
+                    op = next(follows, None)
+                    if op is not None and op.args[1]:
+                        obj, waypoints = op.args[0], op.args[1]
+                        joints = {k: dict(v) for k, v in state.joints.items()}
+                        joints[obj] = {**joints.get(obj, {}), **dict(waypoints[-1].joints)}
+                        state = robot.carry(state.replace(joints=joints))
+                keep(f"{c.step + 1} {name}: {seg.op or 'move'}")
+            elif seg.kind == "hand":
+                arm = robot.model.arm(seg.arms[0])
+                values = dict(state.robot)
+                values.update(zip(arm.finger_joints, arm.fingers_for(seg.value)))
+                state = state.replace(robot=values)
+            elif seg.kind == "bind":
+                out = robot.bind(state, Op("bind", seg.arms, (seg.obj, seg.link)), ctx)
+                state = out.state if out.ok else state
+            elif seg.kind == "release":
+                out = robot.release(state, Op("release", seg.arms, (seg.obj,)), ctx)
+                state = out.state if out.ok else state
+        if removes:
+            state = state.replace(removed=state.removed | frozenset(s.obj for s in removes))
+    if len(frames) > 1:  # the last frame shows the final state (after the last release, set-down and removals)
+        frames.pop()
+        last = labels.pop()
+        keep(last)
+    return tuple(frames), tuple(labels)
 
 
 def report(result: RunResult, kb: KnowledgeBase) -> str:

@@ -3,7 +3,8 @@
 For each scene: load the knowledge base and the scene, solve the goal (plan,
 ground with backtracking, execute in physics), print the plan, the attempt
 tree, backtracks and replans, and the final facts; write pictures of the
-initial and final state and the attempt tree to ``out/`` (or ``--pictures``).
+initial and final state, a 2 × 3 contact sheet of the executed motion
+(``<scene>_motion.png``) and the attempt tree to ``out/`` (or ``--pictures``).
 Then the single-arm cases: the same ontology, a robot with one arm.
 
 Run: ``python scenes/demo.py [--seed N] [--pictures DIR] [--only NAME ...]``
@@ -52,6 +53,21 @@ def pictures(kb, name: str, when: str, outdir: Path, robot_values=None) -> Path:
     return path
 
 
+def motion_sheet(kb, name: str, result, outdir: Path, count: int = 6) -> Path | None:  # noqa: ANN001
+    """Six keyframes of the run's motion (start to end, evenly spaced) as a 2 × 3 contact sheet PNG."""
+    from grounding.render import render_frames
+
+    frames, labels = result.motion, result.motion_labels
+    if not frames:
+        return None
+    n = len(frames)
+    picks = sorted({round(k * (n - 1) / (count - 1)) for k in range(count)}) if n > count else list(range(n))
+    path = outdir / f"{name}_motion.png"
+    render_frames(kb, [frames[k] for k in picks], path=path, titles=[f"{k + 1}/{n}  {labels[k]}" for k in picks],
+                  title=f"{name.replace('_', ' ')}: motion ({len(picks)} of {n} keyframes)", columns=3)
+    return path
+
+
 def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     from grounding.plots import plot_attempt_tree
 
@@ -68,6 +84,7 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     print(report(result, kb))
     print(f"{'solved' if result.success else 'FAILED'} in {dt:.1f} s")
     pictures(kb, name, "final", outdir, dict(result.final_robot))
+    motion_sheet(kb, name, result, outdir)
     plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png")
     return result.success
 
