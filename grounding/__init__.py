@@ -17,6 +17,7 @@ _EXPORTS = {
     "Trace": "trace", "PlanTrace": "trace", "Attempt": "trace",
     "object_specs": "world_scene", "load_robot": "world_scene",
     "execute_plan": "playback", "ExecutionReport": "playback",
+    "Keyframe": "keyframes", "motion_keyframes": "keyframes",
     "render_scene": "render", "render_frames": "render", "plot_attempt_tree": "plots",
     "Op": "ops", "Target": "ops", "Waypoint": "ops", "Alternative": "ops",
 }

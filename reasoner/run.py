@@ -24,23 +24,20 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass, field
-from types import MappingProxyType
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping
 
-import numpy as np
 import pyoxigraph as ox
 
-from grounding.engine import ChosenStep, GroundingResult, Grounder, StepSpec
+from grounding.engine import GroundingResult, Grounder, StepSpec
+from grounding.keyframes import Keyframe, motion_keyframes
 from grounding.playback import ExecutionReport, execute_plan
 from grounding.robot import Robot
-from grounding.ops import Op
-from grounding.simstate import OpContext, Settings, SimState, Stats
+from grounding.simstate import Settings, SimState, Stats
 from grounding.trace import PlanTrace, Trace
 from grounding.world_scene import load_robot, object_specs, robot_of
 from kb import KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import CORE, OBJ, WORLD
-from kb.pose import Pose
 
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
@@ -52,9 +49,6 @@ EXPERIENCE_GRAPH = WORLD + "experience"
 
 Progress = Callable[[str], None]
 
-#: one moment of the executed motion: ``(robot joint values, object poses, object joint values)``
-#: (read-only mappings), the frame format of :func:`grounding.render.render_frames`
-Keyframe = tuple[Mapping[str, float], Mapping[str, Pose], Mapping[str, Mapping[str, float]]]
 
 
 @dataclass(frozen=True, eq=False)
@@ -280,69 +274,6 @@ class _Run:
                       {k: v for k, v in vars(self.settings).items()})
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
                          *motion)
-
-
-def motion_keyframes(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
-                     names: Sequence[str] = ()) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
-    """The grounded plan's motion as keyframes and their captions: the start, then the end of every arm motion.
-
-    The chosen steps' segments are replayed kinematically from ``start``: the arms
-    take the last configuration of each joint path, held objects ride with their
-    hand (forward kinematics and the grasp, as in grounding), ``hand`` sets the
-    fingers, ``bind`` / ``release`` (with the set-down on a support) and
-    ``remove`` change what is held and present. An articulated object's joint
-    values change at the end of the ``follow`` motion that moves them (its last
-    waypoint), not in between. The last keyframe is the state after the last
-    segment, i.e. the grounded plan's final state. Cheap: forward kinematics only.
-
-    :param names: a short name per step for the captions (default ``step N``).
-    """
-    state = start
-    ctx = OpContext(np.random.default_rng(0))
-    frames: list[Keyframe] = []
-    labels: list[str] = []
-
-    def keep(label: str) -> None:
-        poses = {n: p for n, p in state.poses.items() if n not in state.removed}
-        joints = {n: MappingProxyType(dict(v)) for n, v in state.joints.items() if v and n not in state.removed}
-        frames.append((MappingProxyType(dict(state.robot)), MappingProxyType(poses), MappingProxyType(joints)))
-        labels.append(label)
-
-    keep("start")
-    for c in chosen:
-        name = names[c.step] if c.step < len(names) else f"step {c.step + 1}"
-        follows = iter([op for op in c.alternative.ops if op.name == "follow"])
-        removes = [seg for seg in c.segments if seg.kind == "remove"]
-        for seg in c.segments:
-            if seg.kind == "path":
-                for arm, path in seg.paths.items():
-                    state = robot.with_arm(state, arm, np.asarray(path)[-1])
-                if seg.op == "follow":
-                    op = next(follows, None)
-                    if op is not None and op.args[1]:
-                        obj, waypoints = op.args[0], op.args[1]
-                        joints = {k: dict(v) for k, v in state.joints.items()}
-                        joints[obj] = {**joints.get(obj, {}), **dict(waypoints[-1].joints)}
-                        state = robot.carry(state.replace(joints=joints))
-                keep(f"{c.step + 1} {name}: {seg.op or 'move'}")
-            elif seg.kind == "hand":
-                arm = robot.model.arm(seg.arms[0])
-                values = dict(state.robot)
-                values.update(zip(arm.finger_joints, arm.fingers_for(seg.value)))
-                state = state.replace(robot=values)
-            elif seg.kind == "bind":
-                out = robot.bind(state, Op("bind", seg.arms, (seg.obj, seg.link)), ctx)
-                state = out.state if out.ok else state
-            elif seg.kind == "release":
-                out = robot.release(state, Op("release", seg.arms, (seg.obj,)), ctx)
-                state = out.state if out.ok else state
-        if removes:
-            state = state.replace(removed=state.removed | frozenset(s.obj for s in removes))
-    if len(frames) > 1:  # the last frame shows the final state (after the last release, set-down and removals)
-        frames.pop()
-        last = labels.pop()
-        keep(last)
-    return tuple(frames), tuple(labels)
 
 
 def report(result: RunResult, kb: KnowledgeBase) -> str:
