@@ -23,6 +23,8 @@ PREFIXES: dict[str, str] = {
 
 #: named graph holding failure facts written by grounding (with provenance)
 FAILURES_GRAPH = WORLD + "failures"
+#: named graph of the parameters that worked, per template and object class (written by runs)
+EXPERIENCE_GRAPH = WORLD + "experience"
 #: prefix of the named graphs that hold one ontology file each
 ONTOLOGY_GRAPH = "https://w3id.org/pragmata/graph/"
 

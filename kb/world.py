@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Iterable
 import pyoxigraph as ox
 
 from .errors import WorldError, where
-from .namespaces import CORE, FAILURES_GRAPH, OBJ, PREFIXES, RDF, WORLD, XSD
+from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, PREFIXES, RDF, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
 
@@ -40,6 +40,9 @@ OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
 TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
 DEFAULT = ox.DefaultGraph()
 FAILURES = ox.NamedNode(FAILURES_GRAPH)
+EXPERIENCE = ox.NamedNode(EXPERIENCE_GRAPH)
+#: the graphs that make up the robot's belief state (snapshots, saving)
+STATE_GRAPHS = (DEFAULT, FAILURES, EXPERIENCE)
 WORLD_NODE = ox.NamedNode(WORLD + "world")
 
 Fact = tuple[str, ...]  # ("on", "small_bottle", "table")
@@ -344,21 +347,21 @@ class World:
 
     # snapshots and files ----------------------------------------------------------
     def snapshot(self) -> Snapshot:
-        """The world and failure graphs as they are now (cheap to keep, exact to restore)."""
+        """The world, failure and experience graphs as they are now (cheap to keep, exact to restore)."""
         store = self.kb.store
-        return Snapshot(tuple(store.quads(None, None, None, DEFAULT)) + tuple(store.quads(None, None, None, FAILURES)))
+        return Snapshot(tuple(q for g in STATE_GRAPHS for q in store.quads(None, None, None, g)))
 
     def restore(self, snap: Snapshot) -> None:
-        """Put the world and failure graphs back to ``snap`` exactly."""
+        """Put the world, failure and experience graphs back to ``snap`` exactly."""
         ox_store = self.kb.store.ox
-        ox_store.clear_graph(DEFAULT)
-        ox_store.clear_graph(FAILURES)
+        for g in STATE_GRAPHS:
+            ox_store.clear_graph(g)
         ox_store.extend(snap.quads)
 
     def triples(self) -> list[ox.Triple]:
-        """The world and failure graphs as triples (for saving)."""
+        """The world, failure and experience graphs as triples (for saving)."""
         store = self.kb.store
-        quads = list(store.quads(None, None, None, DEFAULT)) + list(store.quads(None, None, None, FAILURES))
+        quads = [q for g in STATE_GRAPHS for q in store.quads(None, None, None, g)]
         return sorted({ox.Triple(q.subject, q.predicate, q.object) for q in quads}, key=str)
 
     def save(self, path: str | Path) -> Path:
@@ -419,17 +422,22 @@ class World:
             raise WorldError(f"{where(p)}: {e}") from None
 
     def load_triples(self, triples: Iterable[ox.Triple]) -> None:
-        """Add saved world triples; failure facts and their nodes go back to the failure graph."""
+        """Add saved world triples; failure facts and their nodes go back to the failure graph, experience to its own."""
         triples = list(triples)
         failure_nodes = {t.subject for t in triples if t.predicate == TYPE and _text(t.object) == CORE + "Failure"}
+        experience = {t.subject for t in triples if t.predicate == TYPE and _text(t.object) == CORE + "Experience"}
         fail_facts = set()
         for t in triples:
             if t.subject in failure_nodes and t.predicate.value == CORE + "fact":
                 pred, *args = _text(t.object).strip("()").split()
                 obj = TRUE if len(args) == 1 else inst(args[1])
                 fail_facts.add(ox.Triple(inst(args[0]), ox.NamedNode(OBJ + pred), obj))
-        quads = [ox.Quad(t.subject, t.predicate, t.object,
-                         FAILURES if (t.subject in failure_nodes or t in fail_facts) else DEFAULT) for t in triples]
+        def graph(t: ox.Triple) -> ox.NamedNode | ox.DefaultGraph:
+            if t.subject in failure_nodes or t in fail_facts:
+                return FAILURES
+            return EXPERIENCE if t.subject in experience else DEFAULT
+
+        quads = [ox.Quad(t.subject, t.predicate, t.object, graph(t)) for t in triples]
         self.kb.store.add(quads)
 
 

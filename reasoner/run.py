@@ -37,15 +37,13 @@ from grounding.trace import PlanTrace, Trace
 from grounding.world_scene import load_robot, object_specs, robot_of
 from kb import KnowledgeBase
 from kb.errors import GroundingError, WorldError
-from kb.namespaces import CORE, OBJ, WORLD
+from kb.namespaces import CORE, EXPERIENCE_GRAPH, OBJ, WORLD
 
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "motion_keyframes", "report", "run_task"]
 
-#: named graph of the parameters that worked, per template and object class
-EXPERIENCE_GRAPH = WORLD + "experience"
 
 Progress = Callable[[str], None]
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pyoxigraph as ox
 import pytest
 from cli_run import run
 
@@ -69,3 +70,16 @@ def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
     assert "no such scene file" in err
     _, err = run("run", PNP, "--planner", "astar", code=2)
     assert "unknown planner 'astar'" in err
+
+
+def test_saved_world_keeps_what_worked(pnp_run: tuple[str, str, Path, Path]) -> None:
+    """The experience graph (the parameters that worked) is saved and comes back into its own graph."""
+    _, _, _, saved = pnp_run
+    kb = load_kb(use_env=False)
+    kb.world.load(saved)
+    rows = kb.query("SELECT ?tmpl ?alt WHERE { GRAPH w:experience { ?e a pc:Experience ; pc:template ?tmpl ; "
+                    "pc:alternative ?alt } } ORDER BY ?tmpl").values()
+    assert [r["tmpl"] for r in rows] == ["p:_object.pick", "p:_object.place"]
+    assert rows[0]["alt"].startswith("grasp ring_")
+    in_world = [q for q in kb.store.quads(None, None, None, ox.DefaultGraph()) if "experience_" in str(q.subject)]
+    assert in_world == []  # not mixed into the world graph
