@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 from kb.errors import PragmataError
+from kb.namespaces import OBJ
 from kb.pose import Pose
 from kb.values import Footprint, SupportArea
 
@@ -23,9 +25,44 @@ def usable_grasps(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - lis
     return [g for g in grasps if g.usable_for(ctx.action)]
 
 
+def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
+    """Parameter values that worked before for this template and ``obj``'s class, most recent first.
+
+    Read from the experience graph that successful runs write (``w:experience``);
+    empty when there is none or the setting ``use_experience`` is false.
+    """
+    if not ctx.setting("use_experience", True):
+        return []
+    cls = ctx.kb.world.class_of(obj)
+    rows = ctx.kb.query(
+        "SELECT ?e ?params WHERE { GRAPH w:experience { ?e a pc:Experience ; "
+        f"pc:template <{OBJ}{ctx.template}> ; pc:class <{OBJ}{cls}> ; pc:params ?params }} }}").rows
+    found: list[tuple[int, list[str]]] = []
+    for node, params in rows:
+        try:
+            values = json.loads(params.value)
+        except ValueError:
+            continue
+        k = int(node.value.rsplit("_", 1)[-1]) if node.value.rsplit("_", 1)[-1].isdigit() else 0
+        found.append((k, [v for v in values.values() if isinstance(v, str)] if isinstance(values, dict) else []))
+    out: list[str] = []
+    for _, values in sorted(found, key=lambda kv: -kv[0]):
+        out.extend(v for v in values if v not in out)
+    return out
+
+
 def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
-    """The first grasp not yet in the step's history (and record it there)."""
-    for g in usable_grasps(ctx, obj, manip):
+    """The first grasp not yet in the step's history (and record it there).
+
+    Grasps that worked before for this template and object class (the
+    experience graph) are tried first, in the order they were learned; the
+    others follow in the grasp set's rank order.
+    """
+    grasps = usable_grasps(ctx, obj, manip)
+    learned = learned_choices(ctx, obj)
+    if learned:
+        grasps = sorted(grasps, key=lambda g: learned.index(g.name) if g.name in learned else len(learned))
+    for g in grasps:
         if g.name in ctx.history:
             continue
         ctx.history.append(g.name)
