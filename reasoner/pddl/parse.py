@@ -177,6 +177,23 @@ def _check_balance(text: str) -> tuple[str, int] | None:
     return None
 
 
+def _parse_embedded(prefix: str, text: str, start: str, fail: Any) -> Any:
+    """Parse ``text`` placed after ``prefix`` inside a generated domain or problem.
+
+    Errors are raised through ``fail(detail, offset)`` with the offset mapped
+    back into ``text`` (the end of ``text`` when the parser only noticed later,
+    ``None`` when the error lies in the generated part).
+    """
+    try:
+        parsed, _ = parse_tree(prefix + text + "\n  )\n)\n", start)
+    except Located as exc:
+        offset = None if exc.offset is None else exc.offset - len(prefix)
+        if offset is not None and not 0 <= offset <= len(text):
+            offset = len(text) if offset > len(text) else None
+        raise fail(exc.detail, offset) from exc
+    return parsed
+
+
 def parse_action_header(
     name: str,
     header_text: str,
@@ -213,14 +230,7 @@ def parse_action_header(
     prefix = format_domain(context).rstrip()
     assert prefix.endswith(")")
     prefix = prefix[:-1] + f"  (:action {name}\n"
-    wrapped = prefix + header_text + "\n  )\n)\n"
-    try:
-        parsed, _ = parse_tree(wrapped, "domain")
-    except Located as exc:
-        offset = None if exc.offset is None else exc.offset - len(prefix)
-        if offset is not None and not 0 <= offset <= len(header_text):
-            offset = len(header_text) if offset > len(header_text) else None
-        raise fail(exc.detail, offset) from exc
+    parsed = _parse_embedded(prefix, header_text, "domain", fail)
     actions = list(parsed.actions)
     if len(actions) != 1:
         raise fail(f"expected one action, got {len(actions)}", None)
@@ -293,14 +303,7 @@ def parse_goal(
         raise fail(f"the objects are inconsistent: {exc}", None) from exc
     prefix = format_problem(context)
     prefix = prefix[: prefix.index("  (:goal")] + "  (:goal\n"
-    wrapped = prefix + text + "\n  )\n)\n"
-    try:
-        parsed, _ = parse_tree(wrapped, "problem")
-    except Located as exc:
-        offset = None if exc.offset is None else exc.offset - len(prefix)
-        if offset is not None and not 0 <= offset <= len(text):
-            offset = len(text) if offset > len(text) else None
-        raise fail(exc.detail, offset) from exc
+    parsed = _parse_embedded(prefix, text, "problem", fail)
     try:
         goal = conjunction(parsed.goal)
         if goal.atoms() and any(not a.is_ground for a in goal.atoms()):
