@@ -185,7 +185,7 @@ def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene
     try:
         kb.world.load(path)
     except WorldError as e:
-        raise SceneError(str(e).split(": ", 1)[-1] if str(e).startswith(str(path)) else str(e), path=path) from None
+        raise SceneError(str(e)) from None  # the message already names the file (and line)
     saved = kb.world.robot()
     if robot is not None and robot != saved:
         raise SceneError(f"a saved world keeps its robot ({saved}); --robot {robot} cannot replace it", path=path)

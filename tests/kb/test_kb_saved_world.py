@@ -31,3 +31,12 @@ def test_saved_world_cannot_change_robot(tmp_path: Path) -> None:
     saved = kb.world.save(tmp_path / "world.ttl")
     with pytest.raises(SceneError, match="keeps its robot"):
         load_scene(load_kb(), saved, robot="single_arm")
+
+
+def test_malformed_saved_world_names_file_and_line(tmp_path: Path) -> None:
+    bad = tmp_path / "broken.ttl"
+    bad.write_text("@prefix w: <https://w3id.org/pragmata/world#> .\nw:a w:b .\n")
+    kb = load_kb()
+    with pytest.raises(SceneError, match=r"broken\.ttl:2: world file does not parse"):
+        load_scene(kb, bad)
+    assert kb.world.instances() == []  # nothing half-loaded
