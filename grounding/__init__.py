@@ -1,5 +1,9 @@
 """pragmata's grounding: robots, SAPIEN simulation, template bodies, backtracking.
 
+The reasoner uses one object, :class:`Grounding` (:mod:`grounding.session`): it
+grounds a plan, executes it, and reports keyframes and stats; the other names
+are the values it hands out.
+
 The public names below are loaded lazily (PEP 562), so that importing the
 template bodies (``grounding.bodies``, which ``pragmata lint`` needs) does not
 start SAPIEN.
@@ -12,8 +16,9 @@ from typing import Any
 
 _EXPORTS = {
     "Robot": "robot", "OPERATIONS": "robot",
+    "Grounding": "session", "GeometricEffects": "session",
     "Grounder": "engine", "StepSpec": "engine", "GroundingResult": "engine", "Failure": "engine",
-    "Settings": "simstate", "SimState": "simstate",
+    "Settings": "simstate", "SimState": "simstate", "Stats": "simstate",
     "Trace": "trace", "PlanTrace": "trace", "Attempt": "trace",
     "object_specs": "world_scene", "load_robot": "world_scene",
     "execute_plan": "playback", "ExecutionReport": "playback",

@@ -20,7 +20,12 @@ When the plan has no geometric alternative left, :class:`GroundingResult`
 names the failure: the deepest step reached (the first that never
 succeeded), the manipulator whose operations failed there most often and the
 object they were about — what the reasoner writes as
-``(unreachable ?o ?m)``.
+``(unreachable ?o ?m)``. The failure is data (:class:`Failure`): the kind of
+reason (``no_ik``, ``collision``, ``no_path``, ...), the colliding pair, the
+obstacles the step's alternatives hit, every alternative tried with its own
+reason, and the world instances the failure depends on;
+:meth:`Failure.record` turns it into the :class:`kb.FailureRecord` the world
+stores with a geometry fingerprint.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from kb import KnowledgeBase
+from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, PragmataError
 
 from .bodies import BodyContext, resolve
@@ -63,7 +68,16 @@ class StepSpec:
 
 @dataclass(frozen=True)
 class Failure:
-    """Why a whole plan has no geometric grounding: the object and manipulator concerned."""
+    """Why a whole plan has no geometric grounding: the object and manipulator concerned, as data.
+
+    :param step: the failed step's index (0-based).
+    :param reason: the sentence for people; ``kind`` and ``pair`` are the same as data.
+    :param tried: a one-line summary of every attempt of the plan (for the trace).
+    :param alternatives: the alternatives tried at the failed step, each with its own reason.
+    :param obstacles: world objects the failed alternatives collided with.
+    :param depends_on: world instances whose poses the failure was derived from (the step's
+        arguments and the obstacles).
+    """
 
     obj: str
     manipulator: str
@@ -71,15 +85,27 @@ class Failure:
     template: str
     reason: str
     tried: str
+    kind: str = "other"
+    pair: tuple[str, str] | None = None
+    alternatives: tuple[TriedAlternative, ...] = ()
+    obstacles: tuple[str, ...] = ()
+    depends_on: tuple[str, ...] = ()
 
     @property
     def fact(self) -> tuple[str, str, str]:
         return ("unreachable", self.obj, self.manipulator)
 
+    def record(self, *, seed: int | None = None, run: str = "") -> FailureRecord:
+        """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""
+        reason = FailureReason(self.kind, self.reason, self.pair or (), self.obstacles[0] if self.obstacles else "")
+        return FailureRecord(self.fact[0], self.fact[1:], reason, self.alternatives, self.depends_on, self.step + 1,
+                             self.template, run, seed)
+
     def to_json(self) -> dict[str, Any]:
         return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
-                "reason": self.reason, "tried": self.tried}
+                "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
+                "obstacles": list(self.obstacles), "tried": self.tried}
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,6 +169,7 @@ class Grounder:
         active: list[str | None] = [None] * n
         chosen: list[ChosenStep | None] = [None] * n
         failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
+        why: dict[str, tuple[str, tuple[str, str] | None]] = {}  # attempt id -> (kind, pair) of its failure
         attempts: list[Attempt] = []
         backtracks = 0
         budget = self.robot.settings.max_attempts
@@ -193,6 +220,7 @@ class Grounder:
                           ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
             if not sim.ok:
                 failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
+                why[aid] = (sim.kind or "other", sim.pair)
                 continue
             ever_ok[i] = True
             active[i] = aid
@@ -204,13 +232,14 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget)
+        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget, why)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
-                 attempts: list[Attempt], exhausted: bool, budget: int) -> Failure:
+                 attempts: list[Attempt], exhausted: bool, budget: int,
+                 why_of: Mapping[str, tuple[str, tuple[str, str] | None]]) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
@@ -230,4 +259,27 @@ class Grounder:
         if exhausted:
             why += f" (stopped after {budget} attempts)"
         summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
-        return Failure(obj, m, k, step.template, why, summary)
+        objects = set(self.robot.specs)
+        alternatives, kinds, pairs, obstacles = [], Counter[str](), Counter[tuple[str, str]](), []
+        for a in tried:
+            kind, pair = why_of.get(a.id, ("other", None))
+            obstacle = next((x.split("/")[0] for x in reversed(pair) if x.split("/")[0] in objects), "") \
+                if pair else ""
+            reason = None if a.ok else FailureReason(kind, a.reason, pair or (), obstacle)
+            alternatives.append(TriedAlternative(a.id, a.alternative, a.outcome, reason, a.op.split("(")[0]))
+            if not a.ok:
+                kinds[kind] += 1
+                if pair:
+                    pairs[pair] += 1
+                if obstacle and obstacle not in obstacles:
+                    obstacles.append(obstacle)
+        kind = kinds.most_common(1)[0][0] if kinds else "no_alternative"
+        top = pairs.most_common(1)[0][0] if pairs and kind == "collision" else None
+        if top is not None:  # the most frequent obstacle first
+            first = next((x.split("/")[0] for x in reversed(top) if x.split("/")[0] in objects), "")
+            if first in obstacles:
+                obstacles.remove(first)
+                obstacles.insert(0, first)
+        depends = [x for x in (*step.args, *obstacles) if x in objects or x in self.robot.model.arms]
+        return Failure(obj, m, k, step.template, why, summary, kind, top, tuple(alternatives), tuple(obstacles),
+                       tuple(dict.fromkeys(depends)))

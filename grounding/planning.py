@@ -144,14 +144,22 @@ class PlanningScene:
     def _robot_link(self, name: str) -> bool:
         return name in self.model.link_names
 
-    def collision_text(self, res: CollisionResult) -> str:
-        """``collision between right_arm_palm and big_bottle`` (robot links first)."""
+    def collision_pair(self, res: CollisionResult) -> tuple[str, str] | None:
+        """The colliding pair of ``res``, robot links (or held parts) first; ``None`` if it names none."""
         if res.pair is None:
-            return res.reason or "collision"
+            return None
         a, b = res.pair
         held = {h.obj for h in self._applied.held.values()} if self._applied is not None else set()
         if (self._robot_link(b) and not self._robot_link(a)) or (b.split("/")[0] in held and not self._robot_link(a)):
             a, b = b, a
+        return (a, b)
+
+    def collision_text(self, res: CollisionResult) -> str:
+        """``collision between right_arm_palm and big_bottle`` (robot links first)."""
+        pair = self.collision_pair(res)
+        if pair is None:
+            return res.reason or "collision"
+        a, b = pair
         more = len(res.pairs) - 1
         return f"collision between {a} and {b}" + (f" (and {more} more pair{'s' if more > 1 else ''})" if more else "")
 
@@ -190,9 +198,18 @@ class PlanningScene:
             return f"no IK for {arm} along the straight line to {where(goal)}"
         return f"no path for {arm} to {where(goal)} ({res.reason})"
 
+    def motion_failure(self, state: SimState, res: MotionResult, arm: str, goal: Pose, obj: str = "") -> OpOutcome:
+        """A failed motion as an outcome: its text, kind (collision, no_ik, no_path) and pair."""
+        text = self._motion_text(res, arm, goal)
+        if res.collision is not None and res.status in (MotionStatus.GOAL_IN_COLLISION, MotionStatus.COLLISION,
+                                                        MotionStatus.START_IN_COLLISION):
+            return OpOutcome.failed(state, text, arm, obj, kind="collision", pair=self.collision_pair(res.collision))
+        return OpOutcome.failed(state, text, arm, obj, kind="no_ik" if res.status is MotionStatus.NO_IK else "no_path")
+
     def _ik(self, state: SimState, arm: str, goal: Pose, allow: Sequence[Allow],
-            rng: np.random.Generator) -> tuple[np.ndarray | None, str]:
-        """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none."""
+            rng: np.random.Generator) -> tuple[np.ndarray | None, str, tuple[str, str] | None]:
+        """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none
+        (and the pair that collided, when solutions were found but all collided)."""
         self.apply(state)
         w = self.planner.exact
         w.sync(self.scene, attachments=self.attachments(state))
@@ -210,10 +227,11 @@ class PlanningScene:
             q = self.model.ik(arm, goal, seed_q=self.arm_q(state, arm), rng=rng, attempts=s.ik_attempts,
                               accept=accept, best_of=s.best_of)
         if q is not None:
-            return q, ""
+            return q, "", None
         if hits:
-            return None, f"no collision-free IK for {arm} at {where(goal)}: {self.collision_text(hits[-1])}"
-        return None, f"no IK for {arm} at {where(goal)}"
+            return (None, f"no collision-free IK for {arm} at {where(goal)}: {self.collision_text(hits[-1])}",
+                    self.collision_pair(hits[-1]))
+        return None, f"no IK for {arm} at {where(goal)}", None
 
     def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25) -> np.ndarray | None:
         """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does."""
@@ -236,15 +254,17 @@ class PlanningScene:
             if straight:
                 q = self._track_line(arm, linear_poses(start, goal), q0)
                 if q is None:
-                    return OpOutcome.failed(state, f"no IK for {arm} along the straight line to {where(goal)}", arm)
+                    return OpOutcome.failed(state, f"no IK for {arm} along the straight line to {where(goal)}", arm,
+                                            kind="no_ik")
                 after = self.with_arm(state, arm, q)
                 hit = self.check(after, allow)
                 if not hit.ok:
-                    return OpOutcome.failed(state, self.collision_text(hit) + " at the goal", arm)
+                    return OpOutcome.failed(state, self.collision_text(hit) + " at the goal", arm, kind="collision",
+                                            pair=self.collision_pair(hit))
                 return OpOutcome(True, after)
-            q, why = self._ik(state, arm, goal, allow, ctx.rng)
+            q, why, pair = self._ik(state, arm, goal, allow, ctx.rng)
             if q is None:
-                return OpOutcome.failed(state, why, arm)
+                return OpOutcome.failed(state, why, arm, kind="collision" if pair else "no_ik", pair=pair)
             ctx.memo["goal"] = q
             return OpOutcome(True, self.with_arm(state, arm, q))
         self.apply(state)
@@ -254,20 +274,20 @@ class PlanningScene:
                 res = self.planner.cartesian(self.scene, arm, linear_poses(start, goal), start_q=q0,
                                              allow=allow, attachments=atts)
             if not res.ok:
-                return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+                return self.motion_failure(state, res, arm, goal)
             return self._moved(state, {arm: res.path})
         if "goal" in ctx.memo:  # found and checked before any motion planning (filter-first)
             q = ctx.memo["goal"]
         else:
-            found, why = self._ik(state, arm, goal, allow, ctx.rng)
+            found, why, pair = self._ik(state, arm, goal, allow, ctx.rng)
             if found is None:
-                return OpOutcome.failed(state, why, arm)
+                return OpOutcome.failed(state, why, arm, kind="collision" if pair else "no_ik", pair=pair)
             q = found
         seed = int(ctx.rng.integers(1, 2**31 - 1))
         with self.stats.timing("motion"):
             res = self.planner.plan(self.scene, arm, q, start_q=q0, seed=seed, allow=allow, attachments=atts)
         if not res.ok:
-            return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+            return self.motion_failure(state, res, arm, goal)
         return self._moved(state, {arm: res.path})
 
     def _moved(self, state: SimState, paths: Mapping[str, np.ndarray]) -> OpOutcome:

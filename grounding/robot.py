@@ -63,6 +63,8 @@ class Simulation:
     manipulator: str = ""
     obj: str = ""
     phase: str = ""  # "filter" when the goal check before motion planning failed
+    kind: str = ""  # the failure's kind (no_ik, collision, no_path, ...) and the colliding pair
+    pair: tuple[str, str] | None = None
 
 
 class Robot(PlanningScene):
@@ -78,12 +80,12 @@ class Robot(PlanningScene):
             raise GroundingError(f"unknown operation {op.name!r}; operations: {', '.join(OPERATIONS)}")
         if self.provides is not None and op.name not in self.provides:
             return OpOutcome.failed(state, f"robot {self.model.name} does not provide operation {op.name}",
-                                    op.manipulators[0] if op.manipulators else "")
+                                    op.manipulators[0] if op.manipulators else "", kind="unsupported")
         for m in op.manipulators:
             self.model.arm(m)
         out = OPERATIONS[op.name](self, state, op, ctx)
         if not out.ok and not out.manipulator and op.manipulators:
-            out = OpOutcome.failed(out.state, out.reason, op.manipulators[0], out.obj)
+            out = out.failed_as(out.state, op.manipulators[0], out.obj)
         return out
 
     def move_hand(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -99,15 +101,19 @@ class Robot(PlanningScene):
         hit = self.check(after, allow)
         if not hit.ok:
             return OpOutcome.failed(state, f"{'closing' if closing else 'opening'} the hand: "
-                                    f"{self.collision_text(hit)}", m, state.reach.get(m, ""))
+                                    f"{self.collision_text(hit)}", m, state.reach.get(m, ""), kind="collision",
+                                    pair=self.collision_pair(hit))
         if closing and ctx.pregrasp:
             cut = self._cuts_into(state, after, m, allow)
             if cut:
-                return OpOutcome.failed(state, f"pre-grasp opening {opening:.3f} m: {cut}", m, cut.split()[-1])
+                return OpOutcome.failed(state, f"pre-grasp opening {opening:.3f} m: collision between {cut[0]} and "
+                                        f"{cut[1]}", m, cut[1].split("/")[0], kind="collision", pair=cut)
         return OpOutcome(True, after, segments=(Segment("hand", (m,), value=opening),))
 
-    def _cuts_into(self, state: SimState, after: SimState, m: str, allow: Sequence[Allow]) -> str:
-        """Why the fingers at a pre-grasp opening already intersect the object they close on ('' if they do not).
+    def _cuts_into(self, state: SimState, after: SimState, m: str,
+                   allow: Sequence[Allow]) -> tuple[str, str] | None:
+        """The (finger, object part) pair where the fingers at a pre-grasp opening already intersect the object
+        they close on (``None`` if they do not).
 
         A pre-grasp is meant to leave the fingers clear of the object; contact
         between a hand and what it holds is otherwise allowed, so the object is
@@ -116,7 +122,7 @@ class Robot(PlanningScene):
         h = state.held.get(m)
         obj = h.obj if h is not None else state.reach.get(m)
         if obj is None or obj not in self.specs:
-            return ""
+            return None
         free = after.replace(held={a: x for a, x in after.held.items() if x.obj != obj})
         fingers = set(self.model.arm(m).finger_links)
         keep = [a for a in allow if not (isinstance(a, tuple) and obj in a)]
@@ -124,9 +130,9 @@ class Robot(PlanningScene):
         pairs = [(a, b) for a, b in res.pairs if (a in fingers and b.split("/")[0] == obj) or
                  (b in fingers and a.split("/")[0] == obj)]
         if not pairs:
-            return ""
+            return None
         a, b = pairs[0]
-        return f"collision between {a if a in fingers else b} and {b if a in fingers else a}"
+        return (a, b) if a in fingers else (b, a)
 
     def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, str]:
         """The tool frame's world goal for ``target``, or why there is none."""
@@ -147,7 +153,7 @@ class Robot(PlanningScene):
         obj = target.moving or target.ref or ""
         goal, why = self.tool_goal(state, m, target)
         if goal is None:
-            return OpOutcome.failed(state, why, m, obj)
+            return OpOutcome.failed(state, why, m, obj, kind="precondition")
         # The fingers may touch the object the hand moves to only on a final straight approach: a
         # planned path (to a pre-grasp pose) must stay clear of it, or the physics knocks it over.
         touching = target.ref if target.moving is None and target.ref not in state.holder(target.ref or "") \
@@ -155,7 +161,7 @@ class Robot(PlanningScene):
         allow = self.allowed(state, (m,), touching=touching, consumed=ctx.consumed)
         out = self.move_arm(state, m, goal, ctx, allow=allow)
         if not out.ok:
-            return OpOutcome.failed(state, out.reason, m, obj)
+            return out.failed_as(state, m, obj)
         reach = dict(out.state.reach)
         if target.moving is None and target.ref is not None:
             reach[m] = target.ref
@@ -172,7 +178,7 @@ class Robot(PlanningScene):
         held = state.held.get(m)
         out = self.move_arm(state, m, goal, ctx, allow=self.allowed(state, (m,), consumed=ctx.consumed), line=True)
         if not out.ok:
-            return OpOutcome.failed(state, out.reason, m, held.obj if held else state.reach.get(m, ""))
+            return out.failed_as(state, m, held.obj if held else state.reach.get(m, ""))
         return out
 
     def bind(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -181,15 +187,15 @@ class Robot(PlanningScene):
         obj, link = op.args[0], (op.args[1] if len(op.args) > 1 else "base")
         spec = self._spec(obj)
         if m in state.held:
-            return OpOutcome.failed(state, f"{m} already holds {state.held[m].obj}", m, obj)
+            return OpOutcome.failed(state, f"{m} already holds {state.held[m].obj}", m, obj, kind="precondition")
         if any(h.obj == obj and h.link == link for h in state.held.values()):
-            return OpOutcome.failed(state, f"{part_name(obj, link)} is already held", m, obj)
+            return OpOutcome.failed(state, f"{part_name(obj, link)} is already held", m, obj, kind="precondition")
         if spec.static and not spec.geometry.articulated:
-            return OpOutcome.failed(state, f"{obj} is static; it cannot be held", m, obj)
+            return OpOutcome.failed(state, f"{obj} is static; it cannot be held", m, obj, kind="precondition")
         tcp, at = self.tcp(state, m), self.link_world(state, obj, link)
         if at.distance(tcp)[0] > 0.5:
             return OpOutcome.failed(state, f"{m} is {at.distance(tcp)[0]:.2f} m from {part_name(obj, link)}; "
-                                    "too far to hold it", m, obj)
+                                    "too far to hold it", m, obj, kind="out_of_reach")
         held = dict(state.held)
         held[m] = Held(obj, link, tcp.inv() * at, ctx.grasp, fixed=spec.static)
         return OpOutcome(True, state.replace(held=held),
@@ -200,7 +206,7 @@ class Robot(PlanningScene):
         m, obj = op.manipulators[0], op.args[0]
         h = state.held.get(m)
         if h is None or h.obj != obj:
-            return OpOutcome.failed(state, f"{m} does not hold {obj}", m, obj)
+            return OpOutcome.failed(state, f"{m} does not hold {obj}", m, obj, kind="precondition")
         held = {a: x for a, x in state.held.items() if a != m}
         after = state.replace(held=held)
         if not h.fixed and not any(x.obj == obj for x in held.values()):
@@ -224,7 +230,7 @@ class Robot(PlanningScene):
         """Raise the grip force on what the hand holds (0: back to the holding grip)."""
         m, force = op.manipulators[0], float(op.args[0])
         if m not in state.held:
-            return OpOutcome.failed(state, f"{m} holds nothing to squeeze", m)
+            return OpOutcome.failed(state, f"{m} holds nothing to squeeze", m, kind="precondition")
         return OpOutcome(True, state, segments=(Segment("squeeze", (m,), value=force),))
 
     def follow(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -235,7 +241,7 @@ class Robot(PlanningScene):
         for a in arms:
             h = state.held.get(a)
             if h is None or h.obj != obj:
-                return OpOutcome.failed(state, f"{a} does not hold {obj}", a, obj)
+                return OpOutcome.failed(state, f"{a} does not hold {obj}", a, obj, kind="precondition")
             held[a] = h
         values = state.joint_values(obj)
         poses: dict[str, list[Pose]] = {a: [] for a in arms}
@@ -249,17 +255,19 @@ class Robot(PlanningScene):
             for a in arms:
                 q = self._track_line(a, poses[a], self.arm_q(state, a))
                 if q is None:
-                    return OpOutcome.failed(state, f"no IK for {a} following {obj} to {where(poses[a][-1])}", a, obj)
+                    return OpOutcome.failed(state, f"no IK for {a} following {obj} to {where(poses[a][-1])}", a, obj,
+                                            kind="no_ik")
                 after = self.with_arm(after, a, q)
             done = self._followed(after, obj, waypoints[-1].pose, values)
             hit = self.check(done, allow)
             return OpOutcome(True, done) if hit.ok else \
-                OpOutcome.failed(state, self.collision_text(hit) + " at the end", arms[0], obj)
+                OpOutcome.failed(state, self.collision_text(hit) + " at the end", arms[0], obj, kind="collision",
+                                 pair=self.collision_pair(hit))
         self.apply(state)
         with self.stats.timing("motion"):
             res = self.planner.follow(self.scene, poses, allow=allow, attachments=self.attachments(state))
         if not res.ok:
-            return OpOutcome.failed(state, self._motion_text(res, arms[0], poses[arms[0]][-1]), arms[0], obj)
+            return self.motion_failure(state, res, arms[0], poses[arms[0]][-1], obj)
         moved = self._moved(state, res.paths)
         return OpOutcome(True, self._followed(moved.state, obj, waypoints[-1].pose, values), segments=moved.segments)
 
@@ -295,7 +303,7 @@ class Robot(PlanningScene):
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
                 if not out.ok:
                     return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
-                                      "filter" if dry else "")
+                                      "filter" if dry else "", out.kind or "other", out.pair)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
             if not dry:

@@ -134,10 +134,18 @@ class OpOutcome:
     segments: tuple[Segment, ...] = ()
     manipulator: str = ""
     obj: str = ""  # the object the failed operation was about (for failure facts)
+    #: what kind of failure (``kb.records.REASON_KINDS``: no_ik, collision, no_path, ...) and the colliding pair
+    kind: str = ""
+    pair: tuple[str, str] | None = None
 
     @classmethod
-    def failed(cls, state: SimState, reason: str, manipulator: str = "", obj: str = "") -> "OpOutcome":
-        return cls(False, state, reason, (), manipulator, obj)
+    def failed(cls, state: SimState, reason: str, manipulator: str = "", obj: str = "", *, kind: str = "other",
+               pair: tuple[str, str] | None = None) -> "OpOutcome":
+        return cls(False, state, reason, (), manipulator, obj, kind, pair)
+
+    def failed_as(self, state: SimState, manipulator: str, obj: str = "") -> "OpOutcome":
+        """This failure, reported for ``manipulator`` and ``obj`` from ``state`` (kind and pair kept)."""
+        return OpOutcome(False, state, self.reason, (), manipulator, obj, self.kind or "other", self.pair)
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""Plain records the knowledge base hands out: where a value came from, templates, predicates, robots."""
+"""Plain records the knowledge base hands out: where a value came from, templates, predicates, robots,
+failure facts and experience."""
 
 from __future__ import annotations
 
@@ -7,7 +8,9 @@ from pathlib import Path
 
 from .errors import where
 
-__all__ = ["ManipulatorInfo", "PredicateRecord", "PropSource", "RobotInfo", "TemplateRecord", "TemplateUse"]
+__all__ = ["REASON_KINDS", "Dependency", "ExperienceRecord", "FailureFact", "FailureReason", "FailureRecord",
+           "ManipulatorInfo", "PredicateRecord", "PropSource", "RobotInfo", "TemplateRecord", "TemplateUse",
+           "TriedAlternative"]
 
 
 @dataclass(frozen=True)
@@ -87,3 +90,141 @@ class RobotInfo:
     srdf: str
     manipulators: tuple[ManipulatorInfo, ...]
     operations: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FailureReason:
+    """Why an alternative (or a whole step) failed, as data (see ``docs/failure-facts.md``).
+
+    :param kind: ``no_ik``, ``collision``, ``no_path``, ``out_of_reach``, ``precondition``,
+        ``unsupported``, ``no_alternative`` or ``other``.
+    :param text: the sentence for people, rendered by grounding from the same data.
+    :param pair: the colliding pair (robot link or held part first), for ``collision``.
+    :param obstacle: the world instance the pair names, if any (``cubby`` for ``cubby/roof``).
+    :param numbers: measured values, by name (``distance`` in metres, ...).
+    """
+
+    kind: str
+    text: str = ""
+    pair: tuple[str, ...] = ()
+    obstacle: str = ""
+    numbers: tuple[tuple[str, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in REASON_KINDS:
+            raise ValueError(f"failure reason kind {self.kind!r} must be one of {', '.join(REASON_KINDS)}")
+        if self.pair and len(self.pair) != 2:
+            raise ValueError(f"a colliding pair has two members, not {self.pair!r}")
+
+
+#: the kinds a :class:`FailureReason` can have
+REASON_KINDS = ("no_ik", "collision", "no_path", "out_of_reach", "precondition", "unsupported", "no_alternative",
+                "other")
+
+
+@dataclass(frozen=True)
+class TriedAlternative:
+    """One alternative tried for the step a failure fact is about, and how it ended."""
+
+    attempt: str  # "pick_3"
+    alternative: str  # "grasp ring_180"
+    outcome: str  # "ok" | "failed"
+    reason: FailureReason | None = None
+    op: str = ""  # the operation that failed ("plan_to")
+
+
+@dataclass(frozen=True)
+class FailureRecord:
+    """A failure fact to write: the fact, why, what was tried, and what it depended on.
+
+    :param predicate: a declared failure predicate (``unreachable``).
+    :param args: its arguments, world instance names.
+    :param depends_on: world instances whose poses the failure was derived from (the fact's arguments
+        with a pose, the step's objects, the obstacles of the failed alternatives); the world records
+        their rounded poses and the robot as the fact's fingerprint.
+    :param step: the plan step (1-based) and ``template`` that failed.
+    :param run: an id of the run that wrote it; ``seed`` its seed.
+    """
+
+    predicate: str
+    args: tuple[str, ...]
+    reason: FailureReason
+    tried: tuple[TriedAlternative, ...] = ()
+    depends_on: tuple[str, ...] = ()
+    step: int = 0
+    template: str = ""
+    run: str = ""
+    seed: int | None = None
+
+
+@dataclass(frozen=True)
+class Dependency:
+    """One part of a failure fact's fingerprint: an instance and its pose when the fact was written.
+
+    ``pose`` is the rounded lexical pose (``"0.650 -0.050 0.750 0.0 0.0 0.0"``), or ``""`` when
+    the instance had no pose; ``now`` is the same for the current world (``None``: the instance
+    is gone).
+    """
+
+    instance: str
+    pose: str
+    now: str | None = None
+
+    @property
+    def holds(self) -> bool:
+        return self.now == self.pose
+
+
+@dataclass(frozen=True)
+class FailureFact:
+    """A failure fact as stored in the failure graph, with its provenance and whether it still holds.
+
+    ``expired`` is true when the world no longer matches its fingerprint: an instance it depended
+    on moved or is gone, or another robot (or the robot from another base pose) acts; ``changed``
+    names what differs.
+    """
+
+    node: str  # the IRI of its pc:Failure node
+    predicate: str
+    args: tuple[str, ...]
+    reason: FailureReason
+    tried: tuple[TriedAlternative, ...]
+    dependencies: tuple[Dependency, ...]
+    robot: str
+    robot_now: str
+    base: str  # the robot's rounded base pose when written
+    base_now: str
+    fingerprint: str
+    step: int = 0
+    template: str = ""
+    run: str = ""
+    seed: int | None = None
+    recorded: str = ""
+
+    @property
+    def fact(self) -> tuple[str, ...]:
+        return (self.predicate, *self.args)
+
+    @property
+    def changed(self) -> tuple[str, ...]:
+        """What no longer matches: instance names, and ``robot`` if another robot acts."""
+        out = tuple(d.instance for d in self.dependencies if not d.holds)
+        return out + (("robot",) if (self.robot_now, self.base_now) != (self.robot, self.base) else ())
+
+    @property
+    def expired(self) -> bool:
+        return bool(self.changed)
+
+
+@dataclass(frozen=True)
+class ExperienceRecord:
+    """A grounded step that succeeded: template, object class, the alternative and its parameters."""
+
+    template: str
+    cls: str
+    alternative: str
+    params: str  # JSON object text
+    args: tuple[str, ...]
+    seed: int | None = None
+    run: str = ""
+    node: str = ""

@@ -28,6 +28,10 @@ from .errors import OntologyError, SceneError, WorldError
 from .knowledge import KnowledgeBase
 from .ontology import closest
 from .pose import Pose
+from .worldfile import FORMATS as SAVED_WORLD_FORMATS
+
+#: suffixes of files loaded as saved worlds instead of YAML scenes
+SAVED_WORLD_SUFFIXES = tuple(SAVED_WORLD_FORMATS)
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
 TOP_KEYS = {"robot", "goal", "objects", "facts", "description", "name"}
@@ -72,12 +76,13 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None)
     """Create the world of a scene file in ``kb.world`` (which should be empty).
 
     ``robot`` replaces the robot the scene names (e.g. ``single_arm``). A
-    Turtle file (``.ttl``) is a world saved by ``pragmata run --save-world``:
-    it is loaded as it is (with its failure facts), and has no goal.
+    world saved by ``pragmata run --save-world`` (``.trig`` or ``.nq``: every
+    graph, with its failure facts and experience; ``.ttl``: the world graph
+    only, see :mod:`kb.worldfile`) is loaded as it is, and has no goal.
     """
     override = robot
     path = Path(path)
-    if path.suffix in (".ttl", ".turtle"):
+    if path.suffix.lower() in SAVED_WORLD_SUFFIXES:
         return _load_saved_world(kb, path, override)
     try:
         text = path.read_text(encoding="utf-8")

@@ -6,26 +6,28 @@ Stored in the store's default graph (``w:`` namespace)::
     w:small_bottle p:on w:table .          # a binary predicate is a triple
     w:right_arm p:free true .              # a unary predicate has the value true
 
-Failure facts written by grounding go to their own named graph
-(:data:`kb.namespaces.FAILURES_GRAPH`) together with a ``pc:Failure`` node
-saying why and what was tried, so SPARQL can answer "why is this unreachable?".
+Failure facts written by grounding are ``pc:Failure`` nodes in their own named
+graph (:data:`kb.namespaces.FAILURES_GRAPH`) with why, what was tried and the
+geometry they depended on (:mod:`kb.failures`); what worked is in the
+experience graph (:mod:`kb.experience`). Saving and loading: :mod:`kb.worldfile`.
 """
 
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Iterable
 
 import pyoxigraph as ox
 
-from .errors import WorldError, where
-from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, PREFIXES, RDF, WORLD, XSD
+from . import experience, failures
+from .errors import WorldError
+from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
+from .records import ExperienceRecord, FailureFact, FailureRecord
+from .worldfile import WorldFiles
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -37,6 +39,7 @@ PROBABILITY = ox.NamedNode(CORE + "probability")
 JOINTS = ox.NamedNode(CORE + "jointValues")
 ROBOT = ox.NamedNode(CORE + "robot")
 OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
+BASE_POSE = ox.NamedNode(CORE + "basePose")
 TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
 DEFAULT = ox.DefaultGraph()
 FAILURES = ox.NamedNode(FAILURES_GRAPH)
@@ -85,15 +88,6 @@ class Snapshot:
     quads: tuple[ox.Quad, ...]
 
 
-@dataclass(frozen=True)
-class Failure:
-    """A failure fact of the failure graph with its provenance."""
-
-    fact: Fact
-    reason: str
-    tried: str
-
-
 def _text(t: object) -> str:
     """The lexical value of an IRI, blank node or literal ('' for an RDF-star triple)."""
     return t.value if isinstance(t, (ox.NamedNode, ox.BlankNode, ox.Literal)) else ""
@@ -110,6 +104,7 @@ class World:
     def __init__(self, kb: "KnowledgeBase") -> None:
         self.kb = kb
         self._sigs: dict[str, Signature] | None = None
+        self.files = WorldFiles(self)
 
     def reset_caches(self) -> None:
         """Forget what was read from the ontology (predicate signatures)."""
@@ -205,12 +200,15 @@ class World:
             self.set_joint_values(name, joint_values)
 
     def remove_instance(self, name: str) -> None:
-        """Remove an instance, its pose and every fact that mentions it."""
+        """Remove an instance, its pose and every world fact that mentions it.
+
+        Failure facts that depended on it stay (expired: what they were derived from is gone).
+        """
         self.class_of(name)
         node = inst(name)
         store = self.kb.store
-        store.remove(list(store.quads(node, None, None, None)))
-        store.remove(list(store.quads(None, None, node, None)))
+        store.remove(list(store.quads(node, None, None, DEFAULT)))
+        store.remove(list(store.quads(None, None, node, DEFAULT)))
 
     def _set(self, name: str, pred: ox.NamedNode, value: ox.Literal) -> None:
         self.class_of(name)
@@ -222,6 +220,11 @@ class World:
     def set_pose(self, name: str, pose: Pose) -> None:
         """Set the world pose of an instance (replacing the old one)."""
         self._set(name, POSITION, ox.Literal(pose.lexical()))
+
+    def clear_pose(self, name: str) -> None:
+        """Remove the pose of an instance (an object a step consumed stays, without a place)."""
+        self.class_of(name)
+        self.kb.store.remove(list(self.kb.store.quads(inst(name), POSITION, None, DEFAULT)))
 
     def pose(self, name: str) -> Pose:
         """The world pose of an instance; :class:`WorldError` if it has none."""
@@ -295,18 +298,23 @@ class World:
         self.kb.store.remove([self._fact_quad(pred, tuple(args), DEFAULT)])
 
     def holds(self, pred: str, *args: str) -> bool:
-        """Whether ``(pred *args)`` holds in the world or the failure graph."""
-        q = self._fact_quad(pred, tuple(args), DEFAULT)
-        return any(True for _ in self.kb.store.quads(q.subject, q.predicate, q.object, None))
+        """Whether ``(pred *args)`` holds in the world, or is a failure fact that has not expired."""
+        if len(args) in (1, 2):
+            q = self._fact_quad(pred, tuple(args), DEFAULT)
+            if any(True for _ in self.kb.store.quads(q.subject, q.predicate, q.object, DEFAULT)):
+                return True
+        else:
+            self.signature(pred)
+        return (pred, *args) in {f.fact for f in self.failures(expired=False)}
 
     def facts(self, pred: str | None = None) -> list[Fact]:
-        """All facts (world and failure graphs) as tuples, sorted."""
+        """All facts as tuples, sorted: the world graph's and the failure facts that have not expired."""
         sigs = self.signatures()
         preds = [pred] if pred else list(sigs)
         out: set[Fact] = set()
         for name in preds:
             self.signature(name)
-            for q in self.kb.store.quads(None, ox.NamedNode(OBJ + name), None, None):
+            for q in self.kb.store.quads(None, ox.NamedNode(OBJ + name), None, DEFAULT):
                 if not _text(q.subject).startswith(WORLD):
                     continue
                 s = _text(q.subject)[len(WORLD):]
@@ -314,36 +322,59 @@ class World:
                     out.add((name, s))
                 elif isinstance(q.object, ox.NamedNode) and q.object.value.startswith(WORLD):
                     out.add((name, s, q.object.value[len(WORLD):]))
+        out.update(f.fact for f in self.failures(expired=False) if pred is None or f.predicate == pred)
         return sorted(out)
 
     # failures ---------------------------------------------------------------
-    def add_failure(self, pred: str, *args: str, reason: str, tried: str = "") -> None:
-        """Write a failure fact into the failure graph with why and what was tried."""
-        fact = self._fact_quad(pred, tuple(args), FAILURES)
-        store = self.kb.store
-        n = sum(1 for _ in store.quads(None, TYPE, ox.NamedNode(CORE + "Failure"), FAILURES)) + 1
-        node = ox.NamedNode(f"{WORLD}failure_{n}")
-        lit = ox.Literal
-        store.add([fact,
-                   ox.Quad(node, TYPE, ox.NamedNode(CORE + "Failure"), FAILURES),
-                   ox.Quad(node, ox.NamedNode(CORE + "fact"), lit(f"({pred} {' '.join(args)})"), FAILURES),
-                   ox.Quad(node, ox.NamedNode(CORE + "subject"), fact.subject, FAILURES),
-                   ox.Quad(node, ox.NamedNode(CORE + "object"), fact.object, FAILURES),
-                   ox.Quad(node, ox.NamedNode(CORE + "reason"), lit(reason), FAILURES),
-                   ox.Quad(node, ox.NamedNode(CORE + "tried"), lit(tried), FAILURES)])
+    def add_failure(self, record: FailureRecord) -> str:
+        """Write a failure fact with its provenance and geometry fingerprint (:mod:`kb.failures`).
 
-    def failures(self) -> list[Failure]:
-        """The failure facts with why and what was tried, in the order they were written."""
-        res = self.kb.query(f"""SELECT ?fact ?reason ?tried WHERE {{ GRAPH <{FAILURES_GRAPH}> {{
-            ?f a pc:Failure ; pc:fact ?fact ; pc:reason ?reason ; pc:tried ?tried }} }} ORDER BY ?f""")
-        out = []
-        for fact, reason, tried in res.rows:
-            out.append(Failure(tuple(fact.value.strip("()").split()), reason.value, tried.value))
-        return out
+        :returns: the IRI of its ``pc:Failure`` node.
+        :raises WorldError: for an undeclared predicate, wrong arity or argument classes, or a
+            dependency that is not in the world.
+        """
+        sig = self.signature(record.predicate)
+        args = tuple(record.args)
+        if len(args) != len(sig.types):
+            raise WorldError(f"({record.predicate} {' '.join(args)}): {record.predicate} takes {len(sig.types)} "
+                             f"argument(s) ({' '.join(sig.types)})")
+        for a, t in zip(args, sig.types):
+            c = self.class_of(a)
+            if t != "object" and t in self.kb.classes and not self.kb.is_subclass(c, t):
+                raise WorldError(f"({record.predicate} {' '.join(args)}): {a} is a {c}, not a {t}")
+        try:
+            return failures.write_failure(self, record)
+        except ValueError as e:
+            raise WorldError(str(e)) from None
+
+    def failures(self, *, expired: bool | None = None) -> list[FailureFact]:
+        """The failure facts with their provenance, oldest first; only active (``expired=False``) or
+        only expired (``expired=True``) ones if asked. Whether one is expired is decided against the
+        current world (its fingerprint)."""
+        found = failures.read_failures(self)
+        return [f for f in found if expired is None or f.expired == expired]
+
+    def refresh_failures(self) -> list[FailureFact]:
+        """Write each failure fact's status (active/expired, what changed) into the failure graph."""
+        return failures.refresh(self)
 
     def clear_failures(self) -> None:
-        """Retract every failure fact (the geometry changed)."""
+        """Remove every failure fact and its provenance."""
         self.kb.store.ox.clear_graph(FAILURES)
+
+    def base_pose(self) -> Pose:
+        """The robot's base pose in the world (``pc:basePose`` of the world node; the origin if unset)."""
+        vals = self.kb.store.objects(WORLD_NODE, BASE_POSE)
+        return Pose.parse(vals[0].value) if vals else Pose()
+
+    # experience ---------------------------------------------------------------------
+    def record_experience(self, records: Iterable[ExperienceRecord]) -> None:
+        """Add what worked to the experience graph, in one batch."""
+        experience.write(self, list(records))
+
+    def experience(self, template: str | None = None, cls: str | None = None) -> list[ExperienceRecord]:
+        """What worked before (for ``template`` and object class ``cls`` if given), most recent first."""
+        return experience.read(self, template, cls)
 
     # snapshots and files ----------------------------------------------------------
     def snapshot(self) -> Snapshot:
@@ -358,99 +389,22 @@ class World:
             ox_store.clear_graph(g)
         ox_store.extend(snap.quads)
 
-    def triples(self) -> list[ox.Triple]:
-        """The world, failure and experience graphs as triples (for saving)."""
+    def quads(self) -> list[ox.Quad]:
+        """The world, failure and experience graphs' quads, sorted (what a saved world holds)."""
         store = self.kb.store
-        quads = [q for g in STATE_GRAPHS for q in store.quads(None, None, None, g)]
-        return sorted({ox.Triple(q.subject, q.predicate, q.object) for q in quads}, key=str)
+        return sorted((q for g in STATE_GRAPHS for q in store.quads(None, None, None, g)), key=str)
 
     def save(self, path: str | Path) -> Path:
-        """Write the world as Turtle atomically: a temp file in the same folder, then rename.
+        """Save the world: ``.trig``/``.nq`` keep every graph, ``.ttl`` the world graph only (:mod:`kb.worldfile`).
 
-        If anything fails, the temp file is removed and an existing file at
-        ``path`` is left exactly as it was.
-
-        :raises WorldError: naming the file when it cannot be written.
+        Atomic; refused (:class:`WorldError`) if the file changed since this world read it.
         """
-        target = Path(path)
-        data = ox.serialize(self.triples(), format=ox.RdfFormat.TURTLE,
-                            prefixes={k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")})
-        header = b"# pragmata world graph (failure facts are described by pc:Failure nodes)\n"
-        folder = target.parent if str(target.parent) else Path(".")
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-        except OSError as e:
-            raise WorldError(f"cannot write the world to {where(target)}: {e.strerror or e}") from None
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(header + (data or b""))
-                f.flush()
-                os.fsync(f.fileno())
-            os.chmod(tmp, _file_mode(target))
-            os.replace(tmp, target)
-        except OSError as e:
-            Path(tmp).unlink(missing_ok=True)
-            raise WorldError(f"cannot write the world to {where(target)} (nothing was changed): "
-                             f"{e.strerror or e}") from None
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return target
+        return self.files.save(path)
 
     def load(self, path: str | Path) -> None:
-        """Add the world saved in a Turtle file by :meth:`save`.
+        """Add the world saved in ``path`` (:mod:`kb.worldfile`); nothing is added on an error."""
+        self.files.load(path)
 
-        :raises WorldError: naming the file (and line) if it cannot be read or parsed,
-            or names an unknown class.
-        """
-        p = Path(path)
-        try:
-            data = p.read_bytes()
-        except OSError as e:
-            raise WorldError(f"cannot read world file {where(p)}: {e.strerror or e}") from None
-        try:
-            triples = [ox.Triple(q.subject, q.predicate, q.object) for q in ox.parse(data, format=ox.RdfFormat.TURTLE)]
-        except SyntaxError as e:
-            raise WorldError(f"{where(p, e.lineno if isinstance(e.lineno, int) else None)}: "
-                             f"world file does not parse: {e.msg}") from None
-        snap = self.snapshot()
-        self.load_triples(triples)
-        try:
-            self.check()
-        except WorldError as e:
-            self.restore(snap)
-            raise WorldError(f"{where(p)}: {e}") from None
-
-    def load_triples(self, triples: Iterable[ox.Triple]) -> None:
-        """Add saved world triples; failure facts and their nodes go back to the failure graph, experience to its own."""
-        triples = list(triples)
-        failure_nodes = {t.subject for t in triples if t.predicate == TYPE and _text(t.object) == CORE + "Failure"}
-        experience = {t.subject for t in triples if t.predicate == TYPE and _text(t.object) == CORE + "Experience"}
-        fail_facts = set()
-        for t in triples:
-            if t.subject in failure_nodes and t.predicate.value == CORE + "fact":
-                pred, *args = _text(t.object).strip("()").split()
-                obj = TRUE if len(args) == 1 else inst(args[1])
-                fail_facts.add(ox.Triple(inst(args[0]), ox.NamedNode(OBJ + pred), obj))
-        def graph(t: ox.Triple) -> ox.NamedNode | ox.DefaultGraph:
-            if t.subject in failure_nodes or t in fail_facts:
-                return FAILURES
-            return EXPERIENCE if t.subject in experience else DEFAULT
-
-        quads = [ox.Quad(t.subject, t.predicate, t.object, graph(t)) for t in triples]
-        self.kb.store.add(quads)
-
-
-def _file_mode(target: Path) -> int:
-    """The mode a saved file gets: the existing file's, else ``0o666`` less the umask."""
-    try:
-        return target.stat().st_mode & 0o7777
-    except OSError:
-        pass
-    try:  # Linux shows the umask without changing it (os.umask would, racing other threads)
-        for line in Path("/proc/self/status").read_text().splitlines():
-            if line.startswith("Umask:"):
-                return 0o666 & ~int(line.split()[1], 8)
-    except (OSError, ValueError, IndexError):
-        pass
-    return 0o644
+    def expect_file(self, path: str | Path) -> None:
+        """Note ``path`` as it is now: a later :meth:`save` to it refuses if another process changed it."""
+        self.files.expect(path)

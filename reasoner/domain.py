@@ -12,7 +12,10 @@
   to the ancestor's template.
 * **Failure guards**: a predicate declared with ``pc:forbids Q`` (``unreachable``
   forbids ``bound``) adds ``(not (P ?x ?y))`` to every action that needs or makes
-  ``(Q ?x ?y)`` — only while the world holds some ``P`` fact.
+  ``(Q ?x ?y)`` — only while the world holds some ``P`` fact. Only failure facts
+  that have not expired count (:meth:`kb.World.facts`: a fact whose geometry
+  fingerprint no longer matches the world is left out); the ones used are the
+  task's :attr:`Task.failure_basis`.
 * **Predicates** are the declared ones the chosen actions and the goal use.
 * **Problem**: the instances with their most specific class, the world's facts
   (failure facts included), one object per manipulator, and the user's goal.
@@ -54,6 +57,8 @@ class Task:
     stats: dict[str, Any] = field(default_factory=dict)
     #: goal literals no action of the (unpruned) domain can change and init does not satisfy
     hopeless: tuple[Atom, ...] = ()
+    #: the failure facts the task was built on: ``(node IRI, fingerprint)`` of each active one
+    failure_basis: tuple[tuple[str, str], ...] = ()
 
 
 def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
@@ -129,6 +134,7 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
 
     actions, extra_preds, extra_init = _overrides(kb, templates, chosen, present, classes, excluded)
     facts = kb.world.facts()
+    basis = tuple(sorted((f.node, f.fingerprint) for f in kb.world.failures(expired=False)))
     actions = _failure_guards(kb, actions, facts, pred_map)
 
     init: set[Fact] = {(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init}
@@ -164,7 +170,7 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(kept), goal_formula)
     by_name = {t.name: t for t in chosen}
     return Task(domain, problem, {a.name: by_name[a.name] for a in actions}, goal or "", tuple(excluded), prune,
-                stats, hopeless)
+                stats, hopeless, basis)
 
 
 def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Template], present: set[str],

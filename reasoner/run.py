@@ -1,11 +1,13 @@
 """The plan–ground–replan loop (the paper's Fig. 2): plan, ground with backtracking, learn from failure.
 
 :func:`run_task` plans the goal in the current world, grounds the plan in the
-simulation (:class:`grounding.engine.Grounder`) and, when no geometric
-alternative is left, writes ``(unreachable ?o ?m)`` with its reason and what
-was tried into the failure graph and plans again — the failure guards of the
-domain then keep the planner away from that pairing. After a bounded number
-of replans it gives up with a message naming what failed.
+simulation through the one seam to grounding (:class:`grounding.Grounding`)
+and, when no geometric alternative is left, writes ``(unreachable ?o ?m)``
+into the failure graph with its structured reason, what was tried and the
+geometry it depended on (:meth:`kb.World.add_failure`), and plans again — the
+failure guards of the domain then keep the planner away from that pairing
+while the geometry matches (a fact whose objects moved expires). After a
+bounded number of replans it gives up with a message naming what failed.
 
 On success the plan's symbolic effects (the domain's action effects) and its
 geometric effects (final object poses and joint values from the simulation;
@@ -15,29 +17,24 @@ compared with the simulated one (a deviation beyond ``Settings.deviation``
 undoes the effects and fails the run). The executed motion is kept as
 keyframes (:attr:`RunResult.motion`, see :func:`motion_keyframes`). The alternatives that worked are
 recorded per template and object class in the named graph
-:data:`EXPERIENCE_GRAPH`. If anything raises, the world graph is put back
-exactly as it was before the run.
+:data:`EXPERIENCE_GRAPH` (:meth:`kb.World.record_experience`). If anything
+raises, the world graph is put back exactly as it was before the run. Each
+replan writes its failure fact in one batch, and the success its effects.
 """
 
 from __future__ import annotations
 
 import json
 import time
+import uuid
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
-import pyoxigraph as ox
-
-from grounding.engine import GroundingResult, Grounder, StepSpec
-from grounding.keyframes import Keyframe, motion_keyframes
-from grounding.playback import ExecutionReport, execute_plan
-from grounding.robot import Robot
-from grounding.simstate import Settings, SimState, Stats
-from grounding.trace import PlanTrace, Trace
-from grounding.world_scene import load_robot, object_specs, robot_of
-from kb import KnowledgeBase
+from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, PlanTrace, Stats,
+                       StepSpec, Trace, motion_keyframes)
+from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
-from kb.namespaces import CORE, EXPERIENCE_GRAPH, OBJ, WORLD
+from kb.namespaces import EXPERIENCE_GRAPH
 
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
@@ -105,11 +102,10 @@ class _Run:
         self.max_replans = max(0, int(max_replans))
         self.say = progress or (lambda text: None)
         self.scene = scene
-        self.settings = Settings.from_dict(settings)
         self.raw_settings = settings
-        self.robot_name = robot_of(kb, robot)
+        self.robot = robot
         self.t0 = time.perf_counter()
-        self.stats = Stats()
+        self.run_id = uuid.uuid4().hex[:12]  # provenance of what this run writes (decides nothing)
         self.plans: list[PlanTrace] = []
         self.backtracks = 0
         self.written: list[tuple[str, ...]] = []
@@ -117,15 +113,9 @@ class _Run:
 
     def run(self) -> RunResult:
         kb = self.kb
-        model = load_robot(kb, self.robot_name)
-        specs = object_specs(kb)
-        supports = {s.name: a for s in specs if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}
-        self.specs = specs
-        info = kb.robot(self.robot_name)
-        self.robot = Robot(model, specs, supports=supports, settings=self.settings, stats=self.stats,
-                           provides=info.operations or None)
-        start = self.robot.initial_state()
-        grounder = Grounder(kb, self.robot, seed=self.seed, body_settings=self.raw_settings, progress=self.say)
+        self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
+                                               progress=self.say)
+        self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
         tried: set[tuple[str, ...]] = set()
         last = ""
         for replan in range(self.max_replans + 1):
@@ -147,7 +137,7 @@ class _Run:
             self.say("plan: " + "; ".join(key))
             steps = [StepSpec(s.template, outcome.task.templates[s.template].body,
                               outcome.task.templates[s.template].action_name, s.args) for s in outcome.steps]
-            res = grounder.ground(steps, start, replan=replan)
+            res = grounding.ground(steps, replan=replan)
             self.backtracks += res.backtracks
             self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,
                                         res.failure.to_json() if res.failure else None, res.backtracks))
@@ -159,7 +149,7 @@ class _Run:
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame")
             try:
-                kb.world.add_failure("unreachable", f.obj, f.manipulator, reason=f.reason, tried=f.tried)
+                kb.world.add_failure(f.record(seed=self.seed, run=self.run_id))
             except WorldError as e:
                 raise GroundingError(f"cannot record the failure of {f.obj} with {f.manipulator}: {e}") from None
             self.written.append(f.fact)
@@ -172,13 +162,12 @@ class _Run:
         kb = self.kb
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
-        self._apply_geometric(res.final)
+        self._apply_geometric(self.grounding.effects(res))
         report: ExecutionReport | None = None
         if self.settings.execute:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()
-            report = execute_plan(self.robot.model, self.specs, res.chosen, res.final,
-                                  tolerance=self.settings.deviation)
+            report = self.grounding.execute(res)
             self.stats.add("execution", time.perf_counter() - t)
             if not report.ok:
                 kb.world.restore(before)
@@ -189,9 +178,8 @@ class _Run:
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
         if report is not None:
             msg += f"; {report.message}"
-        motion = motion_keyframes(self.robot, self.robot.initial_state(), res.chosen,
-                                  [s.template.split(".")[-1] for s in outcome.steps])
-        return self._finish(True, outcome.steps, msg, report, learned, dict(res.final.robot), motion)
+        motion = self.grounding.keyframes(res, [s.template.split(".")[-1] for s in outcome.steps])
+        return self._finish(True, outcome.steps, msg, report, learned, self.grounding.final_robot(res), motion)
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
         """The plan's effects by the domain's action semantics, written to the world facts."""
@@ -209,20 +197,19 @@ class _Run:
             if atom.pred in sigs:
                 world.assert_fact(atom.pred, *atom.args)
 
-    def _apply_geometric(self, final: SimState) -> None:
-        """Final object poses and joint values from the simulation; removed objects lose their pose."""
+    def _apply_geometric(self, effects: GeometricEffects) -> None:
+        """Final object poses and joint values from the simulation; removed objects lose their pose.
+
+        Failure facts whose objects moved expire; their status is written at once.
+        """
         world = self.kb.world
-        start = self.robot.initial_state()
-        for name in sorted(final.poses):
-            if name in final.removed:
-                self.kb.store.remove(list(self.kb.store.quads(ox.NamedNode(WORLD + name),
-                                                              ox.NamedNode(CORE + "position"), None,
-                                                              ox.DefaultGraph())))
-                continue
-            if name in final.moved(start):
-                world.set_pose(name, final.poses[name])
-                if final.joints.get(name):
-                    world.set_joint_values(name, dict(final.joints[name]))
+        for name in effects.removed:
+            world.clear_pose(name)
+        for name, pose in effects.poses.items():
+            world.set_pose(name, pose)
+            if effects.joints.get(name):
+                world.set_joint_values(name, dict(effects.joints[name]))
+        world.refresh_failures()
 
     def _learned(self, outcome: PlanOutcome, res: GroundingResult) -> list[dict[str, Any]]:
         out = []
@@ -234,27 +221,11 @@ class _Run:
         return out
 
     def _record_experience(self, learned: list[dict[str, Any]]) -> None:
-        """What worked, per template and object class, in :data:`EXPERIENCE_GRAPH`."""
-        graph = ox.NamedNode(EXPERIENCE_GRAPH)
-        store = self.kb.store
-        kind = ox.NamedNode(CORE + "Experience")
-        n = sum(1 for _ in store.quads(None, ox.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"),
-                                       kind, graph))
-        quads = []
-        for k, item in enumerate(learned, start=n + 1):
-            node = ox.NamedNode(f"{WORLD}experience_{k}")
-            lit = ox.Literal
-            quads += [
-                ox.Quad(node, ox.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type"), kind, graph),
-                ox.Quad(node, ox.NamedNode(CORE + "template"), ox.NamedNode(OBJ + item["template"]), graph),
-                ox.Quad(node, ox.NamedNode(CORE + "class"), ox.NamedNode(OBJ + item["class"]), graph),
-                ox.Quad(node, ox.NamedNode(CORE + "alternative"), lit(item["alternative"]), graph),
-                ox.Quad(node, ox.NamedNode(CORE + "params"), lit(json.dumps(_plain(item["params"]), sort_keys=True)),
-                        graph),
-                ox.Quad(node, ox.NamedNode(CORE + "args"), lit(" ".join(item["args"])), graph),
-                ox.Quad(node, ox.NamedNode(CORE + "seed"), lit(str(self.seed)), graph),
-            ]
-        store.add(quads)
+        """What worked, per template and object class, in :data:`EXPERIENCE_GRAPH` (one batch)."""
+        self.kb.world.record_experience(
+            ExperienceRecord(item["template"], item["class"], item["alternative"],
+                             json.dumps(_plain(item["params"]), sort_keys=True), tuple(item["args"]), self.seed,
+                             self.run_id) for item in learned)
 
     # -- the trace ---------------------------------------------------------------------------
     def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,

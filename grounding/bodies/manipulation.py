@@ -6,7 +6,6 @@ import json
 import math
 
 from kb.errors import PragmataError
-from kb.namespaces import OBJ
 from kb.pose import Pose
 from kb.values import Footprint, SupportArea
 
@@ -34,20 +33,14 @@ def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
     if not ctx.setting("use_experience", True):
         return []
     cls = ctx.kb.world.class_of(obj)
-    rows = ctx.kb.query(
-        "SELECT ?e ?params WHERE { GRAPH w:experience { ?e a pc:Experience ; "
-        f"pc:template <{OBJ}{ctx.template}> ; pc:class <{OBJ}{cls}> ; pc:params ?params }} }}").rows
-    found: list[tuple[int, list[str]]] = []
-    for node, params in rows:
+    out: list[str] = []
+    for rec in ctx.kb.world.experience(ctx.template, cls):  # most recent first
         try:
-            values = json.loads(params.value)
+            values = json.loads(rec.params)
         except ValueError:
             continue
-        k = int(node.value.rsplit("_", 1)[-1]) if node.value.rsplit("_", 1)[-1].isdigit() else 0
-        found.append((k, [v for v in values.values() if isinstance(v, str)] if isinstance(values, dict) else []))
-    out: list[str] = []
-    for _, values in sorted(found, key=lambda kv: -kv[0]):
-        out.extend(v for v in values if v not in out)
+        if isinstance(values, dict):
+            out.extend(v for v in values.values() if isinstance(v, str) and v not in out)
     return out
 
 

@@ -81,8 +81,9 @@ def query_cmd(
     = Format.table,  # type: ignore[attr-defined]
     update: Annotated[bool, typer.Option("--update", "-u", help="Run as SPARQL UPDATE (detected from the "
                                          "first keyword otherwise).")] = False,
-    save: Annotated[Optional[Path], typer.Option("--save", help="After an UPDATE, write the world to this "
-                                                 "Turtle file (atomically).", show_default=False)] = None,
+    save: Annotated[Optional[Path], typer.Option("--save", help="After an UPDATE, save the world here "
+                                                 "(atomically; .trig/.nq: every graph, .ttl: the world graph only).",
+                                                 show_default=False)] = None,
     scene: SceneOpt = None,
     ontology: OntologyOpt = None,
 ) -> None:

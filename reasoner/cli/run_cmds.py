@@ -5,6 +5,10 @@ works; the summary — the plan, the attempt tree in the style of the paper's
 Fig. 5, attempts per step, backtracks, replans and where the time went — to
 stdout. A failed run prints its summary, then ``error: <why>`` on stderr and
 exits with 1.
+
+``--save-world`` keeps every graph in TriG or N-Quads (``.trig``, ``.nq``) or
+exports the world graph alone (``.ttl``); if another run saved the same file
+while this one worked, the save is refused (exit 1) and that file is kept.
 """
 
 from __future__ import annotations
@@ -30,8 +34,10 @@ SeedOpt = Annotated[int, typer.Option("--seed", help="Seeds every sampler: the s
                                       "same attempts.")]
 TraceOpt = Annotated[Optional[Path], typer.Option("--trace", help="Write the trace (every attempt) as JSON here.",
                                                   show_default=False)]
-SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the world graph after the run "
-                                                 "(Turtle).", show_default=False)]
+SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the world after the run: .trig or .nq "
+                                                 "keep every graph (world, failure facts, experience), .ttl the "
+                                                 "world graph only. Refused if another run changed the file "
+                                                 "meanwhile.", show_default=False)]
 ReplansOpt = Annotated[int, typer.Option("--max-replans", help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
 NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
@@ -104,6 +110,8 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
+        if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
+            kb.world.expect_file(save_world)
         result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
                           settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
         if trace is not None:

@@ -8,7 +8,11 @@ from typing import Callable
 
 import pytest
 
-from kb import KnowledgeBase, OntologyError, Pose, WorldError
+from kb import FailureReason, FailureRecord, KnowledgeBase, OntologyError, Pose, WorldError
+
+
+def unreachable(obj: str, arm: str, kind: str = "no_ik", *depends: str) -> FailureRecord:
+    return FailureRecord("unreachable", (obj, arm), FailureReason(kind, f"{kind} for {arm}"), (), depends)
 
 
 @pytest.fixture
@@ -64,20 +68,22 @@ def test_snapshot_and_restore(pnp: KnowledgeBase) -> None:
     w.assert_fact("on", "small_bottle", "tray")
     w.set_pose("small_bottle", Pose.parse("0.6 -0.16 0.76"))
     w.add_instance("cup", "bowl")
-    w.add_failure("unreachable", "small_bottle", "right_arm", reason="no IK", tried="8 grasps")
+    w.add_failure(unreachable("small_bottle", "right_arm"))
     w.restore(snap)
     assert w.facts() == facts and w.pose("small_bottle") == pose and not w.has("cup") and not w.failures()
 
 
 def test_failures_live_in_their_own_graph(pnp: KnowledgeBase) -> None:
     w = pnp.world
-    w.add_failure("unreachable", "small_bottle", "right_arm", reason="no IK solution", tried="8 grasps")
+    w.add_failure(unreachable("small_bottle", "right_arm"))
     assert w.holds("unreachable", "small_bottle", "right_arm")
     (f,) = w.failures()
-    assert f.fact == ("unreachable", "small_bottle", "right_arm") and f.reason == "no IK solution"
-    res = pnp.query("""SELECT ?why WHERE { GRAPH <https://w3id.org/pragmata/world#failures> {
-        ?f a pc:Failure ; pc:subject w:small_bottle ; pc:reason ?why } }""")
-    assert res.column("why") == ["no IK solution"]
+    assert f.fact == ("unreachable", "small_bottle", "right_arm") and f.reason.kind == "no_ik"
+    res = pnp.query("""SELECT ?kind WHERE { GRAPH <https://w3id.org/pragmata/world#failures> {
+        ?f a pc:Failure ; pc:arg1 w:small_bottle ; pc:reason/pc:kind ?kind } }""")
+    assert res.column("kind") == ["no_ik"]
+    in_world = pnp.query("ASK { GRAPH ?g { w:small_bottle p:unreachable w:right_arm } }")
+    assert in_world.boolean is False  # the fact is the node, not a bare triple beside it
     w.clear_failures()
     assert not w.holds("unreachable", "small_bottle", "right_arm")
 
@@ -86,8 +92,8 @@ def test_save_and_reload_round_trip(pnp: KnowledgeBase, fresh_kb: Callable[..., 
                                     tmp_path: Path) -> None:
     w = pnp.world
     w.set_joint_values("table", {})  # nothing set: no triple
-    w.add_failure("unreachable", "small_bottle", "left_arm", reason="collision", tried="all")
-    path = w.save(tmp_path / "world.ttl")
+    w.add_failure(unreachable("small_bottle", "left_arm", "collision"))
+    path = w.save(tmp_path / "world.trig")
     other = fresh_kb()
     other.world.load(path)
     assert other.world.instances() == w.instances()
@@ -99,12 +105,6 @@ def test_save_and_reload_round_trip(pnp: KnowledgeBase, fresh_kb: Callable[..., 
     other.world.clear_failures()  # failure facts went back to the failure graph
     assert not other.world.holds("unreachable", "small_bottle", "left_arm")
     assert other.world.robot() == "justin"
-
-
-def test_load_triples_of_a_fresh_kb(pnp: KnowledgeBase, fresh_kb: Callable[..., KnowledgeBase]) -> None:
-    other = fresh_kb()
-    other.world.load_triples(pnp.world.triples())
-    assert other.world.facts() == pnp.world.facts()
 
 
 def test_save_is_atomic_when_writing_fails(pnp: KnowledgeBase, tmp_path: Path,

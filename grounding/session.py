@@ -1,0 +1,92 @@
+"""The one seam between the reasoner and grounding: :class:`Grounding`.
+
+One object per run grounds plans (backtracking over alternatives), tells the
+geometric effects of a grounded plan, executes it in a physics scene of its
+own, and reports the executed motion as keyframes and the time and count of
+every geometric query. The reasoner hands it plan steps as plain names
+(:class:`~grounding.engine.StepSpec`) — grounding never reads PDDL — and
+writes what comes back into the world through :class:`kb.World` (failure
+facts, experience, poses): grounding itself never changes the world graph.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Callable, Mapping, Sequence
+
+from kb import KnowledgeBase, Pose
+
+from .engine import GroundingResult, Grounder, StepSpec
+from .keyframes import Keyframe, motion_keyframes
+from .playback import ExecutionReport, execute_plan
+from .robot import Robot
+from .simstate import Settings, Stats
+from .world_scene import load_robot, object_specs, robot_of
+
+__all__ = ["GeometricEffects", "Grounding"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class GeometricEffects:
+    """What a grounded plan changes in the geometry: new poses and joint values, objects removed."""
+
+    poses: Mapping[str, Pose]
+    joints: Mapping[str, Mapping[str, float]]
+    removed: tuple[str, ...]
+
+
+class Grounding:
+    """Grounding for one run in ``kb``'s world (see the module docstring).
+
+    :param robot: the robot acting (default: the world's).
+    :param seed: the run seed; the same world, plan and seed give the same attempts.
+    :param settings: :class:`~grounding.simstate.Settings` names; every entry also goes to the bodies.
+    :param progress: called with a line of text per attempt and backtrack.
+    :raises GroundingError: for an object without geometry or a robot that does not load.
+    """
+
+    def __init__(self, kb: KnowledgeBase, robot: str | None = None, *, seed: int = 0,
+                 settings: Mapping[str, Any] | None = None, progress: Progress | None = None) -> None:
+        raw = dict(settings or {})
+        self.kb = kb
+        self.robot_name = robot_of(kb, robot)
+        self.settings = Settings.from_dict(raw)
+        self.stats = Stats()
+        model = load_robot(kb, self.robot_name)
+        self.specs = object_specs(kb)
+        supports = {s.name: a for s in self.specs
+                    if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}
+        info = kb.robot(self.robot_name)
+        self.robot = Robot(model, self.specs, supports=supports, settings=self.settings, stats=self.stats,
+                           provides=info.operations or None)
+        self.start = self.robot.initial_state()
+        self._grounder = Grounder(kb, self.robot, seed=seed, body_settings=raw, progress=progress)
+
+    def ground(self, steps: Sequence[StepSpec], *, replan: int = 0) -> GroundingResult:
+        """Ground ``steps`` from the world's state with backtracking (:meth:`~grounding.engine.Grounder.ground`)."""
+        return self._grounder.ground(steps, self.start, replan=replan)
+
+    def effects(self, result: GroundingResult) -> GeometricEffects:
+        """The poses and joint values of the objects the grounded plan moved, and those it removed."""
+        final = result.final
+        moved = final.moved(self.start)
+        poses = {n: final.poses[n] for n in sorted(final.poses) if n in moved and n not in final.removed}
+        joints = {n: MappingProxyType(dict(final.joints[n])) for n in poses if final.joints.get(n)}
+        return GeometricEffects(MappingProxyType(poses), MappingProxyType(joints),
+                                tuple(sorted(n for n in final.poses if n in final.removed)))
+
+    def execute(self, result: GroundingResult) -> ExecutionReport:
+        """Execute the grounded plan in a physics scene of its own and compare the end poses."""
+        return execute_plan(self.robot.model, self.specs, result.chosen, result.final,
+                            tolerance=self.settings.deviation)
+
+    def keyframes(self, result: GroundingResult, actions: Sequence[str]) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
+        """The grounded plan's motion as keyframes with a caption each (``actions``: a short name per step)."""
+        return motion_keyframes(self.robot, self.start, result.chosen, list(actions))
+
+    def final_robot(self, result: GroundingResult) -> dict[str, float]:
+        """The robot's joint values at the end of the grounded plan."""
+        return dict(result.final.robot)

@@ -1,0 +1,83 @@
+"""The experience graph: the alternatives that worked, per template and object class.
+
+One ``pc:Experience`` node per grounded step of a successful run, in the named
+graph :data:`~kb.namespaces.EXPERIENCE_GRAPH`::
+
+    w:experience_3 a pc:Experience ; pc:template p:_object.pick ; pc:class p:small_bottle ;
+        pc:alternative "grasp ring_180" ; pc:params "{\\"grasp\\": \\"ring_180\\"}" ;
+        pc:args "small_bottle right_arm table" ; pc:seed "0" ; pc:run "…" .
+
+Nodes are numbered in the order written; :func:`read` gives the most recent first.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import pyoxigraph as ox
+
+from .namespaces import CORE, EXPERIENCE_GRAPH, OBJ, RDF, WORLD
+from .records import ExperienceRecord
+
+if TYPE_CHECKING:
+    from .world import World
+
+__all__ = ["read", "write"]
+
+GRAPH = ox.NamedNode(EXPERIENCE_GRAPH)
+TYPE = ox.NamedNode(RDF + "type")
+KIND = ox.NamedNode(CORE + "Experience")
+_P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "params", "args", "seed", "run")}
+
+
+def _number(iri: str) -> int:
+    tail = iri.rsplit("_", 1)[-1]
+    return int(tail) if tail.isdigit() else 0
+
+
+def write(world: "World", records: list[ExperienceRecord]) -> None:
+    """Add ``records`` as new ``pc:Experience`` nodes, in one batch."""
+    store = world.kb.store
+    n = max((_number(q.subject.value) for q in store.quads(None, TYPE, KIND, GRAPH)
+             if isinstance(q.subject, ox.NamedNode)), default=0)
+    quads = []
+    for k, r in enumerate(records, start=n + 1):
+        node = ox.NamedNode(f"{WORLD}experience_{k}")
+        lit = ox.Literal
+        quads += [ox.Quad(node, TYPE, KIND, GRAPH),
+                  ox.Quad(node, _P["template"], ox.NamedNode(OBJ + r.template), GRAPH),
+                  ox.Quad(node, _P["class"], ox.NamedNode(OBJ + r.cls), GRAPH),
+                  ox.Quad(node, _P["alternative"], lit(r.alternative), GRAPH),
+                  ox.Quad(node, _P["params"], lit(r.params), GRAPH),
+                  ox.Quad(node, _P["args"], lit(" ".join(r.args)), GRAPH)]
+        if r.seed is not None:
+            quads.append(ox.Quad(node, _P["seed"], lit(str(r.seed)), GRAPH))
+        if r.run:
+            quads.append(ox.Quad(node, _P["run"], lit(r.run), GRAPH))
+    store.add(quads)
+
+
+def read(world: "World", template: str | None = None, cls: str | None = None) -> list[ExperienceRecord]:
+    """The experience records (of ``template`` and ``cls`` if given), most recent first."""
+    store = world.kb.store
+    out: list[tuple[int, ExperienceRecord]] = []
+    for q in store.quads(None, TYPE, KIND, GRAPH):
+        node = q.subject
+        if not isinstance(node, ox.NamedNode):
+            continue
+        props: dict[str, str] = {}
+        for name, pred in _P.items():
+            vals = list(store.quads(node, pred, None, GRAPH))
+            if vals and isinstance(vals[0].object, (ox.NamedNode, ox.Literal)):
+                props[name] = vals[0].object.value
+        t = props.get("template", "")[len(OBJ):] if props.get("template", "").startswith(OBJ) else ""
+        c = props.get("class", "")[len(OBJ):] if props.get("class", "").startswith(OBJ) else ""
+        if (template is not None and t != template) or (cls is not None and c != cls):
+            continue
+        seed = props.get("seed")
+        rec = ExperienceRecord(t, c, props.get("alternative", ""), props.get("params", "{}"),
+                               tuple(props.get("args", "").split()),
+                               int(seed) if seed and seed.lstrip("-").isdigit() else None, props.get("run", ""),
+                               node.value)
+        out.append((_number(node.value), rec))
+    return [r for _, r in sorted(out, key=lambda kv: -kv[0])]
