@@ -19,7 +19,7 @@ OUT_OF_REACH = str(ROOT / "tests" / "fixtures" / "grounding" / "out_of_reach.yam
 @pytest.fixture(scope="module")
 def pnp_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str, Path, Path]:
     folder = tmp_path_factory.mktemp("run")
-    trace, saved = folder / "trace.json", folder / "world.ttl"
+    trace, saved = folder / "trace.json", folder / "world.trig"
     out, err = run("run", PNP, "--seed", "0", "--no-execute", "--trace", str(trace), "--save-world", str(saved))
     return out, err, trace, saved
 
@@ -54,7 +54,7 @@ def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> Non
 
 
 def test_a_goal_out_of_reach_exits_1_with_the_reason(tmp_path: Path) -> None:
-    saved = tmp_path / "world.ttl"
+    saved = tmp_path / "world.nq"
     out, err = run("run", OUT_OF_REACH, "--save-world", str(saved), code=1)
     assert "error: plan 1 (_object.pick small_bottle left_arm table" in err
     assert "known failures: (unreachable small_bottle left_arm), (unreachable small_bottle right_arm)" in err
@@ -63,6 +63,8 @@ def test_a_goal_out_of_reach_exits_1_with_the_reason(tmp_path: Path) -> None:
     kb.world.load(saved)
     assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "left_arm"),
                                                     ("unreachable", "small_bottle", "right_arm")}
+    assert all(not f.expired and f.reason.kind in ("collision", "no_ik", "no_path", "out_of_reach")
+               for f in kb.world.failures())
 
 
 def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
@@ -70,6 +72,28 @@ def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
     assert "no such scene file" in err
     _, err = run("run", PNP, "--planner", "astar", code=2)
     assert "unknown planner 'astar'" in err
+    out, err = run("run", PNP, "--save-world", str(tmp_path / "world.json"), code=1)
+    assert "world.json: a saved world is .trig or .nq (every graph) or .ttl (the world graph only)" in err
+    assert "planning" not in err and out == ""  # refused before the run started
+
+
+def test_a_save_over_a_file_another_run_wrote_meanwhile_exits_1(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """While this run works, another run saves the same file: this run's save is refused, that file kept."""
+    import reasoner.cli.run_cmds as run_cmds
+
+    target = tmp_path / "world.trig"
+    real = run_cmds.run_task
+
+    def and_another_run_saves(*args, **kwargs):  # type: ignore[no-untyped-def]
+        result = real(*args, **kwargs)
+        target.write_text("# the other run's world\n")
+        return result
+
+    monkeypatch.setattr(run_cmds, "run_task", and_another_run_saves)
+    _, err = run("run", PNP, "--goal", "(on small_bottle table)", "--save-world", str(target), code=1)
+    assert "world.trig was created since this run read it (another run saved it?); not overwritten" in err
+    assert target.read_text() == "# the other run's world\n"
 
 
 def test_saved_world_keeps_what_worked(pnp_run: tuple[str, str, Path, Path]) -> None:

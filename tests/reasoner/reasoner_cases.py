@@ -8,7 +8,7 @@ from typing import Any
 
 import yaml
 
-from kb import KnowledgeBase, Scene, load_kb, load_scene
+from kb import FailureReason, FailureRecord, KnowledgeBase, Scene, load_kb, load_scene
 from kb.scene import parse_fact
 from reasoner.pddl import PLANNERS
 
@@ -67,7 +67,7 @@ def case_world(case: PlanCase) -> tuple[KnowledgeBase, str]:
     kb, sc = scene_world(case.scene, robot=case.robot, ontology=case.ontology)
     for text in case.failures:
         fact = parse_fact(text)
-        kb.world.add_failure(fact[0], *fact[1:], reason=f"test case {case.id}")
+        kb.world.add_failure(FailureRecord(fact[0], fact[1:], FailureReason("other", f"test case {case.id}")))
     goal = case.goal or sc.goal
     assert goal, f"case {case.id} has no goal"
     return kb, goal

@@ -9,7 +9,7 @@ import pytest
 from reasoner_cases import PLANNER_NAMES
 
 import reasoner.solve
-from kb import KnowledgeBase, load_kb
+from kb import FailureReason, FailureRecord, KnowledgeBase, load_kb
 from reasoner.domain import build_task
 from reasoner.pddl import PlanStatus, get_planner, validate_plan
 from reasoner.solve import plan_goal
@@ -126,7 +126,7 @@ def two_shears() -> tuple[KnowledgeBase, str]:
     w.assert_fact("on", "shear_a", "table")
     w.assert_fact("on", "shear_b", "table")
     for arm in sorted(ARMS):
-        w.add_failure("unreachable", "shear_a", arm, reason="no IK solution for any grasp")
+        w.add_failure(FailureRecord("unreachable", ("shear_a", arm), FailureReason("no_ik", "no IK for any grasp")))
     return kb, "(and (cut ribbon) (on shear_a table))"
 
 

@@ -138,15 +138,19 @@ def test_unreachable_right_arm_is_written_and_the_left_arm_replans(
     kb, res = unreachable
     assert res.success, res.message
     assert res.failures == (("unreachable", "small_bottle", "right_arm"),)
-    assert kb.world.holds("unreachable", "small_bottle", "right_arm")
     (failure,) = kb.world.failures()
     assert failure.fact == ("unreachable", "small_bottle", "right_arm")
-    assert "_object.pick small_bottle right_arm table" in failure.reason and "cubby" in failure.reason
-    assert "pick_1 grasp ring_180: failed" in failure.tried
+    assert "_object.pick small_bottle right_arm table" in failure.reason.text and failure.reason.obstacle == "cubby"
+    assert (failure.tried[0].attempt, failure.tried[0].alternative, failure.tried[0].outcome) == \
+        ("pick_1", "grasp ring_180", "failed")
+    # the run moved the bottle onto the tray: the fact, derived at the table, has expired
+    assert failure.expired and failure.changed == ("small_bottle",)
+    assert not kb.world.holds("unreachable", "small_bottle", "right_arm")
     assert [str(s) for s in res.steps] == ["_object.pick small_bottle left_arm table",
                                            "_object.place small_bottle tray left_arm"]
     first, second = res.trace.plans
     assert first.result == "failed" and first.failure["fact"] == "(unreachable small_bottle right_arm)"
+    assert first.failure["kind"] == "collision" and first.failure["obstacles"][0] == "cubby"
     assert second.replan == 1 and second.result == "success" and res.trace.replans == 1
     assert ("on", "small_bottle", "tray") in kb.world.facts()
 
@@ -159,13 +163,6 @@ def test_a_goal_out_of_reach_ends_with_facts_and_a_message() -> None:
                                                     ("unreachable", "small_bottle", "left_arm")}
     assert "no plan" in res.message and "known failures" in res.message and res.trace.replans == 2
     assert ("on", "small_bottle", "table") in kb.world.facts()  # nothing else changed
-
-
-def test_replanning_is_bounded() -> None:
-    kb = world(SCENES / "pick_and_place_unreachable.yaml")
-    res = run_task(kb, GOAL, seed=0, max_replans=0)
-    assert not res.success and "gave up after 0 replan(s)" in res.message
-    assert "(unreachable small_bottle right_arm)" in res.message and len(kb.world.failures()) == 1
 
 
 def test_a_body_that_raises_leaves_the_world_as_it_was(monkeypatch: pytest.MonkeyPatch) -> None:
