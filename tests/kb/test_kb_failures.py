@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from kb import FailureReason, FailureRecord, KnowledgeBase, Pose, WorldError, load_kb, load_scene
+import re
+
+from kb import FailureReason, FailureRecord, KnowledgeBase, Pose, TriedAlternative, WorldError, load_kb, load_scene
 from kb.failures import round_pose
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -19,7 +21,8 @@ REASON = FailureReason("collision", "collision between right_arm_link4 and cubby
 def kb() -> KnowledgeBase:
     k = load_kb(use_env=False)
     load_scene(k, ROOT / "scenes" / "pick_and_place_unreachable.yaml")
-    k.world.add_failure(FailureRecord("unreachable", ("small_bottle", "right_arm"), REASON, (), ("table", "cubby"),
+    tried = (TriedAlternative("pick_1", "grasp ring_180", "failed", REASON, "plan_to"),)
+    k.world.add_failure(FailureRecord("unreachable", ("small_bottle", "right_arm"), REASON, tried, ("table", "cubby"),
                                       1, "_object.pick", "r1", 0))
     return k
 
@@ -103,3 +106,19 @@ def test_a_failure_must_fit_the_predicate(kb: KnowledgeBase) -> None:
 ])
 def test_poses_are_rounded_to_a_millimetre_and_a_tenth_of_a_degree(pose: str, text: str) -> None:
     assert round_pose(Pose.parse(pose)) == text
+
+
+def test_the_queries_of_the_guide_answer(kb: KnowledgeBase) -> None:
+    """Every SPARQL query in docs/failure-facts.md runs; the expired one answers once a fact expired."""
+    queries = re.findall(r"```sparql\n(.*?)```", (ROOT / "docs" / "failure-facts.md").read_text(), re.DOTALL)
+    assert len(queries) == 5
+    answers = [kb.query(q).values() for q in queries]
+    why, tried, expired, depends, obstacles = answers
+    assert why[0]["kind"] == "collision" and why[0]["obstacle"] == "w:cubby" and why[0]["status"] == "active"
+    assert tried == [{"rank": "1", "attempt": "pick_1", "alternative": "grasp ring_180", "kind": "collision",
+                      "obstacle": "w:cubby"}]
+    assert expired == [] and depends[0]["was"] == "0.650 -0.050 0.750 0.0 0.0 0.0"
+    assert obstacles == [{"m": "w:right_arm", "obstacle": "w:cubby", "hits": "1"}]
+    kb.world.set_pose("cubby", Pose.from_xyz_rpy((0.65, -0.6, 0.75)))
+    kb.world.refresh_failures()
+    assert [(r["o"], r["changed"]) for r in kb.query(queries[2]).values()] == [("w:small_bottle", "w:cubby")]
