@@ -222,7 +222,7 @@ def _reason(nodes: Mapping[str, Mapping[str, list[Any]]], iri: str) -> FailureRe
 def read_failures(world: "World") -> list[FailureFact]:
     """Every failure fact of the failure graph, with whether it still holds in the current world.
 
-    Ordered by the time written, then by node IRI.
+    Ordered by the time written (to the second), then by the fact.
     """
     nodes = _by_subject(world)
     robot_now = world.robot() or ""
@@ -253,7 +253,7 @@ def read_failures(world: "World") -> list[FailureFact]:
             _one(props, "fingerprint"), int(_one(props, "step", "0") or 0), _local(props["template"][0], OBJ)
             if props.get("template") else "", _one(props, "run"), int(seed) if seed else None,
             _one(props, "recordedAt")))
-    return sorted(out, key=lambda f: (f.recorded, f.node))
+    return sorted(out, key=lambda f: (f.recorded, f.fact, f.node))
 
 
 def refresh(world: "World") -> list[FailureFact]:

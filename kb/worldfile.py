@@ -71,10 +71,16 @@ def file_format(path: Path) -> tuple[ox.RdfFormat, bool]:
 
 
 def _digest(path: Path) -> str:
+    """SHA-256 of the file's content, ``"absent"`` if there is none.
+
+    :raises WorldError: when it exists but cannot be read.
+    """
     try:
         return hashlib.sha256(path.read_bytes()).hexdigest()
     except FileNotFoundError:
         return _ABSENT
+    except OSError as e:
+        raise WorldError(f"cannot read world file {where(path)}: {e.strerror or e}") from None
 
 
 class WorldFiles:

@@ -15,7 +15,7 @@ objects a step removed lose their pose) are applied to the world graph; the
 plan is executed in a physics scene of its own and every object's end pose is
 compared with the simulated one (a deviation beyond ``Settings.deviation``
 undoes the effects and fails the run). The executed motion is kept as
-keyframes (:attr:`RunResult.motion`, see :func:`motion_keyframes`). The alternatives that worked are
+keyframes (:attr:`RunResult.motion`, see :meth:`grounding.Grounding.keyframes`). The alternatives that worked are
 recorded per template and object class in the named graph
 :data:`EXPERIENCE_GRAPH` (:meth:`kb.World.record_experience`). If anything
 raises, the world graph is put back exactly as it was before the run. Each
@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, PlanTrace, Stats,
-                       StepSpec, Trace, motion_keyframes)
+                       StepSpec, Trace)
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
@@ -39,7 +39,7 @@ from kb.namespaces import EXPERIENCE_GRAPH
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
-__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "motion_keyframes", "report", "run_task"]
+__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_task"]
 
 
 Progress = Callable[[str], None]
@@ -64,7 +64,7 @@ class RunResult:
     stats: Stats | None = None
     #: the robot's joint values at the end of the grounded plan (empty unless it succeeded)
     final_robot: Mapping[str, float] = field(default_factory=dict)
-    #: the successful plan's motion as keyframes (see :func:`motion_keyframes`; empty unless it succeeded)
+    #: the successful plan's motion as keyframes (see :meth:`grounding.Grounding.keyframes`; empty unless it succeeded)
     motion: tuple[Keyframe, ...] = ()
     #: a caption per keyframe of :attr:`motion` (``start``, ``2 pick: plan_to``, ...)
     motion_labels: tuple[str, ...] = ()

@@ -129,4 +129,8 @@ def no_plan_message(task: Task, kb: KnowledgeBase | None = None) -> str:
     failures = [a for a in task.problem.init if a.pred in failure_preds]
     if failures:
         lines.append("  known failures: " + ", ".join(str(a) for a in sorted(failures, key=str)))
+    expired = kb.world.failures(expired=True) if kb is not None else []
+    if expired:
+        lines.append("  expired failure facts (their geometry changed; not used): " + ", ".join(
+            f"({' '.join(f.fact)}) [{', '.join(f.changed)} changed]" for f in expired))
     return "\n".join(lines)
