@@ -63,3 +63,24 @@ def test_a_failure_fact_constrains_the_plan_until_its_obstacle_moves(tmp_path: P
     assert expired == [{"o": "w:small_bottle", "m": "w:right_arm", "changed": "w:cubby", "kind": "collision",
                         "step": "1", "tried": str(len(f.tried))}]
     assert check.world.facts("unreachable") == []
+
+
+def test_no_plan_names_the_failure_facts_used_and_those_expired() -> None:
+    from kb import FailureReason, FailureRecord, Pose
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "pick_and_place.yaml")
+
+    def unreachable(arm: str) -> None:
+        kb.world.add_failure(FailureRecord("unreachable", ("small_bottle", arm), FailureReason("no_ik", "no IK")))
+
+    unreachable("right_arm")
+    kb.world.set_pose("small_bottle", kb.world.pose("small_bottle") * Pose.from_xyz_rpy((0.0, 0.05, 0.0)))
+    unreachable("right_arm")
+    unreachable("left_arm")
+    out = plan_goal(kb, GOAL)
+    assert not out.solved
+    assert "known failures: (unreachable small_bottle left_arm), (unreachable small_bottle right_arm)" in out.message
+    assert ("expired failure facts (their geometry changed; not used): (unreachable small_bottle right_arm) "
+            "[small_bottle changed]") in out.message
+    assert len(out.task.failure_basis) == 2
