@@ -16,6 +16,12 @@ per (step, attempt), derived from the run seed, the replan number, the step
 and the number of times the step's body was called; the same world, plan and
 seed give the same attempts.
 
+A motion query stopped by its wall-clock safety net
+(:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
+neither a failed alternative nor a reason to backtrack: it aborts the
+grounding (the exception propagates, naming the step and alternative), and no
+failure fact is derived from it.
+
 When the plan has no geometric alternative left, :class:`GroundingResult`
 names the failure: the deepest step reached (the first that never
 succeeded), the manipulator whose operations failed there most often and the
@@ -38,6 +44,7 @@ from kb.errors import GroundingError, PragmataError
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .robot import Robot
+from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
 
@@ -133,6 +140,7 @@ class Grounder:
 
         :raises GroundingError: when a body raises or returns something other than an
             alternative, or an operation meets bad input — naming the template and step.
+        :raises MotionSafetyTimeout: when a motion query hits the safety net (see the module docstring).
         """
         n = len(steps)
         bodies = [resolve(s.body, template=s.template) for s in steps]
@@ -184,6 +192,9 @@ class Grounder:
             try:
                 sim = self.robot.simulate(state, alt.ops, rng=robot_rng, grasp=str(alt.params.get("grasp", "")),
                                           removes=alt.removes)
+            except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
+                raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
+                                          arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
             attempt = Attempt(aid, i, step.template, alt.label, dict(alt.params), "ok" if sim.ok else "failed",

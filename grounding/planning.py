@@ -29,8 +29,8 @@ from kb.errors import GroundingError
 from kb.pose import Pose
 from kb.values import SupportArea
 
-from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResult, MotionStatus, ObjectSpec,
-                  RobotModel, SimScene, linear_poses)
+from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResult, MotionSafetyTimeout,
+                  MotionStatus, ObjectSpec, RobotModel, SimScene, linear_poses)
 from .sim.scene import part_name
 from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
 
@@ -58,7 +58,8 @@ class PlanningScene:
         self.supports = dict(supports or {})
         self.provides = None if provides is None else frozenset(provides)
         self.scene = SimScene(model, specs)
-        self.planner = MotionPlanner(model, time_limit=self.settings.rrt_time)
+        self.planner = MotionPlanner(model, budget=self.settings.motion_budget,
+                                     safety_time=self.settings.motion_safety_time)
         self._present = set(self.specs)
         self._applied: SimState | None = None
 
@@ -266,6 +267,13 @@ class PlanningScene:
         seed = int(ctx.rng.integers(1, 2**31 - 1))
         with self.stats.timing("motion"):
             res = self.planner.plan(self.scene, arm, q, start_q=q0, seed=seed, allow=allow, attachments=atts)
+        if res.checks:
+            self.stats.record_work("motion", res.status.value, res.checks, res.seconds)
+        if res.status is MotionStatus.SAFETY_TIMEOUT:  # no answer: never a geometric failure of this alternative
+            raise MotionSafetyTimeout(f"motion planning stopped by its safety net: {res.reason}; no geometric "
+                                      f"answer, so the run is aborted (raise the setting motion_safety_time, or "
+                                      f"lower motion_budget)", arm=arm, seconds=res.seconds, checks=res.checks,
+                                      limit=self.planner.safety_time)
         if not res.ok:
             return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
         return self._moved(state, {arm: res.path})

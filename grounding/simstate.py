@@ -25,7 +25,7 @@ import numpy as np
 from kb.errors import GroundingError
 from kb.pose import Pose
 
-__all__ = ["Held", "OpContext", "OpOutcome", "Segment", "Settings", "SimState", "Stats"]
+__all__ = ["Held", "OpContext", "OpOutcome", "Segment", "Settings", "SimState", "Stats", "Work"]
 
 
 def _frozen(m: Mapping[str, Any]) -> Mapping[str, Any]:
@@ -154,7 +154,14 @@ class Settings:
     :param ik_attempts: CLIK restarts per IK query; ``best_of``: solutions compared for comfort.
     :param cartesian_reach: a ``plan_to`` whose goal is nearer than this (metres, and within
         ``cartesian_angle`` degrees) moves in a straight line instead of planning a path.
-    :param rrt_time: RRTConnect time limit (s) per attempt.
+    :param motion_budget: collision checks an RRT-Connect attempt may spend before a motion query
+        counts as having no path: the work bound that makes results independent of the machine's
+        speed. Measured (0.5 rad extensions): successful plans of the paper's scenes, seeds 0-5, used
+        a median of about 300 checks and at most 6,881; the hard query of ``test_engine_robot``
+        (closed fingers just beside a bottle) 1,126-17,591 by seed. A failed plan costs the budget
+        (about 0.6 s at 60 µs a check).
+    :param motion_safety_time: wall-clock safety net per RRT-Connect attempt (s). It never decides an
+        attempt: when it fires the run stops with an error (:class:`grounding.sim.motion.MotionSafetyTimeout`).
     :param execute: execute the plan in a physics scene after grounding.
     :param deviation: largest accepted distance (m) between simulated and executed object poses.
     """
@@ -166,7 +173,8 @@ class Settings:
     best_of: int = 4
     cartesian_reach: float = 0.16
     cartesian_angle: float = 30.0
-    rrt_time: float = 2.0
+    motion_budget: int = 10_000
+    motion_safety_time: float = 60.0
     execute: bool = True
     deviation: float = 0.02
 
@@ -176,23 +184,51 @@ class Settings:
         names = {f.name for f in fields(cls)}
         known = {k: v for k, v in (values or {}).items() if k in names}
         try:
-            return cls(**known)
+            made = cls(**known)
         except TypeError as e:  # pragma: no cover - only keyword names reach here
             raise GroundingError(f"bad grounding settings: {e}") from None
+        if not isinstance(made.motion_budget, int) or isinstance(made.motion_budget, bool) or made.motion_budget < 1:
+            raise GroundingError(f"setting motion_budget must be a positive whole number of collision checks, "
+                                 f"got {made.motion_budget!r}")
+        if not isinstance(made.motion_safety_time, (int, float)) or not made.motion_safety_time > 0:
+            raise GroundingError(f"setting motion_safety_time must be a positive number of seconds, "
+                                 f"got {made.motion_safety_time!r}")
+        return made
+
+
+@dataclass(frozen=True)
+class Work:
+    """The work of one query that is bounded by work (an RRT-Connect motion plan): its outcome
+    (a :class:`~grounding.sim.motion.MotionStatus` value), the units spent (collision checks) and
+    the seconds it took."""
+
+    kind: str
+    outcome: str
+    units: int
+    seconds: float
 
 
 class Stats:
     """Time and count per kind of geometric query (``ik``, ``collision``, ``motion``, ...).
 
     Nested timers are exclusive: time spent in a collision check inside an IK
-    query counts as collision time, not IK time.
+    query counts as collision time, not IK time. ``work`` lists the queries
+    bounded by a budget of work (:class:`Work`); ``counts["motion_checks"]``
+    adds up their units.
     """
 
     def __init__(self) -> None:
         self.seconds: dict[str, float] = {}
         self.counts: dict[str, int] = {}
         self.samples: dict[str, list[float]] = {}
+        self.work: list[Work] = []
         self._stack: list[list[float]] = []
+
+    def record_work(self, kind: str, outcome: str, units: int, seconds: float) -> None:
+        """Record one work-bounded query (``kind`` ``motion``: its units count as ``motion_checks``)."""
+        self.work.append(Work(kind, outcome, int(units), float(seconds)))
+        key = f"{kind}_checks"
+        self.counts[key] = self.counts.get(key, 0) + int(units)
 
     @contextlib.contextmanager
     def timing(self, kind: str) -> Iterator[None]:

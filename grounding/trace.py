@@ -4,13 +4,17 @@ JSON schema (:meth:`Trace.to_json`; others plot it, so these keys stay)::
 
     {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message",
      "times": {"planning", "ik", "collision", "motion", "execution", "total"},
-     "counts": {"ik", "collision", "motion"},
+     "counts": {"ik", "collision", "motion", "motion_checks"},
      "plans": [{"replan": 0, "steps": ["_object.pick small_bottle right_arm table", ...],
                 "result": "success" | "failed", "failure": {...} | null,
                 "attempts": [{"id": "pick_1", "step": 0, "template": "_object.pick",
                               "alternative": "grasp ring_180", "params": {...}, "outcome": "ok" | "failed",
                               "reason": "...", "op": "...", "parent": null | "<attempt id>"}]}],
      "final_facts": [...], "learned": [...], "execution": {...}}
+
+``counts.motion_checks`` is the work of the RRT-Connect motion plans: the
+collision checks they made (bounded per plan by ``Settings.motion_budget``);
+unlike ``times`` it does not depend on the machine.
 
 Attempt ids number per action name across a run (``pick_1``, ``pick_2``, ...,
 ``place_8``); ``parent`` is the attempt of the previous step whose result the
@@ -139,7 +143,7 @@ class Trace:
     settings: Mapping[str, Any] = field(default_factory=dict)
 
     TIME_KEYS = ("planning", "ik", "collision", "motion", "execution", "total")
-    COUNT_KEYS = ("ik", "collision", "motion")
+    COUNT_KEYS = ("ik", "collision", "motion", "motion_checks")
 
     @property
     def attempts(self) -> tuple[Attempt, ...]:

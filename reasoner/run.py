@@ -264,7 +264,7 @@ class _Run:
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
-        counts = {k: st.counts.get(k, 0) for k in ("ik", "collision", "motion")}
+        counts = {k: st.counts.get(k, 0) for k in Trace.COUNT_KEYS}
         trace = Trace(self.scene, self.goal, self.seed, self.robot_name, self.planner, success, self.backtracks,
                       self.replans, message, times, counts, tuple(self.plans),
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),

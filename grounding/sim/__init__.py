@@ -1,6 +1,7 @@
 """The geometric layer of grounding: robots, the physics scene, collision, motion, execution.
 
-All of it runs on CPU-only SAPIEN 3 (no render device) and mplib 0.2.1. Poses
+All of it runs on CPU-only SAPIEN 3 (no render device), mplib 0.2.1 (FCL collision worlds) and
+OMPL 2.0.1 (RRT-Connect). Poses
 are :class:`kb.pose.Pose` (``w x y z`` quaternions, like SAPIEN's); joints are
 addressed by name everywhere; expected failures are result values with a
 status enum and a reason, exceptions (:class:`kb.errors.GroundingError`) mean
@@ -17,6 +18,7 @@ from .execute import ExecutionStatus as ExecutionStatus
 from .execute import Executor as Executor
 from .motion import MotionPlanner as MotionPlanner
 from .motion import MotionResult as MotionResult
+from .motion import MotionSafetyTimeout as MotionSafetyTimeout
 from .motion import MotionStatus as MotionStatus
 from .motion import densify as densify
 from .motion import linear_poses as linear_poses
@@ -31,7 +33,7 @@ from .scene import Snapshot as Snapshot
 
 __all__ = [
     "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
-    "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionStatus",
-    "ObjectSpec", "ROBOTS", "RobotDescription", "RobotModel", "SimScene", "Snapshot", "check_scene",
+    "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionSafetyTimeout",
+    "MotionStatus", "ObjectSpec", "ROBOTS", "RobotDescription", "RobotModel", "SimScene", "Snapshot", "check_scene",
     "densify", "linear_poses",
 ]

@@ -1,6 +1,6 @@
-"""Collision-free motion for one arm (mplib RRTConnect), straight Cartesian paths, two-arm follows.
+"""Collision-free motion for one arm (OMPL RRT-Connect, budgeted), straight Cartesian paths, two-arm follows.
 
-:class:`MotionPlanner` keeps, per arm, an mplib/OMPL RRTConnect planner over a
+:class:`MotionPlanner` keeps, per arm, a
 :class:`~grounding.sim.collision.CollisionWorld` whose objects are padded by
 ``padding`` (1 cm), plus one unpadded world for the post-check. Each call
 mirrors the scene first: object poses and joint values, held objects (attached
@@ -9,20 +9,24 @@ the other arm is an obstacle where it stands.
 
 Pipeline of :meth:`MotionPlanner.plan`: check start and goal in the exact
 world (failures name the pair) → allow, for this call only, the pairs that
-collide at start or goal merely because of the padding → RRTConnect
-(``simplify=False``) → greedy shortcutting, segments checked in the padded
-world every ``shortcut_step`` rad → post-check of the whole path in the exact
-world every ``check_step`` rad. A path that fails the post-check is replaced by
-the unshortened RRT path if that passes, else planning is retried with the
-next seed.
+collide at start or goal merely because of the padding → RRT-Connect
+(:func:`grounding.sim.rrt.rrt_connect`: OMPL's planner, every state checked
+in the padded world, at most ``budget`` collision checks) → greedy
+shortcutting, segments checked in the padded world every ``shortcut_step``
+rad → post-check of the whole path in the exact world every ``check_step``
+rad. A path that fails the post-check is replaced by the unshortened RRT path
+if that passes, else planning is retried with the next seed (each attempt has
+its own budget).
 
-Determinism: ``mplib.pymp.set_global_seed(seed)`` is called before every
-RRTConnect run; it seeds OMPL's and FCL's generators, and repeated calls with
-the same seed and world return identical paths (tested). RRTConnect stops at
-its first solution, so the time limit matters only for failure; a machine
-slow enough to hit it would fail where a fast one succeeds. OMPL's own
-simplifier is not used (it took 0.5 s and is time-bounded); our shortcutting
-and post-check are deterministic.
+Determinism: a query's result depends only on the scene, the start and goal,
+its ``seed`` and the settings, never on the machine's speed. The RRT is bounded
+by its budget of collision checks (the work unit reported in
+:attr:`MotionResult.checks`); a wall-clock limit (``safety_time``, 60 s) is
+only a safety net: when it fires the result is
+:attr:`MotionStatus.SAFETY_TIMEOUT`, which callers must not read as a
+geometric failure (the grounding layer aborts the run with
+:class:`MotionSafetyTimeout`). OMPL's own simplifier is not used (it is
+time-bounded); our shortcutting and post-check are deterministic.
 """
 
 from __future__ import annotations
@@ -34,15 +38,34 @@ from enum import Enum
 from typing import Iterable, Mapping, Sequence
 
 import numpy as np
-from mplib.pymp import set_global_seed
-from mplib.pymp.planning.ompl import OMPLPlanner
 
 from kb.errors import GroundingError
 from kb.pose import Pose
 
+from ..simstate import Settings
 from .collision import Allow, CollisionResult, CollisionWorld
 from .robot import JointValues, RobotModel
+from .rrt import RRTStatus, ompl_seed, rrt_connect
 from .scene import Attachment, SimScene
+
+_DEFAULTS = Settings()
+
+
+class MotionSafetyTimeout(GroundingError):
+    """A motion query hit the wall-clock safety net: no answer, not a geometric failure.
+
+    :param arm: the arm planned for.
+    :param seconds: how long the query ran.
+    :param checks: collision checks done before it stopped.
+    :param limit: the safety limit (seconds).
+    """
+
+    def __init__(self, message: str, *, arm: str, seconds: float, checks: int, limit: float) -> None:
+        super().__init__(message)
+        self.arm = arm
+        self.seconds = seconds
+        self.checks = checks
+        self.limit = limit
 
 
 class MotionStatus(Enum):
@@ -52,16 +75,19 @@ class MotionStatus(Enum):
     NO_IK = "no_ik"
     START_IN_COLLISION = "start_in_collision"
     GOAL_IN_COLLISION = "goal_in_collision"
-    NO_PATH = "no_path"
+    NO_PATH = "no_path"  # the RRT spent its budget of collision checks
     COLLISION = "collision"
+    SAFETY_TIMEOUT = "safety_timeout"  # the wall-clock safety net fired: no answer either way
 
 
 @dataclass(frozen=True, eq=False)
 class MotionResult:
     """A joint path for one or more arms, or why there is none.
 
-    ``paths`` maps each arm to an ``(N, 7)`` array (all arms the same ``N``;
+    ``paths`` maps each arm to an ``(N, dof)`` array (all arms the same ``N``;
     row 0 is the start). ``collision`` is set for collision failures.
+    ``checks`` is the RRT's work: collision checks over all its attempts
+    (0 when no RRT ran).
     """
 
     status: MotionStatus
@@ -69,6 +95,7 @@ class MotionResult:
     paths: Mapping[str, np.ndarray] = field(default_factory=dict)
     collision: CollisionResult | None = None
     seconds: float = 0.0
+    checks: int = 0
 
     @property
     def ok(self) -> bool:
@@ -120,24 +147,38 @@ class MotionPlanner:
     :param padding: obstacle growth for planning (metres).
     :param check_step: joint resolution of the exact post-check (radians).
     :param shortcut_step: joint resolution of shortcut checks in the padded world.
-    :param rrt_range: RRTConnect step size (radians); 0 lets OMPL choose (measured fastest:
-        0.17 s mean vs 0.38 s at 0.1 rad on wall scenes, same post-check record).
-    :param time_limit: RRTConnect time limit per attempt (seconds).
+    :param rrt_range: RRT-Connect extension length (radians); 0 lets OMPL choose (a fifth of the
+        joint space's extent, 2.8 rad for a 7-joint arm). OMPL's RRT-Connect adds nothing when an
+        extension is blocked, so long extensions waste checks near obstacles; measured in collision
+        checks per successful plan (paper scenes, seeds 0-5, and the hard query of
+        ``test_engine_robot``, seeds 0-7): OMPL's choice median 300, max 24,795 and 37,579;
+        1.0 rad max 15,644 and 22,658; 0.5 rad (the default) max 6,881 and 17,591.
+    :param rrt_step: largest joint-space distance (Euclidean, radians) between two states the RRT
+        checks along an edge (0.03 rad cost 2.5x the checks with the same post-check failures).
+    :param budget: collision checks per RRT attempt; a query with no path found within it is ``NO_PATH``
+        (default: ``Settings.motion_budget``).
+    :param safety_time: wall-clock safety net per RRT attempt (seconds); ``SAFETY_TIMEOUT`` when it fires
+        (default: ``Settings.motion_safety_time``).
     :param retries: further seeds tried when a path fails the post-check.
     """
 
     def __init__(self, robot: RobotModel, *, padding: float = 0.01, check_step: float = 0.005,
-                 shortcut_step: float = 0.02, rrt_range: float = 0.0, time_limit: float = 2.0,
-                 retries: int = 2) -> None:
+                 shortcut_step: float = 0.02, rrt_range: float = 0.5, rrt_step: float = 0.1,
+                 budget: int = _DEFAULTS.motion_budget,
+                 safety_time: float = _DEFAULTS.motion_safety_time, retries: int = 2) -> None:
+        if budget < 1 or safety_time <= 0 or rrt_step <= 0:
+            raise GroundingError(f"motion planner needs budget >= 1, safety_time > 0 and rrt_step > 0; "
+                                 f"got {budget}, {safety_time}, {rrt_step}")
         self.robot = robot
         self.padding = padding
         self.check_step = check_step
         self.shortcut_step = shortcut_step
         self.rrt_range = rrt_range
-        self.time_limit = time_limit
+        self.rrt_step = rrt_step
+        self.budget = int(budget)
+        self.safety_time = float(safety_time)
         self.retries = retries
         self.padded = {arm: CollisionWorld(robot, padding=padding, move_group=arm) for arm in robot.arms}
-        self._ompl = {arm: OMPLPlanner(world=w.world) for arm, w in self.padded.items()}
         self.exact = CollisionWorld(robot)
 
     def sync(self, scene: SimScene, attachments: Mapping[str, Attachment] | None = None) -> None:
@@ -216,25 +257,31 @@ class MotionPlanner:
         plan_allow = allow + sorted(grazing)
         w.set_arm_q(arm, start)
         last: CollisionResult | None = None
+        checks = 0
         for attempt in range(self.retries + 1):
             with w.allowing(plan_allow):
-                set_global_seed(1 + (int(seed) * 7919 + attempt) % 2_000_000_000)  # OMPL rejects seed 0
-                raw: np.ndarray
-                status, raw = self._ompl[arm].plan(start, [goal], time=self.time_limit, range=self.rrt_range,
-                                                   simplify=False, verbose=False)
-                w.set_arm_q(arm, start)
-                if status != "Exact solution":
-                    return MotionResult(MotionStatus.NO_PATH, f"RRTConnect found no path for {arm!r} ({status})",
-                                        seconds=time.perf_counter() - t0)
-                raw = np.vstack([start, np.asarray(raw)[1:-1], goal]) if len(raw) >= 2 else np.vstack([start, goal])
+                run = rrt_connect(w, arm, start, goal, seed=ompl_seed(seed, attempt), budget=self.budget,
+                                  step=self.rrt_step, rrt_range=self.rrt_range, safety_time=self.safety_time)
+                checks += run.checks
+                if run.status is RRTStatus.SAFETY_TIMEOUT:
+                    return MotionResult(MotionStatus.SAFETY_TIMEOUT,
+                                        f"RRT-Connect for {arm!r} stopped by the {self.safety_time:g} s safety "
+                                        f"limit after {run.checks} collision checks (budget {self.budget})",
+                                        seconds=time.perf_counter() - t0, checks=checks)
+                if run.path is None:
+                    return MotionResult(MotionStatus.NO_PATH, f"RRT-Connect found no path for {arm!r} within "
+                                        f"{self.budget} collision checks", seconds=time.perf_counter() - t0,
+                                        checks=checks)
+                raw = np.vstack([start, run.path[1:-1], goal])
                 short = self._shortcut(w, arm, raw)
             for candidate in (short, raw):
                 last = self.check_path({arm: candidate}, allow=allow)
                 if last is None:
-                    return MotionResult(MotionStatus.OK, paths={arm: candidate}, seconds=time.perf_counter() - t0)
+                    return MotionResult(MotionStatus.OK, paths={arm: candidate}, seconds=time.perf_counter() - t0,
+                                        checks=checks)
         assert last is not None
         return MotionResult(MotionStatus.COLLISION, f"post-check: {last.reason}", collision=last,
-                            seconds=time.perf_counter() - t0)
+                            seconds=time.perf_counter() - t0, checks=checks)
 
     def plan_to_pose(self, scene: SimScene, arm: str, target: Pose, *, rng: np.random.Generator, seed: int = 0,
                      allow: Iterable[Allow] = (), attachments: Mapping[str, Attachment] | None = None,
@@ -258,7 +305,7 @@ class MotionPlanner:
             return MotionResult(MotionStatus.NO_IK, f"no collision-free IK for {arm!r} at {target}",
                                 seconds=time.perf_counter() - t0)
         res = self.plan(scene, arm, goal, start_q=start, seed=seed, allow=allow, attachments=attachments)
-        return MotionResult(res.status, res.reason, res.paths, res.collision, time.perf_counter() - t0)
+        return MotionResult(res.status, res.reason, res.paths, res.collision, time.perf_counter() - t0, res.checks)
 
     def cartesian(self, scene: SimScene, arm: str, poses: Sequence[Pose], *,
                   start_q: JointValues | None = None, allow: Iterable[Allow] = (),

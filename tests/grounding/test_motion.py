@@ -1,22 +1,41 @@
-"""Motion planning: collision-free around obstacles (post-checked), deterministic, failures as values."""
+"""Motion planning: collision-free around obstacles (post-checked), deterministic, bounded by work,
+failures as values."""
 
 from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from sim_fixtures import TABLE_TOP, bottle_geometry, box_geometry, side_grasp, table_geometry, top_grasp
 
-from grounding.sim import CollisionWorld, MotionPlanner, MotionStatus, ObjectSpec, SimScene, densify, linear_poses
+from grounding.ops import Target, plan_to
+from grounding.robot import OpContext, Robot
+from grounding.sim import (CollisionWorld, MotionPlanner, MotionSafetyTimeout, MotionStatus, ObjectSpec, SimScene,
+                           densify, linear_poses)
+from grounding.simstate import Settings, Stats
+from kb import GroundingError, load_kb, load_scene
 from kb.pose import Pose
+from reasoner.run import run_task
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture()
-def sim() -> SimScene:
+def wall_scene() -> SimScene:
     return SimScene("justin", [
         ObjectSpec("table", table_geometry(), Pose((0.8, 0, 0)), static=True),
         ObjectSpec("wall", box_geometry((0.25, 0.03, 0.3)), Pose((0.62, -0.1, TABLE_TOP)), static=True),
         ObjectSpec("bottle", bottle_geometry(), Pose((0.7, 0.2, TABLE_TOP)), mass=0.3),
     ])
+
+
+@pytest.fixture()
+def sim() -> SimScene:
+    return wall_scene()
 
 
 @pytest.fixture()
@@ -134,3 +153,87 @@ def test_two_arms_follow_together(sim: SimScene, planner: MotionPlanner) -> None
     assert len(res.paths["right_arm"]) == len(res.paths["left_arm"]) == len(poses["right_arm"]) + 1
     for arm in poses:
         assert sim.robot.fk(arm, res.paths[arm][-1]).distance(poses[arm][-1])[0] < 0.002
+
+
+# -- bounded by work, not by the clock ---------------------------------------------------------
+
+def around_the_wall(sim: SimScene) -> np.ndarray:
+    """Put the right arm on one side of the wall; the goal on the other side."""
+    start = free_ik(sim, "right_arm", top_grasp(0.6, -0.22, 0.9))
+    sim.set_arm_q("right_arm", start)
+    return free_ik(sim, "right_arm", top_grasp(0.6, 0.05, 0.9))
+
+
+QUERY = """
+import json, sys
+sys.path.insert(0, {tests!r})
+from test_motion import around_the_wall, wall_scene
+from grounding.sim import MotionPlanner
+sim = wall_scene()
+goal = around_the_wall(sim)
+res = MotionPlanner(sim.robot).plan(sim, "right_arm", goal, seed=5)
+print(json.dumps({{"status": res.status.value, "checks": res.checks, "path": res.path.tolist()}}))
+"""
+
+
+def test_same_query_same_path_whatever_ran_before(sim: SimScene) -> None:
+    """OMPL seeds every generator from one process-wide seed generator: a query alone in a fresh
+    process and the same query after other plans (other seeds, other arms) give the same path."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    out = subprocess.run([sys.executable, "-c", QUERY.format(tests=str(Path(__file__).parent))], env=env,
+                         capture_output=True, text=True, check=True).stdout
+    alone = json.loads(out.strip().splitlines()[-1])
+    goal = around_the_wall(sim)
+    planner = MotionPlanner(sim.robot)
+    for seed in (1, 2):  # other planning first, in this process
+        assert planner.plan(sim, "right_arm", goal, seed=seed).ok
+    assert MotionPlanner(sim.robot).plan(sim, "left_arm", sim.robot.arm("left_arm").home, seed=3).ok
+    after = planner.plan(sim, "right_arm", goal, seed=5)
+    assert alone["status"] == "ok" and after.ok
+    assert after.checks == alone["checks"] > 0
+    assert after.path.tolist() == alone["path"]  # exactly the same floats
+
+
+def test_a_failed_plan_costs_its_budget(sim: SimScene) -> None:
+    goal = around_the_wall(sim)
+    tight = MotionPlanner(sim.robot, budget=30)
+    res = tight.plan(sim, "right_arm", goal, seed=3)
+    assert res.status is MotionStatus.NO_PATH and res.paths == {}
+    assert "within 30 collision checks" in res.reason
+    assert 30 <= res.checks < 30 + 200  # the last extension may overrun; deterministically
+    again = tight.plan(sim, "right_arm", goal, seed=3)
+    assert (again.status, again.checks) == (res.status, res.checks)
+    ample = MotionPlanner(sim.robot).plan(sim, "right_arm", goal, seed=3)
+    assert ample.ok and 0 < ample.checks <= Settings().motion_budget
+
+
+def test_the_safety_net_is_its_own_status(sim: SimScene) -> None:
+    goal = around_the_wall(sim)
+    res = MotionPlanner(sim.robot, safety_time=1e-9).plan(sim, "right_arm", goal, seed=3)
+    assert res.status is MotionStatus.SAFETY_TIMEOUT and not res.ok and res.paths == {}
+    assert "safety limit" in res.reason
+
+
+def test_the_safety_net_aborts_an_operation_instead_of_failing_it(justin) -> None:  # type: ignore[no-untyped-def]
+    specs = [ObjectSpec("table", table_geometry(), Pose((0.8, 0, 0)), static=True)]
+    robot = Robot(justin, specs, settings=Settings(motion_safety_time=1e-9), stats=Stats())
+    far = Target(top_grasp(0.6, -0.2, 1.0))
+    with pytest.raises(MotionSafetyTimeout, match="safety net") as info:
+        robot.run(robot.initial_state(), plan_to("right_arm", far), OpContext(np.random.default_rng(0)))
+    assert info.value.arm == "right_arm" and info.value.limit == 1e-9
+
+
+def test_a_run_stopped_by_the_safety_net_is_an_error_and_writes_no_failure() -> None:
+    kb = load_kb(use_env=False)
+    scene = load_scene(kb, ROOT / "scenes" / "pick_and_place_unreachable.yaml")
+    assert scene.goal is not None
+    before = sorted(map(str, kb.world.facts()))
+    with pytest.raises(MotionSafetyTimeout, match=r"step 1 \(_object.pick small_bottle .*safety net"):
+        run_task(kb, scene.goal, seed=0, settings={"execute": False, "motion_safety_time": 1e-9}, scene=scene.name)
+    assert sorted(map(str, kb.world.facts())) == before  # no (unreachable ...) from an unanswered query
+
+
+@pytest.mark.parametrize("bad", [0, -5, 2.5, "many", True])
+def test_the_budget_setting_is_checked(bad: object) -> None:
+    with pytest.raises(GroundingError, match="motion_budget must be a positive whole number"):
+        Settings.from_dict({"motion_budget": bad})
