@@ -14,10 +14,19 @@ a straight line — and execution) the count, the time per call and the share of
 the whole run; then both variants side by side with their ratio, and which is
 faster (``grounding.simstate.Settings.filter_first`` should name that one).
 
+Then the cost of failed against successful motion plans. RRT-Connect is
+bounded by a budget of collision checks (``Settings.motion_budget``), so a
+failed plan costs that budget, never a time limit. Measured on random queries
+in a narrow scene (the first arm, fingers closed, from home to collision-free
+goal configurations close beside a bottle, drawn with a fixed seed; some are
+not solved within the budget) and on the RRT plans of the runs above: work (collision checks) and seconds, median and max,
+each against the successful plans of the same run (the baseline), plus the
+time of one collision check measured in the same run.
+
 Usage::
 
-    python bench/ground_bench.py               # seeds 0-4, about a minute
-    python bench/ground_bench.py --seeds 10
+    python bench/ground_bench.py               # seeds 0-4, one to two minutes
+    python bench/ground_bench.py --seeds 10 --queries 40
 """
 
 from __future__ import annotations
@@ -25,12 +34,13 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from grounding.simstate import Settings  # noqa: E402
+from grounding.simstate import Settings, Work  # noqa: E402
 from kb import load_kb, load_scene  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
 from reasoner.run import RunResult, run_task  # noqa: E402
@@ -82,6 +92,7 @@ def variant_row(name: str, results: list[RunResult]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 0 .. N-1 (default 5)")
+    ap.add_argument("--queries", type=int, default=20, help="random motion queries (default 20)")
     args = ap.parse_args(argv)
     one_run(0, True)  # warm-up: imports, first SAPIEN scene
     runs: dict[bool, list[RunResult]] = {True: [], False: []}
@@ -107,7 +118,89 @@ def main(argv: list[str] | None = None) -> int:
     default = Settings().filter_first
     print(f"faster: {'filter-first' if faster else 'no filter'}; default Settings.filter_first = {default}"
           + ("" if faster == default else "  <-- the default is the slower variant"))
+    queries, check_s = random_queries(args.queries)
+    scene_work = [w for r in runs[True] + runs[False] if r.stats for w in r.stats.work]
+    base = [w for w in queries if w.outcome == "ok"]
+    print(f"\ncost of motion plans (RRT-Connect, budget {Settings().motion_budget} collision checks per attempt; "
+          f"baseline: the successful random queries; one collision check: {check_s * 1e6:.0f} µs median):")
+    header = ["plans", "outcome", "n", "checks med", "checks max", "s med", "s max", "checks / base", "s / base"]
+    print(table_text(header, cost_rows(f"random queries ({args.queries})", queries, base)
+                     + cost_rows("the runs above", scene_work, base)))
     return 0
+
+
+TABLE_TOP = 0.75
+
+
+def narrow_scene(model: Any) -> Any:
+    """A table on one leg, a bottle and a wall (as in ``tests/grounding/test_engine_robot.py``)."""
+    from grounding.sim import ObjectSpec, SimScene
+    from kb.pose import Pose
+    from kb.values import Geometry, Shape
+
+    table = Geometry((Shape("box", Pose((0, 0, TABLE_TOP - 0.025)), size=(0.6, 1.2, 0.05)),
+                      Shape("box", Pose((0, 0, (TABLE_TOP - 0.05) / 2)), size=(0.08, 0.08, TABLE_TOP - 0.05))))
+    bottle = Geometry((Shape("cylinder", Pose((0, 0, 0.1)), radius=0.03, height=0.2),))
+    wall = Geometry((Shape("box", Pose((0, 0, 0.175)), size=(0.3, 0.03, 0.35)),))
+    return SimScene(model, [ObjectSpec("table", table, Pose((0.8, 0, 0)), static=True),
+                            ObjectSpec("bottle", bottle, Pose((0.62, -0.25, TABLE_TOP)), mass=0.3),
+                            ObjectSpec("wall", wall, Pose((0.65, 0.1, TABLE_TOP)), static=True)])
+
+
+def random_queries(n: int) -> tuple[list[Work], float]:
+    """``n`` motion plans of the first arm, fingers closed, from home to goals drawn with a fixed
+    seed close beside a bottle (side approaches 4-6 cm from its axis, 6-14 cm above the table: the
+    hard query of ``test_engine_robot``, varied; some are not solved within the budget), and the
+    median seconds of one collision check, all measured in this run."""
+    import numpy as np
+
+    from grounding.sim import CollisionWorld, MotionPlanner, RobotModel
+    from kb.pose import Pose
+
+    model = RobotModel("justin")
+    sim = narrow_scene(model)
+    arm = model.arms[0]
+    sim.set_opening(arm, 0.0)
+    world = CollisionWorld(model)
+    world.sync(sim)
+    rng = np.random.default_rng(0)
+    goals: list[np.ndarray] = []
+    check_s: list[float] = []
+
+    def free(q: np.ndarray) -> bool:
+        t0 = time.perf_counter()
+        ok = world.check_arm(arm, q).ok
+        check_s.append(time.perf_counter() - t0)
+        return ok
+
+    while len(goals) < n:
+        tool = Pose.from_xyz_rpy((0.62 + rng.uniform(-0.02, 0.02), -0.25 + rng.uniform(0.04, 0.06),
+                                  TABLE_TOP + rng.uniform(0.06, 0.14)), (0, 0, 0)) * \
+            Pose.from_xyz_rpy((0, 0, 0), (0, 90, 0))
+        q = model.ik(arm, tool, rng=rng, attempts=40, accept=free, best_of=4)
+        if q is not None:
+            goals.append(q)
+    planner = MotionPlanner(model, budget=Settings().motion_budget)
+    out = []
+    for k, goal in enumerate(goals):
+        res = planner.plan(sim, arm, goal, seed=k)
+        out.append(Work("motion", res.status.value, res.checks, res.seconds))
+    return out, statistics.median(check_s)
+
+
+def cost_rows(label: str, work: list[Work], base: list[Work]) -> list[list[str]]:
+    """Per outcome: count, checks and seconds (median, max), and the ratios against ``base``."""
+    rows = []
+    b_units = statistics.median(w.units for w in base) if base else 0
+    b_s = statistics.median(w.seconds for w in base) if base else 0.0
+    for outcome in sorted({w.outcome for w in work}, key=lambda o: (o != "ok", o)):
+        ws = [w for w in work if w.outcome == outcome]
+        units = [w.units for w in ws]
+        secs = [w.seconds for w in ws]
+        med_u, med_s = statistics.median(units), statistics.median(secs)
+        rows.append([label, outcome, str(len(ws)), f"{med_u:.0f}", str(max(units)), f"{med_s:.3f}", f"{max(secs):.3f}",
+                     f"{med_u / b_units:.1f}x" if b_units else "-", f"{med_s / b_s:.1f}x" if b_s else "-"])
+    return rows
 
 
 def _keys(results: list[RunResult]) -> list[Any]:
