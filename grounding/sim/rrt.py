@@ -22,9 +22,13 @@ Determinism. What a run returns depends only on the world, start, goal,
   generators of this run — the state sampler and the pivot selectors of the
   two nearest-neighbour trees (GNAT) — are seeded by the same sequence,
   whatever ran before in the process. Measured: the same query alone in a
-  fresh process and after other plans (also after mplib's planner, which
-  links its own OMPL) gives the identical path and check count
+  fresh process and after other plans (other seeds, the other arm) gives the
+  identical path and check count
   (``tests/grounding/test_motion.py::test_same_query_same_path_whatever_ran_before``).
+  A custom state sampler drawing from a numpy generator was not an option:
+  the bindings do not expose ``setStateSamplerAllocator``, and a Python
+  subclass of ``RealVectorStateSpace`` does not override
+  ``allocDefaultStateSampler`` (measured: OMPL kept its own sampler).
 * The termination condition is a Python callable that OMPL evaluates once per
   iteration (``ob.PlannerTerminationCondition(fn)`` without a period, so no
   thread is involved); it reads the check counter. An iteration's connect
@@ -87,7 +91,7 @@ def _set_ompl_seed(seed: int) -> None:
 
 
 def rrt_connect(world: CollisionWorld, arm: str, start: np.ndarray, goal: np.ndarray, *, seed: int,
-                budget: int, step: float, rrt_range: float = 0.0, safety_time: float = 60.0) -> RRTResult:
+                budget: int, step: float, safety_time: float, rrt_range: float = 0.0) -> RRTResult:
     """An RRT-Connect path of ``arm`` from ``start`` to ``goal`` in ``world`` (as it is configured).
 
     :param world: the collision world; its other joints, objects and allowed contacts stay as they
