@@ -190,7 +190,8 @@ class Settings:
         if not isinstance(made.motion_budget, int) or isinstance(made.motion_budget, bool) or made.motion_budget < 1:
             raise GroundingError(f"setting motion_budget must be a positive whole number of collision checks, "
                                  f"got {made.motion_budget!r}")
-        if not isinstance(made.motion_safety_time, (int, float)) or not made.motion_safety_time > 0:
+        if not isinstance(made.motion_safety_time, (int, float)) or isinstance(made.motion_safety_time, bool) \
+                or not made.motion_safety_time > 0:
             raise GroundingError(f"setting motion_safety_time must be a positive number of seconds, "
                                  f"got {made.motion_safety_time!r}")
         return made

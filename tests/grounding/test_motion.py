@@ -237,3 +237,9 @@ def test_a_run_stopped_by_the_safety_net_is_an_error_and_writes_no_failure() -> 
 def test_the_budget_setting_is_checked(bad: object) -> None:
     with pytest.raises(GroundingError, match="motion_budget must be a positive whole number"):
         Settings.from_dict({"motion_budget": bad})
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, "soon", False])
+def test_the_safety_time_setting_is_checked(bad: object) -> None:
+    with pytest.raises(GroundingError, match="motion_safety_time must be a positive number of seconds"):
+        Settings.from_dict({"motion_safety_time": bad})
