@@ -7,6 +7,7 @@ for ontology and scene files, the position for SPARQL and PDDL text.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 
@@ -71,3 +72,25 @@ class ReasonerError(PragmataError):
 
 class GroundingError(PragmataError):
     """Grounding a plan in simulation failed in a way that is not a geometric alternative."""
+
+
+
+@dataclass(frozen=True)
+class KbWarning:
+    """Something a knowledge base accepted but a person should know (data, not an exception).
+
+    ``kind`` says what it is: ``override`` (a later file replaces a value an
+    earlier one stated for the same class), ``import`` (an ``owl:imports``
+    that nothing pragmata loads answers). ``str()`` is ``file:line: message``
+    like a located error; ``others`` are further places involved (the value
+    that was overridden).
+    """
+
+    kind: str
+    message: str
+    path: str | None = None
+    line: int | None = None
+    others: tuple[tuple[str, int | None], ...] = field(default_factory=tuple)
+
+    def __str__(self) -> str:
+        return f"{where(self.path, self.line)}: {self.message}" if self.path is not None else self.message

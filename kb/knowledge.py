@@ -12,29 +12,36 @@ caches and bumps :attr:`KnowledgeBase.generation`).
 Inheritance: a property's value comes from the most specific class in the
 ancestor chain that states it. Within one class, a single-valued property
 stated in several files takes the value of the file loaded last (an extra
-ontology folder may refine a packaged class); several-valued properties
-(shapes, joints) add up. Task frames merge by name and grasp sets by hand,
-again most specific first.
+ontology folder may refine a packaged class), with a warning in
+:attr:`KnowledgeBase.warnings` naming both places; stated twice in one file
+it is an error. Several-valued properties (shapes, joints) add up. Task
+frames merge by name and grasp sets by hand, again most specific first.
+
+Every value is checked when the knowledge base is built (:mod:`kb.validate`),
+so every command reports a bad value at its file and line.
 """
 
 from __future__ import annotations
 
+import logging
 import re
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import pyoxigraph as ox
 
+from . import limits
 from .catalog import read_predicates, read_robot, read_templates, templates_for
-from .errors import OntologyError, PragmataError, QueryError, WorldError
-from .locate import statement_line, subject_line
-from .namespaces import CORE, OBJ, WORLD
+from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError
+from .locate import statement_line
+from .namespaces import CORE, OBJ
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
 from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, literal_value, read_fields, scalar,
                     to_articulation, to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
 from .records import (ManipulatorInfo, PredicateRecord, PropSource, RobotInfo, TemplateRecord,
                       TemplateUse)
 from .store import QueryResult, Store
+from .validate import check_imports, check_world, instance_line, validate_classes
 from .values import Footprint, Geometry, Grasp, TaskFrame
 
 __all__ = ["ALIASES", "DERIVED", "KEYED", "KnowledgeBase", "ManipulatorInfo", "PROPS", "PredicateRecord",
@@ -68,7 +75,15 @@ DERIVED = ("geometry",)
 #: properties whose ``key`` selects one value: hand type (or manipulator), frame name, joint name
 KEYED = ("graspSet", "taskFrame", "joint")
 
+#: literal properties and the check their value must pass (value, what) -> value
+LITERALS: dict[str, Callable[[Any, str], Any]] = {
+    "mass": limits.mass,
+    "pumpStroke": limits.length,
+    "servingHeight": limits.coordinate,
+}
+
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
+log = logging.getLogger(__name__)
 Item = tuple[Any, Path | None]
 
 
@@ -76,7 +91,8 @@ class KnowledgeBase:
     """Prior object knowledge (the ontology) and the world representation, in one store.
 
     :param files: Turtle files, loaded in this order (see :func:`load_kb` for folders).
-    :raises OntologyError: for a file that does not parse or a malformed hierarchy.
+    :raises OntologyError: for a file that is too large or does not parse, a malformed hierarchy
+        or a bad value (:mod:`kb.validate`), at its file and line.
     """
 
     def __init__(self, files: Sequence[Path]) -> None:
@@ -84,25 +100,43 @@ class KnowledgeBase:
 
         self.store = Store()
         for f in files:
+            try:
+                limits.check_file(Path(f), limits.MAX_RDF_FILE_BYTES, "ontology file")
+            except ValueError as e:
+                raise OntologyError(str(e), path=f) from None
             self.store.load_file(f)
         self.files = tuple(files)
         self._order = {Path(f).resolve(): i for i, f in enumerate(self.files)}
         #: bumped whenever the ontology part changes (caches keyed on it must be dropped)
         self.generation = 0
+        #: what loading accepted but a person should know (values overridden by a later file, imports)
+        self.warnings: tuple[KbWarning, ...] = ()
         self._reset_caches()
         self.world = World(self)
+        self._validate()
         try:
-            self.world.check()
+            check_world(self)
         except WorldError as e:
-            name = getattr(e, "instance", "")
-            file = self.store.world_sources.get(WORLD + name)
-            raise OntologyError(str(e), path=file, line=subject_line(file, f"w:{name}") if file else None) from None
+            file, line = instance_line(self, getattr(e, "instance", ""))
+            raise OntologyError(str(e), path=file, line=line) from None
+
+    def _validate(self) -> None:
+        """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
+        found = tuple(validate_classes(self) + check_imports(self))
+        for w in found:
+            if w not in self.warnings:
+                log.warning("%s", w)
+        self.warnings = found
 
     def _reset_caches(self) -> None:
         self.classes: dict[str, ClassInfo] = read_hierarchy(self.store)
         self._raw: dict[str, dict[str, list[Item]]] = {}
-        self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource]] = {}
+        self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
+        self._children: dict[str, list[str]] = {c: [] for c in self.classes}
+        for c, info in sorted(self.classes.items()):
+            for parent in info.parents:
+                self._children[parent].append(c)
         self._templates: list[TemplateRecord] | None = None
         self.generation += 1
         world = getattr(self, "world", None)
@@ -130,13 +164,20 @@ class KnowledgeBase:
         return of in self.ancestors(name)
 
     def subclasses(self, name: str) -> list[str]:
-        """All classes below ``name`` (including itself), sorted."""
+        """All classes below ``name`` (including itself), sorted (a walk down the children: linear)."""
         self.require_class(name)
-        return sorted(c for c in self.classes if name in self.ancestors(c))
+        found = {name}
+        todo = [name]
+        while todo:
+            for child in self._children[todo.pop()]:
+                if child not in found:
+                    found.add(child)
+                    todo.append(child)
+        return sorted(found)
 
     def children(self, name: str) -> list[str]:
         """The direct subclasses of ``name``, sorted."""
-        return sorted(c for c, info in self.classes.items() if name in info.parents)
+        return list(self._children.get(name, ()))
 
     def roots(self) -> list[str]:
         """Classes without a superclass in the object namespace, sorted."""
@@ -174,16 +215,19 @@ class KnowledgeBase:
         touches_ontology = bool(_TOUCHES_NAMED.search(text))
         before = list(self.store.ox) if touches_ontology else None
         snap = None if touches_ontology else self.world.snapshot()
+        warnings = self.warnings
         self.store.update(text)
         try:
             if touches_ontology:
                 self._reset_caches()
-            self.world.check()
+                self._validate()
+            check_world(self)
         except PragmataError as e:
             if before is not None:
                 self.store.ox.clear()
                 self.store.ox.extend(before)
                 self._reset_caches()
+                self.warnings = warnings
             elif snap is not None:
                 self.world.restore(snap)
             raise QueryError(f"SPARQL update rejected, nothing was changed: {e}") from None
@@ -226,10 +270,14 @@ class KnowledgeBase:
 
     def _convert(self, cls: str, prop: str, items: list[Item]) -> Any:
         term, many, conv = PROPS[prop]
-        src = self._source(cls, term, items[-1][1])
         try:
             if conv is None:
                 vals = [literal_value(o) if isinstance(o, ox.Literal) else o for o, _ in items]
+                check = LITERALS.get(prop)
+                if check is not None:
+                    vals = [check(v, f"pc:{term}") for v in vals]
+                elif prop == "static" and not all(isinstance(v, bool) for v in vals):
+                    raise ValueError(f"pc:static {vals[0]!r} must be true or false")
                 return vals if many else vals[0]
             out: list[Any] = []
             for o, _ in items:
@@ -237,6 +285,7 @@ class KnowledgeBase:
                 out.extend(v if isinstance(v, list) else [v])
             return out if many else out[0]
         except ValueError as e:  # ValueError_ and the value types' own checks
+            src = self._source(cls, term, items[-1][1])
             raise OntologyError(f"p:{cls} pc:{term}: {e}", path=src.file, line=src.line) from None
 
     def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
@@ -281,15 +330,17 @@ class KnowledgeBase:
         if prop == "graspSet" and key is not None:
             key = self._hand_key(key)
         cache_key = (cls, prop, key)
-        if cache_key not in self._values:
-            found = self._compute(cls, prop, key)
-            if found is None:
-                if default is not _MISSING:
-                    return default, None
-                what = f" for {key!r}" if key is not None else ""
-                raise OntologyError(f"{cls} has no {prop}{what} (looked in {', '.join(self.ancestors(cls))})")
-            self._values[cache_key] = found
-        value, src = self._values[cache_key]
+        if cache_key not in self._values:  # absent values are cached too: a deep chain is walked once
+            self._values[cache_key] = self._compute(cls, prop, key)
+        found = self._values[cache_key]
+        if found is None:
+            if default is not _MISSING:
+                return default, None
+            what = f" for {key!r}" if key is not None else ""
+            chain = self.ancestors(cls)
+            looked = ", ".join(chain) if len(chain) <= 12 else f"{', '.join(chain[:10])}, ... ({len(chain)} classes)"
+            raise OntologyError(f"{cls} has no {prop}{what} (looked in {looked})")
+        value, src = found
         return (list(value) if isinstance(value, list) else value), src
 
     def _hand_key(self, key: str) -> str:
@@ -305,7 +356,11 @@ class KnowledgeBase:
             if shapes is None:
                 return None
             joints = self._lookup(cls, "joint")
-            return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
+            try:
+                return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
+            except ValueError as e:
+                src = joints[1] if joints else shapes[1]
+                raise OntologyError(f"p:{src.cls}: {e}", path=src.file, line=src.line) from None
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
             if found is not None:
@@ -358,8 +413,11 @@ class KnowledgeBase:
             try:
                 scalar(fields, "hand", str)
                 grasps = [to_grasp(self.fields(g), c) for g in fields.get("grasp", [])]
+                dims = self._dims(cls) if fields.get("pattern") else None
                 for pat in fields.get("pattern", []):
-                    grasps.extend(expand_pattern(self.fields(pat), self._dims(cls), c))
+                    if dims is None and self.classes[cls].abstract:
+                        continue  # an abstract class has no size: each physical class expands the pattern
+                    grasps.extend(expand_pattern(self.fields(pat), dims, c))
             except ValueError as e:
                 raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
             order = {id(g): i for i, g in enumerate(grasps)}
@@ -381,7 +439,8 @@ class KnowledgeBase:
         if found is None:
             return None
         raw = [self.fields(o) for o, _ in self._items(found[1].cls, "shape")]
-        return body_dims(found[0], raw)
+        joints = self._lookup(cls, "joint")
+        return body_dims(found[0], raw, tuple(joints[0]) if joints else ())
 
     def hand_of(self, manipulator: str) -> str:
         """The hand type key (``two_finger``) of a manipulator instance."""

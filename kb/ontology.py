@@ -14,6 +14,7 @@ from __future__ import annotations
 import difflib
 import os
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Iterable, Sequence
 
@@ -66,8 +67,13 @@ def ontology_files(dirs: Iterable[Path]) -> list[Path]:
 def graph_file(graph: ox.NamedNode | ox.DefaultGraph | None) -> Path | None:
     """The ontology file a named graph was loaded from."""
     if isinstance(graph, ox.NamedNode) and graph.value.startswith(ONTOLOGY_GRAPH):
-        return Path("/" + graph.value[len(ONTOLOGY_GRAPH):])
+        return _graph_path(graph.value)
     return None
+
+
+@lru_cache(maxsize=1024)
+def _graph_path(iri: str) -> Path:
+    return Path("/" + iri[len(ONTOLOGY_GRAPH):])
 
 
 @dataclass(frozen=True)
@@ -142,32 +148,41 @@ def read_hierarchy(store: Store) -> dict[str, ClassInfo]:
 
 
 def _check_cycles(classes: dict[str, ClassInfo]) -> None:
-    state: dict[str, int] = {}
-
-    def visit(n: str, path: list[str]) -> None:
-        if state.get(n) == 2:
-            return
-        if state.get(n) == 1:
-            cyc = " -> ".join(path[path.index(n):] + [n])
-            c = classes[n]
-            raise OntologyError(f"class hierarchy has a cycle: {cyc}", path=c.file, line=c.line)
-        state[n] = 1
-        for p in classes[n].parents:
-            visit(p, path + [n])
-        state[n] = 2
-
-    for n in sorted(classes):
-        visit(n, [])
+    """Raise at the first cycle of parent links (an iterative depth-first search: deep chains are fine)."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+    for start in sorted(classes):
+        if state.get(start):
+            continue
+        path: list[str] = [start]
+        todo: list[list[str]] = [list(classes[start].parents)]
+        state[start] = 1
+        while path:
+            if not todo[-1]:
+                state[path.pop()] = 2
+                todo.pop()
+                continue
+            p = todo[-1].pop(0)
+            if state.get(p) == 2:
+                continue
+            if state.get(p) == 1:
+                cyc = " -> ".join(path[path.index(p):] + [p])
+                c = classes[p]
+                raise OntologyError(f"class hierarchy has a cycle: {cyc}", path=c.file, line=c.line)
+            state[p] = 1
+            path.append(p)
+            todo.append(list(classes[p].parents))
 
 
 def linearize(classes: dict[str, ClassInfo], name: str) -> tuple[str, ...]:
-    """``name`` and its ancestors, most specific first (breadth first, no repeats)."""
+    """``name`` and its ancestors, most specific first (breadth first, no repeats); linear in their number."""
     order: list[str] = []
+    seen: set[str] = set()
     frontier = [name]
     while frontier:
         nxt: list[str] = []
         for n in frontier:
-            if n not in order:
+            if n not in seen:
+                seen.add(n)
                 order.append(n)
                 nxt.extend(classes[n].parents)
         frontier = nxt

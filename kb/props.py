@@ -6,6 +6,10 @@ task frame's name) and the converter to a :mod:`kb.values` type. Grasp
 *patterns* (ring, top, rim grasps) expand into explicit grasps using the
 object's own radius and height, so a new bottle of another size gets grasps
 that fit it without anyone writing them.
+
+Numbers are checked where they are read (finite, in the ranges of
+:mod:`kb.limits`): a malformed value is a :class:`ValueError_` the loader
+turns into an :class:`~kb.errors.OntologyError` at the file and line.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from typing import Any, Callable
 import numpy as np
 import pyoxigraph as ox
 
+from . import limits
 from .namespaces import CORE, RDF
 from .pose import Pose
 from .values import Articulation, Footprint, Grasp, Joint, Shape, SupportArea, TaskFrame
@@ -40,19 +45,28 @@ def scalar(fields: Fields, key: str, kind: Callable[[Any], Any] = float, default
         raise ValueError_(f"pc:{key} must be a literal, not a node")
     try:
         if kind is bool:
-            return v if isinstance(v, bool) else str(v).lower() in ("true", "1")
+            if isinstance(v, bool) or str(v).lower() in ("true", "false", "1", "0"):
+                return v if isinstance(v, bool) else str(v).lower() in ("true", "1")
+            raise ValueError(v)
+        if kind is float:
+            return limits.number(v, f"pc:{key}")
+        if kind is int and (isinstance(v, bool) or (isinstance(v, float) and not v.is_integer())):
+            raise ValueError(v)
         return kind(v)
     except (TypeError, ValueError):
-        raise ValueError_(f"pc:{key} = {v!r} is not a {kind.__name__}") from None
+        raise ValueError_(f"pc:{key} = {v!r} is not a {_KINDS.get(kind, kind.__name__)}") from None
+
+
+_KINDS: dict[Any, str] = {float: "finite number", int: "whole number", bool: "boolean (true or false)", str: "text"}
 
 
 def numbers(text: Any, n: int, what: str) -> tuple[float, ...]:
     """Exactly ``n`` numbers from ``"x y z"`` text; :class:`ValueError_` naming ``what`` otherwise."""
     parts = str(text).replace(",", " ").split()
     try:
-        nums = tuple(float(s) for s in parts)
+        nums = tuple(limits.number(s, what) for s in parts)
     except ValueError:
-        raise ValueError_(f"{what} {text!r} is not {n} numbers") from None
+        raise ValueError_(f"{what} {text!r} is not {n} finite numbers") from None
     if len(nums) != n:
         raise ValueError_(f"{what} {text!r} has {len(nums)} numbers; expected {n}")
     return nums
@@ -66,9 +80,9 @@ def pose(fields: Fields, key: str, default: Pose | None = None) -> Pose:
             raise ValueError_(f"missing pc:{key}")
         return default
     try:
-        return Pose.parse(str(vals[0]))
+        return limits.parse_pose(vals[0], f"pc:{key}")
     except ValueError as e:
-        raise ValueError_(f"pc:{key}: {e}") from None
+        raise ValueError_(str(e)) from None
 
 
 def node_type(fields: Fields) -> str | None:
@@ -96,7 +110,12 @@ def to_shapes(fields: Fields) -> list[Shape]:
     if kind == "RingWall":
         r, h = scalar(fields, "radius"), scalar(fields, "height")
         t = scalar(fields, "thickness", float, 0.005)
-        n = scalar(fields, "segments", int, 12)
+        n = limits.count(scalar(fields, "segments", int, 12), "pc:segments", low=3)
+        if not 0 < t < r:
+            raise ValueError_(f"pc:thickness {t:g} must be positive and less than the radius {r:g}")
+        if not (0 < r <= limits.MAX_COORDINATE and 0 < h <= limits.MAX_COORDINATE):
+            raise ValueError_(f"ring wall radius {r:g} and height {h:g} must be positive and at most "
+                              f"{limits.MAX_COORDINATE:g} m")
         rm = r - t / 2
         chord = 2 * r * math.tan(math.pi / n) * 1.02
         shapes = []
@@ -181,16 +200,35 @@ def _frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: tuple[float, float, f
     return Pose.from_matrix(m)
 
 
+def check_pattern(fields: Fields) -> tuple[int, float, float]:
+    """The checked numbers of a grasp pattern: count, approach distance, start angle (radians).
+
+    Also checks the numbers a pattern kind reads, so a bad pattern on an abstract class is found
+    before any physical class expands it.
+    """
+    try:
+        n = limits.count(scalar(fields, "count", int), "pc:count")
+        d = limits.nonnegative(scalar(fields, "approachDistance", float, 0.1), "pc:approachDistance")
+        a0 = math.radians(limits.angle(scalar(fields, "startAngle", float, 0.0), "pc:startAngle"))
+        frac = scalar(fields, "heightFraction", float, 0.5)
+        if not 0.0 <= frac <= 1.0:
+            raise ValueError(f"pc:heightFraction {frac:g} must be within 0..1")
+        for key, default in (("depth", 0.02),):
+            limits.nonnegative(scalar(fields, key, float, default), f"pc:{key}")
+    except ValueError as e:
+        raise ValueError_(str(e)) from None
+    scalar(fields, "rank", int, 0)
+    return n, d, a0
+
+
 def expand_pattern(fields: Fields, dims: BodyDims | None, source: str) -> list[Grasp]:
     """Explicit grasps of a ring, top or rim grasp pattern for an object of ``dims``."""
     kind = node_type(fields)
+    if kind not in ("RingGrasps", "TopGrasps", "RimGrasps"):
+        raise ValueError_(f"a pc:pattern must be pc:RingGrasps, pc:TopGrasps or pc:RimGrasps, got {kind!r}")
     if dims is None:
         raise ValueError_(f"grasp pattern pc:{kind} needs a cylinder or ring-wall shape to size itself")
-    n = scalar(fields, "count", int)
-    if n < 1:
-        raise ValueError_(f"pc:count {n} must be at least 1")
-    d = scalar(fields, "approachDistance", float, 0.1)
-    a0 = math.radians(scalar(fields, "startAngle", float, 0.0))
+    n, d, a0 = check_pattern(fields)
     rank0 = scalar(fields, "rank", int, 0)
     tags = frozenset(str(t) for t in fields.get("tag", []))
     r, h = dims.radius, dims.height
@@ -240,7 +278,7 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str) -> list[G
     return out
 
 
-def body_dims(shapes: list[Shape], raw_shapes: list[Fields]) -> BodyDims | None:
+def body_dims(shapes: list[Shape], raw_shapes: list[Fields], joints: tuple[Joint, ...] = ()) -> BodyDims | None:
     """Radius and height of an object's main body (cylinder or ring wall on the base link)."""
     from .values import Geometry
 
@@ -256,7 +294,7 @@ def body_dims(shapes: list[Shape], raw_shapes: list[Fields]) -> BodyDims | None:
                 thickness = scalar(f, "thickness", float, 0.005) if kind == "RingWall" else 0.005
     if radius <= 0 or not shapes:
         return None
-    return BodyDims(radius, Geometry(tuple(shapes)).height(), thickness)
+    return BodyDims(radius, Geometry(tuple(shapes), joints).height(), thickness)
 
 
 def literal_value(term: Any) -> Any:

@@ -13,7 +13,9 @@ Format (YAML)::
       - (filled dispenser ketchup)
 
 ``on: X`` both places the object on X's support area (with ``at``) and states
-the fact ``(on name X)``. Errors name the file and line.
+the fact ``(on name X)``. Errors name the file and line, and a scene that fails
+to load leaves the world as it was. What is checked (the type of every field,
+the file's size, number ranges, support cycles, names): ``docs/input-limits.md``.
 """
 
 from __future__ import annotations
@@ -24,10 +26,13 @@ from typing import Any
 
 import yaml
 
-from .errors import OntologyError, SceneError, WorldError
+from . import limits
+from .errors import OntologyError, PragmataError, SceneError, WorldError
 from .knowledge import KnowledgeBase
+from .locate import text_line
 from .ontology import closest
 from .pose import Pose
+from .validate import check_instance_name, check_world
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
 TOP_KEYS = {"robot", "goal", "objects", "facts", "description", "name"}
@@ -49,8 +54,48 @@ def _line(node: yaml.Node) -> int:
     return node.start_mark.line + 1
 
 
-def _value(node: yaml.Node) -> Any:
-    return yaml.safe_load(yaml.serialize(node))
+_KIND = {yaml.MappingNode: "a mapping", yaml.SequenceNode: "a list", yaml.ScalarNode: "a single value"}
+#: libyaml's parser when PyYAML has it (about 3x faster than the pure-Python one); safe types only
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Doc:
+    """One composed scene file: typed access to its nodes, errors at their lines."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def error(self, message: str, node: yaml.Node | None = None) -> SceneError:
+        return SceneError(message, path=self.path, line=_line(node) if node is not None else None)
+
+    def value(self, node: yaml.Node) -> Any:
+        """The plain value of a node (YAML's safe types only: no tags that build Python objects)."""
+        try:
+            return yaml.load(yaml.serialize(node), Loader=_LOADER)
+        except yaml.YAMLError as e:
+            raise self.error(f"unsupported YAML value: {getattr(e, 'problem', None) or e}", node) from None
+
+    def text(self, node: yaml.Node, what: str, example: str) -> str:
+        """A single value as text (a number too: ``class: 5`` is the text ``5``)."""
+        if not isinstance(node, yaml.ScalarNode):
+            raise self.error(f"{what} must be a single value such as {example}, not {_KIND[type(node)]}", node)
+        value = self.value(node)
+        if value is None:
+            raise self.error(f"{what} is empty; expected a value such as {example}", node)
+        return str(value)
+
+    def mapping(self, node: yaml.Node, what: str) -> list[tuple[yaml.Node, yaml.Node]]:
+        """The (key, value) pairs of a mapping; a key given twice is an error at its second place."""
+        if not isinstance(node, yaml.MappingNode):
+            raise self.error(f"{what} must be a mapping (name: value), not {_KIND[type(node)]}", node)
+        seen: dict[str, int] = {}
+        for k, _ in node.value:
+            if not isinstance(k, yaml.ScalarNode):
+                raise self.error(f"{what}: a key must be a name, not {_KIND[type(k)]}", k)
+            if k.value in seen:
+                raise self.error(f"{what}: {k.value!r} is given twice (first at line {seen[k.value]})", k)
+            seen[k.value] = _line(k)
+        return list(node.value)
 
 
 def parse_fact(text: str) -> tuple[str, ...]:
@@ -74,30 +119,64 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None)
     ``robot`` replaces the robot the scene names (e.g. ``single_arm``). A
     Turtle file (``.ttl``) is a world saved by ``pragmata run --save-world``:
     it is loaded as it is (with its failure facts), and has no goal.
+
+    :raises SceneError: at the file and line of the first problem; the world is then left unchanged.
     """
     override = robot
     path = Path(path)
     if path.suffix in (".ttl", ".turtle"):
         return _load_saved_world(kb, path, override)
+    snap = kb.world.snapshot()
     try:
-        text = path.read_text(encoding="utf-8")
+        return _load_yaml(kb, path, override)
+    except PragmataError:
+        kb.world.restore(snap)
+        raise
+
+
+def _read(path: Path, limit: int, what: str) -> bytes:
+    """The bytes of a scene file or saved world; a folder or a file over ``limit`` is refused unread."""
+    try:
+        limits.check_file(path, limit, what)
+        return path.read_bytes()
+    except ValueError as e:
+        raise SceneError(str(e), path=path) from None
     except OSError as e:
-        raise SceneError(f"cannot read scene file: {e.strerror}", path=path) from None
+        raise SceneError(f"cannot read {what}: {e.strerror or e}", path=path) from None
+
+
+def _compose(path: Path) -> yaml.Node:
+    data = _read(path, limits.MAX_SCENE_BYTES, "scene file")
+    if b"\0" in data:
+        raise SceneError("a binary file, not a YAML scene file", path=path)
     try:
-        root = yaml.compose(text)
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise SceneError(f"not UTF-8 text (byte {e.start}); a scene file is YAML text", path=path,
+                         line=data[: e.start].count(b"\n") + 1) from None
+    try:
+        root = yaml.compose(text, Loader=_LOADER)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
-        raise SceneError(f"YAML syntax error: {getattr(e, 'problem', e)}", path=path,
+        raise SceneError(f"YAML syntax error: {getattr(e, 'problem', None) or e}", path=path,
                          line=mark.line + 1 if mark else None) from None
     if not isinstance(root, yaml.MappingNode):
         raise SceneError("a scene file must be a mapping with 'objects' (and 'robot', 'goal', 'facts')",
                          path=path, line=1)
-    top = {k.value: v for k, v in root.value}
-    for k, v in root.value:
+    return root
+
+
+def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None) -> Scene:
+    doc = _Doc(path)
+    pairs = doc.mapping(_compose(path), "the scene")
+    top = {k.value: v for k, v in pairs}
+    for k, _ in pairs:
         if k.value not in TOP_KEYS:
-            raise SceneError(f"unknown key {k.value!r}{closest(k.value, TOP_KEYS)}", path=path, line=_line(k))
+            raise doc.error(f"unknown key {k.value!r}{closest(k.value, TOP_KEYS)}", k)
+    if "objects" not in top:
+        raise SceneError("a scene needs 'objects:' (name: {class: ..., pose: ...}, one per line)", path=path, line=1)
     world = kb.world
-    robot = str(_value(top["robot"])) if "robot" in top else None
+    robot = doc.text(top["robot"], "'robot'", "justin") if "robot" in top else None
     if override is not None:
         try:
             world.set_robot(override)
@@ -108,84 +187,157 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None)
         try:
             world.set_robot(robot)
         except OntologyError as e:
-            raise SceneError(e.message, path=path, line=_line(top["robot"])) from None
+            raise doc.error(e.message, top["robot"]) from None
     names: list[str] = []
-    objects = top.get("objects")
-    if objects is not None and not isinstance(objects, yaml.MappingNode):
-        raise SceneError("'objects' must map names to descriptions", path=path, line=_line(objects))
-    for key, node in (objects.value if objects is not None else []):
-        name = key.value
-        names.append(name)
-        _add_object(kb, path, name, key, node)
-    for node in (top["facts"].value if "facts" in top else []):
-        try:
-            fact = parse_fact(str(_value(node)))
-            world.assert_fact(fact[0], *fact[1:])
-        except (ValueError, WorldError, OntologyError) as e:
-            raise SceneError(str(e), path=path, line=_line(node)) from None
-    goal = str(_value(top["goal"])) if "goal" in top else None
-    desc = str(_value(top["description"])) if "description" in top else ""
-    name = str(_value(top["name"])) if "name" in top else path.stem
+    for key, node in doc.mapping(top["objects"], "'objects'"):
+        names.append(key.value)
+        _add_object(kb, doc, key.value, key, node)
+    facts = top.get("facts")
+    if facts is not None and not (isinstance(facts, yaml.ScalarNode) and doc.value(facts) is None):
+        if not isinstance(facts, yaml.SequenceNode):
+            raise doc.error(f"'facts' must be a list with one '- (predicate arg ...)' per line, not "
+                            f"{_KIND[type(facts)]}", facts)
+        for node in facts.value:
+            _add_fact(kb, doc, node)
+    goal = doc.text(top["goal"], "'goal'", "'(on small_bottle tray)'") if "goal" in top else None
+    desc = doc.text(top["description"], "'description'", "a sentence") if "description" in top else ""
+    name = doc.text(top["name"], "'name'", "pick_and_place") if "name" in top else path.stem
     return Scene(name, path, robot, goal, desc, tuple(names))
 
 
-def _add_object(kb: KnowledgeBase, path: Path, name: str, key: yaml.Node, node: yaml.Node) -> None:
+def _below(kb: KnowledgeBase, name: str) -> list[str]:
+    """What ``name`` stands on, transitively (its ``on`` facts), nearest first; stops at a repeat."""
+    on = {f[1]: f[2] for f in kb.world.facts("on") if len(f) == 3}
+    chain: list[str] = []
+    current = on.get(name)
+    while current is not None and current not in chain:
+        chain.append(current)
+        current = on.get(current)
+    return chain
+
+
+def _add_fact(kb: KnowledgeBase, doc: _Doc, node: yaml.Node) -> None:
+    text = doc.text(node, "a fact", "'(on a b)'")
+    try:
+        fact = parse_fact(text)
+        if fact[0] == "on" and len(fact) == 3:
+            obj, support = fact[1:]
+            if obj == support:
+                raise ValueError(f"{text}: {obj!r} cannot stand on itself")
+            below = _below(kb, support)
+            if obj in below:
+                cycle = [obj, support, *below[: below.index(obj) + 1]]
+                raise ValueError(f"{text} would make a support cycle: {' on '.join(cycle)}")
+        kb.world.assert_fact(fact[0], *fact[1:])
+    except (ValueError, WorldError, OntologyError) as e:
+        raise doc.error(str(e), node) from None
+
+
+def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: yaml.Node) -> None:
     world = kb.world
     if not isinstance(node, yaml.MappingNode):
-        raise SceneError(f"object {name!r} must be a mapping with at least 'class'", path=path, line=_line(key))
-    fields = {k.value: v for k, v in node.value}
-    for k, _ in node.value:
+        raise doc.error(f"object {name!r} must be a mapping with at least 'class'", key)
+    pairs = doc.mapping(node, f"object {name!r}")
+    fields = {k.value: v for k, v in pairs}
+    for k, _ in pairs:
         if k.value not in OBJECT_KEYS:
-            raise SceneError(f"object {name!r}: unknown key {k.value!r}{closest(k.value, OBJECT_KEYS)}",
-                             path=path, line=_line(k))
+            raise doc.error(f"object {name!r}: unknown key {k.value!r}{closest(k.value, OBJECT_KEYS)}", k)
     if "class" not in fields:
-        raise SceneError(f"object {name!r} has no 'class'", path=path, line=_line(key))
-    cls = str(_value(fields["class"]))
+        raise doc.error(f"object {name!r} has no 'class'", key)
+
+    def err(field_: str, msg: str) -> SceneError:
+        return doc.error(f"object {name!r}: {msg}", fields[field_])
+
+    cls = doc.text(fields["class"], f"object {name!r}: 'class'", "small_bottle")
     if cls not in kb.classes:
-        raise SceneError(f"object {name!r}: unknown class {cls!r}{closest(cls, kb.classes)}",
-                         path=path, line=_line(fields["class"]))
+        raise err("class", f"unknown class {cls!r}{closest(cls, kb.classes)}")
     if kb.classes[cls].abstract:
         concrete = [c for c in kb.subclasses(cls) if not kb.classes[c].abstract]
         hint = f"; physical classes below it: {', '.join(concrete)}" if concrete else ""
-        raise SceneError(f"object {name!r}: {cls} is an abstract class and cannot be instantiated{hint}",
-                         path=path, line=_line(fields["class"]))
+        raise err("class", f"{cls} is an abstract class and cannot be instantiated{hint}")
+    try:
+        check_instance_name(kb, name, cls)
+    except WorldError as e:
+        raise doc.error(str(e), key) from None
 
-    def err(field_: str, msg: str) -> SceneError:
-        return SceneError(f"object {name!r}: {msg}", path=path, line=_line(fields[field_]))
-
-    pose = None
-    support = str(_value(fields["on"])) if "on" in fields else None
+    support = doc.text(fields["on"], f"object {name!r}: 'on'", "table") if "on" in fields else None
+    if support == name:
+        raise err("on", f"{name!r} cannot stand on itself")
     if support is not None and not world.has(support):
         raise err("on", f"support {support!r} is not (yet) in the scene; list it before {name!r}")
+    if "pose" in fields and "at" in fields:
+        raise err("at", "give either 'pose' (x y z [roll pitch yaw] in the world) or 'at' (x y [yaw] on the "
+                        "support), not both")
+    pose = None
     try:
         if "pose" in fields:
-            pose = Pose.parse(str(_value(fields["pose"])))
+            pose = limits.parse_pose(doc.text(fields["pose"], f"object {name!r}: 'pose'", "'0.8 0 0'"), "pose")
         elif "at" in fields:
-            if support is None:
-                raise err("at", "'at' needs 'on' (the support whose top it is on)")
-            nums = [float(x) for x in str(_value(fields["at"])).replace(",", " ").split()]
-            if len(nums) not in (2, 3):
-                raise err("at", f"at {_value(fields['at'])!r} must be 'x y [yaw_degrees]'")
-            top = support_top(kb, support)
-            pose = Pose.from_xyz_rpy((nums[0], nums[1], top.p[2]), (0, 0, nums[2] if len(nums) == 3 else 0.0))
+            pose = _at(kb, doc, name, support, fields["at"])
     except ValueError as e:
         raise err("pose" if "pose" in fields else "at", str(e)) from None
-    prob = float(_value(fields["probability"])) if "probability" in fields else 1.0
-    joints = _value(fields["joints"]) if "joints" in fields else None
+    prob = 1.0
+    if "probability" in fields:
+        try:
+            prob = limits.probability(doc.value(fields["probability"]))
+        except ValueError as e:
+            raise err("probability", str(e)) from None
+    joints = _joints(kb, doc, name, cls, fields["joints"]) if "joints" in fields else None
     try:
-        world.add_instance(name, cls, pose=pose, probability=prob,
-                           joint_values={str(k): float(v) for k, v in joints.items()} if joints else None)
+        world.add_instance(name, cls, pose=pose, probability=prob, joint_values=joints)
         if support is not None:
             world.assert_fact("on", name, support)
     except (WorldError, OntologyError) as e:
-        raise SceneError(str(e), path=path, line=_line(key)) from None
+        raise doc.error(str(e), key) from None
+
+
+def _at(kb: KnowledgeBase, doc: _Doc, name: str, support: str | None, node: yaml.Node) -> Pose:
+    """``at: "x y [yaw]"``: a pose on the top of the support (x, y in the world, in range)."""
+    if support is None:
+        raise doc.error(f"object {name!r}: 'at' needs 'on' (the support whose top it is on)", node)
+    at = doc.text(node, f"object {name!r}: 'at'", "'0.6 -0.2'")
+    parts = at.replace(",", " ").split()
+    if len(parts) not in (2, 3):
+        raise ValueError(f"at {at!r} must be 'x y [yaw_degrees]'")
+    x, y = (limits.coordinate(v, f"at {at!r}: coordinate") for v in parts[:2])
+    yaw = limits.angle(parts[2], f"at {at!r}: yaw") if len(parts) == 3 else 0.0
+    top = support_top(kb, support)
+    return limits.check_pose(Pose.from_xyz_rpy((x, y, top.p[2]), (0, 0, yaw)), f"at {at!r}")
+
+
+def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) -> dict[str, float]:
+    """``joints: {pump_joint: 0.01}``: joints the class has, values within their limits."""
+    known = {j.name: j for j in kb.get_prop(cls, "joint", default=None) or []}
+    out: dict[str, float] = {}
+    for k, v in doc.mapping(node, f"object {name!r}: 'joints'"):
+        joint = known.get(k.value)
+        if joint is None:
+            have = f"its joints: {', '.join(sorted(known))}" if known else f"{cls} has no joints"
+            raise doc.error(f"object {name!r}: unknown joint {k.value!r}{closest(k.value, known)} ({have})", k)
+        try:
+            value = limits.number(doc.value(v), f"joint {k.value}")
+        except ValueError as e:
+            raise doc.error(f"object {name!r}: {e}", v) from None
+        if not joint.lower <= value <= joint.upper:
+            raise doc.error(f"object {name!r}: joint {k.value} = {value:g} lies outside its limits "
+                            f"{joint.lower:g}..{joint.upper:g}", v)
+        out[k.value] = value
+    return out
 
 
 def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene:
+    _read(path, limits.MAX_RDF_FILE_BYTES, "saved world")  # a folder or a huge file: refused before parsing
+    snap = kb.world.snapshot()
     try:
         kb.world.load(path)
     except WorldError as e:
         raise SceneError(str(e)) from None  # the message already names the file (and line)
+    try:
+        check_world(kb)  # names, poses, probabilities and joint values, as for a YAML scene
+    except WorldError as e:
+        kb.world.restore(snap)
+        name = getattr(e, "instance", None)
+        raise SceneError(str(e), path=path, line=text_line(path, f"w:{name}") if name else None) from None
     saved = kb.world.robot()
     if robot is not None and robot != saved:
         raise SceneError(f"a saved world keeps its robot ({saved}); --robot {robot} cannot replace it", path=path)

@@ -7,12 +7,17 @@ loader (:mod:`kb.knowledge`) builds them from the Turtle files.
 Object frame convention: every object's frame sits at the centre of its
 footprint on the supporting surface (the bottom), ``+z`` up. A shape's
 ``offset`` is its centre's pose in the frame of the link it belongs to.
+
+Each value checks itself at construction (finite numbers, positive sizes,
+coordinates within the bounds of :mod:`kb.limits`) and raises ``ValueError``;
+the ontology loader adds the file and line.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from . import limits
 from .pose import IDENTITY, Pose
 
 
@@ -37,14 +42,18 @@ class Shape:
     def __post_init__(self) -> None:
         if self.kind not in ("box", "cylinder", "sphere", "mesh"):
             raise ValueError(f"unknown shape kind {self.kind!r}; expected box, cylinder, sphere or mesh")
-        if self.kind == "box" and min(self.size) <= 0:
-            raise ValueError(f"box size {self.size} must be three positive extents")
-        if self.kind in ("cylinder", "sphere") and self.radius <= 0:
-            raise ValueError(f"{self.kind} radius {self.radius} must be positive")
-        if self.kind == "cylinder" and self.height <= 0:
-            raise ValueError(f"cylinder height {self.height} must be positive")
-        if self.kind == "mesh" and not self.mesh:
-            raise ValueError("a mesh shape needs a mesh file")
+        if self.kind == "box":
+            for x in self.size:
+                limits.length(x, f"box size {' '.join(f'{v:g}' for v in self.size)}: extent")
+        if self.kind in ("cylinder", "sphere"):
+            limits.length(self.radius, f"{self.kind} radius")
+        if self.kind == "cylinder":
+            limits.length(self.height, "cylinder height")
+        if self.kind == "mesh":
+            if not self.mesh:
+                raise ValueError("a mesh shape needs a mesh file")
+            limits.length(self.scale, "mesh scale")
+        limits.check_pose(self.offset, "shape offset")
 
 
 @dataclass(frozen=True)
@@ -71,8 +80,20 @@ class Joint:
     def __post_init__(self) -> None:
         if self.kind not in ("prismatic", "revolute"):
             raise ValueError(f"joint {self.name!r}: kind {self.kind!r} must be prismatic or revolute")
+        for what in ("lower", "upper", "rest"):
+            limits.coordinate(getattr(self, what), f"joint {self.name!r}: {what}")
         if self.lower > self.upper:
             raise ValueError(f"joint {self.name!r}: lower limit {self.lower} exceeds upper {self.upper}")
+        if not self.lower <= self.rest <= self.upper:
+            raise ValueError(f"joint {self.name!r}: rest {self.rest} lies outside its limits {self.lower}..{self.upper}")
+        for what in ("stiffness", "damping"):
+            x = limits.number(getattr(self, what), f"joint {self.name!r}: {what}")
+            if x < 0:
+                raise ValueError(f"joint {self.name!r}: {what} {x} must not be negative")
+        axis = [limits.number(a, f"joint {self.name!r}: axis") for a in self.axis]
+        if not any(axis):
+            raise ValueError(f"joint {self.name!r}: axis {' '.join(f'{a:g}' for a in axis)} has zero length")
+        limits.check_pose(self.origin, f"joint {self.name!r}: origin")
 
     def transform(self, value: float) -> Pose:
         """Pose of the child link in the parent link's frame at joint ``value``."""
@@ -90,6 +111,28 @@ class Geometry:
 
     shapes: tuple[Shape, ...]
     joints: tuple[Joint, ...] = ()
+
+    def __post_init__(self) -> None:
+        parent_of: dict[str, str] = {}
+        for j in self.joints:
+            if j.child == "base" or j.child in parent_of:
+                raise ValueError(f"joint {j.name!r}: link {j.child!r} is already moved by "
+                                 f"{'nothing: it is the object frame' if j.child == 'base' else 'another joint'}")
+            parent_of[j.child] = j.parent
+        links = {"base", *parent_of}
+        for j in self.joints:
+            if j.parent not in links:
+                raise ValueError(f"joint {j.name!r}: parent link {j.parent!r} is neither 'base' nor moved by a joint")
+            seen, link = {j.child}, j.parent
+            while link != "base":  # every chain of joints ends at the object frame
+                if link in seen:
+                    raise ValueError(f"joint {j.name!r}: its links form a cycle through {link!r}")
+                seen.add(link)
+                link = parent_of[link]
+        for s in self.shapes:
+            if s.link not in links:
+                raise ValueError(f"a shape is on link {s.link!r}, which no pc:joint moves (links: "
+                                 f"{', '.join(sorted(links))})")
 
     @property
     def links(self) -> tuple[str, ...]:
@@ -137,6 +180,15 @@ class Footprint:
     size: tuple[float, float] = (0.0, 0.0)  # rectangle extents x y
     radius: float = 0.0
 
+    def __post_init__(self) -> None:
+        if self.kind == "circle":
+            limits.length(self.radius, "footprint radius")
+        elif self.kind == "rectangle":
+            for x in self.size:
+                limits.length(x, "footprint size: extent")
+        else:
+            raise ValueError(f"footprint kind {self.kind!r} must be rectangle or circle")
+
     def half_extents(self) -> tuple[float, float]:
         """Half the footprint's extent along x and y."""
         if self.kind == "circle":
@@ -166,6 +218,13 @@ class Grasp:
     rank: int = 0
     source: str = ""  # the class that defined it
 
+    def __post_init__(self) -> None:
+        limits.check_pose(self.grasp_frame, f"grasp {self.name!r}: grasp frame")
+        limits.check_pose(self.approach_frame, f"grasp {self.name!r}: approach frame")
+        for what, x in (("approach hand opening", self.approach_hand), ("pre-grasp opening", self.pre_grasp),
+                        ("grasp width", self.grasp)):
+            limits.nonnegative(x, f"grasp {self.name!r}: {what}")
+
     def usable_for(self, action: str) -> bool:
         """A tagged grasp serves only the actions its tags name."""
         return not self.tags or action in self.tags
@@ -186,6 +245,11 @@ class Articulation:
     closed: float
     steps: int = 10
 
+    def __post_init__(self) -> None:
+        limits.coordinate(self.open, f"articulation of {self.joint!r}: open value")
+        limits.coordinate(self.closed, f"articulation of {self.joint!r}: closed value")
+        limits.count(self.steps, f"articulation of {self.joint!r}: steps", low=2)
+
     def discretize(self, steps: int | None = None) -> tuple[float, ...]:
         """Joint values from open to closed in ``steps`` (at least 2) equal steps."""
         n = max(2, steps or self.steps)
@@ -200,6 +264,9 @@ class TaskFrame:
     pose: Pose
     link: str = "base"
 
+    def __post_init__(self) -> None:
+        limits.check_pose(self.pose, f"task frame {self.name!r}")
+
 
 @dataclass(frozen=True)
 class SupportArea:
@@ -207,3 +274,8 @@ class SupportArea:
 
     size: tuple[float, float]
     offset: Pose = IDENTITY
+
+    def __post_init__(self) -> None:
+        for x in self.size:
+            limits.length(x, "support area size: extent")
+        limits.check_pose(self.offset, "support area offset")

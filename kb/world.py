@@ -192,6 +192,8 @@ class World:
         if self.has(name):
             raise WorldError(f"instance {name!r} already exists (a {self.class_of(name)})")
         self.kb.require_class(cls)
+        from .validate import check_instance_name  # never the name of another class (kb.validate)
+        check_instance_name(self.kb, name, cls)
         if not 0.0 <= probability <= 1.0:
             raise WorldError(f"probability {probability} of {name!r} must be within 0..1")
         node = inst(name)

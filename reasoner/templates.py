@@ -23,8 +23,8 @@ from .pddl import Action, HeaderError, Predicate, Type, check_action, parse_acti
 
 ROOT_TYPE = "object"
 
-__all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "ontology_predicates", "ontology_types",
-           "parse_template"]
+__all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "mentioned_types", "ontology_predicates",
+           "ontology_types", "parse_template"]
 
 _T = TypeVar("_T")
 #: per knowledge base: (generation, {what: value}); dropped with the kb, invalidated when its ontology changes
@@ -88,6 +88,24 @@ def _types(kb: KnowledgeBase) -> tuple[Type, ...]:
     return tuple(out)
 
 
+_NAME = re.compile(r"[A-Za-z_][\w.\-]*")
+
+
+def mentioned_types(types: tuple[Type, ...], text: str) -> tuple[Type, ...]:
+    """The types whose names occur in ``text``, with their ancestors, in the order of ``types``.
+
+    Parsing a header or signature needs only these; handing the parser every class of a deep
+    hierarchy made each parse cost as much as the whole ontology (see ``bench/kb_bench.py``).
+    """
+    parents = {t.name: t.parent for t in types}
+    keep: set[str] = set()
+    for word in set(_NAME.findall(text)):
+        while word in parents and word not in keep:
+            keep.add(word)
+            word = parents[word] or ""
+    return tuple(t for t in types if t.name in keep)
+
+
 def ontology_predicates(kb: KnowledgeBase) -> tuple[Predicate, ...]:
     """The declared predicates, each signature parsed by the real PDDL parser (bad ones left out)."""
     return _memo(kb, "predicates", lambda: _predicates(kb))[0]
@@ -95,10 +113,12 @@ def ontology_predicates(kb: KnowledgeBase) -> tuple[Predicate, ...]:
 
 def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssue]]:
     types = ontology_types(kb)
-    type_text = " ".join(f"{t.name} - {t.parent or ROOT_TYPE}" for t in types)
     preds: list[Predicate] = []
     issues: list[LintIssue] = []
     for rec in kb.predicates():
+        # The parser needs only the names the signature uses, declared flat: the ``pddl`` package's
+        # type-cycle check walks every chain with a quadratic cost (minutes for a 3000-level hierarchy).
+        type_text = " ".join(t.name for t in mentioned_types(types, rec.signature)) + f" - {ROOT_TYPE}"
         text = (f"(define (domain signature) (:requirements :strips :typing)\n(:types {type_text})\n"
                 f"(:predicates {rec.signature}))")
         try:
@@ -139,14 +159,16 @@ def parse_template(rec: TemplateRecord, types: tuple[Type, ...], preds: tuple[Pr
         syntax error, an unknown type or predicate, a wrong arity or an argument of the wrong type;
         the ``pc:header`` line for a first parameter that is not of the owning class
     """
+    # what the header and the predicates name, with their ancestors: enough to parse and check the header
+    near = mentioned_types(types, rec.header + " " + " ".join(t for p in preds for _, t in p.params))
     try:
-        action = parse_action_header(rec.name, rec.header, types=types, predicates=preds)
+        action = parse_action_header(rec.name, rec.header, types=near, predicates=preds)
     except HeaderError as e:
         start = rec.header_line or rec.line
         line = start + e.text_line - 1 if start and e.text_line else start
         col = f" at column {e.text_column}" if e.text_column else ""
         try:  # a syntax error, or a header that parses but does not fit the ontology?
-            parse_action_header(rec.name, rec.header, types=types, predicates=preds, check=False)
+            parse_action_header(rec.name, rec.header, types=near, predicates=preds, check=False)
             what = "header"
         except HeaderError:
             what = "header does not parse"

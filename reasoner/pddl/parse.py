@@ -223,7 +223,10 @@ def parse_action_header(
     if unbalanced is not None:
         raise fail(*unbalanced)
     try:
-        context = Domain("header", types, predicates, (), frozenset(SUPPORTED_REQUIREMENTS))
+        # The parser needs the type names only; the hierarchy is checked below (action_issues). Flat, the
+        # ``pddl`` package's type-cycle check (quadratic per walk up a chain) stays linear for deep hierarchies.
+        flat = tuple(Type(t.name, None) for t in types)
+        context = Domain("header", flat, predicates, (), frozenset(SUPPORTED_REQUIREMENTS))
     except DomainError as exc:
         raise HeaderError(f"{what}: the declared types or predicates are inconsistent: {exc}",
                           text_line=None, text_column=None, detail=str(exc)) from exc
