@@ -9,7 +9,14 @@ API (``load_kb``, ``kb.query``, ``world.pose``, ``kb.get_prop``) beside the
 same operations on a plain :class:`pyoxigraph.Store`, and prints a table with
 the ratios (pragmata / raw).
 
-Run: ``python bench/kb_bench.py [--classes 300] [--instances 10000]``.
+A second table shows how the cost grows with the depth of the class
+hierarchy: a physical bottle class below a chain of ``--depth`` abstract
+classes (default 3000) against a shallow chain of ``--depth / 100`` levels,
+both measured in the same run: loading, ``lint`` of every template, and
+planning a pick-and-place of that bottle. A ratio near the depth ratio means
+linear cost (it was cubic: a 3000-level chain did not finish in 300 s).
+
+Run: ``python bench/kb_bench.py [--classes 300] [--instances 10000] [--depth 3000]``.
 """
 
 from __future__ import annotations
@@ -108,11 +115,72 @@ def fmt(seconds: float) -> str:
     return f"{seconds * 1e6:.1f} µs"
 
 
+CHAIN_SCENE = """robot: justin
+goal: (on deep_bottle_1 tray)
+objects:
+  table: {class: table, pose: "0.85 0 0"}
+  tray: {class: tray, on: table, at: "0.64 -0.06"}
+  deep_bottle_1: {class: deep_bottle, on: table, at: "0.58 -0.42"}
+"""
+
+
+def build_chain(folder: Path, depth: int) -> Path:
+    """An ontology folder with ``deep_bottle`` below ``depth`` abstract classes below ``_bottle``; a scene."""
+    lines = [HEADER]
+    for i in range(depth):
+        parent = "p:_bottle" if i == 0 else f"p:_deep{i - 1}"
+        lines.append(f"p:_deep{i} a owl:Class ; rdfs:subClassOf {parent} .\n")
+    lines.append(f"p:deep_bottle a owl:Class ; rdfs:subClassOf p:_deep{depth - 1} ; pc:mass 0.3 ;\n"
+                 "    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.2 ; pc:offset \"0 0 0.1\" ] .\n")
+    folder.mkdir()
+    (folder / "chain.ttl").write_text("".join(lines))
+    (folder / "scene.yaml").write_text(CHAIN_SCENE)
+    return folder
+
+
+def depths(depth: int) -> tuple[int, ...]:
+    """The chain depths measured: a hundredth, a tenth and all of ``depth``."""
+    return tuple(sorted({max(1, depth // 100), max(1, depth // 10), depth}))
+
+
+def depth_rows(root: Path, depth: int, runs: int) -> list[tuple[str, list[float]]]:
+    """(operation, seconds at each of :func:`depths`) for load, lint and plan."""
+    from kb import load_scene
+    from reasoner.solve import plan_goal
+    from reasoner.templates import lint
+
+    out: dict[str, list[float]] = {}
+    warm = build_chain(root / "warm-up", 1)  # imports (the body registry, the planner) before any timing
+    k = load_kb([warm], use_env=False)
+    lint(k)
+    load_scene(k, warm / "scene.yaml")
+    plan_goal(k, "(on deep_bottle_1 tray)")
+    for d in depths(depth):
+        folder = build_chain(root / f"chain{d}", d)
+        out.setdefault("load (packaged ontology + chain)", []).append(
+            median_time(lambda: load_kb([folder], use_env=False), runs))
+
+        def lint_fresh() -> None:
+            assert lint(load_kb([folder], use_env=False)) == []
+
+        out.setdefault("lint every template (load included)", []).append(median_time(lint_fresh, runs))
+
+        def plan_fresh() -> None:
+            k = load_kb([folder], use_env=False)
+            load_scene(k, folder / "scene.yaml")
+            assert len(plan_goal(k, "(on deep_bottle_1 tray)").steps) == 2
+
+        out.setdefault("plan pick-and-place of the deep class (load included)", []).append(
+            median_time(plan_fresh, runs))
+    return list(out.items())
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--classes", type=int, default=300)
     ap.add_argument("--instances", type=int, default=10_000)
     ap.add_argument("--runs", type=int, default=5, help="runs per measurement (median)")
+    ap.add_argument("--depth", type=int, default=3000, help="levels of the deep subclass chain (0: skip)")
     args = ap.parse_args(argv)
 
     with tempfile.TemporaryDirectory(prefix="pragmata-bench-") as tmp:
@@ -169,6 +237,7 @@ def main(argv: list[str] | None = None) -> int:
                           args.runs)
         rows.append(("get_prop(class, 'mass'), first lookup per class", t_cold, t_rawp))
         rows.append(("get_prop(class, 'mass'), cached", t_warm, t_rawp))
+        deep = depth_rows(folder, args.depth, max(1, args.runs // 2)) if args.depth > 0 else []
 
     width = max(len(r[0]) for r in rows)
     print(f"{'operation'.ljust(width)}  {'pragmata':>10}  {'raw pyoxigraph':>14}  {'ratio':>7}")
@@ -177,6 +246,19 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name.ljust(width)}  {fmt(a):>10}  {fmt(b):>14}  {a / b:>6.2f}x")
     print("\nratio = pragmata / raw pyoxigraph (same store engine; the difference is pragmata's own work: "
           "named graphs per file, hierarchy and world checks, parsing values, caching)")
+    if deep:
+        ds = depths(args.depth)
+        heads = [f"depth {d}" for d in ds]
+        width = max(len(r[0]) for r in deep)
+        print(f"\nsubclass chain depth, same run (a physical class below N abstract levels), medians\n")
+        print(f"{'operation'.ljust(width)}  " + "  ".join(f"{h:>11}" for h in heads)
+              + f"  {'ratio ' + str(ds[-1]) + '/' + str(ds[0]):>14}  {'ratio ' + str(ds[-1]) + '/' + str(ds[-2]):>14}")
+        print(f"{'-' * width}  " + "  ".join("-" * 11 for _ in heads) + f"  {'-' * 14}  {'-' * 14}")
+        for name, ts in deep:
+            print(f"{name.ljust(width)}  " + "  ".join(f"{fmt(t):>11}" for t in ts)
+                  + f"  {ts[-1] / ts[0]:>13.2f}x  {ts[-1] / ts[-2]:>13.2f}x")
+        print(f"\nratios against the shallower chains: {ds[-1] / ds[-2]:g}x the levels cost at most {ds[-1] / ds[-2]:g}x "
+              "when the cost is linear; the packaged ontology and the five templates are a fixed cost on top")
     return 0
 
 

@@ -5,6 +5,9 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import logging
+import os
+import tempfile
 from pathlib import Path
 from typing import Annotated, Iterator, Optional, Sequence
 
@@ -14,8 +17,8 @@ from rich.console import Console
 from kb import KnowledgeBase, load_kb, load_scene
 from kb.errors import PragmataError
 
-__all__ = ["OntologyOpt", "SceneOpt", "app", "console", "console_err", "csv_text", "fail", "handle_errors",
-           "open_kb", "table_text"]
+__all__ = ["OntologyOpt", "SceneOpt", "app", "check_output_path", "console", "console_err", "csv_text", "fail",
+           "handle_errors", "open_kb", "table_text"]
 
 app = typer.Typer(
     name="pragmata",
@@ -36,6 +39,38 @@ SceneOpt = Annotated[
     Optional[Path],
     typer.Option("--scene", "-s", help="Scene file (YAML) whose world is loaded first.", show_default=False),
 ]
+
+
+class _Warnings(logging.Handler):
+    """The knowledge base's warnings (``logging`` in the library) as ``warning: ...`` lines on stderr."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        typer.echo(f"warning: {record.getMessage()}", err=True)
+
+
+_kb_log = logging.getLogger("kb")
+if not any(isinstance(h, _Warnings) for h in _kb_log.handlers):
+    _kb_log.addHandler(_Warnings(logging.WARNING))
+    _kb_log.propagate = False
+
+
+def check_output_path(path: Path, option: str) -> None:
+    """Refuse an output file before any work: a folder, a missing or read-only folder to write it in.
+
+    Raises the usage error (exit 2) naming the option, so a run never works for a minute to fail at the end.
+    """
+    if path.is_dir():
+        raise fail(f"{option} {path}: is a folder; give a file name", 2)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise fail(f"{option} {path}: folder {folder} does not exist" if not folder.exists()
+                   else f"{option} {path}: {folder} is not a folder", 2)
+    try:  # a real probe (permissions, read-only file systems): what writing the file will need
+        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise fail(f"{option} {path}: cannot write in folder {folder}: {e.strerror or e}", 2) from None
 
 
 def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> KnowledgeBase:

@@ -21,7 +21,7 @@ from kb.errors import QueryError, where
 from kb.owl import check_owl
 from kb.store import is_update, term_text
 
-from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, SceneOpt, app, check_output_path, csv_text, fail, handle_errors, open_kb, table_text
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
@@ -91,6 +91,11 @@ def query_cmd(
     Example: pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
     """
     sparql = _read_query(text, file)
+    if (update or is_update(sparql)) and save is None:
+        raise fail("an UPDATE changes only this run's copy of the knowledge base, which is discarded when pragmata "
+                   "exits: give --save FILE to keep the world it leaves", 2)
+    if save is not None:
+        check_output_path(save, "--save")
     with handle_errors():
         kb = open_kb(ontology, scene)
         if update or is_update(sparql):
@@ -123,20 +128,22 @@ def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> li
             text += f"  [{', '.join(instances[c])}]"
         return text
 
-    def walk(c: str, prefix: str, last: bool, top: bool) -> None:
-        branch = "" if top else ("└── " if last else "├── ")
-        again = c in shown and kb.children(c)
-        lines.append(prefix + branch + label(c) + ("  (see above)" if again else ""))
-        if again:
-            return
-        shown.add(c)
-        kids = kb.children(c)
-        inner = prefix + ("" if top else ("    " if last else "│   "))
-        for i, k in enumerate(kids):
-            walk(k, inner, i == len(kids) - 1, False)
+    def walk(root: str) -> None:  # depth first with an explicit stack: a 3000-level chain is fine
+        todo: list[tuple[str, str, bool, bool]] = [(root, "", True, True)]
+        while todo:
+            c, prefix, last, top = todo.pop()
+            branch = "" if top else ("└── " if last else "├── ")
+            again = c in shown and kb.children(c)
+            lines.append(prefix + branch + label(c) + ("  (see above)" if again else ""))
+            if again:
+                continue
+            shown.add(c)
+            kids = kb.children(c)
+            inner = prefix + ("" if top else ("    " if last else "│   "))
+            todo.extend((k, inner, i == len(kids) - 1, False) for i, k in reversed(list(enumerate(kids))))
 
     for root in kb.roots():
-        walk(root, "", True, True)
+        walk(root)
     return lines
 
 

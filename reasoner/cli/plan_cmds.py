@@ -40,7 +40,7 @@ def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scen
 
     :raises SceneError: for a missing or malformed scene file (file and line)
     """
-    if not scene.is_file():
+    if not scene.exists():  # a folder, a binary or a huge file: load_scene says which
         raise SceneError("no such scene file", path=scene)
     return load_scene(kb, scene, robot=robot)
 

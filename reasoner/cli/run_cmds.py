@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
@@ -21,38 +21,57 @@ from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
 from ..run import RunResult, run_task
-from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, table_text
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
 
 __all__ = ["run", "summary"]
 
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seeds every sampler: the same scene, goal and seed give the "
-                                      "same attempts.")]
+SeedOpt = Annotated[int, typer.Option("--seed", min=0, help="Seeds every sampler: the same scene, goal and seed "
+                                      "give the same attempts.")]
 TraceOpt = Annotated[Optional[Path], typer.Option("--trace", help="Write the trace (every attempt) as JSON here.",
                                                   show_default=False)]
 SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the world graph after the run "
                                                  "(Turtle).", show_default=False)]
-ReplansOpt = Annotated[int, typer.Option("--max-replans", help="How often to plan again after a geometric failure.")]
+ReplansOpt = Annotated[int, typer.Option("--max-replans", min=0,
+                                         help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
 NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
                                            "configurations (IK + collision) first.")]
 
 
 def _write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (temp file in the same folder, then rename)."""
+    """Write JSON atomically (temp file in the same folder, then rename).
+
+    The file gets the permissions a saved world gets: an existing file's, else
+    ``0o666`` less the umask (the temp file is created with that mode, so the
+    kernel applies the umask; ``mkstemp`` would make it ``0o600``).
+    """
     folder = path.parent if str(path.parent) else Path(".")
+    tmp = str(folder / f".{path.name}.{secrets.token_hex(6)}.tmp")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     except OSError as e:
         raise PragmataError(f"cannot write the trace to {where(path)}: {e.strerror or e}") from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             json.dump(data, f, indent=2)
             f.write("\n")
+        if path.exists():
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
         os.replace(tmp, path)
     except OSError as e:
         Path(tmp).unlink(missing_ok=True)
         raise PragmataError(f"cannot write the trace to {where(path)}: {e.strerror or e}") from None
+
+
+def check_outputs(outputs: dict[str, Path | None]) -> None:
+    """Check the output files before the run starts (20-80 s of work must not end in 'cannot write')."""
+    given = {opt: p for opt, p in outputs.items() if p is not None}
+    for opt, p in given.items():
+        check_output_path(p, opt)
+    paths = [p.resolve() for p in given.values()]
+    if len(set(paths)) < len(paths):
+        raise fail(f"{' and '.join(given)} name the same file; give each its own", 2)
 
 
 def summary(result: RunResult) -> str:
@@ -100,6 +119,7 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
+    check_outputs({"--trace": trace, "--save-world": save_world})
     settings = {"execute": not no_execute, "filter_first": not no_filter_first}
     with handle_errors():
         kb = open_kb(ontology)
