@@ -275,9 +275,9 @@ class KnowledgeBase:
                 vals = [literal_value(o) if isinstance(o, ox.Literal) else o for o, _ in items]
                 check = LITERALS.get(prop)
                 if check is not None:
-                    vals = [check(v, f"pc:{term}") for v in vals]
+                    vals = [check(v, "value") for v in vals]
                 elif prop == "static" and not all(isinstance(v, bool) for v in vals):
-                    raise ValueError(f"pc:static {vals[0]!r} must be true or false")
+                    raise ValueError(f"value {vals[0]!r} must be true or false")
                 return vals if many else vals[0]
             out: list[Any] = []
             for o, _ in items:

@@ -79,7 +79,7 @@ def nonnegative(value: Any, what: str) -> float:
     """A width or distance in metres that may be zero: within 0..:data:`MAX_COORDINATE`."""
     x = number(value, what)
     if not 0.0 <= x <= MAX_COORDINATE:
-        raise ValueError(f"{what} {value!r} must be within 0..{MAX_COORDINATE:g}")
+        raise ValueError(f"{what} {value!r} must be within 0..{MAX_COORDINATE:g} m")
     return x
 
 
@@ -145,5 +145,5 @@ def check_file(path: Path, limit: int, what: str) -> None:
     if path.is_dir():
         raise ValueError(f"is a folder, not a {what}")
     if st.st_size > limit:
-        raise ValueError(f"{what} is {st.st_size / (1 << 20):.1f} MB; the limit is {limit / (1 << 20):g} MB "
-                         f"(see docs/input-limits.md)")
+        raise ValueError(f"{what} of {st.st_size:,} bytes is over the limit of {limit:,} bytes "
+                         f"({limit / (1 << 20):g} MiB; see docs/input-limits.md)")

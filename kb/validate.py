@@ -70,7 +70,7 @@ def _files(items: list[Item]) -> list[Path | None]:
 
 def _override(cls: str, what: str, term: str, files: list[Path | None], needle: str | None = None) -> KbWarning:
     winner = files[-1]
-    earlier = [(where(f), _line(f, cls, term, needle)) for f in files[:-1]]
+    earlier = [(str(f), _line(f, cls, term, needle)) for f in files[:-1]]
     places = ", ".join(where(f, ln) for f, ln in earlier)
     return KbWarning("override", f"p:{cls} {what}: this value overrides the one at {places} (the file loaded "
                      f"last wins)", path=None if winner is None else str(winner),

@@ -80,7 +80,7 @@ def test_update_and_save(tmp_path: Path) -> None:
     saved = load_kb(use_env=False)
     saved.world.load(target)
     assert saved.world.holds("on", "small_bottle", "tray")
-    out, _ = run("query", "DELETE WHERE { ?o p:on ?t }", "--scene", PNP)  # detected without --update
+    out, _ = run("query", "DELETE WHERE { ?o p:on ?t }", "--scene", PNP, "--save", str(target))  # detected
     assert out.startswith("update done")
 
 

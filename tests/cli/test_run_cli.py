@@ -34,6 +34,11 @@ def test_summary_shows_plan_tree_counts_and_times(pnp_run: tuple[str, str, Path,
     assert out.rstrip().splitlines()[-1].startswith("success: 2 step(s) grounded")
 
 
+def test_the_trace_gets_the_permissions_of_the_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
+    _, _, trace, saved = pnp_run
+    assert trace.stat().st_mode & 0o777 == saved.stat().st_mode & 0o777
+
+
 def test_progress_goes_to_stderr(pnp_run: tuple[str, str, Path, Path]) -> None:
     _, err, trace, saved = pnp_run
     assert err.startswith("planning (on small_bottle tray)\nplan: _object.pick small_bottle right_arm table;")
