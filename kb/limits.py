@@ -21,8 +21,8 @@ from typing import Any
 from .pose import Pose
 
 __all__ = ["MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_RDF_FILE_BYTES", "MAX_SCENE_BYTES",
-           "angle", "check_file", "coordinate", "count", "length", "mass", "nonnegative", "number", "parse_pose",
-           "probability"]
+           "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "nonnegative", "number",
+           "parse_pose", "probability", "shown"]
 
 #: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this
 MAX_COORDINATE = 1_000.0
@@ -38,16 +38,24 @@ MAX_SCENE_BYTES = 1 << 20
 MAX_RDF_FILE_BYTES = 16 << 20
 
 
+def shown(value: Any, width: int = 40) -> str:
+    """``repr(value)`` cut to ``width`` characters (a message never quotes a huge value whole)."""
+    if isinstance(value, (list, dict, tuple, set)):
+        return f"<a {type(value).__name__}>"
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
 def number(value: Any, what: str) -> float:
     """``value`` as a finite float; ``ValueError`` naming ``what`` for text, booleans, NaN or infinity."""
     if isinstance(value, bool):
-        raise ValueError(f"{what} {value!r} is not a number")
+        raise ValueError(f"{what} {shown(value)} is not a number")
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{what} {value!r} is not a number") from None
+        raise ValueError(f"{what} {shown(value)} is not a number") from None
     if not math.isfinite(x):
-        raise ValueError(f"{what} {value!r} is not a finite number")
+        raise ValueError(f"{what} {shown(value)} is not a finite number")
     return x
 
 
@@ -55,7 +63,7 @@ def coordinate(value: Any, what: str) -> float:
     """A position coordinate in metres, within ±:data:`MAX_COORDINATE`."""
     x = number(value, what)
     if not -MAX_COORDINATE <= x <= MAX_COORDINATE:
-        raise ValueError(f"{what} {value!r} is out of range: coordinates lie within ±{MAX_COORDINATE:g} m")
+        raise ValueError(f"{what} {shown(value)} is out of range: coordinates lie within ±{MAX_COORDINATE:g} m")
     return x
 
 
@@ -63,7 +71,7 @@ def angle(value: Any, what: str) -> float:
     """An angle in degrees, within ±:data:`MAX_ANGLE`."""
     x = number(value, what)
     if not -MAX_ANGLE <= x <= MAX_ANGLE:
-        raise ValueError(f"{what} {value!r} is out of range: angles lie within ±{MAX_ANGLE:g} degrees")
+        raise ValueError(f"{what} {shown(value)} is out of range: angles lie within ±{MAX_ANGLE:g} degrees")
     return x
 
 
@@ -71,7 +79,7 @@ def length(value: Any, what: str) -> float:
     """A size, radius or distance in metres: positive and at most :data:`MAX_COORDINATE`."""
     x = number(value, what)
     if not 0.0 < x <= MAX_COORDINATE:
-        raise ValueError(f"{what} {value!r} must be positive and at most {MAX_COORDINATE:g} m")
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_COORDINATE:g} m")
     return x
 
 
@@ -79,7 +87,7 @@ def nonnegative(value: Any, what: str) -> float:
     """A width or distance in metres that may be zero: within 0..:data:`MAX_COORDINATE`."""
     x = number(value, what)
     if not 0.0 <= x <= MAX_COORDINATE:
-        raise ValueError(f"{what} {value!r} must be within 0..{MAX_COORDINATE:g} m")
+        raise ValueError(f"{what} {shown(value)} must be within 0..{MAX_COORDINATE:g} m")
     return x
 
 
@@ -87,7 +95,7 @@ def mass(value: Any, what: str = "mass") -> float:
     """A mass in kilograms: positive and at most :data:`MAX_MASS`."""
     x = number(value, what)
     if not 0.0 < x <= MAX_MASS:
-        raise ValueError(f"{what} {value!r} must be positive and at most {MAX_MASS:g} kg")
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MASS:g} kg")
     return x
 
 
@@ -95,20 +103,20 @@ def probability(value: Any, what: str = "probability") -> float:
     """A probability: a number within 0..1."""
     x = number(value, what)
     if not 0.0 <= x <= 1.0:
-        raise ValueError(f"{what} {value!r} must be within 0..1")
+        raise ValueError(f"{what} {shown(value)} must be within 0..1")
     return x
 
 
 def count(value: Any, what: str, low: int = 1) -> int:
     """A whole number within ``low``..:data:`MAX_COUNT`."""
     if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise ValueError(f"{what} {value!r} is not a whole number")
+        raise ValueError(f"{what} {shown(value)} is not a whole number")
     try:
         n = int(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{what} {value!r} is not a whole number") from None
+        raise ValueError(f"{what} {shown(value)} is not a whole number") from None
     if not low <= n <= MAX_COUNT:
-        raise ValueError(f"{what} {value!r} must be within {low}..{MAX_COUNT}")
+        raise ValueError(f"{what} {shown(value)} must be within {low}..{MAX_COUNT}")
     return n
 
 
@@ -116,9 +124,9 @@ def parse_pose(text: Any, what: str = "pose") -> Pose:
     """Parse ``"x y z [roll pitch yaw]"`` (metres, degrees) with every number finite and in range."""
     parts = str(text).replace(",", " ").split()
     if len(parts) not in (3, 6):
-        raise ValueError(f"{what} {text!r} has {len(parts)} numbers; expected 3 or 6 ('x y z roll pitch yaw')")
-    xyz = [coordinate(p, f"{what} {text!r}: coordinate") for p in parts[:3]]
-    rpy = [angle(p, f"{what} {text!r}: angle") for p in parts[3:]] or [0.0, 0.0, 0.0]
+        raise ValueError(f"{what} {shown(text)} has {len(parts)} numbers; expected 3 or 6 ('x y z roll pitch yaw')")
+    xyz = [coordinate(p, f"{what} {shown(text)}: coordinate") for p in parts[:3]]
+    rpy = [angle(p, f"{what} {shown(text)}: angle") for p in parts[3:]] or [0.0, 0.0, 0.0]
     return Pose.from_xyz_rpy(xyz, rpy)
 
 

@@ -75,14 +75,18 @@ class _Doc:
         except yaml.YAMLError as e:
             raise self.error(f"unsupported YAML value: {getattr(e, 'problem', None) or e}", node) from None
 
-    def text(self, node: yaml.Node, what: str, example: str) -> str:
-        """A single value as text (a number too: ``class: 5`` is the text ``5``)."""
+    def scalar(self, node: yaml.Node, what: str, example: str) -> Any:
+        """The value of a single-value node (never a list or mapping, however it was built with aliases)."""
         if not isinstance(node, yaml.ScalarNode):
             raise self.error(f"{what} must be a single value such as {example}, not {_KIND[type(node)]}", node)
         value = self.value(node)
         if value is None:
             raise self.error(f"{what} is empty; expected a value such as {example}", node)
-        return str(value)
+        return value
+
+    def text(self, node: yaml.Node, what: str, example: str) -> str:
+        """A single value as text (a number too: ``class: 5`` is the text ``5``)."""
+        return str(self.scalar(node, what, example))
 
     def mapping(self, node: yaml.Node, what: str) -> list[tuple[yaml.Node, yaml.Node]]:
         """The (key, value) pairs of a mapping; a key given twice is an error at its second place."""
@@ -279,7 +283,7 @@ def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: y
     prob = 1.0
     if "probability" in fields:
         try:
-            prob = limits.probability(doc.value(fields["probability"]))
+            prob = limits.probability(doc.scalar(fields["probability"], f"object {name!r}: 'probability'", "0.8"))
         except ValueError as e:
             raise err("probability", str(e)) from None
     joints = _joints(kb, doc, name, cls, fields["joints"]) if "joints" in fields else None
@@ -315,7 +319,7 @@ def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) 
             have = f"its joints: {', '.join(sorted(known))}" if known else f"{cls} has no joints"
             raise doc.error(f"object {name!r}: unknown joint {k.value!r}{closest(k.value, known)} ({have})", k)
         try:
-            value = limits.number(doc.value(v), f"joint {k.value}")
+            value = limits.number(doc.scalar(v, f"object {name!r}: joint {k.value}", "0.01"), f"joint {k.value}")
         except ValueError as e:
             raise doc.error(f"object {name!r}: {e}", v) from None
         if not joint.lower <= value <= joint.upper:
@@ -326,7 +330,10 @@ def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) 
 
 
 def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene:
-    _read(path, limits.MAX_RDF_FILE_BYTES, "saved world")  # a folder or a huge file: refused before parsing
+    try:  # a folder or a huge file: refused before parsing
+        limits.check_file(path, limits.MAX_RDF_FILE_BYTES, "saved world")
+    except ValueError as e:
+        raise SceneError(str(e), path=path) from None
     snap = kb.world.snapshot()
     try:
         kb.world.load(path)
