@@ -119,12 +119,6 @@ def _primitive(kind: str, a: float, b: float = 0.0, c: float = 0.0, mesh: str = 
         m = trimesh.creation.icosphere(subdivisions=2, radius=a)
     elif kind == "capsule":  # radius a, cylinder length b
         m = trimesh.creation.capsule(height=b, radius=a, count=[16, 16])
-    elif kind == "mesh":  # file, scale a
-        loaded = trimesh.load(mesh, force="mesh")
-        if not isinstance(loaded, trimesh.Trimesh):
-            raise GroundingError(f"{mesh}: not a single mesh")
-        m = loaded
-        m.apply_scale(a)
     else:
         raise GroundingError(f"cannot draw shape kind {kind!r}")
     tris = np.asarray(m.triangles, dtype=float)
@@ -144,8 +138,10 @@ def shape_triangles(shape: Shape) -> np.ndarray:
         tris = _primitive("cylinder", shape.radius, shape.height)
     elif shape.kind == "sphere":
         tris = _primitive("sphere", shape.radius)
-    else:
-        tris = _primitive("mesh", shape.scale, mesh=str(shape.mesh))
+    else:  # the mesh itself (kb.meshes: unit, scale and offset applied)
+        from kb.meshes import shape_mesh
+
+        return np.asarray(shape_mesh(shape).triangles, dtype=float)
     return _placed(tris, shape.offset)
 
 

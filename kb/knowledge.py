@@ -30,11 +30,13 @@ from .errors import OntologyError, PragmataError, QueryError, WorldError
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
-from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, literal_value, read_fields, scalar,
+from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, footprint_of, literal_value, read_fields,
+                    scalar, support_of,
                     to_articulation, to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
 from .records import (ManipulatorInfo, PredicateRecord, PropSource, RobotInfo, TemplateRecord,
                       TemplateUse)
 from .store import QueryResult, Store
+from .grasps import HandSpec
 from .values import Footprint, Geometry, Grasp, TaskFrame
 
 __all__ = ["ALIASES", "DERIVED", "KEYED", "KnowledgeBase", "ManipulatorInfo", "PROPS", "PredicateRecord",
@@ -49,6 +51,10 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "hand": ("hand", False, None),
     "pumpStroke": ("pumpStroke", False, None),
     "servingHeight": ("servingHeight", False, None),
+    "maxOpening": ("maxOpening", False, None),
+    "fingerDepth": ("fingerDepth", False, None),
+    "tcpInset": ("tcpInset", False, None),
+    "fingerWidth": ("fingerWidth", False, None),
     "urdf": ("urdf", False, None),
     "srdf": ("srdf", False, None),
     "shape": ("shape", True, to_shapes),
@@ -232,8 +238,9 @@ class KnowledgeBase:
                 vals = [literal_value(o) if isinstance(o, ox.Literal) else o for o, _ in items]
                 return vals if many else vals[0]
             out: list[Any] = []
-            for o, _ in items:
-                v = conv(self.fields(o))
+            for o, file in items:
+                # mesh files are relative to the Turtle file that names them
+                v = conv(self.fields(o), file.parent if file else None) if prop == "shape" else conv(self.fields(o))
                 out.extend(v if isinstance(v, list) else [v])
             return out if many else out[0]
         except ValueError as e:  # ValueError_ and the value types' own checks
@@ -315,6 +322,16 @@ class KnowledgeBase:
                 return None
             src = geo[1]
             return derive_footprint(geo[0]), PropSource(src.cls, src.file, src.line, "derived from pc:shape")
+        if prop == "supportArea":
+            found = self._lookup(cls, "supportArea")
+            if found is not None:
+                return found
+            geo = self._compute(cls, "geometry", None)
+            if geo is None:
+                return None
+            area, how = support_of(geo[0])
+            src = geo[1]
+            return (area, PropSource(src.cls, src.file, src.line, f"derived: {how}")) if area is not None else None
         if prop == "taskFrame":
             frames = self.task_frames(cls)
             if key is None:
@@ -359,7 +376,9 @@ class KnowledgeBase:
                 scalar(fields, "hand", str)
                 grasps = [to_grasp(self.fields(g), c) for g in fields.get("grasp", [])]
                 for pat in fields.get("pattern", []):
-                    grasps.extend(expand_pattern(self.fields(pat), self._dims(cls), c))
+                    grasps.extend(expand_pattern(self.fields(pat), self._dims(cls), c,
+                                                 geometry=lambda: self.get_prop(cls, "geometry"),
+                                                 hand=lambda: self.hand_spec(str(fields["hand"][0]))))
             except ValueError as e:
                 raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
             order = {id(g): i for i, g in enumerate(grasps)}
@@ -382,6 +401,23 @@ class KnowledgeBase:
             return None
         raw = [self.fields(o) for o, _ in self._items(found[1].cls, "shape")]
         return body_dims(found[0], raw)
+
+    def hand_spec(self, hand: str) -> HandSpec:
+        """The geometry of hand type ``hand`` from its class ``p:<hand>`` (a subclass of ``p:_hand``).
+
+        :raises OntologyError: if there is no such class or it lacks pc:maxOpening / pc:fingerDepth.
+        """
+        if hand not in self.classes or "_hand" not in self.classes or not self.is_subclass(hand, "_hand"):
+            raise OntologyError(f"hand type {hand!r} has no class p:{hand} (a subclass of p:_hand with "
+                                f"pc:maxOpening and pc:fingerDepth){closest(hand, self.classes)}")
+        try:
+            return HandSpec(hand, float(self.get_prop(hand, "maxOpening")), float(self.get_prop(hand, "fingerDepth")),
+                            float(self.get_prop(hand, "tcpInset", default=0.02)),
+                            float(self.get_prop(hand, "fingerWidth", default=0.02)))
+        except ValueError as e:
+            info = self.classes[hand]
+            raise OntologyError(str(e), path=info.file,
+                                line=subject_line(info.file, f"p:{hand}") if info.file else None) from None
 
     def hand_of(self, manipulator: str) -> str:
         """The hand type key (``two_finger``) of a manipulator instance."""
@@ -428,26 +464,14 @@ class KnowledgeBase:
 
 
 def derive_footprint(geo: Geometry) -> Footprint:
-    """Axis-aligned rectangle around the base link's shapes (for objects without one).
+    """The footprint of a geometry whose class gives none (:func:`kb.props.footprint_of`).
 
     :raises OntologyError: for a geometry without shapes.
     """
-    xs: list[float] = []
-    ys: list[float] = []
-    for s in geo.shapes:
-        c = geo.link_pose(s.link) * s.offset
-        if s.kind == "box":
-            hx, hy = s.size[0] / 2, s.size[1] / 2
-            r = c.rotation()
-            ex = abs(r[0, 0]) * hx + abs(r[0, 1]) * hy
-            ey = abs(r[1, 0]) * hx + abs(r[1, 1]) * hy
-        else:
-            ex = ey = s.radius
-        xs += [c.p[0] - ex, c.p[0] + ex]
-        ys += [c.p[1] - ey, c.p[1] + ey]
-    if not xs:
-        raise OntologyError("cannot derive a footprint from no shapes")
-    return Footprint("rectangle", size=(max(xs) - min(xs), max(ys) - min(ys)))
+    try:
+        return footprint_of(geo)
+    except ValueError as e:
+        raise OntologyError(str(e)) from None
 
 
 def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> KnowledgeBase:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -78,8 +79,52 @@ def node_type(fields: Fields) -> str | None:
 
 
 # --- converters --------------------------------------------------------------------
-def to_shapes(fields: Fields) -> list[Shape]:
-    """The collision shapes of one ``pc:shape`` value (a ring wall is several boxes)."""
+#: a mesh whose largest extent is at most this (metres) collides as its convex hull unless its class says otherwise
+HULL_UP_TO = 0.30
+
+
+def to_mesh_shape(fields: Fields, offset: Pose, link: str, base: Path | None) -> Shape:
+    """A ``pc:Mesh`` shape: file (relative to the Turtle file ``base``), unit and scale, anchor, collision.
+
+    ``pc:anchor "bottom"`` moves the mesh so that the centre of its bounding
+    box's bottom lies at the shape's offset (scanned meshes rarely sit at the
+    object frame, the bottom centre); ``pc:collision`` is ``hull`` or
+    ``decomposition`` (default: ``hull`` for meshes up to :data:`HULL_UP_TO`).
+    """
+    from .meshes import UNITS, MeshFileError, load_raw, resolve_mesh_path
+
+    unit = scalar(fields, "unit", str, "m")
+    if unit not in UNITS:
+        raise ValueError_(f"pc:unit {unit!r} must be one of {', '.join(UNITS)}")
+    scale = scalar(fields, "scale", float, 1.0) * UNITS[unit]
+    if scale <= 0:
+        raise ValueError_(f"pc:scale {scale} must be positive")
+    try:
+        path = resolve_mesh_path(scalar(fields, "mesh", str), base)
+        raw = load_raw(str(path))
+    except MeshFileError as e:
+        raise ValueError_(str(e)) from None
+    lo, hi = raw.bounds * scale
+    anchor = scalar(fields, "anchor", str, "file")
+    if anchor == "bottom":
+        offset = offset * Pose((-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]))
+    elif anchor != "file":
+        raise ValueError_(f"pc:anchor {anchor!r} must be 'file' or 'bottom'")
+    default = "hull" if float(max(hi - lo)) <= HULL_UP_TO else "decomposition"
+    collision = scalar(fields, "collision", str, default)
+    if collision not in ("hull", "decomposition"):
+        raise ValueError_(f"pc:collision {collision!r} must be 'hull' or 'decomposition'")
+    placed = (offset.rotation() @ (np.asarray(raw.vertices) * scale).T).T + np.asarray(offset.p)
+    bounds = (tuple(float(v) for v in placed.min(axis=0)), tuple(float(v) for v in placed.max(axis=0)))
+    return Shape("mesh", offset, mesh=str(path), scale=scale, link=link, collision=collision,
+                 bounds=bounds)  # type: ignore[arg-type]
+
+
+def to_shapes(fields: Fields, base: Path | None = None) -> list[Shape]:
+    """The collision shapes of one ``pc:shape`` value (a ring wall is several boxes).
+
+    :param base: folder of the Turtle file stating the value (mesh paths are relative to it).
+    """
     kind = node_type(fields)
     offset = pose(fields, "offset", Pose())
     link = scalar(fields, "link", str, "base")
@@ -91,8 +136,7 @@ def to_shapes(fields: Fields) -> list[Shape]:
     if kind == "Sphere":
         return [Shape("sphere", offset, radius=scalar(fields, "radius"), link=link)]
     if kind == "Mesh":
-        return [Shape("mesh", offset, mesh=scalar(fields, "mesh", str), scale=scalar(fields, "scale", float, 1.0),
-                      link=link)]
+        return [to_mesh_shape(fields, offset, link, base)]
     if kind == "RingWall":
         r, h = scalar(fields, "radius"), scalar(fields, "height")
         t = scalar(fields, "thickness", float, 0.005)
@@ -181,9 +225,19 @@ def _frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: tuple[float, float, f
     return Pose.from_matrix(m)
 
 
-def expand_pattern(fields: Fields, dims: BodyDims | None, source: str) -> list[Grasp]:
-    """Explicit grasps of a ring, top or rim grasp pattern for an object of ``dims``."""
+def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
+                   geometry: Callable[[], Any] | None = None, hand: Callable[[], Any] | None = None) -> list[Grasp]:
+    """Explicit grasps of a grasp pattern for an object of ``dims``.
+
+    Ring, top and rim grasps size themselves from ``dims``; box and antipodal
+    grasps (:mod:`kb.grasps`) are generated from the object's ``geometry()``
+    for the ``hand()`` type (both called only when needed).
+    """
     kind = node_type(fields)
+    if kind in ("BoxGrasps", "AntipodalGrasps"):
+        if geometry is None or hand is None:
+            raise ValueError_(f"grasp pattern pc:{kind} needs the object's geometry and the hand type")
+        return _generated(kind, fields, geometry(), hand(), source)
     if dims is None:
         raise ValueError_(f"grasp pattern pc:{kind} needs a cylinder or ring-wall shape to size itself")
     n = scalar(fields, "count", int)
@@ -235,9 +289,33 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str) -> list[G
                 raise ValueError_(f"pc:style {style!r} of pc:RimGrasps must be 'top' or 'side'")
             name = f"rim_{style}_{deg}"
         else:
-            raise ValueError_(f"a pc:pattern must be pc:RingGrasps, pc:TopGrasps or pc:RimGrasps, got {kind!r}")
+            raise ValueError_(f"a pc:pattern must be pc:RingGrasps, pc:TopGrasps, pc:RimGrasps, pc:BoxGrasps or "
+                              f"pc:AntipodalGrasps, got {kind!r}")
         out.append(Grasp(name, g, app, widths[0], widths[1], widths[2], "base", tags, rank0 + i, source))
     return out
+
+
+def _generated(kind: str, fields: Fields, geo: Any, hand: Any, source: str) -> list[Grasp]:
+    from .grasps import antipodal_grasps, box_grasps
+
+    common = dict(approach=scalar(fields, "approachDistance", float, 0.1),
+                  tags=frozenset(str(t) for t in fields.get("tag", [])), rank0=scalar(fields, "rank", int, 0),
+                  source=source)
+    try:
+        if kind == "BoxGrasps":
+            faces = tuple(scalar(fields, "faces", str, "top side").split())
+            bad = sorted(set(faces) - {"top", "side"})
+            if bad or not faces:
+                raise ValueError_(f"pc:faces {' '.join(faces)!r} must name 'top' and/or 'side'")
+            return box_grasps(geo, hand, faces=faces, height_fraction=scalar(fields, "heightFraction", float, 0.5),
+                              **common)  # type: ignore[arg-type]
+        return antipodal_grasps(geo, hand, samples=scalar(fields, "samples", int, 200),
+                                count=scalar(fields, "count", int, 16), seed=scalar(fields, "seed", int, 0),
+                                friction=scalar(fields, "friction", float, 0.5), **common)  # type: ignore[arg-type]
+    except ValueError_:
+        raise
+    except ValueError as e:
+        raise ValueError_(str(e)) from None
 
 
 def body_dims(shapes: list[Shape], raw_shapes: list[Fields]) -> BodyDims | None:
@@ -287,3 +365,127 @@ def read_fields(store: Any, node: Any) -> Fields:
             obj = q.object
             fields.setdefault(key, []).append(obj if isinstance(obj, (ox.BlankNode, ox.NamedNode)) else literal_value(obj))
     return fields
+
+
+# --- derived footprints and support areas ---------------------------------------------
+def _upright(pose: Pose, tol_deg: float = 1.0) -> bool:
+    return float(pose.rotation()[2, 2]) >= math.cos(math.radians(tol_deg))
+
+
+def footprint_of(geo: Any) -> Footprint:
+    """The footprint of a geometry whose class gives none.
+
+    Upright cylinders and spheres on the z axis only: a circle of the largest
+    radius. A mesh among the shapes: the smaller (by area) of the circle and
+    the rectangle, centred on the object frame, around the convex hull of the
+    base link's shapes seen from above. Otherwise the axis-aligned rectangle
+    around the base link's shapes.
+
+    :raises ValueError_: for a geometry without shapes on its base link.
+    """
+    base = [s for s in geo.shapes if s.link == "base"] or list(geo.shapes)
+    if not base:
+        raise ValueError_("cannot derive a footprint from no shapes")
+    if all(s.kind in ("cylinder", "sphere") and abs(s.offset.p[0]) < 1e-6 and abs(s.offset.p[1]) < 1e-6
+           and (s.kind == "sphere" or _upright(s.offset)) for s in base):
+        return Footprint("circle", radius=max(s.radius for s in base))
+    if any(s.kind == "mesh" for s in base):
+        from .grasps import object_mesh
+
+        xy = np.asarray(object_mesh(geo).convex_hull.vertices)[:, :2]
+        r = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
+        hx, hy = float(np.max(np.abs(xy[:, 0]))), float(np.max(np.abs(xy[:, 1])))
+        if math.pi * r * r <= 4 * hx * hy:
+            return Footprint("circle", radius=r)
+        return Footprint("rectangle", size=(2 * hx, 2 * hy))
+    xs: list[float] = []
+    ys: list[float] = []
+    for s in base:
+        c = geo.link_pose(s.link) * s.offset
+        if s.kind == "box":
+            hx, hy = s.size[0] / 2, s.size[1] / 2
+            rot = c.rotation()
+            ex = abs(rot[0, 0]) * hx + abs(rot[0, 1]) * hy
+            ey = abs(rot[1, 0]) * hx + abs(rot[1, 1]) * hy
+        else:
+            ex = ey = s.radius
+        xs += [c.p[0] - ex, c.p[0] + ex]
+        ys += [c.p[1] - ey, c.p[1] + ey]
+    return Footprint("rectangle", size=(max(xs) - min(xs), max(ys) - min(ys)))
+
+
+#: smallest side (metres) of a support area derived from a mesh's flat top
+MIN_SUPPORT = 0.02
+
+
+def support_of(geo: Any) -> tuple[SupportArea | None, str]:
+    """The support area of a geometry whose class gives none, and how it was found (or why not).
+
+    Only the base link's shape whose top is highest counts, and only if no
+    other shape's top is within 1 mm of it (a tray with a rim has four wall
+    tops and must say where its inside is): an upright box gives its top
+    face, an upright cylinder the square inscribed in its top disc, a mesh
+    the largest rectangle (of its top's proportions) inside the flat top face
+    of its convex hull, if it has one.
+    """
+    base = [s for s in geo.shapes if s.link == "base"]
+    tops: list[tuple[float, Any]] = []
+    for s in base:
+        if s.kind == "mesh" and s.bounds is not None:
+            tops.append((s.bounds[1][2], s))
+        else:
+            half = {"box": s.size[2] / 2, "cylinder": s.height / 2, "sphere": s.radius}.get(s.kind, 0.0)
+            tops.append((s.offset.p[2] + half, s))
+    if not tops:
+        return None, "it has no shapes on its base link"
+    tops.sort(key=lambda t: -t[0])
+    top, s = tops[0]
+    if len(tops) > 1 and top - tops[1][0] < 1e-3:
+        return None, f"{sum(1 for t, _ in tops if top - t < 1e-3)} of its shapes share the highest top"
+    if s.kind == "box" and _upright(s.offset):
+        return SupportArea((s.size[0], s.size[1]), s.offset * Pose((0, 0, s.size[2] / 2))), "the top of its box"
+    if s.kind == "cylinder" and _upright(s.offset):
+        side = s.radius * math.sqrt(2)
+        return SupportArea((side, side), s.offset * Pose((0, 0, s.height / 2))), "the top of its cylinder"
+    if s.kind == "mesh":
+        from .meshes import shape_mesh
+
+        hull = shape_mesh(s).convex_hull
+        zmax = float(hull.bounds[1][2])
+        flat = [i for i, n in enumerate(hull.face_normals) if n[2] > math.cos(math.radians(2))
+                and float(hull.vertices[hull.faces[i]][:, 2].min()) > zmax - 2e-3]
+        if flat:
+            pts = np.asarray(hull.vertices[np.unique(hull.faces[flat])])[:, :2]
+            area = _inscribed(pts)
+            if area is not None and min(area[2], area[3]) >= MIN_SUPPORT:
+                cx, cy, sx, sy = area
+                return SupportArea((sx, sy), Pose((cx, cy, zmax))), "the flat top of its mesh's convex hull"
+        return None, "its mesh's convex hull has no flat top"
+    return None, f"its highest shape is a {s.kind} that is not upright" if s.kind != "sphere" else \
+        "its highest shape is a sphere"
+
+
+def _inscribed(pts: np.ndarray) -> tuple[float, float, float, float] | None:
+    """The largest axis-aligned rectangle of the points' bounding-box proportions inside their convex hull."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        hull = ConvexHull(pts)
+    except (QhullError, ValueError):
+        return None
+    eq = hull.equations  # a x + b y + c <= 0 inside
+    c = pts[hull.vertices].mean(axis=0)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    w, h = hi - lo
+
+    def fits(k: float) -> bool:
+        corners = np.array([[c[0] + sx * k * w / 2, c[1] + sy * k * h / 2] for sx in (-1, 1) for sy in (-1, 1)])
+        return bool(np.all(corners @ eq[:, :2].T + eq[:, 2] <= 1e-9))
+
+    lo_k, hi_k = 0.0, 1.0
+    for _ in range(30):
+        mid = (lo_k + hi_k) / 2
+        lo_k, hi_k = (mid, hi_k) if fits(mid) else (lo_k, mid)
+    if lo_k <= 0:
+        return None
+    return float(c[0]), float(c[1]), float(lo_k * w), float(lo_k * h)

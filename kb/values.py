@@ -22,7 +22,9 @@ class Shape:
 
     ``kind`` is ``box`` (``size`` = full extents x y z), ``cylinder`` (``radius``,
     ``height``, axis along the link's z), ``sphere`` (``radius``) or ``mesh``
-    (``mesh`` path, ``scale``).
+    (``mesh``: the resolved file path; ``scale``: metres per file unit;
+    ``collision``: ``hull`` or ``decomposition``; ``bounds``: the mesh's
+    axis-aligned bounds in the link frame, offset applied; see :mod:`kb.meshes`).
     """
 
     kind: str
@@ -33,6 +35,8 @@ class Shape:
     mesh: str | None = None
     scale: float = 1.0
     link: str = "base"
+    collision: str = "hull"
+    bounds: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("box", "cylinder", "sphere", "mesh"):
@@ -45,6 +49,10 @@ class Shape:
             raise ValueError(f"cylinder height {self.height} must be positive")
         if self.kind == "mesh" and not self.mesh:
             raise ValueError("a mesh shape needs a mesh file")
+        if self.kind == "mesh" and self.scale <= 0:
+            raise ValueError(f"mesh scale {self.scale} must be positive")
+        if self.collision not in ("hull", "decomposition"):
+            raise ValueError(f"mesh collision {self.collision!r} must be 'hull' or 'decomposition'")
 
 
 @dataclass(frozen=True)
@@ -123,6 +131,12 @@ class Geometry:
         """Top of the highest shape above the object frame (rest configuration)."""
         top = 0.0
         for s in self.shapes:
+            if s.kind == "mesh" and s.bounds is not None:  # bounds are in the link frame already
+                link = self.link_pose(s.link)
+                lo, hi = s.bounds
+                corners = [(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+                top = max(top, max(float(link.apply(c)[2]) for c in corners))
+                continue
             c = self.link_pose(s.link) * s.offset
             half = {"box": s.size[2] / 2, "cylinder": s.height / 2, "sphere": s.radius}.get(s.kind, 0.0)
             top = max(top, c.p[2] + half)

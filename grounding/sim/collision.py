@@ -34,6 +34,7 @@ fingers). Example, grasping a bottle that stands on a table:
 from __future__ import annotations
 
 import contextlib
+import functools
 from dataclasses import dataclass
 from enum import Enum
 from typing import Iterable, Iterator, Mapping, Sequence, Union
@@ -99,22 +100,38 @@ def fcl_geometry(shape: Shape, padding: float = 0.0) -> fcl.CollisionGeometry:
         return fcl.Cylinder(shape.radius + padding, shape.height + 2 * padding)
     if shape.kind == "sphere":
         return fcl.Sphere(shape.radius + padding)
+    raise GroundingError("a mesh shape is several convex parts: use fcl_parts")
+
+
+def fcl_parts(shape: Shape, padding: float = 0.0) -> list[tuple[fcl.CollisionGeometry, Pose]]:
+    """FCL geometries of ``shape`` with their offsets: one for a primitive, the convex parts of a mesh."""
+    if shape.kind != "mesh":
+        return [(fcl_geometry(shape, padding), shape.offset)]
+    from .objects import convex_parts
+
+    out = []
+    for part in convex_parts(shape):  # the same parts as in the physics scene, in the link frame
+        verts, faces = _part(str(part), padding)
+        out.append((fcl.Convex(verts, faces, True), Pose()))
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _part(path: str, padding: float) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
-    loaded = trimesh.load(shape.mesh, force="mesh")
-    if not isinstance(loaded, trimesh.Trimesh):
-        raise GroundingError(f"{shape.mesh}: not a single mesh")
-    mesh = loaded.convex_hull
-    verts = np.asarray(mesh.vertices) * shape.scale
-    if padding > 0:  # grow the hull along its vertex normals
+    mesh = trimesh.load(path, force="mesh", process=False).convex_hull
+    verts = np.asarray(mesh.vertices, dtype=float)
+    if padding > 0:  # grow the part along its vertex normals
         verts = verts + np.asarray(mesh.vertex_normals) * padding
-    return fcl.Convex(verts.astype(float), np.asarray(mesh.faces, dtype=np.int32), True)
+    return verts, np.asarray(mesh.faces, dtype=np.int32)
 
 
 def fcl_object(name: str, pose: Pose, shapes: Sequence[Shape], padding: float = 0.0) -> fcl.FCLObject:
     """One FCL object named ``name`` at ``pose`` made of ``shapes`` (offsets in that frame)."""
-    geoms = [fcl.CollisionObject(fcl_geometry(s, padding)) for s in shapes]
-    return fcl.FCLObject(name, _mpose(pose), geoms, [_mpose(s.offset) for s in shapes])
+    parts = [gp for s in shapes for gp in fcl_parts(s, padding)]
+    geoms = [fcl.CollisionObject(g) for g, _ in parts]
+    return fcl.FCLObject(name, _mpose(pose), geoms, [_mpose(p) for _, p in parts])
 
 
 class CollisionWorld:

@@ -2,7 +2,10 @@
 
 Naming: an object's base body is called by the object's name; its other links
 are ``"<object>/<link>"`` (:func:`part_name`); the floor is ``"ground"``.
-Masses are spread over an object's shapes by volume. SAPIEN's joint axis is
+Masses are spread over an object's shapes by volume; a rigid object with a
+mesh gets its mass, centre of mass and inertia from trimesh
+(:func:`mass_properties`), and a mesh collides as its convex hull or its
+CoACD convex parts (:func:`convex_parts`, cached). SAPIEN's joint axis is
 the ``x`` axis of the joint frame and its cylinders lie along ``x``; both are
 rotated here so that ``kb.values`` conventions (axis in the joint frame,
 cylinders along ``z``) hold.
@@ -10,8 +13,12 @@ cylinders along ``z``) hold.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
@@ -19,6 +26,7 @@ import numpy as np
 import sapien
 
 from kb.errors import GroundingError
+from kb.meshes import file_hash, shape_mesh, solid
 from kb.pose import Pose, quat_from_axis_angle
 from kb.values import Geometry, Joint, Shape
 
@@ -82,24 +90,110 @@ class ObjectSpec:
 
 
 def shape_volume(shape: Shape) -> float:
-    """Volume of a shape in m³ (convex hull for meshes)."""
+    """Volume of a shape in m³ (a mesh's own volume if it is watertight, else its convex hull's)."""
     if shape.kind == "box":
         return float(np.prod(shape.size))
     if shape.kind == "cylinder":
         return math.pi * shape.radius**2 * shape.height
     if shape.kind == "sphere":
         return 4.0 / 3.0 * math.pi * shape.radius**3
+    return float(solid(shape_mesh(shape)).volume)
+
+
+#: CoACD settings of a decomposition (part of the cache key); the seed makes it repeatable
+COACD = {"threshold": 0.05, "max_convex_hull": 16, "seed": 0, "preprocess_mode": "auto"}
+
+
+def cache_dir() -> Path:
+    """Where derived geometry is cached: ``$PRAGMATA_CACHE`` or ``~/.cache/pragmata``."""
+    root = Path(os.environ.get("PRAGMATA_CACHE") or Path.home() / ".cache" / "pragmata")
+    return root / "convex"
+
+
+def convex_parts(shape: Shape) -> list[Path]:
+    """The convex collision parts of a mesh shape as OBJ files (vertices in the link frame).
+
+    ``hull``: the mesh's convex hull. ``decomposition``: CoACD's convex parts
+    (seeded, :data:`COACD`). Both are cached under :func:`cache_dir`, keyed by
+    the SHA-256 of the mesh file with the scale, offset and settings, so a
+    changed file or setting is decomposed anew.
+    """
+    if shape.kind != "mesh" or not shape.mesh:
+        raise GroundingError(f"shape {shape.kind!r} has no mesh to decompose")
+    key_text = json.dumps([file_hash(shape.mesh), shape.scale, list(shape.offset.p), list(shape.offset.q),
+                           shape.collision, COACD], sort_keys=True)
+    key = hashlib.sha256(key_text.encode()).hexdigest()[:24]
+    folder = cache_dir() / key
+    done = folder / "parts.json"
+    if done.is_file():
+        names = json.loads(done.read_text())
+        paths = [folder / n for n in names]
+        if all(p.is_file() for p in paths):
+            return paths
+    mesh = shape_mesh(shape)
+    if shape.collision == "hull":
+        parts = [(np.asarray(mesh.convex_hull.vertices), np.asarray(mesh.convex_hull.faces))]
+    else:
+        import coacd
+
+        coacd.set_log_level("error")
+        parts = coacd.run_coacd(coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)), **COACD)
     import trimesh
 
-    mesh = trimesh.load(shape.mesh, force="mesh")
-    if not isinstance(mesh, trimesh.Trimesh):
-        raise GroundingError(f"{shape.mesh}: not a single mesh")
-    return float(mesh.convex_hull.volume) * shape.scale**3
+    folder.mkdir(parents=True, exist_ok=True)
+    names = []
+    for i, (v, f) in enumerate(parts):
+        name = f"part{i}.obj"
+        tmp = folder / (name + ".tmp")
+        trimesh.Trimesh(np.asarray(v), np.asarray(f), process=False).export(str(tmp), file_type="obj")
+        os.replace(tmp, folder / name)
+        names.append(name)
+    tmp = folder / "parts.json.tmp"
+    tmp.write_text(json.dumps(names))
+    os.replace(tmp, done)
+    return [folder / n for n in names]
+
+
+def mass_properties(shapes: list[Shape], mass: float) -> tuple[Pose, tuple[float, float, float]]:
+    """Centre of mass with principal axes (a pose in the body frame) and principal moments, by trimesh.
+
+    The mass is spread uniformly over the solid volume of all shapes (a mesh
+    that is not watertight counts as its convex hull).
+    """
+    import trimesh
+
+    solids = []
+    for s in shapes:
+        m = s.offset.matrix()
+        if s.kind == "box":
+            solids.append(trimesh.creation.box(extents=s.size, transform=m))
+        elif s.kind == "cylinder":
+            solids.append(trimesh.creation.cylinder(radius=s.radius, height=s.height, sections=32, transform=m))
+        elif s.kind == "sphere":
+            sph = trimesh.creation.icosphere(subdivisions=3, radius=s.radius)
+            sph.apply_transform(m)
+            solids.append(sph)
+        else:
+            solids.append(solid(shape_mesh(s)))
+    body = solids[0].copy() if len(solids) == 1 else trimesh.util.concatenate(solids)
+    body.density = mass / float(body.volume)
+    moments, axes = trimesh.inertia.principal_axis(body.moment_inertia)
+    rot = np.asarray(axes, dtype=float).T  # columns: principal axes
+    if np.linalg.det(rot) < 0:
+        rot[:, 2] = -rot[:, 2]
+    frame = np.eye(4)
+    frame[:3, :3], frame[:3, 3] = rot, np.asarray(body.center_mass)
+    low = max(float(np.max(moments)) * 1e-3, 1e-9)  # PhysX wants positive moments
+    return Pose.from_matrix(frame), tuple(max(float(v), low) for v in moments)  # type: ignore[return-value]
 
 
 def add_shape(builder: sapien.ActorBuilder, shape: Shape, density: float,
               material: sapien.physx.PhysxMaterial) -> None:
-    """Add ``shape`` as a collision shape (offset in the body frame) to an actor or link builder."""
+    """Add ``shape`` as a collision shape (offset in the body frame) to an actor or link builder.
+
+    A mesh becomes its convex hull or its convex parts (:func:`convex_parts`),
+    whose vertices are in the body frame already.
+    """
     if shape.kind == "box":
         builder.add_box_collision(to_sapien(shape.offset), [s / 2 for s in shape.size], material, density)
     elif shape.kind == "cylinder":
@@ -108,8 +202,8 @@ def add_shape(builder: sapien.ActorBuilder, shape: Shape, density: float,
     elif shape.kind == "sphere":
         builder.add_sphere_collision(to_sapien(shape.offset), shape.radius, material, density)
     else:
-        builder.add_convex_collision_from_file(str(shape.mesh), to_sapien(shape.offset), [shape.scale] * 3,
-                                               material, density)
+        for part in convex_parts(shape):
+            builder.add_convex_collision_from_file(str(part), sapien.Pose(), [1.0, 1.0, 1.0], material, density)
 
 
 def axis_frame(axis: tuple[float, float, float]) -> Pose:

@@ -33,7 +33,8 @@ import sapien
 from kb.errors import GroundingError
 from kb.pose import Pose
 
-from .objects import GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, part_name, shape_volume, to_sapien
+from .objects import (GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, mass_properties, part_name,
+                      shape_volume, to_sapien)
 from .robot import JointValues, RobotModel, load_articulation
 
 __all__ = ["GROUND", "Attachment", "ObjectSpec", "SimScene", "Snapshot", "from_sapien", "part_name", "to_sapien"]
@@ -131,6 +132,9 @@ class SimScene:
             builder = self.scene.create_actor_builder()
             for s in spec.geometry.shapes:
                 add_shape(builder, s, density, material)
+            if not spec.static and any(s.kind == "mesh" for s in spec.geometry.shapes):
+                cmass, inertia = mass_properties(list(spec.geometry.shapes), spec.mass)
+                builder.set_mass_and_inertia(spec.mass, to_sapien(cmass), list(inertia))
             builder.set_initial_pose(to_sapien(spec.pose))
             self._actors[spec.name] = builder.build_static(spec.name) if spec.static else builder.build(spec.name)
         self._specs[spec.name] = spec

@@ -1,0 +1,310 @@
+"""Grasps generated from an object's own geometry for a parallel two-finger hand.
+
+Two patterns (declared in Turtle like ``pc:RingGrasps``, expanded by
+:func:`kb.props.expand_pattern`):
+
+* ``pc:BoxGrasps`` — top and side grasps on the faces of the object's largest
+  box shape: the fingers close across a box dimension that fits the hand, the
+  tool frame sits as deep between the fingers as the finger depth allows.
+* ``pc:AntipodalGrasps`` — ``pc:samples`` surface points drawn from the
+  object's triangles (seeded, ``pc:seed``); from each a ray goes into the
+  object inside the friction cone; where it leaves, the two contacts form an
+  antipodal pair if both surface normals lie within the friction cone
+  (half-angle ``atan(pc:friction)``) of the closing axis. Each pair is tried
+  with approach directions around its axis; a candidate is kept if the pair
+  fits the hand's opening, the object does not reach the palm (finger depth),
+  and the hand does not come from below the support.
+
+Frame convention (both patterns, and every ``pc:Grasp``; docs/grasps.md):
+the grasp frame is the pose of the hand's tool frame in the object frame;
+its ``+z`` is the approach direction (out of the palm, towards the object),
+``+y`` the closing axis (the line through both finger pads), ``x = y × z``.
+The approach frame is the grasp frame moved back along its ``-z`` by
+``pc:approachDistance``.
+
+Quality, by which grasps are ranked (lower is better, stated so it can be
+checked): for antipodal grasps ``angle / cone + distance / size`` — the larger
+of the two contact angles to the closing axis over the cone half-angle, plus
+the distance of the closing axis from the centre of mass over the object's
+largest extent. Box grasps: the distance of the closing axis from the box
+centre, then the width (narrower first). Ties keep generation order.
+
+Why ray casting is done by trimesh (with ``rtree``) and sampling by
+trimesh's seeded surface sampler: both are library code; only the antipodal
+test and the hand filters are written here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .pose import Pose
+from .values import Geometry, Grasp
+
+if TYPE_CHECKING:  # pragma: no cover
+    import trimesh
+
+__all__ = ["HandSpec", "antipodal_grasps", "box_grasps", "grasp_widths", "object_mesh"]
+
+#: clearance between the object and the palm (metres)
+PALM_CLEARANCE = 0.005
+#: extra opening on each side before closing (pre-grasp = width + 2 * this)
+PRE_MARGIN = 0.006
+#: how far the fingers stand out beyond the opening (finger thickness, with margin), metres
+FINGER_THICKNESS = 0.015
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """What grasp generation knows of a hand type (its ``p:<name>`` class, a subclass of ``p:_hand``)."""
+
+    name: str
+    max_opening: float
+    finger_depth: float
+    tcp_inset: float = 0.02
+    finger_width: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.max_opening <= 0 or self.finger_depth <= 0 or self.tcp_inset < 0:
+            raise ValueError(f"hand type {self.name!r}: pc:maxOpening and pc:fingerDepth must be positive, "
+                             f"pc:tcpInset not negative")
+        if self.tcp_inset >= self.finger_depth:
+            raise ValueError(f"hand type {self.name!r}: pc:tcpInset {self.tcp_inset} must be less than "
+                             f"pc:fingerDepth {self.finger_depth}")
+
+    @property
+    def widest(self) -> float:
+        """The widest object the hand can take with its pre-grasp margin."""
+        return self.max_opening - 2 * PRE_MARGIN
+
+    @property
+    def reach(self) -> float:
+        """How far the object may extend from the tool frame towards the palm."""
+        return self.finger_depth - self.tcp_inset - PALM_CLEARANCE
+
+
+def grasp_widths(width: float, hand: HandSpec) -> tuple[float, float, float]:
+    """Approach, pre-grasp and closing openings for an object ``width`` across the closing axis."""
+    return (min(width + 0.04, hand.max_opening), min(width + 2 * PRE_MARGIN, hand.max_opening),
+            max(0.0, width - 0.01))
+
+
+def _frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray) -> Pose:
+    m = np.eye(4)
+    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = x, y, z, p
+    return Pose.from_matrix(m)
+
+
+def _grasp(name: str, x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, width: float, hand: HandSpec,
+           approach: float, tags: frozenset[str], rank: int, source: str) -> Grasp:
+    g = _frame(x, y, z, p)
+    widths = grasp_widths(width, hand)
+    return Grasp(name, g, g * Pose((0.0, 0.0, -approach)), widths[0], widths[1], widths[2], "base", tags, rank,
+                 source)
+
+
+# --- boxes ------------------------------------------------------------------------------
+def box_grasps(geo: Geometry, hand: HandSpec, *, faces: tuple[str, ...] = ("top", "side"),
+               height_fraction: float = 0.5, approach: float = 0.1, tags: frozenset[str] = frozenset(),
+               rank0: int = 0, source: str = "") -> list[Grasp]:
+    """Top and side grasps on the largest box of the base link.
+
+    :raises ValueError: if the object has no box shape, or no face fits the hand.
+    """
+    boxes = [s for s in geo.shapes if s.kind == "box" and s.link == "base"]
+    if not boxes:
+        raise ValueError("grasp pattern pc:BoxGrasps needs a pc:Box shape on the base link")
+    box = max(boxes, key=lambda s: float(np.prod(s.size)))
+    rot = box.offset.rotation()
+    centre = np.asarray(box.offset.p)
+    axes = [rot[:, i] for i in range(3)]
+    up_i = int(np.argmax([abs(a[2]) for a in axes]))
+    up = axes[up_i] * (1.0 if axes[up_i][2] > 0 else -1.0)
+    su = box.size[up_i]
+    horiz = [(axes[i], box.size[i]) for i in range(3) if i != up_i]
+    found: list[tuple[float, float, int, str, tuple[np.ndarray, ...], float]] = []
+
+    def add(name: str, x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, w: float, dist: float) -> None:
+        found.append((dist, w, len(found), name, (x, y, z, p), w))
+
+    if "top" in faces:
+        s = min(su / 2, hand.reach, su - hand.tcp_inset - 0.005)
+        if s > 0.005:
+            p = centre + up * (su / 2 - s)
+            z = -up
+            for k, (c, w) in enumerate(horiz):
+                if w > hand.widest:
+                    continue
+                for sign, tag in ((1.0, "a"), (-1.0, "b")):
+                    y = c * sign
+                    add(f"box_top_{k}{tag}", np.cross(y, z), y, z, p, w, su / 2 - s)
+    if "side" in faces:
+        for k, (n, depth) in enumerate(horiz):
+            other, w = horiz[1 - k]
+            if w > hand.widest:
+                continue
+            s = min(depth / 2, hand.reach)
+            h = su * height_fraction
+            for sign, tag in ((1.0, "a"), (-1.0, "b")):
+                normal = n * sign
+                z = -normal
+                x = up
+                y = np.cross(z, x)
+                p = centre + normal * (depth / 2 - s) + up * (h - su / 2)
+                add(f"box_side_{k}{tag}", x, y, z, p, w, abs(h - su / 2) + (depth / 2 - s))
+    if not found:
+        raise ValueError(f"pc:BoxGrasps: no face of the box {tuple(round(v, 3) for v in box.size)} fits hand "
+                         f"{hand.name!r} (widest {hand.widest:.3f} m)")
+    found.sort(key=lambda f: (round(f[0], 6), round(f[1], 6), f[2]))
+    return [_grasp(name, *frame, width=w, hand=hand, approach=approach, tags=tags, rank=rank0 + i, source=source)
+            for i, (_, _, _, name, frame, w) in enumerate(found)]
+
+
+# --- any shape --------------------------------------------------------------------------
+def object_mesh(geo: Geometry, *, as_collides: bool = True) -> "trimesh.Trimesh":
+    """The base link's shapes as one triangle mesh in the object frame.
+
+    :param as_collides: a mesh that collides as its convex hull is taken as that hull (grasps are
+        generated against what the fingers will touch in the simulation).
+    """
+    import trimesh
+
+    from .meshes import shape_mesh
+
+    parts = []
+    for s in geo.shapes:
+        if s.link != "base":
+            continue
+        m = s.offset.matrix()
+        if s.kind == "box":
+            parts.append(trimesh.creation.box(extents=s.size, transform=m))
+        elif s.kind == "cylinder":
+            parts.append(trimesh.creation.cylinder(radius=s.radius, height=s.height, sections=32, transform=m))
+        elif s.kind == "sphere":
+            sph = trimesh.creation.icosphere(subdivisions=3, radius=s.radius)
+            sph.apply_transform(m)
+            parts.append(sph)
+        else:
+            mesh = shape_mesh(s)
+            parts.append(mesh.convex_hull if as_collides and s.collision == "hull" else mesh)
+    if not parts:
+        raise ValueError("the object has no shapes on its base link")
+    return parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
+
+
+def _perpendicular(a: np.ndarray, prefer: np.ndarray) -> np.ndarray:
+    v = prefer - float(prefer @ a) * a
+    if np.linalg.norm(v) < 1e-6:
+        v = np.array([1.0, 0.0, 0.0]) - a[0] * a
+    return v / np.linalg.norm(v)
+
+
+def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count: int = 16, seed: int = 0,
+                     friction: float = 0.5, approaches: int = 8, approach: float = 0.1,
+                     tags: frozenset[str] = frozenset(), rank0: int = 0, source: str = "") -> list[Grasp]:
+    """The best ``count`` antipodal grasps among ``samples`` seeded surface samples (see the module docstring).
+
+    :raises ValueError: for bad parameters, or when no sample gives a grasp the hand can make.
+    """
+    import trimesh
+    from trimesh.ray.ray_triangle import RayMeshIntersector
+
+    from .meshes import solid
+
+    if samples < 1 or count < 1 or approaches < 1:
+        raise ValueError(f"pc:samples {samples}, pc:count {count} must be at least 1")
+    if friction <= 0:
+        raise ValueError(f"pc:friction {friction} must be positive")
+    mesh = object_mesh(geo)
+    cone = math.atan(friction)
+    rng = np.random.default_rng(seed)
+    points, faces = trimesh.sample.sample_surface(mesh, samples, seed=rng)
+    normals = np.asarray(mesh.face_normals)[faces]
+    # ray directions: into the object, tilted at random inside half the friction cone
+    tilt = rng.uniform(0.0, cone / 2, samples)
+    turn = rng.uniform(0.0, 2 * math.pi, samples)
+    dirs = np.empty_like(normals)
+    for i in range(samples):
+        n = -normals[i]
+        u = _perpendicular(n, np.array([0.0, 0.0, 1.0]))
+        v = np.cross(n, u)
+        dirs[i] = math.cos(tilt[i]) * n + math.sin(tilt[i]) * (math.cos(turn[i]) * u + math.sin(turn[i]) * v)
+    hits, ray_idx, tri_idx = RayMeshIntersector(mesh).intersects_location(points + dirs * 1e-6, dirs,
+                                                                          multiple_hits=True)
+    first: dict[int, tuple[float, np.ndarray, int]] = {}
+    for h, r, t in zip(hits, ray_idx, tri_idx):
+        d = float(np.linalg.norm(h - points[r]))
+        if d > 1e-3 and (r not in first or d < first[r][0]):
+            first[int(r)] = (d, h, int(t))
+    com = np.asarray(solid(mesh).center_mass)
+    size = float(max(mesh.extents))
+    verts = np.asarray(mesh.vertices)
+    bottom = float(mesh.bounds[0][2])
+    up = np.array([0.0, 0.0, 1.0])
+    cands: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]] = []
+    for r in sorted(first):
+        w, q, t = first[r]
+        if not 0.01 <= w <= hand.widest:
+            continue
+        p = points[r]
+        a = (q - p) / w  # closing axis, from the sampled contact into the object
+        nq = np.asarray(mesh.face_normals)[t]
+        ang_p = math.acos(max(-1.0, min(1.0, float(-normals[r] @ a))))
+        ang_q = math.acos(max(-1.0, min(1.0, float(nq @ a))))
+        if max(ang_p, ang_q) > cone:
+            continue
+        c = (p + q) / 2
+        d_com = float(np.linalg.norm(np.cross(com - c, a)))
+        quality = max(ang_p, ang_q) / cone + d_com / size
+        u = _perpendicular(a, -up)  # the most top-down approach first
+        v = np.cross(a, u)
+        rel = verts - c
+        ys = np.abs(rel @ a)
+        app_w, pre_w, _ = grasp_widths(w, hand)
+        lateral = ys <= app_w / 2 + FINGER_THICKNESS
+        for k in range(approaches):
+            phi = 2 * math.pi * k / approaches
+            z = math.cos(phi) * u + math.sin(phi) * v
+            if float(z @ up) > 0.5:  # from below the support
+                continue
+            x = np.cross(a, z)
+            tips = c + z * hand.tcp_inset
+            if min(float((tips + a * w / 2)[2]), float((tips - a * w / 2)[2])) < bottom + 0.005:
+                continue  # a fingertip below the object's bottom (in the support)
+            zs = rel @ z
+            column = lateral & (np.abs(rel @ x) <= hand.finger_width / 2) & (zs <= hand.tcp_inset) & \
+                (zs >= -(hand.finger_depth + approach))
+            if column.any():
+                if float(zs[column].min()) < -hand.reach:
+                    continue  # the object reaches the palm
+                if float(ys[column].max()) > pre_w / 2:
+                    continue  # wider than the pre-grasp opening somewhere along the finger pads
+            cands.append((quality, len(cands), x, a, z, c, w))
+    cands.sort(key=lambda cd: (round(cd[0], 9), cd[1]))
+    chosen: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]] = []
+    for cd in cands:
+        if any(np.linalg.norm(cd[5] - o[5]) < 0.01 and abs(float(cd[3] @ o[3])) > math.cos(math.radians(20))
+               and float(cd[4] @ o[4]) > math.cos(math.radians(30)) for o in chosen):
+            continue
+        chosen.append(cd)
+        if len(chosen) == count:
+            break
+    if not chosen:
+        raise ValueError(f"pc:AntipodalGrasps: none of {samples} samples (seed {seed}) gives a grasp that fits "
+                         f"hand {hand.name!r} (widest {hand.widest:.3f} m, reach {hand.reach:.3f} m)")
+    return [_grasp(f"antipodal_{i}", x, y, z, c, w, hand, approach, tags, rank0 + i, source)
+            for i, (_, _, x, y, z, c, w) in enumerate(chosen)]
+
+
+def quality_of(grasp: Grasp, geo: Geometry) -> dict[str, Any]:
+    """Distance of a grasp's closing axis from the centre of mass (for reports and tests)."""
+    from .meshes import solid
+
+    com = np.asarray(solid(object_mesh(geo)).center_mass)
+    rot = grasp.grasp_frame.rotation()
+    c = np.asarray(grasp.grasp_frame.p)
+    return {"axis_com_distance": float(np.linalg.norm(np.cross(com - c, rot[:, 1])))}
