@@ -57,6 +57,19 @@ class TemplateError(LocatedError):
     """An action template whose header or body is wrong (parse, types, body name)."""
 
 
+class RequirementError(TemplateError):
+    """A class that lacks what a template it can take part in requires (a task frame, a support area, ...).
+
+    ``kind`` says what (``missing_task_frame``, ...), ``subject`` names the class; ``path``/``line`` locate it.
+    """
+
+    def __init__(self, message: str, *, kind: str, subject: str, path: str | Path | None = None,
+                 line: int | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.subject = subject
+
+
 class DomainError(PragmataError):
     """A PDDL domain or problem that cannot be built (unknown object, predicate, ...)."""
 

@@ -54,6 +54,8 @@ __all__ = ["HandSpec", "antipodal_grasps", "box_grasps", "grasp_widths", "object
 PALM_CLEARANCE = 0.005
 #: extra opening on each side before closing (pre-grasp = width + 2 * this)
 PRE_MARGIN = 0.006
+#: narrowest antipodal pair kept (a thin wall pinched at its rim is fine; scan noise is not)
+MIN_WIDTH = 0.001
 #: how far the fingers stand out beyond the opening (finger thickness, with margin), metres
 FINGER_THICKNESS = 0.015
 
@@ -248,7 +250,7 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
     cands: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]] = []
     for r in sorted(first):
         w, q, t = first[r]
-        if not 0.01 <= w <= hand.widest:
+        if not MIN_WIDTH <= w <= hand.widest:
             continue
         p = points[r]
         a = (q - p) / w  # closing axis, from the sampled contact into the object

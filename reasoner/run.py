@@ -40,6 +40,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import CORE, EXPERIENCE_GRAPH, OBJ, WORLD
 
 from .pddl import apply_step
+from .requirements import require_ok
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "motion_keyframes", "report", "run_task"]
@@ -87,6 +88,7 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
     :raises PlanningError: for an unknown or failing planner.
+    :raises RequirementError: when a class of the world lacks what a template requires (before any simulation).
     """
     snap = kb.world.snapshot()
     try:
@@ -117,6 +119,7 @@ class _Run:
 
     def run(self) -> RunResult:
         kb = self.kb
+        require_ok(kb)  # what the templates need of the world's classes, before any simulation
         model = load_robot(kb, self.robot_name)
         specs = object_specs(kb)
         supports = {s.name: a for s in specs if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}

@@ -68,11 +68,14 @@ class LintIssue:
     line: int | None
     subject: str
     message: str
+    kind: str = ""  # what is wrong, for callers (``missing_task_frame``, ...; empty for header problems)
+    severity: str = "error"  # "error" fails lint; "warning" (a class that cannot take part) does not
 
     def __str__(self) -> str:
         from kb.errors import where
 
-        return f"{where(self.file, self.line)}: {self.subject}: {self.message}"
+        note = "warning: " if self.severity == "warning" else ""
+        return f"{where(self.file, self.line)}: {note}{self.subject}: {self.message}"
 
 
 def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
@@ -188,15 +191,23 @@ def _body_line(rec: TemplateRecord) -> int | None:
     return statement_line(rec.file, f"p:{rec.name}", "pc:body") if rec.file else rec.line
 
 
-def lint(kb: KnowledgeBase) -> list[LintIssue]:
-    """Every problem of every template and predicate signature, in file order."""
+def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
+    """Every problem of every template and predicate signature, and every unmet template requirement.
+
+    :param world: check requirements for the classes of the world's instances (a scene is loaded)
+        instead of every physical class (:mod:`reasoner.requirements`).
+    """
     from grounding.bodies import resolve
+
+    from .requirements import check_requirements
 
     types = ontology_types(kb)
     preds, issues = _predicates(kb)
+    parsed: list[Template] = []
     for rec in kb.templates():
         try:
             t = parse_template(rec, types, preds)
+            parsed.append(t)
             extra = check_action(t.action, types, preds)
             for msg in extra:
                 issues.append(LintIssue(rec.file, rec.line, f"template {rec.name}", msg))
@@ -211,4 +222,5 @@ def lint(kb: KnowledgeBase) -> list[LintIssue]:
             except TemplateError as e:
                 issues.append(LintIssue(rec.file, _body_line(rec), f"template {rec.name}",
                                         e.message.split(": ", 1)[-1]))
+    issues.extend(check_requirements(kb, parsed, world=world))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))

@@ -1,6 +1,6 @@
 """Template bodies (process models) and the registry ontologies name them from."""
 
 from .registry import BODIES as BODIES, Body as Body, BodyContext as BodyContext
-from .registry import register as register, registered as registered, resolve as resolve
+from .registry import origin as origin, register as register, registered as registered, resolve as resolve
 
-__all__ = ["BODIES", "Body", "BodyContext", "register", "registered", "resolve"]
+__all__ = ["BODIES", "Body", "BodyContext", "origin", "register", "registered", "resolve"]

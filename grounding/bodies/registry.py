@@ -2,7 +2,8 @@
 
 An action template's ``pc:body "object.pick"`` resolves here and nowhere
 else; an unknown name is an error that lists the registered ones. Nothing
-from an ontology file is ever imported or evaluated.
+from an ontology file is ever imported or evaluated. Installed packages add
+bodies through the entry-point group ``pragmata.bodies`` (:mod:`kb.plugins`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from kb import KnowledgeBase, Pose
 from kb.errors import TemplateError
+from kb.plugins import EntryPointRegistry
 
 from ..ops import Alternative
 
@@ -46,16 +48,22 @@ class BodyContext:
 Body = Callable[..., "Alternative | None"]
 
 
-BODIES: dict[str, Body] = {}
+def _adapt(name: str, loaded: object) -> Body:
+    if not callable(loaded):
+        raise TypeError(f"template body {name!r} is {type(loaded).__name__}, not a function")
+    return loaded  # type: ignore[return-value]
+
+
+#: the bodies: built-in ones (registered on import of this package's modules) and entry points
+#: of the group ``pragmata.bodies`` (:mod:`kb.plugins`)
+BODIES: EntryPointRegistry[Body] = EntryPointRegistry("pragmata.bodies", _adapt)
 
 
 def register(name: str) -> Callable[[Body], Body]:
     """Decorator: make a body available to ontology templates under ``name``."""
 
     def deco(fn: Body) -> Body:
-        if name in BODIES:
-            raise ValueError(f"template body {name!r} is registered twice")
-        BODIES[name] = fn
+        BODIES.add(name, fn)
         return fn
 
     return deco
@@ -64,16 +72,24 @@ def register(name: str) -> Callable[[Body], Body]:
 def resolve(name: str, *, template: str = "", path: Any = None, line: int | None = None) -> Body:
     """The registered body called ``name``; :class:`TemplateError` if there is none."""
     _load_builtin()
-    if name not in BODIES:
+    body = BODIES.get(name)
+    if body is None:
         who = f"template {template}: " if template else ""
-        raise TemplateError(f"{who}unknown template body {name!r}; registered bodies: {', '.join(sorted(BODIES))}",
+        raise TemplateError(f"{who}unknown template body {name!r}; registered bodies: {', '.join(BODIES.names())}",
                             path=path, line=line)
-    return BODIES[name]
+    return body
 
 
 def registered() -> list[str]:
+    """Every body name, built-in and from installed entry points."""
     _load_builtin()
-    return sorted(BODIES)
+    return BODIES.names()
+
+
+def origin(name: str) -> str:
+    """Where a body comes from: ``pragmata`` or the distribution that provides it."""
+    _load_builtin()
+    return BODIES.origin(name)
 
 
 def _load_builtin() -> None:

@@ -11,7 +11,7 @@ plan" prints why and exits with 1.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated, Callable, Optional
 
 import typer
 
@@ -21,8 +21,9 @@ from kb.errors import SceneError
 from ..domain import build_task
 from ..pddl import PLANNERS, format_domain, format_problem
 from ..solve import plan_goal
+from ..requirements import require_ok
 from ..templates import lint as lint_templates
-from .common import OntologyOpt, app, fail, handle_errors, open_kb
+from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb
 
 __all__ = ["domain", "lint", "open_scene", "plan", "problem", "scene_goal"]
 
@@ -88,6 +89,7 @@ def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
+        require_ok(kb)  # what the templates need of the world's classes, before planning
         outcome = plan_goal(kb, scene_goal(sc, goal), planner=planner, prune=not no_prune)
     if not outcome.solved:
         typer.echo(outcome.message, err=True)
@@ -104,15 +106,32 @@ def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan
 
 
 @app.command()
-def lint(ontology: OntologyOpt = None) -> None:
-    """Check every action template: header parses, types and predicates exist, body is registered."""
+def lint(ontology: OntologyOpt = None, scene: SceneOpt = None) -> None:
+    """Check every action template (header, types, predicates, body) and what it requires of the classes
+    that can bind its parameters; list the bodies and planners and where they come from."""
     with handle_errors():
-        kb = open_kb(ontology)
-        issues = lint_templates(kb)
+        kb = open_kb(ontology, scene)
+        issues = lint_templates(kb, world=scene is not None)
         n = len(kb.templates())
     for issue in issues:
         typer.echo(str(issue))
-    if issues:
-        typer.echo(f"{len(issues)} problem(s) in {n} template(s)", err=True)
+    for line in plugin_lines():
+        typer.echo(line)
+    errors = [i for i in issues if i.severity == "error"]
+    if errors:
+        typer.echo(f"{len(errors)} problem(s) in {n} template(s)", err=True)
         raise typer.Exit(1)
     typer.echo(f"ok: {n} templates, {len(kb.predicates())} predicates")
+
+
+def plugin_lines() -> list[str]:
+    """``bodies: ...`` and ``planners: ...``, each name with the distribution it comes from, and broken plugins."""
+    from grounding.bodies import BODIES, origin, registered
+
+    def named(names: list[str], where: Callable[[str], str]) -> str:
+        return ", ".join(n if where(n) == "pragmata" else f"{n} ({where(n)})" for n in names)
+
+    lines = [f"bodies: {named(registered(), origin)}", f"planners: {named(sorted(PLANNERS), PLANNERS.origin)}"]
+    for p in [*BODIES.problems, *PLANNERS.problems]:
+        lines.append(f"warning: entry point {p.name!r} of {p.dist} ({p.group}): {p.reason}")
+    return lines

@@ -1,7 +1,8 @@
 """Planner backends behind one interface, in a name-keyed registry.
 
 ``PLANNERS`` maps a name to a :class:`Planner`; :func:`get_planner` looks one
-up. ``solve(domain, problem)`` returns a :class:`PlanResult`: finding no plan
+up. Installed packages add planners through the entry-point group
+``pragmata.planners`` (:mod:`kb.plugins`). ``solve(domain, problem)`` returns a :class:`PlanResult`: finding no plan
 is a result (``unsolvable``), and so is a planner that fails (``error``, with
 the planner's own words in ``reason``). A problem that does not fit its domain
 is bad input and raises :class:`kb.errors.DomainError` before any planner runs.
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from kb.errors import DomainError, PlanningError
+from kb.plugins import EntryPointRegistry
 
 from .checks import check_problem
 from .model import Domain, Problem
@@ -271,10 +273,20 @@ def _read_plan(path: Path) -> tuple[Step, ...]:
 
 # --------------------------------------------------------------------------- registry
 
-PLANNERS: Mapping[str, Planner] = {
-    "pyperplan": PyperplanPlanner(),
-    "fd": FastDownwardPlanner(),
-}
+def _adapt(name: str, loaded: object) -> Planner:
+    """An entry point names a planner class (instantiated without arguments) or a planner object."""
+    planner = loaded() if isinstance(loaded, type) else loaded
+    if not isinstance(planner, Planner):
+        raise TypeError(f"{loaded!r} has no name and solve(domain, problem): not a planner")
+    if planner.name != name:
+        raise ValueError(f"the planner calls itself {planner.name!r}, not {name!r}")
+    return planner
+
+
+#: the planners: built-in ones and those of the entry-point group ``pragmata.planners`` (:mod:`kb.plugins`)
+PLANNERS: EntryPointRegistry[Planner] = EntryPointRegistry("pragmata.planners", _adapt)
+PLANNERS.add("pyperplan", PyperplanPlanner())
+PLANNERS.add("fd", FastDownwardPlanner())
 
 
 def get_planner(name: str) -> Planner:
@@ -282,10 +294,10 @@ def get_planner(name: str) -> Planner:
 
     :raises PlanningError: for an unknown name, listing the valid ones
     """
-    try:
-        return PLANNERS[name]
-    except KeyError:
-        raise PlanningError(f"unknown planner {name!r}; valid planners: {', '.join(sorted(PLANNERS))}") from None
+    found = PLANNERS.get(name)
+    if found is None:
+        raise PlanningError(f"unknown planner {name!r}; valid planners: {', '.join(sorted(PLANNERS))}")
+    return found
 
 
 def solve(domain: Domain, problem: Problem, *, planner: str = "fd") -> PlanResult:
