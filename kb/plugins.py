@@ -85,6 +85,13 @@ class EntryPointRegistry(Generic[T]):
             self._items[ep.name] = item  # type: ignore[assignment]
             self._origin[ep.name] = dist
 
+    def forget_entry_points(self) -> None:
+        """Drop everything loaded from entry points (built-in entries stay); the next lookup scans again."""
+        for name in [n for n, o in self._origin.items() if o != "pragmata"]:
+            del self._items[name], self._origin[name]
+        self._seen.clear()
+        self.problems.clear()
+
     def get(self, name: str) -> T | None:
         """The entry called ``name`` (scanning entry points if it is not known yet), or ``None``."""
         if name not in self._items:

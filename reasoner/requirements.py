@@ -54,7 +54,7 @@ if TYPE_CHECKING:
 __all__ = ["Requirement", "check_requirements", "read_requirements", "require_ok"]
 
 _REQUIRES = """
-SELECT ?t ?r ?g WHERE { GRAPH ?g { ?t a pc:ActionTemplate ; pc:requires ?r } } ORDER BY ?t
+SELECT DISTINCT ?t ?r ?g WHERE { GRAPH ?g { ?t pc:requires ?r } GRAPH ?g2 { ?t a pc:ActionTemplate } } ORDER BY ?t
 """
 
 #: requirement keys -> kind of issue when missing
