@@ -162,7 +162,7 @@ def box_grasps(geo: Geometry, hand: HandSpec, *, faces: tuple[str, ...] = ("top"
         raise ValueError(f"pc:BoxGrasps: no face of the box {tuple(round(v, 3) for v in box.size)} fits hand "
                          f"{hand.name!r} (widest {hand.widest:.3f} m)")
     found.sort(key=lambda f: (round(f[0], 6), round(f[1], 6), f[2]))
-    return [_grasp(name, *frame, width=w, hand=hand, approach=approach, tags=tags, rank=rank0 + i, source=source)
+    return [_grasp(name, frame[0], frame[1], frame[2], frame[3], w, hand, approach, tags, rank0 + i, source)
             for i, (_, _, _, name, frame, w) in enumerate(found)]
 
 
@@ -195,7 +195,8 @@ def object_mesh(geo: Geometry, *, as_collides: bool = True) -> "trimesh.Trimesh"
             parts.append(mesh.convex_hull if as_collides and s.collision == "hull" else mesh)
     if not parts:
         raise ValueError("the object has no shapes on its base link")
-    return parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)
+    joined: trimesh.Trimesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)  # type: ignore[assignment]
+    return joined
 
 
 def _perpendicular(a: np.ndarray, prefer: np.ndarray) -> np.ndarray:

@@ -109,7 +109,7 @@ def fcl_parts(shape: Shape, padding: float = 0.0) -> list[tuple[fcl.CollisionGeo
         return [(fcl_geometry(shape, padding), shape.offset)]
     from .objects import convex_parts
 
-    out = []
+    out: list[tuple[fcl.CollisionGeometry, Pose]] = []
     for part in convex_parts(shape):  # the same parts as in the physics scene, in the link frame
         verts, faces = _part(str(part), padding)
         out.append((fcl.Convex(verts, faces, True), Pose()))
@@ -120,7 +120,7 @@ def fcl_parts(shape: Shape, padding: float = 0.0) -> list[tuple[fcl.CollisionGeo
 def _part(path: str, padding: float) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
-    mesh = trimesh.load(path, force="mesh", process=False).convex_hull
+    mesh = trimesh.load(path, force="mesh", process=False).convex_hull  # type: ignore[union-attr,attr-defined]
     verts = np.asarray(mesh.vertices, dtype=float)
     if padding > 0:  # grow the part along its vertex normals
         verts = verts + np.asarray(mesh.vertex_normals) * padding

@@ -175,7 +175,7 @@ def mass_properties(shapes: list[Shape], mass: float) -> tuple[Pose, tuple[float
             solids.append(sph)
         else:
             solids.append(solid(shape_mesh(s)))
-    body = solids[0].copy() if len(solids) == 1 else trimesh.util.concatenate(solids)
+    body: trimesh.Trimesh = solids[0].copy() if len(solids) == 1 else trimesh.util.concatenate(solids)  # type: ignore[assignment]
     body.density = mass / float(body.volume)
     moments, axes = trimesh.inertia.principal_axis(body.moment_inertia)
     rot = np.asarray(axes, dtype=float).T  # columns: principal axes
