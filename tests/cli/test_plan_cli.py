@@ -138,13 +138,14 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
-    assert out == "ok: 5 templates, 6 predicates\n"
+    assert out == ("bodies: dispenser.serve, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
+                   "planners: fd, pyperplan\nok: 5 templates, 6 predicates\n")
 
 
 def test_lint_reports_every_bad_header() -> None:
     bad = FIX / "lint" / "bad"
     out, err = run("lint", "--ontology", str(bad), code=1)
-    lines = out.splitlines()
+    lines = [x for x in out.splitlines() if not x.startswith(("bodies: ", "planners: "))]
     files = sorted(p.name for p in bad.glob("*.ttl"))
     assert len(lines) == len(files)
     for name, line in zip(files, lines):
