@@ -92,11 +92,20 @@ class EntryPointRegistry(Generic[T]):
         self._seen.clear()
         self.problems.clear()
 
-    def get(self, name: str) -> T | None:
-        """The entry called ``name`` (scanning entry points if it is not known yet), or ``None``."""
+    def get(self, name: str, default: T | None = None) -> T | None:
+        """The entry called ``name`` (scanning entry points if it is not known yet), or ``default``."""
         if name not in self._items:
             self.scan()
-        return self._items.get(name)
+        return self._items.get(name, default)
+
+    def __setitem__(self, name: str, item: T) -> None:
+        """Replace or add an entry by hand (tests swap a body in this way); it counts as built-in."""
+        self._items[name] = item
+        self._origin.setdefault(name, "pragmata")
+
+    def __delitem__(self, name: str) -> None:
+        del self._items[name]
+        self._origin.pop(name, None)
 
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and self.get(name) is not None
