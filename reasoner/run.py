@@ -37,6 +37,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .pddl import apply_step
+from .requirements import require_ok
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_task"]
@@ -84,6 +85,7 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
     :raises PlanningError: for an unknown or failing planner.
+    :raises RequirementError: when a class of the world lacks what a template requires (before any simulation).
     """
     snap = kb.world.snapshot()
     try:
@@ -113,6 +115,7 @@ class _Run:
 
     def run(self) -> RunResult:
         kb = self.kb
+        require_ok(kb)  # what the templates need of the world's classes, before any simulation
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)
         self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
