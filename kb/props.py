@@ -250,8 +250,12 @@ def check_pattern(fields: Fields) -> tuple[int, float, float]:
     Also checks the numbers a pattern kind reads, so a bad pattern on an abstract class is found
     before any physical class expands it.
     """
+    generated = node_type(fields) in ("BoxGrasps", "AntipodalGrasps")  # count optional: how many to keep
     try:
-        n = limits.count(scalar(fields, "count", int), "pc:count")
+        n = limits.count(scalar(fields, "count", int, 16 if generated else ...), "pc:count")
+        if generated:
+            limits.count(scalar(fields, "samples", int, 200), "pc:samples")
+            limits.nonnegative(scalar(fields, "friction", float, 0.5), "pc:friction")
         d = limits.nonnegative(scalar(fields, "approachDistance", float, 0.1), "pc:approachDistance")
         a0 = math.radians(limits.angle(scalar(fields, "startAngle", float, 0.0), "pc:startAngle"))
         frac = scalar(fields, "heightFraction", float, 0.5)
