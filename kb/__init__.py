@@ -1,4 +1,14 @@
-"""pragmata's knowledge base: ontology files, the world graph, SPARQL, the OWL reasoner bridge."""
+"""pragmata's knowledge base: ontology files, the world graph, SPARQL, the OWL reasoner bridge.
+
+The OWL reasoner bridge (:mod:`kb.owl`, which imports owlready2) is loaded
+lazily (PEP 562): ``kb.check_owl`` works as before, but ``import kb`` alone does
+not pay for owlready2.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from .describe import Description as Description, describe as describe
 from .errors import (DomainError as DomainError, GroundingError as GroundingError, OntologyError as OntologyError,
@@ -7,7 +17,6 @@ from .errors import (DomainError as DomainError, GroundingError as GroundingErro
                      WorldError as WorldError)
 from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
-from .owl import OwlReport as OwlReport, check_owl as check_owl, owl_world as owl_world
 from .pose import Pose as Pose
 from .records import (ManipulatorInfo as ManipulatorInfo, PredicateRecord as PredicateRecord,
                       PropSource as PropSource, RobotInfo as RobotInfo, TemplateRecord as TemplateRecord,
@@ -21,3 +30,14 @@ __all__ = ["ClassInfo", "Description", "DomainError", "GroundingError", "Knowled
            "QueryError", "QueryResult", "ReasonerError", "RobotInfo", "Scene", "SceneError", "Snapshot",
            "TemplateError", "TemplateRecord", "TemplateUse", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]
+
+if TYPE_CHECKING:
+    from .owl import OwlReport as OwlReport, check_owl as check_owl, owl_world as owl_world
+
+_LAZY = {"OwlReport": "owl", "check_owl": "owl", "owl_world": "owl"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,6 +7,14 @@ status enum and a reason, exceptions (:class:`kb.errors.GroundingError`) mean
 bad input.
 """
 
+import warnings as _warnings
+
+# SAPIEN warns on import when the system has no libvulkan and it falls back to
+# the loader it ships. That fallback is this project's setup (physics on CPU,
+# no render device), so the warning says nothing to the user: ignore exactly it.
+_warnings.filterwarnings("ignore", message="Failed to find system libvulkan", category=UserWarning,
+                         module="sapien._vulkan_tricks")
+
 from .collision import Allow as Allow
 from .collision import CollisionResult as CollisionResult
 from .collision import CollisionStatus as CollisionStatus

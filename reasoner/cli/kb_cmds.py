@@ -18,7 +18,6 @@ import typer
 from kb import KnowledgeBase, QueryResult
 from kb.describe import Description, describe, pose_text
 from kb.errors import QueryError, where
-from kb.owl import check_owl
 from kb.store import is_update, term_text
 
 from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
@@ -240,6 +239,8 @@ def check_cmd(
     Exits 1 when the knowledge base is inconsistent or a class is unsatisfiable.
     """
     with handle_errors():
+        from kb.owl import check_owl  # owlready2: only for this command
+
         kb = open_kb(ontology, scene)
         report = check_owl(kb)
     counts = f"{report.classes} classes, {report.individuals} instances, {report.seconds:.1f} s"

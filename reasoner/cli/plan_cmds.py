@@ -18,11 +18,11 @@ import typer
 from kb import KnowledgeBase, Scene, load_scene
 from kb.errors import SceneError
 
-from ..domain import build_task
-from ..pddl import PLANNERS, format_domain, format_problem
-from ..solve import plan_goal
-from ..templates import lint as lint_templates
+from ..pddl.planners import PLANNERS
 from .common import OntologyOpt, app, fail, handle_errors, open_kb
+
+# The reasoner (PDDL parser, planners) is imported inside each command, so that
+# the commands that do not need it start fast.
 
 __all__ = ["domain", "lint", "open_scene", "plan", "problem", "scene_goal"]
 
@@ -33,6 +33,11 @@ RobotOpt = Annotated[Optional[str], typer.Option("--robot", "-r", help="Robot to
                                                  "(justin, single_arm, ...).")]
 NoPruneOpt = Annotated[bool, typer.Option("--no-prune", help="Keep every object, not only the goal-relevant ones.")]
 PlannerOpt = Annotated[str, typer.Option("--planner", "-p", help=f"One of: {', '.join(sorted(PLANNERS))}.")]
+PortableOpt = Annotated[bool, typer.Option("--portable", help="Legal PDDL names and no negative preconditions, for "
+                                           "any planner; the name mapping is in a comment block.")]
+FromPlanOpt = Annotated[Optional[Path], typer.Option("--from-plan", help="Read a plan written by an external planner "
+                                                     "(portable or pragmata names), validate it and print it.",
+                                                     show_default=False)]
 
 
 def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scene:
@@ -59,32 +64,53 @@ def scene_goal(scene: Scene, goal: str | None) -> str:
 
 @app.command()
 def domain(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_prune: NoPruneOpt = False,
-           ontology: OntologyOpt = None) -> None:
+           portable: PortableOpt = False, ontology: OntologyOpt = None) -> None:
     """Print the PDDL domain built from the scene's world (pruned to the goal if one is given)."""
+    from ..domain import build_task
+    from ..pddl import format_domain, format_portable_domain, portable_task
+
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         task = build_task(kb, goal or sc.goal, prune=not no_prune)
-    typer.echo(format_domain(task.domain), nl=False)
+        text = (format_portable_domain(portable_task(task.domain, task.problem, source=str(scene))) if portable
+                else format_domain(task.domain))
+    typer.echo(text, nl=False)
 
 
 @app.command()
 def problem(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_prune: NoPruneOpt = False,
-            ontology: OntologyOpt = None) -> None:
+            portable: PortableOpt = False, ontology: OntologyOpt = None) -> None:
     """Print the PDDL problem: the world's objects and facts, and the goal."""
+    from ..domain import build_task
+    from ..pddl import format_portable_problem, format_problem, portable_task
+
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         task = build_task(kb, scene_goal(sc, goal), prune=not no_prune)
-    typer.echo(format_problem(task.problem), nl=False)
+        text = (format_portable_problem(portable_task(task.domain, task.problem, source=str(scene))) if portable
+                else format_problem(task.problem))
+    typer.echo(text, nl=False)
 
 
 @app.command()
 def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan", robot: RobotOpt = None,
-         no_prune: NoPruneOpt = False, ontology: OntologyOpt = None) -> None:
-    """Find a symbolic plan for the goal; print it as the paper writes it. Exit 1 when there is none."""
+         no_prune: NoPruneOpt = False, from_plan: FromPlanOpt = None, ontology: OntologyOpt = None) -> None:
+    """Find a symbolic plan for the goal; print it as the paper writes it. Exit 1 when there is none.
+
+    With --from-plan FILE, read the plan from FILE instead (an external planner's output), check it
+    against the domain and problem, and print it in pragmata's names; exit 1 at the first invalid step.
+    """
+    if from_plan is not None:
+        from .plan_file import check_plan_file
+
+        check_plan_file(scene, from_plan, goal=goal, robot=robot, ontology=ontology)
+        return
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
+    from ..solve import plan_goal
+
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
@@ -106,6 +132,8 @@ def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan
 @app.command()
 def lint(ontology: OntologyOpt = None) -> None:
     """Check every action template: header parses, types and predicates exist, body is registered."""
+    from ..templates import lint as lint_templates
+
     with handle_errors():
         kb = open_kb(ontology)
         issues = lint_templates(kb)

@@ -13,16 +13,18 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
 from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
-from ..run import RunResult, run_task
 from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
+
+if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
+    from ..run import RunResult
 
 __all__ = ["run", "summary"]
 
@@ -101,6 +103,7 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     settings = {"execute": not no_execute, "filter_first": not no_filter_first}
+    from ..run import run_task  # imports SAPIEN and mplib: only here
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)

@@ -8,6 +8,7 @@ its positive preconditions hold and its negated ones do not; the successor is
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 from .model import Action, And, Atom, Domain, Problem
 
@@ -68,12 +69,30 @@ def apply_step(domain: Domain, state: Iterable[Atom], step: Step) -> frozenset[A
     return (current - delete) | add
 
 
-def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step]) -> tuple[bool, str]:
-    """Apply a plan from the initial state, checking each precondition and then the goal.
+@dataclass(frozen=True)
+class PlanCheck:
+    """The verdict of :func:`check_plan`.
 
-    :returns: ``(True, "...")`` if the plan is executable and reaches the goal,
-        otherwise ``(False, reason)`` naming the step and the failing atom
+    :param ok: whether every step is applicable and the goal holds at the end
+    :param steps: how many steps the plan has
+    :param failed_step: 1-based index of the first bad step (``None``: all applicable, or the plan is fine)
+    :param kind: ``ok``, ``bad_step`` (unknown action, wrong arity, bad argument), ``precondition`` or ``goal``
+    :param atom: the precondition or goal atom that fails
+    :param negated: whether that atom fails because it is true where the formula negates it
+    :param reason: a sentence for people, rendered from the fields above
     """
+
+    ok: bool
+    steps: int
+    failed_step: int | None = None
+    kind: str = "ok"
+    atom: Atom | None = None
+    negated: bool = False
+    reason: str = ""
+
+
+def check_plan(domain: Domain, problem: Problem, steps: Iterable[Step]) -> PlanCheck:
+    """Apply a plan from the initial state, checking each precondition and then the goal."""
     state = problem.init
     types = problem.object_types
     steps = tuple(steps)
@@ -81,14 +100,29 @@ def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step]) -> tu
         try:
             action, binding = bind_step(domain, step, types)
         except ValueError as exc:
-            return False, f"step {i} {_step_str(step)}: {exc}"
+            return PlanCheck(False, len(steps), i, "bad_step", reason=f"step {i} {_step_str(step)}: {exc}")
         failed = holds(action.precondition, state, binding)
         if failed is not None:
-            what = "is true (the precondition negates it)" if failed in state else "is false"
-            return False, f"step {i} {_step_str(step)}: precondition {failed} {what}"
+            neg = failed in state
+            what = "is true (the precondition negates it)" if neg else "is false"
+            return PlanCheck(False, len(steps), i, "precondition", failed, neg,
+                             f"step {i} {_step_str(step)}: precondition {failed} {what}")
         state = apply_step(domain, state, step)
     failed = holds(problem.goal, state)
     if failed is not None:
-        what = "is true (the goal negates it)" if failed in state else "is false"
-        return False, f"after {len(steps)} step(s) the goal atom {failed} {what}"
-    return True, f"plan of {len(steps)} step(s) reaches the goal"
+        neg = failed in state
+        what = "is true (the goal negates it)" if neg else "is false"
+        return PlanCheck(False, len(steps), None, "goal", failed, neg,
+                         f"after {len(steps)} step(s) the goal atom {failed} {what}")
+    return PlanCheck(True, len(steps), reason=f"plan of {len(steps)} step(s) reaches the goal")
+
+
+def validate_plan(domain: Domain, problem: Problem, steps: Iterable[Step]) -> tuple[bool, str]:
+    """Apply a plan from the initial state, checking each precondition and then the goal.
+
+    :returns: ``(True, "...")`` if the plan is executable and reaches the goal,
+        otherwise ``(False, reason)`` naming the step and the failing atom
+        (:func:`check_plan` gives the same verdict as fields)
+    """
+    verdict = check_plan(domain, problem, steps)
+    return verdict.ok, verdict.reason
