@@ -8,10 +8,15 @@ both alike, and prints the median of several runs of each:
 - ``pragmata query``: the console script answering a subclass query on the
   packaged ontology (``pragmata query 'SELECT ...'``);
 - ``pragmata query -s``: the same with a scene's world loaded;
-- ``pragmata plan``: the pick-and-place plan with pyperplan (no simulator).
+- ``pragmata plan``: the pick-and-place plan with pyperplan (no simulator);
+- ``python`` and ``typer + pydantic``: the interpreter alone, and importing
+  what typer (0.29) needs to parse any command line — it coerces every
+  parameter through pydantic — which is a floor under any typer command.
 
-The ratio column divides by the ``kb`` row; the target for ``pragmata query``
-is at most 1.5.
+Both wall-clock and CPU (user + system) time of each child are shown: on a
+loaded machine the CPU time is the steadier measure. The ratio columns divide
+by the ``kb`` row; the target for ``pragmata query`` is at most 1.5. Progress
+goes to stderr (``--quiet`` turns it off).
 
 Run: ``python bench/cli_bench.py [--runs 7]``.
 """
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -41,44 +47,59 @@ def _pragmata() -> list[str]:
     return [found] if found else [sys.executable, "-m", "reasoner.cli"]
 
 
-def _time(cmd: list[str], env: dict[str, str]) -> float:
-    start = time.perf_counter()
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _time(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Wall-clock and CPU (user + system) seconds of one run of ``cmd``."""
+    cpu0, start = _cpu(), time.perf_counter()
     proc = subprocess.run(cmd, env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, _cpu() - cpu0
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.decode()}")
-    return elapsed
+    return elapsed, cpu
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
     ap.add_argument("--runs", type=int, default=7, help="runs of each command (median reported)")
+    ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     args = ap.parse_args(argv)
     env = {k: v for k, v in os.environ.items() if k != "PRAGMATA_ONTOLOGY_PATH"}
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     cli = _pragmata()
     commands = {
         "kb": [sys.executable, "-c", "import kb; kb.load_kb()"],
+        "python": [sys.executable, "-c", "pass"],
+        "typer + pydantic": [sys.executable, "-c", "import typer._adapters"],
         "pragmata query": cli + ["query", QUERY],
         "pragmata query -s": cli + ["query", QUERY, "-s", PNP],
         "pragmata plan": cli + ["plan", PNP],
     }
-    times: dict[str, list[float]] = {k: [] for k in commands}
+    wall: dict[str, list[float]] = {k: [] for k in commands}
+    cpu: dict[str, list[float]] = {k: [] for k in commands}
     for name, cmd in commands.items():  # warm the file cache once, not timed
         _time(cmd, env)
     for i in range(args.runs):
         for name, cmd in commands.items():
-            times[name].append(_time(cmd, env))
-        print(f"run {i + 1}/{args.runs} done", file=sys.stderr)
-    base = statistics.median(times["kb"])
-    rows = [(name, statistics.median(t), min(t), max(t)) for name, t in times.items()]
-    print(f"start-to-exit, median of {args.runs} runs (fresh interpreter each)")
-    print(f"{'command':<20} {'median s':>9} {'min s':>7} {'max s':>7} {'ratio':>6}")
-    print(f"{'-' * 20} {'-' * 9} {'-' * 7} {'-' * 7} {'-' * 6}")
-    for name, med, lo, hi in rows:
-        print(f"{name:<20} {med:9.3f} {lo:7.3f} {hi:7.3f} {med / base:6.2f}")
-    ratio = statistics.median(times["pragmata query"]) / base
-    print(f"\npragmata query / kb = {ratio:.2f} (target <= 1.5): {'met' if ratio <= 1.5 else 'NOT met'}")
+            w, c = _time(cmd, env)
+            wall[name].append(w)
+            cpu[name].append(c)
+        if not args.quiet:
+            print(f"run {i + 1}/{args.runs} done", file=sys.stderr)
+    base_w, base_c = statistics.median(wall["kb"]), statistics.median(cpu["kb"])
+    print(f"start-to-exit, median of {args.runs} runs (fresh interpreter each); ratios against the kb row")
+    print(f"{'command':<20} {'wall s':>7} {'ratio':>6} {'cpu s':>7} {'ratio':>6}")
+    print(f"{'-' * 20} {'-' * 7} {'-' * 6} {'-' * 7} {'-' * 6}")
+    for name in commands:
+        w, c = statistics.median(wall[name]), statistics.median(cpu[name])
+        print(f"{name:<20} {w:7.3f} {w / base_w:6.2f} {c:7.3f} {c / base_c:6.2f}")
+    rw = statistics.median(wall["pragmata query"]) / base_w
+    rc = statistics.median(cpu["pragmata query"]) / base_c
+    verdict = "met" if max(rw, rc) <= 1.5 else "NOT met"
+    print(f"\npragmata query / kb: wall {rw:.2f}, cpu {rc:.2f} (target <= 1.5): {verdict}")
     return 0
 
 

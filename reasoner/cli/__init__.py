@@ -12,7 +12,9 @@ import sys
 
 import importlib
 
-from .common import app, console_err
+import typer
+
+from .common import app
 
 for _mod in ("kb_cmds", "plan_cmds", "run_cmds"):  # each registers its commands on import
     try:
@@ -36,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.exit(code)
         return code
     except PragmataError as e:
-        console_err.print(f"error: {e}", highlight=False, markup=False, soft_wrap=True)
+        typer.echo(f"error: {e}", err=True)
         if argv is None:
             sys.exit(1)
         return 1

@@ -6,10 +6,9 @@ import contextlib
 import csv
 import io
 from pathlib import Path
-from typing import Annotated, Iterator, Optional, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, Iterator, Optional, Sequence
 
 import typer
-from rich.console import Console
 
 from kb import KnowledgeBase, load_kb, load_scene
 from kb.errors import PragmataError
@@ -24,8 +23,24 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console(highlight=False)
-console_err = Console(stderr=True, highlight=False)
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    console: Console
+    console_err: Console
+
+_CONSOLES: dict[str, Any] = {}
+
+
+def __getattr__(name: str) -> Any:
+    """``console`` and ``console_err`` (rich consoles) are made on first use: importing rich costs start-up time."""
+    if name in ("console", "console_err"):
+        if name not in _CONSOLES:
+            from rich.console import Console
+
+            _CONSOLES[name] = Console(stderr=name == "console_err", highlight=False)
+        return _CONSOLES[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 OntologyOpt = Annotated[
     Optional[list[Path]],
