@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Callable, Iterator, Sequence, TypeVar
 
 import pyoxigraph as ox
 
@@ -24,6 +24,7 @@ from .namespaces import ONTOLOGY_GRAPH, PREFIXES, WORLD, shorten
 Term = ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple
 #: a result row: one term (or ``None`` when unbound) per variable
 Row = tuple[Any, ...]
+_T = TypeVar("_T")
 
 __all__ = ["QueryResult", "Row", "Store", "Term", "is_update", "term_text"]
 
@@ -61,6 +62,16 @@ class QueryResult:
         triples = [ox.Triple(s, p, o) for s, p, o in self.triples]  # type: ignore[arg-type]
         data = ox.serialize(triples, format=ox.RdfFormat.TURTLE, prefixes=PREFIXES)
         return (data or b"").decode("utf-8")
+
+
+def _collect(res: Any) -> QueryResult:
+    if isinstance(res, ox.QueryBoolean):
+        return QueryResult("ask", boolean=bool(res))
+    if isinstance(res, ox.QuerySolutions):
+        variables = tuple(v.value for v in res.variables)
+        rows = tuple(tuple(sol[v] for v in variables) for sol in res)
+        return QueryResult("select", variables=variables, rows=rows)
+    return QueryResult("construct", triples=tuple((t.subject, t.predicate, t.object) for t in res))
 
 
 def term_text(t: Any) -> str | None:
@@ -186,22 +197,27 @@ class Store:
 
         :raises QueryError: on a syntax error (with line, column and a pointer) or a failed evaluation.
         """
+        return self.run_query(text, _collect, substitutions=substitutions)
+
+    def run_query(self, text: str, consume: Callable[[Any], _T], *,
+                  substitutions: dict[str, Term] | None = None) -> _T:
+        """Run a query as :meth:`query` does and hand pyoxigraph's raw result to ``consume``.
+
+        ``consume`` gets a :class:`pyoxigraph.QueryBoolean`, ``QuerySolutions`` or
+        ``QueryTriples``; evaluation errors while it reads the result are reported like
+        those of :meth:`query` (e.g. :mod:`kb.results` serializes it in a W3C format).
+
+        :raises QueryError: on a syntax error (with line, column and a pointer) or a failed evaluation.
+        """
         subs = {ox.Variable(k): v for k, v in (substitutions or {}).items()}
         try:
             res = self.ox.query(text, prefixes=PREFIXES, use_default_graph_as_union=True,
                                 substitutions=subs or None)
-            if isinstance(res, ox.QueryBoolean):
-                return QueryResult("ask", boolean=bool(res))
-            if isinstance(res, ox.QuerySolutions):
-                variables = tuple(v.value for v in res.variables)
-                rows = tuple(tuple(sol[v] for v in variables) for sol in res)
-                return QueryResult("select", variables=variables, rows=rows)
-            triples = tuple((t.subject, t.predicate, t.object) for t in res)
+            return consume(res)
         except SyntaxError as e:
             raise _sparql_error("syntax", text, e) from None
         except (OSError, ValueError, RuntimeError) as e:
             raise QueryError(f"SPARQL query failed: {e}") from None
-        return QueryResult("construct", triples=triples)
 
     def update(self, text: str) -> None:
         """Run a SPARQL UPDATE; it is one transaction: on any failure nothing is changed.

@@ -7,20 +7,20 @@ world, calls one library function and prints the answer.
 
 from __future__ import annotations
 
-import json
 import sys
 from enum import Enum
 from pathlib import Path
-from typing import Annotated, Callable, Optional
+from typing import Annotated, Optional
 
 import typer
 
 from kb import KnowledgeBase, QueryResult
 from kb.describe import Description, describe, pose_text
 from kb.errors import QueryError, where
+from kb.results import FORMATS as RESULT_FORMATS, write_results
 from kb.store import is_update, term_text
 
-from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb, table_text
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
@@ -32,25 +32,14 @@ def _select_table(res: QueryResult) -> str:
     return table_text(res.variables, _cells(res)) + f"\n({n} row{'s' if n != 1 else ''})"
 
 
-def _select_json(res: QueryResult) -> str:
-    return json.dumps([dict(zip(res.variables, row)) for row in _cells(res)], indent=2)
-
-
-def _select_csv(res: QueryResult) -> str:
-    return csv_text(res.variables, _cells(res))
-
-
-def _triple_cells(res: QueryResult) -> list[list[str]]:
-    return [[str(term_text(t)) for t in triple] for triple in res.triples]
-
-
-#: output format -> (SELECT renderer, CONSTRUCT renderer); ASK prints true/false in every format
-FORMATS: dict[str, tuple[Callable[[QueryResult], str], Callable[[QueryResult], str]]] = {
-    "table": (_select_table, lambda r: r.turtle().rstrip("\n")),
-    "json": (_select_json, lambda r: json.dumps([dict(zip(("s", "p", "o"), t)) for t in _triple_cells(r)], indent=2)),
-    "csv": (_select_csv, lambda r: csv_text(("s", "p", "o"), _triple_cells(r))),
-}
+#: ``table`` (for people; CONSTRUCT as Turtle, ASK as true/false) and the W3C formats of :mod:`kb.results`
+FORMATS: tuple[str, ...] = ("table", *RESULT_FORMATS)
 Format = Enum("Format", {k: k for k in FORMATS}, type=str)  # type: ignore[misc]
+
+
+def _write_bytes(data: bytes) -> None:
+    """Write a result document exactly as serialized (CSV keeps its CRLF), with a final newline."""
+    typer.echo(data if data.endswith(b"\n") else data + b"\n", nl=False)
 
 
 def _read_query(text: str | None, file: Path | None) -> str:
@@ -76,7 +65,8 @@ def query_cmd(
                                                   "('-' reads standard input).", show_default=False)] = None,
     file: Annotated[Optional[Path], typer.Option("--file", "-f", help="Read the query from this file.",
                                                  show_default=False)] = None,
-    fmt: Annotated[Format, typer.Option("--format", help="Output format of SELECT and CONSTRUCT results.")]
+    fmt: Annotated[Format, typer.Option("--format", help="table (for people), or a standard: json, xml, csv, tsv "
+                                        "(W3C SPARQL results; ASK: json, xml), turtle, ntriples (CONSTRUCT).")]
     = Format.table,  # type: ignore[attr-defined]
     update: Annotated[bool, typer.Option("--update", "-u", help="Run as SPARQL UPDATE (detected from the "
                                          "first keyword otherwise).")] = False,
@@ -101,14 +91,16 @@ def query_cmd(
             return
         if save is not None:
             raise QueryError("--save writes the world after an UPDATE; this is a query")
+        if fmt.value != "table":
+            _write_bytes(write_results(kb.store, sparql, fmt.value))
+            return
         res = kb.query(sparql)
-    select, construct = FORMATS[fmt.value]
     if res.kind == "ask":
         typer.echo("true" if res.boolean else "false")
     elif res.kind == "select":
-        typer.echo(select(res))
+        typer.echo(_select_table(res))
     else:
-        typer.echo(construct(res))
+        typer.echo(res.turtle().rstrip("\n"))
 
 
 def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> list[str]:

@@ -50,11 +50,38 @@ def test_query_subclasses_of_container_as_table() -> None:
 
 
 def test_query_from_file_json_and_csv() -> None:
+    """The W3C formats: JSON bindings with full IRIs, CSV with CRLF rows (see tests/kb/test_kb_results.py)."""
     out, _ = run("query", "-f", str(FIX / "queries" / "containers.rq"), "--format", "json")
-    assert {"c": "p:_dispenser"} in json.loads(out)
+    doc = json.loads(out)
+    assert doc["head"]["vars"] == ["c"]
+    assert {"c": {"type": "uri", "value": "https://w3id.org/pragmata/object#_dispenser"}} in doc["results"]["bindings"]
     out, _ = run("query", CONTAINERS, "--format", "csv")
-    rows = list(csv.reader(io.StringIO(out)))
-    assert rows[0] == ["c"] and ["p:_squeeze_bottle"] in rows
+    rows = list(csv.reader(io.StringIO(out, newline="")))
+    assert rows[0] == ["c"] and ["https://w3id.org/pragmata/object#_squeeze_bottle"] in rows
+    raw = CliRunner().invoke(app, ["query", CONTAINERS, "--format", "csv"]).stdout_bytes
+    assert raw.startswith(b"c\r\nhttps://") and raw.endswith(b"\r\n")  # CliRunner's .stdout folds CRLF
+
+
+@pytest.mark.parametrize(("fmt", "marker"), [("xml", "<sparql xmlns=\"http://www.w3.org/2005/sparql-results#\">"),
+                                             ("tsv", "?c\n<https://w3id.org/pragmata/object#_bottle>")])
+def test_query_xml_and_tsv(fmt: str, marker: str) -> None:
+    out, _ = run("query", CONTAINERS, "--format", fmt)
+    assert marker in out
+
+
+def test_query_ask_and_construct_formats() -> None:
+    out, _ = run("query", "ASK { p:_bottle rdfs:subClassOf* p:_container }", "--format", "json")
+    assert json.loads(out) == {"head": {}, "boolean": True}
+    _, err = run("query", "ASK { }", "--format", "csv", code=1)
+    assert "error: an ASK result (a boolean) cannot be written as csv; use --format json or xml" in err
+    construct = "CONSTRUCT { ?c a owl:Class } WHERE { ?c rdfs:subClassOf p:_container }"
+    out, _ = run("query", construct, "--format", "ntriples")
+    assert "<https://w3id.org/pragmata/object#_bottle> <http://www.w3.org/1999/02/22-rdf-syntax-ns#type> " \
+           "<http://www.w3.org/2002/07/owl#Class> ." in out.splitlines()
+    out, _ = run("query", construct, "--format", "turtle")
+    assert "p:_bottle a owl:Class ." in out
+    _, err = run("query", construct, "--format", "json", code=1)
+    assert "use --format turtle or ntriples" in err
 
 
 def test_query_table_is_aligned_with_a_scene() -> None:
@@ -104,8 +131,8 @@ def test_query_usage_errors(tmp_path: Path) -> None:
     assert "not both" in err
     _, err = run("query", "-f", str(tmp_path / "missing.rq"), code=2)
     assert "missing.rq: cannot read query file" in err
-    _, err = run("query", "--format", "xml", CONTAINERS, code=2)
-    assert "xml" in err
+    _, err = run("query", "--format", "yaml", CONTAINERS, code=2)
+    assert "yaml" in err
 
 
 # --- classes and show -------------------------------------------------------------
