@@ -1,10 +1,16 @@
 """The bridge to owlready2: OWL classes as Python classes, and the HermiT reasoner.
 
 owlready2 cannot read Turtle, so the store's graphs are handed over as
-N-Triples (without ``owl:imports``, which owlready2 would try to download, and
-without the ``owl:Ontology`` headers, so the result does not depend on file
-order). :func:`owl_world` returns the object namespace of a fresh owlready2
-world: ``onto._squeeze_bottle`` is a Python class and ``issubclass`` works.
+N-Triples. The packaged ontology goes over as Protégé would open it: the root
+``ontology/pragmata.ttl`` and its imports, resolved through
+``ontology/catalog-v001.xml`` (:mod:`kb.imports`), one owlready2 ontology per
+file with its own header, imported files loaded first (so owlready2 never
+tries to download an import). Everything else the kb holds (files of extra
+folders, files of the packaged folder the root does not import, the world and
+failure graphs) goes into one more ontology that imports the root, without
+``owl:imports`` and headers. :func:`owl_world` returns the object namespace of
+the fresh owlready2 world: ``onto._squeeze_bottle`` is a Python class and
+``issubclass`` works.
 :func:`check_owl` runs HermiT (Java) and reports consistency, unsatisfiable
 classes, inferred subclass relations and class memberships.
 """
@@ -21,7 +27,8 @@ import owlready2
 import pyoxigraph as ox
 
 from .errors import ReasonerError
-from .namespaces import OBJ, OWL, RDF, WORLD
+from .imports import ROOT_ONTOLOGY, import_closure
+from .namespaces import OBJ, ONTOLOGY_GRAPH, OWL, RDF, WORLD
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -36,14 +43,33 @@ _TYPE = ox.NamedNode(RDF + "type")
 _ONTOLOGY = ox.NamedNode(OWL + "Ontology")
 
 
-def to_ntriples(kb: "KnowledgeBase", *, include_world: bool = True) -> bytes:
-    """The ontology graphs (and the world and failure graphs) as one N-Triples document."""
+def _root_graphs(kb: "KnowledgeBase") -> list[tuple[str, ox.NamedNode]]:
+    """(ontology IRI, store graph) of the root's import closure, imported first; files the kb did not load are left out."""
+    loaded = {f.resolve(): f for f in kb.files}
+    out = []
+    for header in import_closure(ROOT_ONTOLOGY):
+        if header.path.resolve() in loaded:
+            out.append((header.iri, ox.NamedNode(ONTOLOGY_GRAPH + header.path.resolve().as_posix().lstrip("/"))))
+    return out
+
+
+def to_ntriples(kb: "KnowledgeBase", *, include_world: bool = True,
+                exclude: frozenset[ox.NamedNode] = frozenset()) -> bytes:
+    """The ontology graphs (and the world and failure graphs) as one N-Triples document.
+
+    ``owl:imports`` and ``owl:Ontology`` headers are left out, and so are the graphs in ``exclude``.
+    """
     quads = kb.store.ox.quads_for_pattern(None, None, None, None)
     headers = {q.subject for q in kb.store.quads(None, _TYPE, _ONTOLOGY)}
     triples = [ox.Triple(q.subject, q.predicate, q.object) for q in quads
-               if q.predicate != _IMPORTS and q.subject not in headers
+               if q.predicate != _IMPORTS and q.subject not in headers and q.graph_name not in exclude
                and (include_world or isinstance(q.graph_name, ox.NamedNode) and
                     q.graph_name.value.startswith("https://w3id.org/pragmata/graph/"))]
+    return ox.serialize(triples, format=ox.RdfFormat.N_TRIPLES) or b""
+
+
+def _graph_ntriples(kb: "KnowledgeBase", graph: ox.NamedNode) -> bytes:
+    triples = [ox.Triple(q.subject, q.predicate, q.object) for q in kb.store.quads(g=graph)]
     return ox.serialize(triples, format=ox.RdfFormat.N_TRIPLES) or b""
 
 
@@ -52,14 +78,20 @@ def owl_world(kb: "KnowledgeBase", *, include_world: bool = True) -> Any:
 
     ``ns = owl_world(kb)``: ``ns._squeeze_bottle`` and ``ns["_object.pick"]``
     are owlready2 entities (classes are Python classes), ``ns.world`` the
-    :class:`owlready2.World`, ``ns.ontology`` the loaded ontology, and
+    :class:`owlready2.World`, ``ns.ontology`` the kb's ontology (it imports the root), and
     ``ns.world.get_namespace(kb.namespaces.WORLD)`` the instances.
 
     :param include_world: also hand over the world and failure graphs (instances, facts).
     """
     world = owlready2.World()
+    closure = _root_graphs(kb)
+    for iri, graph in closure:  # imported files first: owlready2 finds each import loaded already
+        world.get_ontology(iri).load(fileobj=io.BytesIO(_graph_ntriples(kb, graph)), format="ntriples")
     onto = world.get_ontology(KB_ONTOLOGY)
-    onto.load(fileobj=io.BytesIO(to_ntriples(kb, include_world=include_world)), format="ntriples")
+    rest = to_ntriples(kb, include_world=include_world, exclude=frozenset(g for _, g in closure))
+    onto.load(fileobj=io.BytesIO(rest), format="ntriples")
+    if closure:
+        onto.imported_ontologies.append(world.get_ontology(closure[-1][0]))
     return onto.get_namespace(OBJ)
 
 

@@ -31,7 +31,13 @@ def test_classes_are_python_classes(fresh_kb: Callable[..., KnowledgeBase]) -> N
 def test_ontology_only(kb: KnowledgeBase) -> None:
     ns = owl_world(kb, include_world=False)
     try:
-        assert {c.name for c in ns.ontology.classes()} >= {"_object", "small_bottle"}
+        assert {c.name for c in ns.world.classes()} >= {"_object", "small_bottle"}
+        # the packaged ontology arrives as Protégé opens it: the root with its imports, one ontology per file
+        (root,) = ns.ontology.imported_ontologies
+        assert root.base_iri.rstrip("/#") == "https://w3id.org/pragmata"
+        assert {o.base_iri.rstrip("#/") for o in root.imported_ontologies} >= {
+            "https://w3id.org/pragmata/core", "https://w3id.org/pragmata/object", "https://w3id.org/pragmata/robots"}
+        assert ns._object.namespace.ontology.base_iri.rstrip("#") == "https://w3id.org/pragmata/object"
     finally:
         ns.world.close()
 

@@ -1,0 +1,12 @@
+<?xml version="1.0" encoding="UTF-8" standalone="no"?>
+<!-- Protégé's XML catalog (OASIS XML Catalogs): each ontology IRI of this folder mapped to its file,
+     so that opening pragmata.ttl resolves every owl:imports offline. One <uri> per ontology file. -->
+<catalog prefer="public" xmlns="urn:oasis:names:tc:entity:xmlns:xml:catalog">
+    <uri id="pragmata" name="https://w3id.org/pragmata" uri="pragmata.ttl"/>
+    <uri id="core" name="https://w3id.org/pragmata/core" uri="core.ttl"/>
+    <uri id="families" name="https://w3id.org/pragmata/object" uri="families.ttl"/>
+    <uri id="robots" name="https://w3id.org/pragmata/robots" uri="robots.ttl"/>
+    <uri id="objects-kitchen" name="https://w3id.org/pragmata/objects/kitchen" uri="objects/kitchen.ttl"/>
+    <uri id="objects-pick_and_place" name="https://w3id.org/pragmata/objects/pick_and_place" uri="objects/pick_and_place.ttl"/>
+    <uri id="objects-tools" name="https://w3id.org/pragmata/objects/tools" uri="objects/tools.ttl"/>
+</catalog>
