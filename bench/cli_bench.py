@@ -34,6 +34,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from reasoner.progress import to_stderr  # noqa: E402
 QUERY = "SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }"
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 
@@ -67,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=7, help="runs of each command (median reported)")
     ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
     args = ap.parse_args(argv)
+    say = to_stderr(args.quiet) or (lambda text: None)
     env = {k: v for k, v in os.environ.items() if k != "PRAGMATA_ONTOLOGY_PATH"}
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     cli = _pragmata()
@@ -87,8 +91,7 @@ def main(argv: list[str] | None = None) -> int:
             w, c = _time(cmd, env)
             wall[name].append(w)
             cpu[name].append(c)
-        if not args.quiet:
-            print(f"run {i + 1}/{args.runs} done", file=sys.stderr)
+        say(f"run {i + 1}/{args.runs} done")
     base_w, base_c = statistics.median(wall["kb"]), statistics.median(cpu["kb"])
     print(f"start-to-exit, median of {args.runs} runs (fresh interpreter each); ratios against the kb row")
     print(f"{'command':<20} {'wall s':>7} {'ratio':>6} {'cpu s':>7} {'ratio':>6}")

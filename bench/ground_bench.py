@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from grounding.simstate import Settings  # noqa: E402
 from kb import load_kb, load_scene  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
+from reasoner.progress import to_stderr  # noqa: E402
 from reasoner.run import RunResult, run_task  # noqa: E402
 
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "pick_and_place.yaml"
@@ -82,12 +83,19 @@ def variant_row(name: str, results: list[RunResult]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 0 .. N-1 (default 5)")
+    ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr (also PRAGMATA_QUIET=1)")
     args = ap.parse_args(argv)
+    say = to_stderr(args.quiet) or (lambda text: None)
+    say("warm-up run (imports, first SAPIEN scene)")
     one_run(0, True)  # warm-up: imports, first SAPIEN scene
     runs: dict[bool, list[RunResult]] = {True: [], False: []}
     for seed in range(args.seeds):
         for ff in (True, False):
-            runs[ff].append(one_run(seed, ff))
+            r = one_run(seed, ff)
+            runs[ff].append(r)
+            say(f"  seed {seed} {'filter-first' if ff else 'no filter'}: {'ok' if r.success else 'FAILED'} "
+                f"{r.trace.times['total']:.1f} s, {len(r.trace.attempts)} attempts")
+    say("one run with execution in physics")
     exec_run = one_run(0, Settings().filter_first, execute=True)
     print(f"pick and place ({SCENE.name}), seeds 0-{args.seeds - 1}, planning + grounding + effects per run\n")
     print("where the time goes (filter-first runs):")

@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from kb import load_kb, load_scene  # noqa: E402
+from reasoner.progress import to_stderr  # noqa: E402
 from reasoner.run import run_task  # noqa: E402
 
 #: (scene, robot or None for the scene's own)
@@ -71,7 +72,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 0 .. N-1 per scene")
     ap.add_argument("--only", nargs="*", help="only these scenes")
+    ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr (also PRAGMATA_QUIET=1)")
     args = ap.parse_args(argv)
+    say = to_stderr(args.quiet) or (lambda text: None)
     logging.disable(logging.WARNING)
     rows = []
     t_all = time.perf_counter()
@@ -82,9 +85,8 @@ def main(argv: list[str] | None = None) -> int:
         for seed in range(args.seeds):
             s = run_once(scene, robot, seed)
             samples.append(s)
-            print(f"  {scene} ({robot or 'scene robot'}) seed {seed}: {'ok' if s.ok else 'FAILED'} "
-                  f"{s.wall:.1f} s, {s.attempts} attempts, {s.backtracks} backtracks, {s.replans} replans",
-                  file=sys.stderr, flush=True)
+            say(f"  {scene} ({robot or 'scene robot'}) seed {seed}: {'ok' if s.ok else 'FAILED'} "
+                f"{s.wall:.1f} s, {s.attempts} attempts, {s.backtracks} backtracks, {s.replans} replans")
         rows.append((scene, robot or "justin", samples))
     print(f"\n{args.seeds} seeds per scene, total {time.perf_counter() - t_all:.0f} s; times are medians in "
           "seconds (collision = collision checks outside IK and motion planning)\n")

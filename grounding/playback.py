@@ -16,7 +16,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 from .engine import ChosenStep
 from .sim import ExecutionResult, ExecutionStatus, Executor, ObjectSpec, RobotModel, SimScene
@@ -50,11 +50,13 @@ class ExecutionReport:
 
 
 def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequence[ChosenStep], expected: SimState,
-                 *, tolerance: float = 0.02, settle: float = 0.5) -> ExecutionReport:
+                 *, tolerance: float = 0.02, settle: float = 0.5,
+                 progress: Callable[[str], None] | None = None) -> ExecutionReport:
     """Run the chosen alternatives in a new physics scene and compare object poses with ``expected``.
 
     :param tolerance: largest accepted distance (m) between an executed and a simulated pose.
     :param settle: simulated seconds to let things come to rest before and after.
+    :param progress: called with a line of text as each step starts executing.
     """
     t0 = time.perf_counter()
     sim = SimScene(model, specs)
@@ -63,8 +65,11 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     sim.step(steps)
     clock = steps * sim.timestep
     problems: list[str] = []
-    for c in chosen:
+    for n, c in enumerate(chosen, start=1):
         segments = _consume_early(c.segments)
+        if progress is not None:
+            progress(f"  executing step {c.step + 1} ({n}/{len(chosen)}): {c.attempt}, {len(segments)} segment(s), "
+                     f"{clock:.1f} s simulated so far")
         for k, seg in enumerate(segments):
             res: ExecutionResult | None = None
             arm = seg.arms[0] if seg.arms else ""

@@ -40,6 +40,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import CORE, EXPERIENCE_GRAPH, OBJ, WORLD
 
 from .pddl import apply_step
+from .progress import log_progress
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "motion_keyframes", "report", "run_task"]
@@ -82,7 +83,8 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param seed: seeds every sampler; the same world, goal and seed give the same trace.
     :param max_replans: how often to plan again after a geometric failure.
     :param settings: grounding settings (:class:`grounding.simstate.Settings` names; others go to the bodies).
-    :param progress: called with a line of text as the run proceeds.
+    :param progress: called with a line of text as the run proceeds (default: INFO records on the
+        ``pragmata.progress`` logger, see :mod:`reasoner.progress`).
     :param scene: the scene's name, for the trace.
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
@@ -103,7 +105,7 @@ class _Run:
                  settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
         self.max_replans = max(0, int(max_replans))
-        self.say = progress or (lambda text: None)
+        self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
         self.scene = scene
         self.settings = Settings.from_dict(settings)
         self.raw_settings = settings
@@ -178,7 +180,7 @@ class _Run:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()
             report = execute_plan(self.robot.model, self.specs, res.chosen, res.final,
-                                  tolerance=self.settings.deviation)
+                                  tolerance=self.settings.deviation, progress=self.say)
             self.stats.add("execution", time.perf_counter() - t)
             if not report.ok:
                 kb.world.restore(before)

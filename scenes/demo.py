@@ -22,6 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 from kb import load_kb, load_scene  # noqa: E402
 from reasoner import plan_goal  # noqa: E402
+from reasoner.progress import quiet_from_env  # noqa: E402
 from reasoner.run import report, run_task  # noqa: E402
 
 EXPERIMENTS = [
@@ -78,7 +79,7 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     pictures(kb, name, "start", outdir)
     t0 = time.perf_counter()
     result = run_task(kb, scene.goal or "", seed=seed, scene=name,
-                      progress=lambda line: print(f"  | {line}", flush=True))
+                      progress=None if quiet_from_env() else lambda line: print(f"  | {line}", flush=True))
     dt = time.perf_counter() - t0
     print()
     print(report(result, kb))

@@ -17,3 +17,8 @@ def test_serve_ketchup_bottle_script_solves_and_reports() -> None:
     assert out.returncode == 0, out.stderr[-2000:]
     assert "_squeeze_bottle.serve ketchup_bottle bowl ketchup right_arm" in out.stdout
     assert "(filled bowl ketchup)" in out.stdout.split("final facts:")[1]
+    # progress of every long step on stderr as it happens, no library warnings
+    assert out.stderr.startswith("planning (filled bowl ketchup)\n"), out.stderr[:500]
+    assert "executing the plan in the physics scene\n  executing step 1 (1/2): pick_1, " in out.stderr
+    assert "\n  executing step 2 (2/2): serve_1, " in out.stderr
+    assert "libvulkan" not in out.stderr and "Warning" not in out.stderr

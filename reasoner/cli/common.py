@@ -6,7 +6,7 @@ import contextlib
 import csv
 import io
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Iterator, Optional, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, Callable, Iterator, Optional, Sequence
 
 import typer
 
@@ -14,7 +14,7 @@ from kb import KnowledgeBase, load_kb, load_scene
 from kb.errors import PragmataError
 
 __all__ = ["OntologyOpt", "SceneOpt", "app", "console", "console_err", "csv_text", "fail", "handle_errors",
-           "open_kb", "table_text"]
+           "open_kb", "progress", "table_text"]
 
 app = typer.Typer(
     name="pragmata",
@@ -41,6 +41,23 @@ def __getattr__(name: str) -> Any:
             _CONSOLES[name] = Console(stderr=name == "console_err", highlight=False)
         return _CONSOLES[name]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+_STATE = {"quiet": False}
+
+
+@app.callback()
+def _options(quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines on stderr (also: "
+                                                 "PRAGMATA_QUIET=1).")] = False) -> None:
+    """Solve manipulation tasks by asking the objects how they are handled."""
+    _STATE["quiet"] = quiet
+
+
+def progress() -> Callable[[str], None] | None:
+    """The progress callback of this command line: lines on stderr, or ``None`` with ``-q``/``PRAGMATA_QUIET``."""
+    from ..progress import to_stderr
+
+    return to_stderr(_STATE["quiet"])
+
 
 OntologyOpt = Annotated[
     Optional[list[Path]],

@@ -20,7 +20,7 @@ from kb.errors import QueryError, where
 from kb.results import FORMATS as RESULT_FORMATS, write_results
 from kb.store import is_update, term_text
 
-from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb, progress, table_text
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
@@ -234,6 +234,9 @@ def check_cmd(
         from kb.owl import check_owl  # owlready2: only for this command
 
         kb = open_kb(ontology, scene)
+        say = progress()
+        if say is not None:
+            say(f"running HermiT over the root ontology and {len(kb.world.instances())} instance(s) ...")
         report = check_owl(kb)
     counts = f"{report.classes} classes, {report.individuals} instances, {report.seconds:.1f} s"
     if not report.consistent:

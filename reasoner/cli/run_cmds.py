@@ -20,7 +20,7 @@ import typer
 from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
-from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, app, fail, handle_errors, open_kb, progress, table_text
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
 
 if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
@@ -108,7 +108,7 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
-                          settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
+                          settings=settings, progress=progress(), scene=sc.name)
         if trace is not None:
             _write_json(trace, result.trace.to_json())
         if save_world is not None:

@@ -204,8 +204,9 @@ def test_turtle_error_through_the_cli() -> None:
 # --- check --------------------------------------------------------------------------
 @needs_java
 def test_check_packaged_ontology_is_consistent() -> None:
-    out, _ = run("check", "--scene", PNP)
+    out, err = run("check", "--scene", PNP)
     assert out.startswith("HermiT: consistent")
+    assert err.startswith("running HermiT over the root ontology and 6 instance(s)")
     assert "unsatisfiable classes: none" in out and "small_bottle" in out
 
 

@@ -42,6 +42,15 @@ def test_progress_goes_to_stderr(pnp_run: tuple[str, str, Path, Path]) -> None:
     assert f"trace written to {trace}" in err or "trace written to" in err
 
 
+def test_quiet_turns_progress_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    out, err = run("-q", "run", PNP, "--seed", "0", "--no-execute")
+    assert "planning (on small_bottle tray)" not in err and "place_1 [sample 1 at" not in err
+    assert "success: 2 step(s) grounded" in out  # the summary is unchanged
+    monkeypatch.setenv("PRAGMATA_QUIET", "1")
+    _, err = run("run", PNP, "--seed", "0", "--no-execute")
+    assert "planning (on small_bottle tray)" not in err
+
+
 def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
     _, _, trace, saved = pnp_run
     data = json.loads(trace.read_text())
