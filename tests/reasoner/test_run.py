@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 from pathlib import Path
 
 import pytest
@@ -112,9 +114,13 @@ def test_successful_parameters_are_recorded(pnp: tuple[KnowledgeBase, RunResult]
     assert rows[0]["alt"] == learned["_object.pick"]["alternative"]
 
 
-def test_same_seed_same_trace(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+def test_same_seed_same_trace(pnp: tuple[KnowledgeBase, RunResult], caplog: pytest.LogCaptureFixture) -> None:
     _, res = pnp
-    again = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=0, settings={"execute": False})
+    with caplog.at_level(logging.INFO, logger="pragmata.progress"):
+        again = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=0, settings={"execute": False})
+    # without a progress callback the run reports to the pragmata.progress logger
+    progress = [r.getMessage() for r in caplog.records if r.name == "pragmata.progress"]
+    assert progress[0] == "planning (on small_bottle tray)" and any("no alternative left" in m for m in progress)
     key = [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in res.trace.attempts]
     assert [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in again.trace.attempts] == key
 
