@@ -42,6 +42,7 @@ def __getattr__(name: str) -> Any:
         return _CONSOLES[name]
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
+
 _STATE = {"quiet": False}
 
 
