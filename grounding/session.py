@@ -78,10 +78,14 @@ class Grounding:
         return GeometricEffects(MappingProxyType(poses), MappingProxyType(joints),
                                 tuple(sorted(n for n in final.poses if n in final.removed)))
 
-    def execute(self, result: GroundingResult) -> ExecutionReport:
-        """Execute the grounded plan in a physics scene of its own and compare the end poses."""
+    def execute(self, result: GroundingResult, *,
+                progress: Callable[[str], None] | None = None) -> ExecutionReport:
+        """Execute the grounded plan in a physics scene of its own and compare the end poses.
+
+        :param progress: called with a line of text as each step starts executing.
+        """
         return execute_plan(self.robot.model, self.specs, result.chosen, result.final,
-                            tolerance=self.settings.deviation)
+                            tolerance=self.settings.deviation, progress=progress)
 
     def keyframes(self, result: GroundingResult, actions: Sequence[str]) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
         """The grounded plan's motion as keyframes with a caption each (``actions``: a short name per step)."""

@@ -38,6 +38,7 @@ from kb.namespaces import EXPERIENCE_GRAPH
 
 from .pddl import apply_step
 from .requirements import require_ok
+from .progress import log_progress
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_task"]
@@ -80,7 +81,8 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param seed: seeds every sampler; the same world, goal and seed give the same trace.
     :param max_replans: how often to plan again after a geometric failure.
     :param settings: grounding settings (:class:`grounding.simstate.Settings` names; others go to the bodies).
-    :param progress: called with a line of text as the run proceeds.
+    :param progress: called with a line of text as the run proceeds (default: INFO records on the
+        ``pragmata.progress`` logger, see :mod:`reasoner.progress`).
     :param scene: the scene's name, for the trace.
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
@@ -102,7 +104,7 @@ class _Run:
                  settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
         self.max_replans = max(0, int(max_replans))
-        self.say = progress or (lambda text: None)
+        self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
         self.scene = scene
         self.raw_settings = settings
         self.robot = robot
@@ -170,7 +172,7 @@ class _Run:
         if self.settings.execute:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()
-            report = self.grounding.execute(res)
+            report = self.grounding.execute(res, progress=self.say)
             self.stats.add("execution", time.perf_counter() - t)
             if not report.ok:
                 kb.world.restore(before)

@@ -9,16 +9,15 @@ import logging
 import os
 import tempfile
 from pathlib import Path
-from typing import Annotated, Iterator, Optional, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, Callable, Iterator, Optional, Sequence
 
 import typer
-from rich.console import Console
 
 from kb import KnowledgeBase, load_kb, load_scene
 from kb.errors import PragmataError
 
 __all__ = ["OntologyOpt", "SceneOpt", "app", "check_output_path", "console", "console_err", "csv_text", "fail",
-           "handle_errors", "open_kb", "table_text"]
+           "handle_errors", "open_kb", "progress", "table_text"]
 
 app = typer.Typer(
     name="pragmata",
@@ -27,8 +26,42 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console(highlight=False)
-console_err = Console(stderr=True, highlight=False)
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    console: Console
+    console_err: Console
+
+_CONSOLES: dict[str, Any] = {}
+
+
+def __getattr__(name: str) -> Any:
+    """``console`` and ``console_err`` (rich consoles) are made on first use: importing rich costs start-up time."""
+    if name in ("console", "console_err"):
+        if name not in _CONSOLES:
+            from rich.console import Console
+
+            _CONSOLES[name] = Console(stderr=name == "console_err", highlight=False)
+        return _CONSOLES[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+_STATE = {"quiet": False}
+
+
+@app.callback()
+def _options(quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines on stderr (also: "
+                                                 "PRAGMATA_QUIET=1).")] = False) -> None:
+    """Solve manipulation tasks by asking the objects how they are handled."""
+    _STATE["quiet"] = quiet
+
+
+def progress() -> Callable[[str], None] | None:
+    """The progress callback of this command line: lines on stderr, or ``None`` with ``-q``/``PRAGMATA_QUIET``."""
+    from ..progress import to_stderr
+
+    return to_stderr(_STATE["quiet"])
+
 
 OntologyOpt = Annotated[
     Optional[list[Path]],

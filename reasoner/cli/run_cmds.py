@@ -17,16 +17,18 @@ import json
 import os
 import secrets
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
 from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
-from ..run import RunResult, run_task
-from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
+
+if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
+    from ..run import RunResult
 
 __all__ = ["run", "summary"]
 
@@ -127,13 +129,14 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     check_outputs({"--trace": trace, "--save-world": save_world})
     settings = {"execute": not no_execute, "filter_first": not no_filter_first}
+    from ..run import run_task  # imports SAPIEN and mplib: only here
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
         result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
-                          settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
+                          settings=settings, progress=progress(), scene=sc.name)
         if trace is not None:
             _write_json(trace, result.trace.to_json())
         if save_world is not None:

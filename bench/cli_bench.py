@@ -1,0 +1,110 @@
+"""Benchmark: start-to-exit time of ``pragmata query`` against loading the kb, in the same run.
+
+Times fresh interpreters (subprocesses), interleaved so that machine load hits
+both alike, and prints the median of several runs of each:
+
+- ``kb``: ``python -c "import kb; kb.load_kb()"`` — the floor: importing the
+  knowledge base and loading the packaged ontology;
+- ``pragmata query``: the console script answering a subclass query on the
+  packaged ontology (``pragmata query 'SELECT ...'``);
+- ``pragmata query -s``: the same with a scene's world loaded;
+- ``pragmata plan``: the pick-and-place plan with pyperplan (no simulator);
+- ``python`` and ``typer + pydantic``: the interpreter alone, and importing
+  what typer (0.29) needs to parse any command line — it coerces every
+  parameter through pydantic — which is a floor under any typer command.
+
+Both wall-clock and CPU (user + system) time of each child are shown: on a
+loaded machine the CPU time is the steadier measure. The ratio columns divide
+by the ``kb`` row; the target for ``pragmata query`` is at most 1.5. Progress
+goes to stderr (``--quiet`` turns it off).
+
+Run: ``python bench/cli_bench.py [--runs 7]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from reasoner.progress import to_stderr  # noqa: E402
+QUERY = "SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }"
+PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
+
+
+def _pragmata() -> list[str]:
+    """The console script next to this interpreter, else ``python -m reasoner.cli``."""
+    script = Path(sys.executable).parent / "pragmata"
+    if script.is_file():
+        return [str(script)]
+    found = shutil.which("pragmata")
+    return [found] if found else [sys.executable, "-m", "reasoner.cli"]
+
+
+def _cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _time(cmd: list[str], env: dict[str, str]) -> tuple[float, float]:
+    """Wall-clock and CPU (user + system) seconds of one run of ``cmd``."""
+    cpu0, start = _cpu(), time.perf_counter()
+    proc = subprocess.run(cmd, env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, check=False)
+    elapsed, cpu = time.perf_counter() - start, _cpu() - cpu0
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed ({proc.returncode}): {proc.stderr.decode()}")
+    return elapsed, cpu
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    ap.add_argument("--runs", type=int, default=7, help="runs of each command (median reported)")
+    ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    args = ap.parse_args(argv)
+    say = to_stderr(args.quiet) or (lambda text: None)
+    env = {k: v for k, v in os.environ.items() if k != "PRAGMATA_ONTOLOGY_PATH"}
+    env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    cli = _pragmata()
+    commands = {
+        "kb": [sys.executable, "-c", "import kb; kb.load_kb()"],
+        "python": [sys.executable, "-c", "pass"],
+        "typer + pydantic": [sys.executable, "-c", "import typer._adapters"],
+        "pragmata query": cli + ["query", QUERY],
+        "pragmata query -s": cli + ["query", QUERY, "-s", PNP],
+        "pragmata plan": cli + ["plan", PNP],
+    }
+    wall: dict[str, list[float]] = {k: [] for k in commands}
+    cpu: dict[str, list[float]] = {k: [] for k in commands}
+    for name, cmd in commands.items():  # warm the file cache once, not timed
+        _time(cmd, env)
+    for i in range(args.runs):
+        for name, cmd in commands.items():
+            w, c = _time(cmd, env)
+            wall[name].append(w)
+            cpu[name].append(c)
+        say(f"run {i + 1}/{args.runs} done")
+    base_w, base_c = statistics.median(wall["kb"]), statistics.median(cpu["kb"])
+    print(f"start-to-exit, median of {args.runs} runs (fresh interpreter each); ratios against the kb row")
+    print(f"{'command':<20} {'wall s':>7} {'ratio':>6} {'cpu s':>7} {'ratio':>6}")
+    print(f"{'-' * 20} {'-' * 7} {'-' * 6} {'-' * 7} {'-' * 6}")
+    for name in commands:
+        w, c = statistics.median(wall[name]), statistics.median(cpu[name])
+        print(f"{name:<20} {w:7.3f} {w / base_w:6.2f} {c:7.3f} {c / base_c:6.2f}")
+    rw = statistics.median(wall["pragmata query"]) / base_w
+    rc = statistics.median(cpu["pragmata query"]) / base_c
+    verdict = "met" if max(rw, rc) <= 1.5 else "NOT met"
+    print(f"\npragmata query / kb: wall {rw:.2f}, cpu {rc:.2f} (target <= 1.5): {verdict}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
