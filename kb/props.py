@@ -97,15 +97,15 @@ def node_type(fields: Fields) -> str | None:
 HULL_UP_TO = 0.30
 
 
-def to_mesh_shape(fields: Fields, offset: Pose, link: str, base: Path | None) -> Shape:
-    """A ``pc:Mesh`` shape: file (relative to the Turtle file ``base``), unit and scale, anchor, collision.
+def check_mesh_fields(fields: Fields, base: Path | None) -> tuple[Path, float, str, str | None]:
+    """The checked fields of a ``pc:Mesh`` value without reading the mesh: file, scale, anchor, collision.
 
-    ``pc:anchor "bottom"`` moves the mesh so that the centre of its bounding
-    box's bottom lies at the shape's offset (scanned meshes rarely sit at the
-    object frame, the bottom centre); ``pc:collision`` is ``hull`` or
-    ``decomposition`` (default: ``hull`` for meshes up to :data:`HULL_UP_TO`).
+    Loading the knowledge base validates mesh shapes with this alone, so that a
+    command that never looks at geometry does not read (or import trimesh for)
+    every mesh file; the mesh itself is read when the shape is first needed.
+    ``collision`` is ``None`` when the class leaves it to the mesh's size.
     """
-    from .meshes import UNITS, MeshFileError, load_raw, resolve_mesh_path
+    from .meshes import UNITS, MeshFileError, resolve_mesh_path
 
     unit = scalar(fields, "unit", str, "m")
     if unit not in UNITS:
@@ -115,19 +115,37 @@ def to_mesh_shape(fields: Fields, offset: Pose, link: str, base: Path | None) ->
         raise ValueError_(f"pc:scale {scale} must be positive")
     try:
         path = resolve_mesh_path(scalar(fields, "mesh", str), base)
+    except MeshFileError as e:
+        raise ValueError_(str(e)) from None
+    anchor = scalar(fields, "anchor", str, "file")
+    if anchor not in ("file", "bottom"):
+        raise ValueError_(f"pc:anchor {anchor!r} must be 'file' or 'bottom'")
+    collision = scalar(fields, "collision", str, None)
+    if collision is not None and collision not in ("hull", "decomposition"):
+        raise ValueError_(f"pc:collision {collision!r} must be 'hull' or 'decomposition'")
+    return path, scale, anchor, collision
+
+
+def to_mesh_shape(fields: Fields, offset: Pose, link: str, base: Path | None) -> Shape:
+    """A ``pc:Mesh`` shape: file (relative to the Turtle file ``base``), unit and scale, anchor, collision.
+
+    ``pc:anchor "bottom"`` moves the mesh so that the centre of its bounding
+    box's bottom lies at the shape's offset (scanned meshes rarely sit at the
+    object frame, the bottom centre); ``pc:collision`` is ``hull`` or
+    ``decomposition`` (default: ``hull`` for meshes up to :data:`HULL_UP_TO`).
+    """
+    from .meshes import MeshFileError, load_raw
+
+    path, scale, anchor, collision = check_mesh_fields(fields, base)
+    try:
         raw = load_raw(str(path))
     except MeshFileError as e:
         raise ValueError_(str(e)) from None
     lo, hi = raw.bounds * scale
-    anchor = scalar(fields, "anchor", str, "file")
     if anchor == "bottom":
         offset = offset * Pose((-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]))
-    elif anchor != "file":
-        raise ValueError_(f"pc:anchor {anchor!r} must be 'file' or 'bottom'")
-    default = "hull" if float(max(hi - lo)) <= HULL_UP_TO else "decomposition"
-    collision = scalar(fields, "collision", str, default)
-    if collision not in ("hull", "decomposition"):
-        raise ValueError_(f"pc:collision {collision!r} must be 'hull' or 'decomposition'")
+    if collision is None:
+        collision = "hull" if float(max(hi - lo)) <= HULL_UP_TO else "decomposition"
     placed = (offset.rotation() @ (np.asarray(raw.vertices) * scale).T).T + np.asarray(offset.p)
     bounds = (tuple(float(v) for v in placed.min(axis=0)), tuple(float(v) for v in placed.max(axis=0)))
     return Shape("mesh", offset, mesh=str(path), scale=scale, link=link, collision=collision,

@@ -40,7 +40,7 @@ from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
 from .namespaces import CORE, WORLD
 from .ontology import graph_file
-from .props import check_pattern, scalar, to_grasp
+from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -99,12 +99,33 @@ def validate_classes(kb: "KnowledgeBase") -> list[KbWarning]:
                 chosen = kb._items(cls, prop)  # two values in one file: an error
                 if not many and len(_files(items)) > 1:
                     warnings.append(_override(cls, f"pc:{term}", term, _files(items)))
+                if prop == "shape" and _meshes(kb, chosen):
+                    _check_meshes(kb, cls, chosen)  # fields and file only: the mesh is read when needed
+                    continue
                 value = kb._convert(cls, prop, chosen)
                 if prop == "joint":
                     _unique_joints(cls, value, chosen)
-        if not kb.classes[cls].abstract and kb.get_prop(cls, "geometry", default=None) is not None:
+        if not kb.classes[cls].abstract and not _has_mesh(kb, cls) \
+                and kb.get_prop(cls, "geometry", default=None) is not None:
             kb.grasp_sets(cls)  # a physical class with a shape: its patterns expand to its own size
     return warnings
+
+
+def _meshes(kb: "KnowledgeBase", items: list[Item]) -> list[Item]:
+    return [(o, f) for o, f in items if node_type(kb.fields(o)) == "Mesh"]
+
+
+def _has_mesh(kb: "KnowledgeBase", cls: str) -> bool:
+    """Whether the shapes ``cls`` has (its own or inherited) include a mesh (generated grasps then wait for use)."""
+    return any(_meshes(kb, kb._items(c, "shape")) for c in kb.ancestors(cls))
+
+
+def _check_meshes(kb: "KnowledgeBase", cls: str, items: list[Item]) -> None:
+    for node, file in _meshes(kb, items):
+        try:
+            check_mesh_fields(kb.fields(node), file.parent if file else None)
+        except ValueError as e:
+            raise OntologyError(f"p:{cls} pc:shape: {e}", path=file, line=_line(file, cls, "shape")) from None
 
 
 def _task_frames(kb: "KnowledgeBase", cls: str, items: list[Item]) -> list[KbWarning]:

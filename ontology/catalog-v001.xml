@@ -5,8 +5,10 @@
     <uri id="pragmata" name="https://w3id.org/pragmata" uri="pragmata.ttl"/>
     <uri id="core" name="https://w3id.org/pragmata/core" uri="core.ttl"/>
     <uri id="families" name="https://w3id.org/pragmata/object" uri="families.ttl"/>
+    <uri id="hands" name="https://w3id.org/pragmata/hands" uri="hands.ttl"/>
     <uri id="robots" name="https://w3id.org/pragmata/robots" uri="robots.ttl"/>
     <uri id="objects-kitchen" name="https://w3id.org/pragmata/objects/kitchen" uri="objects/kitchen.ttl"/>
     <uri id="objects-pick_and_place" name="https://w3id.org/pragmata/objects/pick_and_place" uri="objects/pick_and_place.ttl"/>
     <uri id="objects-tools" name="https://w3id.org/pragmata/objects/tools" uri="objects/tools.ttl"/>
+    <uri id="objects-ycb" name="https://w3id.org/pragmata/objects/ycb" uri="objects/ycb.ttl"/>
 </catalog>

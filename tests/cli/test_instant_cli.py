@@ -46,6 +46,9 @@ COMMANDS = [
     ["plan", PNP],
     ["plan", PNP, "--planner", "fd"],
 ]
+#: ``lint`` builds every grasp set to check it, antipodal grasps of mesh objects included, so it may use
+#: the mesh geometry libraries (never the simulator or the motion stack)
+GEOMETRY = {"lint": ("trimesh", "scipy")}
 needs_java = pytest.mark.skipif(shutil.which(owlready2.JAVA_EXE) is None, reason="HermiT needs Java")
 
 
@@ -65,7 +68,9 @@ def _probe(args: list[str], tmp_path: Path) -> tuple[dict[str, object], subproce
 def test_command_imports_no_simulator(args: list[str], tmp_path: Path) -> None:
     data, proc = _probe(args, tmp_path)
     assert data["code"] == 0, proc.stderr
-    assert data["modules"] == [], f"pragmata {args[0]} imported {data['modules']}"
+    allowed = GEOMETRY.get(args[0], ())
+    modules = [m for m in data["modules"] if m.split(".")[0] not in allowed]  # type: ignore[attr-defined]
+    assert modules == [], f"pragmata {args[0]} imported {modules}"
     assert "Warning" not in proc.stderr and "warn" not in proc.stderr.lower(), proc.stderr
 
 

@@ -94,17 +94,17 @@ def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
 def test_a_save_over_a_file_another_run_wrote_meanwhile_exits_1(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch) -> None:
     """While this run works, another run saves the same file: this run's save is refused, that file kept."""
-    import reasoner.cli.run_cmds as run_cmds
+    import reasoner.run as run_module  # the command imports run_task from here when it runs
 
     target = tmp_path / "world.trig"
-    real = run_cmds.run_task
+    real = run_module.run_task
 
     def and_another_run_saves(*args, **kwargs):  # type: ignore[no-untyped-def]
         result = real(*args, **kwargs)
         target.write_text("# the other run's world\n")
         return result
 
-    monkeypatch.setattr(run_cmds, "run_task", and_another_run_saves)
+    monkeypatch.setattr(run_module, "run_task", and_another_run_saves)
     _, err = run("run", PNP, "--goal", "(on small_bottle table)", "--save-world", str(target), code=1)
     assert "world.trig was created since this run read it (another run saved it?); not overwritten" in err
     assert target.read_text() == "# the other run's world\n"

@@ -57,25 +57,30 @@ def test_box_grasps_of_a_cereal_box(fresh_kb: Callable[..., KnowledgeBase]) -> N
 
 
 def test_hand_type_geometry_comes_from_the_ontology(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
-    folder = extra(tmp_path, """
+    hands = """
 p:narrow_hand a owl:Class ; rdfs:subClassOf p:_hand ; pc:maxOpening 0.05 ; pc:fingerDepth 0.04 ; pc:tcpInset 0.01 .
 p:wide_hand a owl:Class ; rdfs:subClassOf p:_hand ; pc:maxOpening 0.2 ; pc:fingerDepth 0.08 ; pc:tcpInset 0.01 .
 p:flat_box a owl:Class ; rdfs:subClassOf p:_object ;
     pc:shape [ a pc:Box ; pc:size "0.06 0.15 0.22" ; pc:offset "0 0 0.11" ] ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "narrow_hand" ; pc:pattern [ a pc:BoxGrasps ] ] ,
-                [ a pc:GraspSet ; pc:hand "wide_hand" ; pc:pattern [ a pc:BoxGrasps ] ] ,
-                [ a pc:GraspSet ; pc:hand "no_hand" ; pc:pattern [ a pc:BoxGrasps ] ] .
-""")
-    kb = fresh_kb(extra=[folder])
+"""
+    def folder(name: str, hand: str) -> Path:
+        path = tmp_path / name
+        path.mkdir()
+        (path / "x.ttl").write_text(HEAD + hands + f'    pc:graspSet [ a pc:GraspSet ; pc:hand "{hand}" ; '
+                                    f'pc:pattern [ a pc:BoxGrasps ] ] .\n')
+        return path
+
+    # a hand that cannot close on any face, and a hand type with no class: errors when the kb loads
     with pytest.raises(OntologyError, match=r"x\.ttl:\d+: .*no face of the box .* fits hand 'narrow_hand'"):
-        kb.get_prop("flat_box", "graspSet", key="narrow_hand")
+        fresh_kb(extra=[folder("narrow", "narrow_hand")])
+    with pytest.raises(OntologyError, match="hand type 'no_hand' has no class p:no_hand"):
+        fresh_kb(extra=[folder("none", "no_hand")])
+    kb = fresh_kb(extra=[folder("wide", "wide_hand")])
     wide = kb.get_prop("flat_box", "graspSet", key="wide_hand")
     # a wider hand also closes across the 15 cm side
     assert any(abs(axes(g)[1][1]) == pytest.approx(1.0) for g in wide)
     top = next(g for g in wide if g.name.startswith("box_top"))
     assert top.grasp_frame.p[2] == pytest.approx(0.22 - (0.08 - 0.01 - 0.005))
-    with pytest.raises(OntologyError, match="hand type 'no_hand' has no class p:no_hand"):
-        kb.get_prop("flat_box", "graspSet", key="no_hand")
 
 
 def test_antipodal_grasps_of_a_scanned_mesh(kb: KnowledgeBase) -> None:

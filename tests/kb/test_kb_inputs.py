@@ -162,7 +162,7 @@ def test_an_update_of_the_ontology_is_checked_like_a_file(fresh_kb: Callable[...
                  f"INSERT {{ GRAPH <{graph.value}> {{ p:small_bottle pc:mass -1.0 }} }} "
                  f"WHERE {{ GRAPH <{graph.value}> {{ p:small_bottle pc:mass ?m }} }}")
     assert str(err.value).startswith("SPARQL update rejected, nothing was changed: ")
-    assert str(err.value).endswith("pick_and_place.ttl:26: p:small_bottle pc:mass: value -1.0 must be positive and "
+    assert str(err.value).endswith("pick_and_place.ttl:32: p:small_bottle pc:mass: value -1.0 must be positive and "
                                    "at most 10000 kg")
     assert _state(k) == before and k.get_prop("small_bottle", "mass") > 0
 

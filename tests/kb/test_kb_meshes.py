@@ -51,29 +51,28 @@ def test_package_mesh_of_a_scanned_object(kb: KnowledgeBase) -> None:
 def test_missing_mesh_file_names_file_and_line(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
     folder = write(tmp_path / "o", "p:ghost_cup a owl:Class ; rdfs:subClassOf p:_solid ;\n"
                    "    pc:shape [ a pc:Mesh ; pc:mesh \"nowhere/cup.obj\" ] .\n")
-    kb = fresh_kb(extra=[folder])
     with pytest.raises(OntologyError, match=r"x\.ttl:6: .*nowhere/cup\.obj.*no such file") as info:
-        kb.get_prop("ghost_cup", "geometry")
+        fresh_kb(extra=[folder])  # reported when the knowledge base loads, before anything reads the shape
     assert info.value.line == 6
 
 
 def test_unknown_package_and_bad_unit(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
-    folder = write(tmp_path / "o", "p:a a owl:Class ; rdfs:subClassOf p:_solid ;\n"
-                   "    pc:shape [ a pc:Mesh ; pc:mesh \"package:no_such_pkg_here/x.stl\" ] .\n"
-                   "p:b a owl:Class ; rdfs:subClassOf p:_solid ;\n"
-                   f"    pc:shape [ a pc:Mesh ; pc:mesh \"{OBJECTS / 'meshes' / 'bracket.obj'}\" ; pc:unit \"furlong\" ] .\n")
-    kb = fresh_kb(extra=[folder])
+    a = write(tmp_path / "a", "p:a a owl:Class ; rdfs:subClassOf p:_solid ;\n"
+              "    pc:shape [ a pc:Mesh ; pc:mesh \"package:no_such_pkg_here/x.stl\" ] .\n")
+    b = write(tmp_path / "b", "p:b a owl:Class ; rdfs:subClassOf p:_solid ;\n"
+              f"    pc:shape [ a pc:Mesh ; pc:mesh \"{OBJECTS / 'meshes' / 'bracket.obj'}\" ; pc:unit \"furlong\" ] .\n")
     with pytest.raises(OntologyError, match="no installed package 'no_such_pkg_here'"):
-        kb.get_prop("a", "geometry")
-    with pytest.raises(OntologyError, match=r"x\.ttl:8: .*pc:unit 'furlong'"):
-        kb.get_prop("b", "geometry")
+        fresh_kb(extra=[a])
+    with pytest.raises(OntologyError, match=r"x\.ttl:6: .*pc:unit 'furlong'"):
+        fresh_kb(extra=[b])
 
 
 def test_derived_footprints() -> None:
     cyl = Geometry((Shape("cylinder", Pose((0, 0, 0.1)), radius=0.04, height=0.2),))
     assert footprint_of(cyl) == Footprint("circle", radius=0.04)
     box = Geometry((Shape("box", Pose((0, 0, 0.1)), size=(0.06, 0.15, 0.2)),))
-    assert footprint_of(box) == Footprint("rectangle", size=pytest.approx((0.06, 0.15)))  # type: ignore[arg-type]
+    fp = footprint_of(box)
+    assert fp.kind == "rectangle" and fp.size == pytest.approx((0.06, 0.15))
 
 
 def test_mesh_footprint_from_its_hull(kb: KnowledgeBase) -> None:
