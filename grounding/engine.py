@@ -37,6 +37,7 @@ from kb.errors import GroundingError, PragmataError
 
 from .bodies import BodyContext, resolve
 from .ops import Alternative
+from .reasons import Reason
 from .robot import Robot
 from .simstate import Segment, SimState
 from .trace import Attempt
@@ -71,6 +72,7 @@ class Failure:
     template: str
     reason: str
     tried: str
+    cause: Reason | None = None  # the last failure at that step, as data
 
     @property
     def fact(self) -> tuple[str, str, str]:
@@ -79,7 +81,8 @@ class Failure:
     def to_json(self) -> dict[str, Any]:
         return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
-                "reason": self.reason, "tried": self.tried}
+                "reason": self.reason, "tried": self.tried,
+                "cause": self.cause.to_json() if self.cause is not None else None}
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,6 +146,7 @@ class Grounder:
         active: list[str | None] = [None] * n
         chosen: list[ChosenStep | None] = [None] * n
         failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
+        causes: list[list[Reason | None]] = [[] for _ in range(n)]
         attempts: list[Attempt] = []
         backtracks = 0
         budget = self.robot.settings.max_attempts
@@ -187,12 +191,13 @@ class Grounder:
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
             attempt = Attempt(aid, i, step.template, alt.label, dict(alt.params), "ok" if sim.ok else "failed",
-                              sim.reason, sim.op, active[i - 1] if i > 0 else None)
+                              sim.why, sim.op, active[i - 1] if i > 0 else None)
             attempts.append(attempt)
             self.progress(f"  {where}: {aid} [{alt.label}] " +
                           ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
             if not sim.ok:
                 failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
+                causes[i].append(sim.why)
                 continue
             ever_ok[i] = True
             active[i] = aid
@@ -204,13 +209,14 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget)
+        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
-                 attempts: list[Attempt], exhausted: bool, budget: int) -> Failure:
+                 causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,
+                 budget: int) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
@@ -221,13 +227,15 @@ class Grounder:
             m = manip[0][0] if manip else (arms[0] if arms else "")
             objs = Counter(o for mm, o, _, _ in failed[k] if mm == m and o).most_common(1)
             obj = objs[0][0] if objs else step.args[0]
-            last = next(f for f in reversed(failed[k]) if f[0] == m) if manip else failed[k][-1]
+            at = next(j for j in reversed(range(len(failed[k]))) if failed[k][j][0] == m) if manip else -1
+            last, cause = failed[k][at], causes[k][at]
             why = f"{len(tried)} alternative(s) of step {k + 1} ({step}) failed; last: {last[3].split('(')[0]}: {last[2]}"
         else:
             m = arms[0] if arms else ""
             obj = step.args[0]
+            cause = None
             why = f"step {k + 1} ({step}) has no alternative at all"
         if exhausted:
             why += f" (stopped after {budget} attempts)"
         summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
-        return Failure(obj, m, k, step.template, why, summary)
+        return Failure(obj, m, k, step.template, why, summary, cause)

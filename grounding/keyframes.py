@@ -1,4 +1,12 @@
-"""A grounded plan's motion as keyframes, for pictures (``render_frames``).
+"""A grounded plan's motion: keyframes for pictures (``render_frames``) and the full record for the trace.
+
+:func:`motion_record` writes the chosen steps' segments as JSON-ready data
+(the trace's ``motion``, schema ``docs/schema/trace-v1.schema.json``): per arm
+the joint names and every row of every path, finger openings, grasps with the
+object's pose in the tool frame, releases with the pose the object was set
+down at, removals, the joint values of an articulated object along a
+``follow`` (one per row), and after every segment the poses of the objects it
+moved. :func:`grounding.replay.replay` rebuilds the motion from that alone.
 
 :func:`motion_keyframes` replays the chosen steps' segments with forward
 kinematics only: a frame at the start and at the end of every arm path, held
@@ -23,7 +31,7 @@ from .ops import Op
 from .robot import Robot
 from .simstate import OpContext, SimState
 
-__all__ = ["Keyframe", "motion_keyframes"]
+__all__ = ["Keyframe", "motion_keyframes", "motion_record", "pose_json"]
 
 #: one moment of the executed motion: ``(robot joint values, object poses, object joint values)``
 #: (read-only mappings), the frame format of :func:`grounding.render.render_frames`
@@ -91,3 +99,96 @@ def motion_keyframes(robot: Robot, start: SimState, chosen: Sequence[ChosenStep]
         last = labels.pop()
         keep(last)
     return tuple(frames), tuple(labels)
+
+
+def pose_json(pose: Pose) -> dict[str, list[float]]:
+    """A pose as the trace writes it: ``{"p": [x, y, z], "q": [w, x, y, z]}`` (rounded to 1e-7)."""
+    return {"p": [round(float(c), 7) for c in pose.p], "q": [round(float(c), 7) for c in pose.q]}
+
+
+def _changed(before: SimState, after: SimState) -> dict[str, dict[str, list[float]]]:
+    return {n: pose_json(after.poses[n]) for n in sorted(after.poses)
+            if n not in after.removed and (n not in before.poses or max(after.poses[n].distance(before.poses[n])) > 1e-9)}
+
+
+def _state_json(state: SimState) -> dict[str, object]:
+    return {"robot": {k: round(float(v), 7) for k, v in sorted(state.robot.items())},
+            "objects": {n: pose_json(p) for n, p in sorted(state.poses.items()) if n not in state.removed},
+            "object_joints": {n: {k: round(float(x), 7) for k, x in sorted(v.items())}
+                              for n, v in sorted(state.joints.items()) if v and n not in state.removed},
+            "removed": sorted(state.removed)}
+
+
+def motion_record(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
+                  names: Sequence[str] = ()) -> dict[str, object]:
+    """The grounded plan's motion as the trace's ``motion`` (see the module docstring).
+
+    The segments are walked kinematically from ``start`` as :func:`motion_keyframes`
+    does (the robot's own ``bind`` / ``release`` for grasps and set-downs), so each
+    segment's ``objects`` are the grounded poses at its end and ``final`` is the
+    grounded final state.
+
+    :param names: a short name per step (default ``step N``), written as ``step_name``.
+    """
+    model = robot.model
+    state = start
+    ctx = OpContext(np.random.default_rng(0))
+    segments: list[dict[str, object]] = []
+    for c in chosen:
+        name = names[c.step] if c.step < len(names) else f"step {c.step + 1}"
+        follows = iter([op for op in c.alternative.ops if op.name == "follow"])
+        for seg in c.segments:
+            before = state
+            out: dict[str, object] = {"step": c.step, "step_name": name, "attempt": c.attempt, "op": seg.op,
+                                      "kind": seg.kind}
+            if seg.kind == "path":
+                rows = {arm: np.round(np.asarray(path, dtype=float), 7).tolist() for arm, path in seg.paths.items()}
+                out["arms"] = list(seg.paths)
+                out["rows"] = rows
+                n = len(next(iter(rows.values())))
+                for arm, path in seg.paths.items():
+                    state = robot.with_arm(state, arm, np.asarray(path)[-1])
+                if seg.op == "follow":
+                    op = next(follows, None)
+                    if op is not None and op.args[1]:
+                        obj, waypoints = op.args[0], op.args[1]
+                        values = dict(before.joints.get(obj, {}))
+                        per_row = [dict(values)]
+                        for wp in waypoints:
+                            values = {**values, **dict(wp.joints)}
+                            per_row.append(dict(values))
+                        if len(per_row) != n:  # rows not one per waypoint: the joints change at the end
+                            per_row = [dict(before.joints.get(obj, {}))] * (n - 1) + [per_row[-1]]
+                        out["object_joints"] = {obj: [{k: round(float(v), 7) for k, v in sorted(r.items())}
+                                                      for r in per_row]}
+                        joints = {k: dict(v) for k, v in state.joints.items()}
+                        joints[obj] = {**joints.get(obj, {}), **per_row[-1]}
+                        state = robot.carry(state.replace(joints=joints))
+            elif seg.kind == "hand":
+                hand = model.arm(seg.arms[0])
+                fingers = hand.fingers_for(seg.value)
+                values = dict(state.robot)
+                values.update(zip(hand.finger_joints, fingers))
+                state = state.replace(robot=values)
+                out.update(arm=seg.arms[0], opening=round(float(seg.value), 7),
+                           fingers={j: round(float(v), 7) for j, v in zip(hand.finger_joints, fingers)})
+            elif seg.kind == "squeeze":
+                out.update(arm=seg.arms[0], force=round(float(seg.value), 7))
+            elif seg.kind == "bind":
+                res = robot.bind(state, Op("bind", seg.arms, (seg.obj, seg.link)), ctx)
+                state = res.state if res.ok else state
+                tcp = robot.tcp(state, seg.arms[0])
+                out.update(arm=seg.arms[0], object=seg.obj, link=seg.link, fixed=seg.fixed,
+                           relative=pose_json(tcp.inv() * state.poses[seg.obj]))
+            elif seg.kind == "release":
+                res = robot.release(state, Op("release", seg.arms, (seg.obj,)), ctx)
+                state = res.state if res.ok else state
+                out.update(arm=seg.arms[0], object=seg.obj, link=seg.link, fixed=seg.fixed)
+            elif seg.kind == "remove":
+                out.update(object=seg.obj)
+                state = state.replace(removed=state.removed | {seg.obj})
+            out["objects"] = _changed(before, state)
+            segments.append(out)
+    arms = {a: {"joints": list(model.arm(a).joints), "fingers": list(model.arm(a).finger_joints)} for a in model.arms}
+    return {"robot": model.name, "arms": arms, "start": _state_json(start), "segments": segments,
+            "final": _state_json(state)}

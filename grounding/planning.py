@@ -21,7 +21,7 @@ cuts).
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -31,6 +31,7 @@ from kb.values import SupportArea
 
 from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResult, MotionStatus, ObjectSpec,
                   RobotModel, SimScene, linear_poses)
+from .reasons import Reason
 from .sim.scene import part_name
 from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
 
@@ -144,16 +145,15 @@ class PlanningScene:
     def _robot_link(self, name: str) -> bool:
         return name in self.model.link_names
 
-    def collision_text(self, res: CollisionResult) -> str:
-        """``collision between right_arm_palm and big_bottle`` (robot links first)."""
+    def collision(self, res: CollisionResult, at: str = "", **fields: Any) -> Reason:
+        """A ``collision`` reason for ``res``: its first pair with robot links (or what a hand holds) first."""
         if res.pair is None:
-            return res.reason or "collision"
+            return Reason("collision", at=at, detail=res.reason or "", **fields)
         a, b = res.pair
         held = {h.obj for h in self._applied.held.values()} if self._applied is not None else set()
         if (self._robot_link(b) and not self._robot_link(a)) or (b.split("/")[0] in held and not self._robot_link(a)):
             a, b = b, a
-        more = len(res.pairs) - 1
-        return f"collision between {a} and {b}" + (f" (and {more} more pair{'s' if more > 1 else ''})" if more else "")
+        return Reason("collision", pair=(a, b), more=len(res.pairs) - 1, at=at, **fields)
 
     def allowed(self, state: SimState, arms: Sequence[str], *, touching: str | None = None,
                 consumed: Sequence[str] = ()) -> list[Allow]:
@@ -180,18 +180,17 @@ class PlanningScene:
         d, ang = start.distance(goal)
         return d <= self.settings.cartesian_reach and math.degrees(ang) <= self.settings.cartesian_angle
 
-    def _motion_text(self, res: MotionResult, arm: str, goal: Pose) -> str:
-        if res.collision is not None and res.status in (MotionStatus.GOAL_IN_COLLISION, MotionStatus.COLLISION,
-                                                        MotionStatus.START_IN_COLLISION):
-            at = {MotionStatus.GOAL_IN_COLLISION: " at the goal", MotionStatus.START_IN_COLLISION: " at the start",
-                  MotionStatus.COLLISION: " along the path"}[res.status]
-            return self.collision_text(res.collision) + at
+    def _motion_reason(self, res: MotionResult, arm: str, goal: Pose) -> Reason:
+        at = {MotionStatus.GOAL_IN_COLLISION: "goal", MotionStatus.START_IN_COLLISION: "start",
+              MotionStatus.COLLISION: "path"}.get(res.status)
+        if res.collision is not None and at is not None:
+            return self.collision(res.collision, at, arm=arm, target=goal.p, status=res.status.value)
         if res.status is MotionStatus.NO_IK:
-            return f"no IK for {arm} along the straight line to {where(goal)}"
-        return f"no path for {arm} to {where(goal)} ({res.reason})"
+            return Reason("no_ik", arm=arm, target=goal.p, at="line", status=res.status.value, detail=res.reason)
+        return Reason("no_path", arm=arm, target=goal.p, status=res.status.value, detail=res.reason)
 
     def _ik(self, state: SimState, arm: str, goal: Pose, allow: Sequence[Allow],
-            rng: np.random.Generator) -> tuple[np.ndarray | None, str]:
+            rng: np.random.Generator) -> tuple[np.ndarray | None, Reason | None]:
         """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none."""
         self.apply(state)
         w = self.planner.exact
@@ -210,10 +209,11 @@ class PlanningScene:
             q = self.model.ik(arm, goal, seed_q=self.arm_q(state, arm), rng=rng, attempts=s.ik_attempts,
                               accept=accept, best_of=s.best_of)
         if q is not None:
-            return q, ""
+            return q, None
         if hits:
-            return None, f"no collision-free IK for {arm} at {where(goal)}: {self.collision_text(hits[-1])}"
-        return None, f"no IK for {arm} at {where(goal)}"
+            last = self.collision(hits[-1])
+            return None, Reason("no_ik", arm=arm, target=goal.p, at="goal", pair=last.pair, more=last.more)
+        return None, Reason("no_ik", arm=arm, target=goal.p)
 
     def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25) -> np.ndarray | None:
         """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does."""
@@ -236,14 +236,15 @@ class PlanningScene:
             if straight:
                 q = self._track_line(arm, linear_poses(start, goal), q0)
                 if q is None:
-                    return OpOutcome.failed(state, f"no IK for {arm} along the straight line to {where(goal)}", arm)
+                    return OpOutcome.failed(state, Reason("no_ik", arm=arm, target=goal.p, at="line"), arm)
                 after = self.with_arm(state, arm, q)
                 hit = self.check(after, allow)
                 if not hit.ok:
-                    return OpOutcome.failed(state, self.collision_text(hit) + " at the goal", arm)
+                    return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=goal.p), arm)
                 return OpOutcome(True, after)
             q, why = self._ik(state, arm, goal, allow, ctx.rng)
             if q is None:
+                assert why is not None
                 return OpOutcome.failed(state, why, arm)
             ctx.memo["goal"] = q
             return OpOutcome(True, self.with_arm(state, arm, q))
@@ -254,20 +255,21 @@ class PlanningScene:
                 res = self.planner.cartesian(self.scene, arm, linear_poses(start, goal), start_q=q0,
                                              allow=allow, attachments=atts)
             if not res.ok:
-                return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+                return OpOutcome.failed(state, self._motion_reason(res, arm, goal), arm)
             return self._moved(state, {arm: res.path})
         if "goal" in ctx.memo:  # found and checked before any motion planning (filter-first)
             q = ctx.memo["goal"]
         else:
             found, why = self._ik(state, arm, goal, allow, ctx.rng)
             if found is None:
+                assert why is not None
                 return OpOutcome.failed(state, why, arm)
             q = found
         seed = int(ctx.rng.integers(1, 2**31 - 1))
         with self.stats.timing("motion"):
             res = self.planner.plan(self.scene, arm, q, start_q=q0, seed=seed, allow=allow, attachments=atts)
         if not res.ok:
-            return OpOutcome.failed(state, self._motion_text(res, arm, goal), arm)
+            return OpOutcome.failed(state, self._motion_reason(res, arm, goal), arm)
         return self._moved(state, {arm: res.path})
 
     def _moved(self, state: SimState, paths: Mapping[str, np.ndarray]) -> OpOutcome:

@@ -42,9 +42,9 @@ from kb.errors import GroundingError
 from kb.pose import Pose
 
 from .ops import Op, Target
-from .planning import PlanningScene, where
+from .planning import PlanningScene
+from .reasons import Reason
 from .sim.collision import Allow
-from .sim.scene import part_name
 from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 
 __all__ = ["OPERATIONS", "OpContext", "Robot", "Simulation"]
@@ -63,6 +63,7 @@ class Simulation:
     manipulator: str = ""
     obj: str = ""
     phase: str = ""  # "filter" when the goal check before motion planning failed
+    why: Reason | None = None  # the failure as data (``reason`` is its sentence)
 
 
 class Robot(PlanningScene):
@@ -77,13 +78,15 @@ class Robot(PlanningScene):
         if op.name not in OPERATIONS:
             raise GroundingError(f"unknown operation {op.name!r}; operations: {', '.join(OPERATIONS)}")
         if self.provides is not None and op.name not in self.provides:
-            return OpOutcome.failed(state, f"robot {self.model.name} does not provide operation {op.name}",
+            return OpOutcome.failed(state, Reason("not_provided", robot=self.model.name, detail=op.name),
                                     op.manipulators[0] if op.manipulators else "")
         for m in op.manipulators:
             self.model.arm(m)
         out = OPERATIONS[op.name](self, state, op, ctx)
         if not out.ok and not out.manipulator and op.manipulators:
-            out = OpOutcome.failed(out.state, out.reason, op.manipulators[0], out.obj)
+            assert out.why is not None
+            out = OpOutcome.failed(out.state, replace(out.why, arm=out.why.arm or op.manipulators[0]),
+                                   op.manipulators[0], out.obj)
         return out
 
     def move_hand(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -98,16 +101,19 @@ class Robot(PlanningScene):
         allow = self.allowed(state, (m,), touching=state.reach.get(m) if closing else None, consumed=ctx.consumed)
         hit = self.check(after, allow)
         if not hit.ok:
-            return OpOutcome.failed(state, f"{'closing' if closing else 'opening'} the hand: "
-                                    f"{self.collision_text(hit)}", m, state.reach.get(m, ""))
+            return OpOutcome.failed(state, self.collision(hit, "closing" if closing else "opening", arm=m),
+                                    m, state.reach.get(m, ""))
         if closing and ctx.pregrasp:
             cut = self._cuts_into(state, after, m, allow)
-            if cut:
-                return OpOutcome.failed(state, f"pre-grasp opening {opening:.3f} m: {cut}", m, cut.split()[-1])
+            if cut is not None:
+                return OpOutcome.failed(state, Reason("collision", arm=m, obj=cut[1].split("/")[0], pair=cut,
+                                                      at="pregrasp", value=opening), m, cut[1].split("/")[0])
         return OpOutcome(True, after, segments=(Segment("hand", (m,), value=opening),))
 
-    def _cuts_into(self, state: SimState, after: SimState, m: str, allow: Sequence[Allow]) -> str:
-        """Why the fingers at a pre-grasp opening already intersect the object they close on ('' if they do not).
+    def _cuts_into(self, state: SimState, after: SimState, m: str,
+                   allow: Sequence[Allow]) -> tuple[str, str] | None:
+        """The (finger, object part) pair where the fingers at a pre-grasp opening already intersect the object
+        they close on (``None`` if they do not).
 
         A pre-grasp is meant to leave the fingers clear of the object; contact
         between a hand and what it holds is otherwise allowed, so the object is
@@ -116,7 +122,7 @@ class Robot(PlanningScene):
         h = state.held.get(m)
         obj = h.obj if h is not None else state.reach.get(m)
         if obj is None or obj not in self.specs:
-            return ""
+            return None
         free = after.replace(held={a: x for a, x in after.held.items() if x.obj != obj})
         fingers = set(self.model.arm(m).finger_links)
         keep = [a for a in allow if not (isinstance(a, tuple) and obj in a)]
@@ -124,20 +130,20 @@ class Robot(PlanningScene):
         pairs = [(a, b) for a, b in res.pairs if (a in fingers and b.split("/")[0] == obj) or
                  (b in fingers and a.split("/")[0] == obj)]
         if not pairs:
-            return ""
+            return None
         a, b = pairs[0]
-        return f"collision between {a if a in fingers else b} and {b if a in fingers else a}"
+        return (a, b) if a in fingers else (b, a)
 
-    def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, str]:
+    def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, Reason | None]:
         """The tool frame's world goal for ``target``, or why there is none."""
         base = target.pose if target.ref is None else self.link_world(state, target.ref, target.link) * target.pose
         if target.moving is None:
-            return base, ""
+            return base, None
         h = state.held.get(m)
         if h is None or h.obj != target.moving:
-            return None, f"{m} does not hold {target.moving}"
+            return None, Reason("not_held", arm=m, obj=target.moving)
         geo = self._spec(h.obj).geometry
-        return base * geo.link_pose(h.link, state.joint_values(h.obj)) * h.relative.inv(), ""
+        return base * geo.link_pose(h.link, state.joint_values(h.obj)) * h.relative.inv(), None
 
     def plan_to(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
         """Move a manipulator so that its tool frame (or the object it holds) reaches a target."""
@@ -147,6 +153,7 @@ class Robot(PlanningScene):
         obj = target.moving or target.ref or ""
         goal, why = self.tool_goal(state, m, target)
         if goal is None:
+            assert why is not None
             return OpOutcome.failed(state, why, m, obj)
         # The fingers may touch the object the hand moves to only on a final straight approach: a
         # planned path (to a pre-grasp pose) must stay clear of it, or the physics knocks it over.
@@ -155,7 +162,8 @@ class Robot(PlanningScene):
         allow = self.allowed(state, (m,), touching=touching, consumed=ctx.consumed)
         out = self.move_arm(state, m, goal, ctx, allow=allow)
         if not out.ok:
-            return OpOutcome.failed(state, out.reason, m, obj)
+            assert out.why is not None
+            return OpOutcome.failed(state, replace(out.why, obj=out.why.obj or obj), m, obj)
         reach = dict(out.state.reach)
         if target.moving is None and target.ref is not None:
             reach[m] = target.ref
@@ -172,7 +180,8 @@ class Robot(PlanningScene):
         held = state.held.get(m)
         out = self.move_arm(state, m, goal, ctx, allow=self.allowed(state, (m,), consumed=ctx.consumed), line=True)
         if not out.ok:
-            return OpOutcome.failed(state, out.reason, m, held.obj if held else state.reach.get(m, ""))
+            assert out.why is not None
+            return OpOutcome.failed(state, out.why, m, held.obj if held else state.reach.get(m, ""))
         return out
 
     def bind(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -181,15 +190,15 @@ class Robot(PlanningScene):
         obj, link = op.args[0], (op.args[1] if len(op.args) > 1 else "base")
         spec = self._spec(obj)
         if m in state.held:
-            return OpOutcome.failed(state, f"{m} already holds {state.held[m].obj}", m, obj)
+            return OpOutcome.failed(state, Reason("already_holding", arm=m, obj=state.held[m].obj), m, obj)
         if any(h.obj == obj and h.link == link for h in state.held.values()):
-            return OpOutcome.failed(state, f"{part_name(obj, link)} is already held", m, obj)
+            return OpOutcome.failed(state, Reason("already_held", arm=m, obj=obj, link=link), m, obj)
         if spec.static and not spec.geometry.articulated:
-            return OpOutcome.failed(state, f"{obj} is static; it cannot be held", m, obj)
+            return OpOutcome.failed(state, Reason("static", arm=m, obj=obj), m, obj)
         tcp, at = self.tcp(state, m), self.link_world(state, obj, link)
         if at.distance(tcp)[0] > 0.5:
-            return OpOutcome.failed(state, f"{m} is {at.distance(tcp)[0]:.2f} m from {part_name(obj, link)}; "
-                                    "too far to hold it", m, obj)
+            return OpOutcome.failed(state, Reason("too_far", arm=m, obj=obj, link=link, value=at.distance(tcp)[0]),
+                                    m, obj)
         held = dict(state.held)
         held[m] = Held(obj, link, tcp.inv() * at, ctx.grasp, fixed=spec.static)
         return OpOutcome(True, state.replace(held=held),
@@ -200,7 +209,7 @@ class Robot(PlanningScene):
         m, obj = op.manipulators[0], op.args[0]
         h = state.held.get(m)
         if h is None or h.obj != obj:
-            return OpOutcome.failed(state, f"{m} does not hold {obj}", m, obj)
+            return OpOutcome.failed(state, Reason("not_held", arm=m, obj=obj), m, obj)
         held = {a: x for a, x in state.held.items() if a != m}
         after = state.replace(held=held)
         if not h.fixed and not any(x.obj == obj for x in held.values()):
@@ -224,7 +233,7 @@ class Robot(PlanningScene):
         """Raise the grip force on what the hand holds (0: back to the holding grip)."""
         m, force = op.manipulators[0], float(op.args[0])
         if m not in state.held:
-            return OpOutcome.failed(state, f"{m} holds nothing to squeeze", m)
+            return OpOutcome.failed(state, Reason("empty_hand", arm=m), m)
         return OpOutcome(True, state, segments=(Segment("squeeze", (m,), value=force),))
 
     def follow(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -235,7 +244,7 @@ class Robot(PlanningScene):
         for a in arms:
             h = state.held.get(a)
             if h is None or h.obj != obj:
-                return OpOutcome.failed(state, f"{a} does not hold {obj}", a, obj)
+                return OpOutcome.failed(state, Reason("not_held", arm=a, obj=obj), a, obj)
             held[a] = h
         values = state.joint_values(obj)
         poses: dict[str, list[Pose]] = {a: [] for a in arms}
@@ -249,17 +258,19 @@ class Robot(PlanningScene):
             for a in arms:
                 q = self._track_line(a, poses[a], self.arm_q(state, a))
                 if q is None:
-                    return OpOutcome.failed(state, f"no IK for {a} following {obj} to {where(poses[a][-1])}", a, obj)
+                    return OpOutcome.failed(state, Reason("no_ik", arm=a, obj=obj, target=poses[a][-1].p,
+                                                          at="follow"), a, obj)
                 after = self.with_arm(after, a, q)
             done = self._followed(after, obj, waypoints[-1].pose, values)
             hit = self.check(done, allow)
             return OpOutcome(True, done) if hit.ok else \
-                OpOutcome.failed(state, self.collision_text(hit) + " at the end", arms[0], obj)
+                OpOutcome.failed(state, self.collision(hit, "end", arm=arms[0], obj=obj), arms[0], obj)
         self.apply(state)
         with self.stats.timing("motion"):
             res = self.planner.follow(self.scene, poses, allow=allow, attachments=self.attachments(state))
         if not res.ok:
-            return OpOutcome.failed(state, self._motion_text(res, arms[0], poses[arms[0]][-1]), arms[0], obj)
+            return OpOutcome.failed(state, replace(self._motion_reason(res, arms[0], poses[arms[0]][-1]), obj=obj),
+                                    arms[0], obj)
         moved = self._moved(state, res.paths)
         return OpOutcome(True, self._followed(moved.state, obj, waypoints[-1].pose, values), segments=moved.segments)
 
@@ -295,7 +306,7 @@ class Robot(PlanningScene):
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
                 if not out.ok:
                     return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
-                                      "filter" if dry else "")
+                                      "filter" if dry else "", out.why)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
             if not dry:

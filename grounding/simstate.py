@@ -6,9 +6,9 @@ hand holds. It is immutable, so the grounding engine keeps one per plan step
 and undoes a step's effects by going back to the state before it.
 
 An :class:`OpOutcome` is the value an operation returns (convention 6:
-expected failures are values): ``ok`` or failed with a reason ("no IK for
-right_arm at ...", "collision between right_arm_palm and big_bottle", "no
-path ..."), the state afterwards and the :class:`Segment` pieces needed to
+expected failures are values): ``ok`` or failed with a
+:class:`~grounding.reasons.Reason` (kind ``no_ik``, ``collision`` with the pair,
+``no_path``, ...; the sentence is rendered from it), the state afterwards and the :class:`Segment` pieces needed to
 execute it later in the physics.
 """
 
@@ -24,6 +24,8 @@ import numpy as np
 
 from kb.errors import GroundingError
 from kb.pose import Pose
+
+from .reasons import Reason
 
 __all__ = ["Held", "OpContext", "OpOutcome", "Segment", "Settings", "SimState", "Stats"]
 
@@ -130,14 +132,19 @@ class OpOutcome:
 
     ok: bool
     state: SimState
-    reason: str = ""
+    why: Reason | None = None  # why it failed, as data (the sentence is ``reason``)
     segments: tuple[Segment, ...] = ()
     manipulator: str = ""
     obj: str = ""  # the object the failed operation was about (for failure facts)
 
+    @property
+    def reason(self) -> str:
+        """Why it failed, as a sentence rendered from :attr:`why` (``""`` when it did not)."""
+        return self.why.text() if self.why is not None else ""
+
     @classmethod
-    def failed(cls, state: SimState, reason: str, manipulator: str = "", obj: str = "") -> "OpOutcome":
-        return cls(False, state, reason, (), manipulator, obj)
+    def failed(cls, state: SimState, why: Reason, manipulator: str = "", obj: str = "") -> "OpOutcome":
+        return cls(False, state, why, (), manipulator, obj)
 
 
 @dataclass(frozen=True)

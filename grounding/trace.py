@@ -1,16 +1,29 @@
-"""The record of a run: every attempt of every plan, as data, JSON and a tree like the paper's Fig. 5.
+"""The record of a run: every attempt of every plan, as data, versioned JSON and a tree like the paper's Fig. 5.
 
-JSON schema (:meth:`Trace.to_json`; others plot it, so these keys stay)::
+The JSON (:meth:`Trace.to_json`) follows the published JSON Schema
+``docs/schema/trace-v1.schema.json`` (:data:`SCHEMA_PATH`; ``"format":
+"pragmata-trace", "version": 1``); :func:`validate` checks a document against
+it (with the ``jsonschema`` library). In short::
 
-    {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message",
+    {"format": "pragmata-trace", "version": 1,
+     "scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message",
      "times": {"planning", "ik", "collision", "motion", "execution", "total"},
      "counts": {"ik", "collision", "motion"},
      "plans": [{"replan": 0, "steps": ["_object.pick small_bottle right_arm table", ...],
-                "result": "success" | "failed", "failure": {...} | null,
+                "result": "success" | "failed", "failure": {..., "cause": <reason>} | null,
                 "attempts": [{"id": "pick_1", "step": 0, "template": "_object.pick",
                               "alternative": "grasp ring_180", "params": {...}, "outcome": "ok" | "failed",
-                              "reason": "...", "op": "...", "parent": null | "<attempt id>"}]}],
-     "final_facts": [...], "learned": [...], "execution": {...}}
+                              "reason": null | {"kind": "collision", "pair": [...], ..., "text": "..."},
+                              "op": "...", "parent": null | "<attempt id>"}]}],
+     "final_facts": [...], "learned": [...], "execution": {...}, "settings": {...},
+     "motion": null | {"robot", "arms", "start", "segments": [...], "final"}}
+
+A reason is a :class:`~grounding.reasons.Reason` (kind and fields; ``text`` is
+rendered from them). ``motion`` holds what was executed: per arm the joint
+names and the rows of every path, finger openings, grasps (the object's pose
+in the tool frame), releases and removals, and object poses after every
+segment — enough for :func:`grounding.replay.replay` to rebuild the motion
+without planning.
 
 Attempt ids number per action name across a run (``pick_1``, ``pick_2``, ...,
 ``place_8``); ``parent`` is the attempt of the previous step whose result the
@@ -21,9 +34,41 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-__all__ = ["Attempt", "PlanTrace", "Trace", "jsonable"]
+from kb.errors import GroundingError
+
+from .reasons import Reason
+
+__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", "jsonable", "schema", "validate"]
+
+FORMAT = "pragmata-trace"
+VERSION = 1
+#: the published JSON Schema of the trace (also installed as package data beside this module)
+SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / f"trace-v{VERSION}.schema.json"
+
+
+def schema() -> dict[str, Any]:
+    """The trace's JSON Schema (draft 2020-12) as a dict."""
+    return dict(json.loads(SCHEMA_PATH.read_text(encoding="utf-8")))
+
+
+def validate(data: Mapping[str, Any], *, source: str = "trace") -> None:
+    """Check ``data`` against :func:`schema`.
+
+    :param source: what to call the document in the error (a file name).
+    :raises GroundingError: naming the first violation and where in the document it is.
+    """
+    import jsonschema
+
+    validator = jsonschema.Draft202012Validator(schema())
+    errors = sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path)))
+    if errors:
+        e = errors[0]
+        at = "/".join(str(p) for p in e.absolute_path) or "(top level)"
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        raise GroundingError(f"{source}: not a valid pragmata trace v{VERSION} at {at}: {e.message}{more}")
 
 
 def jsonable(value: Any) -> Any:
@@ -47,13 +92,20 @@ class Attempt:
     alternative: str
     params: Mapping[str, Any]
     outcome: str  # "ok" | "failed"
-    reason: str = ""
+    why: Reason | None = None  # why it failed, as data (:attr:`reason` is its sentence)
     op: str = ""
     parent: str | None = None
 
     def __post_init__(self) -> None:
         if self.outcome not in ("ok", "failed"):
             raise ValueError(f"attempt outcome {self.outcome!r} must be 'ok' or 'failed'")
+        if (self.outcome == "failed") != (self.why is not None):
+            raise ValueError(f"attempt {self.id}: a failed attempt has a reason, a successful one none")
+
+    @property
+    def reason(self) -> str:
+        """Why it failed, as a sentence rendered from :attr:`why` (``""`` if it did not)."""
+        return self.why.text() if self.why is not None else ""
 
     @property
     def ok(self) -> bool:
@@ -61,7 +113,8 @@ class Attempt:
 
     def to_json(self) -> dict[str, Any]:
         return {"id": self.id, "step": self.step, "template": self.template, "alternative": self.alternative,
-                "params": jsonable(self.params), "outcome": self.outcome, "reason": self.reason, "op": self.op,
+                "params": jsonable(self.params), "outcome": self.outcome,
+                "reason": self.why.to_json() if self.why is not None else None, "op": self.op,
                 "parent": self.parent}
 
 
@@ -137,6 +190,8 @@ class Trace:
     learned: tuple[Mapping[str, Any], ...] = ()
     execution: Mapping[str, Any] = field(default_factory=dict)
     settings: Mapping[str, Any] = field(default_factory=dict)
+    #: the executed motion (see :func:`grounding.keyframes.motion_record`); ``None`` unless a plan was grounded
+    motion: Mapping[str, Any] | None = None
 
     TIME_KEYS = ("planning", "ik", "collision", "motion", "execution", "total")
     COUNT_KEYS = ("ik", "collision", "motion")
@@ -155,6 +210,7 @@ class Trace:
     def to_json(self) -> dict[str, Any]:
         """The trace as JSON-ready data (see the module docstring for the schema)."""
         return {
+            "format": FORMAT, "version": VERSION,
             "scene": self.scene, "goal": self.goal, "seed": self.seed, "robot": self.robot,
             "planner": self.planner, "success": self.success, "backtracks": self.backtracks,
             "replans": self.replans, "message": self.message,
@@ -163,6 +219,7 @@ class Trace:
             "plans": [p.to_json() for p in self.plans],
             "final_facts": list(self.final_facts), "learned": jsonable(list(self.learned)),
             "execution": jsonable(self.execution), "settings": jsonable(self.settings),
+            "motion": jsonable(self.motion) if self.motion is not None else None,
         }
 
     def dumps(self) -> str:

@@ -29,7 +29,7 @@ from typing import Any, Callable, Mapping
 import pyoxigraph as ox
 
 from grounding.engine import GroundingResult, Grounder, StepSpec
-from grounding.keyframes import Keyframe, motion_keyframes
+from grounding.keyframes import Keyframe, motion_keyframes, motion_record
 from grounding.playback import ExecutionReport, execute_plan
 from grounding.robot import Robot
 from grounding.simstate import Settings, SimState, Stats
@@ -114,6 +114,7 @@ class _Run:
         self.backtracks = 0
         self.written: list[tuple[str, ...]] = []
         self.replans = 0
+        self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -173,6 +174,8 @@ class _Run:
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
         self._apply_geometric(res.final)
+        names = [s.template.split(".")[-1] for s in outcome.steps]
+        self.motion = motion_record(self.robot, self.robot.initial_state(), res.chosen, names)
         report: ExecutionReport | None = None
         if self.settings.execute:
             self.say("executing the plan in the physics scene")
@@ -189,8 +192,7 @@ class _Run:
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
         if report is not None:
             msg += f"; {report.message}"
-        motion = motion_keyframes(self.robot, self.robot.initial_state(), res.chosen,
-                                  [s.template.split(".")[-1] for s in outcome.steps])
+        motion = motion_keyframes(self.robot, self.robot.initial_state(), res.chosen, names)
         return self._finish(True, outcome.steps, msg, report, learned, dict(res.final.robot), motion)
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
@@ -269,7 +271,7 @@ class _Run:
                       self.replans, message, times, counts, tuple(self.plans),
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
                       report.to_json() if report is not None else {},
-                      {k: v for k, v in vars(self.settings).items()})
+                      {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
                          *motion)
 

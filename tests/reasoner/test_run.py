@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
 from grounding.bodies import BODIES
+from grounding.reasons import Reason
+from grounding.trace import validate
 from grounding.sim import SimScene
 from grounding.world_scene import object_specs
 from kb import GroundingError, KnowledgeBase, load_kb, load_scene
@@ -131,6 +134,34 @@ def test_trace_json_has_the_schema_keys(pnp: tuple[KnowledgeBase, RunResult]) ->
     assert set(plan["attempts"][0]) == {"id", "step", "template", "alternative", "params", "outcome", "reason", "op",
                                         "parent"}
     assert data["scene"] == "pick_and_place" and data["seed"] == 0 and data["robot"] == "justin"
+    assert (data["format"], data["version"]) == ("pragmata-trace", 1)
+    validate(json.loads(json.dumps(data)))  # as written to a file
+
+
+def test_failure_reasons_are_data(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    """Every failed attempt carries a kind and its fields; the sentence is rendered from them."""
+    _, res = pnp
+    failed = [a for a in res.trace.attempts if not a.ok]
+    assert failed and all(a.why is not None and a.reason == a.why.text() for a in failed)
+    under_first = [a.why for a in res.trace.attempts if a.parent == "pick_1"]  # the three places next to big_bottle
+    assert len(under_first) == 3
+    assert all(w is not None and w.kind in ("no_ik", "collision") and w.pair is not None and "big_bottle" in w.pair
+               and w.arm == "right_arm" and w.target is not None for w in under_first)
+    for a in failed:
+        data = a.to_json()["reason"]
+        assert Reason.from_json(data) == a.why and data["text"] == a.reason
+
+
+def test_a_trace_that_breaks_the_schema_is_named(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    data = json.loads(json.dumps(res.trace.to_json()))
+    data["plans"][0]["attempts"][1]["reason"] = {"kind": "bad_luck", "text": "?"}
+    with pytest.raises(GroundingError, match="run.json: not a valid pragmata trace v1 at plans/0/attempts/1/reason"):
+        validate(data, source="run.json")
+    data = json.loads(json.dumps(res.trace.to_json()))
+    del data["motion"]["segments"][0]["rows"]
+    with pytest.raises(GroundingError, match="at motion"):
+        validate(data)
 
 
 def test_unreachable_right_arm_is_written_and_the_left_arm_replans(

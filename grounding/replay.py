@@ -1,0 +1,196 @@
+"""Replaying a run from its trace alone: the executed motion rebuilt without planning.
+
+:func:`replay` reads the trace's ``motion`` (see :mod:`grounding.trace`) and
+walks its segments: every path row sets the arm joints, a ``hand`` segment the
+fingers, a ``bind`` makes the object ride with the hand at the recorded pose in
+the tool frame (forward kinematics of the robot model named in the trace, the
+only thing loaded), a ``release`` leaves it at the pose it was set down at, a
+``remove`` takes it out; an articulated object's joints follow the recorded
+values per row. Nothing is planned, sampled or simulated. The result is a list
+of :class:`ReplayFrame` with a time stamp each (a path row takes as long as its
+largest joint change needs at ``speed``, as :class:`~grounding.sim.Executor`
+drives it; a hand command ``hand_seconds``).
+
+The replay's final object poses are the run's (tested on the paper's scenes);
+:func:`final_poses` gives them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
+
+import numpy as np
+
+from kb.errors import GroundingError
+from kb.pose import Pose
+
+if TYPE_CHECKING:
+    from .sim.robot import RobotModel
+
+__all__ = ["ReplayFrame", "final_poses", "frames_at", "pose_of", "replay"]
+
+
+@dataclass(frozen=True)
+class ReplayFrame:
+    """One moment of a replayed run: the robot, the objects, what is being done.
+
+    :param time: seconds since the start (at the executor's joint speed).
+    :param step: plan step index (-1 before the first segment).
+    :param attempt: the attempt whose motion this is (``""`` at the start).
+    :param caption: ``2 place: plan_to (place_8)``.
+    """
+
+    time: float
+    robot: Mapping[str, float]
+    poses: Mapping[str, Pose]
+    joints: Mapping[str, Mapping[str, float]]
+    step: int = -1
+    attempt: str = ""
+    caption: str = "start"
+
+    def frame(self) -> tuple[Mapping[str, float], Mapping[str, Pose], Mapping[str, Mapping[str, float]]]:
+        """``(robot values, object poses, object joint values)``: a frame for :mod:`grounding.render`."""
+        return self.robot, self.poses, self.joints
+
+
+def pose_of(data: Mapping[str, Sequence[float]]) -> Pose:
+    """The :class:`Pose` of a trace pose ``{"p": [x, y, z], "q": [w, x, y, z]}``."""
+    return Pose(tuple(float(c) for c in data["p"]), tuple(float(c) for c in data["q"]))  # type: ignore[arg-type]
+
+
+def _motion(trace: Mapping[str, Any]) -> Mapping[str, Any]:
+    motion = trace.get("motion")
+    if not motion:
+        raise GroundingError(f"the trace of {trace.get('scene') or 'this run'} has no motion to replay "
+                             "(no plan was grounded)")
+    return motion  # type: ignore[no-any-return]
+
+
+class _Walker:
+    def __init__(self, motion: Mapping[str, Any], model: "RobotModel", speed: float, hand_seconds: float) -> None:
+        self.model = model
+        self.arm_order = list(motion["arms"])
+        self.joint_names = {a: list(v["joints"]) for a, v in motion["arms"].items()}
+        start = motion["start"]
+        self.robot = {k: float(v) for k, v in start["robot"].items()}
+        self.poses = {n: pose_of(p) for n, p in start["objects"].items()}
+        self.joints = {n: dict(v) for n, v in start.get("object_joints", {}).items()}
+        self.removed = set(start.get("removed", ()))
+        self.held: dict[str, tuple[str, str, Pose, bool]] = {}  # arm -> (object, link, base in tool, fixed)
+        self.speed, self.hand_seconds = speed, hand_seconds
+        self.time = 0.0
+        self.frames: list[ReplayFrame] = []
+        self.step, self.attempt, self.caption = -1, "", "start"
+
+    def carry(self) -> None:
+        for obj in sorted({h[0] for h in self.held.values() if not h[3]}):
+            arms = [a for a in self.arm_order if a in self.held and self.held[a][0] == obj]
+            primary = next((a for a in arms if self.held[a][1] == "base"), arms[0])
+            q = [self.robot[j] for j in self.joint_names[primary]]
+            self.poses[obj] = self.model.fk(primary, q) * self.held[primary][2]
+
+    def keep(self) -> None:
+        poses = {n: p for n, p in self.poses.items() if n not in self.removed}
+        joints = {n: MappingProxyType(dict(v)) for n, v in self.joints.items() if v and n not in self.removed}
+        self.frames.append(ReplayFrame(self.time, MappingProxyType(dict(self.robot)), MappingProxyType(poses),
+                                       MappingProxyType(joints), self.step, self.attempt, self.caption))
+
+    def path(self, seg: Mapping[str, Any], step: float | None) -> None:
+        arms = list(seg["arms"])
+        rows = {a: np.asarray(seg["rows"][a], dtype=float) for a in arms}
+        n = len(rows[arms[0]])
+        obj_rows = {o: list(v) for o, v in seg.get("object_joints", {}).items()}
+        prev = np.hstack([rows[a][0] for a in arms])
+        for r in range(1, n):
+            cur = np.hstack([rows[a][r] for a in arms])
+            delta = float(np.max(np.abs(cur - prev))) if len(cur) else 0.0
+            k = max(1, int(np.ceil(delta / step))) if step else 1
+            for i in range(1, k + 1):
+                t = i / k
+                for a in arms:
+                    q = rows[a][r - 1] + (rows[a][r] - rows[a][r - 1]) * t
+                    self.robot.update(zip(self.joint_names[a], (float(x) for x in q)))
+                for o, per_row in obj_rows.items():
+                    lo, hi = per_row[r - 1], per_row[r]
+                    self.joints[o] = {j: float(lo.get(j, hi[j]) + (hi[j] - lo.get(j, hi[j])) * t) for j in hi}
+                self.carry()
+                self.time += delta / self.speed / k
+                self.keep()
+            prev = cur
+
+    def run(self, segments: Sequence[Mapping[str, Any]], step: float | None) -> list[ReplayFrame]:
+        self.keep()
+        for seg in segments:
+            self.step, self.attempt = int(seg["step"]), str(seg["attempt"])
+            self.caption = f"{self.step + 1} {seg.get('step_name', '')}: {seg.get('op') or seg['kind']} ({self.attempt})"
+            kind = seg["kind"]
+            if kind == "path":
+                self.path(seg, step)
+            elif kind == "hand":
+                self.robot.update({j: float(v) for j, v in seg["fingers"].items()})
+                self.time += self.hand_seconds
+                self.keep()
+            elif kind == "bind":
+                self.held[seg["arm"]] = (seg["object"], seg.get("link", "base"), pose_of(seg["relative"]),
+                                         bool(seg.get("fixed", False)))
+            elif kind == "release":
+                self.held.pop(seg["arm"], None)
+                for name, p in seg.get("objects", {}).items():  # where it was set down
+                    self.poses[name] = pose_of(p)
+            elif kind == "remove":
+                self.removed.add(seg["object"])
+            elif kind != "squeeze":
+                raise GroundingError(f"trace motion: unknown segment kind {kind!r}")
+        self.caption = "end"
+        self.keep()
+        return self.frames
+
+
+def replay(trace: Mapping[str, Any], *, model: "RobotModel | None" = None, step: float | None = None,
+           speed: float = 0.8, hand_seconds: float = 0.4) -> list[ReplayFrame]:
+    """The run's motion, frame by frame, rebuilt from the trace (see the module docstring).
+
+    :param trace: a trace document (:meth:`grounding.trace.Trace.to_json`, or loaded from JSON).
+    :param model: the robot model (default: loaded by the name in the trace).
+    :param step: if given, rows are interpolated so that no joint moves more than ``step`` rad
+        between frames; otherwise one frame per path row.
+    :param speed: joint speed (rad/s) for the time stamps; ``hand_seconds``: time of a hand command.
+    :raises GroundingError: for a trace without motion, or a robot that is not known.
+    """
+    motion = _motion(trace)
+    if model is None:
+        from .sim.robot import RobotModel
+
+        model = RobotModel(str(motion["robot"]))
+    if step is not None and step <= 0:
+        raise GroundingError(f"replay step must be positive, got {step}")
+    return _Walker(motion, model, speed, hand_seconds).run(motion["segments"], step)
+
+
+def final_poses(frames: Sequence[ReplayFrame]) -> dict[str, Pose]:
+    """The object poses of the last frame."""
+    if not frames:
+        raise GroundingError("no frames")
+    return dict(frames[-1].poses)
+
+
+def frames_at(frames: Sequence[ReplayFrame], fps: float, *, max_frames: int | None = None,
+              hold: float = 0.5) -> list[ReplayFrame]:
+    """Frames at a fixed rate: for each tick the latest frame at or before it, the last one held ``hold`` s.
+
+    :param max_frames: if the run would need more frames, the rate is lowered to fit.
+    """
+    if not frames:
+        raise GroundingError("no frames")
+    if fps <= 0:
+        raise GroundingError(f"fps must be positive, got {fps}")
+    end = frames[-1].time + hold
+    n = int(np.floor(end * fps)) + 1
+    if max_frames is not None and n > max_frames:
+        n = max(2, max_frames)
+    ticks = np.linspace(0.0, end, n) if n > 1 else np.zeros(1)
+    times = np.array([f.time for f in frames])
+    idx = np.searchsorted(times, ticks, side="right") - 1
+    return [frames[int(max(0, i))] for i in idx]
