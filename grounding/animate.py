@@ -47,7 +47,7 @@ def _caption(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
         left, top, right, bottom = draw.textbbox((6, y), text, font=font)
         draw.rectangle((left - 3, top - 2, right + 3, bottom + 2), fill=(255, 255, 255))
         draw.text((6, y), text, fill=(25, 25, 25), font=font)
-        y = bottom + 5
+        y = int(bottom) + 5
     return np.asarray(pic)
 
 

@@ -211,3 +211,28 @@ def test_pick_and_place(pick_place: Run) -> None:
     assert pick_place.holds("on", "small_bottle", "tray")
     assert pick_place.holds("on", "big_bottle", "tray")
     assert overlaps(pick_place.kb) == []
+
+
+# -- the trace of every paper scene: valid against the schema, and replayable without planning -----
+@pytest.mark.parametrize("name", ["bottle", "dispenser", "ribbon", "both", "pick_place"])
+def test_trace_validates_and_replays_to_the_same_final_poses(name: str, request: pytest.FixtureRequest) -> None:
+    import json
+
+    from grounding.replay import final_poses, replay
+    from grounding.trace import validate
+
+    run: Run = request.getfixturevalue(name)
+    assert run.result.success, run.result.message
+    data = json.loads(json.dumps(run.result.trace.to_json()))  # as a file holds it
+    validate(data)
+    failed = [a for p in data["plans"] for a in p["attempts"] if a["outcome"] == "failed"]
+    assert all(a["reason"]["kind"] and a["reason"]["text"] for a in failed)
+    frames = replay(data)
+    ends = final_poses(frames)
+    world = {n for n in run.kb.world.instances() if run.kb.world.has_pose(n)}
+    assert set(ends) == world  # a cut ribbon is gone in both
+    for obj in sorted(world):
+        d, ang = ends[obj].distance(run.kb.world.pose(obj))
+        assert d < 1e-4 and ang < 1e-3, f"{obj}: the replay ends {d * 1000:.2f} mm / {ang:.4f} rad from the run"
+    moved = [n for n in world if ends[n].distance(frames[0].poses[n])[0] > 0.01]
+    assert moved, "nothing moved in the replay"

@@ -34,6 +34,9 @@ SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the 
                                                  "(Turtle).", show_default=False)]
 ReplansOpt = Annotated[int, typer.Option("--max-replans", help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
+AnimateOpt = Annotated[Optional[Path], typer.Option("--animate", help="Write the executed motion as a film "
+                                                   "(.gif or .mp4), the attempt being executed named on each frame.",
+                                                   show_default=False)]
 NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
                                            "configurations (IK + collision) first.")]
 
@@ -96,18 +99,30 @@ def summary(result: RunResult) -> str:
 def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: SeedOpt = 0,
         planner: PlannerOpt = "pyperplan", trace: TraceOpt = None, save_world: SaveOpt = None,
         max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
-        ontology: OntologyOpt = None) -> None:
+        animate: AnimateOpt = None, ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
+    if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
+        raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
     settings = {"execute": not no_execute, "filter_first": not no_filter_first}
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
                           settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
+        data = result.trace.to_json()
         if trace is not None:
-            _write_json(trace, result.trace.to_json())
+            from grounding.trace import validate
+
+            validate(data, source=str(trace))
+            _write_json(trace, data)
+        filmed = False
+        if animate is not None and data["motion"]:
+            from grounding.animate import animate as film
+
+            film(kb, data, animate)
+            filmed = True
         if save_world is not None:
             kb.world.save(save_world)
     typer.echo(summary(result))
@@ -115,5 +130,8 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         typer.echo(f"trace written to {where(trace)}", err=True)
     if save_world is not None:
         typer.echo(f"world written to {where(save_world)}", err=True)
+    if animate is not None:
+        typer.echo(f"animation written to {where(animate)}" if filmed else
+                   f"no animation written to {where(animate)}: no plan was grounded, so there is no motion", err=True)
     if not result.success:
         raise fail(result.message or "the run failed")

@@ -159,7 +159,8 @@ def test_a_trace_that_breaks_the_schema_is_named(pnp: tuple[KnowledgeBase, RunRe
     with pytest.raises(GroundingError, match="run.json: not a valid pragmata trace v1 at plans/0/attempts/1/reason"):
         validate(data, source="run.json")
     data = json.loads(json.dumps(res.trace.to_json()))
-    del data["motion"]["segments"][0]["rows"]
+    path = next(seg for seg in data["motion"]["segments"] if seg["kind"] == "path")
+    del path["rows"]
     with pytest.raises(GroundingError, match="at motion"):
         validate(data)
 

@@ -1,0 +1,112 @@
+"""CLI commands over a written trace: ``replay`` (the motion rebuilt without planning) and ``report`` (HTML).
+
+``pragmata replay TRACE.json`` rebuilds the run's motion from the trace alone
+(:func:`grounding.replay.replay`), prints where every object ends and how far
+that is from the pose the run recorded, and exits 1 if any is off by more
+than a millimetre; with ``--animate out.gif --scene SCENE.yaml`` it also
+films it (the scene gives the objects' geometry). ``pragmata report
+TRACE.json -o run.html`` writes one self-contained HTML page
+(:func:`grounding.report.write_report`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Any, Optional
+
+import typer
+
+from kb.errors import PragmataError, where
+
+from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+
+__all__ = ["replay", "report", "read_trace"]
+
+TraceArg = Annotated[Path, typer.Argument(help="A trace written by 'pragmata run --trace'.", show_default=False)]
+FpsOpt = Annotated[float, typer.Option("--fps", help="Frames per second of the animation.")]
+FramesOpt = Annotated[int, typer.Option("--max-frames", help="At most this many frames in the animation.")]
+
+#: largest distance (m) between a replayed and a recorded final pose that ``replay`` accepts
+TOLERANCE = 0.001
+
+
+def read_trace(path: Path) -> dict[str, Any]:
+    """A trace file, parsed and validated against the trace schema.
+
+    :raises PragmataError: naming the file (and line for JSON syntax errors).
+    """
+    from grounding.trace import validate
+
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise PragmataError(f"cannot read the trace {where(path)}: {e.strerror or e}") from None
+    except json.JSONDecodeError as e:
+        raise PragmataError(f"{path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    if not isinstance(data, dict):
+        raise PragmataError(f"{path}: a trace is a JSON object, not {type(data).__name__}")
+    validate(data, source=str(path))
+    return data
+
+
+@app.command()
+def replay(trace: TraceArg,
+           animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write the motion as a film "
+                                                           "(.gif or .mp4); needs --scene.", show_default=False)] = None,
+           scene: Annotated[Optional[Path], typer.Option("--scene", "-s", help="The run's scene file (the objects' "
+                                                         "geometry, for --animate).", show_default=False)] = None,
+           fps: FpsOpt = 8.0, max_frames: FramesOpt = 120, ontology: OntologyOpt = None) -> None:
+    """Rebuild a run's motion from its trace alone (no planning); print where each object ends."""
+    if animate is not None and scene is None:
+        raise fail("--animate needs --scene: the scene file gives the objects' geometry", 2)
+    with handle_errors():
+        data = read_trace(trace)
+        from grounding.replay import final_poses, pose_of
+        from grounding.replay import replay as replay_motion
+
+        frames = replay_motion(data)
+        ends = final_poses(frames)
+        recorded = {n: pose_of(p) for n, p in data["motion"]["final"]["objects"].items()}
+        rows, off = [], []
+        for name in sorted(set(ends) | set(recorded)):
+            if name not in ends or name not in recorded:
+                rows.append([name, "-" if name not in ends else " ".join(f"{c:.4f}" for c in ends[name].p),
+                             "missing in the " + ("replay" if name not in ends else "trace")])
+                off.append(name)
+                continue
+            d = ends[name].distance(recorded[name])[0]
+            rows.append([name, " ".join(f"{c:.4f}" for c in ends[name].p), f"{d * 1000:.3f}"])
+            if d > TOLERANCE:
+                off.append(name)
+        if animate is not None:
+            assert scene is not None
+            from grounding.animate import animate as film
+
+            from .plan_cmds import open_scene
+
+            kb = open_kb(ontology)
+            open_scene(kb, scene, data["robot"])
+            film(kb, data, animate, fps=fps, max_frames=max_frames)
+    typer.echo(f"replayed {len(frames)} frames, {frames[-1].time:.1f} s of motion, from {trace}")
+    typer.echo(table_text(["object", "final position (m)", "off the recorded pose (mm)"], rows))
+    if animate is not None:
+        typer.echo(f"animation written to {where(animate)}", err=True)
+    if off:
+        raise fail(f"the replay does not end where the run did: {', '.join(off)}")
+
+
+@app.command()
+def report(trace: TraceArg,
+           output: Annotated[Path, typer.Option("--output", "-o", help="The HTML file to write.")] = Path("run.html"),
+           animation: Annotated[Optional[Path], typer.Option("--animation", help="A film of the run (.gif or "
+                                                             ".mp4) to embed.", show_default=False)] = None,
+           image: Annotated[Optional[list[Path]], typer.Option("--image", help="A picture to embed (repeatable).",
+                                                               show_default=False)] = None) -> None:
+    """Write one self-contained HTML page for a run: plan, attempt tree, pictures, animation, timings."""
+    with handle_errors():
+        read_trace(trace)
+        from grounding.report import write_report
+
+        out = write_report(trace, output, images=image or (), animation=animation)
+    typer.echo(f"report written to {where(out)}", err=True)

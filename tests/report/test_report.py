@@ -1,0 +1,106 @@
+"""A run's film and its HTML page: deterministic animation, and the report loaded in a real headless Chromium."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from browser import Browser
+
+from grounding.animate import animate
+from grounding.report import write_report
+from kb import GroundingError, KnowledgeBase, load_kb, load_scene
+from reasoner.run import run_task
+
+ROOT = Path(__file__).resolve().parents[2]
+PNP = ROOT / "scenes" / "pick_and_place.yaml"
+
+
+@pytest.fixture(scope="module")
+def pnp(tmp_path_factory: pytest.TempPathFactory) -> tuple[KnowledgeBase, dict[str, Any], Path]:
+    """The pick-and-place run (grounded, not executed: the motion is the same), its trace and the trace file."""
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, PNP)
+    res = run_task(kb, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False})
+    assert res.success, res.message
+    data = json.loads(json.dumps(res.trace.to_json()))
+    path = tmp_path_factory.mktemp("trace") / "trace.json"
+    path.write_text(json.dumps(data))
+    return kb, data, path
+
+
+def test_animation_is_deterministic_and_moves(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
+                                              tmp_path: Path) -> None:
+    kb, data, _ = pnp
+    a = animate(kb, data, tmp_path / "a.gif", max_frames=4, size=(96, 72))
+    b = animate(kb, data, tmp_path / "b.gif", max_frames=4, size=(96, 72))
+    assert a.read_bytes() == b.read_bytes()
+    frames = iio.imread(a, index=None)
+    assert frames.shape[0] == 4 and frames.shape[1:3] == (72, 96)
+    assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).max() > 50  # the robot moved
+
+
+def test_animation_mp4_and_bad_suffix(pnp: tuple[KnowledgeBase, dict[str, Any], Path], tmp_path: Path) -> None:
+    kb, data, _ = pnp
+    out = animate(kb, data, tmp_path / "run.mp4", max_frames=3, size=(96, 72))
+    assert out.read_bytes()[4:8] == b"ftyp"
+    with pytest.raises(GroundingError, match="suffix must be one of .gif, .mp4"):
+        animate(kb, data, tmp_path / "run.avi")
+
+
+def test_report_loads_in_chromium_and_shows_the_tree(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
+                                                     tmp_path: Path) -> None:
+    kb, data, trace = pnp
+    film = animate(kb, data, tmp_path / "run.gif", max_frames=3, size=(96, 72))
+    page = write_report(trace, tmp_path / "run.html", animation=film, images=[film])
+    attempts = [a for p in data["plans"] for a in p["attempts"]]
+    failed = [a for a in attempts if a["outcome"] == "failed"]
+    with Browser() as browser:
+        browser.open(page)
+        assert browser.errors == []
+        assert browser.evaluate("document.querySelectorAll('li.attempt').length") == len(attempts)
+        assert browser.evaluate("document.querySelectorAll('li.attempt[data-outcome=failed]').length") == len(failed)
+        executed = browser.evaluate("[...document.querySelectorAll('li.attempt[data-executed]')]"
+                                    ".map(e => e.dataset.id)")
+        assert executed == [x["attempt"] for x in data["learned"]]
+        assert browser.evaluate("document.getElementById('count').textContent") == \
+            f"{len(attempts)} attempts, {len(failed)} failed"  # the page's script ran
+        first = failed[0]
+        sel = f"li.attempt[data-id={first['id']}]>details"
+        assert browser.evaluate(f"document.querySelector('{sel}').open") is False
+        browser.evaluate(f"document.querySelector('{sel}>summary').click()")
+        assert browser.evaluate(f"document.querySelector('{sel}').open") is True
+        assert browser.evaluate(f"document.querySelector('{sel} .why p').textContent") == first["reason"]["text"]
+        assert first["reason"]["text"] in browser.evaluate(f"document.querySelector('{sel}>summary').title")
+        # the tree: every attempt's node sits under its parent's node
+        for a in attempts:
+            parent = browser.evaluate(f"(n => n && n.dataset.id)(document.querySelector('li.attempt[data-id={a['id']}]')"
+                                      ".parentElement.closest('li.attempt'))")
+            assert parent == a["parent"]
+        sources = browser.evaluate("[...document.querySelectorAll('[src],link[href]')].map(e => e.src || e.href)")
+        assert len(sources) == 2 and all(s.startswith("data:") for s in sources)  # nothing from the network
+        assert browser.errors == []
+
+
+def test_the_browser_harness_sees_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.html"
+    bad.write_text("<!DOCTYPE html><html><body><script>console.error('oops'); throw new Error('boom');</script>"
+                   "</body></html>")
+    with Browser() as browser:
+        browser.open(bad)
+        assert any("oops" in e for e in browser.errors) and any("boom" in e for e in browser.errors)
+
+
+def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
+    bad = tmp_path / "t.json"
+    bad.write_text('{"format": "pragmata-trace", "version": 2}')
+    with pytest.raises(GroundingError, match="t.json: not a valid pragmata trace v1"):
+        write_report(bad, tmp_path / "r.html")
+    bad.write_text("{\n  nope")
+    with pytest.raises(GroundingError, match=r"t.json:2:3: not JSON"):
+        write_report(bad, tmp_path / "r.html")
+    assert not (tmp_path / "r.html").exists()
