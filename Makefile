@@ -5,7 +5,8 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench lint typecheck clean
+CHROMIUM := /usr/bin/chromium
+.PHONY: demo test bench lint typecheck clean chromium
 
 $(BIN)/python:
 	@$(PY) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else 1)' || \
@@ -21,7 +22,14 @@ $(STAMP): pyproject.toml | $(BIN)/python
 demo: $(STAMP)
 	$(BIN)/python scenes/demo.py
 
-test: $(STAMP)
+# The HTML report is tested in a real headless browser: Debian's chromium, installed only if missing.
+chromium:
+	@test -x $(CHROMIUM) || { \
+	  echo "the report tests need a headless browser: installing Debian's chromium (apt-get install -y chromium)"; \
+	  apt-get install -y chromium || { apt-get update && apt-get install -y chromium; } || \
+	  { echo "could not install chromium; as root run: apt-get install -y chromium"; exit 1; }; }
+
+test: $(STAMP) chromium
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)

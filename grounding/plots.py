@@ -9,7 +9,10 @@
                 "result": "success",
                 "attempts": [{"id": "pick_1", "step": 0, "template": "_object.pick",
                               "alternative": "grasp ring_180", "params": {}, "outcome": "ok",
-                              "reason": "", "op": "", "parent": null}, ...]}]}
+                              "reason": null, "op": "", "parent": null}, ...]}]}
+
+(a failed attempt's ``reason`` is the structured reason of trace v1 — its ``text`` is drawn — or, in
+older traces, a sentence).
 
 and draws one panel per plan (per replan), one column per plan step, one box
 per attempt (its id, its alternative, and for a failure the reason), coloured
@@ -107,8 +110,9 @@ def _parse_plan(pi: int, plan: Any) -> PlanTrace:
             if seen[parent].step >= step:
                 raise GroundingError(f"{where}, attempt {aid!r} (step {step}): parent {parent!r} is at step "
                                      f"{seen[parent].step}; a parent must be at an earlier step")
-        att = Attempt(aid, step, outcome, str(a.get("alternative") or ""), str(a.get("reason") or ""),
-                      parent, str(a.get("template") or ""))
+        reason = a.get("reason")
+        text = str(reason.get("text") or reason.get("kind") or "") if isinstance(reason, Mapping) else str(reason or "")
+        att = Attempt(aid, step, outcome, str(a.get("alternative") or ""), text, parent, str(a.get("template") or ""))
         seen[aid] = att
         attempts.append(att)
     return PlanTrace(int(replan), tuple(steps), str(plan.get("result", "")), tuple(attempts))

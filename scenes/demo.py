@@ -4,10 +4,14 @@ For each scene: load the knowledge base and the scene, solve the goal (plan,
 ground with backtracking, execute in physics), print the plan, the attempt
 tree, backtracks and replans, and the final facts; write pictures of the
 initial and final state, a 2 × 3 contact sheet of the executed motion
-(``<scene>_motion.png``) and the attempt tree to ``out/`` (or ``--pictures``).
-Then the single-arm cases: the same ontology, a robot with one arm.
+(``<scene>_motion.png``) and the attempt tree to ``out/`` (or ``--pictures``),
+and per experiment the trace (``<scene>_trace.json``, validated against its
+schema), a film of the executed motion rendered from the trace
+(``<scene>.gif``) and one self-contained HTML page (``<scene>.html``: plan,
+attempt tree, pictures, film, timings). Then the single-arm cases: the same
+ontology, a robot with one arm.
 
-Run: ``python scenes/demo.py [--seed N] [--pictures DIR] [--only NAME ...]``
+Run: ``python scenes/demo.py [--seed N] [--pictures DIR] [--only NAME ...] [--frames N]``
 """
 
 from __future__ import annotations
@@ -68,14 +72,33 @@ def motion_sheet(kb, name: str, result, outdir: Path, count: int = 6) -> Path | 
     return path
 
 
-def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
+def film_and_report(kb, name: str, result, outdir: Path, pictures: list[Path], frames: int) -> None:  # noqa: ANN001
+    """The run's trace (validated), its animation and its HTML page in ``outdir``."""
+    import json
+
+    from grounding.animate import animate
+    from grounding.report import write_report
+    from grounding.trace import validate
+
+    data = result.trace.to_json()
+    trace = outdir / f"{name}_trace.json"
+    validate(data, source=str(trace))
+    trace.write_text(json.dumps(data, indent=1) + "\n")
+    film = None
+    if data["motion"]:
+        film = animate(kb, data, outdir / f"{name}.gif", max_frames=frames, size=(400, 300))
+    page = write_report(trace, outdir / f"{name}.html", images=[p for p in pictures if p.exists()], animation=film)
+    print(f"trace {trace.name}, " + (f"film {film.name}, " if film else "") + f"report {page.name}")
+
+
+def run_experiment(name: str, what: str, seed: int, outdir: Path, frames: int = 60) -> bool:
     from grounding.plots import plot_attempt_tree
 
     banner(f"{name}: {what}")
     kb = load_kb()
     scene = load_scene(kb, ROOT / "scenes" / f"{name}.yaml")
     print(f"goal: {scene.goal}    robot: {scene.robot}    seed: {seed}")
-    pictures(kb, name, "start", outdir)
+    shots = [pictures(kb, name, "start", outdir)]
     t0 = time.perf_counter()
     result = run_task(kb, scene.goal or "", seed=seed, scene=name,
                       progress=lambda line: print(f"  | {line}", flush=True))
@@ -83,9 +106,11 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path) -> bool:
     print()
     print(report(result, kb))
     print(f"{'solved' if result.success else 'FAILED'} in {dt:.1f} s")
-    pictures(kb, name, "final", outdir, dict(result.final_robot))
-    motion_sheet(kb, name, result, outdir)
-    plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png")
+    shots.append(pictures(kb, name, "final", outdir, dict(result.final_robot)))
+    sheet = motion_sheet(kb, name, result, outdir)
+    shots += [sheet] if sheet is not None else []
+    shots.append(plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png"))
+    film_and_report(kb, name, result, outdir, shots, frames)
     return result.success
 
 
@@ -106,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--pictures", type=Path, default=ROOT / "out")
     ap.add_argument("--only", nargs="*", help="run only these experiments")
+    ap.add_argument("--frames", type=int, default=60, help="at most this many frames per film")
     args = ap.parse_args(argv)
     args.pictures.mkdir(parents=True, exist_ok=True)
 
@@ -121,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, what in EXPERIMENTS:
         if args.only and name not in args.only:
             continue
-        ok = run_experiment(name, what, args.seed, args.pictures) and ok
+        ok = run_experiment(name, what, args.seed, args.pictures, args.frames) and ok
     banner("a robot with one arm: same objects, same knowledge")
     for name, what in SINGLE_ARM:
         if not args.only or name in args.only:

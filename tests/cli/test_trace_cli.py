@@ -1,0 +1,73 @@
+"""``pragmata replay`` and ``pragmata report`` over a trace written by ``pragmata run --trace``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import imageio.v3 as iio
+import pytest
+from cli_run import run
+
+from grounding.trace import validate
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
+
+
+@pytest.fixture(scope="module")
+def trace(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("trace") / "trace.json"
+    run("run", PNP, "--seed", "0", "--no-execute", "--trace", str(path))
+    return path
+
+
+def test_the_written_trace_validates(trace: Path) -> None:
+    data = json.loads(trace.read_text())
+    validate(data)
+    assert data["motion"]["segments"] and data["motion"]["robot"] == "justin"
+
+
+def test_replay_ends_where_the_run_did(trace: Path) -> None:
+    out, _ = run("replay", str(trace))
+    assert out.startswith("replayed ") and "small_bottle" in out
+    rows = [line.split() for line in out.splitlines()[3:]]
+    assert rows and all(r[-1] == "0.000" for r in rows)
+
+
+def test_replay_of_a_tampered_trace_fails(trace: Path, tmp_path: Path) -> None:
+    data = json.loads(trace.read_text())
+    data["motion"]["final"]["objects"]["small_bottle"]["p"][0] += 0.05
+    bad = tmp_path / "tampered.json"
+    bad.write_text(json.dumps(data))
+    _, err = run("replay", str(bad), code=1)
+    assert "error: the replay does not end where the run did: small_bottle" in err
+
+
+def test_replay_animates_with_the_scene(trace: Path, tmp_path: Path) -> None:
+    gif = tmp_path / "run.gif"
+    _, err = run("replay", str(trace), "--animate", str(gif), "--scene", PNP, "--max-frames", "3")
+    assert iio.imread(gif, index=None).shape[0] == 3 and "animation written to" in err
+    _, err = run("replay", str(trace), "--animate", str(gif), code=2)
+    assert "--animate needs --scene" in err
+
+
+def test_report_writes_one_page(trace: Path, tmp_path: Path) -> None:
+    page = tmp_path / "run.html"
+    _, err = run("report", str(trace), "-o", str(page))
+    text = page.read_text()
+    data = json.loads(trace.read_text())
+    assert text.count('<li class="attempt"') == sum(len(p["attempts"]) for p in data["plans"])
+    assert "http://" not in text and "https://" not in text and "report written to" in err
+
+
+def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "t.json"
+    bad.write_text('{"format": "pragmata-trace", "version": 1}')
+    for cmd in ("replay", "report"):
+        _, err = run(cmd, str(bad), code=1)
+        assert f"{bad}: not a valid pragmata trace v1 at (top level)" in err
+    _, err = run("replay", str(tmp_path / "missing.json"), code=1)
+    assert "cannot read the trace" in err
+    _, err = run("run", PNP, "--animate", str(tmp_path / "run.avi"), code=2)
+    assert "must end in .gif or .mp4" in err
