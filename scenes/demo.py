@@ -7,8 +7,9 @@ initial and final state, a 2 × 3 contact sheet of the executed motion
 (``<scene>_motion.png``) and the attempt tree to ``out/`` (or ``--pictures``),
 and per experiment the trace (``<scene>_trace.json``, validated against its
 schema), a film of the executed motion rendered from the trace
-(``<scene>.gif``) and one self-contained HTML page (``<scene>.html``: plan,
-attempt tree, pictures, film, timings). Then the single-arm cases: the same
+(``<scene>.gif``), one self-contained HTML page (``<scene>.html``: plan,
+attempt tree, pictures, film, timings) and an interactive 3D view that plays
+the motion (``<scene>_3d.html``, three.js). Then the single-arm cases: the same
 ontology, a robot with one arm.
 
 Run: ``python scenes/demo.py [--seed N] [--pictures DIR] [--only NAME ...] [--frames N]``
@@ -79,16 +80,19 @@ def film_and_report(kb, name: str, result, outdir: Path, pictures: list[Path], f
     from grounding.animate import animate
     from grounding.report import write_report
     from grounding.trace import validate
+    from grounding.view3d import write_view
 
     data = result.trace.to_json()
     trace = outdir / f"{name}_trace.json"
     validate(data, source=str(trace))
     trace.write_text(json.dumps(data, indent=1) + "\n")
-    film = None
+    film = view = None
     if data["motion"]:
         film = animate(kb, data, outdir / f"{name}.gif", max_frames=frames, size=(400, 300))
+        view = write_view(kb, data, outdir / f"{name}_3d.html")
     page = write_report(trace, outdir / f"{name}.html", images=[p for p in pictures if p.exists()], animation=film)
-    print(f"trace {trace.name}, " + (f"film {film.name}, " if film else "") + f"report {page.name}")
+    print(f"trace {trace.name}, " + (f"film {film.name}, 3D view {view.name}, " if film and view else "")
+          + f"report {page.name}")
 
 
 def run_experiment(name: str, what: str, seed: int, outdir: Path, frames: int = 60) -> bool:

@@ -6,7 +6,9 @@ that is from the pose the run recorded, and exits 1 if any is off by more
 than a millimetre; with ``--animate out.gif --scene SCENE.yaml`` it also
 films it (the scene gives the objects' geometry). ``pragmata report
 TRACE.json -o run.html`` writes one self-contained HTML page
-(:func:`grounding.report.write_report`).
+(:func:`grounding.report.write_report`); ``pragmata view TRACE.json --scene
+SCENE.yaml -o run3d.html`` an interactive 3D view that plays the motion
+(:func:`grounding.view3d.write_view`, three.js).
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from kb.errors import PragmataError, where
 
 from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
 
-__all__ = ["replay", "report", "read_trace"]
+__all__ = ["read_trace", "replay", "report", "view"]
 
 TraceArg = Annotated[Path, typer.Argument(help="A trace written by 'pragmata run --trace'.", show_default=False)]
 FpsOpt = Annotated[float, typer.Option("--fps", help="Frames per second of the animation.")]
@@ -110,3 +112,22 @@ def report(trace: TraceArg,
 
         out = write_report(trace, output, images=image or (), animation=animation)
     typer.echo(f"report written to {where(out)}", err=True)
+
+
+@app.command()
+def view(trace: TraceArg,
+         scene: Annotated[Path, typer.Option("--scene", "-s", help="The run's scene file (the objects' geometry).",
+                                             show_default=False)],
+         output: Annotated[Path, typer.Option("--output", "-o", help="The HTML file to write.")] = Path("run3d.html"),
+         fps: FpsOpt = 10.0, max_frames: FramesOpt = 200, ontology: OntologyOpt = None) -> None:
+    """Write an interactive 3D view of a run (three.js, one self-contained HTML file) that plays its motion."""
+    with handle_errors():
+        data = read_trace(trace)
+        from grounding.view3d import write_view
+
+        from .plan_cmds import open_scene
+
+        kb = open_kb(ontology)
+        open_scene(kb, scene, data["robot"])
+        out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
+    typer.echo(f"3D view written to {where(out)}", err=True)

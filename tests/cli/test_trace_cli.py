@@ -71,3 +71,11 @@ def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
     assert "cannot read the trace" in err
     _, err = run("run", PNP, "--animate", str(tmp_path / "run.avi"), code=2)
     assert "must end in .gif or .mp4" in err
+
+
+def test_view_writes_a_3d_page(trace: Path, tmp_path: Path) -> None:
+    page = tmp_path / "run3d.html"
+    _, err = run("view", str(trace), "--scene", PNP, "-o", str(page), "--max-frames", "5")
+    text = page.read_text()
+    assert '<script type="importmap">' in text and "pragmataViewer" in text and "3D view written to" in err
+    assert "http://" not in text.replace("http://www.w3.org", "")

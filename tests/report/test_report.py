@@ -104,3 +104,29 @@ def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
     with pytest.raises(GroundingError, match=r"t.json:2:3: not JSON"):
         write_report(bad, tmp_path / "r.html")
     assert not (tmp_path / "r.html").exists()
+
+
+def test_3d_view_plays_the_trajectories_in_chromium(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
+                                                    tmp_path: Path) -> None:
+    from grounding.view3d import scene_data, write_view
+
+    kb, data, _ = pnp
+    page = write_view(kb, data, tmp_path / "run3d.html", max_frames=20)
+    scene = scene_data(kb, data, max_frames=20)
+    final = data["motion"]["final"]["objects"]["small_bottle"]["p"]
+    start = data["motion"]["start"]["objects"]["small_bottle"]["p"]
+    with Browser() as browser:
+        browser.open(page)
+        assert browser.errors == []
+        assert browser.evaluate("[pragmataViewer.meshes, pragmataViewer.frames]") == [len(scene["meshes"]), 20]
+        for k, expect in ((0, start), (19, final)):
+            browser.evaluate(f"pragmataViewer.show({k})")
+            x, y, z, visible = browser.evaluate("pragmataViewer.pose('small_bottle')")
+            assert visible and np.allclose([x, y, z], expect, atol=1e-4)
+        colours = browser.evaluate("""(() => { const c = document.createElement('canvas'); c.width = 200;
+            c.height = 150; const g = c.getContext('2d'); g.drawImage(pragmataViewer.canvas, 0, 0, 200, 150);
+            const d = g.getImageData(0, 0, 200, 150).data; const s = new Set();
+            for (let i = 0; i < d.length; i += 4) s.add(d[i] + ',' + d[i + 1] + ',' + d[i + 2]);
+            return s.size; })()""")
+        assert colours > 20  # WebGL drew the scene, not an empty canvas
+        assert browser.errors == []
