@@ -73,9 +73,9 @@ def scene_data(kb: "KnowledgeBase", trace: Mapping[str, Any], *, fps: float = 10
     object_links: list[tuple[str, str]] = []
     for name, geom in sorted(geometries.items()):
         for link in sorted({s.link for s in geom.shapes}):
-            tris = [shape_triangles(s) for s in geom.shapes if s.link == link]
+            chunks = [shape_triangles(s) for s in geom.shapes if s.link == link]
             meshes.append({"name": f"{name}/{link}" if link != "base" else name, "object": name,
-                           "color": _q(colors[name], 3), "positions": _q(np.concatenate(tris).reshape(-1), 4)})
+                           "color": _q(colors[name], 3), "positions": _q(np.concatenate(chunks).reshape(-1), 4)})
             object_links.append((name, link))
     out_frames = []
     for f in frames:
