@@ -212,7 +212,7 @@ class PlanningScene:
             return q, None
         if hits:
             last = self.collision(hits[-1])
-            return None, Reason("no_ik", arm=arm, target=goal.p, at="goal", pair=last.pair, more=last.more)
+            return None, Reason("collision", arm=arm, target=goal.p, at="ik", pair=last.pair, more=last.more)
         return None, Reason("no_ik", arm=arm, target=goal.p)
 
     def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25) -> np.ndarray | None:

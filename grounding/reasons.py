@@ -11,11 +11,11 @@ Kinds (:data:`KINDS`):
 
 ``no_ik``
     no inverse kinematics solution for ``arm`` at ``target`` (``at``: ``line`` along a
-    straight line, ``follow`` following ``object``, ``goal`` when every solution collided —
-    then ``pair`` is the last collision).
+    straight line, ``follow`` following ``object``).
 ``collision``
     ``pair`` collides (``more`` further pairs); ``at``: ``goal``, ``start``, ``path``,
-    ``end``, ``closing`` / ``opening`` (the hand), ``pregrasp`` (``value``: the opening, m).
+    ``end``, ``closing`` / ``opening`` (the hand), ``pregrasp`` (``value``: the opening, m),
+    ``ik`` (IK found solutions for ``target``, all in collision: ``pair`` is the last).
 ``no_path``
     the motion planner found no path for ``arm`` to ``target`` (``status``: the planner's
     status, ``detail``: its own words).
@@ -23,6 +23,9 @@ Kinds (:data:`KINDS`):
     what a hand holds does not allow the operation (``value`` for ``too_far``: the distance, m).
 ``not_provided``
     the robot does not provide the operation (``detail``: the operation).
+
+:attr:`Reason.family` groups the kinds coarsely (``collision``, ``no_ik``,
+``no_path``, ``precondition``, ``unsupported``).
 """
 
 from __future__ import annotations
@@ -56,8 +59,6 @@ def _no_ik(r: "Reason") -> str:
         return f"no IK for {r.arm} along the straight line to {_xyz(r.target)}"
     if r.at == "follow":
         return f"no IK for {r.arm} following {r.obj} to {_xyz(r.target)}"
-    if r.pair is not None:
-        return f"no collision-free IK for {r.arm} at {_xyz(r.target)}: {_pair(r)}"
     return f"no IK for {r.arm} at {_xyz(r.target)}"
 
 
@@ -66,6 +67,8 @@ def _collision(r: "Reason") -> str:
         return f"{r.at} the hand: {_pair(r)}"
     if r.at == "pregrasp":
         return f"pre-grasp opening {r.value or 0.0:.3f} m: {_pair(r)}"
+    if r.at == "ik":
+        return f"no collision-free IK for {r.arm} at {_xyz(r.target)}: {_pair(r)}"
     return _pair(r) + _AT.get(r.at, "")
 
 
@@ -83,6 +86,7 @@ RENDER: Mapping[str, Callable[["Reason"], str]] = {
     "not_provided": lambda r: f"robot {r.robot} does not provide operation {r.detail}",
 }
 KINDS: tuple[str, ...] = tuple(RENDER)
+_FAMILY = {"collision": "collision", "no_ik": "no_ik", "no_path": "no_path", "not_provided": "unsupported"}
 
 
 @dataclass(frozen=True)
@@ -124,6 +128,12 @@ class Reason:
             object.__setattr__(self, "pair", (str(self.pair[0]), str(self.pair[1])))
         if self.value is not None:
             object.__setattr__(self, "value", float(self.value))
+
+    @property
+    def family(self) -> str:
+        """The coarse kind: ``collision``, ``no_ik``, ``no_path``, ``unsupported`` or ``precondition``
+        (what a hand holds does not allow the operation)."""
+        return _FAMILY.get(self.kind, "precondition")
 
     def text(self) -> str:
         """The sentence, rendered from the fields."""

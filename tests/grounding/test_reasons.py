@@ -1,0 +1,53 @@
+"""Failure reasons as data: every kind renders its sentence from its fields and round-trips through JSON."""
+
+from __future__ import annotations
+
+import json
+
+import jsonschema
+import pytest
+
+from grounding.reasons import KINDS, Reason
+from grounding.trace import schema
+
+CASES = [
+    (Reason("no_ik", arm="right_arm", target=(0.5, -0.1, 0.9), at="line"),
+     "no IK for right_arm along the straight line to (0.500, -0.100, 0.900)", "no_ik"),
+    (Reason("no_ik", arm="left_arm", obj="hedge_shear", target=(0.4, 0.2, 1.0), at="follow"),
+     "no IK for left_arm following hedge_shear to (0.400, 0.200, 1.000)", "no_ik"),
+    (Reason("collision", arm="right_arm", target=(0.6, 0.0, 0.91), at="ik", pair=("right_arm_link4", "big_bottle"),
+            more=2), "no collision-free IK for right_arm at (0.600, 0.000, 0.910): collision between right_arm_link4 "
+     "and big_bottle (and 2 more pairs)", "collision"),
+    (Reason("collision", arm="right_arm", pair=("right_arm_palm", "ketchup_dispenser"), at="path", more=1),
+     "collision between right_arm_palm and ketchup_dispenser (and 1 more pair) along the path", "collision"),
+    (Reason("collision", arm="right_arm", pair=("right_arm_finger2", "bottle"), at="opening"),
+     "opening the hand: collision between right_arm_finger2 and bottle", "collision"),
+    (Reason("collision", arm="right_arm", obj="bowl", pair=("right_arm_finger1", "bowl"), at="pregrasp", value=0.08),
+     "pre-grasp opening 0.080 m: collision between right_arm_finger1 and bowl", "collision"),
+    (Reason("no_path", arm="left_arm", target=(0.3, 0.3, 1.0), status="no_path", detail="budget of 10000 checks"),
+     "no path for left_arm to (0.300, 0.300, 1.000) (budget of 10000 checks)", "no_path"),
+    (Reason("not_held", arm="right_arm", obj="bowl"), "right_arm does not hold bowl", "precondition"),
+    (Reason("empty_hand", arm="right_arm"), "right_arm holds nothing to squeeze", "precondition"),
+    (Reason("already_holding", arm="right_arm", obj="tray"), "right_arm already holds tray", "precondition"),
+    (Reason("already_held", arm="left_arm", obj="hedge_shear", link="handle2"), "hedge_shear/handle2 is already held",
+     "precondition"),
+    (Reason("static", arm="right_arm", obj="table"), "table is static; it cannot be held", "precondition"),
+    (Reason("too_far", arm="right_arm", obj="bowl", link="base", value=0.734),
+     "right_arm is 0.73 m from bowl; too far to hold it", "precondition"),
+    (Reason("not_provided", robot="single_arm", detail="follow"), "robot single_arm does not provide operation follow",
+     "unsupported"),
+]
+
+
+@pytest.mark.parametrize("reason, text, family", CASES, ids=[c[0].kind + "-" + (c[0].at or "") for c in CASES])
+def test_sentence_is_rendered_from_the_fields(reason: Reason, text: str, family: str) -> None:
+    assert reason.text() == text and reason.family == family
+    data = json.loads(json.dumps(reason.to_json()))
+    assert data["text"] == text and Reason.from_json(data) == reason
+    jsonschema.validate(data, {"$defs": schema()["$defs"], "$ref": "#/$defs/reason"})
+
+
+def test_every_kind_is_covered_and_unknown_kinds_are_refused() -> None:
+    assert {c[0].kind for c in CASES} == set(KINDS)
+    with pytest.raises(ValueError, match="reason kind 'bad_luck' must be one of no_ik, collision"):
+        Reason("bad_luck")
