@@ -44,6 +44,19 @@ def test_animation_is_deterministic_and_moves(pnp: tuple[KnowledgeBase, dict[str
     assert np.abs(frames[0].astype(int) - frames[-1].astype(int)).max() > 50  # the robot moved
 
 
+def test_same_seed_same_motion_same_film(pnp: tuple[KnowledgeBase, dict[str, Any], Path], tmp_path: Path) -> None:
+    """A second run with the same seed records the same motion, so its film has the same bytes."""
+    kb, data, _ = pnp
+    again = load_kb(use_env=False)
+    sc = load_scene(again, PNP)
+    res = run_task(again, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False})
+    other = json.loads(json.dumps(res.trace.to_json()))
+    assert other["motion"] == data["motion"]
+    a = animate(kb, data, tmp_path / "a.gif", max_frames=3, size=(64, 48))
+    b = animate(again, other, tmp_path / "b.gif", max_frames=3, size=(64, 48))
+    assert a.read_bytes() == b.read_bytes()
+
+
 def test_animation_mp4_and_bad_suffix(pnp: tuple[KnowledgeBase, dict[str, Any], Path], tmp_path: Path) -> None:
     kb, data, _ = pnp
     out = animate(kb, data, tmp_path / "run.mp4", max_frames=3, size=(96, 72))
