@@ -42,9 +42,9 @@ from kb.errors import GroundingError
 from kb.pose import Pose
 
 from .ops import Op, Target
-from .planning import PlanningScene, where
+from .planning import PlanningScene
+from .reasons import Reason
 from .sim.collision import Allow
-from .sim.scene import part_name
 from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 
 __all__ = ["OPERATIONS", "OpContext", "Robot", "Simulation"]
@@ -63,8 +63,7 @@ class Simulation:
     manipulator: str = ""
     obj: str = ""
     phase: str = ""  # "filter" when the goal check before motion planning failed
-    kind: str = ""  # the failure's kind (no_ik, collision, no_path, ...) and the colliding pair
-    pair: tuple[str, str] | None = None
+    why: Reason | None = None  # the failure as data (``reason`` is its sentence)
 
 
 class Robot(PlanningScene):
@@ -79,8 +78,8 @@ class Robot(PlanningScene):
         if op.name not in OPERATIONS:
             raise GroundingError(f"unknown operation {op.name!r}; operations: {', '.join(OPERATIONS)}")
         if self.provides is not None and op.name not in self.provides:
-            return OpOutcome.failed(state, f"robot {self.model.name} does not provide operation {op.name}",
-                                    op.manipulators[0] if op.manipulators else "", kind="unsupported")
+            return OpOutcome.failed(state, Reason("not_provided", robot=self.model.name, detail=op.name),
+                                    op.manipulators[0] if op.manipulators else "")
         for m in op.manipulators:
             self.model.arm(m)
         out = OPERATIONS[op.name](self, state, op, ctx)
@@ -100,14 +99,13 @@ class Robot(PlanningScene):
         allow = self.allowed(state, (m,), touching=state.reach.get(m) if closing else None, consumed=ctx.consumed)
         hit = self.check(after, allow)
         if not hit.ok:
-            return OpOutcome.failed(state, f"{'closing' if closing else 'opening'} the hand: "
-                                    f"{self.collision_text(hit)}", m, state.reach.get(m, ""), kind="collision",
-                                    pair=self.collision_pair(hit))
+            return OpOutcome.failed(state, self.collision(hit, "closing" if closing else "opening", arm=m),
+                                    m, state.reach.get(m, ""))
         if closing and ctx.pregrasp:
             cut = self._cuts_into(state, after, m, allow)
-            if cut:
-                return OpOutcome.failed(state, f"pre-grasp opening {opening:.3f} m: collision between {cut[0]} and "
-                                        f"{cut[1]}", m, cut[1].split("/")[0], kind="collision", pair=cut)
+            if cut is not None:
+                return OpOutcome.failed(state, Reason("collision", arm=m, obj=cut[1].split("/")[0], pair=cut,
+                                                      at="pregrasp", value=opening), m, cut[1].split("/")[0])
         return OpOutcome(True, after, segments=(Segment("hand", (m,), value=opening),))
 
     def _cuts_into(self, state: SimState, after: SimState, m: str,
@@ -134,16 +132,16 @@ class Robot(PlanningScene):
         a, b = pairs[0]
         return (a, b) if a in fingers else (b, a)
 
-    def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, str]:
+    def tool_goal(self, state: SimState, m: str, target: Target) -> tuple[Pose | None, Reason | None]:
         """The tool frame's world goal for ``target``, or why there is none."""
         base = target.pose if target.ref is None else self.link_world(state, target.ref, target.link) * target.pose
         if target.moving is None:
-            return base, ""
+            return base, None
         h = state.held.get(m)
         if h is None or h.obj != target.moving:
-            return None, f"{m} does not hold {target.moving}"
+            return None, Reason("not_held", arm=m, obj=target.moving)
         geo = self._spec(h.obj).geometry
-        return base * geo.link_pose(h.link, state.joint_values(h.obj)) * h.relative.inv(), ""
+        return base * geo.link_pose(h.link, state.joint_values(h.obj)) * h.relative.inv(), None
 
     def plan_to(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
         """Move a manipulator so that its tool frame (or the object it holds) reaches a target."""
@@ -153,7 +151,8 @@ class Robot(PlanningScene):
         obj = target.moving or target.ref or ""
         goal, why = self.tool_goal(state, m, target)
         if goal is None:
-            return OpOutcome.failed(state, why, m, obj, kind="precondition")
+            assert why is not None
+            return OpOutcome.failed(state, why, m, obj)
         # The fingers may touch the object the hand moves to only on a final straight approach: a
         # planned path (to a pre-grasp pose) must stay clear of it, or the physics knocks it over.
         touching = target.ref if target.moving is None and target.ref not in state.holder(target.ref or "") \
@@ -187,15 +186,15 @@ class Robot(PlanningScene):
         obj, link = op.args[0], (op.args[1] if len(op.args) > 1 else "base")
         spec = self._spec(obj)
         if m in state.held:
-            return OpOutcome.failed(state, f"{m} already holds {state.held[m].obj}", m, obj, kind="precondition")
+            return OpOutcome.failed(state, Reason("already_holding", arm=m, obj=state.held[m].obj), m, obj)
         if any(h.obj == obj and h.link == link for h in state.held.values()):
-            return OpOutcome.failed(state, f"{part_name(obj, link)} is already held", m, obj, kind="precondition")
+            return OpOutcome.failed(state, Reason("already_held", arm=m, obj=obj, link=link), m, obj)
         if spec.static and not spec.geometry.articulated:
-            return OpOutcome.failed(state, f"{obj} is static; it cannot be held", m, obj, kind="precondition")
+            return OpOutcome.failed(state, Reason("static", arm=m, obj=obj), m, obj)
         tcp, at = self.tcp(state, m), self.link_world(state, obj, link)
         if at.distance(tcp)[0] > 0.5:
-            return OpOutcome.failed(state, f"{m} is {at.distance(tcp)[0]:.2f} m from {part_name(obj, link)}; "
-                                    "too far to hold it", m, obj, kind="out_of_reach")
+            return OpOutcome.failed(state, Reason("too_far", arm=m, obj=obj, link=link, value=at.distance(tcp)[0]),
+                                    m, obj)
         held = dict(state.held)
         held[m] = Held(obj, link, tcp.inv() * at, ctx.grasp, fixed=spec.static)
         return OpOutcome(True, state.replace(held=held),
@@ -206,7 +205,7 @@ class Robot(PlanningScene):
         m, obj = op.manipulators[0], op.args[0]
         h = state.held.get(m)
         if h is None or h.obj != obj:
-            return OpOutcome.failed(state, f"{m} does not hold {obj}", m, obj, kind="precondition")
+            return OpOutcome.failed(state, Reason("not_held", arm=m, obj=obj), m, obj)
         held = {a: x for a, x in state.held.items() if a != m}
         after = state.replace(held=held)
         if not h.fixed and not any(x.obj == obj for x in held.values()):
@@ -230,7 +229,7 @@ class Robot(PlanningScene):
         """Raise the grip force on what the hand holds (0: back to the holding grip)."""
         m, force = op.manipulators[0], float(op.args[0])
         if m not in state.held:
-            return OpOutcome.failed(state, f"{m} holds nothing to squeeze", m, kind="precondition")
+            return OpOutcome.failed(state, Reason("empty_hand", arm=m), m)
         return OpOutcome(True, state, segments=(Segment("squeeze", (m,), value=force),))
 
     def follow(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -241,7 +240,7 @@ class Robot(PlanningScene):
         for a in arms:
             h = state.held.get(a)
             if h is None or h.obj != obj:
-                return OpOutcome.failed(state, f"{a} does not hold {obj}", a, obj, kind="precondition")
+                return OpOutcome.failed(state, Reason("not_held", arm=a, obj=obj), a, obj)
             held[a] = h
         values = state.joint_values(obj)
         poses: dict[str, list[Pose]] = {a: [] for a in arms}
@@ -255,19 +254,19 @@ class Robot(PlanningScene):
             for a in arms:
                 q = self._track_line(a, poses[a], self.arm_q(state, a))
                 if q is None:
-                    return OpOutcome.failed(state, f"no IK for {a} following {obj} to {where(poses[a][-1])}", a, obj,
-                                            kind="no_ik")
+                    return OpOutcome.failed(state, Reason("no_ik", arm=a, obj=obj, target=poses[a][-1].p,
+                                                          at="follow"), a, obj)
                 after = self.with_arm(after, a, q)
             done = self._followed(after, obj, waypoints[-1].pose, values)
             hit = self.check(done, allow)
             return OpOutcome(True, done) if hit.ok else \
-                OpOutcome.failed(state, self.collision_text(hit) + " at the end", arms[0], obj, kind="collision",
-                                 pair=self.collision_pair(hit))
+                OpOutcome.failed(state, self.collision(hit, "end", arm=arms[0], obj=obj), arms[0], obj)
         self.apply(state)
         with self.stats.timing("motion"):
             res = self.planner.follow(self.scene, poses, allow=allow, attachments=self.attachments(state))
         if not res.ok:
-            return self.motion_failure(state, res, arms[0], poses[arms[0]][-1], obj)
+            return OpOutcome.failed(state, replace(self._motion_reason(res, arms[0], poses[arms[0]][-1]), obj=obj),
+                                    arms[0], obj)
         moved = self._moved(state, res.paths)
         return OpOutcome(True, self._followed(moved.state, obj, waypoints[-1].pose, values), segments=moved.segments)
 
@@ -303,7 +302,7 @@ class Robot(PlanningScene):
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
                 if not out.ok:
                     return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
-                                      "filter" if dry else "", out.kind or "other", out.pair)
+                                      "filter" if dry else "", out.why)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
             if not dry:
