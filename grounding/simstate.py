@@ -6,9 +6,9 @@ hand holds. It is immutable, so the grounding engine keeps one per plan step
 and undoes a step's effects by going back to the state before it.
 
 An :class:`OpOutcome` is the value an operation returns (convention 6:
-expected failures are values): ``ok`` or failed with a reason ("no IK for
-right_arm at ...", "collision between right_arm_palm and big_bottle", "no
-path ..."), the state afterwards and the :class:`Segment` pieces needed to
+expected failures are values): ``ok`` or failed with a
+:class:`~grounding.reasons.Reason` (kind ``no_ik``, ``collision`` with the pair,
+``no_path``, ...; the sentence is rendered from it), the state afterwards and the :class:`Segment` pieces needed to
 execute it later in the physics.
 """
 
@@ -24,6 +24,8 @@ import numpy as np
 
 from kb.errors import GroundingError
 from kb.pose import Pose
+
+from .reasons import Reason
 
 __all__ = ["Held", "OpContext", "OpOutcome", "Segment", "Settings", "SimState", "Stats", "Work"]
 
@@ -130,22 +132,26 @@ class OpOutcome:
 
     ok: bool
     state: SimState
-    reason: str = ""
+    why: Reason | None = None  # why it failed, as data (the sentence is ``reason``)
     segments: tuple[Segment, ...] = ()
     manipulator: str = ""
     obj: str = ""  # the object the failed operation was about (for failure facts)
-    #: what kind of failure (``kb.records.REASON_KINDS``: no_ik, collision, no_path, ...) and the colliding pair
-    kind: str = ""
-    pair: tuple[str, str] | None = None
+
+    @property
+    def reason(self) -> str:
+        """Why it failed, as a sentence rendered from :attr:`why` (``""`` when it did not)."""
+        return self.why.text() if self.why is not None else ""
 
     @classmethod
-    def failed(cls, state: SimState, reason: str, manipulator: str = "", obj: str = "", *, kind: str = "other",
-               pair: tuple[str, str] | None = None) -> "OpOutcome":
-        return cls(False, state, reason, (), manipulator, obj, kind, pair)
+    def failed(cls, state: SimState, why: Reason, manipulator: str = "", obj: str = "") -> "OpOutcome":
+        return cls(False, state, why, (), manipulator, obj)
 
     def failed_as(self, state: SimState, manipulator: str, obj: str = "") -> "OpOutcome":
-        """This failure, reported for ``manipulator`` and ``obj`` from ``state`` (kind and pair kept)."""
-        return OpOutcome(False, state, self.reason, (), manipulator, obj, self.kind or "other", self.pair)
+        """This failure, reported for ``manipulator`` and ``obj`` from ``state`` (its reason kept; the reason's
+        own arm and object, where it names none, become ``manipulator`` and ``obj``)."""
+        assert self.why is not None, "failed_as on a successful outcome"
+        why = replace(self.why, arm=self.why.arm or manipulator, obj=self.why.obj or obj)
+        return OpOutcome(False, state, why, (), manipulator, obj)
 
 
 @dataclass(frozen=True)

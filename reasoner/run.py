@@ -15,7 +15,8 @@ objects a step removed lose their pose) are applied to the world graph; the
 plan is executed in a physics scene of its own and every object's end pose is
 compared with the simulated one (a deviation beyond ``Settings.deviation``
 undoes the effects and fails the run). The executed motion is kept as
-keyframes (:attr:`RunResult.motion`, see :meth:`grounding.Grounding.keyframes`). The alternatives that worked are
+keyframes (:attr:`RunResult.motion`, see :meth:`grounding.Grounding.keyframes`) and, in full, as
+the trace's ``motion`` (:meth:`grounding.Grounding.motion_record`). The alternatives that worked are
 recorded per template and object class in the named graph
 :data:`EXPERIENCE_GRAPH` (:meth:`kb.World.record_experience`). If anything
 raises, the world graph is put back exactly as it was before the run. Each
@@ -114,6 +115,7 @@ class _Run:
         self.backtracks = 0
         self.written: list[tuple[str, ...]] = []
         self.replans = 0
+        self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -168,6 +170,8 @@ class _Run:
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
         self._apply_geometric(self.grounding.effects(res))
+        names = [s.template.split(".")[-1] for s in outcome.steps]
+        self.motion = self.grounding.motion_record(res, names)
         report: ExecutionReport | None = None
         if self.settings.execute:
             self.say("executing the plan in the physics scene")
@@ -183,7 +187,7 @@ class _Run:
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
         if report is not None:
             msg += f"; {report.message}"
-        motion = self.grounding.keyframes(res, [s.template.split(".")[-1] for s in outcome.steps])
+        motion = self.grounding.keyframes(res, names)
         return self._finish(True, outcome.steps, msg, report, learned, self.grounding.final_robot(res), motion)
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
@@ -245,7 +249,7 @@ class _Run:
                       self.replans, message, times, counts, tuple(self.plans),
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
                       report.to_json() if report is not None else {},
-                      {k: v for k, v in vars(self.settings).items()})
+                      {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
                          *motion)
 
