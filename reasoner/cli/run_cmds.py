@@ -130,7 +130,7 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
-    check_outputs({"--trace": trace, "--save-world": save_world})
+    check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})
     if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
         raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
     settings = {"execute": not no_execute, "filter_first": not no_filter_first}
