@@ -71,3 +71,30 @@ class ReasonerError(PragmataError):
 
 class GroundingError(PragmataError):
     """Grounding a plan in simulation failed in a way that is not a geometric alternative."""
+
+
+class RemoteError(PragmataError):
+    """A SPARQL server that cannot be reached, times out, refuses a write or answers wrongly.
+
+    :param kind: ``unreachable``, ``timeout``, ``read_only``, ``rejected`` (the server refused the
+        request), ``protocol`` (an answer that does not parse), ``not_initialized``, ``mismatch``
+        (the server's ontology differs from the local one) or ``conflict``.
+    :param url: the endpoint that was asked.
+    :param tx: the transaction id when a write's outcome is concerned (a time-out leaves it unknown).
+    """
+
+    def __init__(self, message: str, *, kind: str, url: str = "", tx: str | None = None) -> None:
+        self.kind = kind
+        self.url = url
+        self.tx = tx
+        super().__init__(message)
+
+
+class ConflictError(RemoteError):
+    """A write whose basis changed: another writer committed since the world was read."""
+
+    def __init__(self, message: str, *, url: str = "", tx: str | None = None, expected: int = 0,
+                 found: int | None = None) -> None:
+        self.expected = expected
+        self.found = found
+        super().__init__(message, kind="conflict", url=url, tx=tx)

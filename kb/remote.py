@@ -1,0 +1,452 @@
+"""The knowledge base on a SPARQL 1.1 server: an HTTP client and a shared world with versioned commits.
+
+Design (see ``docs/server.md``):
+
+- **The same kb API over two stores.** A :class:`~kb.knowledge.KnowledgeBase`
+  always answers from its embedded pyoxigraph store. With a server, that store
+  is a *local replica*: :meth:`SharedWorld.pull` reads the world state (the
+  default graph and the state graphs of :data:`kb.world.STATE_GRAPHS`) and the
+  world's version in **one** SELECT, planning and grounding work on the
+  replica, and :meth:`SharedWorld.push` sends everything that changed since
+  the pull in **one** SPARQL UPDATE. So a run costs three round trips (read,
+  write, "did my write commit?"), whatever it does in between.
+- **The ontology is loaded locally from its files** (as without a server: fast,
+  and errors keep their file and line); the server holds a copy in one named
+  graph per file, so other SPARQL clients see classes and world together, and
+  a fingerprint of the files' contents. A client whose ontology differs from the
+  server's is refused (:class:`~kb.errors.RemoteError` kind ``mismatch``): two
+  robots never plan from different class knowledge.
+- **Optimistic transactions.** The graph :data:`TX_GRAPH` holds the world's
+  version (``w:state pc:version N``) and one ``pc:Transaction`` node per commit
+  (id, version, client, counts). A push is a single
+  ``DELETE {old version, removed quads} INSERT {new version, transaction,
+  added quads} WHERE {version is still the one pulled}``: it changes all or
+  nothing, and nothing when another writer committed in between. The push then
+  asks whether its transaction id is there; if not, :class:`~kb.errors.ConflictError`.
+  One version for the whole world: the planner reads every fact, so any
+  commit may change a plan; :meth:`SharedWorld.transact` re-reads and re-does
+  the work (a bounded number of times) instead of overwriting.
+- **Failures are errors, never silent results.** A refused connection, a
+  time-out (the transport's safety net), a read-only server, an answer that
+  does not parse: each raises :class:`~kb.errors.RemoteError` with its
+  ``kind``. After a time-out on a write the outcome is unknown and the error
+  carries the transaction id; :meth:`SharedWorld.committed` tells later.
+
+Why :mod:`urllib.request` (the standard library) rather than ``requests``:
+three kinds of request (POST a query, POST an update, GET/POST the graph
+store), no session state worth a dependency; results are parsed by
+pyoxigraph's own W3C result parser (:func:`pyoxigraph.parse_query_results`).
+Endpoint paths default to Oxigraph's (``/query``, ``/update``, ``/store``);
+other servers take an :class:`Endpoint` with their own.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import socket
+import urllib.error
+import urllib.parse
+import urllib.request
+import uuid
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable, Iterable, Sequence, TypeVar
+
+import pyoxigraph as ox
+
+from .errors import ConflictError, QueryError, RemoteError
+from .namespaces import CORE, PREFIXES, RDF, WORLD, XSD
+from .store import QueryResult
+from .world import STATE_GRAPHS, Snapshot
+
+if TYPE_CHECKING:
+    from .knowledge import KnowledgeBase
+
+__all__ = ["Commit", "Endpoint", "SharedWorld", "SparqlClient", "TX_GRAPH", "ontology_fingerprint",
+           "ontology_quads"]
+
+#: named graph of the world's version and the log of committed transactions
+TX_GRAPH = WORLD + "transactions"
+STATE = ox.NamedNode(WORLD + "state")
+VERSION = ox.NamedNode(CORE + "version")
+FINGERPRINT = ox.NamedNode(CORE + "ontologyFingerprint")
+TRANSACTION = ox.NamedNode(CORE + "Transaction")
+TYPE = ox.NamedNode(RDF + "type")
+INTEGER = ox.NamedNode(XSD + "integer")
+_TX = ox.NamedNode(TX_GRAPH)
+_RESULTS = "application/sparql-results+json"
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """Where a SPARQL 1.1 server answers queries, updates and the graph store protocol."""
+
+    query: str
+    update: str
+    store: str
+
+    @classmethod
+    def from_url(cls, url: str) -> "Endpoint":
+        """Oxigraph's layout under a base URL: ``/query``, ``/update``, ``/store``.
+
+        :raises RemoteError: for a URL that is not ``http://host:port``.
+        """
+        parts = urllib.parse.urlsplit(url)
+        if parts.scheme not in ("http", "https") or not parts.netloc:
+            raise RemoteError(f"knowledge base URL {url!r} must look like http://HOST:PORT", kind="rejected",
+                              url=url)
+        base = url.rstrip("/")
+        return cls(base + "/query", base + "/update", base + "/store")
+
+    @property
+    def base(self) -> str:
+        """The URL without the endpoint path (for messages)."""
+        return self.query.rsplit("/", 1)[0]
+
+
+class SparqlClient:
+    """A SPARQL 1.1 protocol client (query, update, graph store) with errors as data.
+
+    :param url: the server's base URL (Oxigraph layout) or an :class:`Endpoint`.
+    :param timeout: seconds one request may take before it is abandoned and reported
+        (a safety net against a hung server, never a result).
+    """
+
+    def __init__(self, url: str | Endpoint, *, timeout: float = 30.0) -> None:
+        self.endpoint = url if isinstance(url, Endpoint) else Endpoint.from_url(url)
+        self.timeout = float(timeout)
+        #: requests sent so far (the benchmark counts round trips with it)
+        self.requests = 0
+
+    @property
+    def url(self) -> str:
+        return self.endpoint.base
+
+    # transport -----------------------------------------------------------------------
+    def _send(self, url: str, *, data: bytes | None = None, headers: dict[str, str] | None = None,
+              method: str = "GET", what: str = "request") -> bytes:
+        req = urllib.request.Request(url, data=data, headers=headers or {}, method=method)
+        self.requests += 1
+        try:
+            with urllib.request.urlopen(req, timeout=self.timeout) as resp:
+                return bytes(resp.read())
+        except urllib.error.HTTPError as e:
+            body = e.read().decode("utf-8", "replace").strip()
+            raise self._http_error(e.code, body, what) from None
+        except (TimeoutError, socket.timeout):
+            raise RemoteError(f"the SPARQL server at {self.url} did not answer the {what} within "
+                              f"{self.timeout:g} s (time-out)", kind="timeout", url=url) from None
+        except urllib.error.URLError as e:
+            if isinstance(e.reason, (TimeoutError, socket.timeout)):
+                raise RemoteError(f"the SPARQL server at {self.url} did not answer the {what} within "
+                                  f"{self.timeout:g} s (time-out)", kind="timeout", url=url) from None
+            reason = getattr(e.reason, "strerror", None) or str(e.reason)
+            raise RemoteError(f"cannot reach the SPARQL server at {self.url} ({what}): {reason}",
+                              kind="unreachable", url=url) from None
+        except (ConnectionError, OSError) as e:  # a connection reset or closed mid-answer
+            raise RemoteError(f"the connection to the SPARQL server at {self.url} failed during the {what}: "
+                              f"{getattr(e, 'strerror', None) or e}", kind="unreachable", url=url) from None
+
+    def _http_error(self, code: int, body: str, what: str) -> RemoteError | QueryError:
+        first = body.splitlines()[0] if body else ""
+        if code in (401, 403, 405) or "read-only" in body.lower() or "read only" in body.lower():
+            return RemoteError(f"the SPARQL server at {self.url} refused the {what}: it is read-only "
+                               f"(HTTP {code}{': ' + first if first else ''})", kind="read_only", url=self.url)
+        if code == 400 and what in ("query", "update"):
+            return QueryError(f"the SPARQL server at {self.url} rejected the {what}: {first}")
+        return RemoteError(f"the SPARQL server at {self.url} answered the {what} with HTTP {code}"
+                           f"{': ' + first if first else ''}", kind="rejected", url=self.url)
+
+    # SPARQL protocol -----------------------------------------------------------------
+    def query(self, text: str) -> QueryResult:
+        """Run a SELECT or ASK on the server (the project's prefixes are bound).
+
+        :raises QueryError: if the server rejects the query; :class:`RemoteError` for transport failures.
+        """
+        data = urllib.parse.urlencode({"query": _prologue(text) + text}).encode()
+        raw = self._send(self.endpoint.query, data=data, method="POST", what="query",
+                         headers={"Content-Type": "application/x-www-form-urlencoded", "Accept": _RESULTS})
+        try:
+            res = ox.parse_query_results(raw, format=ox.QueryResultsFormat.JSON)
+        except (SyntaxError, ValueError) as e:
+            raise RemoteError(f"the SPARQL server at {self.url} sent results that do not parse: {e}",
+                              kind="protocol", url=self.url) from None
+        if isinstance(res, ox.QueryBoolean):
+            return QueryResult("ask", boolean=bool(res))
+        variables = tuple(v.value for v in res.variables)
+        return QueryResult("select", variables=variables, rows=tuple(tuple(s[v] for v in variables) for s in res))
+
+    def update(self, text: str) -> None:
+        """Run a SPARQL UPDATE on the server (one request, one transaction there).
+
+        :raises QueryError: if the server rejects it; :class:`RemoteError` for transport failures,
+            kind ``read_only`` for a read-only server.
+        """
+        self._send(self.endpoint.update, data=(_prologue(text) + text).encode("utf-8"), method="POST",
+                   what="update", headers={"Content-Type": "application/sparql-update"})
+
+    def add_quads(self, quads: Iterable[ox.Quad]) -> None:
+        """Add quads with one graph store POST (N-Quads) to the dataset."""
+        data = ox.serialize(list(quads), format=ox.RdfFormat.N_QUADS) or b""
+        self._send(self.endpoint.store, data=data, method="POST", what="graph store upload",
+                   headers={"Content-Type": "application/n-quads"})
+
+    def dataset(self) -> list[ox.Quad]:
+        """Every quad on the server (graph store GET of the whole dataset)."""
+        raw = self._send(self.endpoint.store, headers={"Accept": "application/n-quads"}, what="graph store read")
+        try:
+            return list(ox.parse(raw, format=ox.RdfFormat.N_QUADS))
+        except SyntaxError as e:
+            raise RemoteError(f"the SPARQL server at {self.url} sent a dataset that does not parse: {e}",
+                              kind="protocol", url=self.url) from None
+
+    def ping(self) -> bool:
+        """Whether a SPARQL server answers at the URL (an ASK; transport errors mean no)."""
+        try:
+            return self.query("ASK {}").boolean is True
+        except (RemoteError, QueryError):
+            return False
+
+
+def _prologue(text: str) -> str:
+    """PREFIX lines for the project's prefixes the text does not declare itself."""
+    low = text.lower()
+    return "".join(f"PREFIX {k}: <{v}>\n" for k, v in PREFIXES.items() if f"prefix {k}:" not in low)
+
+
+def ontology_fingerprint(kb: "KnowledgeBase") -> str:
+    """A SHA-256 over the ontology files' contents in load order (paths left out)."""
+    h = hashlib.sha256()
+    for f in kb.files:
+        h.update(hashlib.sha256(f.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def ontology_quads(kb: "KnowledgeBase") -> list[ox.Quad]:
+    """The ontology part of ``kb``'s store: every quad outside the state graphs."""
+    state = set(STATE_GRAPHS)
+    return [q for q in kb.store.quads() if q.graph_name not in state]
+
+
+@dataclass(frozen=True)
+class Commit:
+    """A committed write: its transaction id, the version it made, and what it changed."""
+
+    tx: str
+    version: int
+    added: tuple[ox.Quad, ...]
+    removed: tuple[ox.Quad, ...]
+
+
+def _nt(term: object) -> str:
+    if isinstance(term, ox.BlankNode):
+        raise RemoteError(f"cannot write the blank node {term} to a shared world (name it)", kind="rejected")
+    return str(term)
+
+
+def _block(quads: Iterable[ox.Quad]) -> str:
+    """Quads as an update template: default-graph triples, then one ``GRAPH`` block per named graph."""
+    by_graph: dict[str, list[str]] = {}
+    for q in quads:
+        g = "" if isinstance(q.graph_name, ox.DefaultGraph) else str(q.graph_name)
+        by_graph.setdefault(g, []).append(f"{_nt(q.subject)} {_nt(q.predicate)} {_nt(q.object)} .")
+    parts = by_graph.pop("", [])
+    for g, lines in sorted(by_graph.items()):
+        parts.append(f"GRAPH {g} {{ {' '.join(lines)} }}")
+    return "\n".join(parts)
+
+
+class SharedWorld:
+    """``kb``'s world state kept on a SPARQL server; ``kb``'s store is the local replica.
+
+    :param kb: the knowledge base (ontology loaded locally).
+    :param client: the server.
+    :param name: who writes (recorded with every transaction).
+    :raises RemoteError: kind ``not_initialized`` if the server holds no pragmata knowledge base,
+        ``mismatch`` if its ontology differs from ``kb``'s (checked at every pull).
+    """
+
+    def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata") -> None:
+        self.kb = kb
+        self.client = client
+        self.name = name
+        self.fingerprint = ontology_fingerprint(kb)
+        #: the version the replica was read at (``None`` before the first pull)
+        self.version: int | None = None
+        self._base: frozenset[ox.Quad] = frozenset()
+        #: the writes this object committed, in order
+        self.commits: list[Commit] = []
+
+    # reading ---------------------------------------------------------------------------
+    def pull(self) -> int:
+        """Replace the replica's world state by the server's, in one query; return its version."""
+        graphs = " ".join(str(g) for g in STATE_GRAPHS if isinstance(g, ox.NamedNode))
+        res = self.client.query(f"""SELECT ?g ?s ?p ?o ?v ?fp WHERE {{
+            {{ GRAPH <{TX_GRAPH}> {{ OPTIONAL {{ {STATE} {VERSION} ?v }} OPTIONAL {{ {STATE} {FINGERPRINT} ?fp }} }} }}
+            UNION {{ ?s ?p ?o }}
+            UNION {{ VALUES ?g {{ {graphs} }} GRAPH ?g {{ ?s ?p ?o }} }} }}""")
+        version: int | None = None
+        fp: str | None = None
+        quads = []
+        default = ox.DefaultGraph()
+        for g, s, p, o, v, f in res.rows:
+            if s is None:
+                version = int(v.value) if v is not None else version
+                fp = f.value if f is not None else fp
+            else:
+                quads.append(ox.Quad(s, p, o, g if g is not None else default))
+        if fp is None:
+            raise RemoteError(f"the SPARQL server at {self.client.url} holds no pragmata knowledge base "
+                              f"(start it with 'pragmata serve')", kind="not_initialized", url=self.client.url)
+        if fp != self.fingerprint:
+            raise RemoteError(f"the SPARQL server at {self.client.url} was started with another ontology "
+                              f"(fingerprint {fp[:12]}, local {self.fingerprint[:12]}): load the same "
+                              f"ontology folders as 'pragmata serve' did", kind="mismatch", url=self.client.url)
+        self.kb.world.restore(Snapshot(tuple(quads)))
+        self._base = frozenset(quads)
+        self.version = version or 0
+        return self.version
+
+    def server_version(self) -> int:
+        """The server's world version now (one small query; for polling)."""
+        res = self.client.query(f"SELECT ?v WHERE {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?v }} }}")
+        return int(res.rows[0][0].value) if res.rows else 0
+
+    def refresh(self) -> bool:
+        """Pull if the server's version differs from the replica's; whether it did."""
+        if self.version is not None and self.server_version() == self.version:
+            return False
+        self.pull()
+        return True
+
+    # writing ---------------------------------------------------------------------------
+    def changes(self) -> tuple[list[ox.Quad], list[ox.Quad]]:
+        """What changed in the replica since the pull: ``(removed, added)``, sorted."""
+        now = frozenset(self.kb.world.snapshot().quads)
+        return sorted(self._base - now, key=str), sorted(now - self._base, key=str)
+
+    def discard(self) -> None:
+        """Put the replica back to what was pulled."""
+        self.kb.world.restore(Snapshot(tuple(self._base)))
+
+    def push(self) -> Commit | None:
+        """Write the replica's changes in one conditional update; ``None`` if nothing changed.
+
+        :raises ConflictError: if another writer committed since the pull (nothing was written).
+        :raises RemoteError: if the server is unreachable, read-only or times out (kind ``timeout``:
+            whether the write committed is unknown; :attr:`RemoteError.tx` names it for :meth:`committed`).
+        """
+        if self.version is None:
+            raise RemoteError("push before pull: read the shared world first", kind="rejected", url=self.client.url)
+        removed, added = self.changes()
+        if not removed and not added:
+            return None
+        tx = uuid.uuid4().hex
+        old, new = self.version, self.version + 1
+        node = ox.NamedNode(f"{WORLD}tx_{tx}")
+        log = [ox.Quad(STATE, VERSION, ox.Literal(str(new), datatype=INTEGER), _TX),
+               ox.Quad(node, TYPE, TRANSACTION, _TX),
+               ox.Quad(node, VERSION, ox.Literal(str(new), datatype=INTEGER), _TX),
+               ox.Quad(node, ox.NamedNode(CORE + "client"), ox.Literal(self.name), _TX),
+               ox.Quad(node, ox.NamedNode(CORE + "added"), ox.Literal(str(len(added)), datatype=INTEGER), _TX),
+               ox.Quad(node, ox.NamedNode(CORE + "removed"), ox.Literal(str(len(removed)), datatype=INTEGER), _TX)]
+        if old:
+            basis = f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} {ox.Literal(str(old), datatype=INTEGER)} }}"
+            drop = [ox.Quad(STATE, VERSION, ox.Literal(str(old), datatype=INTEGER), _TX), *removed]
+        else:
+            basis = f"FILTER NOT EXISTS {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?any }} }}"
+            drop = list(removed)
+        text = f"DELETE {{\n{_block(drop)}\n}}\nINSERT {{\n{_block([*log, *added])}\n}}\nWHERE {{ {basis} }}"
+        try:
+            self.client.update(text)
+        except RemoteError as e:
+            if e.kind == "timeout":
+                raise RemoteError(f"{e}; whether transaction {tx} committed is unknown (ask "
+                                  f"SharedWorld.committed('{tx}') once the server answers)", kind="timeout",
+                                  url=e.url, tx=tx) from None
+            raise
+        if not self.committed(tx):
+            found = self.server_version()
+            raise ConflictError(f"the shared world changed since it was read (version {old}, now {found}): "
+                                f"nothing was written; read it again and redo the work", url=self.client.url,
+                                tx=tx, expected=old, found=found)
+        commit = Commit(tx, new, tuple(added), tuple(removed))
+        self.commits.append(commit)
+        self._base = frozenset(self.kb.world.snapshot().quads)
+        self.version = new
+        return commit
+
+    def committed(self, tx: str) -> bool:
+        """Whether transaction ``tx`` is in the server's log."""
+        res = self.client.query(f"ASK {{ GRAPH <{TX_GRAPH}> {{ <{WORLD}tx_{tx}> a {TRANSACTION} }} }}")
+        return bool(res.boolean)
+
+    def transact(self, work: Callable[["KnowledgeBase"], T], *, attempts: int = 3,
+                 on_conflict: Callable[[ConflictError], None] | None = None) -> tuple[T, Commit | None]:
+        """Read, ``work(kb)`` on the replica, write; on a conflict read again and redo, ``attempts`` times.
+
+        If ``work`` raises, nothing is written and the replica is put back.
+
+        :raises ConflictError: when every attempt met a newer version (naming how many were made).
+        :raises RemoteError: for transport failures (nothing was written, except after a time-out
+            on the write itself: see :meth:`push`).
+        """
+        if attempts < 1:
+            raise ValueError("attempts must be at least 1")
+        last: ConflictError | None = None
+        for _ in range(attempts):
+            self.pull()
+            try:
+                out = work(self.kb)
+            except BaseException:
+                self.discard()
+                raise
+            try:
+                return out, self.push()
+            except ConflictError as e:
+                last = e
+                if on_conflict is not None:
+                    on_conflict(e)
+            except RemoteError:
+                self.discard()
+                raise
+        assert last is not None
+        raise ConflictError(f"gave up after {attempts} attempt(s): each time another writer committed first "
+                            f"(last: {last})", url=self.client.url, tx=last.tx, expected=last.expected,
+                            found=last.found)
+
+    def log(self) -> list[dict[str, object]]:
+        """The server's transaction log, oldest first (id, version, client, counts)."""
+        res = self.client.query(f"""SELECT ?t ?v ?c ?a ?r WHERE {{ GRAPH <{TX_GRAPH}> {{ ?t a {TRANSACTION} ;
+            {VERSION} ?v ; <{CORE}client> ?c ; <{CORE}added> ?a ; <{CORE}removed> ?r }} }} ORDER BY ?v""")
+        return [{"tx": t.value[len(WORLD) + 3:], "version": int(v.value), "client": c.value, "added": int(a.value),
+                 "removed": int(r.value)} for t, v, c, a, r in res.rows]
+
+
+def initialize(kb: "KnowledgeBase", client: SparqlClient) -> bool:
+    """Put ``kb``'s ontology (one named graph per file) and its fingerprint on an empty server.
+
+    Returns ``False`` (and changes nothing) when the server already holds a knowledge base.
+
+    :raises RemoteError: kind ``mismatch`` if it holds one with another ontology.
+    """
+    res = client.query(f"SELECT ?fp WHERE {{ GRAPH <{TX_GRAPH}> {{ {STATE} {FINGERPRINT} ?fp }} }}")
+    fp = ontology_fingerprint(kb)
+    if res.rows:
+        if res.rows[0][0].value != fp:
+            raise RemoteError(f"the SPARQL server at {client.url} holds a knowledge base with another ontology "
+                              f"(fingerprint {res.rows[0][0].value[:12]}, local {fp[:12]})", kind="mismatch",
+                              url=client.url)
+        return False
+    client.add_quads(ontology_quads(kb))
+    # the fingerprint last: a server is initialized only once its ontology is complete
+    client.update(f"INSERT DATA {{ GRAPH <{TX_GRAPH}> {{ {STATE} {FINGERPRINT} {json.dumps(fp)} }} }}")
+    return True
+
+
+def state_quads(quads: Sequence[ox.Quad]) -> frozenset[ox.Quad]:
+    """The quads of the world state among ``quads`` (for comparing a server's dataset with a replica)."""
+    state = set(STATE_GRAPHS)
+    return frozenset(q for q in quads if q.graph_name in state)
