@@ -14,9 +14,10 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import IO, TYPE_CHECKING
 
 from .errors import RemoteError
 from .remote import SharedWorld, SparqlClient, initialize
@@ -54,7 +55,6 @@ class OxigraphServer:
     :param location: the database folder (``None``: in memory, lost when it stops).
     :param bind: ``HOST:PORT``; only loopback addresses are accepted unless ``public`` is set.
     :param read_only: run ``oxigraph serve-read-only`` (needs ``location``).
-    :param timeout: per-request time-out of the readiness polls.
     """
 
     def __init__(self, location: str | Path | None, bind: str, *, read_only: bool = False,
@@ -70,6 +70,7 @@ class OxigraphServer:
         self.read_only = read_only
         self.url = f"http://{bind}"
         self.proc: subprocess.Popen[bytes] | None = None
+        self._err: IO[bytes] | None = None
         self.log = b""
 
     def start(self, *, polls: int = 200, interval: float = 0.05) -> "OxigraphServer":
@@ -81,12 +82,14 @@ class OxigraphServer:
         if self.location is not None:
             self.location.mkdir(parents=True, exist_ok=True)
             cmd += ["--location", str(self.location)]
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                     start_new_session=True)
+        self._err = tempfile.TemporaryFile()  # not a pipe: a detached server must not block on its output
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=self._err, start_new_session=True)
         client = SparqlClient(self.url, timeout=2.0)
         for _ in range(polls):
             if self.proc.poll() is not None:
-                self.log = self.proc.stderr.read() if self.proc.stderr else b""
+                assert self._err is not None
+                self._err.seek(0)
+                self.log = self._err.read()
                 raise RemoteError(f"the Oxigraph server did not start at {self.url}: "
                                   f"{self.log.decode('utf-8', 'replace').strip()}", kind="unreachable",
                                   url=self.url)
@@ -111,8 +114,6 @@ class OxigraphServer:
             else:
                 p.kill()
         p.wait()
-        if p.stderr:
-            p.stderr.close()
         self.proc = None
 
     def pause(self) -> None:

@@ -12,7 +12,9 @@ import typer
 from rich.console import Console
 
 from kb import KnowledgeBase, load_kb, load_scene
-from kb.errors import PragmataError
+from kb.errors import PragmataError, SceneError
+
+from .shared_kb import attach, url as shared_url
 
 __all__ = ["OntologyOpt", "SceneOpt", "app", "console", "console_err", "csv_text", "fail", "handle_errors",
            "open_kb", "table_text"]
@@ -40,8 +42,11 @@ SceneOpt = Annotated[
 
 def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> KnowledgeBase:
     """Load the knowledge base with the extra folders given on the command line (and a scene's world)."""
-    kb = load_kb(ontology or [])
+    kb = attach(load_kb(ontology or []))
     if scene is not None:
+        if shared_url() is not None:
+            raise SceneError("--scene loads a world, but with --kb the world is the server's "
+                             f"({shared_url()}); load scenes there with 'pragmata serve --scene'", path=scene)
         load_scene(kb, scene)
     return kb
 

@@ -21,6 +21,7 @@ from kb.errors import QueryError, where
 from kb.owl import check_owl
 from kb.store import is_update, term_text
 
+from .shared_kb import shared_world
 from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
 
 
@@ -95,8 +96,15 @@ def query_cmd(
         kb = open_kb(ontology, scene)
         if update or is_update(sparql):
             before = len(kb.store)
-            kb.update(sparql)
-            typer.echo(f"update done: {before} -> {len(kb.store)} triples")
+            shared = shared_world()
+            if shared is not None:  # one transaction on the server (re-read and redone on a conflict)
+                _, commit = shared.transact(lambda k: k.update(sparql))
+                typer.echo(f"update committed to {shared.client.url}: " + (
+                    f"version {commit.version}, +{len(commit.added)} -{len(commit.removed)} statements"
+                    if commit else "nothing changed"))
+            else:
+                kb.update(sparql)
+                typer.echo(f"update done: {before} -> {len(kb.store)} triples")
             if save is not None:
                 typer.echo(f"world saved to {where(kb.world.save(save))}")
             return

@@ -23,6 +23,7 @@ from ..pddl import PLANNERS, format_domain, format_problem
 from ..solve import plan_goal
 from ..templates import lint as lint_templates
 from .common import OntologyOpt, app, fail, handle_errors, open_kb
+from .shared_kb import scene_header, url as shared_url
 
 __all__ = ["domain", "lint", "open_scene", "plan", "problem", "scene_goal"]
 
@@ -42,6 +43,8 @@ def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scen
     """
     if not scene.is_file():
         raise SceneError("no such scene file", path=scene)
+    if shared_url() is not None:  # the world is the server's: the scene gives goal and robot
+        return scene_header(kb, scene, robot)
     return load_scene(kb, scene, robot=robot)
 
 

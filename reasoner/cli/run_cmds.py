@@ -21,7 +21,9 @@ from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
 from ..run import RunResult, run_task
+from ..shared import run_shared
 from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
 
 __all__ = ["run", "summary"]
@@ -104,8 +106,13 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
-        result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
-                          settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
+        args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
+                    progress=lambda line: typer.echo(line, err=True))
+        shared = shared_world()
+        if shared is not None:  # read, run, commit; re-read and re-plan if another robot committed first
+            result = run_shared(shared, scene_goal(sc, goal), robot=robot, **args).result  # type: ignore[arg-type]
+        else:
+            result = run_task(kb, scene_goal(sc, goal), robot=robot, **args)  # type: ignore[arg-type]
         if trace is not None:
             _write_json(trace, result.trace.to_json())
         if save_world is not None:
