@@ -1,0 +1,132 @@
+"""Several robots (processes) on one shared world: no lost update, knowledge flows between them."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyoxigraph as ox
+
+from kb.remote import SparqlClient, state_quads
+from reasoner.solve import plan_goal
+
+ROOT = Path(__file__).resolve().parents[2]
+WORKER = Path(__file__).with_name("worker.py")
+POLLS = 6000  # a robot process gets at most this many polls, 0.1 s apart
+
+
+def _start(*args: str) -> subprocess.Popen[str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env.pop("PRAGMATA_ONTOLOGY_PATH", None)
+    return subprocess.Popen([sys.executable, str(WORKER), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=env)
+
+
+def _result(proc: subprocess.Popen[str]) -> dict:  # noqa: ANN001
+    for _ in range(POLLS):
+        if proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    else:
+        proc.kill()
+    out, err = proc.communicate()
+    assert proc.returncode == 0, err[-3000:]
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _state(url: str) -> frozenset[ox.Quad]:
+    return state_quads(SparqlClient(url).dataset())
+
+
+def _parse(lines: list[str]) -> set[ox.Quad]:
+    return set(ox.parse("\n".join(f"{line} ." for line in lines), format=ox.RdfFormat.N_QUADS)) if lines else set()
+
+
+def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place")
+    start = _state(srv.url)
+    n_clients, n_each = 3, 3
+    commits_each = 2 * n_each  # a failure fact and an experience record per round
+    # each conflict means another client committed, so this many attempts always suffice
+    attempts = (n_clients - 1) * commits_each + 1
+    procs = [_start("records", srv.url, f"robot{i}", str(n_each), str(attempts)) for i in range(n_clients)]
+    results = [_result(p) for p in procs]
+    commits = [c for r in results for c in r["commits"]]
+    assert len(commits) == n_clients * commits_each
+    expected = set(start)
+    for c in sorted(commits, key=lambda c: c["version"]):
+        expected = (expected - _parse(c["removed"])) | _parse(c["added"])
+    final = _state(srv.url)
+    assert final == expected  # the final graph is the start plus the committed transactions
+    kb, shared = robot(srv.url, "checker")
+    reasons = sorted(f.reason for f in kb.world.failures())
+    assert reasons == sorted(f"robot{i} {k}" for i in range(n_clients) for k in range(n_each))
+    alts = kb.query("SELECT ?a WHERE { GRAPH w:experience { ?e pc:alternative ?a } }").column("a")
+    assert sorted(alts) == reasons  # every experience record is there too
+    log = shared.log()
+    assert [t["version"] for t in log] == list(range(1, 2 + len(commits)))  # no version twice, none skipped
+    assert {c["tx"] for c in commits} == {t["tx"] for t in log[1:]}
+
+
+def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place_unreachable")
+    start = _state(srv.url)
+    b = _start("waits", srv.url, "B")
+    a = _start("fails", srv.url, "A")
+    ra, rb = _result(a), _result(b)
+    assert not ra["success"] and ra["failures"] == [["unreachable", "small_bottle", "right_arm"]]
+    assert ra["commit"] and ra["versions"] == [1]
+    first, second = rb["attempts"]
+    # B's first attempt worked on the world before A's write: it tried the right arm itself
+    assert first["version"] == 1 and first["replans"] == 1 and "right_arm" in " ".join(first["first_plan"])
+    # its write met A's commit, so it read again: A's failure fact sent it to the left arm at once
+    assert second["version"] == 2 and second["success"] and second["replans"] == 0
+    assert "left_arm" in " ".join(second["first_plan"]) and second["failures"] == []
+    kb, shared = robot(srv.url, "checker")
+    assert [t["client"] for t in shared.log()] == ["pragmata serve", "A", "B"]
+    assert kb.world.holds("on", "small_bottle", "tray")
+    # A's failure fact is there once (B's own, from its discarded first attempt, never was written)
+    assert [f.fact for f in kb.world.failures()] == [("unreachable", "small_bottle", "right_arm")]
+    assert _state(srv.url) != start
+
+
+def test_a_failure_fact_written_by_one_robot_changes_the_next_plan_of_another(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place_unreachable")
+    kb_a, a = robot(srv.url, "A")
+    kb_b, b = robot(srv.url, "B")
+    before = plan_goal(kb_b, "(on small_bottle tray)")
+    kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason="no grasp reachable", tried="8")
+    a.push()
+    assert b.refresh()
+    after = plan_goal(kb_b, "(on small_bottle tray)")
+    assert any("right_arm" in str(s) for s in before.steps)
+    assert after.solved and all("right_arm" not in str(s) for s in after.steps)
+
+
+def test_experience_recorded_by_one_robot_reorders_the_alternatives_of_another(served, robot) -> None:  # noqa: ANN001
+    from kb.world import Snapshot
+    from reasoner.shared import run_shared
+
+    srv = served("pick_and_place")
+    kb_a, a = robot(srv.url, "A")
+    start = [q for q in kb_a.world.snapshot().quads if isinstance(q.graph_name, ox.DefaultGraph)]
+    first = run_shared(a, "(on small_bottle tray)", settings={"execute": False}).result
+    assert first.success
+    worked = [x for x in first.trace.attempts if x.template == "_object.pick" and x.id in first.trace.final_attempts()]
+    assert len(worked) == 1 and worked[0].id != "pick_1"  # A had to backtrack to find it
+
+    def put_back(kb) -> None:  # noqa: ANN001 - someone puts the bottle back where it stood; the experience stays
+        kept = [q for q in kb.world.snapshot().quads if not isinstance(q.graph_name, ox.DefaultGraph)]
+        kb.world.restore(Snapshot((*start, *kept)))
+
+    _, h = robot(srv.url, "human")
+    h.transact(put_back)
+    kb_b, b = robot(srv.url, "B")
+    second = run_shared(b, "(on small_bottle tray)", settings={"execute": False}).result
+    assert second.success
+    assert second.trace.attempts[0].alternative == worked[0].alternative  # B tried A's grasp first
+    assert len(second.trace.attempts) < len(first.trace.attempts)

@@ -1,0 +1,95 @@
+"""Faults of a shared world: the server stops mid-run, hangs (a time-out), or is read-only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from kb.errors import RemoteError
+from kb.remote import SparqlClient, state_quads
+from kb.server import OxigraphServer
+from reasoner.shared import run_shared
+
+GOAL = "(on small_bottle tray)"
+SETTINGS = {"execute": False}
+
+
+def _state(url: str) -> frozenset:  # noqa: ANN001
+    return state_quads(SparqlClient(url).dataset())
+
+
+def test_a_server_that_stops_mid_run_loses_nothing_and_a_retry_commits(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place_unreachable")
+    before = _state(srv.url)
+    kb, shared = robot(srv.url, "A")
+
+    def progress(line: str) -> None:
+        if line.startswith("plan:") and srv.running:  # the run has read the world and planned
+            srv.stop()
+
+    with pytest.raises(RemoteError, match="cannot reach the SPARQL server") as e:
+        run_shared(shared, GOAL, progress=progress, settings=SETTINGS, attempts=1)
+    assert e.value.kind == "unreachable"
+    assert kb.world.holds("on", "small_bottle", "table")  # the replica is back as it was read
+    again = OxigraphServer(srv.location, srv.bind).start()
+    try:
+        assert _state(again.url) == before  # nothing half-written
+        run = run_shared(shared, GOAL, settings=SETTINGS)
+        assert run.result.success and run.commit is not None
+        after = _state(again.url)
+        assert after == (before - set(run.commit.removed)) | set(run.commit.added)
+        kb_b, _ = robot(again.url, "B")
+        assert kb_b.world.holds("on", "small_bottle", "tray")
+        assert kb_b.world.holds("unreachable", "small_bottle", "right_arm")
+    finally:
+        again.stop()
+
+
+def test_a_hung_server_is_a_time_out_error_never_a_silent_result(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place")
+    before = _state(srv.url)
+    kb, shared = robot(srv.url, "A", timeout=0.5)
+    kb.world.retract_fact("free", "left_arm")
+    changed = frozenset(kb.world.snapshot().quads)
+    srv.pause()
+    try:
+        with pytest.raises(RemoteError, match="did not answer the query within 0.5 s") as e:
+            shared.server_version()
+        assert e.value.kind == "timeout"
+        with pytest.raises(RemoteError, match="whether transaction [0-9a-f]+ committed is unknown") as e:
+            shared.push()
+        assert e.value.kind == "timeout" and e.value.tx
+    finally:
+        srv.resume()
+    assert _state(srv.url) in (before, changed)  # one read, one snapshot: all of the write or none of it
+    # redoing the work is safe whichever it was: the world ends with the change exactly once
+    shared.transact(lambda k: k.world.retract_fact("free", "left_arm"), attempts=3)
+    assert _state(srv.url) == changed
+
+
+def test_a_read_only_server_answers_reads_and_refuses_writes(tmp_path: Path, served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place")
+    before = _state(srv.url)
+    srv.stop()
+    ro = OxigraphServer(srv.location, srv.bind, read_only=True).start()
+    try:
+        kb, shared = robot(ro.url, "A")
+        assert kb.world.holds("on", "small_bottle", "table")
+        kb.world.retract_fact("free", "left_arm")
+        with pytest.raises(RemoteError, match="read-only") as e:
+            shared.push()
+        assert e.value.kind == "read_only"
+        with pytest.raises(RemoteError, match="read-only"):
+            run_shared(shared, GOAL, settings=SETTINGS, attempts=1)
+        assert _state(ro.url) == before
+    finally:
+        ro.stop()
+
+
+def test_nothing_listening_is_unreachable(robot) -> None:  # noqa: ANN001
+    from kb.server import free_port
+
+    with pytest.raises(RemoteError, match="cannot reach the SPARQL server") as e:
+        robot(f"http://127.0.0.1:{free_port()}")
+    assert e.value.kind == "unreachable"

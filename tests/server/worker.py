@@ -1,0 +1,92 @@
+"""A robot process for the concurrency tests: ``python worker.py MODE URL NAME [N]``; prints JSON on stdout.
+
+Modes: ``records`` commits N failure facts and N experience records, one
+transaction each (retrying on conflicts); ``fails`` runs the unreachable task
+with no replans (it writes ``(unreachable small_bottle right_arm)``);
+``waits`` runs the task and, on its first attempt, waits until another robot
+has committed before writing — so its write meets a changed basis.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import pyoxigraph as ox
+
+from kb import load_kb
+from kb.remote import SharedWorld, SparqlClient
+from reasoner.run import run_task
+from reasoner.shared import run_shared
+
+GOAL = "(on small_bottle tray)"
+POLLS = 3000  # at most this many polls, 0.05 s apart, for the other robot's commit
+
+
+def _quads(quads: tuple[ox.Quad, ...]) -> list[str]:
+    return [str(q) for q in quads]
+
+
+def records(shared: SharedWorld, name: str, n: int, attempts: int) -> dict[str, object]:
+    commits = []
+    for i in range(n):
+        def failure(kb) -> None:  # noqa: ANN001
+            kb.world.add_failure("unreachable", "small_bottle", "right_arm", reason=f"{name} {i}", tried="")
+
+        def experience(kb) -> None:  # noqa: ANN001
+            k = len(kb.query("SELECT ?e WHERE { GRAPH w:experience { ?e a pc:Experience } }").rows) + 1
+            kb.update(f'INSERT DATA {{ GRAPH w:experience {{ w:experience_{k} a pc:Experience ; '
+                      f'pc:template p:_object.pick ; pc:class p:small_bottle ; pc:alternative "{name} {i}" }} }}')
+
+        for work in (failure, experience):
+            t = time.perf_counter()
+            _, commit = shared.transact(work, attempts=attempts)
+            assert commit is not None
+            commits.append({"tx": commit.tx, "version": commit.version, "added": _quads(commit.added),
+                            "removed": _quads(commit.removed), "seconds": time.perf_counter() - t})
+    return {"commits": commits}
+
+
+def fails(shared: SharedWorld) -> dict[str, object]:
+    run = run_shared(shared, GOAL, max_replans=0, settings={"execute": False})
+    return {"success": run.result.success, "failures": [list(f) for f in run.result.failures],
+            "commit": run.commit.tx if run.commit else None, "versions": list(run.versions),
+            "written_at": time.time()}
+
+
+def waits(shared: SharedWorld) -> dict[str, object]:
+    attempts: list[dict[str, object]] = []
+
+    def work(kb) -> object:  # noqa: ANN001
+        base = shared.version
+        res = run_task(kb, GOAL, settings={"execute": False})
+        attempts.append({"version": base, "success": res.success, "replans": res.trace.replans,
+                         "first_plan": list(res.trace.plans[0].steps) if res.trace.plans else [],
+                         "failures": [list(f) for f in res.failures]})
+        if len(attempts) == 1:  # make sure another robot commits while this one worked
+            for _ in range(POLLS):
+                if shared.server_version() != base:
+                    break
+                time.sleep(0.05)
+        return res
+
+    _, commit = shared.transact(work, attempts=3)
+    return {"attempts": attempts, "commit": commit.tx if commit else None}
+
+
+def main(argv: list[str]) -> None:
+    mode, url, name = argv[:3]
+    shared = SharedWorld(load_kb(use_env=False), SparqlClient(url), name=name)
+    if mode == "records":
+        n = int(argv[3])
+        out = records(shared, name, n, attempts=int(argv[4]))
+    elif mode == "fails":
+        out = fails(shared)
+    else:
+        out = waits(shared)
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
