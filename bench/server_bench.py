@@ -36,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 
 from kb import KnowledgeBase, load_kb, load_scene  # noqa: E402
+from kb.records import FailureReason, FailureRecord  # noqa: E402
 from kb.remote import Commit, SharedWorld, SparqlClient, state_quads  # noqa: E402
 from kb.server import OxigraphServer, free_port, serve_kb  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
@@ -45,6 +46,11 @@ from reasoner.shared import run_shared  # noqa: E402
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "pick_and_place.yaml"
 GOAL = "(on small_bottle tray)"
 POINT = "SELECT ?p WHERE { w:small_bottle pc:position ?p }"
+
+
+def unreachable(why: str) -> FailureRecord:
+    return FailureRecord("unreachable", ("small_bottle", "right_arm"), FailureReason("no_alternative", text=why),
+                         depends_on=("small_bottle",))
 
 
 def rate(fn: Callable[[int], object], n: int) -> tuple[float, float]:
@@ -83,7 +89,7 @@ def micro(url: str, n: int) -> list[list[str]]:
     pull, pm = rate(lambda i: shared.pull(), max(5, n // 10))
 
     def commit(i: int) -> None:
-        kb.world.add_failure("unreachable", "small_bottle", "right_arm", reason=f"bench {i}", tried="")
+        kb.world.add_failure(unreachable(why=f"bench {i}"))
         shared.push()
 
     snap = kb.world.snapshot()
@@ -126,7 +132,7 @@ def flow(url: str, n: int) -> list[list[str]]:
     _, b = fresh_world(url, "B")
     delays, polls = [], []
     for i in range(n):
-        kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason=f"flow {i}", tried="")
+        kb_a.world.add_failure(unreachable(why=f"flow {i}"))
         t = time.perf_counter()
         commit = a.push()
         assert commit is not None
@@ -156,7 +162,7 @@ def load(url: str, clients: int, commits: int) -> tuple[list[list[str]], bool]:
             t = time.perf_counter()
 
             def work(kb: KnowledgeBase, k: int = k) -> None:
-                kb.world.add_failure("unreachable", "small_bottle", "right_arm", reason=f"client{i} {k}", tried="")
+                kb.world.add_failure(unreachable(why=f"client{i} {k}"))
 
             def count(e: object) -> None:
                 conflicts[i] += 1

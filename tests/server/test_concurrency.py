@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pyoxigraph as ox
+from server_cases import unreachable
 
 from kb.remote import SparqlClient, state_quads
 from reasoner.solve import plan_goal
@@ -63,7 +64,7 @@ def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN0
     final = _state(srv.url)
     assert final == expected  # the final graph is the start plus the committed transactions
     kb, shared = robot(srv.url, "checker")
-    reasons = sorted(f.reason for f in kb.world.failures())
+    reasons = sorted(f.reason.text for f in kb.world.failures())
     assert reasons == sorted(f"robot{i} {k}" for i in range(n_clients) for k in range(n_each))
     alts = kb.query("SELECT ?a WHERE { GRAPH w:experience { ?e pc:alternative ?a } }").column("a")
     assert sorted(alts) == reasons  # every experience record is there too
@@ -90,7 +91,7 @@ def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(s
     assert [t["client"] for t in shared.log()] == ["pragmata serve", "A", "B"]
     assert kb.world.holds("on", "small_bottle", "tray")
     # A's failure fact is there once (B's own, from its discarded first attempt, never was written)
-    assert [f.fact for f in kb.world.failures()] == [("unreachable", "small_bottle", "right_arm")]
+    assert [(f.predicate, *f.args) for f in kb.world.failures()] == [("unreachable", "small_bottle", "right_arm")]
     assert _state(srv.url) != start
 
 
@@ -99,7 +100,7 @@ def test_a_failure_fact_written_by_one_robot_changes_the_next_plan_of_another(se
     kb_a, a = robot(srv.url, "A")
     kb_b, b = robot(srv.url, "B")
     before = plan_goal(kb_b, "(on small_bottle tray)")
-    kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason="no grasp reachable", tried="8")
+    kb_a.world.add_failure(unreachable(why="no grasp reachable"))
     a.push()
     assert b.refresh()
     after = plan_goal(kb_b, "(on small_bottle tray)")

@@ -41,7 +41,9 @@ def test_a_server_that_stops_mid_run_loses_nothing_and_a_retry_commits(served, r
         assert after == (before - set(run.commit.removed)) | set(run.commit.added)
         kb_b, _ = robot(again.url, "B")
         assert kb_b.world.holds("on", "small_bottle", "tray")
-        assert kb_b.world.holds("unreachable", "small_bottle", "right_arm")
+        # the failure fact of the right arm is there (expired now: the bottle it was about has moved)
+        assert [(f.predicate, *f.args, f.expired) for f in kb_b.world.failures()] == [
+            ("unreachable", "small_bottle", "right_arm", True)]
     finally:
         again.stop()
 

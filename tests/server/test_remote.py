@@ -6,9 +6,11 @@ from pathlib import Path
 
 import pyoxigraph as ox
 import pytest
+from server_cases import unreachable
 
 from kb import QueryError, load_kb, load_scene
 from kb.errors import ConflictError, RemoteError
+from kb.namespaces import FAILURES_GRAPH, WORLD
 from kb.remote import SharedWorld, SparqlClient, state_quads
 from kb.world import Snapshot
 
@@ -34,13 +36,15 @@ def test_a_commit_is_one_update_and_others_see_it(served, robot) -> None:  # noq
     srv = served("pick_and_place")
     kb_a, a = robot(srv.url, "A")
     kb_b, b = robot(srv.url, "B")
-    kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason="test", tried="ring_0")
+    kb_a.world.add_failure(unreachable(why="test"))
     kb_a.world.retract_fact("free", "left_arm")
     before = a.client.requests
     commit = a.push()
     assert commit is not None and commit.version == 2
     assert a.client.requests - before == 2  # the conditional update, then "did it commit?"
-    assert len(commit.removed) == 1 and len(commit.added) == 7
+    failure_graph = ox.NamedNode(FAILURES_GRAPH)
+    assert set(commit.added) == {q for q in kb_a.world.snapshot().quads if q.graph_name == failure_graph}
+    assert [str(q.subject) for q in commit.removed] == [f"<{WORLD}left_arm>"]
     assert not kb_b.world.holds("unreachable", "small_bottle", "right_arm")
     assert b.refresh() and b.version == 2
     assert kb_b.world.holds("unreachable", "small_bottle", "right_arm")
@@ -72,7 +76,7 @@ def test_transact_reads_again_and_redoes_the_work_on_a_conflict(served, robot) -
     def work(kb) -> None:  # noqa: ANN001
         seen.append(kb.world.holds("unreachable", "small_bottle", "right_arm"))
         if len(seen) == 1:  # A commits while B works on version 1
-            kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason="A", tried="")
+            kb_a.world.add_failure(unreachable(why="A"))
             a.push()
         kb.world.retract_fact("free", "left_arm")
 
@@ -91,7 +95,7 @@ def test_transact_gives_up_after_its_attempts(served, robot) -> None:  # noqa: A
 
     def work(kb) -> None:  # noqa: ANN001
         a.pull()
-        kb_a.world.add_failure("unreachable", "small_bottle", "right_arm", reason=next(reasons), tried="")
+        kb_a.world.add_failure(unreachable(why=next(reasons)))
         a.push()  # someone else always commits first
         kb.world.retract_fact("free", "left_arm")
 

@@ -14,6 +14,7 @@ import sys
 import time
 
 import pyoxigraph as ox
+from server_cases import unreachable
 
 from kb import load_kb
 from kb.remote import SharedWorld, SparqlClient
@@ -32,7 +33,7 @@ def records(shared: SharedWorld, name: str, n: int, attempts: int) -> dict[str, 
     commits = []
     for i in range(n):
         def failure(kb) -> None:  # noqa: ANN001
-            kb.world.add_failure("unreachable", "small_bottle", "right_arm", reason=f"{name} {i}", tried="")
+            kb.world.add_failure(unreachable(why=f"{name} {i}"))
 
         def experience(kb) -> None:  # noqa: ANN001
             k = len(kb.query("SELECT ?e WHERE { GRAPH w:experience { ?e a pc:Experience } }").rows) + 1
