@@ -29,6 +29,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/plan_bench.py
 	$(BIN)/python bench/ground_bench.py
 	$(BIN)/python bench/scenes_bench.py
+	$(BIN)/python bench/server_bench.py
 
 lint: $(STAMP)
 	$(BIN)/pragmata lint
