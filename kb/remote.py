@@ -387,7 +387,9 @@ class SharedWorld:
                  on_conflict: Callable[[ConflictError], None] | None = None) -> tuple[T, Commit | None]:
         """Read, ``work(kb)`` on the replica, write; on a conflict read again and redo, ``attempts`` times.
 
-        If ``work`` raises, nothing is written and the replica is put back.
+        If ``work`` raises, nothing is written and the replica's world is put back; work that
+        changes the ontology is refused (:class:`RemoteError` kind ``rejected``; the local
+        ontology then differs from the files: load the knowledge base again).
 
         :raises ConflictError: when every attempt met a newer version (naming how many were made).
         :raises RemoteError: for transport failures (nothing was written, except after a time-out
@@ -398,11 +400,17 @@ class SharedWorld:
         last: ConflictError | None = None
         for _ in range(attempts):
             self.pull()
+            ontology = frozenset(ontology_quads(self.kb))
             try:
                 out = work(self.kb)
             except BaseException:
                 self.discard()
                 raise
+            if frozenset(ontology_quads(self.kb)) != ontology:
+                self.discard()
+                raise RemoteError("the work changed the ontology, which a shared world does not write to the "
+                                  "server (it is loaded from the files): nothing was written; edit the ontology "
+                                  "files and restart the server instead", kind="rejected", url=self.client.url)
             try:
                 return out, self.push()
             except ConflictError as e:
