@@ -32,10 +32,12 @@ Design (see ``docs/server.md``):
   ``kind``. After a time-out on a write the outcome is unknown and the error
   carries the transaction id; :meth:`SharedWorld.committed` tells later.
 
-Why :mod:`urllib.request` (the standard library) rather than ``requests``:
-three kinds of request (POST a query, POST an update, GET/POST the graph
-store), no session state worth a dependency; results are parsed by
-pyoxigraph's own W3C result parser (:func:`pyoxigraph.parse_query_results`).
+Why :mod:`http.client` (the standard library) rather than ``requests``: three
+kinds of request (POST a query, POST an update, GET/POST the graph store) on
+one kept-alive connection (a new TCP connection per request cost more than the
+request on a loaded machine), nothing worth a dependency; results are parsed by
+pyoxigraph's own W3C result parser (:func:`pyoxigraph.parse_query_results`,
+TSV: the fastest of its formats here).
 Endpoint paths default to Oxigraph's (``/query``, ``/update``, ``/store``);
 other servers take an :class:`Endpoint` with their own.
 """
@@ -43,11 +45,10 @@ other servers take an :class:`Endpoint` with their own.
 from __future__ import annotations
 
 import hashlib
+import http.client
 import json
 import socket
-import urllib.error
 import urllib.parse
-import urllib.request
 import uuid
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable, Iterable, Sequence, TypeVar
@@ -74,7 +75,7 @@ TRANSACTION = ox.NamedNode(CORE + "Transaction")
 TYPE = ox.NamedNode(RDF + "type")
 INTEGER = ox.NamedNode(XSD + "integer")
 _TX = ox.NamedNode(TX_GRAPH)
-_RESULTS = "application/sparql-results+json"
+_RESULTS = "text/tab-separated-values"  # parses fastest (W3C SPARQL 1.1 TSV results)
 
 T = TypeVar("T")
 
@@ -119,35 +120,61 @@ class SparqlClient:
         self.timeout = float(timeout)
         #: requests sent so far (the benchmark counts round trips with it)
         self.requests = 0
+        self._http: http.client.HTTPConnection | None = None
+        self._reused = False
 
     @property
     def url(self) -> str:
         return self.endpoint.base
 
     # transport -----------------------------------------------------------------------
+    def _connection(self) -> http.client.HTTPConnection:
+        if self._http is None:
+            parts = urllib.parse.urlsplit(self.endpoint.query)
+            cls = http.client.HTTPSConnection if parts.scheme == "https" else http.client.HTTPConnection
+            self._http = cls(parts.hostname or "", parts.port, timeout=self.timeout)
+            self._reused = False
+        return self._http
+
+    def close(self) -> None:
+        """Close the kept-alive connection (a later request opens a new one)."""
+        if self._http is not None:
+            self._http.close()
+        self._http = None
+
     def _send(self, url: str, *, data: bytes | None = None, headers: dict[str, str] | None = None,
               method: str = "GET", what: str = "request") -> bytes:
-        req = urllib.request.Request(url, data=data, headers=headers or {}, method=method)
-        self.requests += 1
-        try:
-            with urllib.request.urlopen(req, timeout=self.timeout) as resp:
-                return bytes(resp.read())
-        except urllib.error.HTTPError as e:
-            body = e.read().decode("utf-8", "replace").strip()
-            raise self._http_error(e.code, body, what) from None
-        except (TimeoutError, socket.timeout):
-            raise RemoteError(f"the SPARQL server at {self.url} did not answer the {what} within "
-                              f"{self.timeout:g} s (time-out)", kind="timeout", url=url) from None
-        except urllib.error.URLError as e:
-            if isinstance(e.reason, (TimeoutError, socket.timeout)):
+        parts = urllib.parse.urlsplit(url)
+        target = parts.path + (f"?{parts.query}" if parts.query else "")
+        for retry in (False, True):
+            conn = self._connection()
+            reused = self._reused
+            self.requests += 1
+            try:
+                conn.request(method, target, body=data, headers=headers or {})
+                resp = conn.getresponse()
+                body = resp.read()
+            except (TimeoutError, socket.timeout):
+                self.close()
                 raise RemoteError(f"the SPARQL server at {self.url} did not answer the {what} within "
                                   f"{self.timeout:g} s (time-out)", kind="timeout", url=url) from None
-            reason = getattr(e.reason, "strerror", None) or str(e.reason)
-            raise RemoteError(f"cannot reach the SPARQL server at {self.url} ({what}): {reason}",
-                              kind="unreachable", url=url) from None
-        except (ConnectionError, OSError) as e:  # a connection reset or closed mid-answer
-            raise RemoteError(f"the connection to the SPARQL server at {self.url} failed during the {what}: "
-                              f"{getattr(e, 'strerror', None) or e}", kind="unreachable", url=url) from None
+            except (http.client.HTTPException, ConnectionError, OSError) as e:
+                self.close()
+                # a kept-alive connection the server has closed meanwhile: once more on a new one
+                # (safe for every request here: queries read, a commit is conditional on the version)
+                if reused and not retry and isinstance(e, (http.client.RemoteDisconnected, BrokenPipeError,
+                                                           ConnectionResetError)):
+                    continue
+                reason = getattr(e, "strerror", None) or str(e) or type(e).__name__
+                raise RemoteError(f"cannot reach the SPARQL server at {self.url} ({what}): {reason}",
+                                  kind="unreachable", url=url) from None
+            self._reused = True
+            if resp.will_close:
+                self.close()
+            if resp.status >= 400:
+                raise self._http_error(resp.status, body.decode("utf-8", "replace").strip(), what)
+            return body
+        raise AssertionError("unreachable")  # pragma: no cover - the loop returns or raises
 
     def _http_error(self, code: int, body: str, what: str) -> RemoteError | QueryError:
         first = body.splitlines()[0] if body else ""
@@ -169,14 +196,15 @@ class SparqlClient:
         raw = self._send(self.endpoint.query, data=data, method="POST", what="query",
                          headers={"Content-Type": "application/x-www-form-urlencoded", "Accept": _RESULTS})
         try:
-            res = ox.parse_query_results(raw, format=ox.QueryResultsFormat.JSON)
+            res = ox.parse_query_results(raw, format=ox.QueryResultsFormat.TSV)
         except (SyntaxError, ValueError) as e:
             raise RemoteError(f"the SPARQL server at {self.url} sent results that do not parse: {e}",
                               kind="protocol", url=self.url) from None
         if isinstance(res, ox.QueryBoolean):
             return QueryResult("ask", boolean=bool(res))
         variables = tuple(v.value for v in res.variables)
-        return QueryResult("select", variables=variables, rows=tuple(tuple(s[v] for v in variables) for s in res))
+        n = range(len(variables))
+        return QueryResult("select", variables=variables, rows=tuple(tuple(s[i] for i in n) for s in res))
 
     def update(self, text: str) -> None:
         """Run a SPARQL UPDATE on the server (one request, one transaction there).

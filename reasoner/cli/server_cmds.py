@@ -57,32 +57,32 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
             typer.echo(f"attached to the SPARQL server at {url} ({'ontology loaded' if fresh else 'same ontology'}"
                        f"; world version {version})", err=True)
             return
-        server = OxigraphServer(location, bind).start()
-        try:
-            fresh, version = serve_kb(kb, client, scene, robot=robot)
-        except BaseException:
-            server.stop()
-            raise
-    assert server.proc is not None
-    typer.echo(url)
-    where = f"database {location}" if location is not None else "in memory"
-    typer.echo(f"Oxigraph serving the knowledge base at {url} ({where}, world version {version}); "
-               f"use it with: pragmata --kb {url} ... or PRAGMATA_KB={url}", err=True)
-    if detach:
-        typer.echo(f"server process {server.proc.pid} keeps running; stop it with: kill {server.proc.pid}", err=True)
-        server.proc = None  # leave it running
-        return
 
     def _stop(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, _stop)
+    previous = signal.signal(signal.SIGTERM, _stop)  # from here on, SIGTERM stops the child too
+    server: OxigraphServer | None = None
     try:
+        with handle_errors():
+            server = OxigraphServer(location, bind).start()
+            fresh, version = serve_kb(kb, client, scene, robot=robot)
+        assert server.proc is not None
+        typer.echo(url)
+        where = f"database {location}" if location is not None else "in memory"
+        typer.echo(f"Oxigraph serving the knowledge base at {url} ({where}, world version {version}); "
+                   f"use it with: pragmata --kb {url} ... or PRAGMATA_KB={url}", err=True)
+        if detach:
+            typer.echo(f"server process {server.proc.pid} keeps running; stop it with: kill {server.proc.pid}",
+                       err=True)
+            server.proc = None  # leave it running
+            return
         server.proc.wait()
         typer.echo("the server stopped", err=True)
         raise typer.Exit(1)
     except KeyboardInterrupt:
         typer.echo("stopping the server", err=True)
     finally:
-        server.stop()
+        if server is not None:
+            server.stop()
         signal.signal(signal.SIGTERM, previous)
