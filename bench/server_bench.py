@@ -105,13 +105,16 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
     warm = load_kb(use_env=False)  # imports and the first simulator start-up are not counted
     load_scene(warm, SCENE)
     run_task(warm, GOAL, seed=0)
-    for seed in range(n):
+    def embedded(seed: int) -> int:
         t = time.perf_counter()
         kb = load_kb(use_env=False)
         load_scene(kb, SCENE)
         res = run_task(kb, GOAL, seed=seed)
         assert res.success, res.message
         emb.append(time.perf_counter() - t)
+        return len(res.trace.attempts)
+
+    def served(seed: int) -> int:
         client = SparqlClient(url)
         client.update("DROP SILENT DEFAULT; DROP SILENT GRAPH w:failures; DROP SILENT GRAPH w:experience; "
                       "DROP SILENT GRAPH w:transactions")
@@ -122,9 +125,15 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
         run = run_shared(shared, GOAL, seed=seed)
         assert run.result.success and run.commit is not None and run.attempts == 1
         srv.append(time.perf_counter() - t)
+        return len(run.result.trace.attempts)
+
+    same = 0
+    for seed in range(n):  # interleaved, alternating which goes first
+        a, b = (embedded(seed), served(seed)) if seed % 2 == 0 else (served(seed), embedded(seed))[::-1]
+        same += a == b  # the same seed should give the same attempts (unless a planner's clock differs)
     e, s = statistics.median(emb), statistics.median(srv)
     return [["pick-and-place run (load kb, read, plan, ground, execute, write)", f"{e:.2f}", f"{s:.2f}",
-             f"{s / e:.2f}x"]], s / e
+             f"{s / e:.2f}x", f"{same}/{n}"]], s / e
 
 
 def flow(url: str, n: int) -> list[list[str]]:
@@ -207,7 +216,7 @@ def main() -> None:
             print(table_text(["operation", "embedded /s", "ms", "server /s", "ms"], micro(server.url, args.queries)))
             print()
             rows, ratio = runs(server.url, args.runs)
-            print(table_text(["run (median of %d)" % args.runs, "embedded s", "server s", "ratio"], rows))
+            print(table_text(["run (median of %d)" % args.runs, "embedded s", "server s", "ratio", "same attempts"], rows))
             print(f"within 1.3x: {'yes' if ratio <= 1.3 else 'NO'}\n")
             print(table_text(["knowledge flow (%d times)" % args.flows, "median ms", "max ms", "max polls"],
                              flow(server.url, args.flows)))

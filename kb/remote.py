@@ -25,7 +25,9 @@ Design (see ``docs/server.md``):
   asks whether its transaction id is there; if not, :class:`~kb.errors.ConflictError`.
   One version for the whole world: the planner reads every fact, so any
   commit may change a plan; :meth:`SharedWorld.transact` re-reads and re-does
-  the work (a bounded number of times) instead of overwriting.
+  the work (a bounded number of times) instead of overwriting. Only a change
+  that adds nothing but new records (failure facts, experience) has a
+  narrower basis: that its node IRIs are still free (see :meth:`SharedWorld.push`).
 - **Failures are errors, never silent results.** A refused connection, a
   time-out (the transport's safety net), a read-only server, an answer that
   does not parse: each raises :class:`~kb.errors.RemoteError` with its
@@ -56,7 +58,7 @@ from typing import TYPE_CHECKING, Callable, Iterable, Sequence, TypeVar
 import pyoxigraph as ox
 
 from .errors import ConflictError, QueryError, RemoteError
-from .namespaces import CORE, PREFIXES, RDF, WORLD, XSD
+from .namespaces import CORE, PREFIXES, WORLD
 from .store import QueryResult
 from .world import STATE_GRAPHS, Snapshot
 
@@ -72,9 +74,8 @@ STATE = ox.NamedNode(WORLD + "state")
 VERSION = ox.NamedNode(CORE + "version")
 FINGERPRINT = ox.NamedNode(CORE + "ontologyFingerprint")
 TRANSACTION = ox.NamedNode(CORE + "Transaction")
-TYPE = ox.NamedNode(RDF + "type")
-INTEGER = ox.NamedNode(XSD + "integer")
-_TX = ox.NamedNode(TX_GRAPH)
+#: the graphs of independent records (failure facts, experience): see :meth:`SharedWorld.push`
+_RECORD_GRAPHS = frozenset(g for g in STATE_GRAPHS if isinstance(g, ox.NamedNode))
 _RESULTS = "text/tab-separated-values"  # parses fastest (W3C SPARQL 1.1 TSV results)
 
 T = TypeVar("T")
@@ -362,7 +363,14 @@ class SharedWorld:
     def push(self) -> Commit | None:
         """Write the replica's changes in one conditional update; ``None`` if nothing changed.
 
-        :raises ConflictError: if another writer committed since the pull (nothing was written).
+        The condition is the basis of the work: for any change, that the world's version is still
+        the one pulled. A change that only adds new records — nodes whose IRIs were not in the
+        world, in the failure or experience graph (a failed run's failure facts, experience) —
+        depends on nothing but those IRIs being new, so its condition is only that: it commits
+        even after others' commits (records are independent and carry their own fingerprints),
+        and it conflicts only if another writer took one of its names.
+
+        :raises ConflictError: if the condition failed (nothing was written).
         :raises RemoteError: if the server is unreachable, read-only or times out (kind ``timeout``:
             whether the write committed is unknown; :attr:`RemoteError.tx` names it for :meth:`committed`).
         """
@@ -372,21 +380,25 @@ class SharedWorld:
         if not removed and not added:
             return None
         tx = uuid.uuid4().hex
-        old, new = self.version, self.version + 1
+        old = self.version
         node = ox.NamedNode(f"{WORLD}tx_{tx}")
-        log = [ox.Quad(STATE, VERSION, ox.Literal(str(new), datatype=INTEGER), _TX),
-               ox.Quad(node, TYPE, TRANSACTION, _TX),
-               ox.Quad(node, VERSION, ox.Literal(str(new), datatype=INTEGER), _TX),
-               ox.Quad(node, ox.NamedNode(CORE + "client"), ox.Literal(self.name), _TX),
-               ox.Quad(node, ox.NamedNode(CORE + "added"), ox.Literal(str(len(added)), datatype=INTEGER), _TX),
-               ox.Quad(node, ox.NamedNode(CORE + "removed"), ox.Literal(str(len(removed)), datatype=INTEGER), _TX)]
-        if old:
-            basis = f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} {ox.Literal(str(old), datatype=INTEGER)} }}"
-            drop = [ox.Quad(STATE, VERSION, ox.Literal(str(old), datatype=INTEGER), _TX), *removed]
+        subjects = sorted({q.subject for q in added}, key=str)
+        known = {q.subject for q in self._base}
+        append = not removed and all(q.graph_name in _RECORD_GRAPHS for q in added) and not known & set(subjects)
+        log = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?new . {node} a {TRANSACTION} ; {VERSION} ?new ; "
+               f"<{CORE}client> {json.dumps(self.name)} ; <{CORE}added> {len(added)} ; "
+               f"<{CORE}removed> {len(removed)} }}")
+        if append:
+            names = " ".join(_nt(x) for x in subjects)
+            basis = (f"OPTIONAL {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} }} "
+                     f"BIND(COALESCE(?old, 0) + 1 AS ?new) "
+                     f"FILTER NOT EXISTS {{ VALUES ?s {{ {names} }} {{ GRAPH ?g {{ ?s ?p ?o }} }} UNION {{ ?s ?p ?o }} }}")
         else:
-            basis = f"FILTER NOT EXISTS {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?any }} }}"
-            drop = list(removed)
-        text = f"DELETE {{\n{_block(drop)}\n}}\nINSERT {{\n{_block([*log, *added])}\n}}\nWHERE {{ {basis} }}"
+            basis = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} FILTER(?old = {old}) BIND(?old + 1 AS ?new)"
+                     if old else f"FILTER NOT EXISTS {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?any }} }} "
+                     f"BIND(1 AS ?new)")
+        drop = f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }}\n{_block(removed)}"
+        text = f"DELETE {{\n{drop}\n}}\nINSERT {{\n{log}\n{_block(added)}\n}}\nWHERE {{ {basis} }}"
         try:
             self.client.update(text)
         except RemoteError as e:
@@ -395,16 +407,24 @@ class SharedWorld:
                                   f"SharedWorld.committed('{tx}') once the server answers)", kind="timeout",
                                   url=e.url, tx=tx) from None
             raise
-        if not self.committed(tx):
+        version = self.committed_version(tx)
+        if version is None:
             found = self.server_version()
-            raise ConflictError(f"the shared world changed since it was read (version {old}, now {found}): "
-                                f"nothing was written; read it again and redo the work", url=self.client.url,
-                                tx=tx, expected=old, found=found)
-        commit = Commit(tx, new, tuple(added), tuple(removed))
+            what = ("another writer took one of its names" if append else
+                    f"the shared world changed since it was read (version {old}, now {found})")
+            raise ConflictError(f"{what}: nothing was written; read it again and redo the work",
+                                url=self.client.url, tx=tx, expected=old, found=found)
+        commit = Commit(tx, version, tuple(added), tuple(removed))
         self.commits.append(commit)
         self._base = frozenset(self.kb.world.snapshot().quads)
-        self.version = new
+        if not append:  # an append does not bring in what others committed meanwhile: keep the version read
+            self.version = version
         return commit
+
+    def committed_version(self, tx: str) -> int | None:
+        """The version transaction ``tx`` made, or ``None`` if it is not in the server's log."""
+        res = self.client.query(f"SELECT ?v WHERE {{ GRAPH <{TX_GRAPH}> {{ <{WORLD}tx_{tx}> {VERSION} ?v }} }}")
+        return int(res.rows[0][0].value) if res.rows else None
 
     def committed(self, tx: str) -> bool:
         """Whether transaction ``tx`` is in the server's log."""

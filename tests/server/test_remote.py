@@ -169,3 +169,26 @@ def test_an_empty_replica_restores_exactly() -> None:
     kb.world.restore(snap)
     assert set(kb.world.snapshot().quads) == set(snap.quads)
     assert isinstance(snap.quads[0], ox.Quad)
+
+
+def test_new_records_commit_without_a_conflict_and_a_taken_name_conflicts(served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place")
+    kb_a, a = robot(srv.url, "A")
+    kb_b, b = robot(srv.url, "B")
+    kb_a.world.add_failure(unreachable(why="A"))
+    kb_b.world.add_failure(unreachable(why="B"))
+    assert a.push() is not None and b.push() is not None  # both read version 1; records are independent
+    kb_c, c = robot(srv.url, "C")
+    assert sorted(f.reason.text for f in kb_c.world.failures()) == ["A", "B"]
+    assert [t["version"] for t in c.log()] == [1, 2, 3]
+    # the same new name from two writers: the second one's basis (the name is free) no longer holds
+    record = "INSERT DATA { GRAPH w:experience { w:experience_1 a pc:Experience ; pc:alternative \"%s\" } }"
+    kb_a.update(record % "A")
+    kb_c.update(record % "C")
+    a.push()
+    with pytest.raises(ConflictError, match="another writer took one of its names"):
+        c.push()
+    # a change to the world itself needs the version it was based on
+    kb_b.world.retract_fact("free", "left_arm")
+    with pytest.raises(ConflictError, match="changed since it was read"):
+        b.push()
