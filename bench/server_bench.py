@@ -10,10 +10,12 @@ Starts ``oxigraph serve`` on a free loopback port (in memory) and measures:
    interleaved, median of ``--runs`` (target: within 1.3x);
 3. how long a failure fact written by robot A takes to be seen by robot B
    (A commits, B polls the version and pulls), median over ``--flows``;
-4. a load test: ``--clients`` threads, each committing ``--commits`` failure
-   facts as transactions (retrying on conflicts, bounded), on loopback:
-   commits per second, latency per commit (including retries), conflicts, and
-   a check that the final graph equals the start plus the committed transactions.
+4. a load test: ``--clients`` threads, each committing ``--commits``
+   transactions (retrying on conflicts, bounded), on loopback — once new
+   failure facts (records: no version check), once changes of the world (a
+   counter every client rewrites: version check, conflicts): commits per
+   second, latency per commit (including retries), conflicts, and a check that
+   the final graph equals the start plus the committed transactions.
 
 Usage::
 
@@ -93,7 +95,12 @@ def micro(url: str, n: int) -> list[list[str]]:
         shared.push()
 
     snap = kb.world.snapshot()
-    e, em = rate(lambda i: (kb.world.restore(snap), kb.world.snapshot()), max(5, n // 10))
+
+    def local_read(i: int) -> None:
+        kb.world.restore(snap)
+        kb.world.snapshot()
+
+    e, em = rate(local_read, max(5, n // 10))
     c, cm = rate(commit, max(5, n // 10))
     rows.append(["read the world (snapshot / one-query pull)", f"{e:,.0f}", f"{em:.3f}", f"{pull:,.0f}", f"{pm:.3f}"])
     rows.append(["commit a failure fact (versioned update + check)", "", "", f"{c:,.0f}", f"{cm:.3f}"])
@@ -101,7 +108,10 @@ def micro(url: str, n: int) -> list[list[str]]:
 
 
 def runs(url: str, n: int) -> tuple[list[list[str]], float]:
-    emb, srv = [], []
+    emb: list[float] = []
+    srv: list[float] = []
+    emb_kb: list[float] = []  # the run's wall time outside run_task: load the kb and the world, write it back
+    srv_kb: list[float] = []
     warm = load_kb(use_env=False)  # imports and the first simulator start-up are not counted
     load_scene(warm, SCENE)
     run_task(warm, GOAL, seed=0)
@@ -112,6 +122,7 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
         res = run_task(kb, GOAL, seed=seed)
         assert res.success, res.message
         emb.append(time.perf_counter() - t)
+        emb_kb.append(emb[-1] - res.trace.times["total"])
         return len(res.trace.attempts)
 
     def served(seed: int) -> int:
@@ -125,6 +136,7 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
         run = run_shared(shared, GOAL, seed=seed)
         assert run.result.success and run.commit is not None and run.attempts == 1
         srv.append(time.perf_counter() - t)
+        srv_kb.append(srv[-1] - run.result.trace.times["total"])
         return len(run.result.trace.attempts)
 
     same = 0
@@ -133,7 +145,10 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
         same += a == b  # the same seed should give the same attempts (unless a planner's clock differs)
     e, s = statistics.median(emb), statistics.median(srv)
     return [["pick-and-place run (load kb, read, plan, ground, execute, write)", f"{e:.2f}", f"{s:.2f}",
-             f"{s / e:.2f}x", f"{same}/{n}"]], s / e
+             f"{s / e:.2f}x", f"{same}/{n}"],
+            ["  of which the knowledge base (load, read the world, write it back)",
+             f"{statistics.median(emb_kb):.3f}", f"{statistics.median(srv_kb):.3f}",
+             f"{statistics.median(srv_kb) / statistics.median(emb_kb):.2f}x", ""]], s / e
 
 
 def flow(url: str, n: int) -> list[list[str]]:
@@ -156,7 +171,7 @@ def flow(url: str, n: int) -> list[list[str]]:
              f"{statistics.median(delays) * 1000:.1f}", f"{max(delays) * 1000:.1f}", str(max(polls))]]
 
 
-def load(url: str, clients: int, commits: int) -> tuple[list[list[str]], bool]:
+def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list[str]], bool]:
     start = state_quads(SparqlClient(url).dataset())
     done: list[list[Commit]] = [[] for _ in range(clients)]
     lat: list[float] = []
@@ -171,7 +186,11 @@ def load(url: str, clients: int, commits: int) -> tuple[list[list[str]], bool]:
             t = time.perf_counter()
 
             def work(kb: KnowledgeBase, k: int = k) -> None:
-                kb.world.add_failure(unreachable(why=f"client{i} {k}"))
+                if records:  # a new record: commits on the basis that its name is free
+                    kb.world.add_failure(unreachable(why=f"client{i} {k}"))
+                else:  # a change of the world: needs the version it was read at
+                    kb.update(f"DELETE WHERE {{ w:counter pc:count ?n }}; INSERT DATA {{ w:counter pc:count {k} ; "
+                              f"pc:by \"client{i}\" }}")
 
             def count(e: object) -> None:
                 conflicts[i] += 1
@@ -195,7 +214,7 @@ def load(url: str, clients: int, commits: int) -> tuple[list[list[str]], bool]:
     ok = final == expected
     n = clients * commits
     lat.sort()
-    rows = [[str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
+    rows = [["new failure facts" if records else "world changes", str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
              f"{lat[int(0.95 * (len(lat) - 1))] * 1000:.1f}", str(sum(conflicts)), "yes" if ok else "NO"]]
     return rows, ok
 
@@ -221,9 +240,11 @@ def main() -> None:
             print(table_text(["knowledge flow (%d times)" % args.flows, "median ms", "max ms", "max polls"],
                              flow(server.url, args.flows)))
             print()
-            rows, ok = load(server.url, args.clients, args.commits)
-            print(table_text(["clients", "commits", "commits/s", "median ms", "p95 ms", "conflicts",
-                              "final = start + commits"], rows))
+            rows, ok = load(server.url, args.clients, args.commits, records=True)
+            more, ok2 = load(server.url, args.clients, args.commits, records=False)
+            ok = ok and ok2
+            print(table_text(["load test: transactions", "clients", "commits", "commits/s", "median ms", "p95 ms", "conflicts",
+                              "final = start + commits"], rows + more))
         finally:
             server.stop()
     if not ok or ratio > 1.3:

@@ -152,6 +152,10 @@ class SparqlClient:
             reused = self._reused
             self.requests += 1
             try:
+                if conn.sock is None:  # a new connection: no Nagle delay between headers and a large body
+                    conn.connect()
+                    if isinstance(conn.sock, socket.socket):
+                        conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
                 conn.request(method, target, body=data, headers=headers or {})
                 resp = conn.getresponse()
                 body = resp.read()
@@ -416,7 +420,7 @@ class SharedWorld:
                                 url=self.client.url, tx=tx, expected=old, found=found)
         commit = Commit(tx, version, tuple(added), tuple(removed))
         self.commits.append(commit)
-        self._base = frozenset(self.kb.world.snapshot().quads)
+        self._base = (self._base - set(removed)) | set(added)
         if not append:  # an append does not bring in what others committed meanwhile: keep the version read
             self.version = version
         return commit
