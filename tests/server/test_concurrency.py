@@ -83,7 +83,8 @@ def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(s
     assert ra["commit"] and ra["versions"] == [1]
     first, second = rb["attempts"]
     # B's first attempt worked on the world before A's write: it tried the right arm itself
-    assert first["version"] == 1 and first["replans"] == 1 and "right_arm" in " ".join(first["first_plan"])
+    assert first["version"] == 1 and "right_arm" in " ".join(first["first_plan"])
+    assert ["unreachable", "small_bottle", "right_arm"] in first["failures"]
     # its write met A's commit, so it read again: A's failure fact sent it to the left arm at once
     assert second["version"] == 2 and second["success"] and second["replans"] == 0
     assert "left_arm" in " ".join(second["first_plan"]) and second["failures"] == []
