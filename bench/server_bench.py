@@ -179,7 +179,15 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
     attempts = (clients - 1) * commits + 1  # enough: every conflict is another client's commit
     barrier = threading.Barrier(clients)
 
+    errors: list[BaseException] = []
+
     def client(i: int) -> None:
+        try:
+            run_client(i)
+        except BaseException as e:  # reported below: a client that failed fails the benchmark
+            errors.append(e)
+
+    def run_client(i: int) -> None:
         kb, shared = fresh_world(url, f"client{i}")
         barrier.wait()
         for k in range(commits):
@@ -189,7 +197,7 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
                 if records:  # a new record: commits on the basis that its name is free
                     kb.world.add_failure(unreachable(why=f"client{i} {k}"))
                 else:  # a change of the world: needs the version it was read at
-                    kb.update(f"DELETE WHERE {{ w:counter pc:count ?n }}; INSERT DATA {{ w:counter pc:count {k} ; "
+                    kb.update(f"DELETE WHERE {{ w:counter ?p ?o }}; INSERT DATA {{ w:counter pc:count {k} ; "
                               f"pc:by \"client{i}\" }}")
 
             def count(e: object) -> None:
@@ -211,7 +219,9 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
     for c in sorted((c for d in done for c in d), key=lambda c: c.version):
         expected = (expected - set(c.removed)) | set(c.added)
     final = state_quads(SparqlClient(url).dataset())
-    ok = final == expected
+    ok = final == expected and not errors
+    for e in errors:
+        print(f"client failed: {type(e).__name__}: {e}", file=sys.stderr)
     n = clients * commits
     lat.sort()
     rows = [["new failure facts" if records else "world changes", str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
