@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING, Annotated, Any, Callable, Iterator, Optional, 
 import typer
 
 from kb import KnowledgeBase, load_kb, load_scene
-from kb.errors import PragmataError
+from kb.errors import PragmataError, SceneError
+
+from .shared_kb import attach, set_url, url as shared_url
 
 __all__ = ["OntologyOpt", "SceneOpt", "app", "check_output_path", "console", "console_err", "csv_text", "fail",
            "handle_errors", "open_kb", "progress", "table_text"]
@@ -51,9 +53,14 @@ _STATE = {"quiet": False}
 
 @app.callback()
 def _options(quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines on stderr (also: "
-                                                 "PRAGMATA_QUIET=1).")] = False) -> None:
+                                                 "PRAGMATA_QUIET=1).")] = False,
+             kb: Annotated[Optional[str], typer.Option(
+                 "--kb", envvar="PRAGMATA_KB", show_default=False,
+                 help="Work on the shared world of this SPARQL server (http://HOST:PORT, see 'pragmata serve') "
+                      "instead of an embedded store.")] = None) -> None:
     """Solve manipulation tasks by asking the objects how they are handled."""
     _STATE["quiet"] = quiet
+    set_url(kb)
 
 
 def progress() -> Callable[[str], None] | None:
@@ -108,8 +115,11 @@ def check_output_path(path: Path, option: str) -> None:
 
 def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> KnowledgeBase:
     """Load the knowledge base with the extra folders given on the command line (and a scene's world)."""
-    kb = load_kb(ontology or [])
+    kb = attach(load_kb(ontology or []))
     if scene is not None:
+        if shared_url() is not None:
+            raise SceneError("--scene loads a world, but with --kb the world is the server's "
+                             f"({shared_url()}); load scenes there with 'pragmata serve --scene'", path=scene)
         load_scene(kb, scene)
     return kb
 

@@ -22,6 +22,7 @@ from kb.store import is_update, term_text
 
 from .common import (OntologyOpt, SceneOpt, app, check_output_path, csv_text, fail, handle_errors, open_kb,
                      progress, table_text)
+from .shared_kb import shared_world, url as shared_url
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
@@ -82,7 +83,7 @@ def query_cmd(
     Example: pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
     """
     sparql = _read_query(text, file)
-    if (update or is_update(sparql)) and save is None:
+    if (update or is_update(sparql)) and save is None and shared_url() is None:  # --kb: committed to the server
         raise fail("an UPDATE changes only this run's copy of the knowledge base, which is discarded when pragmata "
                    "exits: give --save FILE to keep the world it leaves", 2)
     if save is not None:
@@ -91,8 +92,15 @@ def query_cmd(
         kb = open_kb(ontology, scene)
         if update or is_update(sparql):
             before = len(kb.store)
-            kb.update(sparql)
-            typer.echo(f"update done: {before} -> {len(kb.store)} triples")
+            shared = shared_world()
+            if shared is not None:  # one transaction on the server (re-read and redone on a conflict)
+                _, commit = shared.transact(lambda k: k.update(sparql))
+                typer.echo(f"update committed to {shared.client.url}: " + (
+                    f"version {commit.version}, +{len(commit.added)} -{len(commit.removed)} statements"
+                    if commit else "nothing changed"))
+            else:
+                kb.update(sparql)
+                typer.echo(f"update done: {before} -> {len(kb.store)} triples")
             if save is not None:
                 typer.echo(f"world saved to {where(kb.world.save(save))}")
             return

@@ -20,6 +20,7 @@ from kb.errors import SceneError
 
 from ..pddl.planners import PLANNERS
 from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb
+from .shared_kb import scene_header, url as shared_url
 
 # The reasoner (PDDL parser, planners) is imported inside each command, so that
 # the commands that do not need it start fast.
@@ -47,6 +48,8 @@ def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scen
     """
     if not scene.exists():  # a folder, a binary or a huge file: load_scene says which
         raise SceneError("no such scene file", path=scene)
+    if shared_url() is not None:  # the world is the server's: the scene gives goal and robot
+        return scene_header(kb, scene, robot)
     return load_scene(kb, scene, robot=robot)
 
 

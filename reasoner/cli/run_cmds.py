@@ -25,6 +25,7 @@ from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
 from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
+from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
 
 if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
@@ -140,8 +141,15 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         sc = open_scene(kb, scene, robot)
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
-        result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
-                          settings=settings, progress=progress(), scene=sc.name)
+        args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
+                    progress=progress())
+        shared = shared_world()
+        if shared is not None:  # read, run, commit; re-read and re-plan if another robot committed first
+            from ..shared import run_shared
+
+            result = run_shared(shared, scene_goal(sc, goal), robot=robot, **args).result  # type: ignore[arg-type]
+        else:
+            result = run_task(kb, scene_goal(sc, goal), robot=robot, **args)  # type: ignore[arg-type]
         data = result.trace.to_json()
         if trace is not None:
             from grounding.trace import validate
