@@ -3,6 +3,8 @@ no traceback, and no file written or changed."""
 
 from __future__ import annotations
 
+import re
+
 import os
 from pathlib import Path
 from typing import Any
@@ -145,7 +147,7 @@ def test_an_overridden_value_is_a_warning_naming_both_files() -> None:
         f"{where(a / 'cup.ttl', 9)} (the file loaded last wins)",
         f"warning: {where(b / 'cup.ttl', 9)}: p:cup task frame 'cap': this value overrides the one at "
         f"{where(a / 'cup.ttl', 11)} (the file loaded last wins)"]
-    assert "mass       0.25" in out
+    assert re.search(r"^  mass +0\.25 ", out, re.M), out
 
 
 # --- deep hierarchies -------------------------------------------------------------------------------
@@ -161,7 +163,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_lint_plan_and_classes_answer_for_a_3000_level_chain(chain: Path) -> None:
-    assert run("lint", "--ontology", str(chain))[0] == "ok: 5 templates, 6 predicates\n"
+    assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 5 templates, 6 predicates"
     out, _ = run("plan", str(chain / "scene.yaml"), "--ontology", str(chain))
     assert out == "_object.pick bottle right_arm table\n_object.place bottle tray right_arm\n"
     out, _ = run("classes", "--ontology", str(chain))

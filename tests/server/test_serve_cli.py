@@ -111,7 +111,7 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
 def test_an_update_of_the_ontology_is_refused_on_a_shared_world(served) -> None:  # noqa: ANN001
     url = served("pick_and_place").url
     before = SparqlClient(url).dataset()
-    _, err = cli("--kb", url, "query", "INSERT { GRAPH ?g { p:bowl pc:mass 9.0 } } WHERE { GRAPH ?g { p:bowl a owl:Class } }",
-                 code=1)
+    _, err = cli("--kb", url, "query", "DELETE { GRAPH ?g { p:bowl pc:mass ?m } } INSERT { GRAPH ?g { p:bowl pc:mass 9.0 } } "
+                 "WHERE { GRAPH ?g { p:bowl pc:mass ?m } }", code=1)  # a valid edit of a class: still refused
     assert "changed the ontology" in err and "nothing was written" in err
     assert SparqlClient(url).dataset() == before
