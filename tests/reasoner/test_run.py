@@ -125,7 +125,8 @@ def test_trace_json_has_the_schema_keys(pnp: tuple[KnowledgeBase, RunResult]) ->
     assert {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message", "times",
             "counts", "plans", "final_facts", "learned"} <= set(data)
     assert set(data["times"]) == {"planning", "ik", "collision", "motion", "execution", "total"}
-    assert set(data["counts"]) == {"ik", "collision", "motion"} and data["counts"]["motion"] > 0
+    assert set(data["counts"]) == {"ik", "collision", "motion", "motion_checks"} and data["counts"]["motion"] > 0
+    assert data["counts"]["motion_checks"] > 0  # the RRT's work, in collision checks
     plan = data["plans"][0]
     assert {"replan", "steps", "result", "failure", "attempts"} <= set(plan) and plan["result"] == "success"
     assert set(plan["attempts"][0]) == {"id", "step", "template", "alternative", "params", "outcome", "reason", "op",
