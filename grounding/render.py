@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from kb.errors import GroundingError
+from kb.errors import GroundingError, OntologyError
 from kb.pose import Pose
 from kb.values import Geometry, Shape
 
@@ -50,6 +50,7 @@ from .render_raster import Camera, Triangles, render
 
 if TYPE_CHECKING:
     from kb.knowledge import KnowledgeBase
+    from kb.robots import RobotDescription
 
     from .sim.robot import RobotModel
 
@@ -161,11 +162,12 @@ _SAPIEN_X_TO_Z = Pose((0, 0, 0), (math.cos(math.pi / 4), 0.0, math.sin(math.pi /
 
 
 @functools.lru_cache(maxsize=4)
-def _robot_kit(name: str) -> tuple["RobotModel", tuple[tuple[str, str, np.ndarray], ...]]:
+def _robot_kit(desc: "RobotDescription") -> tuple["RobotModel", tuple[tuple[str, str, np.ndarray], ...]]:
     """The robot model and, per link with collision shapes, (link, group, triangles in the link frame)."""
-    from .sim.robot import RobotModel
+    from .world_scene import model_of
 
-    model = RobotModel(name)
+    model = model_of(desc)
+    name = desc.name
     links = []
     for link in model.articulation.get_links():
         chunks = []
@@ -197,7 +199,7 @@ def _robot_kit(name: str) -> tuple["RobotModel", tuple[tuple[str, str, np.ndarra
 
 def _robot_group(model: "RobotModel", link: str) -> str:
     for arm in model.arms:
-        if link.startswith(f"{arm}_"):
+        if link in model.arm(arm).links:
             hand = link in model.arm(arm).hand_links
             return f"{arm} hand" if hand else arm
     return "body"
@@ -220,9 +222,10 @@ def _robot_joint_values(model: "RobotModel", values: RobotValues | None) -> dict
     return full
 
 
-def robot_parts(name: str, values: RobotValues | None = None) -> list[Part]:
+def robot_parts(desc: "RobotDescription", values: RobotValues | None = None) -> list[Part]:
     """The robot's collision shapes at ``values`` (home for missing joints), one part per arm, hand and body."""
-    model, links = _robot_kit(name)
+    model, links = _robot_kit(desc)
+    name = desc.name
     q = _robot_joint_values(model, values)
     groups: dict[str, list[np.ndarray]] = {}
     for link, group, tris in links:
@@ -279,7 +282,7 @@ def scene_parts(kb: "KnowledgeBase", *, robot: str | None = None, robot_values: 
                 states: bool = True) -> list[Part]:
     """Everything to draw: the world's objects (with a pose and a geometry) and the robot.
 
-    :param robot: robot to draw (a key of ``grounding.sim.ROBOTS``); default the
+    :param robot: robot to draw (a robot class of the kb); default the
         world's robot (``kb.world.robot()``); none if the world has none.
     :param robot_values: joint values (see :data:`RobotValues`); home for the rest.
     :param object_poses: world poses that override the world graph's.
@@ -314,7 +317,13 @@ def scene_parts(kb: "KnowledgeBase", *, robot: str | None = None, robot_values: 
         parts.append(Part(name, label, colors[name], geometry_triangles(geom, pose, jv)))
     robot_name = robot or world.robot()
     if robot_name:
-        parts.extend(robot_parts(robot_name, robot_values))
+        try:
+            desc = kb.robot(robot_name)
+        except OntologyError as e:
+            if e.path is not None:
+                raise
+            raise GroundingError(f"robot {robot_name!r}: {e}") from None
+        parts.extend(robot_parts(desc, robot_values))
     elif robot_values:
         raise GroundingError("robot_values given, but the world has no robot and none was named")
     return parts

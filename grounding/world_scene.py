@@ -7,22 +7,21 @@ its class), world pose, mass, ``pc:static`` and joint values. An instance of
 naming it); instances without a pose (contents, manipulators, a cut ribbon)
 are not present geometrically and are skipped.
 
-:func:`load_robot` loads the robot the kb describes (``pc:urdf`` relative to
-:data:`grounding.robots.ROBOT_DIR`) and checks that its manipulators are the
-ones the kb names.
+:func:`load_robot` builds the kinematic model of the robot the kb describes
+(:mod:`kb.robots`: its URDF/SRDF, base pose and manipulators); every robot is
+loaded through this one path. Models are cached per description: a robot
+described the same way is loaded once per process.
 """
 
 from __future__ import annotations
 
-import contextlib
-from pathlib import Path
-from typing import Iterator
+import functools
 
 from kb import KnowledgeBase
 from kb.errors import GroundingError, OntologyError
+from kb.robots import RobotDescription
 
-from .robots import ROBOT_DIR
-from .sim import ROBOTS, ObjectSpec, RobotDescription, RobotModel
+from .sim import ObjectSpec, RobotModel
 
 __all__ = ["load_robot", "object_specs", "robot_of"]
 
@@ -74,55 +73,22 @@ def robot_of(kb: KnowledgeBase, robot: str | None = None) -> str:
     return robot
 
 
-@contextlib.contextmanager
-def _registered(desc: RobotDescription) -> Iterator[None]:
-    """Make ``desc`` known to :data:`ROBOTS` while a model of it is built (then restore)."""
-    before = ROBOTS.get(desc.name)
-    ROBOTS[desc.name] = desc
-    try:
-        yield
-    finally:
-        if before is None:
-            ROBOTS.pop(desc.name, None)
-        else:
-            ROBOTS[desc.name] = before
+@functools.lru_cache(maxsize=8)
+def model_of(description: RobotDescription) -> RobotModel:
+    """The kinematic model of a robot description (cached: descriptions are frozen values)."""
+    return RobotModel(description)
 
 
 def load_robot(kb: KnowledgeBase, name: str) -> RobotModel:
     """The kinematic model of robot ``name`` as the kb describes it.
 
-    A robot of the registry (:data:`grounding.sim.ROBOTS`) whose files the kb
-    names is loaded from there; a robot whose ``pc:urdf`` names another file is
-    loaded from that file (home configuration: the registry's if known, else zeros).
-
-    :raises GroundingError: for an unknown robot, a URDF that does not load (naming the file),
-        or manipulators that differ between the kb and the URDF.
+    :raises GroundingError: for a robot the kb does not know.
+    :raises OntologyError: for a description that does not fit its URDF (Turtle file and line).
     """
     try:
-        info = kb.robot(name)
+        desc = kb.robot(name)
     except OntologyError as e:
+        if e.path is not None:
+            raise
         raise GroundingError(f"robot {name!r}: {e}") from None
-    urdf = Path(info.urdf) if Path(info.urdf).is_absolute() else ROBOT_DIR / info.urdf
-    srdf_text = info.srdf or Path(info.urdf).with_suffix(".srdf").name
-    srdf = Path(srdf_text) if Path(srdf_text).is_absolute() else ROBOT_DIR / srdf_text
-    arms = tuple(m.name for m in info.manipulators)
-    known = ROBOTS.get(name)
-    try:
-        if known is not None and Path(known.urdf).resolve() == urdf.resolve():
-            model = RobotModel(name)
-        else:
-            homes = {a: tuple(known.home[a]) if known is not None and a in known.home else (0.0,) * 7
-                     for a in arms}
-            try:
-                desc = RobotDescription(name, urdf, srdf, arms, homes)
-            except ValueError as e:
-                raise GroundingError(f"robot {name!r} ({urdf}): {e}") from None
-            with _registered(desc):
-                model = RobotModel(name)
-    except GroundingError as e:
-        text = str(e)
-        raise GroundingError(text if name in text else f"robot {name!r}: {text}") from None
-    if set(model.arms) != set(arms):
-        raise GroundingError(f"robot {name!r}: the kb names manipulators {', '.join(arms) or 'none'}, its URDF "
-                             f"{urdf} has {', '.join(model.arms) or 'none'}")
-    return model
+    return model_of(desc)

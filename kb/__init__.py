@@ -9,15 +9,16 @@ from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
 from .owl import OwlReport as OwlReport, check_owl as check_owl, owl_world as owl_world
 from .pose import Pose as Pose
-from .records import (ManipulatorInfo as ManipulatorInfo, PredicateRecord as PredicateRecord,
-                      PropSource as PropSource, RobotInfo as RobotInfo, TemplateRecord as TemplateRecord,
-                      TemplateUse as TemplateUse)
+from .records import (PredicateRecord as PredicateRecord, PropSource as PropSource,
+                      TemplateRecord as TemplateRecord, TemplateUse as TemplateUse)
+from .robots import (ArmDescription as ArmDescription, GripperJoint as GripperJoint,
+                     RobotDescription as RobotDescription)
 from .scene import Scene as Scene, load_scene as load_scene
 from .store import QueryResult as QueryResult
 from .world import Snapshot as Snapshot, World as World
 
-__all__ = ["ClassInfo", "Description", "DomainError", "GroundingError", "KnowledgeBase", "ManipulatorInfo",
+__all__ = ["ClassInfo", "Description", "DomainError", "GroundingError", "KnowledgeBase", "ArmDescription", "GripperJoint",
            "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
-           "QueryError", "QueryResult", "ReasonerError", "RobotInfo", "Scene", "SceneError", "Snapshot",
+           "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",
            "TemplateError", "TemplateRecord", "TemplateUse", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]

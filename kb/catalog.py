@@ -1,4 +1,4 @@
-"""Reading what the ontology declares beyond classes: action templates, predicates, robots.
+"""Reading what the ontology declares beyond classes: action templates, predicates (robots: :mod:`kb.robots`).
 
 :class:`~kb.knowledge.KnowledgeBase` exposes these as methods; the functions
 here do the SPARQL and the validation (an unknown owner class, a malformed
@@ -10,16 +10,16 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .errors import OntologyError
-from .locate import statement_line, subject_line
+from .locate import statement_line
 from .namespaces import OBJ
 from .ontology import closest, graph_file
-from .props import ValueError_, scalar
-from .records import ManipulatorInfo, PredicateRecord, RobotInfo, TemplateRecord, TemplateUse
+
+from .records import PredicateRecord, TemplateRecord, TemplateUse
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["read_predicates", "read_robot", "read_templates", "templates_for"]
+__all__ = ["read_predicates", "read_templates", "templates_for"]
 
 _TEMPLATES = """
 SELECT ?t ?owner ?action ?body ?header ?g WHERE {
@@ -96,32 +96,3 @@ def read_predicates(kb: "KnowledgeBase") -> list[PredicateRecord]:
         out.append(PredicateRecord(name, sig.value, fb, file,
                                    statement_line(file, f"p:{name}", "pc:predicate") if file else None))
     return out
-
-
-def read_robot(kb: "KnowledgeBase", name: str) -> RobotInfo:
-    """A robot class's description: manipulators in rank order, operations, URDF/SRDF.
-
-    :raises OntologyError: for an unknown robot or a malformed ``pc:manipulator``.
-    """
-    robots = kb.robots()
-    if name not in robots:
-        raise OntologyError(f"unknown robot {name!r}{closest(name, robots)}; "
-                            f"known robots: {', '.join(robots) or 'none'}")
-    manips = []
-    for node in kb.get_prop(name, "manipulator"):
-        f = kb.fields(node)
-        try:
-            cls_node = f["class"][0]
-            cls = _local(cls_node.value)
-            manips.append((scalar(f, "rank", int, 0), ManipulatorInfo(
-                scalar(f, "name", str), cls, scalar(f, "tcp", str, ""), str(kb.get_prop(cls, "hand")))))
-        except (KeyError, ValueError_, AttributeError, OntologyError) as e:
-            info = kb.classes[name]
-            line = subject_line(info.file, f"p:{name}") if info.file else None
-            detail = e.message if isinstance(e, OntologyError) else str(e)
-            raise OntologyError(f"robot {name}: malformed pc:manipulator ({detail})",
-                                path=info.file, line=statement_line(info.file, f"p:{name}", "pc:manipulator")
-                                if info.file else line) from None
-    return RobotInfo(name, str(kb.get_prop(name, "urdf")), str(kb.get_prop(name, "srdf", default="")),
-                     tuple(m for _, m in sorted(manips, key=lambda x: x[0])),
-                     tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[]))))

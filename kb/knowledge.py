@@ -25,20 +25,20 @@ from typing import Any, Callable, Sequence
 
 import pyoxigraph as ox
 
-from .catalog import read_predicates, read_robot, read_templates, templates_for
+from .catalog import read_predicates, read_templates, templates_for
 from .errors import OntologyError, PragmataError, QueryError, WorldError
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
 from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, literal_value, read_fields, scalar,
                     to_articulation, to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
-from .records import (ManipulatorInfo, PredicateRecord, PropSource, RobotInfo, TemplateRecord,
-                      TemplateUse)
+from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
+from .robots import RobotDescription, read_robot
 from .store import QueryResult, Store
 from .values import Footprint, Geometry, Grasp, TaskFrame
 
-__all__ = ["ALIASES", "DERIVED", "KEYED", "KnowledgeBase", "ManipulatorInfo", "PROPS", "PredicateRecord",
-           "PropSource", "RobotInfo", "TemplateRecord", "derive_footprint", "load_kb"]
+__all__ = ["ALIASES", "DERIVED", "KEYED", "KnowledgeBase", "PROPS", "PredicateRecord",
+           "PropSource", "RobotDescription", "TemplateRecord", "derive_footprint", "load_kb"]
 
 _MISSING: Any = object()
 
@@ -51,6 +51,8 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "servingHeight": ("servingHeight", False, None),
     "urdf": ("urdf", False, None),
     "srdf": ("srdf", False, None),
+    "basePose": ("basePose", False, None),
+    "fixedJoint": ("fixedJoint", True, None),
     "shape": ("shape", True, to_shapes),
     "footprint": ("footprint", False, to_footprint),
     "supportArea": ("supportArea", False, to_support),
@@ -422,8 +424,11 @@ class KnowledgeBase:
         """The robot classes (subclasses of ``_robot``)."""
         return [c for c in self.subclasses("_robot") if c != "_robot"] if "_robot" in self.classes else []
 
-    def robot(self, name: str) -> RobotInfo:
-        """A robot's manipulators and operations; :class:`OntologyError` if unknown or malformed."""
+    def robot(self, name: str) -> RobotDescription:
+        """A robot's description (files, base pose, manipulators, operations); see :mod:`kb.robots`.
+
+        :raises OntologyError: for an unknown robot or a malformed statement (file and line).
+        """
         return read_robot(self, name)
 
 

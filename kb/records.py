@@ -1,4 +1,5 @@
-"""Plain records the knowledge base hands out: where a value came from, templates, predicates, robots."""
+"""Plain records the knowledge base hands out: where a value came from, templates, predicates
+(robots: :mod:`kb.robots`)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from pathlib import Path
 
 from .errors import where
 
-__all__ = ["ManipulatorInfo", "PredicateRecord", "PropSource", "RobotInfo", "TemplateRecord", "TemplateUse"]
+__all__ = ["PredicateRecord", "PropSource", "TemplateRecord", "TemplateUse"]
 
 
 @dataclass(frozen=True)
@@ -66,24 +67,3 @@ class PredicateRecord:
     forbids: tuple[str, ...]
     file: Path | None
     line: int | None
-
-
-@dataclass(frozen=True)
-class ManipulatorInfo:
-    """One manipulator of a robot: its instance name, class, tool frame and hand type."""
-
-    name: str
-    cls: str
-    tcp: str
-    hand: str
-
-
-@dataclass(frozen=True)
-class RobotInfo:
-    """A robot class: its description files, manipulators (in rank order) and operations."""
-
-    name: str
-    urdf: str
-    srdf: str
-    manipulators: tuple[ManipulatorInfo, ...]
-    operations: tuple[str, ...]

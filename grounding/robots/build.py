@@ -4,8 +4,9 @@ Run ``python -m grounding.robots.build`` from the repository root; it rewrites
 ``grounding/robots/<name>.urdf`` and ``<name>.srdf``. The output is
 deterministic, so the generated files are committed beside this script.
 
-Geometry (all collision shapes are primitives; there are no ``<visual>`` tags,
-because SAPIEN cannot load visuals without a render device):
+Geometry: every shape is a primitive, written twice, as ``<visual>`` and as
+``<collision>`` (the loading path strips the visuals again when there is no
+render device, as for real robots: see :mod:`grounding.robots.prepare`).
 
 * ``justin``: a fixed mobile-base block and torso at the world origin, facing
   ``+x``, a head, and two 7-DoF arms (``right_arm`` at ``y < 0``, ``left_arm``
@@ -17,12 +18,13 @@ Each arm is a spherical-shoulder / elbow / spherical-wrist chain (roll, pitch,
 roll, pitch, roll, pitch, roll, like DLR's LWR), mounted so that at zero joint
 values it hangs down and slightly outward. Names, for an arm called ``<arm>``:
 links ``<arm>_link0`` (mount) … ``<arm>_link7``, ``<arm>_palm``,
-``<arm>_finger1`` (``+y`` side), ``<arm>_finger2``, ``<arm>_tcp``; joints
+``<arm>_finger1`` (``+y`` side), ``<arm>_finger2``; joints
 ``<arm>_joint1`` … ``<arm>_joint7``, ``<arm>_finger_joint1`` and
 ``<arm>_finger_joint2`` (prismatic, ``0`` = closed, ``FINGER_MAX`` each).
 
-The tool frame ``<arm>_tcp`` lies midway between the finger pads,
-``TIP_TO_TCP`` inside the fingertips; its ``+z`` points out of the palm (the
+The robots' Turtle descriptions (``ontology/robots.ttl``) put the tool frame
+``<arm>_tcp`` at ``TCP_Z - WRIST_TO_PALM`` in the palm (the chain's tip link):
+midway between the finger pads, ``TIP_TO_TCP`` inside the fingertips; its ``+z`` points out of the palm (the
 approach direction) and its ``+y`` is the opening direction of ``finger1``.
 
 SRDF: every parent–child pair is written with reason ``Adjacent``; the other
@@ -207,9 +209,6 @@ def add_arm(robot: RobotSpec, arm: str, parent: str, xyz: tuple[float, float, fl
             f"{arm}_finger_joint{k}", "prismatic", f"{arm}_palm", f"{arm}_finger{k}",
             xyz=(0, 0, PALM_HEIGHT), axis=(0, sign, 0), lower=0.0, upper=FINGER_MAX,
             effort=FINGER_EFFORT, velocity=FINGER_VELOCITY))
-    robot.links.append(Link(f"{arm}_tcp", 0.0))
-    robot.joints.append(JointSpec(f"{arm}_tcp_joint", "fixed", f"{arm}_palm", f"{arm}_tcp",
-                                  xyz=(0, 0, TCP_Z - WRIST_TO_PALM)))
     robot.extra_disabled.append((f"{arm}_finger1", f"{arm}_finger2"))
 
 
@@ -245,6 +244,18 @@ ROBOT_SPECS = {"justin": justin, "single_arm": single_arm}
 
 
 # --- writers ----------------------------------------------------------------------
+def _shape(parent: ET.Element, prim: Prim) -> None:
+    """The origin and geometry of ``prim`` inside a ``<visual>`` or ``<collision>`` element."""
+    ET.SubElement(parent, "origin", xyz=_fmt(prim.xyz), rpy=_fmt(prim.rpy))
+    geom = ET.SubElement(parent, "geometry")
+    if prim.kind == "box":
+        ET.SubElement(geom, "box", size=_fmt(prim.size))
+    elif prim.kind == "cylinder":
+        ET.SubElement(geom, "cylinder", radius=f"{prim.radius:.6g}", length=f"{prim.length:.6g}")
+    else:
+        ET.SubElement(geom, "sphere", radius=f"{prim.radius:.6g}")
+
+
 def to_urdf(robot: RobotSpec) -> str:
     root = ET.Element("robot", name=robot.name)
     for link in robot.links:
@@ -263,16 +274,9 @@ def to_urdf(robot: RobotSpec) -> str:
             ET.SubElement(inertial, "origin", xyz="0 0 0", rpy="0 0 0")
             ET.SubElement(inertial, "mass", value="0.001")
             ET.SubElement(inertial, "inertia", ixx="1e-07", ixy="0", ixz="0", iyy="1e-07", iyz="0", izz="1e-07")
-        for prim in link.prims:
-            col = ET.SubElement(el, "collision")
-            ET.SubElement(col, "origin", xyz=_fmt(prim.xyz), rpy=_fmt(prim.rpy))
-            geom = ET.SubElement(col, "geometry")
-            if prim.kind == "box":
-                ET.SubElement(geom, "box", size=_fmt(prim.size))
-            elif prim.kind == "cylinder":
-                ET.SubElement(geom, "cylinder", radius=f"{prim.radius:.6g}", length=f"{prim.length:.6g}")
-            else:
-                ET.SubElement(geom, "sphere", radius=f"{prim.radius:.6g}")
+        for tag in ("visual", "collision"):
+            for prim in link.prims:
+                _shape(ET.SubElement(el, tag), prim)
     for j in robot.joints:
         el = ET.SubElement(root, "joint", name=j.name, type=j.kind)
         ET.SubElement(el, "origin", xyz=_fmt(j.xyz), rpy=_fmt(j.rpy))

@@ -7,6 +7,12 @@
       <mass value="60" />
       <inertia ixx="2.5" ixy="0" ixz="0" iyy="2.818" iyz="0" izz="2.818" />
     </inertial>
+    <visual>
+      <origin xyz="-0.08 0 0.25" rpy="0 0 0" />
+      <geometry>
+        <box size="0.56 0.5 0.5" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="-0.08 0 0.25" rpy="0 0 0" />
       <geometry>
@@ -20,6 +26,18 @@
       <mass value="25" />
       <inertia ixx="1.54925" ixy="0" ixz="-0.0222061" iyy="1.53117" iyz="0" izz="0.246823" />
     </inertial>
+    <visual>
+      <origin xyz="-0.02 0 0.33" rpy="0 0 0" />
+      <geometry>
+        <box size="0.24 0.26 0.66" />
+      </geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.86" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.1" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="-0.02 0 0.33" rpy="0 0 0" />
       <geometry>
@@ -53,6 +71,12 @@
       <mass value="2" />
       <inertia ixx="0.00338" ixy="0" ixz="0" iyy="0.00338" iyz="0" izz="0.00338" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -66,6 +90,12 @@
       <mass value="2.5" />
       <inertia ixx="0.0116458" ixy="0" ixz="0" iyy="0.0116458" iyz="0" izz="0.003125" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.21" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.05" length="0.22" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.21" rpy="0 0 0" />
       <geometry>
@@ -79,6 +109,18 @@
       <mass value="2.2" />
       <inertia ixx="0.0335573" ixy="0" ixz="0" iyy="0.0335573" iyz="0" izz="0.00255199" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.06" />
+      </geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.215" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -105,6 +147,12 @@
       <mass value="0.8" />
       <inertia ixx="0.0008" ixy="0" ixz="0" iyy="0.0008" iyz="0" izz="0.0008" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.05" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -118,6 +166,12 @@
       <mass value="0.4" />
       <inertia ixx="0.000173333" ixy="0" ixz="0" iyy="0.000173333" iyz="0" izz="0.00032" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.06" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.04" length="0.02" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.06" rpy="0 0 0" />
       <geometry>
@@ -131,6 +185,12 @@
       <mass value="0.6" />
       <inertia ixx="0.00157" ixy="0" ixz="0" iyy="0.000305" iyz="0" izz="0.001625" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.025" rpy="0 0 0" />
+      <geometry>
+        <box size="0.06 0.17 0.05" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.025" rpy="0 0 0" />
       <geometry>
@@ -144,6 +204,12 @@
       <mass value="0.05" />
       <inertia ixx="1.82042e-05" ixy="0" ixz="0" iyy="2.02083e-05" iyz="0" izz="3.20417e-06" />
     </inertial>
+    <visual>
+      <origin xyz="0 0.006 0.0325" rpy="0 0 0" />
+      <geometry>
+        <box size="0.025 0.012 0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0.006 0.0325" rpy="0 0 0" />
       <geometry>
@@ -157,19 +223,18 @@
       <mass value="0.05" />
       <inertia ixx="1.82042e-05" ixy="0" ixz="0" iyy="2.02083e-05" iyz="0" izz="3.20417e-06" />
     </inertial>
+    <visual>
+      <origin xyz="0 -0.006 0.0325" rpy="0 0 0" />
+      <geometry>
+        <box size="0.025 0.012 0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 -0.006 0.0325" rpy="0 0 0" />
       <geometry>
         <box size="0.025 0.012 0.065" />
       </geometry>
     </collision>
-  </link>
-  <link name="right_arm_tcp">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0" />
-      <mass value="0.001" />
-      <inertia ixx="1e-07" ixy="0" ixz="0" iyy="1e-07" iyz="0" izz="1e-07" />
-    </inertial>
   </link>
   <link name="left_arm_link0">
     <inertial>
@@ -191,6 +256,12 @@
       <mass value="2" />
       <inertia ixx="0.00338" ixy="0" ixz="0" iyy="0.00338" iyz="0" izz="0.00338" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -204,6 +275,12 @@
       <mass value="2.5" />
       <inertia ixx="0.0116458" ixy="0" ixz="0" iyy="0.0116458" iyz="0" izz="0.003125" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.21" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.05" length="0.22" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.21" rpy="0 0 0" />
       <geometry>
@@ -217,6 +294,18 @@
       <mass value="2.2" />
       <inertia ixx="0.0335573" ixy="0" ixz="0" iyy="0.0335573" iyz="0" izz="0.00255199" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.06" />
+      </geometry>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0.215" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.045" length="0.27" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -243,6 +332,12 @@
       <mass value="0.8" />
       <inertia ixx="0.0008" ixy="0" ixz="0" iyy="0.0008" iyz="0" izz="0.0008" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.05" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0" rpy="0 0 0" />
       <geometry>
@@ -256,6 +351,12 @@
       <mass value="0.4" />
       <inertia ixx="0.000173333" ixy="0" ixz="0" iyy="0.000173333" iyz="0" izz="0.00032" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.06" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.04" length="0.02" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.06" rpy="0 0 0" />
       <geometry>
@@ -269,6 +370,12 @@
       <mass value="0.6" />
       <inertia ixx="0.00157" ixy="0" ixz="0" iyy="0.000305" iyz="0" izz="0.001625" />
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.025" rpy="0 0 0" />
+      <geometry>
+        <box size="0.06 0.17 0.05" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0 0.025" rpy="0 0 0" />
       <geometry>
@@ -282,6 +389,12 @@
       <mass value="0.05" />
       <inertia ixx="1.82042e-05" ixy="0" ixz="0" iyy="2.02083e-05" iyz="0" izz="3.20417e-06" />
     </inertial>
+    <visual>
+      <origin xyz="0 0.006 0.0325" rpy="0 0 0" />
+      <geometry>
+        <box size="0.025 0.012 0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 0.006 0.0325" rpy="0 0 0" />
       <geometry>
@@ -295,19 +408,18 @@
       <mass value="0.05" />
       <inertia ixx="1.82042e-05" ixy="0" ixz="0" iyy="2.02083e-05" iyz="0" izz="3.20417e-06" />
     </inertial>
+    <visual>
+      <origin xyz="0 -0.006 0.0325" rpy="0 0 0" />
+      <geometry>
+        <box size="0.025 0.012 0.065" />
+      </geometry>
+    </visual>
     <collision>
       <origin xyz="0 -0.006 0.0325" rpy="0 0 0" />
       <geometry>
         <box size="0.025 0.012 0.065" />
       </geometry>
     </collision>
-  </link>
-  <link name="left_arm_tcp">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0" />
-      <mass value="0.001" />
-      <inertia ixx="1e-07" ixy="0" ixz="0" iyy="1e-07" iyz="0" izz="1e-07" />
-    </inertial>
   </link>
   <joint name="torso_joint" type="fixed">
     <origin xyz="0 0 0.5" rpy="0 0 0" />
@@ -396,11 +508,6 @@
     <limit lower="0" upper="0.06" effort="100" velocity="0.2" />
     <dynamics damping="0.0" friction="0.0" />
   </joint>
-  <joint name="right_arm_tcp_joint" type="fixed">
-    <origin xyz="0 0 0.095" rpy="0 0 0" />
-    <parent link="right_arm_palm" />
-    <child link="right_arm_tcp" />
-  </joint>
   <joint name="left_arm_mount" type="fixed">
     <origin xyz="0.12 0.22 0.6" rpy="3.49066 0 0" />
     <parent link="torso_link" />
@@ -482,10 +589,5 @@
     <axis xyz="0 -1 0" />
     <limit lower="0" upper="0.06" effort="100" velocity="0.2" />
     <dynamics damping="0.0" friction="0.0" />
-  </joint>
-  <joint name="left_arm_tcp_joint" type="fixed">
-    <origin xyz="0 0 0.095" rpy="0 0 0" />
-    <parent link="left_arm_palm" />
-    <child link="left_arm_tcp" />
   </joint>
 </robot>

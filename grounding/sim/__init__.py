@@ -20,9 +20,7 @@ from .motion import MotionResult as MotionResult
 from .motion import MotionStatus as MotionStatus
 from .motion import densify as densify
 from .motion import linear_poses as linear_poses
-from .robot import ROBOTS as ROBOTS
 from .robot import Manipulator as Manipulator
-from .robot import RobotDescription as RobotDescription
 from .robot import RobotModel as RobotModel
 from .scene import Attachment as Attachment
 from .scene import ObjectSpec as ObjectSpec
@@ -32,6 +30,6 @@ from .scene import Snapshot as Snapshot
 __all__ = [
     "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
     "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionStatus",
-    "ObjectSpec", "ROBOTS", "RobotDescription", "RobotModel", "SimScene", "Snapshot", "check_scene",
+    "ObjectSpec", "RobotModel", "SimScene", "Snapshot", "check_scene",
     "densify", "linear_poses",
 ]

@@ -128,8 +128,7 @@ class CollisionWorld:
     def __init__(self, robot: RobotModel, *, padding: float = 0.0, move_group: str | None = None) -> None:
         self.robot = robot
         self.padding = padding
-        desc = robot.description
-        self.model = ArticulatedModel(str(desc.urdf), str(desc.srdf), name=robot.name,
+        self.model = ArticulatedModel(str(robot.urdf), str(robot.srdf), name=robot.name,
                                       link_names=[], joint_names=[], verbose=False)
         arm = robot.arm(move_group or robot.arms[0])
         self.move_group = arm.name
@@ -141,7 +140,7 @@ class CollisionWorld:
         self._q = np.zeros(len(self._names))
         missing = set(arm.joints) - set(self.model.get_move_group_joint_names())
         if missing:
-            raise GroundingError(f"{desc.urdf}: move group of {arm.name!r} lacks {sorted(missing)}")
+            raise GroundingError(f"{robot.urdf}: move group of {arm.name!r} lacks {sorted(missing)}")
         self.world = PlanningWorld([self.model], [])
         self.acm = self.world.get_allowed_collision_matrix()
         self._parts: dict[str, list[str]] = {}  # object -> its FCL object names
@@ -152,7 +151,7 @@ class CollisionWorld:
     def _add_ground(self) -> None:
         slab = Shape("box", Pose((0, 0, -0.05)), size=(20.0, 20.0, 0.1))
         self.world.add_object(fcl_object(GROUND, Pose(), [slab], self.padding))
-        self.acm.set_entry(GROUND, "base_link", True)
+        self.acm.set_entry(GROUND, [lk for lk in self.robot.body_links if lk in self._links], True)
 
     # -- robot --------------------------------------------------------------------
     def set_robot_values(self, values: Mapping[str, float]) -> None:
@@ -347,7 +346,7 @@ class CollisionWorld:
         return CollisionResult(CollisionStatus.COLLISION, f"{a} collides with {b}{more}", pairs)
 
     def check_arm(self, arm: str, q: JointValues, *, allow: Iterable[Allow] = ()) -> CollisionResult:
-        """Check with ``arm`` at ``q`` (7 values) and every other joint as it is (restored afterwards)."""
+        """Check with ``arm`` at ``q`` (its chain's values) and every other joint as it is (restored afterwards)."""
         return self.check(dict(zip(self.robot.arm(arm).joints, (float(v) for v in q))), allow=allow)
 
 

@@ -1,105 +1,77 @@
-"""Robot models: the name-keyed registry :data:`ROBOTS`, manipulators, FK and IK.
+"""Robot models: manipulators, FK and IK for a robot described in the ontology.
 
-A :class:`RobotModel` loads a robot's URDF/SRDF (from :mod:`grounding.robots`)
-into a private, physics-only SAPIEN scene and uses SAPIEN's built-in
-pinocchio model for kinematics. Joints are always addressed by name: SAPIEN
-orders active joints breadth-first (interleaving two arms) and mplib orders
-them depth-first, so no index is ever shared between libraries.
+A :class:`RobotModel` is built from a :class:`kb.robots.RobotDescription`
+(what the Turtle file states: URDF/SRDF, base pose, per manipulator the joint
+chain from ``root`` to ``tip`` link, tool frame, gripper joints, finger links,
+home). :func:`grounding.robots.prepare.prepare` checks that description
+against the URDF and writes the processed files every library loads; this
+model loads them into a private, physics-only SAPIEN scene and uses SAPIEN's
+built-in pinocchio model for kinematics. Joints are always addressed by name:
+SAPIEN orders active joints breadth-first (interleaving two arms) and mplib
+orders them depth-first, so no index is ever shared between libraries.
 
-Conventions (see :mod:`grounding.robots.build`):
+Conventions:
 
-* The robot's root link ``base_link`` is fixed at the world origin, facing
-  ``+x``; poses given to and returned by :meth:`RobotModel.fk` and
-  :meth:`RobotModel.ik` are world poses of the tool frame ``<arm>_tcp``.
+* Poses given to and returned by :meth:`RobotModel.fk` and
+  :meth:`RobotModel.ik` are world poses of the tool frame ``<arm>_tcp``
+  (the robot's root stands at its ``pc:basePose``).
 * The tool frame lies midway between the finger pads; ``+z`` points out of
   the palm (approach), ``+y`` is the opening direction.
 * A hand's configuration is its *opening*: the gap between the fingers in
-  metres, split equally between the two prismatic finger joints.
+  metres, mapped linearly onto the gripper joints between their closed and
+  open values.
 """
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Callable, Mapping, Sequence, Union
+from typing import Callable, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 import sapien
 
-from grounding.robots import ROBOT_DIR
-from kb.errors import GroundingError
+from grounding.robots.prepare import PreparedRobot, prepare
+from kb.errors import GroundingError, PragmataError
 from kb.pose import Pose
+from kb.robots import RobotDescription
 
 log = logging.getLogger(__name__)
 
-ARM_DOF = 7
 TWO_PI = 2.0 * math.pi
 
 JointValues = Union[Sequence[float], np.ndarray]
-"""Joint values of one arm, shoulder to wrist: a sequence or a 1-D array."""
+"""Joint values of one arm, root to tip: a sequence or a 1-D array."""
 
 
-@dataclass(frozen=True)
-class RobotDescription:
-    """Where a robot's files are and what its manipulators are called.
+@functools.lru_cache(maxsize=8)
+def packaged_description(name: str) -> RobotDescription:
+    """The description of robot ``name`` in the packaged ontology (for tools and tests that name a robot)."""
+    from kb import load_kb
 
-    :param name: registry key.
-    :param urdf: URDF path (collision geometry only).
-    :param srdf: SRDF path (disabled collision pairs).
-    :param arms: manipulator names; each follows the naming scheme of
-        :mod:`grounding.robots.build` (``<arm>_joint1..7``, ``<arm>_tcp``, ...).
-    :param home: a collision-free parking configuration per arm (7 values).
-    """
-
-    name: str
-    urdf: Path
-    srdf: Path
-    arms: tuple[str, ...]
-    home: Mapping[str, tuple[float, ...]]
-
-    def __post_init__(self) -> None:
-        if set(self.home) != set(self.arms):
-            raise ValueError(f"robot {self.name!r}: home configurations {sorted(self.home)} "
-                             f"do not match arms {list(self.arms)}")
-        for arm, q in self.home.items():
-            if len(q) != ARM_DOF:
-                raise ValueError(f"robot {self.name!r}: home of {arm!r} has {len(q)} values, expected {ARM_DOF}")
-        object.__setattr__(self, "home", MappingProxyType(dict(self.home)))
-
-
-_RIGHT_HOME = (-1.57, -1.06, -0.99, -1.81, 0.51, -1.54, -0.94)
-_MIRROR = (-1, 1, -1, 1, -1, 1, -1)  # roll joints flip sign between the mirrored arms
-
-ROBOTS: dict[str, RobotDescription] = {
-    "justin": RobotDescription(
-        "justin", ROBOT_DIR / "justin.urdf", ROBOT_DIR / "justin.srdf", ("right_arm", "left_arm"),
-        {"right_arm": _RIGHT_HOME, "left_arm": tuple(m * q for m, q in zip(_MIRROR, _RIGHT_HOME))},
-    ),
-    "single_arm": RobotDescription(
-        "single_arm", ROBOT_DIR / "single_arm.urdf", ROBOT_DIR / "single_arm.srdf", ("arm",),
-        {"arm": (-1.93, 0.98, -1.21, 1.78, -0.32, 1.57, -0.33)},
-    ),
-}
-"""Robots by name; the CLI's choices come from its keys."""
+    return load_kb(use_env=False).robot(name)
 
 
 @dataclass(frozen=True)
 class Manipulator:
-    """One arm with its two-finger hand, everything by name.
+    """One arm with its hand, everything by name.
 
     :param name: manipulator name (``right_arm``, ``left_arm``, ``arm``).
-    :param joints: the seven arm joints, shoulder to wrist.
-    :param lower: lower joint limits (radians), in ``joints`` order.
-    :param upper: upper joint limits (radians).
+    :param joints: the chain's joints, root to tip.
+    :param lower: lower joint limits (radians or metres), in ``joints`` order.
+    :param upper: upper joint limits.
     :param tcp_link: the tool-frame link.
-    :param finger_joints: the two prismatic finger joints.
-    :param finger_max: travel of each finger (metres); the hand opens to ``2 * finger_max``.
-    :param finger_links: the two finger links.
-    :param hand_links: palm and finger links (what touches a grasped object).
-    :param links: every link that moves with this arm (``link1`` … hand).
+    :param finger_joints: the gripper joints.
+    :param finger_open: their values with the hand open.
+    :param finger_closed: their values with the hand closed.
+    :param max_opening: the gap between the fingers with the hand open (metres).
+    :param finger_links: the links that touch a grasped object.
+    :param hand_links: the tip link (first) and every link below it (what touches a grasped object).
+    :param links: every link that moves with this arm.
     :param home: the parking configuration.
     """
 
@@ -108,9 +80,11 @@ class Manipulator:
     lower: tuple[float, ...]
     upper: tuple[float, ...]
     tcp_link: str
-    finger_joints: tuple[str, str]
-    finger_max: float
-    finger_links: tuple[str, str]
+    finger_joints: tuple[str, ...]
+    finger_open: tuple[float, ...]
+    finger_closed: tuple[float, ...]
+    max_opening: float
+    finger_links: tuple[str, ...]
     hand_links: tuple[str, ...]
     links: tuple[str, ...]
     home: tuple[float, ...]
@@ -118,11 +92,6 @@ class Manipulator:
     @property
     def dof(self) -> int:
         return len(self.joints)
-
-    @property
-    def max_opening(self) -> float:
-        """Widest gap between the fingers (metres)."""
-        return 2.0 * self.finger_max
 
     def within_limits(self, q: JointValues, tol: float = 1e-6) -> bool:
         """Whether every value of ``q`` lies within this arm's joint limits (± ``tol``)."""
@@ -140,28 +109,40 @@ class Manipulator:
             return None
         return np.clip(w, lo, hi)
 
-    def fingers_for(self, opening: float) -> tuple[float, float]:
-        """Finger joint values for a gap of ``opening`` metres (clipped to the hand's range)."""
-        half = min(max(opening / 2.0, 0.0), self.finger_max)
-        return (half, half)
+    def fingers_for(self, opening: float) -> tuple[float, ...]:
+        """Gripper joint values for a gap of ``opening`` metres (clipped to the hand's range)."""
+        t = min(max(opening / self.max_opening, 0.0), 1.0) if self.max_opening > 0 else 0.0
+        return tuple(c + t * (o - c) for o, c in zip(self.finger_open, self.finger_closed))
+
+    def opening_of(self, values: Iterable[float]) -> float:
+        """The gap (metres) that gripper joint values stand for (inverse of :meth:`fingers_for`)."""
+        fractions = [(v - c) / (o - c) for v, o, c in zip(values, self.finger_open, self.finger_closed) if o != c]
+        return float(np.mean(fractions)) * self.max_opening if fractions else 0.0
 
 
 class RobotModel:
-    """A robot loaded by name from :data:`ROBOTS`, with FK and IK per manipulator.
+    """A robot built from its ontology description, with FK and IK per manipulator.
 
-    :param name: a key of :data:`ROBOTS`.
-    :raises GroundingError: for an unknown name (the message lists the valid
-        ones) or a URDF/SRDF that fails to load (the message names the file).
+    :param description: the robot's description (``kb.robot(name)``), or the
+        name of a robot of the packaged ontology.
+    :raises OntologyError: for a description that does not fit its URDF (Turtle file and line).
+    :raises GroundingError: for a URDF that SAPIEN cannot load (naming the file).
     """
 
-    def __init__(self, name: str) -> None:
-        if name not in ROBOTS:
-            raise GroundingError(f"unknown robot {name!r}; valid robots: {', '.join(sorted(ROBOTS))}")
-        self.description = ROBOTS[name]
-        self.name = name
-        desc = self.description
+    def __init__(self, description: RobotDescription | str) -> None:
+        if isinstance(description, str):
+            try:
+                description = packaged_description(description)
+            except PragmataError as e:
+                raise GroundingError(str(e)) from None
+        self.description = description
+        self.name = description.name
+        self.prepared: PreparedRobot = prepare(description)
+        self.urdf: Path = self.prepared.urdf
+        self.srdf: Path = self.prepared.srdf
         self._scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
-        self.articulation = load_articulation(self._scene, desc.urdf, desc.srdf)
+        self.physics_srdf: Path = self.prepared.physics_srdf
+        self.articulation = load_articulation(self._scene, self.urdf, self.physics_srdf)
         self.joint_names: tuple[str, ...] = tuple(j.name for j in self.articulation.get_active_joints())
         self.link_names: tuple[str, ...] = tuple(link.name for link in self.articulation.get_links())
         self._joint_index = {n: i for i, n in enumerate(self.joint_names)}
@@ -172,8 +153,9 @@ class RobotModel:
             lo, hi = j.get_limits()[0]
             limits[j.name] = (round(float(lo), 6), round(float(hi), 6))
         self.limits: Mapping[str, tuple[float, float]] = MappingProxyType(limits)
+        self.body_links: tuple[str, ...] = tuple(lk for lk in self.prepared.body_links if lk in self._link_index)
         self.manipulators: Mapping[str, Manipulator] = MappingProxyType(
-            {arm: self._manipulator(arm) for arm in desc.arms})
+            {arm.name: self._manipulator(arm.name) for arm in description.arms})
         self._masks = {}
         for arm, m in self.manipulators.items():
             mask = np.zeros(len(self.joint_names), dtype=np.int32)
@@ -182,26 +164,34 @@ class RobotModel:
 
     # -- structure --------------------------------------------------------------
     def _manipulator(self, arm: str) -> Manipulator:
-        desc = self.description
-        joints = tuple(f"{arm}_joint{i}" for i in range(1, ARM_DOF + 1))
-        fingers = (f"{arm}_finger_joint1", f"{arm}_finger_joint2")
-        hand = (f"{arm}_palm", f"{arm}_finger1", f"{arm}_finger2")
-        tcp = f"{arm}_tcp"
-        missing = [j for j in joints + fingers if j not in self._joint_index]
-        missing += [lk for lk in hand + (tcp,) if lk not in self._link_index]
+        desc = self.description.arm(arm)
+        chain = self.prepared.chains[arm]
+        missing = [j for j in chain.joints + tuple(g.name for g in desc.gripper) if j not in self._joint_index]
         if missing:
-            raise GroundingError(f"{desc.urdf}: robot {self.name!r} lacks {', '.join(missing)} for arm {arm!r}")
-        links = tuple(n for n in self.link_names if n.startswith(f"{arm}_") and n != f"{arm}_link0")
-        return Manipulator(
-            name=arm, joints=joints,
-            lower=tuple(self.limits[j][0] for j in joints), upper=tuple(self.limits[j][1] for j in joints),
-            tcp_link=tcp, finger_joints=fingers, finger_max=self.limits[fingers[0]][1],
-            finger_links=(hand[1], hand[2]), hand_links=hand, links=links, home=tuple(desc.home[arm]),
+            raise GroundingError(f"{self.urdf}: SAPIEN loaded robot {self.name!r} without joints "
+                                 f"{', '.join(missing)} of arm {arm!r}")
+        fingers = tuple(g.name for g in desc.gripper)
+        m = Manipulator(
+            name=arm, joints=chain.joints,
+            lower=tuple(self.limits[j][0] for j in chain.joints), upper=tuple(self.limits[j][1] for j in chain.joints),
+            tcp_link=chain.tcp_link, finger_joints=fingers,
+            finger_open=tuple(g.open for g in desc.gripper), finger_closed=tuple(g.closed for g in desc.gripper),
+            max_opening=0.0, finger_links=desc.finger_links, hand_links=chain.hand_links, links=chain.links,
+            home=desc.home,
         )
+        return replace(m, max_opening=round(self._gap(m, m.finger_open) - self._gap(m, m.finger_closed), 6))
+
+    def _gap(self, m: Manipulator, fingers: Sequence[float]) -> float:
+        """Distance between the first two finger links along the tool frame's opening axis ``y``."""
+        values = dict(zip(m.joints, m.home))
+        values.update(zip(m.finger_joints, fingers))
+        tcp = self.link_pose(m.tcp_link, values).inv()
+        a, b = ((tcp * self.link_pose(f, values)).p[1] for f in m.finger_links[:2])
+        return abs(a - b)
 
     @property
     def arms(self) -> tuple[str, ...]:
-        return self.description.arms
+        return tuple(a.name for a in self.description.arms)
 
     def arm(self, name: str) -> Manipulator:
         """The manipulator called ``name``; :class:`GroundingError` lists the valid names otherwise."""
@@ -210,6 +200,11 @@ class RobotModel:
         except KeyError:
             raise GroundingError(f"robot {self.name!r} has no manipulator {name!r}; "
                                  f"it has {', '.join(self.arms)}") from None
+
+    @property
+    def finger_link_names(self) -> tuple[str, ...]:
+        """Every manipulator's finger links."""
+        return tuple(f for m in self.manipulators.values() for f in m.finger_links)
 
     def indices(self, joints: Sequence[str]) -> np.ndarray:
         """Positions of ``joints`` (by name) in SAPIEN's active-joint order."""
@@ -223,7 +218,7 @@ class RobotModel:
         values: dict[str, float] = {}
         for m in self.manipulators.values():
             values.update(zip(m.joints, m.home))
-            values.update(zip(m.finger_joints, m.fingers_for(m.max_opening)))
+            values.update(zip(m.finger_joints, m.finger_open))
         return values
 
     def full_qpos(self, values: Mapping[str, float], base: np.ndarray | None = None) -> np.ndarray:
@@ -247,7 +242,7 @@ class RobotModel:
         return Pose(tuple(p.p), tuple(p.q))  # type: ignore[arg-type]
 
     def fk(self, arm: str, q: JointValues) -> Pose:
-        """World pose of ``arm``'s tool frame at arm joint values ``q`` (7 values)."""
+        """World pose of ``arm``'s tool frame at arm joint values ``q`` (one per chain joint)."""
         m = self.arm(arm)
         if len(q) != m.dof:
             raise GroundingError(f"fk of {arm!r} needs {m.dof} joint values, got {len(q)}")
@@ -285,12 +280,12 @@ class RobotModel:
 
         :param arm: manipulator name.
         :param target: world pose of the tool frame.
-        :param seed_q: starting arm configuration (7 values).
+        :param seed_q: starting arm configuration.
         :param rng: source of the random restarts.
         :param attempts: number of CLIK runs (the seeded one included).
         :param accept: extra test a solution must pass.
         :param best_of: how many passing solutions to choose from.
-        :returns: 7 joint values within limits, or ``None`` if no attempt succeeded.
+        :returns: joint values within limits, or ``None`` if no attempt succeeded.
         """
         m = self.arm(arm)
         idx = self.indices(m.joints)
@@ -412,31 +407,41 @@ def comfort(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> float:
     return float(np.sum(((q - centre) / half) ** 2))
 
 
-def load_articulation(scene: sapien.Scene, urdf: Path, srdf: Path, *,
+SELF_COLLISION_BIT = 1 << 31
+"""Collision-group bit set on every robot shape in physics: robot links never collide with each other there."""
+
+
+def load_articulation(scene: sapien.Scene, urdf: Path, srdf: Path, *, fingers: Sequence[str] = (),
                       finger_friction: float | None = None) -> sapien.physx.PhysxArticulation:
     """Load a fixed-base robot into ``scene``; :class:`GroundingError` naming the file on failure.
 
-    :param finger_friction: friction coefficient of links whose name contains
-        ``finger`` (default: SAPIEN's default material).
+    Self-collision is left to the planner (mplib, with every SRDF pair): in
+    physics no two robot links collide. SAPIEN's loader spends one collision
+    group bit per disabled SRDF pair and gives up at 31 (the PR2's SRDF has
+    1163 pairs), and executed paths were checked against self-collision
+    already, so ``srdf`` is the SRDF without pairs that
+    :func:`grounding.robots.prepare.prepare` writes for physics (SAPIEN would
+    otherwise read the planning SRDF beside the URDF).
+
+    :param fingers: links that get ``finger_friction``.
+    :param finger_friction: friction coefficient of the ``fingers`` (default: SAPIEN's default material).
     """
     if not Path(urdf).is_file():
         raise GroundingError(f"{urdf}: robot file not found")
     loader = scene.create_urdf_loader()
     loader.fix_root_link = True
     if finger_friction is not None:
-        import xml.etree.ElementTree as ET
-
-        try:
-            names = [el.get("name", "") for el in ET.parse(urdf).getroot().findall("link")]
-        except ET.ParseError as e:
-            raise GroundingError(f"{urdf}: not a readable URDF ({e})") from None
-        for n in names:
-            if "finger" in n:
-                loader.set_link_material(n, finger_friction, finger_friction, 0.0)
+        for n in fingers:
+            loader.set_link_material(n, finger_friction, finger_friction, 0.0)
     try:
-        art = loader.load(str(urdf), str(srdf) if Path(srdf).is_file() else None)
+        art = loader.load(str(urdf), str(srdf))
     except Exception as e:  # SAPIEN raises bare Exceptions and XML errors here
         raise GroundingError(f"{urdf}: cannot load robot ({type(e).__name__}: {e})") from e
     if art is None:
         raise GroundingError(f"{urdf}: no articulation in robot file")
+    for link in art.get_links():
+        for shape in link.get_collision_shapes():
+            groups = list(shape.get_collision_groups())
+            groups[2] |= SELF_COLLISION_BIT
+            shape.set_collision_groups(groups)
     return art

@@ -60,7 +60,7 @@ class Attachment:
 class SimScene:
     """A SAPIEN CPU scene holding one robot (by registry name) and named objects.
 
-    :param robot: a :class:`RobotModel` or a key of ``ROBOTS``.
+    :param robot: a :class:`RobotModel` or the name of a robot of the packaged ontology.
     :param objects: objects to add.
     :param timestep: physics step in seconds (default 1/480 s).
     :param ground: add the floor plane at ``z = 0``.
@@ -77,14 +77,15 @@ class SimScene:
         self.timestep = timestep
         if ground:
             self.scene.add_ground(0, render=False)
-        desc = self.robot.description
-        self.articulation = load_articulation(self.scene, desc.urdf, desc.srdf, finger_friction=finger_friction)
+        urdf = self.robot.urdf
+        self.articulation = load_articulation(self.scene, urdf, self.robot.physics_srdf, fingers=self.robot.finger_link_names,
+                                              finger_friction=finger_friction)
         for link in self.articulation.get_links():
             link.disable_gravity = True
         self._joints = {j.name: j for j in self.articulation.get_active_joints()}
         self._joint_order = [j.name for j in self.articulation.get_active_joints()]
         if tuple(self._joint_order) != self.robot.joint_names:
-            raise GroundingError(f"{desc.urdf}: joint order differs between two loads of robot {desc.name!r}")
+            raise GroundingError(f"{urdf}: joint order differs between two loads of robot {self.robot.name!r}")
         for m in self.robot.manipulators.values():
             for j in m.joints:
                 self._joints[j].set_drive_property(arm_drive[0], arm_drive[1], 1000.0, "force")
@@ -251,7 +252,7 @@ class SimScene:
                 self._joints[name].set_drive_target(float(q[self.robot.indices([name])[0]]))
 
     def arm_q(self, arm: str) -> np.ndarray:
-        """Current joint values of one arm (7, shoulder to wrist)."""
+        """Current joint values of one arm (root to tip)."""
         m = self.robot.arm(arm)
         return np.asarray(self.articulation.get_qpos(), dtype=float)[self.robot.indices(m.joints)]
 
@@ -264,7 +265,7 @@ class SimScene:
         """Current gap between the fingers of ``arm``'s hand (metres)."""
         m = self.robot.arm(arm)
         q = np.asarray(self.articulation.get_qpos(), dtype=float)[self.robot.indices(m.finger_joints)]
-        return float(q.sum())
+        return m.opening_of(q)
 
     def set_opening(self, arm: str, opening: float) -> None:
         """Teleport the fingers to a gap of ``opening`` metres."""

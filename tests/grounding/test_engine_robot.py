@@ -13,7 +13,7 @@ from grounding.robot import OPERATIONS, OpContext, Robot
 from grounding.sim import ObjectSpec, RobotModel
 from grounding.simstate import Settings, Stats
 from grounding.world_scene import load_robot, object_specs
-from kb import GroundingError, Pose, load_kb, load_scene
+from kb import GroundingError, OntologyError, Pose, load_kb, load_scene
 from kb.values import SupportArea
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -136,11 +136,13 @@ def test_a_robot_whose_urdf_does_not_load_names_the_file(tmp_path: Path) -> None
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
 p:broken_bot a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "broken_bot" ;
     pc:urdf "{bad}" ; pc:srdf "{tmp_path / 'broken.srdf'}" ;
-    pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:tcp "arm_tcp" ; pc:rank 0 ] ;
+    pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:rank 0 ;
+                     pc:root "arm_link0" ; pc:tip "arm_palm" ; pc:gripperJoint "f1 0.06 0" ;
+                     pc:fingerLink "f1", "f2" ; pc:home "0 0 0 0 0 0 0" ] ;
     pc:operation "move_hand", "plan_to" .
 """)
     kb = load_kb([onto], use_env=False)
-    with pytest.raises(GroundingError, match=r"broken\.urdf"):
+    with pytest.raises(OntologyError, match=r"broken\.urdf"):
         load_robot(kb, "broken_bot")
     with pytest.raises(GroundingError, match=r"robot 'r2d2'"):
         load_robot(kb, "r2d2")

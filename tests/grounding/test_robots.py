@@ -1,4 +1,4 @@
-"""Robot files and models: reproducible generation, loading, naming by name, conventions."""
+"""Robot files and models: reproducible generation, one loading path from Turtle, naming by name, conventions."""
 
 from __future__ import annotations
 
@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from grounding.robots import ROBOT_DIR, build
-from grounding.sim import ROBOTS, CollisionWorld, RobotDescription, RobotModel
-from kb.errors import GroundingError
+from grounding.sim import CollisionWorld, RobotModel
+from grounding.world_scene import load_robot
+from kb import load_kb
+from kb.errors import GroundingError, OntologyError
 
 
 @pytest.mark.parametrize("name", sorted(build.ROBOT_SPECS))
@@ -17,31 +19,91 @@ def test_generated_files_are_reproducible(name: str, tmp_path: Path) -> None:
     urdf, srdf = build.build(name, tmp_path)
     assert urdf.read_text() == (ROBOT_DIR / f"{name}.urdf").read_text()
     assert srdf.read_text() == (ROBOT_DIR / f"{name}.srdf").read_text()
-    assert "<visual" not in urdf.read_text()
+    assert urdf.read_text().count("<visual") == urdf.read_text().count("<collision")
 
 
-def test_registry_names_match_generator() -> None:
-    assert set(ROBOTS) == set(build.ROBOT_SPECS) == {"justin", "single_arm"}
+def test_every_robot_is_described_in_turtle_and_loads_through_one_path() -> None:
+    kb = load_kb(use_env=False)
+    assert {"justin", "single_arm"} <= set(kb.robots())
+    desc = kb.robot("justin")
+    assert desc.urdf == ROBOT_DIR / "justin.urdf"  # package://grounding/robots/justin.urdf
+    model = load_robot(kb, "justin")
+    assert model.description == desc and model.arms == ("right_arm", "left_arm")
+    assert model.arm("right_arm").home == desc.arm("right_arm").home
+    # the generated URDF has visuals; the loaded one has none (no render device), and a tool frame link
+    text = model.urdf.read_text()
+    assert "<visual" not in text and 'link name="right_arm_tcp"' in text
+    assert not model.urdf.is_relative_to(ROBOT_DIR)
 
 
-def test_unknown_robot_lists_valid_names() -> None:
-    with pytest.raises(GroundingError, match=r"unknown robot 'r2d2'; valid robots: justin, single_arm"):
+def test_unknown_robot_names_it() -> None:
+    with pytest.raises(GroundingError, match=r"robot 'r2d2'.*unknown robot"):
+        load_robot(load_kb(use_env=False), "r2d2")
+    with pytest.raises(GroundingError, match=r"unknown robot 'r2d2'"):
         RobotModel("r2d2")
 
 
-def test_broken_urdf_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+_ROBOT = """
+p:bad_{n} a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "bad_{n}" ;
+    pc:urdf "{urdf}" ;
+    pc:srdf "package://grounding/robots/single_arm.srdf" ;
+    pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:rank 0 ;
+                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp "0 0 0.095" ;
+                     pc:gripperJoint "{finger} 0.06 0" , "arm_finger_joint2 0.06 0" ;
+                     pc:fingerLink "arm_finger1" , "arm_finger2" ;
+                     pc:home "{home}" ] .
+"""
+_GOOD = dict(urdf="package://grounding/robots/single_arm.urdf", root="arm_link0", tip="arm_palm",
+             finger="arm_finger_joint1", home="0 0 0 0 0 0 0")
+_BAD = {  # robot -> (what differs from a good description, the statement the error names, message)
+    "missing_file": ({"urdf": "no_such_robot.urdf"}, "pc:urdf", r"URDF file .*no_such_robot\.urdf not found"),
+    "unknown_link": ({"root": "arm_link99"}, "pc:root", r"has no link 'arm_link99'"),
+    "not_a_chain": ({"root": "arm_palm", "tip": "arm_link3"}, "pc:tip",
+                    r"pc:root 'arm_palm' is not an ancestor of pc:tip 'arm_link3'"),
+    "no_gripper_joint": ({"finger": "arm_thumb_joint"}, '"arm_thumb_joint ',
+                         r"gripper joint 'arm_thumb_joint' does not exist"),
+    "short_home": ({"home": "0 0 0"}, "pc:home", r"pc:home has 3 values; the chain .* has 7 joints"),
+    "home_outside_limits": ({"home": "0 0 0 3.0 0 0 0"}, "pc:home",
+                            r"pc:home value 3 of joint 'arm_joint4' is outside its limits"),
+}
+
+
+@pytest.fixture(scope="module")
+def bad_robots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, object]:
+    onto = tmp_path_factory.mktemp("bad_robots")
+    text = "\n".join(f"@prefix {p}: <{iri}> ." for p, iri in (
+        ("pc", "https://w3id.org/pragmata/core#"), ("p", "https://w3id.org/pragmata/object#"),
+        ("owl", "http://www.w3.org/2002/07/owl#"), ("rdfs", "http://www.w3.org/2000/01/rdf-schema#")))
+    for n, (change, _, _) in _BAD.items():
+        text += _ROBOT.format(n=n, **{**_GOOD, **change})
+    (onto / "bad.ttl").write_text(text)
+    return onto / "bad.ttl", load_kb([onto], use_env=False)
+
+
+@pytest.mark.parametrize("case", sorted(_BAD))
+def test_a_bad_description_names_the_turtle_file_and_line(case: str, bad_robots: tuple[Path, object]) -> None:
+    ttl, kb = bad_robots
+    _, needle, message = _BAD[case]
+    lines = ttl.read_text().splitlines()
+    start = lines.index(next(line for line in lines if line.startswith(f"p:bad_{case} ")))
+    line = next(i for i in range(start, len(lines)) if needle in lines[i]) + 1
+    with pytest.raises(OntologyError, match=message) as err:
+        load_robot(kb, f"bad_{case}")  # type: ignore[arg-type]
+    assert (Path(err.value.path or "").name, err.value.line) == (ttl.name, line)
+
+
+def test_broken_urdf_names_the_file(tmp_path: Path) -> None:
     bad = tmp_path / "broken.urdf"
     bad.write_text("<robot name='broken'><link name='a'/><joint name='j' type='revolute'>")
-    monkeypatch.setitem(ROBOTS, "broken", RobotDescription("broken", bad, tmp_path / "broken.srdf", (), {}))
-    with pytest.raises(GroundingError, match="broken.urdf"):
-        RobotModel("broken")
-
-
-def test_missing_urdf_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    gone = tmp_path / "gone.urdf"
-    monkeypatch.setitem(ROBOTS, "gone", RobotDescription("gone", gone, tmp_path / "gone.srdf", (), {}))
-    with pytest.raises(GroundingError, match="gone.urdf: robot file not found"):
-        RobotModel("gone")
+    onto = tmp_path / "onto"
+    onto.mkdir()
+    (onto / "broken.ttl").write_text(
+        "@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3id.org/pragmata/object#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        + _ROBOT.format(n="xml", **{**_GOOD, "urdf": str(bad)}))
+    with pytest.raises(OntologyError, match=r"broken\.urdf is not a readable URDF") as err:
+        load_robot(load_kb([onto], use_env=False), "bad_xml")
+    assert err.value.line == 7
 
 
 def test_manipulators_by_name(justin: RobotModel, single_arm: RobotModel) -> None:
@@ -51,7 +113,8 @@ def test_manipulators_by_name(justin: RobotModel, single_arm: RobotModel) -> Non
     assert right.joints == tuple(f"right_arm_joint{i}" for i in range(1, 8))
     assert right.tcp_link == "right_arm_tcp"
     assert right.finger_joints == ("right_arm_finger_joint1", "right_arm_finger_joint2")
-    assert right.max_opening >= 0.10
+    assert right.max_opening == pytest.approx(0.12)
+    assert right.fingers_for(0.08) == pytest.approx((0.04, 0.04)) and right.opening_of((0.04, 0.04)) == 0.08
     with pytest.raises(GroundingError, match="has no manipulator 'arm'; it has right_arm, left_arm"):
         justin.arm("arm")
 
