@@ -1,0 +1,12 @@
+# The same scene on the Franka Panda (ontology/robots/panda.ttl); objects where scenes/serve_ketchup_bottle.yaml has them.
+# Serve ketchup into the bowl from a plastic squeeze bottle (paper Fig. 6, top).
+description: Serve ketchup with a squeeze bottle (one hand)
+robot: panda
+goal: (filled bowl ketchup)
+objects:
+  table:          {class: table, pose: "0.85 0 0"}
+  bowl:           {class: bowl, on: table, at: "0.6 0.0"}
+  ketchup_bottle: {class: ketchup_bottle, on: table, at: "0.58 -0.3"}
+  ketchup:        {class: ketchup}
+facts:
+  - (filled ketchup_bottle ketchup)
