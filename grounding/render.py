@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from kb.errors import GroundingError, OntologyError
+from kb.errors import GroundingError
 from kb.pose import Pose
 from kb.values import Geometry, Shape
 
@@ -317,13 +317,9 @@ def scene_parts(kb: "KnowledgeBase", *, robot: str | None = None, robot_values: 
         parts.append(Part(name, label, colors[name], geometry_triangles(geom, pose, jv)))
     robot_name = robot or world.robot()
     if robot_name:
-        try:
-            desc = kb.robot(robot_name)
-        except OntologyError as e:
-            if e.path is not None:
-                raise
-            raise GroundingError(f"robot {robot_name!r}: {e}") from None
-        parts.extend(robot_parts(desc, robot_values))
+        from .world_scene import robot_description
+
+        parts.extend(robot_parts(robot_description(kb, robot_name), robot_values))
     elif robot_values:
         raise GroundingError("robot_values given, but the world has no robot and none was named")
     return parts

@@ -15,6 +15,7 @@ described the same way is loaded once per process.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 
 from kb import KnowledgeBase
@@ -23,7 +24,7 @@ from kb.robots import RobotDescription
 
 from .sim import ObjectSpec, RobotModel
 
-__all__ = ["load_robot", "object_specs", "robot_of"]
+__all__ = ["load_robot", "model_of", "object_specs", "robot_description", "robot_of"]
 
 OBJECT = "_object"
 MANIPULATOR = "_manipulator"
@@ -79,11 +80,11 @@ def model_of(description: RobotDescription) -> RobotModel:
     return RobotModel(description)
 
 
-def load_robot(kb: KnowledgeBase, name: str) -> RobotModel:
-    """The kinematic model of robot ``name`` as the kb describes it.
+def robot_description(kb: KnowledgeBase, name: str) -> RobotDescription:
+    """Robot ``name`` as the kb describes it, standing where the world puts it (a scene's ``robot_pose``).
 
     :raises GroundingError: for a robot the kb does not know.
-    :raises OntologyError: for a description that does not fit its URDF (Turtle file and line).
+    :raises OntologyError: for a malformed description (Turtle file and line).
     """
     try:
         desc = kb.robot(name)
@@ -91,4 +92,14 @@ def load_robot(kb: KnowledgeBase, name: str) -> RobotModel:
         if e.path is not None:
             raise
         raise GroundingError(f"robot {name!r}: {e}") from None
-    return model_of(desc)
+    base = kb.world.robot_base() if kb.world.robot() == name else None
+    return desc if base is None else dataclasses.replace(desc, base=base)
+
+
+def load_robot(kb: KnowledgeBase, name: str) -> RobotModel:
+    """The kinematic model of robot ``name`` as the kb describes it (see :func:`robot_description`).
+
+    :raises GroundingError: for a robot the kb does not know.
+    :raises OntologyError: for a description that does not fit its URDF (Turtle file and line).
+    """
+    return model_of(robot_description(kb, name))

@@ -30,7 +30,7 @@ from .ontology import closest
 from .pose import Pose
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
-TOP_KEYS = {"robot", "goal", "objects", "facts", "description", "name"}
+TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name"}
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,11 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None)
             world.set_robot(robot)
         except OntologyError as e:
             raise SceneError(e.message, path=path, line=_line(top["robot"])) from None
+    if "robot_pose" in top and override is None:  # a pose for the scene's robot; another keeps its own
+        try:
+            world.set_robot_base(Pose.parse(str(_value(top["robot_pose"]))))
+        except ValueError as e:
+            raise SceneError(f"robot_pose: {e}", path=path, line=_line(top["robot_pose"])) from None
     names: list[str] = []
     objects = top.get("objects")
     if objects is not None and not isinstance(objects, yaml.MappingNode):

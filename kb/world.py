@@ -37,6 +37,7 @@ PROBABILITY = ox.NamedNode(CORE + "probability")
 JOINTS = ox.NamedNode(CORE + "jointValues")
 ROBOT = ox.NamedNode(CORE + "robot")
 OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
+ROBOT_BASE = ox.NamedNode(CORE + "robotBase")
 TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
 DEFAULT = ox.DefaultGraph()
 FAILURES = ox.NamedNode(FAILURES_GRAPH)
@@ -271,6 +272,17 @@ class World:
         """The robot class acting in this world, if one was set."""
         vals = self.kb.store.objects(WORLD_NODE, ROBOT)
         return vals[0].value if vals else None
+
+    def set_robot_base(self, pose: Pose) -> None:
+        """Stand the robot at ``pose`` in this world (instead of its description's ``pc:basePose``)."""
+        store = self.kb.store
+        store.remove(list(store.quads(WORLD_NODE, ROBOT_BASE, None, DEFAULT)))
+        store.add([ox.Quad(WORLD_NODE, ROBOT_BASE, ox.Literal(pose.lexical()), DEFAULT)])
+
+    def robot_base(self) -> Pose | None:
+        """Where this world stands the robot, if it says so (else the description's ``pc:basePose`` holds)."""
+        vals = self.kb.store.objects(WORLD_NODE, ROBOT_BASE)
+        return Pose.parse(vals[0].value) if vals else None
 
     # facts ------------------------------------------------------------------
     def _fact_quad(self, pred: str, args: tuple[str, ...], graph: ox.NamedNode | ox.DefaultGraph) -> ox.Quad:

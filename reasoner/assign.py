@@ -24,18 +24,14 @@ Steps = Sequence[tuple[str, Sequence[str]]]
 
 
 def _shoulders(kb: KnowledgeBase) -> dict[str, tuple[float, float, float]]:
+    """World positions of the manipulators' mounts (``pc:shoulder`` in the robot's base frame)."""
     robot = kb.world.robot()
-    out: dict[str, tuple[float, float, float]] = {}
     if robot is None:
-        return out
-    from kb.props import read_fields
-
-    for node in kb.get_prop(robot, "manipulator", default=[]):
-        f = read_fields(kb.store, node)
-        if f.get("name") and f.get("shoulder"):
-            xyz = tuple(float(v) for v in str(f["shoulder"][0]).split())
-            out[str(f["name"][0])] = xyz  # type: ignore[assignment]
-    return out
+        return {}
+    desc = kb.robot(robot)
+    base = kb.world.robot_base() or desc.base
+    return {a.name: tuple(float(v) for v in base.apply(a.shoulder)) for a in desc.arms  # type: ignore[misc]
+            if a.shoulder is not None}
 
 
 def _cost(kb: KnowledgeBase, task: Task, steps: Steps, shoulders: dict[str, tuple[float, float, float]]) -> float:

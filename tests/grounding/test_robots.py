@@ -168,3 +168,20 @@ def test_wrap_into_limits(justin: RobotModel) -> None:
     wrapped = m.wrap(q)
     assert wrapped is not None and np.allclose(wrapped, m.home)
     assert m.wrap([0, 0, 0, 3.0, 0, 0, 0]) is None  # joint 4 cannot reach 3 rad however wrapped
+
+
+def test_a_scene_may_stand_the_robot_elsewhere(tmp_path: Path) -> None:
+    from kb import SceneError, load_scene
+
+    scene = tmp_path / "moved.yaml"
+    scene.write_text('robot: single_arm\nrobot_pose: "0.1 0.2 0 0 0 90"\nobjects:\n  table: {class: table, pose: "0.85 0 0"}\n')
+    kb = load_kb(use_env=False)
+    load_scene(kb, scene)
+    model = load_robot(kb, "single_arm")
+    assert model.description.base == kb.world.robot_base() != kb.robot("single_arm").base
+    assert model.link_pose("base_link", {}).distance(kb.world.robot_base())[0] < 1e-6  # type: ignore[arg-type]
+    assert CollisionWorld(model).check(model.home_values()).ok
+    bad = tmp_path / "bad.yaml"
+    bad.write_text('robot: single_arm\nobjects: {}\nrobot_pose: "here"\n')
+    with pytest.raises(SceneError, match=r"bad\.yaml:3: robot_pose"):
+        load_scene(load_kb(use_env=False), bad)
