@@ -158,6 +158,50 @@ def loading_table(robots: list[str], repeats: int = 3) -> None:
                                  f"{med['model warm'] / med['SAPIEN alone']:.2f}"]) + " |")
 
 
+_FIRST = """
+import os, sys, tempfile, time
+sys.path.insert(0, {root!r})
+import sapien
+from kb import load_kb
+from grounding.sim import RobotModel
+desc = load_kb(use_env=False).robot({robot!r})
+os.environ["PRAGMATA_CACHE"] = tempfile.mkdtemp()
+if {sapien_only!r}:
+    model_urdf = {urdf!r}
+    scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
+    loader = scene.create_urdf_loader()
+    loader.fix_root_link = True
+    t0 = time.perf_counter()
+    loader.load(model_urdf, {srdf!r})
+else:
+    t0 = time.perf_counter()
+    RobotModel(desc)
+print(time.perf_counter() - t0)
+"""
+
+
+def first_load_table(robots: list[str]) -> None:
+    """The first load in a fresh process (imports done, mesh files not yet read), model vs SAPIEN alone."""
+    import subprocess
+
+    from grounding.sim import RobotModel
+
+    kb = load_kb(use_env=False)
+    print("\nFirst load in a fresh process (imports excluded, empty cache; seconds): the model from the "
+          "description against SAPIEN alone loading the processed URDF\n")
+    print("| robot | model | SAPIEN alone | ratio |")
+    print("|---|---|---|---|")
+    for robot in robots:
+        model = RobotModel(kb.robot(robot))
+        out = []
+        for sapien_only in (False, True):
+            code = _FIRST.format(root=str(ROOT), robot=robot, sapien_only=sapien_only, urdf=str(model.urdf),
+                                 srdf=str(model.physics_srdf))
+            res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+            out.append(float(res.stdout.strip().splitlines()[-1]))
+        print(f"| {robot} | {out[0]:.2f} | {out[1]:.2f} | {out[0] / out[1]:.2f} |")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="seeds 0 .. N-1 per scene and robot")
@@ -173,6 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_scenes:
         scenes_table(args.seeds, robots, args.only)
     loading_table(robots)
+    first_load_table(robots)
     print(f"\ntotal {time.perf_counter() - t0:.0f} s")
     return 0
 
