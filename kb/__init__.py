@@ -9,16 +9,19 @@ from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
 from .owl import OwlReport as OwlReport, check_owl as check_owl, owl_world as owl_world
 from .pose import Pose as Pose
-from .records import (PredicateRecord as PredicateRecord, PropSource as PropSource,
-                      TemplateRecord as TemplateRecord, TemplateUse as TemplateUse)
+from .records import (Dependency as Dependency, ExperienceRecord as ExperienceRecord, FailureFact as FailureFact,
+                      FailureReason as FailureReason, FailureRecord as FailureRecord,
+                      PredicateRecord as PredicateRecord, PropSource as PropSource, TemplateRecord as TemplateRecord,
+                      TemplateUse as TemplateUse, TriedAlternative as TriedAlternative)
 from .robots import (ArmDescription as ArmDescription, GripperJoint as GripperJoint,
                      RobotDescription as RobotDescription)
 from .scene import Scene as Scene, load_scene as load_scene
 from .store import QueryResult as QueryResult
 from .world import Snapshot as Snapshot, World as World
 
-__all__ = ["ClassInfo", "Description", "DomainError", "GroundingError", "KnowledgeBase", "ArmDescription", "GripperJoint",
+__all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
+           "FailureReason", "FailureRecord", "GripperJoint", "GroundingError", "KnowledgeBase",
            "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
            "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",
-           "TemplateError", "TemplateRecord", "TemplateUse", "World", "WorldError", "check_owl", "describe",
+           "TemplateError", "TemplateRecord", "TemplateUse", "TriedAlternative", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]
