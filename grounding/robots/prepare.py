@@ -46,9 +46,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
-from kb.errors import OntologyError
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
-from kb.robots import PACKAGE, ArmDescription, RobotDescription, resolve_file
+from kb.robots import ArmDescription, RobotDescription, resolve_file
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
 
@@ -235,7 +234,7 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
 
 def _read(desc: RobotDescription) -> tuple[ET.Element, bytes, bytes | None]:
     if not desc.urdf.is_file():
-        hint = " (is its package installed?)" if str(desc.urdf).startswith(PACKAGE) else ""
+        hint = " (is its package installed?)" if str(desc.urdf).startswith("package:") else ""
         raise desc.where("urdf").error(f"robot {desc.name}: URDF file {desc.urdf} not found{hint}")
     data = desc.urdf.read_bytes()
     try:
