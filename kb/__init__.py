@@ -20,17 +20,18 @@ from .ontology import ClassInfo as ClassInfo
 from .pose import Pose as Pose
 from .records import (Dependency as Dependency, ExperienceRecord as ExperienceRecord, FailureFact as FailureFact,
                       FailureReason as FailureReason, FailureRecord as FailureRecord,
-                      ManipulatorInfo as ManipulatorInfo, PredicateRecord as PredicateRecord,
-                      PropSource as PropSource, RobotInfo as RobotInfo, TemplateRecord as TemplateRecord,
+                      PredicateRecord as PredicateRecord, PropSource as PropSource, TemplateRecord as TemplateRecord,
                       TemplateUse as TemplateUse, TriedAlternative as TriedAlternative)
+from .robots import (ArmDescription as ArmDescription, GripperJoint as GripperJoint,
+                     RobotDescription as RobotDescription)
 from .scene import Scene as Scene, load_scene as load_scene
 from .store import QueryResult as QueryResult
 from .world import Snapshot as Snapshot, World as World
 
-__all__ = ["ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
-           "FailureReason", "FailureRecord", "GroundingError", "KnowledgeBase", "ManipulatorInfo",
+__all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
+           "FailureReason", "FailureRecord", "GripperJoint", "GroundingError", "KnowledgeBase",
            "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
-           "QueryError", "QueryResult", "ReasonerError", "RobotInfo", "Scene", "SceneError", "Snapshot",
+           "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",
            "TemplateError", "TemplateRecord", "TemplateUse", "TriedAlternative", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]
 

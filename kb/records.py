@@ -1,5 +1,5 @@
-"""Plain records the knowledge base hands out: where a value came from, templates, predicates, robots,
-failure facts and experience."""
+"""Plain records the knowledge base hands out: where a value came from, templates, predicates,
+failure facts and experience (robots: :mod:`kb.robots`)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,7 @@ from pathlib import Path
 from .errors import where
 
 __all__ = ["REASON_KINDS", "Dependency", "ExperienceRecord", "FailureFact", "FailureReason", "FailureRecord",
-           "ManipulatorInfo", "PredicateRecord", "PropSource", "RobotInfo", "TemplateRecord", "TemplateUse",
-           "TriedAlternative"]
+           "PredicateRecord", "PropSource", "TemplateRecord", "TemplateUse", "TriedAlternative"]
 
 
 @dataclass(frozen=True)
@@ -69,27 +68,6 @@ class PredicateRecord:
     forbids: tuple[str, ...]
     file: Path | None
     line: int | None
-
-
-@dataclass(frozen=True)
-class ManipulatorInfo:
-    """One manipulator of a robot: its instance name, class, tool frame and hand type."""
-
-    name: str
-    cls: str
-    tcp: str
-    hand: str
-
-
-@dataclass(frozen=True)
-class RobotInfo:
-    """A robot class: its description files, manipulators (in rank order) and operations."""
-
-    name: str
-    urdf: str
-    srdf: str
-    manipulators: tuple[ManipulatorInfo, ...]
-    operations: tuple[str, ...]
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ from .worldfile import FORMATS as SAVED_WORLD_FORMATS
 SAVED_WORLD_SUFFIXES = tuple(SAVED_WORLD_FORMATS)
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
-TOP_KEYS = {"robot", "goal", "objects", "facts", "description", "name"}
+TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name"}
 
 
 @dataclass(frozen=True)
@@ -197,6 +197,12 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None) -> Scene:
             world.set_robot(robot)
         except OntologyError as e:
             raise doc.error(e.message, top["robot"]) from None
+    if "robot_pose" in top and override is None:  # a pose for the scene's robot; another keeps its own
+        try:
+            world.set_robot_base(limits.parse_pose(doc.text(top["robot_pose"], "'robot_pose'", "'0 0 0.7'"),
+                                                   "robot_pose"))
+        except ValueError as e:
+            raise doc.error(f"robot_pose: {e}", top["robot_pose"]) from None
     names: list[str] = []
     for key, node in doc.mapping(top["objects"], "'objects'"):
         names.append(key.value)
