@@ -52,10 +52,11 @@ def scene_data(kb: "KnowledgeBase", trace: Mapping[str, Any], *, fps: float = 10
     A pose is ``[x, y, z, qw, qx, qy, qz]``, or ``null`` while the mesh's object is out of the world.
     """
     from .render import ARM_COLORS, HAND_DARKEN, ROBOT_BODY, _robot_kit, object_colors, shape_triangles
+    from .world_scene import robot_description
 
     frames = frames_at(replay(trace, step=0.05), fps, max_frames=max_frames)
     robot = str(trace["robot"])
-    model, links = _robot_kit(robot)  # the robot's collision shapes per link, as the pictures draw them
+    model, links = _robot_kit(robot_description(kb, robot))  # the robot's collision shapes per link, as the pictures draw them
     meshes: list[dict[str, Any]] = []
     for link, group, tris in links:
         if group == "body":

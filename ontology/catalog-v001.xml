@@ -7,6 +7,8 @@
     <uri id="families" name="https://w3id.org/pragmata/object" uri="families.ttl"/>
     <uri id="hands" name="https://w3id.org/pragmata/hands" uri="hands.ttl"/>
     <uri id="robots" name="https://w3id.org/pragmata/robots" uri="robots.ttl"/>
+    <uri id="robots-panda" name="https://w3id.org/pragmata/robots/panda" uri="robots/panda.ttl"/>
+    <uri id="robots-pr2" name="https://w3id.org/pragmata/robots/pr2" uri="robots/pr2.ttl"/>
     <uri id="objects-kitchen" name="https://w3id.org/pragmata/objects/kitchen" uri="objects/kitchen.ttl"/>
     <uri id="objects-pick_and_place" name="https://w3id.org/pragmata/objects/pick_and_place" uri="objects/pick_and_place.ttl"/>
     <uri id="objects-tools" name="https://w3id.org/pragmata/objects/tools" uri="objects/tools.ttl"/>

@@ -36,6 +36,8 @@ EXPERIMENTS = [
     ("serve_ketchup_bottle", "serve ketchup with a squeeze bottle (one hand)"),
     ("serve_ketchup_dispenser", "serve ketchup with a dispenser (two hands, backtracking into the bowl's pick)"),
     ("cut_ribbon", "cut a ribbon with a hedge shear (two hands, articulated tool)"),
+    ("pick_and_place_panda", "the same objects, a real robot: the Franka Panda (example-robot-data)"),
+    ("cut_ribbon_pr2", "the same shear, a real dual-arm robot: the PR2 (example-robot-data)"),
 ]
 SINGLE_ARM = [
     ("serve_ketchup_both", "bottle and dispenser, one arm: must use the bottle"),
