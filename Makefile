@@ -38,6 +38,8 @@ bench: $(STAMP)
 	$(BIN)/python bench/ground_bench.py
 	$(BIN)/python bench/scenes_bench.py
 	$(BIN)/python bench/server_bench.py
+	$(BIN)/python bench/robots_bench.py
+	$(BIN)/python bench/cli_bench.py
 
 lint: $(STAMP)
 	$(BIN)/pragmata lint
