@@ -18,7 +18,6 @@ import typer
 from kb import KnowledgeBase, Scene, load_scene
 from kb.errors import SceneError
 
-from ..pddl.planners import PLANNERS
 from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb
 from .shared_kb import scene_header, url as shared_url
 
@@ -33,7 +32,8 @@ GoalOpt = Annotated[Optional[str], typer.Option("--goal", "-g", help="Goal as a 
 RobotOpt = Annotated[Optional[str], typer.Option("--robot", "-r", help="Robot to use instead of the scene's "
                                                  "(justin, single_arm, ...).")]
 NoPruneOpt = Annotated[bool, typer.Option("--no-prune", help="Keep every object, not only the goal-relevant ones.")]
-PlannerOpt = Annotated[str, typer.Option("--planner", "-p", help=f"One of: {', '.join(sorted(PLANNERS))}.")]
+PlannerOpt = Annotated[str, typer.Option("--planner", "-p", help="pyperplan, fd, or a planner an installed package "
+                                         "adds ('pragmata lint' lists them).")]
 PortableOpt = Annotated[bool, typer.Option("--portable", help="Legal PDDL names and no negative preconditions, for "
                                            "any planner; the name mapping is in a comment block.")]
 FromPlanOpt = Annotated[Optional[Path], typer.Option("--from-plan", help="Read a plan written by an external planner "
@@ -110,6 +110,8 @@ def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan
 
         check_plan_file(scene, from_plan, goal=goal, robot=robot, ontology=ontology)
         return
+    from ..pddl.planners import PLANNERS
+
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     from ..solve import plan_goal
@@ -159,6 +161,8 @@ def lint(ontology: OntologyOpt = None, scene: SceneOpt = None) -> None:
 def plugin_lines() -> list[str]:
     """``bodies: ...`` and ``planners: ...``, each name with the distribution it comes from, and broken plugins."""
     from grounding.bodies import BODIES, origin, registered
+
+    from ..pddl.planners import PLANNERS
 
     def named(names: list[str], where: Callable[[str], str]) -> str:
         return ", ".join(n if where(n) == "pragmata" else f"{n} ({where(n)})" for n in names)

@@ -23,7 +23,6 @@ import typer
 
 from kb.errors import PragmataError, where
 
-from ..pddl import PLANNERS
 from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
 from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
@@ -129,6 +128,8 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
         animate: AnimateOpt = None, ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
+    from ..pddl.planners import PLANNERS
+
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})

@@ -17,10 +17,7 @@ from typing import Annotated, Optional
 import typer
 
 from kb import load_kb
-from kb.remote import SparqlClient
-from kb.server import OxigraphServer, serve_kb
 
-from . import shared_kb
 from .common import OntologyOpt, SceneOpt, app, handle_errors
 
 __all__ = ["serve"]
@@ -38,6 +35,9 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
                                                "process id).")] = False,
           ontology: OntologyOpt = None) -> None:
     """Start a SPARQL server with the ontology and a scene's world (or attach to one); print its URL."""
+    from kb.remote import SparqlClient  # the HTTP client: only for this command (an instant CLI otherwise)
+    from kb.server import OxigraphServer, serve_kb
+
     url = f"http://{bind}"
     with handle_errors():
         kb = load_kb(ontology or [])
@@ -53,7 +53,7 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, _stop)  # from here on, SIGTERM stops the child too
-    server: OxigraphServer | None = None
+    server: "OxigraphServer | None" = None
     try:
         with handle_errors():
             server = OxigraphServer(location, bind).start()

@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from kb import KnowledgeBase, Scene, load_scene
 from kb.errors import SceneError
-from kb.remote import SharedWorld, SparqlClient
 from kb.world import Snapshot
+
+if TYPE_CHECKING:  # the HTTP client is imported only when --kb is given (an instant CLI otherwise)
+    from kb.remote import SharedWorld
 
 __all__ = ["attach", "scene_header", "set_url", "shared_world", "url"]
 
@@ -34,10 +37,10 @@ def url() -> str | None:
     return value if isinstance(value, str) else None
 
 
-def shared_world() -> SharedWorld | None:
+def shared_world() -> "SharedWorld | None":
     """The shared world attached by :func:`attach` in this invocation, if any."""
     value = _state["shared"]
-    return value if isinstance(value, SharedWorld) else None
+    return value  # type: ignore[return-value]  # set only by attach()
 
 
 def attach(kb: KnowledgeBase) -> KnowledgeBase:
@@ -48,6 +51,8 @@ def attach(kb: KnowledgeBase) -> KnowledgeBase:
     address = url()
     if address is None:
         return kb
+    from kb.remote import SharedWorld, SparqlClient
+
     shared = SharedWorld(kb, SparqlClient(address, timeout=float(os.environ.get("PRAGMATA_KB_TIMEOUT", "30"))),
                          name=f"pragmata pid {os.getpid()}")
     shared.pull()
