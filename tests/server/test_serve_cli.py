@@ -94,6 +94,8 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
             time.sleep(0.05)
         else:
             raise AssertionError("pragmata serve did not come up")
+        assert proc.stdout is not None
+        printed = proc.stdout.readline()  # the URL, printed once the world is loaded (EOF if serve ended)
     finally:
         proc.send_signal(signal.SIGTERM)
         for _ in range(600):  # polls for it to stop
@@ -104,7 +106,7 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
             proc.kill()
         out, err = proc.communicate()
     assert proc.returncode == 0, err
-    assert out.strip() == url and "stopping the server" in err
+    assert printed.strip() == url and out.strip() == "" and "stopping the server" in err
     assert not client.ping()  # the Oxigraph child stopped with it
 
 
