@@ -223,15 +223,10 @@ def write_report(trace_path: str | Path, out: str | Path, *, images: Sequence[st
 
     :raises GroundingError: for a file that is not JSON or not a valid trace (naming the file).
     """
+    from .trace import read_trace
+
     src = Path(trace_path)
-    try:
-        data = json.loads(src.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise GroundingError(f"cannot read the trace {src}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise GroundingError(f"{src}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
-    if not isinstance(data, dict):
-        raise GroundingError(f"{src}: a trace is a JSON object, not {type(data).__name__}")
+    data = read_trace(src, check=False)
     page = html_report(data, images=images, animation=animation, source=str(src))
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)

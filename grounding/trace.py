@@ -251,3 +251,22 @@ class Trace:
                 f = p.failure
                 out.append(f"  -> {f.get('fact', '')}: {f.get('reason', '')}")
         return "\n".join(out)
+
+
+def read_trace(path: str | Path, *, check: bool = True) -> dict[str, Any]:
+    """A trace file, parsed and (with ``check``) validated against the trace schema.
+
+    :raises GroundingError: naming the file (and line and column for JSON syntax errors).
+    """
+    src = Path(path)
+    try:
+        data = json.loads(src.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise GroundingError(f"cannot read the trace {src}: {e.strerror or e}") from None
+    except json.JSONDecodeError as e:
+        raise GroundingError(f"{src}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    if not isinstance(data, dict):
+        raise GroundingError(f"{src}: a trace is a JSON object, not {type(data).__name__}")
+    if check:
+        validate(data, source=str(src))
+    return data

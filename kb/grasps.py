@@ -175,24 +175,17 @@ def object_mesh(geo: Geometry, *, as_collides: bool = True) -> "trimesh.Trimesh"
     """
     import trimesh
 
-    from .meshes import shape_mesh
+    from .meshes import primitive_mesh, shape_mesh
 
     parts = []
     for s in geo.shapes:
         if s.link != "base":
             continue
-        m = s.offset.matrix()
-        if s.kind == "box":
-            parts.append(trimesh.creation.box(extents=s.size, transform=m))
-        elif s.kind == "cylinder":
-            parts.append(trimesh.creation.cylinder(radius=s.radius, height=s.height, sections=32, transform=m))
-        elif s.kind == "sphere":
-            sph = trimesh.creation.icosphere(subdivisions=3, radius=s.radius)
-            sph.apply_transform(m)
-            parts.append(sph)
-        else:
-            mesh = shape_mesh(s)
-            parts.append(mesh.convex_hull if as_collides and s.collision == "hull" else mesh)
+        if s.kind != "mesh":
+            parts.append(primitive_mesh(s))
+            continue
+        mesh = shape_mesh(s)
+        parts.append(mesh.convex_hull if as_collides and s.collision == "hull" else mesh)
     if not parts:
         raise ValueError("the object has no shapes on its base link")
     joined: trimesh.Trimesh = parts[0] if len(parts) == 1 else trimesh.util.concatenate(parts)  # type: ignore[assignment]

@@ -37,7 +37,8 @@ if TYPE_CHECKING:  # pragma: no cover
 #: metres per unit of a ``pc:unit`` value
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
 
-__all__ = ["UNITS", "MeshFileError", "file_hash", "load_raw", "resolve_mesh_path", "shape_mesh", "solid"]
+__all__ = ["UNITS", "MeshFileError", "file_hash", "load_raw", "primitive_mesh", "resolve_mesh_path", "shape_mesh",
+           "solid"]
 
 
 class MeshFileError(ValueError):
@@ -110,6 +111,25 @@ def shape_mesh(shape: "Shape") -> "trimesh.Trimesh":
     if shape.kind != "mesh" or not shape.mesh:
         raise ValueError(f"shape {shape.kind!r} is not a mesh")
     return _shape_mesh_cached(shape.mesh, shape.scale, (*shape.offset.p, *shape.offset.q))
+
+
+def primitive_mesh(shape: "Shape") -> "trimesh.Trimesh":
+    """A box, cylinder or sphere shape as a triangle mesh in its link frame (its offset applied).
+
+    :raises ValueError: for a mesh shape (use :func:`shape_mesh`).
+    """
+    import trimesh
+
+    m = shape.offset.matrix()
+    if shape.kind == "box":
+        return trimesh.creation.box(extents=shape.size, transform=m)
+    if shape.kind == "cylinder":
+        return trimesh.creation.cylinder(radius=shape.radius, height=shape.height, sections=32, transform=m)
+    if shape.kind == "sphere":
+        sph = trimesh.creation.icosphere(subdivisions=3, radius=shape.radius)
+        sph.apply_transform(m)
+        return sph
+    raise ValueError(f"a {shape.kind} shape is not a primitive")
 
 
 def solid(mesh: "trimesh.Trimesh") -> "trimesh.Trimesh":

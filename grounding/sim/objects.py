@@ -26,7 +26,7 @@ import numpy as np
 import sapien
 
 from kb.errors import GroundingError
-from kb.meshes import file_hash, shape_mesh, solid
+from kb.meshes import file_hash, primitive_mesh, shape_mesh, solid
 from kb.pose import Pose, quat_from_axis_angle
 from kb.values import Geometry, Joint, Shape
 
@@ -162,19 +162,7 @@ def mass_properties(shapes: list[Shape], mass: float) -> tuple[Pose, tuple[float
     """
     import trimesh
 
-    solids = []
-    for s in shapes:
-        m = s.offset.matrix()
-        if s.kind == "box":
-            solids.append(trimesh.creation.box(extents=s.size, transform=m))
-        elif s.kind == "cylinder":
-            solids.append(trimesh.creation.cylinder(radius=s.radius, height=s.height, sections=32, transform=m))
-        elif s.kind == "sphere":
-            sph = trimesh.creation.icosphere(subdivisions=3, radius=s.radius)
-            sph.apply_transform(m)
-            solids.append(sph)
-        else:
-            solids.append(solid(shape_mesh(s)))
+    solids = [solid(shape_mesh(s)) if s.kind == "mesh" else primitive_mesh(s) for s in shapes]
     body: trimesh.Trimesh = solids[0].copy() if len(solids) == 1 else trimesh.util.concatenate(solids)  # type: ignore[assignment]
     body.density = mass / float(body.volume)
     moments, axes = trimesh.inertia.principal_axis(body.moment_inertia)

@@ -13,13 +13,12 @@ SCENE.yaml -o run3d.html`` an interactive 3D view that plays the motion
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
 import typer
 
-from kb.errors import PragmataError, where
+from kb.errors import where
 
 from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
 
@@ -34,22 +33,13 @@ TOLERANCE = 0.001
 
 
 def read_trace(path: Path) -> dict[str, Any]:
-    """A trace file, parsed and validated against the trace schema.
+    """A trace file, parsed and validated against the trace schema (:func:`grounding.trace.read_trace`).
 
-    :raises PragmataError: naming the file (and line for JSON syntax errors).
+    :raises GroundingError: naming the file (and line for JSON syntax errors).
     """
-    from grounding.trace import validate
+    from grounding.trace import read_trace as read
 
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise PragmataError(f"cannot read the trace {where(path)}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise PragmataError(f"{path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
-    if not isinstance(data, dict):
-        raise PragmataError(f"{path}: a trace is a JSON object, not {type(data).__name__}")
-    validate(data, source=str(path))
-    return data
+    return read(path)
 
 
 @app.command()
