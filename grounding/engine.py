@@ -90,6 +90,8 @@ class Failure:
     alternatives: tuple[TriedAlternative, ...] = ()
     obstacles: tuple[str, ...] = ()
     depends_on: tuple[str, ...] = ()
+    #: objects the step's body found in the way when it had no alternative (a surface with no free spot)
+    in_the_way: tuple[str, ...] = ()
 
     @property
     def fact(self) -> tuple[str, str, str]:
@@ -105,7 +107,7 @@ class Failure:
         return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
                 "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
-                "obstacles": list(self.obstacles), "tried": self.tried}
+                "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried}
 
 
 @dataclass(frozen=True, eq=False)
@@ -171,6 +173,7 @@ class Grounder:
         failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
         why: dict[str, tuple[str, tuple[str, str] | None]] = {}  # attempt id -> (kind, pair) of its failure
         attempts: list[Attempt] = []
+        in_the_way: list[list[str]] = [[] for _ in range(n)]
         backtracks = 0
         budget = self.robot.settings.max_attempts
         exhausted = False
@@ -193,6 +196,7 @@ class Grounder:
                 detail = e.message if isinstance(e, PragmataError) and hasattr(e, "message") else str(e)
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} raised "
                                      f"{type(e).__name__}: {detail}") from e
+            in_the_way[i].extend(x for x in ctx.in_the_way if x not in in_the_way[i])
             if alt is None:
                 histories[i] = None
                 if i > 0:
@@ -232,14 +236,15 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget, why)
+        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget, why, in_the_way)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
                  attempts: list[Attempt], exhausted: bool, budget: int,
-                 why_of: Mapping[str, tuple[str, tuple[str, str] | None]]) -> Failure:
+                 why_of: Mapping[str, tuple[str, tuple[str, str] | None]],
+                 in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
@@ -280,6 +285,7 @@ class Grounder:
             if first in obstacles:
                 obstacles.remove(first)
                 obstacles.insert(0, first)
-        depends = [x for x in (*step.args, *obstacles) if x in objects or x in self.robot.model.arms]
+        way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
+        depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
         return Failure(obj, m, k, step.template, why, summary, kind, top, tuple(alternatives), tuple(obstacles),
-                       tuple(dict.fromkeys(depends)))
+                       tuple(dict.fromkeys(depends)), way)

@@ -29,9 +29,11 @@ SELECT ?t ?owner ?action ?body ?header ?g WHERE {
 """
 
 _PREDICATES = """
-SELECT ?prop ?sig ?g (GROUP_CONCAT(STR(?f); separator=" ") AS ?forbids) WHERE {
+SELECT ?prop ?sig ?g (GROUP_CONCAT(STR(?f); separator=" ") AS ?forbids)
+       (GROUP_CONCAT(STR(?q); separator=" ") AS ?obstacleFor) WHERE {
   GRAPH ?g { ?prop pc:predicate ?sig }
   OPTIONAL { ?prop pc:forbids ?f }
+  OPTIONAL { ?prop pc:obstacleFor ?q }
 } GROUP BY ?prop ?sig ?g ORDER BY ?prop
 """
 
@@ -89,12 +91,13 @@ def templates_for(kb: "KnowledgeBase", cls: str) -> list[TemplateUse]:
 def read_predicates(kb: "KnowledgeBase") -> list[PredicateRecord]:
     """Every OWL property marked with a ``pc:predicate`` signature."""
     out = []
-    for prop, sig, g, forbids in kb.store.query(_PREDICATES).rows:
+    for prop, sig, g, forbids, obstacle_for in kb.store.query(_PREDICATES).rows:
         file = graph_file(g)
         name = _local(prop.value)
-        fb = tuple(_local(f) for f in (forbids.value.split() if forbids is not None else []))
+        fb = tuple(sorted({_local(f) for f in (forbids.value.split() if forbids is not None else [])}))
+        ob = tuple(sorted({_local(f) for f in (obstacle_for.value.split() if obstacle_for is not None else [])}))
         out.append(PredicateRecord(name, sig.value, fb, file,
-                                   statement_line(file, f"p:{name}", "pc:predicate") if file else None))
+                                   statement_line(file, f"p:{name}", "pc:predicate") if file else None, ob))
     return out
 
 

@@ -69,6 +69,13 @@ class PredicateRecord:
     forbids: tuple[str, ...]
     file: Path | None
     line: int | None
+    #: binary predicates this failure predicate is an obstacle for (``pc:obstacleFor``)
+    obstacle_for: tuple[str, ...] = ()
+
+    @property
+    def is_failure(self) -> bool:
+        """Whether this is a failure predicate (written by grounding into the failure graph)."""
+        return bool(self.forbids or self.obstacle_for)
 
 
 @dataclass(frozen=True)

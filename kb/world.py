@@ -133,9 +133,10 @@ class World:
             sigs = {}
             for rec in self.kb.predicates():
                 sig = Signature.parse(rec.signature)
-                if len(sig.types) not in (1, 2):
+                if len(sig.types) not in (1, 2) and not (rec.is_failure and len(sig.types) <= failures.MAX_ARGS):
                     raise WorldError(f"predicate {rec.name} has {len(sig.types)} parameters; the world graph "
-                                     f"stores predicates of one or two ({rec.file}:{rec.line})")
+                                     f"stores predicates of one or two, failure predicates (pc:forbids, "
+                                     f"pc:obstacleFor) up to {failures.MAX_ARGS} ({rec.file}:{rec.line})")
                 sigs[rec.name] = sig
             self._sigs = sigs
         return self._sigs
@@ -281,6 +282,9 @@ class World:
         if len(args) != len(sig.types):
             raise WorldError(f"({pred} {' '.join(args)}): {pred} takes {len(sig.types)} argument(s) "
                              f"({' '.join(sig.types)})")
+        if len(args) > 2:
+            raise WorldError(f"({pred} {' '.join(args)}): a fact of {len(args)} arguments is a failure fact; "
+                             "it is written with add_failure, not into the world graph")
         for a, t in zip(args, sig.types):
             c = self.class_of(a)
             if t != "object" and t in self.kb.classes and not self.kb.is_subclass(c, t):
@@ -313,7 +317,8 @@ class World:
         preds = [pred] if pred else list(sigs)
         out: set[Fact] = set()
         for name in preds:
-            self.signature(name)
+            if len(self.signature(name).types) > 2:
+                continue  # only failure facts have more than two arguments
             for q in self.kb.store.quads(None, ox.NamedNode(OBJ + name), None, DEFAULT):
                 if not _text(q.subject).startswith(WORLD):
                     continue

@@ -16,6 +16,8 @@
   that have not expired count (:meth:`kb.World.facts`: a fact whose geometry
   fingerprint no longer matches the world is left out); the ones used are the
   task's :attr:`Task.failure_basis`.
+* **Obstacle facts** (``pc:obstacleFor``, ``(obstructs ?x ?o ?t)``) become guards
+  and clearing variants of the actions (:mod:`reasoner.obstacles`).
 * **Predicates** are the declared ones the chosen actions and the goal use.
 * **Problem**: the instances with their most specific class, the world's facts
   (failure facts included), one object per manipulator, and the user's goal.
@@ -38,6 +40,7 @@ from kb.ontology import closest
 
 from .pddl import (Action, And, Atom, Domain, DomainTextError, Not, Predicate, Problem, Type, TypeHierarchy,
                    parse_goal)
+from .obstacles import obstacle_guards
 from .relevance import Fact, relevant_objects
 from .templates import Template, load_templates, ontology_predicates, ontology_types
 
@@ -59,6 +62,8 @@ class Task:
     hopeless: tuple[Atom, ...] = ()
     #: the failure facts the task was built on: ``(node IRI, fingerprint)`` of each active one
     failure_basis: tuple[tuple[str, str], ...] = ()
+    #: clearing variants of actions (:mod:`reasoner.obstacles`): name -> (action name, its parameter count)
+    variants: dict[str, tuple[str, int]] = field(default_factory=dict)
 
 
 def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
@@ -136,6 +141,9 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     facts = kb.world.facts()
     basis = tuple(sorted((f.node, f.fingerprint) for f in kb.world.failures(expired=False)))
     actions = _failure_guards(kb, actions, facts, pred_map)
+    actions, obstacle_preds, obstacle_init, variants = obstacle_guards(kb, actions, facts, pred_map)
+    extra_preds = [*extra_preds, *obstacle_preds]
+    extra_init = extra_init | obstacle_init
 
     init: set[Fact] = {(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init}
     hopeless = _hopeless(goal_formula, actions, init)
@@ -169,8 +177,8 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     domain = Domain(name, type_objs, tuple(preds), tuple(actions))
     problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(kept), goal_formula)
     by_name = {t.name: t for t in chosen}
-    return Task(domain, problem, {a.name: by_name[a.name] for a in actions}, goal or "", tuple(excluded), prune,
-                stats, hopeless, basis)
+    return Task(domain, problem, {a.name: by_name[variants.get(a.name, (a.name, 0))[0]] for a in actions},
+                goal or "", tuple(excluded), prune, stats, hopeless, basis, variants)
 
 
 def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Template], present: set[str],

@@ -27,7 +27,7 @@ from __future__ import annotations
 import json
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, PlanTrace, Stats,
@@ -36,6 +36,7 @@ from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
+from .obstacles import obstacle_failure
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
@@ -148,12 +149,24 @@ class _Run:
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame")
+            record = f.record(seed=self.seed, run=self.run_id)
+            failed_step = outcome.steps[f.step]
+            obstacle = obstacle_failure(kb, outcome.task.domain.action_map[failed_step.template], failed_step.args,
+                                        record, f.obj, f.in_the_way)
+            if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
+                record = obstacle  # an obstacle fact already known did not help: the step is unreachable
             try:
-                kb.world.add_failure(f.record(seed=self.seed, run=self.run_id))
+                kb.world.add_failure(record)
             except WorldError as e:
-                raise GroundingError(f"cannot record the failure of {f.obj} with {f.manipulator}: {e}") from None
-            self.written.append(f.fact)
-            self.say(f"  {_fact(f.fact)} written: {f.reason}")
+                raise GroundingError(f"cannot record the failure ({' '.join((record.predicate, *record.args))}): "
+                                     f"{e}") from None
+            fact = (record.predicate, *record.args)
+            self.written.append(fact)
+            failure_json = dict(self.plans[-1].failure or {})
+            failure_json.update(fact=_fact(fact), predicate=record.predicate, reason=record.reason.text,
+                                obstacle=record.reason.obstacle or None)
+            self.plans[-1] = replace(self.plans[-1], failure=failure_json)
+            self.say(f"  {_fact(fact)} written: {record.reason.text}")
         facts = ", ".join(_fact(f) for f in self.written)
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}")
 

@@ -88,7 +88,11 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
     ok, why = validate_plan(task.domain, task.problem, steps)
     if not ok:
         raise PlanningError(f"planner {planner} returned an invalid plan: {why}")
-    return PlanOutcome(True, tuple(PlanStep(a, tuple(args)) for a, args in steps), task, planner, "", times, prune)
+    plan = []
+    for a, args in steps:  # a clearing variant is its action with one more argument (reasoner.obstacles)
+        name, n = task.variants.get(a, (a, len(args)))
+        plan.append(PlanStep(name, tuple(args[:n])))
+    return PlanOutcome(True, tuple(plan), task, planner, "", times, prune)
 
 
 def goal_text(task: Task) -> str:
@@ -113,7 +117,7 @@ def no_plan_message(task: Task, kb: KnowledgeBase | None = None) -> str:
         from .templates import load_templates
 
         reaches = {t.name for t in load_templates(kb) if can_reach(t.action)}
-        failure_preds = {rec.name for rec in kb.predicates() if rec.forbids}
+        failure_preds = {rec.name for rec in kb.predicates() if rec.is_failure}
     reaching = [a.name for a in task.domain.actions if can_reach(a)]
     lines = [f"no plan: no sequence of actions reaches the goal {text} from the current world"]
     if task.hopeless and len(goal.parts) > 1:

@@ -106,7 +106,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]
     me = _extent(mine, _yaw_in(top, current))
-    blocked = _standing_on(ctx, t, o, top, area)
+    standing = _standing_on(ctx, t, o, top, area)
+    blocked = [e for _, e in standing]
     spot_xy = None
     for _ in range(FREE_DRAWS):
         x = float(ctx.rng.uniform(-free_x, free_x))
@@ -116,6 +117,7 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
             break
     if spot_xy is None:
         ctx.history.append("no free spot")
+        ctx.in_the_way.extend(n for n, _ in standing if n not in ctx.in_the_way)
         return None  # what stands there covers the whole surface
     k = len(ctx.history) + 1
     ctx.history.append(f"sample {k}")
@@ -176,8 +178,8 @@ def _apart(xy: tuple[float, float], me: Extent, other: Extent) -> bool:
     return math.hypot(qx, qy) >= r
 
 
-def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[Extent]:
-    """Footprints (in ``t``'s support frame) of the objects standing on its support area now."""
+def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[tuple[str, Extent]]:
+    """The objects standing on ``t``'s support area now, with their footprints in its support frame."""
     out = []
     for name in ctx.kb.world.instances():
         if name in (t, o):
@@ -191,5 +193,5 @@ def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea)
             continue
         fp = ctx.kb.get_prop(name, "footprint", default=None)
         if fp is not None:
-            out.append(_extent(fp, _yaw_in(top, pose), local.p[0], local.p[1]))
+            out.append((name, _extent(fp, _yaw_in(top, pose), local.p[0], local.p[1])))
     return out

@@ -37,6 +37,9 @@ class BodyContext:
     joints: Callable[[str], dict[str, float]]
     holding: Callable[[str], tuple[str, str] | None]  # manipulator -> (object, grasp name)
     settings: dict[str, Any] = field(default_factory=dict)
+    #: world objects a body found in the way when it has no alternative because of them (a surface
+    #: with no free spot names what covers it); the engine keeps them with the step's failure
+    in_the_way: list[str] = field(default_factory=list)
 
     def setting(self, name: str, default: Any) -> Any:
         return self.settings.get(name, default)

@@ -138,7 +138,7 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
-    assert out == "ok: 5 templates, 6 predicates\n"
+    assert out == "ok: 5 templates, 7 predicates\n"
 
 
 def test_lint_reports_every_bad_header() -> None:
