@@ -24,6 +24,7 @@ _EXPORTS = {
     "execute_plan": "playback", "ExecutionReport": "playback",
     "Keyframe": "keyframes", "motion_keyframes": "keyframes",
     "render_scene": "render", "render_frames": "render", "plot_attempt_tree": "plots",
+    "MonitorReport": "monitor", "Observation": "monitor", "Deviation": "monitor", "FaultModel": "faults",
     "Op": "ops", "Target": "ops", "Waypoint": "ops", "Alternative": "ops",
 }
 

@@ -118,6 +118,8 @@ class ChosenStep:
     attempt: str
     alternative: Alternative
     segments: tuple[Segment, ...]
+    #: the simulated state after the step (what execution monitoring expects)
+    after: SimState | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -228,7 +230,7 @@ class Grounder:
                 continue
             ever_ok[i] = True
             active[i] = aid
-            chosen[i] = ChosenStep(i, aid, alt, sim.segments)
+            chosen[i] = ChosenStep(i, aid, alt, sim.segments, sim.state)
             states[i + 1] = sim.state
             i += 1
         if i == n:

@@ -66,25 +66,13 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     for c in chosen:
         segments = _consume_early(c.segments)
         for k, seg in enumerate(segments):
-            res: ExecutionResult | None = None
-            arm = seg.arms[0] if seg.arms else ""
-            if seg.kind == "path":
-                res = ex.follow(seg.paths)
-            elif seg.kind == "hand":
-                res = ex.gripper(arm, seg.value, force=ex.grip_force)
-            elif seg.kind == "squeeze":
-                res = ex.squeeze(arm) if seg.value > 0 else ex.gripper(arm, 0.0, force=ex.grip_force)
-            elif seg.kind == "bind" and not seg.fixed:
-                ex.bind(arm, seg.obj, link=seg.link)
-            elif seg.kind == "release" and not seg.fixed:
-                ex.release(arm)
-            elif seg.kind == "remove" and seg.obj in sim.objects:
-                sim.remove_object(seg.obj)
+            res = run_segment(ex, seg)
             if res is not None:
                 clock += res.seconds
-                closing_on = seg.kind == "hand" and k + 1 < len(segments) and segments[k + 1].kind == "hand"
-                if not res.ok and not (res.status is ExecutionStatus.MISSED and closing_on):
-                    problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {arm}: {res.reason}")
+                problem = segment_problem(res, segments, k)
+                if problem:
+                    problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {seg.arms[0] if seg.arms else ''}: "
+                                    f"{problem}")
     sim.step(steps)
     clock += steps * sim.timestep
     deviations: dict[str, tuple[float, float]] = {}
@@ -105,6 +93,38 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     else:
         message = "execution: every object ended where the simulation put it"
     return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems))
+
+
+def run_segment(ex: Executor, seg: Segment) -> ExecutionResult | None:
+    """Execute one segment with ``ex``; the result of a motion or hand command (``None`` for the others)."""
+    sim = ex.scene
+    arm = seg.arms[0] if seg.arms else ""
+    if seg.kind == "path":
+        return ex.follow(seg.paths)
+    if seg.kind == "hand":
+        return ex.gripper(arm, seg.value, force=ex.grip_force)
+    if seg.kind == "squeeze":
+        return ex.squeeze(arm) if seg.value > 0 else ex.gripper(arm, 0.0, force=ex.grip_force)
+    if seg.kind == "bind" and not seg.fixed:
+        ex.bind(arm, seg.obj, link=seg.link)
+    elif seg.kind == "release" and not seg.fixed:
+        ex.release(arm)
+    elif seg.kind == "remove" and seg.obj in sim.objects:
+        sim.remove_object(seg.obj)
+    return None
+
+
+def segment_problem(res: ExecutionResult, segments: Sequence[Segment], k: int) -> str:
+    """What went wrong in segment ``k`` (``""`` if nothing: a hand closing on in two commands may miss first)."""
+    closing_on = segments[k].kind == "hand" and k + 1 < len(segments) and segments[k + 1].kind == "hand"
+    if res.ok or (res.status is ExecutionStatus.MISSED and closing_on):
+        return ""
+    return res.reason
+
+
+def consume_early(segments: Sequence[Segment]) -> list[Segment]:
+    """A step's segments in execution order (see :func:`_consume_early`)."""
+    return _consume_early(segments)
 
 
 def _consume_early(segments: Sequence[Segment]) -> list[Segment]:

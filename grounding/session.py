@@ -18,10 +18,12 @@ from typing import Any, Callable, Mapping, Sequence
 from kb import KnowledgeBase, Pose
 
 from .engine import GroundingResult, Grounder, StepSpec
+from .faults import FaultModel
+from .monitor import MonitoredExecution, MonitorReport
 from .keyframes import Keyframe, motion_keyframes
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
-from .simstate import Settings, Stats
+from .simstate import Settings, SimState, Stats
 from .world_scene import load_robot, object_specs, robot_of
 
 __all__ = ["GeometricEffects", "Grounding"]
@@ -64,6 +66,10 @@ class Grounding:
                            provides=info.operations or None)
         self.start = self.robot.initial_state()
         self._grounder = Grounder(kb, self.robot, seed=seed, body_settings=raw, progress=progress)
+        self.seed = int(seed)
+        self._raw = raw
+        self._supports = supports
+        self._monitor: MonitoredExecution | None = None
 
     def ground(self, steps: Sequence[StepSpec], *, replan: int = 0) -> GroundingResult:
         """Ground ``steps`` from the world's state with backtracking (:meth:`~grounding.engine.Grounder.ground`)."""
@@ -82,6 +88,27 @@ class Grounding:
         """Execute the grounded plan in a physics scene of its own and compare the end poses."""
         return execute_plan(self.robot.model, self.specs, result.chosen, result.final,
                             tolerance=self.settings.deviation)
+
+    def execute_monitored(self, result: GroundingResult) -> MonitorReport:
+        """Execute the grounded plan step by step in the run's physics scene, with the seeded faults of
+        ``Settings.faults``, stopping at the first deviation from the expectation (:mod:`grounding.monitor`).
+
+        The scene is made on the first call and kept: after a recovery the next plan continues in it.
+        """
+        if self._monitor is None:
+            raw = self._raw
+            slip, displace = raw.get("slip_probability"), raw.get("displace_probability")
+            limit = raw.get("max_faults")
+            faults = FaultModel(self.settings.faults, self.seed, None if slip is None else float(slip),
+                                None if displace is None else float(displace),
+                                None if limit is None else int(limit)) if self.settings.faults > 0 else None
+            self._monitor = MonitoredExecution(self.kb, self.robot.model, self.specs, self._supports, faults=faults,
+                                               tolerance=self.settings.deviation)
+        return self._monitor.run(result.chosen, self.start, result.final)
+
+    def restart_from(self, state: SimState) -> None:
+        """Ground the next plans from ``state`` (an observed one) instead of the world's initial state."""
+        self.start = state
 
     def keyframes(self, result: GroundingResult, actions: Sequence[str]) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
         """The grounded plan's motion as keyframes with a caption each (``actions``: a short name per step)."""

@@ -165,6 +165,8 @@ class Settings:
     :param rrt_time: RRTConnect time limit (s) per attempt.
     :param execute: execute the plan in a physics scene after grounding.
     :param deviation: largest accepted distance (m) between simulated and executed object poses.
+    :param faults: probability of each seeded execution fault (a slip per grasp, a displacement per step).
+    :param max_recoveries: bound on recoveries from deviations seen by execution monitoring.
     """
 
     filter_first: bool = True
@@ -177,6 +179,10 @@ class Settings:
     rrt_time: float = 2.0
     execute: bool = True
     deviation: float = 0.02
+    #: probability of each seeded execution fault (:mod:`grounding.faults`); 0: none
+    faults: float = 0.0
+    #: how often a run recovers from a deviation seen in execution (replan from the observed state)
+    max_recoveries: int = 3
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

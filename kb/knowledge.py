@@ -151,6 +151,16 @@ class KnowledgeBase:
         names = [*self.classes, *self.world.instances()]
         raise OntologyError(f"no class or instance {subject!r}{closest(subject, names)}")
 
+    def is_movable(self, name: str) -> bool:
+        """Whether pick and place can handle instance ``name``: an ``_object`` that is not static
+        (``pc:static``) and has a grasp set."""
+        if not self.world.has(name):
+            return False
+        cls = self.world.class_of(name)
+        if "_object" not in self.ancestors(cls) or self.get_prop(name, "static", default=False):
+            return False
+        return bool(self.get_prop(name, "graspSet", default=None))
+
     # SPARQL --------------------------------------------------------------
     def query(self, text: str) -> QueryResult:
         """SELECT / ASK / CONSTRUCT over ontology and world (prefixes pc:, p:, w:, rdf:, ... bound).

@@ -121,15 +121,10 @@ class Obstacle:
 
 
 def movable(kb: KnowledgeBase, name: str, *, exclude: tuple[str, ...] = ()) -> bool:
-    """Whether pick and place can handle ``name``: a world instance of an ``_object`` class that
-    is not static (``pc:static``), has a grasp set, stands on something, and is none of ``exclude``."""
+    """Whether pick and place can handle ``name``: movable by the ontology (:meth:`kb.KnowledgeBase.is_movable`:
+    an ``_object``, not static, with a grasp set), standing on something, and none of ``exclude``."""
     w = kb.world
-    if name in exclude or not w.has(name) or not w.has_pose(name):
-        return False
-    cls = w.class_of(name)
-    if not kb.is_subclass(cls, "_object") or kb.get_prop(name, "static", default=False):
-        return False
-    if not kb.get_prop(name, "graspSet", default=None):
+    if name in exclude or not w.has(name) or not w.has_pose(name) or not kb.is_movable(name):
         return False
     return any(f[0] == "on" and f[1] == name for f in w.facts("on"))
 

@@ -30,13 +30,14 @@ import uuid
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping
 
-from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, PlanTrace, Stats,
-                       StepSpec, Trace)
+from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
+                       PlanTrace, Stats, StepSpec, Trace)
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .obstacles import obstacle_failure
+from .recovery import observe_into_world
 from .pddl import apply_step
 from .solve import PlanOutcome, PlanStep, plan_goal
 
@@ -69,6 +70,8 @@ class RunResult:
     motion: tuple[Keyframe, ...] = ()
     #: a caption per keyframe of :attr:`motion` (``start``, ``2 pick: plan_to``, ...)
     motion_labels: tuple[str, ...] = ()
+    #: every recovery from a deviation seen in execution (as in the trace's ``execution.recoveries``)
+    recoveries: tuple[Mapping[str, Any], ...] = ()
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -111,6 +114,8 @@ class _Run:
         self.backtracks = 0
         self.written: list[tuple[str, ...]] = []
         self.replans = 0
+        self.recoveries: list[dict[str, Any]] = []
+        self.faults: list[dict[str, Any]] = []
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -119,9 +124,12 @@ class _Run:
         self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
         tried: set[tuple[str, ...]] = set()
         last = ""
-        for replan in range(self.max_replans + 1):
+        failed = 0  # replans after a geometric failure (bounded by max_replans)
+        while failed <= self.max_replans:
+            replan = len(self.plans)  # every plan has its own samplers
             self.replans = replan
-            self.say(f"planning {self.goal}" + (f" again ({replan}/{self.max_replans})" if replan else ""))
+            self.say(f"planning {self.goal}" + (f" again ({failed}/{self.max_replans})" if failed else "") +
+                     (f" after recovery {len(self.recoveries)}" if self.recoveries and not failed else ""))
             with self.stats.timing("planning"):
                 outcome = plan_goal(kb, self.goal, planner=self.planner)
             if not outcome.solved:
@@ -143,7 +151,12 @@ class _Run:
             self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,
                                         res.failure.to_json() if res.failure else None, res.backtracks))
             if res.success:
-                return self._succeed(outcome, res)
+                done = self._succeed(outcome, res)
+                if done is not None:
+                    return done
+                tried, last, failed = set(), "", 0  # recovered: plan again from the observed world
+                continue
+            failed += 1
             f = res.failure
             assert f is not None
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
@@ -171,13 +184,26 @@ class _Run:
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}")
 
     # -- success ---------------------------------------------------------------------------
-    def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult:
+    def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult | None:
+        """Execute and apply a grounded plan; ``None`` when execution deviated and the run recovers."""
         kb = self.kb
+        report: ExecutionReport | None = None
+        if self.settings.execute and self._monitored():
+            self.say("executing the plan step by step, monitored" +
+                     (f" (faults p = {self.settings.faults})" if self.settings.faults else ""))
+            t = time.perf_counter()
+            mon = self.grounding.execute_monitored(res)
+            self.stats.add("execution", time.perf_counter() - t)
+            self.faults.extend(mon.faults)
+            report = ExecutionReport(mon.ok, mon.message, mon.final_deviations, mon.seconds, 0.0, mon.problems)
+            if mon.observation is not None:
+                return self._recover(outcome, mon, time.perf_counter() - t)
+            if not report.ok:
+                return self._finish(False, outcome.steps, report.message, report)
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
         self._apply_geometric(self.grounding.effects(res))
-        report: ExecutionReport | None = None
-        if self.settings.execute:
+        if self.settings.execute and report is None:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()
             report = self.grounding.execute(res)
@@ -188,11 +214,36 @@ class _Run:
         learned = self._learned(outcome, res)
         self._record_experience(learned)
         msg = (f"success: {len(outcome.steps)} step(s) grounded with {len(res.attempts)} attempt(s), "
-               f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)")
+               f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)" +
+               (f", {len(self.recoveries)} recovery(ies)" if self.recoveries else ""))
         if report is not None:
             msg += f"; {report.message}"
         motion = self.grounding.keyframes(res, [s.template.split(".")[-1] for s in outcome.steps])
         return self._finish(True, outcome.steps, msg, report, learned, self.grounding.final_robot(res), motion)
+
+    def _monitored(self) -> bool:
+        """Monitored step-by-step execution: with seeded faults, or when the setting ``monitor`` asks."""
+        return self.settings.faults > 0 or bool(self.raw_settings.get("monitor", False))
+
+    def _recover(self, outcome: PlanOutcome, mon: MonitorReport, seconds: float) -> RunResult | None:
+        """Write what execution observed into the world and ground the rest from there (bounded)."""
+        assert mon.observation is not None
+        n = len(self.recoveries) + 1
+        if n > self.settings.max_recoveries:
+            return self._finish(False, outcome.steps, f"{mon.message}; gave up after "
+                                f"{self.settings.max_recoveries} recovery(ies)")
+        t = time.perf_counter()
+        changes = observe_into_world(self.kb, outcome, mon.steps_done, mon.observation,
+                                     tuple(self.grounding.robot.model.arms))
+        self.grounding.restart_from(mon.observation.state)
+        self.recoveries.append({
+            "recovery": n, "plan": len(self.plans) - 1, "step": (mon.failed_step or 0) + 1,
+            "steps_done": mon.steps_done, "message": mon.message,
+            "deviations": [d.to_json() for d in mon.deviations], "faults": list(mon.faults),
+            "observed": changes, "seconds": round(seconds + time.perf_counter() - t, 4)})
+        self.say(f"  recovery {n}: {mon.message}; observed: " +
+                 (", ".join(f"{c['change']} {c['fact']}" for c in changes) or "poses only"))
+        return None
 
     def _apply_symbolic(self, outcome: PlanOutcome) -> None:
         """The plan's effects by the domain's action semantics, written to the world facts."""
@@ -252,10 +303,12 @@ class _Run:
         trace = Trace(self.scene, self.goal, self.seed, self.robot_name, self.planner, success, self.backtracks,
                       self.replans, message, times, counts, tuple(self.plans),
                       tuple(_fact(f) for f in self.kb.world.facts()), tuple(learned or ()),
-                      report.to_json() if report is not None else {},
+                      {**(report.to_json() if report is not None else {}),
+                       **({"recoveries": self.recoveries, "faults": self.faults}
+                          if self.recoveries or self.faults else {})},
                       {k: v for k, v in vars(self.settings).items()})
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
-                         *motion)
+                         *motion, recoveries=tuple(self.recoveries))
 
 
 def report(result: RunResult, kb: KnowledgeBase) -> str:

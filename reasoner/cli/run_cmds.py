@@ -40,6 +40,11 @@ SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the 
                                                  "meanwhile.", show_default=False)]
 ReplansOpt = Annotated[int, typer.Option("--max-replans", help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
+FaultsOpt = Annotated[float, typer.Option("--faults", help="Seeded execution faults: with this probability a "
+                                          "grasp slips during transport, and an object is displaced before a "
+                                          "step; execution is then monitored step by step and recovers.")]
+RecoveriesOpt = Annotated[int, typer.Option("--max-recoveries", help="How often to recover from a deviation seen "
+                                            "in execution.")]
 NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
                                            "configurations (IK + collision) first.")]
 
@@ -79,6 +84,11 @@ def summary(result: RunResult) -> str:
     if rows:
         lines.append(table_text(["plan", "step", "action", "attempts", "ok"], rows))
         lines.append("")
+    for r in result.recoveries:
+        lines.append(f"recovery {r['recovery']} (plan {r['plan']}, step {r['step']}): {r['message']}")
+        lines += [f"  observed: {c['change']} {c['fact']}" for c in r["observed"]]
+    if result.recoveries:
+        lines.append("")
     lines.append(f"backtracks: {tr.backtracks}   replans: {tr.replans}")
     t, c = tr.times, tr.counts
     lines.append(table_text(["time", "seconds", "calls"], [
@@ -102,11 +112,14 @@ def summary(result: RunResult) -> str:
 def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: SeedOpt = 0,
         planner: PlannerOpt = "pyperplan", trace: TraceOpt = None, save_world: SaveOpt = None,
         max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
-        ontology: OntologyOpt = None) -> None:
+        faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
-    settings = {"execute": not no_execute, "filter_first": not no_filter_first}
+    if not 0.0 <= faults <= 1.0:
+        raise fail(f"--faults must be a probability in [0, 1], got {faults}", 2)
+    settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
+                                "faults": faults, "max_recoveries": max_recoveries}
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
