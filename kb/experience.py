@@ -1,7 +1,9 @@
-"""The experience graph: the alternatives that worked, per template and object class.
+"""The experience graph: the alternatives tried, how they went, per template and object class.
 
-One ``pc:Experience`` node per grounded step of a successful run, in the named
-graph :data:`~kb.namespaces.EXPERIENCE_GRAPH`::
+One ``pc:Experience`` node per alternative a successful run tried — the ones
+executed, and those that failed (``pc:outcome "failed"``, ``pc:op``) or led
+nowhere (``pc:outcome "dead_end"``) — in the named graph
+:data:`~kb.namespaces.EXPERIENCE_GRAPH`::
 
     w:experience_3 a pc:Experience ; pc:template p:_object.pick ; pc:class p:small_bottle ;
         pc:alternative "grasp ring_180" ; pc:params "{\\"grasp\\": \\"ring_180\\"}" ;
@@ -27,7 +29,8 @@ __all__ = ["read", "write"]
 GRAPH = ox.NamedNode(EXPERIENCE_GRAPH)
 TYPE = ox.NamedNode(RDF + "type")
 KIND = ox.NamedNode(CORE + "Experience")
-_P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "params", "args", "seed", "run")}
+_P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "params", "args", "seed", "run",
+                                           "outcome", "op", "attempt")}
 
 
 def _number(iri: str) -> int:
@@ -54,6 +57,11 @@ def write(world: "World", records: list[ExperienceRecord]) -> None:
             quads.append(ox.Quad(node, _P["seed"], lit(str(r.seed)), GRAPH))
         if r.run:
             quads.append(ox.Quad(node, _P["run"], lit(r.run), GRAPH))
+        if r.outcome != "ok":  # a record without pc:outcome is a success (older worlds have only those)
+            quads.append(ox.Quad(node, _P["outcome"], lit(r.outcome), GRAPH))
+        for name in ("op", "attempt"):
+            if getattr(r, name):
+                quads.append(ox.Quad(node, _P[name], lit(getattr(r, name)), GRAPH))
     store.add(quads)
 
 
@@ -78,6 +86,7 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
         rec = ExperienceRecord(t, c, props.get("alternative", ""), props.get("params", "{}"),
                                tuple(props.get("args", "").split()),
                                int(seed) if seed and seed.lstrip("-").isdigit() else None, props.get("run", ""),
-                               node.value)
+                               node.value, props.get("outcome", "ok"), props.get("op", ""),
+                               props.get("attempt", ""))
         out.append((_number(node.value), rec))
     return [r for _, r in sorted(out, key=lambda kv: -kv[0])]

@@ -225,7 +225,11 @@ class FailureFact:
 
 @dataclass(frozen=True)
 class ExperienceRecord:
-    """A grounded step that succeeded: template, object class, the alternative and its parameters."""
+    """A grounded alternative and how it went: template, object class, the alternative and its parameters.
+
+    :param outcome: ``ok`` (in the executed chain), ``dead_end`` (it worked, but no later step could
+        follow from it) or ``failed`` (its own operations failed; ``op`` is the one that did).
+    """
 
     template: str
     cls: str
@@ -235,3 +239,6 @@ class ExperienceRecord:
     seed: int | None = None
     run: str = ""
     node: str = ""
+    outcome: str = "ok"
+    op: str = ""
+    attempt: str = ""

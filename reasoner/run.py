@@ -115,6 +115,7 @@ class _Run:
         self.written: list[tuple[str, ...]] = []
         self.replans = 0
         self.recoveries: list[dict[str, Any]] = []
+        self.chosen_ids: list[str] = []
         self.faults: list[dict[str, Any]] = []
 
     def run(self) -> RunResult:
@@ -240,7 +241,8 @@ class _Run:
             "recovery": n, "plan": len(self.plans) - 1, "step": (mon.failed_step or 0) + 1,
             "steps_done": mon.steps_done, "message": mon.message,
             "deviations": [d.to_json() for d in mon.deviations], "faults": list(mon.faults),
-            "observed": changes, "seconds": round(seconds + time.perf_counter() - t, 4)})
+            "observed": changes, "seconds": round(seconds + time.perf_counter() - t, 4),
+            "at": round(time.perf_counter() - self.t0, 4)})
         self.say(f"  recovery {n}: {mon.message}; observed: " +
                  (", ".join(f"{c['change']} {c['fact']}" for c in changes) or "poses only"))
         return None
@@ -281,15 +283,39 @@ class _Run:
             step = outcome.steps[c.step]
             out.append({"template": step.template, "class": self.kb.class_of(step.args[0]), "object": step.args[0],
                         "args": list(step.args), "attempt": c.attempt, "alternative": c.alternative.label,
-                        "params": dict(c.alternative.params)})
+                        "params": _recorded(c.alternative.params)})
+        return out
+
+    def _tried(self) -> list[ExperienceRecord]:
+        """Every other alternative of this run's plans: ``failed`` ones and ``dead_end`` ones (they worked,
+        but nothing after them did), for :data:`EXPERIENCE_GRAPH`."""
+        chosen = set(self.chosen_ids)
+        out = []
+        for plan in self.plans:
+            steps = [s.split() for s in plan.steps]
+            followed = {a.parent for a in plan.attempts if a.ok and a.parent}
+            for a in plan.attempts:
+                if a.id in chosen or a.step >= len(steps):
+                    continue
+                args = tuple(steps[a.step][1:])
+                if not args or not self.kb.world.has(args[0]):
+                    continue
+                last = a.step == len(steps) - 1
+                if a.ok and (last or a.id in followed):
+                    continue  # it worked and something followed: no lesson
+                out.append(ExperienceRecord(a.template, self.kb.class_of(args[0]), a.alternative,
+                                            json.dumps(_plain(_recorded(a.params)), sort_keys=True), args, self.seed,
+                                            self.run_id, outcome="dead_end" if a.ok else "failed",
+                                            op=a.op.split("(")[0], attempt=a.id))
         return out
 
     def _record_experience(self, learned: list[dict[str, Any]]) -> None:
-        """What worked, per template and object class, in :data:`EXPERIENCE_GRAPH` (one batch)."""
-        self.kb.world.record_experience(
-            ExperienceRecord(item["template"], item["class"], item["alternative"],
-                             json.dumps(_plain(item["params"]), sort_keys=True), tuple(item["args"]), self.seed,
-                             self.run_id) for item in learned)
+        """What worked and what did not, per template and object class, in :data:`EXPERIENCE_GRAPH` (one batch)."""
+        self.chosen_ids = [item["attempt"] for item in learned]
+        records = [ExperienceRecord(item["template"], item["class"], item["alternative"],
+                                    json.dumps(_plain(item["params"]), sort_keys=True), tuple(item["args"]), self.seed,
+                                    self.run_id, attempt=item["attempt"]) for item in learned]
+        self.kb.world.record_experience([*self._tried(), *records])
 
     # -- the trace ---------------------------------------------------------------------------
     def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,
@@ -321,6 +347,11 @@ def report(result: RunResult, kb: KnowledgeBase) -> str:
 
 def _fact(f: tuple[str, ...]) -> str:
     return "(" + " ".join(f) + ")"
+
+
+def _recorded(params: Mapping[str, Any]) -> dict[str, Any]:
+    """An alternative's parameters as experience keeps them (without why it was ordered where it was)."""
+    return {k: v for k, v in params.items() if k != "ordered_by"}
 
 
 def _plain(value: Any) -> Any:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+from kb import ExperienceRecord
 from kb.errors import PragmataError
 from kb.pose import Pose
 from kb.values import Footprint, SupportArea
@@ -35,6 +36,8 @@ def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
     cls = ctx.kb.world.class_of(obj)
     out: list[str] = []
     for rec in ctx.kb.world.experience(ctx.template, cls):  # most recent first
+        if rec.outcome != "ok":
+            continue
         try:
             values = json.loads(rec.params)
         except ValueError:
@@ -44,31 +47,71 @@ def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
     return out
 
 
-def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
-    """The first grasp not yet in the step's history (and record it there).
+#: how experience orders alternatives: worked, not tried before, led nowhere, failed
+EXPERIENCE_GROUPS = {"ok": 0, None: 1, "dead_end": 2, "failed": 3}
 
-    Grasps that worked before for this template and object class (the
-    experience graph) are tried first, in the order they were learned; the
-    others follow in the grasp set's rank order.
+
+def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
+                     names: list[str]) -> list[tuple[str, str]]:
+    """``names`` (values of parameter ``key``, in their own rank order) ordered by experience, each with
+    the reason for its place (``""`` if no experience speaks of it).
+
+    The most recent record of each value for this template, ``obj``'s class and manipulator ``manip``
+    decides its group: it worked (first, most recent first), never recorded (in rank order), it worked
+    but nothing after it did (``dead_end``), its own operations failed (last). The reason names the
+    experience node, so the trace says why an alternative came where it did.
     """
-    grasps = usable_grasps(ctx, obj, manip)
-    learned = learned_choices(ctx, obj)
-    if learned:
-        grasps = sorted(grasps, key=lambda g: learned.index(g.name) if g.name in learned else len(learned))
-    for g in grasps:
-        if g.name in ctx.history:
+    if not ctx.setting("use_experience", True):
+        return [(n, "") for n in names]
+    cls = ctx.kb.world.class_of(obj)
+    latest: dict[str, tuple[int, ExperienceRecord]] = {}
+    for age, rec in enumerate(ctx.kb.world.experience(ctx.template, cls)):  # most recent first
+        if manip not in rec.args:
             continue
-        ctx.history.append(g.name)
-        return g
+        try:
+            values = json.loads(rec.params)
+        except ValueError:
+            continue
+        value = values.get(key) if isinstance(values, dict) else None
+        if isinstance(value, str) and value not in latest:
+            latest[value] = (age, rec)
+    ranked = []
+    for rank, n in enumerate(names):
+        if n in latest:
+            age, rec = latest[n]
+            outcome = rec.outcome
+            node = rec.node.rsplit("/", 1)[-1].rsplit("#", 1)[-1]
+            how = {"ok": "worked", "dead_end": "worked, but no later step could follow",
+                   "failed": f"failed at {rec.op or 'an operation'}"}.get(outcome, outcome)
+            why = f"{node}: {how} (attempt {rec.attempt or '?'}, seed {rec.seed})"
+            ranked.append(((EXPERIENCE_GROUPS.get(outcome, 1), age if outcome == "ok" else rank), n, why))
+        else:
+            ranked.append(((1, rank), n, ""))
+    return [(n, why) for _, n, why in sorted(ranked, key=lambda t: t[0])]
+
+
+def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str] | None
+    """The first grasp not yet in the step's history (and record it there), with why it comes now.
+
+    The grasp set's rank order, reordered by experience (:func:`experience_order`): grasps that
+    worked before for this template, object class and manipulator first, those that failed last.
+    """
+    grasps = {g.name: g for g in usable_grasps(ctx, obj, manip)}
+    for name, why in experience_order(ctx, obj, manip, "grasp", list(grasps)):
+        if name in ctx.history:
+            continue
+        ctx.history.append(name)
+        return grasps[name], why
     return None
 
 
 @register("object.pick")
 def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     """Grasp ``o`` standing on ``t`` with ``m``: next grasp of the grasp set, approach, close, lift."""
-    g = next_grasp(ctx, o, m)
-    if g is None:
+    found = next_grasp(ctx, o, m)
+    if found is None:
         return None  # no more alternatives
+    g, why = found
     ops = (
         move_hand(m, g.approach_hand),
         plan_to(m, Target(g.approach_frame, ref=o, link=g.link)),
@@ -78,7 +121,7 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
         move_hand(m, g.grasp),
         retreat(m, (0.0, 0.0, LIFT)),
     )
-    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name})
+    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name, **({"ordered_by": why} if why else {})})
 
 
 @register("object.place")

@@ -102,7 +102,7 @@ def test_saved_world_keeps_what_worked(pnp_run: tuple[str, str, Path, Path]) -> 
     kb = load_kb(use_env=False)
     kb.world.load(saved)
     rows = kb.query("SELECT ?tmpl ?alt WHERE { GRAPH w:experience { ?e a pc:Experience ; pc:template ?tmpl ; "
-                    "pc:alternative ?alt } } ORDER BY ?tmpl").values()
+                    "pc:alternative ?alt FILTER NOT EXISTS { ?e pc:outcome ?o } } } ORDER BY ?tmpl").values()
     assert [r["tmpl"] for r in rows] == ["p:_object.pick", "p:_object.place"]
     assert rows[0]["alt"].startswith("grasp ring_")
     in_world = [q for q in kb.store.quads(None, None, None, ox.DefaultGraph()) if "experience_" in str(q.subject)]

@@ -1,0 +1,40 @@
+"""Experience makes the next run cheaper: what worked, what failed and what led nowhere reorders the
+alternatives of the next run, each with the experience that caused its place (dispenser scene, seed 0)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from kb import load_kb, load_scene
+from reasoner.run import run_task
+
+SCENES = Path(__file__).resolve().parents[2] / "scenes"
+GOAL = "(filled bowl ketchup)"
+
+
+def test_the_second_run_of_the_dispenser_needs_at_most_half_the_attempts() -> None:
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "serve_ketchup_dispenser.yaml")
+    first = run_task(kb, GOAL, seed=0, settings={"execute": False})
+    assert first.success, first.message
+    records = kb.world.experience()
+    outcomes = {r.outcome for r in records}
+    assert outcomes == {"ok", "failed", "dead_end"}  # failures are kept as well as successes
+    assert all(r.attempt for r in records)
+    # the same kb's knowledge, the scene's world again (the first run filled the bowl)
+    again = load_kb(use_env=False)
+    load_scene(again, SCENES / "serve_ketchup_dispenser.yaml")
+    again.world.record_experience(list(reversed(records)))
+    assert [r.alternative for r in again.world.experience()] == [r.alternative for r in records]
+    second = run_task(again, GOAL, seed=0, settings={"execute": False})
+    assert second.success, second.message
+    n1, n2 = len(first.trace.attempts), len(second.trace.attempts)
+    assert n1 > 2 and n2 <= n1 / 2, (n1, n2)
+    pick = second.trace.attempts[0]
+    worked = next(r for r in records if r.outcome == "ok" and r.template == "_object.pick")
+    assert pick.alternative == worked.alternative  # the grasp that worked comes first ...
+    assert "worked" in pick.params["ordered_by"] and worked.node.rsplit("#", 1)[-1] in pick.params["ordered_by"]
+    tried = [a.alternative for a in second.trace.attempts if a.template == "_object.pick"]
+    failed = {r.alternative for r in records if r.outcome == "failed" and r.template == "_object.pick"}
+    assert failed and not failed & set(tried)  # ... and those that failed for geometry are not reached
+    assert "ordered_by" not in {k for r in again.world.experience() for k in r.params}  # not kept as a parameter
