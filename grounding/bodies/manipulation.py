@@ -128,6 +128,10 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
 def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     """Put ``o`` held by ``m`` on ``t`` at a sample drawn uniformly over ``t``'s *free* surface.
 
+    Experience first (:func:`learned_spots`): a spot of ``t`` (relative to its support frame) where
+    ``o``'s class was put by ``m`` before is tried first if it is free now; draws near spots that
+    failed there are drawn again (for the first half of the draws).
+
     The free surface is the support area, shrunk by ``o``'s footprint so that it
     stays inside, without the footprints of what already stands there (each
     grown by ``o``'s footprint): the paper's "surface of the tray and footprint
@@ -151,19 +155,35 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     me = _extent(mine, _yaw_in(top, current))
     standing = _standing_on(ctx, t, o, top, area)
     blocked = [e for _, e in standing]
-    spot_xy = None
-    for _ in range(FREE_DRAWS):
+
+    def fits(x: float, y: float) -> bool:
+        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), me, other) for other in blocked)
+
+    good, bad = learned_spots(ctx, o, t, m)
+    spot_xy, why = None, ""
+    for (x, y), reason in good:  # a spot that worked before, relative to the support, if it is free now
+        label = f"learned {x:.3f} {y:.3f}"
+        if label not in ctx.history and fits(x, y):
+            ctx.history.append(label)
+            spot_xy, why = (x, y), reason
+            break
+    for draw in range(FREE_DRAWS if spot_xy is None else 0):
         x = float(ctx.rng.uniform(-free_x, free_x))
         y = float(ctx.rng.uniform(-free_y, free_y))
-        if all(_apart((x, y), me, other) for other in blocked):
+        near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
+        if fits(x, y) and not near_bad:
             spot_xy = (x, y)
+            if bad:
+                why = f"drawn away from {len(bad)} spot(s) that failed before"
             break
     if spot_xy is None:
         ctx.history.append("no free spot")
         ctx.in_the_way.extend(n for n, _ in standing if n not in ctx.in_the_way)
         return None  # what stands there covers the whole surface
-    k = len(ctx.history) + 1
-    ctx.history.append(f"sample {k}")
+    learned = bool(ctx.history) and ctx.history[-1].startswith("learned ")
+    if not learned:
+        ctx.history.append(f"sample {len(ctx.history) + 1}")
+    k = len(ctx.history)
     spot = top * Pose((spot_xy[0], spot_xy[1], 0.0))
     goal = Pose.from_xyz_rpy((spot.p[0], spot.p[1], spot.p[2] + PLACE_CLEARANCE), (0, 0, yaw))
     above = Pose((goal.p[0], goal.p[1], goal.p[2] + LIFT), goal.q)
@@ -177,8 +197,41 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         release(m, o),
         retreat(m, (0.0, 0.0, -LIFT), "tool"),
     )
-    label = f"sample {k} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
-    return Alternative(label, ops, {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k})
+    label = f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
+    params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k,
+              "offset": (round(spot_xy[0], 4), round(spot_xy[1], 4)), **({"ordered_by": why} if why else {})}
+    return Alternative(label, ops, params)
+
+
+#: a drawn placement closer than this (metres, in the support frame) to one that failed before is drawn again
+AVOID = 0.03
+
+
+def learned_spots(ctx: BodyContext, o: str, t: str, m: str
+                  ) -> tuple[list[tuple[tuple[float, float], str]], list[tuple[float, float]]]:
+    """Placements of ``o``'s class on ``t`` by ``m`` from experience, as offsets in ``t``'s support frame:
+    those that worked (most recent first, with the reason) and those that failed or led nowhere."""
+    if not ctx.setting("use_experience", True):
+        return [], []
+    good: list[tuple[tuple[float, float], str]] = []
+    bad: list[tuple[float, float]] = []
+    for rec in ctx.kb.world.experience(ctx.template, ctx.kb.world.class_of(o)):
+        if t not in rec.args or m not in rec.args:
+            continue
+        try:
+            values = json.loads(rec.params)
+        except ValueError:
+            continue
+        off = values.get("offset") if isinstance(values, dict) else None
+        if not (isinstance(off, list) and len(off) == 2):
+            continue
+        xy = (float(off[0]), float(off[1]))
+        if rec.outcome == "ok":
+            node = rec.node.rsplit("#", 1)[-1]
+            good.append((xy, f"{node}: worked here (attempt {rec.attempt or '?'}, seed {rec.seed})"))
+        else:
+            bad.append(xy)
+    return good, bad
 
 
 #: rejection draws per placement sample before the free surface counts as empty
