@@ -1,0 +1,84 @@
+"""Benchmark of learning from experience: attempts and grounding time of a first run, of a second run
+with the first run's experience, and of a run with that experience after the objects moved a few cm.
+
+For each scene: run 1 in a fresh kb; run 2 from the scene's initial world with
+the experience graph of run 1 (what ``pragmata run --save-world`` keeps and a
+saved world brings back); run 3 likewise, with every movable object moved by
+``--shift`` metres along x and y. Grounding only (no physics execution): the
+attempts and the time spent in IK, collision checks and motion planning are
+what experience changes. Seed 0 (``--seed``). Prints a Markdown table.
+
+Run: ``python bench/learning_bench.py [--only pick_and_place ...] [--shift 0.03]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from kb import ExperienceRecord, KnowledgeBase, load_kb, load_scene  # noqa: E402
+from kb.pose import Pose  # noqa: E402
+from reasoner.run import RunResult, run_task  # noqa: E402
+
+SCENES = ("pick_and_place", "pick_and_place_unreachable", "pick_and_place_crowded", "blocked",
+          "serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon")
+
+
+def fresh(scene: str, experience: list[ExperienceRecord], shift: float = 0.0) -> tuple[KnowledgeBase, str]:
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml")
+    if experience:
+        kb.world.record_experience(list(reversed(experience)))
+    if shift:
+        for name in kb.world.instances():
+            if kb.is_movable(name) and kb.world.has_pose(name):
+                p = kb.world.pose(name)
+                kb.world.set_pose(name, Pose((p.p[0] + shift, p.p[1] + shift, p.p[2]), p.q))
+    return kb, sc.goal or ""
+
+
+def grounding_seconds(res: RunResult) -> float:
+    t = res.trace.times
+    return sum(float(t.get(k, 0.0)) for k in ("ik", "collision", "motion"))
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", nargs="*", default=None)
+    ap.add_argument("--shift", type=float, default=0.03)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.ERROR)
+    rows = []
+    for scene in SCENES:
+        if args.only and scene not in args.only:
+            continue
+        kb, goal = fresh(scene, [])
+        first = run_task(kb, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        learned = kb.world.experience()
+        kb2, _ = fresh(scene, learned)
+        second = run_task(kb2, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        kb3, _ = fresh(scene, learned, args.shift)
+        moved = run_task(kb3, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        cells = [scene, str(len(first.steps))]
+        for r in (first, second, moved):
+            cells.append(f"{len(r.trace.attempts)}{'' if r.success else ' (failed)'}")
+        for r in (first, second, moved):
+            cells.append(f"{grounding_seconds(r):.1f}")
+        rows.append(cells)
+        print(" ".join(cells), file=sys.stderr, flush=True)
+    head = ["scene", "steps", "attempts run 1", "run 2", f"moved {args.shift * 100:.0f} cm",
+            "grounding s run 1", "run 2", "moved"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "|".join("---" for _ in head) + "|")
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+
+
+if __name__ == "__main__":
+    main()
