@@ -14,7 +14,7 @@ import importlib
 
 from .common import app, console_err
 
-for _mod in ("kb_cmds", "plan_cmds", "run_cmds"):  # each registers its commands on import
+for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "why_cmds"):  # each registers its commands on import
     try:
         importlib.import_module(f"{__name__}.{_mod}")
     except ModuleNotFoundError as _e:  # pragma: no cover - TODO: import explicitly once all exist
