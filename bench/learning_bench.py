@@ -2,9 +2,11 @@
 with the first run's experience, and of a run with that experience after the objects moved a few cm.
 
 For each scene: run 1 in a fresh kb; run 2 from the scene's initial world with
-the experience graph of run 1 (what ``pragmata run --save-world`` keeps and a
-saved world brings back); run 3 likewise, with every movable object moved by
-``--shift`` metres along x and y. Grounding only (no physics execution): the
+the experience and failure graphs of run 1 (what ``pragmata run --save-world``
+keeps besides the world, and a saved world brings back): its failure facts hold
+again where the geometry is the same; run 3 likewise, with every movable object
+moved by ``--shift`` metres along x and y (the failure facts that depend on them
+expire, the experience stays). Grounding only (no physics execution): the
 attempts and the time spent in IK, collision checks and motion planning are
 what experience changes. Seed 0 (``--seed``). Prints a Markdown table.
 
@@ -21,7 +23,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kb import ExperienceRecord, KnowledgeBase, load_kb, load_scene  # noqa: E402
+import pyoxigraph as ox  # noqa: E402
+
+from kb import KnowledgeBase, load_kb, load_scene  # noqa: E402
+from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH  # noqa: E402
 from kb.pose import Pose  # noqa: E402
 from reasoner.run import RunResult, run_task  # noqa: E402
 
@@ -29,17 +34,24 @@ SCENES = ("pick_and_place", "pick_and_place_unreachable", "pick_and_place_crowde
           "serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon")
 
 
-def fresh(scene: str, experience: list[ExperienceRecord], shift: float = 0.0) -> tuple[KnowledgeBase, str]:
+def fresh(scene: str, learned: list[ox.Quad], shift: float = 0.0) -> tuple[KnowledgeBase, str]:
+    """The scene's initial world with ``learned`` (the experience and failure graphs of a run) added."""
     kb = load_kb(use_env=False)
     sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml")
-    if experience:
-        kb.world.record_experience(list(reversed(experience)))
+    if learned:
+        kb.store.add(learned)
     if shift:
         for name in kb.world.instances():
             if kb.is_movable(name) and kb.world.has_pose(name):
                 p = kb.world.pose(name)
                 kb.world.set_pose(name, Pose((p.p[0] + shift, p.p[1] + shift, p.p[2]), p.q))
+    kb.world.refresh_failures()
     return kb, sc.goal or ""
+
+
+def learned_graphs(kb: KnowledgeBase) -> list[ox.Quad]:
+    """The quads of the experience and failure graphs (what a saved world keeps besides the world)."""
+    return [q for g in (EXPERIENCE_GRAPH, FAILURES_GRAPH) for q in kb.store.quads(None, None, None, ox.NamedNode(g))]
 
 
 def grounding_seconds(res: RunResult) -> float:
@@ -60,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
             continue
         kb, goal = fresh(scene, [])
         first = run_task(kb, goal, seed=args.seed, scene=scene, settings={"execute": False})
-        learned = kb.world.experience()
+        learned = learned_graphs(kb)
         kb2, _ = fresh(scene, learned)
         second = run_task(kb2, goal, seed=args.seed, scene=scene, settings={"execute": False})
         kb3, _ = fresh(scene, learned, args.shift)

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import math
 import time
+
+import numpy as np
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -42,6 +44,8 @@ __all__ = ["Deviation", "MonitorReport", "MonitoredExecution", "Observation"]
 SETTLE = 0.5
 #: a held object slips only when it is at most this high above a support (metres)
 SLIP_HEIGHT = 0.3
+#: how far beyond the fingertips a slipping object lands (metres, besides its radius)
+SLIP_CLEARANCE = 0.05
 
 
 @dataclass(frozen=True)
@@ -236,13 +240,13 @@ class MonitoredExecution:
         """What ``arms`` hold slips out of the hand as the transport motion ``seg`` starts (returns whether).
 
         The hand opens, the grasp is released and the object lands upright (its yaw kept) on the support
-        area under it — the surface it was just lifted from. The fall itself is not simulated: a cylinder
+        area under the hand — the surface it was just lifted from — just beyond the fingertips (:meth:`_landing`). The fall itself is not simulated: a cylinder
         dropped in the physics tips and rolls, or stays on the open fingers. An object with no free
         support under it does not slip.
         """
         sim = self.sim
         poses = {n: sim.get_pose(n) for n in sim.objects}
-        landing = {sim.attachments[a].obj: self._landing(sim.attachments[a].obj, poses)
+        landing = {sim.attachments[a].obj: self._landing(sim.attachments[a].obj, poses, sim.tcp_pose(a))
                    for a in arms if a in sim.attachments}
         if not landing or any(v is None for v in landing.values()):
             return False
@@ -260,9 +264,20 @@ class MonitoredExecution:
         sim.step(int(SETTLE / sim.timestep))
         return True
 
-    def _landing(self, obj: str, poses: Mapping[str, Pose]) -> Pose | None:
-        """Where ``obj`` lands upright if it slips now (see :meth:`_slip`), or ``None``."""
-        here = poses[obj]
+    def _landing(self, obj: str, poses: Mapping[str, Pose], tcp: Pose) -> Pose | None:
+        """Where ``obj`` lands upright if it slips now (see :meth:`_slip`), or ``None``.
+
+        It slides out of the open hand's fingertips first: along the approach direction (the tool
+        frame's ``+z``, horizontally; its ``+y`` for a hand pointing down) by its radius and
+        ``SLIP_CLEARANCE``, so that it does not land between the fingers.
+        """
+        rot = tcp.rotation()
+        out = np.array(rot[:, 2][:2], dtype=float)
+        if float(np.linalg.norm(out)) < 0.3:
+            out = np.array(rot[:, 1][:2], dtype=float)
+        out = out / max(float(np.linalg.norm(out)), 1e-9) * (self.radius.get(obj, 0.05) + SLIP_CLEARANCE)
+        held = poses[obj]
+        here = Pose((held.p[0] + out[0], held.p[1] + out[1], held.p[2]), held.q)
         best: tuple[float, Pose] | None = None
         for name, area in self.supports.items():
             if name == obj or name not in poses:
