@@ -160,12 +160,12 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), me, other) for other in blocked)
 
     good, bad = learned_spots(ctx, o, t, m)
-    spot_xy, why = None, ""
+    spot_xy, why, learned = None, "", False
     for (x, y), reason in good:  # a spot that worked before, relative to the support, if it is free now
         label = f"learned {x:.3f} {y:.3f}"
         if label not in ctx.history and fits(x, y):
             ctx.history.append(label)
-            spot_xy, why = (x, y), reason
+            spot_xy, why, learned = (x, y), reason, True
             break
     for draw in range(FREE_DRAWS if spot_xy is None else 0):
         x = float(ctx.rng.uniform(-free_x, free_x))
@@ -180,7 +180,6 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         ctx.history.append("no free spot")
         ctx.in_the_way.extend(n for n, _ in standing if n not in ctx.in_the_way)
         return None  # what stands there covers the whole surface
-    learned = bool(ctx.history) and ctx.history[-1].startswith("learned ")
     if not learned:
         ctx.history.append(f"sample {len(ctx.history) + 1}")
     k = len(ctx.history)

@@ -107,7 +107,8 @@ def test_successful_parameters_are_recorded(pnp: tuple[KnowledgeBase, RunResult]
     assert learned["_object.pick"]["class"] == "small_bottle" and learned["_object.pick"]["params"]["grasp"]
     assert "placement" in learned["_object.place"]["params"]
     rows = kb.query(f"""SELECT ?t ?c ?alt WHERE {{ GRAPH <{EXPERIENCE_GRAPH}> {{
-        ?e a pc:Experience ; pc:template ?t ; pc:class ?c ; pc:alternative ?alt }} }} ORDER BY ?t""").values()
+        ?e a pc:Experience ; pc:template ?t ; pc:class ?c ; pc:alternative ?alt
+        FILTER NOT EXISTS {{ ?e pc:outcome ?o }} }} }} ORDER BY ?t""").values()
     assert [(r["t"], r["c"]) for r in rows] == [("p:_object.pick", "p:small_bottle"), ("p:_object.place", "p:small_bottle")]
     assert rows[0]["alt"] == learned["_object.pick"]["alternative"]
 
