@@ -5,8 +5,8 @@ For each scene: run 1 in a fresh kb; run 2 from the scene's initial world with
 the experience and failure graphs of run 1 (what ``pragmata run --save-world``
 keeps besides the world, and a saved world brings back): its failure facts hold
 again where the geometry is the same; run 3 likewise, with every movable object
-moved by ``--shift`` metres along x and y (the failure facts that depend on them
-expire, the experience stays). Grounding only (no physics execution): the
+moved by ``--shift`` metres towards the robot (-x) and to its left (+y) (the failure facts that depend on them
+expire, the experience stays); run 4 is run 3 without any experience, for comparison. Grounding only (no physics execution): the
 attempts and the time spent in IK, collision checks and motion planning are
 what experience changes. Seed 0 (``--seed``). Prints a Markdown table.
 
@@ -44,7 +44,7 @@ def fresh(scene: str, learned: list[ox.Quad], shift: float = 0.0) -> tuple[Knowl
         for name in kb.world.instances():
             if kb.is_movable(name) and kb.world.has_pose(name):
                 p = kb.world.pose(name)
-                kb.world.set_pose(name, Pose((p.p[0] + shift, p.p[1] + shift, p.p[2]), p.q))
+                kb.world.set_pose(name, Pose((p.p[0] - shift, p.p[1] + shift, p.p[2]), p.q))
     kb.world.refresh_failures()
     return kb, sc.goal or ""
 
@@ -77,15 +77,17 @@ def main(argv: list[str] | None = None) -> None:
         second = run_task(kb2, goal, seed=args.seed, scene=scene, settings={"execute": False})
         kb3, _ = fresh(scene, learned, args.shift)
         moved = run_task(kb3, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        kb4, _ = fresh(scene, [], args.shift)
+        alone = run_task(kb4, goal, seed=args.seed, scene=scene, settings={"execute": False})
         cells = [scene, str(len(first.steps))]
-        for r in (first, second, moved):
+        for r in (first, second, moved, alone):
             cells.append(f"{len(r.trace.attempts)}{'' if r.success else ' (failed)'}")
-        for r in (first, second, moved):
+        for r in (first, second, moved, alone):
             cells.append(f"{grounding_seconds(r):.1f}")
         rows.append(cells)
         print(" ".join(cells), file=sys.stderr, flush=True)
-    head = ["scene", "steps", "attempts run 1", "run 2", f"moved {args.shift * 100:.0f} cm",
-            "grounding s run 1", "run 2", "moved"]
+    head = ["scene", "steps", "attempts run 1", "run 2", f"moved {args.shift * 100:.0f} cm", "moved, no experience",
+            "grounding s run 1", "run 2", "moved", "moved, no experience"]
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
     for r in rows:
