@@ -28,10 +28,13 @@ When the plan has no geometric alternative left, :class:`GroundingResult`
 names the failure: the deepest step reached (the first that never
 succeeded), the manipulator whose operations failed there most often and the
 object they were about — what the reasoner writes as
-``(unreachable ?o ?m)``. The failure is data (:class:`Failure`): the kind of
-reason (``no_ik``, ``collision``, ``no_path``, ...), the colliding pair, the
+``(unreachable ?o ?m)``. The failure is data (:class:`Failure`), all of it
+derived from the :class:`~grounding.reasons.Reason` each failed operation
+returned: the last failure itself (``cause``), the commonest coarse kind
+(:attr:`Reason.family <grounding.reasons.Reason.family>`: ``no_ik``, ``collision``,
+``no_path``, ``out_of_reach``, ...), the commonest colliding pair, the
 obstacles the step's alternatives hit, every alternative tried with its own
-reason, and the world instances the failure depends on;
+reason (:func:`fact_reason`), and the world instances the failure depends on;
 :meth:`Failure.record` turns it into the :class:`kb.FailureRecord` the world
 stores with a geometry fingerprint.
 """
@@ -51,12 +54,13 @@ from kb.errors import GroundingError, PragmataError
 
 from .bodies import BodyContext, resolve
 from .ops import Alternative
+from .reasons import Reason
 from .robot import Robot
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
 
-__all__ = ["ChosenStep", "Failure", "Grounder", "GroundingResult", "StepSpec"]
+__all__ = ["ChosenStep", "Failure", "Grounder", "GroundingResult", "StepSpec", "fact_reason"]
 
 log = logging.getLogger(__name__)
 
@@ -76,13 +80,42 @@ class StepSpec:
         return " ".join((self.template, *self.args))
 
 
+def _obstacle(pair: tuple[str, str], objects: set[str]) -> str:
+    """The world instance a colliding pair names (``cubby`` for ``cubby/roof``; the second member first)."""
+    return next((x.split("/")[0] for x in reversed(pair) if x.split("/")[0] in objects), "")
+
+
+def _numbers(reason: Reason) -> tuple[tuple[str, float], ...]:
+    """The measured value of a reason, named: ``distance`` (``too_far``) or ``opening`` (a pre-grasp)."""
+    if reason.value is None:
+        return ()
+    return (("distance" if reason.kind == "too_far" else "opening", reason.value),)
+
+
+def fact_reason(reason: Reason, objects: set[str]) -> FailureReason:
+    """What a failure fact stores of an operation's :class:`~grounding.reasons.Reason`: its coarse kind
+    (:attr:`~grounding.reasons.Reason.family`), sentence, colliding pair, the obstacle (the world instance
+    in ``objects`` the pair names) and its measured value."""
+    obstacle = _obstacle(reason.pair, objects) if reason.pair is not None else ""
+    return FailureReason(reason.family, reason.text(), reason.pair or (), obstacle, _numbers(reason))
+
+
 @dataclass(frozen=True)
 class Failure:
     """Why a whole plan has no geometric grounding: the object and manipulator concerned, as data.
 
+    Everything here is derived from the :class:`~grounding.reasons.Reason` values the
+    operations returned (the attempts' :attr:`~grounding.trace.Attempt.why`); nothing is
+    parsed back from a sentence.
+
     :param step: the failed step's index (0-based).
-    :param reason: the sentence for people; ``kind`` and ``pair`` are the same as data.
+    :param reason: the sentence for people (it quotes the last failure, :attr:`cause`).
     :param tried: a one-line summary of every attempt of the plan (for the trace).
+    :param cause: the last failure of the blamed manipulator at that step, as data (``None``
+        when the step had no alternative at all).
+    :param kind: the commonest coarse kind (:attr:`Reason.family <grounding.reasons.Reason.family>`,
+        ``kb.records.REASON_KINDS``) of the step's failed alternatives; ``no_alternative`` if none was
+        tried. ``pair``: the commonest colliding pair when ``kind`` is ``collision``.
     :param alternatives: the alternatives tried at the failed step, each with its own reason.
     :param obstacles: world objects the failed alternatives collided with.
     :param depends_on: world instances whose poses the failure was derived from (the step's
@@ -95,6 +128,7 @@ class Failure:
     template: str
     reason: str
     tried: str
+    cause: Reason | None = None
     kind: str = "other"
     pair: tuple[str, str] | None = None
     alternatives: tuple[TriedAlternative, ...] = ()
@@ -109,7 +143,9 @@ class Failure:
 
     def record(self, *, seed: int | None = None, run: str = "") -> FailureRecord:
         """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""
-        reason = FailureReason(self.kind, self.reason, self.pair or (), self.obstacles[0] if self.obstacles else "")
+        numbers = _numbers(self.cause) if self.cause is not None and self.cause.family == self.kind else ()
+        reason = FailureReason(self.kind, self.reason, self.pair or (), self.obstacles[0] if self.obstacles else "",
+                               numbers)
         return FailureRecord(self.fact[0], self.fact[1:], reason, self.alternatives, self.depends_on, self.step + 1,
                              self.template, run, seed)
 
@@ -117,7 +153,8 @@ class Failure:
         return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
                 "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
-                "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried}
+                "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried,
+                "cause": self.cause.to_json() if self.cause is not None else None}
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,7 +229,7 @@ class Grounder:
         active: list[str | None] = [None] * n
         chosen: list[ChosenStep | None] = [None] * n
         failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
-        why: dict[str, tuple[str, tuple[str, str] | None]] = {}  # attempt id -> (kind, pair) of its failure
+        causes: list[list[Reason | None]] = [[] for _ in range(n)]
         attempts: list[Attempt] = []
         in_the_way: list[list[str]] = [[] for _ in range(n)]
         backtracks = 0
@@ -243,13 +280,13 @@ class Grounder:
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
             attempt = Attempt(aid, i, step.template, alt.label, dict(alt.params), "ok" if sim.ok else "failed",
-                              sim.reason, sim.op, active[i - 1] if i > 0 else None)
+                              sim.why, sim.op, active[i - 1] if i > 0 else None)
             attempts.append(attempt)
             self.progress(f"  {where}: {aid} [{alt.label}] " +
                           ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
             if not sim.ok:
                 failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
-                why[aid] = (sim.kind or "other", sim.pair)
+                causes[i].append(sim.why)
                 continue
             ever_ok[i] = True
             active[i] = aid
@@ -261,15 +298,14 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, attempts, exhausted, budget, why, in_the_way)
+        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
-                 attempts: list[Attempt], exhausted: bool, budget: int,
-                 why_of: Mapping[str, tuple[str, tuple[str, str] | None]],
-                 in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
+                 causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,
+                 budget: int, in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
@@ -280,37 +316,37 @@ class Grounder:
             m = manip[0][0] if manip else (arms[0] if arms else "")
             objs = Counter(o for mm, o, _, _ in failed[k] if mm == m and o).most_common(1)
             obj = objs[0][0] if objs else step.args[0]
-            last = next(f for f in reversed(failed[k]) if f[0] == m) if manip else failed[k][-1]
+            at = next(j for j in reversed(range(len(failed[k]))) if failed[k][j][0] == m) if manip else -1
+            last, cause = failed[k][at], causes[k][at]
             why = f"{len(tried)} alternative(s) of step {k + 1} ({step}) failed; last: {last[3].split('(')[0]}: {last[2]}"
         else:
             m = arms[0] if arms else ""
             obj = step.args[0]
+            cause = None
             why = f"step {k + 1} ({step}) has no alternative at all"
         if exhausted:
             why += f" (stopped after {budget} attempts)"
         summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
         objects = set(self.robot.specs)
         alternatives, kinds, pairs, obstacles = [], Counter[str](), Counter[tuple[str, str]](), []
-        for a in tried:
-            kind, pair = why_of.get(a.id, ("other", None))
-            obstacle = next((x.split("/")[0] for x in reversed(pair) if x.split("/")[0] in objects), "") \
-                if pair else ""
-            reason = None if a.ok else FailureReason(kind, a.reason, pair or (), obstacle)
-            alternatives.append(TriedAlternative(a.id, a.alternative, a.outcome, reason, a.op.split("(")[0]))
-            if not a.ok:
-                kinds[kind] += 1
-                if pair:
-                    pairs[pair] += 1
-                if obstacle and obstacle not in obstacles:
-                    obstacles.append(obstacle)
+        for a in tried:  # each failed attempt's Reason is the one source of what the failure fact records
+            fr = None if a.why is None else fact_reason(a.why, objects)
+            alternatives.append(TriedAlternative(a.id, a.alternative, a.outcome, fr, a.op.split("(")[0]))
+            if a.why is None or fr is None:
+                continue
+            kinds[fr.kind] += 1
+            if a.why.pair is not None:
+                pairs[a.why.pair] += 1
+            if fr.obstacle and fr.obstacle not in obstacles:
+                obstacles.append(fr.obstacle)
         kind = kinds.most_common(1)[0][0] if kinds else "no_alternative"
         top = pairs.most_common(1)[0][0] if pairs and kind == "collision" else None
         if top is not None:  # the most frequent obstacle first
-            first = next((x.split("/")[0] for x in reversed(top) if x.split("/")[0] in objects), "")
+            first = _obstacle(top, objects)
             if first in obstacles:
                 obstacles.remove(first)
                 obstacles.insert(0, first)
         way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
         depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
-        return Failure(obj, m, k, step.template, why, summary, kind, top, tuple(alternatives), tuple(obstacles),
-                       tuple(dict.fromkeys(depends)), way)
+        return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(alternatives),
+                       tuple(obstacles), tuple(dict.fromkeys(depends)), way)

@@ -2,8 +2,9 @@
 
 One object per run grounds plans (backtracking over alternatives), tells the
 geometric effects of a grounded plan, executes it in a physics scene of its
-own, and reports the executed motion as keyframes and the time and count of
-every geometric query. The reasoner hands it plan steps as plain names
+own, and reports the executed motion as keyframes (for pictures) and as the
+trace's full motion record (for replay), and the time and count of every
+geometric query. The reasoner hands it plan steps as plain names
 (:class:`~grounding.engine.StepSpec`) — grounding never reads PDDL — and
 writes what comes back into the world through :class:`kb.World` (failure
 facts, experience, poses): grounding itself never changes the world graph.
@@ -19,8 +20,8 @@ from kb import KnowledgeBase, Pose
 
 from .engine import GroundingResult, Grounder, StepSpec
 from .faults import FaultModel
+from .keyframes import Keyframe, motion_keyframes, motion_record
 from .monitor import MonitoredExecution, MonitorReport
-from .keyframes import Keyframe, motion_keyframes
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
 from .simstate import Settings, SimState, Stats
@@ -84,10 +85,14 @@ class Grounding:
         return GeometricEffects(MappingProxyType(poses), MappingProxyType(joints),
                                 tuple(sorted(n for n in final.poses if n in final.removed)))
 
-    def execute(self, result: GroundingResult) -> ExecutionReport:
-        """Execute the grounded plan in a physics scene of its own and compare the end poses."""
+    def execute(self, result: GroundingResult, *,
+                progress: Callable[[str], None] | None = None) -> ExecutionReport:
+        """Execute the grounded plan in a physics scene of its own and compare the end poses.
+
+        :param progress: called with a line of text as each step starts executing.
+        """
         return execute_plan(self.robot.model, self.specs, result.chosen, result.final,
-                            tolerance=self.settings.deviation)
+                            tolerance=self.settings.deviation, progress=progress)
 
     def execute_monitored(self, result: GroundingResult) -> MonitorReport:
         """Execute the grounded plan step by step in the run's physics scene, with the seeded faults of
@@ -113,6 +118,11 @@ class Grounding:
     def keyframes(self, result: GroundingResult, actions: Sequence[str]) -> tuple[tuple[Keyframe, ...], tuple[str, ...]]:
         """The grounded plan's motion as keyframes with a caption each (``actions``: a short name per step)."""
         return motion_keyframes(self.robot, self.start, result.chosen, list(actions))
+
+    def motion_record(self, result: GroundingResult, actions: Sequence[str]) -> dict[str, object]:
+        """The grounded plan's executed motion as the trace's ``motion`` (:func:`~grounding.keyframes.motion_record`:
+        joint rows per arm, finger openings, grasps, releases, object poses after every segment)."""
+        return motion_record(self.robot, self.start, result.chosen, list(actions))
 
     def final_robot(self, result: GroundingResult) -> dict[str, float]:
         """The robot's joint values at the end of the grounded plan."""

@@ -7,6 +7,7 @@ for ontology and scene files, the position for SPARQL and PDDL text.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 
@@ -57,6 +58,19 @@ class TemplateError(LocatedError):
     """An action template whose header or body is wrong (parse, types, body name)."""
 
 
+class RequirementError(TemplateError):
+    """A class that lacks what a template it can take part in requires (a task frame, a support area, ...).
+
+    ``kind`` says what (``missing_task_frame``, ...), ``subject`` names the class; ``path``/``line`` locate it.
+    """
+
+    def __init__(self, message: str, *, kind: str, subject: str, path: str | Path | None = None,
+                 line: int | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.subject = subject
+
+
 class DomainError(PragmataError):
     """A PDDL domain or problem that cannot be built (unknown object, predicate, ...)."""
 
@@ -71,3 +85,52 @@ class ReasonerError(PragmataError):
 
 class GroundingError(PragmataError):
     """Grounding a plan in simulation failed in a way that is not a geometric alternative."""
+
+
+
+@dataclass(frozen=True)
+class KbWarning:
+    """Something a knowledge base accepted but a person should know (data, not an exception).
+
+    ``kind`` says what it is: ``override`` (a later file replaces a value an
+    earlier one stated for the same class), ``import`` (an ``owl:imports``
+    that nothing pragmata loads answers). ``str()`` is ``file:line: message``
+    like a located error; ``others`` are further places involved (the value
+    that was overridden).
+    """
+
+    kind: str
+    message: str
+    path: str | None = None
+    line: int | None = None
+    others: tuple[tuple[str, int | None], ...] = field(default_factory=tuple)
+
+    def __str__(self) -> str:
+        return f"{where(self.path, self.line)}: {self.message}" if self.path is not None else self.message
+
+
+class RemoteError(PragmataError):
+    """A SPARQL server that cannot be reached, times out, refuses a write or answers wrongly.
+
+    :param kind: ``unreachable``, ``timeout``, ``read_only``, ``rejected`` (the server refused the
+        request), ``protocol`` (an answer that does not parse), ``not_initialized``, ``mismatch``
+        (the server's ontology differs from the local one) or ``conflict``.
+    :param url: the endpoint that was asked.
+    :param tx: the transaction id when a write's outcome is concerned (a time-out leaves it unknown).
+    """
+
+    def __init__(self, message: str, *, kind: str, url: str = "", tx: str | None = None) -> None:
+        self.kind = kind
+        self.url = url
+        self.tx = tx
+        super().__init__(message)
+
+
+class ConflictError(RemoteError):
+    """A write whose basis changed: another writer committed since the world was read."""
+
+    def __init__(self, message: str, *, url: str = "", tx: str | None = None, expected: int = 0,
+                 found: int | None = None) -> None:
+        self.expected = expected
+        self.found = found
+        super().__init__(message, kind="conflict", url=url, tx=tx)

@@ -39,7 +39,7 @@ PROBABILITY = ox.NamedNode(CORE + "probability")
 JOINTS = ox.NamedNode(CORE + "jointValues")
 ROBOT = ox.NamedNode(CORE + "robot")
 OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
-BASE_POSE = ox.NamedNode(CORE + "basePose")
+ROBOT_BASE = ox.NamedNode(CORE + "robotBase")
 TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
 DEFAULT = ox.DefaultGraph()
 FAILURES = ox.NamedNode(FAILURES_GRAPH)
@@ -188,6 +188,8 @@ class World:
         if self.has(name):
             raise WorldError(f"instance {name!r} already exists (a {self.class_of(name)})")
         self.kb.require_class(cls)
+        from .validate import check_instance_name  # never the name of another class (kb.validate)
+        check_instance_name(self.kb, name, cls)
         if not 0.0 <= probability <= 1.0:
             raise WorldError(f"probability {probability} of {name!r} must be within 0..1")
         node = inst(name)
@@ -275,6 +277,17 @@ class World:
         """The robot class acting in this world, if one was set."""
         vals = self.kb.store.objects(WORLD_NODE, ROBOT)
         return vals[0].value if vals else None
+
+    def set_robot_base(self, pose: Pose) -> None:
+        """Stand the robot at ``pose`` in this world (instead of its description's ``pc:basePose``)."""
+        store = self.kb.store
+        store.remove(list(store.quads(WORLD_NODE, ROBOT_BASE, None, DEFAULT)))
+        store.add([ox.Quad(WORLD_NODE, ROBOT_BASE, ox.Literal(pose.lexical()), DEFAULT)])
+
+    def robot_base(self) -> Pose | None:
+        """Where this world stands the robot, if it says so (else the description's ``pc:basePose`` holds)."""
+        vals = self.kb.store.objects(WORLD_NODE, ROBOT_BASE)
+        return Pose.parse(vals[0].value) if vals else None
 
     # facts ------------------------------------------------------------------
     def _fact_quad(self, pred: str, args: tuple[str, ...], graph: ox.NamedNode | ox.DefaultGraph) -> ox.Quad:
@@ -368,9 +381,13 @@ class World:
         self.kb.store.ox.clear_graph(FAILURES)
 
     def base_pose(self) -> Pose:
-        """The robot's base pose in the world (``pc:basePose`` of the world node; the origin if unset)."""
-        vals = self.kb.store.objects(WORLD_NODE, BASE_POSE)
-        return Pose.parse(vals[0].value) if vals else Pose()
+        """Where the robot stands: the world's ``pc:robotBase`` (a scene's ``robot_pose``), else its
+        description's ``pc:basePose``, else the origin."""
+        override = self.robot_base()
+        if override is not None:
+            return override
+        robot = self.robot()
+        return self.kb.robot(robot).base if robot is not None else Pose()
 
     # experience ---------------------------------------------------------------------
     def record_experience(self, records: Iterable[ExperienceRecord]) -> None:

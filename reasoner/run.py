@@ -15,7 +15,8 @@ objects a step removed lose their pose) are applied to the world graph; the
 plan is executed in a physics scene of its own and every object's end pose is
 compared with the simulated one (a deviation beyond ``Settings.deviation``
 undoes the effects and fails the run). The executed motion is kept as
-keyframes (:attr:`RunResult.motion`, see :meth:`grounding.Grounding.keyframes`). The alternatives that worked are
+keyframes (:attr:`RunResult.motion`, see :meth:`grounding.Grounding.keyframes`) and, in full, as
+the trace's ``motion`` (:meth:`grounding.Grounding.motion_record`). The alternatives that worked are
 recorded per template and object class in the named graph
 :data:`EXPERIENCE_GRAPH` (:meth:`kb.World.record_experience`). If anything
 raises, the world graph is put back exactly as it was before the run. Each
@@ -39,6 +40,8 @@ from kb.namespaces import EXPERIENCE_GRAPH
 from .obstacles import obstacle_failure
 from .recovery import observe_into_world
 from .pddl import apply_step
+from .requirements import require_ok
+from .progress import log_progress
 from .solve import PlanOutcome, PlanStep, plan_goal
 
 __all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_task"]
@@ -83,11 +86,13 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param seed: seeds every sampler; the same world, goal and seed give the same trace.
     :param max_replans: how often to plan again after a geometric failure.
     :param settings: grounding settings (:class:`grounding.simstate.Settings` names; others go to the bodies).
-    :param progress: called with a line of text as the run proceeds.
+    :param progress: called with a line of text as the run proceeds (default: INFO records on the
+        ``pragmata.progress`` logger, see :mod:`reasoner.progress`).
     :param scene: the scene's name, for the trace.
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
     :raises PlanningError: for an unknown or failing planner.
+    :raises RequirementError: when a class of the world lacks what a template requires (before any simulation).
     """
     snap = kb.world.snapshot()
     try:
@@ -104,7 +109,7 @@ class _Run:
                  settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
         self.max_replans = max(0, int(max_replans))
-        self.say = progress or (lambda text: None)
+        self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
         self.scene = scene
         self.raw_settings = settings
         self.robot = robot
@@ -117,9 +122,11 @@ class _Run:
         self.recoveries: list[dict[str, Any]] = []
         self.chosen_ids: list[str] = []
         self.faults: list[dict[str, Any]] = []
+        self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
 
     def run(self) -> RunResult:
         kb = self.kb
+        require_ok(kb)  # what the templates need of the world's classes, before any simulation
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)
         self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
@@ -204,10 +211,12 @@ class _Run:
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
         self._apply_geometric(self.grounding.effects(res))
+        names = [s.template.split(".")[-1] for s in outcome.steps]
+        self.motion = self.grounding.motion_record(res, names)
         if self.settings.execute and report is None:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()
-            report = self.grounding.execute(res)
+            report = self.grounding.execute(res, progress=self.say)
             self.stats.add("execution", time.perf_counter() - t)
             if not report.ok:
                 kb.world.restore(before)
@@ -219,7 +228,7 @@ class _Run:
                (f", {len(self.recoveries)} recovery(ies)" if self.recoveries else ""))
         if report is not None:
             msg += f"; {report.message}"
-        motion = self.grounding.keyframes(res, [s.template.split(".")[-1] for s in outcome.steps])
+        motion = self.grounding.keyframes(res, names)
         return self._finish(True, outcome.steps, msg, report, learned, self.grounding.final_robot(res), motion)
 
     def _monitored(self) -> bool:
@@ -332,7 +341,7 @@ class _Run:
                       {**(report.to_json() if report is not None else {}),
                        **({"recoveries": self.recoveries, "faults": self.faults}
                           if self.recoveries or self.faults else {})},
-                      {k: v for k, v in vars(self.settings).items()})
+                      {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
                          *motion, recoveries=tuple(self.recoveries))
 

@@ -23,8 +23,8 @@ from .pddl import Action, HeaderError, Predicate, Type, check_action, parse_acti
 
 ROOT_TYPE = "object"
 
-__all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "ontology_predicates", "ontology_types",
-           "parse_template"]
+__all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "mentioned_types", "ontology_predicates",
+           "ontology_types", "parse_template"]
 
 _T = TypeVar("_T")
 #: per knowledge base: (generation, {what: value}); dropped with the kb, invalidated when its ontology changes
@@ -68,11 +68,14 @@ class LintIssue:
     line: int | None
     subject: str
     message: str
+    kind: str = ""  # what is wrong, for callers (``missing_task_frame``, ...; empty for header problems)
+    severity: str = "error"  # "error" fails lint; "warning" (a class that cannot take part) does not
 
     def __str__(self) -> str:
         from kb.errors import where
 
-        return f"{where(self.file, self.line)}: {self.subject}: {self.message}"
+        note = "warning: " if self.severity == "warning" else ""
+        return f"{where(self.file, self.line)}: {note}{self.subject}: {self.message}"
 
 
 def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
@@ -88,6 +91,24 @@ def _types(kb: KnowledgeBase) -> tuple[Type, ...]:
     return tuple(out)
 
 
+_NAME = re.compile(r"[A-Za-z_][\w.\-]*")
+
+
+def mentioned_types(types: tuple[Type, ...], text: str) -> tuple[Type, ...]:
+    """The types whose names occur in ``text``, with their ancestors, in the order of ``types``.
+
+    Parsing a header or signature needs only these; handing the parser every class of a deep
+    hierarchy made each parse cost as much as the whole ontology (see ``bench/kb_bench.py``).
+    """
+    parents = {t.name: t.parent for t in types}
+    keep: set[str] = set()
+    for word in set(_NAME.findall(text)):
+        while word in parents and word not in keep:
+            keep.add(word)
+            word = parents[word] or ""
+    return tuple(t for t in types if t.name in keep)
+
+
 def ontology_predicates(kb: KnowledgeBase) -> tuple[Predicate, ...]:
     """The declared predicates, each signature parsed by the real PDDL parser (bad ones left out)."""
     return _memo(kb, "predicates", lambda: _predicates(kb))[0]
@@ -95,10 +116,12 @@ def ontology_predicates(kb: KnowledgeBase) -> tuple[Predicate, ...]:
 
 def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssue]]:
     types = ontology_types(kb)
-    type_text = " ".join(f"{t.name} - {t.parent or ROOT_TYPE}" for t in types)
     preds: list[Predicate] = []
     issues: list[LintIssue] = []
     for rec in kb.predicates():
+        # The parser needs only the names the signature uses, declared flat: the ``pddl`` package's
+        # type-cycle check walks every chain with a quadratic cost (minutes for a 3000-level hierarchy).
+        type_text = " ".join(t.name for t in mentioned_types(types, rec.signature)) + f" - {ROOT_TYPE}"
         text = (f"(define (domain signature) (:requirements :strips :typing)\n(:types {type_text})\n"
                 f"(:predicates {rec.signature}))")
         try:
@@ -139,14 +162,16 @@ def parse_template(rec: TemplateRecord, types: tuple[Type, ...], preds: tuple[Pr
         syntax error, an unknown type or predicate, a wrong arity or an argument of the wrong type;
         the ``pc:header`` line for a first parameter that is not of the owning class
     """
+    # what the header and the predicates name, with their ancestors: enough to parse and check the header
+    near = mentioned_types(types, rec.header + " " + " ".join(t for p in preds for _, t in p.params))
     try:
-        action = parse_action_header(rec.name, rec.header, types=types, predicates=preds)
+        action = parse_action_header(rec.name, rec.header, types=near, predicates=preds)
     except HeaderError as e:
         start = rec.header_line or rec.line
         line = start + e.text_line - 1 if start and e.text_line else start
         col = f" at column {e.text_column}" if e.text_column else ""
         try:  # a syntax error, or a header that parses but does not fit the ontology?
-            parse_action_header(rec.name, rec.header, types=types, predicates=preds, check=False)
+            parse_action_header(rec.name, rec.header, types=near, predicates=preds, check=False)
             what = "header"
         except HeaderError:
             what = "header does not parse"
@@ -188,15 +213,23 @@ def _body_line(rec: TemplateRecord) -> int | None:
     return statement_line(rec.file, f"p:{rec.name}", "pc:body") if rec.file else rec.line
 
 
-def lint(kb: KnowledgeBase) -> list[LintIssue]:
-    """Every problem of every template and predicate signature, in file order."""
+def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
+    """Every problem of every template and predicate signature, and every unmet template requirement.
+
+    :param world: check requirements for the classes of the world's instances (a scene is loaded)
+        instead of every physical class (:mod:`reasoner.requirements`).
+    """
     from grounding.bodies import resolve
+
+    from .requirements import check_requirements
 
     types = ontology_types(kb)
     preds, issues = _predicates(kb)
+    parsed: list[Template] = []
     for rec in kb.templates():
         try:
             t = parse_template(rec, types, preds)
+            parsed.append(t)
             extra = check_action(t.action, types, preds)
             for msg in extra:
                 issues.append(LintIssue(rec.file, rec.line, f"template {rec.name}", msg))
@@ -211,4 +244,5 @@ def lint(kb: KnowledgeBase) -> list[LintIssue]:
             except TemplateError as e:
                 issues.append(LintIssue(rec.file, _body_line(rec), f"template {rec.name}",
                                         e.message.split(": ", 1)[-1]))
+    issues.extend(check_requirements(kb, parsed, world=world))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))

@@ -8,6 +8,14 @@ status enum and a reason, exceptions (:class:`kb.errors.GroundingError`) mean
 bad input.
 """
 
+import warnings as _warnings
+
+# SAPIEN warns on import when the system has no libvulkan and it falls back to
+# the loader it ships. That fallback is this project's setup (physics on CPU,
+# no render device), so the warning says nothing to the user: ignore exactly it.
+_warnings.filterwarnings("ignore", message="Failed to find system libvulkan", category=UserWarning,
+                         module="sapien._vulkan_tricks")
+
 from .collision import Allow as Allow
 from .collision import CollisionResult as CollisionResult
 from .collision import CollisionStatus as CollisionStatus
@@ -22,9 +30,7 @@ from .motion import MotionSafetyTimeout as MotionSafetyTimeout
 from .motion import MotionStatus as MotionStatus
 from .motion import densify as densify
 from .motion import linear_poses as linear_poses
-from .robot import ROBOTS as ROBOTS
 from .robot import Manipulator as Manipulator
-from .robot import RobotDescription as RobotDescription
 from .robot import RobotModel as RobotModel
 from .scene import Attachment as Attachment
 from .scene import ObjectSpec as ObjectSpec
@@ -34,6 +40,6 @@ from .scene import Snapshot as Snapshot
 __all__ = [
     "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
     "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionSafetyTimeout",
-    "MotionStatus", "ObjectSpec", "ROBOTS", "RobotDescription", "RobotModel", "SimScene", "Snapshot", "check_scene",
+    "MotionStatus", "ObjectSpec", "RobotModel", "SimScene", "Snapshot", "check_scene",
     "densify", "linear_poses",
 ]

@@ -34,6 +34,7 @@ fingers). Example, grasping a bottle that stands on a table:
 from __future__ import annotations
 
 import contextlib
+import functools
 from dataclasses import dataclass
 from enum import Enum
 from typing import Iterable, Iterator, Mapping, Sequence, Union
@@ -99,22 +100,38 @@ def fcl_geometry(shape: Shape, padding: float = 0.0) -> fcl.CollisionGeometry:
         return fcl.Cylinder(shape.radius + padding, shape.height + 2 * padding)
     if shape.kind == "sphere":
         return fcl.Sphere(shape.radius + padding)
+    raise GroundingError("a mesh shape is several convex parts: use fcl_parts")
+
+
+def fcl_parts(shape: Shape, padding: float = 0.0) -> list[tuple[fcl.CollisionGeometry, Pose]]:
+    """FCL geometries of ``shape`` with their offsets: one for a primitive, the convex parts of a mesh."""
+    if shape.kind != "mesh":
+        return [(fcl_geometry(shape, padding), shape.offset)]
+    from .objects import convex_parts
+
+    out: list[tuple[fcl.CollisionGeometry, Pose]] = []
+    for part in convex_parts(shape):  # the same parts as in the physics scene, in the link frame
+        verts, faces = _part(str(part), padding)
+        out.append((fcl.Convex(verts, faces, True), Pose()))
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _part(path: str, padding: float) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
-    loaded = trimesh.load(shape.mesh, force="mesh")
-    if not isinstance(loaded, trimesh.Trimesh):
-        raise GroundingError(f"{shape.mesh}: not a single mesh")
-    mesh = loaded.convex_hull
-    verts = np.asarray(mesh.vertices) * shape.scale
-    if padding > 0:  # grow the hull along its vertex normals
+    mesh = trimesh.load(path, force="mesh", process=False).convex_hull  # type: ignore[union-attr,attr-defined]
+    verts = np.asarray(mesh.vertices, dtype=float)
+    if padding > 0:  # grow the part along its vertex normals
         verts = verts + np.asarray(mesh.vertex_normals) * padding
-    return fcl.Convex(verts.astype(float), np.asarray(mesh.faces, dtype=np.int32), True)
+    return verts, np.asarray(mesh.faces, dtype=np.int32)
 
 
 def fcl_object(name: str, pose: Pose, shapes: Sequence[Shape], padding: float = 0.0) -> fcl.FCLObject:
     """One FCL object named ``name`` at ``pose`` made of ``shapes`` (offsets in that frame)."""
-    geoms = [fcl.CollisionObject(fcl_geometry(s, padding)) for s in shapes]
-    return fcl.FCLObject(name, _mpose(pose), geoms, [_mpose(s.offset) for s in shapes])
+    parts = [gp for s in shapes for gp in fcl_parts(s, padding)]
+    geoms = [fcl.CollisionObject(g) for g, _ in parts]
+    return fcl.FCLObject(name, _mpose(pose), geoms, [_mpose(p) for _, p in parts])
 
 
 class CollisionWorld:
@@ -128,8 +145,7 @@ class CollisionWorld:
     def __init__(self, robot: RobotModel, *, padding: float = 0.0, move_group: str | None = None) -> None:
         self.robot = robot
         self.padding = padding
-        desc = robot.description
-        self.model = ArticulatedModel(str(desc.urdf), str(desc.srdf), name=robot.name,
+        self.model = ArticulatedModel(str(robot.urdf), str(robot.srdf), name=robot.name,
                                       link_names=[], joint_names=[], verbose=False)
         arm = robot.arm(move_group or robot.arms[0])
         self.move_group = arm.name
@@ -141,7 +157,7 @@ class CollisionWorld:
         self._q = np.zeros(len(self._names))
         missing = set(arm.joints) - set(self.model.get_move_group_joint_names())
         if missing:
-            raise GroundingError(f"{desc.urdf}: move group of {arm.name!r} lacks {sorted(missing)}")
+            raise GroundingError(f"{robot.urdf}: move group of {arm.name!r} lacks {sorted(missing)}")
         self.world = PlanningWorld([self.model], [])
         self.acm = self.world.get_allowed_collision_matrix()
         self._parts: dict[str, list[str]] = {}  # object -> its FCL object names
@@ -152,7 +168,7 @@ class CollisionWorld:
     def _add_ground(self) -> None:
         slab = Shape("box", Pose((0, 0, -0.05)), size=(20.0, 20.0, 0.1))
         self.world.add_object(fcl_object(GROUND, Pose(), [slab], self.padding))
-        self.acm.set_entry(GROUND, "base_link", True)
+        self.acm.set_entry(GROUND, [lk for lk in self.robot.body_links if lk in self._links], True)
 
     # -- robot --------------------------------------------------------------------
     def set_robot_values(self, values: Mapping[str, float]) -> None:
@@ -347,7 +363,7 @@ class CollisionWorld:
         return CollisionResult(CollisionStatus.COLLISION, f"{a} collides with {b}{more}", pairs)
 
     def check_arm(self, arm: str, q: JointValues, *, allow: Iterable[Allow] = ()) -> CollisionResult:
-        """Check with ``arm`` at ``q`` (7 values) and every other joint as it is (restored afterwards)."""
+        """Check with ``arm`` at ``q`` (its chain's values) and every other joint as it is (restored afterwards)."""
         return self.check(dict(zip(self.robot.arm(arm).joints, (float(v) for v in q))), allow=allow)
 
 

@@ -33,7 +33,8 @@ import sapien
 from kb.errors import GroundingError
 from kb.pose import Pose
 
-from .objects import GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, part_name, shape_volume, to_sapien
+from .objects import (GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, mass_properties, part_name,
+                      shape_volume, to_sapien)
 from .robot import JointValues, RobotModel, load_articulation
 
 __all__ = ["GROUND", "Attachment", "ObjectSpec", "SimScene", "Snapshot", "from_sapien", "part_name", "to_sapien"]
@@ -60,7 +61,7 @@ class Attachment:
 class SimScene:
     """A SAPIEN CPU scene holding one robot (by registry name) and named objects.
 
-    :param robot: a :class:`RobotModel` or a key of ``ROBOTS``.
+    :param robot: a :class:`RobotModel` or the name of a robot of the packaged ontology.
     :param objects: objects to add.
     :param timestep: physics step in seconds (default 1/480 s).
     :param ground: add the floor plane at ``z = 0``.
@@ -77,14 +78,15 @@ class SimScene:
         self.timestep = timestep
         if ground:
             self.scene.add_ground(0, render=False)
-        desc = self.robot.description
-        self.articulation = load_articulation(self.scene, desc.urdf, desc.srdf, finger_friction=finger_friction)
+        urdf = self.robot.urdf
+        self.articulation = load_articulation(self.scene, urdf, self.robot.physics_srdf, fingers=self.robot.finger_link_names,
+                                              finger_friction=finger_friction)
         for link in self.articulation.get_links():
             link.disable_gravity = True
         self._joints = {j.name: j for j in self.articulation.get_active_joints()}
         self._joint_order = [j.name for j in self.articulation.get_active_joints()]
         if tuple(self._joint_order) != self.robot.joint_names:
-            raise GroundingError(f"{desc.urdf}: joint order differs between two loads of robot {desc.name!r}")
+            raise GroundingError(f"{urdf}: joint order differs between two loads of robot {self.robot.name!r}")
         for m in self.robot.manipulators.values():
             for j in m.joints:
                 self._joints[j].set_drive_property(arm_drive[0], arm_drive[1], 1000.0, "force")
@@ -131,6 +133,9 @@ class SimScene:
             builder = self.scene.create_actor_builder()
             for s in spec.geometry.shapes:
                 add_shape(builder, s, density, material)
+            if not spec.static and any(s.kind == "mesh" for s in spec.geometry.shapes):
+                cmass, inertia = mass_properties(list(spec.geometry.shapes), spec.mass)
+                builder.set_mass_and_inertia(spec.mass, to_sapien(cmass), list(inertia))
             builder.set_initial_pose(to_sapien(spec.pose))
             self._actors[spec.name] = builder.build_static(spec.name) if spec.static else builder.build(spec.name)
         self._specs[spec.name] = spec
@@ -251,7 +256,7 @@ class SimScene:
                 self._joints[name].set_drive_target(float(q[self.robot.indices([name])[0]]))
 
     def arm_q(self, arm: str) -> np.ndarray:
-        """Current joint values of one arm (7, shoulder to wrist)."""
+        """Current joint values of one arm (root to tip)."""
         m = self.robot.arm(arm)
         return np.asarray(self.articulation.get_qpos(), dtype=float)[self.robot.indices(m.joints)]
 
@@ -264,7 +269,7 @@ class SimScene:
         """Current gap between the fingers of ``arm``'s hand (metres)."""
         m = self.robot.arm(arm)
         q = np.asarray(self.articulation.get_qpos(), dtype=float)[self.robot.indices(m.finger_joints)]
-        return float(q.sum())
+        return m.opening_of(q)
 
     def set_opening(self, arm: str, opening: float) -> None:
         """Teleport the fingers to a gap of ``opening`` metres."""

@@ -12,9 +12,11 @@ import sys
 
 import importlib
 
-from .common import app, console_err
+import typer
 
-for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "why_cmds"):  # each registers its commands on import
+from .common import app
+
+for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "trace_cmds", "server_cmds", "why_cmds"):  # each registers its commands on import
     try:
         importlib.import_module(f"{__name__}.{_mod}")
     except ModuleNotFoundError as _e:  # pragma: no cover - TODO: import explicitly once all exist
@@ -36,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
             sys.exit(code)
         return code
     except PragmataError as e:
-        console_err.print(f"error: {e}", highlight=False, markup=False, soft_wrap=True)
+        typer.echo(f"error: {e}", err=True)
         if argv is None:
             sys.exit(1)
         return 1

@@ -5,17 +5,21 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
+import logging
+import os
+import tempfile
 from pathlib import Path
-from typing import Annotated, Iterator, Optional, Sequence
+from typing import TYPE_CHECKING, Annotated, Any, Callable, Iterator, Optional, Sequence
 
 import typer
-from rich.console import Console
 
 from kb import KnowledgeBase, load_kb, load_scene
-from kb.errors import PragmataError
+from kb.errors import PragmataError, SceneError
 
-__all__ = ["OntologyOpt", "SceneOpt", "app", "console", "console_err", "csv_text", "fail", "handle_errors",
-           "open_kb", "table_text"]
+from .shared_kb import attach, set_url, url as shared_url
+
+__all__ = ["OntologyOpt", "SceneOpt", "app", "check_output_path", "console", "console_err", "csv_text", "fail",
+           "handle_errors", "open_kb", "progress", "table_text"]
 
 app = typer.Typer(
     name="pragmata",
@@ -24,8 +28,47 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console(highlight=False)
-console_err = Console(stderr=True, highlight=False)
+if TYPE_CHECKING:
+    from rich.console import Console
+
+    console: Console
+    console_err: Console
+
+_CONSOLES: dict[str, Any] = {}
+
+
+def __getattr__(name: str) -> Any:
+    """``console`` and ``console_err`` (rich consoles) are made on first use: importing rich costs start-up time."""
+    if name in ("console", "console_err"):
+        if name not in _CONSOLES:
+            from rich.console import Console
+
+            _CONSOLES[name] = Console(stderr=name == "console_err", highlight=False)
+        return _CONSOLES[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+_STATE = {"quiet": False}
+
+
+@app.callback()
+def _options(quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines on stderr (also: "
+                                                 "PRAGMATA_QUIET=1).")] = False,
+             kb: Annotated[Optional[str], typer.Option(
+                 "--kb", envvar="PRAGMATA_KB", show_default=False,
+                 help="Work on the shared world of this SPARQL server (http://HOST:PORT, see 'pragmata serve') "
+                      "instead of an embedded store.")] = None) -> None:
+    """Solve manipulation tasks by asking the objects how they are handled."""
+    _STATE["quiet"] = quiet
+    set_url(kb)
+
+
+def progress() -> Callable[[str], None] | None:
+    """The progress callback of this command line: lines on stderr, or ``None`` with ``-q``/``PRAGMATA_QUIET``."""
+    from ..progress import to_stderr
+
+    return to_stderr(_STATE["quiet"])
+
 
 OntologyOpt = Annotated[
     Optional[list[Path]],
@@ -38,10 +81,45 @@ SceneOpt = Annotated[
 ]
 
 
+class _Warnings(logging.Handler):
+    """The knowledge base's warnings (``logging`` in the library) as ``warning: ...`` lines on stderr."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        typer.echo(f"warning: {record.getMessage()}", err=True)
+
+
+_kb_log = logging.getLogger("kb")
+if not any(isinstance(h, _Warnings) for h in _kb_log.handlers):
+    _kb_log.addHandler(_Warnings(logging.WARNING))
+    _kb_log.propagate = False
+
+
+def check_output_path(path: Path, option: str) -> None:
+    """Refuse an output file before any work: a folder, a missing or read-only folder to write it in.
+
+    Raises the usage error (exit 2) naming the option, so a run never works for a minute to fail at the end.
+    """
+    if path.is_dir():
+        raise fail(f"{option} {path}: is a folder; give a file name", 2)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise fail(f"{option} {path}: folder {folder} does not exist" if not folder.exists()
+                   else f"{option} {path}: {folder} is not a folder", 2)
+    try:  # a real probe (permissions, read-only file systems): what writing the file will need
+        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as e:
+        raise fail(f"{option} {path}: cannot write in folder {folder}: {e.strerror or e}", 2) from None
+
+
 def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> KnowledgeBase:
     """Load the knowledge base with the extra folders given on the command line (and a scene's world)."""
-    kb = load_kb(ontology or [])
+    kb = attach(load_kb(ontology or []))
     if scene is not None:
+        if shared_url() is not None:
+            raise SceneError("--scene loads a world, but with --kb the world is the server's "
+                             f"({shared_url()}); load scenes there with 'pragmata serve --scene'", path=scene)
         load_scene(kb, scene)
     return kb
 

@@ -7,21 +7,22 @@ world, calls one library function and prints the answer.
 
 from __future__ import annotations
 
-import json
 import sys
 from enum import Enum
 from pathlib import Path
-from typing import Annotated, Callable, Optional
+from typing import Annotated, Optional
 
 import typer
 
 from kb import KnowledgeBase, QueryResult
 from kb.describe import Description, describe, pose_text
 from kb.errors import QueryError, where
-from kb.owl import check_owl
+from kb.results import FORMATS as RESULT_FORMATS, write_results
 from kb.store import is_update, term_text
 
-from .common import OntologyOpt, SceneOpt, app, csv_text, fail, handle_errors, open_kb, table_text
+from .common import (OntologyOpt, SceneOpt, app, check_output_path, csv_text, fail, handle_errors, open_kb,
+                     progress, table_text)
+from .shared_kb import shared_world, url as shared_url
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
@@ -33,25 +34,14 @@ def _select_table(res: QueryResult) -> str:
     return table_text(res.variables, _cells(res)) + f"\n({n} row{'s' if n != 1 else ''})"
 
 
-def _select_json(res: QueryResult) -> str:
-    return json.dumps([dict(zip(res.variables, row)) for row in _cells(res)], indent=2)
-
-
-def _select_csv(res: QueryResult) -> str:
-    return csv_text(res.variables, _cells(res))
-
-
-def _triple_cells(res: QueryResult) -> list[list[str]]:
-    return [[str(term_text(t)) for t in triple] for triple in res.triples]
-
-
-#: output format -> (SELECT renderer, CONSTRUCT renderer); ASK prints true/false in every format
-FORMATS: dict[str, tuple[Callable[[QueryResult], str], Callable[[QueryResult], str]]] = {
-    "table": (_select_table, lambda r: r.turtle().rstrip("\n")),
-    "json": (_select_json, lambda r: json.dumps([dict(zip(("s", "p", "o"), t)) for t in _triple_cells(r)], indent=2)),
-    "csv": (_select_csv, lambda r: csv_text(("s", "p", "o"), _triple_cells(r))),
-}
+#: ``table`` (for people; CONSTRUCT as Turtle, ASK as true/false) and the W3C formats of :mod:`kb.results`
+FORMATS: tuple[str, ...] = ("table", *RESULT_FORMATS)
 Format = Enum("Format", {k: k for k in FORMATS}, type=str)  # type: ignore[misc]
+
+
+def _write_bytes(data: bytes) -> None:
+    """Write a result document exactly as serialized (CSV keeps its CRLF), with a final newline."""
+    typer.echo(data if data.endswith(b"\n") else data + b"\n", nl=False)
 
 
 def _read_query(text: str | None, file: Path | None) -> str:
@@ -77,7 +67,8 @@ def query_cmd(
                                                   "('-' reads standard input).", show_default=False)] = None,
     file: Annotated[Optional[Path], typer.Option("--file", "-f", help="Read the query from this file.",
                                                  show_default=False)] = None,
-    fmt: Annotated[Format, typer.Option("--format", help="Output format of SELECT and CONSTRUCT results.")]
+    fmt: Annotated[Format, typer.Option("--format", help="table (for people), or a standard: json, xml, csv, tsv "
+                                        "(W3C SPARQL results; ASK: json, xml), turtle, ntriples (CONSTRUCT).")]
     = Format.table,  # type: ignore[attr-defined]
     update: Annotated[bool, typer.Option("--update", "-u", help="Run as SPARQL UPDATE (detected from the "
                                          "first keyword otherwise).")] = False,
@@ -92,25 +83,39 @@ def query_cmd(
     Example: pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
     """
     sparql = _read_query(text, file)
+    if (update or is_update(sparql)) and save is None and shared_url() is None:  # --kb: committed to the server
+        raise fail("an UPDATE changes only this run's copy of the knowledge base, which is discarded when pragmata "
+                   "exits: give --save FILE to keep the world it leaves", 2)
+    if save is not None:
+        check_output_path(save, "--save")
     with handle_errors():
         kb = open_kb(ontology, scene)
         if update or is_update(sparql):
             before = len(kb.store)
-            kb.update(sparql)
-            typer.echo(f"update done: {before} -> {len(kb.store)} triples")
+            shared = shared_world()
+            if shared is not None:  # one transaction on the server (re-read and redone on a conflict)
+                _, commit = shared.transact(lambda k: k.update(sparql))
+                typer.echo(f"update committed to {shared.client.url}: " + (
+                    f"version {commit.version}, +{len(commit.added)} -{len(commit.removed)} statements"
+                    if commit else "nothing changed"))
+            else:
+                kb.update(sparql)
+                typer.echo(f"update done: {before} -> {len(kb.store)} triples")
             if save is not None:
                 typer.echo(f"world saved to {where(kb.world.save(save))}")
             return
         if save is not None:
             raise QueryError("--save writes the world after an UPDATE; this is a query")
+        if fmt.value != "table":
+            _write_bytes(write_results(kb.store, sparql, fmt.value))
+            return
         res = kb.query(sparql)
-    select, construct = FORMATS[fmt.value]
     if res.kind == "ask":
         typer.echo("true" if res.boolean else "false")
     elif res.kind == "select":
-        typer.echo(select(res))
+        typer.echo(_select_table(res))
     else:
-        typer.echo(construct(res))
+        typer.echo(res.turtle().rstrip("\n"))
 
 
 def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> list[str]:
@@ -124,20 +129,22 @@ def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> li
             text += f"  [{', '.join(instances[c])}]"
         return text
 
-    def walk(c: str, prefix: str, last: bool, top: bool) -> None:
-        branch = "" if top else ("└── " if last else "├── ")
-        again = c in shown and kb.children(c)
-        lines.append(prefix + branch + label(c) + ("  (see above)" if again else ""))
-        if again:
-            return
-        shown.add(c)
-        kids = kb.children(c)
-        inner = prefix + ("" if top else ("    " if last else "│   "))
-        for i, k in enumerate(kids):
-            walk(k, inner, i == len(kids) - 1, False)
+    def walk(root: str) -> None:  # depth first with an explicit stack: a 3000-level chain is fine
+        todo: list[tuple[str, str, bool, bool]] = [(root, "", True, True)]
+        while todo:
+            c, prefix, last, top = todo.pop()
+            branch = "" if top else ("└── " if last else "├── ")
+            again = c in shown and kb.children(c)
+            lines.append(prefix + branch + label(c) + ("  (see above)" if again else ""))
+            if again:
+                continue
+            shown.add(c)
+            kids = kb.children(c)
+            inner = prefix + ("" if top else ("    " if last else "│   "))
+            todo.extend((k, inner, i == len(kids) - 1, False) for i, k in reversed(list(enumerate(kids))))
 
     for root in kb.roots():
-        walk(root, "", True, True)
+        walk(root)
     return lines
 
 
@@ -241,7 +248,12 @@ def check_cmd(
     Exits 1 when the knowledge base is inconsistent or a class is unsatisfiable.
     """
     with handle_errors():
+        from kb.owl import check_owl  # owlready2: only for this command
+
         kb = open_kb(ontology, scene)
+        say = progress()
+        if say is not None:
+            say(f"running HermiT over the root ontology and {len(kb.world.instances())} instance(s) ...")
         report = check_owl(kb)
     counts = f"{report.classes} classes, {report.individuals} instances, {report.seconds:.1f} s"
     if not report.consistent:

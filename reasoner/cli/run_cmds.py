@@ -15,55 +15,80 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import TYPE_CHECKING, Annotated, Any, Optional
 
 import typer
 
 from kb.errors import PragmataError, where
 
 from ..pddl import PLANNERS
-from ..run import RunResult, run_task
-from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
+from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
+
+if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
+    from ..run import RunResult
 
 __all__ = ["run", "summary"]
 
-SeedOpt = Annotated[int, typer.Option("--seed", help="Seeds every sampler: the same scene, goal and seed give the "
-                                      "same attempts.")]
+SeedOpt = Annotated[int, typer.Option("--seed", min=0, help="Seeds every sampler: the same scene, goal and seed "
+                                      "give the same attempts.")]
 TraceOpt = Annotated[Optional[Path], typer.Option("--trace", help="Write the trace (every attempt) as JSON here.",
                                                   show_default=False)]
 SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the world after the run: .trig or .nq "
                                                  "keep every graph (world, failure facts, experience), .ttl the "
                                                  "world graph only. Refused if another run changed the file "
                                                  "meanwhile.", show_default=False)]
-ReplansOpt = Annotated[int, typer.Option("--max-replans", help="How often to plan again after a geometric failure.")]
+ReplansOpt = Annotated[int, typer.Option("--max-replans", min=0,
+                                         help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
 FaultsOpt = Annotated[float, typer.Option("--faults", help="Seeded execution faults: with this probability a "
                                           "grasp slips during transport, and an object is displaced before a "
                                           "step; execution is then monitored step by step and recovers.")]
-RecoveriesOpt = Annotated[int, typer.Option("--max-recoveries", help="How often to recover from a deviation seen "
-                                            "in execution.")]
+RecoveriesOpt = Annotated[int, typer.Option("--max-recoveries", min=0, help="How often to recover from a "
+                                            "deviation seen in execution.")]
+AnimateOpt = Annotated[Optional[Path], typer.Option("--animate", help="Write the executed motion as a film "
+                                                   "(.gif or .mp4), the attempt being executed named on each frame.",
+                                                   show_default=False)]
 NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
                                            "configurations (IK + collision) first.")]
 
 
 def _write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (temp file in the same folder, then rename)."""
+    """Write JSON atomically (temp file in the same folder, then rename).
+
+    The file gets the permissions a saved world gets: an existing file's, else
+    ``0o666`` less the umask (the temp file is created with that mode, so the
+    kernel applies the umask; ``mkstemp`` would make it ``0o600``).
+    """
     folder = path.parent if str(path.parent) else Path(".")
+    tmp = str(folder / f".{path.name}.{secrets.token_hex(6)}.tmp")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     except OSError as e:
         raise PragmataError(f"cannot write the trace to {where(path)}: {e.strerror or e}") from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             json.dump(data, f, indent=2)
             f.write("\n")
+        if path.exists():
+            os.chmod(tmp, path.stat().st_mode & 0o7777)
         os.replace(tmp, path)
     except OSError as e:
         Path(tmp).unlink(missing_ok=True)
         raise PragmataError(f"cannot write the trace to {where(path)}: {e.strerror or e}") from None
+
+
+def check_outputs(outputs: dict[str, Path | None]) -> None:
+    """Check the output files before the run starts (20-80 s of work must not end in 'cannot write')."""
+    given = {opt: p for opt, p in outputs.items() if p is not None}
+    for opt, p in given.items():
+        check_output_path(p, opt)
+    paths = [p.resolve() for p in given.values()]
+    if len(set(paths)) < len(paths):
+        raise fail(f"{' and '.join(given)} name the same file; give each its own", 2)
 
 
 def summary(result: RunResult) -> str:
@@ -112,23 +137,45 @@ def summary(result: RunResult) -> str:
 def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: SeedOpt = 0,
         planner: PlannerOpt = "pyperplan", trace: TraceOpt = None, save_world: SaveOpt = None,
         max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
-        faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, ontology: OntologyOpt = None) -> None:
+        faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, animate: AnimateOpt = None,
+        ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     if not 0.0 <= faults <= 1.0:
         raise fail(f"--faults must be a probability in [0, 1], got {faults}", 2)
+    check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})
+    if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
+        raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
     settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
                                 "faults": faults, "max_recoveries": max_recoveries}
+    from ..run import run_task  # imports SAPIEN and mplib: only here
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
-        result = run_task(kb, scene_goal(sc, goal), robot=robot, seed=seed, planner=planner, max_replans=max_replans,
-                          settings=settings, progress=lambda line: typer.echo(line, err=True), scene=sc.name)
+        args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
+                    progress=progress())
+        shared = shared_world()
+        if shared is not None:  # read, run, commit; re-read and re-plan if another robot committed first
+            from ..shared import run_shared
+
+            result = run_shared(shared, scene_goal(sc, goal), robot=robot, **args).result  # type: ignore[arg-type]
+        else:
+            result = run_task(kb, scene_goal(sc, goal), robot=robot, **args)  # type: ignore[arg-type]
+        data = result.trace.to_json()
         if trace is not None:
-            _write_json(trace, result.trace.to_json())
+            from grounding.trace import validate
+
+            validate(data, source=str(trace))
+            _write_json(trace, data)
+        filmed = False
+        if animate is not None and data["motion"]:
+            from grounding.animate import animate as film
+
+            film(kb, data, animate)
+            filmed = True
         if save_world is not None:
             kb.world.save(save_world)
     typer.echo(summary(result))
@@ -136,5 +183,8 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         typer.echo(f"trace written to {where(trace)}", err=True)
     if save_world is not None:
         typer.echo(f"world written to {where(save_world)}", err=True)
+    if animate is not None:
+        typer.echo(f"animation written to {where(animate)}" if filmed else
+                   f"no animation written to {where(animate)}: no plan was grounded, so there is no motion", err=True)
     if not result.success:
         raise fail(result.message or "the run failed")

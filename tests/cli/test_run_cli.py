@@ -34,12 +34,26 @@ def test_summary_shows_plan_tree_counts_and_times(pnp_run: tuple[str, str, Path,
     assert out.rstrip().splitlines()[-1].startswith("success: 2 step(s) grounded")
 
 
+def test_the_trace_gets_the_permissions_of_the_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
+    _, _, trace, saved = pnp_run
+    assert trace.stat().st_mode & 0o777 == saved.stat().st_mode & 0o777
+
+
 def test_progress_goes_to_stderr(pnp_run: tuple[str, str, Path, Path]) -> None:
     _, err, trace, saved = pnp_run
     assert err.startswith("planning (on small_bottle tray)\nplan: _object.pick small_bottle right_arm table;")
     assert "step 2 (_object.place small_bottle tray right_arm): place_1 [sample 1 at" in err
     assert "no alternative left; back to step 1" in err
     assert f"trace written to {trace}" in err or "trace written to" in err
+
+
+def test_quiet_turns_progress_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    out, err = run("-q", "run", PNP, "--seed", "0", "--no-execute")
+    assert "planning (on small_bottle tray)" not in err and "place_1 [sample 1 at" not in err
+    assert "success: 2 step(s) grounded" in out  # the summary is unchanged
+    monkeypatch.setenv("PRAGMATA_QUIET", "1")
+    _, err = run("run", PNP, "--seed", "0", "--no-execute")
+    assert "planning (on small_bottle tray)" not in err
 
 
 def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
@@ -80,17 +94,17 @@ def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:
 def test_a_save_over_a_file_another_run_wrote_meanwhile_exits_1(tmp_path: Path,
                                                                monkeypatch: pytest.MonkeyPatch) -> None:
     """While this run works, another run saves the same file: this run's save is refused, that file kept."""
-    import reasoner.cli.run_cmds as run_cmds
+    import reasoner.run as run_module  # the command imports run_task from here when it runs
 
     target = tmp_path / "world.trig"
-    real = run_cmds.run_task
+    real = run_module.run_task
 
     def and_another_run_saves(*args, **kwargs):  # type: ignore[no-untyped-def]
         result = real(*args, **kwargs)
         target.write_text("# the other run's world\n")
         return result
 
-    monkeypatch.setattr(run_cmds, "run_task", and_another_run_saves)
+    monkeypatch.setattr(run_module, "run_task", and_another_run_saves)
     _, err = run("run", PNP, "--goal", "(on small_bottle table)", "--save-world", str(target), code=1)
     assert "world.trig was created since this run read it (another run saved it?); not overwritten" in err
     assert target.read_text() == "# the other run's world\n"

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import json
+import logging
 from pathlib import Path
 
 import pytest
 
 from grounding.bodies import BODIES
+from grounding.reasons import Reason
+from grounding.trace import validate
 from grounding.sim import SimScene
 from grounding.world_scene import object_specs
 from kb import GroundingError, KnowledgeBase, load_kb, load_scene
@@ -113,9 +117,13 @@ def test_successful_parameters_are_recorded(pnp: tuple[KnowledgeBase, RunResult]
     assert rows[0]["alt"] == learned["_object.pick"]["alternative"]
 
 
-def test_same_seed_same_trace(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+def test_same_seed_same_trace(pnp: tuple[KnowledgeBase, RunResult], caplog: pytest.LogCaptureFixture) -> None:
     _, res = pnp
-    again = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=0, settings={"execute": False})
+    with caplog.at_level(logging.INFO, logger="pragmata.progress"):
+        again = run_task(world(SCENES / "pick_and_place.yaml"), GOAL, seed=0, settings={"execute": False})
+    # without a progress callback the run reports to the pragmata.progress logger
+    progress = [r.getMessage() for r in caplog.records if r.name == "pragmata.progress"]
+    assert progress[0] == "planning (on small_bottle tray)" and any("no alternative left" in m for m in progress)
     key = [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in res.trace.attempts]
     assert [(a.id, a.alternative, a.outcome, a.reason, a.op, a.parent) for a in again.trace.attempts] == key
 
@@ -126,12 +134,42 @@ def test_trace_json_has_the_schema_keys(pnp: tuple[KnowledgeBase, RunResult]) ->
     assert {"scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message", "times",
             "counts", "plans", "final_facts", "learned"} <= set(data)
     assert set(data["times"]) == {"planning", "ik", "collision", "motion", "execution", "total"}
-    assert set(data["counts"]) == {"ik", "collision", "motion"} and data["counts"]["motion"] > 0
+    assert set(data["counts"]) == {"ik", "collision", "motion", "motion_checks"} and data["counts"]["motion"] > 0
+    assert data["counts"]["motion_checks"] > 0  # the RRT's work, in collision checks
     plan = data["plans"][0]
     assert {"replan", "steps", "result", "failure", "attempts"} <= set(plan) and plan["result"] == "success"
     assert set(plan["attempts"][0]) == {"id", "step", "template", "alternative", "params", "outcome", "reason", "op",
                                         "parent"}
     assert data["scene"] == "pick_and_place" and data["seed"] == 0 and data["robot"] == "justin"
+    assert (data["format"], data["version"]) == ("pragmata-trace", 1)
+    validate(json.loads(json.dumps(data)))  # as written to a file
+
+
+def test_failure_reasons_are_data(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    """Every failed attempt carries a kind and its fields; the sentence is rendered from them."""
+    _, res = pnp
+    failed = [a for a in res.trace.attempts if not a.ok]
+    assert failed and all(a.why is not None and a.reason == a.why.text() for a in failed)
+    under_first = [a.why for a in res.trace.attempts if a.parent == "pick_1"]  # the three places next to big_bottle
+    assert len(under_first) == 3
+    assert all(w is not None and w.kind in ("no_ik", "collision") and w.pair is not None and "big_bottle" in w.pair
+               and w.arm == "right_arm" and w.target is not None for w in under_first)
+    for a in failed:
+        data = a.to_json()["reason"]
+        assert Reason.from_json(data) == a.why and data["text"] == a.reason
+
+
+def test_a_trace_that_breaks_the_schema_is_named(pnp: tuple[KnowledgeBase, RunResult]) -> None:
+    _, res = pnp
+    data = json.loads(json.dumps(res.trace.to_json()))
+    data["plans"][0]["attempts"][1]["reason"] = {"kind": "bad_luck", "text": "?"}
+    with pytest.raises(GroundingError, match="run.json: not a valid pragmata trace v1 at plans/0/attempts/1/reason"):
+        validate(data, source="run.json")
+    data = json.loads(json.dumps(res.trace.to_json()))
+    path = next(seg for seg in data["motion"]["segments"] if seg["kind"] == "path")
+    del path["rows"]
+    with pytest.raises(GroundingError, match="at motion"):
+        validate(data)
 
 
 def test_unreachable_right_arm_is_written_and_the_left_arm_replans(
