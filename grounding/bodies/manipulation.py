@@ -90,7 +90,13 @@ def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
     return [(n, why) for _, n, why in sorted(ranked, key=lambda t: t[0])]
 
 
-def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str] | None
+def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
+    """The first grasp not yet in the step's history (and record it there); see :func:`next_grasp_why`."""
+    found = next_grasp_why(ctx, obj, manip)
+    return None if found is None else found[0]
+
+
+def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str] | None
     """The first grasp not yet in the step's history (and record it there), with why it comes now.
 
     The grasp set's rank order, reordered by experience (:func:`experience_order`): grasps that
@@ -108,7 +114,7 @@ def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[
 @register("object.pick")
 def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     """Grasp ``o`` standing on ``t`` with ``m``: next grasp of the grasp set, approach, close, lift."""
-    found = next_grasp(ctx, o, m)
+    found = next_grasp_why(ctx, o, m)
     if found is None:
         return None  # no more alternatives
     g, why = found

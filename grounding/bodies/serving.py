@@ -78,10 +78,9 @@ def serve_dispenser(ctx: BodyContext, s: str, g: str, l: str, m1: str, m2: str) 
     by the stroke the physical class stores (``pc:pumpStroke``) and lets it
     come back up, following the link as the joint moves.
     """
-    found = next_grasp(ctx, s, m2)
-    if found is None:
+    pump = next_grasp(ctx, s, m2)
+    if pump is None:
         return None
-    pump, _ = found
     outlet = _world_frame(ctx, s, "outlet")
     fill_local = ctx.kb.get_prop(g, "taskFrame", key="fill").pose
     held = ctx.pose(g)

@@ -5,7 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import json
+
 import pytest
+
+from grounding.trace import validate
 
 from kb import FailureReason, FailureRecord, KnowledgeBase, WorldError, load_kb, load_scene
 from reasoner.obstacles import blame, movable
@@ -76,6 +80,7 @@ def test_crowded_tray_solved_by_moving_the_medium_bottle_first(tmp_path: Path) -
     assert first.failure["fact"] == "(obstructs medium_bottle small_bottle narrow_tray)"
     assert first.failure["obstacle"] == "medium_bottle" and first.failure["in_the_way"] == ["medium_bottle"]
     assert second.result == "success" and res.trace.replans == 1
+    validate(json.loads(json.dumps(res.trace.to_json())))  # the schema knows the obstacle fields
     steps = [str(s) for s in res.steps]
     assert steps.index(next(s for s in steps if s.startswith("_object.place medium_bottle"))) < \
         steps.index("_object.place small_bottle narrow_tray " + steps[-1].split()[-1])

@@ -5,7 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import json
+
 from grounding import FaultModel
+from grounding.trace import validate
 from kb import load_kb, load_scene
 from kb.pose import Pose
 from reasoner.run import run_task
@@ -45,5 +48,6 @@ def test_a_slip_during_transport_is_detected_and_recovered(tmp_path: Path) -> No
     assert "1 recovery(ies)" in res.message and len(res.trace.plans) == 2  # replanned from the observed state
     data = res.trace.to_json()
     assert data["execution"]["recoveries"][0]["deviations"][0]["kind"] == "slipped"
+    validate(json.loads(json.dumps(data)))  # the trace schema knows recoveries and faults
     assert kb.world.holds("on", "small_bottle", "tray") and kb.world.holds("free", "right_arm")
     assert res.execution is not None and res.execution.ok
