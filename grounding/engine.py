@@ -11,10 +11,12 @@ entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
 simulated alternatives is bounded (``Settings.max_attempts``).
 
-Determinism: the body and the robot get one ``numpy.random.Generator`` each
-per (step, attempt), derived from the run seed, the replan number, the step
-and the number of times the step's body was called; the same world, plan and
-seed give the same attempts.
+Determinism: the body gets a ``numpy.random.Generator`` per call, derived from
+the run seed, the replan number, the step and the number of times the step's
+body was called; the robot one per alternative, derived from the run seed, the
+step and the alternative's label (so an alternative tried again from the same
+state goes the same way, in any plan and run). The same world, plan and seed
+give the same attempts.
 
 A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
@@ -40,6 +42,7 @@ stores with a geometry fingerprint.
 from __future__ import annotations
 
 import logging
+import zlib
 from collections import Counter
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
@@ -131,6 +134,8 @@ class Failure:
     alternatives: tuple[TriedAlternative, ...] = ()
     obstacles: tuple[str, ...] = ()
     depends_on: tuple[str, ...] = ()
+    #: objects the step's body found in the way when it had no alternative (a surface with no free spot)
+    in_the_way: tuple[str, ...] = ()
 
     @property
     def fact(self) -> tuple[str, str, str]:
@@ -148,7 +153,7 @@ class Failure:
         return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
                 "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
-                "obstacles": list(self.obstacles), "tried": self.tried,
+                "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried,
                 "cause": self.cause.to_json() if self.cause is not None else None}
 
 
@@ -160,6 +165,8 @@ class ChosenStep:
     attempt: str
     alternative: Alternative
     segments: tuple[Segment, ...]
+    #: the simulated state after the step (what execution monitoring expects)
+    after: SimState | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -198,6 +205,14 @@ class Grounder:
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, replan, step, call, which])
 
+    def _alternative_rng(self, step: StepSpec, alt: Alternative) -> np.random.Generator:
+        """The robot's generator for one alternative: from the run seed, the step and the alternative
+        (not from how often the step was entered), so the same alternative of the same step from the same
+        state gives the same IK restarts and motions — in any plan, in the next run (what experience
+        relies on)."""
+        key = zlib.crc32(f"{step}\n{alt.label}".encode("utf-8"))
+        return np.random.default_rng([self.seed, key, 1])
+
     def ground(self, steps: Sequence[StepSpec], start: SimState, *, replan: int = 0) -> GroundingResult:
         """Ground ``steps`` from ``start`` with backtracking (see the module docstring).
 
@@ -216,6 +231,7 @@ class Grounder:
         failed: list[list[tuple[str, str, str, str]]] = [[] for _ in range(n)]
         causes: list[list[Reason | None]] = [[] for _ in range(n)]
         attempts: list[Attempt] = []
+        in_the_way: list[list[str]] = [[] for _ in range(n)]
         backtracks = 0
         budget = self.robot.settings.max_attempts
         exhausted = False
@@ -227,7 +243,7 @@ class Grounder:
                 histories[i] = []
             history = histories[i]
             assert history is not None
-            body_rng, robot_rng = self._rng(replan, i, calls[i], 0), self._rng(replan, i, calls[i], 1)
+            body_rng = self._rng(replan, i, calls[i], 0)
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
                               state.joint_values, state.holding, dict(self.body_settings))
@@ -238,6 +254,7 @@ class Grounder:
                 detail = e.message if isinstance(e, PragmataError) and hasattr(e, "message") else str(e)
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} raised "
                                      f"{type(e).__name__}: {detail}") from e
+            in_the_way[i].extend(x for x in ctx.in_the_way if x not in in_the_way[i])
             if alt is None:
                 histories[i] = None
                 if i > 0:
@@ -253,6 +270,7 @@ class Grounder:
                 break
             self.counters[step.action] += 1
             aid = f"{step.action}_{self.counters[step.action]}"
+            robot_rng = self._alternative_rng(step, alt)
             try:
                 sim = self.robot.simulate(state, alt.ops, rng=robot_rng, grasp=str(alt.params.get("grasp", "")),
                                           removes=alt.removes)
@@ -272,7 +290,7 @@ class Grounder:
                 continue
             ever_ok[i] = True
             active[i] = aid
-            chosen[i] = ChosenStep(i, aid, alt, sim.segments)
+            chosen[i] = ChosenStep(i, aid, alt, sim.segments, sim.state)
             states[i + 1] = sim.state
             i += 1
         if i == n:
@@ -280,14 +298,14 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget)
+        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
                  causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,
-                 budget: int) -> Failure:
+                 budget: int, in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
@@ -328,6 +346,7 @@ class Grounder:
             if first in obstacles:
                 obstacles.remove(first)
                 obstacles.insert(0, first)
-        depends = [x for x in (*step.args, *obstacles) if x in objects or x in self.robot.model.arms]
+        way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
+        depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
         return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(alternatives),
-                       tuple(obstacles), tuple(dict.fromkeys(depends)))
+                       tuple(obstacles), tuple(dict.fromkeys(depends)), way)

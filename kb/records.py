@@ -68,6 +68,13 @@ class PredicateRecord:
     forbids: tuple[str, ...]
     file: Path | None
     line: int | None
+    #: binary predicates this failure predicate is an obstacle for (``pc:obstacleFor``)
+    obstacle_for: tuple[str, ...] = ()
+
+    @property
+    def is_failure(self) -> bool:
+        """Whether this is a failure predicate (written by grounding into the failure graph)."""
+        return bool(self.forbids or self.obstacle_for)
 
 
 @dataclass(frozen=True)
@@ -196,7 +203,11 @@ class FailureFact:
 
 @dataclass(frozen=True)
 class ExperienceRecord:
-    """A grounded step that succeeded: template, object class, the alternative and its parameters."""
+    """A grounded alternative and how it went: template, object class, the alternative and its parameters.
+
+    :param outcome: ``ok`` (in the executed chain), ``dead_end`` (it worked, but no later step could
+        follow from it) or ``failed`` (its own operations failed; ``op`` is the one that did).
+    """
 
     template: str
     cls: str
@@ -206,3 +217,6 @@ class ExperienceRecord:
     seed: int | None = None
     run: str = ""
     node: str = ""
+    outcome: str = "ok"
+    op: str = ""
+    attempt: str = ""
