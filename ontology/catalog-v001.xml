@@ -9,6 +9,7 @@
     <uri id="robots" name="https://w3id.org/pragmata/robots" uri="robots.ttl"/>
     <uri id="objects-kitchen" name="https://w3id.org/pragmata/objects/kitchen" uri="objects/kitchen.ttl"/>
     <uri id="objects-pick_and_place" name="https://w3id.org/pragmata/objects/pick_and_place" uri="objects/pick_and_place.ttl"/>
+    <uri id="objects-tamp" name="https://w3id.org/pragmata/objects/tamp" uri="objects/tamp.ttl"/>
     <uri id="objects-tools" name="https://w3id.org/pragmata/objects/tools" uri="objects/tools.ttl"/>
     <uri id="objects-ycb" name="https://w3id.org/pragmata/objects/ycb" uri="objects/ycb.ttl"/>
 </catalog>

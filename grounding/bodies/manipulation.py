@@ -102,6 +102,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     if free_x < 0 or free_y < 0:
         ctx.history.append("too small")
         return None  # the object does not fit on this surface at all
+    if free_x < POINT and free_y < POINT and ctx.history:
+        return None  # the free area is one spot (a block on a block of its size): one sample is all there is
     top = ctx.pose(t) * area.offset
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]
@@ -135,6 +137,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     label = f"sample {k} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
     return Alternative(label, ops, {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k})
 
+
+#: a free area narrower than this (m) both ways is a single spot: it gets one sample, not ``place_samples``
+POINT = 1e-4
 
 #: rejection draws per placement sample before the free surface counts as empty
 FREE_DRAWS = 2000
