@@ -20,6 +20,7 @@ from reasoner.run import report, run_task  # noqa: E402
 kb = load_kb()
 scene = load_scene(kb, Path(__file__).with_suffix(".yaml"))
 result = run_task(kb, scene.goal, seed=int(sys.argv[1]) if len(sys.argv) > 1 else 0, scene=scene.name,
+                  settings={"placement": "packing"},  # placements on a lattice in packing order
                   progress=to_stderr())  # progress on stderr; PRAGMATA_QUIET=1 turns it off
 print(report(result, kb))
 sys.exit(0 if result.success else 1)

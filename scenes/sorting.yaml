@@ -10,10 +10,10 @@ objects:
   counter:  {class: tamp_table, pose: "0.78 0 0"}
   red_mat:  {class: red_region, on: counter, at: "0.60 -0.15"}
   blue_mat: {class: blue_region, on: counter, at: "0.60 0.15"}
-  r1:       {class: red_block, on: counter, at: "0.56 -0.40 20"}
-  u1:       {class: blue_block, on: counter, at: "0.57 0.38 10"}
-  r2:       {class: red_block, on: counter, at: "0.68 -0.34 -30"}
-  u2:       {class: blue_block, on: counter, at: "0.68 0.30 45"}
+  r1:       {class: red_block, on: counter, at: "0.56 -0.40"}
+  u1:       {class: blue_block, on: counter, at: "0.57 0.38"}
+  r2:       {class: red_block, on: counter, at: "0.68 -0.34 90"}
+  u2:       {class: blue_block, on: counter, at: "0.68 0.30"}
   can1:     {class: clutter_can, on: counter, at: "0.60 -0.49"}
   can2:     {class: clutter_can, on: counter, at: "0.56 -0.27"}
   can3:     {class: clutter_can, on: counter, at: "0.67 0.42"}

@@ -91,6 +91,12 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     of the small bottle". A sample is drawn by rejection from the rng (at most
     ``FREE_DRAWS`` draws); at most ``place_samples`` samples (the paper uses
     three) are drawn per call. Whether the *hand* fits is for the robot to find out.
+
+    With the body setting ``placement: packing`` the samples are instead the free
+    spots of a lattice over the free area (:func:`_lattice`, ``packing_gap``
+    between footprints, default 3 cm), in packing order: for filling a surface
+    with several objects (PDDLStream's ``packed``), where a uniform sample in the
+    middle can leave no room for the objects still to come.
     """
     budget = int(ctx.setting("place_samples", 3))
     if len(ctx.history) >= budget:
@@ -110,12 +116,18 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     me = _extent(mine, _yaw_in(top, current))
     blocked = _standing_on(ctx, t, o, top, area)
     spot_xy = None
-    for _ in range(FREE_DRAWS):
-        x = float(ctx.rng.uniform(-free_x, free_x))
-        y = float(ctx.rng.uniform(-free_y, free_y))
-        if all(_apart((x, y), me, other) for other in blocked):
-            spot_xy = (x, y)
-            break
+    if ctx.setting("placement", "uniform") == "packing":
+        spots = [xy for xy in _lattice(free_x, free_y, me, float(ctx.setting("packing_gap", PACKING_GAP)))
+                 if all(_apart(xy, me, other) for other in blocked)]
+        tried = sum(1 for h in ctx.history if h.startswith("sample"))
+        spot_xy = spots[tried] if tried < len(spots) else None
+    else:
+        for _ in range(FREE_DRAWS):
+            x = float(ctx.rng.uniform(-free_x, free_x))
+            y = float(ctx.rng.uniform(-free_y, free_y))
+            if all(_apart((x, y), me, other) for other in blocked):
+                spot_xy = (x, y)
+                break
     if spot_xy is None:
         ctx.history.append("no free spot")
         return None  # what stands there covers the whole surface
@@ -146,6 +158,28 @@ FREE_DRAWS = 2000
 
 #: a footprint in the support frame: ("circle", x, y, r) or ("rect", x, y, hx, hy)
 Extent = tuple[str, float, float, float, float]
+
+
+#: default gap (m) between neighbouring spots of the packing lattice: room for the fingers
+PACKING_GAP = 0.03
+
+
+def _lattice(free_x: float, free_y: float, me: Extent, gap: float) -> list[tuple[float, float]]:
+    """Spots for ``me`` on a lattice over the free area, in packing order.
+
+    The spots are as many as fit with ``gap`` between neighbouring footprints,
+    spread over the whole free area, and come row by row from the far corner
+    (largest x, then largest y of the support frame): each placement then
+    takes one spot of a lattice whose spots do not overlap, so whatever is
+    placed first leaves the others free for the objects still to come.
+    """
+    ax, ay = (me[3], me[4]) if me[0] == "rect" else (me[3], me[3])
+
+    def axis(free: float, half: float) -> list[float]:
+        n = int(2 * free / (2 * half + gap) + 1e-9) + 1
+        return [0.0] if n == 1 else [free - i * 2 * free / (n - 1) for i in range(n)]
+
+    return [(x, y) for x in axis(free_x, ax) for y in axis(free_y, ay)]
 
 
 def _yaw_in(top: Pose, pose: Pose) -> float:

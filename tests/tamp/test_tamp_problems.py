@@ -1,0 +1,105 @@
+"""The field's task-and-motion-planning problems as pragmata scenes, end to end (seed 0; docs/tamp.md).
+
+* ``packed``: five blocks onto a plate that barely holds them (placements on a
+  lattice in packing order), executed in SAPIEN;
+* ``tower``: three blocks stacked in a given order with the ``_block`` family's
+  templates, executed in SAPIEN (the stacked blocks stand);
+* ``kitchen``: clean then cook with templates written only in the ontology
+  whose body is the existing place body, executed in SAPIEN;
+* ``sorting``: coloured blocks to their regions among distractors, grounded.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import pytest
+
+from grounding.bodies.manipulation import PACKING_GAP, _lattice
+from grounding.bodies.registry import BODIES, registered
+from kb import KnowledgeBase, load_kb, load_scene
+from reasoner.run import RunResult, run_task
+from reasoner.templates import load_templates
+
+SCENES = Path(__file__).resolve().parent.parent.parent / "scenes"
+
+
+def run(scene: str, **kwargs: object) -> tuple[KnowledgeBase, RunResult]:
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, SCENES / f"{scene}.yaml")
+    assert sc.goal
+    return kb, run_task(kb, sc.goal, seed=0, scene=scene, **kwargs)  # type: ignore[arg-type]
+
+
+def local_xy(kb: KnowledgeBase, obj: str, on: str) -> tuple[float, float, float]:
+    """``obj``'s pose in the frame of ``on``'s support area."""
+    top = kb.world.pose(on) * kb.get_prop(on, "supportArea").offset
+    p = (top.inv() * kb.world.pose(obj)).p
+    return float(p[0]), float(p[1]), float(p[2])
+
+
+def test_packing_lattice_leaves_room_for_every_later_block() -> None:
+    # PDDLStream's plate (0.27 m) and block (0.07 m): the free area of the block's centre is 0.20 m square
+    spots = _lattice(0.10, 0.10, ("rect", 0.0, 0.0, 0.035, 0.035), PACKING_GAP)
+    assert len(spots) == 9
+    for (ax, ay), (bx, by) in itertools.combinations(spots, 2):
+        assert max(abs(ax - bx), abs(ay - by)) >= 0.07 + PACKING_GAP - 1e-9
+    assert all(abs(x) <= 0.10 + 1e-9 and abs(y) <= 0.10 + 1e-9 for x, y in spots)
+    assert spots[0] == pytest.approx((0.10, 0.10))  # the far corner first
+    # too small for two: one spot in the middle
+    assert _lattice(0.01, 0.0, ("rect", 0.0, 0.0, 0.035, 0.035), PACKING_GAP) == [(0.0, 0.0)]
+
+
+def test_packed_five_blocks_fit_on_the_plate() -> None:
+    kb, result = run("packed", settings={"placement": "packing"})
+    assert result.success, result.message
+    blocks = [f"b{i}" for i in range(1, 6)]
+    assert all(kb.world.holds("on", b, "plate") for b in blocks)
+    assert result.execution is not None and result.execution.ok
+    xy = {b: local_xy(kb, b, "plate") for b in blocks}
+    for b, (x, y, z) in xy.items():  # inside the plate, standing on it
+        assert abs(x) <= 0.135 - 0.035 + 1e-3 and abs(y) <= 0.135 - 0.035 + 1e-3 and z == pytest.approx(0.0, abs=0.005), b
+    for a, b in itertools.combinations(blocks, 2):  # footprints apart
+        assert max(abs(xy[a][0] - xy[b][0]), abs(xy[a][1] - xy[b][1])) >= 0.07, (a, b)
+
+
+def test_tower_is_stacked_in_the_given_order() -> None:
+    kb, result = run("tower")
+    assert result.success, result.message
+    assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
+    assert {s.template for s in result.steps} >= {"_block.stack"}
+    assert result.execution is not None and result.execution.ok  # executed poses = simulated ones (2 cm)
+    for upper, lower in (("b2", "b1"), ("b3", "b2")):
+        x, y, z = local_xy(kb, upper, lower)
+        assert abs(x) < 0.005 and abs(y) < 0.005 and z == pytest.approx(0.0, abs=0.005), upper
+
+
+def test_kitchen_cooks_with_templates_written_only_in_the_ontology() -> None:
+    before = set(registered())
+    kb, result = run("kitchen")
+    assert result.success, result.message
+    actions = [s.template for s in result.steps]
+    assert "_food.clean" in actions and "_food.cook" in actions
+    assert actions.index("_food.clean") < actions.index("_food.cook")
+    assert kb.world.holds("cooked", "cabbage") and kb.world.holds("cleaned", "cabbage")
+    assert kb.world.holds("on", "cabbage", "stove")
+    assert result.execution is not None and result.execution.ok
+    # no new Python: the templates name the existing place body, and no body was registered for them
+    templates = {t.name: t for t in load_templates(kb)}
+    for name in ("_food.clean", "_food.cook"):
+        assert templates[name].body == "object.place"
+    assert set(registered()) == before
+    place = BODIES.get("object.place")
+    assert place is not None and place.__module__ == "grounding.bodies.manipulation"
+
+
+def test_sorting_in_clutter_puts_each_block_on_its_colour() -> None:
+    kb, result = run("sorting", settings={"execute": False})
+    assert result.success, result.message
+    for block, mat in (("r1", "red_mat"), ("r2", "red_mat"), ("u1", "blue_mat"), ("u2", "blue_mat")):
+        assert kb.world.holds("on", block, mat)
+        x, y, _ = local_xy(kb, block, mat)
+        assert abs(x) <= 0.08 and abs(y) <= 0.08
+    for can in ("can1", "can2", "can3", "can4"):  # distractors stay
+        assert kb.world.holds("on", can, "counter")
