@@ -161,7 +161,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_lint_plan_and_classes_answer_for_a_3000_level_chain(chain: Path) -> None:
-    assert run("lint", "--ontology", str(chain))[0] == "ok: 5 templates, 6 predicates\n"
+    assert run("lint", "--ontology", str(chain))[0] == "ok: 11 templates, 9 predicates\n"
     out, _ = run("plan", str(chain / "scene.yaml"), "--ontology", str(chain))
     assert out == "_object.pick bottle right_arm table\n_object.place bottle tray right_arm\n"
     out, _ = run("classes", "--ontology", str(chain))

@@ -98,7 +98,7 @@ def test_goal_that_holds_already_is_the_empty_plan(goal: str, planner: str) -> N
     ("(and (on small_bottle tray)\n  (on big_bottle trey))",
      "error: goal: line 2, column 3: goal (on big_bottle trey): undeclared object 'trey' (did you mean 'tray'?)"),
     ("(on small_bottle right_arm)", "error: goal: line 1, column 1: goal (on small_bottle right_arm): 'right_arm' "
-                                    "is a 'lwr_arm', but 'on' expects '_tray' there"),
+                                    "is a 'lwr_arm', but 'on' expects '_surface' there"),
     ("(on small_bottle tray", "error: goal: line 1, column 1: '(' is never closed (1 unclosed)"),
     ("(on small_bottle)", "error: goal: line 1, column 1: goal (on small_bottle): predicate 'on' takes 2 "
                           "argument(s), got 1"),
@@ -139,7 +139,7 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
     assert out == ("bodies: dispenser.serve, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
-                   "planners: fd, pyperplan\nok: 5 templates, 6 predicates\n")
+                   "planners: fd, pyperplan\nok: 11 templates, 9 predicates\n")
 
 
 def test_lint_reports_every_bad_header() -> None:

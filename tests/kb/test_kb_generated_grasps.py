@@ -125,4 +125,4 @@ def test_no_hand_written_grasps_in_these_classes(fresh_kb: Callable[..., Knowled
     where = "?c rdfs:subClassOf* ?fam . VALUES ?fam { p:_box p:_solid } ?c pc:graspSet ?s . "
     assert len(kb.query(f"SELECT ?c WHERE {{ {where} ?s pc:grasp ?g }}").rows) == 0
     patterns = {r[0].value.rsplit("#", 1)[-1] for r in kb.query(f"SELECT ?c WHERE {{ {where} ?s pc:pattern ?g }}").rows}
-    assert patterns == {"_box", "_solid"}  # the grasp sets there are, are patterns
+    assert {"_box", "_solid"} <= patterns  # the grasp sets there are, are patterns (tamp.ttl's blocks: top-only ones)

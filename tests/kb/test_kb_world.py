@@ -52,7 +52,7 @@ def test_world_errors(pnp: KnowledgeBase) -> None:
         w.add_instance("cup", "bowel")
     with pytest.raises(WorldError, match=r"no instance 'trey' in the world \(did you mean 'tray'\?\)"):
         w.pose("trey")
-    with pytest.raises(WorldError, match=r"\(on table small_bottle\): small_bottle is a small_bottle, not a _tray"):
+    with pytest.raises(WorldError, match=r"\(on table small_bottle\): small_bottle is a small_bottle, not a _surface"):
         w.assert_fact("on", "table", "small_bottle")
     with pytest.raises(WorldError, match=r"unknown predicate 'onn' \(did you mean 'on'\?\)"):
         w.assert_fact("onn", "small_bottle", "tray")

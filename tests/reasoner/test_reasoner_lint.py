@@ -69,7 +69,8 @@ def test_packaged_ontology_lints_clean() -> None:
 def test_paper_templates() -> None:
     """The paper's five templates, each owned by its class, with a registered body."""
     kb = load_kb(use_env=False)
-    got = {t.name: (t.owner, t.action_name, t.body, t.action.variables) for t in load_templates(kb)}
+    got = {t.name: (t.owner, t.action_name, t.body, t.action.variables) for t in load_templates(kb)
+           if t.file is not None and t.file.name == "families.ttl"}
     assert got == {
         "_object.pick": ("_object", "pick", "object.pick", ("?o", "?m", "?t")),
         "_object.place": ("_object", "place", "object.place", ("?o", "?t", "?m")),
@@ -87,7 +88,8 @@ def test_templates_follow_ontology_changes(tmp_path: Path) -> None:
     plain = load_kb(use_env=False)
     shutil.copy(BAD / "first_param.ttl", tmp_path / "first_param.ttl")
     bad = load_kb([tmp_path], use_env=False)
-    assert len(load_templates(plain)) == 5
+    n = len(load_templates(plain))
+    assert n >= 5
     with pytest.raises(TemplateError, match="lint_owner"):
         load_templates(bad)
-    assert len(load_templates(plain)) == 5
+    assert len(load_templates(plain)) == n

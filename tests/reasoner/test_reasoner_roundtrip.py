@@ -68,4 +68,5 @@ def test_world_types_and_facts() -> None:
     init = {str(a) for a in task.problem.init}
     assert init == {"(filled ketchup_dispenser ketchup)", "(free left_arm)", "(free right_arm)",
                     "(on bowl table)", "(on ketchup_dispenser table)"}
-    assert [t for t, _ in task.excluded] == ["_shear.cut", "_squeeze_bottle.serve"]
+    excluded = [t for t, _ in task.excluded]
+    assert "_shear.cut" in excluded and "_squeeze_bottle.serve" in excluded and "_dispenser.serve" not in excluded

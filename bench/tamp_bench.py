@@ -1,0 +1,152 @@
+"""Benchmark on the field's task-and-motion-planning problems (issue 13, docs/tamp.md).
+
+Per problem and robot, seeds 0 .. N-1 (20 by default), each run what the
+problem's task script does (plan, ground with backtracking and replanning,
+execute in SAPIEN's physics) through the public ``run_task``, with a fixed
+budget stated in work, never in wall-clock time: at most ``max_attempts``
+simulated alternatives per plan, ``max_replans`` replans, and
+``motion_budget`` collision checks per RRT-Connect attempt (the defaults of
+:class:`grounding.simstate.Settings` unless given). Printed as a Markdown
+table: success rate, median and max wall time, the medians of its parts
+(symbolic planning, IK, collision checks, motion planning, execution), of
+attempts, backtracks, replans, failure facts written (``unreachable``) and
+obstacle facts (``obstructs``, once issue 11's loop is merged), and the plan
+length; where ../shared/DESIGN.md gives PDDLStream's result for the same
+problem, it is printed beside, with its source.
+
+Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin single_arm]``
+(long: run it in the background with output to a file).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from grounding.simstate import Settings  # noqa: E402
+from kb import load_kb, load_scene  # noqa: E402
+from reasoner.progress import to_stderr  # noqa: E402
+from reasoner.run import run_task  # noqa: E402
+
+#: (problem label, scene file, settings the task script passes)
+PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("packed", "packed", {"placement": "packing"}),
+    ("packed (uniform placements)", "packed", {}),
+    ("tower", "tower", {}),
+    ("kitchen", "kitchen", {}),
+    ("sorting", "sorting", {}),
+)
+PARTS = ("planning", "ik", "collision", "motion", "execution")
+#: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):
+#: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
+PDDLSTREAM = {
+    "packed": "PDDLStream (PR2, no physics): 6/7 in 120 s, median 69 s (40-114 s), plan length 20",
+    "blocked": "PDDLStream (PR2, no physics): 5/5, median 48 s (18-100 s), plan length 8-16",
+}
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One run: success, wall time, the trace's time per part, counts, plan length, why it failed."""
+
+    ok: bool
+    wall: float
+    parts: dict[str, float]
+    attempts: int
+    backtracks: int
+    replans: int
+    unreachable: int
+    obstacles: int
+    length: int
+    why: str
+
+
+def run_once(scene: str, robot: str | None, seed: int, settings: dict[str, Any], max_replans: int) -> Sample:
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml", robot=robot)
+    t0 = time.perf_counter()
+    res = run_task(kb, sc.goal or "", robot=robot, seed=seed, scene=sc.name, settings=settings,
+                   max_replans=max_replans)
+    wall = time.perf_counter() - t0
+    tr = res.trace
+    kinds = [f[0] for f in res.failures]
+    why = "" if res.success else res.message.splitlines()[0][:160]
+    return Sample(res.success, wall, {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts),
+                  tr.backtracks, tr.replans, kinds.count("unreachable"), kinds.count("obstructs"),
+                  len(res.steps), why)
+
+
+def median(values: list[float]) -> float:
+    return statistics.median(values) if values else 0.0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1 per problem and robot")
+    ap.add_argument("--only", nargs="*", help="only these scenes (packed, tower, kitchen, sorting, ...)")
+    ap.add_argument("--robots", nargs="*", default=["justin"], help="robots (default: justin)")
+    ap.add_argument("--max-attempts", type=int, default=Settings.max_attempts)
+    ap.add_argument("--max-replans", type=int, default=3)
+    ap.add_argument("--motion-budget", type=int, default=Settings.motion_budget)
+    ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr (also PRAGMATA_QUIET=1)")
+    args = ap.parse_args(argv)
+    say = to_stderr(args.quiet) or (lambda text: None)
+    logging.disable(logging.WARNING)
+    budget = {"max_attempts": args.max_attempts, "motion_budget": args.motion_budget}
+    rows = []
+    t_all = time.perf_counter()
+    for robot in args.robots:
+        for label, scene, extra in PROBLEMS:
+            if args.only and scene not in args.only:
+                continue
+            samples = []
+            for seed in range(args.seeds):
+                s = run_once(scene, robot, seed, {**extra, **budget}, args.max_replans)
+                samples.append(s)
+                say(f"  {label} ({robot}) seed {seed}: {'ok' if s.ok else 'FAILED ' + s.why} "
+                    f"{s.wall:.1f} s, {s.attempts} attempts, {s.backtracks} backtracks, {s.replans} replans")
+            rows.append((label, robot, samples))
+    print(f"\n{args.seeds} seeds (0-{args.seeds - 1}) per problem and robot, total {time.perf_counter() - t_all:.0f} s."
+          f" Budget per run: at most {args.max_attempts} simulated alternatives per plan, {args.max_replans} replans,"
+          f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
+          " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
+    head = ["problem", "robot", "success", "wall median", "wall max", *PARTS, "attempts", "backtracks", "replans",
+            "unreachable facts", "obstacle facts", "plan length"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for label, robot, samples in rows:
+        ok = sum(s.ok for s in samples)
+        lengths = sorted({s.length for s in samples if s.ok})
+        cells = [label, robot, f"{ok}/{len(samples)}", f"{median([s.wall for s in samples]):.1f}",
+                 f"{max(s.wall for s in samples):.1f}",
+                 *(f"{median([s.parts[k] for s in samples]):.2f}" for k in PARTS),
+                 *(f"{median([float(getattr(s, k)) for s in samples]):g}"
+                   for k in ("attempts", "backtracks", "replans", "unreachable", "obstacles")),
+                 ("-".join(str(n) for n in sorted({lengths[0], lengths[-1]})) if lengths else "-")]
+        print("| " + " | ".join(cells) + " |")
+    shown = {label.split(" ")[0] for label, _, _ in rows}
+    peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
+    if peers:
+        print("\nPublished peer on the same problem (measured on this machine kind, ../shared/DESIGN.md):\n")
+        for k, v in peers:
+            print(f"- {k}: {v}")
+    failed = [(label, robot, seed, s.why) for label, robot, samples in rows for seed, s in enumerate(samples)
+              if not s.ok]
+    if failed:
+        print("\nFailed runs:\n")
+        for label, robot, seed, why in failed:
+            print(f"- {label} ({robot}) seed {seed}: {why}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
