@@ -39,11 +39,11 @@ from reasoner.run import run_task  # noqa: E402
 
 #: (problem label, scene file, settings the task script passes)
 PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
-    ("packed", "packed", {"placement": "packing"}),
-    ("packed (uniform placements)", "packed", {}),
-    ("tower", "tower", {}),
     ("kitchen", "kitchen", {}),
+    ("packed", "packed", {"placement": "packing"}),
     ("sorting", "sorting", {}),
+    ("tower", "tower", {}),
+    ("packed (uniform placements)", "packed", {}),
 )
 PARTS = ("planning", "ik", "collision", "motion", "execution")
 #: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):
@@ -89,6 +89,19 @@ def median(values: list[float]) -> float:
     return statistics.median(values) if values else 0.0
 
 
+def row(label: str, robot: str, samples: list[Sample]) -> str:
+    """One Markdown table row: success rate, wall median and max, medians of the parts and counts."""
+    ok = sum(s.ok for s in samples)
+    lengths = sorted({s.length for s in samples if s.ok})
+    cells = [label, robot, f"{ok}/{len(samples)}", f"{median([s.wall for s in samples]):.1f}",
+             f"{max(s.wall for s in samples):.1f}",
+             *(f"{median([s.parts[k] for s in samples]):.2f}" for k in PARTS),
+             *(f"{median([float(getattr(s, k)) for s in samples]):g}"
+               for k in ("attempts", "backtracks", "replans", "unreachable", "obstacles")),
+             ("-".join(str(n) for n in sorted({lengths[0], lengths[-1]})) if lengths else "-")]
+    return "| " + " | ".join(cells) + " |"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1 per problem and robot")
@@ -104,6 +117,14 @@ def main(argv: list[str] | None = None) -> int:
     budget = {"max_attempts": args.max_attempts, "motion_budget": args.motion_budget}
     rows = []
     t_all = time.perf_counter()
+    print(f"{args.seeds} seeds (0-{args.seeds - 1}) per problem and robot. Budget per run: at most"
+          f" {args.max_attempts} simulated alternatives per plan, {args.max_replans} replans,"
+          f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
+          " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
+    head = ["problem", "robot", "success", "wall median", "wall max", *PARTS, "attempts", "backtracks", "replans",
+            "unreachable facts", "obstacle facts", "plan length"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head), flush=True)
     for robot in args.robots:
         for label, scene, extra in PROBLEMS:
             if args.only and scene not in args.only:
@@ -115,24 +136,8 @@ def main(argv: list[str] | None = None) -> int:
                 say(f"  {label} ({robot}) seed {seed}: {'ok' if s.ok else 'FAILED ' + s.why} "
                     f"{s.wall:.1f} s, {s.attempts} attempts, {s.backtracks} backtracks, {s.replans} replans")
             rows.append((label, robot, samples))
-    print(f"\n{args.seeds} seeds (0-{args.seeds - 1}) per problem and robot, total {time.perf_counter() - t_all:.0f} s."
-          f" Budget per run: at most {args.max_attempts} simulated alternatives per plan, {args.max_replans} replans,"
-          f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
-          " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
-    head = ["problem", "robot", "success", "wall median", "wall max", *PARTS, "attempts", "backtracks", "replans",
-            "unreachable facts", "obstacle facts", "plan length"]
-    print("| " + " | ".join(head) + " |")
-    print("|" + "---|" * len(head))
-    for label, robot, samples in rows:
-        ok = sum(s.ok for s in samples)
-        lengths = sorted({s.length for s in samples if s.ok})
-        cells = [label, robot, f"{ok}/{len(samples)}", f"{median([s.wall for s in samples]):.1f}",
-                 f"{max(s.wall for s in samples):.1f}",
-                 *(f"{median([s.parts[k] for s in samples]):.2f}" for k in PARTS),
-                 *(f"{median([float(getattr(s, k)) for s in samples]):g}"
-                   for k in ("attempts", "backtracks", "replans", "unreachable", "obstacles")),
-                 ("-".join(str(n) for n in sorted({lengths[0], lengths[-1]})) if lengths else "-")]
-        print("| " + " | ".join(cells) + " |")
+            print(row(label, robot, samples), flush=True)
+    print(f"\ntotal {time.perf_counter() - t_all:.0f} s")
     shown = {label.split(" ")[0] for label, _, _ in rows}
     peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
     if peers:

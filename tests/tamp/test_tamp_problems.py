@@ -6,12 +6,16 @@
   templates, executed in SAPIEN (the stacked blocks stand);
 * ``kitchen``: clean then cook with templates written only in the ontology
   whose body is the existing place body, executed in SAPIEN;
-* ``sorting``: coloured blocks to their regions among distractors, grounded.
+* ``sorting``: coloured blocks to their regions among distractors, grounded;
+* the kitchen's task script, run as a user runs it.
 """
 
 from __future__ import annotations
 
 import itertools
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -103,3 +107,13 @@ def test_sorting_in_clutter_puts_each_block_on_its_colour() -> None:
         assert abs(x) <= 0.08 and abs(y) <= 0.08
     for can in ("can1", "can2", "can3", "can4"):  # distractors stay
         assert kb.world.holds("on", can, "counter")
+
+
+def test_kitchen_task_script_solves_and_reports() -> None:
+    root = SCENES.parent
+    env = {**os.environ, "PYTHONPATH": str(root), "PRAGMATA_QUIET": "1"}
+    out = subprocess.run([sys.executable, str(SCENES / "kitchen.py"), "0"], capture_output=True, text=True, env=env,
+                         cwd=root)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "_food.clean cabbage sink right_arm" in out.stdout and "_food.cook cabbage stove right_arm" in out.stdout
+    assert "(cooked cabbage)" in out.stdout.split("final facts:")[1]
