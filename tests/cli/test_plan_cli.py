@@ -154,7 +154,7 @@ def test_lint_reports_every_bad_header() -> None:
     assert any("unknown_body.ttl:9: template _object.lint_body: unknown template body 'object.pik'; registered "
                "bodies: dispenser.serve, object.pick, object.place, shear.cut, squeeze_bottle.serve" in x
                for x in lines)
-    assert err == f"{len(files)} problem(s) in 13 template(s)\n"
+    assert err == f"{len(files)} problem(s) in 19 template(s)\n"
 
 
 def test_plan_with_a_bad_ontology_names_file_and_line() -> None:
