@@ -23,7 +23,6 @@ import typer
 
 from kb.errors import PragmataError, where
 
-from ..pddl import PLANNERS
 from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
 from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
@@ -140,6 +139,8 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
         faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, animate: AnimateOpt = None,
         ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
+    from ..pddl.planners import PLANNERS
+
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
     if not 0.0 <= faults <= 1.0:
