@@ -11,12 +11,10 @@ entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
 simulated alternatives is bounded (``Settings.max_attempts``).
 
-Determinism: the body gets a ``numpy.random.Generator`` per call, derived from
-the run seed, the replan number, the step and the number of times the step's
-body was called; the robot one per alternative, derived from the run seed, the
-step and the alternative's label (so an alternative tried again from the same
-state goes the same way, in any plan and run). The same world, plan and seed
-give the same attempts.
+Determinism: the body and the robot get one ``numpy.random.Generator`` each
+per (step, attempt), derived from the run seed, the replan number, the step
+and the number of times the step's body was called; the same world, plan and
+seed give the same attempts.
 
 A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
@@ -42,7 +40,6 @@ stores with a geometry fingerprint.
 from __future__ import annotations
 
 import logging
-import zlib
 from collections import Counter
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
@@ -205,14 +202,6 @@ class Grounder:
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, replan, step, call, which])
 
-    def _alternative_rng(self, step: StepSpec, alt: Alternative) -> np.random.Generator:
-        """The robot's generator for one alternative: from the run seed, the step and the alternative
-        (not from how often the step was entered), so the same alternative of the same step from the same
-        state gives the same IK restarts and motions — in any plan, in the next run (what experience
-        relies on)."""
-        key = zlib.crc32(f"{step}\n{alt.label}".encode("utf-8"))
-        return np.random.default_rng([self.seed, key, 1])
-
     def ground(self, steps: Sequence[StepSpec], start: SimState, *, replan: int = 0) -> GroundingResult:
         """Ground ``steps`` from ``start`` with backtracking (see the module docstring).
 
@@ -243,7 +232,7 @@ class Grounder:
                 histories[i] = []
             history = histories[i]
             assert history is not None
-            body_rng = self._rng(replan, i, calls[i], 0)
+            body_rng, robot_rng = self._rng(replan, i, calls[i], 0), self._rng(replan, i, calls[i], 1)
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
                               state.joint_values, state.holding, dict(self.body_settings))
@@ -270,7 +259,6 @@ class Grounder:
                 break
             self.counters[step.action] += 1
             aid = f"{step.action}_{self.counters[step.action]}"
-            robot_rng = self._alternative_rng(step, alt)
             try:
                 sim = self.robot.simulate(state, alt.ops, rng=robot_rng, grasp=str(alt.params.get("grasp", "")),
                                           removes=alt.removes)

@@ -28,7 +28,7 @@ def test_summary_shows_plan_tree_counts_and_times(pnp_run: tuple[str, str, Path,
     out, err, _, _ = pnp_run
     assert "plan:\n  1. _object.pick small_bottle right_arm table\n  2. _object.place small_bottle tray right_arm" in out
     assert "pick_1 [grasp ring_180] ok" in out and "├─ place_1 [sample 1 at" in out and "└─ place_3" in out
-    assert "backtracks: 2   replans: 0" in out
+    assert "backtracks: 1   replans: 0" in out
     for row in ("planning", "IK", "collision checks", "motion planning", "execution", "total"):
         assert f"\n{row} " in out
     assert out.rstrip().splitlines()[-1].startswith("success: 2 step(s) grounded")
@@ -59,7 +59,7 @@ def test_quiet_turns_progress_off(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
     _, _, trace, saved = pnp_run
     data = json.loads(trace.read_text())
-    assert data["success"] is True and data["backtracks"] == 2 and data["scene"] == "pick_and_place"
+    assert data["success"] is True and data["backtracks"] == 1 and data["scene"] == "pick_and_place"
     assert [a["id"] for a in data["plans"][0]["attempts"]][:4] == ["pick_1", "place_1", "place_2", "place_3"]
     kb = load_kb(use_env=False)
     kb.world.load(saved)
