@@ -51,9 +51,11 @@ def test_a_server_that_stops_mid_run_loses_nothing_and_a_retry_commits(served, r
 def test_a_hung_server_is_a_time_out_error_never_a_silent_result(served, robot) -> None:  # noqa: ANN001
     srv = served("pick_and_place")
     before = _state(srv.url)
-    kb, shared = robot(srv.url, "A", timeout=0.5)
+    kb, shared = robot(srv.url, "A")  # attached with the default time-out: a slow machine must not fail here
     kb.world.retract_fact("free", "left_arm")
     changed = frozenset(kb.world.snapshot().quads)
+    shared.client.close()
+    shared.client.timeout = 0.5  # only the requests to the frozen server: they can never be answered
     srv.pause()
     try:
         with pytest.raises(RemoteError, match="did not answer the query within 0.5 s") as e:
@@ -66,6 +68,8 @@ def test_a_hung_server_is_a_time_out_error_never_a_silent_result(served, robot) 
         srv.resume()
     assert _state(srv.url) in (before, changed)  # one read, one snapshot: all of the write or none of it
     # redoing the work is safe whichever it was: the world ends with the change exactly once
+    shared.client.close()
+    shared.client.timeout = 30.0
     shared.transact(lambda k: k.world.retract_fact("free", "left_arm"), attempts=3)
     assert _state(srv.url) == changed
 
