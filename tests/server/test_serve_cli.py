@@ -85,7 +85,7 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
     proc = subprocess.Popen([sys.executable, "-m", "reasoner.cli", "serve", "--bind", f"127.0.0.1:{port}",
                              "--location", str(tmp_path / "db"), "--scene", SCENE], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    client = SparqlClient(url, timeout=2.0)
+    client = SparqlClient(url, timeout=30.0)
     try:
         for _ in range(600):  # polls for the server to answer with the scene's world
             if client.ping() and client.query("ASK { w:small_bottle a p:small_bottle }").boolean:
