@@ -40,6 +40,9 @@ bench: $(STAMP)
 	$(BIN)/python bench/server_bench.py
 	$(BIN)/python bench/robots_bench.py
 	$(BIN)/python bench/cli_bench.py
+	$(BIN)/python bench/faults_bench.py
+	$(BIN)/python bench/learning_bench.py
+	$(BIN)/python bench/tamp_bench.py
 
 lint: $(STAMP)
 	$(BIN)/pragmata lint
