@@ -43,7 +43,7 @@ PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("packed", "packed", {"placement": "packing"}),
     ("sorting", "sorting", {}),
     ("tower", "tower", {}),
-    ("packed (uniform placements)", "packed", {}),
+    ("packed-uniform", "packed", {}),  # the uniform sampler of the paper scenes
 )
 PARTS = ("planning", "ik", "collision", "motion", "execution")
 #: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):
@@ -79,7 +79,8 @@ def run_once(scene: str, robot: str | None, seed: int, settings: dict[str, Any],
     wall = time.perf_counter() - t0
     tr = res.trace
     kinds = [f[0] for f in res.failures]
-    why = "" if res.success else res.message.splitlines()[0][:160]
+    first = res.message.splitlines()[0] if res.message else ""
+    why = "" if res.success else first.split("): ", 1)[-1][:200]  # the reason, without the plan's steps
     return Sample(res.success, wall, {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts),
                   tr.backtracks, tr.replans, kinds.count("unreachable"), kinds.count("obstructs"),
                   len(res.steps), why)
@@ -105,7 +106,7 @@ def row(label: str, robot: str, samples: list[Sample]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1 per problem and robot")
-    ap.add_argument("--only", nargs="*", help="only these scenes (packed, tower, kitchen, sorting, ...)")
+    ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p[0] for p in PROBLEMS) + ")")
     ap.add_argument("--robots", nargs="*", default=["justin"], help="robots (default: justin)")
     ap.add_argument("--max-attempts", type=int, default=Settings.max_attempts)
     ap.add_argument("--max-replans", type=int, default=3)
@@ -127,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|" + "---|" * len(head), flush=True)
     for robot in args.robots:
         for label, scene, extra in PROBLEMS:
-            if args.only and scene not in args.only:
+            if args.only and label not in args.only:
                 continue
             samples = []
             for seed in range(args.seeds):
@@ -138,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             rows.append((label, robot, samples))
             print(row(label, robot, samples), flush=True)
     print(f"\ntotal {time.perf_counter() - t_all:.0f} s")
-    shown = {label.split(" ")[0] for label, _, _ in rows}
+    shown = {label.split("-")[0] for label, _, _ in rows}
     peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
     if peers:
         print("\nPublished peer on the same problem (measured on this machine kind, ../shared/DESIGN.md):\n")
