@@ -178,6 +178,8 @@ class Settings:
         attempt: when it fires the run stops with an error (:class:`grounding.sim.motion.MotionSafetyTimeout`).
     :param execute: execute the plan in a physics scene after grounding.
     :param deviation: largest accepted distance (m) between simulated and executed object poses.
+    :param faults: probability of each seeded execution fault (a slip per grasp, a displacement per step).
+    :param max_recoveries: bound on recoveries from deviations seen by execution monitoring.
     """
 
     filter_first: bool = True
@@ -191,6 +193,10 @@ class Settings:
     motion_safety_time: float = 60.0
     execute: bool = True
     deviation: float = 0.02
+    #: probability of each seeded execution fault (:mod:`grounding.faults`); 0: none
+    faults: float = 0.0
+    #: how often a run recovers from a deviation seen in execution (replan from the observed state)
+    max_recoveries: int = 3
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+from kb import ExperienceRecord
 from kb.errors import PragmataError
 from kb.pose import Pose
 from kb.values import Footprint, SupportArea
@@ -35,6 +36,8 @@ def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
     cls = ctx.kb.world.class_of(obj)
     out: list[str] = []
     for rec in ctx.kb.world.experience(ctx.template, cls):  # most recent first
+        if rec.outcome != "ok":
+            continue
         try:
             values = json.loads(rec.params)
         except ValueError:
@@ -44,31 +47,77 @@ def learned_choices(ctx: BodyContext, obj: str) -> list[str]:
     return out
 
 
-def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
-    """The first grasp not yet in the step's history (and record it there).
+#: how experience orders alternatives: worked, not tried before, led nowhere, failed
+EXPERIENCE_GROUPS = {"ok": 0, None: 1, "dead_end": 2, "failed": 3}
 
-    Grasps that worked before for this template and object class (the
-    experience graph) are tried first, in the order they were learned; the
-    others follow in the grasp set's rank order.
+
+def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
+                     names: list[str]) -> list[tuple[str, str]]:
+    """``names`` (values of parameter ``key``, in their own rank order) ordered by experience, each with
+    the reason for its place (``""`` if no experience speaks of it).
+
+    The most recent record of each value for this template, ``obj``'s class and manipulator ``manip``
+    decides its group: it worked (first, most recent first), never recorded (in rank order), it worked
+    but nothing after it did (``dead_end``), its own operations failed (last). The reason names the
+    experience node, so the trace says why an alternative came where it did.
     """
-    grasps = usable_grasps(ctx, obj, manip)
-    learned = learned_choices(ctx, obj)
-    if learned:
-        grasps = sorted(grasps, key=lambda g: learned.index(g.name) if g.name in learned else len(learned))
-    for g in grasps:
-        if g.name in ctx.history:
+    if not ctx.setting("use_experience", True):
+        return [(n, "") for n in names]
+    cls = ctx.kb.world.class_of(obj)
+    latest: dict[str, tuple[int, ExperienceRecord]] = {}
+    for age, rec in enumerate(ctx.kb.world.experience(ctx.template, cls)):  # most recent first
+        if manip not in rec.args:
             continue
-        ctx.history.append(g.name)
-        return g
+        try:
+            values = json.loads(rec.params)
+        except ValueError:
+            continue
+        value = values.get(key) if isinstance(values, dict) else None
+        if isinstance(value, str) and value not in latest:
+            latest[value] = (age, rec)
+    ranked = []
+    for rank, n in enumerate(names):
+        if n in latest:
+            age, rec = latest[n]
+            outcome = rec.outcome
+            node = rec.node.rsplit("/", 1)[-1].rsplit("#", 1)[-1]
+            how = {"ok": "worked", "dead_end": "worked, but no later step could follow",
+                   "failed": f"failed at {rec.op or 'an operation'}"}.get(outcome, outcome)
+            why = f"{node}: {how} (attempt {rec.attempt or '?'}, seed {rec.seed})"
+            ranked.append(((EXPERIENCE_GROUPS.get(outcome, 1), age if outcome == "ok" else rank), n, why))
+        else:
+            ranked.append(((1, rank), n, ""))
+    return [(n, why) for _, n, why in sorted(ranked, key=lambda t: t[0])]
+
+
+def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
+    """The first grasp not yet in the step's history (and record it there); see :func:`next_grasp_why`."""
+    found = next_grasp_why(ctx, obj, manip)
+    return None if found is None else found[0]
+
+
+def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str] | None
+    """The first grasp not yet in the step's history (and record it there), with why it comes now.
+
+    The grasp set's rank order, reordered by experience (:func:`experience_order`): grasps that
+    worked before for this template, object class and manipulator first, those that failed last.
+    """
+    grasps = {g.name: g for g in usable_grasps(ctx, obj, manip)}
+    for name, why in experience_order(ctx, obj, manip, "grasp", list(grasps)):
+        if name in ctx.history:
+            continue
+        ctx.history.append(name)
+        return grasps[name], why
     return None
 
 
 @register("object.pick")
 def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     """Grasp ``o`` standing on ``t`` with ``m``: next grasp of the grasp set, approach, close, lift."""
-    g = next_grasp(ctx, o, m)
-    if g is None:
+    found = next_grasp_why(ctx, o, m)
+    if found is None:
         return None  # no more alternatives
+    g, why = found
     ops = (
         move_hand(m, g.approach_hand),
         plan_to(m, Target(g.approach_frame, ref=o, link=g.link)),
@@ -78,12 +127,16 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
         move_hand(m, g.grasp),
         retreat(m, (0.0, 0.0, LIFT)),
     )
-    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name})
+    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name, **({"ordered_by": why} if why else {})})
 
 
 @register("object.place")
 def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     """Put ``o`` held by ``m`` on ``t`` at a sample drawn uniformly over ``t``'s *free* surface.
+
+    Experience first (:func:`learned_spots`): a spot of ``t`` (relative to its support frame) where
+    ``o``'s class was put by ``m`` before is tried first if it is free now; draws near spots that
+    failed there are drawn again (for the first half of the draws).
 
     The free surface is the support area, shrunk by ``o``'s footprint so that it
     stays inside, without the footprints of what already stands there (each
@@ -114,25 +167,42 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]
     me = _extent(mine, _yaw_in(top, current))
-    blocked = _standing_on(ctx, t, o, top, area)
-    spot_xy = None
-    if ctx.setting("placement", "uniform") == "packing":
+    standing = _standing_on(ctx, t, o, top, area)
+    blocked = [e for _, e in standing]
+
+    def fits(x: float, y: float) -> bool:
+        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), me, other) for other in blocked)
+
+    good, bad = learned_spots(ctx, o, t, m)
+    spot_xy, why, learned = None, "", False
+    for (x, y), reason in good:  # a spot that worked before, relative to the support, if it is free now
+        label = f"learned {x:.3f} {y:.3f}"
+        if label not in ctx.history and fits(x, y):
+            ctx.history.append(label)
+            spot_xy, why, learned = (x, y), reason, True
+            break
+    if spot_xy is None and ctx.setting("placement", "uniform") == "packing":
         spots = [xy for xy in _lattice(free_x, free_y, me, float(ctx.setting("packing_gap", PACKING_GAP)))
                  if all(_apart(xy, me, other) for other in blocked)]
         tried = sum(1 for h in ctx.history if h.startswith("sample"))
         spot_xy = spots[tried] if tried < len(spots) else None
-    else:
-        for _ in range(FREE_DRAWS):
+    elif spot_xy is None:
+        for draw in range(FREE_DRAWS):
             x = float(ctx.rng.uniform(-free_x, free_x))
             y = float(ctx.rng.uniform(-free_y, free_y))
-            if all(_apart((x, y), me, other) for other in blocked):
+            near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
+            if fits(x, y) and not near_bad:
                 spot_xy = (x, y)
+                if bad:
+                    why = f"drawn away from {len(bad)} spot(s) that failed before"
                 break
     if spot_xy is None:
         ctx.history.append("no free spot")
+        ctx.in_the_way.extend(n for n, _ in standing if n not in ctx.in_the_way)
         return None  # what stands there covers the whole surface
-    k = len(ctx.history) + 1
-    ctx.history.append(f"sample {k}")
+    if not learned:
+        ctx.history.append(f"sample {len(ctx.history) + 1}")
+    k = len(ctx.history)
     spot = top * Pose((spot_xy[0], spot_xy[1], 0.0))
     goal = Pose.from_xyz_rpy((spot.p[0], spot.p[1], spot.p[2] + PLACE_CLEARANCE), (0, 0, yaw))
     above = Pose((goal.p[0], goal.p[1], goal.p[2] + LIFT), goal.q)
@@ -146,8 +216,41 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         release(m, o),
         retreat(m, (0.0, 0.0, -LIFT), "tool"),
     )
-    label = f"sample {k} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
-    return Alternative(label, ops, {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k})
+    label = f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
+    params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k,
+              "offset": (round(spot_xy[0], 4), round(spot_xy[1], 4)), **({"ordered_by": why} if why else {})}
+    return Alternative(label, ops, params)
+
+
+#: a drawn placement closer than this (metres, in the support frame) to one that failed before is drawn again
+AVOID = 0.03
+
+
+def learned_spots(ctx: BodyContext, o: str, t: str, m: str
+                  ) -> tuple[list[tuple[tuple[float, float], str]], list[tuple[float, float]]]:
+    """Placements of ``o``'s class on ``t`` by ``m`` from experience, as offsets in ``t``'s support frame:
+    those that worked (most recent first, with the reason) and those that failed or led nowhere."""
+    if not ctx.setting("use_experience", True):
+        return [], []
+    good: list[tuple[tuple[float, float], str]] = []
+    bad: list[tuple[float, float]] = []
+    for rec in ctx.kb.world.experience(ctx.template, ctx.kb.world.class_of(o)):
+        if t not in rec.args or m not in rec.args:
+            continue
+        try:
+            values = json.loads(rec.params)
+        except ValueError:
+            continue
+        off = values.get("offset") if isinstance(values, dict) else None
+        if not (isinstance(off, list) and len(off) == 2):
+            continue
+        xy = (float(off[0]), float(off[1]))
+        if rec.outcome == "ok":
+            node = rec.node.rsplit("#", 1)[-1]
+            good.append((xy, f"{node}: worked here (attempt {rec.attempt or '?'}, seed {rec.seed})"))
+        else:
+            bad.append(xy)
+    return good, bad
 
 
 #: a free area narrower than this (m) both ways is a single spot: it gets one sample, not ``place_samples``
@@ -215,8 +318,8 @@ def _apart(xy: tuple[float, float], me: Extent, other: Extent) -> bool:
     return math.hypot(qx, qy) >= r
 
 
-def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[Extent]:
-    """Footprints (in ``t``'s support frame) of the objects standing on its support area now."""
+def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[tuple[str, Extent]]:
+    """The objects standing on ``t``'s support area now, with their footprints in its support frame."""
     out = []
     for name in ctx.kb.world.instances():
         if name in (t, o):
@@ -230,5 +333,5 @@ def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea)
             continue
         fp = ctx.kb.get_prop(name, "footprint", default=None)
         if fp is not None:
-            out.append(_extent(fp, _yaw_in(top, pose), local.p[0], local.p[1]))
+            out.append((name, _extent(fp, _yaw_in(top, pose), local.p[0], local.p[1])))
     return out

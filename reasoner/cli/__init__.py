@@ -16,7 +16,7 @@ import typer
 
 from .common import app
 
-for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "trace_cmds", "server_cmds"):  # each registers its commands on import
+for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "trace_cmds", "server_cmds", "why_cmds"):  # each registers its commands on import
     try:
         importlib.import_module(f"{__name__}.{_mod}")
     except ModuleNotFoundError as _e:  # pragma: no cover - TODO: import explicitly once all exist

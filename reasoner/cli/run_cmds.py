@@ -23,7 +23,6 @@ import typer
 
 from kb.errors import PragmataError, where
 
-from ..pddl import PLANNERS
 from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
 from .shared_kb import shared_world
 from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
@@ -44,6 +43,11 @@ SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the 
 ReplansOpt = Annotated[int, typer.Option("--max-replans", min=0,
                                          help="How often to plan again after a geometric failure.")]
 NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
+FaultsOpt = Annotated[float, typer.Option("--faults", help="Seeded execution faults: with this probability a "
+                                          "grasp slips during transport, and an object is displaced before a "
+                                          "step; execution is then monitored step by step and recovers.")]
+RecoveriesOpt = Annotated[int, typer.Option("--max-recoveries", min=0, help="How often to recover from a "
+                                            "deviation seen in execution.")]
 AnimateOpt = Annotated[Optional[Path], typer.Option("--animate", help="Write the executed motion as a film "
                                                    "(.gif or .mp4), the attempt being executed named on each frame.",
                                                    show_default=False)]
@@ -104,6 +108,11 @@ def summary(result: RunResult) -> str:
     if rows:
         lines.append(table_text(["plan", "step", "action", "attempts", "ok"], rows))
         lines.append("")
+    for r in result.recoveries:
+        lines.append(f"recovery {r['recovery']} (plan {r['plan']}, step {r['step']}): {r['message']}")
+        lines += [f"  observed: {c['change']} {c['fact']}" for c in r["observed"]]
+    if result.recoveries:
+        lines.append("")
     lines.append(f"backtracks: {tr.backtracks}   replans: {tr.replans}")
     t, c = tr.times, tr.counts
     lines.append(table_text(["time", "seconds", "calls"], [
@@ -127,14 +136,20 @@ def summary(result: RunResult) -> str:
 def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: SeedOpt = 0,
         planner: PlannerOpt = "pyperplan", trace: TraceOpt = None, save_world: SaveOpt = None,
         max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
-        animate: AnimateOpt = None, ontology: OntologyOpt = None) -> None:
+        faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, animate: AnimateOpt = None,
+        ontology: OntologyOpt = None) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
+    from ..pddl.planners import PLANNERS
+
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
+    if not 0.0 <= faults <= 1.0:
+        raise fail(f"--faults must be a probability in [0, 1], got {faults}", 2)
     check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})
     if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
         raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
-    settings = {"execute": not no_execute, "filter_first": not no_filter_first}
+    settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
+                                "faults": faults, "max_recoveries": max_recoveries}
     from ..run import run_task  # imports SAPIEN and mplib: only here
     with handle_errors():
         kb = open_kb(ontology)
