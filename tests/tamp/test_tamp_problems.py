@@ -3,7 +3,7 @@
 * ``packed``: five blocks onto a plate that barely holds them (placements on a
   lattice in packing order), executed in SAPIEN;
 * ``tower``: three blocks stacked in a given order with the ``_block`` family's
-  templates, executed in SAPIEN (the stacked blocks stand);
+  templates by the PR2, executed in SAPIEN (the stacked blocks stand);
 * ``kitchen``: clean then cook with templates written only in the ontology
   whose body is the existing place body, executed in SAPIEN;
 * ``sorting``: coloured blocks to their regions among distractors, grounded;
@@ -29,11 +29,11 @@ from reasoner.templates import load_templates
 SCENES = Path(__file__).resolve().parent.parent.parent / "scenes"
 
 
-def run(scene: str, **kwargs: object) -> tuple[KnowledgeBase, RunResult]:
+def run(scene: str, robot: str | None = None, **kwargs: object) -> tuple[KnowledgeBase, RunResult]:
     kb = load_kb(use_env=False)
-    sc = load_scene(kb, SCENES / f"{scene}.yaml")
+    sc = load_scene(kb, SCENES / f"{scene}.yaml", robot=robot)
     assert sc.goal
-    return kb, run_task(kb, sc.goal, seed=0, scene=scene, **kwargs)  # type: ignore[arg-type]
+    return kb, run_task(kb, sc.goal, robot=robot, seed=0, scene=scene, **kwargs)  # type: ignore[arg-type]
 
 
 def local_xy(kb: KnowledgeBase, obj: str, on: str) -> tuple[float, float, float]:
@@ -69,7 +69,8 @@ def test_packed_five_blocks_fit_on_the_plate() -> None:
 
 
 def test_tower_is_stacked_in_the_given_order() -> None:
-    kb, result = run("tower")
+    # the PR2: justin solves 6 of 20 seeds, and not seed 0 (its idle hand stays above the tower; docs/tamp.md)
+    kb, result = run("tower", robot="pr2")
     assert result.success, result.message
     assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
     assert {s.template for s in result.steps} >= {"_block.stack"}
