@@ -73,7 +73,7 @@ class OxigraphServer:
         self._err: IO[bytes] | None = None
         self.log = b""
 
-    def start(self, *, polls: int = 200, interval: float = 0.05) -> "OxigraphServer":
+    def start(self, *, polls: int = 1200, interval: float = 0.05) -> "OxigraphServer":
         """Start the server and wait until it answers (at most ``polls`` polls ``interval`` apart).
 
         :raises RemoteError: if it exits or does not answer within the polls (with its output).

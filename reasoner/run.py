@@ -26,10 +26,12 @@ replan writes its failure fact in one batch, and the success its effects.
 from __future__ import annotations
 
 import json
+import sys
 import time
 import uuid
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
@@ -44,7 +46,7 @@ from .requirements import require_ok
 from .progress import log_progress
 from .solve import PlanOutcome, PlanStep, plan_goal
 
-__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_task"]
+__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_script", "run_task"]
 
 
 Progress = Callable[[str], None]
@@ -344,6 +346,32 @@ class _Run:
                       {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
                          *motion, recoveries=tuple(self.recoveries))
+
+
+def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,
+               settings: Mapping[str, Any] | None = None) -> int:
+    """The body of a task script (``scenes/*.py``): solve the scene file's goal and print the report.
+
+    Progress goes to stderr (``PRAGMATA_QUIET=1`` turns it off); the report to stdout.
+
+    :param argv: the script's arguments: an optional seed, a whole number from 0 (default 0).
+    :param settings: grounding and body settings (e.g. ``{"placement": "packing"}``).
+    :returns: the exit code: 0 if the task was solved, 1 if not, 2 for a bad argument.
+    """
+    from kb import load_kb, load_scene
+
+    from .progress import to_stderr
+
+    if len(argv) > 1 or (argv and not argv[0].isdigit()):
+        print(f"usage: {Path(scene_file).with_suffix('.py').name} [SEED]  (SEED: a whole number from 0; "
+              f"got {' '.join(argv)!r})", file=sys.stderr)
+        return 2
+    kb = load_kb()
+    scene = load_scene(kb, Path(scene_file))
+    result = run_task(kb, scene.goal or "", seed=int(argv[0]) if argv else 0, scene=scene.name,
+                      settings=dict(settings or {}), progress=to_stderr())
+    print(report(result, kb))
+    return 0 if result.success else 1
 
 
 def report(result: RunResult, kb: KnowledgeBase) -> str:

@@ -22,3 +22,13 @@ def test_serve_ketchup_bottle_script_solves_and_reports() -> None:
     assert "executing the plan in the physics scene\n  executing step 1 (1/2): pick_1, " in out.stderr
     assert "\n  executing step 2 (2/2): serve_1, " in out.stderr
     assert "libvulkan" not in out.stderr and "Warning" not in out.stderr
+
+
+def test_a_task_script_refuses_a_bad_seed_before_any_work() -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    for args in (["-1"], ["abc"], ["0", "1"]):
+        out = subprocess.run([sys.executable, str(ROOT / "scenes" / "pick_and_place.py"), *args],
+                             capture_output=True, text=True, env=env, cwd=ROOT)
+        assert out.returncode == 2, out.stderr[-2000:]
+        assert out.stdout == "" and "usage: pick_and_place.py [SEED]" in out.stderr
+        assert "planning" not in out.stderr and "Traceback" not in out.stderr
