@@ -35,7 +35,7 @@ from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResul
 from .sim.scene import part_name
 from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
 
-__all__ = ["PlanningScene", "where"]
+__all__ = ["PlanningScene"]
 
 
 class PlanningScene:
@@ -288,8 +288,3 @@ class PlanningScene:
         for arm, path in paths.items():
             after = self.with_arm(after, arm, path[-1])
         return OpOutcome(True, after, segments=(Segment("path", tuple(paths), paths=dict(paths)),))
-
-
-def where(pose: Pose) -> str:
-    """A position for messages: ``(0.580, -0.420, 0.822)``."""
-    return "(" + ", ".join(f"{c:.3f}" for c in pose.p) + ")"
