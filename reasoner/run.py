@@ -26,6 +26,7 @@ replan writes its failure fact in one batch, and the success its effects.
 from __future__ import annotations
 
 import json
+import numbers
 import sys
 import time
 import uuid
@@ -95,7 +96,11 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
         a body that raises — naming template and step); the world graph is then unchanged.
     :raises PlanningError: for an unknown or failing planner.
     :raises RequirementError: when a class of the world lacks what a template requires (before any simulation).
+    :raises ValueError: for a negative or non-integer ``seed`` or ``max_replans`` (before any work).
     """
+    for name, value in (("seed", seed), ("max_replans", max_replans)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+            raise ValueError(f"run_task: {name} must be a whole number >= 0, not {value!r}")
     snap = kb.world.snapshot()
     try:
         return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene).run()
@@ -110,7 +115,7 @@ class _Run:
     def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
                  settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
-        self.max_replans = max(0, int(max_replans))
+        self.max_replans = int(max_replans)
         self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
         self.scene = scene
         self.raw_settings = settings

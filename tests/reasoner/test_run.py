@@ -225,3 +225,13 @@ def test_an_object_without_geometry_is_an_error_and_changes_nothing() -> None:
     with pytest.raises(GroundingError, match="object 'ghost' .* has no geometry"):
         run_task(kb, GOAL, seed=0)
     assert set(kb.world.snapshot().quads) == set(before.quads)
+
+
+@pytest.mark.parametrize("kwargs", [{"seed": -1}, {"seed": 1.5}, {"seed": True}, {"max_replans": -2}])
+def test_run_task_refuses_a_bad_seed_or_replan_count_before_any_work(kwargs: dict[str, object]) -> None:
+    kb = world(SCENES / "pick_and_place.yaml")
+    before = kb.world.snapshot()
+    name = next(iter(kwargs))
+    with pytest.raises(ValueError, match=f"run_task: {name} must be a whole number >= 0, not {kwargs[name]!r}"):
+        run_task(kb, GOAL, **kwargs)  # type: ignore[arg-type]
+    assert kb.world.snapshot() == before
