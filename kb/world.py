@@ -23,6 +23,7 @@ import pyoxigraph as ox
 
 from . import experience, failures
 from .errors import WorldError
+from .limits import check_pose
 from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
@@ -221,7 +222,15 @@ class World:
         store.add([ox.Quad(node, pred, value, DEFAULT)])
 
     def set_pose(self, name: str, pose: Pose) -> None:
-        """Set the world pose of an instance (replacing the old one)."""
+        """Set the world pose of an instance (replacing the old one).
+
+        :raises WorldError: if the pose is not finite or out of range (:func:`kb.limits.check_pose`),
+            whoever computed it (a scene, grounding's physics, a recovery): the graph is then unchanged.
+        """
+        try:
+            check_pose(pose, f"pose of {name!r}")
+        except ValueError as e:
+            raise WorldError(str(e)) from None
         self._set(name, POSITION, ox.Literal(pose.lexical()))
 
     def clear_pose(self, name: str) -> None:

@@ -60,6 +60,17 @@ def test_world_errors(pnp: KnowledgeBase) -> None:
         w.assert_fact("free", "right_arm", "left_arm")
 
 
+def test_a_pose_out_of_range_or_not_finite_is_refused_whoever_computed_it(pnp: KnowledgeBase) -> None:
+    w = pnp.world
+    before = w.pose("small_bottle")
+    bad = [Pose((float("nan"), 0.0, 0.75), (1.0, 0.0, 0.0, 0.0)), Pose((0.5, 1e9, 0.75), (1.0, 0.0, 0.0, 0.0)),
+           Pose((0.5, 0.0, 0.75), (float("inf"), 0.0, 0.0, 0.0))]
+    for pose in bad:
+        with pytest.raises(WorldError, match=r"pose of 'small_bottle': (coordinate|rotation)"):
+            w.set_pose("small_bottle", pose)
+        assert w.pose("small_bottle") == before
+
+
 def test_snapshot_and_restore(pnp: KnowledgeBase) -> None:
     w = pnp.world
     snap = w.snapshot()
