@@ -1,29 +1,31 @@
 """The ``pragmata`` command line: a thin layer over the library.
 
 Commands live in modules by topic (:mod:`.kb_cmds`, :mod:`.plan_cmds`,
-:mod:`.run_cmds`); each registers itself on :data:`app`. Any
+:mod:`.run_cmds`, ...); each registers itself on :data:`app`. Any
 :class:`~kb.errors.PragmataError` becomes ``error: <message>`` on stderr and
 exit code 1; usage errors exit with 2.
+
+Why :mod:`click` (and not typer or argparse): the CLI must start in about
+the time loading the knowledge base takes (``bench/cli_bench.py``). typer
+(0.29) coerces every parameter through pydantic and imports rich: 0.12-0.17 s
+of CPU before any command runs, as much again as the whole kb import. click
+costs ~0.03 s to import and parse, is what typer is built on (the same
+options, usage errors with exit code 2, ``CliRunner`` for tests, shell
+completion through ``_PRAGMATA_COMPLETE``), and gives help pages and usage
+errors that argparse would need code for; argparse would save only a few
+milliseconds more (measured with ``python -X importtime``).
 """
 
 from __future__ import annotations
 
 import sys
 
-import importlib
-
-import typer
-
-from .common import app
-
-for _mod in ("kb_cmds", "plan_cmds", "run_cmds", "trace_cmds", "server_cmds", "why_cmds"):  # each registers its commands on import
-    try:
-        importlib.import_module(f"{__name__}.{_mod}")
-    except ModuleNotFoundError as _e:  # pragma: no cover - TODO: import explicitly once all exist
-        if _mod not in str(_e):
-            raise
+import click
 
 from kb.errors import PragmataError
+
+from . import kb_cmds, plan_cmds, run_cmds, trace_cmds, server_cmds, why_cmds  # noqa: F401, I001  (each registers its commands; help lists them in this order)
+from .common import app
 
 __all__ = ["app", "main"]
 
@@ -31,14 +33,14 @@ __all__ = ["app", "main"]
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pragmata`` console script."""
     try:
-        app(args=argv, prog_name="pragmata", standalone_mode=True)
+        app.main(args=argv, prog_name="pragmata", standalone_mode=True)
     except SystemExit as e:
         code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
         if argv is None:
             sys.exit(code)
         return code
     except PragmataError as e:
-        typer.echo(f"error: {e}", err=True)
+        click.echo(f"error: {e}", err=True)
         if argv is None:
             sys.exit(1)
         return 1

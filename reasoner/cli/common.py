@@ -1,4 +1,10 @@
-"""Shared pieces of the CLI: the typer app, consoles, common options, error handling, tables."""
+"""Shared pieces of the CLI: the click group, common options, error handling, tables.
+
+Commands are plain :mod:`click` commands on :data:`app` (a :class:`Group`).
+Two small changes to click's help page of the group: it lists the commands in
+the order they were written (by topic), not sorted, each with the whole first
+sentence of its help (click cuts it at the width of one line).
+"""
 
 from __future__ import annotations
 
@@ -9,55 +15,70 @@ import logging
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Callable, Iterator, Optional, Sequence
+from typing import Any, Callable, Iterator, Sequence, TypeVar
 
-import typer
+import click
 
 from kb import KnowledgeBase, load_kb, load_scene
 from kb.errors import PragmataError, SceneError
 
 from .shared_kb import attach, set_url, url as shared_url
 
-__all__ = ["OntologyOpt", "SceneOpt", "app", "check_output_path", "console", "console_err", "csv_text", "fail",
-           "handle_errors", "open_kb", "progress", "table_text"]
+__all__ = ["COUNT", "PATH", "Command", "Group", "app", "check_output_path", "csv_text",
+           "echo", "fail", "handle_errors", "ontology_option", "open_kb", "progress", "scene_option", "table_text"]
 
-app = typer.Typer(
-    name="pragmata",
-    help="Solve manipulation tasks by asking the objects how they are handled.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
-if TYPE_CHECKING:
-    from rich.console import Console
+F = TypeVar("F", bound=Callable[..., Any])
+echo = click.echo
 
-    console: Console
-    console_err: Console
-
-_CONSOLES: dict[str, Any] = {}
+#: a file or folder name as a :class:`~pathlib.Path` (read permission checked if it exists, nothing else)
+PATH = click.Path(path_type=Path)
 
 
-def __getattr__(name: str) -> Any:
-    """``console`` and ``console_err`` (rich consoles) are made on first use: importing rich costs start-up time."""
-    if name in ("console", "console_err"):
-        if name not in _CONSOLES:
-            from rich.console import Console
+class _Count(click.IntRange):
+    """A whole number >= 0 (``--seed``, ``--max-replans``, ...); shown as ``INTEGER RANGE [x>=0]``."""
 
-            _CONSOLES[name] = Console(stderr=name == "console_err", highlight=False)
-        return _CONSOLES[name]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    def __init__(self) -> None:
+        super().__init__(min=0)
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = click.INT.convert(value, param, ctx)
+        if number < 0:
+            self.fail(f"Input should be greater than or equal to 0, got {number}", param, ctx)
+        return number
+
+
+COUNT = _Count()
+
+
+class Command(click.Command):
+    """A click command whose line in ``pragmata --help`` is its help's whole first sentence (wrapped, not cut)."""
+
+    def get_short_help_str(self, limit: int = 45) -> str:
+        if self.short_help or not self.help:
+            return super().get_short_help_str(limit)
+        first = " ".join(self.help.split("\n\n")[0].split())
+        end = first.find(". ")
+        return first if end < 0 else first[:end + 1]
+
+
+class Group(click.Group):
+    """The ``pragmata`` group: its commands are :class:`Command`; help lists them as registered (by topic)."""
+
+    command_class = Command
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return list(self.commands)
 
 
 _STATE = {"quiet": False}
 
 
-@app.callback()
-def _options(quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress lines on stderr (also: "
-                                                 "PRAGMATA_QUIET=1).")] = False,
-             kb: Annotated[Optional[str], typer.Option(
-                 "--kb", envvar="PRAGMATA_KB", show_default=False,
-                 help="Work on the shared world of this SPARQL server (http://HOST:PORT, see 'pragmata serve') "
-                      "instead of an embedded store.")] = None) -> None:
+@click.group("pragmata", cls=Group, no_args_is_help=True, context_settings={"show_default": True})
+@click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr (also: PRAGMATA_QUIET=1).")
+@click.option("--kb", envvar="PRAGMATA_KB", show_envvar=True, show_default=False,
+              help="Work on the shared world of this SPARQL server (http://HOST:PORT, see 'pragmata serve') "
+                   "instead of an embedded store.")
+def app(quiet: bool, kb: str | None) -> None:
     """Solve manipulation tasks by asking the objects how they are handled."""
     _STATE["quiet"] = quiet
     set_url(kb)
@@ -70,22 +91,23 @@ def progress() -> Callable[[str], None] | None:
     return to_stderr(_STATE["quiet"])
 
 
-OntologyOpt = Annotated[
-    Optional[list[Path]],
-    typer.Option("--ontology", "-O", help="Extra ontology folder (repeatable); loads after the packaged one "
-                 "and the folders in PRAGMATA_ONTOLOGY_PATH.", show_default=False),
-]
-SceneOpt = Annotated[
-    Optional[Path],
-    typer.Option("--scene", "-s", help="Scene file (YAML) whose world is loaded first.", show_default=False),
-]
+def ontology_option(f: F) -> F:
+    """``--ontology/-O DIR`` (repeatable): the parameter ``ontology``, a tuple of paths."""
+    return click.option("--ontology", "-O", type=PATH, multiple=True,
+                        help="Extra ontology folder (repeatable); loads after the packaged one "
+                             "and the folders in PRAGMATA_ONTOLOGY_PATH.")(f)
+
+
+def scene_option(f: F) -> F:
+    """``--scene/-s FILE``: the parameter ``scene``, a scene whose world is loaded first."""
+    return click.option("--scene", "-s", type=PATH, help="Scene file (YAML) whose world is loaded first.")(f)
 
 
 class _Warnings(logging.Handler):
     """The knowledge base's warnings (``logging`` in the library) as ``warning: ...`` lines on stderr."""
 
     def emit(self, record: logging.LogRecord) -> None:
-        typer.echo(f"warning: {record.getMessage()}", err=True)
+        click.echo(f"warning: {record.getMessage()}", err=True)
 
 
 _kb_log = logging.getLogger("kb")
@@ -113,9 +135,9 @@ def check_output_path(path: Path, option: str) -> None:
         raise fail(f"{option} {path}: cannot write in folder {folder}: {e.strerror or e}", 2) from None
 
 
-def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> KnowledgeBase:
+def open_kb(ontology: Sequence[Path] | None, scene: Path | None = None) -> KnowledgeBase:
     """Load the knowledge base with the extra folders given on the command line (and a scene's world)."""
-    kb = attach(load_kb(ontology or []))
+    kb = attach(load_kb(list(ontology or ())))
     if scene is not None:
         if shared_url() is not None:
             raise SceneError("--scene loads a world, but with --kb the world is the server's "
@@ -124,10 +146,10 @@ def open_kb(ontology: list[Path] | None, scene: Path | None = None) -> Knowledge
     return kb
 
 
-def fail(message: str, code: int = 1) -> typer.Exit:
+def fail(message: str, code: int = 1) -> click.exceptions.Exit:
     """Print ``error: message`` on stderr and return the exit to raise."""
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(code)
+    click.echo(f"error: {message}", err=True)
+    return click.exceptions.Exit(code)
 
 
 @contextlib.contextmanager

@@ -8,11 +8,9 @@ world, calls one library function and prints the answer.
 from __future__ import annotations
 
 import sys
-from enum import Enum
 from pathlib import Path
-from typing import Annotated, Optional
 
-import typer
+import click
 
 from kb import KnowledgeBase, QueryResult
 from kb.describe import Description, describe, pose_text
@@ -20,8 +18,8 @@ from kb.errors import QueryError, where
 from kb.results import FORMATS as RESULT_FORMATS, write_results
 from kb.store import is_update, term_text
 
-from .common import (OntologyOpt, SceneOpt, app, check_output_path, csv_text, fail, handle_errors, open_kb,
-                     progress, table_text)
+from .common import (PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb,
+                     progress, scene_option, table_text)
 from .shared_kb import shared_world, url as shared_url
 
 
@@ -36,12 +34,11 @@ def _select_table(res: QueryResult) -> str:
 
 #: ``table`` (for people; CONSTRUCT as Turtle, ASK as true/false) and the W3C formats of :mod:`kb.results`
 FORMATS: tuple[str, ...] = ("table", *RESULT_FORMATS)
-Format = Enum("Format", {k: k for k in FORMATS}, type=str)  # type: ignore[misc]
 
 
 def _write_bytes(data: bytes) -> None:
     """Write a result document exactly as serialized (CSV keeps its CRLF), with a final newline."""
-    typer.echo(data if data.endswith(b"\n") else data + b"\n", nl=False)
+    echo(data if data.endswith(b"\n") else data + b"\n", nl=False)
 
 
 def _read_query(text: str | None, file: Path | None) -> str:
@@ -62,25 +59,23 @@ def _read_query(text: str | None, file: Path | None) -> str:
 
 
 @app.command("query")
-def query_cmd(
-    text: Annotated[Optional[str], typer.Argument(help="SPARQL SELECT/ASK/CONSTRUCT or UPDATE text "
-                                                  "('-' reads standard input).", show_default=False)] = None,
-    file: Annotated[Optional[Path], typer.Option("--file", "-f", help="Read the query from this file.",
-                                                 show_default=False)] = None,
-    fmt: Annotated[Format, typer.Option("--format", help="table (for people), or a standard: json, xml, csv, tsv "
-                                        "(W3C SPARQL results; ASK: json, xml), turtle, ntriples (CONSTRUCT).")]
-    = Format.table,  # type: ignore[attr-defined]
-    update: Annotated[bool, typer.Option("--update", "-u", help="Run as SPARQL UPDATE (detected from the "
-                                         "first keyword otherwise).")] = False,
-    save: Annotated[Optional[Path], typer.Option("--save", help="After an UPDATE, save the world here "
-                                                 "(atomically; .trig/.nq: every graph, .ttl: the world graph only).",
-                                                 show_default=False)] = None,
-    scene: SceneOpt = None,
-    ontology: OntologyOpt = None,
-) -> None:
+@click.argument("text", required=False, help="SPARQL SELECT/ASK/CONSTRUCT or UPDATE text ('-' reads standard input).")
+@click.option("--file", "-f", type=PATH, help="Read the query from this file.")
+@click.option("--format", "fmt", type=click.Choice(FORMATS), default="table",
+              help="table (for people), or a standard: json, xml, csv, tsv (W3C SPARQL results; ASK: json, xml), "
+                   "turtle, ntriples (CONSTRUCT).")
+@click.option("--update", "-u", is_flag=True, help="Run as SPARQL UPDATE (detected from the first keyword otherwise).")
+@click.option("--save", type=PATH, help="After an UPDATE, save the world here (atomically; .trig/.nq: every graph, "
+              ".ttl: the world graph only).")
+@scene_option
+@ontology_option
+def query_cmd(text: str | None, file: Path | None, fmt: str, update: bool, save: Path | None, scene: Path | None,
+              ontology: tuple[Path, ...]) -> None:
     """Run SPARQL over ontology + world; prefixes pc: p: w: rdf: rdfs: owl: xsd: are bound.
 
-    Example: pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
+    \b
+    Example:
+      pragmata query 'SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }'
     """
     sparql = _read_query(text, file)
     if (update or is_update(sparql)) and save is None and shared_url() is None:  # --kb: committed to the server
@@ -95,27 +90,27 @@ def query_cmd(
             shared = shared_world()
             if shared is not None:  # one transaction on the server (re-read and redone on a conflict)
                 _, commit = shared.transact(lambda k: k.update(sparql))
-                typer.echo(f"update committed to {shared.client.url}: " + (
+                echo(f"update committed to {shared.client.url}: " + (
                     f"version {commit.version}, +{len(commit.added)} -{len(commit.removed)} statements"
                     if commit else "nothing changed"))
             else:
                 kb.update(sparql)
-                typer.echo(f"update done: {before} -> {len(kb.store)} triples")
+                echo(f"update done: {before} -> {len(kb.store)} triples")
             if save is not None:
-                typer.echo(f"world saved to {where(kb.world.save(save))}")
+                echo(f"world saved to {where(kb.world.save(save))}")
             return
         if save is not None:
             raise QueryError("--save writes the world after an UPDATE; this is a query")
-        if fmt.value != "table":
-            _write_bytes(write_results(kb.store, sparql, fmt.value))
+        if fmt != "table":
+            _write_bytes(write_results(kb.store, sparql, fmt))
             return
         res = kb.query(sparql)
     if res.kind == "ask":
-        typer.echo("true" if res.boolean else "false")
+        echo("true" if res.boolean else "false")
     elif res.kind == "select":
-        typer.echo(_select_table(res))
+        echo(_select_table(res))
     else:
-        typer.echo(res.turtle().rstrip("\n"))
+        echo(res.turtle().rstrip("\n"))
 
 
 def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> list[str]:
@@ -149,7 +144,9 @@ def _tree_lines(kb: KnowledgeBase, instances: dict[str, list[str]] | None) -> li
 
 
 @app.command("classes")
-def classes_cmd(scene: SceneOpt = None, ontology: OntologyOpt = None) -> None:
+@scene_option
+@ontology_option
+def classes_cmd(scene: Path | None, ontology: tuple[Path, ...]) -> None:
     """Print the functional object class tree from its roots; abstract classes are starred."""
     with handle_errors():
         kb = open_kb(ontology, scene)
@@ -160,8 +157,8 @@ def classes_cmd(scene: SceneOpt = None, ontology: OntologyOpt = None) -> None:
                 by_class.setdefault(kb.world.class_of(name), []).append(name)
         lines = _tree_lines(kb, by_class)
     n_abs = sum(1 for c in kb.classes.values() if c.abstract)
-    typer.echo("\n".join(lines))
-    typer.echo(f"\n{len(kb.classes)} classes, {n_abs} abstract (* = abstract functional object class)")
+    echo("\n".join(lines))
+    echo(f"\n{len(kb.classes)} classes, {n_abs} abstract (* = abstract functional object class)")
 
 
 def _show_lines(d: Description) -> list[str]:
@@ -221,12 +218,10 @@ def _show_lines(d: Description) -> list[str]:
 
 
 @app.command("show")
-def show_cmd(
-    name: Annotated[str, typer.Argument(help="A class (small_bottle, _container) or, with --scene, an instance.",
-                                        show_default=False)],
-    scene: SceneOpt = None,
-    ontology: OntologyOpt = None,
-) -> None:
+@click.argument("name", help="A class (small_bottle, _container) or, with --scene, an instance.")
+@scene_option
+@ontology_option
+def show_cmd(name: str, scene: Path | None, ontology: tuple[Path, ...]) -> None:
     """Show a class or instance with its effective properties and where each came from.
 
     Also: the class chain, grasp sets by hand, task frames, and the templates
@@ -235,14 +230,13 @@ def show_cmd(
     with handle_errors():
         kb = open_kb(ontology, scene)
         lines = _show_lines(describe(kb, name))
-    typer.echo("\n".join(lines))
+    echo("\n".join(lines))
 
 
 @app.command("check")
-def check_cmd(
-    scene: SceneOpt = None,
-    ontology: OntologyOpt = None,
-) -> None:
+@scene_option
+@ontology_option
+def check_cmd(scene: Path | None, ontology: tuple[Path, ...]) -> None:
     """Run the OWL reasoner HermiT (through owlready2; needs Java) over ontology + world.
 
     Exits 1 when the knowledge base is inconsistent or a class is unsatisfiable.
@@ -257,21 +251,21 @@ def check_cmd(
         report = check_owl(kb)
     counts = f"{report.classes} classes, {report.individuals} instances, {report.seconds:.1f} s"
     if not report.consistent:
-        typer.echo(f"HermiT: INCONSISTENT ({counts})")
+        echo(f"HermiT: INCONSISTENT ({counts})")
         if report.explanation:
-            typer.echo(f"  {report.explanation}")
-        raise typer.Exit(1)
-    typer.echo(f"HermiT: consistent ({counts})")
-    typer.echo("unsatisfiable classes: " + (", ".join(report.unsatisfiable) or "none"))
-    typer.echo("inferred subclass relations: " + ("none" if not report.inferred_subclasses else ""))
+            echo(f"  {report.explanation}")
+        raise click.exceptions.Exit(1)
+    echo(f"HermiT: consistent ({counts})")
+    echo("unsatisfiable classes: " + (", ".join(report.unsatisfiable) or "none"))
+    echo("inferred subclass relations: " + ("none" if not report.inferred_subclasses else ""))
     for sub, sup in report.inferred_subclasses:
-        typer.echo(f"  {sub} subClassOf {sup}")
-    typer.echo("inferred class memberships: " + ("none" if not report.inferred_types else ""))
+        echo(f"  {sub} subClassOf {sup}")
+    echo("inferred class memberships: " + ("none" if not report.inferred_types else ""))
     for inst, cls in report.inferred_types:
-        typer.echo(f"  {inst} a {cls}")
+        echo(f"  {inst} a {cls}")
     if report.memberships:
-        typer.echo("class memberships (entailed):")
+        echo("class memberships (entailed):")
         rows = [[inst, ", ".join(classes)] for inst, classes in report.memberships]
-        typer.echo("\n".join("  " + line for line in table_text(["instance", "classes"], rows).splitlines()))
+        echo("\n".join("  " + line for line in table_text(["instance", "classes"], rows).splitlines()))
     if report.unsatisfiable:
-        raise typer.Exit(1)
+        raise click.exceptions.Exit(1)

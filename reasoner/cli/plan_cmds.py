@@ -11,34 +11,42 @@ plan" prints why and exits with 1.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Callable, Optional
+from typing import Any, Callable, TypeVar
 
-import typer
+import click
 
 from kb import KnowledgeBase, Scene, load_scene
 from kb.errors import SceneError
 
-from .common import OntologyOpt, SceneOpt, app, fail, handle_errors, open_kb
+from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, scene_option
 from .shared_kb import scene_header, url as shared_url
 
 # The reasoner (PDDL parser, planners) is imported inside each command, so that
 # the commands that do not need it start fast.
 
-__all__ = ["domain", "lint", "open_scene", "plan", "problem", "scene_goal"]
+__all__ = ["domain", "goal_option", "lint", "open_scene", "plan", "planner_option", "problem", "robot_option",
+           "scene_argument", "scene_goal"]
 
-SceneArg = Annotated[Path, typer.Argument(help="Scene file (YAML), e.g. scenes/pick_and_place.yaml", show_default=False)]
-GoalOpt = Annotated[Optional[str], typer.Option("--goal", "-g", help="Goal as a PDDL formula, e.g. "
-                                                "'(on small_bottle tray)'; default: the scene's goal.")]
-RobotOpt = Annotated[Optional[str], typer.Option("--robot", "-r", help="Robot to use instead of the scene's "
-                                                 "(justin, single_arm, ...).")]
-NoPruneOpt = Annotated[bool, typer.Option("--no-prune", help="Keep every object, not only the goal-relevant ones.")]
-PlannerOpt = Annotated[str, typer.Option("--planner", "-p", help="pyperplan, fd, or a planner an installed package "
-                                         "adds ('pragmata lint' lists them).")]
-PortableOpt = Annotated[bool, typer.Option("--portable", help="Legal PDDL names and no negative preconditions, for "
-                                           "any planner; the name mapping is in a comment block.")]
-FromPlanOpt = Annotated[Optional[Path], typer.Option("--from-plan", help="Read a plan written by an external planner "
-                                                     "(portable or pragmata names), validate it and print it.",
-                                                     show_default=False)]
+F = TypeVar("F", bound=Callable[..., Any])
+
+scene_argument = click.argument("scene", type=PATH, help="Scene file (YAML), e.g. scenes/pick_and_place.yaml")
+goal_option = click.option("--goal", "-g", help="Goal as a PDDL formula, e.g. '(on small_bottle tray)'; default: the "
+                           "scene's goal.")
+robot_option = click.option("--robot", "-r", help="Robot to use instead of the scene's (justin, single_arm, ...).")
+_no_prune_option = click.option("--no-prune", is_flag=True, help="Keep every object, not only the goal-relevant ones.")
+planner_option = click.option("--planner", "-p", default="pyperplan", help="pyperplan, fd, or a planner an installed "
+                              "package adds ('pragmata lint' lists them).")
+_portable_option = click.option("--portable", is_flag=True, help="Legal PDDL names and no negative preconditions, for "
+                                "any planner; the name mapping is in a comment block.")
+_from_plan_option = click.option("--from-plan", type=PATH, help="Read a plan written by an external planner (portable "
+                                 "or pragmata names), validate it and print it.")
+
+
+def _pddl_options(f: F) -> F:
+    """SCENE, --goal, --robot, --no-prune, --portable and --ontology of ``domain`` and ``problem``."""
+    for decorate in (ontology_option, _portable_option, _no_prune_option, robot_option, goal_option, scene_argument):
+        f = decorate(f)
+    return f
 
 
 def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scene:
@@ -66,8 +74,9 @@ def scene_goal(scene: Scene, goal: str | None) -> str:
 
 
 @app.command()
-def domain(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_prune: NoPruneOpt = False,
-           portable: PortableOpt = False, ontology: OntologyOpt = None) -> None:
+@_pddl_options
+def domain(scene: Path, goal: str | None, robot: str | None, no_prune: bool, portable: bool,
+           ontology: tuple[Path, ...]) -> None:
     """Print the PDDL domain built from the scene's world (pruned to the goal if one is given)."""
     from ..domain import build_task
     from ..pddl import format_domain, format_portable_domain, portable_task
@@ -78,12 +87,13 @@ def domain(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_pru
         task = build_task(kb, goal or sc.goal, prune=not no_prune)
         text = (format_portable_domain(portable_task(task.domain, task.problem, source=str(scene))) if portable
                 else format_domain(task.domain))
-    typer.echo(text, nl=False)
+    echo(text, nl=False)
 
 
 @app.command()
-def problem(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_prune: NoPruneOpt = False,
-            portable: PortableOpt = False, ontology: OntologyOpt = None) -> None:
+@_pddl_options
+def problem(scene: Path, goal: str | None, robot: str | None, no_prune: bool, portable: bool,
+            ontology: tuple[Path, ...]) -> None:
     """Print the PDDL problem: the world's objects and facts, and the goal."""
     from ..domain import build_task
     from ..pddl import format_portable_problem, format_problem, portable_task
@@ -94,12 +104,19 @@ def problem(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, no_pr
         task = build_task(kb, scene_goal(sc, goal), prune=not no_prune)
         text = (format_portable_problem(portable_task(task.domain, task.problem, source=str(scene))) if portable
                 else format_problem(task.problem))
-    typer.echo(text, nl=False)
+    echo(text, nl=False)
 
 
 @app.command()
-def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan", robot: RobotOpt = None,
-         no_prune: NoPruneOpt = False, from_plan: FromPlanOpt = None, ontology: OntologyOpt = None) -> None:
+@scene_argument
+@goal_option
+@planner_option
+@robot_option
+@_no_prune_option
+@_from_plan_option
+@ontology_option
+def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prune: bool, from_plan: Path | None,
+         ontology: tuple[Path, ...]) -> None:
     """Find a symbolic plan for the goal; print it as the paper writes it. Exit 1 when there is none.
 
     With --from-plan FILE, read the plan from FILE instead (an external planner's output), check it
@@ -124,21 +141,23 @@ def plan(scene: SceneArg, goal: GoalOpt = None, planner: PlannerOpt = "pyperplan
         require_ok(kb)  # what the templates need of the world's classes, before planning
         outcome = plan_goal(kb, scene_goal(sc, goal), planner=planner, prune=not no_prune)
     if not outcome.solved:
-        typer.echo(outcome.message, err=True)
-        raise typer.Exit(1)
+        echo(outcome.message, err=True)
+        raise click.exceptions.Exit(1)
     for step in outcome.steps:
-        typer.echo(str(step))
+        echo(str(step))
     if not outcome.steps:
-        typer.echo(outcome.message, err=True)
+        echo(outcome.message, err=True)
     st, times = outcome.task.stats, outcome.times
     note = "; pruned task had no plan, planned on the full one" if "fallback" in times else ""
-    typer.echo(f"{planner}: {len(outcome.steps)} steps; domain {times['domain'] * 1000:.0f} ms, "
+    echo(f"{planner}: {len(outcome.steps)} steps; domain {times['domain'] * 1000:.0f} ms, "
                f"search {times['search'] * 1000:.0f} ms; objects {st['objects_kept']}/{st['objects_total']} "
                f"kept{note}", err=True)
 
 
 @app.command()
-def lint(ontology: OntologyOpt = None, scene: SceneOpt = None) -> None:
+@ontology_option
+@scene_option
+def lint(ontology: tuple[Path, ...], scene: Path | None) -> None:
     """Check every action template (header, types, predicates, body) and what it requires of the classes
     that can bind its parameters; list the bodies and planners and where they come from."""
     from ..templates import lint as lint_templates
@@ -148,14 +167,14 @@ def lint(ontology: OntologyOpt = None, scene: SceneOpt = None) -> None:
         issues = lint_templates(kb, world=scene is not None)
         n = len(kb.templates())
     for issue in issues:
-        typer.echo(str(issue))
+        echo(str(issue))
     for line in plugin_lines():
-        typer.echo(line)
+        echo(line)
     errors = [i for i in issues if i.severity == "error"]
     if errors:
-        typer.echo(f"{len(errors)} problem(s) in {n} template(s)", err=True)
-        raise typer.Exit(1)
-    typer.echo(f"ok: {n} templates, {len(kb.predicates())} predicates")
+        echo(f"{len(errors)} problem(s) in {n} template(s)", err=True)
+        raise click.exceptions.Exit(1)
+    echo(f"ok: {n} templates, {len(kb.predicates())} predicates")
 
 
 def plugin_lines() -> list[str]:

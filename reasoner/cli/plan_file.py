@@ -14,18 +14,17 @@ with exit code 1.
 from __future__ import annotations
 
 from pathlib import Path
-
-import typer
+from typing import Sequence
 
 from kb.errors import where
 
-from .common import fail, handle_errors, open_kb
+from .common import echo, fail, handle_errors, open_kb
 
 __all__ = ["check_plan_file"]
 
 
 def check_plan_file(scene: Path, plan_file: Path, *, goal: str | None, robot: str | None,
-                    ontology: list[Path] | None) -> None:
+                    ontology: Sequence[Path] | None) -> None:
     """Read, map back, validate and print ``plan_file`` for ``scene``; exit 1 on an invalid plan."""
     from ..domain import build_task
     from ..pddl import check_plan, portable_task, read_plan_file
@@ -45,9 +44,9 @@ def check_plan_file(scene: Path, plan_file: Path, *, goal: str | None, robot: st
             raise fail(f"{where(plan_file, bad.line)}: {verdict.reason}")
         raise fail(f"{where(plan_file)}: {verdict.reason}")
     if not lines:
-        typer.echo("(empty plan: the goal holds already)", err=True)
+        echo("(empty plan: the goal holds already)", err=True)
     for pl in lines:
         name, args = pl.step
-        typer.echo(" ".join((name, *args)))
-    typer.echo(f"valid: {verdict.reason}", err=True)
+        echo(" ".join((name, *args)))
+    echo(f"valid: {verdict.reason}", err=True)
 

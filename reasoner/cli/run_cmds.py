@@ -17,43 +17,21 @@ import json
 import os
 import secrets
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Optional
+from typing import TYPE_CHECKING, Any
 
-import typer
+import click
 
 from kb.errors import PragmataError, where
 
-from .common import OntologyOpt, app, check_output_path, fail, handle_errors, open_kb, progress, table_text
+from .common import (COUNT, PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb, progress,
+                     table_text)
+from .plan_cmds import goal_option, open_scene, planner_option, robot_option, scene_argument, scene_goal
 from .shared_kb import shared_world
-from .plan_cmds import GoalOpt, PlannerOpt, RobotOpt, SceneArg, open_scene, scene_goal
 
 if TYPE_CHECKING:  # the simulator is imported only when ``run`` runs (an instant CLI for the other commands)
     from ..run import RunResult
 
 __all__ = ["run", "summary"]
-
-SeedOpt = Annotated[int, typer.Option("--seed", min=0, help="Seeds every sampler: the same scene, goal and seed "
-                                      "give the same attempts.")]
-TraceOpt = Annotated[Optional[Path], typer.Option("--trace", help="Write the trace (every attempt) as JSON here.",
-                                                  show_default=False)]
-SaveOpt = Annotated[Optional[Path], typer.Option("--save-world", help="Save the world after the run: .trig or .nq "
-                                                 "keep every graph (world, failure facts, experience), .ttl the "
-                                                 "world graph only. Refused if another run changed the file "
-                                                 "meanwhile.", show_default=False)]
-ReplansOpt = Annotated[int, typer.Option("--max-replans", min=0,
-                                         help="How often to plan again after a geometric failure.")]
-NoExecOpt = Annotated[bool, typer.Option("--no-execute", help="Ground only; do not execute in the physics scene.")]
-FaultsOpt = Annotated[float, typer.Option("--faults", help="Seeded execution faults: with this probability a "
-                                          "grasp slips during transport, and an object is displaced before a "
-                                          "step; execution is then monitored step by step and recovers.")]
-RecoveriesOpt = Annotated[int, typer.Option("--max-recoveries", min=0, help="How often to recover from a "
-                                            "deviation seen in execution.")]
-AnimateOpt = Annotated[Optional[Path], typer.Option("--animate", help="Write the executed motion as a film "
-                                                   "(.gif or .mp4), the attempt being executed named on each frame.",
-                                                   show_default=False)]
-NoFilterOpt = Annotated[bool, typer.Option("--no-filter-first", help="Plan motions without checking the goal "
-                                           "configurations (IK + collision) first.")]
-
 
 def _write_json(path: Path, data: Any) -> None:
     """Write JSON atomically (temp file in the same folder, then rename).
@@ -133,11 +111,31 @@ def summary(result: RunResult) -> str:
 
 
 @app.command()
-def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: SeedOpt = 0,
-        planner: PlannerOpt = "pyperplan", trace: TraceOpt = None, save_world: SaveOpt = None,
-        max_replans: ReplansOpt = 3, no_execute: NoExecOpt = False, no_filter_first: NoFilterOpt = False,
-        faults: FaultsOpt = 0.0, max_recoveries: RecoveriesOpt = 3, animate: AnimateOpt = None,
-        ontology: OntologyOpt = None) -> None:
+@scene_argument
+@goal_option
+@robot_option
+@click.option("--seed", type=COUNT, default=0, help="Seeds every sampler: the same scene, goal and seed give the same "
+              "attempts.")
+@planner_option
+@click.option("--trace", type=PATH, help="Write the trace (every attempt) as JSON here.")
+@click.option("--save-world", type=PATH, help="Save the world after the run: .trig or .nq keep every graph (world, "
+              "failure facts, experience), .ttl the world graph only. Refused if another run changed the file "
+              "meanwhile.")
+@click.option("--max-replans", type=COUNT, default=3, help="How often to plan again after a geometric failure.")
+@click.option("--no-execute", is_flag=True, help="Ground only; do not execute in the physics scene.")
+@click.option("--no-filter-first", is_flag=True, help="Plan motions without checking the goal configurations "
+              "(IK + collision) first.")
+@click.option("--faults", type=float, default=0.0, help="Seeded execution faults: with this probability a grasp "
+              "slips during transport, and an object is displaced before a step; execution is then monitored step "
+              "by step and recovers.")
+@click.option("--max-recoveries", type=COUNT, default=3, help="How often to recover from a deviation seen in "
+              "execution.")
+@click.option("--animate", type=PATH, help="Write the executed motion as a film (.gif or .mp4), the attempt being "
+              "executed named on each frame.")
+@ontology_option
+def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: str, trace: Path | None,
+        save_world: Path | None, max_replans: int, no_execute: bool, no_filter_first: bool, faults: float,
+        max_recoveries: int, animate: Path | None, ontology: tuple[Path, ...]) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     from ..pddl.planners import PLANNERS
 
@@ -179,13 +177,13 @@ def run(scene: SceneArg, goal: GoalOpt = None, robot: RobotOpt = None, seed: See
             filmed = True
         if save_world is not None:
             kb.world.save(save_world)
-    typer.echo(summary(result))
+    echo(summary(result))
     if trace is not None:
-        typer.echo(f"trace written to {where(trace)}", err=True)
+        echo(f"trace written to {where(trace)}", err=True)
     if save_world is not None:
-        typer.echo(f"world written to {where(save_world)}", err=True)
+        echo(f"world written to {where(save_world)}", err=True)
     if animate is not None:
-        typer.echo(f"animation written to {where(animate)}" if filmed else
+        echo(f"animation written to {where(animate)}" if filmed else
                    f"no animation written to {where(animate)}: no plan was grounded, so there is no motion", err=True)
     if not result.success:
         raise fail(result.message or "the run failed")

@@ -12,40 +12,37 @@ from __future__ import annotations
 import signal
 from pathlib import Path
 from types import FrameType
-from typing import Annotated, Optional
 
-import typer
+import click
 
 from kb import load_kb
 
-from .common import OntologyOpt, SceneOpt, app, handle_errors
+from .common import PATH, app, echo, handle_errors, ontology_option, scene_option
 
 __all__ = ["serve"]
 
 
 @app.command()
-def serve(location: Annotated[Optional[Path], typer.Option("--location", help="Database folder (kept across "
-                                                           "restarts); default: in memory.", show_default=False)]
-          = None,
-          bind: Annotated[str, typer.Option("--bind", help="HOST:PORT to listen on (loopback only).")]
-          = "127.0.0.1:7878",
-          scene: SceneOpt = None,
-          robot: Annotated[Optional[str], typer.Option("--robot", "-r", help="Robot replacing the scene's.")] = None,
-          detach: Annotated[bool, typer.Option("--detach", help="Leave the server running and exit (prints its "
-                                               "process id).")] = False,
-          ontology: OntologyOpt = None) -> None:
+@click.option("--location", type=PATH, help="Database folder (kept across restarts); default: in memory.")
+@click.option("--bind", default="127.0.0.1:7878", help="HOST:PORT to listen on (loopback only).")
+@scene_option
+@click.option("--robot", "-r", help="Robot replacing the scene's.")
+@click.option("--detach", is_flag=True, help="Leave the server running and exit (prints its process id).")
+@ontology_option
+def serve(location: Path | None, bind: str, scene: Path | None, robot: str | None, detach: bool,
+          ontology: tuple[Path, ...]) -> None:
     """Start a SPARQL server with the ontology and a scene's world (or attach to one); print its URL."""
     from kb.remote import SparqlClient  # the HTTP client: only for this command (an instant CLI otherwise)
     from kb.server import OxigraphServer, serve_kb
 
     url = f"http://{bind}"
     with handle_errors():
-        kb = load_kb(ontology or [])
+        kb = load_kb(list(ontology))
         client = SparqlClient(url, timeout=30.0)
         if client.ping():
             fresh, version = serve_kb(kb, client, scene, robot=robot)
-            typer.echo(url)
-            typer.echo(f"attached to the SPARQL server at {url} ({'ontology loaded' if fresh else 'same ontology'}"
+            echo(url)
+            echo(f"attached to the SPARQL server at {url} ({'ontology loaded' if fresh else 'same ontology'}"
                        f"; world version {version})", err=True)
             return
 
@@ -59,20 +56,20 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
             server = OxigraphServer(location, bind).start()
             fresh, version = serve_kb(kb, client, scene, robot=robot)
         assert server.proc is not None
-        typer.echo(url)
+        echo(url)
         where = f"database {location}" if location is not None else "in memory"
-        typer.echo(f"Oxigraph serving the knowledge base at {url} ({where}, world version {version}); "
+        echo(f"Oxigraph serving the knowledge base at {url} ({where}, world version {version}); "
                    f"use it with: pragmata --kb {url} ... or PRAGMATA_KB={url}", err=True)
         if detach:
-            typer.echo(f"server process {server.proc.pid} keeps running; stop it with: kill {server.proc.pid}",
+            echo(f"server process {server.proc.pid} keeps running; stop it with: kill {server.proc.pid}",
                        err=True)
             server.proc = None  # leave it running
             return
         server.proc.wait()
-        typer.echo("the server stopped", err=True)
-        raise typer.Exit(1)
+        echo("the server stopped", err=True)
+        raise click.exceptions.Exit(1)
     except KeyboardInterrupt:
-        typer.echo("stopping the server", err=True)
+        echo("stopping the server", err=True)
     finally:
         if server is not None:
             server.stop()

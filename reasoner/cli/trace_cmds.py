@@ -14,19 +14,26 @@ SCENE.yaml -o run3d.html`` an interactive 3D view that plays the motion
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Any
 
-import typer
+import click
 
 from kb.errors import where
 
-from .common import OntologyOpt, app, fail, handle_errors, open_kb, table_text
+from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
 
 __all__ = ["read_trace", "replay", "report", "view"]
 
-TraceArg = Annotated[Path, typer.Argument(help="A trace written by 'pragmata run --trace'.", show_default=False)]
-FpsOpt = Annotated[float, typer.Option("--fps", help="Frames per second of the animation.")]
-FramesOpt = Annotated[int, typer.Option("--max-frames", help="At most this many frames in the animation.")]
+_trace_argument = click.argument("trace", type=PATH, help="A trace written by 'pragmata run --trace'.")
+
+
+def _fps_option(default: float) -> Any:
+    return click.option("--fps", type=float, default=default, help="Frames per second of the animation.")
+
+
+def _frames_option(default: int) -> Any:
+    return click.option("--max-frames", type=int, default=default, help="At most this many frames in the animation.")
+
 
 #: largest distance (m) between a replayed and a recorded final pose that ``replay`` accepts
 TOLERANCE = 0.001
@@ -43,12 +50,14 @@ def read_trace(path: Path) -> dict[str, Any]:
 
 
 @app.command()
-def replay(trace: TraceArg,
-           animate: Annotated[Optional[Path], typer.Option("--animate", help="Also write the motion as a film "
-                                                           "(.gif or .mp4); needs --scene.", show_default=False)] = None,
-           scene: Annotated[Optional[Path], typer.Option("--scene", "-s", help="The run's scene file (the objects' "
-                                                         "geometry, for --animate).", show_default=False)] = None,
-           fps: FpsOpt = 8.0, max_frames: FramesOpt = 120, ontology: OntologyOpt = None) -> None:
+@_trace_argument
+@click.option("--animate", type=PATH, help="Also write the motion as a film (.gif or .mp4); needs --scene.")
+@click.option("--scene", "-s", type=PATH, help="The run's scene file (the objects' geometry, for --animate).")
+@_fps_option(8.0)
+@_frames_option(120)
+@ontology_option
+def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, max_frames: int,
+           ontology: tuple[Path, ...]) -> None:
     """Rebuild a run's motion from its trace alone (no planning); print where each object ends."""
     if animate is not None and scene is None:
         raise fail("--animate needs --scene: the scene file gives the objects' geometry", 2)
@@ -80,36 +89,37 @@ def replay(trace: TraceArg,
             kb = open_kb(ontology)
             open_scene(kb, scene, data["robot"])
             film(kb, data, animate, fps=fps, max_frames=max_frames)
-    typer.echo(f"replayed {len(frames)} frames, {frames[-1].time:.1f} s of motion, from {trace}")
-    typer.echo(table_text(["object", "final position (m)", "off the recorded pose (mm)"], rows))
+    echo(f"replayed {len(frames)} frames, {frames[-1].time:.1f} s of motion, from {trace}")
+    echo(table_text(["object", "final position (m)", "off the recorded pose (mm)"], rows))
     if animate is not None:
-        typer.echo(f"animation written to {where(animate)}", err=True)
+        echo(f"animation written to {where(animate)}", err=True)
     if off:
         raise fail(f"the replay does not end where the run did: {', '.join(off)}")
 
 
 @app.command()
-def report(trace: TraceArg,
-           output: Annotated[Path, typer.Option("--output", "-o", help="The HTML file to write.")] = Path("run.html"),
-           animation: Annotated[Optional[Path], typer.Option("--animation", help="A film of the run (.gif or "
-                                                             ".mp4) to embed.", show_default=False)] = None,
-           image: Annotated[Optional[list[Path]], typer.Option("--image", help="A picture to embed (repeatable).",
-                                                               show_default=False)] = None) -> None:
+@_trace_argument
+@click.option("--output", "-o", type=PATH, default=Path("run.html"), help="The HTML file to write.")
+@click.option("--animation", type=PATH, help="A film of the run (.gif or .mp4) to embed.")
+@click.option("--image", type=PATH, multiple=True, help="A picture to embed (repeatable).")
+def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path, ...]) -> None:
     """Write one self-contained HTML page for a run: plan, attempt tree, pictures, animation, timings."""
     with handle_errors():
         read_trace(trace)
         from grounding.report import write_report
 
         out = write_report(trace, output, images=image or (), animation=animation)
-    typer.echo(f"report written to {where(out)}", err=True)
+    echo(f"report written to {where(out)}", err=True)
 
 
 @app.command()
-def view(trace: TraceArg,
-         scene: Annotated[Path, typer.Option("--scene", "-s", help="The run's scene file (the objects' geometry).",
-                                             show_default=False)],
-         output: Annotated[Path, typer.Option("--output", "-o", help="The HTML file to write.")] = Path("run3d.html"),
-         fps: FpsOpt = 10.0, max_frames: FramesOpt = 200, ontology: OntologyOpt = None) -> None:
+@_trace_argument
+@click.option("--scene", "-s", type=PATH, required=True, help="The run's scene file (the objects' geometry).")
+@click.option("--output", "-o", type=PATH, default=Path("run3d.html"), help="The HTML file to write.")
+@_fps_option(10.0)
+@_frames_option(200)
+@ontology_option
+def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, ontology: tuple[Path, ...]) -> None:
     """Write an interactive 3D view of a run (three.js, one self-contained HTML file) that plays its motion."""
     with handle_errors():
         data = read_trace(trace)
@@ -120,4 +130,4 @@ def view(trace: TraceArg,
         kb = open_kb(ontology)
         open_scene(kb, scene, data["robot"])
         out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
-    typer.echo(f"3D view written to {where(out)}", err=True)
+    echo(f"3D view written to {where(out)}", err=True)

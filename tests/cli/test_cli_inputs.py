@@ -75,7 +75,7 @@ def test_an_update_that_would_write_nan_is_rejected_and_nothing_is_saved(tmp_pat
 @pytest.mark.parametrize("option", ["--seed", "--max-replans"])
 def test_negative_counts_are_usage_errors(option: str) -> None:
     _, err = run("run", PNP, option, "-1", code=2)  # refused by the option itself, before anything runs
-    text = " ".join(err.replace("│", " ").split())  # typer draws the message in a box that wraps
+    text = " ".join(err.replace("│", " ").split())  # (typer drew the message in a box that wraps)
     assert f"Invalid value for '{option}': Input should be greater than or equal to 0" in text
 
 

@@ -1,4 +1,4 @@
-"""The kb commands of the CLI (query, classes, show, check) through typer's CliRunner."""
+"""The kb commands of the CLI (query, classes, show, check) through click's CliRunner."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import owlready2
 import pytest
-from typer.testing import CliRunner
+from click.testing import CliRunner
 
 from kb import load_kb
 from reasoner.cli import app, main

@@ -1,4 +1,4 @@
-"""The plan commands of the CLI (domain, problem, plan, lint) through typer's CliRunner."""
+"""The plan commands of the CLI (domain, problem, plan, lint) through click's CliRunner."""
 
 from __future__ import annotations
 
