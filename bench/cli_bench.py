@@ -1,7 +1,9 @@
 """Benchmark: start-to-exit time of ``pragmata query`` against loading the kb, in the same run.
 
 Times fresh interpreters (subprocesses), interleaved so that machine load hits
-both alike, and prints the median of several runs of each:
+both alike (each round in a rotated order, so that no command always runs
+first or after the heaviest one), and prints the median of several runs of
+each:
 
 - ``kb``: ``python -c "import kb; kb.load_kb()"`` — the floor: importing the
   knowledge base and loading the packaged ontology;
@@ -9,16 +11,22 @@ both alike, and prints the median of several runs of each:
   packaged ontology (``pragmata query 'SELECT ...'``);
 - ``pragmata query -s``: the same with a scene's world loaded;
 - ``pragmata plan``: the pick-and-place plan with pyperplan (no simulator);
-- ``python`` and ``typer + pydantic``: the interpreter alone, and importing
-  what typer (0.29) needs to parse any command line — it coerces every
-  parameter through pydantic — which is a floor under any typer command.
+- ``python`` and ``click``: the interpreter alone, and importing click, which
+  parses the command line (a floor under any command).
 
 Both wall-clock and CPU (user + system) time of each child are shown: on a
 loaded machine the CPU time is the steadier measure. The ratio columns divide
 by the ``kb`` row; the target for ``pragmata query`` is at most 1.5. Progress
 goes to stderr (``--quiet`` turns it off).
 
-Run: ``python bench/cli_bench.py [--runs 7]``.
+Every child runs with a bytecode cache (a fresh ``PYTHONPYCACHEPREFIX`` folder,
+filled by one untimed warm-up run of each command), as an installed program
+does: with ``PYTHONDONTWRITEBYTECODE`` set (as on the build machine) every start
+would compile the project's sources again, a cost that grows with the number
+of modules rather than with what starting up needs. ``--compile-each-run``
+measures that state instead.
+
+Run: ``python bench/cli_bench.py [--runs 7] [--compile-each-run]``.
 """
 
 from __future__ import annotations
@@ -30,8 +38,10 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import Callable
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
@@ -69,31 +79,45 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
     ap.add_argument("--runs", type=int, default=7, help="runs of each command (median reported)")
     ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr")
+    ap.add_argument("--compile-each-run", action="store_true",
+                    help="no bytecode cache: every child compiles the project's sources again")
     args = ap.parse_args(argv)
     say = to_stderr(args.quiet) or (lambda text: None)
     env = {k: v for k, v in os.environ.items() if k != "PRAGMATA_ONTOLOGY_PATH"}
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    with tempfile.TemporaryDirectory(prefix="cli_bench_pyc.") as cache:
+        if args.compile_each_run:
+            env["PYTHONDONTWRITEBYTECODE"] = "1"
+        else:
+            env.pop("PYTHONDONTWRITEBYTECODE", None)
+            env["PYTHONPYCACHEPREFIX"] = cache
+        return _bench(args.runs, env, say, "compiled every run" if args.compile_each_run else "bytecode cached")
+
+
+def _bench(runs: int, env: dict[str, str], say: Callable[[str], None], cache: str) -> int:
+    """Time every command ``runs`` times (after one warm-up each) and print the table."""
     cli = _pragmata()
     commands = {
         "kb": [sys.executable, "-c", "import kb; kb.load_kb()"],
         "python": [sys.executable, "-c", "pass"],
-        "typer + pydantic": [sys.executable, "-c", "import typer._adapters"],
+        "click": [sys.executable, "-c", "import click"],
         "pragmata query": cli + ["query", QUERY],
         "pragmata query -s": cli + ["query", QUERY, "-s", PNP],
         "pragmata plan": cli + ["plan", PNP],
     }
     wall: dict[str, list[float]] = {k: [] for k in commands}
     cpu: dict[str, list[float]] = {k: [] for k in commands}
-    for name, cmd in commands.items():  # warm the file cache once, not timed
+    for name, cmd in commands.items():  # warm the file and bytecode caches once, not timed
         _time(cmd, env)
-    for i in range(args.runs):
-        for name, cmd in commands.items():
-            w, c = _time(cmd, env)
+    names = list(commands)
+    for i in range(runs):
+        for name in names[i % len(names):] + names[:i % len(names)]:  # rotated: no command always runs first
+            w, c = _time(commands[name], env)
             wall[name].append(w)
             cpu[name].append(c)
-        say(f"run {i + 1}/{args.runs} done")
+        say(f"run {i + 1}/{runs} done")
     base_w, base_c = statistics.median(wall["kb"]), statistics.median(cpu["kb"])
-    print(f"start-to-exit, median of {args.runs} runs (fresh interpreter each); ratios against the kb row")
+    print(f"start-to-exit, median of {runs} runs (fresh interpreter each, {cache}); ratios against the kb row")
     print(f"{'command':<20} {'wall s':>7} {'ratio':>6} {'cpu s':>7} {'ratio':>6}")
     print(f"{'-' * 20} {'-' * 7} {'-' * 6} {'-' * 7} {'-' * 6}")
     for name in commands:

@@ -1,7 +1,8 @@
 """The ``pragmata`` command line: a thin layer over the library.
 
 Commands live in modules by topic (:mod:`.kb_cmds`, :mod:`.plan_cmds`,
-:mod:`.run_cmds`, ...); each registers itself on :data:`app`. Any
+:mod:`.run_cmds`, ...); each registers itself on :data:`app` when the group
+first needs it (:data:`.common.COMMANDS`). Any
 :class:`~kb.errors.PragmataError` becomes ``error: <message>`` on stderr and
 exit code 1; usage errors exit with 2.
 
@@ -24,8 +25,7 @@ import click
 
 from kb.errors import PragmataError
 
-from . import kb_cmds, plan_cmds, run_cmds, trace_cmds, server_cmds, why_cmds  # noqa: F401, I001  (each registers its commands; help lists them in this order)
-from .common import app
+from .common import app  # the commands' modules are imported when a command runs (common.COMMANDS)
 
 __all__ = ["app", "main"]
 

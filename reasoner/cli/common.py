@@ -1,15 +1,16 @@
 """Shared pieces of the CLI: the click group, common options, error handling, tables.
 
 Commands are plain :mod:`click` commands on :data:`app` (a :class:`Group`).
-Two small changes to click's help page of the group: it lists the commands in
-the order they were written (by topic), not sorted, each with the whole first
-sentence of its help (click cuts it at the width of one line).
+The group imports a command's module only when that command runs
+(:data:`COMMANDS`), and its help page lists the commands by topic, each with
+the whole first sentence of its help (click would cut it at one line).
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import importlib
 import io
 import logging
 import os
@@ -24,7 +25,7 @@ from kb.errors import PragmataError, SceneError
 
 from .shared_kb import attach, set_url, url as shared_url
 
-__all__ = ["COUNT", "PATH", "Command", "Group", "app", "check_output_path", "csv_text",
+__all__ = ["COMMANDS", "COUNT", "PATH", "Command", "Group", "app", "check_output_path", "csv_text",
            "echo", "fail", "handle_errors", "ontology_option", "open_kb", "progress", "scene_option", "table_text"]
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -61,13 +62,28 @@ class Command(click.Command):
         return first if end < 0 else first[:end + 1]
 
 
+#: every command in the order ``pragmata --help`` lists them (by topic), and the module of this package that
+#: defines it: a module is imported when one of its commands runs (``query`` loads no planner or simulator code)
+COMMANDS: dict[str, str] = {
+    "query": "kb_cmds", "classes": "kb_cmds", "show": "kb_cmds", "check": "kb_cmds",
+    "domain": "plan_cmds", "problem": "plan_cmds", "plan": "plan_cmds", "lint": "plan_cmds",
+    "run": "run_cmds", "replay": "trace_cmds", "report": "trace_cmds", "view": "trace_cmds",
+    "serve": "server_cmds", "why": "why_cmds",
+}
+
+
 class Group(click.Group):
-    """The ``pragmata`` group: its commands are :class:`Command`; help lists them as registered (by topic)."""
+    """The ``pragmata`` group: commands are :class:`Command`, imported on first use from :data:`COMMANDS`."""
 
     command_class = Command
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return list(self.commands)
+        return list(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in self.commands and cmd_name in COMMANDS:
+            importlib.import_module(f"{__package__}.{COMMANDS[cmd_name]}")  # registers its commands on app
+        return super().get_command(ctx, cmd_name)
 
 
 _STATE = {"quiet": False}
