@@ -11,7 +11,7 @@ from kb.pose import Pose
 from kb.values import Footprint, SupportArea
 
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
-from .registry import BodyContext, register
+from .registry import BodyContext, declare_setting, register
 
 #: how far a picked object is lifted, and how far the hand backs off after placing
 LIFT = 0.08
@@ -265,6 +265,11 @@ Extent = tuple[str, float, float, float, float]
 
 #: default gap (m) between neighbouring spots of the packing lattice: room for the fingers
 PACKING_GAP = 0.03
+
+declare_setting("placement", str, "uniform", "how place draws spots: uniformly over the free area, or the free "
+                "spots of a lattice in packing order (for filling a surface)", choices=("uniform", "packing"))
+declare_setting("packing_gap", float, PACKING_GAP, "gap (m) between neighbouring spots of the packing lattice")
+declare_setting("use_experience", bool, True, "try grasps and spots that worked before first, avoid those that failed")
 
 
 def _lattice(free_x: float, free_y: float, me: Extent, gap: float) -> list[tuple[float, float]]:

@@ -8,13 +8,15 @@ bodies through the entry-point group ``pragmata.bodies`` (:mod:`kb.plugins`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable
+import typing
+from dataclasses import dataclass, field, fields
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
 from kb import KnowledgeBase, Pose
 from kb.errors import TemplateError
+from kb.ontology import closest
 from kb.plugins import EntryPointRegistry
 
 from ..ops import Alternative
@@ -97,3 +99,75 @@ def origin(name: str) -> str:
 
 def _load_builtin() -> None:
     from . import manipulation, serving, tools  # noqa: F401  (registers on import)
+
+
+@dataclass(frozen=True)
+class BodySetting:
+    """A setting a body reads with :meth:`BodyContext.setting`, declared so that callers can check it."""
+
+    name: str
+    kind: type  # bool, int, float or str
+    default: Any
+    help: str
+    choices: tuple[str, ...] = ()
+
+
+#: the declared body settings by name (built-in bodies declare theirs on import; plugins may add)
+BODY_SETTINGS: dict[str, BodySetting] = {}
+
+
+def declare_setting(name: str, kind: type, default: Any, help: str, choices: Iterable[str] = ()) -> BodySetting:
+    """Declare a body setting (its type, default and meaning); returns it."""
+    made = BodySetting(name, kind, default, help, tuple(choices))
+    BODY_SETTINGS[name] = made
+    return made
+
+
+#: extra run settings read by the reasoner rather than grounding (name -> type)
+RUN_SETTINGS: dict[str, type] = {"monitor": bool}
+
+_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+
+
+def setting_types() -> dict[str, tuple[type, tuple[str, ...]]]:
+    """Every settable name (grounding's :class:`~grounding.simstate.Settings`, the declared body
+    settings, :data:`RUN_SETTINGS`) with its type and allowed values (empty: any of the type)."""
+    from ..simstate import Settings
+
+    registered()  # the built-in bodies and installed plugins declare theirs on import
+    hints = typing.get_type_hints(Settings)
+    out: dict[str, tuple[type, tuple[str, ...]]] = {f.name: (hints[f.name], ()) for f in fields(Settings)}
+    out.update({n: (t, ()) for n, t in RUN_SETTINGS.items()})
+    out.update({n: (b.kind, b.choices) for n, b in BODY_SETTINGS.items()})
+    return out
+
+
+def parse_setting(text: str) -> tuple[str, Any]:
+    """``"NAME=VALUE"`` as a checked ``(name, value)``: the name must be a known setting, the value
+    of its type (``true``/``false`` for flags) and one of its choices.
+
+    :raises ValueError: saying what is wrong, listing the valid names for an unknown one.
+    """
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    known = setting_types()
+    if not sep or not name:
+        raise ValueError(f"{text!r} is not NAME=VALUE (e.g. placement=packing)")
+    if name not in known:
+        raise ValueError(f"unknown setting {name!r}{closest(name, known)}; settings: {', '.join(sorted(known))}")
+    kind, choices = known[name]
+    value: Any
+    if kind is bool:
+        if raw.lower() not in _TRUE + _FALSE:
+            raise ValueError(f"setting {name} takes true or false, not {raw!r}")
+        value = raw.lower() in _TRUE
+    elif kind in (int, float):
+        try:
+            value = kind(raw)
+        except ValueError:
+            raise ValueError(f"setting {name} takes a {'whole ' if kind is int else ''}number, not {raw!r}") from None
+    else:
+        value = raw
+    if choices and value not in choices:
+        raise ValueError(f"setting {name} is one of {', '.join(choices)}, not {raw!r}")
+    return name, value

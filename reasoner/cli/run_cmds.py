@@ -132,10 +132,13 @@ def summary(result: RunResult) -> str:
               "execution.")
 @click.option("--animate", type=PATH, help="Write the executed motion as a film (.gif or .mp4), the attempt being "
               "executed named on each frame.")
+@click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE", help="A grounding or body setting, "
+              "e.g. --set placement=packing or --set motion_budget=20000 (repeatable; it wins over the options "
+              "above). An unknown name is refused with the list of settings.")
 @ontology_option
 def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: str, trace: Path | None,
         save_world: Path | None, max_replans: int, no_execute: bool, no_filter_first: bool, faults: float,
-        max_recoveries: int, animate: Path | None, ontology: tuple[Path, ...]) -> None:
+        max_recoveries: int, animate: Path | None, assignments: tuple[str, ...], ontology: tuple[Path, ...]) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     from ..pddl.planners import PLANNERS
 
@@ -149,6 +152,14 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
     settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
                                 "faults": faults, "max_recoveries": max_recoveries}
     from ..run import run_task  # imports SAPIEN and mplib: only here
+    from grounding.bodies.registry import parse_setting
+
+    for text in assignments:
+        try:
+            name, value = parse_setting(text)
+        except ValueError as e:
+            raise fail(f"--set {text}: {e}", 2) from None
+        settings[name] = value
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)

@@ -9,7 +9,7 @@ import pyoxigraph as ox
 import pytest
 from cli_run import run
 
-from kb import load_kb
+from kb import load_kb, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
@@ -121,3 +121,30 @@ def test_saved_world_keeps_what_worked(pnp_run: tuple[str, str, Path, Path]) -> 
     assert rows[0]["alt"].startswith("grasp ring_")
     in_world = [q for q in kb.store.quads(None, None, None, ox.DefaultGraph()) if "experience_" in str(q.subject)]
     assert in_world == []  # not mixed into the world graph
+
+
+def test_set_gives_a_body_setting_that_reaches_the_place_body(tmp_path: Path) -> None:
+    trace = tmp_path / "trace.json"
+    # the lattice's three spots nearest the far corner do not work for justin on this tray: exit 1, trace written
+    run("-q", "run", PNP, "--no-execute", "--max-replans", "0", "--set", "placement=packing",
+        "--set", "packing_gap=0.02", "--trace", str(trace), code=1)
+    places = [a for p in json.loads(trace.read_text())["plans"] for a in p["attempts"]
+              if a["template"] == "_object.place"]
+    kb = load_kb([], use_env=False)
+    load_scene(kb, PNP)
+    area, mine = kb.get_prop("tray", "supportArea"), kb.get_prop("small_bottle", "footprint")
+    hx, hy = mine.half_extents()
+    corner = (area.size[0] / 2 - hx, area.size[1] / 2 - hy)  # packing starts at the far corner of the free area
+    assert places and [abs(c) for c in places[0]["params"]["offset"]] == pytest.approx(corner, abs=1e-3)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("placement=pack", "setting placement is one of uniform, packing, not 'pack'"),
+    ("placment=packing", "unknown setting 'placment' (did you mean 'placement'?); settings: "),
+    ("motion_budget=lots", "setting motion_budget takes a whole number, not 'lots'"),
+    ("use_experience=maybe", "setting use_experience takes true or false, not 'maybe'"),
+    ("placement", "'placement' is not NAME=VALUE (e.g. placement=packing)"),
+])
+def test_set_refuses_an_unknown_setting_or_a_bad_value(text: str, message: str) -> None:
+    _, err = run("run", PNP, "--set", text, code=2)
+    assert err.startswith(f"error: --set {text}: {message}")
