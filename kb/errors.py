@@ -114,7 +114,7 @@ class RemoteError(PragmataError):
 
     :param kind: ``unreachable``, ``timeout``, ``read_only``, ``rejected`` (the server refused the
         request), ``protocol`` (an answer that does not parse), ``not_initialized``, ``mismatch``
-        (the server's ontology differs from the local one) or ``conflict``.
+        (the server's ontology differs from the local one), ``conflict`` or ``locked``.
     :param url: the endpoint that was asked.
     :param tx: the transaction id when a write's outcome is concerned (a time-out leaves it unknown).
     """
@@ -124,6 +124,22 @@ class RemoteError(PragmataError):
         self.url = url
         self.tx = tx
         super().__init__(message)
+
+
+class LockedError(RemoteError):
+    """The shared world's commit lock stayed held (or this client's ticket was removed): nothing was written.
+
+    :param ticket: the IRI of the ticket in the way (or of this client's removed ticket).
+    :param client: the holder's client name, ``pid`` and ``host`` as its ticket says (empty if unknown).
+    """
+
+    def __init__(self, message: str, *, url: str = "", ticket: str = "", client: str = "", pid: int | None = None,
+                 host: str = "") -> None:
+        self.ticket = ticket
+        self.client = client
+        self.pid = pid
+        self.host = host
+        super().__init__(message, kind="locked", url=url)
 
 
 class ConflictError(RemoteError):

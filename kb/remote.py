@@ -8,21 +8,30 @@ Design (see ``docs/server.md``):
   default graph and the state graphs of :data:`kb.world.STATE_GRAPHS`) and the
   world's version in **one** SELECT, planning and grounding work on the
   replica, and :meth:`SharedWorld.push` sends everything that changed since
-  the pull in **one** SPARQL UPDATE. So a run costs three round trips (read,
-  write, "did my write commit?"), whatever it does in between.
+  the pull in **one** SPARQL UPDATE. So a run costs a read and a commit (five requests:
+  the lock's ticket, its number, a poll, the write, "did my write commit?"), whatever it does in between.
 - **The ontology is loaded locally from its files** (as without a server: fast,
   and errors keep their file and line); the server holds a copy in one named
   graph per file, so other SPARQL clients see classes and world together, and
   a fingerprint of the files' contents. A client whose ontology differs from the
   server's is refused (:class:`~kb.errors.RemoteError` kind ``mismatch``): two
   robots never plan from different class knowledge.
-- **Optimistic transactions.** The graph :data:`TX_GRAPH` holds the world's
-  version (``w:state pc:version N``) and one ``pc:Transaction`` node per commit
-  (id, version, client, counts). A push is a single
-  ``DELETE {old version, removed quads} INSERT {new version, transaction,
-  added quads} WHERE {version is still the one pulled}``: it changes all or
-  nothing, and nothing when another writer committed in between. The push then
-  asks whether its transaction id is there; if not, :class:`~kb.errors.ConflictError`.
+- **Optimistic transactions under a commit lock.** The graph :data:`TX_GRAPH`
+  holds the world's version (``w:state pc:version N``) and one
+  ``pc:Transaction`` node per commit (id, version, client, counts). A push
+  takes the shared world's commit lock (:mod:`kb.lock`: Lamport's bakery
+  algorithm over plain SPARQL reads and writes, held for the few requests of
+  the commit, never while planning), then sends one update ``DELETE {old
+  version, removed quads} INSERT {new version, transaction, added quads}
+  WHERE {version is still the one pulled}`` that also releases the lock: it
+  changes all or nothing, and nothing when another writer committed since the
+  pull. The push then asks whether its transaction id is there; if not,
+  :class:`~kb.errors.ConflictError`. The lock is needed because one
+  conditional update is *not* enough on a server that evaluates an update's
+  ``WHERE`` on a snapshot without serializing updates — Oxigraph's on-disk
+  store does exactly that, and two such updates both commit (measured in
+  ``bench/server_bench.py``); the lock relies only on each request being
+  atomic and seen by every request that starts after it returned.
   One version for the whole world: the planner reads every fact, so any
   commit may change a plan; :meth:`SharedWorld.transact` re-reads and re-does
   the work (a bounded number of times) instead of overwriting. Only a change
@@ -57,7 +66,8 @@ from typing import TYPE_CHECKING, Callable, Iterable, Sequence, TypeVar
 
 import pyoxigraph as ox
 
-from .errors import ConflictError, QueryError, RemoteError
+from .errors import ConflictError, LockedError, QueryError, RemoteError
+from .lock import LOCK_GRAPH, BakeryLock, Ticket, break_lock
 from .namespaces import CORE, PREFIXES, WORLD
 from .store import QueryResult
 from .world import STATE_GRAPHS, Snapshot
@@ -166,7 +176,8 @@ class SparqlClient:
             except (http.client.HTTPException, ConnectionError, OSError) as e:
                 self.close()
                 # a kept-alive connection the server has closed meanwhile: once more on a new one
-                # (safe for every request here: queries read, a commit is conditional on the version)
+                # (safe for every request here: queries read; a lock ticket's writes are idempotent, and a
+                # commit is conditional on the version and on its ticket, which the commit deletes)
                 if reused and not retry and isinstance(e, (http.client.RemoteDisconnected, BrokenPipeError,
                                                            ConnectionResetError)):
                     continue
@@ -186,7 +197,7 @@ class SparqlClient:
         if code in (401, 403, 405) or "read-only" in body.lower() or "read only" in body.lower():
             return RemoteError(f"the SPARQL server at {self.url} refused the {what}: it is read-only "
                                f"(HTTP {code}{': ' + first if first else ''})", kind="read_only", url=self.url)
-        if code == 400 and what in ("query", "update"):
+        if code == 400 and what.startswith(("query", "update")):
             return QueryError(f"the SPARQL server at {self.url} rejected the {what}: {first}")
         return RemoteError(f"the SPARQL server at {self.url} answered the {what} with HTTP {code}"
                            f"{': ' + first if first else ''}", kind="rejected", url=self.url)
@@ -211,14 +222,15 @@ class SparqlClient:
         n = range(len(variables))
         return QueryResult("select", variables=variables, rows=tuple(tuple(s[i] for i in n) for s in res))
 
-    def update(self, text: str) -> None:
+    def update(self, text: str, *, what: str = "update") -> None:
         """Run a SPARQL UPDATE on the server (one request, one transaction there).
 
+        :param what: what the update is, for messages (starts with ``update``).
         :raises QueryError: if the server rejects it; :class:`RemoteError` for transport failures,
             kind ``read_only`` for a read-only server.
         """
         self._send(self.endpoint.update, data=(_prologue(text) + text).encode("utf-8"), method="POST",
-                   what="update", headers={"Content-Type": "application/sparql-update"})
+                   what=what, headers={"Content-Type": "application/sparql-update"})
 
     def add_quads(self, quads: Iterable[ox.Quad]) -> None:
         """Add quads with one graph store POST (N-Quads) to the dataset."""
@@ -296,12 +308,14 @@ class SharedWorld:
 
     :param kb: the knowledge base (ontology loaded locally).
     :param client: the server.
-    :param name: who writes (recorded with every transaction).
+    :param name: who writes (recorded with every transaction and in its lock tickets).
+    :param lock_polls: how many polls a commit waits for the commit lock before :class:`~kb.errors.LockedError`.
     :raises RemoteError: kind ``not_initialized`` if the server holds no pragmata knowledge base,
         ``mismatch`` if its ontology differs from ``kb``'s (checked at every pull).
     """
 
-    def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata") -> None:
+    def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata",
+                 lock_polls: int = 1200) -> None:
         self.kb = kb
         self.client = client
         self.name = name
@@ -311,6 +325,8 @@ class SharedWorld:
         self._base: frozenset[ox.Quad] = frozenset()
         #: the writes this object committed, in order
         self.commits: list[Commit] = []
+        #: the commit lock every push takes (see :mod:`kb.lock`)
+        self.lock = BakeryLock(client, name=name, polls=lock_polls)
 
     # reading ---------------------------------------------------------------------------
     def pull(self) -> int:
@@ -365,16 +381,22 @@ class SharedWorld:
         self.kb.world.restore(Snapshot(tuple(self._base)))
 
     def push(self) -> Commit | None:
-        """Write the replica's changes in one conditional update; ``None`` if nothing changed.
+        """Write the replica's changes in one update under the commit lock; ``None`` if nothing changed.
 
-        The condition is the basis of the work: for any change, that the world's version is still
-        the one pulled. A change that only adds new records — nodes whose IRIs were not in the
-        world, in the failure or experience graph (a failed run's failure facts, experience) —
+        The commit takes the shared world's lock (:class:`~kb.lock.BakeryLock`: a ticket, its
+        number, a poll), then sends one update that checks the basis of the work, writes, and
+        releases the lock, then asks whether it committed: five requests when nobody else is
+        committing. The basis, checked by the update's ``WHERE`` under the lock (so no other
+        commit can come between the check and the write): for any change, that the world's version
+        is still the one pulled. A change that only adds new records — nodes whose IRIs were not in
+        the world, in the failure or experience graph (a failed run's failure facts, experience) —
         depends on nothing but those IRIs being new, so its condition is only that: it commits
         even after others' commits (records are independent and carry their own fingerprints),
-        and it conflicts only if another writer took one of its names.
+        and it conflicts only if another writer took one of its names. Either way the commit
+        makes the next version: versions are 1, 2, 3, ... with none twice.
 
         :raises ConflictError: if the condition failed (nothing was written).
+        :raises LockedError: if the lock stayed held through its polls (nothing was written).
         :raises RemoteError: if the server is unreachable, read-only or times out (kind ``timeout``:
             whether the write committed is unknown; :attr:`RemoteError.tx` names it for :meth:`committed`).
         """
@@ -392,28 +414,44 @@ class SharedWorld:
         log = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?new . {node} a {TRANSACTION} ; {VERSION} ?new ; "
                f"<{CORE}client> {json.dumps(self.name)} ; <{CORE}added> {len(added)} ; "
                f"<{CORE}removed> {len(removed)} }}")
+        names = " ".join(_nt(x) for x in subjects)
+        taken = f"{{ VALUES ?s {{ {names} }} {{ GRAPH ?g {{ ?s ?p ?o }} }} UNION {{ ?s ?p ?o }} }}"
         if append:
-            names = " ".join(_nt(x) for x in subjects)
             basis = (f"OPTIONAL {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} }} "
-                     f"BIND(COALESCE(?old, 0) + 1 AS ?new) "
-                     f"FILTER NOT EXISTS {{ VALUES ?s {{ {names} }} {{ GRAPH ?g {{ ?s ?p ?o }} }} UNION {{ ?s ?p ?o }} }}")
+                     f"BIND(COALESCE(?old, 0) + 1 AS ?new) FILTER NOT EXISTS {taken}")
         else:
             basis = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} FILTER(?old = {old}) BIND(?old + 1 AS ?new)"
                      if old else f"FILTER NOT EXISTS {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?any }} }} "
                      f"BIND(1 AS ?new)")
         drop = f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }}\n{_block(removed)}"
-        text = f"DELETE {{\n{drop}\n}}\nINSERT {{\n{log}\n{_block(added)}\n}}\nWHERE {{ {basis} }}"
+        ticket = self.lock.acquire()
+        # the write holds only while the ticket does: a write whose lock was broken writes nothing
+        held = f"GRAPH <{LOCK_GRAPH}> {{ <{ticket}> <{CORE}number> ?lock }}"
+        text = (f"DELETE {{\n{drop}\n}}\nINSERT {{\n{log}\n{_block(added)}\n}}\nWHERE {{ {held} {basis} }} ;\n"
+                f"{self.lock.release_text(ticket)}")  # write and release: one request, one transaction
+        sent = False
         try:
-            self.client.update(text)
+            self.client.update(text, what="update (commit)")
+            sent = True
         except RemoteError as e:
+            if e.kind in ("timeout", "unreachable"):
+                self.lock.stale.add(ticket)  # the server does not answer: removed with the next ticket
+                sent = True
             if e.kind == "timeout":
                 raise RemoteError(f"{e}; whether transaction {tx} committed is unknown (ask "
                                   f"SharedWorld.committed('{tx}') once the server answers)", kind="timeout",
                                   url=e.url, tx=tx) from None
             raise
+        finally:
+            if not sent:
+                self.lock.release(ticket)
         version = self.committed_version(tx)
         if version is None:
             found = self.server_version()
+            if (not append and found == old) or (append and not self.client.query(f"ASK {taken}").boolean):
+                raise LockedError(f"the commit lock's ticket {ticket} was removed while this client held it "
+                                  f"(someone broke the lock): nothing was written; read it again and redo the "
+                                  f"work", url=self.client.url, ticket=ticket)
             what = ("another writer took one of its names" if append else
                     f"the shared world changed since it was read (version {old}, now {found})")
             raise ConflictError(f"{what}: nothing was written; read it again and redo the work",
@@ -476,6 +514,13 @@ class SharedWorld:
         raise ConflictError(f"gave up after {attempts} attempt(s): each time another writer committed first "
                             f"(last: {last})", url=self.client.url, tx=last.tx, expected=last.expected,
                             found=last.found)
+
+    def break_lock(self) -> list[Ticket]:
+        """Remove every ticket of the commit lock (of clients that crashed); return them.
+
+        Only for tickets no live client holds: see :func:`kb.lock.break_lock`.
+        """
+        return break_lock(self.client)
 
     def log(self) -> list[dict[str, object]]:
         """The server's transaction log, oldest first (id, version, client, counts)."""

@@ -10,9 +10,9 @@ import time
 from pathlib import Path
 
 import pyoxigraph as ox
-import pytest
 from server_cases import unreachable
 
+from kb.lock import tickets
 from kb.remote import SparqlClient, state_quads
 from reasoner.solve import plan_goal
 
@@ -72,13 +72,47 @@ def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN0
     log = shared.log()
     assert {c["tx"] for c in commits} == {t["tx"] for t in log[1:]}  # every commit is in the log, no other
     versions = [t["version"] for t in log]
-    if len(set(versions)) < len(versions):
-        # A known bug, not a flaky test (README "Limits", issue 12): Oxigraph 0.5 evaluates an update's
-        # WHERE under repeatable read, so two concurrent conditional updates can both read version N and
-        # both commit. For these record-only commits nothing is lost (checked above); for two world
-        # changes at once it would be a lost update.
-        pytest.xfail(f"two commits made the same world version: {versions}")
     assert versions == list(range(1, 2 + len(commits)))  # no version twice, none skipped
+    assert sorted(c["version"] for c in commits) == versions[1:]
+    assert tickets(SparqlClient(srv.url)) == []  # every commit released the lock
+
+
+def test_concurrent_world_changes_lose_no_update(served, robot, tmp_path: Path) -> None:  # noqa: ANN001
+    """Each client increments one world fact under transact(): the end count is the number of commits.
+
+    The server keeps its database on disk (the fixture's ``--location``): there one conditional update
+    alone does not serialize concurrent commits (bench/server_bench.py measures the lost updates); the
+    commit lock must. The test asserts only that nothing is lost, whether or not the clients collided.
+    """
+    srv = served("pick_and_place")
+    assert srv.location is not None  # on disk, where the race is real
+    kb, shared = robot(srv.url, "setup")
+    shared.transact(lambda k: k.update("INSERT DATA { w:counter pc:count 0 }"))
+    start = _state(srv.url)
+    n_clients, n_each = 3, 10
+    attempts = (n_clients - 1) * n_each + 1  # every conflict is another client's commit
+    go = tmp_path / "go"
+    procs = [_start("counter", srv.url, f"robot{i}", str(n_each), str(attempts), str(go)) for i in range(n_clients)]
+    for p in procs:  # every client has loaded its knowledge base: start them together
+        assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+    go.touch()
+    results = [_result(p) for p in procs]
+    commits = sorted((c for r in results for c in r["commits"]), key=lambda c: c["version"])
+    total = n_clients * n_each
+    assert len(commits) == total
+    kb, shared = robot(srv.url, "checker")
+    final = kb.query("SELECT ?n WHERE { w:counter pc:count ?n }").column("n")
+    assert final == [str(total)]  # no increment lost
+    # each commit wrote the count one above the previous commit's: they were serialized
+    assert [c["wrote"] for c in commits] == list(range(1, total + 1))
+    versions = [t["version"] for t in shared.log()]
+    assert versions == list(range(1, 3 + total))  # the scene, the setup, then one version per commit
+    assert [c["version"] for c in commits] == versions[2:]
+    expected = set(start)
+    for c in commits:
+        expected = (expected - _parse(c["removed"])) | _parse(c["added"])
+    assert _state(srv.url) == expected  # the final graph is the start plus the committed transactions
+    assert tickets(SparqlClient(srv.url)) == []
 
 
 def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(served, robot) -> None:  # noqa: ANN001

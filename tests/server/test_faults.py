@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from kb.errors import RemoteError
+from kb.lock import tickets
 from kb.remote import SparqlClient, state_quads
 from kb.server import OxigraphServer
 from reasoner.shared import run_shared
@@ -61,17 +62,39 @@ def test_a_hung_server_is_a_time_out_error_never_a_silent_result(served, robot) 
         with pytest.raises(RemoteError, match="did not answer the query within 0.5 s") as e:
             shared.server_version()
         assert e.value.kind == "timeout"
+        # hung before the commit: its first request (the lock's ticket) times out, nothing else is sent
+        with pytest.raises(RemoteError, match=r"commit lock ticket\) within 0.5 s .*nothing of the commit was "
+                                              r"written") as e:
+            shared.push()
+        assert e.value.kind == "timeout"
+    finally:
+        srv.resume()
+    # hung between taking the lock and the write: the write's outcome is unknown
+    acquire = shared.lock.acquire
+
+    def acquire_then_hang() -> str:
+        ticket = acquire()
+        srv.pause()
+        return ticket
+
+    shared.lock.acquire = acquire_then_hang  # type: ignore[method-assign]
+    try:
         with pytest.raises(RemoteError, match="whether transaction [0-9a-f]+ committed is unknown") as e:
             shared.push()
         assert e.value.kind == "timeout" and e.value.tx
     finally:
+        shared.lock.acquire = acquire  # type: ignore[method-assign]
         srv.resume()
     assert _state(srv.url) in (before, changed)  # one read, one snapshot: all of the write or none of it
-    # redoing the work is safe whichever it was: the world ends with the change exactly once
+    # redoing the work is safe whichever it was: the world ends with the change exactly once, and the
+    # tickets the time-outs may have left are removed by this client's next commit
     shared.client.close()
     shared.client.timeout = 30.0
     shared.transact(lambda k: k.world.retract_fact("free", "left_arm"), attempts=3)
     assert _state(srv.url) == changed
+    kb.world.assert_fact("free", "left_arm")
+    shared.push()
+    assert tickets(shared.client) == []
 
 
 def test_a_read_only_server_answers_reads_and_refuses_writes(tmp_path: Path, served, robot) -> None:  # noqa: ANN001
@@ -83,7 +106,8 @@ def test_a_read_only_server_answers_reads_and_refuses_writes(tmp_path: Path, ser
         kb, shared = robot(ro.url, "A")
         assert kb.world.holds("on", "small_bottle", "table")
         kb.world.retract_fact("free", "left_arm")
-        with pytest.raises(RemoteError, match="read-only") as e:
+        with pytest.raises(RemoteError, match="is read-only: it refused the commit lock's ticket, the first "
+                                              "write of every commit .*HTTP 403.*nothing was written") as e:
             shared.push()
         assert e.value.kind == "read_only"
         with pytest.raises(RemoteError, match="read-only"):

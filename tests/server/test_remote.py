@@ -11,6 +11,7 @@ from server_cases import unreachable
 from kb import QueryError, load_kb, load_scene
 from kb.errors import ConflictError, RemoteError
 from kb.namespaces import FAILURES_GRAPH, WORLD
+from kb.lock import tickets
 from kb.remote import SharedWorld, SparqlClient, state_quads
 from kb.world import Snapshot
 
@@ -41,7 +42,10 @@ def test_a_commit_is_one_update_and_others_see_it(served, robot) -> None:  # noq
     before = a.client.requests
     commit = a.push()
     assert commit is not None and commit.version == 2
-    assert a.client.requests - before == 2  # the conditional update, then "did it commit?"
+    # the lock's ticket, its number, one poll (nobody else commits), the conditional update that also
+    # releases the lock, then "did it commit?"
+    assert a.client.requests - before == 5
+    assert tickets(a.client) == []  # the lock is free again
     failure_graph = ox.NamedNode(FAILURES_GRAPH)
     assert set(commit.added) == {q for q in kb_a.world.snapshot().quads if q.graph_name == failure_graph}
     assert [str(q.subject) for q in commit.removed] == [f"<{WORLD}left_arm>"]

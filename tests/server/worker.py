@@ -1,7 +1,8 @@
 """A robot process for the concurrency tests: ``python worker.py MODE URL NAME [N]``; prints JSON on stdout.
 
 Modes: ``records`` commits N failure facts and N experience records, one
-transaction each (retrying on conflicts); ``fails`` runs the unreachable task
+transaction each (retrying on conflicts); ``counter`` increments the world fact
+``w:counter pc:count`` N times as soon as the file GO exists (``counter URL NAME N ATTEMPTS GO``), one transaction each (retrying on conflicts); ``fails`` runs the unreachable task
 with no replans (it writes ``(unreachable small_bottle right_arm)``);
 ``waits`` runs the task and, on its first attempt, waits until another robot
 has committed before writing — so its write meets a changed basis.
@@ -10,6 +11,7 @@ has committed before writing — so its write meets a changed basis.
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 
@@ -49,6 +51,29 @@ def records(shared: SharedWorld, name: str, n: int, attempts: int) -> dict[str, 
     return {"commits": commits}
 
 
+def counter(shared: SharedWorld, n: int, attempts: int, go: str) -> dict[str, object]:
+    shared.pull()
+    print("ready", flush=True)  # loaded: the test starts every client at once by creating the file ``go``
+    for _ in range(POLLS):
+        if os.path.exists(go):
+            break
+        time.sleep(0.01)
+    commits = []
+    for _ in range(n):
+        wrote: list[int] = []
+
+        def work(kb) -> None:  # noqa: ANN001 - read the count on the replica, write it one higher
+            now = int(kb.query("SELECT ?n WHERE { w:counter pc:count ?n }").column("n")[0] or 0)
+            kb.update(f"DELETE WHERE {{ w:counter pc:count ?n }} ; INSERT DATA {{ w:counter pc:count {now + 1} }}")
+            wrote.append(now + 1)
+
+        _, commit = shared.transact(work, attempts=attempts)
+        assert commit is not None
+        commits.append({"tx": commit.tx, "version": commit.version, "added": _quads(commit.added),
+                        "removed": _quads(commit.removed), "wrote": wrote[-1]})
+    return {"commits": commits}
+
+
 def fails(shared: SharedWorld) -> dict[str, object]:
     run = run_shared(shared, GOAL, max_replans=0, settings={"execute": False})
     return {"success": run.result.success, "failures": [list(f) for f in run.result.failures],
@@ -82,6 +107,8 @@ def main(argv: list[str]) -> None:
     if mode == "records":
         n = int(argv[3])
         out = records(shared, name, n, attempts=int(argv[4]))
+    elif mode == "counter":
+        out = counter(shared, int(argv[3]), attempts=int(argv[4]), go=argv[5])
     elif mode == "fails":
         out = fails(shared)
     else:
