@@ -4,7 +4,8 @@
 ontology and (with ``--scene``) a scene's world on it and prints the URL; if a
 SPARQL server already answers there it attaches to it instead (and puts the
 scene's world there if its world is empty). ``pragmata --kb URL <command>``
-(or ``PRAGMATA_KB=URL``) makes any command work on that world.
+(or ``PRAGMATA_KB=URL``) makes any command work on that world; ``pragmata --kb
+URL unlock`` removes the commit lock tickets a crashed client left there.
 """
 
 from __future__ import annotations
@@ -18,9 +19,10 @@ import typer
 
 from kb import load_kb
 
-from .common import OntologyOpt, SceneOpt, app, handle_errors
+from .common import OntologyOpt, SceneOpt, app, fail, handle_errors
+from .shared_kb import url as shared_url
 
-__all__ = ["serve"]
+__all__ = ["serve", "unlock"]
 
 
 @app.command()
@@ -35,6 +37,7 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
                                                "process id).")] = False,
           ontology: OntologyOpt = None) -> None:
     """Start a SPARQL server with the ontology and a scene's world (or attach to one); print its URL."""
+    from kb.lock import break_lock
     from kb.remote import SparqlClient  # the HTTP client: only for this command (an instant CLI otherwise)
     from kb.server import OxigraphServer, serve_kb
 
@@ -57,6 +60,10 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
     try:
         with handle_errors():
             server = OxigraphServer(location, bind).start()
+            stale = break_lock(client)  # no client of this new server holds a ticket: those are a previous run's
+            if stale:
+                typer.echo(f"removed {len(stale)} commit lock ticket(s) of a previous run: "
+                           f"{', '.join(t.describe() for t in stale)}", err=True)
             fresh, version = serve_kb(kb, client, scene, robot=robot)
         assert server.proc is not None
         typer.echo(url)
@@ -77,3 +84,23 @@ def serve(location: Annotated[Optional[Path], typer.Option("--location", help="D
         if server is not None:
             server.stop()
         signal.signal(signal.SIGTERM, previous)
+
+
+@app.command()
+def unlock() -> None:
+    """Remove the commit lock's tickets from the shared world (--kb): for clients that crashed while committing.
+
+    Prints each ticket removed (client, process id, host). Run it only when no client is committing:
+    a live client's ticket removed lets another commit at the same time.
+    """
+    from kb.lock import break_lock
+    from kb.remote import SparqlClient
+
+    address = shared_url()
+    if address is None:
+        raise fail("unlock works on a shared world: give its server with --kb URL (or PRAGMATA_KB)")
+    with handle_errors():
+        gone = break_lock(SparqlClient(address, timeout=30.0))
+    for t in gone:
+        typer.echo(f"removed {t.describe()}")
+    typer.echo(f"{len(gone)} ticket(s) removed; the commit lock of {address} is free", err=True)
