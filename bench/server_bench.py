@@ -1,6 +1,6 @@
 """Benchmark of the shared world on an Oxigraph server against the embedded store, in the same run.
 
-Starts ``oxigraph serve`` on a free loopback port (in memory) and measures:
+Starts ``oxigraph serve`` on a free loopback port (database on disk) and measures:
 
 1. point queries and updates per second, embedded (pyoxigraph in process) and
    over HTTP (one request each), and the world's read (one query) and commit
@@ -15,7 +15,13 @@ Starts ``oxigraph serve`` on a free loopback port (in memory) and measures:
    failure facts (records: no version check), once changes of the world (a
    counter every client rewrites: version check, conflicts): commits per
    second, latency per commit (including retries), conflicts, and a check that
-   the final graph equals the start plus the committed transactions.
+   the final graph equals the start plus the committed transactions and that
+   the versions are 1, 2, 3, ... with none twice;
+5. why commits take a lock: ``--clients`` threads each increment one counter
+   ``--race`` times with raw conditional updates (read, ``DELETE/INSERT WHERE
+   {value = read}``, "did it apply?", retry) — on the on-disk server and on an
+   in-memory one — and the same under :class:`kb.lock.BakeryLock`: how many of
+   the "successful" increments were lost.
 
 Usage::
 
@@ -39,7 +45,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from kb import KnowledgeBase, load_kb, load_scene  # noqa: E402
 from kb.records import FailureReason, FailureRecord  # noqa: E402
-from kb.remote import Commit, SharedWorld, SparqlClient, state_quads  # noqa: E402
+from kb.remote import TX_GRAPH, Commit, SharedWorld, SparqlClient, state_quads  # noqa: E402
+from kb.lock import BakeryLock  # noqa: E402
+from kb.namespaces import WORLD  # noqa: E402
 from kb.server import OxigraphServer, free_port, serve_kb  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
 from reasoner.run import run_task  # noqa: E402
@@ -103,7 +111,8 @@ def micro(url: str, n: int) -> list[list[str]]:
     e, em = rate(local_read, max(5, n // 10))
     c, cm = rate(commit, max(5, n // 10))
     rows.append(["read the world (snapshot / one-query pull)", f"{e:,.0f}", f"{em:.3f}", f"{pull:,.0f}", f"{pm:.3f}"])
-    rows.append(["commit a failure fact (versioned update + check)", "", "", f"{c:,.0f}", f"{cm:.3f}"])
+    rows.append(["commit a failure fact (lock, versioned update, check: 5 requests)", "", "", f"{c:,.0f}",
+                 f"{cm:.3f}"])
     return rows
 
 
@@ -219,13 +228,82 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
     for c in sorted((c for d in done for c in d), key=lambda c: c.version):
         expected = (expected - set(c.removed)) | set(c.added)
     final = state_quads(SparqlClient(url).dataset())
-    ok = final == expected and not errors
+    versions = sorted(c.version for d in done for c in d)
+    log = SparqlClient(url).query(f"SELECT ?v WHERE {{ GRAPH <{TX_GRAPH}> {{ ?t a pc:Transaction ; pc:version ?v }} }}")
+    every = sorted(int(v.value) for (v,) in log.rows)
+    distinct = len(set(every)) == len(every) == every[-1] and versions == every[-len(versions):]
+    ok = final == expected and distinct and not errors
     for e in errors:
         print(f"client failed: {type(e).__name__}: {e}", file=sys.stderr)
     n = clients * commits
     lat.sort()
     rows = [["new failure facts" if records else "world changes", str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
-             f"{lat[int(0.95 * (len(lat) - 1))] * 1000:.1f}", str(sum(conflicts)), "yes" if ok else "NO"]]
+             f"{lat[int(0.95 * (len(lat) - 1))] * 1000:.1f}", str(sum(conflicts)),
+             "yes" if final == expected else "NO", "yes" if distinct else "NO"]]
+    return rows, ok
+
+
+def race(url: str, clients: int, each: int, *, locked: bool) -> tuple[int, int]:
+    """``clients`` threads increment one counter ``each`` times (read, conditional update, check, retry).
+
+    Returns (increments that reported success, the counter's final value); with ``locked``, each
+    increment holds the commit lock (:class:`~kb.lock.BakeryLock`) around its conditional update.
+    """
+    key = f"w:race_{'locked' if locked else 'raw'}"
+    SparqlClient(url).update(f"DELETE WHERE {{ {key} pc:count ?n }} ; INSERT DATA {{ {key} pc:count 0 }}")
+    wins = [0] * clients
+    barrier = threading.Barrier(clients)
+    errors: list[BaseException] = []
+
+    def worker(k: int) -> None:
+        try:
+            c = SparqlClient(url)
+            lock = BakeryLock(c, name=f"race{k}", polls=100_000)
+            barrier.wait()
+            for i in range(each):
+                for _ in range(100_000):  # bounded retries: each failed one means another thread's success
+                    ticket = lock.acquire() if locked else ""
+                    v = int(c.query(f"SELECT ?n WHERE {{ {key} pc:count ?n }}").rows[0][0].value)
+                    mark = f"w:race_{k}_{i}"
+                    c.update(f"DELETE {{ {key} pc:count ?o }} INSERT {{ {key} pc:count ?n . {mark} pc:count ?n }} "
+                             f"WHERE {{ {key} pc:count ?o FILTER(?o = {v}) BIND(?o + 1 AS ?n) }}"
+                             + (f" ; {lock.release_text(ticket)}" if locked else ""))
+                    if c.query(f"ASK {{ {mark} pc:count ?n }}").boolean:
+                        wins[k] += 1
+                        break
+        except BaseException as e:  # reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(clients)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    for e in errors:
+        print(f"race client failed: {type(e).__name__}: {e}", file=sys.stderr)
+    final = int(SparqlClient(url).query(f"SELECT ?n WHERE {{ {key} pc:count ?n }}").rows[0][0].value)
+    SparqlClient(url).update(f"DELETE {{ ?s pc:count ?n }} WHERE {{ ?s pc:count ?n "
+                             f"FILTER(STRSTARTS(STR(?s), \"{WORLD}race_\")) }}")
+    return sum(wins), final
+
+
+def races(url: str, clients: int, each: int) -> tuple[list[list[str]], bool]:
+    rows = []
+    ok = True
+    memory = OxigraphServer(None, f"127.0.0.1:{free_port()}").start()
+    try:
+        for label, where, locked in [("raw conditional update", url, False), ("raw conditional update", memory.url,
+                                                                              False),
+                                     ("conditional update under the commit lock", url, True)]:
+            t = time.perf_counter()
+            wins, final = race(where, clients, each, locked=locked)
+            wall = time.perf_counter() - t
+            store = "in memory" if where == memory.url else "on disk"
+            rows.append([label, store, str(clients), str(wins), str(final), str(wins - final),
+                         f"{wins / wall:.0f}"])
+            ok = ok and wins == clients * each and (final == wins or not locked)
+    finally:
+        memory.stop()
     return rows, ok
 
 
@@ -236,6 +314,7 @@ def main() -> None:
     ap.add_argument("--flows", type=int, default=20, help="A-to-B knowledge flows timed")
     ap.add_argument("--clients", type=int, default=4, help="concurrent clients in the load test")
     ap.add_argument("--commits", type=int, default=10, help="transactions per client in the load test")
+    ap.add_argument("--race", type=int, default=150, help="increments per client in the lost-update race")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         server = OxigraphServer(Path(tmp) / "db", f"127.0.0.1:{free_port()}").start()
@@ -254,7 +333,12 @@ def main() -> None:
             more, ok2 = load(server.url, args.clients, args.commits, records=False)
             ok = ok and ok2
             print(table_text(["load test: transactions", "clients", "commits", "commits/s", "median ms", "p95 ms", "conflicts",
-                              "final = start + commits"], rows + more))
+                              "final = start + commits", "versions 1..K once"], rows + more))
+            print()
+            rows, ok3 = races(server.url, args.clients, args.race)
+            ok = ok and ok3
+            print(table_text([f"lost updates: {args.clients} clients x {args.race} increments", "store", "clients",
+                              "succeeded", "final", "lost", "incr/s"], rows))
         finally:
             server.stop()
     if not ok or ratio > 1.3:

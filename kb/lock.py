@@ -58,7 +58,7 @@ the critical section therefore checks the latest state: the conditional
 update is serialized by the lock, on any server with **A** and **B**.
 
 **Waiting is bounded by a count of polls**, not by the clock: the polls are
-paced by short sleeps (doubling from 1 ms to 25 ms), and after ``polls`` of
+paced by short sleeps (doubling from 1 ms to 5 ms), and after ``polls`` of
 them the wait ends with :class:`~kb.errors.LockedError` naming the holder.
 The lock is held only around a commit (a few requests), never while planning.
 
@@ -70,7 +70,9 @@ server run when it starts a server. A ticket whose removal failed (the server
 did not answer) is remembered by its :class:`BakeryLock` and removed with its
 next ticket; its own old tickets never make it wait. (They still make others
 wait until then: a request the server received but never answered may still
-be applied.)
+be applied. That is the one case the lock does not cover: a commit's write
+that timed out and is applied late, while the same client's next commit —
+which removed the old ticket — is in its critical section.)
 
 Why written here rather than taken from a library: no Python library offers
 mutual exclusion over a SPARQL endpoint; the usual alternatives need an
@@ -171,7 +173,7 @@ class BakeryLock:
     :param polls: how many polls a wait may take before :class:`~kb.errors.LockedError`.
     """
 
-    def __init__(self, client: "SparqlClient", *, name: str, polls: int = 1200) -> None:
+    def __init__(self, client: "SparqlClient", *, name: str, polls: int = 4000) -> None:
         if polls < 1:
             raise ValueError("polls must be at least 1")
         self.client = client
@@ -236,7 +238,7 @@ class BakeryLock:
                 self.last_polls = k
                 return
             time.sleep(pause)
-            pause = min(2 * pause, 0.025)
+            pause = min(2 * pause, 0.005)
         assert blocker is not None
         raise LockedError(f"the shared world at {self.client.url} stayed locked through {self.polls} polls: the "
                           f"commit lock is held by {blocker.describe()}; nothing was written. If that client has "

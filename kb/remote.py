@@ -315,7 +315,7 @@ class SharedWorld:
     """
 
     def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata",
-                 lock_polls: int = 1200) -> None:
+                 lock_polls: int = 4000) -> None:
         self.kb = kb
         self.client = client
         self.name = name
