@@ -217,6 +217,12 @@ class BakeryLock:
                          {{ SELECT (MAX(?m) AS ?top) WHERE {{ GRAPH {_L} {{ ?x {_NUMBER} ?m }} }} }}
                          BIND(COALESCE(?top, 0) + 1 AS ?n) }}""", what="update (commit lock number)")
             self._wait(iri)
+        except RemoteError as e:
+            if e.kind in ("timeout", "unreachable"):  # asking again would only wait again
+                self.stale.add(iri)
+            else:
+                self.release(iri)
+            raise
         except BaseException:
             self.release(iri)
             raise

@@ -5,7 +5,7 @@
 replica in one query, the run plans, grounds and executes on the replica, and
 everything it changed — the plan's effects after a success, the failure facts
 of a failed run, the experience records — goes to the server in one
-conditional update. If another robot committed in between, nothing is written
+conditional update, under the shared world's commit lock (:mod:`kb.lock`). If another robot committed in between, nothing is written
 and the run starts again from the new world (which may hold that robot's
 failure facts and experience, and so give another plan), at most
 ``attempts`` times.
