@@ -9,8 +9,8 @@ increments end at 600); its on-disk store (RocksDB) does not: an update's
 ``WHERE`` is evaluated on a snapshot taken when the update starts and its
 writes go in as a batch, with no conflict check ("repeatable read", its own
 documentation says), so two updates that start together both see version N and
-both commit (measured: 4 × 150 "successful" increments end at 524-532, about 70
-lost). SPARQL 1.1 itself promises nothing about isolation between requests.
+both commit (measured, ``bench/server_bench.py``: 4 × 150 "successful"
+increments end at 523-596 in five runs, 4 to 77 lost). SPARQL 1.1 itself promises nothing about isolation between requests.
 
 So the commit's mutual exclusion is built from the two things every SPARQL 1.1
 server does give, and that Oxigraph on disk was checked to give (its source:
