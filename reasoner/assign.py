@@ -7,6 +7,19 @@ module renames the manipulators of a found plan by the permutation that keeps
 it valid and puts each manipulator nearest to the objects it works with (the
 objects sharing an atom with it in the step's header, or else the step's own
 object): a deterministic, reach-based preference, checked by re-validating.
+
+:func:`hold_briefly` also moves each step that *takes* a manipulator (its
+action deletes an atom of manipulators only, ``(free ?m)``) as late as the plan
+stays valid. Planners order independent steps arbitrarily, and pyperplan often
+takes an object with one hand long before it is needed (the non-monotonic
+problem's blocker, picked again right after it was parked); that hand then
+waits with the object lifted where it took it, in the way of the other arm
+(``docs/tamp.md``). Taking it just before the step that needs it is the same
+plan in another order, checked by re-validating. After that, holds that no
+longer overlap may each be done by another manipulator: :func:`reassign_holds`
+gives each hold (from the step that takes a manipulator to the one that frees
+it) the manipulator nearest its objects, by the same cost and re-validation.
+With one hand doing a whole sequence the other stays where it is, out of the way.
 """
 
 from __future__ import annotations
@@ -32,6 +45,76 @@ def _shoulders(kb: KnowledgeBase) -> dict[str, tuple[float, float, float]]:
     base = kb.world.robot_base() or desc.base
     return {a.name: tuple(float(v) for v in base.apply(a.shoulder)) for a in desc.arms  # type: ignore[misc]
             if a.shoulder is not None}
+
+
+def _takes(kb: KnowledgeBase, task: Task, step: tuple[str, Sequence[str]]) -> bool:
+    """Whether the step makes one of its manipulators busy: it deletes an atom of manipulator parameters only."""
+    action = task.domain.action_map[step[0]]
+    manips = {v for v, typ in action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR)}
+    return any(a.args and set(a.args) <= manips for a in action.del_effects)
+
+
+def hold_briefly(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[str, tuple[str, ...]]]:
+    """The plan with each step that takes a manipulator moved as late as it stays valid (module docstring).
+
+    Steps are visited from the last to the first; each one that takes a manipulator moves to the latest
+    position where the whole plan still validates. Deterministic; the plan itself if nothing moves.
+    """
+    plan = [(a, tuple(args)) for a, args in steps]
+    for i in reversed(range(len(plan))):
+        if not _takes(kb, task, plan[i]):
+            continue
+        for j in range(len(plan) - 1, i, -1):
+            cand = plan[:i] + plan[i + 1:j + 1] + [plan[i]] + plan[j + 1:]
+            if validate_plan(task.domain, task.problem, cand)[0]:
+                plan = cand
+                break
+    return plan
+
+
+def _frees(kb: KnowledgeBase, task: Task, step: tuple[str, Sequence[str]], m: str) -> bool:
+    """Whether the step gives manipulator ``m`` back: it adds an atom of manipulator arguments only, ``m`` among them."""
+    action = task.domain.action_map[step[0]]
+    binding = dict(zip(action.variables, step[1]))
+    manips = {v for v, typ in action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR)}
+    return any(a.args and set(a.args) <= manips and m in {binding.get(x) for x in a.args} for a in action.add_effects)
+
+
+def reassign_holds(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[str, tuple[str, ...]]]:
+    """Each hold given the manipulator nearest its objects where the plan stays valid (module docstring).
+
+    A hold is the steps from one that takes a manipulator to the first later one that frees it; its
+    manipulator is renamed in those steps only. Holds are visited first to last; a renaming is kept
+    when the plan validates and the reach cost drops. Deterministic.
+    """
+    plan = [(a, tuple(args)) for a, args in steps]
+    shoulders = _shoulders(kb)
+    manips = sorted(o for o, t in task.problem.objects if t in kb.classes and kb.is_subclass(t, MANIPULATOR))
+    if len(manips) < 2 or not shoulders:
+        return plan
+    for i in range(len(plan)):
+        if not _takes(kb, task, plan[i]):
+            continue
+        action = task.domain.action_map[plan[i][0]]
+        binding = dict(zip(action.variables, plan[i][1]))
+        held = [binding[v] for v, typ in action.params
+                if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR) and binding[v] in manips]
+        for m in held:
+            end = next((j for j in range(i + 1, len(plan)) if _frees(kb, task, plan[j], m)), len(plan) - 1)
+            best, best_cost = plan, _cost(kb, task, plan, shoulders)
+            for other in manips:
+                if other == m:
+                    continue
+                swap = {m: other, other: m}
+                cand = plan[:i] + [(a, tuple(swap.get(x, x) for x in args)) for a, args in plan[i:end + 1]] + \
+                    plan[end + 1:]
+                if not validate_plan(task.domain, task.problem, cand)[0]:
+                    continue
+                c = _cost(kb, task, cand, shoulders)
+                if c < best_cost - 1e-9:
+                    best, best_cost = cand, c
+            plan = best
+    return plan
 
 
 def _cost(kb: KnowledgeBase, task: Task, steps: Steps, shoulders: dict[str, tuple[float, float, float]]) -> float:

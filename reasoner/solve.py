@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from kb import KnowledgeBase
 from kb.errors import PlanningError
 
-from .assign import assign_manipulators
+from .assign import assign_manipulators, hold_briefly, reassign_holds
 from .domain import Task, build_task
 from .pddl import Action, PlanStatus, get_planner, validate_plan
 from .pddl.text import format_formula
@@ -84,7 +84,7 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
         raise PlanningError(f"planner {planner} failed: {result.reason}")
     if not result.solved:
         return PlanOutcome(False, (), task, planner, no_plan_message(task, kb), times, prune)
-    steps = assign_manipulators(kb, task, result.steps)
+    steps = reassign_holds(kb, task, hold_briefly(kb, task, assign_manipulators(kb, task, result.steps)))
     ok, why = validate_plan(task.domain, task.problem, steps)
     if not ok:
         raise PlanningError(f"planner {planner} returned an invalid plan: {why}")
