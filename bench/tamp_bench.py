@@ -45,6 +45,7 @@ PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("tower", "tower", {}),
     ("packed-uniform", "packed", {}),  # the uniform sampler of the paper scenes
     ("blocked", "blocked", {}),  # issue 11's scene (branch loop): the blocker must be moved first
+    ("nonmonotonic", "nonmonotonic", {}),  # Lagriffoul et al.: the blocker leaves its goal and comes back
 )
 PARTS = ("planning", "ik", "collision", "motion", "execution")
 #: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):

@@ -8,12 +8,15 @@ from pathlib import Path
 import json
 
 import pytest
+from pddl.parser.domain import DomainParser
+from pddl.parser.problem import ProblemParser
 
 from grounding.trace import validate
 
 from kb import FailureReason, FailureRecord, KnowledgeBase, WorldError, load_kb, load_scene
 from reasoner.obstacles import blame, movable
-from reasoner.pddl import format_domain
+from reasoner.pddl import check_plan, format_domain, portable_task
+from reasoner.pddl.portable import format_portable_domain, format_portable_problem
 from reasoner.run import run_task
 from reasoner.solve import plan_goal
 
@@ -107,3 +110,78 @@ def test_blocked_solved_by_moving_the_blocker_first(tmp_path: Path) -> None:
     check_saved(kb, tmp_path / "blocked.trig", {"x": "w:blocker", "o": "w:target", "t": "w:table",
                                                 "kind": "collision", "obstacle": "w:blocker",
                                                 "template": "p:_object.pick"})
+
+
+# -- non-monotonic: the obstacle goes back once the obstructed object is down (scenes/nonmonotonic.yaml) --
+NONMONO_GOAL = "(and (on target tray) (on blocker spot))"
+
+
+def nonmonotonic(*facts: tuple[str, str, str]) -> KnowledgeBase:
+    """The non-monotonic scene with the given obstacle facts written."""
+    kb = world("nonmonotonic.yaml")
+    for x, o, t in facts:
+        kb.world.add_failure(FailureRecord("obstructs", (x, o, t), FailureReason("collision", "in the way", (), x),
+                                           depends_on=(x, o, t), step=1, template="_object.pick"))
+    return kb
+
+
+@pytest.mark.parametrize("planner", ["pyperplan", "fd"])
+def test_the_obstacle_is_put_back_on_its_goal_after_the_target_is_down(planner: str) -> None:
+    kb = nonmonotonic(("blocker", "target", "table"))
+    out = plan_goal(kb, NONMONO_GOAL, planner=planner)
+    assert out.solved, out.message
+    steps = [str(s) for s in out.steps]
+    away = next(i for i, s in enumerate(steps) if s.startswith("_object.place blocker"))
+    assert steps[away].split()[2] not in ("spot", "table")  # away: neither its spot nor the target's table
+    down = next(i for i, s in enumerate(steps) if s.startswith("_object.place target"))
+    back = max(i for i, s in enumerate(steps) if s.startswith("_object.place blocker spot"))
+    assert away < steps.index(next(s for s in steps if s.startswith("_object.pick target"))) < down < back
+    assert all(s.template in ("_object.pick", "_object.place") for s in out.steps)  # variants handed on as templates
+
+
+def test_the_put_back_is_forbidden_while_the_target_is_on_the_table_or_in_the_hand() -> None:
+    kb = nonmonotonic(("blocker", "target", "table"))
+    task = plan_goal(kb, NONMONO_GOAL).task
+    init = task.problem.init
+    assert {str(a) for a in init} >= {"(obstructs-pending target table)", "(obstructs-by blocker table)",
+                                      "(obstructs-by blocker spot)", "(obstructs-returns blocker spot)"}
+    away = [("_object.pick", ("blocker", "right_arm", "spot")),
+            ("_object.place-clearing-obstructs", ("blocker", "tray", "right_arm", "target", "table"))]
+    back = [("_object.pick", ("blocker", "right_arm", "tray")), ("_object.place", ("blocker", "spot", "right_arm"))]
+    take = [("_object.pick", ("target", "left_arm", "table"))]
+    down = [("_object.place-freeing-obstructs", ("target", "tray", "left_arm", "blocker", "spot", "table"))]
+    # the old restriction still holds: not back on its spot while the target stands there, nor while it is held
+    for plan, bad in ((away + back, 4), (away + take + back, 5)):
+        verdict = check_plan(task.domain, task.problem, plan)
+        assert not verdict.ok and verdict.failed_step == bad and verdict.kind == "precondition"
+        assert verdict.negated and str(verdict.atom) == "(obstructs-by blocker spot)"
+    # nor on the table the target stands on; elsewhere (the tray) is the clearing variant
+    verdict = check_plan(task.domain, task.problem, [away[0], ("_object.place", ("blocker", "table", "right_arm"))])
+    assert not verdict.ok and str(verdict.atom) == "(obstructs-by blocker table)"
+    # once the target is down, the blocker goes back to its goal
+    verdict = check_plan(task.domain, task.problem, away + take + down + back)
+    assert verdict.ok, verdict.reason
+    # the portable export (no negative preconditions, strict names) is still accepted by the pddl package
+    port = portable_task(task.domain, task.problem)
+    DomainParser()(format_portable_domain(port))
+    ProblemParser()(format_portable_problem(port))
+
+
+def test_an_obstacle_of_two_facts_stays_away_for_the_whole_plan() -> None:
+    # it was in the way of two objects: "back once the last of them is down" needs a count, so it never returns
+    kb = nonmonotonic(("blocker", "target", "table"), ("blocker", "walls", "table"))
+    task = plan_goal(kb, "(on target tray)").task
+    assert not any(a.pred == "obstructs-returns" for a in task.problem.init)
+    out = plan_goal(kb, NONMONO_GOAL)
+    assert not out.solved and "_object.place-freeing-obstructs" in out.message
+
+
+def test_an_object_the_plan_moved_before_the_failed_step_is_never_blamed() -> None:
+    kb = world("nonmonotonic.yaml")
+    hits = (("pick_1", "blocker"), ("pick_2", "blocker"))
+    args = ("target", "right_arm", "table")
+    found = blame(kb, obj="target", support="table", args=args, alternatives=hits, in_the_way=())
+    assert found is not None and found.name == "blocker" and found.hits == 2
+    # held in the other hand (or put elsewhere) in the simulation, it is not where the world has it
+    assert blame(kb, obj="target", support="table", args=args, alternatives=hits, in_the_way=(),
+                 moved=("blocker",)) is None

@@ -7,6 +7,8 @@
 * ``kitchen``: clean then cook with templates written only in the ontology
   whose body is the existing place body, executed in SAPIEN;
 * ``sorting``: coloured blocks to their regions among distractors, grounded;
+* ``nonmonotonic``: the blocker leaves its goal spot so the target can be taken
+  out, and comes back once the target is down, executed in SAPIEN;
 * the kitchen's task script, run as a user runs it.
 """
 
@@ -118,3 +120,25 @@ def test_kitchen_task_script_solves_and_reports() -> None:
     assert out.returncode == 0, out.stderr[-2000:]
     assert "_food.clean cabbage sink right_arm" in out.stdout and "_food.cook cabbage stove right_arm" in out.stdout
     assert "(cooked cabbage)" in out.stdout.split("final facts:")[1]
+
+
+def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
+    kb, result = run("nonmonotonic")
+    assert result.success, result.message
+    # the first plan fails on the blocker, which is blamed: its obstacle fact makes the second plan move it
+    assert result.failures == (("obstructs", "blocker", "target", "table"),) and result.trace.replans == 1
+    steps = [str(s) for s in result.steps]
+    away = next(i for i, s in enumerate(steps) if s.startswith("_object.place blocker"))
+    take = next(i for i, s in enumerate(steps) if s.startswith("_object.pick target"))
+    down = next(i for i, s in enumerate(steps) if s.startswith("_object.place target tray"))
+    back = next(i for i, s in enumerate(steps) if s.startswith("_object.place blocker spot"))
+    assert steps[away].split()[2] == "tray" and away < take < down < back  # moved away, put back last
+    assert kb.world.holds("on", "blocker", "spot") and kb.world.holds("on", "target", "tray")
+    assert not kb.world.holds("on", "target", "table")
+    assert result.execution is not None and result.execution.ok
+    x, y, z = local_xy(kb, "blocker", "spot")  # back on its goal position, the spot's centre
+    assert abs(x) < 0.002 and abs(y) < 0.002 and z == pytest.approx(0.0, abs=0.005)
+    # the obstacle fact expired by its fingerprint: the target it was about has moved
+    (fact,) = kb.world.failures()
+    assert fact.fact == ("obstructs", "blocker", "target", "table") and fact.expired and "target" in fact.changed
+    assert not kb.world.facts("obstructs")
