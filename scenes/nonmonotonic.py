@@ -1,9 +1,9 @@
 """A non-monotonic problem (Lagriffoul et al., docs/tamp.md): the blocker must leave its goal and come back.
 
 The blocker stands on its goal spot in the opening of a U of walls, in front
-of the target, whose goal is the tray. Grounding writes
+of the target, whose goal is the plate. Grounding writes
 ``(obstructs blocker target table)``; the replanned solution moves the blocker
-away, takes the target to the tray and then puts the blocker back on its spot
+away, takes the target to the plate and then puts the blocker back on its spot
 (the obstacle guard ends once the target has left the table).
 
 Run: ``python scenes/nonmonotonic.py [seed]``

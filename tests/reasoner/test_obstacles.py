@@ -113,7 +113,7 @@ def test_blocked_solved_by_moving_the_blocker_first(tmp_path: Path) -> None:
 
 
 # -- non-monotonic: the obstacle goes back once the obstructed object is down (scenes/nonmonotonic.yaml) --
-NONMONO_GOAL = "(and (on target tray) (on blocker spot))"
+NONMONO_GOAL = "(and (on target plate) (on blocker spot))"
 
 
 def nonmonotonic(*facts: tuple[str, str, str]) -> KnowledgeBase:
@@ -146,16 +146,16 @@ def test_the_put_back_is_forbidden_while_the_target_is_on_the_table_or_in_the_ha
     assert {str(a) for a in init} >= {"(obstructs-pending target table)", "(obstructs-by blocker table)",
                                       "(obstructs-by blocker spot)", "(obstructs-returns blocker spot)"}
     away = [("_object.pick", ("blocker", "right_arm", "spot")),
-            ("_object.place-clearing-obstructs", ("blocker", "tray", "right_arm", "target", "table"))]
-    back = [("_object.pick", ("blocker", "right_arm", "tray")), ("_object.place", ("blocker", "spot", "right_arm"))]
+            ("_object.place-clearing-obstructs", ("blocker", "plate", "right_arm", "target", "table"))]
+    back = [("_object.pick", ("blocker", "right_arm", "plate")), ("_object.place", ("blocker", "spot", "right_arm"))]
     take = [("_object.pick", ("target", "left_arm", "table"))]
-    down = [("_object.place-freeing-obstructs", ("target", "tray", "left_arm", "blocker", "spot", "table"))]
+    down = [("_object.place-freeing-obstructs", ("target", "plate", "left_arm", "blocker", "spot", "table"))]
     # the old restriction still holds: not back on its spot while the target stands there, nor while it is held
     for plan, bad in ((away + back, 4), (away + take + back, 5)):
         verdict = check_plan(task.domain, task.problem, plan)
         assert not verdict.ok and verdict.failed_step == bad and verdict.kind == "precondition"
         assert verdict.negated and str(verdict.atom) == "(obstructs-by blocker spot)"
-    # nor on the table the target stands on; elsewhere (the tray) is the clearing variant
+    # nor on the table the target stands on; elsewhere (the plate) is the clearing variant
     verdict = check_plan(task.domain, task.problem, [away[0], ("_object.place", ("blocker", "table", "right_arm"))])
     assert not verdict.ok and str(verdict.atom) == "(obstructs-by blocker table)"
     # once the target is down, the blocker goes back to its goal
@@ -170,7 +170,7 @@ def test_the_put_back_is_forbidden_while_the_target_is_on_the_table_or_in_the_ha
 def test_an_obstacle_of_two_facts_stays_away_for_the_whole_plan() -> None:
     # it was in the way of two objects: "back once the last of them is down" needs a count, so it never returns
     kb = nonmonotonic(("blocker", "target", "table"), ("blocker", "walls", "table"))
-    task = plan_goal(kb, "(on target tray)").task
+    task = plan_goal(kb, "(on target plate)").task
     assert not any(a.pred == "obstructs-returns" for a in task.problem.init)
     out = plan_goal(kb, NONMONO_GOAL)
     assert not out.solved and "_object.place-freeing-obstructs" in out.message

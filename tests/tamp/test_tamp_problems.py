@@ -130,10 +130,10 @@ def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
     steps = [str(s) for s in result.steps]
     away = next(i for i, s in enumerate(steps) if s.startswith("_object.place blocker"))
     take = next(i for i, s in enumerate(steps) if s.startswith("_object.pick target"))
-    down = next(i for i, s in enumerate(steps) if s.startswith("_object.place target tray"))
+    down = next(i for i, s in enumerate(steps) if s.startswith("_object.place target plate"))
     back = next(i for i, s in enumerate(steps) if s.startswith("_object.place blocker spot"))
-    assert steps[away].split()[2] == "tray" and away < take < down < back  # moved away, put back last
-    assert kb.world.holds("on", "blocker", "spot") and kb.world.holds("on", "target", "tray")
+    assert steps[away].split()[2] == "plate" and away < take < down < back  # moved away, put back last
+    assert kb.world.holds("on", "blocker", "spot") and kb.world.holds("on", "target", "plate")
     assert not kb.world.holds("on", "target", "table")
     assert result.execution is not None and result.execution.ok
     x, y, z = local_xy(kb, "blocker", "spot")  # back on its goal position, the spot's centre
