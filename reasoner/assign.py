@@ -73,7 +73,7 @@ def hold_briefly(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[str,
 
 
 def _frees(kb: KnowledgeBase, task: Task, step: tuple[str, Sequence[str]], m: str) -> bool:
-    """Whether the step gives manipulator ``m`` back: it adds an atom of manipulator arguments only, ``m`` among them."""
+    """Whether the step gives manipulator ``m`` back: it adds an atom of manipulators only, ``m`` among them."""
     action = task.domain.action_map[step[0]]
     binding = dict(zip(action.variables, step[1]))
     manips = {v for v, typ in action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR)}

@@ -17,7 +17,7 @@
   fingerprint no longer matches the world is left out); the ones used are the
   task's :attr:`Task.failure_basis`.
 * **Obstacle facts** (``pc:obstacleFor``, ``(obstructs ?x ?o ?t)``) become guards
-  and clearing variants of the actions (:mod:`reasoner.obstacles`).
+  and clearing and freeing variants of the actions (:mod:`reasoner.obstacles`).
 * **Predicates** are the declared ones the chosen actions and the goal use.
 * **Problem**: the instances with their most specific class, the world's facts
   (failure facts included), one object per manipulator, and the user's goal.
@@ -62,7 +62,7 @@ class Task:
     hopeless: tuple[Atom, ...] = ()
     #: the failure facts the task was built on: ``(node IRI, fingerprint)`` of each active one
     failure_basis: tuple[tuple[str, str], ...] = ()
-    #: clearing variants of actions (:mod:`reasoner.obstacles`): name -> (action name, its parameter count)
+    #: clearing and freeing variants of actions (:mod:`reasoner.obstacles`): name -> (action name, its parameter count)
     variants: dict[str, tuple[str, int]] = field(default_factory=dict)
 
 
