@@ -71,7 +71,7 @@ def test_packed_five_blocks_fit_on_the_plate() -> None:
 
 
 def test_tower_is_stacked_in_the_given_order() -> None:
-    # the PR2: justin solves 6 of 20 seeds, and not seed 0 (its idle hand stays above the tower; docs/tamp.md)
+    # the PR2 (justin solves it too since plans take each block just before stacking it; docs/tamp.md)
     kb, result = run("tower", robot="pr2")
     assert result.success, result.message
     assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
