@@ -185,3 +185,29 @@ def test_an_object_the_plan_moved_before_the_failed_step_is_never_blamed() -> No
     # held in the other hand (or put elsewhere) in the simulation, it is not where the world has it
     assert blame(kb, obj="target", support="table", args=args, alternatives=hits, in_the_way=(),
                  moved=("blocker",)) is None
+
+
+def _most_held(steps: list[tuple[str, tuple[str, ...]]]) -> int:
+    held: set[str] = set()
+    most = 0
+    for name, args in steps:
+        if name.startswith("_object.pick"):
+            held.add(args[0])
+        elif name.startswith("_object.place"):
+            held.discard(args[0])
+        most = max(most, len(held))
+    return most
+
+
+def test_hands_hold_only_as_long_as_the_plan_needs() -> None:
+    # pyperplan takes the parked blocker back long before it is needed, so two objects are held at once;
+    # the plan handed on takes each just before it is put down, all by the arm nearest them
+    from reasoner.pddl import get_planner
+
+    kb = nonmonotonic(("blocker", "target", "table"))
+    out = plan_goal(kb, NONMONO_GOAL)
+    raw = get_planner("pyperplan").solve(out.task.domain, out.task.problem)
+    assert raw.solved and _most_held([(a, tuple(args)) for a, args in raw.steps]) == 2
+    steps = [(s.template, s.args) for s in out.steps]
+    assert _most_held(steps) == 1
+    assert {s.args[1] if s.template == "_object.pick" else s.args[2] for s in out.steps} == {"right_arm"}
