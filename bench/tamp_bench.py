@@ -14,7 +14,7 @@ obstacle facts (``obstructs``, once issue 11's loop is merged), and the plan
 length; where ../shared/DESIGN.md gives PDDLStream's result for the same
 problem, it is printed beside, with its source.
 
-Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin single_arm]``
+Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin pr2 panda]``
 (long: run it in the background with output to a file).
 """
 
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1 per problem and robot")
     ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p[0] for p in PROBLEMS) + ")")
-    ap.add_argument("--robots", nargs="*", default=["justin"], help="robots (default: justin)")
+    ap.add_argument("--robots", nargs="*", default=["justin", "pr2", "panda"], help="robots (default: justin pr2 panda)")
     ap.add_argument("--max-attempts", type=int, default=Settings.max_attempts)
     ap.add_argument("--max-replans", type=int, default=3)
     ap.add_argument("--motion-budget", type=int, default=Settings.motion_budget)

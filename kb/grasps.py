@@ -52,8 +52,10 @@ __all__ = ["HandSpec", "antipodal_grasps", "box_grasps", "grasp_widths", "object
 
 #: clearance between the object and the palm (metres)
 PALM_CLEARANCE = 0.005
-#: extra opening on each side before closing (pre-grasp = width + 2 * this)
+#: extra opening on each side before closing (pre-grasp = width + 2 * this, at most the hand's opening)
 PRE_MARGIN = 0.006
+#: the least extra opening on each side for a grasp to be made at all (a 7 cm box in the Panda's 8 cm hand)
+MIN_PRE_MARGIN = 0.004
 #: narrowest antipodal pair kept (a thin wall pinched at its rim is fine; scan noise is not)
 MIN_WIDTH = 0.001
 #: how far the fingers stand out beyond the opening (finger thickness, with margin), metres
@@ -80,8 +82,8 @@ class HandSpec:
 
     @property
     def widest(self) -> float:
-        """The widest object the hand can take with its pre-grasp margin."""
-        return self.max_opening - 2 * PRE_MARGIN
+        """The widest object the hand can take with the least pre-grasp margin (:data:`MIN_PRE_MARGIN`)."""
+        return self.max_opening - 2 * MIN_PRE_MARGIN
 
     @property
     def reach(self) -> float:

@@ -426,7 +426,34 @@ class KnowledgeBase:
                 seen.setdefault(name, value)
         return list(seen.values())
 
+    def hand_types(self, hand: str) -> tuple[str, ...]:
+        """``hand`` and the hand types it inherits grasp sets from, most specific first.
+
+        A hand type is a subclass of ``p:_hand`` (``p:panda_hand rdfs:subClassOf p:two_finger``,
+        the hierarchy :func:`kb.ontology.read_hierarchy` reads by SPARQL); a key that is no such
+        class is a hand type of its own, with nothing to inherit.
+        """
+        if hand in self.classes and "_hand" in self.classes and self.is_subclass(hand, "_hand"):
+            return tuple(h for h in self.ancestors(hand) if h != "_hand" and self.is_subclass(h, "_hand"))
+        return (hand,)
+
     def _grasps(self, cls: str, hand: str | None) -> tuple[list[Grasp], PropSource] | None:
+        """The grasp set of ``cls`` for ``hand``: its own hand type's set if the object (or a superclass)
+        has one, else the set of the nearest hand type it inherits from (:meth:`hand_types`).
+
+        A pattern is expanded with the geometry of ``hand`` itself, not of the hand type the set
+        was written for: a Panda hand that inherits ``two_finger``'s ``pc:BoxGrasps`` gets box
+        grasps sized for its own opening and fingers.
+        """
+        if hand is None:
+            return self._grasps_of(cls, None, None)
+        for h in self.hand_types(hand):
+            found = self._grasps_of(cls, h, hand)
+            if found is not None:
+                return found
+        return None
+
+    def _grasps_of(self, cls: str, hand: str | None, asking: str | None) -> tuple[list[Grasp], PropSource] | None:
         for c in self.ancestors(cls):
             chosen: tuple[Fields, Path | None] | None = None
             for node, file in self._class_raw(c).get("graspSet", []):
@@ -441,6 +468,7 @@ class KnowledgeBase:
             src = self._source(c, "graspSet", file)
             try:
                 scalar(fields, "hand", str)
+                sizer = asking if asking is not None and asking in self.classes else str(fields["hand"][0])
                 grasps = [to_grasp(self.fields(g), c) for g in fields.get("grasp", [])]
                 dims = self._dims(cls) if fields.get("pattern") else None
                 for pat in fields.get("pattern", []):
@@ -448,7 +476,7 @@ class KnowledgeBase:
                         continue  # an abstract class has no size: each physical class expands the pattern
                     grasps.extend(expand_pattern(self.fields(pat), dims, c,
                                                  geometry=lambda: self.get_prop(cls, "geometry"),
-                                                 hand=lambda: self.hand_spec(str(fields["hand"][0]))))
+                                                 hand=lambda: self.hand_spec(sizer)))
             except ValueError as e:
                 raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
             order = {id(g): i for i, g in enumerate(grasps)}

@@ -4,6 +4,9 @@ Run ``python -m grounding.robots.build`` from the repository root; it rewrites
 ``grounding/robots/<name>.urdf`` and ``<name>.srdf``. The output is
 deterministic, so the generated files are committed beside this script.
 
+The hand's opening, finger pads and tool frame inset are those of the hand
+type ``p:two_finger`` in ``ontology/hands.ttl`` (read from there, said once).
+
 Geometry: every shape is a primitive, written twice, as ``<visual>`` and as
 ``<collision>`` (the loading path strips the visuals again when there is no
 render device, as for real robots: see :mod:`grounding.robots.prepare`).
@@ -56,9 +59,24 @@ FOREARM = 0.42  # elbow point -> wrist point
 WRIST_TO_PALM = 0.07  # wrist point -> palm base
 PALM_HEIGHT = 0.05
 PALM_SIZE = (0.06, 0.17, PALM_HEIGHT)  # x (thickness), y (width), z
-FINGER_SIZE = (0.025, 0.012, 0.065)  # x, y (thickness), z (length)
-FINGER_MAX = 0.06  # per finger; full opening 2 * FINGER_MAX
-TIP_TO_TCP = 0.02
+
+
+def _hand(prop: str, hand: str = "two_finger") -> float:
+    """A value of the arms' hand type in ``ontology/hands.ttl`` (said there once, read here)."""
+    import pyoxigraph as ox
+
+    store = ox.Store()
+    store.load(path=str(HERE.parent.parent / "ontology" / "hands.ttl"), format=ox.RdfFormat.TURTLE)
+    rows = list(store.query(f"SELECT ?v WHERE {{ <https://w3id.org/pragmata/object#{hand}> "
+                            f"<https://w3id.org/pragmata/core#{prop}> ?v }}"))
+    if len(rows) != 1:
+        raise ValueError(f"ontology/hands.ttl: p:{hand} must state pc:{prop} once (found {len(rows)})")
+    return float(rows[0][0].value)
+
+
+FINGER_SIZE = (_hand("fingerWidth"), 0.012, _hand("fingerDepth"))  # x, y (thickness), z (length)
+FINGER_MAX = _hand("maxOpening") / 2  # per finger; full opening 2 * FINGER_MAX
+TIP_TO_TCP = _hand("tcpInset")
 TCP_Z = WRIST_TO_PALM + PALM_HEIGHT + FINGER_SIZE[2] - TIP_TO_TCP  # in link7
 
 ARM_LIMITS = (  # LWR-like joint ranges
