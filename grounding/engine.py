@@ -92,8 +92,8 @@ def _numbers(reason: Reason) -> tuple[tuple[str, float], ...]:
 def fact_reason(reason: Reason, objects: set[str]) -> FailureReason:
     """What a failure fact stores of an operation's :class:`~grounding.reasons.Reason`: its coarse kind
     (:attr:`~grounding.reasons.Reason.family`), sentence, colliding pair, the obstacle (the world instance
-    in ``objects`` the pair names) and its measured value."""
-    obstacle = _obstacle(reason.pair, objects) if reason.pair is not None else ""
+    in ``objects`` the pair names, else the other arm in the way, ``Reason.blocker``) and its measured value."""
+    obstacle = (_obstacle(reason.pair, objects) if reason.pair is not None else "") or reason.blocker
     return FailureReason(reason.family, reason.text(), reason.pair or (), obstacle, _numbers(reason))
 
 
@@ -267,7 +267,8 @@ class Grounder:
                                           arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
-            attempt = Attempt(aid, i, step.template, alt.label, dict(alt.params), "ok" if sim.ok else "failed",
+            params = {**alt.params, **({"parked": list(sim.parked)} if sim.parked else {})}  # arms moved out of the way
+            attempt = Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
                               sim.why, sim.op, active[i - 1] if i > 0 else None)
             attempts.append(attempt)
             self.progress(f"  {where}: {aid} [{alt.label}] " +

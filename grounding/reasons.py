@@ -24,6 +24,12 @@ Kinds (:data:`KINDS`):
 ``not_provided``
     the robot does not provide the operation (``detail``: the operation).
 
+Any kind may name ``blocker``: another manipulator of the same robot whose
+links are in the colliding pair (an idle arm standing where it last placed
+something). The robot moves such an arm to its home configuration and tries
+again (:meth:`grounding.robot.Robot.simulate`); a reason that still names a
+blocker is one where that did not help (``detail``: why, for a park that failed).
+
 :attr:`Reason.family` groups the kinds coarsely (``collision``, ``no_ik``,
 ``no_path``, ``out_of_reach``, ``precondition``, ``unsupported``): these are the
 kinds a failure fact records (``kb.records.REASON_KINDS``), so the world's
@@ -38,7 +44,7 @@ its budget of collision checks) and words in ``status`` and ``detail``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping
 
 __all__ = ["KINDS", "RENDER", "Reason"]
@@ -113,6 +119,7 @@ class Reason:
     :param status: the motion planner's status (``no_path``, ``goal_in_collision``, ...).
     :param detail: a library's own words (a planner status text) or an operation name.
     :param robot: the robot (for ``not_provided``).
+    :param blocker: another manipulator of the robot in the way (its links in ``pair``).
     """
 
     kind: str
@@ -127,6 +134,7 @@ class Reason:
     status: str = ""
     detail: str = ""
     robot: str = ""
+    blocker: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in RENDER:
@@ -146,6 +154,10 @@ class Reason:
 
     def text(self) -> str:
         """The sentence, rendered from the fields."""
+        if self.blocker:  # the reason itself, then the arm in the way (and why parking it failed: ``detail``)
+            base = RENDER[self.kind](replace(self, blocker="", detail="" if self.pair else self.detail))
+            return base + f" ({self.blocker} in the way" + (f"; parking it failed: {self.detail})" if self.detail
+                                                            else ")")
         return RENDER[self.kind](self)
 
     def __str__(self) -> str:
@@ -155,7 +167,7 @@ class Reason:
         """The fields that are set (``kind`` always), JSON-ready, plus the rendered ``text``."""
         out: dict[str, Any] = {"kind": self.kind}
         for key, name in (("arm", "arm"), ("object", "obj"), ("link", "link"), ("at", "at"), ("status", "status"),
-                          ("detail", "detail"), ("robot", "robot")):
+                          ("detail", "detail"), ("robot", "robot"), ("blocker", "blocker")):
             if getattr(self, name):
                 out[key] = getattr(self, name)
         if self.target is not None:
@@ -177,4 +189,4 @@ class Reason:
                    tuple(target) if target is not None else None,  # type: ignore[arg-type]
                    (pair[0], pair[1]) if pair is not None else None, int(data.get("more_pairs", 0)),
                    str(data.get("at", "")), data.get("value"), str(data.get("status", "")),
-                   str(data.get("detail", "")), str(data.get("robot", "")))
+                   str(data.get("detail", "")), str(data.get("robot", "")), str(data.get("blocker", "")))

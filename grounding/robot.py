@@ -64,6 +64,8 @@ class Simulation:
     obj: str = ""
     phase: str = ""  # "filter" when the goal check before motion planning failed
     why: Reason | None = None  # the failure as data (``reason`` is its sentence)
+    parked: Sequence[str] = ()  # other arms parked out of the way (:meth:`Robot.simulate`)
+    before: SimState | None = None  # for a failure: the state before the failed operation
 
 
 class Robot(PlanningScene):
@@ -280,6 +282,40 @@ class Robot(PlanningScene):
         return state.replace(joints=joints, poses=poses)
 
     # -- alternatives --------------------------------------------------------------------
+    def blocker(self, why: Reason | None, arm: str) -> str:
+        """The other manipulator whose links ``why``'s colliding pair names (``""`` if none)."""
+        if why is None or why.pair is None:
+            return ""
+        return next((n for n in self.model.arms if n != arm
+                     for link in why.pair if link in self.model.arm(n).links), "")
+
+    def park(self, state: SimState, arm: str, ctx: OpContext) -> OpOutcome:
+        """Move an empty-handed ``arm`` to its home configuration (``pc:home``) out of another arm's way:
+        a collision-checked goal, and in the planning pass an RRT-Connect path like any other motion."""
+        q = np.asarray(self.model.arm(arm).home, dtype=float)
+        allow = self.allowed(state, (arm,), consumed=ctx.consumed)
+        after = self.with_arm(state, arm, q)
+        hit = self.check(after, allow)
+        if not hit.ok:
+            return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=self.tcp(after, arm).p), arm)
+        if ctx.dry:
+            return OpOutcome(True, after)
+        self.apply(state)
+        seed = int(ctx.rng.integers(1, 2**31 - 1))
+        with self.stats.timing("motion"):
+            res = self.planner.plan(self.scene, arm, q, start_q=self.arm_q(state, arm), seed=seed, allow=allow,
+                                    attachments=self.attachments(state))
+        if res.checks:
+            self.stats.record_work("motion", res.status.value, res.checks, res.seconds)
+        if not res.ok:
+            return OpOutcome.failed(state, self._motion_reason(res, arm, self.tcp(after, arm)), arm)
+        return self._moved(state, {arm: res.path})
+
+    def _parkable(self, state: SimState, arm: str) -> bool:
+        """Whether ``arm`` may be parked: its hand is empty and it is not at home already."""
+        home = np.asarray(self.model.arm(arm).home, dtype=float)
+        return arm not in state.held and float(np.max(np.abs(self.arm_q(state, arm) - home))) > 1e-6
+
     def simulate(self, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator, grasp: str = "",
                  removes: Sequence[str] = ()) -> Simulation:
         """Simulate an alternative's operations in order.
@@ -289,29 +325,76 @@ class Robot(PlanningScene):
         exactly those configurations, so it meets the same states. Each operation has one random
         generator for both passes, so the variants make the same choices: they differ only in
         when a goal that cannot be reached is found out.
+
+        **The other arm in the way**: when an operation of one arm fails on a collision with the
+        links of another arm of the robot (:meth:`blocker`) whose hand is empty and which is not at
+        home — an idle arm left where it last placed something — that arm is parked
+        (:meth:`park`, a planned motion executed like any other, its segments' ``op`` is ``park``)
+        before the failed operation, and the alternative is simulated again from the start with
+        the same random draws for its own operations. Each arm is parked at most once per
+        alternative. If parking fails, or the operation still hits that arm, the failure's reason
+        names it (``Reason.blocker``; ``detail``: why the park failed).
         """
+        seeds = rng.integers(2**62, size=len(ops))
+        parks: list[tuple[int, str]] = []  # (before operation k, arm)
+        blocked: dict[str, Simulation] = {}  # the failure that made an arm be parked
+        while True:
+            sim = self._simulate(state, ops, seeds, parks, grasp, removes)
+            if sim.ok:
+                return sim
+            if sim.phase == "park":  # parking failed: the failure it was for, naming the arm and why
+                orig = blocked[sim.manipulator]
+                assert orig.why is not None and sim.why is not None
+                why = replace(orig.why, blocker=sim.manipulator, detail=sim.why.text())
+                return replace(orig, why=why, reason=why.text(), parked=sim.parked)
+            n = self.blocker(sim.why, sim.manipulator)
+            if not n:
+                return sim
+            assert sim.why is not None and sim.before is not None
+            if n in blocked or not self._parkable(sim.before, n):
+                why = replace(sim.why, blocker=n)
+                return replace(sim, why=why, reason=why.text())
+            blocked[n] = sim
+            parks.append((sim.op_index, n))
+
+    def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str]],
+                  grasp: str, removes: Sequence[str]) -> Simulation:
+        """One simulation of ``ops`` with the arms of ``parks`` parked before their operations.
+
+        A failed :class:`Simulation` has ``before``, the state before the failed operation;
+        ``phase`` is ``park`` when parking failed (``manipulator``: the arm parked)."""
         pregrasp = {k for k, (op, nxt) in enumerate(zip(ops, ops[1:])) if op.name == nxt.name == "move_hand"
                     and op.manipulators == nxt.manipulators and float(nxt.args[0]) < float(op.args[0])}
         passes = (True, False) if self.settings.filter_first else (False,)
         memos: list[dict[str, np.ndarray]] = [{} for _ in ops]
-        rngs = [np.random.default_rng(int(x)) for x in rng.integers(2**62, size=len(ops))]  # one per operation,
-        for dry in passes:  # shared by both passes: the same draws with and without filter-first
+        rngs = [np.random.default_rng(int(x)) for x in seeds]  # one per operation, shared by both passes:
+        park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a) in enumerate(parks)}
+        parked = sorted({a for _, a in parks})
+        for dry in passes:  # the same draws with and without filter-first
             s = state
             segments: list[Segment] = []
             for k, op in enumerate(ops):
+                for kk, a in parks:
+                    if kk != k:
+                        continue
+                    out = self.park(s, a, OpContext(park_rngs[(kk, a)], dry, consumed=tuple(removes)))
+                    if not out.ok:
+                        return Simulation(False, state, (), out.reason, f"park({a})", k, a, "", "park", out.why,
+                                          parked, s)
+                    s = out.state
+                    segments.extend(replace(seg, op="park") for seg in out.segments)
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
                 if not out.ok:
                     return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
-                                      "filter" if dry else "", out.why)
+                                      "filter" if dry else "", out.why, parked, s)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
             if not dry:
                 if removes:
                     s = s.replace(removed=s.removed | frozenset(removes))
                     segments += [Segment("remove", obj=r) for r in removes]
-                return Simulation(True, s, tuple(segments))
+                return Simulation(True, s, tuple(segments), parked=parked)
         raise AssertionError("unreachable")  # pragma: no cover
-
 
 Operation = Callable[[Robot, SimState, Op, OpContext], OpOutcome]
 
