@@ -67,8 +67,10 @@ def _hand(prop: str, hand: str = "two_finger") -> float:
 
     store = ox.Store()
     store.load(path=str(HERE.parent.parent / "ontology" / "hands.ttl"), format=ox.RdfFormat.TURTLE)
-    rows = list(store.query(f"SELECT ?v WHERE {{ <https://w3id.org/pragmata/object#{hand}> "
-                            f"<https://w3id.org/pragmata/core#{prop}> ?v }}"))
+    found = store.query(f"SELECT ?v WHERE {{ <https://w3id.org/pragmata/object#{hand}> "
+                        f"<https://w3id.org/pragmata/core#{prop}> ?v }}")
+    assert isinstance(found, ox.QuerySolutions)
+    rows = list(found)
     if len(rows) != 1:
         raise ValueError(f"ontology/hands.ttl: p:{hand} must state pc:{prop} once (found {len(rows)})")
     return float(rows[0][0].value)

@@ -29,11 +29,11 @@ from reasoner.templates import load_templates
 SCENES = Path(__file__).resolve().parent.parent.parent / "scenes"
 
 
-def run(scene: str, robot: str | None = None, **kwargs: object) -> tuple[KnowledgeBase, RunResult]:
+def run(scene: str, robot: str | None = None, seed: int = 0, **kwargs: object) -> tuple[KnowledgeBase, RunResult]:
     kb = load_kb(use_env=False)
     sc = load_scene(kb, SCENES / f"{scene}.yaml", robot=robot)
     assert sc.goal
-    return kb, run_task(kb, sc.goal, robot=robot, seed=0, scene=scene, **kwargs)  # type: ignore[arg-type]
+    return kb, run_task(kb, sc.goal, robot=robot, seed=seed, scene=scene, **kwargs)  # type: ignore[arg-type]
 
 
 def local_xy(kb: KnowledgeBase, obj: str, on: str) -> tuple[float, float, float]:
@@ -69,7 +69,6 @@ def test_packed_five_blocks_fit_on_the_plate() -> None:
 
 
 def test_tower_is_stacked_in_the_given_order() -> None:
-    # the PR2: justin solves 6 of 20 seeds, and not seed 0 (its idle hand stays above the tower; docs/tamp.md)
     kb, result = run("tower", robot="pr2")
     assert result.success, result.message
     assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
@@ -118,3 +117,35 @@ def test_kitchen_task_script_solves_and_reports() -> None:
     assert out.returncode == 0, out.stderr[-2000:]
     assert "_food.clean cabbage sink right_arm" in out.stdout and "_food.cook cabbage stove right_arm" in out.stdout
     assert "(cooked cabbage)" in out.stdout.split("final facts:")[1]
+
+
+def test_justin_parks_the_idle_arm_above_the_tower() -> None:
+    """Seed 1 on justin: the hand that stacked b2 stays above the tower, and the other arm's IK for
+    stacking b3 hits it. Before the idle arm was parked every stack of b3 failed on it, both arms
+    ended up blamed with ``(unreachable b3 ...)`` and there was no plan; now the idle arm is moved
+    home (a planned motion, executed) and the first plan grounds."""
+    kb, result = run("tower", robot="justin", seed=1)
+    assert result.success, result.message
+    assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
+    trace = result.trace.to_json()
+    assert trace["replans"] == 0 and not result.failures
+    parked = [a for p in trace["plans"] for a in p["attempts"] if a["params"].get("parked")]
+    assert parked and all(a["template"] == "_block.stack" for a in parked)
+    park = [s for s in trace["motion"]["segments"] if s["op"] == "park"]
+    assert park and park[0]["kind"] == "path"
+    stacking = trace["plans"][-1]["steps"][park[0]["step"]].split()[-1]
+    assert park[0]["arms"] == [({"left_arm", "right_arm"} - {stacking}).pop()]  # the other arm, not the stacking one
+    assert result.execution is not None and result.execution.ok
+
+
+def test_panda_stacks_the_tower_with_its_own_hand_type() -> None:
+    """The Panda's hand (8 cm opening, 4.7 cm deep fingers) grasps the 7 cm blocks from the top: the box
+    grasps written for ``two_finger`` are sized for ``panda_hand`` (before, the deeper two_finger grasps
+    put ``panda_hand`` into the box)."""
+    kb, result = run("tower", robot="panda")
+    assert result.success, result.message
+    assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
+    assert result.execution is not None and result.execution.ok
+    for upper, lower in (("b2", "b1"), ("b3", "b2")):
+        x, y, z = local_xy(kb, upper, lower)
+        assert abs(x) < 0.005 and abs(y) < 0.005 and z == pytest.approx(0.0, abs=0.005), upper
