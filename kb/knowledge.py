@@ -443,7 +443,8 @@ class KnowledgeBase:
 
         A pattern is expanded with the geometry of ``hand`` itself, not of the hand type the set
         was written for: a Panda hand that inherits ``two_finger``'s ``pc:BoxGrasps`` gets box
-        grasps sized for its own opening and fingers.
+        grasps sized for its own opening and fingers, and none from a pattern that fits none of
+        them (a mug too wide for it): an inherited pattern is not an error for a hand it does not fit.
         """
         if hand is None:
             return self._grasps_of(cls, None, None)
@@ -474,9 +475,15 @@ class KnowledgeBase:
                 for pat in fields.get("pattern", []):
                     if dims is None and self.classes[cls].abstract:
                         continue  # an abstract class has no size: each physical class expands the pattern
-                    grasps.extend(expand_pattern(self.fields(pat), dims, c,
-                                                 geometry=lambda: self.get_prop(cls, "geometry"),
-                                                 hand=lambda: self.hand_spec(sizer)))
+                    try:
+                        grasps.extend(expand_pattern(self.fields(pat), dims, c,
+                                                     geometry=lambda: self.get_prop(cls, "geometry"),
+                                                     hand=lambda: self.hand_spec(sizer)))
+                    except ValueError:
+                        if sizer == str(fields["hand"][0]):
+                            raise
+                        # a pattern inherited from another hand type (checked for that hand when the kb
+                        # loaded) that gives no grasp this hand can make: this hand has none from it
             except ValueError as e:
                 raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
             order = {id(g): i for i, g in enumerate(grasps)}

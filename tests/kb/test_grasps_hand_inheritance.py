@@ -62,3 +62,10 @@ p:suction a owl:Class ; rdfs:subClassOf p:_hand ; pc:maxOpening 0.05 ; pc:finger
     kb = fresh_kb(extra=[folder])
     assert kb.hand_types("suction") == ("suction",)
     assert kb.get_prop("tamp_block", "graspSet", key="suction", default=None) is None
+
+
+def test_an_inherited_pattern_that_fits_no_grasp_of_the_hand_gives_none(kb: KnowledgeBase) -> None:
+    """The mug's antipodal pattern (written for two_finger) has no pair the Panda's 8 cm hand can take
+    without the mug reaching its palm: no grasps for that hand, not an error."""
+    assert kb.get_prop("mug", "graspSet", key="two_finger")
+    assert kb.get_prop("mug", "graspSet", key="panda_hand") == []

@@ -19,7 +19,7 @@ PREFIXES = """@prefix pc: <https://w3id.org/pragmata/core#> .
 def test_the_panda_as_described() -> None:
     desc = load_kb(use_env=False).robot("panda")
     arm = desc.arm("arm")
-    assert (arm.root, arm.tip, arm.hand, arm.cls) == ("panda_link0", "panda_hand", "two_finger", "panda_arm")
+    assert (arm.root, arm.tip, arm.hand, arm.cls) == ("panda_link0", "panda_hand", "panda_hand", "panda_arm")
     assert arm.tcp.p == (0.0, 0.0, 0.1034) and desc.base.p == (0.2, -0.15, 0.75)
     assert [(g.name, g.open, g.closed) for g in arm.gripper] == [("panda_finger_joint1", 0.04, 0.0),
                                                                    ("panda_finger_joint2", 0.04, 0.0)]
