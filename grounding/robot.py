@@ -282,15 +282,17 @@ class Robot(PlanningScene):
         return state.replace(joints=joints, poses=poses)
 
     # -- alternatives --------------------------------------------------------------------
-    def blocker(self, why: Reason | None, arm: str) -> str:
-        """The other manipulator whose links ``why``'s colliding pair names (``""`` if none)."""
+    def blocker(self, why: Reason | None, arm: str, state: SimState | None = None) -> str:
+        """The other manipulator whose links, or the object it holds in ``state``, ``why``'s colliding
+        pair names (``""`` if none)."""
         if why is None or why.pair is None:
             return ""
-        return next((n for n in self.model.arms if n != arm
-                     for link in why.pair if link in self.model.arm(n).links), "")
+        held = {n: h.obj for n, h in state.held.items()} if state is not None else {}
+        return next((n for n in self.model.arms if n != arm for part in why.pair
+                     if part in self.model.arm(n).links or (n in held and part.split("/")[0] == held[n])), "")
 
     def park(self, state: SimState, arm: str, ctx: OpContext) -> OpOutcome:
-        """Move an empty-handed ``arm`` to its home configuration (``pc:home``) out of another arm's way:
+        """Move ``arm`` (with what it holds) to its home configuration (``pc:home``) out of another arm's way:
         a collision-checked goal, and in the planning pass an RRT-Connect path like any other motion."""
         q = np.asarray(self.model.arm(arm).home, dtype=float)
         allow = self.allowed(state, (arm,), consumed=ctx.consumed)
@@ -312,9 +314,13 @@ class Robot(PlanningScene):
         return self._moved(state, {arm: res.path})
 
     def _parkable(self, state: SimState, arm: str) -> bool:
-        """Whether ``arm`` may be parked: its hand is empty and it is not at home already."""
+        """Whether ``arm`` may be parked: it is not at home already, and its hand is empty or holds an
+        object alone that moves with it (not a fixed link, not an object in both hands)."""
         home = np.asarray(self.model.arm(arm).home, dtype=float)
-        return arm not in state.held and float(np.max(np.abs(self.arm_q(state, arm) - home))) > 1e-6
+        h = state.held.get(arm)
+        if h is not None and (h.fixed or any(a != arm and x.obj == h.obj for a, x in state.held.items())):
+            return False
+        return float(np.max(np.abs(self.arm_q(state, arm) - home))) > 1e-6
 
     def simulate(self, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator, grasp: str = "",
                  removes: Sequence[str] = ()) -> Simulation:
@@ -327,8 +333,9 @@ class Robot(PlanningScene):
         when a goal that cannot be reached is found out.
 
         **The other arm in the way**: when an operation of one arm fails on a collision with the
-        links of another arm of the robot (:meth:`blocker`) whose hand is empty and which is not at
-        home — an idle arm left where it last placed something — that arm is parked
+        links of another arm of the robot (:meth:`blocker`) that is not at home and holds nothing or
+        an object of its own (:meth:`_parkable`) — an idle arm left where it last placed something,
+        or waiting with a block in hand — that arm is parked
         (:meth:`park`, a planned motion executed like any other, its segments' ``op`` is ``park``)
         before the failed operation, and the alternative is simulated again from the start with
         the same random draws for its own operations. Each arm is parked at most once per
@@ -347,7 +354,7 @@ class Robot(PlanningScene):
                 assert orig.why is not None and sim.why is not None
                 why = replace(orig.why, blocker=sim.manipulator, detail=sim.why.text())
                 return replace(orig, why=why, reason=why.text(), parked=sim.parked)
-            n = self.blocker(sim.why, sim.manipulator)
+            n = self.blocker(sim.why, sim.manipulator, sim.before)
             if not n:
                 return sim
             assert sim.why is not None and sim.before is not None
