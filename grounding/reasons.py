@@ -25,10 +25,11 @@ Kinds (:data:`KINDS`):
     the robot does not provide the operation (``detail``: the operation).
 
 Any kind may name ``blocker``: another manipulator of the same robot whose
-links are in the colliding pair (an idle arm standing where it last placed
-something). The robot moves such an arm to its home configuration and tries
-again (:meth:`grounding.robot.Robot.simulate`); a reason that still names a
-blocker is one where that did not help (``detail``: why, for a park that failed).
+links (or the object it holds) are in the colliding pair (an idle arm standing
+where it last placed something). The robot moves such an arm to its home
+configuration and tries again (:meth:`grounding.robot.Robot.simulate`); a
+reason that still names a blocker is one where that did not help (``detail``:
+what failed with the arm parked, or nothing when it could not be parked).
 
 :attr:`Reason.family` groups the kinds coarsely (``collision``, ``no_ik``,
 ``no_path``, ``out_of_reach``, ``precondition``, ``unsupported``): these are the
@@ -156,7 +157,7 @@ class Reason:
         """The sentence, rendered from the fields."""
         if self.blocker:  # the reason itself, then the arm in the way (and why parking it failed: ``detail``)
             base = RENDER[self.kind](replace(self, blocker="", detail="" if self.pair else self.detail))
-            return base + f" ({self.blocker} in the way" + (f"; parking it failed: {self.detail})" if self.detail
+            return base + f" ({self.blocker} in the way" + (f"; parked, then: {self.detail})" if self.detail
                                                             else ")")
         return RENDER[self.kind](self)
 

@@ -339,30 +339,31 @@ class Robot(PlanningScene):
         (:meth:`park`, a planned motion executed like any other, its segments' ``op`` is ``park``)
         before the failed operation, and the alternative is simulated again from the start with
         the same random draws for its own operations. Each arm is parked at most once per
-        alternative. If parking fails, or the operation still hits that arm, the failure's reason
-        names it (``Reason.blocker``; ``detail``: why the park failed).
+        alternative. A park is kept only if the alternative then works: otherwise (the park itself
+        failed, or the alternative failed again — on the parked arm at home, or on anything else)
+        the failure is the one without parking, its reason naming the arm in the way
+        (``Reason.blocker``; ``detail``: what happened with it parked), and ``parked`` says it was tried.
         """
         seeds = rng.integers(2**62, size=len(ops))
         parks: list[tuple[int, str]] = []  # (before operation k, arm)
-        blocked: dict[str, Simulation] = {}  # the failure that made an arm be parked
+        first: Simulation | None = None  # the failure without any arm parked
         while True:
             sim = self._simulate(state, ops, seeds, parks, grasp, removes)
             if sim.ok:
                 return sim
-            if sim.phase == "park":  # parking failed: the failure it was for, naming the arm and why
-                orig = blocked[sim.manipulator]
-                assert orig.why is not None and sim.why is not None
-                why = replace(orig.why, blocker=sim.manipulator, detail=sim.why.text())
-                return replace(orig, why=why, reason=why.text(), parked=sim.parked)
-            n = self.blocker(sim.why, sim.manipulator, sim.before)
-            if not n:
-                return sim
-            assert sim.why is not None and sim.before is not None
-            if n in blocked or not self._parkable(sim.before, n):
-                why = replace(sim.why, blocker=n)
-                return replace(sim, why=why, reason=why.text())
-            blocked[n] = sim
-            parks.append((sim.op_index, n))
+            first = first or sim
+            n = "" if sim.phase == "park" else self.blocker(sim.why, sim.manipulator, sim.before)
+            if n and all(a != n for _, a in parks) and sim.before is not None and self._parkable(sim.before, n):
+                parks.append((sim.op_index, n))
+                continue
+            # nothing (more) to park, or parking did not make the alternative work: the failure as it
+            # was without parking, naming the arm in the way and, if one was parked, what happened then
+            assert first.why is not None and sim.why is not None
+            blocker = parks[0][1] if parks else n
+            if not blocker:
+                return first
+            why = replace(first.why, blocker=blocker, detail=sim.why.text() if parks else first.why.detail)
+            return replace(first, why=why, reason=why.text(), parked=sim.parked)
 
     def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str]],
                   grasp: str, removes: Sequence[str]) -> Simulation:
