@@ -36,6 +36,14 @@ CASES = [
      "right_arm is 0.73 m from bowl; too far to hold it", "out_of_reach"),
     (Reason("not_provided", robot="single_arm", detail="follow"), "robot single_arm does not provide operation follow",
      "unsupported"),
+    (Reason("collision", arm="left_arm", target=(0.6, -0.22, 0.96), at="ik", pair=("left_arm_palm", "right_arm_link4"),
+            blocker="right_arm"),
+     "no collision-free IK for left_arm at (0.600, -0.220, 0.960): collision between left_arm_palm and "
+     "right_arm_link4 (right_arm in the way)", "collision"),
+    (Reason("collision", arm="l_arm", at="goal", pair=("l_forearm_link", "b3"), blocker="r_arm",
+            detail="collision between l_forearm_link and r_gripper_l_finger_link at the goal"),
+     "collision between l_forearm_link and b3 at the goal (r_arm in the way; parked, then: collision between "
+     "l_forearm_link and r_gripper_l_finger_link at the goal)", "collision"),
 ]
 
 
