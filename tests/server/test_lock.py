@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 import socket
 import subprocess
 import sys
@@ -12,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from server_cases import unreachable
+from server_cases import stop, unreachable
 from click.testing import CliRunner
 
 from kb.errors import LockedError
@@ -134,12 +133,5 @@ def test_serve_removes_the_tickets_of_a_previous_run(tmp_path: Path) -> None:
         assert printed.strip() == old.url
         assert tickets(SparqlClient(old.url)) == []
     finally:
-        proc.send_signal(signal.SIGTERM)
-        for _ in range(600):  # polls for it to stop
-            if proc.poll() is not None:
-                break
-            time.sleep(0.05)
-        else:
-            proc.kill()
-        _, err = proc.communicate()
+        _, err = stop(proc)
     assert "removed 1 commit lock ticket(s) of a previous run: 'crashed robot'" in err

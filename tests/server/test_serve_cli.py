@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -15,6 +14,7 @@ from click.testing import CliRunner
 from kb.remote import SparqlClient
 from kb.server import free_port
 from reasoner.cli import app
+from server_cases import stop
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENE = str(ROOT / "scenes" / "pick_and_place.yaml")
@@ -97,14 +97,7 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
         assert proc.stdout is not None
         printed = proc.stdout.readline()  # the URL, printed once the world is loaded (EOF if serve ended)
     finally:
-        proc.send_signal(signal.SIGTERM)
-        for _ in range(600):  # polls for it to stop
-            if proc.poll() is not None:
-                break
-            time.sleep(0.05)
-        else:
-            proc.kill()
-        out, err = proc.communicate()
+        out, err = stop(proc)
     assert proc.returncode == 0, err
     assert printed.strip() == url and out.strip() == "" and "stopping the server" in err
     assert not client.ping()  # the Oxigraph child stopped with it
