@@ -108,8 +108,9 @@ def test_kitchen_cooks_with_templates_written_only_in_the_ontology() -> None:
 
 
 def test_sorting_in_clutter_puts_each_block_on_its_colour() -> None:
-    kb, result = run("sorting", settings={"execute": False})
+    kb, result = run("sorting")
     assert result.success, result.message
+    assert result.execution is not None and result.execution.ok  # executed in SAPIEN's physics, poses as simulated
     for block, mat in (("r1", "red_mat"), ("r2", "red_mat"), ("u1", "blue_mat"), ("u2", "blue_mat")):
         assert kb.world.holds("on", block, mat)
         x, y, _ = local_xy(kb, block, mat)
