@@ -47,11 +47,18 @@ from .requirements import require_ok
 from .progress import log_progress
 from .solve import PlanOutcome, PlanStep, plan_goal
 
-__all__ = ["EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_script", "run_task"]
+__all__ = ["ENDINGS", "EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_script", "run_task"]
 
 
 Progress = Callable[[str], None]
 
+
+
+#: how a run ends: solved (``holds`` if the goal held already), or why not — the planner found no
+#: (other) plan, replanning returned a plan already tried, a grounding failure had no object and
+#: manipulator to blame, the replans or recoveries were used up, or execution in physics deviated
+ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "replans_used_up", "recoveries_used_up",
+           "execution_failed")
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,6 +85,8 @@ class RunResult:
     motion_labels: tuple[str, ...] = ()
     #: every recovery from a deviation seen in execution (as in the trace's ``execution.recoveries``)
     recoveries: tuple[Mapping[str, Any], ...] = ()
+    #: how the run ended, as data (one of :data:`ENDINGS`; :attr:`message` says it in words)
+    ending: str = "solved"
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -150,13 +159,13 @@ class _Run:
             if not outcome.solved:
                 why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
                 return self._finish(False, (), f"{outcome.message}{why}" if not last else
-                                    f"{last}\nreplanning found no other plan:\n{outcome.message}")
+                                    f"{last}\nreplanning found no other plan:\n{outcome.message}", ending="no_plan")
             key = tuple(str(s) for s in outcome.steps)
             if not outcome.steps:
-                return self._finish(True, (), "the goal holds already")
+                return self._finish(True, (), "the goal holds already", ending="holds")
             if key in tried:
                 return self._finish(False, outcome.steps, f"{last}\nreplanning returned a plan already tried "
-                                    f"({'; '.join(key)}); giving up")
+                                    f"({'; '.join(key)}); giving up", ending="plan_repeated")
             tried.add(key)
             self.say("plan: " + "; ".join(key))
             steps = [StepSpec(s.template, outcome.task.templates[s.template].body,
@@ -176,7 +185,8 @@ class _Run:
             assert f is not None
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
             if not f.manipulator or not f.obj:
-                return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame")
+                return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",
+                                    ending="no_blame")
             record = f.record(seed=self.seed, run=self.run_id)
             failed_step = outcome.steps[f.step]
             moved = tuple(dict.fromkeys(s.args[0] for s in outcome.steps[:f.step] if s.args))  # acted on before
@@ -197,7 +207,8 @@ class _Run:
             self.plans[-1] = replace(self.plans[-1], failure=failure_json)
             self.say(f"  {_fact(fact)} written: {record.reason.text}")
         facts = ", ".join(_fact(f) for f in self.written)
-        return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}")
+        return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
+                            ending="replans_used_up")
 
     # -- success ---------------------------------------------------------------------------
     def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult | None:
@@ -215,7 +226,7 @@ class _Run:
             if mon.observation is not None:
                 return self._recover(outcome, mon, time.perf_counter() - t)
             if not report.ok:
-                return self._finish(False, outcome.steps, report.message, report)
+                return self._finish(False, outcome.steps, report.message, report, ending="execution_failed")
         before = kb.world.snapshot()
         self._apply_symbolic(outcome)
         self._apply_geometric(self.grounding.effects(res))
@@ -228,7 +239,7 @@ class _Run:
             self.stats.add("execution", time.perf_counter() - t)
             if not report.ok:
                 kb.world.restore(before)
-                return self._finish(False, outcome.steps, report.message, report)
+                return self._finish(False, outcome.steps, report.message, report, ending="execution_failed")
         learned = self._learned(outcome, res)
         self._record_experience(learned)
         msg = (f"success: {len(outcome.steps)} step(s) grounded with {len(res.attempts)} attempt(s), "
@@ -249,7 +260,7 @@ class _Run:
         n = len(self.recoveries) + 1
         if n > self.settings.max_recoveries:
             return self._finish(False, outcome.steps, f"{mon.message}; gave up after "
-                                f"{self.settings.max_recoveries} recovery(ies)")
+                                f"{self.settings.max_recoveries} recovery(ies)", ending="recoveries_used_up")
         t = time.perf_counter()
         changes = observe_into_world(self.kb, outcome, mon.steps_done, mon.observation,
                                      tuple(self.grounding.robot.model.arms))
@@ -338,7 +349,9 @@ class _Run:
     def _finish(self, success: bool, steps: tuple[PlanStep, ...], message: str,
                 report: ExecutionReport | None = None, learned: list[dict[str, Any]] | None = None,
                 final_robot: Mapping[str, float] | None = None,
-                motion: tuple[tuple[Keyframe, ...], tuple[str, ...]] = ((), ())) -> RunResult:
+                motion: tuple[tuple[Keyframe, ...], tuple[str, ...]] = ((), ()), *, ending: str = "solved"
+                ) -> RunResult:
+        assert ending in ENDINGS and (ending in ("solved", "holds")) == success, (ending, success)
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
@@ -351,7 +364,7 @@ class _Run:
                           if self.recoveries or self.faults else {})},
                       {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
-                         *motion, recoveries=tuple(self.recoveries))
+                         *motion, recoveries=tuple(self.recoveries), ending=ending)
 
 
 def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,

@@ -200,7 +200,7 @@ def test_both_containers_single_arm_uses_the_bottle(both_one_arm: Run) -> None:
 def test_single_arm_no_plan(scene: str, template: str) -> None:
     run = run_scene(scene, "single_arm")
     assert not run.result.success
-    assert run.result.message.startswith("no plan")
+    assert run.result.message.startswith("no plan") and run.result.ending == "no_plan"
     assert f"{template} needs 2 manipulators; single_arm has 1 (arm)" in run.result.message
 
 

@@ -74,5 +74,5 @@ def test_ribbon_cut_on_the_pr2() -> None:
 def test_two_handed_tasks_have_no_plan_on_the_panda(scene: str, template: str) -> None:
     run = run_scene(scene, "panda")
     assert not run.result.success
-    assert run.result.message.startswith("no plan")
+    assert run.result.message.startswith("no plan") and run.result.ending == "no_plan"
     assert f"{template} needs 2 manipulators; panda has 1 (arm)" in run.result.message

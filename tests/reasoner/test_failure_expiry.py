@@ -24,6 +24,7 @@ def test_a_failure_fact_constrains_the_plan_until_its_obstacle_moves(tmp_path: P
     load_scene(kb, SCENES / "pick_and_place_unreachable.yaml")
     res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False})
     assert not res.success and "gave up after 0 replan(s)" in res.message  # replanning is bounded
+    assert res.ending == "replans_used_up"
     assert "failures written: (unreachable small_bottle right_arm)" in res.message
     (f,) = kb.world.failures()
     assert f.fact == ("unreachable", "small_bottle", "right_arm") and not f.expired

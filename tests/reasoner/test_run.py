@@ -44,6 +44,7 @@ def unreachable() -> tuple[KnowledgeBase, RunResult]:
 def test_backtracks_from_place_to_pick_and_succeeds(pnp: tuple[KnowledgeBase, RunResult]) -> None:
     _, res = pnp
     assert res.success, res.message
+    assert res.ending == "solved"
     assert [str(s) for s in res.steps] == ["_object.pick small_bottle right_arm table",
                                            "_object.place small_bottle tray right_arm"]
     tr = res.trace
@@ -201,6 +202,7 @@ def test_a_goal_out_of_reach_ends_with_facts_and_a_message() -> None:
     assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "right_arm"),
                                                     ("unreachable", "small_bottle", "left_arm")}
     assert "no plan" in res.message and "known failures" in res.message and res.trace.replans == 2
+    assert res.ending == "no_plan"  # the same, as data
     assert ("on", "small_bottle", "table") in kb.world.facts()  # nothing else changed
 
 
