@@ -19,15 +19,13 @@ import argparse
 import logging
 import statistics
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kb import load_kb, load_scene  # noqa: E402
-from reasoner.run import run_task  # noqa: E402
+from runs import median, timed_run  # noqa: E402
 
 SCENES = ("pick_and_place", "serve_ketchup_bottle")
 
@@ -43,12 +41,8 @@ class Sample:
 
 
 def run_once(scene: str, seed: int, p: float, max_recoveries: int) -> Sample:
-    kb = load_kb(use_env=False)
-    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml")
-    t0 = time.perf_counter()
-    res = run_task(kb, sc.goal or "", seed=seed, scene=sc.name,
-                   settings={"faults": p, "max_recoveries": max_recoveries})
-    wall = time.perf_counter() - t0
+    res, wall = timed_run(ROOT / "scenes" / f"{scene}.yaml", seed,
+                          settings={"faults": p, "max_recoveries": max_recoveries})
     faults = res.trace.execution.get("faults", [])
     ends = [float(r["at"]) for r in res.recoveries[1:]] + [float(res.trace.times.get("total", wall))]
     spans = tuple(end - float(r["at"]) for r, end in zip(res.recoveries, ends))
@@ -82,7 +76,7 @@ def main(argv: list[str] | None = None) -> None:
                      str(sum(1 for s in samples if s.faults)),
                      f"{statistics.mean(s.recoveries for s in samples):.2f}",
                      f"{statistics.mean(rec):.2f}" if rec else "-",
-                     f"{statistics.median(s.wall for s in samples):.1f}"])
+                     f"{median(s.wall for s in samples):.1f}"])
     head = ["scene", "runs", "success", "runs with a fault", "mean recoveries", "mean s per recovery",
             "median wall s"]
     print(f"p = {args.p}, max recoveries {args.max_recoveries}\n")

@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import logging
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -34,11 +33,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kb import load_kb, load_scene  # noqa: E402
-from reasoner.run import run_task  # noqa: E402
+from kb import load_kb  # noqa: E402
+from runs import PARTS, median, parts, timed_run  # noqa: E402
 
 SCENES = ("pick_and_place", "serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon")
-PARTS = ("planning", "ik", "collision", "motion", "execution")
 
 
 @dataclass(frozen=True)
@@ -59,19 +57,10 @@ def scene_file(scene: str, robot: str) -> tuple[Path, str | None]:
 
 
 def run_once(scene: str, robot: str, seed: int) -> Sample:
-    kb = load_kb(use_env=False)
     path, override = scene_file(scene, robot)
-    sc = load_scene(kb, path, robot=override)
-    t0 = time.perf_counter()
-    res = run_task(kb, sc.goal or "", seed=seed, scene=sc.name)
-    wall = time.perf_counter() - t0
+    res, wall = timed_run(path, seed, robot=override)
     tr = res.trace
-    return Sample(res.success, res.message.startswith("no plan"), wall,
-                  {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts), tr.backtracks, tr.replans)
-
-
-def median(values: list[float]) -> float:
-    return statistics.median(values) if values else 0.0
+    return Sample(res.success, res.ending == "no_plan", wall, parts(res), len(tr.attempts), tr.backtracks, tr.replans)
 
 
 def scenes_table(seeds: int, robots: list[str], only: list[str] | None) -> None:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import statistics
 import sys
 import time
 from dataclasses import dataclass
@@ -23,9 +22,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from kb import load_kb, load_scene  # noqa: E402
 from reasoner.progress import to_stderr  # noqa: E402
-from reasoner.run import run_task  # noqa: E402
+from runs import PARTS, median, parts, timed_run  # noqa: E402
 
 #: (scene, robot or None for the scene's own)
 CASES: tuple[tuple[str, str | None], ...] = (
@@ -36,7 +34,6 @@ CASES: tuple[tuple[str, str | None], ...] = (
     ("serve_ketchup_both", None),
     ("serve_ketchup_both", "single_arm"),
 )
-PARTS = ("planning", "ik", "collision", "motion", "execution")
 
 
 @dataclass(frozen=True)
@@ -53,19 +50,10 @@ class Sample:
 
 
 def run_once(scene: str, robot: str | None, seed: int) -> Sample:
-    kb = load_kb(use_env=False)
-    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml", robot=robot)
-    t0 = time.perf_counter()
-    res = run_task(kb, sc.goal or "", robot=robot, seed=seed, scene=sc.name)
-    wall = time.perf_counter() - t0
+    res, wall = timed_run(ROOT / "scenes" / f"{scene}.yaml", seed, robot=robot)
     tr = res.trace
-    last = str(res.steps[-1]).split()[0] if res.steps else "-"
-    return Sample(res.success, wall, {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts),
-                  tr.backtracks, tr.replans, last)
-
-
-def median(values: list[float]) -> float:
-    return statistics.median(values) if values else 0.0
+    last = res.steps[-1].template if res.steps else "-"
+    return Sample(res.success, wall, parts(res), len(tr.attempts), tr.backtracks, tr.replans, last)
 
 
 def main(argv: list[str] | None = None) -> int:

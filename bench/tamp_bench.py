@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import statistics
 import sys
 import time
 from dataclasses import dataclass
@@ -33,9 +32,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from grounding.simstate import Settings  # noqa: E402
-from kb import load_kb, load_scene  # noqa: E402
 from reasoner.progress import to_stderr  # noqa: E402
-from reasoner.run import run_task  # noqa: E402
+from reasoner.run import RunResult  # noqa: E402
+from runs import PARTS, median, parts, timed_run  # noqa: E402
 
 #: (problem label, scene file, settings the task script passes)
 PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
@@ -47,7 +46,6 @@ PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("blocked", "blocked", {}),  # issue 11's scene (branch loop): the blocker must be moved first
     ("nonmonotonic", "nonmonotonic", {}),  # Lagriffoul et al.: the blocker leaves its goal and comes back
 )
-PARTS = ("planning", "ik", "collision", "motion", "execution")
 #: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):
 #: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
 PDDLSTREAM = {
@@ -72,24 +70,21 @@ class Sample:
     why: str
 
 
+def why_failed(res: RunResult) -> str:
+    """How a failed run ended (:attr:`RunResult.ending`) and, for a grounding failure, the last plan's reason."""
+    failure = res.trace.plans[-1].failure if res.trace.plans else None
+    detail = str(failure["reason"]) if failure and failure.get("reason") else res.message.splitlines()[0]
+    return f"{res.ending}: {detail}"[:200]
+
+
 def run_once(scene: str, robot: str | None, seed: int, settings: dict[str, Any], max_replans: int) -> Sample:
-    kb = load_kb(use_env=False)
-    sc = load_scene(kb, ROOT / "scenes" / f"{scene}.yaml", robot=robot)
-    t0 = time.perf_counter()
-    res = run_task(kb, sc.goal or "", robot=robot, seed=seed, scene=sc.name, settings=settings,
-                   max_replans=max_replans)
-    wall = time.perf_counter() - t0
+    res, wall = timed_run(ROOT / "scenes" / f"{scene}.yaml", seed, robot=robot, settings=settings,
+                          max_replans=max_replans)
     tr = res.trace
     kinds = [f[0] for f in res.failures]
-    first = res.message.splitlines()[0] if res.message else ""
-    why = "" if res.success else first.split("): ", 1)[-1][:200]  # the reason, without the plan's steps
-    return Sample(res.success, wall, {k: float(tr.times.get(k, 0.0)) for k in PARTS}, len(tr.attempts),
-                  tr.backtracks, tr.replans, kinds.count("unreachable"), kinds.count("obstructs"),
-                  len(res.steps), why)
-
-
-def median(values: list[float]) -> float:
-    return statistics.median(values) if values else 0.0
+    return Sample(res.success, wall, parts(res), len(tr.attempts), tr.backtracks, tr.replans,
+                  kinds.count("unreachable"), kinds.count("obstructs"), len(res.steps),
+                  "" if res.success else why_failed(res))
 
 
 def row(label: str, robot: str, samples: list[Sample]) -> str:
