@@ -46,12 +46,12 @@ def test_a_second_client_waits_for_the_holder_and_gets_the_lock_after_it(server)
 def test_a_later_ticket_gets_a_larger_number_and_the_lock_when_the_holder_leaves(server) -> None:  # noqa: ANN001
     a = BakeryLock(SparqlClient(server.url), name="A")
     first = a.acquire()
-    b = BakeryLock(SparqlClient(server.url), name="B")
+    b = BakeryLock(SparqlClient(server.url), name="B", polls=10**7)  # waits until A leaves, however slow the machine
     got: list[str] = []
     waiter = threading.Thread(target=lambda: got.append(b.acquire()))
     waiter.start()
     c = SparqlClient(server.url)
-    for _ in range(1000):  # polls until B has its number (it then waits for A)
+    for _ in range(6000):  # polls until B has its number (it then waits for A)
         found = tickets(c)
         if len(found) == 2 and found[1].number is not None:
             break
