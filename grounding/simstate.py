@@ -15,7 +15,9 @@ execute it later in the physics.
 from __future__ import annotations
 
 import contextlib
+import math
 import time
+import typing
 from dataclasses import dataclass, field, fields, replace
 from types import MappingProxyType
 from typing import Any, Iterator, Mapping
@@ -207,14 +209,43 @@ class Settings:
             made = cls(**known)
         except TypeError as e:  # pragma: no cover - only keyword names reach here
             raise GroundingError(f"bad grounding settings: {e}") from None
-        if not isinstance(made.motion_budget, int) or isinstance(made.motion_budget, bool) or made.motion_budget < 1:
-            raise GroundingError(f"setting motion_budget must be a positive whole number of collision checks, "
-                                 f"got {made.motion_budget!r}")
-        if not isinstance(made.motion_safety_time, (int, float)) or isinstance(made.motion_safety_time, bool) \
-                or not made.motion_safety_time > 0:
-            raise GroundingError(f"setting motion_safety_time must be a positive number of seconds, "
-                                 f"got {made.motion_safety_time!r}")
+        hints = typing.get_type_hints(cls)
+        for f in fields(cls):
+            _check_setting(f.name, hints[f.name], getattr(made, f.name))
         return made
+
+
+#: the range of each numeric setting (lowest, highest, whether the lowest is allowed) and what it takes, in words
+SETTING_RANGES: dict[str, tuple[float, float, bool, str]] = {
+    "place_samples": (1, math.inf, True, "a positive whole number of samples"),
+    "max_attempts": (1, math.inf, True, "a positive whole number of alternatives"),
+    "ik_attempts": (1, math.inf, True, "a positive whole number of restarts"),
+    "best_of": (1, math.inf, True, "a positive whole number of solutions"),
+    "cartesian_reach": (0, math.inf, True, "a number of metres, 0 or more"),
+    "cartesian_angle": (0, 180, True, "a number of degrees from 0 to 180"),
+    "motion_budget": (1, math.inf, True, "a positive whole number of collision checks"),
+    "motion_safety_time": (0, math.inf, False, "a positive number of seconds"),
+    "deviation": (0, math.inf, False, "a positive number of metres"),
+    "faults": (0, 1, True, "a probability from 0 to 1"),
+    "max_recoveries": (0, math.inf, True, "a whole number of recoveries, 0 or more"),
+}
+
+
+def _check_setting(name: str, kind: type, value: Any) -> None:
+    """``value`` has the setting's type (a flag, a whole number, a number) and lies in :data:`SETTING_RANGES`.
+
+    :raises GroundingError: naming the setting, what it takes and the value given.
+    """
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise GroundingError(f"setting {name} must be true or false, got {value!r}")
+        return
+    low, high, low_ok, what = SETTING_RANGES[name]
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    whole = isinstance(value, int) or kind is float
+    if not (number and whole and (value > low or low_ok and value == low) and value <= high
+            and (math.isfinite(value) or value == high)):
+        raise GroundingError(f"setting {name} must be {what}, got {value!r}")
 
 
 @dataclass(frozen=True)

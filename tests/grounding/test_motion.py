@@ -5,8 +5,11 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
+import typing
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +20,7 @@ from grounding.ops import Target, plan_to
 from grounding.robot import OpContext, Robot
 from grounding.sim import (CollisionWorld, MotionPlanner, MotionSafetyTimeout, MotionStatus, ObjectSpec, SimScene,
                            densify, linear_poses)
-from grounding.simstate import Settings, Stats
+from grounding.simstate import SETTING_RANGES, Settings, Stats
 from kb import GroundingError, load_kb, load_scene
 from kb.pose import Pose
 from reasoner.run import run_task
@@ -243,3 +246,31 @@ def test_the_budget_setting_is_checked(bad: object) -> None:
 def test_the_safety_time_setting_is_checked(bad: object) -> None:
     with pytest.raises(GroundingError, match="motion_safety_time must be a positive number of seconds"):
         Settings.from_dict({"motion_safety_time": bad})
+
+
+@pytest.mark.parametrize("name, bad, message", [
+    ("max_attempts", -1, "max_attempts must be a positive whole number of alternatives, got -1"),
+    ("faults", 5, "faults must be a probability from 0 to 1, got 5"),
+    ("execute", "yes", "execute must be true or false, got 'yes'"),
+    ("cartesian_reach", float("nan"), "cartesian_reach must be a number of metres, 0 or more, got nan"),
+    ("ik_attempts", 0, "ik_attempts must be a positive whole number of restarts, got 0"),
+    ("max_recoveries", 1.5, "max_recoveries must be a whole number of recoveries, 0 or more, got 1.5"),
+])
+def test_every_setting_is_checked_for_its_type_and_range(name: str, bad: object, message: str) -> None:
+    with pytest.raises(GroundingError, match=re.escape(f"setting {message}")):
+        Settings.from_dict({name: bad})
+
+
+def test_every_numeric_setting_has_a_range_and_the_defaults_are_in_it() -> None:
+    hints = typing.get_type_hints(Settings)
+    assert {f.name for f in fields(Settings) if hints[f.name] is not bool} == set(SETTING_RANGES)
+    assert Settings.from_dict({}) == Settings()
+
+
+def test_a_bad_setting_ends_the_run_before_any_work_and_writes_no_failure_fact() -> None:
+    kb = load_kb(use_env=False)
+    scene = load_scene(kb, ROOT / "scenes" / "pick_and_place.yaml")
+    before = sorted(map(str, kb.world.facts()))
+    with pytest.raises(GroundingError, match="setting max_attempts must be a positive whole number"):
+        run_task(kb, scene.goal, seed=0, settings={"execute": False, "max_attempts": -1}, scene=scene.name)
+    assert sorted(map(str, kb.world.facts())) == before and not kb.world.failures()
