@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from kb.errors import PragmataError, where
+from kb.errors import GroundingError, PragmataError, where
 
 from .common import (COUNT, PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb, progress,
                      table_text)
@@ -144,8 +144,6 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
 
     if planner not in PLANNERS:
         raise fail(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}", 2)
-    if not 0.0 <= faults <= 1.0:
-        raise fail(f"--faults must be a probability in [0, 1], got {faults}", 2)
     check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})
     if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
         raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
@@ -160,6 +158,12 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
         except ValueError as e:
             raise fail(f"--set {text}: {e}", 2) from None
         settings[name] = value
+    from grounding.simstate import Settings
+
+    try:
+        Settings.from_dict(settings)  # every option and --set checked before any work: a usage error
+    except GroundingError as e:
+        raise fail(str(e), 2) from None
     with handle_errors():
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, robot)

@@ -148,3 +148,12 @@ def test_set_gives_a_body_setting_that_reaches_the_place_body(tmp_path: Path) ->
 def test_set_refuses_an_unknown_setting_or_a_bad_value(text: str, message: str) -> None:
     _, err = run("run", PNP, "--set", text, code=2)
     assert err.startswith(f"error: --set {text}: {message}")
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--faults", "5"], "setting faults must be a probability from 0 to 1, got 5.0"),
+    (["--set", "max_attempts=-1"], "setting max_attempts must be a positive whole number of alternatives, got -1"),
+])
+def test_a_setting_out_of_range_is_a_usage_error_before_any_work(args: list[str], message: str) -> None:
+    _, err = run("run", PNP, *args, code=2)
+    assert err == f"error: {message}\n"
