@@ -46,6 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
+from kb.grasps import HandSpec
+
 HERE = Path(__file__).resolve().parent
 
 # --- arm dimensions (metres, radians) ---------------------------------------
@@ -61,24 +63,17 @@ PALM_HEIGHT = 0.05
 PALM_SIZE = (0.06, 0.17, PALM_HEIGHT)  # x (thickness), y (width), z
 
 
-def _hand(prop: str, hand: str = "two_finger") -> float:
-    """A value of the arms' hand type in ``ontology/hands.ttl`` (said there once, read here)."""
-    import pyoxigraph as ox
+def _arm_hand() -> HandSpec:
+    """The arms' hand type ``p:two_finger`` as the kb reads it from ``ontology/hands.ttl`` (said there once)."""
+    from kb import load_kb
 
-    store = ox.Store()
-    store.load(path=str(HERE.parent.parent / "ontology" / "hands.ttl"), format=ox.RdfFormat.TURTLE)
-    found = store.query(f"SELECT ?v WHERE {{ <https://w3id.org/pragmata/object#{hand}> "
-                        f"<https://w3id.org/pragmata/core#{prop}> ?v }}")
-    assert isinstance(found, ox.QuerySolutions)
-    rows = list(found)
-    if len(rows) != 1:
-        raise ValueError(f"ontology/hands.ttl: p:{hand} must state pc:{prop} once (found {len(rows)})")
-    return float(rows[0][0].value)
+    return load_kb(use_env=False).hand_spec("two_finger")
 
 
-FINGER_SIZE = (_hand("fingerWidth"), 0.012, _hand("fingerDepth"))  # x, y (thickness), z (length)
-FINGER_MAX = _hand("maxOpening") / 2  # per finger; full opening 2 * FINGER_MAX
-TIP_TO_TCP = _hand("tcpInset")
+HAND = _arm_hand()
+FINGER_SIZE = (HAND.finger_width, 0.012, HAND.finger_depth)  # x, y (thickness), z (length)
+FINGER_MAX = HAND.max_opening / 2  # per finger; full opening 2 * FINGER_MAX
+TIP_TO_TCP = HAND.tcp_inset
 TCP_Z = WRIST_TO_PALM + PALM_HEIGHT + FINGER_SIZE[2] - TIP_TO_TCP  # in link7
 
 ARM_LIMITS = (  # LWR-like joint ranges
