@@ -35,6 +35,8 @@ from typing import Any, Mapping, Sequence
 
 from kb.errors import GroundingError
 
+from .trace import plan_label
+
 __all__ = ["Attempt", "PlanTrace", "parse_trace", "plot_attempt_tree"]
 
 OUTCOMES = ("ok", "failed")
@@ -199,7 +201,7 @@ def _draw_plan(ax: Any, plan: PlanTrace, n_cols: int, rows: int, pos: Mapping[st
     for i, step in enumerate(plan.steps):
         ax.text(i * COL_W, -0.6 * ROW_H, _step_title(i, step), ha="center", va="bottom",
                 fontsize=8.5, color="0.2", linespacing=1.15)
-    label = f"plan {plan.replan + 1}" + (f" (replan {plan.replan})" if plan.replan else "")
+    label = plan_label(plan.replan)
     if plan.result:
         label += f": {plan.result}"
     ax.text(-0.5 * COL_W, -HEAD_ROWS * ROW_H, label, ha="left", va="top", fontsize=9.5, fontweight="bold",

@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 from kb.errors import GroundingError
 
-from .trace import validate
+from .trace import plan_label, validate
 
 __all__ = ["html_report", "write_report"]
 
@@ -130,7 +130,7 @@ def _tree(plan: Mapping[str, Any], executed: set[str]) -> str:
 
 
 def _plan(plan: Mapping[str, Any], executed: set[str]) -> str:
-    head = f"plan {plan['replan']}" + (" (replanned)" if plan["replan"] else "")
+    head = plan_label(plan["replan"])
     steps = "".join(f"<li><code>{_e(s)}</code></li>" for s in plan["steps"])
     out = [f'<section class="plan" data-replan="{plan["replan"]}"><h3>{_e(head)}: '
            f'<span class="{"ok" if plan["result"] == "success" else "failed"}">{_e(plan["result"])}</span> '
@@ -200,7 +200,9 @@ def html_report(trace: Mapping[str, Any], *, images: Sequence[str | Path] = (), 
         f'<p class="meta">robot <b>{_e(trace["robot"])}</b>, seed {_e(trace["seed"])}, planner {_e(trace["planner"])}'
         f", {len(trace['plans'])} plan(s), {trace['backtracks']} backtrack(s), {trace['replans']} replan(s), "
         f'{len(motion.get("segments", ()))} motion segment(s)</p>',
-        f'<p id="outcome" class="{status}"><b>{_e(status)}</b>: {_e(trace["message"])}</p>',
+        # a successful run's message begins with "success:" itself; a failed one says why, after "failed:"
+        f'<p id="outcome" class="{status}">' + ("" if trace["success"] else "<b>failed</b>: ") +
+        f'{_e(trace["message"])}</p>',
         "<h2>Plan</h2>",
         "<ol id=\"plan\">" + "".join(f"<li><code>{_e(s)}</code></li>" for s in
                                     (trace["plans"][-1]["steps"] if trace["plans"] else [])) + "</ol>",

@@ -45,13 +45,14 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 from kb.errors import GroundingError
 
 from .reasons import Reason
 
-__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", "jsonable", "schema", "validate"]
+__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", "attempt_count", "jsonable", "plan_label",
+           "schema", "validate"]
 
 FORMAT = "pragmata-trace"
 VERSION = 1
@@ -180,6 +181,16 @@ class PlanTrace:
         return "\n".join(lines)
 
 
+def plan_label(replan: int) -> str:
+    """How every view names a plan: numbered from 1, the replan it came from in brackets."""
+    return f"plan {replan + 1}" + (f" (replan {replan})" if replan else "")
+
+
+def attempt_count(plans: Iterable[Any]) -> int:
+    """The attempts of every plan of a run: what the summary, the trace, the report and the tree count."""
+    return sum(len(p.attempts) for p in plans)
+
+
 @dataclass(frozen=True)
 class Trace:
     """A whole run: every plan tried, the outcome, times and counts, what was learned."""
@@ -208,7 +219,7 @@ class Trace:
 
     @property
     def attempts(self) -> tuple[Attempt, ...]:
-        """Every attempt of every plan, in order."""
+        """Every attempt of every plan, in order (:func:`attempt_count` of the plans)."""
         return tuple(a for p in self.plans for a in p.attempts)
 
     def final_attempts(self) -> tuple[str, ...]:

@@ -128,8 +128,14 @@ def _name(entity: Any) -> str:
     return iri
 
 
-def _ours(entity: Any, ns: str = OBJ) -> bool:
-    return isinstance(getattr(entity, "iri", None), str) and entity.iri.startswith(ns)
+#: namespaces of the languages themselves: their terms are not the knowledge base's classes
+_BUILT_IN = ("http://www.w3.org/", "http://purl.org/dc/", "http://xmlns.com/")
+
+
+def _ours(entity: Any) -> bool:
+    """An entity of the knowledge base's own vocabulary (any namespace but the W3C's and Dublin Core's)."""
+    iri = getattr(entity, "iri", None)
+    return isinstance(iri, str) and not iri.startswith(_BUILT_IN)
 
 
 def _hermit(ns: Any) -> bool:

@@ -36,6 +36,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
+from grounding.trace import attempt_count
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
@@ -242,7 +243,7 @@ class _Run:
                 return self._finish(False, outcome.steps, report.message, report, ending="execution_failed")
         learned = self._learned(outcome, res)
         self._record_experience(learned)
-        msg = (f"success: {len(outcome.steps)} step(s) grounded with {len(res.attempts)} attempt(s), "
+        msg = (f"success: {len(outcome.steps)} step(s) grounded with {attempt_count(self.plans)} attempt(s), "
                f"{self.backtracks} backtrack(s), {len(self.plans) - 1} replan(s)" +
                (f", {len(self.recoveries)} recovery(ies)" if self.recoveries else ""))
         if report is not None:
