@@ -29,7 +29,7 @@ from .replay import ReplayFrame, frames_at, replay
 if TYPE_CHECKING:
     from kb.knowledge import KnowledgeBase
 
-__all__ = ["FORMATS", "animate", "render_motion"]
+__all__ = ["FORMATS", "animate", "frame_view", "render_motion"]
 
 #: file suffixes :func:`animate` writes
 FORMATS = (".gif", ".mp4")
@@ -51,6 +51,16 @@ def _caption(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
     return np.asarray(pic)
 
 
+def frame_view(kb: "KnowledgeBase", frame: ReplayFrame) -> dict[str, Any]:
+    """What to draw of one replayed frame (the keyword arguments of :func:`grounding.render.scene_parts`):
+    the robot, the objects' poses and joints, and the objects the motion has removed by then (a cut ribbon)."""
+    drawable = set(kb.world.classes())
+    poses = {n: p for n, p in frame.poses.items() if n in drawable}
+    return {"robot_values": dict(frame.robot), "object_poses": poses,
+            "joint_values": {n: v for n, v in frame.joints.items() if n in poses},
+            "omit": {n for n in drawable if n not in frame.poses and kb.world.has_pose(n)}}
+
+
 def render_motion(kb: "KnowledgeBase", frames: Sequence[ReplayFrame], *, size: tuple[int, int] = (480, 360),
                   view: str = "front_left", title: str = "", robot: str | None = None) -> list[np.ndarray]:
     """Each replayed frame drawn as a ``(height, width, 3)`` uint8 image with its caption.
@@ -60,18 +70,9 @@ def render_motion(kb: "KnowledgeBase", frames: Sequence[ReplayFrame], *, size: t
     """
     from .render import render_image, scene_parts
 
-    drawable = set(kb.world.classes())
     images = []
     for f in frames:
-        poses = {n: p for n, p in f.poses.items() if n in drawable}
-        joints = {n: v for n, v in f.joints.items() if n in poses}
-        absent = {n for n in drawable if n not in f.poses and kb.world.has_pose(n)}
-        if absent:  # the world has it, the motion removed it: leave it out of this frame
-            parts = [p for p in scene_parts(kb, robot=robot, robot_values=f.robot, object_poses=poses,
-                                            joint_values=joints, states=False) if p.name not in absent]
-        else:
-            parts = scene_parts(kb, robot=robot, robot_values=f.robot, object_poses=poses, joint_values=joints,
-                                states=False)
+        parts = scene_parts(kb, robot=robot, states=False, **frame_view(kb, f))
         rgb = render_image(parts, view=view, size=size, supersample=2)
         image = (np.clip(rgb, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
         lines = [title] if title else []

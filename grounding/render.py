@@ -38,7 +38,7 @@ import math
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Collection, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -275,7 +275,7 @@ def _label(kb: "KnowledgeBase", name: str, cls: str) -> str:
 def scene_parts(kb: "KnowledgeBase", *, robot: str | None = None, robot_values: RobotValues | None = None,
                 object_poses: Mapping[str, Pose] | None = None,
                 joint_values: Mapping[str, Mapping[str, float]] | None = None,
-                states: bool = True) -> list[Part]:
+                states: bool = True, omit: Collection[str] = ()) -> list[Part]:
     """Everything to draw: the world's objects (with a pose and a geometry) and the robot.
 
     :param robot: robot to draw (a robot class of the kb); default the
@@ -284,13 +284,14 @@ def scene_parts(kb: "KnowledgeBase", *, robot: str | None = None, robot_values: 
     :param object_poses: world poses that override the world graph's.
     :param joint_values: per articulated object, joint values that override the world graph's.
     :param states: add state facts (``filled ketchup``) to the legend labels.
+    :param omit: objects to leave out (gone from the world at that moment, e.g. a cut ribbon).
     :raises GroundingError: for an override naming no drawable object, or bad robot values.
     """
     world = kb.world
     classes = world.classes()
     drawable: dict[str, Geometry] = {}
     for name in classes:
-        if not world.has_pose(name) and name not in (object_poses or {}):
+        if name in omit or (not world.has_pose(name) and name not in (object_poses or {})):
             continue
         geom = kb.get_prop(name, "geometry", default=None)
         if isinstance(geom, Geometry) and geom.shapes:
@@ -377,7 +378,7 @@ def render_scene(kb: "KnowledgeBase", *, path: str | Path, robot_values: RobotVa
                  object_poses: Mapping[str, Pose] | None = None,
                  joint_values: Mapping[str, Mapping[str, float]] | None = None, title: str | None = None,
                  view: str | Camera = "front_left", robot: str | None = None, size: tuple[int, int] = (960, 720),
-                 legend: bool = True) -> Path:
+                 legend: bool = True, omit: Collection[str] = ()) -> Path:
     """Write a PNG of the world (objects and robot) exactly ``size`` pixels large.
 
     :param kb: the knowledge base whose world graph gives objects, poses, joint values and the robot.
@@ -388,11 +389,12 @@ def render_scene(kb: "KnowledgeBase", *, path: str | Path, robot_values: RobotVa
     :param title: text at the top.
     :param view: a name from :data:`VIEWS` or a :class:`Camera`.
     :param robot: robot to draw instead of the world's.
+    :param omit: objects to leave out.
     :returns: the path written.
     :raises GroundingError: for unknown objects, joints, views or robots.
     """
     parts = scene_parts(kb, robot=robot, robot_values=robot_values, object_poses=object_poses,
-                        joint_values=joint_values)
+                        joint_values=joint_values, omit=omit)
     image = render_image(parts, view=view, size=size)
     dpi = 100
     fig = _figure(*size, dpi)
@@ -410,7 +412,7 @@ Frame = Union[tuple[Optional[RobotValues], Optional[Mapping[str, Pose]]],
 def render_frames(kb: "KnowledgeBase", frames: Sequence[Frame], *, path: str | Path,
                   titles: Sequence[str] | None = None, title: str | None = None, columns: int = 3,
                   view: str | Camera = "front_left", robot: str | None = None,
-                  cell_size: tuple[int, int] = (480, 360)) -> Path:
+                  cell_size: tuple[int, int] = (480, 360), omit: Sequence[Collection[str]] | None = None) -> Path:
     """Write a contact sheet PNG of a motion: ``columns`` frames per row (6 frames: 2 × 3).
 
     :param frames: per frame ``(robot_values, object_poses)`` or
@@ -418,6 +420,7 @@ def render_frames(kb: "KnowledgeBase", frames: Sequence[Frame], *, path: str | P
     :param titles: a caption per frame (default ``1``, ``2``, ...).
     :param title: a heading over the sheet.
     :param cell_size: pixels per frame; the sheet is ``columns * w`` by ``rows * h`` (plus a heading band).
+    :param omit: per frame, objects to leave out.
     :returns: the path written.
     :raises GroundingError: for no frames, a malformed frame, or as :func:`render_scene`.
     """
@@ -425,6 +428,8 @@ def render_frames(kb: "KnowledgeBase", frames: Sequence[Frame], *, path: str | P
         raise GroundingError("render_frames needs at least one frame")
     if titles is not None and len(titles) != len(frames):
         raise GroundingError(f"{len(titles)} titles for {len(frames)} frames")
+    if omit is not None and len(omit) != len(frames):
+        raise GroundingError(f"{len(omit)} omit sets for {len(frames)} frames")
     if columns < 1:
         raise GroundingError(f"columns must be at least 1, got {columns}")
     cols = min(columns, len(frames))
@@ -439,7 +444,8 @@ def render_frames(kb: "KnowledgeBase", frames: Sequence[Frame], *, path: str | P
             raise GroundingError(f"frame {i}: expected (robot_values, object_poses[, joint_values]), got {frame!r:.80}")
         rv, op = frame[0], frame[1]
         jv = frame[2] if len(frame) == 3 else None  # type: ignore[misc]
-        parts = scene_parts(kb, robot=robot, robot_values=rv, object_poses=op, joint_values=jv, states=False)
+        parts = scene_parts(kb, robot=robot, robot_values=rv, object_poses=op, joint_values=jv, states=False,
+                            omit=omit[i] if omit is not None else ())
         image = render_image(parts, view=view, size=cell_size)
         r, c = divmod(i, cols)
         ax = fig.add_axes((c * w / width, (height - head - (r + 1) * h) / height, w / width, h / height))

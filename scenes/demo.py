@@ -50,32 +50,6 @@ def banner(text: str) -> None:
     print(f"\n{'=' * 78}\n{text}\n{'=' * 78}", flush=True)
 
 
-def pictures(kb, name: str, when: str, outdir: Path, robot_values=None) -> Path:  # noqa: ANN001
-    """The world as the kb holds it (with the robot in ``robot_values``, else at home) as a PNG."""
-    from grounding.render import render_scene
-
-    path = outdir / f"{name}_{when}.png"
-    joints = {o: kb.world.joint_values(o) for o in kb.world.instances() if kb.world.joint_values(o)}
-    render_scene(kb, path=path, title=f"{name.replace('_', ' ')}: {when}", robot_values=robot_values or None,
-                 joint_values=joints or None)
-    return path
-
-
-def motion_sheet(kb, name: str, result, outdir: Path, count: int = 6) -> Path | None:  # noqa: ANN001
-    """Six keyframes of the run's motion (start to end, evenly spaced) as a 2 × 3 contact sheet PNG."""
-    from grounding.render import render_frames
-
-    frames, labels = result.motion, result.motion_labels
-    if not frames:
-        return None
-    n = len(frames)
-    picks = sorted({round(k * (n - 1) / (count - 1)) for k in range(count)}) if n > count else list(range(n))
-    path = outdir / f"{name}_motion.png"
-    render_frames(kb, [frames[k] for k in picks], path=path, titles=[f"{k + 1}/{n}  {labels[k]}" for k in picks],
-                  title=f"{name.replace('_', ' ')}: motion ({len(picks)} of {n} keyframes)", columns=3)
-    return path
-
-
 def film_and_report(kb, name: str, result, outdir: Path, pictures: list[Path], frames: int) -> None:  # noqa: ANN001
     """The run's trace (validated), its animation and its HTML page in ``outdir``."""
     import json
@@ -99,13 +73,12 @@ def film_and_report(kb, name: str, result, outdir: Path, pictures: list[Path], f
 
 
 def run_experiment(name: str, what: str, seed: int, outdir: Path, frames: int = 60) -> bool:
-    from grounding.plots import plot_attempt_tree
+    from grounding.run_pictures import run_pictures
 
     banner(f"{name}: {what}")
     kb = load_kb()
     scene = load_scene(kb, ROOT / "scenes" / f"{name}.yaml")
     print(f"goal: {scene.goal}    robot: {scene.robot}    seed: {seed}")
-    shots = [pictures(kb, name, "start", outdir)]
     t0 = time.perf_counter()
     result = run_task(kb, scene.goal or "", seed=seed, scene=name,
                       progress=None if quiet_from_env() else lambda line: print(f"  | {line}", flush=True))
@@ -113,10 +86,7 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path, frames: int = 
     print()
     print(report(result, kb))
     print(f"{'solved' if result.success else 'FAILED'} in {dt:.1f} s")
-    shots.append(pictures(kb, name, "final", outdir, dict(result.final_robot)))
-    sheet = motion_sheet(kb, name, result, outdir)
-    shots += [sheet] if sheet is not None else []
-    shots.append(plot_attempt_tree(result.trace.to_json(), outdir / f"{name}_attempts.png"))
+    shots = run_pictures(kb, result.trace.to_json(), outdir, name=name)  # what `pragmata report --scene` draws
     film_and_report(kb, name, result, outdir, shots, frames)
     return result.success
 

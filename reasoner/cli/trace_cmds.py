@@ -102,14 +102,33 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
 @click.option("--output", "-o", type=PATH, default=Path("run.html"), help="The HTML file to write.")
 @click.option("--animation", type=PATH, help="A film of the run (.gif or .mp4) to embed.")
 @click.option("--image", type=PATH, multiple=True, help="A picture to embed (repeatable).")
-def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path, ...]) -> None:
+@click.option("--scene", "-s", type=PATH, help="The run's scene file: adds pictures of the start, the end and the "
+              "motion (the attempt tree is always drawn).")
+@ontology_option
+def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path, ...], scene: Path | None,
+           ontology: tuple[Path, ...]) -> None:
     """Write one self-contained HTML page for a run: plan, attempt tree, pictures, animation, timings."""
-    with handle_errors():
-        read_trace(trace)
-        from grounding.report import write_report
+    import tempfile
 
-        out = write_report(trace, output, images=image or (), animation=animation)
-    echo(f"report written to {where(out)}", err=True)
+    with handle_errors():
+        data = read_trace(trace)
+        from grounding.report import write_report
+        from grounding.run_pictures import run_pictures
+
+        with tempfile.TemporaryDirectory(prefix="pragmata-report-") as tmp:
+            if scene is not None:
+                from .plan_cmds import open_scene
+
+                kb = open_kb(ontology)
+                open_scene(kb, scene, data["robot"])
+                drawn = run_pictures(kb, data, tmp)
+            else:
+                from grounding.plots import plot_attempt_tree
+
+                drawn = [plot_attempt_tree(data, Path(tmp) / "attempts.png")]
+            out = write_report(trace, output, images=[*drawn, *image], animation=animation)
+    echo(f"report written to {where(out)}" + ("" if scene is not None else
+         " (the attempt tree only: --scene SCENE adds the start, final and motion pictures)"), err=True)
 
 
 @app.command()

@@ -61,6 +61,30 @@ def test_report_writes_one_page(trace: Path, tmp_path: Path) -> None:
     assert "http://" not in text and "https://" not in text and "report written to" in err
 
 
+def test_report_draws_its_own_pictures(trace: Path, tmp_path: Path) -> None:
+    """Alone, the report has the attempt tree; with the scene also the start, the end and the motion sheet."""
+    import base64
+    import io
+    import re
+
+    def pictures(page: Path) -> list[tuple[int, int, int]]:
+        shapes = []
+        for b64 in re.findall(r'src="data:image/png;base64,([^"]+)"', page.read_text()):
+            shapes.append(iio.imread(io.BytesIO(base64.b64decode(b64))).shape)
+        return shapes
+
+    alone, full = tmp_path / "alone.html", tmp_path / "full.html"
+    _, err = run("report", str(trace), "-o", str(alone))
+    assert len(pictures(alone)) == 1 and "--scene SCENE adds" in err  # the attempt tree
+    _, err = run("report", str(trace), "-o", str(full), "--scene", PNP)
+    shapes = pictures(full)
+    assert len(shapes) == 4 and shapes[0] == shapes[1] == (720, 960, 4)  # start, final, motion sheet, tree
+    assert "--scene SCENE adds" not in err
+    start, final = [iio.imread(io.BytesIO(base64.b64decode(b))) for b in
+                    re.findall(r'src="data:image/png;base64,([^"]+)"', full.read_text())[:2]]
+    assert (start != final).any()  # the robot and the bottle moved
+
+
 def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
     bad = tmp_path / "t.json"
     bad.write_text('{"format": "pragmata-trace", "version": 1}')
