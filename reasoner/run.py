@@ -46,7 +46,7 @@ from .recovery import observe_into_world
 from .pddl import apply_step
 from .requirements import require_ok
 from .progress import log_progress
-from .solve import PlanOutcome, PlanStep, plan_goal
+from .solve import PlanOutcome, PlanStep, plan_from_file, plan_goal
 
 __all__ = ["ENDINGS", "EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_script", "run_task"]
 
@@ -92,7 +92,7 @@ class RunResult:
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
              max_replans: int = 3, settings: Mapping[str, Any] | None = None, progress: Progress | None = None,
-             scene: str = "") -> RunResult:
+             scene: str = "", plan_file: str | Path | None = None) -> RunResult:
     """Plan, ground and execute ``goal`` in ``kb``'s world (see the module docstring).
 
     :param robot: the robot acting (default: the world's).
@@ -102,6 +102,10 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param progress: called with a line of text as the run proceeds (default: INFO records on the
         ``pragmata.progress`` logger, see :mod:`reasoner.progress`).
     :param scene: the scene's name, for the trace.
+    :param plan_file: ground and execute this plan (another planner's, :func:`reasoner.solve.plan_from_file`)
+        first; replans after a geometric failure use ``planner``.
+    :raises PlanFileError: for a plan file that cannot be read or whose plan does not reach the goal
+        (at its line; before any simulation).
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
         a body that raises — naming template and step); the world graph is then unchanged.
     :raises PlanningError: for an unknown or failing planner.
@@ -113,7 +117,8 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
             raise ValueError(f"run_task: {name} must be a whole number >= 0, not {value!r}")
     snap = kb.world.snapshot()
     try:
-        return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene).run()
+        return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
+                    None if plan_file is None else Path(plan_file)).run()
     except BaseException:
         kb.world.restore(snap)
         raise
@@ -123,11 +128,12 @@ class _Run:
     """One run's state (kept out of the public API)."""
 
     def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
-                 settings: dict[str, Any], progress: Progress | None, scene: str) -> None:
+                 settings: dict[str, Any], progress: Progress | None, scene: str, plan_file: Path | None) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
         self.max_replans = int(max_replans)
         self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
         self.scene = scene
+        self.plan_file = plan_file  # the first plan comes from this file, not from the planner
         self.raw_settings = settings
         self.robot = robot
         self.t0 = time.perf_counter()
@@ -144,6 +150,7 @@ class _Run:
     def run(self) -> RunResult:
         kb = self.kb
         require_ok(kb)  # what the templates need of the world's classes, before any simulation
+        given = None if self.plan_file is None else plan_from_file(kb, self.goal, self.plan_file)[0]
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)
         self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
@@ -156,7 +163,11 @@ class _Run:
             self.say(f"planning {self.goal}" + (f" again ({failed}/{self.max_replans})" if failed else "") +
                      (f" after recovery {len(self.recoveries)}" if self.recoveries and not failed else ""))
             with self.stats.timing("planning"):
-                outcome = plan_goal(kb, self.goal, planner=self.planner)
+                if given is not None and not self.plans:
+                    outcome = given
+                    self.say(f"plan read from {self.plan_file}: {outcome.message}")
+                else:
+                    outcome = plan_goal(kb, self.goal, planner=self.planner)
             if not outcome.solved:
                 why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
                 return self._finish(False, (), f"{outcome.message}{why}" if not last else

@@ -2,6 +2,7 @@
 
 :func:`plan_goal` is what ``pragmata plan`` does; the plan-ground-replan loop
 (:mod:`reasoner.run`) calls it again after grounding wrote failure facts.
+:func:`plan_from_file` reads another planner's plan instead (``--from-plan``).
 """
 
 from __future__ import annotations
@@ -9,13 +10,16 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
 
 from kb import KnowledgeBase
 from kb.errors import PlanningError
 
 from .assign import assign_manipulators, hold_briefly, reassign_holds
 from .domain import Task, build_task
-from .pddl import Action, PlanStatus, get_planner, validate_plan
+from .pddl import (Action, PlanFileError, PlanStatus, check_plan, get_planner, portable_task, read_plan_file,
+                   validate_plan)
 from .pddl.text import format_formula
 
 log = logging.getLogger(__name__)
@@ -88,11 +92,43 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
     ok, why = validate_plan(task.domain, task.problem, steps)
     if not ok:
         raise PlanningError(f"planner {planner} returned an invalid plan: {why}")
+    return PlanOutcome(True, _plan_steps(task, steps), task, planner, "", times, prune)
+
+
+def _plan_steps(task: Task, steps: Sequence[tuple[str, Sequence[str]]]) -> tuple[PlanStep, ...]:
+    """The template steps of a valid plan: a clearing variant is its action with one more argument
+    (:mod:`reasoner.obstacles`)."""
     plan = []
-    for a, args in steps:  # a clearing variant is its action with one more argument (reasoner.obstacles)
+    for a, args in steps:
         name, n = task.variants.get(a, (a, len(args)))
         plan.append(PlanStep(name, tuple(args[:n])))
-    return PlanOutcome(True, tuple(plan), task, planner, "", times, prune)
+    return tuple(plan)
+
+
+def plan_from_file(kb: KnowledgeBase, goal: str, path: Path) -> tuple[PlanOutcome, tuple[int, ...]]:
+    """Another planner's plan for ``goal``, read from ``path``, mapped back and checked on the full task.
+
+    The plan is checked against the *full* task (no pruning): a plan found for the
+    pruned portable task uses a subset of the objects, and a plan valid on the full
+    task is valid in the world. Names are mapped with the full task's portable name
+    table (:func:`reasoner.pddl.portable_task`); pragmata's own names are accepted too.
+
+    :returns: the plan as an outcome (``planner`` ``"file"``), and each step's line in the file.
+    :raises PlanFileError: for a file that cannot be read, a bad line (``kind`` ``syntax``,
+        ``unknown_name``) or a plan that does not reach the goal (``kind`` ``invalid``, at the
+        first bad step's line).
+    """
+    task = build_task(kb, goal, prune=False)
+    portable = portable_task(task.domain, task.problem)
+    known = {a.name for a in task.domain.actions} | {o for o, _ in task.problem.objects}
+    lines = read_plan_file(path, names=portable.names, known=known)
+    steps = [pl.step for pl in lines]
+    verdict = check_plan(task.domain, task.problem, steps)
+    if not verdict.ok:
+        line = lines[verdict.failed_step - 1].line if verdict.failed_step is not None else None
+        raise PlanFileError(verdict.reason, kind="invalid", path=path, line=line)
+    outcome = PlanOutcome(True, _plan_steps(task, steps), task, "file", verdict.reason, {}, False)
+    return outcome, tuple(pl.line for pl in lines)
 
 
 def goal_text(task: Task) -> str:

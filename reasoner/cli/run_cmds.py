@@ -132,13 +132,17 @@ def summary(result: RunResult) -> str:
               "execution.")
 @click.option("--animate", type=PATH, help="Write the executed motion as a film (.gif or .mp4), the attempt being "
               "executed named on each frame.")
+@click.option("--from-plan", type=PATH, help="Ground and execute this plan, written by another planner for the "
+              "portable task ('pragmata plan --portable'; pragmata's own names are accepted too), instead of "
+              "planning first; a geometric failure writes its fact and replans with --planner.")
 @click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE", help="A grounding or body setting, "
               "e.g. --set placement=packing or --set motion_budget=20000 (repeatable; it wins over the options "
               "above). An unknown name is refused with the list of settings.")
 @ontology_option
 def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: str, trace: Path | None,
         save_world: Path | None, max_replans: int, no_execute: bool, no_filter_first: bool, faults: float,
-        max_recoveries: int, animate: Path | None, assignments: tuple[str, ...], ontology: tuple[Path, ...]) -> None:
+        max_recoveries: int, animate: Path | None, from_plan: Path | None, assignments: tuple[str, ...],
+        ontology: tuple[Path, ...]) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     from ..pddl.planners import PLANNERS
 
@@ -170,7 +174,7 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
         args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
-                    progress=progress())
+                    progress=progress(), plan_file=from_plan)
         shared = shared_world()
         if shared is not None:  # read, run, commit; re-read and re-plan if another robot committed first
             from ..shared import run_shared

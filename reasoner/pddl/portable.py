@@ -45,7 +45,8 @@ _ABSTRACT_PREFIX = "fc-"
 
 
 class PlanFileError(LocatedError):
-    """A plan file that cannot be read: ``kind`` is ``syntax`` or ``unknown_name``; ``column`` is 1-based."""
+    """A plan file that cannot be read: ``kind`` is ``io``, ``syntax``, ``unknown_name`` or (a plan that does
+    not reach the goal from the world, :func:`reasoner.solve.plan_from_file`) ``invalid``; ``column`` is 1-based."""
 
     def __init__(self, message: str, *, kind: str, path: str | Path | None = None, line: int | None = None,
                  column: int | None = None) -> None:

@@ -134,3 +134,55 @@ def test_from_plan_missing_file(tmp_path: Path) -> None:
 
 def test_pyperplan_cli_is_installed() -> None:
     assert (BIN / "pyperplan").is_file() or shutil.which("pyperplan")
+
+
+#: the paper's scenes other than pick-and-place, whose plan files come from Fast Downward
+PAPER_FD = ["serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon"]
+
+
+@pytest.mark.parametrize(("name", "planner"), [("pick_and_place", "pyperplan"), ("pick_and_place", "fd"),
+                                               *((n, "fd") for n in PAPER_FD)])
+def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path) -> None:
+    """``run --from-plan`` grounds the external plan's own steps; one of them is executed in physics."""
+    import json
+
+    scene = ROOT / "scenes" / f"{name}.yaml"
+    domain, problem = _portable(scene, tmp_path)
+    plan_file = (_pyperplan if planner == "pyperplan" else _fast_downward)(domain, problem)
+    given, _ = run("plan", str(scene), "--from-plan", str(plan_file))
+    trace = tmp_path / "trace.json"
+    execute = [] if (name, planner) == ("pick_and_place", "fd") else ["--no-execute"]
+    out, err = run("run", str(scene), "--from-plan", str(plan_file), "--trace", str(trace), *execute)
+    assert f"plan read from {plan_file}" in err and out.rstrip().splitlines()[-1].startswith("success: ")
+    data = json.loads(trace.read_text())
+    first = data["plans"][0]
+    assert first["steps"] == given.splitlines()  # the first plan grounded is the file's
+    # where geometry refused it (FD's ribbon cut holds the shear with the other hands), the failure was
+    # written as a fact and pragmata's planner found the plan that worked, as with its own plans
+    assert first["result"] == "success" or first["failure"]["fact"].startswith("(unreachable ")
+    assert bool(data["execution"]) == (not execute)  # executed in physics where asked
+
+
+def test_run_from_plan_writes_the_failure_and_replans(tmp_path: Path) -> None:
+    """A given plan that geometry refuses is handled like pragmata's own: the fact is written, then a replan."""
+    import json
+
+    scene = ROOT / "scenes" / "pick_and_place_unreachable.yaml"
+    plan = tmp_path / "plan.txt"
+    plan.write_text("; the right arm, which cannot reach the bottle in this scene\n"
+                    "(fc-object-pick small_bottle right_arm table)\n(fc-object-place small_bottle tray right_arm)\n")
+    trace = tmp_path / "trace.json"
+    out, err = run("run", str(scene), "--from-plan", str(plan), "--trace", str(trace), "--no-execute")
+    plans = json.loads(trace.read_text())["plans"]
+    assert plans[0]["steps"] == ["_object.pick small_bottle right_arm table", "_object.place small_bottle tray right_arm"]
+    assert plans[0]["result"] == "failed" and plans[0]["failure"]["fact"] == "(unreachable small_bottle right_arm)"
+    assert plans[-1]["result"] == "success" and "right_arm" not in " ".join(plans[-1]["steps"])
+    assert out.rstrip().splitlines()[-1].startswith("success: ")
+
+
+def test_run_refuses_an_invalid_plan_file_before_any_simulation(tmp_path: Path) -> None:
+    plan = tmp_path / "plan.txt"
+    plan.write_text("(fc-object-pick small_bottle right_arm table)\n")
+    _, err = run("run", str(GUARDED), "--from-plan", str(plan), code=1)
+    assert f"{plan}:1: step 1 (_object.pick small_bottle right_arm table): precondition " in err
+    assert "planning" not in err  # refused before the run planned or grounded anything
