@@ -30,10 +30,11 @@ SELECT ?t ?owner ?action ?body ?header ?g WHERE {
 
 _PREDICATES = """
 SELECT ?prop ?sig ?g (GROUP_CONCAT(STR(?f); separator=" ") AS ?forbids)
-       (GROUP_CONCAT(STR(?q); separator=" ") AS ?obstacleFor) WHERE {
+       (GROUP_CONCAT(STR(?q); separator=" ") AS ?obstacleFor) (SAMPLE(?u) AS ?unless) WHERE {
   GRAPH ?g { ?prop pc:predicate ?sig }
   OPTIONAL { ?prop pc:forbids ?f }
   OPTIONAL { ?prop pc:obstacleFor ?q }
+  OPTIONAL { ?prop pc:unless ?u }
 } GROUP BY ?prop ?sig ?g ORDER BY ?prop
 """
 
@@ -91,11 +92,12 @@ def templates_for(kb: "KnowledgeBase", cls: str) -> list[TemplateUse]:
 def read_predicates(kb: "KnowledgeBase") -> list[PredicateRecord]:
     """Every OWL property marked with a ``pc:predicate`` signature."""
     out = []
-    for prop, sig, g, forbids, obstacle_for in kb.store.query(_PREDICATES).rows:
+    for prop, sig, g, forbids, obstacle_for, unless in kb.store.query(_PREDICATES).rows:
         file = graph_file(g)
         name = _local(prop.value)
         fb = tuple(sorted({_local(f) for f in (forbids.value.split() if forbids is not None else [])}))
         ob = tuple(sorted({_local(f) for f in (obstacle_for.value.split() if obstacle_for is not None else [])}))
+        derived = unless.value.rsplit("#", 1)[-1] if unless is not None else None
         out.append(PredicateRecord(name, sig.value, fb, file,
-                                   statement_line(file, f"p:{name}", "pc:predicate") if file else None, ob))
+                                   statement_line(file, f"p:{name}", "pc:predicate") if file else None, ob, derived))
     return out

@@ -70,6 +70,9 @@ class PredicateRecord:
     line: int | None
     #: binary predicates this failure predicate is an obstacle for (``pc:obstacleFor``)
     obstacle_for: tuple[str, ...] = ()
+    #: a derived predicate (``pc:unless``): it holds for every instance of its parameter's type unless
+    #: the instance's boolean property of this name is true; never stored in the world
+    unless: str | None = None
 
     @property
     def is_failure(self) -> bool:

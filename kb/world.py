@@ -138,6 +138,9 @@ class World:
                     raise WorldError(f"predicate {rec.name} has {len(sig.types)} parameters; the world graph "
                                      f"stores predicates of one or two, failure predicates (pc:forbids, "
                                      f"pc:obstacleFor) up to {failures.MAX_ARGS} ({rec.file}:{rec.line})")
+                if rec.unless and len(sig.types) != 1:
+                    raise WorldError(f"predicate {rec.name} is derived (pc:unless) but has {len(sig.types)} "
+                                     f"parameters; a derived predicate has one ({rec.file}:{rec.line})")
                 sigs[rec.name] = sig
             self._sigs = sigs
         return self._sigs
@@ -316,8 +319,16 @@ class World:
         return ox.Quad(inst(args[0]), p, obj, graph)
 
     def assert_fact(self, pred: str, *args: str) -> None:
-        """Add the fact ``(pred *args)`` to the world, checking arity and argument classes."""
-        self.kb.store.add([self._fact_quad(pred, tuple(args), DEFAULT)])
+        """Add the fact ``(pred *args)`` to the world, checking arity and argument classes.
+
+        :raises WorldError: also for a derived predicate (``pc:unless``), which the reasoner computes.
+        """
+        quad = self._fact_quad(pred, tuple(args), DEFAULT)
+        rec = next((r for r in self.kb.predicates() if r.name == pred and r.unless), None)
+        if rec is not None:
+            raise WorldError(f"({pred} {' '.join(args)}): {pred} is derived by the reasoner (it holds unless "
+                             f"pc:{rec.unless} is true, {rec.file}:{rec.line}); the world does not state it")
+        self.kb.store.add([quad])
 
     def retract_fact(self, pred: str, *args: str) -> None:
         """Remove the fact ``(pred *args)`` from the world (absent facts are ignored)."""

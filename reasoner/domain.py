@@ -145,7 +145,8 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     extra_preds = [*extra_preds, *obstacle_preds]
     extra_init = extra_init | obstacle_init
 
-    init: set[Fact] = {(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init}
+    init: set[Fact] = ({(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init} |
+                       _derived(kb, classes))
     hopeless = _hopeless(goal_formula, actions, init)
     objects = dict(classes)
     stats: dict[str, Any] = {"objects_total": len(objects), "facts_total": len(init)}
@@ -179,6 +180,20 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     by_name = {t.name: t for t in chosen}
     return Task(domain, problem, {a.name: by_name[variants.get(a.name, (a.name, 0))[0]] for a in actions},
                 goal or "", tuple(excluded), prune, stats, hopeless, basis, variants)
+
+
+def _derived(kb: KnowledgeBase, classes: dict[str, str]) -> set[Fact]:
+    """The facts of derived predicates (``pc:unless``): ``(P x)`` for each instance ``x`` of P's parameter
+    type whose boolean property (``pc:static`` for ``movable``) is not true."""
+    out: set[Fact] = set()
+    for rec in kb.predicates():
+        if rec.unless is None:
+            continue
+        (typ,) = kb.world.signature(rec.name).types  # one parameter (checked when the signatures are read)
+        for name, cls in classes.items():
+            if typ in kb.ancestors(cls) and not kb.get_prop(name, rec.unless, default=False):
+                out.add((rec.name, (name,)))
+    return out
 
 
 def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Template], present: set[str],

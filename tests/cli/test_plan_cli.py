@@ -139,7 +139,7 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
     assert out == ("bodies: dispenser.serve, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
-                   "planners: fd, pyperplan\nok: 11 templates, 10 predicates\n")
+                   "planners: fd, pyperplan\nok: 11 templates, 11 predicates\n")
 
 
 def test_lint_reports_every_bad_header() -> None:
