@@ -150,3 +150,18 @@ class ConflictError(RemoteError):
         self.expected = expected
         self.found = found
         super().__init__(message, kind="conflict", url=url, tx=tx)
+
+
+class HandError(OntologyError):
+    """A robot's hand that its URDF and its Turtle statements do not let pragmata measure or drive.
+
+    ``kind`` says what (``no_movable_gripper_joint``, ``unknown_gripper_joint``, ``finger_without_geometry``,
+    ``gap_not_monotonic``, ...); ``subject`` names the joint, link or manipulator; ``path``/``line`` locate the
+    robot's Turtle statement.
+    """
+
+    def __init__(self, message: str, *, kind: str, subject: str, path: str | Path | None = None,
+                 line: int | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.subject = subject

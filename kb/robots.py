@@ -64,11 +64,15 @@ class Where:
 
 @dataclass(frozen=True)
 class GripperJoint:
-    """One gripper joint with its value when the hand is open and when it is closed."""
+    """One gripper joint with its value when the hand is open and when it is closed.
+
+    ``None`` (the statement names the joint only): the joint's limit in the URDF, the one at which the
+    fingers stand wider apart being the open value (:mod:`grounding.robots.measure`).
+    """
 
     name: str
-    open: float
-    closed: float
+    open: float | None
+    closed: float | None
     at: Where
 
 
@@ -252,10 +256,13 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines) -> ArmDescription:
     grippers = []
     for text in sorted(str(v) for v in f.get("gripperJoint", [])):
         parts = text.split()
-        at = lines.after(start, f'"{parts[0]} ' if parts else "pc:gripperJoint")
-        if len(parts) != 3:
+        at = lines.after(start, (f'"{parts[0]}"' if len(parts) == 1 else f'"{parts[0]} ') if parts else "pc:gripperJoint")
+        if len(parts) not in (1, 3):
             raise at.error(f"robot {lines.subject[2:]}, manipulator {name}: pc:gripperJoint {text!r} must be "
-                           "'<joint> <open value> <closed value>'")
+                           "'<joint>' (open and closed at its limits) or '<joint> <open value> <closed value>'")
+        if len(parts) == 1:
+            grippers.append(GripperJoint(parts[0], None, None, at))
+            continue
         try:
             grippers.append(GripperJoint(parts[0], float(parts[1]), float(parts[2]), at))
         except ValueError:

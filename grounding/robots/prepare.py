@@ -49,6 +49,8 @@ from typing import Mapping
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
 from kb.robots import ArmDescription, RobotDescription, resolve_file
 
+from .measure import unsupported
+
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
 
 VERSION = "2"  # bump when the processing changes: it is part of the cache key
@@ -212,12 +214,12 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
         if gj is None:
             raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}")
         if gj.get("type") not in MOVABLE:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} is {gj.get('type')}, not movable")
+            raise unsupported(desc, arm, g.at, f"gripper joint {g.name!r} is a {gj.get('type')} joint")
         if _attr(gj, "child", "link") not in hand:
             raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}")
         lo, hi = _limits(gj)
         for what, v in (("open", g.open), ("closed", g.closed)):
-            if not lo - 1e-6 <= v <= hi + 1e-6:
+            if v is not None and not lo - 1e-6 <= v <= hi + 1e-6:
                 raise g.at.error(f"{label}: {what} value {v:g} of gripper joint {g.name!r} is outside its limits "
                                  f"[{lo:g}, {hi:g}]")
     for f in arm.finger_links:

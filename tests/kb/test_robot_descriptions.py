@@ -36,7 +36,9 @@ def test_files_resolve_relative_to_the_turtle_file_or_a_package(tmp_path: Path) 
 
 
 @pytest.mark.parametrize("statement, line, message", [
-    ('pc:gripperJoint "f1 0.06"', 8, r"pc:gripperJoint 'f1 0.06' must be '<joint> <open value> <closed value>'"),
+    ('pc:gripperJoint "f1 0.06"', 8,
+     r"pc:gripperJoint 'f1 0.06' must be '<joint>' \(open and closed at its limits\) or "
+     r"'<joint> <open value> <closed value>'"),
     ('pc:gripperJoint "f1 wide 0"', 8, r"open and closed values must be numbers"),
     ('pc:tcp "0 0"', 8, r"pc:tcp"),
 ])
