@@ -96,7 +96,7 @@ class Robot(PlanningScene):
         robot = dict(state.robot)
         robot.update(zip(arm.finger_joints, arm.fingers_for(opening)))
         after = state.replace(robot=robot)
-        before_opening = sum(state.robot[j] for j in arm.finger_joints)
+        before_opening = arm.opening_of(state.robot[j] for j in arm.finger_joints)
         closing = opening < before_opening - 1e-9
         allow = self.allowed(state, (m,), touching=state.reach.get(m) if closing else None, consumed=ctx.consumed)
         hit = self.check(after, allow)

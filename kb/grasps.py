@@ -64,18 +64,26 @@ FINGER_THICKNESS = 0.015
 
 @dataclass(frozen=True)
 class HandSpec:
-    """What grasp generation knows of a hand type (its ``p:<name>`` class, a subclass of ``p:_hand``)."""
+    """What grasp generation knows of a hand type (its ``p:<name>`` class, a subclass of ``p:_hand``).
+
+    ``closed_gap``: the gap between the pads with the hand closed (0 when they touch): nothing thinner
+    can be held.
+    """
 
     name: str
     max_opening: float
     finger_depth: float
     tcp_inset: float = 0.02
     finger_width: float = 0.02
+    closed_gap: float = 0.0
 
     def __post_init__(self) -> None:
         if self.max_opening <= 0 or self.finger_depth <= 0 or self.tcp_inset < 0:
             raise ValueError(f"hand type {self.name!r}: pc:maxOpening and pc:fingerDepth must be positive, "
                              f"pc:tcpInset not negative")
+        if not 0.0 <= self.closed_gap < self.max_opening:
+            raise ValueError(f"hand type {self.name!r}: closed gap {self.closed_gap} must be at least 0 and less "
+                             f"than the opening {self.max_opening}")
         if self.tcp_inset >= self.finger_depth:
             raise ValueError(f"hand type {self.name!r}: pc:tcpInset {self.tcp_inset} must be less than "
                              f"pc:fingerDepth {self.finger_depth}")

@@ -62,6 +62,8 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "fingerDepth": ("fingerDepth", False, None),
     "tcpInset": ("tcpInset", False, None),
     "fingerWidth": ("fingerWidth", False, None),
+    "closedGap": ("closedGap", False, None),
+    "measuredOn": ("measuredOn", False, None),
     "urdf": ("urdf", False, None),
     "srdf": ("srdf", False, None),
     "basePose": ("basePose", False, None),
@@ -511,19 +513,54 @@ class KnowledgeBase:
     def hand_spec(self, hand: str) -> HandSpec:
         """The geometry of hand type ``hand`` from its class ``p:<hand>`` (a subclass of ``p:_hand``).
 
-        :raises OntologyError: if there is no such class or it lacks pc:maxOpening / pc:fingerDepth.
+        A hand type with ``pc:measuredOn p:<robot>`` is measured on that robot's URDF (the first manipulator
+        whose class has this hand; :func:`kb.hands.measure_hand`): opening, closed gap, finger depth, tcp
+        inset and pad width come from there, and the hand type must not state them again. Otherwise they
+        are the stated ``pc:maxOpening``, ``pc:fingerDepth``, ``pc:tcpInset``, ``pc:fingerWidth`` and
+        ``pc:closedGap`` (default 0).
+
+        :raises OntologyError: if there is no such class, it lacks pc:maxOpening / pc:fingerDepth, or its
+            pc:measuredOn robot does not have it.
         """
         if hand not in self.classes or "_hand" not in self.classes or not self.is_subclass(hand, "_hand"):
             raise OntologyError(f"hand type {hand!r} has no class p:{hand} (a subclass of p:_hand with "
                                 f"pc:maxOpening and pc:fingerDepth){closest(hand, self.classes)}")
+        info = self.classes[hand]
+        line = subject_line(info.file, f"p:{hand}") if info.file else None
+        robot = self.get_prop(hand, "measuredOn", default=None)
+        if robot is not None:
+            return self._measured_hand(hand, str(getattr(robot, "value", robot)), info.file, line)
         try:
             return HandSpec(hand, float(self.get_prop(hand, "maxOpening")), float(self.get_prop(hand, "fingerDepth")),
                             float(self.get_prop(hand, "tcpInset", default=0.02)),
-                            float(self.get_prop(hand, "fingerWidth", default=0.02)))
+                            float(self.get_prop(hand, "fingerWidth", default=0.02)),
+                            float(self.get_prop(hand, "closedGap", default=0.0)))
         except ValueError as e:
-            info = self.classes[hand]
-            raise OntologyError(str(e), path=info.file,
-                                line=subject_line(info.file, f"p:{hand}") if info.file else None) from None
+            raise OntologyError(str(e), path=info.file, line=line) from None
+
+    def _measured_hand(self, hand: str, robot: str, file: Path | None, line: int | None) -> HandSpec:
+        from .hands import measure_hand  # reads the URDF once; cached there
+
+        robot = robot[len(OBJ):] if robot.startswith(OBJ) else robot
+        said = [k for k in ("maxOpening", "fingerDepth", "tcpInset", "fingerWidth", "closedGap")
+                if (src := self.get_prop_with_source(hand, k, default=None)[1]) is not None and src.cls == hand]
+        if said:
+            raise OntologyError(f"hand type {hand}: states {', '.join('pc:' + k for k in said)} and pc:measuredOn "
+                                f"p:{robot}; its geometry is measured on that robot's URDF, so say it once",
+                                path=file, line=line)
+        if robot not in self.robots():
+            raise OntologyError(f"hand type {hand}: pc:measuredOn {robot!r} is no robot{closest(robot, self.robots())}",
+                                path=file, line=line)
+        desc = self.robot(robot)
+        arms = [a for a in desc.arms if a.hand == hand]
+        if not arms:
+            raise OntologyError(f"hand type {hand}: pc:measuredOn p:{robot}, but no manipulator of {robot} has this "
+                                "hand", path=file, line=line)
+        m = measure_hand(desc, arms[0].name)
+        try:
+            return HandSpec(hand, m.opening, m.finger_depth, m.tcp_inset, m.finger_width, max(m.closed_gap, 0.0))
+        except ValueError as e:
+            raise OntologyError(f"{e} (measured on p:{robot})", path=file, line=line) from None
 
     def hand_of(self, manipulator: str) -> str:
         """The hand type key (``two_finger``) of a manipulator instance."""

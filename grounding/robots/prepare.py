@@ -10,7 +10,9 @@ load, so that no two libraries see different robots:
 * ``<transmission>`` and ``<gazebo>`` elements are dropped (SAPIEN's parser
   raises on the PR2's transmissions), and so are ``<visual>`` elements unless
   asked for (SAPIEN cannot load visuals without a render device);
-* ``<mimic>`` tags are dropped: every gripper joint is driven by name;
+* ``<mimic>`` tags are dropped: every gripper joint is driven by name (a joint
+  that mimics a gripper joint and moves a finger is one of them,
+  :mod:`grounding.robots.measure`);
 * continuous joints become revolute with limits ±π (mplib refuses continuous
   joints; IK wraps angles into the limits);
 * every movable joint of no manipulator becomes fixed at its
@@ -49,11 +51,11 @@ from typing import Mapping
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
 from kb.robots import ArmDescription, RobotDescription, resolve_file
 
-from .measure import unsupported
+from kb.hands import measure_hand, unsupported
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
 
-VERSION = "2"  # bump when the processing changes: it is part of the cache key
+VERSION = "3"  # bump when the processing changes: it is part of the cache key
 BASE_LINK = "pragmata_base"
 MOVABLE = ("revolute", "continuous", "prismatic")
 
@@ -281,7 +283,7 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
             if g.name in in_chain:
                 raise g.at.error(f"robot {desc.name}, manipulator {arm.name}: gripper joint {g.name!r} is part of "
                                  "a manipulator's chain")
-    gripper = {g.name for a in desc.arms for g in a.gripper}
+    gripper = {j for a in desc.arms for j in measure_hand(desc, a.name).joints}  # mimic followers too
     fixed = dict(desc.fixed_joints)
     for name in fixed:
         if name not in tree.joints:

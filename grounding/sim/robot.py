@@ -17,9 +17,13 @@ Conventions:
   (the robot's root stands at its ``pc:basePose``).
 * The tool frame lies midway between the finger pads; ``+z`` points out of
   the palm (approach), ``+y`` is the opening direction.
-* A hand's configuration is its *opening*: the gap between the fingers in
-  metres, mapped linearly onto the gripper joints between their closed and
-  open values.
+* A hand's configuration is its *opening*: the gap between the finger pads
+  in metres. The relation between opening and gripper joint values is the one
+  forward kinematics measures on the URDF (:mod:`grounding.robots.measure`):
+  the joints move together from their closed to their open values, joints
+  that mimic them follow, and the opening is that measured gap curve,
+  inverted numerically. So revolute jaws open as their geometry says, and a
+  hand whose fingers stop apart when closed reaches no gap below its closed gap.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from __future__ import annotations
 import functools
 import logging
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Iterable, Mapping, Sequence, Union
@@ -35,6 +39,7 @@ from typing import Callable, Iterable, Mapping, Sequence, Union
 import numpy as np
 import sapien
 
+from grounding.robots.measure import measure_hand
 from grounding.robots.prepare import PreparedRobot, prepare
 from kb.errors import GroundingError, PragmataError
 from kb.pose import Pose
@@ -65,10 +70,10 @@ class Manipulator:
     :param lower: lower joint limits (radians or metres), in ``joints`` order.
     :param upper: upper joint limits.
     :param tcp_link: the tool-frame link.
-    :param finger_joints: the gripper joints.
+    :param finger_joints: the gripper joints (the stated ones, then the joints that mimic them).
     :param finger_open: their values with the hand open.
     :param finger_closed: their values with the hand closed.
-    :param max_opening: the gap between the fingers with the hand open (metres).
+    :param max_opening: the gap between the finger pads with the hand open (metres, measured).
     :param finger_links: the links that touch a grasped object.
     :param hand_links: the tip link (first) and every link below it (what touches a grasped object).
     :param links: every link that moves with this arm.
@@ -88,6 +93,10 @@ class Manipulator:
     hand_links: tuple[str, ...]
     links: tuple[str, ...]
     home: tuple[float, ...]
+    closed_gap: float = 0.0
+    """The gap between the finger pads with the hand closed (measured; 0: they touch)."""
+    gap_curve: tuple[tuple[float, float], ...] = ()
+    """``(fraction, gap)`` from closed (0) to open (1), measured (:attr:`HandMeasure.curve`)."""
 
     @property
     def dof(self) -> int:
@@ -109,15 +118,24 @@ class Manipulator:
             return None
         return np.clip(w, lo, hi)
 
+    def _curve(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.gap_curve:
+            return np.array([c[0] for c in self.gap_curve]), np.array([c[1] for c in self.gap_curve])
+        return np.array([0.0, 1.0]), np.array([self.closed_gap, self.max_opening])
+
     def fingers_for(self, opening: float) -> tuple[float, ...]:
-        """Gripper joint values for a gap of ``opening`` metres (clipped to the hand's range)."""
-        t = min(max(opening / self.max_opening, 0.0), 1.0) if self.max_opening > 0 else 0.0
+        """Gripper joint values for a gap of ``opening`` metres (clipped to the closed gap .. the opening)."""
+        t_s, g_s = self._curve()
+        t = float(np.interp(opening, g_s, t_s))
         return tuple(c + t * (o - c) for o, c in zip(self.finger_open, self.finger_closed))
 
     def opening_of(self, values: Iterable[float]) -> float:
         """The gap (metres) that gripper joint values stand for (inverse of :meth:`fingers_for`)."""
         fractions = [(v - c) / (o - c) for v, o, c in zip(values, self.finger_open, self.finger_closed) if o != c]
-        return float(np.mean(fractions)) * self.max_opening if fractions else 0.0
+        if not fractions:
+            return self.closed_gap
+        t_s, g_s = self._curve()
+        return float(np.interp(min(max(float(np.mean(fractions)), 0.0), 1.0), t_s, g_s))
 
 
 class RobotModel:
@@ -166,28 +184,19 @@ class RobotModel:
     def _manipulator(self, arm: str) -> Manipulator:
         desc = self.description.arm(arm)
         chain = self.prepared.chains[arm]
-        missing = [j for j in chain.joints + tuple(g.name for g in desc.gripper) if j not in self._joint_index]
+        hand = measure_hand(self.description, arm)
+        missing = [j for j in chain.joints + hand.joints if j not in self._joint_index]
         if missing:
             raise GroundingError(f"{self.urdf}: SAPIEN loaded robot {self.name!r} without joints "
                                  f"{', '.join(missing)} of arm {arm!r}")
-        fingers = tuple(g.name for g in desc.gripper)
-        m = Manipulator(
+        return Manipulator(
             name=arm, joints=chain.joints,
             lower=tuple(self.limits[j][0] for j in chain.joints), upper=tuple(self.limits[j][1] for j in chain.joints),
-            tcp_link=chain.tcp_link, finger_joints=fingers,
-            finger_open=tuple(g.open for g in desc.gripper), finger_closed=tuple(g.closed for g in desc.gripper),
-            max_opening=0.0, finger_links=desc.finger_links, hand_links=chain.hand_links, links=chain.links,
-            home=desc.home,
+            tcp_link=chain.tcp_link, finger_joints=hand.joints, finger_open=hand.open_values,
+            finger_closed=hand.closed_values, max_opening=hand.opening, finger_links=desc.finger_links,
+            hand_links=chain.hand_links, links=chain.links, home=desc.home, closed_gap=hand.closed_gap,
+            gap_curve=hand.curve,
         )
-        return replace(m, max_opening=round(self._gap(m, m.finger_open) - self._gap(m, m.finger_closed), 6))
-
-    def _gap(self, m: Manipulator, fingers: Sequence[float]) -> float:
-        """Distance between the first two finger links along the tool frame's opening axis ``y``."""
-        values = dict(zip(m.joints, m.home))
-        values.update(zip(m.finger_joints, fingers))
-        tcp = self.link_pose(m.tcp_link, values).inv()
-        a, b = ((tcp * self.link_pose(f, values)).p[1] for f in m.finger_links[:2])
-        return abs(a - b)
 
     @property
     def arms(self) -> tuple[str, ...]:

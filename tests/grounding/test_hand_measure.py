@@ -19,7 +19,7 @@ import pytest
 
 from grounding.robots.measure import measure_hand
 from kb import KnowledgeBase, load_kb
-from kb.errors import HandError
+from kb.errors import HandError, OntologyError
 from kb.robots import resolve_file
 
 PANDA_URDF = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
@@ -119,8 +119,13 @@ def own_robots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Knowledg
     fingers = '"panda_leftfinger" , "panda_rightfinger"'
     ttl = tmp / "own.ttl"
     ttl.write_text(PREFIXES
+                   + 'p:narrow_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:narrow_panda .\n'
+                   + 'p:narrow_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; pc:hand "narrow_hand" .\n'
+                   + 'p:twice_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:panda ;\n'
+                   + '    pc:maxOpening 0.08 .\n'
+                   + 'p:lost_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:pandaa .\n'
                    + _robot_ttl("narrow_panda", narrow, '"panda_finger_joint1 0.04 0.008" , "panda_finger_joint2 0.04 0.008"',
-                                fingers)
+                                fingers, arm_class="narrow_arm")
                    + _robot_ttl("driver_only_panda", narrow, '"panda_finger_joint1"', fingers)
                    + _robot_ttl("fixed_gripper", fixed, '"arm_finger_joint1 0.06 0" , "arm_finger_joint2 0.06 0"',
                                 '"arm_finger1" , "arm_finger2"', arm_class="lwr_arm", root="arm_link0",
@@ -157,3 +162,20 @@ def test_a_gripper_without_a_movable_joint_says_what_is_supported(own_robots: tu
     assert err.value.kind == "no_movable_gripper_joint" and err.value.subject == "fixed_gripper.arm"
     assert Path(err.value.path or "").name == ttl.name
     assert '"arm_finger_joint1 0.06 0"' in lines[(err.value.line or 0) - 1]
+
+
+def test_a_hand_type_measured_on_its_robot(kb: KnowledgeBase, own_robots: tuple[Path, KnowledgeBase]) -> None:
+    for hand, robot in (("panda_hand", "panda"), ("pr2_gripper", "pr2")):
+        spec, m = kb.hand_spec(hand), measure_hand(kb.robot(robot))
+        assert (spec.max_opening, spec.finger_depth, spec.tcp_inset, spec.finger_width, spec.closed_gap) == (
+            m.opening, m.finger_depth, m.tcp_inset, m.finger_width, max(m.closed_gap, 0.0))
+    ttl, own = own_robots
+    narrow = own.hand_spec("narrow_hand")  # the grasp generator's hand: it cannot close below 16 mm
+    assert narrow.closed_gap == pytest.approx(0.016 - 0.00004, abs=1e-7)
+    with pytest.raises(OntologyError, match=r"hand type twice_hand: states pc:maxOpening and pc:measuredOn p:panda; "
+                       r"its geometry is measured on that robot's URDF, so say it once") as err:
+        own.hand_spec("twice_hand")
+    line = next(i for i, t in enumerate(ttl.read_text().splitlines(), 1) if t.startswith("p:twice_hand "))
+    assert (Path(err.value.path or "").name, err.value.line) == (ttl.name, line)
+    with pytest.raises(OntologyError, match=r"hand type lost_hand: pc:measuredOn 'pandaa' is no robot.*panda"):
+        own.hand_spec("lost_hand")

@@ -50,7 +50,7 @@ def test_panda_from_its_description(panda: RobotModel) -> None:
     arm = panda.arm("arm")
     assert arm.joints == tuple(f"panda_joint{i}" for i in range(1, 8))
     assert arm.upper[3] == pytest.approx(-0.0698) and arm.lower[5] == pytest.approx(-0.0175)  # the URDF's limits
-    assert arm.max_opening == pytest.approx(0.08)  # 2 × 0.04 m, measured by FK between the fingers
+    assert arm.max_opening == pytest.approx(0.08, abs=1e-4)  # 2 × 0.04 m, measured by FK between the pads
     assert set(arm.finger_links) <= set(arm.hand_links) and arm.hand_links[0] == "panda_hand"
     # the tool frame: 10.34 cm out of the hand, its +y the opening direction of the left finger
     values = panda.home_values()

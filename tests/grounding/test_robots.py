@@ -114,7 +114,7 @@ def test_manipulators_by_name(justin: RobotModel, single_arm: RobotModel) -> Non
     assert right.tcp_link == "right_arm_tcp"
     assert right.finger_joints == ("right_arm_finger_joint1", "right_arm_finger_joint2")
     assert right.max_opening == pytest.approx(0.12)
-    assert right.fingers_for(0.08) == pytest.approx((0.04, 0.04)) and right.opening_of((0.04, 0.04)) == 0.08
+    assert right.fingers_for(0.08) == pytest.approx((0.04, 0.04)) and right.opening_of((0.04, 0.04)) == pytest.approx(0.08)
     with pytest.raises(GroundingError, match="has no manipulator 'arm'; it has right_arm, left_arm"):
         justin.arm("arm")
 

@@ -19,7 +19,8 @@ def test_each_gripper_has_its_own_hand_type_below_two_finger(kb: KnowledgeBase) 
     assert kb.hand_types("two_finger") == ("two_finger",)
     assert kb.get_prop("panda_arm", "hand") == "panda_hand" and kb.get_prop("pr2_arm", "hand") == "pr2_gripper"
     panda, lwr = kb.hand_spec("panda_hand"), kb.hand_spec("two_finger")
-    assert panda.max_opening == pytest.approx(0.08) and panda.finger_depth < lwr.finger_depth
+    # measured on the Panda's URDF (pc:measuredOn): 2 x 0.04 m of travel, pads 0.02 mm proud of the fingers
+    assert panda.max_opening == pytest.approx(0.08, abs=1e-4) and panda.finger_depth < lwr.finger_depth
 
 
 def test_an_inherited_pattern_is_sized_for_the_asking_hand(kb: KnowledgeBase) -> None:
