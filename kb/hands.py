@@ -331,7 +331,9 @@ def _followers(tree: Tree, arm: ArmDescription, stated: set[str]) -> list[tuple[
 # --- measuring -------------------------------------------------------------------------------------
 def urdf_of(desc: RobotDescription) -> Path:
     """The URDF a robot's kinematics are read from (the composed one for an arm with a mounted hand)."""
-    return desc.urdf
+    from .compose import composed
+
+    return composed(desc).urdf
 
 
 def measure_hand(desc: RobotDescription, arm: str | None = None) -> HandMeasure:

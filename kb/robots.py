@@ -45,7 +45,7 @@ from .props import ValueError_, scalar
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["ArmDescription", "GripperJoint", "RobotDescription", "Where", "read_robot", "resolve_file"]
+__all__ = ["ArmDescription", "GripperJoint", "MountedHand", "RobotDescription", "Where", "read_robot", "resolve_file"]
 
 PACKAGE = "package://"
 
@@ -112,6 +112,25 @@ class ArmDescription:
 
 
 @dataclass(frozen=True)
+class MountedHand:
+    """A hand from its own URDF mounted on an arm link (``pc:mountedHand``; composed by :mod:`kb.compose`).
+
+    :param urdf: the hand's URDF file, resolved.
+    :param srdf: its SRDF (disabled collision pairs), or ``None``.
+    :param root: the hand's first link in its URDF: it and everything below it are mounted.
+    :param link: the arm link it is mounted on.
+    :param pose: the hand root's pose in that link's frame.
+    """
+
+    urdf: Path
+    srdf: Path | None
+    root: str
+    link: str
+    pose: Pose
+    at: Where
+
+
+@dataclass(frozen=True)
 class RobotDescription:
     """A robot as the ontology describes it.
 
@@ -124,6 +143,7 @@ class RobotDescription:
     :param operations: operation names the robot provides.
     :param at: where the robot class is described.
     :param lines: where its statements are (``"urdf"``, ``"srdf"``, ``"basePose"``, ...).
+    :param mounts: hands from other URDFs mounted on the arm (``urdf`` is then the arm's alone).
     """
 
     name: str
@@ -135,6 +155,7 @@ class RobotDescription:
     operations: tuple[str, ...]
     at: Where
     lines: tuple[tuple[str, Where], ...] = field(default=(), repr=False)
+    mounts: tuple[MountedHand, ...] = ()
 
     @property
     def manipulators(self) -> tuple[ArmDescription, ...]:
@@ -327,10 +348,28 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             raise lines.robot("pc:manipulator").error(f"robot {name}: malformed pc:manipulator ({e})") from None
     arms.sort(key=lambda a: (a.rank, a.name))
     _unique(name, (a.name for a in arms), lines.robot("pc:manipulator"))
-    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator")}
+    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
+                                                     "mountedHand")}
+    mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
+                   for node in kb.get_prop(name, "mountedHand", default=[]))
     return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed),
                             tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[]))),
-                            here, tuple(where_of.items()))
+                            here, tuple(where_of.items()), tuple(sorted(mounts, key=lambda m: m.root)))
+
+
+def _mount(kb: "KnowledgeBase", node: Any, robot: str, file: Path | None, at: Where) -> MountedHand:
+    f = kb.fields(node)
+    for key in ("urdf", "root", "mountLink"):
+        if key not in f:
+            raise at.error(f"robot {robot}: pc:mountedHand needs pc:{key} (the hand's URDF, its first link, and "
+                           "the arm link it is mounted on; pc:srdf and pc:mountPose are optional)")
+    try:
+        pose = Pose.parse(str(f["mountPose"][0])) if "mountPose" in f else Pose()
+    except ValueError as e:
+        raise at.error(f"robot {robot}: pc:mountedHand pc:mountPose: {e}") from None
+    srdf = resolve_file(str(f["srdf"][0]), file) if "srdf" in f else None
+    return MountedHand(resolve_file(str(f["urdf"][0]), file), srdf, str(f["root"][0]), str(f["mountLink"][0]),
+                       pose, at)
 
 
 def _unique(robot: str, names: Iterable[str], at: Where) -> None:

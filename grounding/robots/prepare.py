@@ -41,17 +41,16 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from kb.compose import cache_dir, composed
+from kb.hands import measure_hand, unsupported
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
 from kb.robots import ArmDescription, RobotDescription, resolve_file
-
-from kb.hands import measure_hand, unsupported
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
 
@@ -87,23 +86,6 @@ class PreparedRobot:
     chains: Mapping[str, ArmChain]
     body_links: tuple[str, ...]
     """Links no manipulator moves (the base, torso, head...)."""
-
-
-def cache_dir() -> Path:
-    """Folder for processed robot files: ``$PRAGMATA_CACHE``, the user's cache folder, or a temp folder."""
-    env = os.environ.get("PRAGMATA_CACHE")
-    candidates = [Path(env)] if env else []
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    candidates.append((Path(xdg) if xdg else Path.home() / ".cache") / "pragmata")
-    candidates.append(Path(tempfile.gettempdir()) / f"pragmata-{os.getuid() if hasattr(os, 'getuid') else 'user'}")
-    for c in candidates:
-        try:
-            (c / "robots").mkdir(parents=True, exist_ok=True)
-            if os.access(c / "robots", os.W_OK):
-                return c / "robots"
-        except OSError:
-            continue
-    raise OSError("no writable cache folder for processed robot files (set PRAGMATA_CACHE)")
 
 
 # --- the tree ----------------------------------------------------------------------
@@ -271,8 +253,11 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     """Check ``desc`` against its URDF and write the processed URDF/SRDF (cached by content).
 
     :param visuals: keep ``<visual>`` elements (only for a scene with a render device).
+    A robot that mounts a hand from another URDF (``pc:mountedHand``) is composed first (:mod:`kb.compose`).
+
     :raises OntologyError: for a bad description, with the Turtle file and line.
     """
+    desc = composed(desc)  # an arm with a hand from another URDF: one URDF (and SRDF) first
     root, data, srdf_bytes = _read(desc)
     tree = _Tree(root)
     taken: set[str] = set()
