@@ -21,8 +21,8 @@ def test_the_panda_as_described() -> None:
     arm = desc.arm("arm")
     assert (arm.root, arm.tip, arm.hand, arm.cls) == ("panda_link0", "panda_hand", "panda_hand", "panda_arm")
     assert arm.tcp.p == (0.0, 0.0, 0.1034) and desc.base.p == (0.2, -0.15, 0.75)
-    assert [(g.name, g.open, g.closed) for g in arm.gripper] == [("panda_finger_joint1", 0.04, 0.0),
-                                                                   ("panda_finger_joint2", 0.04, 0.0)]
+    # named alone: open and closed are the URDF's limits, the second finger follows (kb/hands.py)
+    assert [(g.name, g.open, g.closed) for g in arm.gripper] == [("panda_finger_joint1", None, None)]
     assert len(arm.home) == 7 and arm.finger_links == ("panda_leftfinger", "panda_rightfinger")
     assert desc.urdf.is_file() and desc.srdf is not None and desc.srdf.is_file()  # package://example-robot-data/...
     assert arm.at("home").file is not None and arm.at("home").file.name == "panda.ttl"
