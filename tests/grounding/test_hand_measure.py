@@ -18,11 +18,13 @@ from pathlib import Path
 import pytest
 
 from grounding.robots.measure import measure_hand
+from grounding.robots.prepare import prepare
 from kb import KnowledgeBase, load_kb
 from kb.errors import HandError, OntologyError
 from kb.robots import resolve_file
 
 PANDA_URDF = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+PANDA_SRDF = "package://example-robot-data/robots/panda_description/srdf/panda.srdf"
 PREFIXES = "\n".join(f"@prefix {p}: <{iri}> ." for p, iri in (
     ("pc", "https://w3id.org/pragmata/core#"), ("p", "https://w3id.org/pragmata/object#"),
     ("owl", "http://www.w3.org/2002/07/owl#"), ("rdfs", "http://www.w3.org/2000/01/rdf-schema#"))) + "\n"
@@ -98,9 +100,9 @@ def _panda_copy(tmp_path: Path, lower: float) -> Path:
 
 def _robot_ttl(name: str, urdf: Path, gripper: str, fingers: str, *, arm_class: str = "panda_arm",
                root: str = "panda_link0", tip: str = "panda_hand", tcp: str = "0 0 0.1034",
-               home: str = "0 -0.785 0 -2.356 0 1.571 0.785") -> str:
+               home: str = "0 -0.785 0 -2.356 0 1.571 0.785", srdf: str = PANDA_SRDF) -> str:
     return (f'p:{name} a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "{name}" ;\n'
-            f'    pc:urdf "{urdf}" ;\n'
+            f'    pc:urdf "{urdf}" ; pc:srdf "{srdf}" ; pc:basePose "0.2 -0.15 0.75" ;\n'
             f'    pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:{arm_class} ; pc:rank 0 ;\n'
             f'                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp "{tcp}" ;\n'
             f'                     pc:gripperJoint {gripper} ;\n'
@@ -129,7 +131,8 @@ def own_robots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Knowledg
                    + _robot_ttl("driver_only_panda", narrow, '"panda_finger_joint1"', fingers)
                    + _robot_ttl("fixed_gripper", fixed, '"arm_finger_joint1 0.06 0" , "arm_finger_joint2 0.06 0"',
                                 '"arm_finger1" , "arm_finger2"', arm_class="lwr_arm", root="arm_link0",
-                                tip="arm_palm", tcp="0 0 0.095", home="0 0 0 0 0 0 0"))
+                                tip="arm_palm", tcp="0 0 0.095", home="0 0 0 0 0 0 0",
+                                srdf="package://grounding/robots/single_arm.srdf"))
     return ttl, load_kb([tmp], use_env=False)
 
 
@@ -162,6 +165,9 @@ def test_a_gripper_without_a_movable_joint_says_what_is_supported(own_robots: tu
     assert err.value.kind == "no_movable_gripper_joint" and err.value.subject == "fixed_gripper.arm"
     assert Path(err.value.path or "").name == ttl.name
     assert '"arm_finger_joint1 0.06 0"' in lines[(err.value.line or 0) - 1]
+    with pytest.raises(HandError, match=r"is a fixed joint\. Supported: ") as again:  # loading says the same
+        prepare(kb.robot("fixed_gripper"))
+    assert (again.value.kind, again.value.line) == (err.value.kind, err.value.line)
 
 
 def test_a_hand_type_measured_on_its_robot(kb: KnowledgeBase, own_robots: tuple[Path, KnowledgeBase]) -> None:
@@ -179,3 +185,21 @@ def test_a_hand_type_measured_on_its_robot(kb: KnowledgeBase, own_robots: tuple[
     assert (Path(err.value.path or "").name, err.value.line) == (ttl.name, line)
     with pytest.raises(OntologyError, match=r"hand type lost_hand: pc:measuredOn 'pandaa' is no robot.*panda"):
         own.hand_spec("lost_hand")
+
+
+def test_grounding_commands_the_measured_opening(own_robots: tuple[Path, KnowledgeBase]) -> None:
+    """SAPIEN's own kinematics (pinocchio) agree: the pads stand as far apart as commanded, never below 16 mm."""
+    from grounding.sim import RobotModel
+
+    _, kb = own_robots
+    model = RobotModel(kb.robot("narrow_panda"))
+    arm = model.arm("arm")
+    assert arm.closed_gap == pytest.approx(0.016 - 0.00004, abs=1e-7) and arm.max_opening == pytest.approx(0.07996)
+    for gap in (0.02, 0.05, 0.07):
+        values = {**model.home_values(), **dict(zip(arm.finger_joints, arm.fingers_for(gap)))}
+        tcp = model.link_pose(arm.tcp_link, values).inv()
+        left, right = (tcp * model.link_pose(f, values) for f in ("panda_leftfinger", "panda_rightfinger"))
+        assert left.p[1] - right.p[1] - 2 * 0.00002 == pytest.approx(gap, abs=1e-6)  # pads 0.02 mm proud
+        assert arm.opening_of(arm.fingers_for(gap)) == pytest.approx(gap, abs=1e-6)
+    assert arm.fingers_for(0.0) == pytest.approx((0.008, 0.008)) and arm.opening_of((0.008, 0.008)) == arm.closed_gap
+
