@@ -356,9 +356,8 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
         tree = _tree(path, digest)
     except ET.ParseError as e:
         raise desc.where("urdf").error(f"robot {desc.name}: {path} is not a readable URDF ({e})") from None
-    for key, link in (("tip", arm.tip),):
-        if link not in tree.links:
-            raise arm.at(key).error(f"{_label(desc, arm)}: {tree.path.name} has no link {link!r}")
+    if arm.tip not in tree.links:
+        raise arm.at("tip").error(f"{_label(desc, arm)}: {tree.path.name} has no link {arm.tip!r}")
     for f in arm.finger_links:
         if f not in tree.links or f not in tree.subtree(arm.tip):
             raise arm.at("fingerLink").error(f"{_label(desc, arm)}: finger link {f!r} is not a link below the tip "

@@ -126,3 +126,12 @@ def test_mount_errors_name_the_line(tmp_path: Path, changes: tuple[tuple[str, st
         composed(kb.robot("ur5_panda"))
     line = next(i for i, t in enumerate(text.splitlines(), 1) if "pc:mountedHand" in t)
     assert (Path(err.value.path or "").name, err.value.line) == ("bad.ttl", line)
+
+
+def test_a_mount_without_its_arm_link_names_what_it_needs(tmp_path: Path) -> None:
+    text = PREFIXES + _example("turtle").replace(' pc:mountLink "tool0" ;', "")
+    (tmp_path / "bad.ttl").write_text(text)
+    with pytest.raises(OntologyError, match=r"robot ur5_panda: pc:mountedHand needs pc:mountLink \(the hand's URDF, "
+                       r"its first link, and the arm link it is mounted on") as err:
+        load_kb([tmp_path], use_env=False).robot("ur5_panda")
+    assert err.value.line == next(i for i, t in enumerate(text.splitlines(), 1) if "pc:mountedHand" in t)
