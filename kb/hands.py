@@ -34,8 +34,10 @@ Cost (measured on this machine kind): ``import`` adds nothing beyond numpy and
 loaded already; ``scipy.spatial.transform`` costs 0.57 s to import and
 ``trimesh`` 1.45 s on a loaded machine, too much for ``lint`` and ``show``).
 STL meshes are read with numpy (binary and ASCII); any other mesh format is
-handed to trimesh, imported then. A measurement of the Panda's hand takes
-milliseconds and is cached by the URDF file's content and the hand's statements.
+handed to trimesh, imported then. Importing this module takes 0.04 s; a first
+measurement 35 ms (justin, primitives) to 100 ms (the PR2, meshes read and 65
+gap samples); a repeated one ≈ 0.1 ms: it is cached by the URDF file's
+modification time and size and the hand's statements.
 """
 
 from __future__ import annotations
