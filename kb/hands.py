@@ -52,7 +52,7 @@ import numpy as np
 
 from .errors import HandError
 from .pose import Pose, quat_from_axis_angle, quat_from_rpy
-from .robots import ArmDescription, GripperJoint, RobotDescription, Where, resolve_file
+from .robots import ArmDescription, RobotDescription, Where, resolve_file
 
 __all__ = ["HandMeasure", "MOVABLE", "SAMPLES", "measure_hand", "unsupported", "urdf_of"]
 
@@ -348,7 +348,8 @@ def measure_hand(desc: RobotDescription, arm: str | None = None) -> HandMeasure:
     a = desc.arms[0] if arm is None else desc.arm(arm)
     urdf = urdf_of(desc)
     if not urdf.is_file():
-        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {urdf} not found")
+        hint = " (is its package installed?)" if str(urdf).startswith("package:") else ""
+        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {urdf} not found{hint}")
     return _measure(desc, a, str(urdf), _digest(urdf))
 
 
@@ -435,7 +436,7 @@ def _values(desc: RobotDescription, arm: ArmDescription, joints: list[ET.Element
     """Open and closed values: as stated, or the joint's limits (open: the limit with the wider gap)."""
     opens, closeds = [], []
     for g, j in zip(arm.gripper, joints):
-        o, c = _stated(g)
+        o, c = g.open, g.closed
         if o is None or c is None:
             lo, hi = limits(j)
             wide = gap({g.name: hi})[0] >= gap({g.name: lo})[0]  # type: ignore[operator]
@@ -450,10 +451,6 @@ def _values(desc: RobotDescription, arm: ArmDescription, joints: list[ET.Element
         opens.append(float(o))
         closeds.append(float(c))
     return opens, closeds
-
-
-def _stated(g: GripperJoint) -> tuple[float | None, float | None]:
-    return getattr(g, "open", None), getattr(g, "closed", None)
 
 
 def _palm_points(tree: Tree, arm: ArmDescription, moved_by_hand: set[str], tcp_inv: np.ndarray) -> np.ndarray:

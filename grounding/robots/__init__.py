@@ -1,5 +1,6 @@
-"""Robot files: the generated URDF + SRDF of ``justin`` and ``single_arm`` (:mod:`grounding.robots.build`)
-and the processing every robot's files go through before loading (:mod:`grounding.robots.prepare`).
+"""Robot files: the generated URDF + SRDF of ``justin`` and ``single_arm`` (:mod:`grounding.robots.build`),
+the processing every robot's files go through before loading (:mod:`grounding.robots.prepare`), and a
+hand's geometry measured from its URDF (:mod:`grounding.robots.measure`).
 
 Which robots exist, and everything about them, is stated in the ontology
 (``ontology/robots.ttl``, ``ontology/robots/*.ttl``; read by :mod:`kb.robots`).
