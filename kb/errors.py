@@ -155,9 +155,10 @@ class ConflictError(RemoteError):
 class HandError(OntologyError):
     """A robot's hand that its URDF and its Turtle statements do not let pragmata measure or drive.
 
-    ``kind`` says what (``no_movable_gripper_joint``, ``unknown_gripper_joint``, ``finger_without_geometry``,
-    ``gap_not_monotonic``, ...); ``subject`` names the joint, link or manipulator; ``path``/``line`` locate the
-    robot's Turtle statement.
+    ``kind`` says what (``no_movable_gripper_joint``, ``unknown_gripper_joint``, ``gripper_joint_not_in_hand``,
+    ``gripper_value_outside_limits``, ``finger_without_geometry``, ``fingers_one_side``, ``gap_not_monotonic``,
+    ``gap_constant``); ``subject`` names the joint, link or manipulator; ``path``/``line`` locate the robot's
+    Turtle statement.
     """
 
     def __init__(self, message: str, *, kind: str, subject: str, path: str | Path | None = None,

@@ -404,9 +404,12 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
                         f"closed to the open values ({gaps[0] * 1000:.1f} .. {gaps[-1] * 1000:.1f} mm); a parallel "
                         "hand's opening must be a monotonic function of its joints", kind="gap_not_monotonic",
                         subject=arm.name, path=arm.at("gripperJoint").file, line=arm.at("gripperJoint").line)
-    if gaps[-1] <= gaps[0]:
-        raise unsupported(desc, arm, arm.at("gripperJoint"), "its open and closed values give the same gap "
-                           f"({gaps[0] * 1000:.1f} mm)")
+    if gaps[-1] <= gaps[0] + 1e-6:
+        raise HandError(f"{_label(desc, arm)}: the finger pads do not move apart along the tool frame's y axis "
+                        f"from the closed to the open values (the gap stays {gaps[0] * 1000:.1f} mm): pc:tcp's +y "
+                        "must be the opening direction, and the open and closed values must differ",
+                        kind="gap_constant", subject=arm.name, path=arm.at("gripperJoint").file,
+                        line=arm.at("gripperJoint").line)
     g_open, plus, minus, both = gap(dict(zip(names, opens)))
     pad_p = plus[plus[:, 1] <= plus[:, 1].min() + PAD_BAND]
     pad_m = minus[minus[:, 1] >= minus[:, 1].max() - PAD_BAND]

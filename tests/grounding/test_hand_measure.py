@@ -203,3 +203,22 @@ def test_grounding_commands_the_measured_opening(own_robots: tuple[Path, Knowled
         assert arm.opening_of(arm.fingers_for(gap)) == pytest.approx(gap, abs=1e-6)
     assert arm.fingers_for(0.0) == pytest.approx((0.008, 0.008)) and arm.opening_of((0.008, 0.008)) == arm.closed_gap
 
+
+
+@pytest.mark.parametrize("tcp, between", [("0 0 0.1034", True), ("0 0 0.2", False), ("0 0.05 0.1034", False),
+                                          ("0 0 0.1034 0 0 90", False)])
+def test_whether_the_tool_frame_lies_between_the_pads(kb: KnowledgeBase, tcp: str, between: bool) -> None:
+    from dataclasses import replace
+
+    from kb import Pose
+
+    desc = kb.robot("panda")
+    arm = replace(desc.arm("arm"), tcp=Pose.parse(tcp))
+    if tcp.endswith(" 90"):  # turned about z: the opening axis is no longer y, the fingers stand on x
+        with pytest.raises(HandError, match=r"the finger pads do not move apart along the tool frame's y axis") as err:
+            measure_hand(replace(desc, arms=(arm,)))
+        assert err.value.kind == "gap_constant" and Path(err.value.path or "").name == "panda.ttl"
+        return
+    m = measure_hand(replace(desc, arms=(arm,)))
+    assert m.tcp_between is between
+    assert m.opening == pytest.approx(0.07996, abs=1e-7)  # the pads do not care where the tool frame is
