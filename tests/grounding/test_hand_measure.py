@@ -121,11 +121,11 @@ def own_robots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Knowledg
     fingers = '"panda_leftfinger" , "panda_rightfinger"'
     ttl = tmp / "own.ttl"
     ttl.write_text(PREFIXES
-                   + 'p:narrow_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:narrow_panda .\n'
+                   + 'p:narrow_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "narrow_panda" .\n'
                    + 'p:narrow_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; pc:hand "narrow_hand" .\n'
-                   + 'p:twice_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:panda ;\n'
+                   + 'p:twice_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "panda" ;\n'
                    + '    pc:maxOpening 0.08 .\n'
-                   + 'p:lost_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:pandaa .\n'
+                   + 'p:lost_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "pandaa" .\n'
                    + _robot_ttl("narrow_panda", narrow, '"panda_finger_joint1 0.04 0.008" , "panda_finger_joint2 0.04 0.008"',
                                 fingers, arm_class="narrow_arm")
                    + _robot_ttl("driver_only_panda", narrow, '"panda_finger_joint1"', fingers)
