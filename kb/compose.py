@@ -34,7 +34,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import replace
 from pathlib import Path
 
-from .robots import RobotDescription, resolve_file
+from .robots import RobotDescription, Where, resolve_file
 
 __all__ = ["VERSION", "cache_dir", "composed"]
 
@@ -58,19 +58,18 @@ def cache_dir() -> Path:
     raise OSError("no writable cache folder for processed robot files (set PRAGMATA_CACHE)")
 
 
-def _read(path: Path, what: str, desc: RobotDescription, at: object) -> bytes:
+def _read(path: Path, what: str, desc: RobotDescription, at: Where) -> bytes:
     if not path.is_file():
         hint = " (is its package installed?)" if str(path).startswith("package:") else ""
-        raise at.error(f"robot {desc.name}: {what} {path} not found{hint}")  # type: ignore[attr-defined]
+        raise at.error(f"robot {desc.name}: {what} {path} not found{hint}")
     return path.read_bytes()
 
 
-def _parse(data: bytes, path: Path, desc: RobotDescription, at: object) -> ET.Element:
+def _parse(data: bytes, path: Path, desc: RobotDescription, at: Where) -> ET.Element:
     try:
-        root = ET.fromstring(data)
+        return ET.fromstring(data)
     except ET.ParseError as e:
-        raise at.error(f"robot {desc.name}: {path} is not readable XML ({e})") from None  # type: ignore[attr-defined]
-    return root
+        raise at.error(f"robot {desc.name}: {path} is not readable XML ({e})") from None
 
 
 def composed(desc: RobotDescription) -> RobotDescription:
@@ -179,7 +178,7 @@ def _absolute_meshes(root: ET.Element, urdf: Path) -> None:
         mesh.set("filename", str(resolve_file(mesh.get("filename", ""), urdf)))
 
 
-def _pairs(data: bytes | None, path: Path | None, desc: RobotDescription, at: object,
+def _pairs(data: bytes | None, path: Path | None, desc: RobotDescription, at: Where,
            links: set[str]) -> list[tuple[str, str]]:
     if data is None or path is None:
         return []
