@@ -10,7 +10,9 @@ load, so that no two libraries see different robots:
 * ``<transmission>`` and ``<gazebo>`` elements are dropped (SAPIEN's parser
   raises on the PR2's transmissions), and so are ``<visual>`` elements unless
   asked for (SAPIEN cannot load visuals without a render device);
-* ``<mimic>`` tags are dropped: every gripper joint is driven by name;
+* ``<mimic>`` tags are dropped: every gripper joint is driven by name (a joint
+  that mimics a gripper joint and moves a finger is one of them,
+  :mod:`grounding.robots.measure`);
 * continuous joints become revolute with limits ±π (mplib refuses continuous
   joints; IK wraps angles into the limits);
 * every movable joint of no manipulator becomes fixed at its
@@ -39,19 +41,20 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from kb.compose import cache_dir, composed
+from kb.hands import measure_hand, unsupported
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
 from kb.robots import ArmDescription, RobotDescription, resolve_file
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
 
-VERSION = "2"  # bump when the processing changes: it is part of the cache key
+VERSION = "3"  # bump when the processing changes: it is part of the cache key
 BASE_LINK = "pragmata_base"
 MOVABLE = ("revolute", "continuous", "prismatic")
 
@@ -83,23 +86,6 @@ class PreparedRobot:
     chains: Mapping[str, ArmChain]
     body_links: tuple[str, ...]
     """Links no manipulator moves (the base, torso, head...)."""
-
-
-def cache_dir() -> Path:
-    """Folder for processed robot files: ``$PRAGMATA_CACHE``, the user's cache folder, or a temp folder."""
-    env = os.environ.get("PRAGMATA_CACHE")
-    candidates = [Path(env)] if env else []
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    candidates.append((Path(xdg) if xdg else Path.home() / ".cache") / "pragmata")
-    candidates.append(Path(tempfile.gettempdir()) / f"pragmata-{os.getuid() if hasattr(os, 'getuid') else 'user'}")
-    for c in candidates:
-        try:
-            (c / "robots").mkdir(parents=True, exist_ok=True)
-            if os.access(c / "robots", os.W_OK):
-                return c / "robots"
-        except OSError:
-            continue
-    raise OSError("no writable cache folder for processed robot files (set PRAGMATA_CACHE)")
 
 
 # --- the tree ----------------------------------------------------------------------
@@ -212,12 +198,12 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
         if gj is None:
             raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}")
         if gj.get("type") not in MOVABLE:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} is {gj.get('type')}, not movable")
+            raise unsupported(desc, arm, g.at, f"gripper joint {g.name!r} is a {gj.get('type')} joint")
         if _attr(gj, "child", "link") not in hand:
             raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}")
         lo, hi = _limits(gj)
         for what, v in (("open", g.open), ("closed", g.closed)):
-            if not lo - 1e-6 <= v <= hi + 1e-6:
+            if v is not None and not lo - 1e-6 <= v <= hi + 1e-6:
                 raise g.at.error(f"{label}: {what} value {v:g} of gripper joint {g.name!r} is outside its limits "
                                  f"[{lo:g}, {hi:g}]")
     for f in arm.finger_links:
@@ -267,8 +253,11 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     """Check ``desc`` against its URDF and write the processed URDF/SRDF (cached by content).
 
     :param visuals: keep ``<visual>`` elements (only for a scene with a render device).
+    A robot that mounts a hand from another URDF (``pc:mountedHand``) is composed first (:mod:`kb.compose`).
+
     :raises OntologyError: for a bad description, with the Turtle file and line.
     """
+    desc = composed(desc)  # an arm with a hand from another URDF: one URDF (and SRDF) first
     root, data, srdf_bytes = _read(desc)
     tree = _Tree(root)
     taken: set[str] = set()
@@ -279,7 +268,7 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
             if g.name in in_chain:
                 raise g.at.error(f"robot {desc.name}, manipulator {arm.name}: gripper joint {g.name!r} is part of "
                                  "a manipulator's chain")
-    gripper = {g.name for a in desc.arms for g in a.gripper}
+    gripper = {j for a in desc.arms for j in measure_hand(desc, a.name).joints}  # mimic followers too
     fixed = dict(desc.fixed_joints)
     for name in fixed:
         if name not in tree.joints:
