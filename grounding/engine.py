@@ -112,7 +112,8 @@ class Failure:
         when the step had no alternative at all).
     :param kind: the commonest coarse kind (:attr:`Reason.family <grounding.reasons.Reason.family>`,
         ``kb.records.REASON_KINDS``) of the step's failed alternatives; ``no_alternative`` if none was
-        tried. ``pair``: the commonest colliding pair when ``kind`` is ``collision``.
+        tried; ``no_grasp_fits`` when no grasp of the object fits the hand (the body's reason, ``cause``;
+        grounding stops there, and no fact is written for it). ``pair``: the commonest colliding pair when ``kind`` is ``collision``.
     :param alternatives: the alternatives tried at the failed step, each with its own reason.
     :param obstacles: world objects the failed alternatives collided with.
     :param depends_on: world instances whose poses the failure was derived from (the step's
@@ -138,6 +139,12 @@ class Failure:
     def fact(self) -> tuple[str, str, str]:
         return ("unreachable", self.obj, self.manipulator)
 
+    @property
+    def writes_fact(self) -> bool:
+        """Whether the reasoner records this failure as a fact: not for ``no_grasp_fits`` (no grasp of
+        the object fits the hand), which says nothing about the world's geometry."""
+        return self.kind != "no_grasp_fits"
+
     def record(self, *, seed: int | None = None, run: str = "") -> FailureRecord:
         """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""
         numbers = _numbers(self.cause) if self.cause is not None and self.cause.family == self.kind else ()
@@ -147,7 +154,7 @@ class Failure:
                              self.template, run, seed)
 
     def to_json(self) -> dict[str, Any]:
-        return {"fact": f"(unreachable {self.obj} {self.manipulator})", "object": self.obj,
+        return {"fact": f"(unreachable {self.obj} {self.manipulator})" if self.writes_fact else "", "object": self.obj,
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
                 "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
                 "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried,
@@ -244,6 +251,14 @@ class Grounder:
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} raised "
                                      f"{type(e).__name__}: {detail}") from e
             in_the_way[i].extend(x for x in ctx.in_the_way if x not in in_the_way[i])
+            if alt is None and ctx.why_none is not None:  # a failure of its own kind: backtracking cannot help
+                why = ctx.why_none
+                self.progress(f"  {where}: {why.text()}")
+                failure = Failure(why.obj, why.arm, i, step.template, f"step {i + 1} ({step}): {why.text()}",
+                                  "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts), why,
+                                  why.kind, depends_on=tuple(x for x in step.args if x in self.robot.specs))
+                return GroundingResult(False, tuple(attempts), backtracks, start, (), failure,
+                                       f"grounding failed: {why.text()}")
             if alt is None:
                 histories[i] = None
                 if i > 0:

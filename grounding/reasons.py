@@ -23,6 +23,12 @@ Kinds (:data:`KINDS`):
     what a hand holds does not allow the operation (``value`` for ``too_far``: the distance, m).
 ``not_provided``
     the robot does not provide the operation (``detail``: the operation).
+``no_grasp_fits``
+    no grasp of ``obj`` fits the hand of ``arm`` (``status``: the commonest misfit kind,
+    ``too_wide`` / ``too_narrow`` / ``too_deep`` of :data:`kb.grasps.MISFITS`; ``value``: the
+    object's measure, m; ``detail``: the sentence with the hand's limit). A body returns it
+    instead of an alternative, before anything is simulated; it is no geometric failure of the
+    world, so no failure fact is written for it.
 
 Any kind may name ``blocker``: another manipulator of the same robot whose
 links (or the object it holds) are in the colliding pair (an idle arm standing
@@ -99,10 +105,11 @@ RENDER: Mapping[str, Callable[["Reason"], str]] = {
     "static": lambda r: f"{r.obj} is static; it cannot be held",
     "too_far": lambda r: f"{r.arm} is {r.value or 0.0:.2f} m from {_part(r)}; too far to hold it",
     "not_provided": lambda r: f"robot {r.robot} does not provide operation {r.detail}",
+    "no_grasp_fits": lambda r: f"no grasp of {r.obj} fits the hand of {r.arm}: {r.detail}",
 }
 KINDS: tuple[str, ...] = tuple(RENDER)
 _FAMILY = {"collision": "collision", "no_ik": "no_ik", "no_path": "no_path", "too_far": "out_of_reach",
-           "not_provided": "unsupported"}
+           "not_provided": "unsupported", "no_grasp_fits": "no_grasp_fits"}
 
 
 @dataclass(frozen=True)
@@ -150,7 +157,8 @@ class Reason:
     @property
     def family(self) -> str:
         """The coarse kind: ``collision``, ``no_ik``, ``no_path``, ``out_of_reach`` (``too_far``),
-        ``unsupported`` or ``precondition`` (what a hand holds does not allow the operation)."""
+        ``unsupported``, ``no_grasp_fits`` or ``precondition`` (what a hand holds does not allow the
+        operation)."""
         return _FAMILY.get(self.kind, "precondition")
 
     def text(self) -> str:

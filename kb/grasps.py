@@ -48,7 +48,8 @@ from .values import Geometry, Grasp
 if TYPE_CHECKING:  # pragma: no cover
     import trimesh
 
-__all__ = ["HandSpec", "antipodal_grasps", "box_grasps", "grasp_widths", "object_mesh"]
+__all__ = ["HandSpec", "MISFITS", "Misfit", "NoFit", "antipodal_grasps", "box_grasps", "closed_gap", "grasp_misfit",
+           "grasp_widths", "object_mesh"]
 
 #: clearance between the object and the palm (metres)
 PALM_CLEARANCE = 0.005
@@ -91,6 +92,74 @@ class HandSpec:
         return self.finger_depth - self.tcp_inset - PALM_CLEARANCE
 
 
+def closed_gap(hand: HandSpec) -> float:
+    """The gap the fingers leave when closed (m): the one place grasp fit reads it.
+
+    Hand specs do not state a closed gap yet; until they do it is 0 (fingers that close to touching).
+    """
+    return float(getattr(hand, "closed_gap", 0.0) or 0.0)
+
+
+#: kinds of :class:`Misfit`: the object is wider than the hand opens, no wider than the gap the
+#: closed fingers leave, or reaches the palm
+MISFITS = ("too_wide", "too_narrow", "too_deep")
+
+
+@dataclass(frozen=True)
+class Misfit:
+    """Why a grasp does not fit a hand: ``kind`` (:data:`MISFITS`), the grasp's ``value`` and the hand's
+    ``limit`` (metres) and ``what`` they measure."""
+
+    kind: str
+    value: float
+    limit: float
+    what: str
+
+    def text(self) -> str:
+        verb = {"too_wide": "more than", "too_narrow": "not more than", "too_deep": "more than"}[self.kind]
+        return f"{self.what} {self.value:.4f} m is {verb} the hand's {self._limit_name()} {self.limit:.4f} m"
+
+    def _limit_name(self) -> str:
+        return {"too_wide": "opening" if self.what == "pre-grasp opening" else "widest grasp (opening - 2 x "
+                f"{MIN_PRE_MARGIN * 1000:g} mm)", "too_narrow": "closed gap",
+                "too_deep": "finger depth behind the tool frame (fingerDepth - tcpInset)"}[self.kind]
+
+
+class NoFit(ValueError):
+    """A generated pattern that applies to the object but gives no grasp the hand can make (``misfit``: why)."""
+
+    def __init__(self, message: str, misfit: Misfit) -> None:
+        super().__init__(message)
+        self.misfit = misfit
+
+
+def grasp_misfit(grasp: Grasp, hand: HandSpec) -> Misfit | None:
+    """Why ``grasp`` does not fit ``hand``, or ``None`` if it does.
+
+    With the object's width known (generated grasps): it must be at most :attr:`HandSpec.widest`
+    and more than the closed gap (:func:`closed_gap`). A written grasp states no width, only its
+    openings: the hand must open to its pre-grasp opening, and that opening (more than the object's
+    width) must be more than the closed gap. With the object's depth behind the tool frame known,
+    it must not reach the palm (``fingerDepth - tcpInset``).
+    """
+    eps = 1e-9
+    gap = closed_gap(hand)
+    if grasp.width is not None:
+        if grasp.width > hand.widest + eps:
+            return Misfit("too_wide", grasp.width, hand.widest, "object width")
+        if grasp.width <= gap + eps:
+            return Misfit("too_narrow", grasp.width, gap, "object width")
+    else:
+        if grasp.pre_grasp > hand.max_opening + eps:
+            return Misfit("too_wide", grasp.pre_grasp, hand.max_opening, "pre-grasp opening")
+        if grasp.pre_grasp <= gap + eps:
+            return Misfit("too_narrow", grasp.pre_grasp, gap, "pre-grasp opening")
+    palm = hand.finger_depth - hand.tcp_inset
+    if grasp.depth is not None and grasp.depth > palm + eps:
+        return Misfit("too_deep", grasp.depth, palm, "object depth behind the tool frame")
+    return None
+
+
 def grasp_widths(width: float, hand: HandSpec) -> tuple[float, float, float]:
     """Approach, pre-grasp and closing openings for an object ``width`` across the closing axis."""
     return (min(width + 0.04, hand.max_opening), min(width + 2 * PRE_MARGIN, hand.max_opening),
@@ -104,11 +173,11 @@ def _frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray) -> Pose:
 
 
 def _grasp(name: str, x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, width: float, hand: HandSpec,
-           approach: float, tags: frozenset[str], rank: int, source: str) -> Grasp:
+           approach: float, tags: frozenset[str], rank: int, source: str, depth: float) -> Grasp:
     g = _frame(x, y, z, p)
     widths = grasp_widths(width, hand)
     return Grasp(name, g, g * Pose((0.0, 0.0, -approach)), widths[0], widths[1], widths[2], "base", tags, rank,
-                 source)
+                 source, float(width), max(0.0, float(depth)))
 
 
 # --- boxes ------------------------------------------------------------------------------
@@ -130,10 +199,11 @@ def box_grasps(geo: Geometry, hand: HandSpec, *, faces: tuple[str, ...] = ("top"
     up = axes[up_i] * (1.0 if axes[up_i][2] > 0 else -1.0)
     su = box.size[up_i]
     horiz = [(axes[i], box.size[i]) for i in range(3) if i != up_i]
-    found: list[tuple[float, float, int, str, tuple[np.ndarray, ...], float]] = []
+    found: list[tuple[float, float, int, str, tuple[np.ndarray, ...], float, float]] = []
 
-    def add(name: str, x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, w: float, dist: float) -> None:
-        found.append((dist, w, len(found), name, (x, y, z, p), w))
+    def add(name: str, x: np.ndarray, y: np.ndarray, z: np.ndarray, p: np.ndarray, w: float, dist: float,
+            depth: float) -> None:
+        found.append((dist, w, len(found), name, (x, y, z, p), w, depth))
 
     if "top" in faces:
         s = min(su / 2, hand.reach, su - hand.tcp_inset - 0.005)
@@ -145,7 +215,7 @@ def box_grasps(geo: Geometry, hand: HandSpec, *, faces: tuple[str, ...] = ("top"
                     continue
                 for sign, tag in ((1.0, "a"), (-1.0, "b")):
                     y = c * sign
-                    add(f"box_top_{k}{tag}", np.cross(y, z), y, z, p, w, su / 2 - s)
+                    add(f"box_top_{k}{tag}", np.cross(y, z), y, z, p, w, su / 2 - s, s)
     if "side" in faces:
         for k, (n, depth) in enumerate(horiz):
             other, w = horiz[1 - k]
@@ -159,13 +229,17 @@ def box_grasps(geo: Geometry, hand: HandSpec, *, faces: tuple[str, ...] = ("top"
                 x = up
                 y = np.cross(z, x)
                 p = centre + normal * (depth / 2 - s) + up * (h - su / 2)
-                add(f"box_side_{k}{tag}", x, y, z, p, w, abs(h - su / 2) + (depth / 2 - s))
+                add(f"box_side_{k}{tag}", x, y, z, p, w, abs(h - su / 2) + (depth / 2 - s), s)
     if not found:
-        raise ValueError(f"pc:BoxGrasps: no face of the box {tuple(round(v, 3) for v in box.size)} fits hand "
-                         f"{hand.name!r} (widest {hand.widest:.3f} m)")
+        narrowest = min(w for _, w in horiz)
+        text = (f"pc:BoxGrasps: no face of the box {tuple(round(v, 3) for v in box.size)} fits hand "
+                f"{hand.name!r} (widest {hand.widest:.3f} m)")
+        if narrowest > hand.widest:
+            raise NoFit(text, Misfit("too_wide", narrowest, hand.widest, "object width"))
+        raise ValueError(text)
     found.sort(key=lambda f: (round(f[0], 6), round(f[1], 6), f[2]))
-    return [_grasp(name, frame[0], frame[1], frame[2], frame[3], w, hand, approach, tags, rank0 + i, source)
-            for i, (_, _, _, name, frame, w) in enumerate(found)]
+    return [_grasp(name, frame[0], frame[1], frame[2], frame[3], w, hand, approach, tags, rank0 + i, source, d)
+            for i, (_, _, _, name, frame, w, d) in enumerate(found)]
 
 
 # --- any shape --------------------------------------------------------------------------
@@ -243,7 +317,7 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
     verts = np.asarray(mesh.vertices)
     bottom = float(mesh.bounds[0][2])
     up = np.array([0.0, 0.0, 1.0])
-    cands: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]] = []
+    cands: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, float]] = []
     for r in sorted(first):
         w, q, t = first[r]
         if not MIN_WIDTH <= w <= hand.widest:
@@ -276,14 +350,16 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
             zs = rel @ z
             column = lateral & (np.abs(rel @ x) <= hand.finger_width / 2) & (zs <= hand.tcp_inset) & \
                 (zs >= -(hand.finger_depth + approach))
+            behind = 0.0
             if column.any():
-                if float(zs[column].min()) < -hand.reach:
+                behind = -float(zs[column].min())
+                if behind > hand.reach:
                     continue  # the object reaches the palm
                 if float(ys[column].max()) > pre_w / 2:
                     continue  # wider than the pre-grasp opening somewhere along the finger pads
-            cands.append((quality, len(cands), x, a, z, c, w))
+            cands.append((quality, len(cands), x, a, z, c, w, behind))
     cands.sort(key=lambda cd: (round(cd[0], 9), cd[1]))
-    chosen: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]] = []
+    chosen: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, float]] = []
     for cd in cands:
         if any(np.linalg.norm(cd[5] - o[5]) < 0.01 and abs(float(cd[3] @ o[3])) > math.cos(math.radians(20))
                and float(cd[4] @ o[4]) > math.cos(math.radians(30)) for o in chosen):
@@ -294,8 +370,8 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
     if not chosen:
         raise ValueError(f"pc:AntipodalGrasps: none of {samples} samples (seed {seed}) gives a grasp that fits "
                          f"hand {hand.name!r} (widest {hand.widest:.3f} m, reach {hand.reach:.3f} m)")
-    return [_grasp(f"antipodal_{i}", x, y, z, c, w, hand, approach, tags, rank0 + i, source)
-            for i, (_, _, x, y, z, c, w) in enumerate(chosen)]
+    return [_grasp(f"antipodal_{i}", x, y, z, c, w, hand, approach, tags, rank0 + i, source, d)
+            for i, (_, _, x, y, z, c, w, d) in enumerate(chosen)]
 
 
 def quality_of(grasp: Grasp, geo: Geometry) -> dict[str, Any]:

@@ -36,9 +36,8 @@ from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldEr
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
-from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, footprint_of, literal_value, read_fields,
-                    scalar, support_of,
-                    to_articulation, to_footprint, to_grasp, to_joint, to_shapes, to_support, to_task_frame)
+from .props import (BodyDims, Fields, ValueError_, body_dims, footprint_of, literal_value, read_fields, support_of,
+                    to_articulation, to_footprint, to_joint, to_shapes, to_support, to_task_frame)
 from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
 from .robots import RobotDescription, read_robot
 from .store import QueryResult, Store
@@ -438,58 +437,10 @@ class KnowledgeBase:
         return (hand,)
 
     def _grasps(self, cls: str, hand: str | None) -> tuple[list[Grasp], PropSource] | None:
-        """The grasp set of ``cls`` for ``hand``: its own hand type's set if the object (or a superclass)
-        has one, else the set of the nearest hand type it inherits from (:meth:`hand_types`).
+        """The grasps of ``cls`` for ``hand`` that fit it (:mod:`kb.graspsets`: lookup, default, fit)."""
+        from .graspsets import fitting
 
-        A pattern is expanded with the geometry of ``hand`` itself, not of the hand type the set
-        was written for: a Panda hand that inherits ``two_finger``'s ``pc:BoxGrasps`` gets box
-        grasps sized for its own opening and fingers, and none from a pattern that fits none of
-        them (a mug too wide for it): an inherited pattern is not an error for a hand it does not fit.
-        """
-        if hand is None:
-            return self._grasps_of(cls, None, None)
-        for h in self.hand_types(hand):
-            found = self._grasps_of(cls, h, hand)
-            if found is not None:
-                return found
-        return None
-
-    def _grasps_of(self, cls: str, hand: str | None, asking: str | None) -> tuple[list[Grasp], PropSource] | None:
-        for c in self.ancestors(cls):
-            chosen: tuple[Fields, Path | None] | None = None
-            for node, file in self._class_raw(c).get("graspSet", []):
-                fields = self.fields(node)
-                if hand is None or str(fields.get("hand", [""])[0]) == hand:
-                    chosen = (fields, file)  # the last file's set for this hand wins
-                    if hand is None:
-                        break
-            if chosen is None:
-                continue
-            fields, file = chosen
-            src = self._source(c, "graspSet", file)
-            try:
-                scalar(fields, "hand", str)
-                sizer = asking if asking is not None and asking in self.classes else str(fields["hand"][0])
-                grasps = [to_grasp(self.fields(g), c) for g in fields.get("grasp", [])]
-                dims = self._dims(cls) if fields.get("pattern") else None
-                for pat in fields.get("pattern", []):
-                    if dims is None and self.classes[cls].abstract:
-                        continue  # an abstract class has no size: each physical class expands the pattern
-                    try:
-                        grasps.extend(expand_pattern(self.fields(pat), dims, c,
-                                                     geometry=lambda: self.get_prop(cls, "geometry"),
-                                                     hand=lambda: self.hand_spec(sizer)))
-                    except ValueError:
-                        if sizer == str(fields["hand"][0]):
-                            raise
-                        # a pattern inherited from another hand type (checked for that hand when the kb
-                        # loaded) that gives no grasp this hand can make: this hand has none from it
-            except ValueError as e:
-                raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
-            order = {id(g): i for i, g in enumerate(grasps)}
-            grasps.sort(key=lambda g: (g.rank, order[id(g)]))
-            return grasps, src
-        return None
+        return fitting(self, cls, hand)
 
     def grasp_sets(self, subject: str) -> dict[str, tuple[list[Grasp], PropSource]]:
         """Every hand type's effective grasp set for a class or instance (hand -> grasps, source)."""

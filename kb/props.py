@@ -262,6 +262,21 @@ def _frame(x: np.ndarray, y: np.ndarray, z: np.ndarray, p: tuple[float, float, f
     return Pose.from_matrix(m)
 
 
+#: the values of ``pc:forShape`` on a grasp pattern and the shape kinds (:class:`~kb.values.Shape`) they name
+SHAPE_KINDS = {"Box": "box", "Cylinder": "cylinder", "Sphere": "sphere", "Mesh": "mesh"}
+
+
+def for_shape(fields: Fields) -> tuple[str, ...]:
+    """The shape kinds a pattern's ``pc:forShape`` restricts it to (empty: any object)."""
+    out = []
+    for v in fields.get("forShape", []):
+        name = str(getattr(v, "value", v)).rsplit("#", 1)[-1]
+        if name not in SHAPE_KINDS:
+            raise ValueError_(f"pc:forShape {name!r} must be one of {', '.join('pc:' + k for k in SHAPE_KINDS)}")
+        out.append(SHAPE_KINDS[name])
+    return tuple(out)
+
+
 def check_pattern(fields: Fields) -> tuple[int, float, float]:
     """The checked numbers of a grasp pattern: count, approach distance, start angle (radians).
 
@@ -281,6 +296,7 @@ def check_pattern(fields: Fields) -> tuple[int, float, float]:
             raise ValueError(f"pc:heightFraction {frac:g} must be within 0..1")
         for key, default in (("depth", 0.02),):
             limits.nonnegative(scalar(fields, key, float, default), f"pc:{key}")
+        for_shape(fields)
     except ValueError as e:
         raise ValueError_(str(e)) from None
     scalar(fields, "rank", int, 0)
@@ -321,6 +337,7 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
             g = _frame(up, tangent, -radial, p)
             app = _frame(up, tangent, -radial, tuple(np.array(p) + d * radial))  # type: ignore[arg-type]
             widths = (min(2 * r + 0.04, 0.12), 2 * r + 0.012, max(0.0, 2 * r - 0.01))
+            width, behind = 2 * r, r  # the closing axis through the body's axis
             name = f"ring_{deg}"
         elif kind == "TopGrasps":
             depth = scalar(fields, "depth", float, 0.02)
@@ -329,6 +346,7 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
             g = _frame(x, tangent, -up, p)
             app = _frame(x, tangent, -up, (p[0], p[1], p[2] + d))
             widths = (min(2 * r + 0.04, 0.12), 2 * r + 0.012, max(0.0, 2 * r - 0.01))
+            width, behind = 2 * r, depth
             name = f"top_{deg}"
         elif kind == "RimGrasps":
             style = scalar(fields, "style", str, "top")
@@ -337,6 +355,7 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
             p = (rm * radial[0], rm * radial[1], h - depth)
             t = dims.thickness
             widths = (0.07, t + 0.03, max(0.0, t - 0.004))
+            width, behind = t, depth if style == "top" else None
             if style == "top":
                 z = -up
                 x = np.cross(radial, z)
@@ -352,12 +371,13 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
         else:
             raise ValueError_(f"a pc:pattern must be pc:RingGrasps, pc:TopGrasps, pc:RimGrasps, pc:BoxGrasps or "
                               f"pc:AntipodalGrasps, got {kind!r}")
-        out.append(Grasp(name, g, app, widths[0], widths[1], widths[2], "base", tags, rank0 + i, source))
+        out.append(Grasp(name, g, app, widths[0], widths[1], widths[2], "base", tags, rank0 + i, source, width,
+                         behind))
     return out
 
 
 def _generated(kind: str, fields: Fields, geo: Any, hand: Any, source: str) -> list[Grasp]:
-    from .grasps import antipodal_grasps, box_grasps
+    from .grasps import NoFit, antipodal_grasps, box_grasps
 
     common = dict(approach=scalar(fields, "approachDistance", float, 0.1),
                   tags=frozenset(str(t) for t in fields.get("tag", [])), rank0=scalar(fields, "rank", int, 0),
@@ -373,7 +393,7 @@ def _generated(kind: str, fields: Fields, geo: Any, hand: Any, source: str) -> l
         return antipodal_grasps(geo, hand, samples=scalar(fields, "samples", int, 200),
                                 count=scalar(fields, "count", int, 16), seed=scalar(fields, "seed", int, 0),
                                 friction=scalar(fields, "friction", float, 0.5), **common)  # type: ignore[arg-type]
-    except ValueError_:
+    except (ValueError_, NoFit):
         raise
     except ValueError as e:
         raise ValueError_(str(e)) from None

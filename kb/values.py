@@ -229,6 +229,10 @@ class Grasp:
     tags: frozenset[str] = field(default_factory=frozenset)
     rank: int = 0
     source: str = ""  # the class that defined it
+    #: the object's width across the closing axis at the grasp (m; ``None``: not stated, a written grasp)
+    width: float | None = None
+    #: how far the object reaches behind the tool frame towards the palm (m; ``None``: not known)
+    depth: float | None = None
 
     def __post_init__(self) -> None:
         limits.check_pose(self.grasp_frame, f"grasp {self.name!r}: grasp frame")

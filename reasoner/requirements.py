@@ -195,7 +195,8 @@ def _missing(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", par
                 if grasps is None or not any(g.usable_for(tpl.action_name) for g in grasps):
                     # not meant to be held this way (a table, a pump grasped only to serve): grounding
                     # finds no alternative and says so; only a warning, and only for a world
-                    why = (f"it has no grasps" if grasps is None else
+                    why = ("it has no grasps" if grasps is None else
+                           f"it has no grasps that fit hand type {hand!r}" if not grasps else
                            f"none of its {len(grasps)} grasps for hand type {hand!r} is usable by "
                            f"{tpl.action_name!r} (tags)")
                     return _Warning(why) if world else None

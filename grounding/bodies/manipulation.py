@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 
 from kb import ExperienceRecord
 from kb.errors import PragmataError
@@ -11,6 +12,7 @@ from kb.pose import Pose
 from kb.values import Footprint, SupportArea
 
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
+from ..reasons import Reason
 from .registry import BodyContext, declare_setting, register
 
 #: how far a picked object is lifted, and how far the hand backs off after placing
@@ -103,12 +105,31 @@ def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tu
     worked before for this template, object class and manipulator first, those that failed last.
     """
     grasps = {g.name: g for g in usable_grasps(ctx, obj, manip)}
+    if not grasps:
+        ctx.why_none = no_fit_reason(ctx, obj, manip)
     for name, why in experience_order(ctx, obj, manip, "grasp", list(grasps)):
         if name in ctx.history:
             continue
         ctx.history.append(name)
         return grasps[name], why
     return None
+
+
+def no_fit_reason(ctx: BodyContext, obj: str, manip: str) -> Reason | None:
+    """A ``no_grasp_fits`` reason when ``obj`` offers grasps usable for this action to ``manip``'s hand
+    type but none fits the hand's geometry (:func:`kb.graspsets.explain`); ``None`` otherwise (it offers
+    none: not meant to be held this way)."""
+    from kb.graspsets import explain
+
+    hand = ctx.kb.hand_of(manip)
+    found = explain(ctx.kb, ctx.kb.world.class_of(obj), hand)
+    bad = [m for m, _ in found.misfits(ctx.action)] if found is not None else []
+    if not bad:
+        return None
+    kind = Counter(m.kind for m in bad).most_common(1)[0][0]
+    first = next(m for m in bad if m.kind == kind)
+    return Reason("no_grasp_fits", arm=manip, obj=obj, value=first.value, status=kind,
+                  detail=f"{first.text()} (hand type {hand!r}; {len(bad)} grasp(s) or pattern(s), none fits)")
 
 
 @register("object.pick")

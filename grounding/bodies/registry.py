@@ -21,6 +21,9 @@ from kb.plugins import EntryPointRegistry
 
 from ..ops import Alternative
 
+if typing.TYPE_CHECKING:  # pragma: no cover
+    from ..reasons import Reason
+
 
 @dataclass
 class BodyContext:
@@ -44,6 +47,10 @@ class BodyContext:
     #: world objects a body found in the way when it has no alternative because of them (a surface
     #: with no free spot names what covers it); the engine keeps them with the step's failure
     in_the_way: list[str] = field(default_factory=list)
+    #: why the body has no alternative at all when that is a failure of its own kind (no grasp of the
+    #: object fits the hand: :func:`grounding.bodies.manipulation.next_grasp_why`); the engine then
+    #: stops grounding with it and no failure fact is derived from it
+    why_none: "Reason | None" = None
 
     def setting(self, name: str, default: Any) -> Any:
         return self.settings.get(name, default)

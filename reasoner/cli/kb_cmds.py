@@ -217,19 +217,54 @@ def _show_lines(d: Description) -> list[str]:
     return out
 
 
+def _hand_lines(kb: KnowledgeBase, name: str, hand: str) -> list[str]:
+    """The grasps class or instance ``name`` gets for hand type ``hand``: each with where it comes from and
+    whether it fits the hand."""
+    from kb.graspsets import explain
+
+    cls = kb.class_of(name)
+    spec = kb.hand_spec(hand)  # an unknown hand type: the error names the closest
+    found = explain(kb, cls, hand)
+    head = (f"grasps of {cls} for hand type {hand} (opening {spec.max_opening:g} m, finger depth "
+            f"{spec.finger_depth:g} m, tool frame {spec.tcp_inset:g} m inside the tips; hand types tried: "
+            f"{', '.join(kb.hand_types(hand))}):")
+    if found is None:
+        return [head, "  (none: no class of its chain has a grasp set for these hand types)"]
+    out = [head, f"  grasp set from {found.source}"]
+    if not found.items and not found.empty:
+        out.append("  (none: the set has no grasps)")
+    rows = []
+    for c in found.items:
+        g = c.grasp
+        width = f"{g.width:.4f}" if g.width is not None else "-"
+        rows.append([g.name + (f"[{','.join(sorted(g.tags))}]" if g.tags else ""), width,
+                     "fits" if c.misfit is None else f"does not fit: {c.misfit.text()}", c.where()])
+    if rows:
+        out += ["  " + line for line in table_text(["grasp", "width", "fit", "from"], rows).splitlines()]
+    for p in found.empty:
+        out.append(f"  no grasp from {p.where()}: {p.misfit.text()}")
+    n = sum(1 for c in found.items if c.misfit is None)
+    out.append(f"{n} of {len(found.items)} grasp(s) fit hand type {hand}")
+    return out
+
+
 @app.command("show")
 @click.argument("name", help="A class (small_bottle, _container) or, with --scene, an instance.")
+@click.option("--hand", help="List the grasps NAME gets for this hand type (two_finger, panda_hand, ...): where "
+              "each comes from and whether it fits the hand.")
 @scene_option
 @ontology_option
-def show_cmd(name: str, scene: Path | None, ontology: tuple[Path, ...]) -> None:
+def show_cmd(name: str, hand: str | None, scene: Path | None, ontology: tuple[Path, ...]) -> None:
     """Show a class or instance with its effective properties and where each came from.
 
     Also: the class chain, grasp sets by hand, task frames, and the templates
-    it has, inherits or overrides.
+    it has, inherits or overrides. With --hand: the grasps for that hand type,
+    each written (file:line) or generated (the pattern, its class, file:line),
+    and whether it fits the hand.
     """
     with handle_errors():
         kb = open_kb(ontology, scene)
-        lines = _show_lines(describe(kb, name))
+        lines = _hand_lines(kb, name, hand) if hand else _show_lines(describe(kb, name))
     echo("\n".join(lines))
 
 

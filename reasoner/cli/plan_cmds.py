@@ -159,12 +159,17 @@ def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prun
 @scene_option
 def lint(ontology: tuple[Path, ...], scene: Path | None) -> None:
     """Check every action template (header, types, predicates, body) and what it requires of the classes
-    that can bind its parameters; list the bodies and planners and where they come from."""
+    that can bind its parameters; with a scene, also every object no hand of its robot can hold;
+    list the bodies and planners and where they come from."""
+    from ..fit import check_fit
     from ..templates import lint as lint_templates
 
     with handle_errors():
-        kb = open_kb(ontology, scene)
+        kb = open_kb(ontology)
+        sc = open_scene(kb, scene) if scene is not None else None
         issues = lint_templates(kb, world=scene is not None)
+        if sc is not None:
+            issues += check_fit(kb, sc.goal or "")
         n = len(kb.templates())
     for issue in issues:
         echo(str(issue))
