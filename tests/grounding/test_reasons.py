@@ -44,6 +44,10 @@ CASES = [
             detail="collision between l_forearm_link and r_gripper_l_finger_link at the goal"),
      "collision between l_forearm_link and b3 at the goal (r_arm in the way; parked, then: collision between "
      "l_forearm_link and r_gripper_l_finger_link at the goal)", "collision"),
+    (Reason("no_grasp_fits", arm="right_arm", obj="bottle", value=0.06, status="too_wide",
+            detail="object width 0.0600 m is more than the hand's opening 0.0497 m"),
+     "no grasp of bottle fits the hand of right_arm: object width 0.0600 m is more than the hand's opening 0.0497 m",
+     "no_grasp_fits"),
 ]
 
 
@@ -66,7 +70,9 @@ def test_a_failure_fact_records_the_reasons_family_pair_obstacle_and_value() -> 
     from grounding.engine import fact_reason
     from kb.records import REASON_KINDS
 
-    assert {c[2] for c in CASES} <= set(REASON_KINDS)  # every family is a failure-fact kind
+    # every family is a failure-fact kind, but no grasp fitting the hand, which is never written as a fact
+    assert {c[2] for c in CASES} - {"no_grasp_fits"} <= set(REASON_KINDS)
+    assert "no_grasp_fits" not in REASON_KINDS
     hit = Reason("collision", arm="right_arm", pair=("right_arm_palm", "cubby/roof"), at="path")
     fr = fact_reason(hit, {"cubby", "bottle"})
     assert (fr.kind, fr.pair, fr.obstacle, fr.text, fr.numbers) == (

@@ -1,0 +1,96 @@
+"""A hand too small for an object: lint says so before any simulation, and the run ends with
+"no grasp fits" without writing a failure fact.
+
+The test writes its own hand (a 57.7 mm gripper on justin's arms), bottle and scene.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from kb import load_kb, load_scene
+from reasoner.run import run_task
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "cli"))
+from cli_run import run as cli  # noqa: E402
+
+HEAD = ("@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3id.org/pragmata/object#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n")
+
+HANDS = HEAD + """
+p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
+    pc:maxOpening 0.0577 ;
+    pc:fingerDepth 0.05 ; pc:fingerWidth 0.02 ; pc:tcpInset 0.01 .
+p:lwr_arm pc:hand "tiny_gripper" .
+"""
+OBJECTS = HEAD + """
+p:fat_bottle a owl:Class ; rdfs:subClassOf p:_bottle ; pc:mass 0.3 ;
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.16 ; pc:offset "0 0 0.08" ] .
+"""
+SCENE = """description: a bottle too wide for the hand
+robot: justin
+goal: (on fat_bottle tray)
+objects:
+  table:      {class: table, pose: "0.85 0 0"}
+  tray:       {class: tray, on: table, at: "0.64 -0.06"}
+  fat_bottle: {class: fat_bottle, on: table, at: "0.58 -0.42"}
+"""
+
+
+@pytest.fixture(scope="module")
+def user(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    root = tmp_path_factory.mktemp("user")
+    folder = root / "ontology"
+    folder.mkdir()
+    (folder / "hands.ttl").write_text(HANDS)
+    (folder / "objects.ttl").write_text(OBJECTS)
+    scene = root / "too_wide.yaml"
+    scene.write_text(SCENE)
+    return folder, scene
+
+
+def test_lint_reports_the_object_no_hand_can_hold_with_both_places(user: tuple[Path, Path]) -> None:
+    folder, scene = user
+    out, err = cli("lint", "-O", str(folder), "--scene", str(scene), code=1)
+    line = next(ln for ln in out.splitlines() if "object fat_bottle" in ln)
+    shape_at, opening_at = f"{folder / 'objects.ttl'}:7", f"{folder / 'hands.ttl'}:7"
+    assert line.startswith(shape_at + ": object fat_bottle: no manipulator's hand can hold it")
+    assert "width 0.0600 m" in line and f"shape at {shape_at}" in line
+    assert "hand tiny_gripper of left_arm, right_arm opens 0.0577 m" in line
+    assert f"pc:maxOpening at {opening_at}" in line
+    assert "problem(s)" in err
+
+
+def test_lint_passes_the_same_scene_with_the_packaged_hand(user: tuple[Path, Path], tmp_path: Path) -> None:
+    folder, scene = user
+    only_objects = tmp_path / "objects"
+    only_objects.mkdir()
+    (only_objects / "objects.ttl").write_text(OBJECTS)
+    out, _ = cli("lint", "-O", str(only_objects), "--scene", str(scene))
+    assert "fat_bottle" not in out and out.rstrip().endswith("predicates")
+
+
+def test_the_run_reports_no_grasp_fits_and_writes_no_fact(user: tuple[Path, Path]) -> None:
+    from grounding.trace import schema
+
+    folder, scene = user
+    kb = load_kb([folder], use_env=False)
+    load_scene(kb, scene)
+    before = sorted(kb.world.facts())
+    res = run_task(kb, "(on fat_bottle tray)", seed=0, settings={"execute": False})
+    assert not res.success and res.ending == "no_grasp_fits"
+    assert res.failures == () and sorted(kb.world.facts()) == before
+    assert not list(kb.world.facts("unreachable")) and not list(kb.world.facts("obstructs"))
+    plan = res.trace.plans[0]
+    assert plan.attempts == ()  # nothing was simulated
+    failure = plan.failure
+    assert failure is not None and failure["kind"] == "no_grasp_fits" and failure["fact"] == ""
+    cause = failure["cause"]
+    assert cause["kind"] == "no_grasp_fits" and cause["object"] == "fat_bottle" and cause["status"] == "too_wide"
+    assert cause["value"] == pytest.approx(0.06)
+    assert "no grasp of fat_bottle fits the hand of" in res.message
+    jsonschema.validate(res.trace.to_json(), schema())
