@@ -29,6 +29,10 @@ the distance of the closing axis from the centre of mass over the object's
 largest extent. Box grasps: the distance of the closing axis from the box
 centre, then the width (narrower first). Ties keep generation order.
 
+Fit (:func:`grasp_misfit`): whether a grasp, written or generated, fits a hand's
+opening, closed gap (:func:`closed_gap`, the one accessor) and finger depth;
+:mod:`kb.graspsets` drops those that do not.
+
 Why ray casting is done by trimesh (with ``rtree``) and sampling by
 trimesh's seeded surface sampler: both are library code; only the antipodal
 test and the hand filters are written here.

@@ -326,6 +326,7 @@ def expand_pattern(fields: Fields, dims: BodyDims | None, source: str, *,
     tags = frozenset(str(t) for t in fields.get("tag", []))
     r, h = dims.radius, dims.height
     out = []
+    behind: float | None
     for i in range(n):
         a = a0 + 2 * math.pi * i / n
         radial = np.array([math.cos(a), math.sin(a), 0.0])

@@ -78,8 +78,15 @@ def test_returned_lists_are_copies(kb: KnowledgeBase) -> None:
 
 
 def test_grasp_pattern_sizes_itself_from_the_object(kb: KnowledgeBase) -> None:
+    from kb.graspsets import explain
+
     small = kb.get_prop("small_bottle", "graspSet", "two_finger")
-    big = kb.get_prop("big_bottle", "graspSet", "two_finger")
+    # the big bottle's grasps as the pattern makes them, before the fit to the hand: its 5 cm radius
+    # reaches the palm, 4.5 cm behind the tool frame, so the hand is given none of them
+    found = explain(kb, "big_bottle", "two_finger")
+    assert found is not None and {c.misfit.kind for c in found.items if c.misfit} == {"too_deep"}
+    assert kb.get_prop("big_bottle", "graspSet", "two_finger") == []
+    big = [c.grasp for c in found.items]
     assert [g.name for g in small] == [g.name for g in big]  # the same _bottle pattern
     assert {g.source for g in small} == {"_bottle"}
     r_small = kb.get_prop("small_bottle", "shape")[0].radius
