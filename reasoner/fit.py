@@ -8,7 +8,9 @@ and finger depth). An object none fits is reported at the file and line of
 its shape statement, with its width, and for each hand type the opening and
 the file and line where that opening is stated. It is an error when the object
 is the first argument of an atom of the goal (``(on small_bottle tray)``: the
-bottle must be moved), else a warning (it may not need to move). A class that
+bottle must be moved), else a warning (it may not need to move), and nothing for
+an object whose grasps come only from the default of ``p:_object`` (a tray the
+goal does not move). A class that
 offers no grasps (a table, or an empty grasp set) is not meant to be held and
 is not reported here (:mod:`reasoner.requirements` warns of it).
 """
@@ -79,6 +81,9 @@ def check_fit(kb: KnowledgeBase, goal: str = "") -> list[LintIssue]:
                 fits = True
         if fits or not found:
             continue
+        default_only = all(f.source.cls == "_object" for f in found)
+        if default_only and obj not in named:
+            continue  # only the root's default, and the goal does not move it (a tray): nothing to say
         width = _width(kb, cls, found)
         geo_src = kb.get_prop_with_source(cls, "geometry", default=None)[1]
         parts = []

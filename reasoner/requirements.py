@@ -190,7 +190,7 @@ def _missing(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", par
             declared = sorted(kb.grasp_sets(cls))  # builds every set: a pattern that cannot size itself raises
             for hand in hands:
                 grasps = kb.get_prop(cls, "graspSet", key=hand, default=None)
-                if grasps is None and declared:
+                if grasps is None and any(kb.get_prop(cls, "graspSet", key=h, default=None) for h in declared):
                     return f"it has no grasp set for hand type {hand!r} (only for {', '.join(declared)})"
                 if grasps is None or not any(g.usable_for(tpl.action_name) for g in grasps):
                     # not meant to be held this way (a table, a pump grasped only to serve): grounding

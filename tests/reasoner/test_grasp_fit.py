@@ -30,6 +30,8 @@ p:lwr_arm pc:hand "tiny_gripper" .
 OBJECTS = HEAD + """
 p:fat_bottle a owl:Class ; rdfs:subClassOf p:_bottle ; pc:mass 0.3 ;
     pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.16 ; pc:offset "0 0 0.08" ] .
+p:plain_box a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 0.2 ;
+    pc:shape [ a pc:Box ; pc:size "0.05 0.06 0.12" ; pc:offset "0 0 0.06" ] .
 """
 SCENE = """description: a bottle too wide for the hand
 robot: justin
@@ -94,3 +96,20 @@ def test_the_run_reports_no_grasp_fits_and_writes_no_fact(user: tuple[Path, Path
     assert cause["value"] == pytest.approx(0.06)
     assert "no grasp of fat_bottle fits the hand of" in res.message
     jsonschema.validate(res.trace.to_json(), schema())
+
+
+def test_a_box_with_only_a_shape_is_picked_and_placed(tmp_path: Path) -> None:
+    """No grasp is written for ``plain_box`` and its class states none: the default's box grasps ground."""
+    folder = tmp_path / "objects"
+    folder.mkdir()
+    (folder / "objects.ttl").write_text(OBJECTS)
+    scene = tmp_path / "box.yaml"
+    scene.write_text(SCENE.replace("fat_bottle", "plain_box"))
+    kb = load_kb([folder], use_env=False)
+    load_scene(kb, scene)
+    res = run_task(kb, "(on plain_box tray)", seed=0, settings={"execute": False})
+    assert res.success, res.message
+    assert [str(s).split()[:2] for s in res.steps] == [["_object.pick", "plain_box"], ["_object.place", "plain_box"]]
+    picked = [a for a in res.trace.plans[-1].attempts if a.template == "_object.pick" and a.outcome == "ok"]
+    assert picked and str(picked[-1].params["grasp"]).startswith("box_")
+    assert ("on", "plain_box", "tray") in set(kb.world.facts("on"))
