@@ -138,3 +138,16 @@ p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
     found = explain(kb, "handled_box", "tiny_gripper")
     assert found is not None and found.items[0].misfit is not None
     assert (found.items[0].misfit.kind, found.items[0].misfit.what) == ("too_wide", "pre-grasp opening")
+
+
+def test_a_bad_for_shape_is_an_error_at_its_line(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
+    from kb.errors import OntologyError
+
+    folder = tmp_path / "o"
+    folder.mkdir()
+    (folder / "x.ttl").write_text(HEAD + """
+p:cone_thing a owl:Class ; rdfs:subClassOf p:_object ;
+    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ; pc:pattern [ a pc:BoxGrasps ; pc:forShape pc:Cone ] ] .
+""")
+    with pytest.raises(OntologyError, match=r"x\.ttl:7: .*pc:forShape 'Cone' must be one of pc:Box"):
+        fresh_kb(extra=[folder])
