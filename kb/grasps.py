@@ -372,8 +372,12 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
         if len(chosen) == count:
             break
     if not chosen:
-        raise ValueError(f"pc:AntipodalGrasps: none of {samples} samples (seed {seed}) gives a grasp that fits "
-                         f"hand {hand.name!r} (widest {hand.widest:.3f} m, reach {hand.reach:.3f} m)")
+        text = (f"pc:AntipodalGrasps: none of {samples} samples (seed {seed}) gives a grasp that fits "
+                f"hand {hand.name!r} (widest {hand.widest:.3f} m, reach {hand.reach:.3f} m)")
+        narrowest = float(min(mesh.extents))
+        if narrowest > hand.widest:  # wider than the hand opens in every direction
+            raise NoFit(text, Misfit("too_wide", narrowest, hand.widest, "object width"))
+        raise ValueError(text)
     return [_grasp(f"antipodal_{i}", x, y, z, c, w, hand, approach, tags, rank0 + i, source, d)
             for i, (_, _, x, y, z, c, w, d) in enumerate(chosen)]
 

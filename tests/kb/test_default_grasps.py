@@ -151,3 +151,23 @@ p:cone_thing a owl:Class ; rdfs:subClassOf p:_object ;
 """)
     with pytest.raises(OntologyError, match=r"x\.ttl:7: .*pc:forShape 'Cone' must be one of pc:Box"):
         fresh_kb(extra=[folder])
+
+
+def test_a_mesh_wider_than_the_hand_says_so(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
+    """A 20 cm scanned drum: the default's antipodal pattern makes nothing, and says it is too wide."""
+    import trimesh
+
+    folder = tmp_path / "o"
+    folder.mkdir()
+    trimesh.creation.cylinder(radius=0.1, height=0.15, sections=24).export(folder / "drum.stl")
+    (folder / "x.ttl").write_text(HEAD + """
+p:scanned_drum a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 1.0 ;
+    pc:shape [ a pc:Mesh ; pc:mesh "drum.stl" ; pc:anchor "bottom" ] .
+""")
+    kb = fresh_kb(extra=[folder])
+    assert kb.get_prop("scanned_drum", "graspSet", key="two_finger") == []
+    found = explain(kb, "scanned_drum", "two_finger")
+    assert found is not None and not found.items
+    (misfit, origin), = found.misfits()
+    assert misfit.kind == "too_wide" and misfit.value == pytest.approx(0.15, abs=0.01)
+    assert origin.startswith("pc:AntipodalGrasps declared at") and "(_object)" in origin
