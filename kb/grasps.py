@@ -105,11 +105,9 @@ class HandSpec:
 
 
 def closed_gap(hand: HandSpec) -> float:
-    """The gap the fingers leave when closed (m): the one place grasp fit reads it.
-
-    Hand specs do not state a closed gap yet; until they do it is 0 (fingers that close to touching).
-    """
-    return float(getattr(hand, "closed_gap", 0.0) or 0.0)
+    """The gap the fingers leave when closed (m): the one place grasp fit reads it (measured from the URDF
+    where the hand type says ``pc:measuredOn``, else ``pc:closedGap``, else 0: fingers that close to touching)."""
+    return hand.closed_gap
 
 
 #: kinds of :class:`Misfit`: the object is wider than the hand opens, no wider than the gap the
