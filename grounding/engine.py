@@ -47,7 +47,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
-from kb.errors import GroundingError, PragmataError
+from kb.errors import GroundingError, OntologyError, PragmataError
 
 from .bodies import BodyContext, resolve
 from .ops import Alternative
@@ -56,6 +56,9 @@ from .robot import Robot
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
+
+#: failure kinds that say nothing about the world's geometry: no failure fact is written for them
+NO_FACT_KINDS = ("no_grasp_fits", "knowledge")
 
 __all__ = ["ChosenStep", "Failure", "Grounder", "GroundingResult", "StepSpec", "fact_reason"]
 
@@ -143,7 +146,7 @@ class Failure:
     def writes_fact(self) -> bool:
         """Whether the reasoner records this failure as a fact: not for ``no_grasp_fits`` (no grasp of
         the object fits the hand), which says nothing about the world's geometry."""
-        return self.kind != "no_grasp_fits"
+        return self.kind not in NO_FACT_KINDS
 
     def record(self, *, seed: int | None = None, run: str = "") -> FailureRecord:
         """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""
@@ -246,6 +249,11 @@ class Grounder:
             where = f"step {i + 1} ({step})"
             try:
                 alt = bodies[i](ctx, *step.args)
+            except OntologyError as e:  # the knowledge lacks what the body needs: a failure of its own kind
+                detail = str(e)
+                arm = next((a for a in step.args if a in self.robot.model.arms), "")
+                ctx.why_none = Reason("knowledge", arm=arm, obj=step.args[0] if step.args else "", detail=detail)
+                alt = None
             except Exception as e:  # a bug or bad data in a body: not a geometric alternative
                 detail = e.message if isinstance(e, PragmataError) and hasattr(e, "message") else str(e)
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} raised "

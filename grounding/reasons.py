@@ -23,6 +23,10 @@ Kinds (:data:`KINDS`):
     what a hand holds does not allow the operation (``value`` for ``too_far``: the distance, m).
 ``not_provided``
     the robot does not provide the operation (``detail``: the operation).
+``knowledge``
+    the knowledge base lacks what the step's body needs of ``obj`` (``detail``: the error, with its
+    file and line where it has one — what ``pragmata lint`` reports). Like ``no_grasp_fits`` it is no
+    geometric failure of the world: grounding stops with it and no failure fact is written.
 ``no_grasp_fits``
     no grasp of ``obj`` fits the hand of ``arm`` (``status``: the commonest misfit kind,
     ``too_wide`` / ``too_narrow`` / ``too_deep`` of :data:`kb.grasps.MISFITS`; ``value``: the
@@ -106,10 +110,12 @@ RENDER: Mapping[str, Callable[["Reason"], str]] = {
     "too_far": lambda r: f"{r.arm} is {r.value or 0.0:.2f} m from {_part(r)}; too far to hold it",
     "not_provided": lambda r: f"robot {r.robot} does not provide operation {r.detail}",
     "no_grasp_fits": lambda r: f"no grasp of {r.obj} fits the hand of {r.arm}: {r.detail}",
+    "knowledge": lambda r: f"the knowledge of {r.obj or 'the step'} lacks what the step needs: {r.detail}",
 }
 KINDS: tuple[str, ...] = tuple(RENDER)
 _FAMILY = {"collision": "collision", "no_ik": "no_ik", "no_path": "no_path", "too_far": "out_of_reach",
-           "not_provided": "unsupported", "no_grasp_fits": "no_grasp_fits"}
+           "not_provided": "unsupported", "no_grasp_fits": "no_grasp_fits",
+           "knowledge": "knowledge"}
 
 
 @dataclass(frozen=True)

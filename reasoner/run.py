@@ -57,10 +57,10 @@ Progress = Callable[[str], None]
 
 #: how a run ends: solved (``holds`` if the goal held already), or why not — the planner found no
 #: (other) plan, replanning returned a plan already tried, a grounding failure had no object and
-#: manipulator to blame, no grasp of an object fits the hand (no fact is written for it), the
-#: replans or recoveries were used up, or execution in physics deviated
-ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "no_grasp_fits", "replans_used_up",
-           "recoveries_used_up", "execution_failed")
+#: manipulator to blame, no grasp of an object fits the hand or the knowledge lacks what a body needs
+#: (no fact is written for either), the replans or recoveries were used up, or execution in physics deviated
+ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "no_grasp_fits", "knowledge",
+           "replans_used_up", "recoveries_used_up", "execution_failed")
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,8 +197,8 @@ class _Run:
             f = res.failure
             assert f is not None
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
-            if not f.writes_fact:  # no grasp fits the hand: nothing about the world to record or replan on
-                return self._finish(False, outcome.steps, last, ending="no_grasp_fits")
+            if not f.writes_fact:  # no grasp fits the hand, or the knowledge lacks what a body needs:
+                return self._finish(False, outcome.steps, last, ending=f.kind)  # nothing about the world to record
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",
                                     ending="no_blame")

@@ -161,3 +161,23 @@ def test_a_body_that_raises_names_template_and_step(world: tuple[KnowledgeBase, 
     register(monkeypatch, "test.place", lambda ctx, o, m: "not an alternative")
     with pytest.raises(GroundingError, match=r"step 2 .* returned str, not an Alternative or None"):
         Grounder(kb, robot, seed=0).ground(steps("pick", "place"), robot.initial_state())
+
+
+def test_a_body_missing_knowledge_is_a_failure_of_its_own_kind(world: tuple[KnowledgeBase, Robot],
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """An OntologyError in a body (the knowledge lacks what it reads) ends grounding with reason ``knowledge``,
+    from which no failure fact is derived; it is no exception that ends the run."""
+    kb, robot = world
+    register(monkeypatch, "test.pick", pick_body)
+
+    def reads_a_missing_frame(ctx: BodyContext, o: str, m: str) -> Alternative | None:
+        ctx.kb.get_prop(o, "taskFrame", key="no_such_frame")  # raises OntologyError
+        return None
+
+    register(monkeypatch, "test.place", reads_a_missing_frame)
+    res = Grounder(kb, robot, seed=0).ground(steps("pick", "place"), robot.initial_state())
+    assert not res.success and res.failure is not None
+    f = res.failure
+    assert f.kind == "knowledge" and not f.writes_fact and f.step == 1 and f.obj == "small_bottle"
+    assert f.cause is not None and f.cause.kind == "knowledge" and "no_such_frame" in f.cause.detail
+    assert f.to_json()["fact"] == "" and "lacks what the step needs" in res.message

@@ -48,6 +48,9 @@ CASES = [
             detail="object width 0.0600 m is more than the hand's opening 0.0497 m"),
      "no grasp of bottle fits the hand of right_arm: object width 0.0600 m is more than the hand's opening 0.0497 m",
      "no_grasp_fits"),
+    (Reason("knowledge", arm="right_arm", obj="sink", detail="ontology/objects/tamp.ttl:40: sink has no graspSet"),
+     "the knowledge of sink lacks what the step needs: ontology/objects/tamp.ttl:40: sink has no graspSet",
+     "knowledge"),
 ]
 
 
@@ -68,11 +71,12 @@ def test_every_kind_is_covered_and_unknown_kinds_are_refused() -> None:
 def test_a_failure_fact_records_the_reasons_family_pair_obstacle_and_value() -> None:
     """What the world's failure facts store is derived from the reason, not from its sentence."""
     from grounding.engine import fact_reason
+    from grounding.engine import NO_FACT_KINDS
     from kb.records import REASON_KINDS
 
-    # every family is a failure-fact kind, but no grasp fitting the hand, which is never written as a fact
-    assert {c[2] for c in CASES} - {"no_grasp_fits"} <= set(REASON_KINDS)
-    assert "no_grasp_fits" not in REASON_KINDS
+    # every family is a failure-fact kind, but those never written as a fact (no grasp fits, missing knowledge)
+    assert {c[2] for c in CASES} - set(NO_FACT_KINDS) <= set(REASON_KINDS)
+    assert not set(NO_FACT_KINDS) & set(REASON_KINDS)
     hit = Reason("collision", arm="right_arm", pair=("right_arm_palm", "cubby/roof"), at="path")
     fr = fact_reason(hit, {"cubby", "bottle"})
     assert (fr.kind, fr.pair, fr.obstacle, fr.text, fr.numbers) == (
