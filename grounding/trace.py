@@ -48,6 +48,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from kb.errors import GroundingError
+from kb.resources import package_path
 
 from .reasons import Reason
 
@@ -56,7 +57,7 @@ __all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", 
 FORMAT = "pragmata-trace"
 VERSION = 1
 #: the published JSON Schema of the trace (also installed as package data beside this module)
-SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / f"trace-v{VERSION}.schema.json"
+SCHEMA_PATH = package_path("grounding", "schema", f"trace-v{VERSION}.schema.json")  # package data
 
 
 def schema() -> dict[str, Any]:

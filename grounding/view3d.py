@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, Mapping
 import numpy as np
 
 from kb.errors import GroundingError
+from kb.resources import package_path
 from kb.values import Geometry
 
 from .replay import frames_at, replay
@@ -38,7 +39,7 @@ if TYPE_CHECKING:
 
 __all__ = ["scene_data", "view_html", "write_view"]
 
-VENDOR = Path(__file__).resolve().parent / "vendor" / "three"
+VENDOR = package_path("grounding", "vendor", "three")  # package data
 
 
 def _q(values: Any, nd: int = 5) -> list[float]:

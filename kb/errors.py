@@ -87,6 +87,21 @@ class GroundingError(PragmataError):
     """Grounding a plan in simulation failed in a way that is not a geometric alternative."""
 
 
+class MissingExtraError(PragmataError):
+    """A command needs an optional part of pragmata that is not installed (:mod:`kb.extras`).
+
+    :param name: what is missing: a Python module, a ROS package (``package://NAME``) or a program
+    :param extra: the pip extra that installs it (``pip install 'pragmata[EXTRA]'``)
+    """
+
+    kind = "missing_extra"
+
+    def __init__(self, message: str, *, name: str, extra: str) -> None:
+        self.name = name
+        self.extra = extra
+        super().__init__(message)
+
+
 
 @dataclass(frozen=True)
 class KbWarning:

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .extras import install_hint
 from .pose import Pose
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -59,7 +60,7 @@ def resolve_mesh_path(text: str, base: Path | None) -> Path:
             raise MeshFileError(f"pc:mesh {text!r}: expected 'package:NAME/path/in/package'")
         spec = importlib.util.find_spec(name)  # a top-level name: located, not imported
         if spec is None or not spec.submodule_search_locations:
-            raise MeshFileError(f"pc:mesh {text!r}: no installed package {name!r}")
+            raise MeshFileError(f"pc:mesh {text!r}: no installed package {name!r}{install_hint(name)}")
         path = Path(list(spec.submodule_search_locations)[0]) / rel
     else:
         path = Path(text)

@@ -1,6 +1,7 @@
 """Loading ontology folders and the functional object class hierarchy.
 
-Folders load in order: the packaged ``ontology/``, then the folders of the
+Folders load in order: the packaged ``ontology/`` (package data of the
+``ontology`` package, found through :mod:`kb.resources`), then the folders of the
 environment variable ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated), then the
 ones passed explicitly (``--ontology DIR``). Within a folder, ``*.ttl`` files
 load recursively in sorted path order; a file reached twice loads once. Later
@@ -23,9 +24,11 @@ import pyoxigraph as ox
 from .errors import OntologyError
 from .locate import statement_line, subject_line
 from .namespaces import OBJ, ONTOLOGY_GRAPH, OWL, RDFS
+from .resources import package_path
 from .store import Store
 
-PACKAGED_ONTOLOGY = Path(__file__).resolve().parent.parent / "ontology"
+#: the packaged ontology: the package data of the ``ontology`` package (the repository's ``ontology/`` folder)
+PACKAGED_ONTOLOGY = package_path("ontology")
 ENV_VAR = "PRAGMATA_ONTOLOGY_PATH"
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
 from .errors import RemoteError
+from .extras import install_hint
 from .remote import SharedWorld, SparqlClient, initialize
 
 if TYPE_CHECKING:
@@ -31,7 +32,7 @@ __all__ = ["OxigraphServer", "free_port", "oxigraph_binary", "serve_kb"]
 def oxigraph_binary() -> str:
     """The ``oxigraph`` executable: beside this Python (its venv), else on ``PATH``.
 
-    :raises RemoteError: kind ``unreachable`` if there is none (``pip install oxigraph``).
+    :raises RemoteError: kind ``unreachable`` if there is none (``pip install 'pragmata[server]'``).
     """
     here = Path(sys.executable).parent / "oxigraph"
     if here.is_file():
@@ -39,7 +40,7 @@ def oxigraph_binary() -> str:
     found = shutil.which("oxigraph")
     if found:
         return found
-    raise RemoteError("the Oxigraph server is not installed (pip install oxigraph)", kind="unreachable")
+    raise RemoteError(f"the Oxigraph server is not installed{install_hint('oxigraph')}", kind="unreachable")
 
 
 def free_port() -> int:

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-ROBOT_DIR: Path = Path(__file__).resolve().parent
+from kb.resources import package_path
+
+ROBOT_DIR: Path = package_path(__name__)
 """Folder of the generated ``.urdf`` / ``.srdf`` files (``package://grounding/robots/...``)."""
 
 __all__ = ["ROBOT_DIR"]

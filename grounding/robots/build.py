@@ -48,7 +48,7 @@ import numpy as np
 
 from kb.grasps import HandSpec
 
-HERE = Path(__file__).resolve().parent
+from . import ROBOT_DIR as HERE  # the package data folder the generated files are written to
 
 # --- arm dimensions (metres, radians) ---------------------------------------
 SHOULDER_X = 0.12

@@ -46,6 +46,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from kb.extras import install_hint
 from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
 from kb.robots import ArmDescription, RobotDescription, resolve_file
 
@@ -234,7 +235,10 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
 
 def _read(desc: RobotDescription) -> tuple[ET.Element, bytes, bytes | None]:
     if not desc.urdf.is_file():
-        hint = " (is its package installed?)" if str(desc.urdf).startswith("package:") else ""
+        hint = ""
+        if str(desc.urdf).startswith("package:"):  # an unknown package://NAME: say which extra has it, if one does
+            package = str(desc.urdf)[len("package:"):].strip("/").split("/")[0]
+            hint = install_hint(package) or " (is its package installed?)"
         raise desc.where("urdf").error(f"robot {desc.name}: URDF file {desc.urdf} not found{hint}")
     data = desc.urdf.read_bytes()
     try:

@@ -4,7 +4,9 @@ Commands live in modules by topic (:mod:`.kb_cmds`, :mod:`.plan_cmds`,
 :mod:`.run_cmds`, ...); each registers itself on :data:`app` when the group
 first needs it (:data:`.common.COMMANDS`). Any
 :class:`~kb.errors.PragmataError` becomes ``error: <message>`` on stderr and
-exit code 1; usage errors exit with 2.
+exit code 1, and so does a missing optional part (a module of a pip extra,
+:mod:`kb.extras`: the message says which extra to install); usage errors exit
+with 2.
 
 Why :mod:`click` (and not typer or argparse): the CLI must start in about
 the time loading the knowledge base takes (``bench/cli_bench.py``). typer
@@ -23,6 +25,7 @@ import sys
 
 import click
 
+from kb import extras
 from kb.errors import PragmataError
 
 from .common import app  # the commands' modules are imported when a command runs (common.COMMANDS)
@@ -39,7 +42,12 @@ def main(argv: list[str] | None = None) -> int:
         if argv is None:
             sys.exit(code)
         return code
-    except PragmataError as e:
+    except (PragmataError, ModuleNotFoundError) as e:
+        if isinstance(e, ModuleNotFoundError):  # an optional part (a pip extra) not installed: say which
+            error = extras.from_import_error(e)
+            if error is None:
+                raise
+            e = error
         click.echo(f"error: {e}", err=True)
         if argv is None:
             sys.exit(1)

@@ -89,7 +89,23 @@ class Group(click.Group):
 _STATE = {"quiet": False}
 
 
+def _print_version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    """``pragmata --version``: the installed distribution's version (:mod:`importlib.metadata`)."""
+    if not value or ctx.resilient_parsing:
+        return
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        text = version("pragmata")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        text = "unknown (not installed)"
+    click.echo(f"pragmata {text}")
+    ctx.exit()
+
+
 @click.group("pragmata", cls=Group, no_args_is_help=True, context_settings={"show_default": True})
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
+              help="Show pragmata's version and exit.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress lines on stderr (also: PRAGMATA_QUIET=1).")
 @click.option("--kb", envvar="PRAGMATA_KB", show_envvar=True, show_default=False,
               help="Work on the shared world of this SPARQL server (http://HOST:PORT, see 'pragmata serve') "

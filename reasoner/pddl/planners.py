@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from kb.errors import DomainError, PlanningError
+from kb.extras import install_hint
 from kb.plugins import EntryPointRegistry
 
 from .checks import check_problem
@@ -236,7 +237,8 @@ class FastDownwardPlanner:
         start = time.perf_counter()
         script = fast_downward_script()
         if script is None:
-            return PlanResult(PlanStatus.ERROR, (), 0.0, "fd: up-fast-downward is not installed", self.name)
+            return PlanResult(PlanStatus.ERROR, (), 0.0, "fd: Fast Downward (up-fast-downward) is not installed"
+                              f"{install_hint('up_fast_downward')}", self.name)
         with tempfile.TemporaryDirectory(prefix="pragmata-fd-") as tmp:
             work = Path(tmp)
             (work / "domain.pddl").write_text(format_domain(domain))
