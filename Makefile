@@ -15,8 +15,10 @@ $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 
+# every optional part (the extras of pyproject.toml: simulation, Fast Downward, robots, films, server, OWL) and
+# the test tools; a user's own install may take only the core: pip install . (see README.md, Installing)
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install -q -e '.[dev]'
+	$(BIN)/pip install -q -e '.[all,dev]'
 	@touch $(STAMP)
 
 demo: $(STAMP)

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from kb import extras
 from kb.errors import GroundingError, PragmataError, where
 
 from .common import (COUNT, PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb, progress,
@@ -147,6 +148,9 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
     check_outputs({"--trace": trace, "--save-world": save_world, "--animate": animate})
     if animate is not None and animate.suffix.lower() not in (".gif", ".mp4"):
         raise fail(f"--animate {animate}: the file must end in .gif or .mp4", 2)
+    if animate is not None:  # a film needs the 'films' extra: refused before the run, not after it
+        extras.require("imageio", *(("imageio_ffmpeg",) if animate.suffix.lower() == ".mp4" else ()),
+                       what=f"--animate {animate.name}")
     settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
                                 "faults": faults, "max_recoveries": max_recoveries}
     from ..run import run_task  # imports SAPIEN and mplib: only here

@@ -18,6 +18,7 @@ from typing import Any
 
 import click
 
+from kb import extras
 from kb.errors import where
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
@@ -61,6 +62,9 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
     """Rebuild a run's motion from its trace alone (no planning); print where each object ends."""
     if animate is not None and scene is None:
         raise fail("--animate needs --scene: the scene file gives the objects' geometry", 2)
+    if animate is not None:  # the 'films' extra, checked before the replay
+        extras.require("imageio", *(("imageio_ffmpeg",) if animate.suffix.lower() == ".mp4" else ()),
+                       what=f"--animate {animate.name}")
     with handle_errors():
         data = read_trace(trace)
         from grounding.replay import final_poses, pose_of
