@@ -1,4 +1,4 @@
-"""Benchmark on the field's task-and-motion-planning problems (issue 13, docs/tamp.md).
+"""Benchmark on the field's task-and-motion-planning problems (docs/tamp.md).
 
 Per problem and robot, seeds 0 .. N-1 (20 by default), each run what the
 problem's task script does (plan, ground with backtracking and replanning,
@@ -10,9 +10,9 @@ simulated alternatives per plan, ``max_replans`` replans, and
 table: success rate, median and max wall time, the medians of its parts
 (symbolic planning, IK, collision checks, motion planning, execution), of
 attempts, backtracks, replans, failure facts written (``unreachable``) and
-obstacle facts (``obstructs``, once issue 11's loop is merged), and the plan
-length; where ../shared/DESIGN.md gives PDDLStream's result for the same
-problem, it is printed beside, with its source.
+obstacle facts (``obstructs``), and the plan
+length; where PDDLStream was measured on the same problem (docs/benchmarks.md),
+its result is printed beside, with its source.
 
 Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin pr2 panda]``
 (long: run it in the background with output to a file).
@@ -43,10 +43,10 @@ PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("sorting", "sorting", {}),
     ("tower", "tower", {}),
     ("packed-uniform", "packed", {}),  # the uniform sampler of the paper scenes
-    ("blocked", "blocked", {}),  # issue 11's scene (branch loop): the blocker must be moved first
+    ("blocked", "blocked", {}),  # the blocker must be moved first (closing the loop)
     ("nonmonotonic", "nonmonotonic", {}),  # Lagriffoul et al.: the blocker leaves its goal and comes back
 )
-#: PDDLStream on this machine kind (../shared/DESIGN.md, "Measured facts for the next steps"):
+#: PDDLStream on this machine kind (measured here, rebuilt from source; docs/benchmarks.md):
 #: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
 PDDLSTREAM = {
     "packed": "PDDLStream (PR2, no physics): 6/7 in 120 s, median 69 s (40-114 s), plan length 20",
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     shown = {label.split("-")[0] for label, _, _ in rows}
     peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
     if peers:
-        print("\nPublished peer on the same problem (measured on this machine kind, ../shared/DESIGN.md):\n")
+        print("\nPublished peer on the same problem (measured on this machine kind, docs/benchmarks.md):\n")
         for k, v in peers:
             print(f"- {k}: {v}")
     failed = [(label, robot, seed, s.why) for label, robot, samples in rows for seed, s in enumerate(samples)

@@ -6,7 +6,7 @@ graph; failure facts written by grounding live in :data:`FAILURES_GRAPH`.
 Statements about ``w:`` individuals found in ontology files (instances an
 ontology folder adds) go to the world graph. Queries see the union of all
 graphs; an UPDATE without ``GRAPH`` edits the world. Why pyoxigraph: see
-README ("SPARQL engine") and ``bench/kb_bench.py``.
+docs/design.md ("SPARQL engine") and ``bench/kb_bench.py``.
 """
 
 from __future__ import annotations

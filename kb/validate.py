@@ -15,7 +15,7 @@ at its file and line, not only the command that happens to read it:
 - **a value stated twice for the same class and property**: within one file
   it is an error naming the file and line (which one was meant?); in two
   files, the file loaded last wins (an extra ontology folder may refine a
-  packaged class: README, "Edit the ontology") and a :class:`~kb.errors.KbWarning`
+  packaged class: docs/usage.md, "Edit the ontology") and a :class:`~kb.errors.KbWarning`
   of kind ``override`` names both places. The same holds for a task frame of
   the same name and a grasp set for the same hand. Two joints of one class
   with the same name are an error wherever they are stated;

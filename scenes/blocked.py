@@ -1,4 +1,4 @@
-"""PDDLStream's ``blocked`` (issue 11's scene, docs/tamp.md): a movable blocker stands in the opening of a U of walls.
+"""PDDLStream's ``blocked`` (docs/tamp.md): a movable blocker stands in the opening of a U of walls.
 
 Every pick of the target fails on the walls or the blocker; grounding writes
 ``(obstructs blocker target table)`` and the replanned task moves the blocker

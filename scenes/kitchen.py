@@ -1,4 +1,4 @@
-"""PDDLStream's kitchen: clean the cabbage in the sink, then cook it on the stove (issue 13, docs/tamp.md).
+"""PDDLStream's kitchen: clean the cabbage in the sink, then cook it on the stove (docs/tamp.md).
 
 ``_food.clean`` and ``_food.cook`` are templates written only in the ontology
 (ontology/objects/tamp.ttl); their body is the existing place body, so no

@@ -1,4 +1,4 @@
-"""PDDLStream's ``packed``: five 0.07 m blocks onto a 0.27 m plate (issue 13, docs/tamp.md).
+"""PDDLStream's ``packed``: five 0.07 m blocks onto a 0.27 m plate (docs/tamp.md).
 
 Each placement is sampled over the plate's *free* area (its support area shrunk
 by the block's footprint, without the footprints of the blocks already there);

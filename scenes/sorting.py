@@ -1,4 +1,4 @@
-"""Sorting in clutter: coloured blocks to the region of their colour among distractors (issue 13, docs/tamp.md).
+"""Sorting in clutter: coloured blocks to the region of their colour among distractors (docs/tamp.md).
 
 The cans are not in the goal, so the planner prunes them from the task; the
 geometry keeps them: every grasp and placement is checked against them.

@@ -1,4 +1,4 @@
-"""A tower of three blocks in a given order (issue 13, docs/tamp.md).
+"""A tower of three blocks in a given order (docs/tamp.md).
 
 Blocks are ``_block``s: a block's top face is its support area, ``clear``
 says nothing stands on it, and ``_block.stack``/``_block.unstack`` (written

@@ -37,7 +37,7 @@ Determinism. What a run returns depends only on the world, start, goal,
 
 Why OMPL and not mplib's ``OMPLPlanner``: mplib 0.2.1 bounds its RRTConnect
 only by ``time=``, so on a loaded machine a query that succeeds idle returned
-"Approximate solution" (issue 9).
+"Approximate solution".
 """
 
 from __future__ import annotations
