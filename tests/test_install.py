@@ -33,12 +33,13 @@ SCENE = ROOT / "scenes" / "pick_and_place.yaml"
 class Installed:
     """A built wheel, its install target and a folder outside the repository to run commands in."""
 
-    def __init__(self, wheel: Path, target: Path, work: Path) -> None:
+    def __init__(self, wheel: Path, target: Path, work: Path, cache: Path) -> None:
         self.wheel = wheel
         self.target = target
         self.work = work
         self.env = {k: v for k, v in os.environ.items() if k not in ("PRAGMATA_ONTOLOGY_PATH", "PRAGMATA_KB")}
-        self.env.update(PYTHONPATH=str(target), PRAGMATA_QUIET="1")
+        # processed robot files keyed by the installed copy's paths go to the test's folder, not the user's cache
+        self.env.update(PYTHONPATH=str(target), PRAGMATA_QUIET="1", PRAGMATA_CACHE=str(cache))
 
     def pragmata(self, *args: str) -> subprocess.CompletedProcess[str]:
         """The installed console script, run in :attr:`work`."""
@@ -74,7 +75,7 @@ def installed(tmp_path_factory: pytest.TempPathFactory) -> Installed:
     work = base / "work"
     work.mkdir()
     shutil.copy2(SCENE, work / SCENE.name)  # a user's scene file in a folder of their own
-    return Installed(wheel, target, work)
+    return Installed(wheel, target, work, base / "cache")
 
 
 def _data_files() -> set[str]:
