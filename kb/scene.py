@@ -31,6 +31,7 @@ from .errors import OntologyError, PragmataError, SceneError, WorldError
 from .knowledge import KnowledgeBase
 from .locate import text_line
 from .ontology import closest
+from .physical import CONTACT_TOLERANCE, check_physical, saved_world_lines
 from .pose import Pose
 from .validate import check_instance_name, check_world
 from .worldfile import FORMATS as SAVED_WORLD_FORMATS
@@ -121,7 +122,8 @@ def support_top(kb: KnowledgeBase, support: str) -> Pose:
     return base * area.offset if area is not None else base
 
 
-def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None) -> Scene:
+def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None,
+               contact_tolerance: float = CONTACT_TOLERANCE) -> Scene:
     """Create the world of a scene file in ``kb.world`` (which should be empty).
 
     ``robot`` replaces the robot the scene names (e.g. ``single_arm``). A
@@ -129,15 +131,23 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None)
     graph, with its failure facts and experience; ``.ttl``: the world graph
     only, see :mod:`kb.worldfile`) is loaded as it is, and has no goal.
 
+    Either way the world must be physically true (:func:`kb.physical.check_physical`, with
+    ``contact_tolerance`` metres of gap or overlap counted as contact) before it is kept.
+
     :raises SceneError: at the file and line of the first problem; the world is then left unchanged.
+    :raises kb.physical.PhysicalError: (a ``SceneError``) for a world that cannot be, with its kind,
+        objects and distance.
     """
     override = robot
     path = Path(path)
     if path.suffix.lower() in SAVED_WORLD_SUFFIXES:
-        return _load_saved_world(kb, path, override)
+        return _load_saved_world(kb, path, override, contact_tolerance)
     snap = kb.world.snapshot()
     try:
-        return _load_yaml(kb, path, override)
+        lines: dict[Any, int] = {}
+        scene = _load_yaml(kb, path, override, lines)
+        check_physical(kb, tolerance=contact_tolerance, path=path, lines=lines)
+        return scene
     except PragmataError:
         kb.world.restore(snap)
         raise
@@ -175,7 +185,8 @@ def _compose(path: Path) -> yaml.Node:
     return root
 
 
-def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None) -> Scene:
+def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[Any, int]) -> Scene:
+    """The scene's world; ``lines`` gets the line of each object and of each ``on`` fact."""
     doc = _Doc(path)
     pairs = doc.mapping(_compose(path), "the scene")
     top = {k.value: v for k, v in pairs}
@@ -206,14 +217,14 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None) -> Scene:
     names: list[str] = []
     for key, node in doc.mapping(top["objects"], "'objects'"):
         names.append(key.value)
-        _add_object(kb, doc, key.value, key, node)
+        _add_object(kb, doc, key.value, key, node, lines)
     facts = top.get("facts")
     if facts is not None and not (isinstance(facts, yaml.ScalarNode) and doc.value(facts) is None):
         if not isinstance(facts, yaml.SequenceNode):
             raise doc.error(f"'facts' must be a list with one '- (predicate arg ...)' per line, not "
                             f"{_KIND[type(facts)]}", facts)
         for node in facts.value:
-            _add_fact(kb, doc, node)
+            _add_fact(kb, doc, node, lines)
     goal = doc.text(top["goal"], "'goal'", "'(on small_bottle tray)'") if "goal" in top else None
     desc = doc.text(top["description"], "'description'", "a sentence") if "description" in top else ""
     name = doc.text(top["name"], "'name'", "pick_and_place") if "name" in top else path.stem
@@ -231,7 +242,7 @@ def _below(kb: KnowledgeBase, name: str) -> list[str]:
     return chain
 
 
-def _add_fact(kb: KnowledgeBase, doc: _Doc, node: yaml.Node) -> None:
+def _add_fact(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, int]) -> None:
     text = doc.text(node, "a fact", "'(on a b)'")
     try:
         fact = parse_fact(text)
@@ -246,9 +257,11 @@ def _add_fact(kb: KnowledgeBase, doc: _Doc, node: yaml.Node) -> None:
         kb.world.assert_fact(fact[0], *fact[1:])
     except (ValueError, WorldError, OntologyError) as e:
         raise doc.error(str(e), node) from None
+    lines.setdefault(fact, _line(node))
 
 
-def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: yaml.Node) -> None:
+def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: yaml.Node,
+                lines: dict[Any, int]) -> None:
     world = kb.world
     if not isinstance(node, yaml.MappingNode):
         raise doc.error(f"object {name!r} must be a mapping with at least 'class'", key)
@@ -304,6 +317,9 @@ def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: y
             world.assert_fact("on", name, support)
     except (WorldError, OntologyError) as e:
         raise doc.error(str(e), key) from None
+    lines[name] = _line(key)
+    if support is not None:
+        lines[("on", name, support)] = _line(fields["on"])
 
 
 def _at(kb: KnowledgeBase, doc: _Doc, name: str, support: str | None, node: yaml.Node) -> Pose:
@@ -340,7 +356,7 @@ def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) 
     return out
 
 
-def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene:
+def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None, contact_tolerance: float) -> Scene:
     try:  # a folder or a huge file: refused before parsing
         limits.check_file(path, limits.MAX_RDF_FILE_BYTES, "saved world")
     except ValueError as e:
@@ -356,6 +372,11 @@ def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene
         kb.world.restore(snap)
         name = getattr(e, "instance", None)
         raise SceneError(str(e), path=path, line=text_line(path, f"w:{name}") if name else None) from None
+    try:  # a world that cannot be is refused whole, as a YAML scene is
+        check_physical(kb, tolerance=contact_tolerance, path=path, lines=saved_world_lines(kb, path))
+    except PragmataError:
+        kb.world.restore(snap)
+        raise
     saved = kb.world.robot()
     if robot is not None and robot != saved:
         raise SceneError(f"a saved world keeps its robot ({saved}); --robot {robot} cannot replace it", path=path)

@@ -34,17 +34,16 @@ fingers). Example, grasping a bottle that stands on a table:
 from __future__ import annotations
 
 import contextlib
-import functools
 from dataclasses import dataclass
 from enum import Enum
-from typing import Iterable, Iterator, Mapping, Sequence, Union
+from typing import Iterable, Iterator, Mapping, Union
 
 import numpy as np
 from mplib.pymp import ArticulatedModel, PlanningWorld
-from mplib.pymp import Pose as MPose
 from mplib.pymp.collision_detection import AllowedCollision
-from mplib.pymp.collision_detection import fcl
 
+from kb.collide import fcl_geometry as fcl_geometry, fcl_object as fcl_object, fcl_parts as fcl_parts
+from kb.collide import mpose as _mpose
 from kb.errors import GroundingError
 from kb.pose import Pose
 from kb.values import Geometry, Shape
@@ -86,52 +85,6 @@ class CollisionResult:
 
 
 FREE = CollisionResult(CollisionStatus.FREE)
-
-
-def _mpose(pose: Pose) -> MPose:
-    return MPose(np.asarray(pose.p, dtype=float), np.asarray(pose.q, dtype=float))
-
-
-def fcl_geometry(shape: Shape, padding: float = 0.0) -> fcl.CollisionGeometry:
-    """An FCL geometry for ``shape``, grown by ``padding`` metres on every side."""
-    if shape.kind == "box":
-        return fcl.Box(*(s + 2 * padding for s in shape.size))
-    if shape.kind == "cylinder":
-        return fcl.Cylinder(shape.radius + padding, shape.height + 2 * padding)
-    if shape.kind == "sphere":
-        return fcl.Sphere(shape.radius + padding)
-    raise GroundingError("a mesh shape is several convex parts: use fcl_parts")
-
-
-def fcl_parts(shape: Shape, padding: float = 0.0) -> list[tuple[fcl.CollisionGeometry, Pose]]:
-    """FCL geometries of ``shape`` with their offsets: one for a primitive, the convex parts of a mesh."""
-    if shape.kind != "mesh":
-        return [(fcl_geometry(shape, padding), shape.offset)]
-    from .objects import convex_parts
-
-    out: list[tuple[fcl.CollisionGeometry, Pose]] = []
-    for part in convex_parts(shape):  # the same parts as in the physics scene, in the link frame
-        verts, faces = _part(str(part), padding)
-        out.append((fcl.Convex(verts, faces, True), Pose()))
-    return out
-
-
-@functools.lru_cache(maxsize=256)
-def _part(path: str, padding: float) -> tuple[np.ndarray, np.ndarray]:
-    import trimesh
-
-    mesh = trimesh.load(path, force="mesh", process=False).convex_hull  # type: ignore[union-attr,attr-defined]
-    verts = np.asarray(mesh.vertices, dtype=float)
-    if padding > 0:  # grow the part along its vertex normals
-        verts = verts + np.asarray(mesh.vertex_normals) * padding
-    return verts, np.asarray(mesh.faces, dtype=np.int32)
-
-
-def fcl_object(name: str, pose: Pose, shapes: Sequence[Shape], padding: float = 0.0) -> fcl.FCLObject:
-    """One FCL object named ``name`` at ``pose`` made of ``shapes`` (offsets in that frame)."""
-    parts = [gp for s in shapes for gp in fcl_parts(s, padding)]
-    geoms = [fcl.CollisionObject(g) for g, _ in parts]
-    return fcl.FCLObject(name, _mpose(pose), geoms, [_mpose(p) for _, p in parts])
 
 
 class CollisionWorld:

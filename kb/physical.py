@@ -1,0 +1,287 @@
+"""A world that must be physically true: checks run when a scene or a saved world is loaded.
+
+Before anything plans with a world, :func:`check_physical` refuses one that
+cannot be (``docs/physical-checks.md``):
+
+* ``self_support``: an object that stands on itself, ``(on x x)``;
+* ``not_touching``: an ``(on x s)`` whose object does not rest on ``s``'s
+  support surface: the lowest point of ``x`` lies more than the tolerance
+  above (it floats) or below (it sinks into ``s``) the top of ``s``'s
+  ``pc:supportArea`` (of its collision shapes when it has none);
+* ``outside_area``: an ``(on x s)`` whose object's frame (the centre of its
+  footprint) lies more than the tolerance outside both ``s``'s support area and
+  the top faces of ``s``'s shapes at the area's height (an object may stand
+  at a table's edge, beyond the area where placements are sampled);
+* ``contradiction``: an ``(on x s)`` that the geometry refutes while another
+  ``(on x t)`` of the same object holds: ``x`` stands on ``t``, not on ``s``;
+* ``penetration``: two bodies of different objects that overlap deeper than
+  the tolerance (signed distance below ``-tolerance``). The robot is checked
+  against the objects where grounding builds it (:mod:`grounding.session`),
+  since that needs the robot's links posed from its URDF.
+
+Geometry is the collision geometry grounding uses: each object's
+``pc:shape`` values posed at their links (joint values applied), a mesh as
+its convex parts (:mod:`kb.convex`), distances by FCL through
+:mod:`kb.collide`. A broad phase on exact world bounding boxes decides most
+pairs without FCL: two bodies whose boxes overlap by no more than the
+tolerance along some axis cannot penetrate deeper (moving one by that overlap
+separates the boxes), so FCL (and the import of mplib) is needed only for
+pairs that nearly overlap.
+
+Contact is allowed: objects rest on their supports, stand inside trays and
+cubbies, touch their neighbours, all within the tolerance
+(:data:`CONTACT_TOLERANCE`, the setting ``contact_tolerance``). Objects
+without a pose (contents, a cut ribbon) or without geometry have no body.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping
+
+import numpy as np
+
+from .errors import SceneError
+from .pose import Pose
+from .values import Shape
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .knowledge import KnowledgeBase
+
+__all__ = ["CONTACT_TOLERANCE", "KINDS", "TOLERANCE_RANGE", "Body", "PhysicalError", "bodies", "check_physical",
+           "contact_tolerance", "saved_world_lines"]
+
+#: metres: the default of the setting ``contact_tolerance`` (gaps and overlaps up to this count as contact)
+CONTACT_TOLERANCE = 0.005
+#: the range of ``contact_tolerance``: (lowest, highest, whether the lowest is allowed, what it takes in words)
+TOLERANCE_RANGE: tuple[float, float, bool, str] = (0.0, 0.05, False, "a positive number of metres up to 0.05")
+#: what a :class:`PhysicalError` can say, in the order the checks run
+KINDS = ("self_support", "not_touching", "outside_area", "contradiction", "penetration")
+MANIPULATOR = "_manipulator"
+
+
+class PhysicalError(SceneError):
+    """A world that cannot be: an ``on`` that is no contact, bodies inside each other, a support loop.
+
+    :param kind: one of :data:`KINDS`.
+    :param objects: the objects concerned (the object and its support, or the two bodies' objects).
+    :param distance: metres: the gap (positive: above, negative: below the surface), how far outside the
+        area, or how deep the bodies overlap; 0 for ``self_support``.
+    :param path: the scene file or saved world; ``line`` the line of the object or fact.
+    """
+
+    def __init__(self, message: str, *, kind: str, objects: tuple[str, ...], distance: float,
+                 path: str | Path | None = None, line: int | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.objects = objects
+        self.distance = distance
+
+
+def contact_tolerance(value: Any) -> float:
+    """``value`` as a contact tolerance in metres, in :data:`TOLERANCE_RANGE`.
+
+    :raises ValueError: naming the setting, what it takes and the value given.
+    """
+    low, high, _, what = TOLERANCE_RANGE
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or not low < value <= high:
+        raise ValueError(f"setting contact_tolerance must be {what}, got {value!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Body:
+    """One collision shape of one object, at its link's world pose, with its exact world bounds."""
+
+    obj: str
+    link: str
+    shape: Shape
+    link_pose: Pose
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def _half_extents(shape: Shape, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centre and half extents of the world-aligned box around ``shape`` rotated by ``rot`` (exact)."""
+    if shape.kind == "box":
+        return np.zeros(3), np.abs(rot) @ (np.asarray(shape.size) / 2)
+    if shape.kind == "cylinder":
+        axis = rot[:, 2]
+        return np.zeros(3), np.abs(axis) * shape.height / 2 + shape.radius * np.sqrt(np.clip(1 - axis**2, 0, 1))
+    return np.zeros(3), np.full(3, shape.radius)  # sphere
+
+
+def _body(obj: str, link: str, shape: Shape, link_pose: Pose) -> Body:
+    if shape.kind == "mesh":
+        from .meshes import shape_mesh
+
+        verts = np.asarray(shape_mesh(shape).convex_hull.vertices, dtype=float)  # link frame, offset applied
+        world = verts @ link_pose.rotation().T + np.asarray(link_pose.p)
+        return Body(obj, link, shape, link_pose, world.min(axis=0), world.max(axis=0))
+    centre_pose = link_pose * shape.offset
+    _, half = _half_extents(shape, centre_pose.rotation())
+    c = np.asarray(centre_pose.p, dtype=float)
+    return Body(obj, link, shape, link_pose, c - half, c + half)
+
+
+def bodies(kb: "KnowledgeBase") -> dict[str, list[Body]]:
+    """The collision bodies of every object of the world that has a pose and a geometry, by object."""
+    world = kb.world
+    out: dict[str, list[Body]] = {}
+    for name, cls in sorted(world.classes().items()):
+        if MANIPULATOR in kb.ancestors(cls) or not world.has_pose(name):
+            continue
+        geometry = kb.get_prop(name, "geometry", default=None)
+        if geometry is None:
+            continue
+        pose, values = world.pose(name), world.joint_values(name)
+        out[name] = [_body(name, s.link, s, pose * geometry.link_pose(s.link, values)) for s in geometry.shapes]
+    return out
+
+
+@dataclass(frozen=True)
+class _Where:
+    path: Path | None
+    lines: Mapping[Any, int]
+
+    def line(self, *keys: Any) -> int | None:
+        for k in keys:
+            if k in self.lines:
+                return self.lines[k]
+        return None
+
+
+def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE, path: str | Path | None = None,
+                   lines: Mapping[Any, int] | None = None) -> None:
+    """Refuse a world that cannot be (the module docstring lists what is checked).
+
+    :param tolerance: metres of gap or overlap that still count as contact (:func:`contact_tolerance`).
+    :param path: the file the world came from, for the error.
+    :param lines: line of each object (key: its name) and of each ``on`` fact (key: ``("on", x, s)``).
+    :raises PhysicalError: the first problem, with its kind, objects, distance, file and line.
+    """
+    tol = contact_tolerance(tolerance)
+    where = _Where(None if path is None else Path(path), lines or {})
+    world = kb.world
+    ons = [f for f in world.facts("on") if len(f) == 3]
+    for _, x, s in ons:
+        if x == s:
+            raise PhysicalError(f"(on {x} {x}): {x!r} cannot stand on itself", kind="self_support", objects=(x,),
+                                distance=0.0, path=where.path, line=where.line(("on", x, s), x))
+    bods = bodies(kb)
+    by_obj: dict[str, list[str]] = {}
+    for _, x, s in ons:
+        by_obj.setdefault(x, []).append(s)
+    for _, x, s in ons:
+        problem = _contact(kb, bods, x, s, tol)
+        if problem is None:
+            continue
+        kind, distance, text = problem
+        line = where.line(("on", x, s), x)
+        held = [t for t in by_obj[x] if t != s and _contact(kb, bods, x, t, tol) is None]
+        if held:
+            raise PhysicalError(f"(on {x} {s}) contradicts the geometry: {x!r} stands on {held[0]!r}, and {text}",
+                                kind="contradiction", objects=(x, s), distance=distance, path=where.path, line=line)
+        raise PhysicalError(f"(on {x} {s}) is no contact: {text}", kind=kind, objects=(x, s), distance=distance,
+                            path=where.path, line=line)
+    _penetrations(bods, tol, where)
+
+
+def _surface(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], support: str) -> tuple[Pose, tuple[float, float]]:
+    """The support surface of ``support`` in the world: its frame (centre, +z up) and its extent x y."""
+    area = kb.get_prop(support, "supportArea", default=None)
+    if area is not None:
+        return kb.world.pose(support) * area.offset, area.size
+    lo = np.min([b.lo for b in bods[support]], axis=0)
+    hi = np.max([b.hi for b in bods[support]], axis=0)  # no area: the top of its bounds
+    return Pose(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2])), (hi[0] - lo[0], hi[1] - lo[1])
+
+
+def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], x: str, s: str,
+             tol: float) -> tuple[str, float, str] | None:
+    """Why ``x`` does not rest on ``s`` (kind, distance, words), or ``None`` when it does."""
+    if x not in bods or s not in bods:
+        return None  # no body (a content, an object without geometry): nothing to check
+    top, (sx, sy) = _surface(kb, bods, s)
+    bottom = min(float(b.lo[2]) for b in bods[x])
+    gap = bottom - float(top.p[2])
+    if abs(gap) > tol:
+        how = "above" if gap > 0 else "below"
+        return ("not_touching", gap, f"the bottom of {x!r} is {abs(gap):.3f} m {how} the top of {s!r} "
+                f"(z {bottom:.3f} m, {s!r}'s surface at z {top.p[2]:.3f} m; tolerance {tol:g} m)")
+    centre = np.asarray(kb.world.pose(x).p, dtype=float)
+    local = top.inv().apply(centre)
+    out = max(abs(float(local[0])) - sx / 2, abs(float(local[1])) - sy / 2)
+    # the area is where placements go; the top faces at its height hold an object too (a table's edge)
+    for b in bods[s]:
+        if abs(float(b.hi[2]) - float(top.p[2])) <= tol:
+            out = min(out, float(np.max(np.maximum(b.lo[:2] - centre[:2], centre[:2] - b.hi[:2]))))
+    if out > tol:
+        return ("outside_area", out, f"the centre of {x!r} is {out:.3f} m outside the support area of {s!r} "
+                f"({sx:g} x {sy:g} m) and its top (tolerance {tol:g} m)")
+    return None
+
+
+def _penetrations(bods: Mapping[str, list[Body]], tol: float, where: _Where) -> None:
+    """Refuse the first pair of bodies of different objects that overlap deeper than ``tol``."""
+    flat = [b for name in bods for b in bods[name]]
+    if not flat:
+        return
+    lo = np.array([b.lo for b in flat])
+    hi = np.array([b.hi for b in flat])
+    order = {name: i for i, name in enumerate(bods)}
+    for i, a in enumerate(flat):
+        # the overlap of a's box with every later body's box, along each axis: all above tol -> a candidate
+        overlap = np.minimum(hi[i], hi[i + 1:]) - np.maximum(lo[i], lo[i + 1:])
+        for k in np.nonzero(np.all(overlap > tol, axis=1))[0]:
+            b = flat[i + 1 + int(k)]
+            if b.obj == a.obj:
+                continue  # the links of one object touch at their joints
+            from .collide import signed_distance  # FCL: only for bodies this close
+
+            d = signed_distance((a.shape, a.link_pose), (b.shape, b.link_pose))
+            if d < -tol:
+                first, second = sorted((a.obj, b.obj), key=lambda n: (where.line(n) or 0, order[n]))
+                raise PhysicalError(f"{second!r} and {first!r} overlap by {-d:.3f} m (their collision shapes "
+                                    f"interpenetrate; tolerance {tol:g} m)", kind="penetration",
+                                    objects=(second, first), distance=-d, path=where.path,
+                                    line=where.line(second, first))
+
+
+def saved_world_lines(kb: "KnowledgeBase", path: str | Path) -> dict[Any, int]:
+    """Lines of a saved world's objects and ``on`` facts (for :func:`check_physical`), found in its text.
+
+    TriG and Turtle start an object's block with ``w:NAME`` at the start of a line, its ``p:on`` inside
+    the block; N-Quads write full IRIs, one statement a line.
+    """
+    from .namespaces import OBJ, WORLD
+
+    text = Path(path).read_text(encoding="utf-8", errors="replace").splitlines()
+    quads = Path(path).suffix.lower() == ".nq"
+    out: dict[Any, int] = {}
+    for name in kb.world.instances():
+        head = f"<{WORLD}{name}> " if quads else f"w:{name} "
+        line = next((i for i, t in enumerate(text, 1) if t.startswith(head)), None)
+        if line is not None:
+            out[name] = line
+    for _, x, t in (f for f in kb.world.facts("on") if len(f) == 3):
+        start = out.get(x, 1)
+        if quads:
+            needle = f"<{WORLD}{x}> <{OBJ}on> <{WORLD}{t}>"
+            found = next((i for i, s in enumerate(text, 1) if s.startswith(needle)), None)
+        else:  # within the object's block: up to the next line that starts a subject
+            found = None
+            for i in range(start, len(text) + 1):
+                s = text[i - 1]
+                if i > start and s and not s[0].isspace():
+                    break
+                if "p:on " in s and re.search(rf"w:{re.escape(t)}(?![\w.-]*\w)", s.split("p:on ", 1)[1]):
+                    found = i
+                    break
+        if found is not None:
+            out[("on", x, t)] = found
+    return out
