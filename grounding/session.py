@@ -25,6 +25,7 @@ from .monitor import MonitoredExecution, MonitorReport
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
 from .simstate import Settings, SimState, Stats
+from .start_check import check_robot_start
 from .world_scene import load_robot, object_specs, robot_of
 
 __all__ = ["GeometricEffects", "Grounding"]
@@ -66,6 +67,8 @@ class Grounding:
         self.robot = Robot(model, self.specs, supports=supports, settings=self.settings, stats=self.stats,
                            provides=info.operations or None)
         self.start = self.robot.initial_state()
+        check_robot_start(kb, self.robot, self.start, robot=self.robot_name,
+                          tolerance=self.settings.contact_tolerance)  # the objects were checked on load
         self._grounder = Grounder(kb, self.robot, seed=seed, body_settings=raw, progress=progress)
         self.seed = int(seed)
         self._raw = raw

@@ -25,6 +25,7 @@ from typing import Any, Iterator, Mapping
 import numpy as np
 
 from kb.errors import GroundingError
+from kb.physical import CONTACT_TOLERANCE, TOLERANCE_RANGE
 from kb.pose import Pose
 
 from .reasons import Reason
@@ -182,6 +183,9 @@ class Settings:
     :param deviation: largest accepted distance (m) between simulated and executed object poses.
     :param faults: probability of each seeded execution fault (a slip per grasp, a displacement per step).
     :param max_recoveries: bound on recoveries from deviations seen by execution monitoring.
+    :param contact_tolerance: metres of gap or overlap that still count as contact when a loaded
+        world is checked for being physically possible (:mod:`kb.physical`; the robot at its start
+        configuration is checked when grounding starts).
     """
 
     filter_first: bool = True
@@ -199,6 +203,8 @@ class Settings:
     faults: float = 0.0
     #: how often a run recovers from a deviation seen in execution (replan from the observed state)
     max_recoveries: int = 3
+    #: gaps and overlaps up to this many metres count as contact in the physical checks of a world
+    contact_tolerance: float = CONTACT_TOLERANCE
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":
@@ -228,6 +234,7 @@ SETTING_RANGES: dict[str, tuple[float, float, bool, str]] = {
     "deviation": (0, math.inf, False, "a positive number of metres"),
     "faults": (0, 1, True, "a probability from 0 to 1"),
     "max_recoveries": (0, math.inf, True, "a whole number of recoveries, 0 or more"),
+    "contact_tolerance": TOLERANCE_RANGE,
 }
 
 

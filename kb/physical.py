@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import re
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
@@ -50,9 +51,10 @@ from .values import Shape
 
 if TYPE_CHECKING:  # pragma: no cover
     from .knowledge import KnowledgeBase
+    from .world import World
 
 __all__ = ["CONTACT_TOLERANCE", "KINDS", "TOLERANCE_RANGE", "Body", "PhysicalError", "bodies", "check_physical",
-           "contact_tolerance", "saved_world_lines"]
+           "contact_tolerance", "saved_world_lines", "source_of"]
 
 #: metres: the default of the setting ``contact_tolerance`` (gaps and overlaps up to this count as contact)
 CONTACT_TOLERANCE = 0.005
@@ -61,6 +63,8 @@ TOLERANCE_RANGE: tuple[float, float, bool, str] = (0.0, 0.05, False, "a positive
 #: what a :class:`PhysicalError` can say, in the order the checks run
 KINDS = ("self_support", "not_touching", "outside_area", "contradiction", "penetration")
 MANIPULATOR = "_manipulator"
+#: where each checked world came from (file and lines), for the robot's check when grounding starts
+_SOURCES: "weakref.WeakKeyDictionary[World, tuple[Path | None, dict[Any, int]]]" = weakref.WeakKeyDictionary()
 
 
 class PhysicalError(SceneError):
@@ -165,7 +169,9 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
     :raises PhysicalError: the first problem, with its kind, objects, distance, file and line.
     """
     tol = contact_tolerance(tolerance)
-    where = _Where(None if path is None else Path(path), lines or {})
+    where = _Where(None if path is None else Path(path), dict(lines or {}))
+    if path is not None:
+        _SOURCES[kb.world] = (where.path, dict(where.lines))
     world = kb.world
     ons = [f for f in world.facts("on") if len(f) == 3]
     for _, x, s in ons:
@@ -191,6 +197,12 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
     _penetrations(bods, tol, where)
 
 
+def source_of(world: "World") -> tuple[Path | None, dict[Any, int]]:
+    """The file a checked world was loaded from and the lines of its objects and ``on`` facts
+    (``(None, {})`` for a world no file made)."""
+    return _SOURCES.get(world, (None, {}))
+
+
 def _surface(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], support: str) -> tuple[Pose, tuple[float, float]]:
     """The support surface of ``support`` in the world: its frame (centre, +z up) and its extent x y."""
     area = kb.get_prop(support, "supportArea", default=None)
@@ -212,7 +224,7 @@ def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], x: str, s: str
     if abs(gap) > tol:
         how = "above" if gap > 0 else "below"
         return ("not_touching", gap, f"the bottom of {x!r} is {abs(gap):.3f} m {how} the top of {s!r} "
-                f"(z {bottom:.3f} m, {s!r}'s surface at z {top.p[2]:.3f} m; tolerance {tol:g} m)")
+                f"(z {bottom:.3f} m, the surface at z {top.p[2]:.3f} m; tolerance {tol:g} m)")
     centre = np.asarray(kb.world.pose(x).p, dtype=float)
     local = top.inv().apply(centre)
     out = max(abs(float(local[0])) - sx / 2, abs(float(local[1])) - sy / 2)

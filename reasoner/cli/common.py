@@ -114,6 +114,24 @@ def ontology_option(f: F) -> F:
                              "and the folders in PRAGMATA_ONTOLOGY_PATH.")(f)
 
 
+def tolerance_option(f: F) -> F:
+    """``--contact-tolerance METRES``: the parameter ``contact_tolerance`` of a scene's physical checks."""
+    from kb.physical import CONTACT_TOLERANCE, TOLERANCE_RANGE
+
+    def check(ctx: click.Context, param: click.Parameter, value: float) -> float:
+        from kb.physical import contact_tolerance
+
+        try:
+            return contact_tolerance(value)
+        except ValueError as e:
+            raise click.BadParameter(str(e)) from None
+
+    return click.option("--contact-tolerance", type=float, default=CONTACT_TOLERANCE, show_default=True,
+                        callback=check, metavar="METRES",
+                        help="Gaps and overlaps up to this count as contact when the scene is checked for being "
+                             f"physically possible ({TOLERANCE_RANGE[3]}; docs/physical-checks.md).")(f)
+
+
 def scene_option(f: F) -> F:
     """``--scene/-s FILE``: the parameter ``scene``, a scene whose world is loaded first."""
     return click.option("--scene", "-s", type=PATH, help="Scene file (YAML) whose world is loaded first.")(f)
@@ -151,14 +169,19 @@ def check_output_path(path: Path, option: str) -> None:
         raise fail(f"{option} {path}: cannot write in folder {folder}: {e.strerror or e}", 2) from None
 
 
-def open_kb(ontology: Sequence[Path] | None, scene: Path | None = None) -> KnowledgeBase:
-    """Load the knowledge base with the extra folders given on the command line (and a scene's world)."""
+def open_kb(ontology: Sequence[Path] | None, scene: Path | None = None, *,
+            contact_tolerance: float | None = None) -> KnowledgeBase:
+    """Load the knowledge base with the extra folders given on the command line (and a scene's world,
+    checked with ``contact_tolerance``, by default :data:`kb.physical.CONTACT_TOLERANCE`)."""
     kb = attach(load_kb(list(ontology or ())))
     if scene is not None:
         if shared_url() is not None:
             raise SceneError("--scene loads a world, but with --kb the world is the server's "
                              f"({shared_url()}); load scenes there with 'pragmata serve --scene'", path=scene)
-        load_scene(kb, scene)
+        if contact_tolerance is None:
+            load_scene(kb, scene)
+        else:
+            load_scene(kb, scene, contact_tolerance=contact_tolerance)
     return kb
 
 

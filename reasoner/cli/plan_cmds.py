@@ -17,8 +17,9 @@ import click
 
 from kb import KnowledgeBase, Scene, load_scene
 from kb.errors import SceneError
+from kb.physical import CONTACT_TOLERANCE
 
-from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, scene_option
+from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, scene_option, tolerance_option
 from .shared_kb import scene_header, url as shared_url
 
 # The reasoner (PDDL parser, planners) is imported inside each command, so that
@@ -49,8 +50,10 @@ def _pddl_options(f: F) -> F:
     return f
 
 
-def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scene:
-    """Load ``scene`` into the kb's world, with ``robot`` replacing the scene's robot if given.
+def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None, *,
+               contact_tolerance: float = CONTACT_TOLERANCE) -> Scene:
+    """Load ``scene`` into the kb's world, with ``robot`` replacing the scene's robot if given, and check
+    that it is physically possible (:mod:`kb.physical`, within ``contact_tolerance`` metres).
 
     :raises SceneError: for a missing or malformed scene file (file and line)
     """
@@ -58,7 +61,7 @@ def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None) -> Scen
         raise SceneError("no such scene file", path=scene)
     if shared_url() is not None:  # the world is the server's: the scene gives goal and robot
         return scene_header(kb, scene, robot)
-    return load_scene(kb, scene, robot=robot)
+    return load_scene(kb, scene, robot=robot, contact_tolerance=contact_tolerance)
 
 
 def scene_goal(scene: Scene, goal: str | None) -> str:
@@ -114,9 +117,10 @@ def problem(scene: Path, goal: str | None, robot: str | None, no_prune: bool, po
 @robot_option
 @_no_prune_option
 @_from_plan_option
+@tolerance_option
 @ontology_option
 def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prune: bool, from_plan: Path | None,
-         ontology: tuple[Path, ...]) -> None:
+         contact_tolerance: float, ontology: tuple[Path, ...]) -> None:
     """Find a symbolic plan for the goal; print it as the paper writes it. Exit 1 when there is none.
 
     With --from-plan FILE, read the plan from FILE instead (an external planner's output), check it
@@ -135,7 +139,7 @@ def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prun
 
     with handle_errors():
         kb = open_kb(ontology)
-        sc = open_scene(kb, scene, robot)
+        sc = open_scene(kb, scene, robot, contact_tolerance=contact_tolerance)
         from ..requirements import require_ok
 
         require_ok(kb)  # what the templates need of the world's classes, before planning
@@ -157,13 +161,14 @@ def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prun
 @app.command()
 @ontology_option
 @scene_option
-def lint(ontology: tuple[Path, ...], scene: Path | None) -> None:
+@tolerance_option
+def lint(ontology: tuple[Path, ...], scene: Path | None, contact_tolerance: float) -> None:
     """Check every action template (header, types, predicates, body) and what it requires of the classes
     that can bind its parameters; list the bodies and planners and where they come from."""
     from ..templates import lint as lint_templates
 
     with handle_errors():
-        kb = open_kb(ontology, scene)
+        kb = open_kb(ontology, scene, contact_tolerance=contact_tolerance)
         issues = lint_templates(kb, world=scene is not None)
         n = len(kb.templates())
     for issue in issues:

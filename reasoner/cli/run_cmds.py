@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from kb.errors import GroundingError, PragmataError, where
+from kb.physical import CONTACT_TOLERANCE
 
 from .common import (COUNT, PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb, progress,
                      table_text)
@@ -166,7 +167,7 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
         raise fail(str(e), 2) from None
     with handle_errors():
         kb = open_kb(ontology)
-        sc = open_scene(kb, scene, robot)
+        sc = open_scene(kb, scene, robot, contact_tolerance=settings.get("contact_tolerance", CONTACT_TOLERANCE))
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
         args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
