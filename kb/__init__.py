@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING, Any
 
 from .describe import Description as Description, describe as describe
 from .errors import (DomainError as DomainError, GroundingError as GroundingError, OntologyError as OntologyError,
-                     PlanningError as PlanningError, PragmataError as PragmataError, QueryError as QueryError,
-                     ReasonerError as ReasonerError, SceneError as SceneError, TemplateError as TemplateError,
-                     WorldError as WorldError)
+                     PhysicalError as PhysicalError, PlanningError as PlanningError, PragmataError as PragmataError,
+                     QueryError as QueryError, ReasonerError as ReasonerError, SceneError as SceneError,
+                     TemplateError as TemplateError, WorldError as WorldError)
 from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
 from .pose import Pose as Pose
@@ -30,7 +30,7 @@ from .world import Snapshot as Snapshot, World as World
 
 __all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
            "FailureReason", "FailureRecord", "GripperJoint", "GroundingError", "KnowledgeBase",
-           "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
+           "OntologyError", "OwlReport", "PhysicalError", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
            "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",
            "TemplateError", "TemplateRecord", "TemplateUse", "TriedAlternative", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]

@@ -46,6 +46,25 @@ class SceneError(LocatedError):
     """A malformed scene file or a scene that names what the ontology lacks."""
 
 
+class PhysicalError(SceneError):
+    """A world that cannot be (:mod:`kb.physical`): an ``on`` that is no contact, bodies inside each other,
+    an object on itself.
+
+    :param kind: one of :data:`kb.physical.KINDS`.
+    :param objects: the objects concerned (the object and its support, or the two bodies' objects).
+    :param distance: metres: the gap (positive: above, negative: below the surface), how far outside the
+        area, or how deep the bodies overlap; 0 for ``self_support``.
+    :param path: the scene file or saved world; ``line`` the line of the object or fact.
+    """
+
+    def __init__(self, message: str, *, kind: str, objects: tuple[str, ...], distance: float,
+                 path: str | Path | None = None, line: int | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.objects = objects
+        self.distance = distance
+
+
 class QueryError(PragmataError):
     """A SPARQL query or update that does not parse or fails to run."""
 

@@ -36,6 +36,7 @@ without a pose (contents, a cut ribbon) or without geometry have no body.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import weakref
@@ -45,7 +46,7 @@ from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
-from .errors import SceneError
+from .errors import PhysicalError as PhysicalError
 from .pose import Pose
 from .values import Shape
 
@@ -65,24 +66,6 @@ KINDS = ("self_support", "not_touching", "outside_area", "contradiction", "penet
 MANIPULATOR = "_manipulator"
 #: where each checked world came from (file and lines), for the robot's check when grounding starts
 _SOURCES: "weakref.WeakKeyDictionary[World, tuple[Path | None, dict[Any, int]]]" = weakref.WeakKeyDictionary()
-
-
-class PhysicalError(SceneError):
-    """A world that cannot be: an ``on`` that is no contact, bodies inside each other, a support loop.
-
-    :param kind: one of :data:`KINDS`.
-    :param objects: the objects concerned (the object and its support, or the two bodies' objects).
-    :param distance: metres: the gap (positive: above, negative: below the surface), how far outside the
-        area, or how deep the bodies overlap; 0 for ``self_support``.
-    :param path: the scene file or saved world; ``line`` the line of the object or fact.
-    """
-
-    def __init__(self, message: str, *, kind: str, objects: tuple[str, ...], distance: float,
-                 path: str | Path | None = None, line: int | None = None) -> None:
-        super().__init__(message, path=path, line=line)
-        self.kind = kind
-        self.objects = objects
-        self.distance = distance
 
 
 def contact_tolerance(value: Any) -> float:
@@ -132,8 +115,11 @@ def _body(obj: str, link: str, shape: Shape, link_pose: Pose) -> Body:
     return Body(obj, link, shape, link_pose, c - half, c + half)
 
 
-def bodies(kb: "KnowledgeBase") -> dict[str, list[Body]]:
-    """The collision bodies of every object of the world that has a pose and a geometry, by object."""
+def bodies(kb: "KnowledgeBase", poses: dict[str, Pose] | None = None) -> dict[str, list[Body]]:
+    """The collision bodies of every object of the world that has a pose and a geometry, by object.
+
+    :param poses: filled with the world pose of each object that has bodies.
+    """
     world = kb.world
     out: dict[str, list[Body]] = {}
     for name, cls in sorted(world.classes().items()):
@@ -143,6 +129,8 @@ def bodies(kb: "KnowledgeBase") -> dict[str, list[Body]]:
         if geometry is None:
             continue
         pose, values = world.pose(name), world.joint_values(name)
+        if poses is not None:
+            poses[name] = pose
         out[name] = [_body(name, s.link, s, pose * geometry.link_pose(s.link, values)) for s in geometry.shapes]
     return out
 
@@ -172,23 +160,25 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
     where = _Where(None if path is None else Path(path), dict(lines or {}))
     if path is not None:
         _SOURCES[kb.world] = (where.path, dict(where.lines))
-    world = kb.world
-    ons = [f for f in world.facts("on") if len(f) == 3]
+    ons = _on_facts(kb)
     for _, x, s in ons:
         if x == s:
             raise PhysicalError(f"(on {x} {x}): {x!r} cannot stand on itself", kind="self_support", objects=(x,),
                                 distance=0.0, path=where.path, line=where.line(("on", x, s), x))
-    bods = bodies(kb)
+    poses: dict[str, Pose] = {}
+    bods = bodies(kb, poses)
     by_obj: dict[str, list[str]] = {}
     for _, x, s in ons:
         by_obj.setdefault(x, []).append(s)
+    surfaces: dict[str, tuple[Pose, tuple[float, float]]] = {}
+    contact = functools.partial(_contact, kb, bods, poses, tol=tol, surfaces=surfaces)
     for _, x, s in ons:
-        problem = _contact(kb, bods, x, s, tol)
+        problem = contact(x, s)
         if problem is None:
             continue
         kind, distance, text = problem
         line = where.line(("on", x, s), x)
-        held = [t for t in by_obj[x] if t != s and _contact(kb, bods, x, t, tol) is None]
+        held = [t for t in by_obj[x] if t != s and contact(x, t) is None]
         if held:
             raise PhysicalError(f"(on {x} {s}) contradicts the geometry: {x!r} stands on {held[0]!r}, and {text}",
                                 kind="contradiction", objects=(x, s), distance=distance, path=where.path, line=line)
@@ -197,35 +187,52 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
     _penetrations(bods, tol, where)
 
 
+def _on_facts(kb: "KnowledgeBase") -> list[tuple[str, str, str]]:
+    """The ``on`` facts of the world graph, sorted (read from the store: failure facts do not matter here)."""
+    import pyoxigraph as ox
+
+    from .namespaces import OBJ, WORLD
+
+    out = set()
+    for q in kb.store.quads(None, ox.NamedNode(OBJ + "on"), None, ox.DefaultGraph()):
+        if isinstance(q.subject, ox.NamedNode) and isinstance(q.object, ox.NamedNode) \
+                and q.subject.value.startswith(WORLD) and q.object.value.startswith(WORLD):
+            out.add(("on", q.subject.value[len(WORLD):], q.object.value[len(WORLD):]))
+    return sorted(out)
+
+
 def source_of(world: "World") -> tuple[Path | None, dict[Any, int]]:
     """The file a checked world was loaded from and the lines of its objects and ``on`` facts
     (``(None, {})`` for a world no file made)."""
     return _SOURCES.get(world, (None, {}))
 
 
-def _surface(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], support: str) -> tuple[Pose, tuple[float, float]]:
-    """The support surface of ``support`` in the world: its frame (centre, +z up) and its extent x y."""
+def _surface(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], pose: Pose,
+             support: str) -> tuple[Pose, tuple[float, float]]:
+    """The support surface of ``support`` (at ``pose``) in the world: its frame (centre, +z up) and extent x y."""
     area = kb.get_prop(support, "supportArea", default=None)
     if area is not None:
-        return kb.world.pose(support) * area.offset, area.size
+        return pose * area.offset, area.size
     lo = np.min([b.lo for b in bods[support]], axis=0)
     hi = np.max([b.hi for b in bods[support]], axis=0)  # no area: the top of its bounds
     return Pose(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2])), (hi[0] - lo[0], hi[1] - lo[1])
 
 
-def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], x: str, s: str,
-             tol: float) -> tuple[str, float, str] | None:
+def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], poses: Mapping[str, Pose], x: str, s: str, *,
+             tol: float, surfaces: dict[str, tuple[Pose, tuple[float, float]]]) -> tuple[str, float, str] | None:
     """Why ``x`` does not rest on ``s`` (kind, distance, words), or ``None`` when it does."""
     if x not in bods or s not in bods:
         return None  # no body (a content, an object without geometry): nothing to check
-    top, (sx, sy) = _surface(kb, bods, s)
+    if s not in surfaces:
+        surfaces[s] = _surface(kb, bods, poses[s], s)
+    top, (sx, sy) = surfaces[s]
     bottom = min(float(b.lo[2]) for b in bods[x])
     gap = bottom - float(top.p[2])
     if abs(gap) > tol:
         how = "above" if gap > 0 else "below"
         return ("not_touching", gap, f"the bottom of {x!r} is {abs(gap):.3f} m {how} the top of {s!r} "
                 f"(z {bottom:.3f} m, the surface at z {top.p[2]:.3f} m; tolerance {tol:g} m)")
-    centre = np.asarray(kb.world.pose(x).p, dtype=float)
+    centre = np.asarray(poses[x].p, dtype=float)
     local = top.inv().apply(centre)
     out = max(abs(float(local[0])) - sx / 2, abs(float(local[1])) - sy / 2)
     # the area is where placements go; the top faces at its height hold an object too (a table's edge)
@@ -280,7 +287,7 @@ def saved_world_lines(kb: "KnowledgeBase", path: str | Path) -> dict[Any, int]:
         line = next((i for i, t in enumerate(text, 1) if t.startswith(head)), None)
         if line is not None:
             out[name] = line
-    for _, x, t in (f for f in kb.world.facts("on") if len(f) == 3):
+    for _, x, t in _on_facts(kb):
         start = out.get(x, 1)
         if quads:
             needle = f"<{WORLD}{x}> <{OBJ}on> <{WORLD}{t}>"

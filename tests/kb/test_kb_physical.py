@@ -88,7 +88,7 @@ def _check(err: PhysicalError, case: dict[str, Any]) -> None:
     assert (err.kind, list(err.objects), err.line) == (case["kind"], case["objects"], case["line"])
     assert err.distance == pytest.approx(case["distance"], abs=1e-4)
     assert err.path is not None and Path(err.path).resolve() == (PHYSICAL / case["file"]).resolve()
-    assert all(f"'{name}'" in err.message or name in err.message for name in case["objects"])
+    assert err.message == case["error"]
 
 
 @pytest.mark.parametrize("case", [pytest.param(c, id=c["id"]) for c in CASES if not c.get("start")])
