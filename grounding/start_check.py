@@ -45,12 +45,15 @@ def check_robot_start(kb: KnowledgeBase, scene: PlanningScene, state: SimState, 
     model = scene.planner.exact.model.get_fcl_model()
     link_objects = {o.name: o for o in model.get_collision_objects()}
     bods = bodies(kb)
+    held = {f[1] for f in kb.world.facts("bound") if len(f) == 3}  # a held object touches its hand
     request = fcl.DistanceRequest(enable_signed_distance=True)
     for a, b in result.pairs:
         link, part = (a, b) if a in links else (b, a)
         if link not in links or part in links or part == GROUND or link not in link_objects:
             continue  # object-object pairs are the kb's check; the floor carries the robot
         obj = part.split("/")[0]
+        if obj in held:
+            continue
         parts = [x for x in bods.get(obj, []) if part_name(obj, x.link) == part]
         depth = max((-float(fcl.distance(link_objects[link], fcl_object(part, x.link_pose, [x.shape]),
                                          request).min_distance) for x in parts), default=0.0)
