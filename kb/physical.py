@@ -158,9 +158,7 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
     """
     tol = contact_tolerance(tolerance)
     where = _Where(None if path is None else Path(path), dict(lines or {}))
-    if path is not None:
-        _SOURCES[kb.world] = (where.path, dict(where.lines))
-    ons = _on_facts(kb)
+    ons = sorted(_on_facts(kb), key=lambda f: (where.line(f, f[1]) or 0, f))  # the first problem in the file
     for _, x, s in ons:
         if x == s:
             raise PhysicalError(f"(on {x} {x}): {x!r} cannot stand on itself", kind="self_support", objects=(x,),
@@ -185,6 +183,8 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
         raise PhysicalError(f"(on {x} {s}) is no contact: {text}", kind=kind, objects=(x, s), distance=distance,
                             path=where.path, line=line)
     _penetrations(bods, tol, where)
+    if path is not None:
+        _SOURCES[kb.world] = (where.path, dict(where.lines))
 
 
 def _on_facts(kb: "KnowledgeBase") -> list[tuple[str, str, str]]:
@@ -247,12 +247,13 @@ def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], poses: Mapping
 
 def _penetrations(bods: Mapping[str, list[Body]], tol: float, where: _Where) -> None:
     """Refuse the first pair of bodies of different objects that overlap deeper than ``tol``."""
-    flat = [b for name in bods for b in bods[name]]
+    names = sorted(bods, key=lambda n: (where.line(n) or 0, n))  # file order: the first problem in the file
+    flat = [b for name in names for b in bods[name]]
     if not flat:
         return
     lo = np.array([b.lo for b in flat])
     hi = np.array([b.hi for b in flat])
-    order = {name: i for i, name in enumerate(bods)}
+    order = {name: i for i, name in enumerate(names)}
     for i, a in enumerate(flat):
         # the overlap of a's box with every later body's box, along each axis: all above tol -> a candidate
         overlap = np.minimum(hi[i], hi[i + 1:]) - np.maximum(lo[i], lo[i + 1:])
