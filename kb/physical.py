@@ -104,10 +104,15 @@ def _half_extents(shape: Shape, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 def _body(obj: str, link: str, shape: Shape, link_pose: Pose) -> Body:
     if shape.kind == "mesh":
-        from .meshes import shape_mesh
+        rot = link_pose.rotation()
+        if shape.bounds is not None and abs(rot[2, 2]) > 1 - 1e-9:  # upright: its bounds' corners suffice
+            lo, hi = shape.bounds  # in the link frame, offset applied: exact in z, a box around it in x y
+            verts = np.array([(x, y, z) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        else:  # tilted: its hull's vertices give its lowest point exactly
+            from .meshes import shape_mesh
 
-        verts = np.asarray(shape_mesh(shape).convex_hull.vertices, dtype=float)  # link frame, offset applied
-        world = verts @ link_pose.rotation().T + np.asarray(link_pose.p)
+            verts = np.asarray(shape_mesh(shape).convex_hull.vertices, dtype=float)
+        world = verts @ rot.T + np.asarray(link_pose.p)
         return Body(obj, link, shape, link_pose, world.min(axis=0), world.max(axis=0))
     centre_pose = link_pose * shape.offset
     _, half = _half_extents(shape, centre_pose.rotation())
