@@ -157,3 +157,11 @@ def test_set_refuses_an_unknown_setting_or_a_bad_value(text: str, message: str) 
 def test_a_setting_out_of_range_is_a_usage_error_before_any_work(args: list[str], message: str) -> None:
     _, err = run("run", PNP, *args, code=2)
     assert err == f"error: {message}\n"
+
+
+def test_the_saved_world_loads_as_a_scene_and_is_physically_true(pnp_run: tuple[str, str, Path, Path]) -> None:
+    """The world a run saved passes the physical checks (kb.physical) when given back as a scene."""
+    _, _, _, saved = pnp_run
+    kb = load_kb(use_env=False)
+    load_scene(kb, saved)
+    assert kb.world.holds("on", "small_bottle", "tray")
