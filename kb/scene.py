@@ -16,6 +16,8 @@ Format (YAML)::
 the fact ``(on name X)``. Errors name the file and line, and a scene that fails
 to load leaves the world as it was. What is checked (the type of every field,
 the file's size, number ranges, support cycles, names): ``docs/input-limits.md``.
+A loaded world must also be physically possible (every ``on`` a contact, no
+bodies inside each other: :mod:`kb.physical`, ``docs/physical-checks.md``).
 """
 
 from __future__ import annotations
