@@ -1,14 +1,15 @@
 """The robot's part of the physical checks of a world: no object inside the robot at its start.
 
-:func:`kb.physical.check_physical` checks the objects of a world when it is
-loaded; the robot needs its links posed from its URDF at the start
-configuration, which the kb cannot do without the kinematics. So the robot is
-checked here, when grounding starts (:class:`grounding.session.Grounding`,
-which ``pragmata run`` and the library's ``run_task`` build), with the same
-collision geometry the motions are checked with: the planning scene's exact
-FCL world (:mod:`grounding.sim.collision`), objects as :mod:`kb.collide`
-builds them. ``pragmata plan`` and ``lint`` do not load the robot's
-kinematics, so they do not see this case.
+:func:`kb.physical.check_physical` checks the objects of a world, and the
+robot's links fixed to its base, when it is loaded; the moving links need
+their poses from the URDF at the start configuration, which the kb cannot
+compute without the kinematics. So the whole robot is checked here, when
+grounding starts (:class:`grounding.session.Grounding`, which ``pragmata run``
+and the library's ``run_task`` build before planning), with the collision
+geometry the motions are checked with: the planning scene's exact FCL world
+(:mod:`grounding.sim.collision`), objects as :mod:`kb.collide` builds them.
+``pragmata plan`` and ``lint`` do not load the robot's kinematics, so they see
+only the fixed links.
 
 A robot link and an object may touch (signed distance down to minus the
 tolerance); a deeper overlap is a :class:`~kb.physical.PhysicalError` of kind

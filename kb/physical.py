@@ -15,9 +15,10 @@ cannot be (``docs/physical-checks.md``):
 * ``contradiction``: an ``(on x s)`` that the geometry refutes while another
   ``(on x t)`` of the same object holds: ``x`` stands on ``t``, not on ``s``;
 * ``penetration``: two bodies of different objects that overlap deeper than
-  the tolerance (signed distance below ``-tolerance``). The robot is checked
-  against the objects where grounding builds it (:mod:`grounding.session`),
-  since that needs the robot's links posed from its URDF.
+  the tolerance (signed distance below ``-tolerance``). The robot's links
+  fixed to its base count as bodies (:mod:`kb.robot_bodies`); its moving links
+  need the kinematics and are checked where grounding starts
+  (:mod:`grounding.start_check`).
 
 Geometry is the collision geometry grounding uses: each object's
 ``pc:shape`` values posed at their links (joint values applied), a mesh as
@@ -187,7 +188,8 @@ def check_physical(kb: "KnowledgeBase", *, tolerance: float = CONTACT_TOLERANCE,
                                 kind="contradiction", objects=(x, s), distance=distance, path=where.path, line=line)
         raise PhysicalError(f"(on {x} {s}) is no contact: {text}", kind=kind, objects=(x, s), distance=distance,
                             path=where.path, line=line)
-    _penetrations(bods, tol, where)
+    robot = _robot_bodies(kb, bods)
+    _penetrations(bods, tol, where, robot)
     if path is not None:
         _SOURCES[kb.world] = (where.path, dict(where.lines))
 
@@ -250,8 +252,21 @@ def _contact(kb: "KnowledgeBase", bods: Mapping[str, list[Body]], poses: Mapping
     return None
 
 
-def _penetrations(bods: Mapping[str, list[Body]], tol: float, where: _Where) -> None:
-    """Refuse the first pair of bodies of different objects that overlap deeper than ``tol``."""
+def _robot_bodies(kb: "KnowledgeBase", bods: dict[str, list[Body]]) -> str | None:
+    """Add the robot's links fixed to its base to ``bods`` (under the robot's name); the robot's name."""
+    from .robot_bodies import robot_shapes
+
+    found = robot_shapes(kb)
+    if found is None or found[0] in bods or not found[1]:
+        return None
+    name, shapes = found
+    bods[name] = [_body(name, link, shape, pose) for link, pose, shape in shapes]
+    return name
+
+
+def _penetrations(bods: Mapping[str, list[Body]], tol: float, where: _Where, robot: str | None = None) -> None:
+    """Refuse the first pair of bodies of different objects (or an object and the robot's fixed links,
+    under the name ``robot``) that overlap deeper than ``tol``."""
     names = sorted(bods, key=lambda n: (where.line(n) or 0, n))  # file order: the first problem in the file
     flat = [b for name in names for b in bods[name]]
     if not flat:
@@ -269,6 +284,11 @@ def _penetrations(bods: Mapping[str, list[Body]], tol: float, where: _Where) -> 
             from .collide import signed_distance  # FCL: only for bodies this close
 
             d = signed_distance((a.shape, a.link_pose), (b.shape, b.link_pose))
+            if d < -tol and robot in (a.obj, b.obj):
+                obj, link = (b.obj, a.link) if a.obj == robot else (a.obj, b.link)
+                raise PhysicalError(f"{obj!r} and the robot {robot} (its link {link}) overlap by {-d:.3f} m at the "
+                                    f"robot's start configuration (tolerance {tol:g} m)", kind="penetration",
+                                    objects=(obj, robot), distance=-d, path=where.path, line=where.line(obj))
             if d < -tol:
                 first, second = sorted((a.obj, b.obj), key=lambda n: (where.line(n) or 0, order[n]))
                 raise PhysicalError(f"{second!r} and {first!r} overlap by {-d:.3f} m (their collision shapes "
