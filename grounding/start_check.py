@@ -12,7 +12,7 @@ geometry the motions are checked with: the planning scene's exact FCL world
 only the fixed links.
 
 A robot link and an object may touch (signed distance down to minus the
-tolerance); a deeper overlap is a :class:`~kb.physical.PhysicalError` of kind
+tolerance); a deeper overlap is a :class:`~kb.errors.PhysicalError` of kind
 ``penetration`` naming the object, the robot and its link, at the object's
 line in the scene file it came from (:func:`kb.physical.source_of`).
 """

@@ -137,7 +137,7 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None,
     ``contact_tolerance`` metres of gap or overlap counted as contact) before it is kept.
 
     :raises SceneError: at the file and line of the first problem; the world is then left unchanged.
-    :raises kb.physical.PhysicalError: (a ``SceneError``) for a world that cannot be, with its kind,
+    :raises kb.PhysicalError: (a ``SceneError``) for a world that cannot be, with its kind,
         objects and distance.
     """
     override = robot
