@@ -32,7 +32,7 @@ import pyoxigraph as ox
 
 from . import limits
 from .catalog import read_predicates, read_templates, templates_for
-from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError
+from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
@@ -479,8 +479,9 @@ class KnowledgeBase:
                         grasps.extend(expand_pattern(self.fields(pat), dims, c,
                                                      geometry=lambda: self.get_prop(cls, "geometry"),
                                                      hand=lambda: self.hand_spec(sizer)))
-                    except ValueError:
+                    except ValueError as e:
                         if sizer == str(fields["hand"][0]):
+                            self._blame_size(cls, c, src, e)
                             raise
                         # a pattern inherited from another hand type (checked for that hand when the kb
                         # loaded) that gives no grasp this hand can make: this hand has none from it
@@ -490,6 +491,20 @@ class KnowledgeBase:
             grasps.sort(key=lambda g: (g.rank, order[id(g)]))
             return grasps, src
         return None
+
+    def _blame_size(self, cls: str, owner: str, src: PropSource, e: ValueError) -> None:
+        """A pattern of ``owner`` that cannot grasp ``cls`` at its size: blame the statement of that size.
+
+        :raises OntologyError: at ``cls``'s shape statement when that shape is stated elsewhere than the
+            pattern (a user's cylinder of radius 999 under ``_bottle``'s ring pattern).
+        """
+        found = self._lookup(cls, "shape")
+        if found is None or found[1].cls == owner:
+            return
+        shape = found[1]
+        raise OntologyError(f"p:{shape.cls} pc:shape: the object is too large or too small for the grasp pattern "
+                            f"it inherits from p:{owner} ({where(src.file, src.line)}): {e}",
+                            path=shape.file, line=shape.line) from None
 
     def grasp_sets(self, subject: str) -> dict[str, tuple[list[Grasp], PropSource]]:
         """Every hand type's effective grasp set for a class or instance (hand -> grasps, source)."""

@@ -15,7 +15,7 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["statement_line", "subject_line", "text_line"]
+__all__ = ["statement_line", "subject_line", "term_line", "text_line"]
 
 
 @lru_cache(maxsize=256)
@@ -74,3 +74,16 @@ def text_line(path: str | Path, needle: str, after: int = 0) -> int | None:
         if i >= after and needle in line:
             return i
     return None
+
+
+def term_line(path: str | Path, term: str, contains: str | None = None) -> int | None:
+    """1-based line of the first occurrence of the name ``term`` as a whole token (``pc:mas``, not inside
+    ``pc:mass``), on a line that also contains ``contains`` when given (else the first with the token)."""
+    pat = _token(term)
+    first = None
+    for i, line in enumerate(_file(path)[0], 1):
+        if pat.search(line):
+            if contains is None or contains in line:
+                return i
+            first = first or i
+    return first

@@ -74,16 +74,29 @@ def resolve_mesh_path(text: str, base: Path | None) -> Path:
 def load_raw(path: str) -> "trimesh.Trimesh":
     """The mesh in ``path`` in file coordinates (do not modify: it is shared).
 
-    :raises MeshFileError: if trimesh cannot read it or it has no triangles.
+    :raises MeshFileError: if trimesh cannot read it, it has no triangles, a vertex that is not finite
+        (trimesh's processing would silently drop it), or all its vertices lie in one plane (no volume:
+        it cannot collide, nor have a convex hull).
     """
     import trimesh
 
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as e:  # trimesh raises many kinds for a bad file
         raise MeshFileError(f"mesh file {path} cannot be read: {e}") from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise MeshFileError(f"mesh file {path} has no triangles")
+    vertices = np.asarray(loaded.vertices, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(vertices).all(axis=1))
+    if len(bad):
+        raise MeshFileError(f"mesh file {path}: vertex {int(bad[0]) + 1} ({' '.join(f'{v:g}' for v in vertices[bad[0]])}) "
+                            f"is not finite ({len(bad)} such vertices)")
+    centred = vertices - vertices.mean(axis=0)
+    extent = float(np.abs(centred).max()) if len(centred) else 0.0
+    if extent == 0.0 or np.linalg.matrix_rank(centred, tol=1e-9 * extent) < 3:
+        raise MeshFileError(f"mesh file {path} is flat: all its vertices lie in one plane (or line), so it "
+                            "encloses no volume; a collision mesh needs a solid")
+    loaded.process()
     return loaded
 
 

@@ -398,19 +398,36 @@ def body_dims(shapes: list[Shape], raw_shapes: list[Fields], joints: tuple[Joint
     return BodyDims(radius, Geometry(tuple(shapes), joints).height(), thickness)
 
 
+def _boolean(v: str) -> bool:
+    if v not in ("true", "false", "1", "0"):
+        raise ValueError(v)
+    return v in ("true", "1")
+
+
+_XSD = "http://www.w3.org/2001/XMLSchema#"
+#: the literal datatypes pragmata reads, and how (:mod:`kb.vocabulary` refuses any other as a ``pc:`` value)
+DATATYPES: dict[str, Callable[[str], Any]] = {
+    **{_XSD + t: float for t in ("double", "decimal", "float")},
+    **{_XSD + t: int for t in ("integer", "int", "long", "short", "nonNegativeInteger", "positiveInteger")},
+    _XSD + "boolean": _boolean,
+    _XSD + "string": str,
+    _XSD + "dateTime": str,  # when a failure fact or experience was recorded (kept as its text)
+    "http://www.w3.org/1999/02/22-rdf-syntax-ns#langString": str,
+}
+
+
 def literal_value(term: Any) -> Any:
-    """Python value of a literal (float/int/bool/str)."""
+    """Python value of a literal (float/int/bool/str); an ill-typed one (``"abc"^^xsd:double``) stays text,
+    which the number checks then refuse naming it."""
     if not isinstance(term, ox.Literal):
         return term
     dt = term.datatype.value if term.datatype else ""
     v = term.value
-    if dt.endswith(("#double", "#decimal", "#float")):
-        return float(v)
-    if dt.endswith(("#integer", "#int", "#long")):
-        return int(v)
-    if dt.endswith("#boolean"):
-        return v == "true"
-    return v
+    conv = DATATYPES.get(dt, str)
+    try:
+        return conv(v)
+    except ValueError:
+        return v
 
 
 def read_fields(store: Any, node: Any) -> Fields:

@@ -4,6 +4,8 @@ They run once when the knowledge base loads (and again after a SPARQL UPDATE),
 so every command (``show``, ``query``, ``plan``, ``run``) reports a bad value
 at its file and line, not only the command that happens to read it:
 
+- every ``pc:`` statement uses a term the vocabulary declares, a datatype pragmata reads and a
+  structured node where one is needed (:mod:`kb.vocabulary`);
 - every value a class states is converted and range-checked (:mod:`kb.limits`,
   :mod:`kb.values`): a negative mass, a zero radius, a NaN offset, a grasp
   pattern of zero grasps are :class:`~kb.errors.OntologyError`\\ s;
@@ -39,8 +41,9 @@ from . import limits
 from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
 from .namespaces import CORE, WORLD
-from .ontology import graph_file
+from .ontology import closest, graph_file
 from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
+from .vocabulary import check_terms
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -84,6 +87,7 @@ def validate_classes(kb: "KnowledgeBase") -> list[KbWarning]:
     """
     from .knowledge import PROPS
 
+    check_terms(kb)  # unknown pc: terms and datatypes, literals where a node is needed
     warnings: list[KbWarning] = []
     for cls in sorted(kb.classes):
         raw = kb._class_raw(cls)
@@ -151,6 +155,7 @@ def _grasp_sets(kb: "KnowledgeBase", cls: str, items: list[Item]) -> list[KbWarn
         fields = kb.fields(node)
         try:
             hand = scalar(fields, "hand", str)
+            _known_hand(kb, hand)
             for g in fields.get("grasp", []):
                 to_grasp(kb.fields(g), cls)
             for pat in fields.get("pattern", []):
@@ -168,6 +173,14 @@ def _grasp_sets(kb: "KnowledgeBase", cls: str, items: list[Item]) -> list[KbWarn
         if len(files) > 1:
             out.append(_override(cls, f"grasp set for hand {hand!r}", "graspSet", files))
     return out
+
+
+def _known_hand(kb: "KnowledgeBase", hand: str) -> None:
+    """A grasp set is for a hand type: a class below ``p:_hand`` (``two_finger``, ``panda_hand``)."""
+    hands = [h for h in (kb.subclasses("_hand") if "_hand" in kb.classes else []) if h != "_hand"]
+    if hand not in hands:
+        raise ValueError(f"hand type {hand!r} has no class p:{hand} (a subclass of p:_hand with pc:maxOpening and "
+                         f"pc:fingerDepth; hand types: {', '.join(hands) or 'none'}){closest(hand, hands)}")
 
 
 def _unique_joints(cls: str, joints: list[Any], items: list[Item]) -> None:

@@ -39,6 +39,7 @@ import pyoxigraph as ox
 
 from .errors import WorldError, where
 from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, PREFIXES, RDF
+from .vocabulary import check_world_terms
 
 if TYPE_CHECKING:
     from .world import World
@@ -199,6 +200,7 @@ class WorldFiles:
                                  "--save-world NAME.trig")
             quads = [ox.Quad(q.subject, q.predicate, q.object, DEFAULT) for q in quads]
         world = self.world
+        check_world_terms(world.kb, quads, p)  # no class statements, declared pc: terms, known datatypes
         snap = world.snapshot()
         world.kb.store.add(quads)
         try:
