@@ -133,6 +133,9 @@ class Failure:
     depends_on: tuple[str, ...] = ()
     #: objects the step's body found in the way when it had no alternative (a surface with no free spot)
     in_the_way: tuple[str, ...] = ()
+    #: the attempt budget (``Settings.max_attempts``) ran out before the alternatives did: what failed
+    #: says nothing about what is possible, so no failure fact may be written from it
+    exhausted: bool = False
 
     @property
     def fact(self) -> tuple[str, str, str]:
@@ -151,7 +154,7 @@ class Failure:
                 "manipulator": self.manipulator, "step": self.step, "template": self.template,
                 "reason": self.reason, "kind": self.kind, "pair": list(self.pair) if self.pair else None,
                 "obstacles": list(self.obstacles), "in_the_way": list(self.in_the_way), "tried": self.tried,
-                "cause": self.cause.to_json() if self.cause is not None else None}
+                "cause": self.cause.to_json() if self.cause is not None else None, "exhausted": self.exhausted}
 
 
 @dataclass(frozen=True, eq=False)
@@ -338,4 +341,4 @@ class Grounder:
         way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
         depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
         return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(alternatives),
-                       tuple(obstacles), tuple(dict.fromkeys(depends)), way)
+                       tuple(obstacles), tuple(dict.fromkeys(depends)), way, exhausted)

@@ -202,7 +202,15 @@ class Settings:
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":
-        """Settings from a dict; unknown names are kept for the bodies (see :meth:`body_settings`)."""
+        """Settings from a dict, every entry checked first (:func:`grounding.bodies.registry.check_settings`:
+        a known name, its type and its range from :data:`SETTING_RANGES`); the names that are not grounding's
+        are kept for the bodies.
+
+        :raises GroundingError: for an unknown name or a value of the wrong type or out of range.
+        """
+        from .bodies.registry import check_settings
+
+        check_settings(values or {})
         names = {f.name for f in fields(cls)}
         known = {k: v for k, v in (values or {}).items() if k in names}
         try:
@@ -211,28 +219,36 @@ class Settings:
             raise GroundingError(f"bad grounding settings: {e}") from None
         hints = typing.get_type_hints(cls)
         for f in fields(cls):
-            _check_setting(f.name, hints[f.name], getattr(made, f.name))
+            check_setting(f.name, hints[f.name], getattr(made, f.name))
         return made
 
 
-#: the range of each numeric setting (lowest, highest, whether the lowest is allowed) and what it takes, in words
+#: THE table of every numeric setting's range — grounding's (:class:`Settings`), the run's
+#: (``slip_probability``, ...) and the bodies' (:func:`grounding.bodies.registry.declare_setting` adds
+#: theirs): (lowest, highest, whether the lowest is allowed, what it takes in words). Every bound is
+#: finite: a count bounds work (a run's outcome never depends on how long an absurd count would take),
+#: a length lies in a physical range.
 SETTING_RANGES: dict[str, tuple[float, float, bool, str]] = {
-    "place_samples": (1, math.inf, True, "a positive whole number of samples"),
-    "max_attempts": (1, math.inf, True, "a positive whole number of alternatives"),
-    "ik_attempts": (1, math.inf, True, "a positive whole number of restarts"),
-    "best_of": (1, math.inf, True, "a positive whole number of solutions"),
-    "cartesian_reach": (0, math.inf, True, "a number of metres, 0 or more"),
+    "place_samples": (1, 1_000, True, "a positive whole number of samples, at most 1000"),
+    "max_attempts": (1, 10_000, True, "a positive whole number of alternatives, at most 10000"),
+    "ik_attempts": (1, 1_000, True, "a positive whole number of restarts, at most 1000"),
+    "best_of": (1, 1_000, True, "a positive whole number of solutions, at most 1000"),
+    "cartesian_reach": (0, 10, True, "a number of metres, 0 or more, at most 10"),
     "cartesian_angle": (0, 180, True, "a number of degrees from 0 to 180"),
-    "motion_budget": (1, math.inf, True, "a positive whole number of collision checks"),
-    "motion_safety_time": (0, math.inf, False, "a positive number of seconds"),
-    "deviation": (0, math.inf, False, "a positive number of metres"),
+    "motion_budget": (1, 10_000_000, True, "a positive whole number of collision checks, at most 10000000"),
+    "motion_safety_time": (0, 86_400, False, "a positive number of seconds, at most 86400 (a day)"),
+    "deviation": (0, 10, False, "a positive number of metres, at most 10"),
     "faults": (0, 1, True, "a probability from 0 to 1"),
-    "max_recoveries": (0, math.inf, True, "a whole number of recoveries, 0 or more"),
+    "max_recoveries": (0, 1_000, True, "a whole number of recoveries, 0 or more, at most 1000"),
+    "slip_probability": (0, 1, True, "a probability from 0 to 1"),
+    "displace_probability": (0, 1, True, "a probability from 0 to 1"),
+    "max_faults": (0, 10_000, True, "a whole number of faults, 0 or more, at most 10000"),
 }
 
 
-def _check_setting(name: str, kind: type, value: Any) -> None:
-    """``value`` has the setting's type (a flag, a whole number, a number) and lies in :data:`SETTING_RANGES`.
+def check_setting(name: str, kind: type, value: Any) -> None:
+    """``value`` has the setting's type (a flag, a whole number, a number, a text) and lies in
+    :data:`SETTING_RANGES`.
 
     :raises GroundingError: naming the setting, what it takes and the value given.
     """
@@ -240,12 +256,20 @@ def _check_setting(name: str, kind: type, value: Any) -> None:
         if not isinstance(value, bool):
             raise GroundingError(f"setting {name} must be true or false, got {value!r}")
         return
+    if kind is str:
+        if not isinstance(value, str):
+            raise GroundingError(f"setting {name} must be a text, got {value!r}")
+        return
+    if name not in SETTING_RANGES:  # pragma: no cover - declare_setting refuses a number without a range
+        raise GroundingError(f"setting {name} has no range in SETTING_RANGES")
     low, high, low_ok, what = SETTING_RANGES[name]
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
     whole = isinstance(value, int) or kind is float
-    if not (number and whole and (value > low or low_ok and value == low) and value <= high
-            and (math.isfinite(value) or value == high)):
+    if not (number and whole and (value > low or low_ok and value == low) and value <= high):
         raise GroundingError(f"setting {name} must be {what}, got {value!r}")
+
+
+_check_setting = check_setting
 
 
 @dataclass(frozen=True)

@@ -56,9 +56,10 @@ Progress = Callable[[str], None]
 
 #: how a run ends: solved (``holds`` if the goal held already), or why not — the planner found no
 #: (other) plan, replanning returned a plan already tried, a grounding failure had no object and
-#: manipulator to blame, the replans or recoveries were used up, or execution in physics deviated
-ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "replans_used_up", "recoveries_used_up",
-           "execution_failed")
+#: manipulator to blame, the attempt budget ran out (no fact is written then), the replans or recoveries
+#: were used up, or execution in physics deviated
+ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "budget_used_up", "replans_used_up",
+           "recoveries_used_up", "execution_failed")
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,6 +185,10 @@ class _Run:
             f = res.failure
             assert f is not None
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
+            if f.exhausted:  # a budget, not the geometry, ended the search: nothing is known to write
+                return self._finish(False, outcome.steps, f"{last}; no failure fact is written: the attempt budget "
+                                    "(max_attempts) ran out before the alternatives did, so nothing is known to be "
+                                    "impossible (raise max_attempts, or lower place_samples)", ending="budget_used_up")
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",
                                     ending="no_blame")

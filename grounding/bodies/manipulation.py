@@ -149,7 +149,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     spots of a lattice over the free area (:func:`_lattice`, ``packing_gap``
     between footprints, default 3 cm), in packing order: for filling a surface
     with several objects (PDDLStream's ``packed``), where a uniform sample in the
-    middle can leave no room for the objects still to come.
+    middle can leave no room for the objects still to come. When no lattice spot is
+    left, uniform draws follow: "no free spot" (and the ``covers`` fact it leads to)
+    is said only when no draw fits either, whatever the lattice's gap.
     """
     budget = int(ctx.setting("place_samples", 3))
     if len(ctx.history) >= budget:
@@ -186,7 +188,7 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
                  if all(_apart(xy, me, other) for other in blocked)]
         tried = sum(1 for h in ctx.history if h.startswith("sample"))
         spot_xy = spots[tried] if tried < len(spots) else None
-    elif spot_xy is None:
+    if spot_xy is None:  # uniform draws; after the lattice too: a surface is full only if no draw fits either
         for draw in range(FREE_DRAWS):
             x = float(ctx.rng.uniform(-free_x, free_x))
             y = float(ctx.rng.uniform(-free_y, free_y))
@@ -265,10 +267,15 @@ Extent = tuple[str, float, float, float, float]
 
 #: default gap (m) between neighbouring spots of the packing lattice: room for the fingers
 PACKING_GAP = 0.03
+#: the widest gap the lattice takes (m): a negative gap overlaps the spots (and a gap near minus a
+#: footprint makes the lattice endless); a gap wider than a hand's room leaves a lattice of fewer spots
+#: than the surface holds, whose "no free spot" would be a false (covers ...) fact
+MAX_PACKING_GAP = 0.1
 
 declare_setting("placement", str, "uniform", "how place draws spots: uniformly over the free area, or the free "
                 "spots of a lattice in packing order (for filling a surface)", choices=("uniform", "packing"))
-declare_setting("packing_gap", float, PACKING_GAP, "gap (m) between neighbouring spots of the packing lattice")
+declare_setting("packing_gap", float, PACKING_GAP, "gap (m) between neighbouring spots of the packing lattice",
+                low=0.0, high=MAX_PACKING_GAP, what=f"a number of metres from 0 to {MAX_PACKING_GAP:g}")
 declare_setting("use_experience", bool, True, "try grasps and spots that worked before first, avoid those that failed")
 
 

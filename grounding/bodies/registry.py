@@ -8,14 +8,15 @@ bodies through the entry-point group ``pragmata.bodies`` (:mod:`kb.plugins`).
 
 from __future__ import annotations
 
+import math
 import typing
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
 from kb import KnowledgeBase, Pose
-from kb.errors import TemplateError
+from kb.errors import GroundingError, TemplateError
 from kb.ontology import closest
 from kb.plugins import EntryPointRegistry
 
@@ -116,15 +117,58 @@ class BodySetting:
 BODY_SETTINGS: dict[str, BodySetting] = {}
 
 
-def declare_setting(name: str, kind: type, default: Any, help: str, choices: Iterable[str] = ()) -> BodySetting:
-    """Declare a body setting (its type, default and meaning); returns it."""
+def declare_setting(name: str, kind: type, default: Any, help: str, choices: Iterable[str] = (), *,
+                    low: float | None = None, high: float | None = None, low_ok: bool = True,
+                    what: str = "") -> BodySetting:
+    """Declare a body setting (its type, default and meaning); returns it.
+
+    A number (``int`` or ``float``) must come with its range, ``low``..``high`` (finite; ``low_ok``:
+    whether ``low`` itself is allowed) and ``what`` it takes in words: it goes into the one table of
+    ranges, :data:`grounding.simstate.SETTING_RANGES`, which checks every setting before any work.
+
+    :raises ValueError: for a number without a finite range, or a default that fails its own check.
+    """
+    from ..simstate import SETTING_RANGES, check_setting
+
+    if kind in (int, float):
+        if low is None or high is None or not (math.isfinite(low) and math.isfinite(high)) or low > high or not what:
+            raise ValueError(f"body setting {name!r}: a number needs a finite range low..high and what it takes")
+        SETTING_RANGES[name] = (low, high, low_ok, what)
     made = BodySetting(name, kind, default, help, tuple(choices))
+    try:
+        check_setting(name, kind, default)
+    except GroundingError as e:
+        if name not in BODY_SETTINGS:
+            SETTING_RANGES.pop(name, None)  # nothing of a refused declaration stays
+        raise ValueError(f"body setting {name!r}: its default fails its own check: {e}") from None
     BODY_SETTINGS[name] = made
     return made
 
 
-#: extra run settings read by the reasoner rather than grounding (name -> type)
-RUN_SETTINGS: dict[str, type] = {"monitor": bool}
+#: extra run settings read by the reasoner or the fault model rather than grounding (name -> type;
+#: the numeric ones' ranges are in :data:`grounding.simstate.SETTING_RANGES`)
+RUN_SETTINGS: dict[str, type] = {"monitor": bool, "slip_probability": float, "displace_probability": float,
+                                 "max_faults": int}
+
+
+def check_settings(values: Mapping[str, Any]) -> None:
+    """Every entry of a settings dict is a known setting with a value of its type, in its choices and
+    its range (:func:`grounding.simstate.check_setting`): the check every run makes before any work.
+
+    :raises GroundingError: naming the first setting that is not, and for an unknown name the settings.
+    """
+    from ..simstate import check_setting
+
+    known = setting_types()
+    for name, value in values.items():
+        if name not in known:
+            raise GroundingError(f"unknown setting {name!r}{closest(name, known)}; settings: "
+                                 f"{', '.join(sorted(known))}")
+        kind, choices = known[name]
+        check_setting(name, kind, value)
+        if choices and value not in choices:
+            raise GroundingError(f"setting {name} is one of {', '.join(choices)}, got {value!r}")
+
 
 _TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
 

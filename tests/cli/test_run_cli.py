@@ -152,7 +152,12 @@ def test_set_refuses_an_unknown_setting_or_a_bad_value(text: str, message: str) 
 
 @pytest.mark.parametrize("args, message", [
     (["--faults", "5"], "setting faults must be a probability from 0 to 1, got 5.0"),
-    (["--set", "max_attempts=-1"], "setting max_attempts must be a positive whole number of alternatives, got -1"),
+    (["--set", "max_attempts=-1"], "setting max_attempts must be a positive whole number of alternatives, at most "
+                                   "10000, got -1"),
+    (["--set", "place_samples=99999999999999999999999"], "setting place_samples must be a positive whole number of "
+                                                         "samples, at most 1000, got 99999999999999999999999"),
+    (["--set", "packing_gap=-0.05999"], "setting packing_gap must be a number of metres from 0 to 0.1, got -0.05999"),
+    (["--set", "packing_gap=inf"], "setting packing_gap must be a number of metres from 0 to 0.1, got inf"),
 ])
 def test_a_setting_out_of_range_is_a_usage_error_before_any_work(args: list[str], message: str) -> None:
     _, err = run("run", PNP, *args, code=2)

@@ -4,6 +4,7 @@ failures as values."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import subprocess
@@ -249,12 +250,23 @@ def test_the_safety_time_setting_is_checked(bad: object) -> None:
 
 
 @pytest.mark.parametrize("name, bad, message", [
-    ("max_attempts", -1, "max_attempts must be a positive whole number of alternatives, got -1"),
+    ("max_attempts", -1, "max_attempts must be a positive whole number of alternatives, at most 10000, got -1"),
     ("faults", 5, "faults must be a probability from 0 to 1, got 5"),
     ("execute", "yes", "execute must be true or false, got 'yes'"),
-    ("cartesian_reach", float("nan"), "cartesian_reach must be a number of metres, 0 or more, got nan"),
-    ("ik_attempts", 0, "ik_attempts must be a positive whole number of restarts, got 0"),
-    ("max_recoveries", 1.5, "max_recoveries must be a whole number of recoveries, 0 or more, got 1.5"),
+    ("cartesian_reach", float("nan"), "cartesian_reach must be a number of metres, 0 or more, at most 10, got nan"),
+    ("ik_attempts", 0, "ik_attempts must be a positive whole number of restarts, at most 1000, got 0"),
+    ("max_recoveries", 1.5, "max_recoveries must be a whole number of recoveries, 0 or more, at most 1000, got 1.5"),
+    ("place_samples", 99999999999999999999999, "place_samples must be a positive whole number of samples, at most 1000, "
+     "got 99999999999999999999999"),
+    ("motion_budget", float("inf"), "motion_budget must be a positive whole number of collision checks, at most "
+     "10000000, got inf"),
+    ("packing_gap", -1.0, "packing_gap must be a number of metres from 0 to 0.1, got -1.0"),
+    ("packing_gap", float("inf"), "packing_gap must be a number of metres from 0 to 0.1, got inf"),
+    ("packing_gap", -0.05999, "packing_gap must be a number of metres from 0 to 0.1, got -0.05999"),
+    ("placement", "pack", "placement is one of uniform, packing, got 'pack'"),
+    ("use_experience", 1, "use_experience must be true or false, got 1"),
+    ("max_faults", -1, "max_faults must be a whole number of faults, 0 or more, at most 10000, got -1"),
+    ("slip_probability", 2.0, "slip_probability must be a probability from 0 to 1, got 2.0"),
 ])
 def test_every_setting_is_checked_for_its_type_and_range(name: str, bad: object, message: str) -> None:
     with pytest.raises(GroundingError, match=re.escape(f"setting {message}")):
@@ -262,9 +274,27 @@ def test_every_setting_is_checked_for_its_type_and_range(name: str, bad: object,
 
 
 def test_every_numeric_setting_has_a_range_and_the_defaults_are_in_it() -> None:
-    hints = typing.get_type_hints(Settings)
-    assert {f.name for f in fields(Settings) if hints[f.name] is not bool} == set(SETTING_RANGES)
+    from grounding.bodies.registry import BODY_SETTINGS, setting_types
+
+    numeric = {n for n, (kind, _) in setting_types().items() if kind in (int, float)}
+    assert numeric == set(SETTING_RANGES)  # one table: grounding's, the run's and the bodies' settings
+    assert all(math.isfinite(high) for _, high, _, _ in SETTING_RANGES.values())  # every count bounded
     assert Settings.from_dict({}) == Settings()
+    assert Settings.from_dict({n: b.default for n, b in BODY_SETTINGS.items()}) == Settings()
+
+
+def test_an_unknown_setting_is_refused_by_the_library_too() -> None:
+    with pytest.raises(GroundingError, match=r"^unknown setting 'place_sample' \(did you mean 'place_samples'\?\)"):
+        Settings.from_dict({"place_sample": 3})
+
+
+def test_a_body_setting_that_is_a_number_must_declare_its_range() -> None:
+    from grounding.bodies.registry import declare_setting
+
+    with pytest.raises(ValueError, match="a number needs a finite range"):
+        declare_setting("some_count", int, 3, "a count without bounds")
+    with pytest.raises(ValueError, match="its default fails its own check"):
+        declare_setting("some_gap", float, 5.0, "a gap", low=0.0, high=1.0, what="a number of metres from 0 to 1")
 
 
 def test_a_bad_setting_ends_the_run_before_any_work_and_writes_no_failure_fact() -> None:
