@@ -13,7 +13,9 @@ Formats, chosen by the file's suffix:
   never expire.
 
 **Writes are atomic** (a temp file in the same folder, fsync, then rename): a
-failed save leaves an existing file exactly as it was.
+failed save leaves an existing file exactly as it was. A save that is killed
+leaves its temp file behind; the next save of the same file removes it (a temp
+file is locked while it is written, so only a dead save's is removed).
 
 **Two runs saving the same file.** The world remembers the SHA-256 of every
 file it was loaded from (and of every file a command announced it will save to,
@@ -32,6 +34,7 @@ import fcntl
 import hashlib
 import os
 import tempfile
+from glob import escape as glob_escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -137,8 +140,10 @@ class WorldFiles:
                     raise WorldError(f"{where(target)} {what} since this run read it (another run saved it?); "
                                      "not overwritten, so that run's failure facts and experience are kept: "
                                      "load the new file and run again, or save to another file")
+            _sweep_orphans(folder, target.name)
             try:
                 fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+                fcntl.flock(fd, fcntl.LOCK_EX)  # held while writing: a later save sees it is not an orphan
             except OSError as e:
                 raise WorldError(f"cannot write the world to {where(target)}: {e.strerror or e}") from None
             try:
@@ -210,6 +215,30 @@ class WorldFiles:
             raise WorldError(f"{where(p)}: {e}") from None
         self.seen[str(p.resolve())] = hashlib.sha256(data).hexdigest()
         world.refresh_failures()
+
+
+def _sweep_orphans(folder: Path, name: str) -> None:
+    """Remove the temp files of earlier saves of ``name`` that died before renaming theirs (killed).
+
+    A save holds an exclusive ``flock`` on its temp file from creating it to renaming it, and the
+    kernel drops the lock when the process dies: a temp file whose lock can be taken is an orphan.
+    """
+    for orphan in folder.glob(f".{glob_escape(name)}.*.tmp"):
+        try:
+            fd = os.open(orphan, os.O_RDONLY)
+        except OSError:
+            continue  # renamed or removed meanwhile
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue  # another save is writing it
+        try:
+            orphan.unlink(missing_ok=True)
+        except OSError:
+            pass  # left for the next save (a folder we may not delete in)
+        finally:
+            os.close(fd)
 
 
 class _locked:

@@ -121,6 +121,8 @@ def summary(result: RunResult) -> str:
 @click.option("--save-world", type=PATH, help="Save the world after the run: .trig or .nq keep every graph (world, "
               "failure facts, experience), .ttl the world graph only. Refused if another run changed the file "
               "meanwhile.")
+@click.option("--save-on-failure", is_flag=True, help="Save the world (--save-world) after a failed run too: its "
+              "failure facts and experience. Without it a failed run leaves the saved world as it was.")
 @click.option("--max-replans", type=COUNT, default=3, help="How often to plan again after a geometric failure.")
 @click.option("--no-execute", is_flag=True, help="Ground only; do not execute in the physics scene.")
 @click.option("--no-filter-first", is_flag=True, help="Plan motions without checking the goal configurations "
@@ -137,7 +139,7 @@ def summary(result: RunResult) -> str:
               "above). An unknown name is refused with the list of settings.")
 @ontology_option
 def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: str, trace: Path | None,
-        save_world: Path | None, max_replans: int, no_execute: bool, no_filter_first: bool, faults: float,
+        save_world: Path | None, save_on_failure: bool, max_replans: int, no_execute: bool, no_filter_first: bool, faults: float,
         max_recoveries: int, animate: Path | None, assignments: tuple[str, ...], ontology: tuple[Path, ...]) -> None:
     """Plan the goal, ground it in simulation with backtracking, replan on failure, execute; print the trace."""
     from ..pddl.planners import PLANNERS
@@ -190,13 +192,16 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
 
             film(kb, data, animate)
             filmed = True
-        if save_world is not None:
-            kb.world.save(save_world)
+        saved = save_world is not None and (result.success or save_on_failure)
+        if saved:  # a failed run changes a saved world only when asked to
+            kb.world.save(save_world)  # type: ignore[arg-type]
     echo(summary(result))
     if trace is not None:
         echo(f"trace written to {where(trace)}", err=True)
     if save_world is not None:
-        echo(f"world written to {where(save_world)}", err=True)
+        echo(f"world written to {where(save_world)}" if saved else
+             f"world not written to {where(save_world)}: the run failed, and a failed run leaves a saved world as "
+             "it was (--save-on-failure keeps its failure facts)", err=True)
     if animate is not None:
         echo(f"animation written to {where(animate)}" if filmed else
                    f"no animation written to {where(animate)}: no plan was grounded, so there is no motion", err=True)

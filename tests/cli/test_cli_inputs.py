@@ -105,6 +105,17 @@ def test_a_failed_run_writes_no_trace_and_leaves_the_saved_world(tmp_path: Path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["world.ttl"]  # no temp or probe file left
 
 
+def test_a_run_that_fails_leaves_the_saved_world_as_it_was(tmp_path: Path) -> None:
+    world = tmp_path / "world.trig"
+    world.write_text("# an earlier world\n")
+    # the goal has no plan: the run fails early, after the world was loaded and the save announced
+    _, err = run("run", PNP, "--goal", "(on table tray)", "--save-world", str(world), code=1)
+    assert f"world not written to {where(world)}: the run failed, and a failed run leaves a saved world as it was" \
+        in err
+    assert world.read_text() == "# an earlier world\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["world.trig"]
+
+
 def test_an_update_needs_save() -> None:
     msg = ("error: an UPDATE changes only this run's copy of the knowledge base, which is discarded when pragmata "
            "exits: give --save FILE to keep the world it leaves\n")

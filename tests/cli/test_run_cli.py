@@ -69,7 +69,7 @@ def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> Non
 
 def test_a_goal_out_of_reach_exits_1_with_the_reason(tmp_path: Path) -> None:
     saved = tmp_path / "world.nq"
-    out, err = run("run", OUT_OF_REACH, "--save-world", str(saved), code=1)
+    out, err = run("run", OUT_OF_REACH, "--save-world", str(saved), "--save-on-failure", code=1)
     assert "error: plan 1 (_object.pick small_bottle left_arm table" in err
     assert "known failures: (unreachable small_bottle left_arm), (unreachable small_bottle right_arm)" in err
     assert "replans: 2" in out

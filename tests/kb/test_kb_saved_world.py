@@ -139,3 +139,28 @@ def test_a_file_created_while_a_run_worked_is_not_overwritten(tmp_path: Path) ->
     with pytest.raises(WorldError, match=r"out\.nq was created since this run read it"):
         kb.world.save(target)
     assert target.read_text() == "# another run's world\n"
+
+
+def test_a_killed_saves_temp_file_is_removed_by_the_next_save_and_a_live_one_is_kept(tmp_path: Path) -> None:
+    import fcntl
+    import os
+
+    kb = _world()
+    target = tmp_path / "world.trig"
+    orphans = [tmp_path / f".world.trig.dead{i}.tmp" for i in range(18)]  # what 18 killed saves left
+    for o in orphans:
+        o.write_bytes(b"half a world")
+    live = tmp_path / ".world.trig.alive.tmp"  # a save of another process, writing right now
+    live.write_bytes(b"being written")
+    other = tmp_path / ".other.trig.dead.tmp"  # another file's temp: not this save's business
+    other.write_bytes(b"x")
+    fd = os.open(live, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        kb.world.save(target)
+    finally:
+        os.close(fd)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".other.trig.dead.tmp", ".world.trig.alive.tmp",
+                                                          "world.trig"]
+    kb.world.save(target)  # the other save has died meanwhile (its lock is gone): its file goes too
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".other.trig.dead.tmp", "world.trig"]
