@@ -41,6 +41,7 @@ from . import limits
 from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
 from .namespaces import CORE, WORLD
+from .object_names import name_problem
 from .ontology import closest, graph_file
 from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
 from .vocabulary import check_terms
@@ -231,10 +232,16 @@ def _instance_error(name: str, message: str) -> WorldError:
 
 
 def check_instance_name(kb: "KnowledgeBase", name: str, cls: str) -> None:
-    """An instance may be named like its own class (``table`` of class ``table``), never like another class.
+    """An instance has a PDDL-safe name (:func:`kb.object_names.name_problem`: lowercase, no keyword) and may
+    be named like its own class (``table`` of class ``table``), never like another class.
 
     :raises WorldError: for ``small_bottle`` of class ``water_bottle`` while a class ``small_bottle`` exists.
     """
+    problem = name_problem(name)
+    if problem is not None:  # the planner would fail on it (or merge it with another name) much later
+        err = WorldError(f"instance {name!r} (a {cls}): {problem}; world instances become PDDL objects: rename it")
+        err.instance = name  # type: ignore[attr-defined]
+        raise err
     if name != cls and name in kb.classes:
         err = WorldError(f"instance {name!r} (a {cls}) has the name of the class {name}; an instance may share "
                          "only its own class's name (get_prop and the planner would read the name as that class): "

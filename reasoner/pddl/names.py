@@ -23,58 +23,16 @@ import bisect
 import re
 from dataclasses import dataclass
 
-#: A pragmata name: lowercase ASCII, starting with a letter or ``_``, then
-#: letters, digits, ``_``, ``-`` and ``.``; ``--`` is reserved for the encoding.
-NAME_RE = re.compile(r"(?!.*--)[a-z_][a-z0-9_.\-]*\Z")
-
-#: A variable: ``?`` followed by a name.
-VAR_RE = re.compile(r"\?(?!.*--)[a-z_][a-z0-9_.\-]*\Z")
-
-#: Words that cannot name a type, predicate, action or object.
-KEYWORDS = frozenset(
-    {
-        "and", "or", "not", "imply", "exists", "forall", "when", "either", "oneof",
-        "define", "domain", "problem", "object", "number",
-        "increase", "decrease", "assign", "scale-up", "scale-down",
-        "minimize", "maximize", "total-cost",
-    }
-)
+from kb.object_names import KEYWORDS as KEYWORDS  # the rule for names is the kb's: a scene checks it too
+from kb.object_names import NAME_RE as NAME_RE
+from kb.object_names import VAR_RE as VAR_RE
+from kb.object_names import name_problem as name_problem
 
 _STRICT_RE = re.compile(r"[a-zA-Z][a-zA-Z0-9_\-]*\Z")
 _PREFIX = "x--"
 # a name-like token in PDDL text (not preceded by a name character), or a comment
 _TOKEN_RE = re.compile(r";[^\n]*|(?<![A-Za-z0-9_.\-])[A-Za-z_][A-Za-z0-9_.\-]*")
 _ENCODED_RE = re.compile(r"x--[A-Za-z0-9_\-]*")
-
-
-def name_problem(value: object, *, variable: bool = False) -> str | None:
-    """Say what is wrong with a name, or ``None`` if it is a valid pragmata name.
-
-    :param value: the candidate name
-    :param variable: whether a variable (``?x``) is expected
-    """
-    if not isinstance(value, str):
-        return f"expected a string, got {value!r}"
-    if variable:
-        if not value.startswith("?"):
-            return f"variable {value!r} must start with '?'"
-        body = value[1:]
-    else:
-        body = value
-    if not body:
-        return f"empty name {value!r}"
-    if body != body.lower():
-        return f"name {value!r} has uppercase letters (PDDL names are case-insensitive; pragmata uses lowercase)"
-    if "--" in body:
-        return f"name {value!r} contains '--' (reserved)"
-    if not (VAR_RE if variable else NAME_RE).match(value):
-        return (
-            f"invalid name {value!r}: use a lowercase letter or '_' first, "
-            "then letters, digits, '_', '-', '.'"
-        )
-    if not variable and body in KEYWORDS:
-        return f"name {value!r} is a PDDL keyword"
-    return None
 
 
 def is_strict(name: str) -> bool:
