@@ -29,7 +29,8 @@ from kb.pose import Pose
 if TYPE_CHECKING:
     from .sim.robot import RobotModel
 
-__all__ = ["ReplayFrame", "final_poses", "frames_at", "pose_of", "replay"]
+__all__ = ["LIMIT_TOLERANCE", "ReplayFrame", "check_motion", "final_poses", "final_robot_mismatch", "frames_at",
+           "pose_of", "replay"]
 
 
 @dataclass(frozen=True)
@@ -166,7 +167,91 @@ def replay(trace: Mapping[str, Any], *, model: "RobotModel | None" = None, step:
         model = RobotModel(str(motion["robot"]))
     if step is not None and step <= 0:
         raise GroundingError(f"replay step must be positive, got {step}")
+    check_motion(motion, model)
     return _Walker(motion, model, speed, hand_seconds).run(motion["segments"], step)
+
+
+#: how far (rad or m) a recorded joint value may lie outside the URDF's limits (rounding)
+LIMIT_TOLERANCE = 1e-6
+
+
+def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
+    """The trace's motion fits the robot it names: known arms and joints, rows as long as the arm's
+    joints, every joint value finite and within the URDF's limits, every pose finite and in range.
+
+    :raises GroundingError: naming the place in the trace (``motion/segments/3/rows/right_arm/5``) and
+        what is wrong; a tampered trace is refused before anything is replayed.
+    """
+    from kb import limits as value_limits
+    from kb.ontology import closest
+
+    joint_limits = model.limits
+
+    def joint(where: str, name: Any, value: Any) -> None:
+        if name not in joint_limits:
+            raise GroundingError(f"trace {where}: unknown joint {name!r} of robot {model.name}"
+                                 f"{closest(str(name), joint_limits)}")
+        lo, hi = joint_limits[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not lo - LIMIT_TOLERANCE <= value <= hi + LIMIT_TOLERANCE:
+            raise GroundingError(f"trace {where}: joint {name} = {value_limits.shown(value)} lies outside its "
+                                 f"limits {lo:g}..{hi:g} in the URDF of {model.name}")
+
+    def config(where: str, values: Mapping[str, Any]) -> None:
+        for name, value in values.items():
+            joint(where, name, value)
+
+    def pose(where: str, p: Mapping[str, Any]) -> None:
+        try:
+            value_limits.check_pose(pose_of(p), where)
+        except (ValueError, TypeError, KeyError) as e:
+            raise GroundingError(f"trace {where}: {e}") from None
+
+    def poses(where: str, objects: Mapping[str, Any]) -> None:
+        for name, p in objects.items():
+            pose(f"{where}/{name}", p)
+
+    joints_of: dict[str, list[str]] = {}
+    for arm, spec in motion["arms"].items():
+        if arm not in model.arms:
+            raise GroundingError(f"trace motion/arms: unknown arm {arm!r} of robot {model.name} "
+                                 f"(its arms: {', '.join(model.arms)})")
+        for name in [*spec["joints"], *spec.get("fingers", [])]:
+            if name not in joint_limits:
+                raise GroundingError(f"trace motion/arms/{arm}: unknown joint {name!r} of robot {model.name}"
+                                     f"{closest(str(name), joint_limits)}")
+        joints_of[arm] = list(spec["joints"])
+    for state in ("start", "final"):
+        config(f"motion/{state}/robot", motion[state]["robot"])
+        poses(f"motion/{state}/objects", motion[state]["objects"])
+    for i, seg in enumerate(motion["segments"]):
+        at = f"motion/segments/{i}"
+        for arm, rows in seg.get("rows", {}).items():
+            if arm not in joints_of:
+                raise GroundingError(f"trace {at}/rows: arm {arm!r} is not one of the trace's arms "
+                                     f"({', '.join(joints_of)})")
+            names = joints_of[arm]
+            for r, row in enumerate(rows):
+                if len(row) != len(names):
+                    raise GroundingError(f"trace {at}/rows/{arm}/{r}: a row of {len(row)} values; {arm} has "
+                                         f"{len(names)} joints ({', '.join(names)})")
+                for name, value in zip(names, row):
+                    joint(f"{at}/rows/{arm}/{r}", name, value)
+        config(f"{at}/fingers", seg.get("fingers", {}))
+        poses(f"{at}/objects", seg.get("objects", {}))
+        if "relative" in seg:
+            pose(f"{at}/relative", seg["relative"])
+
+
+def final_robot_mismatch(trace: Mapping[str, Any], frames: Sequence[ReplayFrame],
+                         tolerance: float = LIMIT_TOLERANCE) -> list[str]:
+    """The joints whose replayed final value differs from the trace's ``motion/final/robot`` by more
+    than ``tolerance`` (or that only one of them has), sorted."""
+    recorded = _motion(trace)["final"]["robot"]
+    ended = frames[-1].robot if frames else {}
+    out = [j for j in sorted(set(recorded) | set(ended))
+           if j not in recorded or j not in ended or abs(float(recorded[j]) - float(ended[j])) > tolerance]
+    return out
 
 
 def final_poses(frames: Sequence[ReplayFrame]) -> dict[str, Pose]:

@@ -51,7 +51,8 @@ from kb.errors import GroundingError
 
 from .reasons import Reason
 
-__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", "jsonable", "schema", "validate"]
+__all__ = ["FORMAT", "MAX_TRACE_BYTES", "MAX_TRACE_DEPTH", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace",
+           "jsonable", "load_json", "read_trace", "schema", "validate"]
 
 FORMAT = "pragmata-trace"
 VERSION = 1
@@ -78,7 +79,23 @@ def validate(data: Mapping[str, Any], *, source: str = "trace") -> None:
         e = errors[0]
         at = "/".join(str(p) for p in e.absolute_path) or "(top level)"
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        raise GroundingError(f"{source}: not a valid pragmata trace v{VERSION} at {at}: {e.message}{more}")
+        raise GroundingError(f"{source}: not a valid pragmata trace v{VERSION} at {at}: {_short(e)}{more}")
+
+
+#: characters of an offending value a schema error quotes (a tampered trace may hold megabytes there)
+EXCERPT = 80
+
+
+def _short(e: Any) -> str:
+    """The schema error's message, or (when it would quote a long value) the rule and an excerpt."""
+    if len(e.message) <= 2 * EXCERPT:
+        return str(e.message)
+    text = json.dumps(e.instance) if not isinstance(e.instance, str) else repr(e.instance)
+    excerpt = text if len(text) <= EXCERPT else text[:EXCERPT - 3] + "..."
+    rule = json.dumps(e.validator_value) if not isinstance(e.validator_value, (dict, list)) else \
+        f"<the schema's {type(e.validator_value).__name__}>"
+    rule = rule if len(rule) <= EXCERPT else rule[:EXCERPT - 3] + "..."
+    return f"the value {excerpt} ({len(text):,} characters) fails the schema's {e.validator!r} rule ({rule})"
 
 
 def jsonable(value: Any) -> Any:
@@ -253,18 +270,73 @@ class Trace:
         return "\n".join(out)
 
 
+#: bytes of a trace file pragmata reads (a long run with motion is a few MB)
+MAX_TRACE_BYTES = 64 << 20
+#: how deeply a trace's JSON may nest (a written trace nests about 10 levels)
+MAX_TRACE_DEPTH = 64
+
+
+def _no_constant(name: str) -> Any:
+    raise _NotFinite(name)
+
+
+class _NotFinite(ValueError):
+    """``NaN`` or ``Infinity`` in a JSON text (Python's reader accepts them; JSON does not)."""
+
+
+def _depth(data: Any) -> int:
+    """How deeply ``data`` nests (iteratively: a tampered file cannot exhaust the stack)."""
+    deepest, todo = 0, [(data, 1)]
+    while todo:
+        value, d = todo.pop()
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, d)
+            if d > MAX_TRACE_DEPTH:
+                return d
+            todo.extend((v, d + 1) for v in (value.values() if isinstance(value, dict) else value))
+    return deepest
+
+
+def load_json(path: str | Path, what: str = "trace") -> Any:
+    """The JSON document in ``path``, read safely: its size, UTF-8, finite numbers and nesting checked.
+
+    :raises GroundingError: naming the file (and line and column for JSON syntax errors).
+    """
+    from kb import limits
+
+    src = Path(path)
+    try:
+        limits.check_file(src, MAX_TRACE_BYTES, f"{what} file")
+        raw = src.read_bytes()
+    except ValueError as e:
+        raise GroundingError(f"{src}: {e}") from None
+    except OSError as e:
+        raise GroundingError(f"cannot read the {what} {src}: {e.strerror or e}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise GroundingError(f"{src}: not UTF-8 text (byte {e.start}); a {what} is JSON text") from None
+    try:
+        data = json.loads(text, parse_constant=_no_constant)
+    except json.JSONDecodeError as e:
+        raise GroundingError(f"{src}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    except _NotFinite as e:
+        raise GroundingError(f"{src}: the {what} holds {e}, which is not a JSON number (every number of a "
+                             f"{what} is finite)") from None
+    except RecursionError:
+        raise GroundingError(f"{src}: the {what}'s JSON nests too deeply (more than {MAX_TRACE_DEPTH} levels)") from None
+    if _depth(data) > MAX_TRACE_DEPTH:
+        raise GroundingError(f"{src}: the {what}'s JSON nests too deeply (more than {MAX_TRACE_DEPTH} levels)")
+    return data
+
+
 def read_trace(path: str | Path, *, check: bool = True) -> dict[str, Any]:
-    """A trace file, parsed and (with ``check``) validated against the trace schema.
+    """A trace file, read safely (:func:`load_json`) and (with ``check``) validated against the trace schema.
 
     :raises GroundingError: naming the file (and line and column for JSON syntax errors).
     """
     src = Path(path)
-    try:
-        data = json.loads(src.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise GroundingError(f"cannot read the trace {src}: {e.strerror or e}") from None
-    except json.JSONDecodeError as e:
-        raise GroundingError(f"{src}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    data = load_json(src)
     if not isinstance(data, dict):
         raise GroundingError(f"{src}: a trace is a JSON object, not {type(data).__name__}")
     if check:

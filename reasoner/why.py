@@ -66,10 +66,35 @@ def _local(value: Any) -> str:
     return text
 
 
+def fact_pattern(fact: str) -> list[str]:
+    """The words of a fact to look for, ``(unreachable small_bottle`` or ``(unreachable small_bottle right_arm)``:
+    a predicate and a prefix of its arguments, in parentheses (the closing one may be left out).
+
+    :raises PragmataError: for anything else, naming the column (1-based) where it goes wrong.
+    """
+    text = fact.strip()
+    lead = len(fact) - len(fact.lstrip())
+    if not text.startswith("("):
+        raise PragmataError(f"fact {fact!r}: column {lead + 1}: a fact starts with '(' as in "
+                            "'(unreachable small_bottle right_arm)'")
+    body = text[1:]
+    if body.endswith(")"):
+        body = body[:-1]
+    for i, ch in enumerate(body):
+        if ch in "()":
+            raise PragmataError(f"fact {fact!r}: column {lead + 2 + i}: unexpected {ch!r}; a fact is one "
+                                "'(predicate arg ...)' without nested parentheses")
+    words = body.split()
+    if not words:
+        raise PragmataError(f"fact {fact!r}: column {lead + len(text) + 1}: no predicate; a fact is "
+                            "'(predicate arg ...)'")
+    return words
+
+
 def _matches(fact: str | None, pred: str, args: list[str]) -> bool:
     if not fact:
         return True
-    want = fact.strip().strip("()").split()
+    want = fact_pattern(fact)
     return want == [pred, *args][: len(want)]
 
 
@@ -79,6 +104,8 @@ def explain_world(kb: KnowledgeBase, fact: str | None = None) -> str:
 
     :raises PragmataError: when the world has no failure fact (matching ``fact``).
     """
+    if fact:
+        fact_pattern(fact)  # a malformed fact is an error, never a pattern that matches every fact
     kb.world.refresh_failures()
     out: list[str] = []
     facts = kb.query(QUERIES["facts"]).values()

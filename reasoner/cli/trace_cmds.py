@@ -18,7 +18,7 @@ from typing import Any
 
 import click
 
-from kb.errors import where
+from kb.errors import GroundingError, where
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
 
@@ -66,8 +66,14 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
         from grounding.replay import final_poses, pose_of
         from grounding.replay import replay as replay_motion
 
-        frames = replay_motion(data)
+        from grounding.replay import final_robot_mismatch
+
+        try:
+            frames = replay_motion(data)  # refuses a motion that does not fit the robot's URDF
+        except GroundingError as e:
+            raise GroundingError(f"{where(trace)}: {e}") from None
         ends = final_poses(frames)
+        joints_off = final_robot_mismatch(data, frames)
         recorded = {n: pose_of(p) for n, p in data["motion"]["final"]["objects"].items()}
         rows, off = [], []
         for name in sorted(set(ends) | set(recorded)):
@@ -95,6 +101,10 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
         echo(f"animation written to {where(animate)}", err=True)
     if off:
         raise fail(f"the replay does not end where the run did: {', '.join(off)}")
+    if joints_off:
+        shown = ", ".join(joints_off[:5]) + (f" and {len(joints_off) - 5} more" if len(joints_off) > 5 else "")
+        raise fail(f"the replay does not end where the run did: the robot's final joints differ from the "
+                   f"trace's motion/final/robot: {shown}")
 
 
 @app.command()

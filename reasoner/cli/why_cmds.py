@@ -23,7 +23,9 @@ def why(what: Path, fact: str | None, attempt: str | None) -> None:
         if not attempt:
             raise fail("a trace needs --attempt ID (e.g. --attempt place_4)", 2)
         with handle_errors():
-            echo(explain_attempt(what, attempt), nl=False)
+            from grounding.trace import read_trace
+
+            echo(explain_attempt(read_trace(what), attempt), nl=False)  # read safely, checked by the schema
         return
     if attempt:
         raise fail("--attempt is for a trace (.json); for a saved world name a fact", 2)

@@ -68,7 +68,7 @@ def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
         _, err = run(cmd, str(bad), code=1)
         assert f"{bad}: not a valid pragmata trace v1 at (top level)" in err
     _, err = run("replay", str(tmp_path / "missing.json"), code=1)
-    assert "cannot read the trace" in err
+    assert f"{tmp_path / 'missing.json'}: no such trace file" in err
     _, err = run("run", PNP, "--animate", str(tmp_path / "run.avi"), code=2)
     assert "must end in .gif or .mp4" in err
 
