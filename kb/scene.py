@@ -348,8 +348,9 @@ def _load_saved_world(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene
     snap = kb.world.snapshot()
     try:
         kb.world.load(path)
-    except WorldError as e:
-        raise SceneError(str(e)) from None  # the message already names the file (and line)
+    except WorldError as e:  # the message names the file (and line); a located one says so as data too
+        located = getattr(e, "located", None)
+        raise (SceneError(located[2], path=located[0], line=located[1]) if located else SceneError(str(e))) from None
     try:
         check_world(kb)  # names, poses, probabilities and joint values, as for a YAML scene
     except WorldError as e:

@@ -124,15 +124,22 @@ def check_world_terms(kb: "KnowledgeBase", quads: Iterable[ox.Quad], path: Path)
         if isinstance(s, ox.NamedNode) and (s.value.startswith(OBJ) or s.value.startswith(CORE)):
             name = shorten(s.value)
             line = term_line(path, name) or term_line(path, f"<{s.value}>")
-            raise WorldError(f"{where(path, line)}: a saved world states {name} {shorten(q.predicate.value)} "
-                             f"{_object_text(q.object)}, a statement about a class or the vocabulary; a saved "
-                             "world holds instances, failure facts and experience only: put class knowledge in "
-                             "an ontology folder (--ontology DIR), where it is checked like every class")
+            raise _located(path, line, f"a saved world states {name} {shorten(q.predicate.value)} "
+                           f"{_object_text(q.object)}, a statement about a class or the vocabulary; a saved world "
+                           "holds instances, failure facts and experience only: put class knowledge in an ontology "
+                           "folder (--ontology DIR), where it is checked like every class")
         if q.predicate.value.startswith(CORE):
             found = _problem(q, known)
             if found is not None:
                 term = q.predicate.value[len(CORE):]
-                raise WorldError(f"{where(path, _line(path, s, term, found[1]))}: {found[0]}")
+                raise _located(path, _line(path, s, term, found[1]), found[0])
+
+
+def _located(path: Path, line: int | None, message: str) -> WorldError:
+    """A :class:`WorldError` whose ``located`` attribute holds ``(path, line, message)`` as data."""
+    err = WorldError(f"{where(path, line)}: {message}")
+    err.located = (str(path), line, message)  # type: ignore[attr-defined]
+    return err
 
 
 def _object_text(o: object) -> str:

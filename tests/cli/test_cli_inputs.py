@@ -39,6 +39,21 @@ def test_bad_ontology_value_exits_1_with_file_and_line(case: dict[str, Any]) -> 
     assert err == f"error: {where(INPUTS / case['file'], case['line'])}: {case['error']}\n"
 
 
+@pytest.mark.parametrize("case", _cases("meshes"))
+def test_a_bad_mesh_exits_1_with_its_shapes_file_and_line(case: dict[str, Any]) -> None:
+    _, err = run("show", "cup", "--ontology", str(INPUTS / case["folder"]), code=1)
+    expected = case["error"].replace("{inputs}", str(INPUTS.resolve()))
+    assert err == f"error: {where(INPUTS / case['file'], case['line'])}: {expected}\n"
+
+
+@pytest.mark.parametrize("case", _cases("settings"))
+def test_a_bad_setting_is_a_usage_error_before_any_work(case: dict[str, Any], tmp_path: Path) -> None:
+    world = tmp_path / "world.trig"
+    _, err = run("run", PNP, "--set", f"{case['name']}={case['text']}", "--save-world", str(world), code=2)
+    assert err == f"error: {case['error']}\n"
+    assert list(tmp_path.iterdir()) == []  # nothing ran, nothing was written
+
+
 @pytest.mark.parametrize("command", [["show", "cup"], ["show", "small_bottle"], ["classes"], ["lint"],
                                      ["query", "ASK { ?s ?p ?o }"], ["plan", PNP], ["domain", PNP]],
                          ids=lambda c: c[0] + ("-cup" if c[-1] == "cup" else ""))

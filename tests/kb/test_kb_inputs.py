@@ -48,6 +48,26 @@ def test_bad_ontology_value_is_reported_at_load(case: dict[str, Any]) -> None:
     assert err.value.path is not None and Path(err.value.path).resolve() == (INPUTS / case["file"]).resolve()
 
 
+@pytest.mark.parametrize("case", _cases("meshes"))
+def test_a_bad_mesh_is_reported_at_its_shape_statement_when_the_shape_is_used(case: dict[str, Any]) -> None:
+    k = load_kb([INPUTS / case["folder"]], use_env=False)  # loading checks the mesh's fields, not its file
+    with pytest.raises(OntologyError) as err:
+        k.get_prop("cup", "shape")
+    expected = case["error"].replace("{inputs}", str(INPUTS.resolve()))
+    assert (err.value.message, err.value.line) == (expected, case["line"])
+    assert err.value.path is not None and Path(err.value.path).resolve() == (INPUTS / case["file"]).resolve()
+
+
+@pytest.mark.parametrize("case", _cases("settings"))
+def test_a_bad_setting_is_refused_by_the_library(case: dict[str, Any]) -> None:
+    from grounding.simstate import Settings
+    from kb import GroundingError
+
+    with pytest.raises(GroundingError) as err:
+        Settings.from_dict({case["name"]: case["value"]})
+    assert str(err.value) == case["error"]
+
+
 def test_a_scene_over_the_size_limit_is_refused_before_parsing(tmp_path: Path,
                                                                fresh_kb: Callable[..., KnowledgeBase]) -> None:
     big = tmp_path / "big.yaml"
