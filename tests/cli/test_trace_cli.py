@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import imageio.v3 as iio
 import pytest
+import yaml
 from cli_run import run
 
 from grounding.trace import validate
@@ -79,3 +81,92 @@ def test_view_writes_a_3d_page(trace: Path, tmp_path: Path) -> None:
     text = page.read_text()
     assert '<script type="importmap">' in text and "pragmataViewer" in text and "3D view written to" in err
     assert "http://" not in text.replace("http://www.w3.org", "")
+
+
+# --- tampered traces (the table in tests/fixtures/kb/inputs/cases.yaml) -------------------------------------
+
+CASES = yaml.safe_load((ROOT / "tests" / "fixtures" / "kb" / "inputs" / "cases.yaml").read_text(encoding="utf-8"))
+
+
+def _names(data: dict[str, Any]) -> dict[str, str]:
+    motion = data["motion"]
+    path = next(i for i, s in enumerate(motion["segments"]) if s["kind"] == "path")
+    arm = motion["segments"][path]["arms"][0]
+    joints = motion["arms"][arm]["joints"]
+    return {"path": str(path), "arm": arm, "joint": joints[0], "joints": ", ".join(joints)}
+
+
+def _fill(text: str, names: dict[str, str]) -> str:
+    for k, v in names.items():
+        text = text.replace("{" + k + "}", v)
+    return text
+
+
+def tamper(trace: Path, case: dict[str, Any], out: Path) -> dict[str, str]:
+    """Write the case's tampered copy of ``trace`` to ``out``; the names its pointer and error use."""
+    data = json.loads(trace.read_text())
+    names = _names(data)
+    if case.get("write") == "binary":
+        out.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe")
+        return names
+    if case.get("write") == "deep":
+        out.write_text("[" * 200_000 + "]" * 200_000)
+        return names
+    *parents, last = [p for p in _fill(case["pointer"], names).split("/") if p]
+    node: Any = data
+    for p in parents:
+        node = node[int(p)] if isinstance(node, list) else node[p]
+    key: Any = int(last) if isinstance(node, list) else last
+    if "keep" in case:
+        node[key] = node[key][: case["keep"]]
+    elif "add" in case:
+        node[key] += case["add"]
+    else:
+        value = case["value"]
+        node[key] = _fill(value, names) * case.get("repeat", 1) if isinstance(value, str) else value
+    out.write_text(json.dumps(data))  # json writes NaN and Infinity as Python reads them
+    return names
+
+
+def _trace_cases() -> list[Any]:
+    return [pytest.param(c, id=c["id"]) for c in CASES["traces"]]
+
+
+@pytest.mark.parametrize("case", _trace_cases())
+def test_a_tampered_trace_is_refused_by_the_library(case: dict[str, Any], trace: Path, tmp_path: Path) -> None:
+    from grounding.replay import final_robot_mismatch, replay
+    from grounding.trace import read_trace
+    from kb import GroundingError
+
+    bad = tmp_path / "tampered.json"
+    names = tamper(trace, case, bad)
+    error = _fill(case["error"], names)
+    if case["stage"] == "read":
+        with pytest.raises(GroundingError) as err:
+            read_trace(bad)
+        assert str(err.value) == f"{bad}: {error}"
+        return
+    data = read_trace(bad)
+    if case["stage"] == "replay":
+        with pytest.raises(GroundingError) as err:
+            replay(data)
+        assert str(err.value) == error
+    else:
+        assert f"motion/final/robot: {', '.join(final_robot_mismatch(data, replay(data)))}" in error
+
+
+@pytest.mark.parametrize("case", _trace_cases())
+def test_a_tampered_trace_exits_1_with_a_clear_error(case: dict[str, Any], trace: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "tampered.json"
+    names = tamper(trace, case, bad)
+    error = _fill(case["error"], names)
+    expected = f"error: {error}\n" if case["stage"] == "final" else f"error: {bad}: {error}\n"
+    _, err = run("replay", str(bad), code=1)
+    assert err == expected
+    if case["stage"] == "read":  # every reader of traces refuses it the same way
+        _, err = run("report", str(bad), "-o", str(tmp_path / "run.html"), code=1)
+        assert err == expected and not (tmp_path / "run.html").exists()
+        _, err = run("why", str(bad), "--attempt", "pick_1", code=1)
+        assert err == expected
+        _, err = run("view", str(bad), "--scene", PNP, "-o", str(tmp_path / "run3d.html"), code=1)
+        assert err == expected and not (tmp_path / "run3d.html").exists()
