@@ -27,7 +27,7 @@ import pyoxigraph as ox
 
 from .errors import OntologyError, WorldError, where
 from .locate import statement_line, term_line
-from .namespaces import CORE, OBJ, RDF, shorten
+from .namespaces import CORE, OBJ, ONTOLOGY_GRAPH, RDF, shorten
 from .ontology import graph_file
 from .props import DATATYPES
 
@@ -96,8 +96,9 @@ def check_terms(kb: "KnowledgeBase") -> None:
     :raises OntologyError: at the file and line of the first statement that does not.
     """
     store = kb.store
-    known = declared_terms(store)
-    for q in _core_quads(store):
+    suspects = list(_core_quads(store))
+    known = declared_terms(store) if suspects else frozenset()
+    for q in suspects:
         found = _problem(q, known)
         if found is not None:
             file = graph_file(q.graph_name)
@@ -106,10 +107,19 @@ def check_terms(kb: "KnowledgeBase") -> None:
 
 
 def _core_quads(store: object) -> Iterable[ox.Quad]:
-    """The ontology files' statements whose predicate is a ``pc:`` term (SPARQL keeps the scan in the store)."""
+    """The ontology files' ``pc:`` statements that may be wrong (an undeclared term, a literal that is of an
+    unread datatype or where a node is needed), in a stable order; the store's SPARQL does the scan, so a
+    sound ontology costs one query that returns nothing. The world's own graphs (failure facts, experience,
+    a shared world's bookkeeping) are not files and are not scanned."""
+    datatypes = ", ".join(f"<{d}>" for d in DATATYPES)
+    anywhere = ", ".join(f"pc:{t}" for t in NODE_VALUED_ANYWHERE)
+    on_class = ", ".join(f"pc:{t}" for t in NODE_VALUED)
     rows = store.query(  # type: ignore[attr-defined]
-        f"SELECT ?s ?p ?o ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} FILTER(STRSTARTS(STR(?p), \"{CORE}\")) }}").rows
-    for s, p, o, g in rows:
+        f"SELECT ?s ?p ?o ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} "
+        f"FILTER(STRSTARTS(STR(?g), \"{ONTOLOGY_GRAPH}\") && STRSTARTS(STR(?p), \"{CORE}\")) "
+        f"FILTER(NOT EXISTS {{ ?p a ?type }} || (isLiteral(?o) && (DATATYPE(?o) NOT IN ({datatypes}) "
+        f"|| ?p IN ({anywhere}) || (?p IN ({on_class}) && isIRI(?s) && STRSTARTS(STR(?s), \"{OBJ}\"))))) }}").rows
+    for s, p, o, g in sorted(rows, key=lambda r: tuple(map(str, r))):
         yield ox.Quad(s, p, o, g)
 
 
