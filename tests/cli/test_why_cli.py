@@ -8,6 +8,7 @@ import pytest
 from cli_run import run
 
 from kb import load_kb, load_scene
+from kb.errors import PragmataError
 from reasoner.why import QUERIES
 
 ROOT = Path(__file__).resolve().parent.parent.parent
@@ -50,6 +51,24 @@ def test_why_refuses_what_it_cannot_answer(saved: tuple[Path, Path]) -> None:
     assert "no failure fact matching (obstructs cubby)" in err and "(unreachable small_bottle right_arm)" in err
     _, err = run("why", str(trace), code=2)
     assert "--attempt" in err
+
+
+@pytest.mark.parametrize("fact, message", [
+    ("(((", "fact '(((': column 2: unexpected '('; a fact is one '(predicate arg ...)' without nested parentheses"),
+    ("unreachable", "fact 'unreachable': column 1: a fact starts with '(' as in '(unreachable small_bottle right_arm)'"),
+    ("()", "fact '()': column 3: no predicate; a fact is '(predicate arg ...)'"),
+])
+def test_why_refuses_a_malformed_fact_instead_of_listing_every_fact(saved: tuple[Path, Path], fact: str,
+                                                                   message: str) -> None:
+    from reasoner.why import fact_pattern
+
+    with pytest.raises(PragmataError) as err:
+        fact_pattern(fact)
+    assert str(err.value) == message
+    world, _ = saved
+    out, err_text = run("why", str(world), fact, code=1)
+    assert err_text == f"error: {message}\n" and out == ""
+    assert run("why", str(world), "(unreachable small_bottle")[0].startswith("(unreachable small_bottle right_arm)")
 
 
 def test_the_documented_queries_run_on_the_saved_world(saved: tuple[Path, Path]) -> None:

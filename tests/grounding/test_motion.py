@@ -304,3 +304,15 @@ def test_a_bad_setting_ends_the_run_before_any_work_and_writes_no_failure_fact()
     with pytest.raises(GroundingError, match="setting max_attempts must be a positive whole number"):
         run_task(kb, scene.goal, seed=0, settings={"execute": False, "max_attempts": -1}, scene=scene.name)
     assert sorted(map(str, kb.world.facts())) == before and not kb.world.failures()
+
+
+def test_a_used_up_attempt_budget_ends_the_run_without_a_failure_fact() -> None:
+    """A budget says nothing about the geometry: a run that uses it up writes no fact (a huge place_samples
+    used to spend the whole budget on one step and write a false (obstructs ...))."""
+    kb = load_kb(use_env=False)
+    scene = load_scene(kb, ROOT / "scenes" / "pick_and_place.yaml")
+    before = sorted(map(str, kb.world.facts()))
+    res = run_task(kb, scene.goal, seed=0, settings={"execute": False, "max_attempts": 1}, scene=scene.name)
+    assert not res.success and res.ending == "budget_used_up"
+    assert "no failure fact is written: the attempt budget (max_attempts) ran out" in res.message
+    assert res.failures == () and not kb.world.failures() and sorted(map(str, kb.world.facts())) == before
