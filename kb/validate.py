@@ -40,7 +40,7 @@ import pyoxigraph as ox
 from . import limits
 from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
-from .namespaces import CORE, WORLD
+from .namespaces import CORE, OBJ, WORLD, shorten
 from .object_names import name_problem
 from .ontology import closest, graph_file
 from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
@@ -256,6 +256,7 @@ def check_world(kb: "KnowledgeBase") -> None:
     :raises WorldError: naming the instance (its ``instance`` attribute holds the name).
     """
     kb.world.check()
+    _no_class_statements(kb)
     for name, cls in kb.world.classes().items():
         check_instance_name(kb, name, cls)
     store = kb.store
@@ -268,6 +269,19 @@ def check_world(kb: "KnowledgeBase") -> None:
                 check(getattr(q.object, "value", str(q.object)))
             except ValueError as e:
                 raise _instance_error(subject[len(WORLD):], str(e)) from None
+
+
+_CLASS_STATEMENT = (f'SELECT ?s ?p ?o WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s), "{OBJ}") || '
+                    f'STRSTARTS(STR(?s), "{CORE}")) }} LIMIT 1')
+
+
+def _no_class_statements(kb: "KnowledgeBase") -> None:
+    """The world graph states nothing about a class or the vocabulary (an UPDATE's ``p:cup pc:mass -1``
+    would go unchecked there, and make every world saved from it unloadable)."""
+    for s, p, o in kb.store.ox.query(_CLASS_STATEMENT):  # the store's default graph: the world
+        value = getattr(o, "value", str(o))
+        raise WorldError(f"the world graph states {shorten(s.value)} {shorten(p.value)} {value!r}, a statement "
+                         "about a class or the vocabulary; class knowledge belongs in an ontology file")
 
 
 def _pose(text: str) -> None:

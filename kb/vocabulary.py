@@ -101,7 +101,7 @@ def check_terms(kb: "KnowledgeBase") -> None:
     for q in suspects:
         found = _problem(q, known)
         if found is not None:
-            file = graph_file(q.graph_name)
+            file = graph_file(q.graph_name) if isinstance(q.graph_name, ox.NamedNode) else None
             term = q.predicate.value[len(CORE):]
             raise OntologyError(found[0], path=file, line=_line(file, q.subject, term, found[1]))
 

@@ -162,7 +162,10 @@ def test_an_instance_named_like_another_class_is_refused_everywhere(fresh_kb: Ca
      "±1000 m"),
     ('DELETE { w:tray pc:probability ?p } INSERT { w:tray pc:probability -0.5 } WHERE { w:tray pc:probability ?p }',
      "instance 'tray': probability '-0.5' must be within 0..1"),
-], ids=["nan-position", "absurd-position", "negative-probability"])
+    ("INSERT DATA { p:small_bottle pc:mass -1000 }",
+     "the world graph states p:small_bottle pc:mass '-1000', a statement about a class or the vocabulary; class "
+     "knowledge belongs in an ontology file"),
+], ids=["nan-position", "absurd-position", "negative-probability", "class-statement"])
 def test_an_update_cannot_write_a_bad_value_into_the_world(update: str, error: str,
                                                            fresh_kb: Callable[..., KnowledgeBase]) -> None:
     k = fresh_kb("pick_and_place")
