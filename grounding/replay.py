@@ -189,12 +189,12 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
 
     def joint(where: str, name: Any, value: Any) -> None:
         if name not in joint_limits:
-            raise GroundingError(f"trace {where}: unknown joint {name!r} of robot {model.name}"
+            raise _bad(f"trace {where}: unknown joint {name!r} of robot {model.name}"
                                  f"{closest(str(name), joint_limits)}")
         lo, hi = joint_limits[name]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                 not lo - LIMIT_TOLERANCE <= value <= hi + LIMIT_TOLERANCE:
-            raise GroundingError(f"trace {where}: joint {name} = {value_limits.shown(value)} lies outside its "
+            raise _bad(f"trace {where}: joint {name} = {value_limits.shown(value)} lies outside its "
                                  f"limits {lo:g}..{hi:g} in the URDF of {model.name}")
 
     def config(where: str, values: Mapping[str, Any]) -> None:
@@ -205,7 +205,7 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
         try:
             value_limits.check_pose(pose_of(p), where)
         except (ValueError, TypeError, KeyError) as e:
-            raise GroundingError(f"trace {where}: {e}") from None
+            raise _bad(f"trace {where}: {e}") from None
 
     def poses(where: str, objects: Mapping[str, Any]) -> None:
         for name, p in objects.items():
@@ -214,11 +214,11 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
     joints_of: dict[str, list[str]] = {}
     for arm, spec in motion["arms"].items():
         if arm not in model.arms:
-            raise GroundingError(f"trace motion/arms: unknown arm {arm!r} of robot {model.name} "
+            raise _bad(f"trace motion/arms: unknown arm {arm!r} of robot {model.name} "
                                  f"(its arms: {', '.join(model.arms)})")
         for name in [*spec["joints"], *spec.get("fingers", [])]:
             if name not in joint_limits:
-                raise GroundingError(f"trace motion/arms/{arm}: unknown joint {name!r} of robot {model.name}"
+                raise _bad(f"trace motion/arms/{arm}: unknown joint {name!r} of robot {model.name}"
                                      f"{closest(str(name), joint_limits)}")
         joints_of[arm] = list(spec["joints"])
     for state in ("start", "final"):
@@ -228,12 +228,12 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
         at = f"motion/segments/{i}"
         for arm, rows in seg.get("rows", {}).items():
             if arm not in joints_of:
-                raise GroundingError(f"trace {at}/rows: arm {arm!r} is not one of the trace's arms "
+                raise _bad(f"trace {at}/rows: arm {arm!r} is not one of the trace's arms "
                                      f"({', '.join(joints_of)})")
             names = joints_of[arm]
             for r, row in enumerate(rows):
                 if len(row) != len(names):
-                    raise GroundingError(f"trace {at}/rows/{arm}/{r}: a row of {len(row)} values; {arm} has "
+                    raise _bad(f"trace {at}/rows/{arm}/{r}: a row of {len(row)} values; {arm} has "
                                          f"{len(names)} joints ({', '.join(names)})")
                 for name, value in zip(names, row):
                     joint(f"{at}/rows/{arm}/{r}", name, value)
@@ -241,6 +241,13 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
         poses(f"{at}/objects", seg.get("objects", {}))
         if "relative" in seg:
             pose(f"{at}/relative", seg["relative"])
+
+
+def _bad(message: str) -> GroundingError:
+    """A :class:`GroundingError` about the trace's content: ``in_trace`` is set (the caller may name the file)."""
+    err = GroundingError(message)
+    err.in_trace = True  # type: ignore[attr-defined]
+    return err
 
 
 def final_robot_mismatch(trace: Mapping[str, Any], frames: Sequence[ReplayFrame],

@@ -49,6 +49,11 @@ def read_trace(path: Path) -> dict[str, Any]:
     return read(path)
 
 
+def _in_file(trace: Path, e: GroundingError) -> GroundingError:
+    """``e`` naming the trace file when it is about the trace's content (:func:`grounding.replay.check_motion`)."""
+    return GroundingError(f"{where(trace)}: {e}") if getattr(e, "in_trace", False) else e
+
+
 @app.command()
 @_trace_argument
 @click.option("--animate", type=PATH, help="Also write the motion as a film (.gif or .mp4); needs --scene.")
@@ -71,7 +76,7 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
         try:
             frames = replay_motion(data)  # refuses a motion that does not fit the robot's URDF
         except GroundingError as e:
-            raise GroundingError(f"{where(trace)}: {e}") from None
+            raise _in_file(trace, e) from None
         ends = final_poses(frames)
         joints_off = final_robot_mismatch(data, frames)
         recorded = {n: pose_of(p) for n, p in data["motion"]["final"]["objects"].items()}
@@ -139,5 +144,8 @@ def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, on
 
         kb = open_kb(ontology)
         open_scene(kb, scene, data["robot"])
-        out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
+        try:
+            out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
+        except GroundingError as e:
+            raise _in_file(trace, e) from None
     echo(f"3D view written to {where(out)}", err=True)

@@ -163,6 +163,9 @@ def test_a_tampered_trace_exits_1_with_a_clear_error(case: dict[str, Any], trace
     expected = f"error: {error}\n" if case["stage"] == "final" else f"error: {bad}: {error}\n"
     _, err = run("replay", str(bad), code=1)
     assert err == expected
+    if case["stage"] == "replay":  # view replays the motion too
+        _, err = run("view", str(bad), "--scene", PNP, "-o", str(tmp_path / "run3d.html"), code=1)
+        assert err == expected and not (tmp_path / "run3d.html").exists()
     if case["stage"] == "read":  # every reader of traces refuses it the same way
         _, err = run("report", str(bad), "-o", str(tmp_path / "run.html"), code=1)
         assert err == expected and not (tmp_path / "run.html").exists()
