@@ -188,6 +188,7 @@ def _set_of(kb: "KnowledgeBase", cls: str, hand: str | None, asking: str | None)
                     made = expand_pattern(pf, dims, c, geometry=lambda: geo, hand=lambda: kb.hand_spec(sizer))
                 except ValueError as e:
                     if sizer == own and not for_shape(pf):
+                        kb._blame_size(cls, c, src, e)  # a user's shape stated elsewhere is what is wrong
                         raise  # written for this very hand and object: it must give grasps
                     made = []  # a default, or a pattern of another hand type: no grasp of this hand from it
                     if isinstance(e, NoFit):

@@ -32,7 +32,7 @@ import pyoxigraph as ox
 
 from . import limits
 from .catalog import read_predicates, read_templates, templates_for
-from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError
+from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, WORLD
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
@@ -444,6 +444,20 @@ class KnowledgeBase:
         from .graspsets import fitting
 
         return fitting(self, cls, hand)
+
+    def _blame_size(self, cls: str, owner: str, src: PropSource, e: ValueError) -> None:
+        """A pattern of ``owner`` that cannot grasp ``cls`` at its size: blame the statement of that size.
+
+        :raises OntologyError: at ``cls``'s shape statement when that shape is stated elsewhere than the
+            pattern (a user's cylinder of radius 999 under ``_bottle``'s ring pattern).
+        """
+        found = self._lookup(cls, "shape")
+        if found is None or found[1].cls == owner:
+            return
+        shape = found[1]
+        raise OntologyError(f"p:{shape.cls} pc:shape: the object is too large or too small for the grasp pattern "
+                            f"it inherits from p:{owner} ({where(src.file, src.line)}): {e}",
+                            path=shape.file, line=shape.line) from None
 
     def grasp_sets(self, subject: str) -> dict[str, tuple[list[Grasp], PropSource]]:
         """Every hand type's effective grasp set for a class or instance (hand -> grasps, source)."""

@@ -4,6 +4,8 @@ They run once when the knowledge base loads (and again after a SPARQL UPDATE),
 so every command (``show``, ``query``, ``plan``, ``run``) reports a bad value
 at its file and line, not only the command that happens to read it:
 
+- every ``pc:`` statement uses a term the vocabulary declares, a datatype pragmata reads and a
+  structured node where one is needed (:mod:`kb.vocabulary`);
 - every value a class states is converted and range-checked (:mod:`kb.limits`,
   :mod:`kb.values`): a negative mass, a zero radius, a NaN offset, a grasp
   pattern of zero grasps are :class:`~kb.errors.OntologyError`\\ s;
@@ -38,9 +40,11 @@ import pyoxigraph as ox
 from . import limits
 from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
-from .namespaces import CORE, WORLD
-from .ontology import graph_file
+from .namespaces import CORE, OBJ, WORLD, shorten
+from .object_names import name_problem
+from .ontology import closest, graph_file
 from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
+from .vocabulary import check_terms
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -84,6 +88,7 @@ def validate_classes(kb: "KnowledgeBase") -> list[KbWarning]:
     """
     from .knowledge import PROPS
 
+    check_terms(kb)  # unknown pc: terms and datatypes, literals where a node is needed
     warnings: list[KbWarning] = []
     for cls in sorted(kb.classes):
         raw = kb._class_raw(cls)
@@ -151,6 +156,7 @@ def _grasp_sets(kb: "KnowledgeBase", cls: str, items: list[Item]) -> list[KbWarn
         fields = kb.fields(node)
         try:
             hand = scalar(fields, "hand", str)
+            _known_hand(kb, hand)
             for g in fields.get("grasp", []):
                 to_grasp(kb.fields(g), cls)
             for pat in fields.get("pattern", []):
@@ -168,6 +174,14 @@ def _grasp_sets(kb: "KnowledgeBase", cls: str, items: list[Item]) -> list[KbWarn
         if len(files) > 1:
             out.append(_override(cls, f"grasp set for hand {hand!r}", "graspSet", files))
     return out
+
+
+def _known_hand(kb: "KnowledgeBase", hand: str) -> None:
+    """A grasp set is for a hand type: a class below ``p:_hand`` (``two_finger``, ``panda_hand``)."""
+    hands = [h for h in (kb.subclasses("_hand") if "_hand" in kb.classes else []) if h != "_hand"]
+    if hand not in hands:
+        raise ValueError(f"hand type {hand!r} has no class p:{hand} (a subclass of p:_hand with pc:maxOpening and "
+                         f"pc:fingerDepth; hand types: {', '.join(hands) or 'none'}){closest(hand, hands)}")
 
 
 def _unique_joints(cls: str, joints: list[Any], items: list[Item]) -> None:
@@ -218,10 +232,16 @@ def _instance_error(name: str, message: str) -> WorldError:
 
 
 def check_instance_name(kb: "KnowledgeBase", name: str, cls: str) -> None:
-    """An instance may be named like its own class (``table`` of class ``table``), never like another class.
+    """An instance has a PDDL-safe name (:func:`kb.object_names.name_problem`: lowercase, no keyword) and may
+    be named like its own class (``table`` of class ``table``), never like another class.
 
     :raises WorldError: for ``small_bottle`` of class ``water_bottle`` while a class ``small_bottle`` exists.
     """
+    problem = name_problem(name)
+    if problem is not None:  # the planner would fail on it (or merge it with another name) much later
+        err = WorldError(f"instance {name!r} (a {cls}): {problem}; world instances become PDDL objects: rename it")
+        err.instance = name  # type: ignore[attr-defined]
+        raise err
     if name != cls and name in kb.classes:
         err = WorldError(f"instance {name!r} (a {cls}) has the name of the class {name}; an instance may share "
                          "only its own class's name (get_prop and the planner would read the name as that class): "
@@ -236,6 +256,7 @@ def check_world(kb: "KnowledgeBase") -> None:
     :raises WorldError: naming the instance (its ``instance`` attribute holds the name).
     """
     kb.world.check()
+    _no_class_statements(kb)
     for name, cls in kb.world.classes().items():
         check_instance_name(kb, name, cls)
     store = kb.store
@@ -248,6 +269,19 @@ def check_world(kb: "KnowledgeBase") -> None:
                 check(getattr(q.object, "value", str(q.object)))
             except ValueError as e:
                 raise _instance_error(subject[len(WORLD):], str(e)) from None
+
+
+_CLASS_STATEMENT = (f'SELECT ?s ?p ?o WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s), "{OBJ}") || '
+                    f'STRSTARTS(STR(?s), "{CORE}")) }} LIMIT 1')
+
+
+def _no_class_statements(kb: "KnowledgeBase") -> None:
+    """The world graph states nothing about a class or the vocabulary (an UPDATE's ``p:cup pc:mass -1``
+    would go unchecked there, and make every world saved from it unloadable)."""
+    for s, p, o in kb.store.ox.query(_CLASS_STATEMENT):  # the store's default graph: the world
+        value = getattr(o, "value", str(o))
+        raise WorldError(f"the world graph states {shorten(s.value)} {shorten(p.value)} {value!r}, a statement "
+                         "about a class or the vocabulary; class knowledge belongs in an ontology file")
 
 
 def _pose(text: str) -> None:

@@ -19,7 +19,7 @@ from typing import Any
 import click
 
 from kb import extras
-from kb.errors import where
+from kb.errors import GroundingError, where
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
 
@@ -50,6 +50,11 @@ def read_trace(path: Path) -> dict[str, Any]:
     return read(path)
 
 
+def _in_file(trace: Path, e: GroundingError) -> GroundingError:
+    """``e`` naming the trace file when it is about the trace's content (:func:`grounding.replay.check_motion`)."""
+    return GroundingError(f"{where(trace)}: {e}") if getattr(e, "in_trace", False) else e
+
+
 @app.command()
 @_trace_argument
 @click.option("--animate", type=PATH, help="Also write the motion as a film (.gif or .mp4); needs --scene.")
@@ -70,8 +75,14 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
         from grounding.replay import final_poses, pose_of
         from grounding.replay import replay as replay_motion
 
-        frames = replay_motion(data)
+        from grounding.replay import final_robot_mismatch
+
+        try:
+            frames = replay_motion(data)  # refuses a motion that does not fit the robot's URDF
+        except GroundingError as e:
+            raise _in_file(trace, e) from None
         ends = final_poses(frames)
+        joints_off = final_robot_mismatch(data, frames)
         recorded = {n: pose_of(p) for n, p in data["motion"]["final"]["objects"].items()}
         rows, off = [], []
         for name in sorted(set(ends) | set(recorded)):
@@ -99,6 +110,10 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
         echo(f"animation written to {where(animate)}", err=True)
     if off:
         raise fail(f"the replay does not end where the run did: {', '.join(off)}")
+    if joints_off:
+        shown = ", ".join(joints_off[:5]) + (f" and {len(joints_off) - 5} more" if len(joints_off) > 5 else "")
+        raise fail(f"the replay does not end where the run did: the robot's final joints differ from the "
+                   f"trace's motion/final/robot: {shown}")
 
 
 @app.command()
@@ -152,5 +167,8 @@ def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, on
 
         kb = open_kb(ontology)
         open_scene(kb, scene, data["robot"])
-        out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
+        try:
+            out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
+        except GroundingError as e:
+            raise _in_file(trace, e) from None
     echo(f"3D view written to {where(out)}", err=True)

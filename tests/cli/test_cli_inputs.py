@@ -39,6 +39,21 @@ def test_bad_ontology_value_exits_1_with_file_and_line(case: dict[str, Any]) -> 
     assert err == f"error: {where(INPUTS / case['file'], case['line'])}: {case['error']}\n"
 
 
+@pytest.mark.parametrize("case", _cases("meshes"))
+def test_a_bad_mesh_exits_1_with_its_shapes_file_and_line(case: dict[str, Any]) -> None:
+    _, err = run("show", "cup", "--ontology", str(INPUTS / case["folder"]), code=1)
+    expected = case["error"].replace("{inputs}", str(INPUTS.resolve()))
+    assert err == f"error: {where(INPUTS / case['file'], case['line'])}: {expected}\n"
+
+
+@pytest.mark.parametrize("case", _cases("settings"))
+def test_a_bad_setting_is_a_usage_error_before_any_work(case: dict[str, Any], tmp_path: Path) -> None:
+    world = tmp_path / "world.trig"
+    _, err = run("run", PNP, "--set", f"{case['name']}={case['text']}", "--save-world", str(world), code=2)
+    assert err == f"error: {case['error']}\n"
+    assert list(tmp_path.iterdir()) == []  # nothing ran, nothing was written
+
+
 @pytest.mark.parametrize("command", [["show", "cup"], ["show", "small_bottle"], ["classes"], ["lint"],
                                      ["query", "ASK { ?s ?p ?o }"], ["plan", PNP], ["domain", PNP]],
                          ids=lambda c: c[0] + ("-cup" if c[-1] == "cup" else ""))
@@ -103,6 +118,17 @@ def test_a_failed_run_writes_no_trace_and_leaves_the_saved_world(tmp_path: Path)
     assert err.startswith(f"error: {where(bad, 7)}: object 'small_bottle': at 'nan -0.42'")
     assert not trace.exists() and world.read_text() == "# an earlier world\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["world.ttl"]  # no temp or probe file left
+
+
+def test_a_run_that_fails_leaves_the_saved_world_as_it_was(tmp_path: Path) -> None:
+    world = tmp_path / "world.trig"
+    world.write_text("# an earlier world\n")
+    # the goal has no plan: the run fails early, after the world was loaded and the save announced
+    _, err = run("run", PNP, "--goal", "(on table tray)", "--save-world", str(world), code=1)
+    assert f"world not written to {where(world)}: the run failed, and a failed run leaves a saved world as it was" \
+        in err
+    assert world.read_text() == "# an earlier world\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["world.trig"]
 
 
 def test_an_update_needs_save() -> None:

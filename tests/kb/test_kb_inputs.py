@@ -48,6 +48,26 @@ def test_bad_ontology_value_is_reported_at_load(case: dict[str, Any]) -> None:
     assert err.value.path is not None and Path(err.value.path).resolve() == (INPUTS / case["file"]).resolve()
 
 
+@pytest.mark.parametrize("case", _cases("meshes"))
+def test_a_bad_mesh_is_reported_at_its_shape_statement_when_the_shape_is_used(case: dict[str, Any]) -> None:
+    k = load_kb([INPUTS / case["folder"]], use_env=False)  # loading checks the mesh's fields, not its file
+    with pytest.raises(OntologyError) as err:
+        k.get_prop("cup", "shape")
+    expected = case["error"].replace("{inputs}", str(INPUTS.resolve()))
+    assert (err.value.message, err.value.line) == (expected, case["line"])
+    assert err.value.path is not None and Path(err.value.path).resolve() == (INPUTS / case["file"]).resolve()
+
+
+@pytest.mark.parametrize("case", _cases("settings"))
+def test_a_bad_setting_is_refused_by_the_library(case: dict[str, Any]) -> None:
+    from grounding.simstate import Settings
+    from kb import GroundingError
+
+    with pytest.raises(GroundingError) as err:
+        Settings.from_dict({case["name"]: case["value"]})
+    assert str(err.value) == case["error"]
+
+
 def test_a_scene_over_the_size_limit_is_refused_before_parsing(tmp_path: Path,
                                                                fresh_kb: Callable[..., KnowledgeBase]) -> None:
     big = tmp_path / "big.yaml"
@@ -142,7 +162,10 @@ def test_an_instance_named_like_another_class_is_refused_everywhere(fresh_kb: Ca
      "±1000 m"),
     ('DELETE { w:tray pc:probability ?p } INSERT { w:tray pc:probability -0.5 } WHERE { w:tray pc:probability ?p }',
      "instance 'tray': probability '-0.5' must be within 0..1"),
-], ids=["nan-position", "absurd-position", "negative-probability"])
+    ("INSERT DATA { p:small_bottle pc:mass -1000 }",
+     "the world graph states p:small_bottle pc:mass '-1000', a statement about a class or the vocabulary; class "
+     "knowledge belongs in an ontology file"),
+], ids=["nan-position", "absurd-position", "negative-probability", "class-statement"])
 def test_an_update_cannot_write_a_bad_value_into_the_world(update: str, error: str,
                                                            fresh_kb: Callable[..., KnowledgeBase]) -> None:
     k = fresh_kb("pick_and_place")
