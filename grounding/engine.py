@@ -147,9 +147,10 @@ class Failure:
 
     @property
     def writes_fact(self) -> bool:
-        """Whether the reasoner records this failure as a fact: not for ``no_grasp_fits`` (no grasp of
-        the object fits the hand), which says nothing about the world's geometry."""
-        return self.kind not in NO_FACT_KINDS
+        """Whether the reasoner records this failure as a fact: not for the kinds of :data:`NO_FACT_KINDS`
+        (no grasp fits the hand, missing knowledge), which say nothing about the world's geometry, nor when
+        the attempt budget ran out before the alternatives did."""
+        return self.kind not in NO_FACT_KINDS and not self.exhausted
 
     def record(self, *, seed: int | None = None, run: str = "") -> FailureRecord:
         """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""

@@ -36,6 +36,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
+from grounding.engine import NO_FACT_KINDS
 from grounding.trace import attempt_count
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
@@ -198,7 +199,7 @@ class _Run:
             f = res.failure
             assert f is not None
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
-            if not f.writes_fact:  # no grasp fits the hand, or the knowledge lacks what a body needs:
+            if f.kind in NO_FACT_KINDS:  # no grasp fits the hand, or the knowledge lacks what a body needs:
                 return self._finish(False, outcome.steps, last, ending=f.kind)  # nothing about the world to record
             if f.exhausted:  # a budget, not the geometry, ended the search: nothing is known to write
                 return self._finish(False, outcome.steps, f"{last}; no failure fact is written: the attempt budget "
