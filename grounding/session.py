@@ -25,7 +25,8 @@ from .monitor import MonitoredExecution, MonitorReport
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
 from .simstate import Settings, SimState, Stats
-from .world_scene import load_robot, object_specs, robot_of
+from .robots.check import require_robot
+from .world_scene import load_robot, object_specs, robot_description, robot_of
 
 __all__ = ["GeometricEffects", "Grounding"]
 
@@ -59,6 +60,7 @@ class Grounding:
         self.settings = Settings.from_dict(raw)
         self.stats = Stats()
         model = load_robot(kb, self.robot_name)
+        require_robot(robot_description(kb, self.robot_name), model)  # its home free of self-collision
         self.specs = object_specs(kb)
         supports = {s.name: a for s in self.specs
                     if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING, Any
 from .describe import Description as Description, describe as describe
 from .errors import (DomainError as DomainError, GroundingError as GroundingError, OntologyError as OntologyError,
                      PlanningError as PlanningError, PragmataError as PragmataError, QueryError as QueryError,
-                     ReasonerError as ReasonerError, SceneError as SceneError, TemplateError as TemplateError,
+                     ReasonerError as ReasonerError, RobotError as RobotError, SceneError as SceneError,
+                     TemplateError as TemplateError,
                      WorldError as WorldError)
 from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
@@ -31,7 +32,7 @@ from .world import Snapshot as Snapshot, World as World
 __all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
            "FailureReason", "FailureRecord", "GripperJoint", "GroundingError", "KnowledgeBase",
            "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
-           "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",
+           "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "RobotError", "Scene", "SceneError", "Snapshot",
            "TemplateError", "TemplateRecord", "TemplateUse", "TriedAlternative", "World", "WorldError", "check_owl", "describe",
            "load_kb", "load_scene", "owl_world"]
 

@@ -42,6 +42,22 @@ class OntologyError(LocatedError):
     """A malformed or inconsistent ontology file (syntax, unknown class, bad value)."""
 
 
+class RobotError(OntologyError):
+    """A robot description that is malformed or does not fit its URDF/SRDF.
+
+    ``kind`` says what (``unknown_link``, ``home_limits``, ``home_collision``, ...; see
+    ``docs/robots.md``), ``robot`` names the robot class; ``path``/``line`` locate the statement.
+    ``severity`` is ``"error"``, or ``"warning"`` for what lint reports without failing.
+    """
+
+    def __init__(self, message: str, *, kind: str, robot: str = "", path: str | Path | None = None,
+                 line: int | None = None, severity: str = "error") -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.robot = robot
+        self.severity = severity
+
+
 class SceneError(LocatedError):
     """A malformed scene file or a scene that names what the ontology lacks."""
 

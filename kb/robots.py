@@ -27,20 +27,23 @@ URDF, can name the Turtle line of an unknown link or an out-of-limit home.
 
 from __future__ import annotations
 
+import difflib
 import importlib.util
 import os
 import site
 import sys
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Iterable
 
-from .errors import OntologyError
+from .errors import RobotError
 from .locate import statement_line, subject_line, text_line
 from .namespaces import OBJ
 from .ontology import closest
 from .pose import Pose
 from .props import ValueError_, scalar
+from .urdf import read_urdf, shoulder
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -57,9 +60,9 @@ class Where:
     file: Path | None
     line: int | None
 
-    def error(self, message: str) -> OntologyError:
-        """An :class:`OntologyError` located here."""
-        return OntologyError(message, path=self.file, line=self.line)
+    def error(self, message: str, kind: str = "malformed", robot: str = "") -> RobotError:
+        """A :class:`~kb.errors.RobotError` of ``kind`` located here."""
+        return RobotError(message, kind=kind, robot=robot, path=self.file, line=self.line)
 
 
 @dataclass(frozen=True)
@@ -85,7 +88,9 @@ class ArmDescription:
     :param gripper: the gripper joints with their open and closed values.
     :param finger_links: the links that must touch a grasped object.
     :param home: a parking configuration of the chain's joints, root to tip.
-    :param shoulder: where the arm is mounted in the world (for assigning arms to objects), or ``None``.
+    :param shoulder: where the arm is mounted in the robot's base frame (for assigning arms to objects):
+        the frame of the chain's first movable joint, derived from the URDF (:func:`kb.urdf.shoulder`);
+        ``None`` if the URDF cannot be read (the checks of grounding then say why).
     :param lines: where each of these was stated (``"root"``, ``"tip"``, ``"home"``, ...).
     """
 
@@ -221,30 +226,33 @@ class _Lines:
         return Where(self.file, text_line(self.file, needle, line or 0) or line)
 
 
-def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines) -> ArmDescription:
+def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple[tuple[str, float], ...]
+         ) -> ArmDescription:
     f = kb.fields(node)
     name = scalar(f, "name", str)
     start = lines.arm(name)
     here: dict[str, Where] = {"name": Where(lines.file, start)}
     for key in ("class", "root", "tip", "tcp", "home", "gripperJoint", "fingerLink", "shoulder"):
         here[key] = lines.after(start, f"pc:{key}")
+    robot = lines.subject[2:]
 
-    def fail(key: str, message: str) -> OntologyError:
-        return here.get(key, here["name"]).error(f"robot {lines.subject[2:]}, manipulator {name}: {message}")
+    def fail(key: str, message: str, kind: str = "malformed") -> RobotError:
+        return here.get(key, here["name"]).error(f"robot {robot}, manipulator {name}: {message}", kind, robot)
 
     try:
         cls_node = f["class"][0]
         cls = cls_node.value[len(OBJ):] if cls_node.value.startswith(OBJ) else cls_node.value
     except (KeyError, IndexError, AttributeError):
-        raise fail("name", "missing pc:class (its manipulator class)") from None
+        raise fail("name", "missing pc:class (its manipulator class)", "missing_statement") from None
     if cls not in kb.classes:
-        raise fail("class", f"unknown manipulator class {cls!r}{closest(cls, kb.classes)}")
+        raise fail("class", f"unknown manipulator class {cls!r}{closest(cls, kb.classes)}", "unknown_class")
     hand = kb.get_prop(cls, "hand", default=None)
     if hand is None:
-        raise fail("class", f"manipulator class {cls} states no pc:hand (its hand type)")
+        raise fail("class", f"manipulator class {cls} states no pc:hand (its hand type)", "missing_statement")
+    _hand_type(kb, cls, str(hand), robot, name)
     for key in ("root", "tip", "home"):
         if key not in f:
-            raise fail("name", f"missing pc:{key}")
+            raise fail("name", f"missing pc:{key}", "missing_statement")
     try:
         tcp = Pose.parse(str(f["tcp"][0])) if "tcp" in f else Pose()
     except ValueError as e:
@@ -254,54 +262,54 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines) -> ArmDescription:
         parts = text.split()
         at = lines.after(start, f'"{parts[0]} ' if parts else "pc:gripperJoint")
         if len(parts) != 3:
-            raise at.error(f"robot {lines.subject[2:]}, manipulator {name}: pc:gripperJoint {text!r} must be "
-                           "'<joint> <open value> <closed value>'")
+            raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint {text!r} must be "
+                           "'<joint> <open value> <closed value>'", "malformed", robot)
         try:
             grippers.append(GripperJoint(parts[0], float(parts[1]), float(parts[2]), at))
         except ValueError:
-            raise at.error(f"robot {lines.subject[2:]}, manipulator {name}: pc:gripperJoint {text!r}: "
-                           "open and closed values must be numbers") from None
+            raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint {text!r}: "
+                           "open and closed values must be numbers", "malformed", robot) from None
     if not grippers:
-        raise fail("name", "no pc:gripperJoint (the hand's joints with open and closed values)")
+        raise fail("name", "no pc:gripperJoint (the hand's joints with open and closed values)", "no_gripper_joint")
     fingers = tuple(sorted(str(v) for v in f.get("fingerLink", [])))
     if len(fingers) < 2:
         raise fail("fingerLink" if fingers else "name", "needs two or more pc:fingerLink (links that touch what "
-                   "the hand holds)")
+                   "the hand holds)", "finger_links")
+    if "shoulder" in f:
+        raise fail("shoulder", "pc:shoulder is not stated: where an arm is mounted is derived from the URDF "
+                   "(the frame of its chain's first movable joint); remove the statement", "derived")
     try:
         home = _floats(f["home"][0], "pc:home")
-        shoulder = _floats(f["shoulder"][0], "pc:shoulder") if "shoulder" in f else None
         rank = scalar(f, "rank", int, 0)
     except ValueError_ as e:
-        key = "shoulder" if "shoulder" in str(e) else "home"
-        raise fail(key, str(e)) from None
-    if shoulder is not None and len(shoulder) != 3:
-        raise fail("shoulder", f"pc:shoulder needs 3 numbers, has {len(shoulder)}")
-    return ArmDescription(name, cls, str(hand), rank, str(f["root"][0]), str(f["tip"][0]), tcp, tuple(grippers),
-                          fingers, home, shoulder, tuple(here.items()))  # type: ignore[arg-type]
+        raise fail("home", str(e)) from None
+    root, tip = str(f["root"][0]), str(f["tip"][0])
+    return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers),
+                          fingers, home, _shoulder(urdf, root, tip, fixed), tuple(here.items()))  # type: ignore[arg-type]
 
 
 def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
     """The description of robot class ``name``.
 
-    :raises OntologyError: for an unknown robot or a malformed statement (file and line).
+    :raises RobotError: for an unknown robot or a malformed statement (file and line; an OntologyError).
     """
     robots = kb.robots()
     if name not in robots:
-        raise OntologyError(f"unknown robot {name!r}{closest(name, robots)}; "
-                            f"known robots: {', '.join(robots) or 'none'}")
+        raise RobotError(f"unknown robot {name!r}{closest(name, robots)}; "
+                         f"known robots: {', '.join(robots) or 'none'}", kind="unknown_robot", robot=name)
     info = kb.classes[name]
     lines = _Lines(info.file, f"p:{name}")
     here = Where(info.file, info.line)
     urdf_text = kb.get_prop(name, "urdf", default=None)
     if urdf_text is None:
-        raise here.error(f"robot {name}: no pc:urdf (its URDF file)")
+        raise here.error(f"robot {name}: no pc:urdf (its URDF file)", "missing_statement", name)
     srdf_text = kb.get_prop(name, "srdf", default=None)
     urdf = resolve_file(str(urdf_text), info.file)
     srdf = None if srdf_text is None else resolve_file(str(srdf_text), info.file)
     try:
         base = Pose.parse(str(kb.get_prop(name, "basePose", default="0 0 0")))
     except ValueError as e:
-        raise lines.robot("pc:basePose").error(f"robot {name}: pc:basePose: {e}") from None
+        raise lines.robot("pc:basePose").error(f"robot {name}: pc:basePose: {e}", "malformed", name) from None
     fixed = []
     for text in sorted(str(v) for v in kb.get_prop(name, "fixedJoint", default=[])):
         parts = text.split()
@@ -311,13 +319,14 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             fixed.append((parts[0], float(parts[1])))
         except ValueError:
             raise lines.after(lines.start, f'"{text}"').error(
-                f"robot {name}: pc:fixedJoint {text!r} must be '<joint> <value>'") from None
+                f"robot {name}: pc:fixedJoint {text!r} must be '<joint> <value>'", "malformed", name) from None
     arms: list[ArmDescription] = []
     for node in kb.get_prop(name, "manipulator", default=[]):
         try:
-            arms.append(_arm(kb, node, lines))
+            arms.append(_arm(kb, node, lines, urdf, tuple(fixed)))
         except ValueError_ as e:
-            raise lines.robot("pc:manipulator").error(f"robot {name}: malformed pc:manipulator ({e})") from None
+            raise lines.robot("pc:manipulator").error(f"robot {name}: malformed pc:manipulator ({e})", "malformed",
+                                                      name) from None
     arms.sort(key=lambda a: (a.rank, a.name))
     _unique(name, (a.name for a in arms), lines.robot("pc:manipulator"))
     where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator")}
@@ -330,5 +339,29 @@ def _unique(robot: str, names: Iterable[str], at: Where) -> None:
     seen: set[str] = set()
     for n in names:
         if n in seen:
-            raise at.error(f"robot {robot}: two manipulators are called {n!r}")
+            raise at.error(f"robot {robot}: two manipulators are called {n!r}", "malformed", robot)
         seen.add(n)
+
+
+def _hand_type(kb: "KnowledgeBase", cls: str, hand: str, robot: str, arm: str) -> None:
+    """Refuse a manipulator class whose ``pc:hand`` is no hand type (a subclass of ``p:_hand``), at that line,
+    with the nearest known hand types: a misspelt hand would otherwise fail much later, once per grasp set."""
+    if "_hand" in kb.classes and hand in kb.classes and kb.is_subclass(hand, "_hand") and hand != "_hand":
+        return
+    known = sorted(h for h in kb.subclasses("_hand") if h != "_hand") if "_hand" in kb.classes else []
+    near = difflib.get_close_matches(hand, known, n=3, cutoff=0.5)
+    hint = f" (did you mean {' or '.join(repr(n) for n in near)}?)" if near else ""
+    info = kb.classes[cls]
+    line = statement_line(info.file, f"p:{cls}", "pc:hand") if info.file else None
+    raise RobotError(f"robot {robot}, manipulator {arm}: manipulator class {cls} has pc:hand {hand!r}, which is no "
+                     f"hand type{hint}; known hand types: {', '.join(known) or 'none'}",
+                     kind="unknown_hand", robot=robot, path=info.file, line=line or info.line)
+
+
+def _shoulder(urdf: Path, root: str, tip: str, fixed: tuple[tuple[str, float], ...]
+              ) -> tuple[float, float, float] | None:
+    """Where the chain is mounted, from the URDF (:func:`kb.urdf.shoulder`); ``None`` if the URDF is unreadable."""
+    try:
+        return shoulder(read_urdf(urdf), root, tip, dict(fixed))
+    except (OSError, ET.ParseError, ValueError):
+        return None

@@ -27,7 +27,7 @@ from typing import Any
 import yaml
 
 from . import limits
-from .errors import OntologyError, PragmataError, SceneError, WorldError
+from .errors import OntologyError, PragmataError, RobotError, SceneError, WorldError
 from .knowledge import KnowledgeBase
 from .locate import text_line
 from .ontology import closest
@@ -190,12 +190,16 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None) -> Scene:
         try:
             world.set_robot(override)
         except OntologyError as e:
+            if isinstance(e, RobotError) and e.path is not None:
+                raise  # the robot's own description is at fault: its file and line, not the scene's
             raise SceneError(f"--robot: {e.message}", path=path) from None
         robot = override
     elif robot is not None:
         try:
             world.set_robot(robot)
         except OntologyError as e:
+            if isinstance(e, RobotError) and e.path is not None:
+                raise
             raise doc.error(e.message, top["robot"]) from None
     if "robot_pose" in top and override is None:  # a pose for the scene's robot; another keeps its own
         try:

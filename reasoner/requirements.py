@@ -124,8 +124,8 @@ def _hands(kb: KnowledgeBase, type_name: str, world: bool) -> list[str]:
     hands = set()
     for cls in _binders(kb, type_name, world):
         hand = kb.get_prop(cls, "hand", default=None)
-        if hand is not None:
-            hands.add(str(hand))
+        if hand is not None and str(hand) in kb.classes and kb.is_subclass(str(hand), "_hand"):
+            hands.add(str(hand))  # a hand that is no hand type is the robot's problem (robot lint), said once
     return sorted(hands)
 
 

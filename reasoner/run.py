@@ -36,6 +36,8 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
+from grounding.robots.check import require_robot
+from grounding.world_scene import robot_description, robot_of
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
@@ -142,6 +144,9 @@ class _Run:
 
     def run(self) -> RunResult:
         kb = self.kb
+        # the robot as described (form, URDF, home free of self-collision), before anything is planned: a robot
+        # that cannot work is refused as itself, never blamed on an object or a class
+        require_robot(robot_description(kb, robot_of(kb, self.robot)))
         require_ok(kb)  # what the templates need of the world's classes, before any simulation
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)

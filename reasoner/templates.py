@@ -245,4 +245,18 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
                 issues.append(LintIssue(rec.file, _body_line(rec), f"template {rec.name}",
                                         e.message.split(": ", 1)[-1]))
     issues.extend(check_requirements(kb, parsed, world=world))
+    issues.extend(robot_issues(kb))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))
+
+
+def robot_issues(kb: KnowledgeBase) -> list[LintIssue]:
+    """Every problem of every robot of the kb (:func:`grounding.robots.check.lint_robots`), as lint issues."""
+    from grounding.robots.check import lint_robots
+
+    out = []
+    for e in lint_robots(kb):
+        subject = f"robot {e.robot}"
+        message = e.message[len(subject):].lstrip(":, ") if e.message.startswith(subject) else e.message
+        out.append(LintIssue(Path(e.path) if e.path else None, e.line, subject, message, kind=e.kind,
+                             severity=e.severity))
+    return out

@@ -46,14 +46,15 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
-from kb.pose import Pose, quat_from_axis_angle, quat_from_rpy
+from kb.errors import RobotError
+from kb.pose import Pose
 from kb.robots import ArmDescription, RobotDescription, resolve_file
+from kb.urdf import MOVABLE, Tree, child_attr, joint_limits, joint_motion, joint_origin
 
-__all__ = ["ArmChain", "PreparedRobot", "cache_dir", "prepare"]
+__all__ = ["ArmChain", "PreparedRobot", "cache_dir", "check", "prepare"]
 
 VERSION = "2"  # bump when the processing changes: it is part of the cache key
 BASE_LINK = "pragmata_base"
-MOVABLE = ("revolute", "continuous", "prismatic")
 
 
 @dataclass(frozen=True)
@@ -102,62 +103,11 @@ def cache_dir() -> Path:
     raise OSError("no writable cache folder for processed robot files (set PRAGMATA_CACHE)")
 
 
-# --- the tree ----------------------------------------------------------------------
-class _Tree:
-    def __init__(self, root: ET.Element) -> None:
-        self.links = {el.get("name", ""): el for el in root.findall("link")}
-        self.joints = {el.get("name", ""): el for el in root.findall("joint")}
-        self.parent_joint: dict[str, ET.Element] = {}
-        self.children: dict[str, list[str]] = {}
-        for j in self.joints.values():
-            p, c = _attr(j, "parent", "link"), _attr(j, "child", "link")
-            self.parent_joint[c] = j
-            self.children.setdefault(p, []).append(c)
-        roots = [n for n in self.links if n not in self.parent_joint]
-        self.root = roots[0] if roots else ""
-
-    def path(self, root: str, tip: str) -> list[ET.Element] | None:
-        """Joints from ``root`` down to ``tip`` (``None`` if ``root`` is not an ancestor of ``tip``)."""
-        out = []
-        link = tip
-        while link != root:
-            j = self.parent_joint.get(link)
-            if j is None:
-                return None
-            out.append(j)
-            link = _attr(j, "parent", "link")
-        return out[::-1]
-
-    def subtree(self, link: str) -> list[str]:
-        out, todo = [], [link]
-        while todo:
-            n = todo.pop(0)
-            out.append(n)
-            todo.extend(self.children.get(n, []))
-        return out
-
-
-def _attr(el: ET.Element, child: str, key: str) -> str:
-    sub = el.find(child)
-    return "" if sub is None else sub.get(key, "")
-
-
-def _limits(j: ET.Element) -> tuple[float, float]:
-    if j.get("type") == "continuous":
-        return (-math.pi, math.pi)
-    lim = j.find("limit")
-    if lim is None:
-        return (0.0, 0.0)
-    return (float(lim.get("lower", "0")), float(lim.get("upper", "0")))
-
-
-def _origin(j: ET.Element) -> Pose:
-    o = j.find("origin")
-    if o is None:
-        return Pose()
-    xyz = [float(v) for v in o.get("xyz", "0 0 0").split()]
-    rpy = [float(v) for v in o.get("rpy", "0 0 0").split()]
-    return Pose(tuple(xyz), quat_from_rpy(*rpy))  # type: ignore[arg-type]
+# --- the tree (read by kb.urdf, which the checks and the derived shoulders share) --------
+_Tree = Tree
+_attr = child_attr
+_limits = joint_limits
+_origin = joint_origin
 
 
 def _set_origin(el: ET.Element, pose: Pose) -> None:
@@ -189,44 +139,44 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
     urdf = desc.urdf.name
     for key, link in (("root", arm.root), ("tip", arm.tip)):
         if link not in tree.links:
-            raise arm.at(key).error(f"{label}: {urdf} has no link {link!r}")
+            raise arm.at(key).error(f"{label}: {urdf} has no link {link!r}", "unknown_link", desc.name)
     path = tree.path(arm.root, arm.tip)
     if path is None:
         raise arm.at("tip").error(f"{label}: pc:root {arm.root!r} is not an ancestor of pc:tip {arm.tip!r} in "
-                                  f"{urdf}, so the two do not bound a joint chain")
+                                  f"{urdf}, so the two do not bound a joint chain", "not_a_chain", desc.name)
     joints = [j for j in path if j.get("type") in MOVABLE]
     if not joints:
-        raise arm.at("tip").error(f"{label}: the chain from {arm.root!r} to {arm.tip!r} has no movable joint")
+        raise arm.at("tip").error(f"{label}: the chain from {arm.root!r} to {arm.tip!r} has no movable joint", "no_movable_joint", desc.name)
     names = tuple(j.get("name", "") for j in joints)
     if len(arm.home) != len(names):
         raise arm.at("home").error(f"{label}: pc:home has {len(arm.home)} values; the chain from {arm.root!r} to "
-                                   f"{arm.tip!r} has {len(names)} joints ({', '.join(names)})")
+                                   f"{arm.tip!r} has {len(names)} joints ({', '.join(names)})", "home_length", desc.name)
     for j, q in zip(joints, arm.home):
         lo, hi = _limits(j)
         if not lo - 1e-6 <= q <= hi + 1e-6:
             raise arm.at("home").error(f"{label}: pc:home value {q:g} of joint {j.get('name')!r} is outside its "
-                                       f"limits [{lo:g}, {hi:g}]")
+                                       f"limits [{lo:g}, {hi:g}]", "home_limits", desc.name)
     hand = tree.subtree(arm.tip)
     for g in arm.gripper:
         gj = tree.joints.get(g.name)
         if gj is None:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}")
+            raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}", "unknown_gripper_joint", desc.name)
         if gj.get("type") not in MOVABLE:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} is {gj.get('type')}, not movable")
+            raise g.at.error(f"{label}: gripper joint {g.name!r} is {gj.get('type')}, not movable", "gripper_not_movable", desc.name)
         if _attr(gj, "child", "link") not in hand:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}")
+            raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}", "gripper_not_in_hand", desc.name)
         lo, hi = _limits(gj)
         for what, v in (("open", g.open), ("closed", g.closed)):
             if not lo - 1e-6 <= v <= hi + 1e-6:
                 raise g.at.error(f"{label}: {what} value {v:g} of gripper joint {g.name!r} is outside its limits "
-                                 f"[{lo:g}, {hi:g}]")
+                                 f"[{lo:g}, {hi:g}]", "gripper_limits", desc.name)
     for f in arm.finger_links:
         if f not in hand:
             raise arm.at("fingerLink").error(f"{label}: finger link {f!r} is not a link below the tip link "
-                                             f"{arm.tip!r} in {urdf}")
+                                             f"{arm.tip!r} in {urdf}", "finger_link", desc.name)
     tcp = f"{arm.name}_tcp"
     if tcp in tree.links or tcp in taken:
-        raise arm.at("name").error(f"{label}: {urdf} already has a link {tcp!r} (the tool frame pragmata adds)")
+        raise arm.at("name").error(f"{label}: {urdf} already has a link {tcp!r} (the tool frame pragmata adds)", "link_taken", desc.name)
     taken.add(tcp)
     moved = tree.subtree(_attr(joints[0], "child", "link"))
     return ArmChain(names, tcp, tuple(hand) + (tcp,), tuple(moved) + (tcp,))
@@ -235,18 +185,19 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
 def _read(desc: RobotDescription) -> tuple[ET.Element, bytes, bytes | None]:
     if not desc.urdf.is_file():
         hint = " (is its package installed?)" if str(desc.urdf).startswith("package:") else ""
-        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {desc.urdf} not found{hint}")
+        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {desc.urdf} not found{hint}",
+                                       "missing_package" if hint else "missing_file", desc.name)
     data = desc.urdf.read_bytes()
     try:
         root = ET.fromstring(data)
     except ET.ParseError as e:
-        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a readable URDF ({e})") from None
+        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a readable URDF ({e})", "unreadable_file", desc.name) from None
     if root.tag != "robot":
-        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a URDF (root element <{root.tag}>)")
+        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a URDF (root element <{root.tag}>)", "unreadable_file", desc.name)
     srdf = None
     if desc.srdf is not None:
         if not desc.srdf.is_file():
-            raise desc.where("srdf").error(f"robot {desc.name}: SRDF file {desc.srdf} not found")
+            raise desc.where("srdf").error(f"robot {desc.name}: SRDF file {desc.srdf} not found", "missing_file", desc.name)
         srdf = desc.srdf.read_bytes()
     return root, data, srdf
 
@@ -262,6 +213,72 @@ def _key(desc: RobotDescription, data: bytes, srdf: bytes | None, visuals: bool)
     return h.hexdigest()[:16]
 
 
+def _structure(desc: RobotDescription, tree: _Tree, *, raising: bool, errors: list[RobotError] | None = None
+               ) -> tuple[dict[str, ArmChain], tuple[str, ...], bool]:
+    """Check every manipulator and the robot's own statements against the URDF tree.
+
+    :param raising: raise the first problem; else append each to ``errors`` (one per manipulator,
+        then the robot's) and go on with what can be checked.
+    :returns: the chains by manipulator, the body links, whether a base link is added.
+    """
+    def problem(e: RobotError) -> None:
+        if raising:
+            raise e
+        assert errors is not None
+        errors.append(e)
+
+    taken: set[str] = set()
+    chains: dict[str, ArmChain] = {}
+    for a in desc.arms:
+        try:
+            chains[a.name] = _check_arm(desc, a, tree, taken)
+        except RobotError as e:
+            problem(e)
+    try:
+        in_chain = {j for c in chains.values() for j in c.joints}
+        for arm in desc.arms:
+            for g in arm.gripper:
+                if g.name in in_chain:
+                    raise g.at.error(f"robot {desc.name}, manipulator {arm.name}: gripper joint {g.name!r} is part of "
+                                     "a manipulator's chain", "gripper_in_chain", desc.name)
+        gripper = {g.name for a in desc.arms for g in a.gripper}
+        fixed = dict(desc.fixed_joints)
+        for name in fixed:
+            if name not in tree.joints:
+                raise desc.where("fixedJoint").error(f"robot {desc.name}: pc:fixedJoint {name!r} is no joint of "
+                                                     f"{desc.urdf.name}", "unknown_fixed_joint", desc.name)
+            if name in in_chain or name in gripper:
+                raise desc.where("fixedJoint").error(f"robot {desc.name}: pc:fixedJoint {name!r} is moved by a "
+                                                     "manipulator", "fixed_joint_moved", desc.name)
+        moved = {lk for c in chains.values() for lk in c.links}
+        d, ang = desc.base.distance(Pose())
+        based = d > 1e-12 or ang > 1e-12
+        if based and BASE_LINK in tree.links:
+            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link {BASE_LINK!r}", "link_taken", desc.name)
+    except RobotError as e:
+        problem(e)
+        moved, based = {lk for c in chains.values() for lk in c.links}, False
+    body = ((BASE_LINK,) if based else ()) + tuple(n for n in tree.links if n not in moved)
+    return chains, body, based
+
+
+def check(desc: RobotDescription) -> list[RobotError]:
+    """Every problem of ``desc`` against its URDF and SRDF that :func:`prepare` would raise (the first of),
+    each at its Turtle file and line; an empty list for a description that fits. Writes nothing."""
+    try:
+        root, _data, srdf = _read(desc)
+        if srdf is not None:
+            ET.fromstring(srdf)
+    except ET.ParseError as e:
+        return [desc.where("srdf").error(f"robot {desc.name}: {desc.srdf} is not a readable SRDF ({e})",
+                                         "unreadable_file", desc.name)]
+    except RobotError as e:
+        return [e]
+    errors: list[RobotError] = []
+    _structure(desc, _Tree(root), raising=False, errors=errors)
+    return errors
+
+
 # --- processing ----------------------------------------------------------------------
 def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     """Check ``desc`` against its URDF and write the processed URDF/SRDF (cached by content).
@@ -271,29 +288,10 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     """
     root, data, srdf_bytes = _read(desc)
     tree = _Tree(root)
-    taken: set[str] = set()
-    chains = {a.name: _check_arm(desc, a, tree, taken) for a in desc.arms}
+    chains, body, based = _structure(desc, tree, raising=True)
     in_chain = {j for c in chains.values() for j in c.joints}
-    for arm in desc.arms:
-        for g in arm.gripper:
-            if g.name in in_chain:
-                raise g.at.error(f"robot {desc.name}, manipulator {arm.name}: gripper joint {g.name!r} is part of "
-                                 "a manipulator's chain")
     gripper = {g.name for a in desc.arms for g in a.gripper}
     fixed = dict(desc.fixed_joints)
-    for name in fixed:
-        if name not in tree.joints:
-            raise desc.where("fixedJoint").error(f"robot {desc.name}: pc:fixedJoint {name!r} is no joint of "
-                                                 f"{desc.urdf.name}")
-        if name in in_chain or name in gripper:
-            raise desc.where("fixedJoint").error(f"robot {desc.name}: pc:fixedJoint {name!r} is moved by a "
-                                                 "manipulator")
-    moved = {lk for c in chains.values() for lk in c.links}
-    d, ang = desc.base.distance(Pose())
-    based = d > 1e-12 or ang > 1e-12
-    if based and BASE_LINK in tree.links:
-        raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link {BASE_LINK!r}")
-    body = ((BASE_LINK,) if based else ()) + tuple(n for n in tree.links if n not in moved)
 
     out = cache_dir() / f"{desc.name}-{_key(desc, data, srdf_bytes, visuals)}"
     urdf_out, srdf_out = out / f"{desc.name}.urdf", out / f"{desc.name}.srdf"
@@ -329,11 +327,7 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
         if kind in MOVABLE + ("floating", "planar") and name not in in_chain and name not in gripper:
             v = fixed.get(name, 0.0)
             if v and kind in MOVABLE:
-                axis_el = j.find("axis")
-                axis = [float(a) for a in (axis_el.get("xyz", "1 0 0") if axis_el is not None else "1 0 0").split()]
-                motion = (Pose((v * axis[0], v * axis[1], v * axis[2])) if kind == "prismatic"
-                          else Pose((0, 0, 0), quat_from_axis_angle(axis, v)))
-                _set_origin(j, _origin(j) * motion)
+                _set_origin(j, _origin(j) * joint_motion(j, v))
             j.set("type", "fixed")
             for sub in ("axis", "limit", "dynamics", "calibration", "safety_controller"):
                 for el in j.findall(sub):
@@ -369,7 +363,7 @@ def _srdf(desc: RobotDescription, data: bytes | None, links: set[str], tree: _Tr
         try:
             src = ET.fromstring(data)
         except ET.ParseError as e:
-            raise desc.where("srdf").error(f"robot {desc.name}: {desc.srdf} is not a readable SRDF ({e})") from None
+            raise desc.where("srdf").error(f"robot {desc.name}: {desc.srdf} is not a readable SRDF ({e})", "unreadable_file", desc.name) from None
         for el in src.iter("disable_collisions"):
             add(el.get("link1", ""), el.get("link2", ""))
     for j in tree.joints.values():

@@ -1,0 +1,147 @@
+"""The checks of a robot description: one set, called by ``pragmata lint`` and before a run.
+
+:func:`robot_problems` is what lint reports for one robot of the kb, each
+problem a :class:`kb.errors.RobotError` with a ``kind`` and the Turtle file
+and line of the statement at fault:
+
+1. the description's form (:func:`kb.robots.read_robot`: statements present,
+   numbers, a manipulator class with a known hand type — a misspelt one gets
+   the nearest known names —, operations the robots provide);
+2. the description against its URDF and SRDF (:func:`grounding.robots.prepare.check`:
+   links, chain, home length and limits, gripper joints and their values,
+   finger links, fixed joints);
+3. the home configuration free of self-collision (:func:`home_collisions`),
+   with the collision checker grounding uses (:class:`grounding.sim.collision.CollisionWorld`
+   on the processed URDF, the SRDF's disabled pairs applied).
+
+:func:`require_robot` raises the first of these; a run calls it before it
+plans, so a robot that cannot work is refused as a robot, never blamed on an
+object later. The self-collision check loads the robot into the simulator's
+collision library; its outcome is cached beside the processed files (keyed
+by their content, the homes and the open gripper values), so linting an
+unchanged robot again does not import the simulator.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from kb.errors import GroundingError, RobotError
+from kb.robots import RobotDescription
+
+from .prepare import check as check_urdf, prepare
+
+if TYPE_CHECKING:
+    from kb import KnowledgeBase
+
+    from ..sim.robot import RobotModel
+
+__all__ = ["description_problems", "home_collisions", "lint_robots", "require_robot", "robot_problems"]
+
+
+def robot_problems(kb: "KnowledgeBase", name: str) -> list[RobotError]:
+    """Every problem of robot ``name`` (module docstring), in the order the checks build on each other:
+    a description that cannot be read is not checked against its URDF, one that does not fit its URDF
+    is not loaded for the collision check."""
+    try:
+        desc = kb.robot(name)
+    except RobotError as e:
+        return [e]
+    return description_problems(desc)
+
+
+def description_problems(desc: RobotDescription) -> list[RobotError]:
+    """The problems of a description that was read (steps 2 and 3 of the module docstring)."""
+    problems = check_urdf(desc)
+    if problems:
+        return problems
+    return home_collisions(desc)
+
+
+def require_robot(desc: RobotDescription, model: "RobotModel | None" = None) -> None:
+    """Raise the first problem of ``desc`` (:func:`description_problems`); ``model``: its loaded model, if any.
+
+    :raises RobotError: at the Turtle file and line of the statement at fault.
+    """
+    problems = check_urdf(desc) or home_collisions(desc, model)
+    errors = [p for p in problems if p.severity == "error"]
+    if errors:
+        raise errors[0]
+
+
+def _cache_file(desc: RobotDescription) -> Path:
+    prepared = prepare(desc)
+    h = hashlib.sha256(repr([(a.name, a.home, [(g.name, g.open) for g in a.gripper]) for a in desc.arms]).encode())
+    return prepared.urdf.parent / f"home-{h.hexdigest()[:16]}.json"
+
+
+def home_collisions(desc: RobotDescription, model: "RobotModel | None" = None) -> list[RobotError]:
+    """One problem per manipulator whose home configuration (hands open) has two robot links in collision,
+    at its ``pc:home`` line, naming the pairs. Contact with the ground is not checked (the scene places
+    the robot). The outcome is cached (module docstring).
+
+    :param model: the robot's loaded model (built here if not given and the cache has no answer).
+    """
+    cache = _cache_file(desc)
+    pairs: list[list[str]] | None = None
+    if cache.is_file():
+        try:
+            pairs = json.loads(cache.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            pairs = None
+    if pairs is None:
+        pairs = _self_collisions(desc, model)
+        tmp = cache.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(pairs), encoding="utf-8")
+        os.replace(tmp, cache)
+    out = []
+    for arm in desc.arms:
+        links = set(_arm_links(desc, arm.name))
+        mine = [(a, b) for a, b in pairs if a in links or b in links]
+        if mine:
+            text = ", ".join(f"{a} with {b}" for a, b in mine[:3]) + (f" (and {len(mine) - 3} more)" if len(mine) > 3
+                                                                       else "")
+            out.append(arm.at("home").error(f"robot {desc.name}, manipulator {arm.name}: the home configuration "
+                                            f"is in self-collision: {text}", "home_collision", desc.name))
+    return out
+
+
+def _arm_links(desc: RobotDescription, arm: str) -> tuple[str, ...]:
+    return prepare(desc).chains[arm].links
+
+
+def _self_collisions(desc: RobotDescription, model: "RobotModel | None") -> list[list[str]]:
+    """Pairs of robot links that collide with every arm at home and every hand open (sorted)."""
+    from ..sim.collision import CollisionWorld
+    from ..sim.robot import RobotModel
+
+    try:
+        m = model if model is not None else RobotModel(desc)
+        world = CollisionWorld(m)
+    except GroundingError as e:
+        raise desc.where("urdf").error(f"robot {desc.name}: {e}", "unloadable", desc.name) from None
+    links = set(m.link_names)
+    res = world.check(m.home_values())
+    return sorted([a, b] for a, b in res.pairs if a in links and b in links)
+
+
+def lint_robots(kb: "KnowledgeBase") -> list[RobotError]:
+    """:func:`robot_problems` of every robot of the kb, robot by robot.
+
+    A URDF in a ``package://`` folder that is not installed is a warning for a robot of the packaged
+    ontology (an optional extra such as example-robot-data), an error for any other robot.
+    """
+    from kb.ontology import PACKAGED_ONTOLOGY
+
+    out: list[RobotError] = []
+    for name in sorted(kb.robots()):
+        for e in robot_problems(kb, name):
+            if e.kind == "missing_package" and e.path is not None and \
+                    Path(e.path).resolve().is_relative_to(Path(PACKAGED_ONTOLOGY).resolve()):
+                e.severity = "warning"
+            out.append(e)
+    return out
