@@ -20,9 +20,14 @@ top-level Python package's folder (``package://grounding/robots/justin.urdf``);
 the lookup reads directories only and never imports anything.
 
 This module only reads: it checks the form of each statement (numbers,
-names present) and records the file and line of every statement
+names present, a manipulator class whose ``pc:hand`` is a hand type, operations
+that robots provide) and records the file and line of every statement
 (:class:`Where`), so that grounding, which checks the description against the
-URDF, can name the Turtle line of an unknown link or an out-of-limit home.
+URDF (:mod:`grounding.robots.check`), can name the Turtle line of an unknown
+link or an out-of-limit home. Every problem is a :class:`~kb.errors.RobotError`
+with a ``kind``. What the URDF holds is not stated again: where each arm is
+mounted (its shoulder) is derived from the URDF (:mod:`kb.urdf`); the
+operations are stated once for every robot on ``p:_robot``.
 """
 
 from __future__ import annotations
@@ -122,7 +127,8 @@ class RobotDescription:
     :param base: world pose of the URDF's root link.
     :param arms: the manipulators in rank order.
     :param fixed_joints: joints of no manipulator held at a value (others: 0).
-    :param operations: operation names the robot provides.
+    :param operations: operation names the robot provides: those stated once for every robot on
+        ``p:_robot``, or the robot's own ``pc:operation`` list, which may name only those.
     :param at: where the robot class is described.
     :param lines: where its statements are (``"urdf"``, ``"srdf"``, ``"basePose"``, ...).
     """
@@ -329,10 +335,17 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
                                                       name) from None
     arms.sort(key=lambda a: (a.rank, a.name))
     _unique(name, (a.name for a in arms), lines.robot("pc:manipulator"))
-    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator")}
-    return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed),
-                            tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[]))),
-                            here, tuple(where_of.items()))
+    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
+                                                    "operation")}
+    operations = tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[])))
+    known = sorted(str(o) for o in kb.get_prop("_robot", "operation", default=[])) if "_robot" in kb.classes else []
+    for op in operations:
+        if op not in known:
+            raise where_of["operation"].error(f"robot {name}: pc:operation {op!r} is no operation of a robot"
+                                              f"{closest(op, known)}; operations: {', '.join(known)}",
+                                              "unknown_operation", name)
+    return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed), operations, here,
+                            tuple(where_of.items()))
 
 
 def _unique(robot: str, names: Iterable[str], at: Where) -> None:
