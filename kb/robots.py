@@ -53,7 +53,7 @@ from .urdf import read_urdf, shoulder
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["ArmDescription", "GripperJoint", "RobotDescription", "Where", "read_robot", "resolve_file"]
+__all__ = ["ArmDescription", "GripperJoint", "MountedHand", "RobotDescription", "Where", "read_robot", "resolve_file"]
 
 PACKAGE = "package://"
 
@@ -72,11 +72,15 @@ class Where:
 
 @dataclass(frozen=True)
 class GripperJoint:
-    """One gripper joint with its value when the hand is open and when it is closed."""
+    """One gripper joint with its value when the hand is open and when it is closed.
+
+    ``None`` (the statement names the joint only): the joint's limit in the URDF, the one at which the
+    fingers stand wider apart being the open value (:mod:`grounding.robots.measure`).
+    """
 
     name: str
-    open: float
-    closed: float
+    open: float | None
+    closed: float | None
     at: Where
 
 
@@ -118,6 +122,25 @@ class ArmDescription:
 
 
 @dataclass(frozen=True)
+class MountedHand:
+    """A hand from its own URDF mounted on an arm link (``pc:mountedHand``; composed by :mod:`kb.compose`).
+
+    :param urdf: the hand's URDF file, resolved.
+    :param srdf: its SRDF (disabled collision pairs), or ``None``.
+    :param root: the hand's first link in its URDF: it and everything below it are mounted.
+    :param link: the arm link it is mounted on.
+    :param pose: the hand root's pose in that link's frame.
+    """
+
+    urdf: Path
+    srdf: Path | None
+    root: str
+    link: str
+    pose: Pose
+    at: Where
+
+
+@dataclass(frozen=True)
 class RobotDescription:
     """A robot as the ontology describes it.
 
@@ -131,6 +154,7 @@ class RobotDescription:
         ``p:_robot``, or the robot's own ``pc:operation`` list, which may name only those.
     :param at: where the robot class is described.
     :param lines: where its statements are (``"urdf"``, ``"srdf"``, ``"basePose"``, ...).
+    :param mounts: hands from other URDFs mounted on the arm (``urdf`` is then the arm's alone).
     """
 
     name: str
@@ -142,6 +166,7 @@ class RobotDescription:
     operations: tuple[str, ...]
     at: Where
     lines: tuple[tuple[str, Where], ...] = field(default=(), repr=False)
+    mounts: tuple[MountedHand, ...] = ()
 
     @property
     def manipulators(self) -> tuple[ArmDescription, ...]:
@@ -266,10 +291,14 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
     grippers = []
     for text in sorted(str(v) for v in f.get("gripperJoint", [])):
         parts = text.split()
-        at = lines.after(start, f'"{parts[0]} ' if parts else "pc:gripperJoint")
-        if len(parts) != 3:
+        at = lines.after(start, (f'"{parts[0]}"' if len(parts) == 1 else f'"{parts[0]} ') if parts else "pc:gripperJoint")
+        if len(parts) not in (1, 3):
             raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint {text!r} must be "
-                           "'<joint> <open value> <closed value>'", "malformed", robot)
+                           "'<joint>' (open and closed at its limits) or '<joint> <open value> <closed value>'",
+                           "malformed", robot)
+        if len(parts) == 1:
+            grippers.append(GripperJoint(parts[0], None, None, at))
+            continue
         try:
             grippers.append(GripperJoint(parts[0], float(parts[1]), float(parts[2]), at))
         except ValueError:
@@ -336,7 +365,7 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
     arms.sort(key=lambda a: (a.rank, a.name))
     _unique(name, (a.name for a in arms), lines.robot("pc:manipulator"))
     where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
-                                                    "operation")}
+                                                    "operation", "mountedHand")}
     operations = tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[])))
     known = sorted(str(o) for o in kb.get_prop("_robot", "operation", default=[])) if "_robot" in kb.classes else []
     for op in operations:
@@ -344,8 +373,25 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             raise where_of["operation"].error(f"robot {name}: pc:operation {op!r} is no operation of a robot"
                                               f"{closest(op, known)}; operations: {', '.join(known)}",
                                               "unknown_operation", name)
+    mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
+                   for node in kb.get_prop(name, "mountedHand", default=[]))
     return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed), operations, here,
-                            tuple(where_of.items()))
+                            tuple(where_of.items()), tuple(sorted(mounts, key=lambda m: m.root)))
+
+
+def _mount(kb: "KnowledgeBase", node: Any, robot: str, file: Path | None, at: Where) -> MountedHand:
+    f = kb.fields(node)
+    for key in ("urdf", "root", "mountLink"):
+        if key not in f:
+            raise at.error(f"robot {robot}: pc:mountedHand needs pc:{key} (the hand's URDF, its first link, and "
+                           "the arm link it is mounted on; pc:srdf and pc:mountPose are optional)", "missing_statement", robot)
+    try:
+        pose = Pose.parse(str(f["mountPose"][0])) if "mountPose" in f else Pose()
+    except ValueError as e:
+        raise at.error(f"robot {robot}: pc:mountedHand pc:mountPose: {e}", "malformed", robot) from None
+    srdf = resolve_file(str(f["srdf"][0]), file) if "srdf" in f else None
+    return MountedHand(resolve_file(str(f["urdf"][0]), file), srdf, str(f["root"][0]), str(f["mountLink"][0]),
+                       pose, at)
 
 
 def _unique(robot: str, names: Iterable[str], at: Where) -> None:

@@ -140,6 +140,7 @@ def lint_robots(kb: "KnowledgeBase") -> list[RobotError]:
     out: list[RobotError] = []
     for name in sorted(kb.robots()):
         for e in robot_problems(kb, name):
+            e.robot = e.robot or name
             if e.kind == "missing_package" and e.path is not None and \
                     Path(e.path).resolve().is_relative_to(Path(PACKAGED_ONTOLOGY).resolve()):
                 e.severity = "warning"
