@@ -60,7 +60,7 @@ class Grounding:
         self.settings = Settings.from_dict(raw)
         self.stats = Stats()
         model = load_robot(kb, self.robot_name)
-        require_robot(robot_description(kb, self.robot_name), model)  # its home free of self-collision
+        require_robot(kb, robot_description(kb, self.robot_name), model)  # every robot check (cached)
         self.specs = object_specs(kb)
         supports = {s.name: a for s in self.specs
                     if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}

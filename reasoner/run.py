@@ -146,7 +146,7 @@ class _Run:
         kb = self.kb
         # the robot as described (form, URDF, home free of self-collision), before anything is planned: a robot
         # that cannot work is refused as itself, never blamed on an object or a class
-        require_robot(robot_description(kb, robot_of(kb, self.robot)))
+        require_robot(kb, robot_description(kb, robot_of(kb, self.robot)))
         require_ok(kb)  # what the templates need of the world's classes, before any simulation
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)

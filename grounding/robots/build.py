@@ -4,13 +4,14 @@ Run ``python -m grounding.robots.build`` from the repository root; it rewrites
 ``grounding/robots/<name>.urdf`` and ``<name>.srdf``. The output is
 deterministic, so the generated files are committed beside this script.
 
-The finger pads are those of the hand type ``p:two_finger`` in
-``ontology/hands.ttl``, and each finger's travel is the open value of its
-``pc:gripperJoint`` in the robot's description (``ontology/robots.ttl``): both
-are read from there, said once. The tool frame is not in the URDF at all (the
-description's ``pc:tcp``; :mod:`grounding.robots.prepare` adds it), and the
-arms' shoulders are not in the description (derived from this URDF,
-:func:`kb.urdf.shoulder`).
+The hand's opening and finger pads are those of the hand type
+``p:two_finger`` in ``ontology/hands.ttl`` (read from there, said once); the
+robots' descriptions (``ontology/robots.ttl``) name the gripper joints alone,
+so their open and closed values are this URDF's limits, and they state no
+shoulders (derived from this URDF, :func:`kb.urdf.shoulder`). The tool frame is
+not in the URDF at all: it is the description's ``pc:tcp``
+(:mod:`grounding.robots.prepare` adds it), which ``lint`` checks against the
+hand type by measuring this URDF (:mod:`grounding.robots.check`).
 
 Geometry: every shape is a primitive, written twice, as ``<visual>`` and as
 ``<collision>`` (the loading path strips the visuals again when there is no
@@ -28,7 +29,7 @@ values it hangs down and slightly outward. Names, for an arm called ``<arm>``:
 links ``<arm>_link0`` (mount) … ``<arm>_link7``, ``<arm>_palm``,
 ``<arm>_finger1`` (``+y`` side), ``<arm>_finger2``; joints
 ``<arm>_joint1`` … ``<arm>_joint7``, ``<arm>_finger_joint1`` and
-``<arm>_finger_joint2`` (prismatic, ``0`` = closed, their open value each).
+``<arm>_finger_joint2`` (prismatic, ``0`` = closed, ``FINGER_MAX`` each).
 
 The robots' Turtle descriptions (``ontology/robots.ttl``) put the tool frame
 ``<arm>_tcp`` in the palm (the chain's tip link), midway between the finger
@@ -46,19 +47,14 @@ all of them.
 
 from __future__ import annotations
 
-import functools
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from kb.grasps import HandSpec
-
-if TYPE_CHECKING:
-    from kb import KnowledgeBase
 
 HERE = Path(__file__).resolve().parent
 
@@ -75,28 +71,16 @@ PALM_HEIGHT = 0.05
 PALM_SIZE = (0.06, 0.17, PALM_HEIGHT)  # x (thickness), y (width), z
 
 
-@functools.lru_cache(maxsize=1)
-def _kb() -> "KnowledgeBase":
-    from kb import load_kb
-
-    return load_kb(use_env=False)
-
-
 def _arm_hand() -> HandSpec:
     """The arms' hand type ``p:two_finger`` as the kb reads it from ``ontology/hands.ttl`` (said there once)."""
-    return _kb().hand_spec("two_finger")
+    from kb import load_kb
 
-
-def finger_travel(robot: str, arm: str, joint: str) -> float:
-    """The open value of gripper joint ``joint`` of ``robot``'s ``arm`` as ``ontology/robots.ttl`` states it."""
-    gripper = {g.name: g.open for g in _kb().robot(robot).arm(arm).gripper}
-    if joint not in gripper:
-        raise KeyError(f"{robot}, {arm}: ontology/robots.ttl states no pc:gripperJoint {joint!r}")
-    return gripper[joint]
+    return load_kb(use_env=False).hand_spec("two_finger")
 
 
 HAND = _arm_hand()
 FINGER_SIZE = (HAND.finger_width, 0.012, HAND.finger_depth)  # x, y (thickness), z (length)
+FINGER_MAX = HAND.max_opening / 2  # per finger; full opening 2 * FINGER_MAX
 
 ARM_LIMITS = (  # LWR-like joint ranges
     (-2.96, 2.96),
@@ -244,8 +228,7 @@ def add_arm(robot: RobotSpec, arm: str, parent: str, xyz: tuple[float, float, fl
                                 [Prim("box", (0, sign * fy / 2, fz / 2), size=FINGER_SIZE)]))
         robot.joints.append(JointSpec(
             f"{arm}_finger_joint{k}", "prismatic", f"{arm}_palm", f"{arm}_finger{k}",
-            xyz=(0, 0, PALM_HEIGHT), axis=(0, sign, 0), lower=0.0,
-            upper=finger_travel(robot.name, arm, f"{arm}_finger_joint{k}"),
+            xyz=(0, 0, PALM_HEIGHT), axis=(0, sign, 0), lower=0.0, upper=FINGER_MAX,
             effort=FINGER_EFFORT, velocity=FINGER_VELOCITY))
     robot.extra_disabled.append((f"{arm}_finger1", f"{arm}_finger2"))
 

@@ -10,7 +10,12 @@ and line of the statement at fault:
 2. the description against its URDF and SRDF (:func:`grounding.robots.prepare.check`:
    links, chain, home length and limits, gripper joints and their values,
    finger links, fixed joints);
-3. the home configuration free of self-collision (:func:`home_collisions`),
+3. the hand measured on the URDF by forward kinematics (:func:`hand_problems`,
+   :mod:`grounding.robots.measure`): the tool frame lies between the finger
+   pads, and the measured opening and tcp inset agree with the hand type's
+   (within :data:`HAND_TOLERANCE`; a hand type ``pc:measuredOn`` this robot
+   agrees by definition);
+4. the home configuration free of self-collision (:func:`home_collisions`),
    with the collision checker grounding uses (:class:`grounding.sim.collision.CollisionWorld`
    on the processed URDF, the SRDF's disabled pairs applied).
 
@@ -30,9 +35,10 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from kb.errors import GroundingError, RobotError
+from kb.errors import GroundingError, OntologyError, RobotError
 from kb.robots import RobotDescription
 
+from .measure import measure_hand
 from .prepare import check as check_urdf, prepare
 
 if TYPE_CHECKING:
@@ -40,7 +46,11 @@ if TYPE_CHECKING:
 
     from ..sim.robot import RobotModel
 
-__all__ = ["description_problems", "home_collisions", "lint_robots", "require_robot", "robot_problems"]
+__all__ = ["HAND_TOLERANCE", "description_problems", "hand_problems", "home_collisions", "lint_robots",
+           "require_robot", "robot_problems"]
+
+HAND_TOLERANCE = 0.001
+"""How far (m) a measured opening or tcp inset may differ from the hand type's before lint calls it wrong."""
 
 
 def robot_problems(kb: "KnowledgeBase", name: str) -> list[RobotError]:
@@ -51,26 +61,60 @@ def robot_problems(kb: "KnowledgeBase", name: str) -> list[RobotError]:
         desc = kb.robot(name)
     except RobotError as e:
         return [e]
-    return description_problems(desc)
+    return description_problems(kb, desc)
 
 
-def description_problems(desc: RobotDescription) -> list[RobotError]:
-    """The problems of a description that was read (steps 2 and 3 of the module docstring)."""
-    problems = check_urdf(desc)
-    if problems:
-        return problems
-    return home_collisions(desc)
+def description_problems(kb: "KnowledgeBase", desc: RobotDescription, model: "RobotModel | None" = None
+                         ) -> list[RobotError]:
+    """The problems of a description that was read (steps 2 to 4 of the module docstring); each step
+    only if the ones before found nothing. ``model``: the robot's loaded model, if there is one."""
+    return check_urdf(desc) or hand_problems(kb, desc) or home_collisions(desc, model)
 
 
-def require_robot(desc: RobotDescription, model: "RobotModel | None" = None) -> None:
-    """Raise the first problem of ``desc`` (:func:`description_problems`); ``model``: its loaded model, if any.
+def require_robot(kb: "KnowledgeBase", desc: RobotDescription, model: "RobotModel | None" = None) -> None:
+    """Raise the first problem of ``desc`` (:func:`description_problems`).
 
     :raises RobotError: at the Turtle file and line of the statement at fault.
     """
-    problems = check_urdf(desc) or home_collisions(desc, model)
-    errors = [p for p in problems if p.severity == "error"]
+    errors = [p for p in description_problems(kb, desc, model) if p.severity == "error"]
     if errors:
         raise errors[0]
+
+
+def hand_problems(kb: "KnowledgeBase", desc: RobotDescription) -> list[RobotError]:
+    """Per manipulator: its hand cannot be measured, its tool frame is not between the finger pads
+    (``tcp_not_between_pads``, at ``pc:tcp``), or the measured opening (``opening_mismatch``, at
+    ``pc:gripperJoint``) or tcp inset (``tcp_inset_mismatch``, at ``pc:tcp``) differs from its hand type's."""
+    out: list[RobotError] = []
+    for arm in desc.arms:
+        label = f"robot {desc.name}, manipulator {arm.name}"
+        try:
+            m = measure_hand(desc, arm.name)
+        except RobotError as e:
+            out.append(e)
+            continue
+        if not m.tcp_between:
+            centre = " ".join(f"{v:.4g}" for v in m.pad_centre)
+            out.append(arm.at("tcp").error(f"{label}: the tool frame (pc:tcp {arm.tcp}) does not lie between the "
+                                           f"finger pads; their centre is at {centre} in it", "tcp_not_between_pads",
+                                           desc.name))
+            continue
+        try:
+            spec = kb.hand_spec(arm.hand)
+        except OntologyError as e:
+            out.append(RobotError(f"{label}: hand type {arm.hand}: {e.message}", kind="hand_type", robot=desc.name,
+                                  path=e.path, line=e.line))
+            continue
+        where = kb.classes[arm.hand].file if arm.hand in kb.classes else None
+        for key, what, measured, stated, kind in (
+                ("gripperJoint", "opening", m.opening, spec.max_opening, "opening_mismatch"),
+                ("tcp", "tcp inset", m.tcp_inset, spec.tcp_inset, "tcp_inset_mismatch")):
+            if abs(measured - stated) > HAND_TOLERANCE:
+                out.append(arm.at(key).error(
+                    f"{label}: the hand measures a {what} of {measured * 1000:.1f} mm on the URDF, its hand type "
+                    f"{arm.hand} ({where.name if where else 'the ontology'}) says {stated * 1000:.1f} mm", kind,
+                    desc.name))
+    return out
 
 
 def _cache_file(desc: RobotDescription) -> Path:

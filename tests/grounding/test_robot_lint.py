@@ -55,18 +55,23 @@ def robot_file(name: str, old: str = "", new: str = "") -> str:
 
 #: robot name, text replaced, replacement, kind, text on the line the error must point at
 CASES: list[tuple[str, str, str, str, str]] = [
-    ("lab_missing_gripper", '"arm_finger_joint2 0.06 0"', '"arm_finger_joint9 0.06 0"', "unknown_gripper_joint",
-     "arm_finger_joint9"),
-    ("lab_fixed_gripper", '"arm_finger_joint2 0.06 0"', '"arm_palm_joint 0.06 0"', "gripper_not_movable",
-     "arm_palm_joint"),
+    ("lab_missing_gripper", '"arm_finger_joint2"', '"arm_finger_joint9"', "unknown_gripper_joint", "arm_finger_joint9"),
+    ("lab_fixed_gripper", '"arm_finger_joint2"', '"arm_palm_joint"', "no_movable_gripper_joint", "arm_palm_joint"),
     ("lab_link_typo", 'pc:tip "arm_palm"', 'pc:tip "arm_plam"', "unknown_link", "arm_plam"),
     ("lab_home_limits", 'pc:home "-1.93', 'pc:home "-3.5', "home_limits", 'pc:home "-3.5'),
     ("lab_home_length", ' -0.33" ]', '" ]', "home_length", "pc:home"),
-    ("lab_closed_limits", '"arm_finger_joint1 0.06 0"', '"arm_finger_joint1 0.06 -0.01"', "gripper_limits",
-     "0.06 -0.01"),
+    ("lab_closed_limits", '"arm_finger_joint1"', '"arm_finger_joint1 0.06 -0.01"', "gripper_limits", "0.06 -0.01"),
     ("lab_hand_typo", 'pc:hand "two_finger"', 'pc:hand "two_fingr"', "unknown_hand", 'pc:hand "two_fingr"'),
     ("lab_home_collision", '"-1.93 0.98 -1.21 1.78 -0.32 1.57 -0.33"', '"0 0 0 2.5 0 0 0"', "home_collision",
      'pc:home "0 0 0 2.5'),
+    # beyond what a run checked before: forward kinematics of the hand, and the operations
+    ("lab_tcp_outside", 'pc:tcp "0 0 0.095"', 'pc:tcp "0 0 0.3"', "tcp_not_between_pads", 'pc:tcp "0 0 0.3"'),
+    ("lab_opening", 'pc:hand "two_finger" .', 'pc:hand "lab_wide_hand" .\n'
+     'p:lab_wide_hand a owl:Class ; rdfs:subClassOf p:two_finger ; rdfs:label "lab_wide_hand" ;\n'
+     '    pc:maxOpening 0.10 ; pc:fingerDepth 0.065 ; pc:fingerWidth 0.025 ; pc:tcpInset 0.02 .',
+     "opening_mismatch", "pc:gripperJoint"),
+    ("lab_operation_typo", ' -0.33" ] .', ' -0.33" ] ;\n    pc:operation "move_hand", "plan_too" .', "unknown_operation",
+     'pc:operation "move_hand", "plan_too"'),
 ]
 IDS = [c[0] for c in CASES]
 
@@ -116,8 +121,8 @@ def test_only_the_broken_robots_have_issues(robots: Path, issues: list[Any]) -> 
 
 def test_a_misspelt_hand_gets_the_nearest_names(issues: list[Any]) -> None:
     (typo,) = [i for i in issues if i.kind == "unknown_hand"]
-    assert "did you mean 'two_finger'" in typo.message and "known hand types: panda_hand, pr2_gripper" \
-        in typo.message
+    assert "did you mean 'two_finger'" in typo.message
+    assert typo.message.endswith("known hand types: lab_wide_hand, panda_hand, pr2_gripper, two_finger")
 
 
 def test_the_cli_exits_non_zero_with_each_place(robots: Path) -> None:
@@ -125,7 +130,7 @@ def test_the_cli_exits_non_zero_with_each_place(robots: Path) -> None:
     for name, _old, _new, _kind, needle in CASES:
         path = robots / f"{name}.ttl"
         assert re.search(rf"{re.escape(name)}\.ttl:{_line(path, needle)}: robot {name}: ", out), out
-    assert "lab_ok" not in out and "8 problem(s)" in err
+    assert "lab_ok" not in out and f"{len(CASES)} problem(s)" in err
 
 
 def test_a_robot_the_project_does_not_ship_passes(tmp_path: Path) -> None:
