@@ -18,9 +18,11 @@ from .records import PropSource, TemplateUse
 from .values import Articulation, Footprint, Geometry, Grasp, Joint, Shape, SupportArea, TaskFrame
 
 if TYPE_CHECKING:
+    from .hands import HandMeasure
     from .knowledge import KnowledgeBase
 
-__all__ = ["Description", "GraspSetView", "InstanceState", "PropLine", "describe", "pose_text", "value_text"]
+__all__ = ["Description", "GraspSetView", "HandView", "InstanceState", "PropLine", "describe", "pose_text",
+           "value_text"]
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,25 @@ class Description:
     grasp_sets: tuple[GraspSetView, ...]
     task_frames: tuple[tuple[TaskFrame, PropSource], ...]
     templates: tuple[TemplateUse, ...]
+    hands: tuple["HandView", ...] = ()
+    """For a robot class: each manipulator's hand as measured on the URDF."""
+
+
+@dataclass(frozen=True)
+class HandView:
+    """One manipulator's hand as forward kinematics of the robot's URDF measures it (:mod:`kb.hands`).
+
+    :param measure: the measurement, or ``None`` with ``error`` saying why there is none.
+    :param shoulder: where the arm is mounted, derived from the URDF (base frame), or ``None``.
+    """
+
+    arm: str
+    hand: str
+    tip: str
+    tcp: Pose
+    shoulder: tuple[float, float, float] | None
+    measure: "HandMeasure | None"
+    error: str = ""
 
 
 def describe(kb: "KnowledgeBase", name: str) -> Description:
@@ -116,8 +137,26 @@ def describe(kb: "KnowledgeBase", name: str) -> Description:
         name=name, kind=kind, cls=cls, chain=kb.ancestors(cls), abstract=info.abstract, comment=info.comment,
         defined_at=where(info.file, info.line), subclasses=tuple(kb.children(cls)), instance=state,
         props=tuple(props), grasp_sets=grasps, task_frames=tuple(kb.task_frames(cls)),
-        templates=tuple(kb.templates_for(cls)),
+        templates=tuple(kb.templates_for(cls)), hands=_hands(kb, cls) if cls in kb.robots() else (),
     )
+
+
+def _hands(kb: "KnowledgeBase", robot: str) -> tuple[HandView, ...]:
+    """Each manipulator's measured hand (a description or URDF that cannot be measured: the reason)."""
+    from .hands import measure_hand
+
+    try:
+        desc = kb.robot(robot)
+    except OntologyError as e:
+        return (HandView("", "", "", Pose(), None, None, str(e)),)
+    out = []
+    for a in desc.arms:
+        try:
+            m, err = measure_hand(desc, a.name), ""
+        except OntologyError as e:
+            m, err = None, str(e)
+        out.append(HandView(a.name, a.hand, a.tip, a.tcp, a.shoulder, m, err))
+    return tuple(out)
 
 
 def _num(x: float) -> str:

@@ -161,6 +161,26 @@ def classes_cmd(scene: Path | None, ontology: tuple[Path, ...]) -> None:
     echo(f"\n{len(kb.classes)} classes, {n_abs} abstract (* = abstract functional object class)")
 
 
+def _hand_lines(d: Description) -> list[str]:
+    """``hands (measured on the URDF):`` and per manipulator its opening range, closed gap, finger depth and
+    tool frame (millimetres), or why it cannot be measured."""
+    out = ["hands (measured on the URDF):"]
+    for h in d.hands:
+        if h.measure is None:
+            out.append(f"  {h.arm or d.name}: cannot be measured: {h.error}")
+            continue
+        m = h.measure
+        between = "between the finger pads" if m.tcp_between else "NOT between the finger pads"
+        out.append(f"  {h.arm} ({h.hand}): opening {m.closed_gap * 1000:.1f} .. {m.opening * 1000:.1f} mm, "
+                   f"closed gap {m.closed_gap * 1000:.1f} mm, finger depth {m.finger_depth * 1000:.1f} mm, "
+                   f"pads {m.finger_width * 1000:.1f} mm wide")
+        out.append(f"    tool frame: {pose_text(h.tcp)} in {h.tip}, {between}, fingertips "
+                   f"{m.tcp_inset * 1000:.1f} mm beyond it; gripper joints {', '.join(m.joints)}")
+        if h.shoulder is not None:
+            out.append(f"    shoulder (from the URDF): {' '.join(f'{v:g}' for v in h.shoulder)}")
+    return out
+
+
 def _show_lines(d: Description) -> list[str]:
     out: list[str] = []
     if d.kind == "instance":
@@ -188,6 +208,8 @@ def _show_lines(d: Description) -> list[str]:
         out += ["  " + line for line in table_text(["property", "value", "from"], rows).splitlines()]
     else:
         out.append("  (none)")
+    if d.hands:
+        out += _hand_lines(d)
     out.append("grasp sets:")
     for gs in d.grasp_sets:
         n = len(gs.grasps)
