@@ -291,7 +291,8 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
     grippers = []
     for text in sorted(str(v) for v in f.get("gripperJoint", [])):
         parts = text.split()
-        at = lines.after(start, (f'"{parts[0]}"' if len(parts) == 1 else f'"{parts[0]} ') if parts else "pc:gripperJoint")
+        needle = (f'"{parts[0]}"' if len(parts) == 1 else f'"{parts[0]} ') if parts else "pc:gripperJoint"
+        at = lines.after(start, needle)
         if len(parts) not in (1, 3):
             raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint {text!r} must be "
                            "'<joint>' (open and closed at its limits) or '<joint> <open value> <closed value>'",
@@ -319,8 +320,8 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
     except ValueError_ as e:
         raise fail("home", str(e)) from None
     root, tip = str(f["root"][0]), str(f["tip"][0])
-    return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers),
-                          fingers, home, _shoulder(urdf, root, tip, fixed), tuple(here.items()))  # type: ignore[arg-type]
+    return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers), fingers, home,
+                          _shoulder(urdf, root, tip, fixed), tuple(here.items()))  # type: ignore[arg-type]
 
 
 def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
@@ -384,7 +385,8 @@ def _mount(kb: "KnowledgeBase", node: Any, robot: str, file: Path | None, at: Wh
     for key in ("urdf", "root", "mountLink"):
         if key not in f:
             raise at.error(f"robot {robot}: pc:mountedHand needs pc:{key} (the hand's URDF, its first link, and "
-                           "the arm link it is mounted on; pc:srdf and pc:mountPose are optional)", "missing_statement", robot)
+                           "the arm link it is mounted on; pc:srdf and pc:mountPose are optional)",
+                           "missing_statement", robot)
     try:
         pose = Pose.parse(str(f["mountPose"][0])) if "mountPose" in f else Pose()
     except ValueError as e:

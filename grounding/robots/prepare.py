@@ -132,11 +132,13 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
                                   f"{urdf}, so the two do not bound a joint chain", "not_a_chain", desc.name)
     joints = [j for j in path if j.get("type") in MOVABLE]
     if not joints:
-        raise arm.at("tip").error(f"{label}: the chain from {arm.root!r} to {arm.tip!r} has no movable joint", "no_movable_joint", desc.name)
+        raise arm.at("tip").error(f"{label}: the chain from {arm.root!r} to {arm.tip!r} has no movable joint",
+                                  "no_movable_joint", desc.name)
     names = tuple(j.get("name", "") for j in joints)
     if len(arm.home) != len(names):
         raise arm.at("home").error(f"{label}: pc:home has {len(arm.home)} values; the chain from {arm.root!r} to "
-                                   f"{arm.tip!r} has {len(names)} joints ({', '.join(names)})", "home_length", desc.name)
+                                   f"{arm.tip!r} has {len(names)} joints ({', '.join(names)})",
+                                   "home_length", desc.name)
     for j, q in zip(joints, arm.home):
         lo, hi = _limits(j)
         if not lo - 1e-6 <= q <= hi + 1e-6:
@@ -146,11 +148,13 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
     for g in arm.gripper:
         gj = tree.joints.get(g.name)
         if gj is None:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}", "unknown_gripper_joint", desc.name)
+            raise g.at.error(f"{label}: gripper joint {g.name!r} does not exist in {urdf}",
+                             "unknown_gripper_joint", desc.name)
         if gj.get("type") not in MOVABLE:
             raise unsupported(desc, arm, g.at, f"gripper joint {g.name!r} is a {gj.get('type')} joint")
         if _attr(gj, "child", "link") not in hand:
-            raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}", "gripper_not_in_hand", desc.name)
+            raise g.at.error(f"{label}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}",
+                             "gripper_not_in_hand", desc.name)
         lo, hi = _limits(gj)
         for what, v in (("open", g.open), ("closed", g.closed)):
             if v is not None and not lo - 1e-6 <= v <= hi + 1e-6:
@@ -162,7 +166,8 @@ def _check_arm(desc: RobotDescription, arm: ArmDescription, tree: _Tree, taken: 
                                              f"{arm.tip!r} in {urdf}", "finger_link", desc.name)
     tcp = f"{arm.name}_tcp"
     if tcp in tree.links or tcp in taken:
-        raise arm.at("name").error(f"{label}: {urdf} already has a link {tcp!r} (the tool frame pragmata adds)", "link_taken", desc.name)
+        raise arm.at("name").error(f"{label}: {urdf} already has a link {tcp!r} (the tool frame pragmata adds)",
+                                   "link_taken", desc.name)
     taken.add(tcp)
     moved = tree.subtree(_attr(joints[0], "child", "link"))
     return ArmChain(names, tcp, tuple(hand) + (tcp,), tuple(moved) + (tcp,))
@@ -177,13 +182,16 @@ def _read(desc: RobotDescription) -> tuple[ET.Element, bytes, bytes | None]:
     try:
         root = ET.fromstring(data)
     except ET.ParseError as e:
-        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a readable URDF ({e})", "unreadable_file", desc.name) from None
+        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a readable URDF ({e})",
+                                       "unreadable_file", desc.name) from None
     if root.tag != "robot":
-        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a URDF (root element <{root.tag}>)", "unreadable_file", desc.name)
+        raise desc.where("urdf").error(f"robot {desc.name}: {desc.urdf} is not a URDF (root element <{root.tag}>)",
+                                       "unreadable_file", desc.name)
     srdf = None
     if desc.srdf is not None:
         if not desc.srdf.is_file():
-            raise desc.where("srdf").error(f"robot {desc.name}: SRDF file {desc.srdf} not found", "missing_file", desc.name)
+            raise desc.where("srdf").error(f"robot {desc.name}: SRDF file {desc.srdf} not found",
+                                           "missing_file", desc.name)
         srdf = desc.srdf.read_bytes()
     return root, data, srdf
 
@@ -240,7 +248,8 @@ def _structure(desc: RobotDescription, tree: _Tree, *, raising: bool, errors: li
         d, ang = desc.base.distance(Pose())
         based = d > 1e-12 or ang > 1e-12
         if based and BASE_LINK in tree.links:
-            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link {BASE_LINK!r}", "link_taken", desc.name)
+            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link {BASE_LINK!r}",
+                                               "link_taken", desc.name)
     except RobotError as e:
         problem(e)
         moved, based = {lk for c in chains.values() for lk in c.links}, False
@@ -354,7 +363,8 @@ def _srdf(desc: RobotDescription, data: bytes | None, links: set[str], tree: _Tr
         try:
             src = ET.fromstring(data)
         except ET.ParseError as e:
-            raise desc.where("srdf").error(f"robot {desc.name}: {desc.srdf} is not a readable SRDF ({e})", "unreadable_file", desc.name) from None
+            raise desc.where("srdf").error(f"robot {desc.name}: {desc.srdf} is not a readable SRDF ({e})",
+                                           "unreadable_file", desc.name) from None
         for el in src.iter("disable_collisions"):
             add(el.get("link1", ""), el.get("link2", ""))
     for j in tree.joints.values():

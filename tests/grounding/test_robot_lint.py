@@ -70,8 +70,8 @@ CASES: list[tuple[str, str, str, str, str]] = [
      'p:lab_wide_hand a owl:Class ; rdfs:subClassOf p:two_finger ; rdfs:label "lab_wide_hand" ;\n'
      '    pc:maxOpening 0.10 ; pc:fingerDepth 0.065 ; pc:fingerWidth 0.025 ; pc:tcpInset 0.02 .',
      "opening_mismatch", "pc:gripperJoint"),
-    ("lab_operation_typo", ' -0.33" ] .', ' -0.33" ] ;\n    pc:operation "move_hand", "plan_too" .', "unknown_operation",
-     'pc:operation "move_hand", "plan_too"'),
+    ("lab_operation_typo", ' -0.33" ] .', ' -0.33" ] ;\n    pc:operation "move_hand", "plan_too" .',
+     "unknown_operation", 'pc:operation "move_hand", "plan_too"'),
 ]
 IDS = [c[0] for c in CASES]
 
