@@ -37,7 +37,8 @@ Steps = Sequence[tuple[str, Sequence[str]]]
 
 
 def _shoulders(kb: KnowledgeBase) -> dict[str, tuple[float, float, float]]:
-    """World positions of the manipulators' mounts (``pc:shoulder`` in the robot's base frame)."""
+    """World positions of the manipulators' mounts (derived from the URDF in the robot's base frame,
+    :func:`kb.urdf.shoulder`: a light XML reading, cached, no simulator)."""
     robot = kb.world.robot()
     if robot is None:
         return {}
