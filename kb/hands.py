@@ -34,8 +34,10 @@ Cost (measured on this machine kind): ``import`` adds nothing beyond numpy and
 loaded already; ``scipy.spatial.transform`` costs 0.57 s to import and
 ``trimesh`` 1.45 s on a loaded machine, too much for ``lint`` and ``show``).
 STL meshes are read with numpy (binary and ASCII); any other mesh format is
-handed to trimesh, imported then. A measurement of the Panda's hand takes
-milliseconds and is cached by the URDF file's content and the hand's statements.
+handed to trimesh, imported then. Importing this module takes 0.04 s; a first
+measurement 35 ms (justin, primitives) to 100 ms (the PR2, meshes read and 65
+gap samples); a repeated one ≈ 0.1 ms: it is cached by the URDF file's
+modification time and size and the hand's statements.
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ import numpy as np
 
 from .errors import HandError
 from .pose import Pose, quat_from_axis_angle, quat_from_rpy
-from .robots import ArmDescription, GripperJoint, RobotDescription, Where, resolve_file
+from .robots import ArmDescription, RobotDescription, Where, resolve_file
 
 __all__ = ["HandMeasure", "MOVABLE", "SAMPLES", "measure_hand", "unsupported", "urdf_of"]
 
@@ -346,7 +348,8 @@ def measure_hand(desc: RobotDescription, arm: str | None = None) -> HandMeasure:
     a = desc.arms[0] if arm is None else desc.arm(arm)
     urdf = urdf_of(desc)
     if not urdf.is_file():
-        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {urdf} not found")
+        hint = " (is its package installed?)" if str(urdf).startswith("package:") else ""
+        raise desc.where("urdf").error(f"robot {desc.name}: URDF file {urdf} not found{hint}")
     return _measure(desc, a, str(urdf), _digest(urdf))
 
 
@@ -356,9 +359,8 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
         tree = _tree(path, digest)
     except ET.ParseError as e:
         raise desc.where("urdf").error(f"robot {desc.name}: {path} is not a readable URDF ({e})") from None
-    for key, link in (("tip", arm.tip),):
-        if link not in tree.links:
-            raise arm.at(key).error(f"{_label(desc, arm)}: {tree.path.name} has no link {link!r}")
+    if arm.tip not in tree.links:
+        raise arm.at("tip").error(f"{_label(desc, arm)}: {tree.path.name} has no link {arm.tip!r}")
     for f in arm.finger_links:
         if f not in tree.links or f not in tree.subtree(arm.tip):
             raise arm.at("fingerLink").error(f"{_label(desc, arm)}: finger link {f!r} is not a link below the tip "
@@ -402,9 +404,12 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
                         f"closed to the open values ({gaps[0] * 1000:.1f} .. {gaps[-1] * 1000:.1f} mm); a parallel "
                         "hand's opening must be a monotonic function of its joints", kind="gap_not_monotonic",
                         subject=arm.name, path=arm.at("gripperJoint").file, line=arm.at("gripperJoint").line)
-    if gaps[-1] <= gaps[0]:
-        raise unsupported(desc, arm, arm.at("gripperJoint"), "its open and closed values give the same gap "
-                           f"({gaps[0] * 1000:.1f} mm)")
+    if gaps[-1] <= gaps[0] + 1e-6:
+        raise HandError(f"{_label(desc, arm)}: the finger pads do not move apart along the tool frame's y axis "
+                        f"from the closed to the open values (the gap stays {gaps[0] * 1000:.1f} mm): pc:tcp's +y "
+                        "must be the opening direction, and the open and closed values must differ",
+                        kind="gap_constant", subject=arm.name, path=arm.at("gripperJoint").file,
+                        line=arm.at("gripperJoint").line)
     g_open, plus, minus, both = gap(dict(zip(names, opens)))
     pad_p = plus[plus[:, 1] <= plus[:, 1].min() + PAD_BAND]
     pad_m = minus[minus[:, 1] >= minus[:, 1].max() - PAD_BAND]
@@ -434,7 +439,7 @@ def _values(desc: RobotDescription, arm: ArmDescription, joints: list[ET.Element
     """Open and closed values: as stated, or the joint's limits (open: the limit with the wider gap)."""
     opens, closeds = [], []
     for g, j in zip(arm.gripper, joints):
-        o, c = _stated(g)
+        o, c = g.open, g.closed
         if o is None or c is None:
             lo, hi = limits(j)
             wide = gap({g.name: hi})[0] >= gap({g.name: lo})[0]  # type: ignore[operator]
@@ -449,10 +454,6 @@ def _values(desc: RobotDescription, arm: ArmDescription, joints: list[ET.Element
         opens.append(float(o))
         closeds.append(float(c))
     return opens, closeds
-
-
-def _stated(g: GripperJoint) -> tuple[float | None, float | None]:
-    return getattr(g, "open", None), getattr(g, "closed", None)
 
 
 def _palm_points(tree: Tree, arm: ArmDescription, moved_by_hand: set[str], tcp_inv: np.ndarray) -> np.ndarray:
