@@ -257,8 +257,8 @@ class _Lines:
         return Where(self.file, text_line(self.file, needle, line or 0) or line)
 
 
-def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple[tuple[str, float], ...]
-         ) -> ArmDescription:
+def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple[tuple[str, float], ...],
+         mounts: tuple[str, ...] = ()) -> ArmDescription:
     f = kb.fields(node)
     name = scalar(f, "name", str)
     start = lines.arm(name)
@@ -321,7 +321,7 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
         raise fail("home", str(e)) from None
     root, tip = str(f["root"][0]), str(f["tip"][0])
     return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers), fingers, home,
-                          _shoulder(urdf, root, tip, fixed), tuple(here.items()))  # type: ignore[arg-type]
+                          _shoulder(urdf, root, tip, fixed, mounts), tuple(here.items()))  # type: ignore[arg-type]
 
 
 def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
@@ -356,17 +356,19 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
         except ValueError:
             raise lines.after(lines.start, f'"{text}"').error(
                 f"robot {name}: pc:fixedJoint {text!r} must be '<joint> <value>'", "malformed", name) from None
+    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
+                                                    "operation", "mountedHand")}
+    mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
+                   for node in kb.get_prop(name, "mountedHand", default=[]))
     arms: list[ArmDescription] = []
     for node in kb.get_prop(name, "manipulator", default=[]):
         try:
-            arms.append(_arm(kb, node, lines, urdf, tuple(fixed)))
+            arms.append(_arm(kb, node, lines, urdf, tuple(fixed), tuple(m.link for m in mounts)))
         except ValueError_ as e:
             raise lines.robot("pc:manipulator").error(f"robot {name}: malformed pc:manipulator ({e})", "malformed",
                                                       name) from None
     arms.sort(key=lambda a: (a.rank, a.name))
     _unique(name, (a.name for a in arms), lines.robot("pc:manipulator"))
-    where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
-                                                    "operation", "mountedHand")}
     operations = tuple(sorted(str(o) for o in kb.get_prop(name, "operation", default=[])))
     known = sorted(str(o) for o in kb.get_prop("_robot", "operation", default=[])) if "_robot" in kb.classes else []
     for op in operations:
@@ -374,8 +376,6 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             raise where_of["operation"].error(f"robot {name}: pc:operation {op!r} is no operation of a robot"
                                               f"{closest(op, known)}; operations: {', '.join(known)}",
                                               "unknown_operation", name)
-    mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
-                   for node in kb.get_prop(name, "mountedHand", default=[]))
     return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed), operations, here,
                             tuple(where_of.items()), tuple(sorted(mounts, key=lambda m: m.root)))
 
@@ -419,10 +419,16 @@ def _hand_type(kb: "KnowledgeBase", cls: str, hand: str, robot: str, arm: str) -
                      kind="unknown_hand", robot=robot, path=info.file, line=line or info.line)
 
 
-def _shoulder(urdf: Path, root: str, tip: str, fixed: tuple[tuple[str, float], ...]
+def _shoulder(urdf: Path, root: str, tip: str, fixed: tuple[tuple[str, float], ...], mounts: tuple[str, ...]
               ) -> tuple[float, float, float] | None:
-    """Where the chain is mounted, from the URDF (:func:`kb.urdf.shoulder`); ``None`` if the URDF is unreadable."""
+    """Where the chain is mounted, from the URDF (:func:`kb.urdf.shoulder`); ``None`` if the URDF is unreadable.
+
+    With a hand from another URDF (``pc:mountedHand``) the tip is in the hand's URDF: the arm's part of the
+    chain then ends at the link the hand is mounted on, and the shoulder is on that part."""
     try:
-        return shoulder(read_urdf(urdf), root, tip, dict(fixed))
+        tree = read_urdf(urdf)
+        if tip not in tree.links:
+            tip = next((m for m in mounts if m in tree.links), tip)
+        return shoulder(tree, root, tip, dict(fixed))
     except (OSError, ET.ParseError, ValueError):
         return None

@@ -135,3 +135,9 @@ def test_a_mount_without_its_arm_link_names_what_it_needs(tmp_path: Path) -> Non
                        r"its first link, and the arm link it is mounted on") as err:
         load_kb([tmp_path], use_env=False).robot("ur5_panda")
     assert err.value.line == next(i for i, t in enumerate(text.splitlines(), 1) if "pc:mountedHand" in t)
+
+
+def test_the_shoulder_is_derived_from_the_arms_urdf(example: tuple[Path, Path]) -> None:
+    """The chain ends in the hand's URDF; the shoulder is the arm's first joint (the UR5's shoulder pan)."""
+    arm = load_kb([example[0]], use_env=False).robot("ur5_panda").arm("arm")
+    assert arm.shoulder == pytest.approx((0.0, 0.0, 0.089159))
