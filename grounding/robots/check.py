@@ -49,6 +49,8 @@ if TYPE_CHECKING:
 __all__ = ["HAND_TOLERANCE", "description_problems", "hand_problems", "home_collisions", "lint_robots",
            "require_robot", "robot_problems"]
 
+CHECK_VERSION = "1"
+"""Bump when the self-collision check changes: it is part of its cache key."""
 HAND_TOLERANCE = 0.001
 """How far (m) a measured opening or tcp inset may differ from the hand type's before lint calls it wrong."""
 
@@ -119,7 +121,8 @@ def hand_problems(kb: "KnowledgeBase", desc: RobotDescription) -> list[RobotErro
 
 def _cache_file(desc: RobotDescription) -> Path:
     prepared = prepare(desc)
-    h = hashlib.sha256(repr([(a.name, a.home, [(g.name, g.open) for g in a.gripper]) for a in desc.arms]).encode())
+    h = hashlib.sha256(repr([CHECK_VERSION] + [(a.name, a.home, [(g.name, g.open) for g in a.gripper])
+                                              for a in desc.arms]).encode())
     return prepared.urdf.parent / f"home-{h.hexdigest()[:16]}.json"
 
 
