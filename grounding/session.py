@@ -25,8 +25,9 @@ from .monitor import MonitoredExecution, MonitorReport
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
 from .simstate import Settings, SimState, Stats
+from .robots.check import require_robot
 from .start_check import check_robot_start
-from .world_scene import load_robot, object_specs, robot_of
+from .world_scene import load_robot, object_specs, robot_description, robot_of
 
 __all__ = ["GeometricEffects", "Grounding"]
 
@@ -60,6 +61,7 @@ class Grounding:
         self.settings = Settings.from_dict(raw)
         self.stats = Stats()
         model = load_robot(kb, self.robot_name)
+        require_robot(kb, robot_description(kb, self.robot_name), model)  # every robot check (cached)
         self.specs = object_specs(kb)
         supports = {s.name: a for s in self.specs
                     if (a := kb.get_prop(s.name, "supportArea", default=None)) is not None}

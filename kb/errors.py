@@ -42,6 +42,22 @@ class OntologyError(LocatedError):
     """A malformed or inconsistent ontology file (syntax, unknown class, bad value)."""
 
 
+class RobotError(OntologyError):
+    """A robot description that is malformed or does not fit its URDF/SRDF.
+
+    ``kind`` says what (``unknown_link``, ``home_limits``, ``home_collision``, ...; see
+    ``docs/robots.md``), ``robot`` names the robot class; ``path``/``line`` locate the statement.
+    ``severity`` is ``"error"``, or ``"warning"`` for what lint reports without failing.
+    """
+
+    def __init__(self, message: str, *, kind: str, robot: str = "", path: str | Path | None = None,
+                 line: int | None = None, severity: str = "error") -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.robot = robot
+        self.severity = severity
+
+
 class SceneError(LocatedError):
     """A malformed scene file or a scene that names what the ontology lacks."""
 
@@ -186,17 +202,16 @@ class ConflictError(RemoteError):
         super().__init__(message, kind="conflict", url=url, tx=tx)
 
 
-class HandError(OntologyError):
+class HandError(RobotError):
     """A robot's hand that its URDF and its Turtle statements do not let pragmata measure or drive.
 
     ``kind`` says what (``no_movable_gripper_joint``, ``unknown_gripper_joint``, ``gripper_joint_not_in_hand``,
     ``gripper_value_outside_limits``, ``finger_without_geometry``, ``fingers_one_side``, ``gap_not_monotonic``,
     ``gap_constant``); ``subject`` names the joint, link or manipulator; ``path``/``line`` locate the robot's
-    Turtle statement.
+    Turtle statement. A robot's problem like any other (:class:`RobotError`: lint reports it).
     """
 
     def __init__(self, message: str, *, kind: str, subject: str, path: str | Path | None = None,
-                 line: int | None = None) -> None:
-        super().__init__(message, path=path, line=line)
-        self.kind = kind
+                 line: int | None = None, robot: str = "") -> None:
+        super().__init__(message, kind=kind, robot=robot, path=path, line=line)
         self.subject = subject

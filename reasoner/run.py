@@ -38,6 +38,8 @@ from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingRe
                        PlanTrace, Stats, StepSpec, Trace)
 from grounding.engine import NO_FACT_KINDS
 from grounding.trace import attempt_count
+from grounding.robots.check import require_robot
+from grounding.world_scene import robot_description, robot_of
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
@@ -152,6 +154,9 @@ class _Run:
 
     def run(self) -> RunResult:
         kb = self.kb
+        # the robot as described (form, URDF, home free of self-collision), before anything is planned: a robot
+        # that cannot work is refused as itself, never blamed on an object or a class
+        require_robot(kb, robot_description(kb, robot_of(kb, self.robot)))
         require_ok(kb)  # what the templates need of the world's classes, before any simulation
         given = None if self.plan_file is None else plan_from_file(kb, self.goal, self.plan_file)[0]
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,

@@ -4,8 +4,14 @@ Run ``python -m grounding.robots.build`` from the repository root; it rewrites
 ``grounding/robots/<name>.urdf`` and ``<name>.srdf``. The output is
 deterministic, so the generated files are committed beside this script.
 
-The hand's opening, finger pads and tool frame inset are those of the hand
-type ``p:two_finger`` in ``ontology/hands.ttl`` (read from there, said once).
+The hand's opening and finger pads are those of the hand type
+``p:two_finger`` in ``ontology/hands.ttl`` (read from there, said once); the
+robots' descriptions (``ontology/robots.ttl``) name the gripper joints alone,
+so their open and closed values are this URDF's limits, and they state no
+shoulders (derived from this URDF, :func:`kb.urdf.shoulder`). The tool frame is
+not in the URDF at all: it is the description's ``pc:tcp``
+(:mod:`grounding.robots.prepare` adds it), which ``lint`` checks against the
+hand type by measuring this URDF (:mod:`grounding.robots.check`).
 
 Geometry: every shape is a primitive, written twice, as ``<visual>`` and as
 ``<collision>`` (the loading path strips the visuals again when there is no
@@ -26,9 +32,11 @@ links ``<arm>_link0`` (mount) … ``<arm>_link7``, ``<arm>_palm``,
 ``<arm>_finger_joint2`` (prismatic, ``0`` = closed, ``FINGER_MAX`` each).
 
 The robots' Turtle descriptions (``ontology/robots.ttl``) put the tool frame
-``<arm>_tcp`` at ``TCP_Z - WRIST_TO_PALM`` in the palm (the chain's tip link):
-midway between the finger pads, ``TIP_TO_TCP`` inside the fingertips; its ``+z`` points out of the palm (the
-approach direction) and its ``+y`` is the opening direction of ``finger1``.
+``<arm>_tcp`` in the palm (the chain's tip link), midway between the finger
+pads and the hand type's ``pc:tcpInset`` inside the fingertips
+(``PALM_HEIGHT + fingerDepth - tcpInset``; a test keeps the two in step); its
+``+z`` points out of the palm (the approach direction) and its ``+y`` is the
+opening direction of ``finger1``.
 
 SRDF: every parent–child pair is written with reason ``Adjacent``; the other
 pairs we disable (the two fingers, which touch when closed, and any pair that
@@ -73,8 +81,6 @@ def _arm_hand() -> HandSpec:
 HAND = _arm_hand()
 FINGER_SIZE = (HAND.finger_width, 0.012, HAND.finger_depth)  # x, y (thickness), z (length)
 FINGER_MAX = HAND.max_opening / 2  # per finger; full opening 2 * FINGER_MAX
-TIP_TO_TCP = HAND.tcp_inset
-TCP_Z = WRIST_TO_PALM + PALM_HEIGHT + FINGER_SIZE[2] - TIP_TO_TCP  # in link7
 
 ARM_LIMITS = (  # LWR-like joint ranges
     (-2.96, 2.96),
