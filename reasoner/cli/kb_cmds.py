@@ -161,7 +161,7 @@ def classes_cmd(scene: Path | None, ontology: tuple[Path, ...]) -> None:
     echo(f"\n{len(kb.classes)} classes, {n_abs} abstract (* = abstract functional object class)")
 
 
-def _hand_lines(d: Description) -> list[str]:
+def _measured_hand_lines(d: Description) -> list[str]:
     """``hands (measured on the URDF):`` and per manipulator its opening range, closed gap, finger depth and
     tool frame (millimetres), or why it cannot be measured."""
     out = ["hands (measured on the URDF):"]
@@ -209,7 +209,7 @@ def _show_lines(d: Description) -> list[str]:
     else:
         out.append("  (none)")
     if d.hands:
-        out += _hand_lines(d)
+        out += _measured_hand_lines(d)
     out.append("grasp sets:")
     for gs in d.grasp_sets:
         n = len(gs.grasps)

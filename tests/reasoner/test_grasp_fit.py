@@ -1,7 +1,8 @@
 """A hand too small for an object: lint says so before any simulation, and the run ends with
 "no grasp fits" without writing a failure fact.
 
-The test writes its own hand (a 57.7 mm gripper on justin's arms), bottle and scene.
+The test writes its own robot (justin's URDF, its grippers opened only 57.7 mm: the open value of each
+finger joint is stated, so the hand measures as small as its hand type says), bottle and scene.
 """
 
 from __future__ import annotations
@@ -24,9 +25,15 @@ HEAD = ("@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3
 HANDS = HEAD + """
 p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
     pc:maxOpening 0.0577 ;
-    pc:fingerDepth 0.05 ; pc:fingerWidth 0.02 ; pc:tcpInset 0.01 .
-p:lwr_arm pc:hand "tiny_gripper" .
-"""
+    pc:fingerDepth 0.065 ; pc:fingerWidth 0.025 ; pc:tcpInset 0.02 .
+p:tiny_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; rdfs:label "tiny_arm" ; pc:hand "tiny_gripper" .
+""" + (Path(__file__).resolve().parents[2] / "ontology" / "robots.ttl").read_text(encoding="utf-8").split(
+    "p:justin a owl:Class", 1)[1].split("p:single_arm a owl:Class", 1)[0].join(["p:tiny_justin a owl:Class", ""]) \
+    .replace('rdfs:label "justin"', 'rdfs:label "tiny_justin"').replace("p:lwr_arm", "p:tiny_arm") \
+    .replace('"right_arm_finger_joint1" , "right_arm_finger_joint2"',
+             '"right_arm_finger_joint1 0.02885 0" , "right_arm_finger_joint2 0.02885 0"') \
+    .replace('"left_arm_finger_joint1" , "left_arm_finger_joint2"',
+             '"left_arm_finger_joint1 0.02885 0" , "left_arm_finger_joint2 0.02885 0"')
 OBJECTS = HEAD + """
 p:fat_bottle a owl:Class ; rdfs:subClassOf p:_bottle ; pc:mass 0.3 ;
     pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.16 ; pc:offset "0 0 0.08" ] .
@@ -34,7 +41,7 @@ p:plain_box a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 0.2 ;
     pc:shape [ a pc:Box ; pc:size "0.05 0.06 0.12" ; pc:offset "0 0 0.06" ] .
 """
 SCENE = """description: a bottle too wide for the hand
-robot: justin
+robot: tiny_justin
 goal: (on fat_bottle tray)
 objects:
   table:      {class: table, pose: "0.85 0 0"}
@@ -72,7 +79,9 @@ def test_lint_passes_the_same_scene_with_the_packaged_hand(user: tuple[Path, Pat
     only_objects = tmp_path / "objects"
     only_objects.mkdir()
     (only_objects / "objects.ttl").write_text(OBJECTS)
-    out, _ = cli("lint", "-O", str(only_objects), "--scene", str(scene))
+    packaged = tmp_path / "packaged.yaml"  # justin as shipped: its hand opens 120 mm
+    packaged.write_text(scene.read_text().replace("robot: tiny_justin", "robot: justin"))
+    out, _ = cli("lint", "-O", str(only_objects), "--scene", str(packaged))
     assert "fat_bottle" not in out and out.rstrip().endswith("predicates")
 
 
@@ -104,7 +113,7 @@ def test_a_box_with_only_a_shape_is_picked_and_placed(tmp_path: Path) -> None:
     folder.mkdir()
     (folder / "objects.ttl").write_text(OBJECTS)
     scene = tmp_path / "box.yaml"
-    scene.write_text(SCENE.replace("fat_bottle", "plain_box"))
+    scene.write_text(SCENE.replace("fat_bottle", "plain_box").replace("robot: tiny_justin", "robot: justin"))
     kb = load_kb([folder], use_env=False)
     load_scene(kb, scene)
     res = run_task(kb, "(on plain_box tray)", seed=0, settings={"execute": False})
