@@ -12,6 +12,7 @@ file states again for an existing class replaces the earlier value.
 from __future__ import annotations
 
 import difflib
+import heapq
 import os
 from dataclasses import dataclass
 from functools import lru_cache
@@ -174,16 +175,34 @@ def _check_cycles(classes: dict[str, ClassInfo]) -> None:
 
 
 def linearize(classes: dict[str, ClassInfo], name: str) -> tuple[str, ...]:
-    """``name`` and its ancestors, most specific first (breadth first, no repeats); linear in their number."""
+    """``name`` and its ancestors, most specific first: no class comes after one of its ancestors.
+
+    With one parent per class this is the chain up to the root. With several (``mustard_bottle``
+    below ``_solid`` and ``_squeeze_bottle``), each parent's own ancestors come before an ancestor
+    they share (``_squeeze_bottle``, ``_bottle``, ``_container`` before ``_object``), so a value or a
+    template of ``_container`` wins over one of ``_object``; ties go to the parent named first
+    (parents are sorted by name). A topological order of the ancestors: ``O(n log n)`` in their number.
+    """
     order: list[str] = []
-    seen: set[str] = set()
+    seen: dict[str, int] = {}
     frontier = [name]
-    while frontier:
+    while frontier:  # the ancestors, breadth first: their rank breaks ties
         nxt: list[str] = []
         for n in frontier:
             if n not in seen:
-                seen.add(n)
-                order.append(n)
+                seen[n] = len(seen)
                 nxt.extend(classes[n].parents)
         frontier = nxt
+    waiting = dict.fromkeys(seen, 0)  # children among the ancestors not yet placed
+    for n in seen:
+        for p in classes[n].parents:
+            waiting[p] += 1
+    ready = [(0, name)]
+    while ready:
+        _, n = heapq.heappop(ready)
+        order.append(n)
+        for p in classes[n].parents:
+            waiting[p] -= 1
+            if waiting[p] == 0:
+                heapq.heappush(ready, (seen[p], p))
     return tuple(order)

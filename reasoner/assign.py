@@ -49,7 +49,7 @@ def _shoulders(kb: KnowledgeBase) -> dict[str, tuple[float, float, float]]:
 
 def _takes(kb: KnowledgeBase, task: Task, step: tuple[str, Sequence[str]]) -> bool:
     """Whether the step makes one of its manipulators busy: it deletes an atom of manipulator parameters only."""
-    action = task.domain.action_map[step[0]]
+    action = task.action(step[0])
     manips = {v for v, typ in action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR)}
     return any(a.args and set(a.args) <= manips for a in action.del_effects)
 
@@ -74,7 +74,7 @@ def hold_briefly(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[str,
 
 def _frees(kb: KnowledgeBase, task: Task, step: tuple[str, Sequence[str]], m: str) -> bool:
     """Whether the step gives manipulator ``m`` back: it adds an atom of manipulators only, ``m`` among them."""
-    action = task.domain.action_map[step[0]]
+    action = task.action(step[0])
     binding = dict(zip(action.variables, step[1]))
     manips = {v for v, typ in action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR)}
     return any(a.args and set(a.args) <= manips and m in {binding.get(x) for x in a.args} for a in action.add_effects)
@@ -95,7 +95,7 @@ def reassign_holds(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[st
     for i in range(len(plan)):
         if not _takes(kb, task, plan[i]):
             continue
-        action = task.domain.action_map[plan[i][0]]
+        action = task.action(plan[i][0])
         binding = dict(zip(action.variables, plan[i][1]))
         held = [binding[v] for v, typ in action.params
                 if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR) and binding[v] in manips]
@@ -120,7 +120,7 @@ def reassign_holds(kb: KnowledgeBase, task: Task, steps: Steps) -> list[tuple[st
 def _cost(kb: KnowledgeBase, task: Task, steps: Steps, shoulders: dict[str, tuple[float, float, float]]) -> float:
     total = 0.0
     for name, args in steps:
-        action = task.domain.action_map[name]
+        action = task.action(name)
         binding = dict(zip(action.variables, args))
         ptypes = dict(action.params)
         for var, typ in action.params:

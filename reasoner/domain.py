@@ -42,6 +42,7 @@ from .pddl import (Action, And, Atom, Domain, DomainTextError, Not, Predicate, P
                    parse_goal)
 from .obstacles import obstacle_guards
 from .relevance import Fact, relevant_objects
+from .supertypes import encode_supertypes
 from .templates import Template, load_templates, ontology_predicates, ontology_types
 
 MANIPULATOR = "_manipulator"
@@ -64,6 +65,13 @@ class Task:
     failure_basis: tuple[tuple[str, str], ...] = ()
     #: clearing and freeing variants of actions (:mod:`reasoner.obstacles`): name -> (action name, its parameter count)
     variants: dict[str, tuple[str, int]] = field(default_factory=dict)
+    #: the actions with the ontology's parameter types, where the domain widened some
+    #: (a class with several superclasses, :mod:`reasoner.supertypes`); use :meth:`action`
+    typed_actions: dict[str, Action] = field(default_factory=dict)
+
+    def action(self, name: str) -> Action:
+        """The action ``name`` with the ontology's parameter types (a domain's may be widened)."""
+        return self.typed_actions.get(name) or self.domain.action_map[name]
 
 
 def _world_classes(kb: KnowledgeBase) -> dict[str, str]:
@@ -150,7 +158,7 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     objects = dict(classes)
     stats: dict[str, Any] = {"objects_total": len(objects), "facts_total": len(init)}
     if prune:
-        hierarchy = TypeHierarchy({t.name: t.parent for t in all_types})
+        hierarchy = TypeHierarchy(all_types)
         goal_lits = [(a, True) for a in goal_formula.positive] + [(a, False) for a in goal_formula.negative]
         rel = relevant_objects(actions, init, goal_lits, objects, hierarchy.fits, manipulators)
         objects = {o: c for o, c in objects.items() if o in rel.objects}
@@ -173,12 +181,14 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     for typ in {t for p in preds for t in p.types} | {t for a in actions for _, t in a.params}:
         if typ in kb.classes:
             needed.update(kb.ancestors(typ))
-    type_objs = tuple(Type(t, kb.classes[t].parents[0] if kb.classes[t].parents else None) for t in sorted(needed))
-    domain = Domain(name, type_objs, tuple(preds), tuple(actions))
-    problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(kept), goal_formula)
+    enc = encode_supertypes(needed, kb.ancestors, lambda c: kb.classes[c].parents, preds, actions, objects)
+    domain = Domain(name, enc.types, enc.predicates, enc.actions)
+    problem = Problem(f"{name}-task", name, tuple(sorted(objects.items())), frozenset(kept) | enc.init, goal_formula)
     by_name = {t.name: t for t in chosen}
+    stats["type_predicates"] = len(enc.type_predicates)
     return Task(domain, problem, {a.name: by_name[variants.get(a.name, (a.name, 0))[0]] for a in actions},
-                goal or "", tuple(excluded), prune, stats, hopeless, basis, variants)
+                goal or "", tuple(excluded), prune, stats, hopeless, basis, variants,
+                {a.name: a for a in actions} if enc.type_predicates else {})
 
 
 def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Template], present: set[str],

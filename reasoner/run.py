@@ -190,7 +190,7 @@ class _Run:
             record = f.record(seed=self.seed, run=self.run_id)
             failed_step = outcome.steps[f.step]
             moved = tuple(dict.fromkeys(s.args[0] for s in outcome.steps[:f.step] if s.args))  # acted on before
-            obstacle = obstacle_failure(kb, outcome.task.domain.action_map[failed_step.template], failed_step.args,
+            obstacle = obstacle_failure(kb, outcome.task.action(failed_step.template), failed_step.args,
                                         record, f.obj, f.in_the_way, moved)
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
                 record = obstacle  # an obstacle fact already known did not help: the step is unreachable

@@ -79,15 +79,19 @@ class LintIssue:
 
 
 def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
-    """Every OWL class of the object namespace as a PDDL type (``child - parent``)."""
+    """Every OWL class of the object namespace as a PDDL type (``child - parent``).
+
+    A class with several superclasses appears once per parent (a :class:`TypeHierarchy` over
+    these types knows every parent; a PDDL domain keeps one and encodes the others,
+    :mod:`reasoner.domain`).
+    """
     return _memo(kb, "types", lambda: _types(kb))
 
 
 def _types(kb: KnowledgeBase) -> tuple[Type, ...]:
     out = []
     for name, info in sorted(kb.classes.items()):
-        parent = info.parents[0] if info.parents else None
-        out.append(Type(name, parent))
+        out.extend(Type(name, parent) for parent in info.parents or (None,))
     return tuple(out)
 
 
@@ -100,12 +104,16 @@ def mentioned_types(types: tuple[Type, ...], text: str) -> tuple[Type, ...]:
     Parsing a header or signature needs only these; handing the parser every class of a deep
     hierarchy made each parse cost as much as the whole ontology (see ``bench/kb_bench.py``).
     """
-    parents = {t.name: t.parent for t in types}
+    parents: dict[str, list[str]] = {}
+    for t in types:
+        parents.setdefault(t.name, []).extend([t.parent] if t.parent else [])
     keep: set[str] = set()
-    for word in set(_NAME.findall(text)):
-        while word in parents and word not in keep:
+    todo = [w for w in set(_NAME.findall(text)) if w in parents]
+    while todo:
+        word = todo.pop()
+        if word not in keep:
             keep.add(word)
-            word = parents[word] or ""
+            todo.extend(parents[word])
     return tuple(t for t in types if t.name in keep)
 
 
@@ -121,7 +129,7 @@ def _predicates(kb: KnowledgeBase) -> tuple[tuple[Predicate, ...], list[LintIssu
     for rec in kb.predicates():
         # The parser needs only the names the signature uses, declared flat: the ``pddl`` package's
         # type-cycle check walks every chain with a quadratic cost (minutes for a 3000-level hierarchy).
-        type_text = " ".join(t.name for t in mentioned_types(types, rec.signature)) + f" - {ROOT_TYPE}"
+        type_text = " ".join(dict.fromkeys(t.name for t in mentioned_types(types, rec.signature))) + f" - {ROOT_TYPE}"
         text = (f"(define (domain signature) (:requirements :strips :typing)\n(:types {type_text})\n"
                 f"(:predicates {rec.signature}))")
         try:

@@ -243,30 +243,43 @@ class Action:
 
 
 class TypeHierarchy:
-    """Parent links of a set of types, with subtype queries."""
+    """Parent links of a set of types, with subtype queries.
+
+    A type may have several parents (an OWL class with two superclasses): give it once per
+    parent (``Type("mustard_bottle", "_solid")``, ``Type("mustard_bottle", "_squeeze_bottle")``)
+    and every parent counts. A :class:`Domain` itself keeps one parent per type (PDDL's typing
+    is a tree); :mod:`reasoner.domain` encodes the other parents.
+    """
 
     def __init__(self, types: Iterable[Type] | Mapping[str, str | None]) -> None:
-        if isinstance(types, Mapping):
-            self.parents: dict[str, str | None] = {k: (None if v == ROOT else v) for k, v in types.items()}
-        else:
-            self.parents = {t.name: t.parent for t in types}
+        pairs = types.items() if isinstance(types, Mapping) else ((t.name, t.parent) for t in types)
+        self.parents: dict[str, tuple[str, ...]] = {}
+        for name, parent in pairs:
+            have = self.parents.setdefault(name, ())
+            if parent is not None and parent != ROOT and parent not in have:
+                self.parents[name] = (*have, parent)
+        self._ancestors: dict[str, tuple[str, ...]] = {}
 
     def known(self, name: str) -> bool:
         """Whether ``name`` is declared (or the root)."""
         return name == ROOT or name in self.parents
 
     def ancestors(self, name: str) -> tuple[str, ...]:
-        """``name`` and its ancestors up to and including :data:`ROOT`."""
-        chain = [name]
-        seen = {name}
-        current = self.parents.get(name)
-        while current is not None and current not in seen:
-            chain.append(current)
-            seen.add(current)
-            current = self.parents.get(current)
-        if chain[-1] != ROOT:
-            chain.append(ROOT)
-        return tuple(chain)
+        """``name`` and its ancestors (every parent's, breadth first) up to and including :data:`ROOT`."""
+        if name not in self._ancestors:
+            chain = [name]
+            seen = {name}
+            i = 0
+            while i < len(chain):
+                for parent in self.parents.get(chain[i], ()):
+                    if parent not in seen:
+                        seen.add(parent)
+                        chain.append(parent)
+                i += 1
+            if chain[-1] != ROOT:
+                chain.append(ROOT)
+            self._ancestors[name] = tuple(chain)
+        return self._ancestors[name]
 
     def fits(self, child: str, parent: str) -> bool:
         """Whether a value of type ``child`` may stand where ``parent`` is expected."""
