@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from .errors import OntologyError
-from .locate import statement_line
+from .locate import statement_line, text_line
 from .namespaces import OBJ
 from .ontology import closest, graph_file
 
@@ -50,10 +50,10 @@ def read_templates(kb: "KnowledgeBase") -> list[TemplateRecord]:
     out = []
     for t, owner, action, body, header, g in kb.store.query(_TEMPLATES).rows:
         file = graph_file(g)
-        name = _local(t.value)
-        subj = f"p:{name}"
+        name = kb.names.local(t.value)
+        subj = kb.names.curie(name)
         line = statement_line(file, subj, "pc:header") if file else None
-        owner_name = _local(owner.value)
+        owner_name = kb.names.local(owner.value)
         if owner_name not in kb.classes:
             raise OntologyError(f"template {name} belongs to unknown class {owner_name!r}"
                                 f"{closest(owner_name, kb.classes)}",
@@ -93,6 +93,11 @@ def read_predicates(kb: "KnowledgeBase") -> list[PredicateRecord]:
     out = []
     for prop, sig, g, forbids, obstacle_for in kb.store.query(_PREDICATES).rows:
         file = graph_file(g)
+        if not prop.value.startswith(OBJ):
+            raise OntologyError(f"predicate <{prop.value}>: predicates are declared in the object namespace "
+                                f"p: <{OBJ}> (the world graph stores facts as p: triples); classes and templates "
+                                "may use a namespace of their own", path=file,
+                                line=text_line(file, prop.value.rsplit("#", 1)[-1].rsplit("/", 1)[-1]) if file else None)
         name = _local(prop.value)
         fb = tuple(sorted({_local(f) for f in (forbids.value.split() if forbids is not None else [])}))
         ob = tuple(sorted({_local(f) for f in (obstacle_for.value.split() if obstacle_for is not None else [])}))

@@ -150,3 +150,20 @@ class ConflictError(RemoteError):
         self.expected = expected
         self.found = found
         super().__init__(message, kind="conflict", url=url, tx=tx)
+
+
+class ClassDeclarationError(OntologyError):
+    """A class declared in two files without saying so, or a class namespace that cannot be named.
+
+    :param kind: ``collision`` (a second file declares a class another file declares, with no
+        ``pc:refinement``), ``refinement`` (a ``pc:refinement`` with nothing to refine),
+        ``prefix`` (a class namespace without a usable ``@prefix``, or one prefix for two namespaces),
+        ``name`` (a local name that cannot be a class name)
+    :param other: the other place involved (``file``, ``line``), e.g. the first declaration
+    """
+
+    def __init__(self, message: str, *, kind: str, path: str | Path | None = None, line: int | None = None,
+                 other: tuple[str, int | None] | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.other = other

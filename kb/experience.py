@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import pyoxigraph as ox
 
-from .namespaces import CORE, EXPERIENCE_GRAPH, OBJ, RDF, WORLD
+from .namespaces import CORE, EXPERIENCE_GRAPH, RDF, WORLD
 from .records import ExperienceRecord
 
 if TYPE_CHECKING:
@@ -48,8 +48,8 @@ def write(world: "World", records: list[ExperienceRecord]) -> None:
         node = ox.NamedNode(f"{WORLD}experience_{k}")
         lit = ox.Literal
         quads += [ox.Quad(node, TYPE, KIND, GRAPH),
-                  ox.Quad(node, _P["template"], ox.NamedNode(OBJ + r.template), GRAPH),
-                  ox.Quad(node, _P["class"], ox.NamedNode(OBJ + r.cls), GRAPH),
+                  ox.Quad(node, _P["template"], ox.NamedNode(world.kb.names.iri(r.template)), GRAPH),
+                  ox.Quad(node, _P["class"], ox.NamedNode(world.kb.names.iri(r.cls)), GRAPH),
                   ox.Quad(node, _P["alternative"], lit(r.alternative), GRAPH),
                   ox.Quad(node, _P["params"], lit(r.params), GRAPH),
                   ox.Quad(node, _P["args"], lit(" ".join(r.args)), GRAPH)]
@@ -78,8 +78,9 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
             vals = list(store.quads(node, pred, None, GRAPH))
             if vals and isinstance(vals[0].object, (ox.NamedNode, ox.Literal)):
                 props[name] = vals[0].object.value
-        t = props.get("template", "")[len(OBJ):] if props.get("template", "").startswith(OBJ) else ""
-        c = props.get("class", "")[len(OBJ):] if props.get("class", "").startswith(OBJ) else ""
+        names = world.kb.names
+        t = names.name(props.get("template", "")) or ""
+        c = names.name(props.get("class", "")) or ""
         if (template is not None and t != template) or (cls is not None and c != cls):
             continue
         seed = props.get("seed")

@@ -162,7 +162,7 @@ def write_failure(world: "World", rec: FailureRecord, *, recorded: datetime | No
              ox.Quad(node, P["step"], _lit(int(rec.step)), g),
              ox.Quad(node, P["alternativesTried"], _lit(len(rec.tried)), g)]
     if rec.template:
-        quads.append(ox.Quad(node, P["template"], ox.NamedNode(OBJ + rec.template), g))
+        quads.append(ox.Quad(node, P["template"], ox.NamedNode(world.kb.names.iri(rec.template)), g))
     if rec.seed is not None:
         quads.append(ox.Quad(node, P["seed"], _lit(int(rec.seed)), g))
     reason = ox.NamedNode(f"{node.value}_reason")
@@ -250,7 +250,7 @@ def read_failures(world: "World") -> list[FailureFact]:
             iri, _local(props["factPredicate"][0], OBJ) if props.get("factPredicate") else "", args,
             _reason(nodes, _one(props, "reason")), tuple(t for _, t in sorted(tried, key=lambda kv: kv[0])),
             tuple(sorted(deps, key=lambda d: d.instance)), robot, robot_now, base, base_now,
-            _one(props, "fingerprint"), int(_one(props, "step", "0") or 0), _local(props["template"][0], OBJ)
+            _one(props, "fingerprint"), int(_one(props, "step", "0") or 0), world.kb.names.local(_value(props["template"][0]))
             if props.get("template") else "", _one(props, "run"), int(seed) if seed else None,
             _one(props, "recordedAt")))
     return sorted(out, key=lambda f: (f.recorded, f.fact, f.node))

@@ -34,7 +34,7 @@ from . import limits
 from .catalog import read_predicates, read_templates, templates_for
 from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError
 from .locate import statement_line, subject_line
-from .namespaces import CORE, OBJ, WORLD
+from .namespaces import CORE, PREFIXES, WORLD, ClassNames
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
 from .props import (BodyDims, Fields, ValueError_, body_dims, expand_pattern, footprint_of, literal_value, read_fields,
                     scalar, support_of,
@@ -130,14 +130,19 @@ class KnowledgeBase:
 
     def _validate(self) -> None:
         """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
-        found = tuple(validate_classes(self) + check_imports(self))
+        found = tuple([*self._class_warnings, *validate_classes(self), *check_imports(self)])
         for w in found:
             if w not in self.warnings:
                 log.warning("%s", w)
         self.warnings = found
 
     def _reset_caches(self) -> None:
-        self.classes: dict[str, ClassInfo] = read_hierarchy(self.store)
+        hierarchy = read_hierarchy(self.store)
+        self.classes: dict[str, ClassInfo] = hierarchy.classes
+        #: class (and template) names to IRIs and back: ``p:`` and users' namespaces
+        self.names: ClassNames = hierarchy.names
+        self._class_warnings = hierarchy.warnings
+        self.store.prefixes = {**PREFIXES, **self.names.prefixes}
         self._raw: dict[str, dict[str, list[Item]]] = {}
         self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
@@ -260,7 +265,7 @@ class KnowledgeBase:
     def _class_raw(self, cls: str) -> dict[str, list[Item]]:
         if cls not in self._raw:
             raw: dict[str, list[Item]] = {}
-            for q in self.store.quads(ox.NamedNode(OBJ + cls), None, None, None):
+            for q in self.store.quads(ox.NamedNode(self.names.iri(cls)), None, None, None):
                 pred = q.predicate.value
                 if pred.startswith(CORE) and isinstance(q.graph_name, ox.NamedNode):
                     raw.setdefault(pred[len(CORE):], []).append((q.object, graph_file(q.graph_name)))
@@ -270,7 +275,7 @@ class KnowledgeBase:
         return self._raw[cls]
 
     def _source(self, cls: str, term: str, file: Path | None, note: str = "") -> PropSource:
-        return PropSource(cls, file, statement_line(file, f"p:{cls}", f"pc:{term}") if file else None, note)
+        return PropSource(cls, file, statement_line(file, self.names.curie(cls), f"pc:{term}") if file else None, note)
 
     def _items(self, cls: str, prop: str) -> list[Item]:
         """The statements of ``prop`` on ``cls`` that count: all of them, or the last file's single one."""
@@ -282,7 +287,7 @@ class KnowledgeBase:
         mine = [it for it in items if it[1] == last]
         if len(mine) > 1:
             src = self._source(cls, term, last)
-            raise OntologyError(f"p:{cls} has {len(mine)} values of pc:{term}; it takes one", path=src.file,
+            raise OntologyError(f"{self.names.curie(cls)} has {len(mine)} values of pc:{term}; it takes one", path=src.file,
                                 line=src.line)
         return mine
 
@@ -305,7 +310,7 @@ class KnowledgeBase:
             return out if many else out[0]
         except ValueError as e:  # ValueError_ and the value types' own checks
             src = self._source(cls, term, items[-1][1])
-            raise OntologyError(f"p:{cls} pc:{term}: {e}", path=src.file, line=src.line) from None
+            raise OntologyError(f"{self.names.curie(cls)} pc:{term}: {e}", path=src.file, line=src.line) from None
 
     def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
         """The most specific class's value of ``prop`` for ``cls`` (no key)."""
@@ -379,7 +384,7 @@ class KnowledgeBase:
                 return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
             except ValueError as e:
                 src = joints[1] if joints else shapes[1]
-                raise OntologyError(f"p:{src.cls}: {e}", path=src.file, line=src.line) from None
+                raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
             if found is not None:
@@ -485,7 +490,7 @@ class KnowledgeBase:
                         # a pattern inherited from another hand type (checked for that hand when the kb
                         # loaded) that gives no grasp this hand can make: this hand has none from it
             except ValueError as e:
-                raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
+                raise OntologyError(f"{self.names.curie(c)} pc:graspSet: {e}", path=src.file, line=src.line) from None
             order = {id(g): i for i, g in enumerate(grasps)}
             grasps.sort(key=lambda g: (g.rank, order[id(g)]))
             return grasps, src

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import heapq
+import re
 import os
 from dataclasses import dataclass
 from functools import lru_cache
@@ -21,9 +22,9 @@ from typing import Iterable, Sequence
 
 import pyoxigraph as ox
 
-from .errors import OntologyError
-from .locate import statement_line, subject_line
-from .namespaces import OBJ, ONTOLOGY_GRAPH, OWL, RDFS
+from .errors import ClassDeclarationError, KbWarning, OntologyError, where
+from .locate import statement_line, text_line
+from .namespaces import OBJ, ONTOLOGY_GRAPH, OWL, PREFIXES, RESERVED, ClassNames
 from .store import Store
 
 PACKAGED_ONTOLOGY = Path(__file__).resolve().parent.parent / "ontology"
@@ -93,18 +94,25 @@ class ClassInfo:
         return self.name.startswith("_")
 
 
-_CLASSES = f"""
-SELECT ?c ?g ?comment WHERE {{
-  GRAPH ?g {{ ?c a owl:Class }}
-  FILTER(STRSTARTS(STR(?c), "{OBJ}"))
-  OPTIONAL {{ ?c rdfs:comment ?comment }}
-}}"""
+_CLASSES = """
+SELECT ?c ?g ?comment WHERE {
+  GRAPH ?g { ?c a owl:Class }
+  FILTER(isIRI(?c))
+  OPTIONAL { ?c rdfs:comment ?comment }
+}"""
 
-_PARENTS = f"""
-SELECT ?c ?parent ?g WHERE {{
-  GRAPH ?g {{ ?c rdfs:subClassOf ?parent }}
-  FILTER(STRSTARTS(STR(?c), "{OBJ}") && isIRI(?parent))
-}}"""
+_PARENTS = """
+SELECT ?c ?parent ?g WHERE {
+  GRAPH ?g { ?c rdfs:subClassOf ?parent }
+  FILTER(isIRI(?c) && isIRI(?parent))
+}"""
+
+_REFINEMENTS = """
+SELECT ?c ?why ?g WHERE { GRAPH ?g { ?c pc:refinement ?why } FILTER(isIRI(?c)) }"""
+
+#: a local name of a class in a user's namespace (no ``.``: it separates a template's action name)
+_LOCAL = re.compile(r"[a-z_][a-z0-9_\-]*\Z")
+_PREFIX = re.compile(r"[a-z][a-z0-9_\-]*\Z")
 
 
 def closest(name: str, candidates: Iterable[str]) -> str:
@@ -113,39 +121,183 @@ def closest(name: str, candidates: Iterable[str]) -> str:
     return f" (did you mean {match[0]!r}?)" if match else ""
 
 
-def read_hierarchy(store: Store) -> dict[str, ClassInfo]:
-    """All classes of the object namespace with their parents, validated."""
-    found: dict[str, tuple[Path | None, str]] = {}
-    for row in store.query(_CLASSES).rows:
-        c, g, comment = row
-        name = c.value[len(OBJ):]
-        if name not in found or found[name][0] is None:
-            found[name] = (graph_file(g), comment.value if comment is not None else "")
-    parents: dict[str, list[str]] = {n: [] for n in found}
-    for c, parent, g in store.query(_PARENTS).rows:
-        name = c.value[len(OBJ):]
-        file = graph_file(g)
-        if parent.value == OWL + "Thing":
+@dataclass(frozen=True)
+class Hierarchy:
+    """What :func:`read_hierarchy` finds: the classes, their names, and the deliberate refinements."""
+
+    classes: dict[str, ClassInfo]
+    names: ClassNames
+    #: one per file that refines a class another file declares (``pc:refinement``)
+    warnings: tuple[KbWarning, ...] = ()
+
+
+def _reserved(iri: str) -> bool:
+    return any(iri.startswith(ns) for ns in RESERVED)
+
+
+def _curie_in(store: Store, file: Path | None, iri: str) -> str:
+    """How ``file`` writes ``iri`` (its longest matching ``@prefix``), for locating lines."""
+    best = ("", "")
+    for prefix, ns in store.file_prefixes.get(file, {}).items() if file else ():
+        if iri.startswith(ns) and len(ns) > len(best[1]):
+            best = (prefix, ns)
+    return f"{best[0]}:{iri[len(best[1]):]}" if best[1] else f"<{iri}>"
+
+
+def _line_of(store: Store, file: Path | None, iri: str, predicate: str | None = None) -> int | None:
+    if file is None:
+        return None
+    curie = _curie_in(store, file, iri)
+    return statement_line(file, curie, predicate) or text_line(file, curie if curie[0] != "<" else iri)
+
+
+def _namespaces(store: Store, declared: dict[str, list[Path | None]]) -> ClassNames:
+    """The prefixes of users' class namespaces, from the ``@prefix`` of the files declaring their classes.
+
+    :raises ClassDeclarationError: a class whose file binds no prefix to its namespace, a prefix that
+        is not a lowercase name or is reserved, one prefix for two namespaces
+    """
+    by_prefix: dict[str, tuple[str, Path | None]] = {}
+    by_ns: dict[str, str] = {}
+    for iri, files in declared.items():
+        if iri.startswith(OBJ):
             continue
-        if not parent.value.startswith(OBJ):
-            raise OntologyError(f"class p:{name} is a subclass of <{parent.value}>, outside the object namespace",
-                                path=file, line=statement_line(file, f"p:{name}", "rdfs:subClassOf") if file else None)
-        pname = parent.value[len(OBJ):]
+        file = files[0]
+        options = [(p, ns) for p, ns in (store.file_prefixes.get(file, {}) if file else {}).items()
+                   if iri.startswith(ns) and len(iri) > len(ns)]
+        if not options:
+            raise ClassDeclarationError(
+                f"class <{iri}> is in a namespace this file binds no @prefix to; declare one "
+                f"(e.g. @prefix my: <{iri[:max(iri.rfind('#'), iri.rfind('/')) + 1]}> .): outside Turtle the "
+                "class is named prefix.local", kind="prefix", path=file,
+                line=text_line(file, iri) if file else None)
+        prefix, ns = max(options, key=lambda o: len(o[1]))
+        if ns in by_ns:
+            continue  # the namespace's first prefix names it
+        line = text_line(file, f"@prefix {prefix}:") if file else None
+        if not _PREFIX.match(prefix) or prefix in PREFIXES:
+            why = (f"'{prefix}:' is one of the project's prefixes ({', '.join(f'{k}:' for k in PREFIXES)})"
+                   if prefix in PREFIXES else f"'{prefix}:' is not a lowercase name")
+            raise ClassDeclarationError(f"@prefix {prefix}: <{ns}> names a namespace of classes, but {why}; "
+                                        "choose another prefix", kind="prefix", path=file, line=line)
+        if prefix in by_prefix:
+            other_ns, other_file = by_prefix[prefix]
+            other = (str(other_file), text_line(other_file, f"@prefix {prefix}:") if other_file else None)
+            raise ClassDeclarationError(f"@prefix {prefix}: <{ns}> names a namespace of classes, but {prefix}: "
+                                        f"already names <{other_ns}> at {where(*other)}; use another prefix",
+                                        kind="prefix", path=file, line=line, other=other)
+        by_prefix[prefix] = (ns, file)
+        by_ns[ns] = prefix
+    return ClassNames({p: ns for p, (ns, _) in by_prefix.items()})
+
+
+def read_hierarchy(store: Store) -> Hierarchy:
+    """All functional object classes with their parents, validated.
+
+    Classes are the ``owl:Class`` IRIs outside the core, world and W3C namespaces: those of ``p:``
+    and of users' own namespaces (named ``prefix.local``, :class:`~kb.namespaces.ClassNames`).
+    A class is declared (``a owl:Class``, ``rdfs:subClassOf``) in one file; another file that
+    declares it too must say it means to (``p:x pc:refinement "why"``): it then refines the class,
+    with a warning naming both files. Without that statement it is refused at its file and line,
+    naming the first declaration: a user's class that happens to share a packaged class's IRI is
+    never merged into it.
+
+    :raises OntologyError: a subclass of an unknown class or of a class outside the object
+        namespaces, a subclass not declared ``a owl:Class``, a cycle
+    :raises ClassDeclarationError: a class declared twice without ``pc:refinement``, a refinement of
+        nothing, a namespace without a usable prefix, a bad local name
+    """
+    order = {f.resolve(): i for i, f in enumerate(store.files)}
+
+    def rank(f: Path | None) -> int:
+        return order.get(f, len(order)) if f is not None else -1
+
+    declared: dict[str, list[Path | None]] = {}  # class IRI -> the files with ``a owl:Class``, load order
+    comments: dict[str, str] = {}
+    for c, g, comment in store.query(_CLASSES).rows:
+        if _reserved(c.value):
+            continue
+        files = declared.setdefault(c.value, [])
+        if graph_file(g) not in files:
+            files.append(graph_file(g))
+        if comment is not None and c.value not in comments:
+            comments[c.value] = comment.value
+    for files in declared.values():
+        files.sort(key=rank)
+    names = _namespaces(store, declared)
+    subclass_rows = [(c.value, parent.value, graph_file(g)) for c, parent, g in store.query(_PARENTS).rows
+                     if not _reserved(c.value)]
+    declaring: dict[str, list[Path | None]] = {iri: list(files) for iri, files in declared.items()}
+    for c, _, file in subclass_rows:
+        if c in declaring and file not in declaring[c]:
+            declaring[c].append(file)
+    refinements: dict[tuple[str, Path | None], str] = {
+        (c.value, graph_file(g)): why.value for c, why, g in store.query(_REFINEMENTS).rows}
+    warnings: list[KbWarning] = []
+    for (iri, file), why in sorted(refinements.items(), key=lambda kv: (kv[0][0], rank(kv[0][1]))):
+        owner = declared.get(iri, [None])[0] if iri in declared else None
+        if iri not in declared or owner == file:
+            what = "no file declares it" if iri not in declared else "this file is the one that declares it"
+            raise ClassDeclarationError(f"{_curie_in(store, file, iri)} pc:refinement: {what}; a refinement "
+                                        "states more about a class another file declares", kind="refinement",
+                                        path=file, line=_line_of(store, file, iri, "pc:refinement"))
+        first = (str(owner), _line_of(store, owner, iri))
+        warnings.append(KbWarning("refinement", f"{_curie_in(store, file, iri)} refines the class declared at "
+                                  f"{where(*first)}: {why}", path=None if file is None else str(file),
+                                  line=_line_of(store, file, iri), others=(first,)))
+    for iri, files in declaring.items():
+        owner = files[0]
+        for file in files[1:]:
+            if (iri, file) in refinements:
+                continue
+            first = (str(owner), _line_of(store, owner, iri))
+            curie = _curie_in(store, file, iri)
+            raise ClassDeclarationError(
+                f"{curie} is already declared at {where(*first)}; a second class of the same IRI would merge into "
+                f"it. Give yours another name (or a namespace of your own: @prefix my: <...>), or, to refine "
+                f"that class on purpose, state it in this file: {curie} pc:refinement \"why\" .",
+                kind="collision", path=file, line=_line_of(store, file, iri), other=first)
+    found: dict[str, tuple[Path | None, str, str]] = {}  # name -> (file, comment, iri)
+    for iri, files in declared.items():
+        name = names.name(iri)
+        assert name is not None
+        if not iri.startswith(OBJ):
+            local = iri[len(names.prefixes[name.split(".", 1)[0]]):]
+            if not _LOCAL.match(local):
+                raise ClassDeclarationError(f"class {_curie_in(store, files[0], iri)}: the local name {local!r} "
+                                            "must be lowercase letters, digits, '_' and '-' (no '.')", kind="name",
+                                            path=files[0], line=_line_of(store, files[0], iri))
+        found[name] = (files[0], comments.get(iri, ""), iri)
+    clash = sorted(set(names.prefixes) & set(found))
+    if clash:
+        file = found[clash[0]][0]
+        raise ClassDeclarationError(f"@prefix {clash[0]}: names a namespace of classes, but {clash[0]!r} is also a "
+                                    f"class of p:, and names such as '{clash[0]}.x' would mean both; choose another "
+                                    "prefix", kind="prefix", path=file)
+    parents: dict[str, list[str]] = {n: [] for n in found}
+    for c, parent, file in subclass_rows:
+        name = names.local(c)
+        curie = _curie_in(store, file, c)
+        if parent == OWL + "Thing":
+            continue
+        pname = names.name(parent)
+        if pname is None or _reserved(parent):
+            raise OntologyError(f"class {curie} is a subclass of <{parent}>, outside the object namespaces",
+                                path=file, line=_line_of(store, file, c, "rdfs:subClassOf"))
         if name not in found:
-            raise OntologyError(f"p:{name} has rdfs:subClassOf but is not declared 'a owl:Class'"
-                                f"{closest(name, found)}",
-                                path=file, line=subject_line(file, f"p:{name}") if file else None)
+            raise OntologyError(f"{curie} has rdfs:subClassOf but is not declared 'a owl:Class'"
+                                f"{closest(name, found)}", path=file, line=_line_of(store, file, c))
         if pname not in found:
-            raise OntologyError(f"class p:{name} derives from unknown class p:{pname}{closest(pname, found)}",
-                                path=file, line=statement_line(file, f"p:{name}", f"p:{pname}") if file else None)
+            raise OntologyError(f"class {curie} derives from unknown class {_curie_in(store, file, parent)}"
+                                f"{closest(pname, found)}",
+                                path=file, line=_line_of(store, file, c, _curie_in(store, file, parent)))
         if pname not in parents[name]:
             parents[name].append(pname)
     classes = {}
-    for name, (file, comment) in found.items():
-        line = subject_line(file, f"p:{name}") if file else None
-        classes[name] = ClassInfo(name, tuple(sorted(parents[name])), file, line, comment)
+    for name, (file, comment, iri) in found.items():
+        classes[name] = ClassInfo(name, tuple(sorted(parents[name])), file, _line_of(store, file, iri), comment)
     _check_cycles(classes)
-    return classes
+    return Hierarchy(classes, names, tuple(warnings))
 
 
 def _check_cycles(classes: dict[str, ClassInfo]) -> None:

@@ -37,7 +37,6 @@ from typing import TYPE_CHECKING, Any, Iterable
 
 from .errors import OntologyError
 from .locate import statement_line, subject_line, text_line
-from .namespaces import OBJ
 from .ontology import closest
 from .pose import Pose
 from .props import ValueError_, scalar
@@ -234,7 +233,7 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines) -> ArmDescription:
 
     try:
         cls_node = f["class"][0]
-        cls = cls_node.value[len(OBJ):] if cls_node.value.startswith(OBJ) else cls_node.value
+        cls = kb.names.local(cls_node.value)
     except (KeyError, IndexError, AttributeError):
         raise fail("name", "missing pc:class (its manipulator class)") from None
     if cls not in kb.classes:

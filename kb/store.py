@@ -42,10 +42,12 @@ class QueryResult:
     rows: tuple[Row, ...] = ()
     boolean: bool | None = None
     triples: tuple[tuple[Term, Term, Term], ...] = ()
+    #: the prefixes readable values use (the store's: the project's and users' class namespaces)
+    prefixes: dict[str, str] | None = None
 
     def values(self) -> list[dict[str, str | None]]:
         """Rows as dicts from variable to a readable value (``p:bowl``, ``0.2``)."""
-        return [{v: term_text(t) for v, t in zip(self.variables, row)} for row in self.rows]
+        return [{v: term_text(t, self.prefixes) for v, t in zip(self.variables, row)} for row in self.rows]
 
     def column(self, var: str) -> list[str | None]:
         """The readable values of one variable, in row order.
@@ -55,31 +57,31 @@ class QueryResult:
         if var not in self.variables:
             raise QueryError(f"no variable ?{var} in the result (variables: {', '.join(self.variables) or 'none'})")
         i = self.variables.index(var)
-        return [term_text(row[i]) for row in self.rows]
+        return [term_text(row[i], self.prefixes) for row in self.rows]
 
     def turtle(self) -> str:
         """A CONSTRUCT result as Turtle text with the project's prefixes."""
         triples = [ox.Triple(s, p, o) for s, p, o in self.triples]  # type: ignore[arg-type]
-        data = ox.serialize(triples, format=ox.RdfFormat.TURTLE, prefixes=PREFIXES)
+        data = ox.serialize(triples, format=ox.RdfFormat.TURTLE, prefixes=self.prefixes or PREFIXES)
         return (data or b"").decode("utf-8")
 
 
-def _collect(res: Any) -> QueryResult:
+def _collect(res: Any, prefixes: dict[str, str] | None = None) -> QueryResult:
     if isinstance(res, ox.QueryBoolean):
-        return QueryResult("ask", boolean=bool(res))
+        return QueryResult("ask", boolean=bool(res), prefixes=prefixes)
     if isinstance(res, ox.QuerySolutions):
         variables = tuple(v.value for v in res.variables)
         rows = tuple(tuple(sol[v] for v in variables) for sol in res)
-        return QueryResult("select", variables=variables, rows=rows)
-    return QueryResult("construct", triples=tuple((t.subject, t.predicate, t.object) for t in res))
+        return QueryResult("select", variables=variables, rows=rows, prefixes=prefixes)
+    return QueryResult("construct", triples=tuple((t.subject, t.predicate, t.object) for t in res), prefixes=prefixes)
 
 
-def term_text(t: Any) -> str | None:
-    """A readable form of an RDF term: prefixed IRIs, plain literal values."""
+def term_text(t: Any, prefixes: dict[str, str] | None = None) -> str | None:
+    """A readable form of an RDF term: prefixed IRIs (``prefixes``, default the project's), plain literal values."""
     if t is None:
         return None
     if isinstance(t, ox.NamedNode):
-        return shorten(t.value)
+        return shorten(t.value, prefixes)
     if isinstance(t, ox.BlankNode):
         return f"_:{t.value}"
     if isinstance(t, ox.Literal):
@@ -148,6 +150,10 @@ class Store:
         self.files: list[Path] = []
         #: world instances declared in ontology files: IRI -> the file
         self.world_sources: dict[str, Path] = {}
+        #: the ``@prefix`` declarations of each ontology file: file -> prefix -> namespace IRI
+        self.file_prefixes: dict[Path, dict[str, str]] = {}
+        #: bound in every query and update: the project's prefixes and those of users' class namespaces
+        self.prefixes: dict[str, str] = dict(PREFIXES)
 
     # loading -------------------------------------------------------------
     def load_file(self, path: Path) -> ox.NamedNode:
@@ -169,8 +175,9 @@ class Store:
         world_subject: dict[Any, bool] = {}
         out: list[ox.Quad] = []
         add = out.append
+        parser = ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri())
         try:
-            for q in ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri()):
+            for q in parser:
                 subj, obj = q.subject, q.object
                 if type(subj) is blank:
                     subj = bnodes.get(subj) or bnodes.setdefault(subj, blank(f"{tag}{len(bnodes):08d}"))
@@ -189,6 +196,7 @@ class Store:
             raise turtle_error(path, e) from None
         self.ox.extend(out)
         self.files.append(path)
+        self.file_prefixes[path.resolve()] = dict(parser.prefixes)
         return graph
 
     # SPARQL ----------------------------------------------------------------
@@ -197,7 +205,8 @@ class Store:
 
         :raises QueryError: on a syntax error (with line, column and a pointer) or a failed evaluation.
         """
-        return self.run_query(text, _collect, substitutions=substitutions)
+        prefixes = self.prefixes if len(self.prefixes) > len(PREFIXES) else None
+        return self.run_query(text, lambda res: _collect(res, prefixes), substitutions=substitutions)
 
     def run_query(self, text: str, consume: Callable[[Any], _T], *,
                   substitutions: dict[str, Term] | None = None) -> _T:
@@ -211,7 +220,7 @@ class Store:
         """
         subs = {ox.Variable(k): v for k, v in (substitutions or {}).items()}
         try:
-            res = self.ox.query(text, prefixes=PREFIXES, use_default_graph_as_union=True,
+            res = self.ox.query(text, prefixes=self.prefixes, use_default_graph_as_union=True,
                                 substitutions=subs or None)
             return consume(res)
         except SyntaxError as e:
@@ -225,7 +234,7 @@ class Store:
         :raises QueryError: on a syntax error or a failed operation (e.g. a ``LOAD`` that cannot read).
         """
         try:
-            self.ox.update(text, prefixes=PREFIXES)
+            self.ox.update(text, prefixes=self.prefixes)
         except SyntaxError as e:
             raise _sparql_error("update syntax", text, e) from None
         except (OSError, ValueError, RuntimeError) as e:

@@ -119,8 +119,8 @@ class World:
         for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
             if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
                 continue
-            if isinstance(q.object, ox.NamedNode) and q.object.value.startswith(OBJ):
-                cls = q.object.value[len(OBJ):]
+            cls = self.kb.names.name(q.object.value) if isinstance(q.object, ox.NamedNode) else None
+            if cls is not None:
                 if cls not in self.kb.classes:
                     name = q.subject.value[len(WORLD):]
                     err = WorldError(f"instance {name!r} is of unknown class {cls!r}{closest(cls, self.kb.classes)}")
@@ -156,20 +156,23 @@ class World:
 
     def class_of(self, name: str) -> str:
         """The class of instance ``name``; :class:`WorldError` with the closest name if absent."""
+        names = self.kb.names
         for q in self.kb.store.quads(inst(name), TYPE, None, DEFAULT):
-            if _text(q.object).startswith(OBJ):
-                return _text(q.object)[len(OBJ):]
+            cls = names.name(_text(q.object))
+            if cls is not None:
+                return cls
         raise WorldError(f"no instance {name!r} in the world{closest(name, self.instances())}")
 
     def classes(self) -> dict[str, str]:
         """Every instance with its (most specific, object-namespace) class, in one pass, sorted by name."""
         found: dict[str, str] = {}
+        names = self.kb.names
         for q in self.kb.store.quads(None, TYPE, None, DEFAULT):
             if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
                 continue
-            c = _text(q.object)
-            if c.startswith(OBJ):
-                found.setdefault(q.subject.value[len(WORLD):], c[len(OBJ):])
+            c = names.name(_text(q.object))
+            if c is not None:
+                found.setdefault(q.subject.value[len(WORLD):], c)
         return dict(sorted(found.items()))
 
     def instances(self, cls: str | None = None) -> list[str]:
@@ -194,7 +197,7 @@ class World:
         if not 0.0 <= probability <= 1.0:
             raise WorldError(f"probability {probability} of {name!r} must be within 0..1")
         node = inst(name)
-        quads = [ox.Quad(node, TYPE, ox.NamedNode(OBJ + cls), DEFAULT),
+        quads = [ox.Quad(node, TYPE, ox.NamedNode(self.kb.names.iri(cls)), DEFAULT),
                  ox.Quad(node, PROBABILITY, ox.Literal(repr(float(probability)), datatype=ox.NamedNode(XSD + "double")),
                          DEFAULT)]
         self.kb.store.add(quads)

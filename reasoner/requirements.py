@@ -45,7 +45,6 @@ from typing import TYPE_CHECKING, Any
 from kb import KnowledgeBase
 from kb.errors import OntologyError, RequirementError
 from kb.locate import statement_line, subject_line
-from kb.namespaces import OBJ
 from kb.ontology import graph_file
 
 if TYPE_CHECKING:
@@ -95,9 +94,9 @@ def read_requirements(kb: KnowledgeBase) -> tuple[list[Requirement], list["LintI
     reqs: list[Requirement] = []
     issues: list[LintIssue] = []
     for t, node, g in kb.store.query(_REQUIRES).rows:
-        name = t.value[len(OBJ):] if t.value.startswith(OBJ) else t.value
+        name = kb.names.local(t.value)
         file = graph_file(g)
-        line = statement_line(file, f"p:{name}", "pc:requires") if file else None
+        line = statement_line(file, kb.names.curie(name), "pc:requires") if file else None
         fields = kb.fields(node)
         param = str(fields.get("parameter", [""])[0])
         keys = [k for k in KINDS if k in fields]
@@ -161,7 +160,7 @@ def check_requirements(kb: KnowledgeBase, templates: list["Template"], *, world:
             if missing is None:
                 continue
             info = kb.classes[cls]
-            line = subject_line(info.file, f"p:{cls}") if info.file else None
+            line = subject_line(info.file, kb.names.curie(cls)) if info.file else None
             where_req = f"{req.file.name}:{req.line}" if req.file and req.line else "its pc:requires"
             severity = "warning" if isinstance(missing, _Warning) else "error"
             issues.append(LintIssue(info.file, line, f"class {cls}",

@@ -90,8 +90,10 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
     preds = list(predicates)
     if not wide:
         return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(preds), tuple(actions), frozenset(), {})
+    actions = tuple(actions)
     declared = {p.name for p in preds}
-    type_pred = {t: TYPE_PREDICATE.format(t) for t in wide}
+    guarded = {t for a in actions for _, t in a.params if t in wide}  # types an action's parameter needs
+    type_pred = {t: TYPE_PREDICATE.format(t) for t in sorted(guarded)}
     clash = sorted(declared & set(type_pred.values()))
     if clash:
         raise DomainError(f"predicate {clash[0]!r} is declared in the ontology, but pragmata uses that name for "
@@ -101,12 +103,12 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
         return tuple((v, wide.get(t, t)) for v, t in params)
 
     out_preds = [Predicate(p.name, widen(p.params)) for p in preds]
-    out_preds += [Predicate(type_pred[t], (("?x", wide[t]),)) for t in sorted(wide)]
+    out_preds += [Predicate(type_pred[t], (("?x", wide[t]),)) for t in sorted(type_pred)]
     out_actions = []
     for a in actions:
-        guards = [Atom(type_pred[t], (v,)) for v, t in a.params if t in wide]
+        guards = [Atom(type_pred[t], (v,)) for v, t in a.params if t in type_pred]
         pre = And(*a.precondition.parts, *guards) if guards else a.precondition
         out_actions.append(Action(a.name, widen(a.params), pre, a.effect))
-    init = frozenset(Atom(type_pred[t], (o,)) for o, c in objects.items() for t in ancestors(c) if t in wide)
+    init = frozenset(Atom(type_pred[t], (o,)) for o, c in objects.items() for t in ancestors(c) if t in type_pred)
     return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(out_preds), tuple(out_actions), init,
                    type_pred)

@@ -210,15 +210,15 @@ def _load(kb: KnowledgeBase) -> tuple[Template, ...]:
     out = []
     for rec in kb.templates():
         t = parse_template(rec, types, preds)
-        resolve(rec.body, template=rec.name, path=rec.file, line=_body_line(rec))
+        resolve(rec.body, template=rec.name, path=rec.file, line=_body_line(kb, rec))
         out.append(t)
     return tuple(out)
 
 
-def _body_line(rec: TemplateRecord) -> int | None:
+def _body_line(kb: KnowledgeBase, rec: TemplateRecord) -> int | None:
     from kb.locate import statement_line
 
-    return statement_line(rec.file, f"p:{rec.name}", "pc:body") if rec.file else rec.line
+    return statement_line(rec.file, kb.names.curie(rec.name), "pc:body") if rec.file else rec.line
 
 
 def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
@@ -250,7 +250,7 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
             try:
                 resolve(rec.body, template=rec.name)
             except TemplateError as e:
-                issues.append(LintIssue(rec.file, _body_line(rec), f"template {rec.name}",
+                issues.append(LintIssue(rec.file, _body_line(kb, rec), f"template {rec.name}",
                                         e.message.split(": ", 1)[-1]))
     issues.extend(check_requirements(kb, parsed, world=world))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))

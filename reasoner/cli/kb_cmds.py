@@ -24,7 +24,7 @@ from .shared_kb import shared_world, url as shared_url
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
-    return [["" if t is None else str(term_text(t)) for t in row] for row in res.rows]
+    return [["" if t is None else str(term_text(t, res.prefixes)) for t in row] for row in res.rows]
 
 
 def _select_table(res: QueryResult) -> str:
