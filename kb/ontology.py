@@ -18,7 +18,7 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import pyoxigraph as ox
 
@@ -90,8 +90,9 @@ class ClassInfo:
 
     @property
     def abstract(self) -> bool:
-        """Abstract functional object classes start with an underscore (the paper's convention)."""
-        return self.name.startswith("_")
+        """Abstract functional object classes start with an underscore (the paper's convention; ``my._pouch``
+        in a user's namespace)."""
+        return self.name.rsplit(".", 1)[-1].startswith("_")
 
 
 _CLASSES = """
@@ -151,7 +152,8 @@ def _line_of(store: Store, file: Path | None, iri: str, predicate: str | None = 
     return statement_line(file, curie, predicate) or text_line(file, curie if curie[0] != "<" else iri)
 
 
-def _namespaces(store: Store, declared: dict[str, list[Path | None]]) -> ClassNames:
+def _namespaces(store: Store, declared: dict[str, list[Path | None]], rank: Callable[[Path | None], int]
+                ) -> tuple[ClassNames, dict[str, Path | None]]:
     """The prefixes of users' class namespaces, from the ``@prefix`` of the files declaring their classes.
 
     :raises ClassDeclarationError: a class whose file binds no prefix to its namespace, a prefix that
@@ -159,7 +161,7 @@ def _namespaces(store: Store, declared: dict[str, list[Path | None]]) -> ClassNa
     """
     by_prefix: dict[str, tuple[str, Path | None]] = {}
     by_ns: dict[str, str] = {}
-    for iri, files in declared.items():
+    for iri, files in sorted(declared.items(), key=lambda kv: (rank(kv[1][0]), kv[0])):
         if iri.startswith(OBJ):
             continue
         file = files[0]
@@ -188,7 +190,7 @@ def _namespaces(store: Store, declared: dict[str, list[Path | None]]) -> ClassNa
                                         kind="prefix", path=file, line=line, other=other)
         by_prefix[prefix] = (ns, file)
         by_ns[ns] = prefix
-    return ClassNames({p: ns for p, (ns, _) in by_prefix.items()})
+    return ClassNames({p: ns for p, (ns, _) in by_prefix.items()}), {p: f for p, (_, f) in by_prefix.items()}
 
 
 def read_hierarchy(store: Store) -> Hierarchy:
@@ -224,7 +226,7 @@ def read_hierarchy(store: Store) -> Hierarchy:
             comments[c.value] = comment.value
     for files in declared.values():
         files.sort(key=rank)
-    names = _namespaces(store, declared)
+    names, prefix_files = _namespaces(store, declared, rank)
     subclass_rows = [(c.value, parent.value, graph_file(g)) for c, parent, g in store.query(_PARENTS).rows
                      if not _reserved(c.value)]
     declaring: dict[str, list[Path | None]] = {iri: list(files) for iri, files in declared.items()}
@@ -270,10 +272,11 @@ def read_hierarchy(store: Store) -> Hierarchy:
         found[name] = (files[0], comments.get(iri, ""), iri)
     clash = sorted(set(names.prefixes) & set(found))
     if clash:
-        file = found[clash[0]][0]
+        file = prefix_files[clash[0]]
         raise ClassDeclarationError(f"@prefix {clash[0]}: names a namespace of classes, but {clash[0]!r} is also a "
                                     f"class of p:, and names such as '{clash[0]}.x' would mean both; choose another "
-                                    "prefix", kind="prefix", path=file)
+                                    "prefix", kind="prefix", path=file,
+                                    line=text_line(file, f"@prefix {clash[0]}:") if file else None)
     parents: dict[str, list[str]] = {n: [] for n in found}
     for c, parent, file in subclass_rows:
         name = names.local(c)

@@ -24,7 +24,7 @@ import pyoxigraph as ox
 from . import experience, failures
 from .errors import WorldError
 from .limits import check_pose
-from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, WORLD, XSD
+from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, RESERVED, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
 from .records import ExperienceRecord, FailureFact, FailureRecord
@@ -120,6 +120,13 @@ class World:
             if not (isinstance(q.subject, ox.NamedNode) and q.subject.value.startswith(WORLD)):
                 continue
             cls = self.kb.names.name(q.object.value) if isinstance(q.object, ox.NamedNode) else None
+            if cls is None and isinstance(q.object, ox.NamedNode) and not any(
+                    q.object.value.startswith(ns) for ns in RESERVED):
+                name = q.subject.value[len(WORLD):]
+                err = WorldError(f"instance {name!r} is of class <{q.object.value}>, in a namespace no loaded "
+                                 "ontology file declares classes in (load its folder with --ontology)")
+                err.instance = name  # type: ignore[attr-defined]
+                raise err
             if cls is not None:
                 if cls not in self.kb.classes:
                     name = q.subject.value[len(WORLD):]

@@ -102,7 +102,7 @@ class WorldFiles:
         store = self.world.kb.store
         graphs = GRAPHS if named else (DEFAULT,)
         quads = sorted((q for g in graphs for q in store.quads(None, None, None, g)), key=str)
-        prefixes = {k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")}
+        prefixes = {**{k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")}, **self.world.kb.names.prefixes}
         if named:
             data = ox.serialize(quads, format=fmt, prefixes=prefixes) if fmt is ox.RdfFormat.TRIG else \
                 ox.serialize(quads, format=fmt)

@@ -18,11 +18,13 @@ and the failure fact its plan wrote.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any, Mapping
 
 from kb import KnowledgeBase
 from kb.errors import PragmataError
+from kb.namespaces import PREFIXES
 
 __all__ = ["QUERIES", "explain_attempt", "explain_world"]
 
@@ -58,12 +60,17 @@ def _bind(query: str, **values: str) -> str:
     return query[:at] + f" VALUES ({head}) {{ ({rows}) }} " + query[at:]
 
 
+_USER_CURIE = re.compile(r"([a-z][a-z0-9_-]*):(?!//)")
+
+
 def _local(value: Any) -> str:
+    """The name of a readable IRI: ``w:x`` and ``p:x`` are ``x``; ``my:x`` (a user's class namespace) is ``my.x``."""
     text = "" if value is None else str(value)
     for prefix in ("w:", "p:"):
         if text.startswith(prefix):
             return text[len(prefix):]
-    return text
+    m = _USER_CURIE.match(text)
+    return f"{m.group(1)}.{text[m.end():]}" if m and m.group(1) not in PREFIXES else text
 
 
 def _matches(fact: str | None, pred: str, args: list[str]) -> bool:
