@@ -6,7 +6,11 @@ ones passed explicitly (``--ontology DIR``). Within a folder, ``*.ttl`` files
 load recursively in sorted path order; a file reached twice loads once. Later
 files may add classes, subclasses of existing ones, and instances (``w:``
 individuals, which join the world graph); a single-valued property a later
-file states again for an existing class replaces the earlier value.
+file states again for an existing class replaces the earlier value. A class
+is declared (``a owl:Class``, ``rdfs:subClassOf``) by one file; another file
+may declare it again only with ``pc:refinement`` (:func:`read_hierarchy`).
+Classes may live in a user's own namespace, named ``prefix.local``
+(:class:`~kb.namespaces.ClassNames`; ``docs/user-ontology.md``).
 """
 
 from __future__ import annotations
@@ -341,13 +345,17 @@ def linearize(classes: dict[str, ClassInfo], name: str) -> tuple[str, ...]:
     order: list[str] = []
     seen: dict[str, int] = {}
     frontier = [name]
+    several = False
     while frontier:  # the ancestors, breadth first: their rank breaks ties
         nxt: list[str] = []
         for n in frontier:
             if n not in seen:
                 seen[n] = len(seen)
                 nxt.extend(classes[n].parents)
+                several = several or len(classes[n].parents) > 1
         frontier = nxt
+    if not several:  # one parent each: the chain itself
+        return tuple(seen)
     waiting = dict.fromkeys(seen, 0)  # children among the ancestors not yet placed
     for n in seen:
         for p in classes[n].parents:

@@ -67,6 +67,12 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
     :raises DomainError: if a type predicate's name is already a declared predicate
     """
     names = sorted(set(types))
+    classes = set(names) | set(objects.values())
+    preds = list(predicates)
+    actions = tuple(actions)
+    if all(len(parents(c)) <= 1 for c in classes):  # a tree already (ancestors are among the types)
+        return Encoded(tuple(Type(t, parents(t)[0] if parents(t) else None) for t in names), tuple(preds),
+                       actions, frozenset(), {})
     tree_parent = {t: (parents(t)[0] if parents(t) else None) for t in names}
 
     def chain(t: str) -> list[str]:
@@ -75,22 +81,25 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
             out.append(tree_parent[out[-1]])  # type: ignore[arg-type]
         return out
 
-    chains = {t: chain(t) for t in names}
-    below: dict[str, set[str]] = {t: {t} for t in names}  # type -> the classes present that derive from it
-    for c in set(objects.values()) | set(names):
-        for a in ancestors(c):
-            below.setdefault(a, {a}).add(c)
+    # the classes below each type that do not have it on their tree path
+    off_tree: dict[str, set[str]] = {}
+    chains: dict[str, list[str]] = {}
+    for c in classes:
+        anc = ancestors(c)
+        if len(anc) == 1 or all(len(parents(a)) <= 1 for a in anc):
+            continue  # a chain: every ancestor is on the tree path
+        chains[c] = chain(c)
+        for a in set(anc) - set(chains[c]):
+            off_tree.setdefault(a, set()).add(c)
     wide: dict[str, str] = {}
-    for t in names:
-        members = [c for c in below[t] if t not in chains.get(c, chain(c))]
-        if not members:
+    for t, members in sorted(off_tree.items()):
+        if t not in tree_parent:
             continue
-        common = set(chains[t]).intersection(*(set(chains.get(c, chain(c))) for c in members))
-        wide[t] = next((a for a in chains[t] if a in common), ROOT)
-    preds = list(predicates)
+        mine = chains.get(t) or chain(t)
+        common = set(mine).intersection(*(set(chains[c]) for c in members))
+        wide[t] = next((a for a in mine if a in common), ROOT)
     if not wide:
-        return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(preds), tuple(actions), frozenset(), {})
-    actions = tuple(actions)
+        return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(preds), actions, frozenset(), {})
     declared = {p.name for p in preds}
     guarded = {t for a in actions for _, t in a.params if t in wide}  # types an action's parameter needs
     type_pred = {t: TYPE_PREDICATE.format(t) for t in sorted(guarded)}
