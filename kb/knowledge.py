@@ -162,7 +162,10 @@ class KnowledgeBase:
         try:
             return self.classes[name]
         except KeyError:
-            raise OntologyError(f"unknown class {name!r}{closest(name, self.classes)}") from None
+            dotted = name.replace(":", ".", 1)
+            hint = (f" (outside Turtle, a class of a user's namespace is named prefix.local: {dotted!r})"
+                    if ":" in name and dotted in self.classes else closest(name, self.classes))
+            raise OntologyError(f"unknown class {name!r}{hint}") from None
 
     def ancestors(self, name: str) -> tuple[str, ...]:
         """``name`` and all its superclasses, most specific first."""

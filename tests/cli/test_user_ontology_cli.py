@@ -34,6 +34,9 @@ my:mustard_bottle a owl:Class ; rdfs:subClassOf my:_pouch ;
     pc:footprint [ a pc:Circle ; pc:radius 0.03 ] ;
     pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
 my:mustard a owl:Class ; rdfs:subClassOf p:_content .
+my:sauce_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset "0 0 0.095" ] ;
+    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
 
 my:_pouch.serve a owl:NamedIndividual, pc:ActionTemplate ;
     pc:templateOf my:_pouch ;
@@ -71,7 +74,7 @@ def lab(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
 
 
 def _steps(out: str) -> list[str]:
-    return [ln.strip() for ln in out.splitlines() if ln.strip().startswith(("_object.", "my."))]
+    return [ln.strip() for ln in out.splitlines() if ln.strip().startswith(("_", "my."))]
 
 
 def test_lint_show_and_classes(lab: tuple[Path, Path]) -> None:
@@ -91,6 +94,17 @@ def test_plan_with_two_mustard_bottles(lab: tuple[Path, Path], planner: str) -> 
     assert _steps(out) == PLAN
     dom, _ = run("domain", str(scene), "-O", str(folder), "--no-prune")
     assert "my.mustard_bottle - my._pouch" in dom and "mustard_bottle - _solid" in dom
+
+
+def test_a_template_less_class_under_a_packaged_family_plans(lab: tuple[Path, Path], tmp_path: Path) -> None:
+    folder, _ = lab
+    scene = tmp_path / "sauce.yaml"
+    scene.write_text(SCENE.replace("my_mustard:  {class: my.mustard_bottle", "my_mustard:  {class: my.sauce_bottle"))
+    out, _ = run("lint", "-O", str(folder), "--scene", str(scene))
+    assert "ok:" in out
+    out, _ = run("plan", str(scene), "-O", str(folder))
+    assert _steps(out) == ["_object.pick my_mustard right_arm table",
+                           "_squeeze_bottle.serve my_mustard bowl mustard right_arm"]
 
 
 def test_portable_names_stay_unique_and_map_back(lab: tuple[Path, Path], tmp_path: Path) -> None:
