@@ -142,3 +142,20 @@ def test_a_single_parent_world_gets_no_type_predicates() -> None:
     task = build_task(k, None)
     assert task.stats["type_predicates"] == 0 and task.typed_actions == {}
     assert not any(p.name.startswith("is-") for p in task.domain.predicates)
+
+
+def test_why_names_a_user_template_of_a_failure_fact(worlds: dict[str, tuple[Path, Path]], tmp_path: Path) -> None:
+    from kb import FailureReason, FailureRecord
+    from reasoner.why import explain_world
+
+    k = _world(worlds, "hook")
+    reason = FailureReason("no_ik", "no IK solution for the hook's grasps")
+    k.world.add_failure(FailureRecord("unreachable", ("hook", "right_arm"), reason, (), ("hook",), step=3,
+                                      template="my._hangable.hang"))
+    assert [f.template for f in k.world.failures()] == ["my._hangable.hang"]
+    saved = k.world.files.save(tmp_path / "failed.trig")
+    again = load_kb([worlds["hook"][0]], use_env=False)
+    again.world.files.load(saved)
+    assert [f.template for f in again.world.failures()] == ["my._hangable.hang"]
+    text = explain_world(again)
+    assert "(unreachable hook right_arm)" in text and "step 3 (my._hangable.hang)" in text
