@@ -89,8 +89,8 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
         if len(anc) == 1 or all(len(parents(a)) <= 1 for a in anc):
             continue  # a chain: every ancestor is on the tree path
         chains[c] = chain(c)
-        for a in set(anc) - set(chains[c]):
-            off_tree.setdefault(a, set()).add(c)
+        for t in set(anc) - set(chains[c]):
+            off_tree.setdefault(t, set()).add(c)
     wide: dict[str, str] = {}
     for t, members in sorted(off_tree.items()):
         if t not in tree_parent:
@@ -101,7 +101,7 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
     if not wide:
         return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(preds), actions, frozenset(), {})
     declared = {p.name for p in preds}
-    guarded = {t for a in actions for _, t in a.params if t in wide}  # types an action's parameter needs
+    guarded = {t for act in actions for _, t in act.params if t in wide}  # types an action's parameter needs
     type_pred = {t: TYPE_PREDICATE.format(t) for t in sorted(guarded)}
     clash = sorted(declared & set(type_pred.values()))
     if clash:
@@ -114,10 +114,10 @@ def encode_supertypes(types: Iterable[str], ancestors: Callable[[str], tuple[str
     out_preds = [Predicate(p.name, widen(p.params)) for p in preds]
     out_preds += [Predicate(type_pred[t], (("?x", wide[t]),)) for t in sorted(type_pred)]
     out_actions = []
-    for a in actions:
-        guards = [Atom(type_pred[t], (v,)) for v, t in a.params if t in type_pred]
-        pre = And(*a.precondition.parts, *guards) if guards else a.precondition
-        out_actions.append(Action(a.name, widen(a.params), pre, a.effect))
+    for act in actions:
+        guards = [Atom(type_pred[t], (v,)) for v, t in act.params if t in type_pred]
+        pre = And(*act.precondition.parts, *guards) if guards else act.precondition
+        out_actions.append(Action(act.name, widen(act.params), pre, act.effect))
     init = frozenset(Atom(type_pred[t], (o,)) for o, c in objects.items() for t in ancestors(c) if t in type_pred)
     return Encoded(tuple(Type(t, tree_parent[t]) for t in names), tuple(out_preds), tuple(out_actions), init,
                    type_pred)

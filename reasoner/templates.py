@@ -89,7 +89,7 @@ def ontology_types(kb: KnowledgeBase) -> tuple[Type, ...]:
 
 
 def _types(kb: KnowledgeBase) -> tuple[Type, ...]:
-    out = []
+    out: list[Type] = []
     for name, info in sorted(kb.classes.items()):
         out.extend(Type(name, parent) for parent in info.parents or (None,))
     return tuple(out)
