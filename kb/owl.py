@@ -120,16 +120,18 @@ class OwlReport:
         return self.consistent and not self.unsatisfiable
 
 
-def _name(entity: Any) -> str:
+def _name(kb: "KnowledgeBase", entity: Any) -> str:
+    """A class's pragmata name (``bowl``, ``my.pouch``), an instance's name, else the IRI."""
     iri = entity.iri
-    for ns in (OBJ, WORLD):
-        if iri.startswith(ns):
-            return iri[len(ns):]
-    return iri
+    if iri.startswith(WORLD):
+        return iri[len(WORLD):]
+    return kb.names.local(iri)
 
 
-def _ours(entity: Any, ns: str = OBJ) -> bool:
-    return isinstance(getattr(entity, "iri", None), str) and entity.iri.startswith(ns)
+def _ours(kb: "KnowledgeBase", entity: Any) -> bool:
+    """Whether ``entity`` is in a namespace of object classes (``p:`` or a user's)."""
+    iri = getattr(entity, "iri", None)
+    return isinstance(iri, str) and kb.names.name(iri) is not None
 
 
 def _hermit(ns: Any) -> bool:
@@ -161,21 +163,21 @@ def check_owl(kb: "KnowledgeBase", *, include_world: bool = True) -> OwlReport:
     ns = owl_world(kb, include_world=include_world)
     world = ns.world
     try:
-        classes = [c for c in world.classes() if _ours(c)]
+        classes = [c for c in world.classes() if _ours(kb, c)]
         found = [world[WORLD + name] for name in kb.world.instances()] if include_world else []
         individuals = [i for i in found if i is not None]
-        parents_before = {c: {p for p in c.is_a if _ours(p)} for c in classes}
-        types_before = {i: {t for t in i.is_a if _ours(t)} for i in individuals}
+        parents_before = {c: {p for p in c.is_a if _ours(kb, p)} for c in classes}
+        types_before = {i: {t for t in i.is_a if _ours(kb, t)} for i in individuals}
         if not _hermit(ns):
             explanation = _explain(kb) if include_world else "the ontology itself is inconsistent"
             return OwlReport(False, len(classes), len(individuals), explanation=explanation,
                              seconds=time.perf_counter() - t0)
-        unsat = sorted(_name(c) for c in world.inconsistent_classes() if _ours(c))
-        new_parents = sorted((_name(c), _name(p)) for c in classes for p in c.is_a
-                             if _ours(p) and p not in parents_before[c])
-        new_types = sorted((_name(i), _name(t)) for i in individuals for t in i.is_a
-                           if _ours(t) and t not in types_before[i])
-        members = tuple(sorted((_name(i), tuple(sorted(_name(c) for c in i.INDIRECT_is_a if _ours(c))))
+        unsat = sorted(_name(kb, c) for c in world.inconsistent_classes() if _ours(kb, c))
+        new_parents = sorted((_name(kb, c), _name(kb, p)) for c in classes for p in c.is_a
+                             if _ours(kb, p) and p not in parents_before[c])
+        new_types = sorted((_name(kb, i), _name(kb, t)) for i in individuals for t in i.is_a
+                           if _ours(kb, t) and t not in types_before[i])
+        members = tuple(sorted((_name(kb, i), tuple(sorted(_name(kb, c) for c in i.INDIRECT_is_a if _ours(kb, c))))
                                for i in individuals))
         return OwlReport(True, len(classes), len(individuals), tuple(unsat), tuple(new_parents), tuple(new_types),
                          members, seconds=time.perf_counter() - t0)
@@ -189,7 +191,7 @@ def _explain(kb: "KnowledgeBase") -> str:
     try:
         if not _hermit(ns):
             return "the ontology itself is inconsistent (without the world)"
-        unsat = {_name(c) for c in ns.world.inconsistent_classes() if _ours(c)}
+        unsat = {_name(kb, c) for c in ns.world.inconsistent_classes() if _ours(kb, c)}
     finally:
         ns.world.close()
     bad = [f"{i} (a {kb.world.class_of(i)})" for i in kb.world.instances()

@@ -174,3 +174,15 @@ def test_one_prefix_for_two_namespaces_is_refused(tmp_path: Path) -> None:
                                                     r"<http://example.org/one#> at \S*a.ttl:5") as e:
         load_kb([a, b], use_env=False)
     assert e.value.kind == "prefix"
+
+
+def test_the_owl_reasoner_sees_user_classes(mylab: Path) -> None:
+    from kb.owl import check_owl, java_available
+
+    if not java_available():
+        pytest.fail("HermiT needs Java, which the project's environment provides")
+    k = load_kb([mylab], use_env=False)
+    k.world.add_instance("pouch", "my.mustard_bottle")
+    report = check_owl(k)
+    assert report.ok
+    assert set(dict(report.memberships)["pouch"]) >= {"_squeeze_bottle", "my._pouch", "my.mustard_bottle"}
