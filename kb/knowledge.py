@@ -130,6 +130,7 @@ class KnowledgeBase:
 
     def _validate(self) -> None:
         """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
+        read_predicates(self)  # a predicate outside p: is refused at its line now, not at the first plan
         found = tuple([*self._class_warnings, *validate_classes(self), *check_imports(self)])
         for w in found:
             if w not in self.warnings:

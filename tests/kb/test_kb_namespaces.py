@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from kb import KnowledgeBase, load_kb
-from kb.errors import ClassDeclarationError, WorldError
+from kb.errors import ClassDeclarationError, OntologyError, WorldError
 from kb.ontology import PACKAGED_ONTOLOGY
 
 HEAD = """@prefix pc:   <https://w3id.org/pragmata/core#> .
@@ -186,3 +186,10 @@ def test_the_owl_reasoner_sees_user_classes(mylab: Path) -> None:
     report = check_owl(k)
     assert report.ok
     assert set(dict(report.memberships)["pouch"]) >= {"_squeeze_bottle", "my._pouch", "my.mustard_bottle"}
+
+
+def test_a_predicate_outside_p_is_refused_at_its_line(tmp_path: Path) -> None:
+    text = HEAD + f'@prefix my: <{MY}> .\nmy:hanging a owl:ObjectProperty ; pc:predicate "(hanging ?h - _object)" .\n'
+    with pytest.raises(OntologyError, match=r"bad.ttl:6: predicate <http://example.org/mylab#hanging>: predicates "
+                                            r"are declared in the object namespace p:"):
+        load_kb([folder(tmp_path, "bad", text)], use_env=False)
