@@ -82,6 +82,8 @@ class Description:
     grasp_sets: tuple[GraspSetView, ...]
     task_frames: tuple[tuple[TaskFrame, PropSource], ...]
     templates: tuple[TemplateUse, ...]
+    #: the classes of the chain with several parents, and those parents
+    several_parents: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
 
 def describe(kb: "KnowledgeBase", name: str) -> Description:
@@ -117,6 +119,7 @@ def describe(kb: "KnowledgeBase", name: str) -> Description:
         defined_at=where(info.file, info.line), subclasses=tuple(kb.children(cls)), instance=state,
         props=tuple(props), grasp_sets=grasps, task_frames=tuple(kb.task_frames(cls)),
         templates=tuple(kb.templates_for(cls)),
+        several_parents=tuple((c, kb.classes[c].parents) for c in kb.ancestors(cls) if len(kb.classes[c].parents) > 1),
     )
 
 

@@ -177,6 +177,9 @@ def _show_lines(d: Description) -> list[str]:
     if d.comment:
         out.append(f"  {d.comment}")
     out.append("class chain: " + " -> ".join(d.chain))
+    if d.several_parents:  # then the chain is the order values are looked up in, not one line of parents
+        out.append("parents:     " + "; ".join(f"{c} -> {', '.join(ps)}" for c, ps in d.several_parents)
+                   + " (a value or template is taken from the first class of the chain that has it)")
     if d.kind == "class" and d.subclasses:
         out.append("subclasses:  " + ", ".join(d.subclasses))
     out.append("properties:")

@@ -141,3 +141,12 @@ def test_lint_refuses_a_redeclared_packaged_class_with_both_places(tmp_path: Pat
     ycb = PACKAGED_ONTOLOGY / "objects" / "ycb.ttl"
     line = next(i for i, ln in enumerate(ycb.read_text().splitlines(), 1) if ln.startswith("p:mustard_bottle a"))
     assert "squeeze.ttl:6: p:mustard_bottle is already declared at" in err and f"ycb.ttl:{line}" in err
+
+
+def test_show_names_both_parents_of_a_refined_class(tmp_path: Path) -> None:
+    (tmp_path / "refine").mkdir()
+    (tmp_path / "refine" / "refine.ttl").write_text(
+        HEAD + '\np:mustard_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ; pc:refinement "squeezed" .\n')
+    out, err = run("show", "mustard_bottle", "-O", str(tmp_path / "refine"))
+    assert "parents:     mustard_bottle -> _solid, _squeeze_bottle" in out
+    assert err.count("warning:") == 1 and "refine.ttl:6: p:mustard_bottle refines the class declared at" in err
