@@ -86,6 +86,9 @@ class Description:
     templates: tuple[TemplateUse, ...]
     hands: tuple["HandView", ...] = ()
     """For a robot class: each manipulator's hand as measured on the URDF."""
+    #: the classes of the chain with several parents, and those parents
+    several_parents: tuple[tuple[str, tuple[str, ...]], ...] = ()
+
 
 
 @dataclass(frozen=True)
@@ -138,6 +141,7 @@ def describe(kb: "KnowledgeBase", name: str) -> Description:
         defined_at=where(info.file, info.line), subclasses=tuple(kb.children(cls)), instance=state,
         props=tuple(props), grasp_sets=grasps, task_frames=tuple(kb.task_frames(cls)),
         templates=tuple(kb.templates_for(cls)), hands=_hands(kb, cls) if cls in kb.robots() else (),
+        several_parents=tuple((c, kb.classes[c].parents) for c in kb.ancestors(cls) if len(kb.classes[c].parents) > 1),
     )
 
 

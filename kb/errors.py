@@ -215,3 +215,20 @@ class HandError(RobotError):
                  line: int | None = None, robot: str = "") -> None:
         super().__init__(message, kind=kind, robot=robot, path=path, line=line)
         self.subject = subject
+
+
+class ClassDeclarationError(OntologyError):
+    """A class declared in two files without saying so, or a class namespace that cannot be named.
+
+    :param kind: ``collision`` (a second file declares a class another file declares, with no
+        ``pc:refinement``), ``refinement`` (a ``pc:refinement`` with nothing to refine),
+        ``prefix`` (a class namespace without a usable ``@prefix``, or one prefix for two namespaces),
+        ``name`` (a local name that cannot be a class name)
+    :param other: the other place involved (``file``, ``line``), e.g. the first declaration
+    """
+
+    def __init__(self, message: str, *, kind: str, path: str | Path | None = None, line: int | None = None,
+                 other: tuple[str, int | None] | None = None) -> None:
+        super().__init__(message, path=path, line=line)
+        self.kind = kind
+        self.other = other

@@ -195,7 +195,7 @@ def _set_of(kb: "KnowledgeBase", cls: str, hand: str | None, asking: str | None)
                         empty.append(PatternMisfit(kind, c, file, line, e.misfit))
                 items.extend(Candidate(g, "pattern", kind, c, file, line) for g in made)
         except ValueError as e:
-            raise OntologyError(f"p:{c} pc:graspSet: {e}", path=src.file, line=src.line) from None
+            raise OntologyError(f"{kb.names.curie(c)} pc:graspSet: {e}", path=src.file, line=src.line) from None
         if geo is not None and patterns and not applied and not fields.get("grasp"):
             continue  # this set does not speak for an object of this shape: the next class up does
         order = {id(it): i for i, it in enumerate(items)}

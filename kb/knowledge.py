@@ -34,9 +34,9 @@ from . import limits
 from .catalog import read_predicates, read_templates, templates_for
 from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
-from .namespaces import CORE, OBJ, WORLD
+from .namespaces import CORE, OBJ, PREFIXES, ClassNames
 from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
-from .props import (BodyDims, Fields, ValueError_, body_dims, footprint_of, literal_value, read_fields, support_of,
+from .props import (BodyDims, Fields, body_dims, footprint_of, literal_value, read_fields, support_of,
                     to_articulation, to_footprint, to_joint, to_shapes, to_support, to_task_frame)
 from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
 from .robots import RobotDescription, read_robot
@@ -132,14 +132,20 @@ class KnowledgeBase:
 
     def _validate(self) -> None:
         """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
-        found = tuple(validate_classes(self) + check_imports(self))
+        read_predicates(self)  # a predicate outside p: is refused at its line now, not at the first plan
+        found = tuple([*self._class_warnings, *validate_classes(self), *check_imports(self)])
         for w in found:
             if w not in self.warnings:
                 log.warning("%s", w)
         self.warnings = found
 
     def _reset_caches(self) -> None:
-        self.classes: dict[str, ClassInfo] = read_hierarchy(self.store)
+        hierarchy = read_hierarchy(self.store)
+        self.classes: dict[str, ClassInfo] = hierarchy.classes
+        #: class (and template) names to IRIs and back: ``p:`` and users' namespaces
+        self.names: ClassNames = hierarchy.names
+        self._class_warnings = hierarchy.warnings
+        self.store.prefixes = {**PREFIXES, **self.names.prefixes}
         self._raw: dict[str, dict[str, list[Item]]] = {}
         self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
@@ -159,7 +165,10 @@ class KnowledgeBase:
         try:
             return self.classes[name]
         except KeyError:
-            raise OntologyError(f"unknown class {name!r}{closest(name, self.classes)}") from None
+            dotted = name.replace(":", ".", 1)
+            hint = (f" (outside Turtle, a class of a user's namespace is named prefix.local: {dotted!r})"
+                    if ":" in name and dotted in self.classes else closest(name, self.classes))
+            raise OntologyError(f"unknown class {name!r}{hint}") from None
 
     def ancestors(self, name: str) -> tuple[str, ...]:
         """``name`` and all its superclasses, most specific first."""
@@ -262,7 +271,7 @@ class KnowledgeBase:
     def _class_raw(self, cls: str) -> dict[str, list[Item]]:
         if cls not in self._raw:
             raw: dict[str, list[Item]] = {}
-            for q in self.store.quads(ox.NamedNode(OBJ + cls), None, None, None):
+            for q in self.store.quads(ox.NamedNode(self.names.iri(cls)), None, None, None):
                 pred = q.predicate.value
                 if pred.startswith(CORE) and isinstance(q.graph_name, ox.NamedNode):
                     raw.setdefault(pred[len(CORE):], []).append((q.object, graph_file(q.graph_name)))
@@ -272,7 +281,7 @@ class KnowledgeBase:
         return self._raw[cls]
 
     def _source(self, cls: str, term: str, file: Path | None, note: str = "") -> PropSource:
-        return PropSource(cls, file, statement_line(file, f"p:{cls}", f"pc:{term}") if file else None, note)
+        return PropSource(cls, file, statement_line(file, self.names.curie(cls), f"pc:{term}") if file else None, note)
 
     def _items(self, cls: str, prop: str) -> list[Item]:
         """The statements of ``prop`` on ``cls`` that count: all of them, or the last file's single one."""
@@ -284,7 +293,7 @@ class KnowledgeBase:
         mine = [it for it in items if it[1] == last]
         if len(mine) > 1:
             src = self._source(cls, term, last)
-            raise OntologyError(f"p:{cls} has {len(mine)} values of pc:{term}; it takes one", path=src.file,
+            raise OntologyError(f"{self.names.curie(cls)} has {len(mine)} values of pc:{term}; it takes one", path=src.file,
                                 line=src.line)
         return mine
 
@@ -307,7 +316,7 @@ class KnowledgeBase:
             return out if many else out[0]
         except ValueError as e:  # ValueError_ and the value types' own checks
             src = self._source(cls, term, items[-1][1])
-            raise OntologyError(f"p:{cls} pc:{term}: {e}", path=src.file, line=src.line) from None
+            raise OntologyError(f"{self.names.curie(cls)} pc:{term}: {e}", path=src.file, line=src.line) from None
 
     def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
         """The most specific class's value of ``prop`` for ``cls`` (no key)."""
@@ -381,7 +390,7 @@ class KnowledgeBase:
                 return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
             except ValueError as e:
                 src = joints[1] if joints else shapes[1]
-                raise OntologyError(f"p:{src.cls}: {e}", path=src.file, line=src.line) from None
+                raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
             if found is not None:
@@ -455,8 +464,8 @@ class KnowledgeBase:
         if found is None or found[1].cls == owner:
             return
         shape = found[1]
-        raise OntologyError(f"p:{shape.cls} pc:shape: the object is too large or too small for the grasp pattern "
-                            f"it inherits from p:{owner} ({where(src.file, src.line)}): {e}",
+        raise OntologyError(f"{self.names.curie(shape.cls)} pc:shape: the object is too large or too small for the "
+                            f"grasp pattern it inherits from {self.names.curie(owner)} ({where(src.file, src.line)}): {e}",
                             path=shape.file, line=shape.line) from None
 
     def grasp_sets(self, subject: str) -> dict[str, tuple[list[Grasp], PropSource]]:

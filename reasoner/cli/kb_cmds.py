@@ -24,7 +24,7 @@ from .shared_kb import shared_world, url as shared_url
 
 
 def _cells(res: QueryResult) -> list[list[str]]:
-    return [["" if t is None else str(term_text(t)) for t in row] for row in res.rows]
+    return [["" if t is None else str(term_text(t, res.prefixes)) for t in row] for row in res.rows]
 
 
 def _select_table(res: QueryResult) -> str:
@@ -197,6 +197,9 @@ def _show_lines(d: Description) -> list[str]:
     if d.comment:
         out.append(f"  {d.comment}")
     out.append("class chain: " + " -> ".join(d.chain))
+    if d.several_parents:  # then the chain is the order values are looked up in, not one line of parents
+        out.append("parents:     " + "; ".join(f"{c} -> {', '.join(ps)}" for c, ps in d.several_parents)
+                   + " (a value or template is taken from the first class of the chain that has it)")
     if d.kind == "class" and d.subclasses:
         out.append("subclasses:  " + ", ".join(d.subclasses))
     out.append("properties:")
