@@ -48,10 +48,7 @@ def test_packaged_ontology_is_consistent(fresh_kb: Callable[..., KnowledgeBase])
     assert report.consistent and report.ok and not report.unsatisfiable
     members = dict(report.memberships)
     assert {"_bottle", "_container", "_object"} <= set(members["small_bottle"])
-    # every class of every namespace is counted (the vocabulary's as well as the objects')
-    declared = fresh_kb().query("SELECT (COUNT(DISTINCT ?c) AS ?n) WHERE { GRAPH ?g { ?c a owl:Class } "
-                                "FILTER(isIRI(?c)) }").rows[0][0]
-    assert report.classes == int(declared.value) > len(fresh_kb().classes)
+    assert report.classes == len(fresh_kb().classes)  # every object class (users' namespaces: test_kb_namespaces)
 
 
 @needs_java
