@@ -88,7 +88,7 @@ def animate(kb: "KnowledgeBase", trace: Mapping[str, Any], path: str | Path, *, 
 
     :param kb: the knowledge base whose world gives the objects' geometry.
     :param trace: the run's trace (as :meth:`grounding.trace.Trace.to_json` writes it).
-    :param fps: frames per second of the film (the motion plays at the executor's joint speed).
+    :param fps: frames per second of the film (the motion plays at the times of its commanded trajectories).
     :param max_frames: upper bound on the frames; a longer run is sampled more sparsely.
     :param step: joint resolution (rad) of the replay the frames are sampled from.
     :returns: the path written.

@@ -1,8 +1,9 @@
 """A grounded plan's motion: keyframes for pictures (``render_frames``) and the full record for the trace.
 
 :func:`motion_record` writes the chosen steps' segments as JSON-ready data
-(the trace's ``motion``, schema ``docs/schema/trace-v1.schema.json``): per arm
-the joint names and every row of every path, finger openings, grasps with the
+(the trace's ``motion``, schema ``docs/schema/trace-v2.schema.json``): per arm
+the joint names and every row of every path with its commanded trajectory
+timed within the URDF's limits (:func:`trajectory_json`), finger openings, grasps with the
 object's pose in the tool frame, releases with the pose the object was set
 down at, removals, the joint values of an articulated object along a
 ``follow`` (one per row), and after every segment the poses of the objects it
@@ -20,18 +21,24 @@ grounded final state.
 from __future__ import annotations
 
 from types import MappingProxyType
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
+from kb.errors import GroundingError
 from kb.pose import Pose
 
 from .engine import ChosenStep
 from .ops import Op
 from .robot import Robot
 from .simstate import OpContext, SimState
+from .timing import time_arms
 
-__all__ = ["Keyframe", "motion_keyframes", "motion_record", "pose_json"]
+if TYPE_CHECKING:
+    from .sim.execute import Track
+    from .sim.robot import RobotModel
+
+__all__ = ["Keyframe", "motion_keyframes", "motion_record", "pose_json", "trajectory_json", "with_measured"]
 
 #: one moment of the executed motion: ``(robot joint values, object poses, object joint values)``
 #: (read-only mappings), the frame format of :func:`grounding.render.render_frames`
@@ -119,6 +126,37 @@ def _state_json(state: SimState) -> dict[str, object]:
             "removed": sorted(state.removed)}
 
 
+def trajectory_json(model: "RobotModel", paths: Mapping[str, object]) -> dict[str, object]:
+    """The commanded trajectory of a path segment as the trace writes it (:func:`grounding.timing.time_arms`):
+    ``times`` (s from the segment's start, every :data:`~grounding.timing.SAMPLE_PERIOD` and at every row),
+    ``row_times`` (when each row is reached), per arm ``positions`` and ``velocities`` (one row per time)."""
+    arms = list(paths)
+    timed = time_arms(model, {a: np.asarray(paths[a], dtype=float) for a in arms})
+    times, pos, vel = timed.samples()
+    cuts = np.cumsum([0] + [len(model.arm(a).joints) for a in arms])
+    return {"times": np.round(times, 6).tolist(), "row_times": np.round(timed.row_times, 6).tolist(),
+            "positions": {a: np.round(pos[:, cuts[i]:cuts[i + 1]], 6).tolist() for i, a in enumerate(arms)},
+            "velocities": {a: np.round(vel[:, cuts[i]:cuts[i + 1]], 6).tolist() for i, a in enumerate(arms)}}
+
+
+def with_measured(motion: Mapping[str, object], tracks: Sequence["Track"]) -> dict[str, object]:
+    """``motion`` with each path segment's ``measured`` joint states: the ``tracks`` of an execution,
+    one per path segment in order (:attr:`grounding.playback.ExecutionReport.tracks`).
+
+    :raises GroundingError: when the tracks are not one per path segment.
+    """
+    segments = [dict(s) for s in motion["segments"]]  # type: ignore[attr-defined]
+    paths = [s for s in segments if s["kind"] == "path"]
+    if len(paths) != len(tracks):
+        raise GroundingError(f"execution measured {len(tracks)} path(s), the motion has {len(paths)}")
+    for seg, tr in zip(paths, tracks):
+        seg["measured"] = {"times": [round(float(t), 6) for t in tr.times],
+                           "positions": {a: np.round(np.asarray(q, dtype=float), 6).tolist()
+                                         for a, q in tr.positions.items()},
+                           "max_error": round(float(tr.max_error), 6), "mean_error": round(float(tr.mean_error), 6)}
+    return {**motion, "segments": segments}
+
+
 def motion_record(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
                   names: Sequence[str] = ()) -> dict[str, object]:
     """The grounded plan's motion as the trace's ``motion`` (see the module docstring).
@@ -145,6 +183,7 @@ def motion_record(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
                 rows = {arm: np.round(np.asarray(path, dtype=float), 7).tolist() for arm, path in seg.paths.items()}
                 out["arms"] = list(seg.paths)
                 out["rows"] = rows
+                out["trajectory"] = trajectory_json(model, seg.paths)
                 n = len(next(iter(rows.values())))
                 for arm, path in seg.paths.items():
                     state = robot.with_arm(state, arm, np.asarray(path)[-1])

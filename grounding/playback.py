@@ -5,7 +5,7 @@ replayed in a fresh :class:`~grounding.sim.SimScene` (never the planning
 scene) with :class:`~grounding.sim.Executor`: arms driven along the planned
 joint paths by their PD drives, fingers closed on the object with the grip
 force, held objects carried by a grasp constraint, released objects left to
-settle; an object a step consumes (a cut ribbon) leaves the physics before
+settle (the arm joints measured along every path: :attr:`ExecutionReport.tracks`); an object a step consumes (a cut ribbon) leaves the physics before
 the step's last ``follow`` motion. Afterwards every object's pose is compared
 with the pose the simulation predicted.
 """
@@ -20,6 +20,7 @@ from typing import Callable, Mapping, Sequence
 
 from .engine import ChosenStep
 from .sim import ExecutionResult, ExecutionStatus, Executor, ObjectSpec, RobotModel, SimScene
+from .sim.execute import Track
 from .simstate import Segment, SimState
 
 __all__ = ["ExecutionReport", "execute_plan"]
@@ -41,6 +42,8 @@ class ExecutionReport:
     seconds: float = 0.0
     simulated_seconds: float = 0.0
     problems: tuple[str, ...] = ()
+    #: the joint states measured along every executed path, in execution order (:class:`~grounding.sim.execute.Track`)
+    tracks: tuple[Track, ...] = ()
 
     def to_json(self) -> dict[str, object]:
         return {"ok": self.ok, "message": self.message, "seconds": round(self.seconds, 4),
@@ -65,6 +68,7 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     sim.step(steps)
     clock = steps * sim.timestep
     problems: list[str] = []
+    tracks: list[Track] = []
     for n, c in enumerate(chosen, start=1):
         segments = _consume_early(c.segments)
         if progress is not None:
@@ -74,6 +78,8 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
             res = run_segment(ex, seg)
             if res is not None:
                 clock += res.seconds
+                if res.track is not None:
+                    tracks.append(res.track)
                 problem = segment_problem(res, segments, k)
                 if problem:
                     problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {seg.arms[0] if seg.arms else ''}: "
@@ -97,7 +103,8 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
         message = f"execution: objects ended where expected, but: {problems[0]}"
     else:
         message = "execution: every object ended where the simulation put it"
-    return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems))
+    return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems),
+                           tuple(tracks))
 
 
 def run_segment(ex: Executor, seg: Segment) -> ExecutionResult | None:

@@ -7,9 +7,11 @@ the tool frame (forward kinematics of the robot model named in the trace, the
 only thing loaded), a ``release`` leaves it at the pose it was set down at, a
 ``remove`` takes it out; an articulated object's joints follow the recorded
 values per row. Nothing is planned, sampled or simulated. The result is a list
-of :class:`ReplayFrame` with a time stamp each (a path row takes as long as its
-largest joint change needs at ``speed``, as :class:`~grounding.sim.Executor`
-drives it; a hand command ``hand_seconds``).
+of :class:`ReplayFrame` with a time stamp each: a path follows the times of its
+commanded ``trajectory`` (trace version 2, timed within the URDF's limits as
+:class:`~grounding.sim.Executor` drives it); in a version 1 trace a row takes
+as long as its largest joint change needs at ``speed``; a hand command takes
+``hand_seconds``.
 
 The replay's final object poses are the run's (tested on the paper's scenes);
 :func:`final_poses` gives them.
@@ -36,7 +38,7 @@ __all__ = ["ReplayFrame", "final_poses", "frames_at", "pose_of", "replay"]
 class ReplayFrame:
     """One moment of a replayed run: the robot, the objects, what is being done.
 
-    :param time: seconds since the start (at the executor's joint speed).
+    :param time: seconds since the start (the commanded trajectories' times).
     :param step: plan step index (-1 before the first segment).
     :param attempt: the attempt whose motion this is (``""`` at the start).
     :param caption: ``2 place: plan_to (place_8)``.
@@ -102,21 +104,44 @@ class _Walker:
         rows = {a: np.asarray(seg["rows"][a], dtype=float) for a in arms}
         n = len(rows[arms[0]])
         obj_rows = {o: list(v) for o, v in seg.get("object_joints", {}).items()}
-        prev = np.hstack([rows[a][0] for a in arms])
-        for r in range(1, n):
-            cur = np.hstack([rows[a][r] for a in arms])
+        traj = seg.get("trajectory")
+        if traj:  # trace v2: the commanded trajectory's times
+            row_times = np.asarray(traj["row_times"], dtype=float)
+        else:  # trace v1: each row as long as its largest joint change needs at ``speed``
+            stacked = np.hstack([rows[a] for a in arms])
+            deltas = np.max(np.abs(np.diff(stacked, axis=0)), axis=1) if n > 1 and stacked.shape[1] else np.zeros(n - 1)
+            row_times = np.concatenate([[0.0], np.cumsum(deltas / self.speed)])
+        if traj and step is not None:
+            times = np.asarray(traj["times"], dtype=float)
+            points = {a: np.asarray(traj["positions"][a], dtype=float) for a in arms}
+        else:
+            times, points = row_times, rows
+
+        def object_joints(t: float) -> dict[str, dict[str, float]]:
+            k = int(np.clip(np.searchsorted(row_times, t, side="right") - 1, 0, max(n - 2, 0)))
+            span = float(row_times[k + 1] - row_times[k]) if n > 1 else 0.0
+            f = float(np.clip((t - row_times[k]) / span, 0.0, 1.0)) if span > 0 else 1.0
+            out = {}
+            for o, per_row in obj_rows.items():
+                lo, hi = per_row[k], per_row[min(k + 1, n - 1)]
+                out[o] = {j: float(lo.get(j, hi[j]) + (hi[j] - lo.get(j, hi[j])) * f) for j in hi}
+            return out
+
+        start = self.time
+        prev = np.hstack([points[a][0] for a in arms])
+        for r in range(1, len(times)):
+            cur = np.hstack([points[a][r] for a in arms])
             delta = float(np.max(np.abs(cur - prev))) if len(cur) else 0.0
             k = max(1, int(np.ceil(delta / step))) if step else 1
             for i in range(1, k + 1):
-                t = i / k
+                f = i / k
                 for a in arms:
-                    q = rows[a][r - 1] + (rows[a][r] - rows[a][r - 1]) * t
+                    q = points[a][r - 1] + (points[a][r] - points[a][r - 1]) * f
                     self.robot.update(zip(self.joint_names[a], (float(x) for x in q)))
-                for o, per_row in obj_rows.items():
-                    lo, hi = per_row[r - 1], per_row[r]
-                    self.joints[o] = {j: float(lo.get(j, hi[j]) + (hi[j] - lo.get(j, hi[j])) * t) for j in hi}
+                t = float(times[r - 1] + (times[r] - times[r - 1]) * f)
+                self.joints.update(object_joints(t))
                 self.carry()
-                self.time += delta / self.speed / k
+                self.time = start + t
                 self.keep()
             prev = cur
 
@@ -154,9 +179,10 @@ def replay(trace: Mapping[str, Any], *, model: "RobotModel | None" = None, step:
 
     :param trace: a trace document (:meth:`grounding.trace.Trace.to_json`, or loaded from JSON).
     :param model: the robot model (default: loaded by the name in the trace).
-    :param step: if given, rows are interpolated so that no joint moves more than ``step`` rad
-        between frames; otherwise one frame per path row.
-    :param speed: joint speed (rad/s) for the time stamps; ``hand_seconds``: time of a hand command.
+    :param step: if given, the trajectory's samples (a version 1 trace: the rows) are interpolated so
+        that no joint moves more than ``step`` rad between frames; otherwise one frame per path row.
+    :param speed: joint speed (rad/s) for the time stamps of a version 1 trace; ``hand_seconds``: time of a
+        hand command.
     :raises GroundingError: for a trace without motion, or a robot that is not known.
     """
     motion = _motion(trace)

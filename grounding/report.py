@@ -161,6 +161,26 @@ def _times(trace: Mapping[str, Any]) -> str:
     return out
 
 
+def _tracking(motion: Mapping[str, Any]) -> str:
+    """A table of every executed path: its step, operation, commanded duration and tracking error (``""`` if none
+    was measured)."""
+    rows = []
+    for k, seg in enumerate(motion.get("segments", ())):
+        m = seg.get("measured")
+        if seg.get("kind") != "path" or not m:
+            continue
+        traj = seg.get("trajectory") or {}
+        dur = (traj.get("row_times") or [0.0])[-1]
+        rows.append(f'<tr><td class="num">{k}</td><td>{_e(seg["step"] + 1)} {_e(seg.get("step_name", ""))}: '
+                    f'{_e(seg.get("op") or "move")} ({_e(seg["attempt"])})</td><td>{_e(", ".join(seg["arms"]))}</td>'
+                    f'<td class="num">{dur:.2f}</td><td class="num">{len(m["times"])}</td>'
+                    f'<td class="num">{m["max_error"]:.4f}</td><td class="num">{m["mean_error"]:.4f}</td></tr>')
+    if not rows:
+        return ""
+    return ('<table id="tracking"><tr><th>segment</th><th>step</th><th>arms</th><th>commanded (s)</th>'
+            "<th>samples</th><th>max joint error (rad)</th><th>mean (rad)</th></tr>" + "".join(rows) + "</table>")
+
+
 def _media(images: Sequence[Path], animation: Path | None) -> str:
     parts = []
     if animation is not None:
@@ -213,7 +233,12 @@ def html_report(trace: Mapping[str, Any], *, images: Sequence[str | Path] = (), 
     ]
     if media:
         body += ["<h2>Pictures</h2>", f'<div class="media">{media}</div>']
-    body += ["<h2>Timings</h2>", _times(trace), "<h2>Final facts</h2>", f"<p>{facts or '(none)'}</p>"]
+    body += ["<h2>Timings</h2>", _times(trace)]
+    tracking = _tracking(motion)
+    if tracking:
+        body += ["<h2>Tracking</h2>", "<p class=\"meta\">Per executed path, the joints measured in the physics "
+                 "against the commanded trajectory at the same simulated times.</p>", tracking]
+    body += ["<h2>Final facts</h2>", f"<p>{facts or '(none)'}</p>"]
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>{_e(title)}</title>"
             f"<style>{_CSS}</style></head><body>{''.join(body)}<script>{_JS}</script></body></html>\n")

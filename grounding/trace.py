@@ -1,11 +1,12 @@
 """The record of a run: every attempt of every plan, as data, versioned JSON and a tree like the paper's Fig. 5.
 
 The JSON (:meth:`Trace.to_json`) follows the published JSON Schema
-``docs/schema/trace-v1.schema.json`` (:data:`SCHEMA_PATH`; ``"format":
-"pragmata-trace", "version": 1``); :func:`validate` checks a document against
-it (with the ``jsonschema`` library). In short::
+``docs/schema/trace-v2.schema.json`` (:data:`SCHEMA_PATH`; ``"format":
+"pragmata-trace", "version": 2``); :func:`validate` checks a document against
+the schema of its version (version 1, without timed trajectories and measured
+states, is still read) with the ``jsonschema`` library. In short::
 
-    {"format": "pragmata-trace", "version": 1,
+    {"format": "pragmata-trace", "version": 2,
      "scene", "goal", "seed", "robot", "planner", "success", "backtracks", "replans", "message",
      "times": {"planning", "ik", "collision", "motion", "execution", "total"},
      "counts": {"ik", "collision", "motion", "motion_checks"},
@@ -28,7 +29,8 @@ commonest colliding ``pair``, the ``obstacles`` hit, and the last failure as a
 reason (``cause``). ``motion`` holds what was executed: per arm the joint
 names and the rows of every path, finger openings, grasps (the object's pose
 in the tool frame), releases and removals, and object poses after every
-segment — enough for :func:`grounding.replay.replay` to rebuild the motion
+segment; each path's commanded ``trajectory`` (times, positions, velocities)
+and, when executed in physics, its ``measured`` joint states and tracking error — enough for :func:`grounding.replay.replay` to rebuild the motion
 without planning.
 
 ``counts.motion_checks`` is the work of the RRT-Connect motion plans: the
@@ -51,35 +53,40 @@ from kb.errors import GroundingError
 
 from .reasons import Reason
 
-__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "Attempt", "PlanTrace", "Trace", "attempt_count", "jsonable", "plan_label",
+__all__ = ["FORMAT", "SCHEMA_PATH", "VERSION", "VERSIONS", "Attempt", "PlanTrace", "Trace", "attempt_count", "jsonable", "plan_label",
            "schema", "validate"]
 
 FORMAT = "pragmata-trace"
-VERSION = 1
+VERSION = 2
+#: every version still read (version 1: paths without times or measured states)
+VERSIONS = (1, 2)
 #: the published JSON Schema of the trace (also installed as package data beside this module)
 SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / f"trace-v{VERSION}.schema.json"
 
 
-def schema() -> dict[str, Any]:
-    """The trace's JSON Schema (draft 2020-12) as a dict."""
-    return dict(json.loads(SCHEMA_PATH.read_text(encoding="utf-8")))
+def schema(version: int = VERSION) -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of trace ``version`` as a dict."""
+    path = SCHEMA_PATH.with_name(f"trace-v{version}.schema.json")
+    return dict(json.loads(path.read_text(encoding="utf-8")))
 
 
 def validate(data: Mapping[str, Any], *, source: str = "trace") -> None:
-    """Check ``data`` against :func:`schema`.
+    """Check ``data`` against the :func:`schema` of its ``version`` (one of :data:`VERSIONS`; the newest otherwise).
 
     :param source: what to call the document in the error (a file name).
     :raises GroundingError: naming the first violation and where in the document it is.
     """
     import jsonschema
 
-    validator = jsonschema.Draft202012Validator(schema())
+    given = data.get("version") if isinstance(data, Mapping) else None
+    version = given if isinstance(given, int) and not isinstance(given, bool) and given in VERSIONS else VERSION
+    validator = jsonschema.Draft202012Validator(schema(version))
     errors = sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path)))
     if errors:
         e = errors[0]
         at = "/".join(str(p) for p in e.absolute_path) or "(top level)"
         more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-        raise GroundingError(f"{source}: not a valid pragmata trace v{VERSION} at {at}: {e.message}{more}")
+        raise GroundingError(f"{source}: not a valid pragmata trace v{version} at {at}: {e.message}{more}")
 
 
 def jsonable(value: Any) -> Any:

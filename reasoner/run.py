@@ -36,6 +36,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
+from grounding.keyframes import with_measured
 from grounding.trace import attempt_count
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
@@ -249,6 +250,7 @@ class _Run:
             t = time.perf_counter()
             report = self.grounding.execute(res, progress=self.say)
             self.stats.add("execution", time.perf_counter() - t)
+            self.motion = with_measured(self.motion, report.tracks)
             if not report.ok:
                 kb.world.restore(before)
                 return self._finish(False, outcome.steps, report.message, report, ending="execution_failed")

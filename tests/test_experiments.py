@@ -236,3 +236,65 @@ def test_trace_validates_and_replays_to_the_same_final_poses(name: str, request:
         assert d < 1e-4 and ang < 1e-3, f"{obj}: the replay ends {d * 1000:.2f} mm / {ang:.4f} rad from the run"
     moved = [n for n in world if ends[n].distance(frames[0].poses[n])[0] > 0.01]
     assert moved, "nothing moved in the replay"
+
+
+# -- timed commanded trajectories and measured joint states, in the trace of every paper scene -----
+@pytest.mark.parametrize("name", ["bottle", "dispenser", "ribbon", "both", "pick_place"])
+def test_trace_paths_are_timed_within_the_urdf_limits_and_measured(name: str, request: pytest.FixtureRequest) -> None:
+    import numpy as np
+
+    from grounding.sim.robot import RobotModel
+    from grounding.timing import velocity_limits
+
+    run: Run = request.getfixturevalue(name)
+    motion = run.result.trace.to_json()["motion"]
+    model = RobotModel(motion["robot"])
+    paths = [s for s in motion["segments"] if s["kind"] == "path"]
+    assert paths
+    for seg in paths:
+        traj, measured = seg["trajectory"], seg["measured"]
+        times = np.asarray(traj["times"])
+        assert times[0] == 0.0 and np.all(np.diff(times) > 0)
+        assert np.allclose(np.asarray(traj["row_times"]), [t for t in traj["row_times"] if t in set(traj["times"])])
+        for arm in seg["arms"]:
+            limit = np.asarray(velocity_limits(model.urdf, model.arm(arm).joints))
+            vel = np.abs(np.asarray(traj["velocities"][arm]))
+            assert np.all(vel <= limit + 1e-6), f"{arm}: {vel.max(axis=0)} above {limit}"
+            pos = np.asarray(traj["positions"][arm])
+            at_rows = pos[np.searchsorted(times, traj["row_times"])]
+            assert np.allclose(at_rows, seg["rows"][arm], atol=1e-6)  # the trajectory passes every waypoint
+            q = np.asarray(measured["positions"][arm])
+            assert q.shape == (len(measured["times"]), len(model.arm(arm).joints))
+            assert np.allclose(q[-1], seg["rows"][arm][-1], atol=0.02)  # the arm arrived
+        assert np.all(np.diff(measured["times"]) > 0)
+        assert measured["times"][-1] >= traj["row_times"][-1] - 0.06  # sampled over the whole motion
+        assert 0 <= measured["mean_error"] <= measured["max_error"] < 0.2
+    moving = max(p["trajectory"]["row_times"][-1] for p in paths)
+    assert moving > 0.5
+
+
+def test_a_version_1_trace_is_still_read(pick_place: Run) -> None:
+    import json
+
+    from grounding.replay import final_poses, replay
+    from grounding.report import html_report
+    from grounding.trace import validate
+    from kb.errors import GroundingError
+
+    v2 = json.loads(json.dumps(pick_place.result.trace.to_json()))
+    v1 = json.loads(json.dumps(v2))
+    v1["version"] = 1
+    for seg in v1["motion"]["segments"]:
+        seg.pop("trajectory", None)
+        seg.pop("measured", None)
+    validate(v1)
+    with pytest.raises(GroundingError, match="not a valid pragmata trace v2 at motion"):
+        validate({**v1, "version": 2})  # version 2 requires the trajectories
+    old, new = replay(v1), replay(v2)
+    for obj, pose in final_poses(new).items():
+        assert final_poses(old)[obj].distance(pose)[0] < 1e-4
+    assert old[-1].time != new[-1].time  # v1 plays at the old fixed speed, v2 at the trajectories' times
+    path = next(s for s in v2["motion"]["segments"] if s["kind"] == "path")
+    first = next(f for f in new if f.step == path["step"] and f.caption != "start")
+    assert 'id="tracking"' in html_report(v2) and 'id="tracking"' not in html_report(v1)
+    assert first.time > 0

@@ -3,8 +3,11 @@
 :class:`Executor` drives the robot of a :class:`~grounding.sim.scene.SimScene`
 through SAPIEN's PD joint drives (``set_drive_property`` / ``set_drive_target``
 on the articulation joints, found by name), stepping the physics at the
-scene's rate (480 Hz by default). Paths are time-parametrised by a joint speed
-limit with linear interpolation of the drive targets, then allowed to settle.
+scene's rate (480 Hz by default). Paths are timed within the URDF's velocity
+limits (:mod:`grounding.timing`, Ruckig); every physics step the drives get the
+trajectory's position and velocity; then the arm is allowed to settle. The arm
+joints are measured every ``sample_every`` physics steps (simulated time, never
+the wall clock) into the result's :class:`Track`.
 
 Hands: :meth:`Executor.gripper` drives both fingers to an opening with a force
 limit on each finger drive; :meth:`close` uses ``grip_force`` (20 N) and
@@ -37,7 +40,7 @@ the end and, for held objects, how far they slipped in the hand.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Mapping
 
@@ -67,6 +70,7 @@ class ExecutionResult:
         the holding tool frame moved since the grasp was established.
     :param error: per arm, the largest final joint tracking error (radians).
     :param seconds: simulated time spent.
+    :param track: for a path, the joint states measured along it.
     """
 
     status: ExecutionStatus
@@ -75,27 +79,46 @@ class ExecutionResult:
     slip: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     error: Mapping[str, float] = field(default_factory=dict)
     seconds: float = 0.0
+    track: "Track | None" = None
 
     @property
     def ok(self) -> bool:
         return self.status is ExecutionStatus.OK
 
 
+@dataclass(frozen=True, eq=False)
+class Track:
+    """The arm joints measured during a :meth:`Executor.follow`, in simulated time from its start.
+
+    :param positions: per arm, one row per sample (its manipulator's joint order).
+    :param max_error: the largest joint error (rad) against the commanded trajectory at the samples.
+    :param mean_error: the mean over the samples of the largest joint error.
+    """
+
+    times: tuple[float, ...]
+    positions: Mapping[str, np.ndarray]
+    max_error: float
+    mean_error: float
+
+
 class Executor:
     """Runs commands on ``scene``'s robot.
 
     :param scene: the physics scene.
-    :param max_speed: joint speed limit for paths (rad/s).
+    :param max_speed: if given, a joint speed limit for paths below the URDF's (rad/s).
     :param grip_force: force limit per finger for :meth:`close` (N).
     :param squeeze_force: force limit per finger for :meth:`squeeze` (N).
     :param tolerance: final joint error accepted after a path (rad).
     :param slip_tolerance: (metres, radians) a held object may move in the hand.
     :param constraint: bind objects with a grasp constraint (see module docstring).
+    :param sample_every: measure the arm joints every this many physics steps along a path
+        (:data:`SAMPLE_STEPS`: 24, i.e. 20 Hz at 480 Hz).
     """
 
-    def __init__(self, scene: SimScene, *, max_speed: float = 0.8, grip_force: float = 20.0,
+    def __init__(self, scene: SimScene, *, max_speed: float | None = None, grip_force: float = 20.0,
                  squeeze_force: float = 60.0, tolerance: float = 0.02,
-                 slip_tolerance: tuple[float, float] = (0.01, math.radians(5)), constraint: bool = True) -> None:
+                 slip_tolerance: tuple[float, float] = (0.01, math.radians(5)), constraint: bool = True,
+                 sample_every: int = 24) -> None:
         self.scene = scene
         self.max_speed = max_speed
         self.grip_force = grip_force
@@ -103,6 +126,7 @@ class Executor:
         self.tolerance = tolerance
         self.slip_tolerance = slip_tolerance
         self.constraint = constraint
+        self.sample_every = max(1, int(sample_every))
 
     # -- reporting -----------------------------------------------------------------------
     def _slip(self) -> dict[str, tuple[float, float]]:
@@ -131,51 +155,79 @@ class Executor:
     # -- arms ----------------------------------------------------------------------------
     def follow(self, paths: Mapping[str, np.ndarray], *, max_speed: float | None = None,
                settle: float = 0.5) -> ExecutionResult:
-        """Drive one or more arms along joint paths (rows of 7 values) at once.
+        """Drive one or more arms along joint paths (rows of joint values) at once.
 
-        All arms share one timing: each segment lasts as long as its largest
-        joint change needs at ``max_speed``. Afterwards up to ``settle`` seconds
-        pass until every joint is within ``tolerance`` of its final target.
+        The paths are timed together by :func:`grounding.timing.time_arms` (within the URDF's velocity
+        limits and the acceleration default; ``max_speed``, if given, lowers every velocity limit to it):
+        at every physics step the drives get the trajectory's position and velocity. Afterwards up to
+        ``settle`` seconds pass until every joint is within ``tolerance`` of its final target. Every
+        ``sample_every`` physics steps the arm joints are measured (:attr:`ExecutionResult.track`).
         """
+        from ..timing import time_arms, time_path, velocity_limits
+
         sim = self.scene
-        speed = max_speed or self.max_speed
         arms = list(paths)
         if not arms:
-            return self._result(0.0)
+            return replace(self._result(0.0), track=Track((0.0,), {}, 0.0, 0.0))
         arrays = {a: np.atleast_2d(np.asarray(paths[a], dtype=float)) for a in arms}
         n = {len(v) for v in arrays.values()}
         if len(n) != 1:
             raise GroundingError(f"paths differ in length: { {a: len(v) for a, v in arrays.items()} }")
         joints = {a: [sim.joint(j) for j in sim.robot.arm(a).joints] for a in arms}
-        stacked = np.hstack([arrays[a] for a in arms])
+        max_speed = max_speed if max_speed is not None else self.max_speed
+        if max_speed is None:
+            timed = time_arms(sim.robot, arrays)
+        else:
+            vmax = [min(v, max_speed) for a in arms for v in velocity_limits(sim.robot.urdf, sim.robot.arm(a).joints)]
+            timed = time_path(np.hstack([arrays[a] for a in arms]), vmax)
         dt = sim.timestep
+        total = int(math.ceil(timed.duration / dt))
+        settle_steps = int(settle / dt)
+        final = np.hstack([arrays[a][-1] for a in arms])
+        track_t: list[float] = []
+        track_q: list[np.ndarray] = []
+        track_e: list[float] = []
+
+        def measure(step: int) -> None:
+            if step % self.sample_every == 0:
+                q = np.hstack([sim.arm_q(a) for a in arms])
+                track_t.append(round(step * dt, 6))
+                track_q.append(q)
+                track_e.append(float(np.max(np.abs(q - timed.at(step * dt)[0]))))
+
         steps = 0
-        for a_row, b_row in zip(stacked[:-1], stacked[1:]):
-            k = max(1, int(math.ceil(float(np.max(np.abs(b_row - a_row))) / (speed * dt))))
-            for i in range(1, k + 1):
-                row = a_row + (b_row - a_row) * (i / k)
-                self._set_targets(arms, joints, row)
-                sim.step()
-                steps += 1
-        final = stacked[-1]
-        self._set_targets(arms, joints, final)
+        measure(0)
+        for steps in range(1, total + 1):
+            pos, vel = timed.at(steps * dt)
+            self._set_targets(arms, joints, pos, vel)
+            sim.step()
+            measure(steps)
+        self._set_targets(arms, joints, final, np.zeros(len(final)))
         errors: dict[str, float] = {}
-        for _ in range(int(settle / dt)):
+        for _ in range(settle_steps):
             errors = {a: float(np.max(np.abs(sim.arm_q(a) - arrays[a][-1]))) for a in arms}
             if max(errors.values()) <= self.tolerance * 0.25:
                 break
             sim.step()
             steps += 1
+            measure(steps)
         errors = {a: float(np.max(np.abs(sim.arm_q(a) - arrays[a][-1]))) for a in arms}
-        return self._result(steps * dt, errors)
+        res = self._result(steps * dt, errors)
+        sizes = [len(sim.robot.arm(a).joints) for a in arms]
+        cuts = np.cumsum([0] + sizes)
+        q = np.array(track_q)
+        track = Track(tuple(track_t), {a: q[:, cuts[i]:cuts[i + 1]] for i, a in enumerate(arms)},
+                      max(track_e), float(np.mean(track_e)))
+        return replace(res, track=track)
 
     @staticmethod
     def _set_targets(arms: list[str], joints: Mapping[str, list[sapien.physx.PhysxArticulationJoint]],
-                     row: np.ndarray) -> None:
+                     row: np.ndarray, vel: np.ndarray) -> None:
         col = 0
         for a in arms:
             for j in joints[a]:
                 j.set_drive_target(float(row[col]))
+                j.set_drive_velocity_target(float(vel[col]))
                 col += 1
 
     # -- hands ---------------------------------------------------------------------------

@@ -1,0 +1,155 @@
+"""Timed joint trajectories: a planned joint path timed within the URDF's velocity and acceleration limits.
+
+A motion planner's path is a list of waypoints (rows of joint values) whose
+straight segments in joint space were checked for collisions. :func:`time_path`
+times it with **Ruckig** (``ruckig``): each segment is a rest-to-rest,
+phase-synchronised trajectory (every joint of every arm moves along the
+straight line to the next waypoint, starts and stops together), time-optimal
+within the joints' velocity and acceleration limits (jerk unbounded). Because
+each segment stays on its line, the timed motion passes only through
+configurations the planner checked.
+
+Why Ruckig rather than TOPP-RA (``toppra`` 0.6, measured on random 7-joint
+paths of eight waypoints up to 4 rad apart): TOPP-RA times a cubic spline
+*through* the waypoints, which left the straight segments by up to 1.08 rad
+(unchecked configurations), and took ≈ 170 ms per path; Ruckig keeps the
+segments and takes ≈ 0.1 ms per segment, analytically (no grid, no solver
+tolerance, the same numbers every time). The price is a stop at every
+waypoint: the same path took 15.5 s against TOPP-RA's 13.4 s.
+
+Limits: the velocity of each joint is its URDF ``<limit velocity>``
+(:func:`velocity_limits`). URDFs state no acceleration limits and the robots'
+Turtle descriptions state none either, so every joint uses
+:data:`DEFAULT_ACCELERATION`.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import TYPE_CHECKING, Mapping, Sequence
+
+import numpy as np
+
+from kb.errors import GroundingError
+
+if TYPE_CHECKING:
+    from .sim.robot import RobotModel
+
+__all__ = ["DEFAULT_ACCELERATION", "SAMPLE_PERIOD", "TimedPath", "time_arms", "time_path", "velocity_limits"]
+
+#: acceleration limit of every joint (rad/s², m/s² for a prismatic joint): neither URDF nor Turtle states one
+DEFAULT_ACCELERATION = 2.0
+#: the period (s) at which a timed path is sampled for the trace (besides every waypoint)
+SAMPLE_PERIOD = 0.05
+
+
+@lru_cache(maxsize=32)
+def _urdf_velocities(urdf: str) -> dict[str, float]:
+    try:
+        root = ET.parse(urdf).getroot()
+    except (OSError, ET.ParseError) as e:
+        raise GroundingError(f"{urdf}: cannot read the joint limits: {e}") from None
+    out = {}
+    for j in root.iter("joint"):
+        lim = j.find("limit")
+        if lim is not None and lim.get("velocity") is not None:
+            out[str(j.get("name"))] = float(lim.get("velocity", "0"))
+    return out
+
+
+def velocity_limits(urdf: str | Path, joints: Sequence[str]) -> tuple[float, ...]:
+    """The URDF's ``<limit velocity>`` of each of ``joints``, in order.
+
+    :raises GroundingError: naming the URDF and the joint when a joint states no positive velocity limit.
+    """
+    table = _urdf_velocities(str(urdf))
+    out = []
+    for j in joints:
+        v = table.get(j, 0.0)
+        if not (v > 0 and math.isfinite(v)):
+            raise GroundingError(f"{urdf}: joint {j!r} has no positive <limit velocity>, so its path cannot be timed")
+        out.append(v)
+    return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class TimedPath:
+    """A joint path timed by Ruckig: one rest-to-rest trajectory per pair of waypoints.
+
+    :param row_times: the time (s from the start) each waypoint is reached (``row_times[0] == 0``).
+    """
+
+    pieces: tuple[object, ...]  # ruckig.Trajectory, one per segment
+    rows: np.ndarray
+    row_times: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        return float(self.row_times[-1])
+
+    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Position and velocity at time ``t`` (held at the ends)."""
+        if not self.pieces or t <= 0:
+            return self.rows[0].copy(), np.zeros(self.rows.shape[1])
+        if t >= self.duration:
+            return self.rows[-1].copy(), np.zeros(self.rows.shape[1])
+        k = int(np.searchsorted(self.row_times, t, side="right")) - 1
+        pos, vel, _acc = self.pieces[k].at_time(t - float(self.row_times[k]))  # type: ignore[attr-defined]
+        return np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
+
+    def samples(self, period: float = SAMPLE_PERIOD) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(times, positions, velocities)`` every ``period`` s and at every waypoint, in time order."""
+        times = np.union1d(np.arange(0.0, self.duration, period), self.row_times)
+        pv = [self.at(float(t)) for t in times]
+        for k, t in enumerate(self.row_times):  # waypoints exactly
+            i = int(np.searchsorted(times, t))
+            pv[i] = (self.rows[k].copy(), pv[i][1] if 0 < k < len(self.row_times) - 1 else np.zeros(self.rows.shape[1]))
+        return times, np.array([p for p, _ in pv]), np.array([v for _, v in pv])
+
+
+def time_path(rows: np.ndarray, max_velocity: Sequence[float],
+              max_acceleration: Sequence[float] | None = None) -> TimedPath:
+    """Time the waypoints ``rows`` (one row per waypoint, one column per joint) within the limits.
+
+    :param max_acceleration: per joint (default :data:`DEFAULT_ACCELERATION` for all).
+    :raises GroundingError: when Ruckig finds no trajectory (the message names the segment and Ruckig's result).
+    """
+    from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
+
+    rows = np.atleast_2d(np.asarray(rows, dtype=float))
+    dofs = rows.shape[1]
+    vmax = [float(v) for v in max_velocity]
+    amax = [float(a) for a in max_acceleration] if max_acceleration is not None else [DEFAULT_ACCELERATION] * dofs
+    if len(vmax) != dofs or len(amax) != dofs:
+        raise GroundingError(f"time_path: {dofs} joints but {len(vmax)} velocity and {len(amax)} acceleration limits")
+    otg = Ruckig(dofs)
+    pieces = []
+    times = [0.0]
+    for k, (a, b) in enumerate(zip(rows[:-1], rows[1:])):
+        inp = InputParameter(dofs)
+        inp.current_position = a.tolist()
+        inp.target_position = b.tolist()
+        inp.max_velocity = vmax
+        inp.max_acceleration = amax
+        inp.max_jerk = [math.inf] * dofs
+        inp.synchronization = Synchronization.Phase
+        traj = Trajectory(dofs)
+        result = otg.calculate(inp, traj)
+        if result not in (Result.Working, Result.Finished):
+            raise GroundingError(f"time_path: Ruckig found no trajectory for segment {k} ({result.name})")
+        pieces.append(traj)
+        times.append(times[-1] + float(traj.duration))
+    return TimedPath(tuple(pieces), rows, np.asarray(times))
+
+
+def time_arms(model: "RobotModel", paths: Mapping[str, np.ndarray]) -> TimedPath:
+    """Time the arms' paths together (one phase-synchronised motion; columns in ``paths`` order, each arm's joints
+    in its manipulator's order) within the limits of ``model``'s URDF."""
+    arms = list(paths)
+    rows = np.hstack([np.atleast_2d(np.asarray(paths[a], dtype=float)) for a in arms])
+    vmax = [v for a in arms for v in velocity_limits(model.urdf, model.arm(a).joints)]
+    return time_path(rows, vmax)
