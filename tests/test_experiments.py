@@ -298,3 +298,50 @@ def test_a_version_1_trace_is_still_read(pick_place: Run) -> None:
     first = next(f for f in new if f.step == path["step"] and f.caption != "start")
     assert 'id="tracking"' in html_report(v2) and 'id="tracking"' not in html_report(v1)
     assert first.time > 0
+
+
+def test_the_run_exported_as_a_ros2_bag_reads_back(pick_place: Run, tmp_path: Path) -> None:
+    import json
+
+    import numpy as np
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    from grounding.bag import write_bag
+
+    data = json.loads(json.dumps(pick_place.result.trace.to_json()))
+    motion = data["motion"]
+    paths = [s for s in motion["segments"] if s["kind"] == "path"]
+    hands = [s for s in motion["segments"] if s["kind"] == "hand"]
+    out = write_bag(data, tmp_path / "run_bag")
+    assert out.joint_states == "measured"
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    msgs: dict[str, list[Any]] = {}
+    stamps: list[int] = []
+    with Reader(out.path) as reader:
+        assert {c.topic: c.msgtype for c in reader.connections} == {
+            "/joint_states": "sensor_msgs/msg/JointState", "/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
+            "/tf": "tf2_msgs/msg/TFMessage"}
+        for conn, stamp, raw in reader.messages():
+            msgs.setdefault(conn.topic, []).append(ts.deserialize_cdr(raw, conn.msgtype))
+            stamps.append(stamp)
+    assert stamps == sorted(stamps)
+    assert len(msgs["/joint_trajectory"]) == len(paths)
+    assert len(msgs["/joint_states"]) == 1 + len(hands) + sum(len(s["measured"]["times"]) for s in paths)
+    assert {k: len(v) for k, v in msgs.items()} == dict(out.counts)
+    first = msgs["/joint_trajectory"][0]
+    assert list(first.joint_names) == motion["arms"][paths[0]["arms"][0]]["joints"]
+    assert len(first.points) == len(paths[0]["trajectory"]["times"])
+    assert np.allclose(first.points[-1].positions, paths[0]["rows"][paths[0]["arms"][0]][-1], atol=1e-6)
+    state = msgs["/joint_states"][-1]
+    assert list(state.name) == sorted(motion["start"]["robot"])
+    last = paths[-1]
+    arm = last["arms"][0]
+    got = dict(zip(state.name, state.position))
+    assert np.allclose([got[j] for j in motion["arms"][arm]["joints"]], last["measured"]["positions"][arm][-1])
+    start_tf = {t.child_frame_id: t for t in msgs["/tf"][0].transforms}
+    bottle = motion["start"]["objects"]["small_bottle"]
+    tr = start_tf["small_bottle"].transform
+    assert start_tf["small_bottle"].header.frame_id == "world"
+    assert np.allclose([tr.translation.x, tr.translation.y, tr.translation.z], bottle["p"])
+    assert np.allclose([tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z], bottle["q"])

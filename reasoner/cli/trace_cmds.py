@@ -8,7 +8,8 @@ films it (the scene gives the objects' geometry). ``pragmata report
 TRACE.json -o run.html`` writes one self-contained HTML page
 (:func:`grounding.report.write_report`); ``pragmata view TRACE.json --scene
 SCENE.yaml -o run3d.html`` an interactive 3D view that plays the motion
-(:func:`grounding.view3d.write_view`, three.js).
+(:func:`grounding.view3d.write_view`, three.js); ``pragmata export-bag TRACE.json
+-o run_bag`` a ROS 2 bag (:func:`grounding.bag.write_bag`).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from kb.errors import where
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
 
-__all__ = ["read_trace", "replay", "report", "view"]
+__all__ = ["export_bag", "read_trace", "replay", "report", "view"]
 
 _trace_argument = click.argument("trace", type=PATH, help="A trace written by 'pragmata run --trace'.")
 
@@ -150,3 +151,18 @@ def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, on
         open_scene(kb, scene, data["robot"])
         out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
     echo(f"3D view written to {where(out)}", err=True)
+
+
+@app.command("export-bag")
+@_trace_argument
+@click.option("--output", "-o", type=PATH, required=True, help="The bag directory to write (it must not exist).")
+def export_bag(trace: Path, output: Path) -> None:
+    """Export a run as a ROS 2 bag (MCAP): joint states, commanded trajectories, object poses as tf."""
+    with handle_errors():
+        data = read_trace(trace)
+        from grounding.bag import write_bag
+
+        out = write_bag(data, output)
+    counts = ", ".join(f"{n} {topic}" for topic, n in out.counts.items())
+    echo(f"bag written to {where(out.path)}: {counts} ({out.joint_states} joint states, {out.seconds:.1f} s)",
+         err=True)

@@ -103,3 +103,27 @@ def test_view_writes_a_3d_page(trace: Path, tmp_path: Path) -> None:
     text = page.read_text()
     assert '<script type="importmap">' in text and "pragmataViewer" in text and "3D view written to" in err
     assert "http://" not in text.replace("http://www.w3.org", "")
+
+
+def test_export_bag_writes_a_ros2_bag_once(trace: Path, tmp_path: Path) -> None:
+    from rosbags.rosbag2 import Reader
+
+    data = json.loads(trace.read_text())
+    paths = [s for s in data["motion"]["segments"] if s["kind"] == "path"]
+    bag = tmp_path / "run_bag"
+    _, err = run("export-bag", str(trace), "-o", str(bag))
+    assert f"{len(paths)} /joint_trajectory" in err and "(commanded joint states" in err  # not executed
+    with Reader(bag) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/joint_trajectory"] == len(paths)
+    assert counts["/joint_states"] == 1 + sum(s["kind"] == "hand" for s in data["motion"]["segments"]) + sum(
+        len(s["trajectory"]["times"]) for s in paths)
+    _, err = run("export-bag", str(trace), "-o", str(bag), code=1)
+    assert "exists already" in err
+    v1 = tmp_path / "v1.json"
+    data["version"] = 1
+    for s in paths:
+        del s["trajectory"]
+    v1.write_text(json.dumps(data))
+    _, err = run("export-bag", str(v1), "-o", str(tmp_path / "old_bag"), code=1)
+    assert "a version 1 trace has no timed trajectories" in err and not (tmp_path / "old_bag").exists()
