@@ -5,7 +5,7 @@ taxonomy, not free text). The sentence a person reads (``collision between
 right_arm_palm and ketchup_dispenser along the path``) is rendered from the
 fields by :meth:`Reason.text`, one renderer per kind (:data:`RENDER`); nothing
 parses a sentence back. Traces carry the fields (:meth:`Reason.to_json`, the
-``reason`` object of the trace schema ``docs/schema/trace-v1.schema.json``).
+``reason`` object of the trace schema ``docs/schema/trace-v2.schema.json``).
 
 Kinds (:data:`KINDS`):
 
