@@ -110,8 +110,8 @@ def test_the_browser_harness_sees_errors(tmp_path: Path) -> None:
 
 def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
     bad = tmp_path / "t.json"
-    bad.write_text('{"format": "pragmata-trace", "version": 2}')
-    with pytest.raises(GroundingError, match="t.json: not a valid pragmata trace v1"):
+    bad.write_text('{"format": "pragmata-trace", "version": 3}')  # a version not known: checked as the newest
+    with pytest.raises(GroundingError, match="t.json: not a valid pragmata trace v2 at"):
         write_report(bad, tmp_path / "r.html")
     bad.write_text("{\n  nope")
     with pytest.raises(GroundingError, match=r"t.json:2:3: not JSON"):
