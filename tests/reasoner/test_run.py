@@ -142,7 +142,7 @@ def test_trace_json_has_the_schema_keys(pnp: tuple[KnowledgeBase, RunResult]) ->
     assert set(plan["attempts"][0]) == {"id", "step", "template", "alternative", "params", "outcome", "reason", "op",
                                         "parent"}
     assert data["scene"] == "pick_and_place" and data["seed"] == 0 and data["robot"] == "justin"
-    assert (data["format"], data["version"]) == ("pragmata-trace", 1)
+    assert (data["format"], data["version"]) == ("pragmata-trace", 2)
     validate(json.loads(json.dumps(data)))  # as written to a file
 
 
@@ -164,7 +164,7 @@ def test_a_trace_that_breaks_the_schema_is_named(pnp: tuple[KnowledgeBase, RunRe
     _, res = pnp
     data = json.loads(json.dumps(res.trace.to_json()))
     data["plans"][0]["attempts"][1]["reason"] = {"kind": "bad_luck", "text": "?"}
-    with pytest.raises(GroundingError, match="run.json: not a valid pragmata trace v1 at plans/0/attempts/1/reason"):
+    with pytest.raises(GroundingError, match="run.json: not a valid pragmata trace v2 at plans/0/attempts/1/reason"):
         validate(data, source="run.json")
     data = json.loads(json.dumps(res.trace.to_json()))
     path = next(seg for seg in data["motion"]["segments"] if seg["kind"] == "path")
