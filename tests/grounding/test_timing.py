@@ -1,0 +1,43 @@
+"""Timing a joint path within velocity and acceleration limits (Ruckig): no physics, numbers only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grounding.timing import DEFAULT_ACCELERATION, time_path, velocity_limits
+from kb.errors import GroundingError
+
+ROWS = np.array([[0.0, 0.0, 0.0], [1.0, -0.5, 0.2], [1.0, 2.0, 0.2], [-1.6, 2.0, -1.0]])
+VMAX = (1.0, 2.0, 0.5)
+
+
+def test_a_timed_path_stays_on_its_segments_within_the_limits() -> None:
+    timed = time_path(ROWS, VMAX)
+    times, pos, vel = timed.samples(0.01)
+    assert np.all(np.diff(times) > 0) and times[0] == 0.0 and times[-1] == pytest.approx(timed.duration)
+    assert np.all(np.abs(vel) <= np.asarray(VMAX) + 1e-9)
+    acc = np.diff(vel, axis=0) / np.diff(times)[:, None]
+    assert np.all(np.abs(acc) <= DEFAULT_ACCELERATION + 1e-6)
+    assert np.allclose(pos[np.searchsorted(times, timed.row_times)], ROWS)  # through every waypoint, at rest
+    for k, (a, b) in enumerate(zip(ROWS[:-1], ROWS[1:])):  # on the straight line between two waypoints
+        inside = (times > timed.row_times[k]) & (times < timed.row_times[k + 1])
+        f = (pos[inside] - a) @ (b - a) / float((b - a) @ (b - a))
+        assert np.allclose(pos[inside], a + np.outer(f, b - a), atol=1e-9)
+    # the slowest joint at its limit: segment 1 -> 2 moves joint 2 by 2.5 rad at up to 2 rad/s
+    assert timed.row_times[2] - timed.row_times[1] == pytest.approx(2.5 / 2.0 + 2.0 / DEFAULT_ACCELERATION)
+    again = time_path(ROWS, VMAX).samples()
+    assert all(np.array_equal(x, y) for x, y in zip(timed.samples(), again))
+
+
+def test_limits_come_from_the_urdf_and_a_missing_one_is_an_error(tmp_path: Path) -> None:
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text('<robot name="r"><joint name="a" type="revolute"><limit velocity="1.5" lower="-1" upper="1"/>'
+                    '</joint><joint name="b" type="revolute"><limit lower="-1" upper="1"/></joint></robot>')
+    assert velocity_limits(urdf, ["a"]) == (1.5,)
+    with pytest.raises(GroundingError, match="joint 'b' has no positive <limit velocity>"):
+        velocity_limits(urdf, ["a", "b"])
+    with pytest.raises(GroundingError, match="3 joints but 2 velocity"):
+        time_path(ROWS, VMAX[:2])
