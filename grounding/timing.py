@@ -146,10 +146,14 @@ def time_path(rows: np.ndarray, max_velocity: Sequence[float],
     return TimedPath(tuple(pieces), rows, np.asarray(times))
 
 
-def time_arms(model: "RobotModel", paths: Mapping[str, np.ndarray]) -> TimedPath:
+def time_arms(model: "RobotModel", paths: Mapping[str, np.ndarray], *, max_speed: float | None = None) -> TimedPath:
     """Time the arms' paths together (one phase-synchronised motion; columns in ``paths`` order, each arm's joints
-    in its manipulator's order) within the limits of ``model``'s URDF."""
+    in its manipulator's order) within the limits of ``model``'s URDF.
+
+    :param max_speed: if given, every velocity limit is lowered to it (rad/s).
+    """
     arms = list(paths)
     rows = np.hstack([np.atleast_2d(np.asarray(paths[a], dtype=float)) for a in arms])
-    vmax = [v for a in arms for v in velocity_limits(model.urdf, model.arm(a).joints)]
+    cap = math.inf if max_speed is None else float(max_speed)
+    vmax = [min(v, cap) for a in arms for v in velocity_limits(model.urdf, model.arm(a).joints)]
     return time_path(rows, vmax)

@@ -112,7 +112,7 @@ class Executor:
     :param slip_tolerance: (metres, radians) a held object may move in the hand.
     :param constraint: bind objects with a grasp constraint (see module docstring).
     :param sample_every: measure the arm joints every this many physics steps along a path
-        (:data:`SAMPLE_STEPS`: 24, i.e. 20 Hz at 480 Hz).
+        (24 by default: 20 Hz at 480 Hz).
     """
 
     def __init__(self, scene: SimScene, *, max_speed: float | None = None, grip_force: float = 20.0,
@@ -163,7 +163,7 @@ class Executor:
         ``settle`` seconds pass until every joint is within ``tolerance`` of its final target. Every
         ``sample_every`` physics steps the arm joints are measured (:attr:`ExecutionResult.track`).
         """
-        from ..timing import time_arms, time_path, velocity_limits
+        from ..timing import time_arms
 
         sim = self.scene
         arms = list(paths)
@@ -174,12 +174,7 @@ class Executor:
         if len(n) != 1:
             raise GroundingError(f"paths differ in length: { {a: len(v) for a, v in arrays.items()} }")
         joints = {a: [sim.joint(j) for j in sim.robot.arm(a).joints] for a in arms}
-        max_speed = max_speed if max_speed is not None else self.max_speed
-        if max_speed is None:
-            timed = time_arms(sim.robot, arrays)
-        else:
-            vmax = [min(v, max_speed) for a in arms for v in velocity_limits(sim.robot.urdf, sim.robot.arm(a).joints)]
-            timed = time_path(np.hstack([arrays[a] for a in arms]), vmax)
+        timed = time_arms(sim.robot, arrays, max_speed=max_speed if max_speed is not None else self.max_speed)
         dt = sim.timestep
         total = int(math.ceil(timed.duration / dt))
         settle_steps = int(settle / dt)
