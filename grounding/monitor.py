@@ -36,6 +36,7 @@ from .engine import ChosenStep
 from .faults import Displacement, FaultModel
 from .playback import consume_early, run_segment, segment_problem
 from .sim import Executor, ObjectSpec, RobotModel, SimScene
+from .sim.execute import Track
 from .simstate import Held, Segment, SimState
 
 __all__ = ["Deviation", "MonitorReport", "MonitoredExecution", "Observation"]
@@ -95,6 +96,8 @@ class MonitorReport:
     seconds: float = 0.0
     problems: tuple[str, ...] = ()
     final_deviations: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+    #: the joint states measured along every path this call executed, in order (:class:`~grounding.sim.execute.Track`)
+    tracks: tuple[Track, ...] = ()
 
 
 class MonitoredExecution:
@@ -150,6 +153,7 @@ class MonitoredExecution:
         faults: list[dict[str, Any]] = []
         problems: list[str] = []
         slip_pending: dict[str, int] = {}  # arm -> step of the grasp that will slip
+        tracks: list[Track] = []
         before = start
         for c in chosen:
             moved = self._displace(c)
@@ -184,6 +188,8 @@ class MonitoredExecution:
                 elif seg.kind == "release":
                     self.grasps.pop(arm, None)
                     slip_pending.pop(arm, None)
+                if res is not None and res.track is not None:
+                    tracks.append(res.track)
                 if res is not None:
                     problem = segment_problem(res, segments, k)
                     if problem:
@@ -217,7 +223,7 @@ class MonitoredExecution:
         else:
             msg = "execution: every object ended where the simulation put it"
         return MonitorReport(not far, len(chosen), msg, (), tuple(faults), None, None, time.perf_counter() - t0,
-                             tuple(problems), devs)
+                             tuple(problems), devs, tuple(tracks))
 
     def _displace(self, c: ChosenStep) -> Displacement | None:
         if self.faults is None or self.faults.p_displace <= 0:

@@ -228,6 +228,7 @@ class _Run:
         """Execute and apply a grounded plan; ``None`` when execution deviated and the run recovers."""
         kb = self.kb
         report: ExecutionReport | None = None
+        tracks: tuple[Any, ...] = ()  # measured along the paths by monitored execution
         if self.settings.execute and self._monitored():
             self.say("executing the plan step by step, monitored" +
                      (f" (faults p = {self.settings.faults})" if self.settings.faults else ""))
@@ -236,6 +237,7 @@ class _Run:
             self.stats.add("execution", time.perf_counter() - t)
             self.faults.extend(mon.faults)
             report = ExecutionReport(mon.ok, mon.message, mon.final_deviations, mon.seconds, 0.0, mon.problems)
+            tracks = mon.tracks
             if mon.observation is not None:
                 return self._recover(outcome, mon, time.perf_counter() - t)
             if not report.ok:
@@ -245,6 +247,8 @@ class _Run:
         self._apply_geometric(self.grounding.effects(res))
         names = [s.template.split(".")[-1] for s in outcome.steps]
         self.motion = self.grounding.motion_record(res, names)
+        if tracks and len(tracks) == sum(s["kind"] == "path" for s in self.motion["segments"]):
+            self.motion = with_measured(self.motion, tracks)  # every path ran (a seeded slip skips one)
         if self.settings.execute and report is None:
             self.say("executing the plan in the physics scene")
             t = time.perf_counter()

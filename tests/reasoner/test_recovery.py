@@ -49,5 +49,7 @@ def test_a_slip_during_transport_is_detected_and_recovered(tmp_path: Path) -> No
     data = res.trace.to_json()
     assert data["execution"]["recoveries"][0]["deviations"][0]["kind"] == "slipped"
     validate(json.loads(json.dumps(data)))  # the trace schema knows recoveries and faults
+    paths = [s for s in data["motion"]["segments"] if s["kind"] == "path"]
+    assert paths and all(s["measured"]["times"] and s["measured"]["max_error"] < 0.2 for s in paths)  # the last plan
     assert kb.world.holds("on", "small_bottle", "tray") and kb.world.holds("free", "right_arm")
     assert res.execution is not None and res.execution.ok
