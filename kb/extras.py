@@ -18,12 +18,13 @@ __all__ = ["EXTRAS", "extra_for", "from_import_error", "install_hint", "missing"
 
 #: extra -> what it provides: top-level Python modules, ROS packages (``package://NAME``) and programs
 EXTRAS: dict[str, tuple[str, ...]] = {
-    "sim": ("sapien", "mplib", "ompl", "coacd"),  # physics, IK, collision, motion planning: ``pragmata run``
+    "sim": ("sapien", "mplib", "ompl", "coacd", "ruckig"),  # physics, IK, collision, motion planning, timing: ``run``
     "fd": ("up_fast_downward",),  # the Fast Downward planner (``--planner fd``)
     "robots": ("example-robot-data",),  # the Panda's and the PR2's URDF, SRDF and meshes
     "films": ("imageio", "imageio_ffmpeg", "matplotlib"),  # pictures and films (``--animate``, scenes/demo.py)
     "server": ("oxigraph",),  # the Oxigraph SPARQL server program (``pragmata serve``)
     "owl": ("owlready2",),  # the OWL reasoner HermiT (``pragmata check``)
+    "ros": ("rosbags",),  # ROS 2 bags of a run (``pragmata export-bag``)
 }
 
 _BY_NAME = {name: extra for extra, names in EXTRAS.items() for name in names}
