@@ -112,7 +112,7 @@ class KbWarning:
 class RemoteError(PragmataError):
     """A SPARQL server that cannot be reached, times out, refuses a write or answers wrongly.
 
-    :param kind: ``unreachable``, ``timeout``, ``read_only``, ``rejected`` (the server refused the
+    :param kind: ``unreachable``, ``timeout``, ``rejected`` (the server refused the
         request), ``protocol`` (an answer that does not parse), ``not_initialized``, ``mismatch``
         (the server's ontology differs from the local one), ``conflict`` or ``locked``.
     :param url: the endpoint that was asked.
@@ -126,27 +126,16 @@ class RemoteError(PragmataError):
         super().__init__(message)
 
 
-class LockedError(RemoteError):
-    """The shared world's commit lock stayed held (or this client's ticket was removed): nothing was written.
+class ConflictError(RemoteError):
+    """A write whose basis changed: another writer changed one of its objects since the world was read.
 
-    :param ticket: the IRI of the ticket in the way (or of this client's removed ticket).
-    :param client: the holder's client name, ``pid`` and ``host`` as its ticket says (empty if unknown).
+    :param conflicts: ``(object IRI, version read, version now)`` for each object that changed.
+    :param expected: the world's version when it was read; ``found``: the server's version then.
     """
 
-    def __init__(self, message: str, *, url: str = "", ticket: str = "", client: str = "", pid: int | None = None,
-                 host: str = "") -> None:
-        self.ticket = ticket
-        self.client = client
-        self.pid = pid
-        self.host = host
-        super().__init__(message, kind="locked", url=url)
-
-
-class ConflictError(RemoteError):
-    """A write whose basis changed: another writer committed since the world was read."""
-
     def __init__(self, message: str, *, url: str = "", tx: str | None = None, expected: int = 0,
-                 found: int | None = None) -> None:
+                 found: int | None = None, conflicts: tuple[tuple[str, int, int], ...] = ()) -> None:
         self.expected = expected
         self.found = found
+        self.conflicts = conflicts
         super().__init__(message, kind="conflict", url=url, tx=tx)

@@ -1,56 +1,44 @@
-"""The knowledge base on a SPARQL 1.1 server: an HTTP client and a shared world with versioned commits.
+"""The knowledge base on a shared-world server: a SPARQL 1.1 protocol client and a replica with atomic commits.
 
 Design (see ``docs/server.md``):
 
 - **The same kb API over two stores.** A :class:`~kb.knowledge.KnowledgeBase`
   always answers from its embedded pyoxigraph store. With a server, that store
   is a *local replica*: :meth:`SharedWorld.pull` reads the world state (the
-  default graph and the state graphs of :data:`kb.world.STATE_GRAPHS`) and the
-  world's version in **one** SELECT, planning and grounding work on the
-  replica, and :meth:`SharedWorld.push` sends everything that changed since
-  the pull in **one** SPARQL UPDATE. So a run costs a read and a commit (five requests:
-  the lock's ticket, its number, a poll, the write, "did my write commit?"), whatever it does in between.
+  default graph and the state graphs of :data:`kb.world.STATE_GRAPHS`), the
+  world's version and every object's version in **one** SPARQL SELECT;
+  planning and grounding work on the replica, and :meth:`SharedWorld.push`
+  sends everything that changed since the pull as **one** commit request,
+  which the server applies as a compare-and-set under its own mutex
+  (:mod:`kb.commits`). No client holds anything on the server: a client that
+  dies at any point of a commit leaves nothing behind.
 - **The ontology is loaded locally from its files** (as without a server: fast,
   and errors keep their file and line); the server holds a copy in one named
-  graph per file, so other SPARQL clients see classes and world together, and
-  a fingerprint of the files' contents. A client whose ontology differs from the
-  server's is refused (:class:`~kb.errors.RemoteError` kind ``mismatch``): two
-  robots never plan from different class knowledge.
-- **Optimistic transactions under a commit lock.** The graph :data:`TX_GRAPH`
-  holds the world's version (``w:state pc:version N``) and one
-  ``pc:Transaction`` node per commit (id, version, client, counts). A push
-  takes the shared world's commit lock (:mod:`kb.lock`: Lamport's bakery
-  algorithm over plain SPARQL reads and writes, held for the few requests of
-  the commit, never while planning), then sends one update ``DELETE {old
-  version, removed quads} INSERT {new version, transaction, added quads}
-  WHERE {version is still the one pulled}`` that also releases the lock: it
-  changes all or nothing, and nothing when another writer committed since the
-  pull. The push then asks whether its transaction id is there; if not,
-  :class:`~kb.errors.ConflictError`. The lock is needed because one
-  conditional update is *not* enough on a server that evaluates an update's
-  ``WHERE`` on a snapshot without serializing updates — Oxigraph's on-disk
-  store does exactly that, and two such updates both commit (measured in
-  ``bench/server_bench.py``); the lock relies only on each request being
-  atomic and seen by every request that starts after it returned.
-  One version for the whole world: the planner reads every fact, so any
-  commit may change a plan; :meth:`SharedWorld.transact` re-reads and re-does
-  the work (a bounded number of times) instead of overwriting. Only a change
-  that adds nothing but new records (failure facts, experience) has a
-  narrower basis: that its node IRIs are still free (see :meth:`SharedWorld.push`).
+  graph per file, and a fingerprint of the files' contents. A client whose
+  ontology differs from the server's is refused (:class:`~kb.errors.RemoteError`
+  kind ``mismatch``): two robots never plan from different class knowledge.
+- **Per-object versions.** A commit's basis is the version, as read, of every
+  object whose statements it changes in the world graph, and of every world
+  instance those statements name (what an object stands on, what holds it):
+  runs on different objects do not conflict; a change to an object someone
+  else changed since the read is refused (:class:`~kb.errors.ConflictError`,
+  nothing written) and :meth:`SharedWorld.transact` reads again and redoes the
+  work. What a commit adds to records (failure facts, experience) is merged,
+  never a conflict.
+- **Idempotent commits.** A commit carries a key (its transaction id). When its
+  response is lost (the connection breaks, the server stops answering), the
+  client sends the same commit again (:attr:`SharedWorld.resends` times): the
+  server applies a key at most once and answers the recorded outcome to a
+  repeat, so the commit is applied exactly once or not at all.
 - **Failures are errors, never silent results.** A refused connection, a
-  time-out (the transport's safety net), a read-only server, an answer that
-  does not parse: each raises :class:`~kb.errors.RemoteError` with its
-  ``kind``. After a time-out on a write the outcome is unknown and the error
-  carries the transaction id; :meth:`SharedWorld.committed` tells later.
+  time-out (the transport's safety net), a missing token, an answer that does
+  not parse: each raises :class:`~kb.errors.RemoteError` with its ``kind``.
 
 Why :mod:`http.client` (the standard library) rather than ``requests``: three
-kinds of request (POST a query, POST an update, GET/POST the graph store) on
-one kept-alive connection (a new TCP connection per request cost more than the
-request on a loaded machine), nothing worth a dependency; results are parsed by
+kinds of request (POST a query, POST a commit, GET the dataset) on one
+kept-alive connection, nothing worth a dependency; results are parsed by
 pyoxigraph's own W3C result parser (:func:`pyoxigraph.parse_query_results`,
 TSV: the fastest of its formats here).
-Endpoint paths default to Oxigraph's (``/query``, ``/update``, ``/store``);
-other servers take an :class:`Endpoint` with their own.
 """
 
 from __future__ import annotations
@@ -62,12 +50,12 @@ import socket
 import urllib.parse
 import uuid
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, Iterable, Sequence, TypeVar
+from typing import TYPE_CHECKING, Callable, Sequence, TypeVar
 
 import pyoxigraph as ox
 
-from .errors import ConflictError, LockedError, QueryError, RemoteError
-from .lock import LOCK_GRAPH, BakeryLock, Ticket, break_lock
+from .commits import FINGERPRINT, STATE, TRANSACTION, TX_GRAPH, VERSION, VERSIONS_GRAPH, CommitRequest
+from .errors import ConflictError, QueryError, RemoteError
 from .namespaces import CORE, PREFIXES, WORLD
 from .store import QueryResult
 from .world import STATE_GRAPHS, Snapshot
@@ -76,41 +64,43 @@ if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
 __all__ = ["Commit", "Endpoint", "SharedWorld", "SparqlClient", "TX_GRAPH", "ontology_fingerprint",
-           "ontology_quads"]
+           "ontology_quads", "state_quads"]
 
-#: named graph of the world's version and the log of committed transactions
-TX_GRAPH = WORLD + "transactions"
-STATE = ox.NamedNode(WORLD + "state")
-VERSION = ox.NamedNode(CORE + "version")
-FINGERPRINT = ox.NamedNode(CORE + "ontologyFingerprint")
-TRANSACTION = ox.NamedNode(CORE + "Transaction")
-#: the graphs of independent records (failure facts, experience): see :meth:`SharedWorld.push`
+#: the graphs of records (failure facts, experience): what a commit adds there merges
 _RECORD_GRAPHS = frozenset(g for g in STATE_GRAPHS if isinstance(g, ox.NamedNode))
 _RESULTS = "text/tab-separated-values"  # parses fastest (W3C SPARQL 1.1 TSV results)
+#: the steps of a request, as the fault-injection hook :attr:`SparqlClient.fault` sees them
+STEPS = ("connect", "half_sent", "sent", "answered")
 
 T = TypeVar("T")
 
 
 @dataclass(frozen=True)
 class Endpoint:
-    """Where a SPARQL 1.1 server answers queries, updates and the graph store protocol."""
+    """Where a shared-world server answers queries, commits and the dataset read."""
 
     query: str
-    update: str
+    commit: str
     store: str
 
     @classmethod
     def from_url(cls, url: str) -> "Endpoint":
-        """Oxigraph's layout under a base URL: ``/query``, ``/update``, ``/store``.
+        """The layout under a base URL: ``/query``, ``/commit``, ``/store``.
 
-        :raises RemoteError: for a URL that is not ``http://host:port``.
+        :raises RemoteError: kind ``rejected`` for a URL that is not ``http://HOST:PORT``.
         """
-        parts = urllib.parse.urlsplit(url)
-        if parts.scheme not in ("http", "https") or not parts.netloc:
+        try:
+            parts = urllib.parse.urlsplit(url)
+            port = parts.port
+        except ValueError as e:  # an unclosed IPv6 bracket, a port out of range
+            raise RemoteError(f"knowledge base URL {url!r} must look like http://HOST:PORT ({e})", kind="rejected",
+                              url=url) from None
+        if parts.scheme not in ("http", "https") or not parts.hostname:
             raise RemoteError(f"knowledge base URL {url!r} must look like http://HOST:PORT", kind="rejected",
                               url=url)
+        del port
         base = url.rstrip("/")
-        return cls(base + "/query", base + "/update", base + "/store")
+        return cls(base + "/query", base + "/commit", base + "/store")
 
     @property
     def base(self) -> str:
@@ -119,18 +109,24 @@ class Endpoint:
 
 
 class SparqlClient:
-    """A SPARQL 1.1 protocol client (query, update, graph store) with errors as data.
+    """A SPARQL 1.1 protocol client (query, dataset read) and the commit request, with errors as data.
 
-    :param url: the server's base URL (Oxigraph layout) or an :class:`Endpoint`.
+    :param url: the server's base URL or an :class:`Endpoint`.
     :param timeout: seconds one request may take before it is abandoned and reported
         (a safety net against a hung server, never a result).
+    :param token: the server's token (``Authorization: Bearer``): needed for commits, and for reads
+        on a private server.
     """
 
-    def __init__(self, url: str | Endpoint, *, timeout: float = 30.0) -> None:
+    def __init__(self, url: str | Endpoint, *, timeout: float = 30.0, token: str | None = None) -> None:
         self.endpoint = url if isinstance(url, Endpoint) else Endpoint.from_url(url)
         self.timeout = float(timeout)
+        self.token = token
         #: requests sent so far (the benchmark counts round trips with it)
         self.requests = 0
+        #: a fault-injection hook: called with each step of :data:`STEPS` of every request (tests kill
+        #: the process or cut the connection there)
+        self.fault: Callable[[str], None] | None = None
         self._http: http.client.HTTPConnection | None = None
         self._reused = False
 
@@ -153,54 +149,82 @@ class SparqlClient:
             self._http.close()
         self._http = None
 
+    def _step(self, name: str) -> None:
+        if self.fault is not None:
+            self.fault(name)
+
     def _send(self, url: str, *, data: bytes | None = None, headers: dict[str, str] | None = None,
-              method: str = "GET", what: str = "request") -> bytes:
+              method: str = "GET", what: str = "request", answers: tuple[int, ...] = ()) -> tuple[int, bytes]:
         parts = urllib.parse.urlsplit(url)
         target = parts.path + (f"?{parts.query}" if parts.query else "")
+        heads = dict(headers or {})
+        if self.token is not None:
+            heads["Authorization"] = f"Bearer {self.token}"
+        body = data or b""
         for retry in (False, True):
             conn = self._connection()
             reused = self._reused
             self.requests += 1
             try:
+                self._step("connect")
                 if conn.sock is None:  # a new connection: no Nagle delay between headers and a large body
                     conn.connect()
                     if isinstance(conn.sock, socket.socket):
                         conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-                conn.request(method, target, body=data, headers=headers or {})
+                conn.putrequest(method, target)
+                for k, v in heads.items():
+                    conn.putheader(k, v)
+                if data is not None:
+                    conn.putheader("Content-Length", str(len(body)))
+                conn.endheaders(body[:len(body) // 2] if data is not None else None)
+                self._step("half_sent")
+                if data is not None:
+                    conn.send(body[len(body) // 2:])
+                self._step("sent")
                 resp = conn.getresponse()
-                body = resp.read()
+                raw = resp.read()
+                self._step("answered")
             except (TimeoutError, socket.timeout):
                 self.close()
-                raise RemoteError(f"the SPARQL server at {self.url} did not answer the {what} within "
+                raise RemoteError(f"the server at {self.url} did not answer the {what} within "
                                   f"{self.timeout:g} s (time-out)", kind="timeout", url=url) from None
             except (http.client.HTTPException, ConnectionError, OSError) as e:
                 self.close()
-                # a kept-alive connection the server has closed meanwhile: once more on a new one
-                # (safe for every request here: queries read; a lock ticket's writes are idempotent, and a
-                # commit is conditional on the version and on its ticket, which the commit deletes)
+                # a kept-alive connection the server has closed meanwhile: once more on a new one (safe for
+                # every request here: queries read, and a commit is idempotent by its key)
                 if reused and not retry and isinstance(e, (http.client.RemoteDisconnected, BrokenPipeError,
                                                            ConnectionResetError)):
                     continue
                 reason = getattr(e, "strerror", None) or str(e) or type(e).__name__
-                raise RemoteError(f"cannot reach the SPARQL server at {self.url} ({what}): {reason}",
+                raise RemoteError(f"cannot reach the server at {self.url} ({what}): {reason}",
                                   kind="unreachable", url=url) from None
             self._reused = True
             if resp.will_close:
                 self.close()
-            if resp.status >= 400:
-                raise self._http_error(resp.status, body.decode("utf-8", "replace").strip(), what)
-            return body
+            if resp.status >= 400 and resp.status not in answers:
+                raise self._http_error(resp.status, raw.decode("utf-8", "replace").strip(), what)
+            return resp.status, raw
         raise AssertionError("unreachable")  # pragma: no cover - the loop returns or raises
 
     def _http_error(self, code: int, body: str, what: str) -> RemoteError | QueryError:
-        first = body.splitlines()[0] if body else ""
-        if code in (401, 403, 405) or "read-only" in body.lower() or "read only" in body.lower():
-            return RemoteError(f"the SPARQL server at {self.url} refused the {what}: it is read-only "
-                               f"(HTTP {code}{': ' + first if first else ''})", kind="read_only", url=self.url)
-        if code == 400 and what.startswith(("query", "update")):
-            return QueryError(f"the SPARQL server at {self.url} rejected the {what}: {first}")
-        return RemoteError(f"the SPARQL server at {self.url} answered the {what} with HTTP {code}"
-                           f"{': ' + first if first else ''}", kind="rejected", url=self.url)
+        try:
+            said = json.loads(body)
+        except json.JSONDecodeError:
+            said = None
+        kind, text = (said.get("kind", ""), said.get("error", "")) if isinstance(said, dict) else ("", "")
+        text = text or (body.splitlines()[0] if body else "")
+        if code == 401:
+            return RemoteError(f"the server at {self.url} refused the {what}: it needs the server's token (give "
+                               f"it with PRAGMATA_KB_TOKEN, or keep the token file 'pragmata serve' wrote)",
+                               kind="unauthorized", url=self.url)
+        if code == 403:
+            return RemoteError(f"the server at {self.url} refused the {what}: {text}", kind="forbidden",
+                               url=self.url)
+        if code == 400 and what.startswith("query"):
+            return QueryError(f"the SPARQL server at {self.url} rejected the {what}: {text}")
+        return RemoteError(f"the server at {self.url} answered the {what} with HTTP {code}"
+                           f"{': ' + text if text else ''}", kind="rejected" if kind in ("", "rejected") else kind,
+                           url=self.url)
 
     # SPARQL protocol -----------------------------------------------------------------
     def query(self, text: str) -> QueryResult:
@@ -209,12 +233,12 @@ class SparqlClient:
         :raises QueryError: if the server rejects the query; :class:`RemoteError` for transport failures.
         """
         data = urllib.parse.urlencode({"query": _prologue(text) + text}).encode()
-        raw = self._send(self.endpoint.query, data=data, method="POST", what="query",
-                         headers={"Content-Type": "application/x-www-form-urlencoded", "Accept": _RESULTS})
+        _, raw = self._send(self.endpoint.query, data=data, method="POST", what="query",
+                            headers={"Content-Type": "application/x-www-form-urlencoded", "Accept": _RESULTS})
         try:
             res = ox.parse_query_results(raw, format=ox.QueryResultsFormat.TSV)
         except (SyntaxError, ValueError) as e:
-            raise RemoteError(f"the SPARQL server at {self.url} sent results that do not parse: {e}",
+            raise RemoteError(f"the server at {self.url} sent results that do not parse: {e}",
                               kind="protocol", url=self.url) from None
         if isinstance(res, ox.QueryBoolean):
             return QueryResult("ask", boolean=bool(res))
@@ -222,33 +246,33 @@ class SparqlClient:
         n = range(len(variables))
         return QueryResult("select", variables=variables, rows=tuple(tuple(s[i] for i in n) for s in res))
 
-    def update(self, text: str, *, what: str = "update") -> None:
-        """Run a SPARQL UPDATE on the server (one request, one transaction there).
+    def commit(self, req: CommitRequest) -> tuple[int, dict[str, object]]:
+        """Send one commit; ``(200 or 409, the server's answer)`` (see :meth:`kb.commits.WorldStore.commit`).
 
-        :param what: what the update is, for messages (starts with ``update``).
-        :raises QueryError: if the server rejects it; :class:`RemoteError` for transport failures,
-            kind ``read_only`` for a read-only server.
+        :raises RemoteError: for transport failures (kind ``unreachable``, ``timeout``: the outcome is
+            unknown, sending the same request again is safe), a missing token (``unauthorized``).
         """
-        self._send(self.endpoint.update, data=(_prologue(text) + text).encode("utf-8"), method="POST",
-                   what=what, headers={"Content-Type": "application/sparql-update"})
-
-    def add_quads(self, quads: Iterable[ox.Quad]) -> None:
-        """Add quads with one graph store POST (N-Quads) to the dataset."""
-        data = ox.serialize(list(quads), format=ox.RdfFormat.N_QUADS) or b""
-        self._send(self.endpoint.store, data=data, method="POST", what="graph store upload",
-                   headers={"Content-Type": "application/n-quads"})
+        code, raw = self._send(self.endpoint.commit, data=req.to_json(), method="POST", what="commit",
+                               headers={"Content-Type": "application/json"}, answers=(409,))
+        try:
+            answer = json.loads(raw)
+            assert isinstance(answer, dict) and answer.get("tx") == req.tx
+        except (json.JSONDecodeError, AssertionError):
+            raise RemoteError(f"the server at {self.url} answered the commit with something else: {raw[:200]!r}",
+                              kind="protocol", url=self.url, tx=req.tx) from None
+        return code, answer
 
     def dataset(self) -> list[ox.Quad]:
         """Every quad on the server (graph store GET of the whole dataset)."""
-        raw = self._send(self.endpoint.store, headers={"Accept": "application/n-quads"}, what="graph store read")
+        _, raw = self._send(self.endpoint.store, headers={"Accept": "application/n-quads"}, what="dataset read")
         try:
             return list(ox.parse(raw, format=ox.RdfFormat.N_QUADS))
         except SyntaxError as e:
-            raise RemoteError(f"the SPARQL server at {self.url} sent a dataset that does not parse: {e}",
+            raise RemoteError(f"the server at {self.url} sent a dataset that does not parse: {e}",
                               kind="protocol", url=self.url) from None
 
     def ping(self) -> bool:
-        """Whether a SPARQL server answers at the URL (an ASK; transport errors mean no)."""
+        """Whether a server answers at the URL (an ASK; transport errors mean no)."""
         try:
             return self.query("ASK {}").boolean is True
         except (RemoteError, QueryError):
@@ -277,84 +301,75 @@ def ontology_quads(kb: "KnowledgeBase") -> list[ox.Quad]:
 
 @dataclass(frozen=True)
 class Commit:
-    """A committed write: its transaction id, the version it made, and what it changed."""
+    """A committed write: its transaction id, the version it made, and what it changed.
+
+    :param replayed: the server had applied this commit before (its first response was lost).
+    """
 
     tx: str
     version: int
     added: tuple[ox.Quad, ...]
     removed: tuple[ox.Quad, ...]
-
-
-def _nt(term: object) -> str:
-    if isinstance(term, ox.BlankNode):
-        raise RemoteError(f"cannot write the blank node {term} to a shared world (name it)", kind="rejected")
-    return str(term)
-
-
-def _block(quads: Iterable[ox.Quad]) -> str:
-    """Quads as an update template: default-graph triples, then one ``GRAPH`` block per named graph."""
-    by_graph: dict[str, list[str]] = {}
-    for q in quads:
-        g = "" if isinstance(q.graph_name, ox.DefaultGraph) else str(q.graph_name)
-        by_graph.setdefault(g, []).append(f"{_nt(q.subject)} {_nt(q.predicate)} {_nt(q.object)} .")
-    parts = by_graph.pop("", [])
-    for g, lines in sorted(by_graph.items()):
-        parts.append(f"GRAPH {g} {{ {' '.join(lines)} }}")
-    return "\n".join(parts)
+    replayed: bool = False
 
 
 class SharedWorld:
-    """``kb``'s world state kept on a SPARQL server; ``kb``'s store is the local replica.
+    """``kb``'s world state kept on a shared-world server; ``kb``'s store is the local replica.
 
     :param kb: the knowledge base (ontology loaded locally).
     :param client: the server.
-    :param name: who writes (recorded with every transaction and in its lock tickets).
-    :param lock_polls: how many polls a commit waits for the commit lock before :class:`~kb.errors.LockedError`.
+    :param name: who writes (recorded with every transaction).
+    :param resends: how often a commit whose response was lost is sent again (same key: applied once).
     :raises RemoteError: kind ``not_initialized`` if the server holds no pragmata knowledge base,
         ``mismatch`` if its ontology differs from ``kb``'s (checked at every pull).
     """
 
-    def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata",
-                 lock_polls: int = 4000) -> None:
+    def __init__(self, kb: "KnowledgeBase", client: SparqlClient, *, name: str = "pragmata", resends: int = 3) -> None:
         self.kb = kb
         self.client = client
         self.name = name
+        self.resends = resends
         self.fingerprint = ontology_fingerprint(kb)
-        #: the version the replica was read at (``None`` before the first pull)
+        #: the world's version when the replica was read (``None`` before the first pull)
         self.version: int | None = None
+        #: every object's version as read (``0``: never written)
+        self.versions: dict[str, int] = {}
         self._base: frozenset[ox.Quad] = frozenset()
         #: the writes this object committed, in order
         self.commits: list[Commit] = []
-        #: the commit lock every push takes (see :mod:`kb.lock`)
-        self.lock = BakeryLock(client, name=name, polls=lock_polls)
 
     # reading ---------------------------------------------------------------------------
     def pull(self) -> int:
         """Replace the replica's world state by the server's, in one query; return its version."""
         graphs = " ".join(str(g) for g in STATE_GRAPHS if isinstance(g, ox.NamedNode))
-        res = self.client.query(f"""SELECT ?g ?s ?p ?o ?v ?fp WHERE {{
+        res = self.client.query(f"""SELECT ?g ?s ?p ?o ?v ?fp ?k ?kv WHERE {{
             {{ GRAPH <{TX_GRAPH}> {{ OPTIONAL {{ {STATE} {VERSION} ?v }} OPTIONAL {{ {STATE} {FINGERPRINT} ?fp }} }} }}
+            UNION {{ GRAPH <{VERSIONS_GRAPH}> {{ ?k {VERSION} ?kv }} }}
             UNION {{ ?s ?p ?o }}
             UNION {{ VALUES ?g {{ {graphs} }} GRAPH ?g {{ ?s ?p ?o }} }} }}""")
         version: int | None = None
         fp: str | None = None
         quads = []
+        versions: dict[str, int] = {}
         default = ox.DefaultGraph()
-        for g, s, p, o, v, f in res.rows:
-            if s is None:
+        for g, s, p, o, v, f, k, kv in res.rows:
+            if k is not None:
+                versions[k.value] = int(kv.value)
+            elif s is None:
                 version = int(v.value) if v is not None else version
                 fp = f.value if f is not None else fp
             else:
                 quads.append(ox.Quad(s, p, o, g if g is not None else default))
         if fp is None:
-            raise RemoteError(f"the SPARQL server at {self.client.url} holds no pragmata knowledge base "
-                              f"(start it with 'pragmata serve')", kind="not_initialized", url=self.client.url)
+            raise RemoteError(f"the server at {self.client.url} holds no pragmata knowledge base "
+                              f"(start one with 'pragmata serve')", kind="not_initialized", url=self.client.url)
         if fp != self.fingerprint:
-            raise RemoteError(f"the SPARQL server at {self.client.url} was started with another ontology "
+            raise RemoteError(f"the server at {self.client.url} was started with another ontology "
                               f"(fingerprint {fp[:12]}, local {self.fingerprint[:12]}): load the same "
                               f"ontology folders as 'pragmata serve' did", kind="mismatch", url=self.client.url)
         self.kb.world.restore(Snapshot(tuple(quads)))
         self._base = frozenset(quads)
+        self.versions = versions
         self.version = version or 0
         return self.version
 
@@ -380,88 +395,72 @@ class SharedWorld:
         """Put the replica back to what was pulled."""
         self.kb.world.restore(Snapshot(tuple(self._base)))
 
+    def basis(self, removed: Sequence[ox.Quad], added: Sequence[ox.Quad]) -> tuple[dict[str, int], frozenset[str]]:
+        """The objects a change depends on, with their versions as read, and every object it touches.
+
+        Depends on: the subject of every statement removed, and of every statement added to the world
+        graph, and every world instance a changed world statement names as its object (the support an
+        object leaves or is put on). Statements added to records only merge: touched, not checked.
+        """
+        instances = {q.subject for q in (*self._base, *added) if isinstance(q.graph_name, ox.DefaultGraph)}
+        checked: set[str] = set()
+        touched: set[str] = set()
+        for q in removed:
+            checked.add(q.subject.value)
+        for q in added:
+            (touched if q.graph_name in _RECORD_GRAPHS else checked).add(q.subject.value)
+        for q in (*removed, *added):
+            if isinstance(q.graph_name, ox.DefaultGraph) and isinstance(q.object, ox.NamedNode) and q.object in instances:
+                checked.add(q.object.value)
+        return {k: self.versions.get(k, 0) for k in sorted(checked)}, frozenset(touched | checked)
+
     def push(self) -> Commit | None:
-        """Write the replica's changes in one update under the commit lock; ``None`` if nothing changed.
+        """Send the replica's changes as one commit (see the module docstring); ``None`` if nothing changed.
 
-        The commit takes the shared world's lock (:class:`~kb.lock.BakeryLock`: a ticket, its
-        number, a poll), then sends one update that checks the basis of the work, writes, and
-        releases the lock, then asks whether it committed: five requests when nobody else is
-        committing. The basis, checked by the update's ``WHERE`` under the lock (so no other
-        commit can come between the check and the write): for any change, that the world's version
-        is still the one pulled. A change that only adds new records — nodes whose IRIs were not in
-        the world, in the failure or experience graph (a failed run's failure facts, experience) —
-        depends on nothing but those IRIs being new, so its condition is only that: it commits
-        even after others' commits (records are independent and carry their own fingerprints),
-        and it conflicts only if another writer took one of its names. Either way the commit
-        makes the next version: versions are 1, 2, 3, ... with none twice.
-
-        :raises ConflictError: if the condition failed (nothing was written).
-        :raises LockedError: if the lock stayed held through its polls (nothing was written).
-        :raises RemoteError: if the server is unreachable, read-only or times out (kind ``timeout``:
-            whether the write committed is unknown; :attr:`RemoteError.tx` names it for :meth:`committed`).
+        :raises ConflictError: if an object of the basis changed since the read (nothing was written;
+            :attr:`ConflictError.conflicts` names them).
+        :raises RemoteError: if the server cannot be reached or refuses; kind ``timeout`` or
+            ``unreachable`` after :attr:`resends` tries: whether it committed is unknown,
+            :attr:`RemoteError.tx` names it for :meth:`committed`, and sending it again is safe.
         """
         if self.version is None:
             raise RemoteError("push before pull: read the shared world first", kind="rejected", url=self.client.url)
         removed, added = self.changes()
         if not removed and not added:
             return None
-        tx = uuid.uuid4().hex
-        old = self.version
-        node = ox.NamedNode(f"{WORLD}tx_{tx}")
-        subjects = sorted({q.subject for q in added}, key=str)
-        known = {q.subject for q in self._base}
-        append = not removed and all(q.graph_name in _RECORD_GRAPHS for q in added) and not known & set(subjects)
-        log = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?new . {node} a {TRANSACTION} ; {VERSION} ?new ; "
-               f"<{CORE}client> {json.dumps(self.name)} ; <{CORE}added> {len(added)} ; "
-               f"<{CORE}removed> {len(removed)} }}")
-        names = " ".join(_nt(x) for x in subjects)
-        taken = f"{{ VALUES ?s {{ {names} }} {{ GRAPH ?g {{ ?s ?p ?o }} }} UNION {{ ?s ?p ?o }} }}"
-        if append:
-            basis = (f"OPTIONAL {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} }} "
-                     f"BIND(COALESCE(?old, 0) + 1 AS ?new) FILTER NOT EXISTS {taken}")
-        else:
-            basis = (f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }} FILTER(?old = {old}) BIND(?old + 1 AS ?new)"
-                     if old else f"FILTER NOT EXISTS {{ GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?any }} }} "
-                     f"BIND(1 AS ?new)")
-        drop = f"GRAPH <{TX_GRAPH}> {{ {STATE} {VERSION} ?old }}\n{_block(removed)}"
-        ticket = self.lock.acquire()
-        # the write holds only while the ticket does: a write whose lock was broken writes nothing
-        held = f"GRAPH <{LOCK_GRAPH}> {{ <{ticket}> <{CORE}number> ?lock }}"
-        text = (f"DELETE {{\n{drop}\n}}\nINSERT {{\n{log}\n{_block(added)}\n}}\nWHERE {{ {held} {basis} }} ;\n"
-                f"{self.lock.release_text(ticket)}")  # write and release: one request, one transaction
-        sent = False
-        try:
-            self.client.update(text, what="update (commit)")
-            sent = True
-        except RemoteError as e:
-            if e.kind in ("timeout", "unreachable"):
-                self.lock.stale.add(ticket)  # the server does not answer: removed with the next ticket
-                sent = True
-            if e.kind == "timeout":
-                raise RemoteError(f"{e}; whether transaction {tx} committed is unknown (ask "
-                                  f"SharedWorld.committed('{tx}') once the server answers)", kind="timeout",
-                                  url=e.url, tx=tx) from None
-            raise
-        finally:
-            if not sent:
-                self.lock.release(ticket)
-        version = self.committed_version(tx)
-        if version is None:
-            found = self.server_version()
-            if (not append and found == old) or (append and not self.client.query(f"ASK {taken}").boolean):
-                raise LockedError(f"the commit lock's ticket {ticket} was removed while this client held it "
-                                  f"(someone broke the lock): nothing was written; read it again and redo the "
-                                  f"work", url=self.client.url, ticket=ticket)
-            what = ("another writer took one of its names" if append else
-                    f"the shared world changed since it was read (version {old}, now {found})")
-            raise ConflictError(f"{what}: nothing was written; read it again and redo the work",
-                                url=self.client.url, tx=tx, expected=old, found=found)
-        commit = Commit(tx, version, tuple(added), tuple(removed))
+        basis, touched = self.basis(removed, added)
+        req = CommitRequest(uuid.uuid4().hex, self.name, basis, tuple(removed), tuple(added), touched)
+        code, answer = self.send(req)
+        if code == 409:
+            conflicts = tuple((str(k), int(e), int(f)) for k, e, f in answer.get("conflicts", []))
+            names = ", ".join(f"{_short(k)} (read at version {e}, now {f})" for k, e, f in conflicts)
+            raise ConflictError(f"the shared world changed since it was read: {names}; nothing was written; read "
+                                f"it again and redo the work", url=self.client.url, tx=req.tx, conflicts=conflicts,
+                                expected=self.version, found=int(answer.get("version", 0)))
+        version = int(answer["version"])
+        commit = Commit(req.tx, version, tuple(added), tuple(removed), bool(answer.get("replayed")))
         self.commits.append(commit)
         self._base = (self._base - set(removed)) | set(added)
-        if not append:  # an append does not bring in what others committed meanwhile: keep the version read
+        for k in touched:
+            self.versions[k] = version
+        if version == self.version + 1:  # nobody else committed in between: the replica is the server's world
             self.version = version
         return commit
+
+    def send(self, req: CommitRequest) -> tuple[int, dict[str, object]]:
+        """Send ``req``, again (the same key) up to :attr:`resends` times while its response is lost."""
+        for left in range(self.resends, -1, -1):
+            try:
+                return self.client.commit(req)
+            except RemoteError as e:
+                if e.kind not in ("timeout", "unreachable"):
+                    raise
+                if left == 0:
+                    raise RemoteError(f"{e}; whether transaction {req.tx} committed is unknown (ask "
+                                      f"SharedWorld.committed('{req.tx}') once the server answers; sending it "
+                                      f"again is safe: it is applied at most once)", kind=e.kind, url=e.url,
+                                      tx=req.tx) from None
+        raise AssertionError("unreachable")  # pragma: no cover
 
     def committed_version(self, tx: str) -> int | None:
         """The version transaction ``tx`` made, or ``None`` if it is not in the server's log."""
@@ -481,9 +480,9 @@ class SharedWorld:
         changes the ontology is refused (:class:`RemoteError` kind ``rejected``; the local
         ontology then differs from the files: load the knowledge base again).
 
-        :raises ConflictError: when every attempt met a newer version (naming how many were made).
-        :raises RemoteError: for transport failures (nothing was written, except after a time-out
-            on the write itself: see :meth:`push`).
+        :raises ConflictError: when every attempt met a changed object (naming how many were made).
+        :raises RemoteError: for transport failures (nothing was written, except after a lost
+            response to the commit itself: see :meth:`push`).
         """
         if attempts < 1:
             raise ValueError("attempts must be at least 1")
@@ -511,16 +510,9 @@ class SharedWorld:
                 self.discard()
                 raise
         assert last is not None
-        raise ConflictError(f"gave up after {attempts} attempt(s): each time another writer committed first "
-                            f"(last: {last})", url=self.client.url, tx=last.tx, expected=last.expected,
-                            found=last.found)
-
-    def break_lock(self) -> list[Ticket]:
-        """Remove every ticket of the commit lock (of clients that crashed); return them.
-
-        Only for tickets no live client holds: see :func:`kb.lock.break_lock`.
-        """
-        return break_lock(self.client)
+        raise ConflictError(f"gave up after {attempts} attempt(s): each time another writer changed an object "
+                            f"first (last: {last})", url=self.client.url, tx=last.tx, expected=last.expected,
+                            found=last.found, conflicts=last.conflicts)
 
     def log(self) -> list[dict[str, object]]:
         """The server's transaction log, oldest first (id, version, client, counts)."""
@@ -530,25 +522,8 @@ class SharedWorld:
                  "removed": int(r.value)} for t, v, c, a, r in res.rows]
 
 
-def initialize(kb: "KnowledgeBase", client: SparqlClient) -> bool:
-    """Put ``kb``'s ontology (one named graph per file) and its fingerprint on an empty server.
-
-    Returns ``False`` (and changes nothing) when the server already holds a knowledge base.
-
-    :raises RemoteError: kind ``mismatch`` if it holds one with another ontology.
-    """
-    res = client.query(f"SELECT ?fp WHERE {{ GRAPH <{TX_GRAPH}> {{ {STATE} {FINGERPRINT} ?fp }} }}")
-    fp = ontology_fingerprint(kb)
-    if res.rows:
-        if res.rows[0][0].value != fp:
-            raise RemoteError(f"the SPARQL server at {client.url} holds a knowledge base with another ontology "
-                              f"(fingerprint {res.rows[0][0].value[:12]}, local {fp[:12]})", kind="mismatch",
-                              url=client.url)
-        return False
-    client.add_quads(ontology_quads(kb))
-    # the fingerprint last: a server is initialized only once its ontology is complete
-    client.update(f"INSERT DATA {{ GRAPH <{TX_GRAPH}> {{ {STATE} {FINGERPRINT} {json.dumps(fp)} }} }}")
-    return True
+def _short(iri: str) -> str:
+    return iri[len(WORLD):] if iri.startswith(WORLD) else iri
 
 
 def state_quads(quads: Sequence[ox.Quad]) -> frozenset[ox.Quad]:

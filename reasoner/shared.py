@@ -4,11 +4,12 @@
 :meth:`kb.remote.SharedWorld.transact`: the world is read into the local
 replica in one query, the run plans, grounds and executes on the replica, and
 everything it changed — the plan's effects after a success, the failure facts
-of a failed run, the experience records — goes to the server in one
-conditional update, under the shared world's commit lock (:mod:`kb.lock`). If another robot committed in between, nothing is written
-and the run starts again from the new world (which may hold that robot's
-failure facts and experience, and so give another plan), at most
-``attempts`` times.
+of a failed run, the experience records — goes to the server as one commit,
+which the server applies as a compare-and-set on the versions of the objects
+the run changed (:mod:`kb.commits`). If another robot changed one of those
+objects in between, nothing is written and the run starts again from the new
+world (which may hold that robot's failure facts and experience, and so give
+another plan), at most ``attempts`` times.
 """
 
 from __future__ import annotations
@@ -59,7 +60,8 @@ def run_shared(shared: SharedWorld, goal: str, *, attempts: int = 3, robot: str 
         return run_task(kb, goal, robot=robot, progress=progress, **run_args)
 
     def conflict(e: ConflictError) -> None:
-        say(f"the shared world changed while this run worked (version {e.expected} -> {e.found}): "
+        names = ", ".join(k.rsplit("/", 1)[-1].rsplit("#", 1)[-1] for k, _, _ in e.conflicts)
+        say(f"the shared world changed while this run worked ({names or 'version ' + str(e.found)}): "
             f"reading it again and planning anew")
 
     result, commit = shared.transact(work, attempts=attempts, on_conflict=conflict)

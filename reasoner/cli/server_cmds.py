@@ -1,15 +1,17 @@
-"""CLI command ``serve`` and the global ``--kb URL`` option (a shared world on a SPARQL server).
+"""CLI command ``serve`` and the global ``--kb URL`` option (a shared world on a server).
 
-``pragmata serve`` starts ``oxigraph serve`` on a loopback address, puts the
-ontology and (with ``--scene``) a scene's world on it and prints the URL; if a
-SPARQL server already answers there it attaches to it instead (and puts the
-scene's world there if its world is empty). ``pragmata --kb URL <command>``
-(or ``PRAGMATA_KB=URL``) makes any command work on that world; ``pragmata --kb
-URL unlock`` removes the commit lock tickets a crashed client left there.
+``pragmata serve`` is the server: the process opens the world's pyoxigraph
+store (``--location``, else in memory), puts the ontology and (with
+``--scene``) a scene's world in it, and answers SPARQL queries and commits on a
+loopback address (:mod:`kb.server`) until it gets SIGTERM or Ctrl-C. It prints
+its URL once it answers. Commits need the token it keeps in ``--token-file``
+(made, readable by this user only, if missing). ``pragmata --kb URL <command>``
+(or ``PRAGMATA_KB=URL``) makes any command work on that world.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 from pathlib import Path
 from types import FrameType
@@ -18,10 +20,13 @@ import click
 
 from kb import load_kb
 
-from .common import PATH, app, echo, fail, handle_errors, ontology_option, scene_option
-from .shared_kb import url as shared_url
+from .common import PATH, app, echo, handle_errors, ontology_option, scene_option
 
-__all__ = ["serve", "unlock"]
+__all__ = ["serve"]
+
+#: the server's fault-injection hook (for tests): ``stop`` stops the process (SIGSTOP) inside its first
+#: commit, before it is applied; ``exit`` ends the process there
+FAULT_ENV = "PRAGMATA_SERVER_FAULT"
 
 
 @app.command()
@@ -29,75 +34,73 @@ __all__ = ["serve", "unlock"]
 @click.option("--bind", default="127.0.0.1:7878", help="HOST:PORT to listen on (loopback only).")
 @scene_option
 @click.option("--robot", "-r", help="Robot replacing the scene's.")
+@click.option("--token-file", type=PATH, help="File of the token commits need (made if missing, mode 0600); "
+              "default: per address under $XDG_RUNTIME_DIR/pragmata or ~/.cache/pragmata.")
+@click.option("--private", is_flag=True, help="Reads need the token too (on a machine shared with others).")
 @click.option("--detach", is_flag=True, help="Leave the server running and exit (prints its process id).")
 @ontology_option
-def serve(location: Path | None, bind: str, scene: Path | None, robot: str | None, detach: bool,
-          ontology: tuple[Path, ...]) -> None:
-    """Start a SPARQL server with the ontology and a scene's world (or attach to one); print its URL."""
-    from kb.lock import break_lock
-    from kb.remote import SparqlClient  # the HTTP client: only for this command (an instant CLI otherwise)
-    from kb.server import OxigraphServer, serve_kb
+def serve(location: Path | None, bind: str, scene: Path | None, robot: str | None, token_file: Path | None,
+          private: bool, detach: bool, ontology: tuple[Path, ...]) -> None:
+    """Serve the shared world (the ontology and a scene's world) on a loopback address; print its URL."""
+    from kb.server import WorldServer, commit_scene, default_token_file, open_store, parse_bind, token_for
 
-    url = f"http://{bind}"
     with handle_errors():
-        kb = load_kb(list(ontology))
-        client = SparqlClient(url, timeout=30.0)
-        if client.ping():
-            fresh, version = serve_kb(kb, client, scene, robot=robot)
-            echo(url)
-            echo(f"attached to the SPARQL server at {url} ({'ontology loaded' if fresh else 'same ontology'}"
-                       f"; world version {version})", err=True)
+        host, port = parse_bind(bind)
+        tokens = token_file or default_token_file(host, port)
+        if detach:
+            _detach(location, bind, scene, robot, tokens, private, ontology)
             return
+        kb = load_kb(list(ontology))
+        store, fresh = open_store(kb, location, fault=_fault())
+        if scene is not None:
+            commit_scene(store, kb, scene, robot=robot)
+        token = token_for(tokens, create=True)
+        server = WorldServer(store, bind, token=token, private=private)
 
     def _stop(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGTERM, _stop)  # from here on, SIGTERM stops the child too
-    server: "OxigraphServer | None" = None
+    previous = signal.signal(signal.SIGTERM, _stop)
     try:
-        with handle_errors():
-            server = OxigraphServer(location, bind).start()
-            stale = break_lock(client)  # no client of this new server holds a ticket: those are a previous run's
-            if stale:
-                echo(f"removed {len(stale)} commit lock ticket(s) of a previous run: "
-                     f"{', '.join(t.describe() for t in stale)}", err=True)
-            fresh, version = serve_kb(kb, client, scene, robot=robot)
-        assert server.proc is not None
-        echo(url)
+        echo(server.url)
         where = f"database {location}" if location is not None else "in memory"
-        echo(f"Oxigraph serving the knowledge base at {url} ({where}, world version {version}); "
-                   f"use it with: pragmata --kb {url} ... or PRAGMATA_KB={url}", err=True)
-        if detach:
-            echo(f"server process {server.proc.pid} keeps running; stop it with: kill {server.proc.pid}",
-                       err=True)
-            server.proc = None  # leave it running
-            return
-        server.proc.wait()
-        echo("the server stopped", err=True)
-        raise click.exceptions.Exit(1)
+        echo(f"serving the knowledge base at {server.url} ({where}, {'ontology loaded' if fresh else 'same ontology'}"
+             f", world version {store.version}); commits need the token in {tokens}"
+             f"{' (reads too)' if private else ''}; use it with: pragmata --kb {server.url} ... or "
+             f"PRAGMATA_KB={server.url}", err=True)
+        server.serve_forever()
     except KeyboardInterrupt:
         echo("stopping the server", err=True)
     finally:
-        if server is not None:
-            server.stop()
+        server.close()
         signal.signal(signal.SIGTERM, previous)
 
 
-@app.command()
-def unlock() -> None:
-    """Remove the commit lock's tickets from the shared world (--kb): for clients that crashed while committing.
+def _fault():  # noqa: ANN202 - a hook or None
+    how = os.environ.get(FAULT_ENV, "")
+    if not how:
+        return None
+    done: list[bool] = []
 
-    Prints each ticket removed (client, process id, host). Run it only when no client is committing:
-    a live client's ticket removed lets another commit at the same time.
-    """
-    from kb.lock import break_lock
-    from kb.remote import SparqlClient
+    def hook(step: str) -> None:
+        if done:
+            return
+        done.append(True)
+        if how == "stop":
+            os.kill(os.getpid(), signal.SIGSTOP)
+        elif how == "exit":
+            os._exit(70)
 
-    address = shared_url()
-    if address is None:
-        raise fail("unlock works on a shared world: give its server with --kb URL (or PRAGMATA_KB)")
-    with handle_errors():
-        gone = break_lock(SparqlClient(address, timeout=30.0))
-    for t in gone:
-        echo(f"removed {t.describe()}")
-    echo(f"{len(gone)} ticket(s) removed; the commit lock of {address} is free", err=True)
+    return hook
+
+
+def _detach(location: Path | None, bind: str, scene: Path | None, robot: str | None, tokens: Path, private: bool,
+            ontology: tuple[Path, ...]) -> None:
+    from .serve_process import ServeProcess
+
+    args = [*(["--scene", str(scene)] if scene else []), *(["--robot", robot] if robot else []),
+            *(["--private"] if private else []), *(a for o in ontology for a in ("--ontology", str(o)))]
+    proc = ServeProcess(location, bind, token_file=tokens, args=args).start()
+    assert proc.proc is not None
+    echo(proc.url)
+    echo(f"server process {proc.proc.pid} keeps running; stop it with: kill {proc.proc.pid}", err=True)

@@ -9,6 +9,7 @@ knowledge base (the local replica). Commands that write (``run``, ``query
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -53,11 +54,46 @@ def attach(kb: KnowledgeBase) -> KnowledgeBase:
         return kb
     from kb.remote import SharedWorld, SparqlClient
 
-    shared = SharedWorld(kb, SparqlClient(address, timeout=float(os.environ.get("PRAGMATA_KB_TIMEOUT", "30"))),
-                         name=f"pragmata pid {os.getpid()}")
+    client = SparqlClient(address, timeout=_timeout())
+    client.token = _token(address)
+    shared = SharedWorld(kb, client, name=f"pragmata pid {os.getpid()}")
     shared.pull()
     _state["shared"] = shared
     return kb
+
+
+def _timeout() -> float:
+    """``PRAGMATA_KB_TIMEOUT`` (seconds, default 30).
+
+    :raises RemoteError: kind ``rejected`` for a value that is not a number of seconds above 0.
+    """
+    from kb.errors import RemoteError
+
+    text = os.environ.get("PRAGMATA_KB_TIMEOUT", "30")
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not math.isfinite(value) or value <= 0:
+        raise RemoteError(f"PRAGMATA_KB_TIMEOUT={text!r}: give the seconds a request to the server may take, a "
+                          f"number above 0 (default 30)", kind="rejected")
+    return value
+
+
+def _token(address: str) -> str | None:
+    """The server's token: ``PRAGMATA_KB_TOKEN``, else the file ``PRAGMATA_KB_TOKEN_FILE``, else the token
+    file ``pragmata serve`` writes for that address by default (if this user can read it), else none."""
+    from urllib.parse import urlsplit
+
+    from kb.server import default_token_file, token_for
+
+    if os.environ.get("PRAGMATA_KB_TOKEN"):
+        return os.environ["PRAGMATA_KB_TOKEN"].strip()
+    if os.environ.get("PRAGMATA_KB_TOKEN_FILE"):
+        return token_for(Path(os.environ["PRAGMATA_KB_TOKEN_FILE"]))
+    parts = urlsplit(address)
+    path = default_token_file(parts.hostname or "", parts.port or 80)
+    return token_for(path) if path.is_file() else None
 
 
 def scene_header(kb: KnowledgeBase, path: Path, robot: str | None) -> Scene:
