@@ -18,7 +18,7 @@ from .errors import (DomainError as DomainError, GroundingError as GroundingErro
 from .knowledge import KnowledgeBase as KnowledgeBase, load_kb as load_kb
 from .ontology import ClassInfo as ClassInfo
 from .pose import Pose as Pose
-from .records import (Dependency as Dependency, ExperienceRecord as ExperienceRecord, FailureFact as FailureFact,
+from .records import (Dependency as Dependency, Evidence as Evidence, ExperienceRecord as ExperienceRecord, FailureFact as FailureFact,
                       FailureReason as FailureReason, FailureRecord as FailureRecord,
                       PredicateRecord as PredicateRecord, PropSource as PropSource, TemplateRecord as TemplateRecord,
                       TemplateUse as TemplateUse, TriedAlternative as TriedAlternative)
@@ -28,7 +28,7 @@ from .scene import Scene as Scene, load_scene as load_scene
 from .store import QueryResult as QueryResult
 from .world import Snapshot as Snapshot, World as World
 
-__all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "ExperienceRecord", "FailureFact",
+__all__ = ["ArmDescription", "ClassInfo", "Dependency", "Description", "DomainError", "Evidence", "ExperienceRecord", "FailureFact",
            "FailureReason", "FailureRecord", "GripperJoint", "GroundingError", "KnowledgeBase",
            "OntologyError", "OwlReport", "PlanningError", "Pose", "PragmataError", "PredicateRecord", "PropSource",
            "QueryError", "QueryResult", "ReasonerError", "RobotDescription", "Scene", "SceneError", "Snapshot",

@@ -5,15 +5,19 @@ executed, and those that failed (``pc:outcome "failed"``, ``pc:op``) or led
 nowhere (``pc:outcome "dead_end"``) — in the named graph
 :data:`~kb.namespaces.EXPERIENCE_GRAPH`::
 
-    w:experience_3 a pc:Experience ; pc:template p:_object.pick ; pc:class p:small_bottle ;
+    w:experience_3_9f2c… a pc:Experience ; pc:template p:_object.pick ; pc:class p:small_bottle ;
         pc:alternative "grasp ring_180" ; pc:params "{\\"grasp\\": \\"ring_180\\"}" ;
         pc:args "small_bottle right_arm table" ; pc:seed "0" ; pc:run "…" .
 
-Nodes are numbered in the order written; :func:`read` gives the most recent first.
+Nodes are numbered in the order written, and named by the number and the run
+(``w:experience_3_<run>``): two robots that write at once make distinct nodes,
+which a shared world merges (:mod:`kb.commits`). :func:`read` gives the most
+recent first (by number, then name).
 """
 
 from __future__ import annotations
 
+import uuid
 from typing import TYPE_CHECKING
 
 import pyoxigraph as ox
@@ -34,8 +38,9 @@ _P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "p
 
 
 def _number(iri: str) -> int:
-    tail = iri.rsplit("_", 1)[-1]
-    return int(tail) if tail.isdigit() else 0
+    """The order number of ``w:experience_N`` or ``w:experience_N_RUN``."""
+    parts = iri.rsplit("#", 1)[-1].rsplit("/", 1)[-1].split("_")
+    return int(parts[1]) if len(parts) > 1 and parts[1].isdigit() else 0
 
 
 def write(world: "World", records: list[ExperienceRecord]) -> None:
@@ -44,8 +49,10 @@ def write(world: "World", records: list[ExperienceRecord]) -> None:
     n = max((_number(q.subject.value) for q in store.quads(None, TYPE, KIND, GRAPH)
              if isinstance(q.subject, ox.NamedNode)), default=0)
     quads = []
+    mark = uuid.uuid4().hex[:8]
     for k, r in enumerate(records, start=n + 1):
-        node = ox.NamedNode(f"{WORLD}experience_{k}")
+        run = "".join(c for c in r.run if c.isalnum())[:16] or mark
+        node = ox.NamedNode(f"{WORLD}experience_{k}_{run}")
         lit = ox.Literal
         quads += [ox.Quad(node, TYPE, KIND, GRAPH),
                   ox.Quad(node, _P["template"], ox.NamedNode(OBJ + r.template), GRAPH),
@@ -89,4 +96,4 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
                                node.value, props.get("outcome", "ok"), props.get("op", ""),
                                props.get("attempt", ""))
         out.append((_number(node.value), rec))
-    return [r for _, r in sorted(out, key=lambda kv: -kv[0])]
+    return [r for _, r in sorted(out, key=lambda kv: (-kv[0], kv[1].node))]

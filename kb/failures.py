@@ -36,6 +36,7 @@ from __future__ import annotations
 import hashlib
 import math
 import uuid
+from dataclasses import replace
 from datetime import datetime, timezone
 from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
@@ -43,7 +44,7 @@ import pyoxigraph as ox
 
 from .namespaces import CORE, FAILURES_GRAPH, OBJ, RDF, WORLD, XSD
 from .pose import Pose
-from .records import Dependency, FailureFact, FailureReason, FailureRecord, TriedAlternative
+from .records import Dependency, Evidence, FailureFact, FailureReason, FailureRecord, TriedAlternative
 
 if TYPE_CHECKING:
     from .world import World
@@ -68,7 +69,7 @@ P = {name: _pc(name) for name in (
     "factPredicate", "status", "changed", "robotChanged", "reason", "kind", "text", "pairA", "pairB", "obstacle",
     "measure", "name", "value", "step", "template", "alternativesTried", "triedAlternative", "attempt",
     "alternative", "outcome", "op", "dependsOn", "instance", "position", "robot", "basePose", "fingerprint", "run",
-    "seed", "recordedAt", "rank")}
+    "seed", "recordedAt", "rank", "fromExperience")}
 ARG = [_pc(f"arg{i}") for i in range(1, MAX_ARGS + 1)]
 
 
@@ -165,6 +166,8 @@ def write_failure(world: "World", rec: FailureRecord, *, recorded: datetime | No
         quads.append(ox.Quad(node, P["template"], ox.NamedNode(OBJ + rec.template), g))
     if rec.seed is not None:
         quads.append(ox.Quad(node, P["seed"], _lit(int(rec.seed)), g))
+    if rec.from_experience:
+        quads.append(ox.Quad(node, P["fromExperience"], _lit(True), g))
     reason = ox.NamedNode(f"{node.value}_reason")
     quads += [ox.Quad(node, P["reason"], reason, g), *_reason_quads(reason, rec.reason)]
     for k, d in enumerate(deps, start=1):
@@ -222,8 +225,24 @@ def _reason(nodes: Mapping[str, Mapping[str, list[Any]]], iri: str) -> FailureRe
 def read_failures(world: "World") -> list[FailureFact]:
     """Every failure fact of the failure graph, with whether it still holds in the current world.
 
-    Ordered by the time written (to the second), then by the fact.
+    Nodes of the same fact (predicate, arguments) and the same geometry (fingerprint) are one fact:
+    the oldest node gives its reason and what was tried, and every node is one run's
+    :class:`~kb.records.Evidence` (:attr:`FailureFact.evidence`). Ordered by the time written (to the
+    second), then by the fact.
     """
+    merged: dict[tuple[object, ...], list[FailureFact]] = {}
+    for f in _read_nodes(world):
+        merged.setdefault((f.fact, f.fingerprint), []).append(f)
+    out = []
+    for same in merged.values():
+        same.sort(key=lambda f: (f.recorded, f.node))
+        ev = tuple(Evidence(f.node, f.run, f.seed, f.recorded, f.evidence[0].from_experience) for f in same)
+        out.append(replace(same[0], evidence=ev))
+    return sorted(out, key=lambda f: (f.recorded, f.fact, f.node))
+
+
+def _read_nodes(world: "World") -> list[FailureFact]:
+    """One :class:`FailureFact` per ``pc:Failure`` node (its own evidence only)."""
     nodes = _by_subject(world)
     robot_now = world.robot() or ""
     base_now = round_pose(world.base_pose())
@@ -252,16 +271,19 @@ def read_failures(world: "World") -> list[FailureFact]:
             tuple(sorted(deps, key=lambda d: d.instance)), robot, robot_now, base, base_now,
             _one(props, "fingerprint"), int(_one(props, "step", "0") or 0), _local(props["template"][0], OBJ)
             if props.get("template") else "", _one(props, "run"), int(seed) if seed else None,
-            _one(props, "recordedAt")))
-    return sorted(out, key=lambda f: (f.recorded, f.fact, f.node))
+            _one(props, "recordedAt"), (Evidence(iri, _one(props, "run"), int(seed) if seed else None,
+                                                 _one(props, "recordedAt"), _one(props, "fromExperience") == "true"),)))
+    return out
 
 
 def refresh(world: "World") -> list[FailureFact]:
     """Write each failure fact's status (``pc:status``, ``pc:changed``) for the current world, in one batch.
 
+    Every node of a fact gets the status (they share its geometry).
+
     :returns: the failure facts, as :func:`read_failures` gives them.
     """
-    facts = read_failures(world)
+    facts = _read_nodes(world)
     store = world.kb.store
     remove: list[ox.Quad] = []
     add: list[ox.Quad] = []
@@ -282,4 +304,4 @@ def refresh(world: "World") -> list[FailureFact]:
         store.remove(remove)
     if add:
         store.add(add)
-    return facts
+    return read_failures(world)

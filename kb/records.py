@@ -129,6 +129,8 @@ class FailureRecord:
         their rounded poses and the robot as the fact's fingerprint.
     :param step: the plan step (1-based) and ``template`` that failed.
     :param run: an id of the run that wrote it; ``seed`` its seed.
+    :param from_experience: an alternative the failure followed came from experience (so it is not an
+        independent confirmation of the fact: see :attr:`FailureFact.weight`).
     """
 
     predicate: str
@@ -140,6 +142,19 @@ class FailureRecord:
     template: str = ""
     run: str = ""
     seed: int | None = None
+    from_experience: bool = False
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """One run's observation of a failure fact: its node in the failure graph, the run, when, and whether
+    an alternative it followed came from experience."""
+
+    node: str
+    run: str
+    seed: int | None
+    recorded: str
+    from_experience: bool = False
 
 
 @dataclass(frozen=True)
@@ -185,6 +200,14 @@ class FailureFact:
     run: str = ""
     seed: int | None = None
     recorded: str = ""
+    #: every run's node of this same fact (same predicate, arguments and fingerprint), oldest first;
+    #: identical facts written by several runs are one fact with the evidence of each
+    evidence: tuple[Evidence, ...] = ()
+
+    @property
+    def weight(self) -> int:
+        """How many runs confirmed the fact independently (not following an alternative from experience)."""
+        return len({e.run for e in self.evidence if not e.from_experience})
 
     @property
     def fact(self) -> tuple[str, ...]:

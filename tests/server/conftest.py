@@ -1,4 +1,4 @@
-"""A real Oxigraph server on 127.0.0.1 (a free port, a database folder of the test's own) per test."""
+"""A real ``pragmata serve`` on 127.0.0.1 (a free port, a database folder of the test's own) per test."""
 
 from __future__ import annotations
 
@@ -8,32 +8,47 @@ from typing import Callable, Iterator
 import pytest
 
 from kb import KnowledgeBase, load_kb
-from kb.remote import SharedWorld, SparqlClient
-from kb.server import OxigraphServer, free_port, serve_kb
+from kb.remote import SharedWorld
+from reasoner.cli.serve_process import ServeProcess
+from server_cases import TOKENS, client
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT / "scenes"
 
-
 @pytest.fixture
-def server(tmp_path: Path) -> Iterator[OxigraphServer]:
-    """A running ``oxigraph serve`` with an empty database (stopped at the end of the test)."""
-    srv = OxigraphServer(tmp_path / "db", f"127.0.0.1:{free_port()}").start()
+def serve(tmp_path: Path) -> Iterator[Callable[..., ServeProcess]]:
+    """``serve("pick_and_place", "--private", env=...)``: a running server with that scene's world (``None``:
+    an empty world), its database on disk; stopped at the end of the test."""
+    started: list[ServeProcess] = []
+
+    def make(scene: str | None = "pick_and_place", *args: str, env: dict[str, str] | None = None,
+             location: Path | None = None) -> ServeProcess:
+        extra = [*(["--scene", str(SCENES / f"{scene}.yaml")] if scene else []), *args]
+        srv = ServeProcess(location or tmp_path / f"db{len(started)}", args=extra, env={
+            "PRAGMATA_QUIET": "1", **(env or {})})
+        started.append(srv)
+        srv.start()
+        assert srv.token is not None
+        TOKENS[srv.url] = srv.token
+        return srv
+
     try:
-        yield srv
+        yield make
     finally:
-        srv.stop()
+        for srv in started:
+            srv.stop()
 
 
 @pytest.fixture
-def served(server: OxigraphServer) -> Callable[..., OxigraphServer]:
-    """``served("pick_and_place")``: the server with the packaged ontology and that scene's world on it."""
+def served(serve: Callable[..., ServeProcess]) -> Callable[..., ServeProcess]:
+    """``served("pick_and_place")``: a server with the packaged ontology and that scene's world on it."""
+    return serve
 
-    def make(scene: str | None = "pick_and_place") -> OxigraphServer:
-        serve_kb(load_kb(use_env=False), SparqlClient(server.url), SCENES / f"{scene}.yaml" if scene else None)
-        return server
 
-    return make
+@pytest.fixture
+def server(serve: Callable[..., ServeProcess]) -> ServeProcess:
+    """A running server whose world is empty (the ontology only)."""
+    return serve(None)
 
 
 @pytest.fixture
@@ -42,7 +57,7 @@ def robot() -> Callable[..., tuple[KnowledgeBase, SharedWorld]]:
 
     def make(url: str, name: str = "robot", *, timeout: float = 30.0) -> tuple[KnowledgeBase, SharedWorld]:
         kb = load_kb(use_env=False)
-        shared = SharedWorld(kb, SparqlClient(url, timeout=timeout), name=name)
+        shared = SharedWorld(kb, client(url, timeout=timeout), name=name)
         shared.pull()
         return kb, shared
 

@@ -1,17 +1,33 @@
-"""Helpers of the shared-world tests: a failure fact as the run loop writes it, stopping a child process."""
+"""Helpers of the shared-world tests: clients with the test server's token, a failure fact, stopping a child."""
 
 from __future__ import annotations
 
 import signal
 import subprocess
 import time
+from dataclasses import replace
 
+from kb.pose import Pose
 from kb.records import FailureReason, FailureRecord
+from kb.remote import SparqlClient
+
+#: the token of every server a test started, by URL (the test's clients use it)
+TOKENS: dict[str, str] = {}
+
+
+def client(url: str, *, timeout: float = 30.0, token: bool = True) -> SparqlClient:
+    """A client of the test's server at ``url`` (with its token unless ``token`` is false)."""
+    return SparqlClient(url, timeout=timeout, token=TOKENS.get(url) if token else None)
 
 
 def unreachable(obj: str = "small_bottle", manip: str = "right_arm", why: str = "test") -> FailureRecord:
     """``(unreachable obj manip)`` with the reason text ``why`` (kind ``no_alternative``)."""
     return FailureRecord("unreachable", (obj, manip), FailureReason("no_alternative", text=why), depends_on=(obj,))
+
+
+def shifted(pose: Pose, dx: float) -> Pose:
+    """``pose`` moved by ``dx`` metres along x."""
+    return replace(pose, p=(pose.p[0] + dx, pose.p[1], pose.p[2]))
 
 
 def stop(proc: subprocess.Popen[str], *, polls: int = 600) -> tuple[str, str]:

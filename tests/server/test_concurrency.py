@@ -12,9 +12,10 @@ from pathlib import Path
 import pyoxigraph as ox
 from server_cases import unreachable
 
-from kb.lock import tickets
-from kb.remote import SparqlClient, state_quads
+from kb.namespaces import WORLD
+from kb.remote import state_quads
 from reasoner.solve import plan_goal
+from server_cases import TOKENS, client
 
 ROOT = Path(__file__).resolve().parents[2]
 WORKER = Path(__file__).with_name("worker.py")
@@ -22,7 +23,7 @@ POLLS = 6000  # a robot process gets at most this many polls, 0.1 s apart
 
 
 def _start(*args: str) -> subprocess.Popen[str]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "PRAGMATA_KB_TOKEN": TOKENS[args[1]]}
     env.pop("PRAGMATA_ONTOLOGY_PATH", None)
     return subprocess.Popen([sys.executable, str(WORKER), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env)
@@ -41,7 +42,7 @@ def _result(proc: subprocess.Popen[str]) -> dict:  # noqa: ANN001
 
 
 def _state(url: str) -> frozenset[ox.Quad]:
-    return state_quads(SparqlClient(url).dataset())
+    return state_quads(client(url).dataset())
 
 
 def _parse(lines: list[str]) -> set[ox.Quad]:
@@ -54,7 +55,7 @@ def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN0
     n_clients, n_each = 3, 3
     commits_each = 2 * n_each  # a failure fact and an experience record per round
     # each conflict means another client committed, so this many attempts always suffice
-    attempts = (n_clients - 1) * commits_each + 1
+    attempts = (n_clients - 1) * commits_each + 1  # (records merge: none is needed in fact)
     procs = [_start("records", srv.url, f"robot{i}", str(n_each), str(attempts)) for i in range(n_clients)]
     results = [_result(p) for p in procs]
     commits = [c for r in results for c in r["commits"]]
@@ -74,15 +75,14 @@ def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN0
     versions = [t["version"] for t in log]
     assert versions == list(range(1, 2 + len(commits)))  # no version twice, none skipped
     assert sorted(c["version"] for c in commits) == versions[1:]
-    assert tickets(SparqlClient(srv.url)) == []  # every commit released the lock
 
 
 def test_concurrent_world_changes_lose_no_update(served, robot, tmp_path: Path) -> None:  # noqa: ANN001
     """Each client increments one world fact under transact(): the end count is the number of commits.
 
-    The server keeps its database on disk (the fixture's ``--location``): there one conditional update
-    alone does not serialize concurrent commits (bench/server_bench.py measures the lost updates); the
-    commit lock must. The test asserts only that nothing is lost, whether or not the clients collided.
+    The server keeps its database on disk (the fixture's ``--location``); it applies commits one at a
+    time, each a compare-and-set of the counter's version. The test asserts only that nothing is lost,
+    whether or not the clients collided.
     """
     srv = served("pick_and_place")
     assert srv.location is not None  # on disk, where the race is real
@@ -112,7 +112,6 @@ def test_concurrent_world_changes_lose_no_update(served, robot, tmp_path: Path) 
     for c in commits:
         expected = (expected - _parse(c["removed"])) | _parse(c["added"])
     assert _state(srv.url) == expected  # the final graph is the start plus the committed transactions
-    assert tickets(SparqlClient(srv.url)) == []
 
 
 def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(served, robot) -> None:  # noqa: ANN001
@@ -174,3 +173,35 @@ def test_experience_recorded_by_one_robot_reorders_the_alternatives_of_another(s
     assert second.success
     assert second.trace.attempts[0].alternative == worked[0].alternative  # B tried A's grasp first
     assert len(second.trace.attempts) < len(first.trace.attempts)
+
+
+def test_two_robots_on_different_objects_at_once_both_commit_and_on_the_same_object_one_replans(
+        served, robot, tmp_path: Path) -> None:  # noqa: ANN001
+    srv = served("sorting")
+    ready = tmp_path / "ready"
+    ready.mkdir()
+    procs = [_start("together", srv.url, "A", "(on r1 red_mat)", "2", str(ready)),
+             _start("together", srv.url, "B", "(on u1 blue_mat)", "2", str(ready))]
+    ra, rb = (_result(p) for p in procs)
+    # both read version 1, ran, and committed on their first attempt: they changed different objects
+    assert [a["version"] for a in ra["attempts"]] == [1] and [a["version"] for a in rb["attempts"]] == [1]
+    assert ra["attempts"][0]["success"] and rb["attempts"][0]["success"]
+    assert sorted([ra["version"], rb["version"]]) == [2, 3]
+    kb, shared = robot(srv.url, "checker")
+    assert kb.world.holds("on", "r1", "red_mat") and kb.world.holds("on", "u1", "blue_mat")
+    assert shared.versions[WORLD + "r1"] == ra["version"] and shared.versions[WORLD + "u1"] == rb["version"]
+
+    # the same object at once: one commits, the other's commit is refused, it reads again and finds the goal held
+    for f in ready.iterdir():
+        f.unlink()
+    procs = [_start("together", srv.url, "C", "(on r2 red_mat)", "2", str(ready)),
+             _start("together", srv.url, "D", "(on r2 red_mat)", "2", str(ready))]
+    rc, rd = (_result(p) for p in procs)
+    first, second = sorted((rc, rd), key=lambda r: len(r["attempts"]))
+    assert [a["version"] for a in first["attempts"]] == [3] and first["attempts"][0]["success"]
+    assert first["version"] == 4
+    assert [a["version"] for a in second["attempts"]] == [3, 4]
+    assert second["attempts"][1]["ending"] == "holds" and second["commit"] is None
+    kb, shared = robot(srv.url, "checker")
+    assert kb.world.holds("on", "r2", "red_mat")
+    assert [t["version"] for t in shared.log()] == [1, 2, 3, 4]

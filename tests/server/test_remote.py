@@ -6,14 +6,13 @@ from pathlib import Path
 
 import pyoxigraph as ox
 import pytest
-from server_cases import unreachable
 
 from kb import QueryError, load_kb, load_scene
 from kb.errors import ConflictError, RemoteError
 from kb.namespaces import FAILURES_GRAPH, WORLD
-from kb.lock import tickets
 from kb.remote import SharedWorld, SparqlClient, state_quads
 from kb.world import Snapshot
+from server_cases import client, shifted, unreachable
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT / "scenes"
@@ -41,11 +40,8 @@ def test_a_commit_is_one_update_and_others_see_it(served, robot) -> None:  # noq
     kb_a.world.retract_fact("free", "left_arm")
     before = a.client.requests
     commit = a.push()
-    assert commit is not None and commit.version == 2
-    # the lock's ticket, its number, one poll (nobody else commits), the conditional update that also
-    # releases the lock, then "did it commit?"
-    assert a.client.requests - before == 5
-    assert tickets(a.client) == []  # the lock is free again
+    assert commit is not None and commit.version == 2 and not commit.replayed
+    assert a.client.requests - before == 1  # one request: the server checks, writes and answers
     failure_graph = ox.NamedNode(FAILURES_GRAPH)
     assert set(commit.added) == {q for q in kb_a.world.snapshot().quads if q.graph_name == failure_graph}
     assert [str(q.subject) for q in commit.removed] == [f"<{WORLD}left_arm>"]
@@ -62,12 +58,14 @@ def test_a_write_on_a_changed_basis_is_refused_and_changes_nothing(served, robot
     kb_b, b = robot(srv.url, "B")
     kb_a.world.retract_fact("free", "right_arm")
     a.push()
-    on_server = SparqlClient(srv.url).dataset()
+    on_server = client(srv.url).dataset()
     kb_b.world.remove_instance("big_bottle")
-    with pytest.raises(ConflictError, match="changed since it was read") as e:
+    kb_b.world.retract_fact("free", "right_arm")  # the object A changed since B read it
+    with pytest.raises(ConflictError, match=r"changed since it was read: right_arm \(read at version 1, now 2\)") as e:
         b.push()
     assert (e.value.expected, e.value.found) == (1, 2)
-    assert SparqlClient(srv.url).dataset() == on_server  # B wrote nothing
+    assert e.value.conflicts == ((f"{WORLD}right_arm", 1, 2),)
+    assert client(srv.url).dataset() == on_server  # B wrote nothing, not even big_bottle's removal
     assert not b.committed(e.value.tx or "")
 
 
@@ -77,18 +75,20 @@ def test_transact_reads_again_and_redoes_the_work_on_a_conflict(served, robot) -
     _, b = robot(srv.url, "B")
     seen: list[bool] = []
 
-    def work(kb) -> None:  # noqa: ANN001
+    def work(kb) -> None:  # noqa: ANN001 - take the left arm if it is free, else the right one
         seen.append(kb.world.holds("unreachable", "small_bottle", "right_arm"))
-        if len(seen) == 1:  # A commits while B works on version 1
+        if len(seen) == 1:  # A takes the left arm while B works on version 1
             kb_a.world.add_failure(unreachable(why="A"))
+            kb_a.world.retract_fact("free", "left_arm")
             a.push()
-        kb.world.retract_fact("free", "left_arm")
+        kb.world.retract_fact("free", "left_arm" if kb.world.holds("free", "left_arm") else "right_arm")
 
     _, commit = b.transact(work, attempts=2)
     assert seen == [False, True]  # the second attempt worked on A's knowledge
     assert commit is not None and commit.version == 3
     kb_c, _ = robot(srv.url, "C")
-    assert kb_c.world.holds("unreachable", "small_bottle", "right_arm") and not kb_c.world.holds("free", "left_arm")
+    assert kb_c.world.holds("unreachable", "small_bottle", "right_arm")
+    assert not kb_c.world.holds("free", "left_arm") and not kb_c.world.holds("free", "right_arm")
 
 
 def test_transact_gives_up_after_its_attempts(served, robot) -> None:  # noqa: ANN001
@@ -100,19 +100,20 @@ def test_transact_gives_up_after_its_attempts(served, robot) -> None:  # noqa: A
     def work(kb) -> None:  # noqa: ANN001
         a.pull()
         kb_a.world.add_failure(unreachable(why=next(reasons)))
-        a.push()  # someone else always commits first
-        kb.world.retract_fact("free", "left_arm")
+        kb_a.world.set_pose("small_bottle", shifted(kb_a.world.pose("small_bottle"), 0.001 * len(a.commits) + 0.001))
+        a.push()  # someone else always changes the bottle first
+        kb.world.set_pose("small_bottle", shifted(kb.world.pose("small_bottle"), -0.01))
 
     with pytest.raises(ConflictError, match="gave up after 2 attempt"):
         b.transact(work, attempts=2)
     kb_c, _ = robot(srv.url, "C")
-    assert kb_c.world.holds("free", "left_arm")
+    assert kb_c.world.pose("small_bottle") == kb_a.world.pose("small_bottle")  # A's pose: B never wrote
 
 
 def test_work_that_raises_writes_nothing(served, robot) -> None:  # noqa: ANN001
     srv = served("pick_and_place")
     kb, shared = robot(srv.url)
-    before = SparqlClient(srv.url).dataset()
+    before = client(srv.url).dataset()
 
     def work(k) -> None:  # noqa: ANN001
         k.world.remove_instance("tray")
@@ -121,33 +122,27 @@ def test_work_that_raises_writes_nothing(served, robot) -> None:  # noqa: ANN001
     with pytest.raises(RuntimeError):
         shared.transact(work)
     assert kb.world.has("tray")  # the replica is back as read
-    assert SparqlClient(srv.url).dataset() == before
+    assert client(srv.url).dataset() == before
 
 
 def test_a_client_with_another_ontology_is_refused(served) -> None:  # noqa: ANN001
     srv = served("pick_and_place")
     other = load_kb([ROOT / "tests" / "fixtures" / "kb" / "ontology"], use_env=False)
     with pytest.raises(RemoteError, match="another ontology") as e:
-        SharedWorld(other, SparqlClient(srv.url)).pull()
+        SharedWorld(other, client(srv.url)).pull()
     assert e.value.kind == "mismatch"
-
-
-def test_a_server_without_a_knowledge_base_is_named(server) -> None:  # noqa: ANN001
-    with pytest.raises(RemoteError, match="holds no pragmata knowledge base") as e:
-        SharedWorld(load_kb(use_env=False), SparqlClient(server.url)).pull()
-    assert e.value.kind == "not_initialized"
 
 
 def test_the_ontology_is_on_the_server_too(served) -> None:  # noqa: ANN001
     srv = served("pick_and_place")
-    res = SparqlClient(srv.url).query(
+    res = client(srv.url).query(
         "ASK { GRAPH ?g { p:small_bottle rdfs:subClassOf+ ?c } ?b a p:small_bottle }")
     assert res.boolean is True
 
 
 def test_server_side_query_errors_are_query_errors(server) -> None:  # noqa: ANN001
     with pytest.raises(QueryError, match="rejected the query"):
-        SparqlClient(server.url).query("SELECT ?x WHERE { ?x")
+        client(server.url).query("SELECT ?x WHERE { ?x")
     with pytest.raises(RemoteError, match="must look like http"):
         SparqlClient("ftp://example.org")
 
@@ -161,7 +156,7 @@ def test_the_replica_answers_the_whole_kb_api(served, robot) -> None:  # noqa: A
     assert kb.world.classes() == local.world.classes()
     assert kb.get_prop("small_bottle", "graspSet", key="right_arm") == \
         local.get_prop("small_bottle", "graspSet", key="right_arm")
-    assert state_quads(SparqlClient(srv.url).dataset()) == frozenset(kb.world.snapshot().quads)
+    assert state_quads(client(srv.url).dataset()) == frozenset(kb.world.snapshot().quads)
 
 
 def test_an_empty_replica_restores_exactly() -> None:
@@ -175,24 +170,19 @@ def test_an_empty_replica_restores_exactly() -> None:
     assert isinstance(snap.quads[0], ox.Quad)
 
 
-def test_new_records_commit_without_a_conflict_and_a_taken_name_conflicts(served, robot) -> None:  # noqa: ANN001
+def test_new_records_merge_and_a_world_change_needs_its_objects_versions(served, robot) -> None:  # noqa: ANN001
     srv = served("pick_and_place")
     kb_a, a = robot(srv.url, "A")
     kb_b, b = robot(srv.url, "B")
     kb_a.world.add_failure(unreachable(why="A"))
     kb_b.world.add_failure(unreachable(why="B"))
-    assert a.push() is not None and b.push() is not None  # both read version 1; records are independent
+    assert a.push() is not None and b.push() is not None  # both read version 1; records only grow
     kb_c, c = robot(srv.url, "C")
     assert sorted(f.reason.text for f in kb_c.world.failures()) == ["A", "B"]
     assert [t["version"] for t in c.log()] == [1, 2, 3]
-    # the same new name from two writers: the second one's basis (the name is free) no longer holds
-    record = "INSERT DATA { GRAPH w:experience { w:experience_1 a pc:Experience ; pc:alternative \"%s\" } }"
-    kb_a.update(record % "A")
-    kb_c.update(record % "C")
+    # a change to the world itself needs the versions of the objects it changes
+    kb_a.world.retract_fact("free", "left_arm")
     a.push()
-    with pytest.raises(ConflictError, match="another writer took one of its names"):
-        c.push()
-    # a change to the world itself needs the version it was based on
     kb_b.world.retract_fact("free", "left_arm")
-    with pytest.raises(ConflictError, match="changed since it was read"):
+    with pytest.raises(ConflictError, match="left_arm"):
         b.push()

@@ -1,19 +1,26 @@
 """A robot process for the concurrency tests: ``python worker.py MODE URL NAME [N]``; prints JSON on stdout.
 
-Modes: ``records`` commits N failure facts and N experience records, one
+The server's token comes in ``PRAGMATA_KB_TOKEN``. Modes: ``records`` commits N failure facts and N experience records, one
 transaction each (retrying on conflicts); ``counter`` increments the world fact
 ``w:counter pc:count`` N times as soon as the file GO exists (``counter URL NAME N ATTEMPTS GO``), one transaction each (retrying on conflicts); ``fails`` runs the unreachable task
 with no replans (it writes ``(unreachable small_bottle right_arm)``);
 ``waits`` runs the task and, on its first attempt, waits until another robot
-has committed before writing — so its write meets a changed basis.
+has committed before writing — so its write meets a changed basis;
+``together GOAL N DIR`` runs GOAL and, on its first attempt, waits until N
+robots have run (a file each in DIR) before committing — so all of them worked
+on the same version; ``dies STEP`` changes the left arm and a failure fact and
+kills itself (SIGKILL) at that step of its commit request (:data:`kb.remote.STEPS`),
+after printing the commit's key.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 import time
+from pathlib import Path
 
 import pyoxigraph as ox
 from server_cases import unreachable
@@ -101,9 +108,50 @@ def waits(shared: SharedWorld) -> dict[str, object]:
     return {"attempts": attempts, "commit": commit.tx if commit else None}
 
 
+def together(shared: SharedWorld, name: str, goal: str, n: int, folder: str) -> dict[str, object]:
+    attempts: list[dict[str, object]] = []
+
+    def work(kb) -> object:  # noqa: ANN001
+        res = run_task(kb, goal, settings={"execute": False})
+        attempts.append({"version": shared.version, "success": res.success, "ending": res.ending})
+        if len(attempts) == 1:  # every robot has read and run before any of them commits
+            Path(folder, name).touch()
+            for _ in range(POLLS):
+                if len(os.listdir(folder)) >= n:
+                    break
+                time.sleep(0.05)
+        return res
+
+    _, commit = shared.transact(work, attempts=3)
+    return {"attempts": attempts, "commit": commit.tx if commit else None,
+            "version": commit.version if commit else None}
+
+
+def dies(shared: SharedWorld, step: str) -> dict[str, object]:
+    shared.pull()
+    shared.kb.world.retract_fact("free", "left_arm")
+    shared.kb.world.add_failure(unreachable(why="the client that died"))
+    sent = shared.send
+
+    def send(req):  # noqa: ANN001, ANN202 - say the key, then send and die at the step
+        print(json.dumps({"tx": req.tx}), flush=True)
+
+        def hook(at: str) -> None:
+            if at == step:
+                os.kill(os.getpid(), signal.SIGKILL)
+
+        shared.client.fault = hook
+        return sent(req)
+
+    shared.send = send  # type: ignore[method-assign]
+    shared.push()
+    return {"survived": True}
+
+
 def main(argv: list[str]) -> None:
     mode, url, name = argv[:3]
-    shared = SharedWorld(load_kb(use_env=False), SparqlClient(url), name=name)
+    shared = SharedWorld(load_kb(use_env=False), SparqlClient(url, token=os.environ["PRAGMATA_KB_TOKEN"]),
+                         name=name)
     if mode == "records":
         n = int(argv[3])
         out = records(shared, name, n, attempts=int(argv[4]))
@@ -111,6 +159,10 @@ def main(argv: list[str]) -> None:
         out = counter(shared, int(argv[3]), attempts=int(argv[4]), go=argv[5])
     elif mode == "fails":
         out = fails(shared)
+    elif mode == "together":
+        out = together(shared, name, argv[3], int(argv[4]), argv[5])
+    elif mode == "dies":
+        out = dies(shared, argv[3])
     else:
         out = waits(shared)
     print(json.dumps(out))
