@@ -19,7 +19,7 @@ Design (see ``docs/server.md``):
   kind ``mismatch``): two robots never plan from different class knowledge.
 - **Per-object versions.** A commit's basis is the version, as read, of every
   object whose statements it changes in the world graph, and of every world
-  instance those statements name (what an object stands on, what holds it):
+  instance the added statements name (what an object is put on):
   runs on different objects do not conflict; a change to an object someone
   else changed since the read is refused (:class:`~kb.errors.ConflictError`,
   nothing written) and :meth:`SharedWorld.transact` reads again and redoes the
@@ -399,8 +399,9 @@ class SharedWorld:
         """The objects a change depends on, with their versions as read, and every object it touches.
 
         Depends on: the subject of every statement removed, and of every statement added to the world
-        graph, and every world instance a changed world statement names as its object (the support an
-        object leaves or is put on). Statements added to records only merge: touched, not checked.
+        graph, and every world instance an added world statement names as its object (what an object
+        is put on takes room there; leaving a support only frees room, so the support it leaves is
+        not part of the basis). Statements added to records only merge: touched, not checked.
         """
         instances = {q.subject for q in (*self._base, *added) if isinstance(q.graph_name, ox.DefaultGraph)}
         checked: set[str] = set()
@@ -409,7 +410,7 @@ class SharedWorld:
             checked.add(q.subject.value)
         for q in added:
             (touched if q.graph_name in _RECORD_GRAPHS else checked).add(q.subject.value)
-        for q in (*removed, *added):
+        for q in added:
             if isinstance(q.graph_name, ox.DefaultGraph) and isinstance(q.object, ox.NamedNode) and q.object in instances:
                 checked.add(q.object.value)
         return {k: self.versions.get(k, 0) for k in sorted(checked)}, frozenset(touched | checked)

@@ -114,26 +114,40 @@ def test_concurrent_world_changes_lose_no_update(served, robot, tmp_path: Path) 
     assert _state(srv.url) == expected  # the final graph is the start plus the committed transactions
 
 
-def test_two_robots_run_at_once_and_one_robots_failure_changes_the_others_plan(served, robot) -> None:  # noqa: ANN001
+def test_identical_failure_facts_of_robots_that_fail_at_once_are_one_fact_with_each_ones_evidence(
+        served, robot) -> None:  # noqa: ANN001
+    srv = served("pick_and_place_unreachable")
+    procs = [_start("fails", srv.url, name) for name in ("A", "B", "C")]
+    results = [_result(p) for p in procs]
+    for r in results:  # each ran on version 1, failed and committed its failure fact at the first try
+        assert not r["success"] and r["failures"] == [["unreachable", "small_bottle", "right_arm"]]
+        assert r["commit"] and r["versions"] == [1]
+    kb, shared = robot(srv.url, "checker")
+    facts = kb.world.failures()
+    assert [(f.fact, f.expired) for f in facts] == [(("unreachable", "small_bottle", "right_arm"), False)]
+    assert len(facts[0].evidence) == 3 and facts[0].weight == 3  # one fact, three independent runs
+    assert kb.world.facts("unreachable") == [("unreachable", "small_bottle", "right_arm")]
+    assert [t["client"] for t in shared.log()] == ["pragmata serve", *sorted(t["client"] for t in shared.log()[1:])]
+    # and the next robot plans with the left arm at once
+    plan = plan_goal(kb, "(on small_bottle tray)")
+    assert plan.solved and all("right_arm" not in str(s) for s in plan.steps)
+
+
+def test_a_robot_that_succeeds_while_another_fails_commits_without_a_conflict(served, robot) -> None:  # noqa: ANN001
     srv = served("pick_and_place_unreachable")
     start = _state(srv.url)
     b = _start("waits", srv.url, "B")
     a = _start("fails", srv.url, "A")
     ra, rb = _result(a), _result(b)
-    assert not ra["success"] and ra["failures"] == [["unreachable", "small_bottle", "right_arm"]]
-    assert ra["commit"] and ra["versions"] == [1]
-    first, second = rb["attempts"]
-    # B's first attempt worked on the world before A's write: it tried the right arm itself
-    assert first["version"] == 1 and "right_arm" in " ".join(first["first_plan"])
-    assert ["unreachable", "small_bottle", "right_arm"] in first["failures"]
-    # its write met A's commit, so it read again: A's failure fact sent it to the left arm at once
-    assert second["version"] == 2 and second["success"] and second["replans"] == 0
-    assert "left_arm" in " ".join(second["first_plan"]) and second["failures"] == []
+    assert not ra["success"] and ra["commit"] and ra["versions"] == [1]
+    (first,) = rb["attempts"]  # B's write came after A's, but A only added a record: no conflict
+    assert first["version"] == 1 and first["success"] and rb["commit"]
+    assert ["unreachable", "small_bottle", "right_arm"] in first["failures"]  # B found it out itself too
     kb, shared = robot(srv.url, "checker")
     assert [t["client"] for t in shared.log()] == ["pragmata serve", "A", "B"]
     assert kb.world.holds("on", "small_bottle", "tray")
-    # A's failure fact is there once (B's own, from its discarded first attempt, never was written)
-    assert [(f.predicate, *f.args) for f in kb.world.failures()] == [("unreachable", "small_bottle", "right_arm")]
+    (fact,) = kb.world.failures()  # A's and B's identical fact: one, with both runs' evidence; expired now
+    assert fact.fact == ("unreachable", "small_bottle", "right_arm") and fact.expired and len(fact.evidence) == 2
     assert _state(srv.url) != start
 
 
