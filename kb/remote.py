@@ -337,6 +337,8 @@ class SharedWorld:
         self._base: frozenset[ox.Quad] = frozenset()
         #: the writes this object committed, in order
         self.commits: list[Commit] = []
+        #: the last commit whose response was lost through every resend (see :meth:`resend`)
+        self.unanswered: CommitRequest | None = None
 
     # reading ---------------------------------------------------------------------------
     def pull(self) -> int:
@@ -431,20 +433,36 @@ class SharedWorld:
             return None
         basis, touched = self.basis(removed, added)
         req = CommitRequest(uuid.uuid4().hex, self.name, basis, tuple(removed), tuple(added), touched)
-        code, answer = self.send(req)
+        return self._done(req, *self.send(req))
+
+    def resend(self) -> Commit | None:
+        """Send the commit whose response was lost (:attr:`unanswered`) again, with the same key.
+
+        Returns its commit (``replayed`` if the server had applied it before), ``None`` if there is none.
+
+        :raises ConflictError: if it was not applied and its basis changed meanwhile.
+        """
+        req = self.unanswered
+        if req is None:
+            return None
+        return self._done(req, *self.send(req))
+
+    def _done(self, req: CommitRequest, code: int, answer: dict[str, object]) -> Commit:
+        self.unanswered = None
+        removed, added, touched = req.removed, req.added, req.touched
         if code == 409:
-            conflicts = tuple((str(k), int(e), int(f)) for k, e, f in answer.get("conflicts", []))
+            conflicts = tuple((str(k), int(e), int(f)) for k, e, f in answer.get("conflicts", []))  # type: ignore
             names = ", ".join(f"{_short(k)} (read at version {e}, now {f})" for k, e, f in conflicts)
             raise ConflictError(f"the shared world changed since it was read: {names}; nothing was written; read "
                                 f"it again and redo the work", url=self.client.url, tx=req.tx, conflicts=conflicts,
-                                expected=self.version, found=int(answer.get("version", 0)))
-        version = int(answer["version"])
+                                expected=self.version or 0, found=int(answer.get("version", 0)))  # type: ignore
+        version = int(answer["version"])  # type: ignore[call-overload]
         commit = Commit(req.tx, version, tuple(added), tuple(removed), bool(answer.get("replayed")))
         self.commits.append(commit)
         self._base = (self._base - set(removed)) | set(added)
         for k in touched:
             self.versions[k] = version
-        if version == self.version + 1:  # nobody else committed in between: the replica is the server's world
+        if self.version is not None and version == self.version + 1:  # nobody else committed in between: the replica is the server's world
             self.version = version
         return commit
 
@@ -457,6 +475,7 @@ class SharedWorld:
                 if e.kind not in ("timeout", "unreachable"):
                     raise
                 if left == 0:
+                    self.unanswered = req
                     raise RemoteError(f"{e}; whether transaction {req.tx} committed is unknown (ask "
                                       f"SharedWorld.committed('{req.tx}') once the server answers; sending it "
                                       f"again is safe: it is applied at most once)", kind=e.kind, url=e.url,

@@ -51,9 +51,10 @@ def serve(location: Path | None, bind: str, scene: Path | None, robot: str | Non
             _detach(location, bind, scene, robot, tokens, private, ontology)
             return
         kb = load_kb(list(ontology))
-        store, fresh = open_store(kb, location, fault=_fault())
+        store, fresh = open_store(kb, location)
         if scene is not None:
             commit_scene(store, kb, scene, robot=robot)
+        store.fault = _fault()  # armed for the commits of clients only
         token = token_for(tokens, create=True)
         server = WorldServer(store, bind, token=token, private=private)
 
