@@ -72,6 +72,11 @@ class Grounding:
         self._supports = supports
         self._monitor: MonitoredExecution | None = None
 
+    def without_experience(self) -> None:
+        """From now on the bodies order alternatives without experience (the setting ``use_experience``
+        off): for a failure that must be confirmed by alternatives that did not come from experience."""
+        self._grounder.body_settings["use_experience"] = False
+
     def ground(self, steps: Sequence[StepSpec], *, replan: int = 0) -> GroundingResult:
         """Ground ``steps`` from the world's state with backtracking (:meth:`~grounding.engine.Grounder.ground`)."""
         return self._grounder.ground(steps, self.start, replan=replan)

@@ -49,7 +49,7 @@ from .records import Dependency, Evidence, FailureFact, FailureReason, FailureRe
 if TYPE_CHECKING:
     from .world import World
 
-__all__ = ["MAX_ARGS", "fingerprint", "new_run_id", "read_failures", "refresh", "round_pose", "write_failure"]
+__all__ = ["MAX_ARGS", "fact_quads", "fingerprint", "new_run_id", "read_failures", "refresh", "round_pose", "write_failure"]
 
 GRAPH = ox.NamedNode(FAILURES_GRAPH)
 #: failure predicates have at most this many arguments (``pc:arg1`` .. ``pc:arg4``)
@@ -225,14 +225,14 @@ def _reason(nodes: Mapping[str, Mapping[str, list[Any]]], iri: str) -> FailureRe
 def read_failures(world: "World") -> list[FailureFact]:
     """Every failure fact of the failure graph, with whether it still holds in the current world.
 
-    Nodes of the same fact (predicate, arguments) and the same geometry (fingerprint) are one fact:
-    the oldest node gives its reason and what was tried, and every node is one run's
+    Nodes of the same fact (predicate, arguments) that hold now, or that expired with the same geometry
+    (fingerprint), are one fact: the oldest node gives its reason and what was tried, and every node is one run's
     :class:`~kb.records.Evidence` (:attr:`FailureFact.evidence`). Ordered by the time written (to the
     second), then by the fact.
     """
     merged: dict[tuple[object, ...], list[FailureFact]] = {}
     for f in _read_nodes(world):
-        merged.setdefault((f.fact, f.fingerprint), []).append(f)
+        merged.setdefault((f.fact, f.fingerprint if f.expired else ""), []).append(f)
     out = []
     for same in merged.values():
         same.sort(key=lambda f: (f.recorded, f.node))
@@ -274,6 +274,13 @@ def _read_nodes(world: "World") -> list[FailureFact]:
             _one(props, "recordedAt"), (Evidence(iri, _one(props, "run"), int(seed) if seed else None,
                                                  _one(props, "recordedAt"), _one(props, "fromExperience") == "true"),)))
     return out
+
+
+def fact_quads(world: "World", fact: FailureFact) -> list[ox.Quad]:
+    """Every quad of a failure fact: each of its evidence nodes with the nodes under it (reason, tried, ...)."""
+    nodes = [e.node for e in fact.evidence] or [fact.node]
+    return [q for q in world.kb.store.quads(None, None, None, GRAPH) if isinstance(q.subject, ox.NamedNode)
+            and any(q.subject.value == n or q.subject.value.startswith(n + "_") for n in nodes)]
 
 
 def refresh(world: "World") -> list[FailureFact]:

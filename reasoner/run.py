@@ -36,8 +36,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
-from kb import ExperienceRecord, KnowledgeBase
+from kb import ExperienceRecord, FailureFact, KnowledgeBase
 from kb.errors import GroundingError, WorldError
+from kb.failures import fact_quads
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .obstacles import obstacle_failure
@@ -87,6 +88,9 @@ class RunResult:
     recoveries: tuple[Mapping[str, Any], ...] = ()
     #: how the run ended, as data (one of :data:`ENDINGS`; :attr:`message` says it in words)
     ending: str = "solved"
+    #: the failure facts re-examined because they left the goal without a plan, each ``{"fact": "(...)",
+    #: "outcome": "refuted" | "confirmed" | "not refuted"}`` (a refuted one is retracted)
+    reexamined: tuple[Mapping[str, str], ...] = ()
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -139,6 +143,10 @@ class _Run:
         self.chosen_ids: list[str] = []
         self.faults: list[dict[str, Any]] = []
         self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
+        #: failure facts re-examined because they left the goal without a plan: {"fact", "outcome"}
+        self.reexamined: list[dict[str, str]] = []
+        self.examining: tuple[FailureFact, list[Any]] | None = None  # the fact set aside, and its quads
+        self.experience_off = False  # a failure after alternatives from experience is checked without them
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -157,9 +165,19 @@ class _Run:
             with self.stats.timing("planning"):
                 outcome = plan_goal(kb, self.goal, planner=self.planner)
             if not outcome.solved:
+                self._confirm()  # a fact set aside that grounding did not refute goes back
+                blocker = self._blocker()
+                if blocker is not None:  # re-examine it once: plan and ground as if it did not hold
+                    self._set_aside(blocker)
+                    tried, last = set(), ""
+                    continue
                 why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
+                kept = [r["fact"] for r in self.reexamined if r["outcome"] != "refuted"]
+                why += (f"; {', '.join(kept)} {'leaves' if len(kept) == 1 else 'leave'} the goal without a plan and "
+                        f"{'was' if len(kept) == 1 else 'were'} re-examined: its plan failed again") if kept else ""
                 return self._finish(False, (), f"{outcome.message}{why}" if not last else
-                                    f"{last}\nreplanning found no other plan:\n{outcome.message}", ending="no_plan")
+                                    f"{last}\nreplanning found no other plan:\n{outcome.message}{why}",
+                                    ending="no_plan")
             key = tuple(str(s) for s in outcome.steps)
             if not outcome.steps:
                 return self._finish(True, (), "the goal holds already", ending="holds")
@@ -175,25 +193,32 @@ class _Run:
             self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,
                                         res.failure.to_json() if res.failure else None, res.backtracks))
             if res.success:
+                self._refuted()
                 done = self._succeed(outcome, res)
                 if done is not None:
                     return done
                 tried, last, failed = set(), "", 0  # recovered: plan again from the observed world
                 continue
-            failed += 1
             f = res.failure
             assert f is not None
+            misled = [a for a in res.attempts if _from_experience(a)]
+            if misled and f.manipulator and f.obj and not self.experience_off:
+                self._demote(outcome, misled)  # no fact yet: first the same without experience
+                tried.discard(key)
+                continue
+            failed += 1
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",
                                     ending="no_blame")
-            record = f.record(seed=self.seed, run=self.run_id)
+            record = replace(f.record(seed=self.seed, run=self.run_id), from_experience=bool(misled))
             failed_step = outcome.steps[f.step]
             moved = tuple(dict.fromkeys(s.args[0] for s in outcome.steps[:f.step] if s.args))  # acted on before
             obstacle = obstacle_failure(kb, outcome.task.domain.action_map[failed_step.template], failed_step.args,
                                         record, f.obj, f.in_the_way, moved)
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
-                record = obstacle  # an obstacle fact already known did not help: the step is unreachable
+                # (an obstacle fact already known did not help: then the step is unreachable)
+                record = replace(obstacle, from_experience=bool(misled))
             try:
                 kb.world.add_failure(record)
             except WorldError as e:
@@ -201,6 +226,7 @@ class _Run:
                                      f"{e}") from None
             fact = (record.predicate, *record.args)
             self.written.append(fact)
+            self._confirm(fact)
             failure_json = dict(self.plans[-1].failure or {})
             failure_json.update(fact=_fact(fact), predicate=record.predicate, reason=record.reason.text,
                                 obstacle=record.reason.obstacle or None)
@@ -209,6 +235,72 @@ class _Run:
         facts = ", ".join(_fact(f) for f in self.written)
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
                             ending="replans_used_up")
+
+    # -- facts that may be false -----------------------------------------------------------
+    def _blocker(self) -> FailureFact | None:
+        """An active failure fact not re-examined yet without which the goal has a plan (the least
+        confirmed first, then the most recent), or ``None``. One planner call per candidate."""
+        world = self.kb.world
+        done = {r["fact"] for r in self.reexamined}
+        active = [f for f in world.failures(expired=False) if _fact(f.fact) not in done]
+        for f in sorted(active, key=lambda f: (f.weight, [-ord(c) for c in f.recorded], f.fact)):
+            quads = fact_quads(world, f)
+            self.kb.store.remove(quads)
+            try:
+                solved = plan_goal(self.kb, self.goal, planner=self.planner).solved
+            finally:
+                self.kb.store.add(quads)
+            if solved:
+                return f
+        return None
+
+    def _set_aside(self, fact: FailureFact) -> None:
+        """Take ``fact`` out of the world while a plan without it is grounded (put back unless refuted)."""
+        quads = fact_quads(self.kb.world, fact)
+        self.kb.store.remove(quads)
+        self.examining = (fact, quads)
+        self.say(f"  no plan while {_fact(fact.fact)} holds (weight {fact.weight}, {len(fact.evidence)} "
+                 f"run(s)): re-examining it once, planning and grounding as if it did not hold")
+
+    def _confirm(self, written: tuple[str, ...] | None = None) -> None:
+        """Grounding without the fact set aside failed (or found no plan): the fact goes back, with the
+        evidence of this run if it wrote the same fact again."""
+        if self.examining is None:
+            return
+        fact, quads = self.examining
+        self.examining = None
+        self.kb.store.add(quads)
+        outcome = "confirmed" if written == fact.fact else "not refuted"
+        self.reexamined.append({"fact": _fact(fact.fact), "outcome": outcome})
+        self.say(f"  {_fact(fact.fact)} {outcome}: it holds again")
+
+    def _refuted(self) -> None:
+        """A plan without the fact set aside was grounded: the fact was false and stays out of the world."""
+        if self.examining is None:
+            return
+        fact, _ = self.examining
+        self.examining = None
+        self.reexamined.append({"fact": _fact(fact.fact), "outcome": "refuted"})
+        self.say(f"  {_fact(fact.fact)} refuted: a plan without it was grounded; it is retracted")
+
+    def _demote(self, outcome: PlanOutcome, misled: Sequence[Any]) -> None:
+        """A failure after alternatives tried first because of experience: no fact yet. The experience
+        loses rank (a ``dead_end`` record of each such alternative), and grounding goes on without
+        experience, so a fact is written only once alternatives that did not come from it failed too."""
+        self.experience_off = True
+        self.grounding.without_experience()
+        records = []
+        steps = outcome.steps
+        for a in misled:
+            args = tuple(steps[a.step].args) if a.step < len(steps) else ()
+            if args and self.kb.world.has(args[0]):
+                records.append(ExperienceRecord(a.template, self.kb.class_of(args[0]), a.alternative,
+                                                json.dumps(_plain(_recorded(a.params)), sort_keys=True), args,
+                                                self.seed, self.run_id, outcome="dead_end", op="",
+                                                attempt=a.id))
+        self.kb.world.record_experience(records)
+        self.say(f"  the failure followed alternatives from experience ({', '.join(a.alternative for a in misled)}):"
+                 f" they lose rank; trying again without experience before writing any fact")
 
     # -- success ---------------------------------------------------------------------------
     def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult | None:
@@ -352,6 +444,7 @@ class _Run:
                 motion: tuple[tuple[Keyframe, ...], tuple[str, ...]] = ((), ()), *, ending: str = "solved"
                 ) -> RunResult:
         assert ending in ENDINGS and (ending in ("solved", "holds")) == success, (ending, success)
+        self._confirm()  # a fact still set aside was not refuted: it goes back
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
@@ -364,7 +457,8 @@ class _Run:
                           if self.recoveries or self.faults else {})},
                       {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
-                         *motion, recoveries=tuple(self.recoveries), ending=ending)
+                         *motion, recoveries=tuple(self.recoveries), ending=ending,
+                         reexamined=tuple(self.reexamined))
 
 
 def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,
@@ -399,6 +493,12 @@ def report(result: RunResult, kb: KnowledgeBase) -> str:
              f"backtracks {result.trace.backtracks}, replans {result.trace.replans}: {result.message}",
              "final facts: " + " ".join(_fact(f) for f in kb.world.facts())]
     return "\n".join(lines)
+
+
+def _from_experience(attempt: Any) -> bool:
+    """Whether an attempt's alternative was tried first because experience said it worked before."""
+    why = str(attempt.params.get("ordered_by", ""))
+    return ": worked" in why and "no later step" not in why
 
 
 def _fact(f: tuple[str, ...]) -> str:
