@@ -1,31 +1,31 @@
-"""Benchmark of the shared world on an Oxigraph server against the embedded store, in the same run.
+"""Benchmark of the shared world on ``pragmata serve`` against the embedded store, in the same run.
 
-Starts ``oxigraph serve`` on a free loopback port (database on disk) and measures:
+Starts ``pragmata serve`` on a free loopback port (database on disk) and measures:
 
-1. point queries and updates per second, embedded (pyoxigraph in process) and
-   over HTTP (one request each), and the world's read (one query) and commit
-   (one conditional update + one check) of a shared world;
+1. point queries per second, embedded (pyoxigraph in process) and over HTTP,
+   and the world's read (one query) and a commit (one request) of a shared world;
 2. a pick-and-place run (``scenes/pick_and_place.yaml``, execution in physics
    included) embedded vs over the server (read, run on the replica, commit),
    interleaved, median of ``--runs`` (target: within 1.3x);
 3. how long a failure fact written by robot A takes to be seen by robot B
    (A commits, B polls the version and pulls), median over ``--flows``;
 4. a load test: ``--clients`` threads, each committing ``--commits``
-   transactions (retrying on conflicts, bounded), on loopback — once new
-   failure facts (records: no version check), once changes of the world (a
-   counter every client rewrites: version check, conflicts): commits per
-   second, latency per commit (including retries), conflicts, and a check that
-   the final graph equals the start plus the committed transactions and that
-   the versions are 1, 2, 3, ... with none twice;
-5. why commits take a lock: ``--clients`` threads each increment one counter
-   ``--race`` times with raw conditional updates (read, ``DELETE/INSERT WHERE
-   {value = read}``, "did it apply?", retry) — on the on-disk server and on an
-   in-memory one — and the same under :class:`kb.lock.BakeryLock`: how many of
-   the "successful" increments were lost.
+   transactions (retrying on conflicts, bounded), on loopback — new failure
+   facts (records: merged, no conflicts), changes of one object every client
+   rewrites (conflicts, redone), changes of an object of each client's own (no
+   conflicts): commits per second, latency per commit (including redos),
+   conflicts, and a check that the final graph equals the start plus the
+   committed transactions and that the versions are 1, 2, 3, ... with none twice;
+5. why the server is the single writer: ``--clients`` threads each increment one
+   counter ``--race`` times with raw conditional SPARQL updates (read,
+   ``DELETE/INSERT WHERE {value = read}``, "did it apply?", retry) on
+   ``oxigraph serve`` (PyPI ``oxigraph``) on disk and in memory: how many of the
+   "successful" increments were lost. (The same increments as commits on
+   ``pragmata serve`` are the load test's "one object" row: none lost.)
 
 Usage::
 
-    python bench/server_bench.py                   # about a minute
+    python bench/server_bench.py                   # a few minutes
     python bench/server_bench.py --runs 5 --clients 8 --commits 20
 """
 
@@ -33,10 +33,13 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import subprocess
 import sys
 import tempfile
 import threading
 import time
+import urllib.parse
+import urllib.request
 from pathlib import Path
 from typing import Callable
 
@@ -46,10 +49,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from kb import KnowledgeBase, load_kb, load_scene  # noqa: E402
 from kb.records import FailureReason, FailureRecord  # noqa: E402
 from kb.remote import TX_GRAPH, Commit, SharedWorld, SparqlClient, state_quads  # noqa: E402
-from kb.lock import BakeryLock  # noqa: E402
-from kb.namespaces import WORLD  # noqa: E402
-from kb.server import OxigraphServer, free_port, serve_kb  # noqa: E402
+from kb.namespaces import PREFIXES  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
+from reasoner.cli.serve_process import ServeProcess, free_port  # noqa: E402
 from reasoner.run import run_task  # noqa: E402
 from reasoner.shared import run_shared  # noqa: E402
 
@@ -73,9 +75,23 @@ def rate(fn: Callable[[int], object], n: int) -> tuple[float, float]:
     return n / sum(times), statistics.median(times) * 1000
 
 
+TOKENS: dict[str, str] = {}
+
+
+def connect(url: str) -> SparqlClient:
+    return SparqlClient(url, token=TOKENS.get(url))
+
+
+def serve(location: Path | None) -> ServeProcess:
+    srv = ServeProcess(location, token_file=Path(tempfile.mkdtemp()) / "token", args=["--scene", str(SCENE)],
+                       env={"PRAGMATA_QUIET": "1"}).start()
+    TOKENS[srv.url] = srv.token or ""
+    return srv
+
+
 def fresh_world(url: str, name: str) -> tuple[KnowledgeBase, SharedWorld]:
     kb = load_kb(use_env=False)
-    shared = SharedWorld(kb, SparqlClient(url), name=name)
+    shared = SharedWorld(kb, connect(url), name=name)
     shared.pull()
     return kb, shared
 
@@ -83,18 +99,11 @@ def fresh_world(url: str, name: str) -> tuple[KnowledgeBase, SharedWorld]:
 def micro(url: str, n: int) -> list[list[str]]:
     local = load_kb(use_env=False)
     load_scene(local, SCENE)
-    client = SparqlClient(url)
+    client = connect(url)
     rows = []
-    for label, emb, rem in [
-        ("point query (SELECT one pose)", lambda i: local.query(POINT), lambda i: client.query(POINT)),
-        ("update (INSERT DATA one triple)",
-         lambda i: local.store.update(f"INSERT DATA {{ w:bench pc:n {i} }}"),
-         lambda i: client.update(f"INSERT DATA {{ w:bench pc:n {i} }}")),
-    ]:
-        e, em = rate(emb, n)
-        r, rm = rate(rem, n)
-        rows.append([label, f"{e:,.0f}", f"{em:.3f}", f"{r:,.0f}", f"{rm:.3f}"])
-    client.update("DELETE WHERE { w:bench pc:n ?n }")
+    e, em = rate(lambda i: local.query(POINT), n)
+    r, rm = rate(lambda i: client.query(POINT), n)
+    rows.append(["point query (SELECT one pose)", f"{e:,.0f}", f"{em:.3f}", f"{r:,.0f}", f"{rm:.3f}"])
     kb, shared = fresh_world(url, "bench")
     pull, pm = rate(lambda i: shared.pull(), max(5, n // 10))
 
@@ -111,12 +120,11 @@ def micro(url: str, n: int) -> list[list[str]]:
     e, em = rate(local_read, max(5, n // 10))
     c, cm = rate(commit, max(5, n // 10))
     rows.append(["read the world (snapshot / one-query pull)", f"{e:,.0f}", f"{em:.3f}", f"{pull:,.0f}", f"{pm:.3f}"])
-    rows.append(["commit a failure fact (lock, versioned update, check: 5 requests)", "", "", f"{c:,.0f}",
-                 f"{cm:.3f}"])
+    rows.append(["commit a failure fact (one request)", "", "", f"{c:,.0f}", f"{cm:.3f}"])
     return rows
 
 
-def runs(url: str, n: int) -> tuple[list[list[str]], float]:
+def runs(n: int) -> tuple[list[list[str]], float]:
     emb: list[float] = []
     srv: list[float] = []
     emb_kb: list[float] = []  # the run's wall time outside run_task: load the kb and the world, write it back
@@ -135,17 +143,17 @@ def runs(url: str, n: int) -> tuple[list[list[str]], float]:
         return len(res.trace.attempts)
 
     def served(seed: int) -> int:
-        client = SparqlClient(url)
-        client.update("DROP SILENT DEFAULT; DROP SILENT GRAPH w:failures; DROP SILENT GRAPH w:experience; "
-                      "DROP SILENT GRAPH w:transactions")
-        serve_kb(load_kb(use_env=False), client, SCENE)  # the same start world on the server
-        t = time.perf_counter()
-        kb = load_kb(use_env=False)
-        shared = SharedWorld(kb, SparqlClient(url), name="bench")
-        run = run_shared(shared, GOAL, seed=seed)
-        assert run.result.success and run.commit is not None and run.attempts == 1
-        srv.append(time.perf_counter() - t)
-        srv_kb.append(srv[-1] - run.result.trace.times["total"])
+        server = serve(None)  # the same start world on a server of its own (started before the clock)
+        try:
+            t = time.perf_counter()
+            kb = load_kb(use_env=False)
+            shared = SharedWorld(kb, connect(server.url), name="bench")
+            run = run_shared(shared, GOAL, seed=seed)
+            assert run.result.success and run.commit is not None and run.attempts == 1
+            srv.append(time.perf_counter() - t)
+            srv_kb.append(srv[-1] - run.result.trace.times["total"])
+        finally:
+            server.stop()
         return len(run.result.trace.attempts)
 
     same = 0
@@ -180,8 +188,11 @@ def flow(url: str, n: int) -> list[list[str]]:
              f"{statistics.median(delays) * 1000:.1f}", f"{max(delays) * 1000:.1f}", str(max(polls))]]
 
 
-def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list[str]], bool]:
-    start = state_quads(SparqlClient(url).dataset())
+LOADS = {"records": "new failure facts", "one": "changes of one object", "own": "changes of each one's object"}
+
+
+def load(url: str, clients: int, commits: int, kind: str) -> tuple[list[list[str]], bool]:
+    start = state_quads(connect(url).dataset())
     done: list[list[Commit]] = [[] for _ in range(clients)]
     lat: list[float] = []
     conflicts = [0] * clients
@@ -203,11 +214,13 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
             t = time.perf_counter()
 
             def work(kb: KnowledgeBase, k: int = k) -> None:
-                if records:  # a new record: commits on the basis that its name is free
+                if kind == "records":  # a new record: merges, never a conflict
                     kb.world.add_failure(unreachable(why=f"client{i} {k}"))
-                else:  # a change of the world: needs the version it was read at
-                    kb.update(f"DELETE WHERE {{ w:counter ?p ?o }}; INSERT DATA {{ w:counter pc:count {k} ; "
-                              f"pc:by \"client{i}\" }}")
+                else:  # a change of an object: needs the object's version it was read at
+                    obj = "w:counter" if kind == "one" else f"w:counter_{i}"
+                    now = kb.query(f"SELECT ?n WHERE {{ {obj} pc:count ?n }}").column("n")
+                    kb.update(f"DELETE WHERE {{ {obj} ?p ?o }}; INSERT DATA {{ {obj} pc:count "
+                              f"{int(now[0] or 0) + 1 if now else 1} ; pc:by \"client{i}\" }}")
 
             def count(e: object) -> None:
                 conflicts[i] += 1
@@ -227,84 +240,94 @@ def load(url: str, clients: int, commits: int, records: bool) -> tuple[list[list
     expected = set(start)
     for c in sorted((c for d in done for c in d), key=lambda c: c.version):
         expected = (expected - set(c.removed)) | set(c.added)
-    final = state_quads(SparqlClient(url).dataset())
+    final = state_quads(connect(url).dataset())
     versions = sorted(c.version for d in done for c in d)
-    log = SparqlClient(url).query(f"SELECT ?v WHERE {{ GRAPH <{TX_GRAPH}> {{ ?t a pc:Transaction ; pc:version ?v }} }}")
+    log = connect(url).query(f"SELECT ?v WHERE {{ GRAPH <{TX_GRAPH}> {{ ?t a pc:Transaction ; pc:version ?v }} }}")
     every = sorted(int(v.value) for (v,) in log.rows)
     distinct = len(set(every)) == len(every) == every[-1] and versions == every[-len(versions):]
-    ok = final == expected and distinct and not errors
+    counted = True
+    if kind == "one":  # every increment is there: none lost
+        got = connect(url).query("SELECT ?n WHERE { w:counter pc:count ?n }").rows
+        counted = int(got[0][0].value) == clients * commits
+    ok = final == expected and distinct and not errors and counted
     for e in errors:
         print(f"client failed: {type(e).__name__}: {e}", file=sys.stderr)
     n = clients * commits
     lat.sort()
-    rows = [["new failure facts" if records else "world changes", str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
+    rows = [[LOADS[kind], str(clients), str(n), f"{n / wall:.1f}", f"{statistics.median(lat) * 1000:.1f}",
              f"{lat[int(0.95 * (len(lat) - 1))] * 1000:.1f}", str(sum(conflicts)),
-             "yes" if final == expected else "NO", "yes" if distinct else "NO"]]
+             "yes" if final == expected and counted else "NO", "yes" if distinct else "NO"]]
     return rows, ok
 
 
-def race(url: str, clients: int, each: int, *, locked: bool) -> tuple[int, int]:
-    """``clients`` threads increment one counter ``each`` times (read, conditional update, check, retry).
+def oxigraph(location: Path | None) -> tuple[subprocess.Popen[bytes], str]:
+    """``oxigraph serve`` (PyPI ``oxigraph``) on a free loopback port, answering (bounded polls)."""
+    exe = Path(sys.executable).parent / "oxigraph"
+    bind = f"127.0.0.1:{free_port()}"
+    cmd = [str(exe), "serve", "--bind", bind, *(["--location", str(location)] if location else [])]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://{bind}"
+    for _ in range(1200):
+        try:
+            if raw(url, "query", "ASK {}"):
+                return proc, url
+        except OSError:
+            time.sleep(0.05)
+    proc.kill()
+    raise SystemExit(f"oxigraph serve did not answer at {url}")
 
-    Returns (increments that reported success, the counter's final value); with ``locked``, each
-    increment holds the commit lock (:class:`~kb.lock.BakeryLock`) around its conditional update.
-    """
-    key = f"w:race_{'locked' if locked else 'raw'}"
-    SparqlClient(url).update(f"DELETE WHERE {{ {key} pc:count ?n }} ; INSERT DATA {{ {key} pc:count 0 }}")
+
+def raw(url: str, op: str, text: str) -> bytes:
+    """One raw SPARQL protocol request (query or update) with the project's prefixes."""
+    body = "".join(f"PREFIX {k}: <{v}>\n" for k, v in PREFIXES.items()) + text
+    data = urllib.parse.urlencode({op: body}).encode()
+    req = urllib.request.Request(f"{url}/{op}", data=data, headers={"Accept": "text/tab-separated-values"})
+    with urllib.request.urlopen(req, timeout=60) as resp:
+        return resp.read()
+
+
+def race(url: str, clients: int, each: int) -> tuple[int, int]:
+    """``clients`` threads increment one counter ``each`` times (read, conditional update, check, retry) with
+    raw SPARQL updates; (increments that reported success, the counter's final value)."""
+    raw(url, "update", "INSERT DATA { w:race pc:count 0 }")
     wins = [0] * clients
     barrier = threading.Barrier(clients)
-    errors: list[BaseException] = []
 
     def worker(k: int) -> None:
-        try:
-            c = SparqlClient(url)
-            lock = BakeryLock(c, name=f"race{k}", polls=100_000)
-            barrier.wait()
-            for i in range(each):
-                for _ in range(100_000):  # bounded retries: each failed one means another thread's success
-                    ticket = lock.acquire() if locked else ""
-                    v = int(c.query(f"SELECT ?n WHERE {{ {key} pc:count ?n }}").rows[0][0].value)
-                    mark = f"w:race_{k}_{i}"
-                    c.update(f"DELETE {{ {key} pc:count ?o }} INSERT {{ {key} pc:count ?n . {mark} pc:count ?n }} "
-                             f"WHERE {{ {key} pc:count ?o FILTER(?o = {v}) BIND(?o + 1 AS ?n) }}"
-                             + (f" ; {lock.release_text(ticket)}" if locked else ""))
-                    if c.query(f"ASK {{ {mark} pc:count ?n }}").boolean:
-                        wins[k] += 1
-                        break
-        except BaseException as e:  # reported below
-            errors.append(e)
+        barrier.wait()
+        for i in range(each):
+            for _ in range(100_000):  # bounded retries: each failed one means another thread's success
+                v = int(raw(url, "query", "SELECT ?n WHERE { w:race pc:count ?n }").split()[-1])
+                mark = f"w:race_{k}_{i}"
+                raw(url, "update", f"DELETE {{ w:race pc:count ?o }} INSERT {{ w:race pc:count ?n . {mark} pc:count ?n }} "
+                    f"WHERE {{ w:race pc:count ?o FILTER(?o = {v}) BIND(?o + 1 AS ?n) }}")
+                if raw(url, "query", f"ASK {{ {mark} pc:count ?n }}").strip().endswith(b"true"):
+                    wins[k] += 1
+                    break
 
     threads = [threading.Thread(target=worker, args=(k,)) for k in range(clients)]
     for th in threads:
         th.start()
     for th in threads:
         th.join()
-    for e in errors:
-        print(f"race client failed: {type(e).__name__}: {e}", file=sys.stderr)
-    final = int(SparqlClient(url).query(f"SELECT ?n WHERE {{ {key} pc:count ?n }}").rows[0][0].value)
-    SparqlClient(url).update(f"DELETE {{ ?s pc:count ?n }} WHERE {{ ?s pc:count ?n "
-                             f"FILTER(STRSTARTS(STR(?s), \"{WORLD}race_\")) }}")
-    return sum(wins), final
+    return sum(wins), int(raw(url, "query", "SELECT ?n WHERE { w:race pc:count ?n }").split()[-1])
 
 
-def races(url: str, clients: int, each: int) -> tuple[list[list[str]], bool]:
+def races(clients: int, each: int) -> list[list[str]]:
     rows = []
-    ok = True
-    memory = OxigraphServer(None, f"127.0.0.1:{free_port()}").start()
-    try:
-        for label, where, locked in [("raw conditional update", url, False), ("raw conditional update", memory.url,
-                                                                              False),
-                                     ("conditional update under the commit lock", url, True)]:
-            t = time.perf_counter()
-            wins, final = race(where, clients, each, locked=locked)
-            wall = time.perf_counter() - t
-            store = "in memory" if where == memory.url else "on disk"
-            rows.append([label, store, str(clients), str(wins), str(final), str(wins - final),
-                         f"{wins / wall:.0f}"])
-            ok = ok and wins == clients * each and (final == wins or not locked)
-    finally:
-        memory.stop()
-    return rows, ok
+    with tempfile.TemporaryDirectory() as tmp:
+        for store, location in (("on disk", Path(tmp) / "ox"), ("in memory", None)):
+            proc, url = oxigraph(location)
+            try:
+                t = time.perf_counter()
+                wins, final = race(url, clients, each)
+                wall = time.perf_counter() - t
+            finally:
+                proc.terminate()
+                proc.wait()
+            rows.append(["raw conditional update, oxigraph serve", store, str(clients), str(wins), str(final),
+                         str(wins - final), f"{wins / wall:.0f}"])
+    return rows
 
 
 def main() -> None:
@@ -317,30 +340,30 @@ def main() -> None:
     ap.add_argument("--race", type=int, default=150, help="increments per client in the lost-update race")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        server = OxigraphServer(Path(tmp) / "db", f"127.0.0.1:{free_port()}").start()
+        server = serve(Path(tmp) / "db")
         try:
-            serve_kb(load_kb(use_env=False), SparqlClient(server.url), SCENE)
-            print(f"Oxigraph server at {server.url} (database on disk), embedded pyoxigraph in process\n")
+            print(f"pragmata serve at {server.url} (database on disk), embedded pyoxigraph in process\n")
             print(table_text(["operation", "embedded /s", "ms", "server /s", "ms"], micro(server.url, args.queries)))
             print()
-            rows, ratio = runs(server.url, args.runs)
+            rows, ratio = runs(args.runs)
             print(table_text(["run (median of %d)" % args.runs, "embedded s", "server s", "ratio", "same attempts"], rows))
             print(f"within 1.3x: {'yes' if ratio <= 1.3 else 'NO'}\n")
             print(table_text(["knowledge flow (%d times)" % args.flows, "median ms", "max ms", "max polls"],
                              flow(server.url, args.flows)))
             print()
-            rows, ok = load(server.url, args.clients, args.commits, records=True)
-            more, ok2 = load(server.url, args.clients, args.commits, records=False)
-            ok = ok and ok2
-            print(table_text(["load test: transactions", "clients", "commits", "commits/s", "median ms", "p95 ms", "conflicts",
-                              "final = start + commits", "versions 1..K once"], rows + more))
+            ok = True
+            rows = []
+            for kind in LOADS:
+                more, good = load(server.url, args.clients, args.commits, kind)
+                rows += more
+                ok = ok and good
+            print(table_text(["load test: transactions", "clients", "commits", "commits/s", "median ms", "p95 ms",
+                              "conflicts", "final = start + commits", "versions 1..K once"], rows))
             print()
-            rows, ok3 = races(server.url, args.clients, args.race)
-            ok = ok and ok3
-            print(table_text([f"lost updates: {args.clients} clients x {args.race} increments", "store", "clients",
-                              "succeeded", "final", "lost", "incr/s"], rows))
         finally:
             server.stop()
+    print(table_text([f"lost updates: {args.clients} clients x {args.race} increments", "store", "clients",
+                      "succeeded", "final", "lost", "incr/s"], races(args.clients, args.race)))
     if not ok or ratio > 1.3:
         sys.exit(1)
 

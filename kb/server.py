@@ -111,6 +111,12 @@ class _Handler(BaseHTTPRequestHandler):
     protocol_version = "HTTP/1.1"
     server: "_HTTP"
 
+    def setup(self) -> None:
+        super().setup()
+        # an answer is written as headers, then body: without this, Nagle's algorithm holds the body
+        # back until the client's delayed ACK of the headers (40 ms per request, measured)
+        self.request.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+
     def log_message(self, format: str, *args: object) -> None:  # noqa: A002 - the stdlib's name
         log.debug("%s " + format, self.address_string(), *args)
 

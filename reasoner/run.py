@@ -173,8 +173,10 @@ class _Run:
                     continue
                 why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
                 kept = [r["fact"] for r in self.reexamined if r["outcome"] != "refuted"]
-                why += (f"; {', '.join(kept)} {'leaves' if len(kept) == 1 else 'leave'} the goal without a plan and "
-                        f"{'was' if len(kept) == 1 else 'were'} re-examined: its plan failed again") if kept else ""
+                one = len(kept) == 1
+                why += (f"; {', '.join(kept)} {'leaves' if one else 'leave'} the goal without a plan and "
+                        f"{'was' if one else 'were'} re-examined: planned and grounded without "
+                        f"{'it' if one else 'each'}, grounding failed again") if kept else ""
                 return self._finish(False, (), f"{outcome.message}{why}" if not last else
                                     f"{last}\nreplanning found no other plan:\n{outcome.message}{why}",
                                     ending="no_plan")
@@ -206,7 +208,8 @@ class _Run:
                 self._demote(outcome, misled)  # no fact yet: first the same without experience
                 tried.discard(key)
                 continue
-            failed += 1
+            if self.examining is None:  # a re-examination is bounded by the facts (each once), not by replans
+                failed += 1
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",

@@ -201,7 +201,14 @@ def test_a_goal_out_of_reach_ends_with_facts_and_a_message() -> None:
     assert not res.success
     assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "right_arm"),
                                                     ("unreachable", "small_bottle", "left_arm")}
-    assert "no plan" in res.message and "known failures" in res.message and res.trace.replans == 2
+    assert "no plan" in res.message and "known failures" in res.message and res.ending == "no_plan"
+    # each fact that left the goal without a plan was re-examined once (planned and grounded without it) and
+    # confirmed; the answer names them
+    assert res.reexamined == ({"fact": "(unreachable small_bottle left_arm)", "outcome": "confirmed"},
+                              {"fact": "(unreachable small_bottle right_arm)", "outcome": "confirmed"})
+    assert "(unreachable small_bottle left_arm), (unreachable small_bottle right_arm) leave the goal without a " \
+           "plan and were re-examined" in res.message
+    assert res.trace.replans == 4  # two failures, two re-examinations
     assert res.ending == "no_plan"  # the same, as data
     assert ("on", "small_bottle", "table") in kb.world.facts()  # nothing else changed
 
