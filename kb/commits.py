@@ -44,7 +44,7 @@ from .world import STATE_GRAPHS
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["CommitRequest", "TX_GRAPH", "VERSIONS_GRAPH", "WorldStore", "object_of", "quad_text"]
+__all__ = ["CommitRequest", "TX_GRAPH", "VERSIONS_GRAPH", "WorldStore", "object_of", "quad_text", "term_value"]
 
 #: named graph of the world's commit count, the ontology's fingerprint and the log of commits
 TX_GRAPH = WORLD + "transactions"
@@ -58,9 +58,14 @@ _TX, _VERSIONS = ox.NamedNode(TX_GRAPH), ox.NamedNode(VERSIONS_GRAPH)
 _STATE_GRAPHS = frozenset(STATE_GRAPHS)
 
 
+def term_value(term: object) -> str:
+    """The IRI, blank node id or lexical value of a term (a quoted triple: its N-Triples text)."""
+    return term.value if isinstance(term, (ox.NamedNode, ox.BlankNode, ox.Literal)) else str(term)
+
+
 def object_of(quad: ox.Quad) -> str:
     """The object a statement of the world state belongs to: its subject's IRI."""
-    return quad.subject.value
+    return term_value(quad.subject)
 
 
 def quad_text(quads: Iterable[ox.Quad]) -> str:
@@ -155,16 +160,16 @@ class WorldStore:
         self.log: dict[str, int] = {}
         for q in store.quads_for_pattern(None, VERSION, None, _TX):
             if q.subject == STATE:
-                self.version = int(q.object.value)
+                self.version = int(term_value(q.object))
             else:
-                self.log[q.subject.value[len(WORLD) + 3:]] = int(q.object.value)
+                self.log[term_value(q.subject)[len(WORLD) + 3:]] = int(term_value(q.object))
         for q in store.quads_for_pattern(None, VERSION, None, _VERSIONS):
-            self.versions[q.subject.value] = int(q.object.value)
+            self.versions[term_value(q.subject)] = int(term_value(q.object))
 
     def fingerprint(self) -> str | None:
         """The fingerprint of the ontology the store holds (``None``: none yet)."""
         found = list(self.store.quads_for_pattern(STATE, FINGERPRINT, None, _TX))
-        return found[0].object.value if found else None
+        return term_value(found[0].object) if found else None
 
     def initialize(self, kb: "KnowledgeBase", fingerprint: str) -> bool:
         """Put ``kb``'s ontology and its fingerprint into an empty store; ``False`` if it holds it already.

@@ -54,7 +54,7 @@ from typing import TYPE_CHECKING, Callable, Sequence, TypeVar
 
 import pyoxigraph as ox
 
-from .commits import FINGERPRINT, STATE, TRANSACTION, TX_GRAPH, VERSION, VERSIONS_GRAPH, CommitRequest
+from .commits import FINGERPRINT, STATE, TRANSACTION, TX_GRAPH, VERSION, VERSIONS_GRAPH, CommitRequest, object_of
 from .errors import ConflictError, QueryError, RemoteError
 from .namespaces import CORE, PREFIXES, WORLD
 from .store import QueryResult
@@ -409,9 +409,9 @@ class SharedWorld:
         checked: set[str] = set()
         touched: set[str] = set()
         for q in removed:
-            checked.add(q.subject.value)
+            checked.add(object_of(q))
         for q in added:
-            (touched if q.graph_name in _RECORD_GRAPHS else checked).add(q.subject.value)
+            (touched if q.graph_name in _RECORD_GRAPHS else checked).add(object_of(q))
         for q in added:
             if isinstance(q.graph_name, ox.DefaultGraph) and isinstance(q.object, ox.NamedNode) and q.object in instances:
                 checked.add(q.object.value)

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Callable
 
 import pyoxigraph as ox
 
-from .commits import CommitRequest, WorldStore
+from .commits import CommitRequest, WorldStore, object_of
 from .errors import RemoteError
 
 if TYPE_CHECKING:
@@ -309,7 +309,7 @@ def commit_scene(store: WorldStore, kb: "KnowledgeBase", scene: Path, *, robot: 
                           f"only into an empty world", kind="rejected")
     load_scene(kb, scene, robot=robot)
     quads = tuple(kb.world.snapshot().quads)
-    touched = frozenset(q.subject.value for q in quads)
+    touched = frozenset(object_of(q) for q in quads)
     code, answer = store.commit(CommitRequest(secrets.token_hex(16), "pragmata serve", {k: 0 for k in touched},
                                               (), quads, touched))
     assert code == 200, answer

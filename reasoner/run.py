@@ -36,12 +36,12 @@ from typing import Any, Callable, Mapping, Sequence
 
 from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingResult, Keyframe, MonitorReport,
                        PlanTrace, Stats, StepSpec, Trace)
-from kb import ExperienceRecord, FailureFact, KnowledgeBase
+from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
-from kb.failures import fact_quads
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .obstacles import obstacle_failure
+from .doubts import Doubts, _fact, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
 from .requirements import require_ok
@@ -122,7 +122,7 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
         raise
 
 
-class _Run:
+class _Run(Doubts):
     """One run's state (kept out of the public API)."""
 
     def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
@@ -143,10 +143,9 @@ class _Run:
         self.chosen_ids: list[str] = []
         self.faults: list[dict[str, Any]] = []
         self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
-        #: failure facts re-examined because they left the goal without a plan: {"fact", "outcome"}
-        self.reexamined: list[dict[str, str]] = []
-        self.examining: tuple[FailureFact, list[Any]] | None = None  # the fact set aside, and its quads
-        self.experience_off = False  # a failure after alternatives from experience is checked without them
+        self.reexamined = []  # see Doubts
+        self.examining = None
+        self.experience_off = False
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -203,7 +202,7 @@ class _Run:
                 continue
             f = res.failure
             assert f is not None
-            misled = [a for a in res.attempts if _from_experience(a)]
+            misled = [a for a in res.attempts if from_experience(a)]
             if misled and f.manipulator and f.obj and not self.experience_off:
                 self._demote(outcome, misled)  # no fact yet: first the same without experience
                 tried.discard(key)
@@ -238,72 +237,6 @@ class _Run:
         facts = ", ".join(_fact(f) for f in self.written)
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
                             ending="replans_used_up")
-
-    # -- facts that may be false -----------------------------------------------------------
-    def _blocker(self) -> FailureFact | None:
-        """An active failure fact not re-examined yet without which the goal has a plan (the least
-        confirmed first, then the most recent), or ``None``. One planner call per candidate."""
-        world = self.kb.world
-        done = {r["fact"] for r in self.reexamined}
-        active = [f for f in world.failures(expired=False) if _fact(f.fact) not in done]
-        for f in sorted(active, key=lambda f: (f.weight, [-ord(c) for c in f.recorded], f.fact)):
-            quads = fact_quads(world, f)
-            self.kb.store.remove(quads)
-            try:
-                solved = plan_goal(self.kb, self.goal, planner=self.planner).solved
-            finally:
-                self.kb.store.add(quads)
-            if solved:
-                return f
-        return None
-
-    def _set_aside(self, fact: FailureFact) -> None:
-        """Take ``fact`` out of the world while a plan without it is grounded (put back unless refuted)."""
-        quads = fact_quads(self.kb.world, fact)
-        self.kb.store.remove(quads)
-        self.examining = (fact, quads)
-        self.say(f"  no plan while {_fact(fact.fact)} holds (weight {fact.weight}, {len(fact.evidence)} "
-                 f"run(s)): re-examining it once, planning and grounding as if it did not hold")
-
-    def _confirm(self, written: tuple[str, ...] | None = None) -> None:
-        """Grounding without the fact set aside failed (or found no plan): the fact goes back, with the
-        evidence of this run if it wrote the same fact again."""
-        if self.examining is None:
-            return
-        fact, quads = self.examining
-        self.examining = None
-        self.kb.store.add(quads)
-        outcome = "confirmed" if written == fact.fact else "not refuted"
-        self.reexamined.append({"fact": _fact(fact.fact), "outcome": outcome})
-        self.say(f"  {_fact(fact.fact)} {outcome}: it holds again")
-
-    def _refuted(self) -> None:
-        """A plan without the fact set aside was grounded: the fact was false and stays out of the world."""
-        if self.examining is None:
-            return
-        fact, _ = self.examining
-        self.examining = None
-        self.reexamined.append({"fact": _fact(fact.fact), "outcome": "refuted"})
-        self.say(f"  {_fact(fact.fact)} refuted: a plan without it was grounded; it is retracted")
-
-    def _demote(self, outcome: PlanOutcome, misled: Sequence[Any]) -> None:
-        """A failure after alternatives tried first because of experience: no fact yet. The experience
-        loses rank (a ``dead_end`` record of each such alternative), and grounding goes on without
-        experience, so a fact is written only once alternatives that did not come from it failed too."""
-        self.experience_off = True
-        self.grounding.without_experience()
-        records = []
-        steps = outcome.steps
-        for a in misled:
-            args = tuple(steps[a.step].args) if a.step < len(steps) else ()
-            if args and self.kb.world.has(args[0]):
-                records.append(ExperienceRecord(a.template, self.kb.class_of(args[0]), a.alternative,
-                                                json.dumps(_plain(_recorded(a.params)), sort_keys=True), args,
-                                                self.seed, self.run_id, outcome="dead_end", op="",
-                                                attempt=a.id))
-        self.kb.world.record_experience(records)
-        self.say(f"  the failure followed alternatives from experience ({', '.join(a.alternative for a in misled)}):"
-                 f" they lose rank; trying again without experience before writing any fact")
 
     # -- success ---------------------------------------------------------------------------
     def _succeed(self, outcome: PlanOutcome, res: GroundingResult) -> RunResult | None:
@@ -498,14 +431,6 @@ def report(result: RunResult, kb: KnowledgeBase) -> str:
     return "\n".join(lines)
 
 
-def _from_experience(attempt: Any) -> bool:
-    """Whether an attempt's alternative was tried first because experience said it worked before."""
-    why = str(attempt.params.get("ordered_by", ""))
-    return ": worked" in why and "no later step" not in why
-
-
-def _fact(f: tuple[str, ...]) -> str:
-    return "(" + " ".join(f) + ")"
 
 
 def _recorded(params: Mapping[str, Any]) -> dict[str, Any]:

@@ -15,6 +15,7 @@ import os
 import signal
 from pathlib import Path
 from types import FrameType
+from typing import Callable
 
 import click
 
@@ -77,7 +78,8 @@ def serve(location: Path | None, bind: str, scene: Path | None, robot: str | Non
         signal.signal(signal.SIGTERM, previous)
 
 
-def _fault():  # noqa: ANN202 - a hook or None
+def _fault() -> Callable[[str], None] | None:
+    """The server's fault-injection hook named by :data:`FAULT_ENV`, if any (armed for one commit)."""
     how = os.environ.get(FAULT_ENV, "")
     if not how:
         return None
