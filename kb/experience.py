@@ -28,7 +28,7 @@ from .records import ExperienceRecord
 if TYPE_CHECKING:
     from .world import World
 
-__all__ = ["read", "write"]
+__all__ = ["order_number", "read", "write"]
 
 GRAPH = ox.NamedNode(EXPERIENCE_GRAPH)
 TYPE = ox.NamedNode(RDF + "type")
@@ -37,7 +37,7 @@ _P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "p
                                            "outcome", "op", "attempt")}
 
 
-def _number(iri: str) -> int:
+def order_number(iri: str) -> int:
     """The order number of ``w:experience_N`` or ``w:experience_N_RUN``."""
     parts = iri.rsplit("#", 1)[-1].rsplit("/", 1)[-1].split("_")
     return int(parts[1]) if len(parts) > 1 and parts[1].isdigit() else 0
@@ -46,7 +46,7 @@ def _number(iri: str) -> int:
 def write(world: "World", records: list[ExperienceRecord]) -> None:
     """Add ``records`` as new ``pc:Experience`` nodes, in one batch."""
     store = world.kb.store
-    n = max((_number(q.subject.value) for q in store.quads(None, TYPE, KIND, GRAPH)
+    n = max((order_number(q.subject.value) for q in store.quads(None, TYPE, KIND, GRAPH)
              if isinstance(q.subject, ox.NamedNode)), default=0)
     quads = []
     mark = uuid.uuid4().hex[:8]
@@ -95,5 +95,5 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
                                int(seed) if seed and seed.lstrip("-").isdigit() else None, props.get("run", ""),
                                node.value, props.get("outcome", "ok"), props.get("op", ""),
                                props.get("attempt", ""))
-        out.append((_number(node.value), rec))
+        out.append((order_number(node.value), rec))
     return [r for _, r in sorted(out, key=lambda kv: (-kv[0], kv[1].node))]

@@ -23,6 +23,7 @@ from typing import Any, Mapping
 
 from kb import KnowledgeBase
 from kb.errors import PragmataError
+from kb.experience import order_number
 
 __all__ = ["QUERIES", "explain_attempt", "explain_world"]
 
@@ -118,7 +119,7 @@ def explain_world(kb: KnowledgeBase, fact: str | None = None) -> str:
             out.append(f"  still valid: no — expired: {', '.join(what) or 'its geometry'} changed since")
         after = kb.query(_bind(QUERIES["plan_after"], run=str(row["run"]))).values()
         if after:
-            steps = sorted(after, key=lambda r: _number(str(r["e"])))
+            steps = sorted(after, key=lambda r: order_number(str(r["e"])))
             out.append("  the plan it changed to (executed by the same run): " +
                        "; ".join(f"{_local(r['template'])} {r['args']} [{r['alternative']}]" for r in steps))
         else:
@@ -136,11 +137,6 @@ def _iri(short: str) -> str:
     from kb.namespaces import WORLD
 
     return f"<{WORLD}{short[2:]}>" if short.startswith("w:") else f"<{short}>"
-
-
-def _number(short: str) -> int:
-    tail = str(short).rsplit("_", 1)[-1]
-    return int(tail) if tail.isdigit() else 0
 
 
 def explain_attempt(trace: Mapping[str, Any] | Path, attempt: str) -> str:
