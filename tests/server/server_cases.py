@@ -40,3 +40,9 @@ def stop(proc: subprocess.Popen[str], *, polls: int = 600) -> tuple[str, str]:
     else:
         proc.kill()
     return proc.communicate()
+
+
+def reason_texts(kb) -> list[str]:  # noqa: ANN001
+    """The reason text of every failure node (each run's evidence of a fact has its own), sorted."""
+    res = kb.query("SELECT ?t WHERE { GRAPH w:failures { ?f a pc:Failure ; pc:reason/pc:text ?t } }")
+    return sorted(res.column("t"))

@@ -15,7 +15,7 @@ from server_cases import unreachable
 from kb.namespaces import WORLD
 from kb.remote import state_quads
 from reasoner.solve import plan_goal
-from server_cases import TOKENS, client
+from server_cases import TOKENS, client, reason_texts
 
 ROOT = Path(__file__).resolve().parents[2]
 WORKER = Path(__file__).with_name("worker.py")
@@ -66,7 +66,9 @@ def test_concurrent_writers_lose_no_update(served, robot) -> None:  # noqa: ANN0
     final = _state(srv.url)
     assert final == expected  # the final graph is the start plus the committed transactions
     kb, shared = robot(srv.url, "checker")
-    reasons = sorted(f.reason.text for f in kb.world.failures())
+    reasons = reason_texts(kb)  # every robot's node is there ...
+    (fact,) = kb.world.failures()  # ... and they are one fact (the same fact, holding now), with all as evidence
+    assert len(fact.evidence) == n_clients * n_each
     assert reasons == sorted(f"robot{i} {k}" for i in range(n_clients) for k in range(n_each))
     alts = kb.query("SELECT ?a WHERE { GRAPH w:experience { ?e pc:alternative ?a } }").column("a")
     assert sorted(alts) == reasons  # every experience record is there too
@@ -127,7 +129,8 @@ def test_identical_failure_facts_of_robots_that_fail_at_once_are_one_fact_with_e
     assert [(f.fact, f.expired) for f in facts] == [(("unreachable", "small_bottle", "right_arm"), False)]
     assert len(facts[0].evidence) == 3 and facts[0].weight == 3  # one fact, three independent runs
     assert kb.world.facts("unreachable") == [("unreachable", "small_bottle", "right_arm")]
-    assert [t["client"] for t in shared.log()] == ["pragmata serve", *sorted(t["client"] for t in shared.log()[1:])]
+    clients = [t["client"] for t in shared.log()]
+    assert clients[0] == "pragmata serve" and sorted(clients[1:]) == ["A", "B", "C"]
     # and the next robot plans with the left arm at once
     plan = plan_goal(kb, "(on small_bottle tray)")
     assert plan.solved and all("right_arm" not in str(s) for s in plan.steps)

@@ -12,7 +12,7 @@ from kb.errors import ConflictError, RemoteError
 from kb.namespaces import FAILURES_GRAPH, WORLD
 from kb.remote import SharedWorld, SparqlClient, state_quads
 from kb.world import Snapshot
-from server_cases import client, shifted, unreachable
+from server_cases import client, reason_texts, shifted, unreachable
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT / "scenes"
@@ -178,7 +178,8 @@ def test_new_records_merge_and_a_world_change_needs_its_objects_versions(served,
     kb_b.world.add_failure(unreachable(why="B"))
     assert a.push() is not None and b.push() is not None  # both read version 1; records only grow
     kb_c, c = robot(srv.url, "C")
-    assert sorted(f.reason.text for f in kb_c.world.failures()) == ["A", "B"]
+    assert reason_texts(kb_c) == ["A", "B"]  # both nodes, one fact with both as evidence
+    assert [len(f.evidence) for f in kb_c.world.failures()] == [2]
     assert [t["version"] for t in c.log()] == [1, 2, 3]
     # a change to the world itself needs the versions of the objects it changes
     kb_a.world.retract_fact("free", "left_arm")

@@ -126,3 +126,22 @@ def test_an_update_of_the_ontology_is_refused_on_a_shared_world(served) -> None:
                  env={"PRAGMATA_KB_TOKEN": srv.token or ""})  # a valid edit of a class: still refused
     assert "changed the ontology" in err and "nothing was written" in err
     assert client(srv.url).dataset() == before
+
+
+def test_serve_detach_leaves_the_server_running_and_names_its_process(tmp_path: Path) -> None:
+    import os as _os
+    import re
+    import signal
+
+    bind = f"127.0.0.1:{free_port()}"
+    out, err = cli("serve", "--detach", "--bind", bind, "--scene", SCENE, "--token-file", str(tmp_path / "t"),
+                   "--location", str(tmp_path / "db"))
+    found = re.search(r"server process (\d+) keeps running", err)
+    assert out.strip() == f"http://{bind}" and found
+    pid = int(found.group(1))
+    try:
+        assert client(f"http://{bind}").query("ASK { w:small_bottle a p:small_bottle }").boolean is True
+    finally:
+        _os.kill(pid, signal.SIGTERM)
+        _os.waitpid(pid, 0)  # a child of this process (the CLI ran in it): reap it
+    assert not client(f"http://{bind}").ping()
