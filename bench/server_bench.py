@@ -20,8 +20,8 @@ Starts ``pragmata serve`` on a free loopback port (database on disk) and measure
    counter ``--race`` times with raw conditional SPARQL updates (read,
    ``DELETE/INSERT WHERE {value = read}``, "did it apply?", retry) on
    ``oxigraph serve`` (PyPI ``oxigraph``) on disk and in memory: how many of the
-   "successful" increments were lost. (The same increments as commits on
-   ``pragmata serve`` are the load test's "one object" row: none lost.)
+   "successful" increments were lost — and the same increments as
+   compare-and-set commits on ``pragmata serve`` (one query, one commit each).
 
 Usage::
 
@@ -32,6 +32,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import uuid
 import statistics
 import subprocess
 import sys
@@ -43,13 +44,16 @@ import urllib.request
 from pathlib import Path
 from typing import Callable
 
+import pyoxigraph as ox
+
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 
 from kb import KnowledgeBase, load_kb, load_scene  # noqa: E402
 from kb.records import FailureReason, FailureRecord  # noqa: E402
 from kb.remote import TX_GRAPH, Commit, SharedWorld, SparqlClient, state_quads  # noqa: E402
-from kb.namespaces import PREFIXES  # noqa: E402
+from kb.commits import CommitRequest  # noqa: E402
+from kb.namespaces import CORE, PREFIXES, WORLD  # noqa: E402
 from reasoner.cli.common import table_text  # noqa: E402
 from reasoner.cli.serve_process import ServeProcess, free_port  # noqa: E402
 from reasoner.run import run_task  # noqa: E402
@@ -58,6 +62,7 @@ from reasoner.shared import run_shared  # noqa: E402
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "pick_and_place.yaml"
 GOAL = "(on small_bottle tray)"
 POINT = "SELECT ?p WHERE { w:small_bottle pc:position ?p }"
+INT = ox.NamedNode("http://www.w3.org/2001/XMLSchema#integer")
 
 
 def unreachable(why: str) -> FailureRecord:
@@ -313,8 +318,48 @@ def race(url: str, clients: int, each: int) -> tuple[int, int]:
     return sum(wins), int(raw(url, "query", "SELECT ?n WHERE { w:race pc:count ?n }").split()[-1])
 
 
-def races(clients: int, each: int) -> list[list[str]]:
-    rows = []
+def commit_race(url: str, clients: int, each: int) -> tuple[int, int, int]:
+    """The race's increments as commits on ``pragmata serve``: read the counter and its version (one query),
+    one compare-and-set commit, retry on 409; (increments committed, final value, conflicts)."""
+    counter, count = ox.NamedNode(WORLD + "race"), ox.NamedNode(CORE + "count")
+    connect(url).commit(CommitRequest(uuid.uuid4().hex, "race", {counter.value: 0}, (),
+                                      (ox.Quad(counter, count, ox.Literal("0", datatype=INT)),),
+                                      frozenset({counter.value})))
+    wins, clashes = [0] * clients, [0] * clients
+    barrier = threading.Barrier(clients)
+    read = (f"SELECT ?n ?v WHERE {{ <{counter.value}> pc:count ?n . "
+            f"GRAPH <{WORLD}versions> {{ <{counter.value}> pc:version ?v }} }}")
+
+    def worker(k: int) -> None:
+        c = connect(url)
+        barrier.wait()
+        for _ in range(each):
+            for _ in range(100_000):  # bounded retries: each refused one means another client's commit
+                n, v = c.query(read).rows[0]
+                old = ox.Quad(counter, count, n)
+                new = ox.Quad(counter, count, ox.Literal(str(int(n.value) + 1), datatype=INT))
+                code, _ = c.commit(CommitRequest(uuid.uuid4().hex, f"race{k}", {counter.value: int(v.value)},
+                                                 (old,), (new,), frozenset({counter.value})))
+                if code == 200:
+                    wins[k] += 1
+                    break
+                clashes[k] += 1
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(clients)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    final = int(connect(url).query(read).rows[0][0].value)
+    return sum(wins), final, sum(clashes)
+
+
+def races(url: str, clients: int, each: int) -> list[list[str]]:
+    t = time.perf_counter()
+    wins, final, clashes = commit_race(url, clients, each)
+    wall = time.perf_counter() - t
+    rows = [["compare-and-set commits, pragmata serve", "on disk", str(clients), str(wins), str(final),
+             str(wins - final), f"{wins / wall:.0f}"]]
     with tempfile.TemporaryDirectory() as tmp:
         for store, location in (("on disk", Path(tmp) / "ox"), ("in memory", None)):
             proc, url = oxigraph(location)
@@ -360,10 +405,12 @@ def main() -> None:
             print(table_text(["load test: transactions", "clients", "commits", "commits/s", "median ms", "p95 ms",
                               "conflicts", "final = start + commits", "versions 1..K once"], rows))
             print()
+            race_rows = races(server.url, args.clients, args.race)
+            ok = ok and race_rows[0][5] == "0"  # no commit lost
         finally:
             server.stop()
     print(table_text([f"lost updates: {args.clients} clients x {args.race} increments", "store", "clients",
-                      "succeeded", "final", "lost", "incr/s"], races(args.clients, args.race)))
+                      "succeeded", "final", "lost", "incr/s"], race_rows))
     if not ok or ratio > 1.3:
         sys.exit(1)
 

@@ -232,12 +232,12 @@ class WorldServer:
     """The HTTP server of one :class:`~kb.commits.WorldStore` (see the module docstring).
 
     :param store: the world's store (this process is its only writer).
-    :param bind: ``HOST:PORT`` on a loopback address (port 0: any free one).
+    :param bind: ``HOST:PORT`` on a loopback address.
     :param token: the secret commits (and, with ``private``, reads) must carry.
     """
 
     def __init__(self, store: WorldStore, bind: str, *, token: str, private: bool = False) -> None:
-        host, port = parse_bind(bind) if not bind.endswith(":0") else (bind.rsplit(":", 1)[0].strip("[]"), 0)
+        host, port = parse_bind(bind)
         self.store = store
         self.token = token
         self.private = private
