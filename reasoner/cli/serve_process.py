@@ -39,10 +39,13 @@ class ServeProcess:
     :param token_file: where the server keeps its token (default: beside ``location``, else its default).
     :param args: more options of ``pragmata serve`` (``--scene``, ``--private``, ``-o``, ...).
     :param env: more environment variables for the child (e.g. a fault-injection hook).
+    :param detach: start it in a session of its own (it outlives this process and its terminal). Not for
+        a server that is paused (SIGSTOP): Linux continues a stopped process whose process group is
+        orphaned when a task of that group exits, and a session of its own is such a group.
     """
 
     def __init__(self, location: str | Path | None, bind: str | None = None, *, token_file: Path | None = None,
-                 args: Sequence[str] = (), env: dict[str, str] | None = None) -> None:
+                 args: Sequence[str] = (), env: dict[str, str] | None = None, detach: bool = False) -> None:
         self.location = None if location is None else Path(location)
         self.bind = bind or f"127.0.0.1:{free_port()}"
         self.url = f"http://{self.bind}"
@@ -51,6 +54,7 @@ class ServeProcess:
         self.token_file = token_file
         self.args = tuple(args)
         self.env = dict(env or {})
+        self.detach = detach
         self.proc: subprocess.Popen[bytes] | None = None
         self.token: str | None = None
         self.log = ""
@@ -71,7 +75,7 @@ class ServeProcess:
         """
         self._err = tempfile.TemporaryFile()  # not a pipe: a detached server must not block on its output
         self.proc = subprocess.Popen(self.command(), stdout=subprocess.PIPE, stderr=self._err,
-                                     stdin=subprocess.DEVNULL, start_new_session=True, env={**os.environ, **self.env})
+                                     stdin=subprocess.DEVNULL, start_new_session=self.detach, env={**os.environ, **self.env})
         assert self.proc.stdout is not None
         line = self.proc.stdout.readline().decode("utf-8", "replace").strip()
         if line != self.url:

@@ -103,7 +103,7 @@ def _detach(location: Path | None, bind: str, scene: Path | None, robot: str | N
 
     args = [*(["--scene", str(scene)] if scene else []), *(["--robot", robot] if robot else []),
             *(["--private"] if private else []), *(a for o in ontology for a in ("--ontology", str(o)))]
-    proc = ServeProcess(location, bind, token_file=tokens, args=args).start()
+    proc = ServeProcess(location, bind, token_file=tokens, args=args, detach=True).start()
     assert proc.proc is not None
     echo(proc.url)
     echo(f"server process {proc.proc.pid} keeps running; stop it with: kill {proc.proc.pid}", err=True)
