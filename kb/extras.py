@@ -22,7 +22,6 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "fd": ("up_fast_downward",),  # the Fast Downward planner (``--planner fd``)
     "robots": ("example-robot-data",),  # the Panda's and the PR2's URDF, SRDF and meshes
     "films": ("imageio", "imageio_ffmpeg", "matplotlib"),  # pictures and films (``--animate``, scenes/demo.py)
-    "server": ("oxigraph",),  # the Oxigraph SPARQL server program (``pragmata serve``)
     "owl": ("owlready2",),  # the OWL reasoner HermiT (``pragmata check``)
     "ros": ("rosbags",),  # ROS 2 bags of a run (``pragmata export-bag``)
 }

@@ -46,6 +46,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .obstacles import obstacle_failure
+from .doubts import Doubts, _fact, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
 from .requirements import require_ok
@@ -94,6 +95,9 @@ class RunResult:
     recoveries: tuple[Mapping[str, Any], ...] = ()
     #: how the run ended, as data (one of :data:`ENDINGS`; :attr:`message` says it in words)
     ending: str = "solved"
+    #: the failure facts re-examined because they left the goal without a plan, each ``{"fact": "(...)",
+    #: "outcome": "refuted" | "confirmed" | "not refuted"}`` (a refuted one is retracted)
+    reexamined: tuple[Mapping[str, str], ...] = ()
 
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
@@ -130,7 +134,7 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
         raise
 
 
-class _Run:
+class _Run(Doubts):
     """One run's state (kept out of the public API)."""
 
     def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
@@ -152,6 +156,9 @@ class _Run:
         self.chosen_ids: list[str] = []
         self.faults: list[dict[str, Any]] = []
         self.motion: dict[str, Any] | None = None  # the grounded plan's motion, for the trace
+        self.reexamined = []  # see Doubts
+        self.examining = None
+        self.experience_off = False
 
     def run(self) -> RunResult:
         kb = self.kb
@@ -178,9 +185,21 @@ class _Run:
                 else:
                     outcome = plan_goal(kb, self.goal, planner=self.planner)
             if not outcome.solved:
+                self._confirm()  # a fact set aside that grounding did not refute goes back
+                blocker = self._blocker()
+                if blocker is not None:  # re-examine it once: plan and ground as if it did not hold
+                    self._set_aside(blocker)
+                    tried, last = set(), ""
+                    continue
                 why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
+                kept = [r["fact"] for r in self.reexamined if r["outcome"] != "refuted"]
+                one = len(kept) == 1
+                why += (f"; {', '.join(kept)} {'leaves' if one else 'leave'} the goal without a plan and "
+                        f"{'was' if one else 'were'} re-examined: planned and grounded without "
+                        f"{'it' if one else 'each'}, grounding failed again") if kept else ""
                 return self._finish(False, (), f"{outcome.message}{why}" if not last else
-                                    f"{last}\nreplanning found no other plan:\n{outcome.message}", ending="no_plan")
+                                    f"{last}\nreplanning found no other plan:\n{outcome.message}{why}",
+                                    ending="no_plan")
             key = tuple(str(s) for s in outcome.steps)
             if not outcome.steps:
                 return self._finish(True, (), "the goal holds already", ending="holds")
@@ -196,14 +215,21 @@ class _Run:
             self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,
                                         res.failure.to_json() if res.failure else None, res.backtracks))
             if res.success:
+                self._refuted()
                 done = self._succeed(outcome, res)
                 if done is not None:
                     return done
                 tried, last, failed = set(), "", 0  # recovered: plan again from the observed world
                 continue
-            failed += 1
             f = res.failure
             assert f is not None
+            misled = [a for a in res.attempts if from_experience(a)]
+            if misled and f.manipulator and f.obj and not self.experience_off:
+                self._demote(outcome, misled)  # no fact yet: first the same without experience
+                tried.discard(key)
+                continue
+            if self.examining is None:  # a re-examination is bounded by the facts (each once), not by replans
+                failed += 1
             last = f"plan {replan} ({'; '.join(key)}): {res.message}"
             if f.kind in NO_FACT_KINDS:  # no grasp fits the hand, or the knowledge lacks what a body needs:
                 return self._finish(False, outcome.steps, last, ending=f.kind)  # nothing about the world to record
@@ -214,13 +240,14 @@ class _Run:
             if not f.manipulator or not f.obj:
                 return self._finish(False, outcome.steps, f"{last}; no object and manipulator to blame",
                                     ending="no_blame")
-            record = f.record(seed=self.seed, run=self.run_id)
+            record = replace(f.record(seed=self.seed, run=self.run_id), from_experience=bool(misled))
             failed_step = outcome.steps[f.step]
             moved = tuple(dict.fromkeys(s.args[0] for s in outcome.steps[:f.step] if s.args))  # acted on before
             obstacle = obstacle_failure(kb, outcome.task.action(failed_step.template), failed_step.args,
                                         record, f.obj, f.in_the_way, moved)
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
-                record = obstacle  # an obstacle fact already known did not help: the step is unreachable
+                # (an obstacle fact already known did not help: then the step is unreachable)
+                record = replace(obstacle, from_experience=bool(misled))
             try:
                 kb.world.add_failure(record)
             except WorldError as e:
@@ -228,6 +255,7 @@ class _Run:
                                      f"{e}") from None
             fact = (record.predicate, *record.args)
             self.written.append(fact)
+            self._confirm(fact)
             failure_json = dict(self.plans[-1].failure or {})
             failure_json.update(fact=_fact(fact), predicate=record.predicate, reason=record.reason.text,
                                 obstacle=record.reason.obstacle or None)
@@ -384,6 +412,7 @@ class _Run:
                 motion: tuple[tuple[Keyframe, ...], tuple[str, ...]] = ((), ()), *, ending: str = "solved"
                 ) -> RunResult:
         assert ending in ENDINGS and (ending in ("solved", "holds")) == success, (ending, success)
+        self._confirm()  # a fact still set aside was not refuted: it goes back
         st = self.stats
         times = {k: st.seconds.get(k, 0.0) for k in ("planning", "ik", "collision", "motion", "execution")}
         times["total"] = time.perf_counter() - self.t0
@@ -396,7 +425,8 @@ class _Run:
                           if self.recoveries or self.faults else {})},
                       {k: v for k, v in vars(self.settings).items()}, self.motion)
         return RunResult(success, tuple(steps), trace, message, tuple(self.written), report, st, dict(final_robot or {}),
-                         *motion, recoveries=tuple(self.recoveries), ending=ending)
+                         *motion, recoveries=tuple(self.recoveries), ending=ending,
+                         reexamined=tuple(self.reexamined))
 
 
 def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,
@@ -433,8 +463,6 @@ def report(result: RunResult, kb: KnowledgeBase) -> str:
     return "\n".join(lines)
 
 
-def _fact(f: tuple[str, ...]) -> str:
-    return "(" + " ".join(f) + ")"
 
 
 def _recorded(params: Mapping[str, Any]) -> dict[str, Any]:
