@@ -67,7 +67,7 @@ class Command(click.Command):
 COMMANDS: dict[str, str] = {
     "query": "kb_cmds", "classes": "kb_cmds", "show": "kb_cmds", "check": "kb_cmds",
     "domain": "plan_cmds", "problem": "plan_cmds", "plan": "plan_cmds", "lint": "plan_cmds",
-    "run": "run_cmds", "replay": "trace_cmds", "report": "trace_cmds", "view": "trace_cmds",
+    "run": "run_cmds", "sweep": "sweep_cmds", "replay": "trace_cmds", "report": "trace_cmds", "view": "trace_cmds",
     "serve": "server_cmds", "unlock": "server_cmds", "why": "why_cmds",
 }
 

@@ -1,0 +1,87 @@
+"""CLI command ``sweep``: problems × robots × seeds × settings as tasks on Dask distributed (:mod:`reasoner.sweep`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import click
+
+from kb import extras
+
+from .common import COUNT, PATH, app, echo, fail, handle_errors
+
+__all__ = ["sweep"]
+
+
+@app.command()
+@click.argument("sweep_file", type=PATH, required=False)
+@click.option("--scene", "-s", "scenes", type=PATH, multiple=True, help="A scene file to run (repeatable); its "
+              "label in the table is its file name without .yaml.")
+@click.option("--robot", "-r", "robots", multiple=True, help="A robot to run each scene with (repeatable; default: "
+              "each scene's own).")
+@click.option("--seeds", default="0", show_default=True, help="Seeds of every problem and robot: 0-4, 1,5,9 or 3.")
+@click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE", help="A grounding or body setting for "
+              "every run (repeatable), as 'pragmata run --set'.")
+@click.option("--no-execute", is_flag=True, help="Ground only; do not execute in the physics scene.")
+@click.option("--max-replans", type=COUNT, default=3, show_default=True, help="Replans per run.")
+@click.option("--planner", "-p", default="pyperplan", show_default=True, help="The planner of every run.")
+@click.option("--workers", "-w", type=click.IntRange(min=1), default=2, show_default=True,
+              help="Worker processes of the local Dask cluster.")
+@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler (tcp://host:8786) instead of a "
+              "local cluster, e.g. one dask-jobqueue started on SLURM (docs/sweeps.md).")
+@click.option("--retries", type=COUNT, default=1, show_default=True, help="How often the engine runs a task "
+              "again that raised (a worker that died is retried by the scheduler).")
+@click.option("--out", "-o", type=PATH, default=Path("sweep"), show_default=True, help="Folder for results.csv, "
+              "results.parquet, summary.md, traces/ and the plots.")
+def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, ...], seeds: str,
+          assignments: tuple[str, ...], no_execute: bool, max_replans: int, planner: str, workers: int,
+          scheduler: str | None, retries: int, out: Path) -> None:
+    """Run scenes x robots x seeds x settings on Dask (a local cluster, or --scheduler); write the table and traces.
+
+    SWEEP_FILE is a YAML file (problems or scenes, robots, seeds, settings, run); the options add to it or
+    replace its robots, seeds and settings. A run that fails or raises is a failed row, not a failed sweep;
+    the exit code is 0 when every run was recorded.
+    """
+    extras.require("distributed", what="pragmata sweep")
+    from grounding.bodies.registry import parse_setting
+
+    from ..sweep import Problem, Sweep, SweepError, parse_seeds, run_sweep, summary_table, sweep_from_yaml
+    from ..sweep.results import write_results
+    from .common import progress
+
+    settings: dict[str, Any] = {"execute": False} if no_execute else {}
+    for text in assignments:
+        try:
+            name, value = parse_setting(text)
+        except ValueError as e:
+            raise fail(f"--set {text}: {e}", 2) from None
+        settings[name] = value
+    with handle_errors():
+        base = sweep_from_yaml(sweep_file) if sweep_file is not None else None
+        if base is None and not scenes:
+            raise fail("give a sweep file or at least one --scene", 2)
+        problems = (base.problems if base else ()) + tuple(Problem(p.stem, str(p)) for p in scenes)
+        for p in problems:
+            if not Path(p.scene).is_file():
+                raise SweepError(f"scene file {p.scene} not found")
+        variants = tuple({**v, **settings} for v in base.variants) if base else (settings,)
+        spec = Sweep(problems, tuple(robots) or (base.robots if base else (None,)),
+                     parse_seeds(seeds) if (seeds != "0" or base is None) else base.seeds, variants,
+                     max_replans=base.max_replans if base and max_replans == 3 else max_replans,
+                     planner=base.planner if base and planner == "pyperplan" else planner)
+        runs = list(spec.runs())
+        say = progress()
+
+        def done(outcome: Any, n: int, failed: int, remaining: int) -> None:
+            if say is not None:
+                r = outcome.row
+                what = "ok" if r.success else f"FAILED {r.why}"
+                say(f"[{n}/{len(runs)}] {n} done, {failed} failed, {remaining} remaining: {r.problem} ({r.robot}) "
+                    f"seed {r.seed}: {what} {r.wall:.1f} s")
+
+        outcomes = run_sweep(runs, workers=workers, scheduler=scheduler, retries=retries, done=done)
+        written = write_results(outcomes, out)
+    echo(summary_table([o.row for o in outcomes]))
+    echo(f"{len(outcomes)} runs, {sum(not o.row.success for o in outcomes)} failed; written to {out}/ "
+         f"({', '.join(p.name for p in written if p.parent == out)}, traces/)", err=True)

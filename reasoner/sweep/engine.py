@@ -1,0 +1,105 @@
+"""Run a sweep's tasks on Dask distributed: a local cluster of worker processes, or a running scheduler.
+
+The engine schedules, retries and reports; nothing here queues or pools work.
+Each :class:`~.grid.RunSpec` is one task (:func:`.task.run_one`) under its own
+key, submitted with ``retries`` (a task that raises is run again; a run's own
+failures are rows, so this covers what escapes them). A worker process that
+dies mid-run (killed, out of memory) is the scheduler's business: it runs the
+task again on another worker, up to Dask's ``distributed.scheduler.allowed-failures``
+times (3 by default), after which the run is a failed row with ``error_kind``
+``KilledWorker``. Every run gives exactly one row, whichever worker ran it and
+however often.
+
+Why Dask and not Ray: docs/sweeps.md (measured on this machine kind).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Iterator, Sequence
+
+from .grid import RunSpec, SweepError
+from .task import Outcome, Row, run_one
+
+__all__ = ["Done", "local_cluster", "run_sweep"]
+
+#: called after every finished run: (outcome, runs done, runs failed, runs remaining)
+Done = Callable[[Outcome, int, int, int], None]
+
+
+def local_cluster(workers: int) -> Any:
+    """A Dask LocalCluster on 127.0.0.1: ``workers`` processes of one thread each, no dashboard."""
+    from distributed import LocalCluster
+
+    import logging
+
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address=None, worker_dashboard_address=None, silence_logs=logging.ERROR)
+
+
+def _client(workers: int, scheduler: str | None) -> Iterator[Any]:
+    from distributed import Client
+
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            yield client
+        return
+    with local_cluster(workers) as cluster, Client(cluster) as client:
+        yield client
+
+
+def _error_row(spec: RunSpec, error: BaseException) -> Row:
+    import json
+
+    return Row(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
+               settings=json.dumps(dict(spec.settings), sort_keys=True), success=False, ending="error",
+               plan_length=0, attempts=0, backtracks=0, replans=0, unreachable=0, obstacles=0, wall=0.0,
+               planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, execution=0.0, total=0.0,
+               why=f"error: {type(error).__name__}"[:200], error_kind=type(error).__name__, error=str(error))
+
+
+def run_sweep(runs: Sequence[RunSpec], *, workers: int = 1, scheduler: str | None = None, retries: int = 1,
+              client: Any = None, done: Done | None = None) -> list[Outcome]:
+    """Run every spec as a task; the outcomes in the order of ``runs`` (whatever order they finish in).
+
+    :param workers: worker processes of the local cluster (ignored with ``scheduler`` or ``client``).
+    :param scheduler: the address of a running Dask scheduler (``tcp://host:8786``) instead of a local cluster.
+    :param client: a connected ``distributed.Client`` to use (tests), instead of either.
+    :raises SweepError: for two runs with the same key (the same problem, robot, seed and settings).
+    """
+    keys = [s.key for s in runs]
+    if len(set(keys)) != len(keys):
+        dup = sorted({k for k in keys if keys.count(k) > 1})
+        raise SweepError(f"runs given twice: {', '.join(dup)}")
+    if workers < 1:
+        raise SweepError(f"--workers must be >= 1, not {workers}")
+    if client is not None:
+        return _run(client, runs, retries, done)
+    gen = _client(workers, scheduler)
+    c = next(gen)
+    try:
+        return _run(c, runs, retries, done)
+    finally:
+        gen.close()
+
+
+def _run(client: Any, runs: Sequence[RunSpec], retries: int, done: Done | None) -> list[Outcome]:
+    from distributed import as_completed
+
+    specs = {s.key: s for s in runs}
+    futures = [client.submit(run_one, s, key=s.key, retries=retries, pure=False) for s in runs]
+    out: dict[str, Outcome] = {}
+    failed = 0
+    for fut in as_completed(futures):
+        spec = specs[fut.key]
+        if fut.status == "finished":
+            outcome = fut.result()
+        else:  # the engine gave up on it (a worker died too often, or the task raised every retry)
+            outcome = Outcome(spec.key, _error_row(spec, fut.exception()), None)
+        if fut.key in out:  # pragma: no cover - the engine reports each key once
+            raise SweepError(f"run {fut.key} reported twice")
+        out[fut.key] = outcome
+        failed += not outcome.row.success
+        if done is not None:
+            done(outcome, len(out), failed, len(runs) - len(out))
+    return [out[s.key] for s in runs]
+

@@ -1,0 +1,125 @@
+"""One run of a sweep, as a task in a worker process: a fresh kb, the scene, :func:`reasoner.run.run_task`.
+
+What ``pragmata run SCENE --robot R --seed S --set ...`` does (without a
+shared world), returned as a small :class:`Row` of the benchmark's columns and
+the trace JSON. A run that raises is a failed row with the error's kind and
+message, never an exception out of the task: the sweep goes on.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from .grid import RunSpec
+
+__all__ = ["COLUMNS", "Outcome", "Row", "run_one"]
+
+#: polls of a :attr:`RunSpec.hold` file before the run gives up waiting (50 ms apart)
+HOLD_POLLS = 6000
+
+
+@dataclass(frozen=True)
+class Row:
+    """One run's line of the results table (times in seconds; ``wall`` is the run alone, without loading)."""
+
+    problem: str
+    scene: str
+    robot: str
+    seed: int
+    settings: str  # JSON, keys sorted
+    success: bool
+    ending: str
+    plan_length: int
+    attempts: int
+    backtracks: int
+    replans: int
+    unreachable: int
+    obstacles: int
+    wall: float
+    planning: float
+    ik: float
+    collision: float
+    motion: float
+    grounding: float  # ik + collision + motion
+    execution: float
+    total: float
+    why: str
+    error_kind: str
+    error: str
+
+
+#: the table's columns, in order
+COLUMNS = tuple(Row.__dataclass_fields__)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a task returns: its row and the run's trace JSON (``None`` if the run raised)."""
+
+    key: str
+    row: Row
+    trace: dict[str, Any] | None
+
+
+def _why(res: Any) -> str:
+    failure = res.trace.plans[-1].failure if res.trace.plans else None
+    detail = str(failure["reason"]) if failure and failure.get("reason") else (res.message.splitlines() or [""])[0]
+    return f"{res.ending}: {detail}"[:200]
+
+
+def _hold(path: str) -> None:
+    import os
+
+    with open(path + ".started", "a", encoding="utf-8") as f:  # one line per start: this worker process's pid
+        f.write(f"{os.getpid()}\n")
+    release = Path(path + ".release")
+    for _ in range(HOLD_POLLS):
+        if release.exists():
+            return
+        time.sleep(0.05)
+    raise RuntimeError(f"{path}.release did not appear after {HOLD_POLLS} polls")
+
+
+def run_one(spec: RunSpec) -> Outcome:
+    """Run ``spec`` in this process; never raises for a failing run (see the module docstring)."""
+    settings = json.dumps(dict(spec.settings), sort_keys=True)
+    base = dict(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed, settings=settings)
+    try:
+        if spec.hold:
+            _hold(spec.hold)
+        logging.disable(logging.WARNING)
+        from kb import load_kb, load_scene
+        from reasoner.run import run_task
+
+        kb = load_kb(use_env=False)
+        sc = load_scene(kb, Path(spec.scene), robot=spec.robot)
+        t0 = time.perf_counter()
+        res = run_task(kb, sc.goal or "", robot=spec.robot, seed=spec.seed, planner=spec.planner,
+                       max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None)
+        wall = time.perf_counter() - t0
+    except Exception as e:  # a run that raises is a failed row, with the error as data
+        row = Row(**base, success=False, ending="error", plan_length=0, attempts=0, backtracks=0, replans=0,
+                  unreachable=0, obstacles=0, wall=0.0, planning=0.0, ik=0.0, collision=0.0, motion=0.0,
+                  grounding=0.0, execution=0.0, total=0.0, why=f"error: {e}"[:200],
+                  error_kind=str(getattr(e, "kind", "") or type(e).__name__), error=str(e))
+        return Outcome(spec.key, row, None)
+    data = res.trace.to_json()
+    t = data["times"]
+    kinds = [f[0] for f in res.failures]
+    row = Row(**{**base, "robot": data["robot"]}, success=res.success, ending=res.ending, plan_length=len(res.steps),
+              attempts=len(res.trace.attempts), backtracks=res.trace.backtracks, replans=res.trace.replans,
+              unreachable=kinds.count("unreachable"), obstacles=kinds.count("obstructs"), wall=round(wall, 6),
+              planning=t["planning"], ik=t["ik"], collision=t["collision"], motion=t["motion"],
+              grounding=round(t["ik"] + t["collision"] + t["motion"], 6), execution=t["execution"], total=t["total"],
+              why="" if res.success else _why(res), error_kind="", error="")
+    return Outcome(spec.key, row, data)
+
+
+def row_dict(row: Row) -> dict[str, Any]:
+    """The row as a dict in :data:`COLUMNS` order."""
+    return asdict(row)
