@@ -24,7 +24,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "films": ("imageio", "imageio_ffmpeg", "matplotlib"),  # pictures and films (``--animate``, scenes/demo.py)
     "server": ("oxigraph",),  # the Oxigraph SPARQL server program (``pragmata serve``)
     "owl": ("owlready2",),  # the OWL reasoner HermiT (``pragmata check``)
-    "sweep": ("distributed", "dask"),  # Dask distributed: ``pragmata sweep`` on a local cluster or a scheduler
+    "sweep": ("distributed", "dask", "pyarrow"),  # Dask distributed: ``pragmata sweep`` on a local cluster or a scheduler
 }
 
 _BY_NAME = {name: extra for extra, names in EXTRAS.items() for name in names}

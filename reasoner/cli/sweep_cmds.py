@@ -82,6 +82,17 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
 
         outcomes = run_sweep(runs, workers=workers, scheduler=scheduler, retries=retries, done=done)
         written = write_results(outcomes, out)
-    echo(summary_table([o.row for o in outcomes]))
+        rows = [o.row for o in outcomes]
+        try:
+            from ..sweep.plots import write_html, write_plots
+
+            images = write_plots(rows, out)
+        except ModuleNotFoundError as e:  # plots need matplotlib (the 'films' extra): the table is written anyway
+            images = []
+            echo(f"no plots: {extras.from_import_error(e, 'the plots') or e}", err=True)
+        written += [*images, write_html(rows, out, images)]
+        if out / "results.parquet" not in written:
+            echo("no results.parquet: it needs pyarrow (pip install 'pragmata[sweep]')", err=True)
+    echo(summary_table(rows))
     echo(f"{len(outcomes)} runs, {sum(not o.row.success for o in outcomes)} failed; written to {out}/ "
          f"({', '.join(p.name for p in written if p.parent == out)}, traces/)", err=True)

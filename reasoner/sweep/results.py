@@ -99,6 +99,8 @@ def write_results(outcomes: Sequence[Outcome], folder: Path) -> list[Path]:
     _write(written[1], summary_table(rows) + "\n")
     if write_parquet(rows, folder / "results.parquet"):
         written.append(folder / "results.parquet")
+    else:  # never leave an earlier sweep's table beside this one's
+        (folder / "results.parquet").unlink(missing_ok=True)
     traces = folder / "traces"
     traces.mkdir(exist_ok=True)
     for o in outcomes:

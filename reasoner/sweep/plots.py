@@ -1,0 +1,77 @@
+"""A sweep's plots (success rate; wall time with its spread over seeds; per problem and robot) and an HTML page.
+
+Needs matplotlib (the ``films`` extra); drawn with the Agg backend (no display).
+"""
+
+from __future__ import annotations
+
+import html
+from pathlib import Path
+from typing import Sequence
+
+from .results import SUMMARY_HEAD, groups, summary_rows
+from .task import Row
+
+__all__ = ["write_html", "write_plots"]
+
+
+def write_plots(rows: Sequence[Row], folder: Path) -> list[Path]:
+    """``success.png`` and ``time.png`` in ``folder``; the files written.
+
+    :raises ModuleNotFoundError: without matplotlib
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    by = groups(rows)
+    problems = list(dict.fromkeys(p for p, _ in by))
+    robots = list(dict.fromkeys(r for _, r in by))
+    width = 0.8 / max(len(robots), 1)
+    out = []
+    fig, ax = plt.subplots(figsize=(max(4.0, 1.2 * len(problems) * max(1, len(robots)) / 2 + 2), 3.5))
+    for i, robot in enumerate(robots):
+        xs = [j + i * width for j, p in enumerate(problems) if (p, robot) in by]
+        rates = [sum(r.success for r in by[(p, robot)]) / len(by[(p, robot)]) for p in problems if (p, robot) in by]
+        ax.bar(xs, rates, width, label=robot)
+    ax.set_xticks([j + width * (len(robots) - 1) / 2 for j in range(len(problems))], problems, rotation=25,
+                  ha="right", fontsize=8)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("success rate")
+    ax.legend()
+    fig.tight_layout()
+    out.append(folder / "success.png")
+    fig.savefig(out[-1], dpi=100)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(max(4.0, 0.9 * len(by) + 2), 3.5))
+    labels = [f"{p}\n{r}" for p, r in by]
+    ax.boxplot([[r.wall for r in rs] for rs in by.values()], showfliers=True)
+    ax.set_xticks(range(1, len(labels) + 1), [l.replace("\n", " / ") for l in labels], fontsize=8, rotation=25,
+                  ha="right")
+    ax.set_ylabel("wall time per run (s)")
+    ax.set_title("spread over seeds", fontsize=9)
+    fig.tight_layout()
+    out.append(folder / "time.png")
+    fig.savefig(out[-1], dpi=100)
+    plt.close(fig)
+    return out
+
+
+def write_html(rows: Sequence[Row], folder: Path, images: Sequence[Path]) -> Path:
+    """``index.html`` in ``folder``: the summary table, the plots and a link to the full table."""
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in SUMMARY_HEAD)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
+                   for cells in summary_rows(rows))
+    failed = "".join(f"<li>{html.escape(f'{r.problem} ({r.robot}) seed {r.seed}: {r.why}')}</li>"
+                     for r in rows if not r.success)
+    imgs = "".join(f'<p><img src="{html.escape(p.name)}" alt="{html.escape(p.stem)}"></p>' for p in images)
+    page = (f"<!doctype html><html><head><meta charset='utf-8'><title>pragmata sweep</title>"
+            "<style>table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px}</style></head><body>"
+            f"<h1>pragmata sweep: {len(rows)} runs, {sum(not r.success for r in rows)} failed</h1>"
+            f"<table><tr>{head}</tr>{body}</table>{imgs}"
+            + (f"<h2>Failed runs</h2><ul>{failed}</ul>" if failed else "")
+            + '<p>Every run: <a href="results.csv">results.csv</a>; traces in traces/.</p></body></html>')
+    path = folder / "index.html"
+    path.write_text(page, encoding="utf-8")
+    return path

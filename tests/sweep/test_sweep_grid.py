@@ -1,0 +1,51 @@
+"""What a sweep runs, from the command line's pieces and from a YAML file; bad input refused before any task."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from reasoner.sweep import Problem, Sweep, SweepError, parse_seeds, sweep_from_yaml
+
+
+def test_seeds_as_range_list_and_count() -> None:
+    assert parse_seeds("0-4") == (0, 1, 2, 3, 4)
+    assert parse_seeds("1,5,7-8") == (1, 5, 7, 8)
+    assert parse_seeds(3) == (0, 1, 2)
+    with pytest.raises(SweepError, match="'4-2' is not seeds"):
+        parse_seeds("4-2")
+
+
+def test_runs_are_the_product_in_table_order_with_unique_keys() -> None:
+    sw = Sweep((Problem("a", "a.yaml"), Problem("b", "b.yaml", {"placement": "packing"})), ("justin", "pr2"), (0, 1),
+               ({}, {"motion_budget": 500}))
+    runs = list(sw.runs())
+    assert len(runs) == 2 * 2 * 2 * 2
+    assert [(r.robot, r.label, r.seed, dict(r.settings)) for r in runs[:4]] == [
+        ("justin", "a", 0, {}), ("justin", "a", 1, {}), ("justin", "a", 0, {"motion_budget": 500}),
+        ("justin", "a", 1, {"motion_budget": 500})]
+    assert runs[4].settings == {"placement": "packing"} and runs[6].settings == {"placement": "packing",
+                                                                                 "motion_budget": 500}
+    assert len({r.key for r in runs}) == len(runs)
+
+
+def test_unknown_setting_is_refused_naming_the_scene() -> None:
+    with pytest.raises(SweepError, match="a.yaml: unknown setting 'no_such'"):
+        Sweep((Problem("a", "a.yaml"),), variants=({"no_such": 1},))
+
+
+def test_yaml_file(tmp_path: Path) -> None:
+    f = tmp_path / "s.yaml"
+    f.write_text("problems:\n  - {scene: scenes/packed.yaml, label: packed, set: {placement: packing}}\n"
+                 "scenes: [scenes/tower.yaml]\nrobots: [justin]\nseeds: 0-2\nrun: {max_replans: 1}\n")
+    sw = sweep_from_yaml(f)
+    assert [p.label for p in sw.problems] == ["packed", "tower"]
+    assert sw.problems[0].scene == str(tmp_path / "scenes" / "packed.yaml")
+    assert sw.seeds == (0, 1, 2) and sw.robots == ("justin",) and sw.max_replans == 1
+    f.write_text("scenes: [a.yaml]\nseed: 3\n")
+    with pytest.raises(SweepError, match=r"s.yaml: unknown keys \['seed'\]"):
+        sweep_from_yaml(f)
+    f.write_text("scenes: [a.yaml\n")
+    with pytest.raises(SweepError, match=r"s.yaml:2: not YAML"):
+        sweep_from_yaml(f)
