@@ -15,6 +15,7 @@ Why Dask and not Ray: docs/sweeps.md (measured on this machine kind).
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any, Callable, Iterator, Sequence
 
 from .grid import RunSpec, SweepError
@@ -36,6 +37,7 @@ def local_cluster(workers: int) -> Any:
                         dashboard_address=None, worker_dashboard_address=None, silence_logs=logging.ERROR)
 
 
+@contextlib.contextmanager
 def _client(workers: int, scheduler: str | None) -> Iterator[Any]:
     from distributed import Client
 
@@ -74,12 +76,8 @@ def run_sweep(runs: Sequence[RunSpec], *, workers: int = 1, scheduler: str | Non
         raise SweepError(f"--workers must be >= 1, not {workers}")
     if client is not None:
         return _run(client, runs, retries, done)
-    gen = _client(workers, scheduler)
-    c = next(gen)
-    try:
+    with _client(workers, scheduler) as c:
         return _run(c, runs, retries, done)
-    finally:
-        gen.close()
 
 
 def _run(client: Any, runs: Sequence[RunSpec], retries: int, done: Done | None) -> list[Outcome]:

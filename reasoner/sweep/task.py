@@ -88,7 +88,7 @@ def _hold(path: str) -> None:
 def run_one(spec: RunSpec) -> Outcome:
     """Run ``spec`` in this process; never raises for a failing run (see the module docstring)."""
     settings = json.dumps(dict(spec.settings), sort_keys=True)
-    base = dict(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed, settings=settings)
+    base: dict[str, Any] = dict(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed, settings=settings)
     try:
         if spec.hold:
             _hold(spec.hold)
