@@ -20,12 +20,12 @@ __all__ = ["sweep"]
               "label in the table is its file name without .yaml.")
 @click.option("--robot", "-r", "robots", multiple=True, help="A robot to run each scene with (repeatable; default: "
               "each scene's own).")
-@click.option("--seeds", default="0", show_default=True, help="Seeds of every problem and robot: 0-4, 1,5,9 or 3.")
+@click.option("--seeds", help="Seeds of every problem and robot: 0-4, 1,5,9 or 3 (0 .. 2) [default: the file's, or 0].")
 @click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE", help="A grounding or body setting for "
               "every run (repeatable), as 'pragmata run --set'.")
 @click.option("--no-execute", is_flag=True, help="Ground only; do not execute in the physics scene.")
-@click.option("--max-replans", type=COUNT, default=3, show_default=True, help="Replans per run.")
-@click.option("--planner", "-p", default="pyperplan", show_default=True, help="The planner of every run.")
+@click.option("--max-replans", type=COUNT, help="Replans per run [default: the file's, or 3].")
+@click.option("--planner", "-p", help="The planner of every run [default: the file's, or pyperplan].")
 @click.option("--workers", "-w", type=click.IntRange(min=1), default=2, show_default=True,
               help="Worker processes of the local Dask cluster.")
 @click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler (tcp://host:8786) instead of a "
@@ -34,8 +34,8 @@ __all__ = ["sweep"]
               "again that raised (a worker that died is retried by the scheduler).")
 @click.option("--out", "-o", type=PATH, default=Path("sweep"), show_default=True, help="Folder for results.csv, "
               "results.parquet, summary.md, traces/ and the plots.")
-def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, ...], seeds: str,
-          assignments: tuple[str, ...], no_execute: bool, max_replans: int, planner: str, workers: int,
+def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, ...], seeds: str | None,
+          assignments: tuple[str, ...], no_execute: bool, max_replans: int | None, planner: str | None, workers: int,
           scheduler: str | None, retries: int, out: Path) -> None:
     """Run scenes x robots x seeds x settings on Dask (a local cluster, or --scheduler); write the table and traces.
 
@@ -67,9 +67,9 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
                 raise SweepError(f"scene file {p.scene} not found")
         variants = tuple({**v, **settings} for v in base.variants) if base else (settings,)
         spec = Sweep(problems, tuple(robots) or (base.robots if base else (None,)),
-                     parse_seeds(seeds) if (seeds != "0" or base is None) else base.seeds, variants,
-                     max_replans=base.max_replans if base and max_replans == 3 else max_replans,
-                     planner=base.planner if base and planner == "pyperplan" else planner)
+                     parse_seeds(seeds) if seeds is not None else (base.seeds if base else (0,)), variants,
+                     max_replans=max_replans if max_replans is not None else (base.max_replans if base else 3),
+                     planner=planner or (base.planner if base else "pyperplan"))
         runs = list(spec.runs())
         say = progress()
 
@@ -83,14 +83,12 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
         outcomes = run_sweep(runs, workers=workers, scheduler=scheduler, retries=retries, done=done)
         written = write_results(outcomes, out)
         rows = [o.row for o in outcomes]
-        try:
-            from ..sweep.plots import write_html, write_plots
+        from ..sweep.plots import write_pages
 
-            images = write_plots(rows, out)
-        except ModuleNotFoundError as e:  # plots need matplotlib (the 'films' extra): the table is written anyway
-            images = []
-            echo(f"no plots: {extras.from_import_error(e, 'the plots') or e}", err=True)
-        written += [*images, write_html(rows, out, images)]
+        pages, why = write_pages(rows, out)
+        written += pages
+        if why:
+            echo(f"no plots: {why}", err=True)
         if out / "results.parquet" not in written:
             echo("no results.parquet: it needs pyarrow (pip install 'pragmata[sweep]')", err=True)
     echo(summary_table(rows))

@@ -12,7 +12,7 @@ from typing import Sequence
 from .results import SUMMARY_HEAD, groups, summary_rows
 from .task import Row
 
-__all__ = ["write_html", "write_plots"]
+__all__ = ["write_html", "write_pages", "write_plots"]
 
 
 def write_plots(rows: Sequence[Row], folder: Path) -> list[Path]:
@@ -75,3 +75,15 @@ def write_html(rows: Sequence[Row], folder: Path, images: Sequence[Path]) -> Pat
     path = folder / "index.html"
     path.write_text(page, encoding="utf-8")
     return path
+
+
+def write_pages(rows: Sequence[Row], folder: Path) -> tuple[list[Path], str]:
+    """The plots (if matplotlib is installed) and the page; the files, and why there are no plots (or ``""``)."""
+    try:
+        images = write_plots(rows, folder)
+        why = ""
+    except ModuleNotFoundError as e:  # plots need matplotlib (the 'films' extra): the page is written anyway
+        from kb import extras
+
+        images, why = [], str(extras.from_import_error(e, "the plots") or e)
+    return [*images, write_html(rows, folder, images)], why
