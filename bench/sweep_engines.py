@@ -31,7 +31,7 @@ def dask(n: int) -> dict[str, object]:
 
     t0 = time.perf_counter()
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None)
+                           dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0")
     client = Client(cluster)
     start = time.perf_counter() - t0
     trips = []

@@ -29,27 +29,18 @@ import logging
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from grounding.simstate import Settings  # noqa: E402
 from reasoner.progress import to_stderr  # noqa: E402
-from reasoner.sweep import Outcome, Problem, Row, Sweep, run_sweep, write_results  # noqa: E402
+from reasoner.sweep import Outcome, Row, Sweep, run_sweep, sweep_from_yaml, write_results  # noqa: E402
 from reasoner.sweep.plots import write_pages  # noqa: E402
 from reasoner.sweep.results import SUMMARY_HEAD, summary_rows  # noqa: E402
 
-#: (problem label, scene file, settings the task script passes)
-PROBLEMS: tuple[tuple[str, str, dict[str, Any]], ...] = (
-    ("kitchen", "kitchen", {}),
-    ("packed", "packed", {"placement": "packing"}),
-    ("sorting", "sorting", {}),
-    ("tower", "tower", {}),
-    ("packed-uniform", "packed", {}),  # the uniform sampler of the paper scenes
-    ("blocked", "blocked", {}),  # the blocker must be moved first (closing the loop)
-    ("nonmonotonic", "nonmonotonic", {}),  # Lagriffoul et al.: the blocker leaves its goal and comes back
-)
+#: the problems, robots and seeds: the sweep file ``pragmata sweep`` runs too
+TABLE = sweep_from_yaml(ROOT / "bench" / "tamp.yaml")
 #: PDDLStream on this machine kind (measured here, rebuilt from source; docs/benchmarks.md):
 #: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
 PDDLSTREAM = {
@@ -60,11 +51,12 @@ PDDLSTREAM = {
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1 per problem and robot")
-    ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p[0] for p in PROBLEMS) + ")")
-    ap.add_argument("--robots", nargs="*", default=["justin", "pr2", "panda"], help="robots (default: justin pr2 panda)")
+    ap.add_argument("--seeds", type=int, default=len(TABLE.seeds), help="seeds 0 .. N-1 per problem and robot")
+    ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p.label for p in TABLE.problems) + ")")
+    ap.add_argument("--robots", nargs="*", default=list(TABLE.robots), help="robots (default: "
+                    + " ".join(str(r) for r in TABLE.robots) + ")")
     ap.add_argument("--max-attempts", type=int, default=Settings.max_attempts)
-    ap.add_argument("--max-replans", type=int, default=3)
+    ap.add_argument("--max-replans", type=int, default=TABLE.max_replans)
     ap.add_argument("--motion-budget", type=int, default=Settings.motion_budget)
     ap.add_argument("--workers", type=int, default=1, help="worker processes of the local Dask cluster (default 1)")
     ap.add_argument("--out", type=Path, help="also write the sweep's results.csv, results.parquet, traces and plots here")
@@ -78,8 +70,7 @@ def main(argv: list[str] | None = None) -> int:
           f" {args.max_attempts} simulated alternatives per plan, {args.max_replans} replans,"
           f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
           " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
-    problems = tuple(Problem(label, str(ROOT / "scenes" / f"{scene}.yaml"), extra) for label, scene, extra in PROBLEMS
-                     if not args.only or label in args.only)
+    problems = tuple(p for p in TABLE.problems if not args.only or p.label in args.only)
     sweep = Sweep(problems, tuple(args.robots), tuple(range(args.seeds)), (budget,), max_replans=args.max_replans)
 
     print("| " + " | ".join(SUMMARY_HEAD) + " |")

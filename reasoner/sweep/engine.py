@@ -28,13 +28,14 @@ Done = Callable[[Outcome, int, int, int], None]
 
 
 def local_cluster(workers: int) -> Any:
-    """A Dask LocalCluster on 127.0.0.1: ``workers`` processes of one thread each, no dashboard."""
+    """A Dask LocalCluster on 127.0.0.1: ``workers`` processes of one thread each, every port free and local."""
     from distributed import LocalCluster
 
     import logging
 
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address=None, worker_dashboard_address=None, silence_logs=logging.ERROR)
+                        dashboard_address="127.0.0.1:0", worker_dashboard_address="127.0.0.1:0",
+                        silence_logs=logging.ERROR)  # their HTTP endpoints on free ports of 127.0.0.1 only
 
 
 @contextlib.contextmanager
