@@ -61,7 +61,7 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
         base = sweep_from_yaml(sweep_file) if sweep_file is not None else None
         if base is None and not scenes:
             raise fail("give a sweep file or at least one --scene", 2)
-        problems = (base.problems if base else ()) + tuple(Problem(p.stem, str(p)) for p in scenes)
+        problems = (base.problems if base else ()) + tuple(Problem(p.stem, str(p.absolute())) for p in scenes)
         for p in problems:
             if not Path(p.scene).is_file():
                 raise SweepError(f"scene file {p.scene} not found")

@@ -189,5 +189,5 @@ def _problem(item: Any, base: Path, where: str) -> Problem:
     if not isinstance(item, dict) or "scene" not in item or set(item) - {"scene", "label", "set"}:
         raise SweepError(f"a problem is a scene path or {{scene, label, set}}, not {item!r}", where=where)
     scene = Path(item["scene"])
-    scene = scene if scene.is_absolute() else base / scene
+    scene = scene if scene.is_absolute() else (base / scene).absolute()  # workers may run elsewhere
     return Problem(str(item.get("label") or scene.stem), str(scene), dict(item.get("set") or {}))
