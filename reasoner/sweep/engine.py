@@ -19,7 +19,7 @@ import contextlib
 from typing import Any, Callable, Iterator, Sequence
 
 from .grid import RunSpec, SweepError
-from .task import Outcome, Row, run_one
+from .task import Outcome, error_row, run_one
 
 __all__ = ["Done", "local_cluster", "run_sweep"]
 
@@ -48,16 +48,6 @@ def _client(workers: int, scheduler: str | None) -> Iterator[Any]:
         return
     with local_cluster(workers) as cluster, Client(cluster) as client:
         yield client
-
-
-def _error_row(spec: RunSpec, error: BaseException) -> Row:
-    import json
-
-    return Row(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
-               settings=json.dumps(dict(spec.settings), sort_keys=True), success=False, ending="error",
-               plan_length=0, attempts=0, backtracks=0, replans=0, unreachable=0, obstacles=0, wall=0.0,
-               planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, execution=0.0, total=0.0,
-               why=f"error: {type(error).__name__}"[:200], error_kind=type(error).__name__, error=str(error))
 
 
 def run_sweep(runs: Sequence[RunSpec], *, workers: int = 1, scheduler: str | None = None, retries: int = 1,
@@ -93,7 +83,7 @@ def _run(client: Any, runs: Sequence[RunSpec], retries: int, done: Done | None) 
         if fut.status == "finished":
             outcome = fut.result()
         else:  # the engine gave up on it (a worker died too often, or the task raised every retry)
-            outcome = Outcome(spec.key, _error_row(spec, fut.exception()), None)
+            outcome = Outcome(spec.key, error_row(spec, fut.exception()), None)
         if fut.key in out:  # pragma: no cover - the engine reports each key once
             raise SweepError(f"run {fut.key} reported twice")
         out[fut.key] = outcome

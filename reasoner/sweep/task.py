@@ -17,7 +17,7 @@ from typing import Any
 
 from .grid import RunSpec
 
-__all__ = ["COLUMNS", "Outcome", "Row", "run_one"]
+__all__ = ["COLUMNS", "Outcome", "Row", "error_row", "run_one"]
 
 #: polls of a :attr:`RunSpec.hold` file before the run gives up waiting (50 ms apart)
 HOLD_POLLS = 6000
@@ -85,6 +85,16 @@ def _hold(path: str) -> None:
     raise RuntimeError(f"{path}.release did not appear after {HOLD_POLLS} polls")
 
 
+def error_row(spec: RunSpec, error: BaseException) -> Row:
+    """The failed row of a run that raised ``error`` (or that the engine gave up on): its kind and message."""
+    return Row(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
+               settings=json.dumps(dict(spec.settings), sort_keys=True), success=False, ending="error",
+               plan_length=0, attempts=0, backtracks=0, replans=0, unreachable=0, obstacles=0, wall=0.0,
+               planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, execution=0.0, total=0.0,
+               why=f"error: {error}"[:200], error_kind=str(getattr(error, "kind", "") or type(error).__name__),
+               error=str(error))
+
+
 def run_one(spec: RunSpec) -> Outcome:
     """Run ``spec`` in this process; never raises for a failing run (see the module docstring)."""
     settings = json.dumps(dict(spec.settings), sort_keys=True)
@@ -103,11 +113,7 @@ def run_one(spec: RunSpec) -> Outcome:
                        max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None)
         wall = time.perf_counter() - t0
     except Exception as e:  # a run that raises is a failed row, with the error as data
-        row = Row(**base, success=False, ending="error", plan_length=0, attempts=0, backtracks=0, replans=0,
-                  unreachable=0, obstacles=0, wall=0.0, planning=0.0, ik=0.0, collision=0.0, motion=0.0,
-                  grounding=0.0, execution=0.0, total=0.0, why=f"error: {e}"[:200],
-                  error_kind=str(getattr(e, "kind", "") or type(e).__name__), error=str(e))
-        return Outcome(spec.key, row, None)
+        return Outcome(spec.key, error_row(spec, e), None)
     data = res.trace.to_json()
     t = data["times"]
     kinds = [f[0] for f in res.failures]

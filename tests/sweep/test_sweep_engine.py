@@ -97,3 +97,22 @@ def test_a_run_that_raises_is_a_failed_row_not_a_failed_sweep(two_workers: Clien
     (out,) = run_sweep(list(bad.runs()), client=two_workers)
     assert not out.row.success and out.row.ending == "error" and out.trace is None
     assert out.row.error_kind and "no_such_robot" in out.row.error
+
+
+def test_a_run_whose_worker_dies_past_the_allowed_failures_is_a_failed_row(tmp_path: Path) -> None:
+    import dask
+
+    hold = str(tmp_path / "hold")
+    (spec,) = [RunSpec(**{**s.__dict__, "hold": hold}) for s in SWEEP.runs() if s.seed == 0]
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), local_cluster(1) as cluster, \
+            Client(cluster) as client:
+        result: list[list[Outcome]] = []
+        sweeper = threading.Thread(target=lambda: result.append(run_sweep([spec], client=client)))
+        sweeper.start()
+        (pid,) = _wait_for(Path(hold + ".started"))
+        assert pid in client.run(os.getpid).values()
+        os.kill(pid, signal.SIGKILL)  # the run is killed before it loads anything: no retry allowed
+        sweeper.join()
+    (out,) = result[0]
+    assert out.key == spec.key and not out.row.success and out.row.ending == "error"
+    assert out.row.error_kind == "KilledWorker" and out.trace is None
