@@ -50,13 +50,14 @@ from pathlib import Path
 
 import numpy as np
 
+from . import urdf
 from .errors import HandError
-from .pose import Pose, quat_from_axis_angle, quat_from_rpy
+from .pose import Pose, quat_from_axis_angle
+from .urdf import MOVABLE, child_attr, joint_limits, joint_origin
 from .robots import ArmDescription, RobotDescription, Where, resolve_file
 
 __all__ = ["HandMeasure", "MOVABLE", "SAMPLES", "measure_hand", "unsupported", "urdf_of"]
 
-MOVABLE = ("revolute", "continuous", "prismatic")
 SAMPLES = 65
 """Points of the gap curve, closed to open (linear interpolation between them is far below a millimetre)."""
 PAD_BAND = 0.002
@@ -121,65 +122,22 @@ class HandMeasure:
         return float(np.interp(t, [c[0] for c in self.curve], [c[1] for c in self.curve]))
 
 
-# --- the URDF tree --------------------------------------------------------------------------
-def _attr(el: ET.Element, child: str, key: str) -> str:
-    sub = el.find(child)
-    return "" if sub is None else sub.get(key, "")
-
-
+# --- the URDF tree (kb.urdf's, with the file it came from and a cache of joint origins) ----------------------
 def _floats(text: str | None, default: str) -> list[float]:
     return [float(v) for v in (text or default).split()]
 
 
-def _origin(el: ET.Element) -> Pose:
-    o = el.find("origin")
-    if o is None:
-        return Pose()
-    xyz = _floats(o.get("xyz"), "0 0 0")
-    return Pose(tuple(xyz), quat_from_rpy(*_floats(o.get("rpy"), "0 0 0")))  # type: ignore[arg-type]
+class Tree(urdf.Tree):
+    """A URDF's links and joints (:class:`kb.urdf.Tree`) read from ``file``, with poses as 4x4 matrices."""
 
-
-def limits(joint: ET.Element) -> tuple[float, float]:
-    """A movable joint's ``(lower, upper)``; a continuous joint's ``(-pi, pi)``."""
-    if joint.get("type") == "continuous":
-        return (-math.pi, math.pi)
-    lim = joint.find("limit")
-    if lim is None:
-        return (0.0, 0.0)
-    return (float(lim.get("lower", "0")), float(lim.get("upper", "0")))
-
-
-class Tree:
-    """Links and joints of a URDF by name, with parent joints and children (read once per file content)."""
-
-    def __init__(self, root: ET.Element, path: Path) -> None:
-        self.path = path
-        self.links = {el.get("name", ""): el for el in root.findall("link")}
-        self.joints = {el.get("name", ""): el for el in root.findall("joint")}
-        self.parent_joint: dict[str, ET.Element] = {}
-        self.children: dict[str, list[str]] = {}
-        for j in self.joints.values():
-            p, c = _attr(j, "parent", "link"), _attr(j, "child", "link")
-            self.parent_joint[c] = j
-            self.children.setdefault(p, []).append(c)
+    def __init__(self, root: ET.Element, file: Path) -> None:
+        super().__init__(root)
+        self.file = file
         self._origins: dict[str, np.ndarray] = {}
 
-    def subtree(self, link: str) -> list[str]:
-        out, todo = [], [link]
-        while todo:
-            n = todo.pop(0)
-            out.append(n)
-            todo.extend(self.children.get(n, []))
-        return out
-
     def chain(self, top: str, link: str) -> list[ET.Element]:
-        """Joints from ``top`` down to ``link`` (``link`` in ``top``'s subtree)."""
-        out = []
-        while link != top and link in self.parent_joint:
-            j = self.parent_joint[link]
-            out.append(j)
-            link = _attr(j, "parent", "link")
-        return out[::-1]
+        """Joints from ``top`` down to ``link`` (``link`` in ``top``'s subtree; else none)."""
+        return self.path(top, link) or []
 
     def pose(self, top: str, link: str, values: dict[str, float]) -> np.ndarray:
         """Pose (4x4 matrix) of ``link`` in ``top``'s frame with joint values by name (others 0)."""
@@ -187,7 +145,7 @@ class Tree:
         for j in self.chain(top, link):
             name = j.get("name", "")
             if name not in self._origins:
-                self._origins[name] = _origin(j).matrix()
+                self._origins[name] = joint_origin(j).matrix()
             m = m @ self._origins[name]
             v = values.get(name, 0.0)
             if v != 0.0 and j.get("type") in MOVABLE:
@@ -196,7 +154,7 @@ class Tree:
 
 
 def _motion(j: ET.Element, v: float) -> np.ndarray:
-    axis = np.asarray(_floats(_attr(j, "axis", "xyz") or None, "1 0 0"))
+    axis = np.asarray(_floats(child_attr(j, "axis", "xyz") or None, "1 0 0"))
     if j.get("type") == "prismatic":
         m = np.eye(4)
         m[:3, 3] = axis / np.linalg.norm(axis) * v
@@ -261,13 +219,13 @@ def _link_points(tree: Tree, link: str) -> np.ndarray:
         elif g.tag == "sphere":
             local = _round_points(float(g.get("radius", "0")), None)
         elif g.tag == "mesh":
-            file = resolve_file(g.get("filename", ""), tree.path)
+            file = resolve_file(g.get("filename", ""), tree.file)
             if not file.is_file():
                 continue
             local = _mesh_vertices(str(file), _digest(file)) * np.asarray(_floats(g.get("scale"), "1 1 1"))
         else:
             continue
-        m = _origin(col).matrix()
+        m = joint_origin(col).matrix()  # a collision element's <origin>, read as a joint's
         pts.append(local @ m[:3, :3].T + m[:3, 3])
     return np.vstack(pts) if pts else np.zeros((0, 3))
 
@@ -301,11 +259,11 @@ def gripper_joints(desc: RobotDescription, arm: ArmDescription, tree: Tree) -> l
     for g in arm.gripper:
         j = tree.joints.get(g.name)
         if j is None:
-            raise HandError(f"{_label(desc, arm)}: gripper joint {g.name!r} does not exist in {tree.path.name}",
+            raise HandError(f"{_label(desc, arm)}: gripper joint {g.name!r} does not exist in {tree.file.name}",
                             kind="unknown_gripper_joint", subject=g.name, path=g.at.file, line=g.at.line)
         if j.get("type") not in MOVABLE:
             raise unsupported(desc, arm, g.at, f"gripper joint {g.name!r} is a {j.get('type')} joint")
-        if _attr(j, "child", "link") not in hand:
+        if child_attr(j, "child", "link") not in hand:
             raise HandError(f"{_label(desc, arm)}: gripper joint {g.name!r} is not below the tip link {arm.tip!r}",
                             kind="gripper_joint_not_in_hand", subject=g.name, path=g.at.file, line=g.at.line)
         out.append(j)
@@ -360,11 +318,11 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
     except ET.ParseError as e:
         raise desc.where("urdf").error(f"robot {desc.name}: {path} is not a readable URDF ({e})") from None
     if arm.tip not in tree.links:
-        raise arm.at("tip").error(f"{_label(desc, arm)}: {tree.path.name} has no link {arm.tip!r}")
+        raise arm.at("tip").error(f"{_label(desc, arm)}: {tree.file.name} has no link {arm.tip!r}")
     for f in arm.finger_links:
         if f not in tree.links or f not in tree.subtree(arm.tip):
             raise arm.at("fingerLink").error(f"{_label(desc, arm)}: finger link {f!r} is not a link below the tip "
-                                             f"link {arm.tip!r} in {tree.path.name}")
+                                             f"link {arm.tip!r} in {tree.file.name}")
     stated = gripper_joints(desc, arm, tree)
     tcp_inv = arm.tcp.inv().matrix()
     clouds = {}
@@ -372,7 +330,7 @@ def _measure(desc: RobotDescription, arm: ArmDescription, path: str, digest: str
         pts = _link_points(tree, f)
         if len(pts) == 0:
             raise HandError(f"{_label(desc, arm)}: finger link {f!r} has no collision geometry in "
-                            f"{tree.path.name}, so its pads cannot be measured",
+                            f"{tree.file.name}, so its pads cannot be measured",
                             kind="finger_without_geometry", subject=f, path=arm.at("fingerLink").file,
                             line=arm.at("fingerLink").line)
         clouds[f] = pts
@@ -441,11 +399,11 @@ def _values(desc: RobotDescription, arm: ArmDescription, joints: list[ET.Element
     for g, j in zip(arm.gripper, joints):
         o, c = g.open, g.closed
         if o is None or c is None:
-            lo, hi = limits(j)
+            lo, hi = joint_limits(j)
             wide = gap({g.name: hi})[0] >= gap({g.name: lo})[0]  # type: ignore[operator]
             o = (hi if wide else lo) if o is None else o
             c = (lo if wide else hi) if c is None else c
-        lo, hi = limits(j)
+        lo, hi = joint_limits(j)
         for what, v in (("open", o), ("closed", c)):
             if not lo - 1e-6 <= v <= hi + 1e-6:
                 raise HandError(f"{_label(desc, arm)}: {what} value {v:g} of gripper joint {g.name!r} is outside "
