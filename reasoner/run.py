@@ -191,7 +191,7 @@ class _Run(Doubts):
                     self._set_aside(blocker)
                     tried, last = set(), ""
                     continue
-                why = f"; after {', '.join(_fact(f) for f in self.written)}" if self.written else ""
+                why = f"; after {', '.join(_fact(f) for f in dict.fromkeys(self.written))}" if self.written else ""
                 kept = [r["fact"] for r in self.reexamined if r["outcome"] != "refuted"]
                 one = len(kept) == 1
                 why += (f"; {', '.join(kept)} {'leaves' if one else 'leave'} the goal without a plan and "
@@ -261,7 +261,7 @@ class _Run(Doubts):
                                 obstacle=record.reason.obstacle or None)
             self.plans[-1] = replace(self.plans[-1], failure=failure_json)
             self.say(f"  {_fact(fact)} written: {record.reason.text}")
-        facts = ", ".join(_fact(f) for f in self.written)
+        facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written))
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
                             ending="replans_used_up")
 

@@ -202,6 +202,19 @@ def open_kb(ontology: Sequence[Path] | None, scene: Path | None = None, *,
     return kb
 
 
+def apply_assignments(settings: dict[str, Any], assignments: Sequence[str]) -> dict[str, Any]:
+    """``settings`` with each ``--set NAME=VALUE`` parsed in (they win over the options); a bad one exits 2."""
+    from grounding.bodies.registry import parse_setting
+
+    for text in assignments:
+        try:
+            name, value = parse_setting(text)
+        except ValueError as e:
+            raise fail(f"--set {text}: {e}", 2) from None
+        settings[name] = value
+    return settings
+
+
 def fail(message: str, code: int = 1) -> click.exceptions.Exit:
     """Print ``error: message`` on stderr and return the exit to raise."""
     click.echo(f"error: {message}", err=True)

@@ -25,8 +25,8 @@ from kb import extras
 from kb.errors import GroundingError, PragmataError, where
 from kb.physical import CONTACT_TOLERANCE
 
-from .common import (COUNT, PATH, app, check_output_path, echo, fail, handle_errors, ontology_option, open_kb, progress,
-                     table_text)
+from .common import (COUNT, PATH, app, apply_assignments, check_output_path, echo, fail, handle_errors,
+                     ontology_option, open_kb, progress, table_text)
 from .plan_cmds import goal_option, open_scene, planner_option, robot_option, scene_argument, scene_goal
 from .shared_kb import shared_world
 
@@ -161,14 +161,8 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
     settings: dict[str, Any] = {"execute": not no_execute, "filter_first": not no_filter_first,
                                 "faults": faults, "max_recoveries": max_recoveries}
     from ..run import run_task  # imports SAPIEN and mplib: only here
-    from grounding.bodies.registry import parse_setting
 
-    for text in assignments:
-        try:
-            name, value = parse_setting(text)
-        except ValueError as e:
-            raise fail(f"--set {text}: {e}", 2) from None
-        settings[name] = value
+    apply_assignments(settings, assignments)
     from grounding.simstate import Settings
 
     try:

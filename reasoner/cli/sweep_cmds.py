@@ -9,7 +9,7 @@ import click
 
 from kb import extras
 
-from .common import COUNT, PATH, app, echo, fail, handle_errors
+from .common import COUNT, PATH, app, apply_assignments, echo, fail, handle_errors
 
 __all__ = ["sweep"]
 
@@ -44,19 +44,11 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
     the exit code is 0 when every run was recorded.
     """
     extras.require("distributed", what="pragmata sweep")
-    from grounding.bodies.registry import parse_setting
-
     from ..sweep import Problem, Sweep, SweepError, parse_seeds, run_sweep, summary_table, sweep_from_yaml
     from ..sweep.results import write_results
     from .common import progress
 
-    settings: dict[str, Any] = {"execute": False} if no_execute else {}
-    for text in assignments:
-        try:
-            name, value = parse_setting(text)
-        except ValueError as e:
-            raise fail(f"--set {text}: {e}", 2) from None
-        settings[name] = value
+    settings = apply_assignments({"execute": False} if no_execute else {}, assignments)
     with handle_errors():
         base = sweep_from_yaml(sweep_file) if sweep_file is not None else None
         if base is None and not scenes:
