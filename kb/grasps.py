@@ -149,7 +149,8 @@ def grasp_misfit(grasp: Grasp, hand: HandSpec) -> Misfit | None:
     With the object's width known (generated grasps): it must be at most :attr:`HandSpec.widest`
     and more than the closed gap (:func:`closed_gap`). A written grasp states no width, only its
     openings: the hand must open to its pre-grasp opening, and that opening (more than the object's
-    width) must be more than the closed gap. With the object's depth behind the tool frame known,
+    width) must be more than the closed gap of a hand whose fingers stop apart (a pre-grasp opening of 0
+    on a hand that closes fully is a contact grasp, such as a suction cup's). With the object's depth behind the tool frame known,
     it must not reach the palm (``fingerDepth - tcpInset``).
     """
     eps = 1e-9
@@ -162,7 +163,7 @@ def grasp_misfit(grasp: Grasp, hand: HandSpec) -> Misfit | None:
     else:
         if grasp.pre_grasp > hand.max_opening + eps:
             return Misfit("too_wide", grasp.pre_grasp, hand.max_opening, "pre-grasp opening")
-        if grasp.pre_grasp <= gap + eps:
+        if gap > eps and grasp.pre_grasp <= gap + eps:  # gap 0 and pre-grasp 0: a contact grasp (suction)
             return Misfit("too_narrow", grasp.pre_grasp, gap, "pre-grasp opening")
     palm = hand.finger_depth - hand.tcp_inset
     if grasp.depth is not None and grasp.depth > palm + eps:

@@ -67,6 +67,7 @@ def test_world_types_and_facts() -> None:
     assert dict(task.problem.objects)["ketchup_dispenser"] == "ketchup_dispenser"
     init = {str(a) for a in task.problem.init}
     assert init == {"(filled ketchup_dispenser ketchup)", "(free left_arm)", "(free right_arm)",
-                    "(on bowl table)", "(on ketchup_dispenser table)"}
+                    "(on bowl table)", "(on ketchup_dispenser table)",
+                    "(movable bowl)"}  # derived: the bowl is not static (the dispenser and the table are)
     excluded = [t for t, _ in task.excluded]
     assert "_shear.cut" in excluded and "_squeeze_bottle.serve" in excluded and "_dispenser.serve" not in excluded
