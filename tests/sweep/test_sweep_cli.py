@@ -8,9 +8,7 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("distributed", reason="the 'sweep' extra (Dask distributed) is not installed")
-
-from reasoner.cli import main  # noqa: E402
+from reasoner.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")

@@ -16,9 +16,7 @@ from typing import Any, Iterator
 
 import pytest
 
-pytest.importorskip("distributed", reason="the 'sweep' extra (Dask distributed) is not installed")
-
-from distributed import Client  # noqa: E402
+from distributed import Client  # the 'sweep' extra, which make test installs: no skip if missing
 
 from reasoner.sweep import Outcome, Problem, RunSpec, Sweep, run_sweep  # noqa: E402
 from reasoner.sweep.engine import local_cluster  # noqa: E402
