@@ -278,7 +278,9 @@ _CLASS_STATEMENT = (f'SELECT ?s ?p ?o WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s)
 def _no_class_statements(kb: "KnowledgeBase") -> None:
     """The world graph states nothing about a class or the vocabulary (an UPDATE's ``p:cup pc:mass -1``
     would go unchecked there, and make every world saved from it unloadable)."""
-    for s, p, o in kb.store.ox.query(_CLASS_STATEMENT):  # the store's default graph: the world
+    solutions = kb.store.ox.query(_CLASS_STATEMENT)  # the store's default graph: the world
+    assert isinstance(solutions, ox.QuerySolutions)  # a SELECT
+    for s, p, o in solutions:
         value = getattr(o, "value", str(o))
         raise WorldError(f"the world graph states {shorten(s.value)} {shorten(p.value)} {value!r}, a statement "
                          "about a class or the vocabulary; class knowledge belongs in an ontology file")

@@ -139,7 +139,7 @@ def inertial_of(prims: list[Prim], mass: float) -> tuple[np.ndarray, np.ndarray]
     """Centre of mass and inertia tensor (about it) of ``prims`` with total ``mass``, by volume."""
     vols = np.array([p.volume() for p in prims])
     masses = mass * vols / vols.sum()
-    com = sum(m * np.asarray(p.xyz) for m, p in zip(masses, prims)) / mass
+    com = np.sum([m * np.asarray(p.xyz) for m, p in zip(masses, prims)], axis=0) / mass
     tensor = np.zeros((3, 3))
     for m, p in zip(masses, prims):
         rot = _rpy_matrix(p.rpy)
