@@ -300,7 +300,14 @@ def test_a_version_1_trace_is_still_read(pick_place: Run) -> None:
     assert first.time > 0
 
 
-def test_the_run_exported_as_a_ros2_bag_reads_back(pick_place: Run, tmp_path: Path) -> None:
+#: seconds between two joint states measured along a path (480 Hz physics, sampled every 24 steps)
+SAMPLE_PERIOD = 24 / 480
+
+
+@pytest.mark.parametrize("name", ["bottle", "dispenser", "ribbon", "both", "pick_place"])
+def test_the_run_exported_as_a_ros2_bag_reads_back(name: str, request: pytest.FixtureRequest, tmp_path: Path) -> None:
+    """Each paper scene's executed run as a ROS 2 bag, read back with rosbags: joint states at the measured rate,
+    one commanded trajectory per path, every object's pose as tf at the start and where the run left it."""
     import json
 
     import numpy as np
@@ -309,7 +316,8 @@ def test_the_run_exported_as_a_ros2_bag_reads_back(pick_place: Run, tmp_path: Pa
 
     from grounding.bag import write_bag
 
-    data = json.loads(json.dumps(pick_place.result.trace.to_json()))
+    run: Run = request.getfixturevalue(name)
+    data = json.loads(json.dumps(run.result.trace.to_json()))
     motion = data["motion"]
     paths = [s for s in motion["segments"] if s["kind"] == "path"]
     hands = [s for s in motion["segments"] if s["kind"] == "hand"]
@@ -317,31 +325,54 @@ def test_the_run_exported_as_a_ros2_bag_reads_back(pick_place: Run, tmp_path: Pa
     assert out.joint_states == "measured"
     ts = get_typestore(Stores.ROS2_HUMBLE)
     msgs: dict[str, list[Any]] = {}
-    stamps: list[int] = []
+    stamps: dict[str, list[int]] = {}
     with Reader(out.path) as reader:
         assert {c.topic: c.msgtype for c in reader.connections} == {
             "/joint_states": "sensor_msgs/msg/JointState", "/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
             "/tf": "tf2_msgs/msg/TFMessage"}
         for conn, stamp, raw in reader.messages():
             msgs.setdefault(conn.topic, []).append(ts.deserialize_cdr(raw, conn.msgtype))
-            stamps.append(stamp)
-    assert stamps == sorted(stamps)
-    assert len(msgs["/joint_trajectory"]) == len(paths)
-    assert len(msgs["/joint_states"]) == 1 + len(hands) + sum(len(s["measured"]["times"]) for s in paths)
+            stamps.setdefault(conn.topic, []).append(stamp)
+    assert all(v == sorted(v) for v in stamps.values())
     assert {k: len(v) for k, v in msgs.items()} == dict(out.counts)
-    first = msgs["/joint_trajectory"][0]
-    assert list(first.joint_names) == motion["arms"][paths[0]["arms"][0]]["joints"]
-    assert len(first.points) == len(paths[0]["trajectory"]["times"])
-    assert np.allclose(first.points[-1].positions, paths[0]["rows"][paths[0]["arms"][0]][-1], atol=1e-6)
-    state = msgs["/joint_states"][-1]
-    assert list(state.name) == sorted(motion["start"]["robot"])
-    last = paths[-1]
-    arm = last["arms"][0]
-    got = dict(zip(state.name, state.position))
-    assert np.allclose([got[j] for j in motion["arms"][arm]["joints"]], last["measured"]["positions"][arm][-1])
-    start_tf = {t.child_frame_id: t for t in msgs["/tf"][0].transforms}
-    bottle = motion["start"]["objects"]["small_bottle"]
-    tr = start_tf["small_bottle"].transform
-    assert start_tf["small_bottle"].header.frame_id == "world"
-    assert np.allclose([tr.translation.x, tr.translation.y, tr.translation.z], bottle["p"])
-    assert np.allclose([tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z], bottle["q"])
+    # one commanded trajectory per path, stamped when the path starts, its points the trace's samples
+    assert len(msgs["/joint_trajectory"]) == len(paths)
+    for seg, traj in zip(paths, msgs["/joint_trajectory"]):
+        arms = seg["arms"]
+        assert list(traj.joint_names) == [j for a in arms for j in motion["arms"][a]["joints"]]
+        assert len(traj.points) == len(seg["trajectory"]["times"])
+        assert np.allclose(traj.points[-1].positions, [x for a in arms for x in seg["rows"][a][-1]], atol=1e-6)
+        assert traj.points[-1].time_from_start.sec + traj.points[-1].time_from_start.nanosec * 1e-9 == \
+            pytest.approx(seg["trajectory"]["times"][-1], abs=1e-9)
+    # joint states: the start, one per hand command, every measured sample; along a path at the measured rate
+    states = msgs["/joint_states"]
+    assert len(states) == 1 + len(hands) + sum(len(s["measured"]["times"]) for s in paths)
+    assert all(list(s.name) == sorted(motion["start"]["robot"]) for s in states)
+    state_ns = np.asarray(stamps["/joint_states"])
+    k = 1
+    for seg in motion["segments"]:
+        if seg["kind"] == "hand":
+            k += 1
+        elif seg["kind"] == "path":
+            n = len(seg["measured"]["times"])
+            gaps = np.diff(state_ns[k:k + n]) * 1e-9
+            assert np.allclose(gaps, SAMPLE_PERIOD, atol=1e-6), f"{seg['attempt']}: {gaps}"
+            arm = seg["arms"][0]
+            got = dict(zip(states[k + n - 1].name, states[k + n - 1].position))
+            assert np.allclose([got[j] for j in motion["arms"][arm]["joints"]], seg["measured"]["positions"][arm][-1])
+            k += n
+    assert k == len(states)
+    # tf: every object at the start, in frame world; the last pose of each object is where the run left it
+    first = {t.child_frame_id: t for t in msgs["/tf"][0].transforms}
+    assert set(first) == set(motion["start"]["objects"])
+    last: dict[str, Any] = {}
+    for m in msgs["/tf"]:
+        last.update({t.child_frame_id: t for t in m.transforms})
+    for obj, pose in motion["final"]["objects"].items():
+        tr = last[obj].transform
+        assert last[obj].header.frame_id == "world"
+        assert np.allclose([tr.translation.x, tr.translation.y, tr.translation.z], pose["p"], atol=1e-6), obj
+        assert np.allclose([tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z], pose["q"], atol=1e-6), obj
+    moved = [o for o in motion["final"]["objects"] if not np.allclose(motion["start"]["objects"][o]["p"],
+                                                                       motion["final"]["objects"][o]["p"], atol=1e-3)]
+    assert moved and len(msgs["/tf"]) > 1
