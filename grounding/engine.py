@@ -16,6 +16,11 @@ per (step, attempt), derived from the run seed, the replan number, the step
 and the number of times the step's body was called; the same world, plan and
 seed give the same attempts.
 
+A failed attempt that had planned motions before its failed operation
+(the filter pass plans none) keeps them as its ``motion``
+(:func:`grounding.keyframes.attempt_motion`), for the first
+:data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
+
 A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
 neither a failed alternative nor a reason to backtrack: it aborts the
@@ -56,6 +61,9 @@ from .robot import Robot
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
+
+#: failed attempts per run whose planned motion (what they planned before the failed operation) the trace keeps
+MAX_ATTEMPT_MOTIONS = 32
 
 #: failure kinds that say nothing about the world's geometry: no failure fact is written for them
 NO_FACT_KINDS = ("no_grasp_fits", "knowledge")
@@ -212,6 +220,7 @@ class Grounder:
         self.body_settings.setdefault("place_samples", robot.settings.place_samples)
         self.progress = progress or (lambda text: None)
         self.counters: Counter[str] = Counter()
+        self.motions_kept = 0  # failed attempts whose planned motion the trace holds (:data:`MAX_ATTEMPT_MOTIONS`)
 
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, replan, step, call, which])
@@ -295,8 +304,15 @@ class Grounder:
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
             params = {**alt.params, **({"parked": list(sim.parked)} if sim.parked else {})}  # arms moved out of the way
+            motion = None
+            if not sim.ok and self.motions_kept < MAX_ATTEMPT_MOTIONS and any(g.kind == "path" for g in sim.segments):
+                from .keyframes import attempt_motion  # keyframes imports this module
+
+                motion = attempt_motion(self.robot, state, ChosenStep(i, aid, alt, sim.segments),
+                                        step.template.split(".")[-1])
+                self.motions_kept += 1
             attempt = Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
-                              sim.why, sim.op, active[i - 1] if i > 0 else None)
+                              sim.why, sim.op, active[i - 1] if i > 0 else None, motion)
             attempts.append(attempt)
             self.progress(f"  {where}: {aid} [{alt.label}] " +
                           ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))

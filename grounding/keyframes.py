@@ -38,7 +38,7 @@ if TYPE_CHECKING:
     from .sim.execute import Track
     from .sim.robot import RobotModel
 
-__all__ = ["Keyframe", "motion_keyframes", "motion_record", "pose_json", "trajectory_json", "with_measured"]
+__all__ = ["Keyframe", "attempt_motion", "motion_keyframes", "motion_record", "pose_json", "trajectory_json", "with_measured"]
 
 #: one moment of the executed motion: ``(robot joint values, object poses, object joint values)``
 #: (read-only mappings), the frame format of :func:`grounding.render.render_frames`
@@ -231,3 +231,21 @@ def motion_record(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
     arms = {a: {"joints": list(model.arm(a).joints), "fingers": list(model.arm(a).finger_joints)} for a in model.arms}
     return {"robot": model.name, "arms": arms, "start": _state_json(start), "segments": segments,
             "final": _state_json(state)}
+
+
+def attempt_motion(robot: Robot, start: SimState, planned: ChosenStep, name: str = "") -> dict[str, object]:
+    """A failed attempt's planned segments (those before its failed operation) as a trace ``motion``, from
+    ``start``, the state before the attempt: :func:`motion_record` of that one step, each path's
+    trajectory kept at its rows only (times, positions and zero velocities there: rest to rest), so that
+    the trace stays small; :func:`grounding.replay.replay` plays it like the run's motion."""
+    rec = motion_record(robot, start, [planned], [*([""] * planned.step), name])
+    for seg in rec["segments"]:  # type: ignore[attr-defined]
+        traj = seg.get("trajectory")
+        if traj is None:
+            continue
+        at = set(traj["row_times"])
+        keep = [k for k, t in enumerate(traj["times"]) if t in at]
+        seg["trajectory"] = {"times": [traj["times"][k] for k in keep], "row_times": traj["row_times"],
+                             **{key: {a: [rows[k] for k in keep] for a, rows in traj[key].items()}
+                                for key in ("positions", "velocities")}}
+    return rec

@@ -199,13 +199,15 @@ def _media(images: Sequence[Path], animation: Path | None) -> str:
 
 
 def html_report(trace: Mapping[str, Any], *, images: Sequence[str | Path] = (), animation: str | Path | None = None,
-                source: str = "trace") -> str:
+                source: str = "trace", notes: Sequence[str] = ()) -> str:
     """The page for one run (see the module docstring).
 
     :param trace: the trace document; it must validate against the trace schema.
     :param images: picture files to embed (PNG, GIF, JPEG, SVG).
     :param animation: the run's film (GIF or MP4), embedded first.
     :param source: the trace's file name, for errors.
+    :param notes: sentences shown with the pictures (e.g. why some could not be drawn), each in a
+        ``p.picture-note``.
     :raises GroundingError: for a trace that does not validate or a file that cannot be read.
     """
     validate(trace, source=source)
@@ -231,8 +233,9 @@ def html_report(trace: Mapping[str, Any], *, images: Sequence[str | Path] = (), 
         '<button id="failures">highlight failures</button> <span id="count" class="meta"></span></p>',
         '<div id="attempts">' + "".join(_plan(p, executed) for p in trace["plans"]) + "</div>",
     ]
-    if media:
-        body += ["<h2>Pictures</h2>", f'<div class="media">{media}</div>']
+    if media or notes:
+        said = "".join(f'<p class="picture-note meta">{_e(n)}</p>' for n in notes)
+        body += ["<h2>Pictures</h2>", f'{said}<div class="media">{media}</div>']
     body += ["<h2>Timings</h2>", _times(trace)]
     tracking = _tracking(motion)
     if tracking:
@@ -245,7 +248,7 @@ def html_report(trace: Mapping[str, Any], *, images: Sequence[str | Path] = (), 
 
 
 def write_report(trace_path: str | Path, out: str | Path, *, images: Sequence[str | Path] = (),
-                 animation: str | Path | None = None) -> Path:
+                 animation: str | Path | None = None, notes: Sequence[str] = ()) -> Path:
     """Read a trace file and write its page to ``out`` (see :func:`html_report`).
 
     :raises GroundingError: for a file that is not JSON or not a valid trace (naming the file).
@@ -254,7 +257,7 @@ def write_report(trace_path: str | Path, out: str | Path, *, images: Sequence[st
 
     src = Path(trace_path)
     data = read_trace(src, check=False)
-    page = html_report(data, images=images, animation=animation, source=str(src))
+    page = html_report(data, images=images, animation=animation, source=str(src), notes=notes)
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(page, encoding="utf-8")

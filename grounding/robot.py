@@ -56,6 +56,7 @@ class Simulation:
 
     ok: bool
     state: SimState
+    #: what to execute; for a failure, what was planned before the failed operation (none if the goal check failed)
     segments: tuple[Segment, ...] = ()
     reason: str = ""
     op: str = ""  # the operation that failed, as text
@@ -392,9 +393,9 @@ class Robot(PlanningScene):
                     s = out.state
                     segments.extend(replace(seg, op="park") for seg in out.segments)
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
-                if not out.ok:
-                    return Simulation(False, state, (), out.reason, str(op), k, out.manipulator, out.obj,
-                                      "filter" if dry else "", out.why, parked, s)
+                if not out.ok:  # what was planned before the failed operation (nothing in the filter pass)
+                    return Simulation(False, state, () if dry else tuple(segments), out.reason, str(op), k,
+                                      out.manipulator, out.obj, "filter" if dry else "", out.why, parked, s)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
             if not dry:

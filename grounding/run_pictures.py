@@ -1,10 +1,10 @@
 """The pictures of a run, made from its trace: the start, the end, a sheet of the motion, the attempt tree.
 
 :func:`run_pictures` needs only the trace and a knowledge base holding the
-run's scene (for the objects' geometry): the motion is replayed from the
+run's scene (for the objects' geometry; ``pragmata report`` loads the scene the
+trace holds, :mod:`grounding.trace_scene`): the motion is replayed from the
 trace (:func:`grounding.replay.replay`, nothing planned), so ``pragmata
-report TRACE --scene SCENE`` draws the same pictures as the demo that ran the
-task. Without motion (a run that found no plan) only the attempt tree is drawn.
+report TRACE`` draws the same pictures as the demo that ran the task. Without motion (a run that found no plan) only the attempt tree is drawn.
 Objects a run removed (a cut ribbon) are left out of the frames after their
 removal.
 """

@@ -19,7 +19,14 @@ states, is still read) with the ``jsonschema`` library. In short::
                               "reason": null | {"kind": "collision", "pair": [...], ..., "text": "..."},
                               "op": "...", "parent": null | "<attempt id>"}]}],
      "final_facts": [...], "learned": [...], "execution": {...}, "settings": {...},
-     "motion": null | {"robot", "arms", "start", "segments": [...], "final"}}
+     "motion": null | {"robot", "arms", "start", "segments": [...], "final"},
+     "scene_file": {"path", "sha256", "bytes", "text"}}            (optional)
+
+Two fields are optional within version 2 (traces without them are read as
+before): ``scene_file``, the scene the run was given (its text, so that a
+report draws the run alone; :mod:`grounding.trace_scene`), and an attempt's
+``motion``, what a failed attempt planned before its failed operation
+(:func:`grounding.keyframes.attempt_motion`).
 
 A reason is a :class:`~grounding.reasons.Reason` (kind and fields; ``text`` is
 rendered from them). A plan's ``failure`` is :meth:`grounding.engine.Failure.to_json`:
@@ -130,6 +137,9 @@ class Attempt:
     why: Reason | None = None  # why it failed, as data (:attr:`reason` is its sentence)
     op: str = ""
     parent: str | None = None
+    #: a failed attempt's planned motion before its failed operation, in the form of the trace's ``motion``
+    #: (:func:`grounding.keyframes.attempt_motion`); ``None`` if it planned none
+    motion: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.outcome not in ("ok", "failed"):
@@ -150,7 +160,7 @@ class Attempt:
         return {"id": self.id, "step": self.step, "template": self.template, "alternative": self.alternative,
                 "params": jsonable(self.params), "outcome": self.outcome,
                 "reason": self.why.to_json() if self.why is not None else None, "op": self.op,
-                "parent": self.parent}
+                "parent": self.parent, **({"motion": jsonable(self.motion)} if self.motion is not None else {})}
 
 
 @dataclass(frozen=True)
@@ -237,6 +247,8 @@ class Trace:
     settings: Mapping[str, Any] = field(default_factory=dict)
     #: the executed motion (see :func:`grounding.keyframes.motion_record`); ``None`` unless a plan was grounded
     motion: Mapping[str, Any] | None = None
+    #: the scene file the run was given (:func:`grounding.trace_scene.scene_record`); ``None`` if not known
+    scene_file: Mapping[str, Any] | None = None
 
     TIME_KEYS = ("planning", "ik", "collision", "motion", "execution", "total")
     COUNT_KEYS = ("ik", "collision", "motion", "motion_checks")
@@ -265,6 +277,7 @@ class Trace:
             "final_facts": list(self.final_facts), "learned": jsonable(list(self.learned)),
             "execution": jsonable(self.execution), "settings": jsonable(self.settings),
             "motion": jsonable(self.motion) if self.motion is not None else None,
+            **({"scene_file": dict(self.scene_file)} if self.scene_file is not None else {}),
         }
 
     def dumps(self) -> str:

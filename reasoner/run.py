@@ -102,7 +102,7 @@ class RunResult:
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
              max_replans: int = 3, settings: Mapping[str, Any] | None = None, progress: Progress | None = None,
-             scene: str = "", plan_file: str | Path | None = None) -> RunResult:
+             scene: str = "", plan_file: str | Path | None = None, scene_file: str | Path | None = None) -> RunResult:
     """Plan, ground and execute ``goal`` in ``kb``'s world (see the module docstring).
 
     :param robot: the robot acting (default: the world's).
@@ -112,6 +112,9 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param progress: called with a line of text as the run proceeds (default: INFO records on the
         ``pragmata.progress`` logger, see :mod:`reasoner.progress`).
     :param scene: the scene's name, for the trace.
+    :param scene_file: the scene file the world came from: the trace records it
+        (:func:`grounding.trace_scene.scene_record`: path, SHA-256 and text, read before the run) so that
+        its report and 3D view draw the run without the file.
     :param plan_file: ground and execute this plan (another planner's, :func:`reasoner.solve.plan_from_file`)
         first; replans after a geometric failure use ``planner``.
     :raises PlanFileError: for a plan file that cannot be read or whose plan does not reach the goal
@@ -125,10 +128,14 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     for name, value in (("seed", seed), ("max_replans", max_replans)):
         if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
             raise ValueError(f"run_task: {name} must be a whole number >= 0, not {value!r}")
+    from grounding.trace_scene import scene_record
+
+    recorded = None if scene_file is None else scene_record(scene_file)
     snap = kb.world.snapshot()
     try:
-        return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
-                    None if plan_file is None else Path(plan_file)).run()
+        result = _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
+                      None if plan_file is None else Path(plan_file)).run()
+        return result if recorded is None else replace(result, trace=replace(result.trace, scene_file=recorded))
     except BaseException:
         kb.world.restore(snap)
         raise
@@ -450,7 +457,7 @@ def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,
     kb = load_kb()
     scene = load_scene(kb, Path(scene_file))
     result = run_task(kb, scene.goal or "", seed=int(argv[0]) if argv else 0, scene=scene.name,
-                      settings=dict(settings or {}), progress=to_stderr())
+                      settings=dict(settings or {}), progress=to_stderr(), scene_file=scene_file)
     print(report(result, kb))
     return 0 if result.success else 1
 

@@ -80,13 +80,13 @@ def run_experiment(name: str, what: str, seed: int, outdir: Path, frames: int = 
     scene = load_scene(kb, ROOT / "scenes" / f"{name}.yaml")
     print(f"goal: {scene.goal}    robot: {scene.robot}    seed: {seed}")
     t0 = time.perf_counter()
-    result = run_task(kb, scene.goal or "", seed=seed, scene=name,
+    result = run_task(kb, scene.goal or "", seed=seed, scene=name, scene_file=scene.path,
                       progress=None if quiet_from_env() else lambda line: print(f"  | {line}", flush=True))
     dt = time.perf_counter() - t0
     print()
     print(report(result, kb))
     print(f"{'solved' if result.success else 'FAILED'} in {dt:.1f} s")
-    shots = run_pictures(kb, result.trace.to_json(), outdir, name=name)  # what `pragmata report --scene` draws
+    shots = run_pictures(kb, result.trace.to_json(), outdir, name=name)  # what `pragmata report` draws
     film_and_report(kb, name, result, outdir, shots, frames)
     return result.success
 

@@ -284,6 +284,8 @@ def test_a_version_1_trace_is_still_read(pick_place: Run) -> None:
     v2 = json.loads(json.dumps(pick_place.result.trace.to_json()))
     v1 = json.loads(json.dumps(v2))
     v1["version"] = 1
+    for a in (a for p in v1["plans"] for a in p["attempts"]):
+        a.pop("motion", None)  # added within version 2
     for seg in v1["motion"]["segments"]:
         seg.pop("trajectory", None)
         seg.pop("measured", None)

@@ -175,7 +175,7 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
         args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,
-                    progress=progress(), plan_file=from_plan)
+                    scene_file=scene, progress=progress(), plan_file=from_plan)
         shared = shared_world()
         if shared is not None:  # read, run, commit; re-read and re-plan if another robot committed first
             from ..shared import run_shared

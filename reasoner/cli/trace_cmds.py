@@ -3,12 +3,14 @@
 ``pragmata replay TRACE.json`` rebuilds the run's motion from the trace alone
 (:func:`grounding.replay.replay`), prints where every object ends and how far
 that is from the pose the run recorded, and exits 1 if any is off by more
-than a millimetre; with ``--animate out.gif --scene SCENE.yaml`` it also
-films it (the scene gives the objects' geometry). ``pragmata report
-TRACE.json -o run.html`` writes one self-contained HTML page
-(:func:`grounding.report.write_report`); ``pragmata view TRACE.json --scene
-SCENE.yaml -o run3d.html`` an interactive 3D view that plays the motion
-(:func:`grounding.view3d.write_view`, three.js); ``pragmata export-bag TRACE.json
+than a millimetre; with ``--animate out.gif`` it also films it (the scene
+gives the objects' geometry). ``pragmata report
+TRACE.json -o run.html`` writes one self-contained HTML page with the run's
+pictures (:func:`grounding.report.write_report`); ``pragmata view TRACE.json
+-o run3d.html`` an interactive 3D view that plays the motion and the failed
+attempts' planned motions (:func:`grounding.view3d.write_view`, three.js). Both
+draw the scene the trace holds (:mod:`grounding.trace_scene`; ``--scene``
+for a trace that holds none); ``pragmata export-bag TRACE.json
 -o run_bag`` a ROS 2 bag (:func:`grounding.bag.write_bag`).
 """
 
@@ -58,16 +60,15 @@ def _in_file(trace: Path, e: GroundingError) -> GroundingError:
 
 @app.command()
 @_trace_argument
-@click.option("--animate", type=PATH, help="Also write the motion as a film (.gif or .mp4); needs --scene.")
-@click.option("--scene", "-s", type=PATH, help="The run's scene file (the objects' geometry, for --animate).")
+@click.option("--animate", type=PATH, help="Also write the motion as a film (.gif or .mp4).")
+@click.option("--scene", "-s", type=PATH, help="The run's scene file, for --animate (default: the scene the trace "
+              "holds); it must be the file the run was given.")
 @_fps_option(8.0)
 @_frames_option(120)
 @ontology_option
 def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, max_frames: int,
            ontology: tuple[Path, ...]) -> None:
     """Rebuild a run's motion from its trace alone (no planning); print where each object ends."""
-    if animate is not None and scene is None:
-        raise fail("--animate needs --scene: the scene file gives the objects' geometry", 2)
     if animate is not None:  # the 'films' extra, checked before the replay
         extras.require("imageio", *(("imageio_ffmpeg",) if animate.suffix.lower() == ".mp4" else ()),
                        what=f"--animate {animate.name}")
@@ -97,13 +98,13 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
             if d > TOLERANCE:
                 off.append(name)
         if animate is not None:
-            assert scene is not None
             from grounding.animate import animate as film
-
-            from .plan_cmds import open_scene
+            from grounding.trace_scene import open_trace_scene
 
             kb = open_kb(ontology)
-            open_scene(kb, scene, data["robot"])
+            missing = open_trace_scene(kb, data, scene)
+            if missing is not None:
+                raise GroundingError(f"{where(trace)}: cannot film the run: {missing.text}")
             film(kb, data, animate, fps=fps, max_frames=max_frames)
     echo(f"replayed {len(frames)} frames, {frames[-1].time:.1f} s of motion, from {trace}")
     echo(table_text(["object", "final position (m)", "off the recorded pose (mm)"], rows))
@@ -122,8 +123,8 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
 @click.option("--output", "-o", type=PATH, default=Path("run.html"), help="The HTML file to write.")
 @click.option("--animation", type=PATH, help="A film of the run (.gif or .mp4) to embed.")
 @click.option("--image", type=PATH, multiple=True, help="A picture to embed (repeatable).")
-@click.option("--scene", "-s", type=PATH, help="The run's scene file: adds pictures of the start, the end and the "
-              "motion (the attempt tree is always drawn).")
+@click.option("--scene", "-s", type=PATH, help="The run's scene file (default: the scene the trace holds); it "
+              "must be the file the run was given.")
 @ontology_option
 def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path, ...], scene: Path | None,
            ontology: tuple[Path, ...]) -> None:
@@ -134,40 +135,47 @@ def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path,
         data = read_trace(trace)
         from grounding.report import write_report
         from grounding.run_pictures import run_pictures
+        from grounding.trace_scene import open_trace_scene
 
+        kb = open_kb(ontology)
+        missing = open_trace_scene(kb, data, scene)
         with tempfile.TemporaryDirectory(prefix="pragmata-report-") as tmp:
-            if scene is not None:
-                from .plan_cmds import open_scene
-
-                kb = open_kb(ontology)
-                open_scene(kb, scene, data["robot"])
-                drawn = run_pictures(kb, data, tmp)
+            if missing is None:
+                try:
+                    drawn = run_pictures(kb, data, tmp)
+                except GroundingError as e:
+                    raise _in_file(trace, e) from None
             else:
                 from grounding.plots import plot_attempt_tree
 
                 drawn = [plot_attempt_tree(data, Path(tmp) / "attempts.png")]
-            out = write_report(trace, output, images=[*drawn, *image], animation=animation)
-    echo(f"report written to {where(out)}" + ("" if scene is not None else
-         " (the attempt tree only: --scene SCENE adds the start, final and motion pictures)"), err=True)
+            note = "" if missing is None else f"no pictures of the start, the end or the motion: {missing.text}"
+            out = write_report(trace, output, images=[*drawn, *image], animation=animation,
+                               notes=[note] if note else ())
+    echo(f"report written to {where(out)}" + (f" ({note})" if note else ""), err=True)
 
 
 @app.command()
 @_trace_argument
-@click.option("--scene", "-s", type=PATH, required=True, help="The run's scene file (the objects' geometry).")
+@click.option("--scene", "-s", type=PATH, help="The run's scene file (default: the scene the trace holds); it "
+              "must be the file the run was given.")
 @click.option("--output", "-o", type=PATH, default=Path("run3d.html"), help="The HTML file to write.")
 @_fps_option(10.0)
 @_frames_option(200)
 @ontology_option
-def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, ontology: tuple[Path, ...]) -> None:
-    """Write an interactive 3D view of a run (three.js, one self-contained HTML file) that plays its motion."""
+def view(trace: Path, scene: Path | None, output: Path, fps: float, max_frames: int,
+         ontology: tuple[Path, ...]) -> None:
+    """Write an interactive 3D view of a run (three.js, one self-contained HTML file) that plays its motion
+    and, chosen from the attempt list, what a failed attempt planned and why it failed."""
     with handle_errors():
         data = read_trace(trace)
+        from grounding.trace_scene import open_trace_scene
         from grounding.view3d import write_view
 
-        from .plan_cmds import open_scene
-
         kb = open_kb(ontology)
-        open_scene(kb, scene, data["robot"])
+        missing = open_trace_scene(kb, data, scene)
+        if missing is not None:  # the view is all geometry: without the scene there is nothing to draw
+            raise GroundingError(f"{where(trace)}: cannot draw the 3D view: {missing.text}")
         try:
             out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
         except GroundingError as e:

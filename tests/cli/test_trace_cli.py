@@ -48,43 +48,62 @@ def test_replay_of_a_tampered_trace_fails(trace: Path, tmp_path: Path) -> None:
 
 def test_replay_animates_with_the_scene(trace: Path, tmp_path: Path) -> None:
     gif = tmp_path / "run.gif"
-    _, err = run("replay", str(trace), "--animate", str(gif), "--scene", PNP, "--max-frames", "3")
+    _, err = run("replay", str(trace), "--animate", str(gif), "--max-frames", "3")  # the scene the trace holds
     assert iio.imread(gif, index=None).shape[0] == 3 and "animation written to" in err
-    _, err = run("replay", str(trace), "--animate", str(gif), code=2)
-    assert "--animate needs --scene" in err
+    old = tmp_path / "old.json"  # a trace written before traces held their scene
+    old.write_text(json.dumps({k: v for k, v in json.loads(trace.read_text()).items() if k != "scene_file"}))
+    _, err = run("replay", str(old), "--animate", str(gif), code=1)
+    assert f"error: {old}: cannot film the run: the trace records no scene" in err
 
 
-def test_report_writes_one_page(trace: Path, tmp_path: Path) -> None:
-    page = tmp_path / "run.html"
-    _, err = run("report", str(trace), "-o", str(page))
-    text = page.read_text()
-    data = json.loads(trace.read_text())
-    assert text.count('<li class="attempt"') == sum(len(p["attempts"]) for p in data["plans"])
-    assert "http://" not in text and "https://" not in text and "report written to" in err
-
-
-def test_report_draws_its_own_pictures(trace: Path, tmp_path: Path) -> None:
-    """Alone, the report has the attempt tree; with the scene also the start, the end and the motion sheet."""
+def pictures(page: Path) -> list[Any]:
+    """The PNG pictures a report page embeds."""
     import base64
     import io
     import re
 
-    def pictures(page: Path) -> list[tuple[int, int, int]]:
-        shapes = []
-        for b64 in re.findall(r'src="data:image/png;base64,([^"]+)"', page.read_text()):
-            shapes.append(iio.imread(io.BytesIO(base64.b64decode(b64))).shape)
-        return shapes
+    return [iio.imread(io.BytesIO(base64.b64decode(b))) for b in
+            re.findall(r'src="data:image/png;base64,([^"]+)"', page.read_text())]
 
-    alone, full = tmp_path / "alone.html", tmp_path / "full.html"
-    _, err = run("report", str(trace), "-o", str(alone))
-    assert len(pictures(alone)) == 1 and "--scene SCENE adds" in err  # the attempt tree
-    _, err = run("report", str(trace), "-o", str(full), "--scene", PNP)
-    shapes = pictures(full)
-    assert len(shapes) == 4 and shapes[0] == shapes[1] == (720, 960, 4)  # start, final, motion sheet, tree
-    assert "--scene SCENE adds" not in err
-    start, final = [iio.imread(io.BytesIO(base64.b64decode(b))) for b in
-                    re.findall(r'src="data:image/png;base64,([^"]+)"', full.read_text())[:2]]
-    assert (start != final).any()  # the robot and the bottle moved
+
+def test_report_draws_its_own_pictures(trace: Path, tmp_path: Path) -> None:
+    """One self-contained page with every attempt and, from the scene the trace holds, the start, the end,
+    the motion sheet and the attempt tree."""
+    data = json.loads(trace.read_text())
+    rec = data["scene_file"]
+    assert rec["path"] == PNP and rec["text"] == Path(PNP).read_text() and rec["bytes"] == len(Path(PNP).read_bytes())
+    page = tmp_path / "run.html"
+    _, err = run("report", str(trace), "-o", str(page))
+    text = page.read_text()
+    assert text.count('<li class="attempt"') == sum(len(p["attempts"]) for p in data["plans"])
+    assert "http://" not in text and "https://" not in text
+    shown = pictures(page)
+    assert [p.shape for p in shown[:2]] == [(720, 960, 4)] * 2 and len(shown) == 4  # start, final, sheet, tree
+    assert (shown[0] != shown[1]).any()  # the robot and the bottle moved
+    assert "picture-note" not in page.read_text() and err == f"report written to {page}\n"
+
+
+def test_report_without_its_scene_says_why(trace: Path, tmp_path: Path) -> None:
+    """No scene to draw from: the attempt tree only, and the page and stderr say why; a wrong scene is refused."""
+    data = json.loads(trace.read_text())
+    cases = {"not_recorded": ({k: v for k, v in data.items() if k != "scene_file"},
+                              "the trace records no scene (it was written before traces held their scene)"),
+             "does_not_load": ({**data, "scene_file": {**data["scene_file"], "text": data["scene_file"]["text"].replace(
+                                "class: tray", "class: trayy")}}, f"the scene {PNP} (as the trace holds it):"),
+             "changed": ({**data, "scene_file": {**data["scene_file"], "text": None, "sha256": "0" * 64}},
+                         f"the scene file {PNP} has changed since the run")}
+    for kind, (doc, why) in cases.items():
+        src, page = tmp_path / f"{kind}.json", tmp_path / f"{kind}.html"
+        src.write_text(json.dumps(doc))
+        _, err = run("report", str(src), "-o", str(page))
+        assert len(pictures(page)) == 1, kind  # the attempt tree
+        assert why in err and why in page.read_text().replace("&#x27;", "'"), (kind, err)
+    assert "unknown class 'trayy'" in (tmp_path / "does_not_load.html").read_text().replace("&#x27;", "'")
+    other = str(ROOT / "scenes" / "kitchen.yaml")
+    _, err = run("report", str(trace), "-o", str(tmp_path / "wrong.html"), "--scene", other, code=1)
+    assert f"{other} is not the scene this trace was made from" in err and not (tmp_path / "wrong.html").exists()
+    _, err = run("view", str(tmp_path / "not_recorded.json"), "-o", str(tmp_path / "v.html"), code=1)
+    assert "cannot draw the 3D view: the trace records no scene" in err and not (tmp_path / "v.html").exists()
 
 
 def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
@@ -101,7 +120,7 @@ def test_bad_traces_and_options_are_errors(tmp_path: Path) -> None:
 
 def test_view_writes_a_3d_page(trace: Path, tmp_path: Path) -> None:
     page = tmp_path / "run3d.html"
-    _, err = run("view", str(trace), "--scene", PNP, "-o", str(page), "--max-frames", "5")
+    _, err = run("view", str(trace), "-o", str(page), "--max-frames", "5")  # the scene the trace holds
     text = page.read_text()
     assert '<script type="importmap">' in text and "pragmataViewer" in text and "3D view written to" in err
     assert "http://" not in text.replace("http://www.w3.org", "")
@@ -216,6 +235,7 @@ def test_export_bag_writes_a_ros2_bag_once(trace: Path, tmp_path: Path) -> None:
     assert "exists already" in err
     v1 = tmp_path / "v1.json"
     data["version"] = 1
+    del data["scene_file"]  # added within version 2
     for s in paths:
         del s["trajectory"]
     v1.write_text(json.dumps(data))

@@ -22,10 +22,13 @@ PNP = ROOT / "scenes" / "pick_and_place.yaml"
 
 @pytest.fixture(scope="module")
 def pnp(tmp_path_factory: pytest.TempPathFactory) -> tuple[KnowledgeBase, dict[str, Any], Path]:
-    """The pick-and-place run (grounded, not executed: the motion is the same), its trace and the trace file."""
+    """The pick-and-place run (grounded, not executed: the motion is the same), its trace and the trace file.
+
+    Without filter-first a failed attempt is found out after its earlier motions were planned, so the trace
+    holds the motion one of them planned (the same attempts and the same executed motion otherwise)."""
     kb = load_kb(use_env=False)
     sc = load_scene(kb, PNP)
-    res = run_task(kb, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False})
+    res = run_task(kb, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False, "filter_first": False})
     assert res.success, res.message
     data = json.loads(json.dumps(res.trace.to_json()))
     path = tmp_path_factory.mktemp("trace") / "trace.json"
@@ -49,7 +52,7 @@ def test_same_seed_same_motion_same_film(pnp: tuple[KnowledgeBase, dict[str, Any
     kb, data, _ = pnp
     again = load_kb(use_env=False)
     sc = load_scene(again, PNP)
-    res = run_task(again, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False})
+    res = run_task(again, sc.goal or "", seed=0, scene=sc.name, settings={"execute": False, "filter_first": False})
     other = json.loads(json.dumps(res.trace.to_json()))
     assert other["motion"] == data["motion"]
     a = animate(kb, data, tmp_path / "a.gif", max_frames=3, size=(64, 48))
@@ -119,15 +122,25 @@ def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
     assert not (tmp_path / "r.html").exists()
 
 
-def test_3d_view_plays_the_trajectories_in_chromium(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
-                                                    tmp_path: Path) -> None:
-    from grounding.view3d import scene_data, write_view
+def test_3d_view_plays_the_motion_and_the_failed_attempts_in_chromium(
+        pnp: tuple[KnowledgeBase, dict[str, Any], Path], tmp_path: Path) -> None:
+    """The executed motion plays; chosen from the attempt list, a failed attempt's reason is shown and what it
+    planned before it failed is played."""
+    from grounding.replay import frames_at, replay
+    from grounding.view3d import ATTEMPT_FRAMES, scene_data, write_view
 
     kb, data, _ = pnp
     page = write_view(kb, data, tmp_path / "run3d.html", max_frames=20)
     scene = scene_data(kb, data, max_frames=20)
     final = data["motion"]["final"]["objects"]["small_bottle"]["p"]
     start = data["motion"]["start"]["objects"]["small_bottle"]["p"]
+    failed = [a for p in data["plans"] for a in p["attempts"] if a["outcome"] == "failed"]
+    moved = [a for a in failed if a.get("motion")]
+    still = [a for a in failed if not a.get("motion")]
+    assert moved and still  # place_4 planned its way to the tray before its retreat collided
+    a = moved[0]
+    n = len(frames_at(replay({"motion": a["motion"]}, step=0.05), 10.0, max_frames=ATTEMPT_FRAMES))
+    end = a["motion"]["final"]["objects"]["small_bottle"]["p"]
     with Browser() as browser:
         browser.open(page)
         assert browser.errors == []
@@ -142,4 +155,27 @@ def test_3d_view_plays_the_trajectories_in_chromium(pnp: tuple[KnowledgeBase, di
             for (let i = 0; i < d.length; i += 4) s.add(d[i] + ',' + d[i + 1] + ',' + d[i + 2]);
             return s.size; })()""")
         assert colours > 20  # WebGL drew the scene, not an empty canvas
+        assert browser.evaluate("pragmataViewer.attempts") == [x["id"] for x in failed]
+        assert browser.evaluate("[...document.querySelectorAll('#attempt option')].map(o => o.value)") == \
+            ["run", *(x["id"] for x in failed)]
+        assert browser.evaluate("[pragmataViewer.chosen, pragmataViewer.frames, "
+                                "document.getElementById('reason').textContent]") == ["run", 20, ""]
+        pick = "(id => { const s = document.getElementById('attempt'); s.value = id; " \
+               "s.dispatchEvent(new Event('change')); })"
+        browser.evaluate(f"{pick}('{a['id']}')")  # as a user choosing it from the list
+        chosen, frames, reason = browser.evaluate("[pragmataViewer.chosen, pragmataViewer.frames, "
+                                                  "document.getElementById('reason').textContent]")
+        assert chosen == a["id"] and frames == n > 1
+        assert reason.startswith(f"{a['id']} failed at {a['op']}: ") and a["reason"]["text"] in reason
+        assert "what it planned before it failed" in reason
+        browser.evaluate(f"pragmataViewer.show({n - 1})")
+        x, y, z, visible = browser.evaluate("pragmataViewer.pose('small_bottle')")
+        assert visible and np.allclose([x, y, z], end, atol=1e-4)  # where the attempt had set it down
+        browser.evaluate(f"{pick}('{still[0]['id']}')")
+        chosen, frames, reason = browser.evaluate("[pragmataViewer.chosen, pragmataViewer.frames, "
+                                                  "document.getElementById('reason').textContent]")
+        assert chosen == still[0]["id"] and frames == 20  # nothing of its own to play: the executed motion stays
+        assert still[0]["reason"]["text"] in reason and "planned no motion" in reason
+        browser.evaluate(f"{pick}('run')")
+        assert browser.evaluate("[pragmataViewer.chosen, pragmataViewer.frames]") == ["run", 20]
         assert browser.errors == []
