@@ -289,7 +289,7 @@ class Trace:
         out = []
         final = self.final_attempts()
         for p in self.plans:
-            head = f"plan {p.replan}" + (" (replanned)" if p.replan else "") + f": {p.result}"
+            head = f"{plan_label(p.replan)}: {p.result}"
             out.append(head)
             out += [f"  {i + 1}. {s}" for i, s in enumerate(p.steps)]
             body = p.tree(final=final)

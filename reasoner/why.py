@@ -198,7 +198,10 @@ def explain_attempt(trace: Mapping[str, Any] | Path, attempt: str) -> str:
                 continue
             steps = plan.get("steps", [])
             step = steps[a["step"]] if 0 <= a.get("step", -1) < len(steps) else a.get("template", "")
-            lines = [f"{attempt}: plan {plan.get('replan')} ({plan.get('result')}), step {a.get('step', 0) + 1}: {step}",
+            from grounding.trace import plan_label  # how every view names a plan
+
+            lines = [f"{attempt}: {plan_label(int(plan.get('replan') or 0))} ({plan.get('result')}), "
+                     f"step {a.get('step', 0) + 1}: {step}",
                      f"  tried: {a.get('alternative')}", f"  outcome: {a.get('outcome')}"]
             if a.get("outcome") != "ok":
                 reason = a.get("reason")

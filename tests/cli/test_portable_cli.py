@@ -65,11 +65,15 @@ def test_portable_pddl_is_accepted_solved_and_maps_back(scene: Path, tmp_path: P
     assert parsed.name == "pragmata" and parsed_problem.name == "pragmata-task"
     for name in [t for t in parsed.types] + [a.name for a in parsed.actions]:
         assert not str(name).startswith("_") and "." not in str(name)
+    mapped = []
     for plan_file in (_pyperplan(domain, problem), _fast_downward(domain, problem)):
         out, err = run("plan", str(scene), "--from-plan", str(plan_file))
         steps = out.splitlines()
         assert steps and all(s.split()[0].startswith("_") for s in steps), out  # templates' own names again
         assert "valid: plan of" in err
+        mapped.append(steps)
+    if scene.stem in SAME_PLAN:  # one run of Fast Downward's plan (below) grounds pyperplan's too
+        assert mapped[0] == mapped[1]
 
 
 def test_guarded_world_compiles_its_negative_preconditions() -> None:
@@ -136,14 +140,18 @@ def test_pyperplan_cli_is_installed() -> None:
     assert (BIN / "pyperplan").is_file() or shutil.which("pyperplan")
 
 
-#: the paper's scenes other than pick-and-place, whose plan files come from Fast Downward
-PAPER_FD = ["serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon"]
+#: paper scenes whose plans from pyperplan's and Fast Downward's command lines are the same steps
+SAME_PLAN = ("serve_ketchup_bottle", "cut_ribbon")
+#: the paper's single-container scenes with each planner whose plan differs from the other's (for SAME_PLAN,
+#: Fast Downward's); serve_ketchup_both's plans are the dispenser's steps, left out for their cost
+PAPER_PLANS = [("pick_and_place", "pyperplan"), ("pick_and_place", "fd"), ("serve_ketchup_bottle", "fd"),
+               ("serve_ketchup_dispenser", "pyperplan"), ("serve_ketchup_dispenser", "fd"), ("cut_ribbon", "fd")]
 
 
-@pytest.mark.parametrize(("name", "planner"), [("pick_and_place", "pyperplan"), ("pick_and_place", "fd"),
-                                               *((n, "fd") for n in PAPER_FD)])
+@pytest.mark.parametrize(("name", "planner"), PAPER_PLANS)
 def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path) -> None:
-    """``run --from-plan`` grounds the external plan's own steps; one of them is executed in physics."""
+    """``run --from-plan`` grounds the external plan's own steps for the paper's scenes and both planners (a
+    plan the same as the other planner's is grounded once); one of them is executed in physics."""
     import json
 
     scene = ROOT / "scenes" / f"{name}.yaml"

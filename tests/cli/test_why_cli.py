@@ -38,7 +38,7 @@ def test_why_names_the_cubby_the_attempts_the_validity_and_the_new_plan(saved: t
 def test_why_for_one_attempt_of_the_trace(saved: tuple[Path, Path]) -> None:
     _, trace = saved
     out, _ = run("why", str(trace), "--attempt", "pick_1")
-    assert out.startswith("pick_1: plan 0 (failed), step 1: _object.pick small_bottle right_arm table\n")
+    assert out.startswith("pick_1: plan 1 (failed), step 1: _object.pick small_bottle right_arm table\n")
     assert "  tried: grasp ring_180" in out and "cubby" in out and "  executed: no" in out
     assert "wrote (unreachable small_bottle right_arm)" in out
     _, err = run("why", str(trace), "--attempt", "place_99", code=1)

@@ -33,3 +33,6 @@ def test_a_replanned_run_counts_every_plans_attempts_in_every_view() -> None:
     assert [h for _, h in headings] == [plan_label(int(r)) for r, _ in headings]
     assert headings[0][1] == "plan 1" and headings[1][1] == "plan 2 (replan 1)"
     assert page.count('class="attempt"') == total
+    tree = res.trace.tree()  # the text tree 'pragmata run' prints names the plans alike
+    assert [ln.split(":")[0] for ln in tree.splitlines() if ln.startswith("plan ")] == \
+        [plan_label(p["replan"]) for p in data["plans"]]
