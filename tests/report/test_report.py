@@ -179,3 +179,23 @@ def test_3d_view_plays_the_motion_and_the_failed_attempts_in_chromium(
         browser.evaluate(f"{pick}('run')")
         assert browser.evaluate("[pragmataViewer.chosen, pragmataViewer.frames]") == ["run", 20]
         assert browser.errors == []
+
+
+def test_3d_view_of_a_run_without_executed_motion_shows_its_failed_attempts(
+        pnp: tuple[KnowledgeBase, dict[str, Any], Path]) -> None:
+    """A run that grounded no plan still has its failed attempts' planned motions to show; with none either,
+    there is nothing to draw and the error says so."""
+    from grounding.view3d import scene_data
+
+    kb, data, _ = pnp
+    failed = {**data, "success": False, "motion": None}
+    scene = scene_data(kb, failed, max_frames=5)
+    assert scene["frames"] == []
+    shown = {a["id"]: len(a["frames"]) for a in scene["attempts"]}
+    planned = [a["id"] for p in data["plans"] for a in p["attempts"] if a.get("motion")]
+    assert planned and all(shown[i] > 1 for i in planned) and set(shown) - set(planned)
+    bare = json.loads(json.dumps(failed))
+    for a in (a for p in bare["plans"] for a in p["attempts"]):
+        a.pop("motion", None)
+    with pytest.raises(GroundingError, match="has no motion to replay"):
+        scene_data(kb, bare)
