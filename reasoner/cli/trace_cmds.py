@@ -22,7 +22,7 @@ from typing import Any
 import click
 
 from kb import extras
-from kb.errors import GroundingError, where
+from kb.errors import GroundingError, MissingExtraError, where
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, table_text
 
@@ -138,9 +138,13 @@ def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path,
         from grounding.trace_scene import open_trace_scene
 
         kb = open_kb(ontology)
-        missing = open_trace_scene(kb, data, scene)
+        try:  # the pictures replay the motion with the robot model (the 'sim' extra); the page does not need it
+            extras.require("sapien", "mplib", what="drawing the start, the end and the motion")
+            why_not = None if (missing := open_trace_scene(kb, data, scene)) is None else missing.text
+        except MissingExtraError as e:
+            why_not = str(e)
         with tempfile.TemporaryDirectory(prefix="pragmata-report-") as tmp:
-            if missing is None:
+            if why_not is None:
                 try:
                     drawn = run_pictures(kb, data, tmp)
                 except GroundingError as e:
@@ -149,7 +153,7 @@ def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path,
                 from grounding.plots import plot_attempt_tree
 
                 drawn = [plot_attempt_tree(data, Path(tmp) / "attempts.png")]
-            note = "" if missing is None else f"no pictures of the start, the end or the motion: {missing.text}"
+            note = "" if why_not is None else f"no pictures of the start, the end or the motion: {why_not}"
             out = write_report(trace, output, images=[*drawn, *image], animation=animation,
                                notes=[note] if note else ())
     echo(f"report written to {where(out)}" + (f" ({note})" if note else ""), err=True)

@@ -241,3 +241,15 @@ def test_export_bag_writes_a_ros2_bag_once(trace: Path, tmp_path: Path) -> None:
     v1.write_text(json.dumps(data))
     _, err = run("export-bag", str(v1), "-o", str(tmp_path / "old_bag"), code=1)
     assert "a version 1 trace has no timed trajectories" in err and not (tmp_path / "old_bag").exists()
+
+
+def test_report_without_the_sim_extra_draws_the_tree_and_says_why(trace: Path, tmp_path: Path) -> None:
+    """The page needs no simulator; its pictures of the motion do (the robot model): it says which extra."""
+    from test_extras_cli import _pragmata_without
+
+    page = tmp_path / "run.html"
+    out = _pragmata_without("sapien,mplib,ompl,coacd", "report", str(trace), "-o", str(page), cwd=tmp_path)
+    assert out.returncode == 0 and "Traceback" not in out.stderr, out.stderr
+    said = "drawing the start, the end and the motion needs sapien, which is part of pragmata's optional 'sim' part"
+    assert said in out.stderr and said in page.read_text().replace("&#x27;", "'")
+    assert len(pictures(page)) == 1  # the attempt tree
