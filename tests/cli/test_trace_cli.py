@@ -85,24 +85,35 @@ def test_report_draws_its_own_pictures(trace: Path, tmp_path: Path) -> None:
 
 def test_report_without_its_scene_says_why(trace: Path, tmp_path: Path) -> None:
     """No scene to draw from: the attempt tree only, and the page and stderr say why; a wrong scene is refused."""
+    from grounding.trace_scene import open_trace_scene
+    from kb import load_kb
+
     data = json.loads(trace.read_text())
+    rec = data["scene_file"]
     cases = {"not_recorded": ({k: v for k, v in data.items() if k != "scene_file"},
                               "the trace records no scene (it was written before traces held their scene)"),
-             "does_not_load": ({**data, "scene_file": {**data["scene_file"], "text": data["scene_file"]["text"].replace(
-                                "class: tray", "class: trayy")}}, f"the scene {PNP} (as the trace holds it):"),
-             "changed": ({**data, "scene_file": {**data["scene_file"], "text": None, "sha256": "0" * 64}},
+             "does_not_load": ({**data, "scene_file": {**rec, "text": rec["text"].replace("class: tray", "class: trayy")}},
+                               f"the scene {PNP} (as the trace holds it):15 does not load: object 'tray': unknown "
+                               "class 'trayy'"),
+             "changed": ({**data, "scene_file": {**rec, "text": None, "sha256": "0" * 64}},
                          f"the scene file {PNP} has changed since the run")}
-    for kind, (doc, why) in cases.items():
-        src, page = tmp_path / f"{kind}.json", tmp_path / f"{kind}.html"
-        src.write_text(json.dumps(doc))
-        _, err = run("report", str(src), "-o", str(page))
-        assert len(pictures(page)) == 1, kind  # the attempt tree
-        assert why in err and why in page.read_text().replace("&#x27;", "'"), (kind, err)
-    assert "unknown class 'trayy'" in (tmp_path / "does_not_load.html").read_text().replace("&#x27;", "'")
+    kb = load_kb(use_env=False)
+    for kind, (doc, why) in cases.items():  # the library says why, as data; the world stays empty
+        missing = open_trace_scene(kb, doc)
+        assert missing is not None and missing.kind == kind and missing.text.startswith(why), missing
+        assert not kb.world.instances()
+    assert open_trace_scene(kb, {**data, "scene_file": {**rec, "text": None}}) is None  # the file, as recorded
+    src, page = tmp_path / "old.json", tmp_path / "old.html"
+    src.write_text(json.dumps(cases["not_recorded"][0]))
+    _, err = run("report", str(src), "-o", str(page))
+    assert len(pictures(page)) == 1  # the attempt tree
+    why = cases["not_recorded"][1]
+    assert why in err and f'<p class="picture-note meta">no pictures of the start, the end or the motion: {why}' in \
+        page.read_text()
     other = str(ROOT / "scenes" / "kitchen.yaml")
     _, err = run("report", str(trace), "-o", str(tmp_path / "wrong.html"), "--scene", other, code=1)
     assert f"{other} is not the scene this trace was made from" in err and not (tmp_path / "wrong.html").exists()
-    _, err = run("view", str(tmp_path / "not_recorded.json"), "-o", str(tmp_path / "v.html"), code=1)
+    _, err = run("view", str(src), "-o", str(tmp_path / "v.html"), code=1)
     assert "cannot draw the 3D view: the trace records no scene" in err and not (tmp_path / "v.html").exists()
 
 
