@@ -102,7 +102,7 @@ class RunResult:
 
 def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: int = 0, planner: str = "pyperplan",
              max_replans: int = 3, settings: Mapping[str, Any] | None = None, progress: Progress | None = None,
-             scene: str = "", plan_file: str | Path | None = None) -> RunResult:
+             scene: str = "", plan_file: str | Path | None = None, run_id: str | None = None) -> RunResult:
     """Plan, ground and execute ``goal`` in ``kb``'s world (see the module docstring).
 
     :param robot: the robot acting (default: the world's).
@@ -114,6 +114,9 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     :param scene: the scene's name, for the trace.
     :param plan_file: ground and execute this plan (another planner's, :func:`reasoner.solve.plan_from_file`)
         first; replans after a geometric failure use ``planner``.
+    :param run_id: names what this run writes (failure and experience nodes; provenance, it decides
+        nothing); default a random one. A sweep gives each run its own fixed id, so that what a chain of
+        runs learns, and the traces that name it, repeat exactly.
     :raises PlanFileError: for a plan file that cannot be read or whose plan does not reach the goal
         (at its line; before any simulation).
     :raises GroundingError: for bad input (an object without geometry, a robot that does not load,
@@ -128,7 +131,7 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     snap = kb.world.snapshot()
     try:
         return _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
-                    None if plan_file is None else Path(plan_file)).run()
+                    None if plan_file is None else Path(plan_file), run_id).run()
     except BaseException:
         kb.world.restore(snap)
         raise
@@ -138,7 +141,8 @@ class _Run(Doubts):
     """One run's state (kept out of the public API)."""
 
     def __init__(self, kb: KnowledgeBase, goal: str, robot: str | None, seed: int, planner: str, max_replans: int,
-                 settings: dict[str, Any], progress: Progress | None, scene: str, plan_file: Path | None) -> None:
+                 settings: dict[str, Any], progress: Progress | None, scene: str, plan_file: Path | None,
+                 run_id: str | None = None) -> None:
         self.kb, self.goal, self.seed, self.planner = kb, goal, int(seed), planner
         self.max_replans = int(max_replans)
         self.say = progress or log_progress  # no callback: INFO records on the pragmata.progress logger
@@ -147,7 +151,7 @@ class _Run(Doubts):
         self.raw_settings = settings
         self.robot = robot
         self.t0 = time.perf_counter()
-        self.run_id = uuid.uuid4().hex[:12]  # provenance of what this run writes (decides nothing)
+        self.run_id = run_id or uuid.uuid4().hex[:12]  # provenance of what this run writes (decides nothing)
         self.plans: list[PlanTrace] = []
         self.backtracks = 0
         self.written: list[tuple[str, ...]] = []

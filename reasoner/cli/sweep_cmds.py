@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
-
 import click
 
 from kb import extras
@@ -32,19 +30,24 @@ __all__ = ["sweep"]
               "local cluster, e.g. one dask-jobqueue started on SLURM (docs/sweeps.md).")
 @click.option("--retries", type=COUNT, default=1, show_default=True, help="How often the engine runs a task "
               "again that raised (a worker that died is retried by the scheduler).")
+@click.option("--experience/--no-experience", default=None, help="Every run learns from the runs before it: the "
+              "runs of one problem, robot and settings form a chain in seed order, each starting from the scene with "
+              "the failure facts and experience the run before it ended with; learned.nq merges what every chain "
+              "learned [default: the file's 'experience', or off].")
 @click.option("--out", "-o", type=PATH, default=Path("sweep"), show_default=True, help="Folder for results.csv, "
               "results.parquet, summary.md, traces/ and the plots.")
 def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, ...], seeds: str | None,
           assignments: tuple[str, ...], no_execute: bool, max_replans: int | None, planner: str | None, workers: int,
-          scheduler: str | None, retries: int, out: Path) -> None:
+          scheduler: str | None, retries: int, experience: bool | None, out: Path) -> None:
     """Run scenes x robots x seeds x settings on Dask (a local cluster, or --scheduler); write the table and traces.
 
     SWEEP_FILE is a YAML file (problems or scenes, robots, seeds, settings, run); the options add to it or
     replace its robots, seeds and settings. A run that fails or raises is a failed row, not a failed sweep;
     the exit code is 0 when every run was recorded.
     """
-    extras.require("distributed", what="pragmata sweep")
+    extras.require("distributed", "tqdm", what="pragmata sweep")
     from ..sweep import Problem, Sweep, SweepError, parse_seeds, run_sweep, summary_table, sweep_from_yaml
+    from ..sweep.progress import SweepProgress
     from ..sweep.results import write_results
     from .common import progress
 
@@ -61,19 +64,16 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
         spec = Sweep(problems, tuple(robots) or (base.robots if base else (None,)),
                      parse_seeds(seeds) if seeds is not None else (base.seeds if base else (0,)), variants,
                      max_replans=max_replans if max_replans is not None else (base.max_replans if base else 3),
-                     planner=planner or (base.planner if base else "pyperplan"))
-        runs = list(spec.runs())
-        say = progress()
-
-        def done(outcome: Any, n: int, failed: int, remaining: int) -> None:
-            if say is not None:
-                r = outcome.row
-                what = "ok" if r.success else f"FAILED {r.why}"
-                say(f"[{n}/{len(runs)}] {n} done, {failed} failed, {remaining} remaining: {r.problem} ({r.robot}) "
-                    f"seed {r.seed}: {what} {r.wall:.1f} s")
-
-        outcomes = run_sweep(runs, workers=workers, scheduler=scheduler, retries=retries, done=done)
-        written = write_results(outcomes, out)
+                     planner=planner or (base.planner if base else "pyperplan"),
+                     experience=experience if experience is not None else bool(base and base.experience))
+        chains = spec.chains()
+        shown = SweepProgress(sum(len(c) for c in chains)) if progress() is not None else None
+        try:
+            outcomes = run_sweep(chains, workers=workers, scheduler=scheduler, retries=retries, done=shown)
+        finally:
+            if shown is not None:
+                shown.close()
+        written = write_results(outcomes, out, chains)
         rows = [o.row for o in outcomes]
         from ..sweep.plots import write_pages
 

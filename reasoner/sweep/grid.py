@@ -10,8 +10,12 @@ A sweep is given on the command line (``--scene``, ``--robot``, ``--seeds``,
     seeds: 0-19                     # or a list [0, 3, 7], or a count  20  (0 .. 19)
     settings: [{}, {motion_budget: 20000}]   # variants crossed with everything else
     run: {max_replans: 3, planner: pyperplan}
+    experience: true                # every run learns from the runs before it (chains, below)
 
-Relative scene paths in a file are relative to the file. Every setting is
+With ``experience``, the runs of one problem, robot and variant form a
+*chain* ordered as the seeds are given (:meth:`Sweep.chains`): run k starts
+from the scene with what run k-1 ended with in its failure and experience
+graphs (docs/sweeps.md). Relative scene paths in a file are relative to the file. Every setting is
 checked here (:meth:`grounding.simstate.Settings.from_dict` and the bodies'
 names) before any task starts.
 """
@@ -51,6 +55,9 @@ class Problem:
 class RunSpec:
     """One run of a sweep; everything its outcome depends on (with the installed code and ontology).
 
+    :param learn: the run is part of a chain (the sweep's ``experience``): it returns what it learned
+        (:attr:`.task.Outcome.learned`) for the next run of its chain.
+    :param prior_runs: how many runs of its chain came before it (0 for the first, and without experience).
     :param hold: a test hook: before running, create ``HOLD.started`` (a line with the worker process's pid) and wait (bounded polls) until
         ``HOLD.release`` exists, so that a test can kill the worker while the run is in progress.
     """
@@ -62,6 +69,8 @@ class RunSpec:
     settings: Mapping[str, Any]
     max_replans: int = 3
     planner: str = "pyperplan"
+    learn: bool = False
+    prior_runs: int = 0
     hold: str | None = None
 
     @property
@@ -70,6 +79,14 @@ class RunSpec:
         variant = json.dumps(dict(sorted(self.settings.items())), sort_keys=True)
         digest = format(_crc(variant), "08x")
         return f"{self.label}-{self.robot or 'scene'}-{self.seed}-{digest}"
+
+    @property
+    def run_id(self) -> str:
+        """The id that names what this run writes (failure and experience nodes): fixed by its key, so that
+        a chain's learned graphs and the traces that name them repeat exactly, and distinct within a sweep."""
+        import hashlib
+
+        return hashlib.sha256(self.key.encode()).hexdigest()[:12]
 
 
 def _crc(text: str) -> int:
@@ -88,6 +105,7 @@ class Sweep:
     variants: tuple[Mapping[str, Any], ...] = ({},)
     max_replans: int = 3
     planner: str = "pyperplan"
+    experience: bool = False
 
     def __post_init__(self) -> None:
         if not self.problems:
@@ -100,12 +118,21 @@ class Sweep:
 
     def runs(self) -> Iterator[RunSpec]:
         """Every run, robots outermost (as the TAMP table), then problems, variants and seeds."""
+        for chain in self.chains():
+            yield from chain
+
+    def chains(self) -> list[tuple[RunSpec, ...]]:
+        """The runs by problem, robot and variant, each group in seed order: with :attr:`experience`, a chain
+        whose run k learns from run k-1 (one run each otherwise: nothing passes between runs)."""
+        out: list[tuple[RunSpec, ...]] = []
         for robot in self.robots:
             for p in self.problems:
                 for v in self.variants:
-                    for seed in self.seeds:
-                        yield RunSpec(p.label, p.scene, robot, seed, {**p.settings, **v}, self.max_replans,
-                                      self.planner)
+                    group = tuple(RunSpec(p.label, p.scene, robot, seed, {**p.settings, **v}, self.max_replans,
+                                          self.planner, learn=self.experience, prior_runs=k if self.experience else 0)
+                                  for k, seed in enumerate(self.seeds))
+                    out += [group] if self.experience else [(r,) for r in group]
+        return out
 
 
 def check_settings(settings: Mapping[str, Any], *, where: str = "") -> None:
@@ -162,10 +189,13 @@ def sweep_from_yaml(path: Path) -> Sweep:
                          where=f"{where}:{mark.line + 1}" if mark else where) from None
     if not isinstance(data, dict):
         raise SweepError("a sweep file is a mapping (problems/scenes, robots, seeds, settings, run)", where=where)
-    unknown = set(data) - {"problems", "scenes", "robots", "seeds", "settings", "run"}
+    unknown = set(data) - {"problems", "scenes", "robots", "seeds", "settings", "run", "experience"}
     if unknown:
-        raise SweepError(f"unknown keys {sorted(unknown)}; keys: problems, scenes, robots, seeds, settings, run",
-                         where=where)
+        raise SweepError(f"unknown keys {sorted(unknown)}; keys: problems, scenes, robots, seeds, settings, run, "
+                         "experience", where=where)
+    experience = data.get("experience", False)
+    if not isinstance(experience, bool):
+        raise SweepError(f"experience is true or false, not {experience!r}", where=where)
     problems = [_problem(item, path.parent, where) for item in (data.get("problems") or []) + (data.get("scenes") or [])]
     robots = tuple(data.get("robots") or (None,))
     variants = data.get("settings") or [{}]
@@ -178,7 +208,7 @@ def sweep_from_yaml(path: Path) -> Sweep:
         raise SweepError("run takes max_replans and planner", where=where)
     seeds = parse_seeds(data.get("seeds", 1), where=f"{where}: seeds")
     try:
-        return Sweep(tuple(problems), robots, seeds, tuple(variants), **run)
+        return Sweep(tuple(problems), robots, seeds, tuple(variants), **run, experience=experience)
     except SweepError as e:
         raise SweepError(str(e), where=where) from None
 

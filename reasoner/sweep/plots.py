@@ -1,5 +1,9 @@
 """A sweep's plots (success rate; wall time with its spread over seeds; per problem and robot) and an HTML page.
 
+A sweep with experience also gets ``learning.png``: the attempts of each run
+against how many runs of its chain came before it, one line per chain
+(problem, robot, settings), failed runs marked with a cross.
+
 Needs matplotlib (the ``films`` extra); drawn with the Agg backend (no display).
 """
 
@@ -12,7 +16,7 @@ from typing import Sequence
 from .results import SUMMARY_HEAD, groups, summary_rows
 from .task import Row
 
-__all__ = ["write_html", "write_pages", "write_plots"]
+__all__ = ["learning_chains", "write_html", "write_pages", "write_plots"]
 
 
 def write_plots(rows: Sequence[Row], folder: Path) -> list[Path]:
@@ -55,7 +59,35 @@ def write_plots(rows: Sequence[Row], folder: Path) -> list[Path]:
     out.append(folder / "time.png")
     fig.savefig(out[-1], dpi=100)
     plt.close(fig)
+    chains = learning_chains(rows)
+    if chains:
+        fig, ax = plt.subplots(figsize=(6.0, 3.5))
+        for (problem, robot, settings), rs in chains.items():
+            label = f"{problem} / {robot}" + ("" if settings == "{}" else f" {settings}")
+            line, = ax.plot([r.prior_runs for r in rs], [r.attempts for r in rs], marker="o", label=label)
+            bad = [r for r in rs if not r.success]
+            if bad:
+                ax.plot([r.prior_runs for r in bad], [r.attempts for r in bad], "x", color=line.get_color(), ms=10)
+        ax.set_xlabel("runs of the chain before this one (their experience and failure facts)")
+        ax.set_ylabel("attempts")
+        ax.set_ylim(bottom=0)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        out.append(folder / "learning.png")
+        fig.savefig(out[-1], dpi=100)
+        plt.close(fig)
     return out
+
+
+def learning_chains(rows: Sequence[Row]) -> dict[tuple[str, str, str], list[Row]]:
+    """The rows of a sweep with experience by chain (problem, robot, settings), in chain order; empty when no
+    run started from another's learning."""
+    if not any(r.prior_runs for r in rows):
+        return {}
+    out: dict[tuple[str, str, str], list[Row]] = {}
+    for r in rows:
+        out.setdefault((r.problem, r.robot, r.settings), []).append(r)
+    return {k: sorted(rs, key=lambda r: r.prior_runs) for k, rs in out.items()}
 
 
 def write_html(rows: Sequence[Row], folder: Path, images: Sequence[Path]) -> Path:
@@ -65,11 +97,18 @@ def write_html(rows: Sequence[Row], folder: Path, images: Sequence[Path]) -> Pat
                    for cells in summary_rows(rows))
     failed = "".join(f"<li>{html.escape(f'{r.problem} ({r.robot}) seed {r.seed}: {r.why}')}</li>"
                      for r in rows if not r.success)
+    chains = learning_chains(rows)
+    learning = "".join(f"<tr><td>{html.escape(f'{p} / {r}' + ('' if st == '{}' else f' {st}'))}</td><td>"
+                       + html.escape(", ".join(f"{x.attempts}{'' if x.success else ' (failed)'}" for x in rs))
+                       + "</td></tr>" for (p, r, st), rs in chains.items())
     imgs = "".join(f'<p><img src="{html.escape(p.name)}" alt="{html.escape(p.stem)}"></p>' for p in images)
     page = (f"<!doctype html><html><head><meta charset='utf-8'><title>pragmata sweep</title>"
             "<style>table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px}</style></head><body>"
             f"<h1>pragmata sweep: {len(rows)} runs, {sum(not r.success for r in rows)} failed</h1>"
             f"<table><tr>{head}</tr>{body}</table>{imgs}"
+            + (f"<h2>Learning across runs</h2><table><tr><th>chain</th><th>attempts per run, in chain order</th></tr>"
+               f"{learning}</table><p>What every chain learned, merged: <a href=\"learned.nq\">learned.nq</a>.</p>"
+               if learning else "")
             + (f"<h2>Failed runs</h2><ul>{failed}</ul>" if failed else "")
             + '<p>Every run: <a href="results.csv">results.csv</a>; traces in traces/.</p></body></html>')
     path = folder / "index.html"

@@ -4,6 +4,13 @@ The summary has the TAMP benchmark's columns (``bench/tamp_bench.py``):
 success rate, wall median and max, the medians of the parts of a run's time,
 of attempts, backtracks, replans, failure and obstacle facts, and the plan
 lengths of the successful runs.
+
+With experience, ``learned.nq`` merges what every chain learned: the failure
+and experience graphs of each chain's last run (which started from those of
+the runs before it), as one set of quads, sorted: the same file whatever the
+number of workers and the order the chains finished in (node names come from
+the runs' keys; only the facts' ``pc:recordedAt`` times differ). It loads into
+a world like a saved one (:meth:`kb.World.load`).
 """
 
 from __future__ import annotations
@@ -15,9 +22,11 @@ import statistics
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from .grid import RunSpec
 from .task import COLUMNS, Outcome, Row, row_dict
 
-__all__ = ["PARTS", "SUMMARY_HEAD", "csv_text", "groups", "summary_rows", "summary_table", "write_results"]
+__all__ = ["PARTS", "SUMMARY_HEAD", "csv_text", "groups", "merge_learned", "summary_rows", "summary_table",
+           "write_results"]
 
 #: the parts of a run's time, as the trace names them
 PARTS = ("planning", "ik", "collision", "motion", "execution")
@@ -90,8 +99,28 @@ def write_parquet(rows: Sequence[Row], path: Path) -> bool:
     return True
 
 
-def write_results(outcomes: Sequence[Outcome], folder: Path) -> list[Path]:
-    """``results.csv`` (and ``results.parquet``), ``summary.md`` and ``traces/KEY.json`` in ``folder``; the files."""
+def merge_learned(outcomes: Sequence[Outcome], chains: Sequence[Sequence[RunSpec]]) -> str | None:
+    """What the chains learned, merged (see the module docstring) as N-Quads; ``None`` without chains.
+
+    Each chain gives the graphs of its last run that has them (a run the engine gave up on has none).
+    """
+    import pyoxigraph as ox
+
+    by_key = {o.key: o for o in outcomes}
+    texts: list[str] = []
+    for chain in chains:
+        found = [t for s in chain if s.key in by_key and (t := by_key[s.key].learned) is not None]
+        texts += found[-1:]
+    if not texts:
+        return None
+    quads = {q for t in texts for q in ox.parse(t.encode(), format=ox.RdfFormat.N_QUADS)}
+    return (ox.serialize(sorted(quads, key=str), format=ox.RdfFormat.N_QUADS) or b"").decode()
+
+
+def write_results(outcomes: Sequence[Outcome], folder: Path,
+                  chains: Sequence[Sequence[RunSpec]] = ()) -> list[Path]:
+    """``results.csv`` (and ``results.parquet``), ``summary.md``, ``traces/KEY.json`` and, for a sweep with
+    experience (``chains`` given), ``learned.nq`` in ``folder``; the files."""
     folder.mkdir(parents=True, exist_ok=True)
     rows = [o.row for o in outcomes]
     written = [folder / "results.csv", folder / "summary.md"]
@@ -101,6 +130,12 @@ def write_results(outcomes: Sequence[Outcome], folder: Path) -> list[Path]:
         written.append(folder / "results.parquet")
     else:  # never leave an earlier sweep's table beside this one's
         (folder / "results.parquet").unlink(missing_ok=True)
+    learned = merge_learned(outcomes, chains)
+    if learned is not None:
+        written.append(folder / "learned.nq")
+        _write(written[-1], learned)
+    else:  # never leave an earlier sweep's learning beside this one's
+        (folder / "learned.nq").unlink(missing_ok=True)
     traces = folder / "traces"
     traces.mkdir(exist_ok=True)
     for o in outcomes:

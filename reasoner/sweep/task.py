@@ -4,6 +4,14 @@ What ``pragmata run SCENE --robot R --seed S --set ...`` does (without a
 shared world), returned as a small :class:`Row` of the benchmark's columns and
 the trace JSON. A run that raises is a failed row with the error's kind and
 message, never an exception out of the task: the sweep goes on.
+
+A run of a chain (:attr:`RunSpec.learn`) starts from the scene with the
+failure and experience graphs the run before it ended with
+(:attr:`Outcome.learned`, N-Quads; the failure facts' status is then decided
+again for this scene, :meth:`kb.World.refresh_failures`), and returns its own
+graphs after the run, successful or not: the failure facts a failed run wrote
+are what it learned. A run that raises learned nothing and hands on what it
+was given.
 """
 
 from __future__ import annotations
@@ -17,7 +25,7 @@ from typing import Any
 
 from .grid import RunSpec
 
-__all__ = ["COLUMNS", "Outcome", "Row", "error_row", "run_one"]
+__all__ = ["COLUMNS", "Outcome", "Row", "error_row", "learned_quads", "run_one"]
 
 #: polls of a :attr:`RunSpec.hold` file before the run gives up waiting (50 ms apart)
 HOLD_POLLS = 6000
@@ -32,6 +40,7 @@ class Row:
     robot: str
     seed: int
     settings: str  # JSON, keys sorted
+    prior_runs: int  # the runs of its chain before it, whose learning it started with (0 without experience)
     success: bool
     ending: str
     plan_length: int
@@ -59,11 +68,13 @@ COLUMNS = tuple(Row.__dataclass_fields__)
 
 @dataclass(frozen=True)
 class Outcome:
-    """What a task returns: its row and the run's trace JSON (``None`` if the run raised)."""
+    """What a task returns: its row, the run's trace JSON (``None`` if the run raised) and, in a chain, the
+    failure and experience graphs after it as sorted N-Quads (``None`` outside a chain)."""
 
     key: str
     row: Row
     trace: dict[str, Any] | None
+    learned: str | None = None
 
 
 def _why(res: Any) -> str:
@@ -88,17 +99,42 @@ def _hold(path: str) -> None:
 def error_row(spec: RunSpec, error: BaseException) -> Row:
     """The failed row of a run that raised ``error`` (or that the engine gave up on): its kind and message."""
     return Row(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
-               settings=json.dumps(dict(spec.settings), sort_keys=True), success=False, ending="error",
+               settings=json.dumps(dict(spec.settings), sort_keys=True), prior_runs=spec.prior_runs, success=False, ending="error",
                plan_length=0, attempts=0, backtracks=0, replans=0, unreachable=0, obstacles=0, wall=0.0,
                planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, execution=0.0, total=0.0,
                why=f"error: {error}"[:200], error_kind=str(getattr(error, "kind", "") or type(error).__name__),
                error=str(error))
 
 
-def run_one(spec: RunSpec) -> Outcome:
-    """Run ``spec`` in this process; never raises for a failing run (see the module docstring)."""
+def learned_quads(kb: Any) -> str:
+    """``kb``'s failure and experience graphs as N-Quads, one quad a line, sorted."""
+    import pyoxigraph as ox
+
+    from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH
+
+    quads = sorted((q for g in (FAILURES_GRAPH, EXPERIENCE_GRAPH)
+                    for q in kb.store.quads(None, None, None, ox.NamedNode(g))), key=str)
+    return (ox.serialize(quads, format=ox.RdfFormat.N_QUADS) or b"").decode()
+
+
+def _start_from(kb: Any, learned: str) -> None:
+    """Add the failure and experience graphs of the run before (N-Quads) and decide the facts' status here."""
+    import pyoxigraph as ox
+
+    kb.store.add(list(ox.parse(learned.encode(), format=ox.RdfFormat.N_QUADS)))
+    kb.world.refresh_failures()
+
+
+def run_one(spec: RunSpec, before: Outcome | None = None) -> Outcome:
+    """Run ``spec`` in this process; never raises for a failing run (see the module docstring).
+
+    :param before: the outcome of the run before it in its chain (Dask hands it over once that run is done).
+    """
     settings = json.dumps(dict(spec.settings), sort_keys=True)
-    base: dict[str, Any] = dict(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed, settings=settings)
+    base: dict[str, Any] = dict(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
+                                settings=settings, prior_runs=spec.prior_runs)
+    given = before.learned if before is not None else None
+    handed = (given or "") if spec.learn else None
     try:
         if spec.hold:
             _hold(spec.hold)
@@ -108,12 +144,15 @@ def run_one(spec: RunSpec) -> Outcome:
 
         kb = load_kb(use_env=False)
         sc = load_scene(kb, Path(spec.scene), robot=spec.robot)
+        if given:
+            _start_from(kb, given)
         t0 = time.perf_counter()
         res = run_task(kb, sc.goal or "", robot=spec.robot, seed=spec.seed, planner=spec.planner,
-                       max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None)
+                       max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None,
+                       run_id=spec.run_id)
         wall = time.perf_counter() - t0
     except Exception as e:  # a run that raises is a failed row, with the error as data
-        return Outcome(spec.key, error_row(spec, e), None)
+        return Outcome(spec.key, error_row(spec, e), None, handed)
     data = res.trace.to_json()
     t = data["times"]
     kinds = [f[0] for f in res.failures]
@@ -123,7 +162,7 @@ def run_one(spec: RunSpec) -> Outcome:
               planning=t["planning"], ik=t["ik"], collision=t["collision"], motion=t["motion"],
               grounding=round(t["ik"] + t["collision"] + t["motion"], 6), execution=t["execution"], total=t["total"],
               why="" if res.success else _why(res), error_kind="", error="")
-    return Outcome(spec.key, row, data)
+    return Outcome(spec.key, row, data, learned_quads(kb) if spec.learn else None)
 
 
 def row_dict(row: Row) -> dict[str, Any]:

@@ -6,46 +6,25 @@ Bounded: two grounding-only runs (``execute`` off) of the pick-and-place scene p
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import threading
 import time
 from pathlib import Path
-from typing import Any, Iterator
-
-import pytest
 
 from distributed import Client  # the 'sweep' extra, which make test installs: no skip if missing
 
-from reasoner.sweep import Outcome, Problem, RunSpec, Sweep, run_sweep  # noqa: E402
-from reasoner.sweep.engine import local_cluster  # noqa: E402
+from reasoner.sweep import Outcome, Problem, RunSpec, Sweep, run_sweep
+from reasoner.sweep.engine import local_cluster
 
-ROOT = Path(__file__).resolve().parents[2]
-SWEEP = Sweep((Problem("pnp", str(ROOT / "scenes" / "pick_and_place.yaml"), {"execute": False}),), seeds=(0, 1))
+from sweep_data import PNP, SWEEP, timeless
+
 #: polls of a file the test waits for (50 ms apart); a bound, never a verdict
 POLLS = 6000
 
 
-def timeless(trace: dict[str, Any] | None) -> bytes:
-    """The trace without its timing fields, as bytes."""
-    assert trace is not None
-    return json.dumps({k: v for k, v in trace.items() if k != "times"}, sort_keys=True).encode()
-
-
-@pytest.fixture(scope="module")
-def one_worker() -> list[Outcome]:
-    with local_cluster(1) as cluster, Client(cluster) as client:
-        return run_sweep(list(SWEEP.runs()), client=client)
-
-
-@pytest.fixture(scope="module")
-def two_workers() -> Iterator[Client]:
-    with local_cluster(2) as cluster, Client(cluster) as client:
-        yield client
-
-
-def test_traces_are_the_same_with_one_and_two_workers(one_worker: list[Outcome], two_workers: Client) -> None:
+def test_traces_are_the_same_with_one_and_two_workers(plain: list[Outcome], two_workers: Client) -> None:
+    one_worker = plain
     finished: list[str] = []
     two = run_sweep(list(SWEEP.runs()), client=two_workers, done=lambda o, n, f, r: finished.append(o.key))
     assert [o.key for o in two] == [o.key for o in one_worker] == [s.key for s in SWEEP.runs()]  # the runs' order
@@ -64,8 +43,9 @@ def _wait_for(path: Path) -> list[int]:
     raise AssertionError(f"{path} did not appear")
 
 
-def test_a_killed_worker_is_retried_and_its_run_recorded_once(one_worker: list[Outcome], two_workers: Client,
+def test_a_killed_worker_is_retried_and_its_run_recorded_once(plain: list[Outcome], two_workers: Client,
                                                               tmp_path: Path) -> None:
+    one_worker = plain
     hold = str(tmp_path / "hold")
     runs = list(SWEEP.runs())
     runs[0] = RunSpec(**{**runs[0].__dict__, "hold": hold})
@@ -90,7 +70,7 @@ def test_a_killed_worker_is_retried_and_its_run_recorded_once(one_worker: list[O
 
 
 def test_a_run_that_raises_is_a_failed_row_not_a_failed_sweep(two_workers: Client) -> None:
-    bad = Sweep((Problem("pnp", str(ROOT / "scenes" / "pick_and_place.yaml"), {"execute": False}),),
+    bad = Sweep((Problem("pnp", PNP, {"execute": False}),),
                 robots=("no_such_robot",), seeds=(0,))
     (out,) = run_sweep(list(bad.runs()), client=two_workers)
     assert not out.row.success and out.row.ending == "error" and out.trace is None
