@@ -38,8 +38,8 @@ class SweepProgress:
         if bar if bar is not None else self.stream.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=total, file=self.stream, unit="run", desc="sweep", dynamic_ncols=True)
-            self.bar.set_postfix_str(self._counts(0, 0, total))
+            self.bar = tqdm(total=total, file=self.stream, unit="run", desc="sweep", dynamic_ncols=True,
+                            postfix=self._counts(0, 0, total))
 
     @staticmethod
     def _counts(n: int, failed: int, remaining: int) -> str:

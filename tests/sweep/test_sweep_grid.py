@@ -57,3 +57,22 @@ def test_the_tamp_table_is_a_sweep_file() -> None:
     assert len(runs) == 7 * 3 * 20 == len({r.key for r in runs})
     assert all(Path(p.scene).is_file() for p in sw.problems)
     assert {p.label: dict(p.settings) for p in sw.problems}["packed"] == {"placement": "packing"}
+
+
+def test_experience_makes_chains_in_seed_order_per_problem_robot_and_variant(tmp_path: Path) -> None:
+    f = tmp_path / "s.yaml"
+    f.write_text("scenes: [a.yaml, b.yaml]\nrobots: [justin]\nseeds: [3, 1, 2]\nexperience: true\n")
+    sw = sweep_from_yaml(f)
+    assert sw.experience
+    chains = sw.chains()
+    assert [[(r.label, r.seed, r.prior_runs, r.learn) for r in c] for c in chains] == [
+        [("a", 3, 0, True), ("a", 1, 1, True), ("a", 2, 2, True)], [("b", 3, 0, True), ("b", 1, 1, True),
+                                                                     ("b", 2, 2, True)]]
+    assert list(sw.runs()) == [r for c in chains for r in c]
+    assert len({r.run_id for r in sw.runs()}) == 6 and all(len(r.run_id) == 12 for r in sw.runs())
+    plain = Sweep(sw.problems, sw.robots, sw.seeds)
+    assert [len(c) for c in plain.chains()] == [1] * 6 and not any(r.learn or r.prior_runs for r in plain.runs())
+    assert [r.key for r in plain.runs()] == [r.key for r in sw.runs()]
+    f.write_text("scenes: [a.yaml]\nexperience: yes please\n")
+    with pytest.raises(SweepError, match="s.yaml: experience is true or false, not 'yes please'"):
+        sweep_from_yaml(f)
