@@ -3,7 +3,8 @@
 Per engine, with 2 local worker processes: the start-up time of the local
 cluster, the per-task overhead (median round trip of ``N`` empty tasks
 submitted one after another, and the time for ``N`` empty tasks submitted at
-once), and the resident memory of each worker process (idle, after the
+once; for Dask also a chain of ``N`` tasks each given the future of the one
+before, handing on 100 kB as a sweep with experience does), and the resident memory of each worker process (idle, after the
 empty tasks). Run: ``python bench/sweep_engines.py [dask|ray] [--tasks 200]``.
 """
 
@@ -19,6 +20,11 @@ import psutil
 def noop(x: int) -> int:
     """An empty task."""
     return x
+
+
+def link(before: str, i: int) -> str:
+    """A task of a chain: hands on what the task before it returned."""
+    return before
 
 
 def rss_mb(pids: list[int]) -> list[float]:
@@ -42,12 +48,18 @@ def dask(n: int) -> dict[str, object]:
     t = time.perf_counter()
     client.gather(client.map(noop, range(n), pure=False))
     batch = time.perf_counter() - t
+    t = time.perf_counter()
+    fut = client.submit(noop, "x" * 100_000, pure=False)
+    for i in range(n):  # each task starts when the one before is done, with its result
+        fut = client.submit(link, fut, i, pure=False)
+    fut.result()
+    chain = time.perf_counter() - t
     pids = list(client.run(lambda: __import__("os").getpid()).values())
     mem = rss_mb(pids)
     client.close()
     cluster.close()
     return {"start": start, "trip_median_ms": 1000 * statistics.median(trips), "batch_per_task_ms": 1000 * batch / n,
-            "worker_rss_mb": mem}
+            "chain_per_task_ms": 1000 * chain / n, "worker_rss_mb": mem}
 
 
 def ray(n: int) -> dict[str, object]:

@@ -24,7 +24,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "films": ("imageio", "imageio_ffmpeg", "matplotlib"),  # pictures and films (``--animate``, scenes/demo.py)
     "owl": ("owlready2",),  # the OWL reasoner HermiT (``pragmata check``)
     "ros": ("rosbags",),  # ROS 2 bags of a run (``pragmata export-bag``)
-    "sweep": ("distributed", "dask", "pyarrow"),  # Dask distributed: ``pragmata sweep`` on a local cluster or a scheduler
+    "sweep": ("distributed", "dask", "pyarrow", "tqdm"),  # Dask distributed: ``pragmata sweep``; its progress bar
 }
 
 _BY_NAME = {name: extra for extra, names in EXTRAS.items() for name in names}
