@@ -34,11 +34,15 @@ __all__ = ["sweep"]
               "runs of one problem, robot and settings form a chain in seed order, each starting from the scene with "
               "the failure facts and experience the run before it ended with; learned.nq merges what every chain "
               "learned [default: the file's 'experience', or off].")
+@click.option("--experience-from", type=PATH, help="A saved world, e.g. an earlier sweep's learned.nq: the first run "
+              "of every chain (without --experience: every run) starts with its failure facts and experience "
+              "[default: the file's 'experience_from'].")
 @click.option("--out", "-o", type=PATH, default=Path("sweep"), show_default=True, help="Folder for results.csv, "
               "results.parquet, summary.md, traces/ and the plots.")
 def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, ...], seeds: str | None,
           assignments: tuple[str, ...], no_execute: bool, max_replans: int | None, planner: str | None, workers: int,
-          scheduler: str | None, retries: int, experience: bool | None, out: Path) -> None:
+          scheduler: str | None, retries: int, experience: bool | None, experience_from: Path | None,
+          out: Path) -> None:
     """Run scenes x robots x seeds x settings on Dask (a local cluster, or --scheduler); write the table and traces.
 
     SWEEP_FILE is a YAML file (problems or scenes, robots, seeds, settings, run); the options add to it or
@@ -65,7 +69,11 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
                      parse_seeds(seeds) if seeds is not None else (base.seeds if base else (0,)), variants,
                      max_replans=max_replans if max_replans is not None else (base.max_replans if base else 3),
                      planner=planner or (base.planner if base else "pyperplan"),
-                     experience=experience if experience is not None else bool(base and base.experience))
+                     experience=experience if experience is not None else bool(base and base.experience),
+                     experience_from=str(experience_from.absolute()) if experience_from is not None
+                     else (base.experience_from if base else None))
+        if spec.experience_from is not None and not Path(spec.experience_from).is_file():
+            raise SweepError(f"experience file {spec.experience_from} not found")
         chains = spec.chains()
         shown = SweepProgress(sum(len(c) for c in chains)) if progress() is not None else None
         try:

@@ -11,6 +11,7 @@ A sweep is given on the command line (``--scene``, ``--robot``, ``--seeds``,
     settings: [{}, {motion_budget: 20000}]   # variants crossed with everything else
     run: {max_replans: 3, planner: pyperplan}
     experience: true                # every run learns from the runs before it (chains, below)
+    experience_from: learned.nq     # and the first of each starts with what an earlier sweep learned
 
 With ``experience``, the runs of one problem, robot and variant form a
 *chain* ordered as the seeds are given (:meth:`Sweep.chains`): run k starts
@@ -58,6 +59,8 @@ class RunSpec:
     :param learn: the run is part of a chain (the sweep's ``experience``): it returns what it learned
         (:attr:`.task.Outcome.learned`) for the next run of its chain.
     :param prior_runs: how many runs of its chain came before it (0 for the first, and without experience).
+    :param start: a saved world (an earlier sweep's ``learned.nq``) whose failure facts and experience the run
+        adds to the scene's world if it is the first of its chain (the later ones have them from the run before).
     :param hold: a test hook: before running, create ``HOLD.started`` (a line with the worker process's pid) and wait (bounded polls) until
         ``HOLD.release`` exists, so that a test can kill the worker while the run is in progress.
     """
@@ -71,6 +74,7 @@ class RunSpec:
     planner: str = "pyperplan"
     learn: bool = False
     prior_runs: int = 0
+    start: str | None = None
     hold: str | None = None
 
     @property
@@ -106,6 +110,7 @@ class Sweep:
     max_replans: int = 3
     planner: str = "pyperplan"
     experience: bool = False
+    experience_from: str | None = None
 
     def __post_init__(self) -> None:
         if not self.problems:
@@ -129,7 +134,8 @@ class Sweep:
             for p in self.problems:
                 for v in self.variants:
                     group = tuple(RunSpec(p.label, p.scene, robot, seed, {**p.settings, **v}, self.max_replans,
-                                          self.planner, learn=self.experience, prior_runs=k if self.experience else 0)
+                                          self.planner, learn=self.experience, prior_runs=k if self.experience else 0,
+                                          start=self.experience_from if k == 0 or not self.experience else None)
                                   for k, seed in enumerate(self.seeds))
                     out += [group] if self.experience else [(r,) for r in group]
         return out
@@ -189,13 +195,18 @@ def sweep_from_yaml(path: Path) -> Sweep:
                          where=f"{where}:{mark.line + 1}" if mark else where) from None
     if not isinstance(data, dict):
         raise SweepError("a sweep file is a mapping (problems/scenes, robots, seeds, settings, run)", where=where)
-    unknown = set(data) - {"problems", "scenes", "robots", "seeds", "settings", "run", "experience"}
+    unknown = set(data) - {"problems", "scenes", "robots", "seeds", "settings", "run", "experience",
+                           "experience_from"}
     if unknown:
         raise SweepError(f"unknown keys {sorted(unknown)}; keys: problems, scenes, robots, seeds, settings, run, "
-                         "experience", where=where)
+                         "experience, experience_from", where=where)
     experience = data.get("experience", False)
     if not isinstance(experience, bool):
         raise SweepError(f"experience is true or false, not {experience!r}", where=where)
+    start = data.get("experience_from")
+    if start is not None and not isinstance(start, str):
+        raise SweepError(f"experience_from is a file (a saved world), not {start!r}", where=where)
+    start = start if start is None or Path(start).is_absolute() else str((path.parent / start).absolute())
     problems = [_problem(item, path.parent, where) for item in (data.get("problems") or []) + (data.get("scenes") or [])]
     robots = tuple(data.get("robots") or (None,))
     variants = data.get("settings") or [{}]
@@ -208,7 +219,8 @@ def sweep_from_yaml(path: Path) -> Sweep:
         raise SweepError("run takes max_replans and planner", where=where)
     seeds = parse_seeds(data.get("seeds", 1), where=f"{where}: seeds")
     try:
-        return Sweep(tuple(problems), robots, seeds, tuple(variants), **run, experience=experience)
+        return Sweep(tuple(problems), robots, seeds, tuple(variants), **run, experience=experience,
+                     experience_from=start)
     except SweepError as e:
         raise SweepError(str(e), where=where) from None
 

@@ -11,7 +11,9 @@ failure and experience graphs the run before it ended with
 again for this scene, :meth:`kb.World.refresh_failures`), and returns its own
 graphs after the run, successful or not: the failure facts a failed run wrote
 are what it learned. A run that raises learned nothing and hands on what it
-was given.
+was given. The first run of a chain (and, without experience, every run)
+may start from a saved world instead (:attr:`RunSpec.start`, an earlier
+sweep's ``learned.nq``), loaded as :meth:`kb.World.load` loads one.
 """
 
 from __future__ import annotations
@@ -146,6 +148,8 @@ def run_one(spec: RunSpec, before: Outcome | None = None) -> Outcome:
         sc = load_scene(kb, Path(spec.scene), robot=spec.robot)
         if given:
             _start_from(kb, given)
+        elif spec.start:
+            kb.world.load(spec.start)
         t0 = time.perf_counter()
         res = run_task(kb, sc.goal or "", robot=spec.robot, seed=spec.seed, planner=spec.planner,
                        max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None,

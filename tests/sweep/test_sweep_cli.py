@@ -5,6 +5,7 @@ here); bad input is a usage error before any cluster starts."""
 from __future__ import annotations
 
 import csv
+import re
 from pathlib import Path
 from typing import Callable
 
@@ -12,6 +13,7 @@ import pytest
 
 from kb import KnowledgeBase
 from reasoner.cli import main
+from reasoner.sweep import RunSpec, run_one
 
 ROOT = Path(__file__).resolve().parents[2]
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
@@ -40,7 +42,14 @@ def test_sweep_writes_table_traces_learning_plots_and_page(tmp_path: Path, capsy
     kb = fresh_kb("pick_and_place")
     assert not kb.world.experience()
     kb.world.load(out / "learned.nq")  # what the chain learned loads into the scene's world like a saved one
-    assert {r.run for r in kb.world.experience()} and all(r.seed in (0, 1) for r in kb.world.experience())
+    chain_runs = {r.run for r in kb.world.experience()}
+    assert chain_runs and all(r.seed in (0, 1) for r in kb.world.experience())
+    # a later sweep's run starts with that learning (--experience-from): here one run, in this process
+    later = run_one(RunSpec("pick_and_place", PNP, None, 2, {"execute": False}, start=str(out / "learned.nq")))
+    assert later.row.success and later.row.attempts < int(rows[0]["attempts"]), later.row
+    used = {m.group(1) for p in later.trace["plans"] for a in p["attempts"]  # type: ignore[index]
+            if (m := re.match(r"experience_\d+_(\w+):", a["params"].get("ordered_by", "")))}
+    assert used and used <= chain_runs
     if (out / "results.parquet").exists():
         import pyarrow.parquet as pq
 
@@ -54,3 +63,5 @@ def test_bad_input_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert "--set no_such=1: unknown setting 'no_such'" in capsys.readouterr().err
     assert main(["sweep", "-s", str(tmp_path / "none.yaml"), "-o", str(tmp_path)]) == 1
     assert "none.yaml not found" in capsys.readouterr().err
+    assert main(["sweep", "-s", PNP, "--experience-from", str(tmp_path / "none.nq"), "-o", str(tmp_path)]) == 1
+    assert f"experience file {tmp_path / 'none.nq'} not found" in capsys.readouterr().err

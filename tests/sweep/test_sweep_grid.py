@@ -73,6 +73,11 @@ def test_experience_makes_chains_in_seed_order_per_problem_robot_and_variant(tmp
     plain = Sweep(sw.problems, sw.robots, sw.seeds)
     assert [len(c) for c in plain.chains()] == [1] * 6 and not any(r.learn or r.prior_runs for r in plain.runs())
     assert [r.key for r in plain.runs()] == [r.key for r in sw.runs()]
+    assert not any(r.start for r in sw.runs())
+    f.write_text("scenes: [a.yaml]\nseeds: 2\nexperience: true\nexperience_from: old/learned.nq\n")
+    assert [r.start for r in sweep_from_yaml(f).runs()] == [str(tmp_path / "old" / "learned.nq"), None]
+    f.write_text("scenes: [a.yaml]\nseeds: 2\nexperience_from: old/learned.nq\n")  # no chains: every run
+    assert [r.start for r in sweep_from_yaml(f).runs()] == [str(tmp_path / "old" / "learned.nq")] * 2
     f.write_text("scenes: [a.yaml]\nexperience: yes please\n")
     with pytest.raises(SweepError, match="s.yaml: experience is true or false, not 'yes please'"):
         sweep_from_yaml(f)
