@@ -78,19 +78,23 @@ def test_a_run_that_raises_is_a_failed_row_not_a_failed_sweep(two_workers: Clien
 
 
 def test_a_run_whose_worker_dies_past_the_allowed_failures_is_a_failed_row(tmp_path: Path) -> None:
+    """Also in a chain (a sweep with experience): the engine gave up on run 1, so run 2, which needs its outcome,
+    never starts and is a failed row with the same error."""
     import dask
 
     hold = str(tmp_path / "hold")
-    (spec,) = [RunSpec(**{**s.__dict__, "hold": hold}) for s in SWEEP.runs() if s.seed == 0]
+    first, second = Sweep(SWEEP.problems, seeds=SWEEP.seeds, experience=True).chains()[0]
+    chain = (RunSpec(**{**first.__dict__, "hold": hold}), second)
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), local_cluster(1) as cluster, \
             Client(cluster) as client:
         result: list[list[Outcome]] = []
-        sweeper = threading.Thread(target=lambda: result.append(run_sweep([spec], client=client)))
+        sweeper = threading.Thread(target=lambda: result.append(run_sweep([chain], client=client)))
         sweeper.start()
         (pid,) = _wait_for(Path(hold + ".started"))
         assert pid in client.run(os.getpid).values()
         os.kill(pid, signal.SIGKILL)  # the run is killed before it loads anything: no retry allowed
         sweeper.join()
-    (out,) = result[0]
-    assert out.key == spec.key and not out.row.success and out.row.ending == "error"
-    assert out.row.error_kind == "KilledWorker" and out.trace is None
+    assert [o.key for o in result[0]] == [s.key for s in chain]
+    for out in result[0]:
+        assert not out.row.success and out.row.ending == "error", out.key
+        assert out.row.error_kind == "KilledWorker" and out.trace is None and out.learned is None, out.key
