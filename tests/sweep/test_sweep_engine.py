@@ -6,46 +6,25 @@ Bounded: two grounding-only runs (``execute`` off) of the pick-and-place scene p
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import threading
 import time
 from pathlib import Path
-from typing import Any, Iterator
-
-import pytest
 
 from distributed import Client  # the 'sweep' extra, which make test installs: no skip if missing
 
-from reasoner.sweep import Outcome, Problem, RunSpec, Sweep, run_sweep  # noqa: E402
-from reasoner.sweep.engine import local_cluster  # noqa: E402
+from reasoner.sweep import Outcome, Problem, RunSpec, Sweep, run_sweep
+from reasoner.sweep.engine import local_cluster
 
-ROOT = Path(__file__).resolve().parents[2]
-SWEEP = Sweep((Problem("pnp", str(ROOT / "scenes" / "pick_and_place.yaml"), {"execute": False}),), seeds=(0, 1))
+from sweep_data import PNP, SWEEP, timeless
+
 #: polls of a file the test waits for (50 ms apart); a bound, never a verdict
 POLLS = 6000
 
 
-def timeless(trace: dict[str, Any] | None) -> bytes:
-    """The trace without its timing fields, as bytes."""
-    assert trace is not None
-    return json.dumps({k: v for k, v in trace.items() if k != "times"}, sort_keys=True).encode()
-
-
-@pytest.fixture(scope="module")
-def one_worker() -> list[Outcome]:
-    with local_cluster(1) as cluster, Client(cluster) as client:
-        return run_sweep(list(SWEEP.runs()), client=client)
-
-
-@pytest.fixture(scope="module")
-def two_workers() -> Iterator[Client]:
-    with local_cluster(2) as cluster, Client(cluster) as client:
-        yield client
-
-
-def test_traces_are_the_same_with_one_and_two_workers(one_worker: list[Outcome], two_workers: Client) -> None:
+def test_traces_are_the_same_with_one_and_two_workers(plain: list[Outcome], two_workers: Client) -> None:
+    one_worker = plain
     finished: list[str] = []
     two = run_sweep(list(SWEEP.runs()), client=two_workers, done=lambda o, n, f, r: finished.append(o.key))
     assert [o.key for o in two] == [o.key for o in one_worker] == [s.key for s in SWEEP.runs()]  # the runs' order
@@ -64,8 +43,9 @@ def _wait_for(path: Path) -> list[int]:
     raise AssertionError(f"{path} did not appear")
 
 
-def test_a_killed_worker_is_retried_and_its_run_recorded_once(one_worker: list[Outcome], two_workers: Client,
+def test_a_killed_worker_is_retried_and_its_run_recorded_once(plain: list[Outcome], two_workers: Client,
                                                               tmp_path: Path) -> None:
+    one_worker = plain
     hold = str(tmp_path / "hold")
     runs = list(SWEEP.runs())
     runs[0] = RunSpec(**{**runs[0].__dict__, "hold": hold})
@@ -90,7 +70,7 @@ def test_a_killed_worker_is_retried_and_its_run_recorded_once(one_worker: list[O
 
 
 def test_a_run_that_raises_is_a_failed_row_not_a_failed_sweep(two_workers: Client) -> None:
-    bad = Sweep((Problem("pnp", str(ROOT / "scenes" / "pick_and_place.yaml"), {"execute": False}),),
+    bad = Sweep((Problem("pnp", PNP, {"execute": False}),),
                 robots=("no_such_robot",), seeds=(0,))
     (out,) = run_sweep(list(bad.runs()), client=two_workers)
     assert not out.row.success and out.row.ending == "error" and out.trace is None
@@ -98,19 +78,23 @@ def test_a_run_that_raises_is_a_failed_row_not_a_failed_sweep(two_workers: Clien
 
 
 def test_a_run_whose_worker_dies_past_the_allowed_failures_is_a_failed_row(tmp_path: Path) -> None:
+    """Also in a chain (a sweep with experience): the engine gave up on run 1, so run 2, which needs its outcome,
+    never starts and is a failed row with the same error."""
     import dask
 
     hold = str(tmp_path / "hold")
-    (spec,) = [RunSpec(**{**s.__dict__, "hold": hold}) for s in SWEEP.runs() if s.seed == 0]
+    first, second = Sweep(SWEEP.problems, seeds=SWEEP.seeds, experience=True).chains()[0]
+    chain = (RunSpec(**{**first.__dict__, "hold": hold}), second)
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), local_cluster(1) as cluster, \
             Client(cluster) as client:
         result: list[list[Outcome]] = []
-        sweeper = threading.Thread(target=lambda: result.append(run_sweep([spec], client=client)))
+        sweeper = threading.Thread(target=lambda: result.append(run_sweep([chain], client=client)))
         sweeper.start()
         (pid,) = _wait_for(Path(hold + ".started"))
         assert pid in client.run(os.getpid).values()
         os.kill(pid, signal.SIGKILL)  # the run is killed before it loads anything: no retry allowed
         sweeper.join()
-    (out,) = result[0]
-    assert out.key == spec.key and not out.row.success and out.row.ending == "error"
-    assert out.row.error_kind == "KilledWorker" and out.trace is None
+    assert [o.key for o in result[0]] == [s.key for s in chain]
+    for out in result[0]:
+        assert not out.row.success and out.row.ending == "error", out.key
+        assert out.row.error_kind == "KilledWorker" and out.trace is None and out.learned is None, out.key
