@@ -75,7 +75,7 @@ class PlanningScene:
         return np.array([state.robot[j] for j in self.model.arm(arm).joints])
 
     def tcp(self, state: SimState, arm: str) -> Pose:
-        return self.model.fk(arm, self.arm_q(state, arm))
+        return self.model.fk(arm, self.arm_q(state, arm), base=self.model.base_of(state.robot))
 
     def link_world(self, state: SimState, obj: str, link: str = "base") -> Pose:
         """World pose of ``link`` of ``obj`` in ``state``."""
@@ -216,6 +216,7 @@ class PlanningScene:
         s = self.settings
         with self.stats.timing("ik"):
             q = self.model.ik(arm, goal, seed_q=self.arm_q(state, arm), rng=rng, attempts=s.ik_attempts,
+                              base=self.model.base_of(state.robot),
                               accept=accept, best_of=s.best_of)
         if q is not None:
             return q, None
@@ -224,12 +225,14 @@ class PlanningScene:
             return None, Reason("collision", arm=arm, target=goal.p, at="ik", pair=last.pair, more=last.more)
         return None, Reason("no_ik", arm=arm, target=goal.p)
 
-    def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25) -> np.ndarray | None:
-        """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does."""
+    def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25, *,
+                    base: Mapping[str, float] | None = None) -> np.ndarray | None:
+        """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does
+        (``base``: a mobile base's joint values)."""
         q = q0
         with self.stats.timing("ik"):
             for pose in poses:
-                nxt = self.model.track(arm, pose, q)
+                nxt = self.model.track(arm, pose, q, base=base)
                 if nxt is None or float(np.max(np.abs(nxt - q))) > max_jump:
                     return None
                 q = nxt
@@ -243,7 +246,7 @@ class PlanningScene:
         q0 = self.arm_q(state, arm)
         if ctx.dry:  # goal configuration only: IK (continuous for a straight line) + collision check
             if straight:
-                q = self._track_line(arm, linear_poses(start, goal), q0)
+                q = self._track_line(arm, linear_poses(start, goal), q0, base=self.model.base_of(state.robot))
                 if q is None:
                     return OpOutcome.failed(state, Reason("no_ik", arm=arm, target=goal.p, at="line"), arm)
                 after = self.with_arm(state, arm, q)

@@ -254,7 +254,7 @@ class Robot(PlanningScene):
         if ctx.dry:
             after = state
             for a in arms:
-                q = self._track_line(a, poses[a], self.arm_q(state, a))
+                q = self._track_line(a, poses[a], self.arm_q(state, a), base=self.model.base_of(state.robot))
                 if q is None:
                     return OpOutcome.failed(state, Reason("no_ik", arm=a, obj=obj, target=poses[a][-1].p,
                                                           at="follow"), a, obj)

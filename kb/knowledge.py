@@ -77,6 +77,7 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "operation": ("operation", True, None),
     "manipulator": ("manipulator", True, None),
     "mountedHand": ("mountedHand", True, None),
+    "mobileBase": ("mobileBase", True, None),
 }
 ALIASES = {"graspset": "graspSet", "task_frame": "taskFrame", "taskframe": "taskFrame", "support_area": "supportArea",
            "pump_stroke": "pumpStroke", "serving_height": "servingHeight"}

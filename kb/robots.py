@@ -52,7 +52,8 @@ from .urdf import read_urdf, shoulder
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["ArmDescription", "GripperJoint", "MountedHand", "RobotDescription", "Where", "read_robot", "resolve_file"]
+__all__ = ["ArmDescription", "GripperJoint", "MobileBase", "MountedHand", "RobotDescription", "Where", "read_robot",
+           "resolve_file"]
 
 PACKAGE = "package://"
 
@@ -140,6 +141,20 @@ class MountedHand:
 
 
 @dataclass(frozen=True)
+class MobileBase:
+    """A base that moves on the floor (``pc:mobileBase``): planar x, y and yaw joints added at the URDF's root.
+
+    :param bounds: the floor rectangle the base origin may reach, ``(xmin, ymin, xmax, ymax)`` (metres).
+    :param speed: the largest linear (m/s) and angular (rad/s) speed: the added joints' velocity limits.
+    :param at: where the statement is.
+    """
+
+    bounds: tuple[float, float, float, float]
+    speed: tuple[float, float]
+    at: Where
+
+
+@dataclass(frozen=True)
 class RobotDescription:
     """A robot as the ontology describes it.
 
@@ -154,6 +169,7 @@ class RobotDescription:
     :param at: where the robot class is described.
     :param lines: where its statements are (``"urdf"``, ``"srdf"``, ``"basePose"``, ...).
     :param mounts: hands from other URDFs mounted on the arm (``urdf`` is then the arm's alone).
+    :param mobile: how the base moves (``pc:mobileBase``), or ``None`` for a base that stands still.
     """
 
     name: str
@@ -166,6 +182,7 @@ class RobotDescription:
     at: Where
     lines: tuple[tuple[str, Where], ...] = field(default=(), repr=False)
     mounts: tuple[MountedHand, ...] = ()
+    mobile: MobileBase | None = None
 
     @property
     def manipulators(self) -> tuple[ArmDescription, ...]:
@@ -356,7 +373,7 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             raise lines.after(lines.start, f'"{text}"').error(
                 f"robot {name}: pc:fixedJoint {text!r} must be '<joint> <value>'", "malformed", name) from None
     where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
-                                                    "operation", "mountedHand")}
+                                                    "operation", "mountedHand", "mobileBase")}
     mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
                    for node in kb.get_prop(name, "mountedHand", default=[]))
     arms: list[ArmDescription] = []
@@ -375,8 +392,41 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
             raise where_of["operation"].error(f"robot {name}: pc:operation {op!r} is no operation of a robot"
                                               f"{closest(op, known)}; operations: {', '.join(known)}",
                                               "unknown_operation", name)
+    mobiles = [_mobile(kb, node, name, where_of["mobileBase"]) for node in kb.get_prop(name, "mobileBase", default=[])]
+    if len(mobiles) > 1:
+        raise where_of["mobileBase"].error(f"robot {name}: more than one pc:mobileBase", "malformed", name)
+    if mobiles and any(a.name == MOBILE_BASE for a in arms):
+        raise where_of["mobileBase"].error(f"robot {name}: a manipulator is called {MOBILE_BASE!r}, the name of "
+                                           "its mobile base", "malformed", name)
     return RobotDescription(name, urdf, srdf, base, tuple(arms), tuple(fixed), operations, here,
-                            tuple(where_of.items()), tuple(sorted(mounts, key=lambda m: m.root)))
+                            tuple(where_of.items()), tuple(sorted(mounts, key=lambda m: m.root)),
+                            mobiles[0] if mobiles else None)
+
+
+#: the name a mobile base's joints go by, like a manipulator's (its paths are executed and traced as one)
+MOBILE_BASE = "base"
+
+
+def _mobile(kb: "KnowledgeBase", node: Any, robot: str, at: Where) -> MobileBase:
+    f = kb.fields(node)
+    try:
+        bounds = _floats(f["baseBounds"][0], "pc:baseBounds") if "baseBounds" in f else ()
+        speed = _floats(f["baseSpeed"][0], "pc:baseSpeed") if "baseSpeed" in f else (0.5, 1.0)
+    except ValueError_ as e:
+        raise at.error(f"robot {robot}: pc:mobileBase: {e}", "malformed", robot) from None
+    if len(bounds) != 4:
+        raise at.error(f"robot {robot}: pc:mobileBase needs pc:baseBounds 'xmin ymin xmax ymax' (metres)",
+                       "missing_statement" if not bounds else "malformed", robot)
+    if len(speed) != 2:
+        raise at.error(f"robot {robot}: pc:baseSpeed must be '<m/s> <rad/s>'", "malformed", robot)
+    x0, y0, x1, y1 = bounds
+    if not (x0 < x1 and y0 < y1):
+        raise at.error(f"robot {robot}: pc:baseBounds {f['baseBounds'][0]!s} must be 'xmin ymin xmax ymax' with "
+                       "xmin < xmax and ymin < ymax", "malformed", robot)
+    if min(speed) <= 0:
+        raise at.error(f"robot {robot}: pc:baseSpeed {f['baseSpeed'][0]!s} must be two speeds above 0",
+                       "malformed", robot)
+    return MobileBase((x0, y0, x1, y1), (speed[0], speed[1]), at)
 
 
 def _mount(kb: "KnowledgeBase", node: Any, robot: str, file: Path | None, at: Where) -> MountedHand:

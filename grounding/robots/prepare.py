@@ -20,6 +20,12 @@ load, so that no two libraries see different robots:
 * each manipulator gets a frame-only link ``<arm>_tcp`` at its ``pc:tcp``
   offset from the tip link; with a ``pc:basePose`` that is not the identity, a
   frame-only root link ``pragmata_base`` holds the URDF's root at that pose;
+* a robot with a ``pc:mobileBase`` gets planar joints instead
+  (:func:`_mobile_joints`): prismatic ``pragmata_base_x`` and
+  ``pragmata_base_y`` and revolute ``pragmata_base_yaw`` from the world-fixed
+  root ``pragmata_base`` to the URDF's root, limited to ``pc:baseBounds`` and
+  ``pc:baseSpeed``; ``pc:basePose`` gives their start values and the fixed
+  height, roll and pitch;
 * mesh file names (``package://``, relative or absolute) are rewritten
   relative to the output folder, because mplib resolves them against the URDF's
   folder even when they are absolute;
@@ -57,8 +63,10 @@ from kb.urdf import MOVABLE, Tree, child_attr, joint_limits, joint_motion, joint
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "check", "prepare"]
 
-VERSION = "3"  # bump when the processing changes: it is part of the cache key
+VERSION = "4"  # bump when the processing changes: it is part of the cache key
 BASE_LINK = "pragmata_base"
+#: the joints a mobile base gets, in chain order from the world-fixed root
+BASE_JOINTS = ("pragmata_base_x", "pragmata_base_y", "pragmata_base_yaw")
 
 
 @dataclass(frozen=True)
@@ -88,6 +96,10 @@ class PreparedRobot:
     chains: Mapping[str, ArmChain]
     body_links: tuple[str, ...]
     """Links no manipulator moves (the base, torso, head...)."""
+    base_joints: tuple[str, ...] = ()
+    """A mobile base's joints (:data:`BASE_JOINTS`), empty for a base that stands still."""
+    base_start: tuple[float, ...] = ()
+    """Their values at ``pc:basePose`` (x, y in metres, yaw in radians)."""
 
 
 # --- the tree (read by kb.urdf, which the checks and the derived shoulders share) --------
@@ -206,7 +218,8 @@ def _key(desc: RobotDescription, data: bytes, srdf: bytes | None, visuals: bool)
     h.update(data)
     h.update(srdf or b"")
     h.update(str(desc.urdf.parent).encode())  # mesh paths are relative to it
-    h.update(repr((desc.base, desc.fixed_joints, [(a.name, a.root, a.tip, a.tcp, [g.name for g in a.gripper])
+    mobile = None if desc.mobile is None else (desc.mobile.bounds, desc.mobile.speed)
+    h.update(repr((desc.base, mobile, desc.fixed_joints, [(a.name, a.root, a.tip, a.tcp, [g.name for g in a.gripper])
                                                    for a in desc.arms], visuals)).encode())
     return h.hexdigest()[:16]
 
@@ -250,14 +263,17 @@ def _structure(desc: RobotDescription, tree: _Tree, *, raising: bool, errors: li
                                                      "manipulator", "fixed_joint_moved", desc.name)
         moved = {lk for c in chains.values() for lk in c.links}
         d, ang = desc.base.distance(Pose())
-        based = d > 1e-12 or ang > 1e-12
-        if based and BASE_LINK in tree.links:
-            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link {BASE_LINK!r}",
-                                               "link_taken", desc.name)
+        based = d > 1e-12 or ang > 1e-12 or desc.mobile is not None
+        taken = [n for n in (BASE_LINK, *(f"{j}_link" for j in BASE_JOINTS[:2])) if n in tree.links] + \
+            [n for n in BASE_JOINTS if desc.mobile is not None and n in tree.joints]
+        if based and taken:
+            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link or joint "
+                                               f"{taken[0]!r}", "link_taken", desc.name)
     except RobotError as e:
         problem(e)
         moved, based = {lk for c in chains.values() for lk in c.links}, False
-    body = ((BASE_LINK,) if based else ()) + tuple(n for n in tree.links if n not in moved)
+    added = (BASE_LINK,) + ((f"{BASE_JOINTS[0]}_link", f"{BASE_JOINTS[1]}_link") if desc.mobile is not None else ())
+    body = (added if based else ()) + tuple(n for n in tree.links if n not in moved)
     return chains, body, based
 
 
@@ -300,7 +316,9 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     out = cache_dir() / f"{desc.name}-{_key(desc, data, srdf_bytes, visuals)}"
     urdf_out, srdf_out = out / f"{desc.name}.urdf", out / f"{desc.name}.srdf"
     physics_out = out / "physics.srdf"
-    prepared = PreparedRobot(urdf_out, srdf_out, physics_out, MappingProxyType(chains), body)
+    start = _base_start(desc) if desc.mobile is not None else ()
+    prepared = PreparedRobot(urdf_out, srdf_out, physics_out, MappingProxyType(chains), body,
+                             BASE_JOINTS if desc.mobile is not None else (), start)
     if urdf_out.is_file() and srdf_out.is_file() and physics_out.is_file():
         return prepared
     out.mkdir(parents=True, exist_ok=True)
@@ -339,9 +357,12 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     for arm in desc.arms:
         _frame_link(root, chains[arm.name].tcp_link)
         _fixed_joint(root, f"{arm.name}_tcp_joint", arm.tip, chains[arm.name].tcp_link, arm.tcp)
-    if based:
+    if desc.mobile is not None:
+        _mobile_joints(root, desc, tree.root)
+    elif based:
         _frame_link(root, BASE_LINK)
         _fixed_joint(root, f"{BASE_LINK}_joint", BASE_LINK, tree.root, desc.base)
+    if based:
         links = root.findall("link")  # the new root first: loaders take the first parentless link
         root.remove(links[-1])
         root.insert(0, links[-1])
@@ -351,6 +372,41 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     _write(srdf_out, _srdf(desc, srdf_bytes, set(tree.links), tree))
     _write(physics_out, f'<?xml version="1.0"?>\n<robot name="{desc.name}" />\n')
     return prepared
+
+
+def _base_start(desc: RobotDescription) -> tuple[float, float, float]:
+    """The mobile base joints' values at ``pc:basePose``: its x, y and yaw (radians)."""
+    return (desc.base.p[0], desc.base.p[1], math.radians(desc.base.rpy_deg()[2]))
+
+
+def _mobile_joints(root: ET.Element, desc: RobotDescription, urdf_root: str) -> None:
+    """Add the planar joints of a mobile base: world-fixed ``pragmata_base`` → x → y → yaw → the URDF's root.
+
+    The height, roll and pitch of ``pc:basePose`` are the yaw joint's fixed origin; x, y and yaw are joint
+    values (:func:`_base_start`). Yaw turns within ±2π so that a path may be unwrapped across ±π.
+    """
+    assert desc.mobile is not None
+    x0, y0, x1, y1 = desc.mobile.bounds
+    linear, angular = desc.mobile.speed
+    rpy = desc.base.rpy_deg()
+    xl, yl = f"{BASE_JOINTS[0]}_link", f"{BASE_JOINTS[1]}_link"
+    for name in (BASE_LINK, xl, yl):
+        _frame_link(root, name)
+    chain = ((BASE_JOINTS[0], "prismatic", BASE_LINK, xl, "1 0 0", x0, x1, linear, Pose()),
+             (BASE_JOINTS[1], "prismatic", xl, yl, "0 1 0", y0, y1, linear, Pose()),
+             (BASE_JOINTS[2], "revolute", yl, urdf_root, "0 0 1", -2 * math.pi, 2 * math.pi, angular,
+              Pose.parse(f"0 0 {desc.base.p[2]:.9g} {rpy[0]:.9g} {rpy[1]:.9g} 0")))
+    for name, kind, parent, child, axis, lo, hi, speed, origin in chain:
+        el = ET.SubElement(root, "joint", name=name, type=kind)
+        _set_origin(el, origin)
+        ET.SubElement(el, "parent", link=parent)
+        ET.SubElement(el, "child", link=child)
+        ET.SubElement(el, "axis", xyz=axis)
+        ET.SubElement(el, "limit", lower=f"{lo:.9g}", upper=f"{hi:.9g}", effort="10000", velocity=f"{speed:.9g}")
+    links = root.findall("link")  # frame links last: move pragmata_base first (loaders take the first root)
+    base = next(lk for lk in links if lk.get("name") == BASE_LINK)
+    root.remove(base)
+    root.append(base)
 
 
 def _srdf(desc: RobotDescription, data: bytes | None, links: set[str], tree: _Tree) -> str:

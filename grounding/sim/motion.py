@@ -300,7 +300,8 @@ class MotionPlanner:
         def free(q: np.ndarray) -> bool:
             return self.exact.check_arm(arm, q, allow=allow).ok
 
-        goal = self.robot.ik(arm, target, seed_q=start, rng=rng, attempts=ik_attempts, accept=free, best_of=best_of)
+        goal = self.robot.ik(arm, target, seed_q=start, rng=rng, attempts=ik_attempts, accept=free, best_of=best_of,
+                             base=self.robot.base_of(scene.robot_values()))
         if goal is None:
             return MotionResult(MotionStatus.NO_IK, f"no collision-free IK for {arm!r} at {target}",
                                 seconds=time.perf_counter() - t0)
@@ -335,11 +336,12 @@ class MotionPlanner:
         allow = list(allow)
         self.sync(scene, attachments)
         paths: dict[str, np.ndarray] = {}
+        base = self.robot.base_of(scene.robot_values())
         for arm, seq in poses.items():
             q = np.asarray(scene.arm_q(arm) if not start_q or arm not in start_q else start_q[arm], dtype=float)
             rows = [q]
             for k, pose in enumerate(seq):
-                nxt = self.robot.track(arm, pose, q)
+                nxt = self.robot.track(arm, pose, q, base=base)
                 if nxt is None or float(np.max(np.abs(nxt - q))) > max_jump:
                     why = "no IK" if nxt is None else f"a joint jump of {float(np.max(np.abs(nxt - q))):.2f} rad"
                     return MotionResult(MotionStatus.NO_IK, f"{arm}: {why} at waypoint {k} ({pose})",

@@ -43,7 +43,7 @@ from grounding.robots.measure import measure_hand
 from grounding.robots.prepare import PreparedRobot, prepare
 from kb.errors import GroundingError, PragmataError
 from kb.pose import Pose
-from kb.robots import RobotDescription
+from kb.robots import MOBILE_BASE, RobotDescription
 
 log = logging.getLogger(__name__)
 
@@ -172,8 +172,12 @@ class RobotModel:
             limits[j.name] = (round(float(lo), 6), round(float(hi), 6))
         self.limits: Mapping[str, tuple[float, float]] = MappingProxyType(limits)
         self.body_links: tuple[str, ...] = tuple(lk for lk in self.prepared.body_links if lk in self._link_index)
-        self.manipulators: Mapping[str, Manipulator] = MappingProxyType(
-            {arm.name: self._manipulator(arm.name) for arm in description.arms})
+        #: a mobile base's joints (x, y, yaw; :mod:`grounding.robots.prepare`), empty for a fixed base
+        self.base_joints: tuple[str, ...] = self.prepared.base_joints
+        manipulators = {arm.name: self._manipulator(arm.name) for arm in description.arms}
+        if self.base_joints:  # driven, timed and traced like an arm (its "home" is where it starts)
+            manipulators[MOBILE_BASE] = self._base()
+        self.manipulators: Mapping[str, Manipulator] = MappingProxyType(manipulators)
         self._masks = {}
         for arm, m in self.manipulators.items():
             mask = np.zeros(len(self.joint_names), dtype=np.int32)
@@ -197,6 +201,28 @@ class RobotModel:
             hand_links=chain.hand_links, links=chain.links, home=desc.home, closed_gap=hand.closed_gap,
             gap_curve=hand.curve,
         )
+
+    def _base(self) -> Manipulator:
+        """The mobile base as a chain of its own (no hand): its paths are executed and traced like an arm's."""
+        joints = self.base_joints
+        return Manipulator(name=MOBILE_BASE, joints=joints, lower=tuple(self.limits[j][0] for j in joints),
+                           upper=tuple(self.limits[j][1] for j in joints), tcp_link=self.description_root,
+                           finger_joints=(), finger_open=(), finger_closed=(), max_opening=0.0, finger_links=(),
+                           hand_links=(), links=self.link_names[len(joints):], home=self.prepared.base_start)
+
+    @property
+    def description_root(self) -> str:
+        """The root link of the robot's own URDF (below the links pragmata adds)."""
+        return self.link_names[len(self.base_joints)] if self.base_joints else self.link_names[0]
+
+    @property
+    def mobile(self) -> bool:
+        """Whether the base moves (``pc:mobileBase``)."""
+        return bool(self.base_joints)
+
+    def base_of(self, values: Mapping[str, float]) -> dict[str, float]:
+        """The base joints' values among ``values`` (empty for a fixed base)."""
+        return {j: float(values[j]) for j in self.base_joints if j in values}
 
     @property
     def arms(self) -> tuple[str, ...]:
@@ -250,12 +276,19 @@ class RobotModel:
         p = self._pin.get_link_pose(self._link_index[link])
         return Pose(tuple(p.p), tuple(p.q))  # type: ignore[arg-type]
 
-    def fk(self, arm: str, q: JointValues) -> Pose:
-        """World pose of ``arm``'s tool frame at arm joint values ``q`` (one per chain joint)."""
+    def fk(self, arm: str, q: JointValues, *, base: Mapping[str, float] | None = None) -> Pose:
+        """World pose of ``arm``'s tool frame at arm joint values ``q`` (one per chain joint).
+
+        :param base: a mobile base's joint values (:meth:`base_of`; default: where it starts)."""
         m = self.arm(arm)
         if len(q) != m.dof:
             raise GroundingError(f"fk of {arm!r} needs {m.dof} joint values, got {len(q)}")
-        return self.link_pose(m.tcp_link, dict(zip(m.joints, q)))
+        return self.link_pose(m.tcp_link, {**self._base_values(base), **dict(zip(m.joints, q))})
+
+    def _base_values(self, base: Mapping[str, float] | None) -> dict[str, float]:
+        if not self.base_joints:
+            return {}
+        return dict(zip(self.base_joints, self.prepared.base_start)) if base is None else dict(base)
 
     def ik(
         self,
@@ -270,6 +303,7 @@ class RobotModel:
         pos_tol: float = 0.005,
         ang_tol: float = math.radians(2.0),
         max_iterations: int = 150,
+        base: Mapping[str, float] | None = None,
     ) -> np.ndarray | None:
         """Arm joint values that put ``arm``'s tool frame at ``target``, or ``None``.
 
@@ -294,6 +328,7 @@ class RobotModel:
         :param attempts: number of CLIK runs (the seeded one included).
         :param accept: extra test a solution must pass.
         :param best_of: how many passing solutions to choose from.
+        :param base: a mobile base's joint values (default: where it starts).
         :returns: joint values within limits, or ``None`` if no attempt succeeded.
         """
         m = self.arm(arm)
@@ -304,7 +339,7 @@ class RobotModel:
         first = np.asarray(m.home if seed_q is None else seed_q, dtype=float)
         if first.shape != (m.dof,):
             raise GroundingError(f"ik seed for {arm!r} needs {m.dof} values, got {len(first)}")
-        full = np.zeros(len(self.joint_names))
+        full = self.full_qpos(self._base_values(base))
         found: list[np.ndarray] = []
         for k in range(max(1, attempts)):
             full[idx] = first if k == 0 else rng.uniform(lo, hi)
@@ -314,7 +349,7 @@ class RobotModel:
             qa = m.wrap(np.asarray(q)[idx])
             if qa is None:
                 continue
-            d, ang = self.fk(arm, qa).distance(target)
+            d, ang = self.fk(arm, qa, base=base).distance(target)
             if d > pos_tol or ang > ang_tol:
                 continue
             if accept is not None and not accept(qa):
@@ -337,6 +372,7 @@ class RobotModel:
         ang_tol: float = math.radians(0.5),
         null_gain: float = 0.1,
         damping: float = 1e-3,
+        base: Mapping[str, float] | None = None,
     ) -> np.ndarray | None:
         """Move ``arm`` from ``q0`` to the nearby solution for ``target`` (for path following).
 
@@ -353,7 +389,7 @@ class RobotModel:
         tcp = self._link_index[m.tcp_link]
         lo, hi = np.asarray(m.lower), np.asarray(m.upper)
         centre, half = (lo + hi) / 2.0, (hi - lo) / 2.0
-        full = np.zeros(len(self.joint_names))
+        full = self.full_qpos(self._base_values(base))
         q = np.clip(np.asarray(q0, dtype=float), lo, hi)
         goal_p = np.asarray(target.p)
         goal_r = target.rotation()
