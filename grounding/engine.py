@@ -49,6 +49,7 @@ import numpy as np
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, OntologyError, PragmataError
 
+from .base import simulate as stand
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
@@ -287,14 +288,14 @@ class Grounder:
             self.counters[step.action] += 1
             aid = f"{step.action}_{self.counters[step.action]}"
             try:
-                sim = self.robot.simulate(state, alt.ops, rng=robot_rng, grasp=str(alt.params.get("grasp", "")),
-                                          removes=alt.removes)
+                sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
+                                      grasp=str(alt.params.get("grasp", "")), removes=alt.removes)
             except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
                 raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
                                           arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
             except PragmataError as e:
                 raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
-            params = {**alt.params, **({"parked": list(sim.parked)} if sim.parked else {})}  # arms moved out of the way
+            params = {**alt.params, **standing, **({"parked": list(sim.parked)} if sim.parked else {})}  # arms moved out of the way
             attempt = Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
                               sim.why, sim.op, active[i - 1] if i > 0 else None)
             attempts.append(attempt)

@@ -23,6 +23,11 @@ Kinds (:data:`KINDS`):
     what a hand holds does not allow the operation (``value`` for ``too_far``: the distance, m).
 ``not_provided``
     the robot does not provide the operation (``detail``: the operation).
+``no_stance``
+    a mobile robot found no base pose from which ``arm`` reaches ``target`` (of ``obj``):
+    ``value`` base poses were tried (:mod:`grounding.base.stand`), ``status`` is the commonest
+    way they failed (a family: ``collision``, ``no_ik``, ``no_path``, ...), ``detail`` lists each
+    pose with its outcome. Its family is ``out_of_reach``.
 ``knowledge``
     the knowledge base lacks what the step's body needs of ``obj`` (``detail``: the error, with its
     file and line where it has one — what ``pragmata lint`` reports). Like ``no_grasp_fits`` it is no
@@ -109,12 +114,14 @@ RENDER: Mapping[str, Callable[["Reason"], str]] = {
     "static": lambda r: f"{r.obj} is static; it cannot be held",
     "too_far": lambda r: f"{r.arm} is {r.value or 0.0:.2f} m from {_part(r)}; too far to hold it",
     "not_provided": lambda r: f"robot {r.robot} does not provide operation {r.detail}",
+    "no_stance": lambda r: (f"no base pose lets {r.arm} reach {r.obj or 'its target'} at {_xyz(r.target)}: "
+                            f"{int(r.value or 0)} tried, mostly {r.status or 'none'} ({r.detail})"),
     "no_grasp_fits": lambda r: f"no grasp of {r.obj} fits the hand of {r.arm}: {r.detail}",
     "knowledge": lambda r: f"the knowledge of {r.obj or 'the step'} lacks what the step needs: {r.detail}",
 }
 KINDS: tuple[str, ...] = tuple(RENDER)
 _FAMILY = {"collision": "collision", "no_ik": "no_ik", "no_path": "no_path", "too_far": "out_of_reach",
-           "not_provided": "unsupported", "no_grasp_fits": "no_grasp_fits",
+           "no_stance": "out_of_reach", "not_provided": "unsupported", "no_grasp_fits": "no_grasp_fits",
            "knowledge": "knowledge"}
 
 

@@ -41,6 +41,7 @@ import numpy as np
 
 from kb.errors import GroundingError
 from kb.pose import Pose
+from kb.robots import MOBILE_BASE
 
 from ..simstate import Settings
 from .collision import Allow, CollisionResult, CollisionWorld
@@ -179,6 +180,8 @@ class MotionPlanner:
         self.safety_time = float(safety_time)
         self.retries = retries
         self.padded = {arm: CollisionWorld(robot, padding=padding, move_group=arm) for arm in robot.arms}
+        if robot.mobile:  # the base plans in a padded world too (which arm's: checks set every joint by name)
+            self.padded[MOBILE_BASE] = self.padded[robot.arms[0]]
         self.exact = CollisionWorld(robot)
 
     def sync(self, scene: SimScene, attachments: Mapping[str, Attachment] | None = None) -> None:
