@@ -115,7 +115,8 @@ RENDER: Mapping[str, Callable[["Reason"], str]] = {
     "too_far": lambda r: f"{r.arm} is {r.value or 0.0:.2f} m from {_part(r)}; too far to hold it",
     "not_provided": lambda r: f"robot {r.robot} does not provide operation {r.detail}",
     "no_stance": lambda r: (f"no base pose lets {r.arm} reach {r.obj or 'its target'} at {_xyz(r.target)}: "
-                            f"{int(r.value or 0)} tried, mostly {r.status or 'none'} ({r.detail})"),
+                            + (f"{int(r.value)} tried, mostly {r.status} ({r.detail})" if r.value
+                               else "none lies within the base's bounds")),
     "no_grasp_fits": lambda r: f"no grasp of {r.obj} fits the hand of {r.arm}: {r.detail}",
     "knowledge": lambda r: f"the knowledge of {r.obj or 'the step'} lacks what the step needs: {r.detail}",
 }

@@ -85,7 +85,7 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
     kinds = Counter(kind for _, kind in tried)
     listed = "; ".join(f"({p[0]:.2f}, {p[1]:.2f}, {np.degrees(p[2]):.0f} deg) {kind}" for p, kind in tried)
     why = Reason("no_stance", arm=arm, obj=obj, target=tool.p, value=float(len(tried)),
-                 status=kinds.most_common(1)[0][0] if kinds else "", detail=listed or "no base pose within bounds")
+                 status=kinds.most_common(1)[0][0] if kinds else "", detail=listed)
     return Simulation(False, state, (), why.text(), f"move_base({arm}, {obj})", 0, arm, obj, "", why, (),
                       state), {}
 

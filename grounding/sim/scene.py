@@ -32,6 +32,7 @@ import sapien
 
 from kb.errors import GroundingError
 from kb.pose import Pose
+from kb.robots import MOBILE_BASE
 
 from .objects import (GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, mass_properties, part_name,
                       shape_volume, to_sapien)
@@ -56,6 +57,11 @@ class Attachment:
     relative: Pose
     constrained: bool = False
     link: str = "base"
+
+
+#: stiffness, damping and force limit of a mobile base's joint drives: the whole robot hangs on them
+#: (measured on the PR2 along a 2.7 m drive at 1 m/s: tracking error below 1 cm)
+BASE_DRIVE = (2.0e5, 2.0e4, 1.0e5)
 
 
 class SimScene:
@@ -88,8 +94,9 @@ class SimScene:
         if tuple(self._joint_order) != self.robot.joint_names:
             raise GroundingError(f"{urdf}: joint order differs between two loads of robot {self.robot.name!r}")
         for m in self.robot.manipulators.values():
+            stiffness, damping, force = (*arm_drive, 1000.0) if m.name != MOBILE_BASE else BASE_DRIVE
             for j in m.joints:
-                self._joints[j].set_drive_property(arm_drive[0], arm_drive[1], 1000.0, "force")
+                self._joints[j].set_drive_property(stiffness, damping, force, "force")
             for j in m.finger_joints:
                 self._joints[j].set_drive_property(2000.0, 100.0, 20.0, "force")
         self._specs: dict[str, ObjectSpec] = {}

@@ -36,6 +36,12 @@ CASES = [
      "right_arm is 0.73 m from bowl; too far to hold it", "out_of_reach"),
     (Reason("not_provided", robot="single_arm", detail="follow"), "robot single_arm does not provide operation follow",
      "unsupported"),
+    (Reason("no_stance", arm="l_arm", obj="b1", target=(0.62, 2.8, 0.88), value=2, status="collision",
+            detail="(0.57, 2.13, 70 deg) collision; (0.63, 2.28, 70 deg) collision"),
+     "no base pose lets l_arm reach b1 at (0.620, 2.800, 0.880): 2 tried, mostly collision ((0.57, 2.13, 70 deg) "
+     "collision; (0.63, 2.28, 70 deg) collision)", "out_of_reach"),
+    (Reason("no_stance", arm="r_arm", obj="b1", target=(0.62, 2.8, 0.88), value=0),
+     "no base pose lets r_arm reach b1 at (0.620, 2.800, 0.880): none lies within the base's bounds", "out_of_reach"),
     (Reason("collision", arm="left_arm", target=(0.6, -0.22, 0.96), at="ik", pair=("left_arm_palm", "right_arm_link4"),
             blocker="right_arm"),
      "no collision-free IK for left_arm at (0.600, -0.220, 0.960): collision between left_arm_palm and "

@@ -1,0 +1,157 @@
+"""Mobile bases: described in Turtle, placed by sampling around the target, driven in physics.
+
+One physics run (the mobile PR2 fetching a block from one table and placing it on a plate on a
+table 3 m away, seed 0) is shared by the tests that look at it; the failure case grounds without
+executing, and the description tests only read the processed files.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grounding.base import reach, shoulder, stances
+from grounding.reasons import Reason
+from grounding.sim import RobotModel
+from grounding.trace import validate
+from grounding.world_scene import load_robot
+from kb import Pose, RobotError, load_kb, load_scene
+from reasoner.run import RunResult, run_task
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENE = ROOT / "scenes" / "two_tables_pr2.yaml"
+GOAL = "(on b1 plate)"
+BASE = ("pragmata_base_x", "pragmata_base_y", "pragmata_base_yaw")
+
+TETHERED = """\
+@prefix pc:   <https://w3id.org/pragmata/core#> .
+@prefix p:    <https://w3id.org/pragmata/object#> .
+@prefix owl:  <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+
+p:pr2_tethered a owl:Class ; rdfs:subClassOf p:pr2 ; rdfs:label "pr2_tethered" ;
+    pc:mobileBase [ a pc:MobileBase ; pc:baseBounds "{bounds}" ; pc:baseSpeed "1 1" ] .
+"""
+
+
+@pytest.fixture(scope="module")
+def mobile() -> RobotModel:
+    return load_robot(load_kb(use_env=False), "pr2_mobile")
+
+
+@pytest.fixture(scope="module")
+def fetched() -> tuple[object, RunResult]:
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENE)
+    return kb, run_task(kb, GOAL, seed=0, scene="two_tables_pr2")
+
+
+def test_the_description_adds_planar_joints_to_the_urdf(mobile: RobotModel) -> None:
+    assert mobile.base_joints == BASE and mobile.mobile
+    root = ET.parse(mobile.urdf).getroot()
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    kinds = [joints[n].get("type") for n in BASE]
+    assert kinds == ["prismatic", "prismatic", "revolute"]
+    x = joints["pragmata_base_x"].find("limit")
+    assert x is not None and (float(x.get("lower", 0)), float(x.get("upper", 0))) == (-5.0, 5.0)
+    assert float(x.get("velocity", 0)) == 1.0  # pc:baseSpeed
+    assert joints["pragmata_base_yaw"].find("child").get("link") == "base_footprint"  # type: ignore[union-attr]
+    # it starts at the PR2's pc:basePose, and the arms' kinematics follow the base
+    start = dict(zip(BASE, mobile.arm("base").home))
+    assert start == pytest.approx({"pragmata_base_x": 0.05, "pragmata_base_y": 0.0, "pragmata_base_yaw": 0.0})
+    q = mobile.arm("r_arm").home
+    here = mobile.fk("r_arm", q)
+    moved = mobile.fk("r_arm", q, base={"pragmata_base_x": 1.05, "pragmata_base_y": 2.0,
+                                        "pragmata_base_yaw": math.pi / 2})
+    # turned by 90 degrees about the base origin and shifted: (x, y) -> (1.05 - y, 2 + x - 0.05)
+    assert moved.p == pytest.approx((1.05 - here.p[1], 2.0 + here.p[0] - 0.05, here.p[2]), abs=1e-6)
+    fixed = load_robot(load_kb(use_env=False), "pr2")
+    assert fixed.base_joints == () and "base" not in fixed.manipulators
+    assert fixed.fk("r_arm", q).distance(here)[0] < 1e-6  # the fixed PR2 is the same robot standing still
+
+
+def test_a_malformed_mobile_base_is_refused_at_its_line(tmp_path: Path) -> None:
+    ttl = tmp_path / "bad.ttl"
+    ttl.write_text(TETHERED.format(bounds="1 -1 -1 2"))
+    kb = load_kb([tmp_path], use_env=False)
+    with pytest.raises(RobotError) as err:
+        kb.robot("pr2_tethered")
+    assert err.value.kind == "malformed" and Path(err.value.path) == ttl and err.value.line == 7
+
+
+def test_stances_ring_the_target_within_bounds_nearest_first(mobile: RobotModel) -> None:
+    goal = Pose((0.65, 2.94, 0.87))
+    here = (0.05, 0.0, 0.0)
+    a = stances(mobile, "r_arm", goal, here, np.random.default_rng(0))
+    assert a == stances(mobile, "r_arm", goal, here, np.random.default_rng(0))  # seeded
+    assert a != stances(mobile, "r_arm", goal, here, np.random.default_rng(1))
+    assert 0 < len(a) <= 8
+    length, (sx, sy, sz) = reach(mobile, "r_arm"), shoulder(mobile, "r_arm")
+    assert 0.9 < length < 1.2  # the PR2 arm's chain, shoulder to tool frame
+    drive = [math.hypot(x - here[0], y - here[1]) for x, y, _ in a]
+    assert drive == sorted(drive) or all(d1 <= d2 + 0.3 * 2 * math.pi for d1, d2 in zip(drive, drive[1:]))
+    for x, y, yaw in a:
+        c, s = math.cos(yaw), math.sin(yaw)
+        px, py = x + c * sx - s * sy, y + s * sx + c * sy  # the shoulder, in the world
+        d = math.dist((px, py, sz), goal.p)
+        assert any(abs(d - f * length) < 1e-6 for f in (0.55, 0.7))
+        ahead = (goal.p[0] - px) * c + (goal.p[1] - py) * s
+        assert ahead == pytest.approx(math.hypot(goal.p[0] - px, goal.p[1] - py), abs=1e-6)  # facing it
+
+
+def test_the_mobile_pr2_drives_to_the_far_table_and_places_the_block(fetched: tuple[object, RunResult]) -> None:
+    kb, res = fetched
+    assert res.success, res.message
+    assert [str(s) for s in res.steps] == ["_object.pick b1 r_arm table1", "_object.place b1 plate r_arm"]
+    assert ("on", "b1", "plate") in kb.world.facts()  # type: ignore[attr-defined]
+    (plan,) = res.trace.plans
+    pick = next(a for a in plan.attempts if a.ok and a.step == 0)
+    place = next(a for a in plan.attempts if a.ok and a.step == 1)
+    assert "base" not in pick.params  # the block is within reach where the robot stands
+    x, y, yaw = place.params["base"]
+    assert 2.0 < y < 2.9 and -0.5 < x < 0.5 and place.params["stance"] >= 1  # before the second table
+    assert res.final_robot["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
+    data = json.loads(json.dumps(res.trace.to_json()))
+    validate(data)
+    drives = [s for s in data["motion"]["segments"] if s["op"] == "move_base"]
+    (drive,) = drives
+    assert drive["kind"] == "path" and drive["arms"] == ["base"] and drive["step"] == 1
+    rows = drive["rows"]["base"]
+    assert rows[0] == pytest.approx([0.05, 0.0, 0.0], abs=1e-6) and rows[-1][1] == pytest.approx(y, abs=1e-3)
+    # executed in physics: the measured base joints followed the path and ended where it ends
+    measured = drive["measured"]["positions"]["base"]
+    assert measured[-1] == pytest.approx(rows[-1], abs=0.01) and drive["measured"]["max_error"] < 0.02
+    parks = [s for s in data["motion"]["segments"] if s["op"] == "park" and s["step"] == 1]
+    assert parks and parks[0]["arms"] == ["r_arm"]  # the arm holding the block goes to its travel pose first
+    assert res.execution is not None and res.execution.deviations["b1"][0] < 0.02
+    assert res.stats is not None and res.stats.counts["base_motion_checks"] > 0
+
+
+def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path) -> None:
+    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds="-1 -1 1 2.3"))  # it cannot get near table2
+    scene = tmp_path / "far_block.yaml"  # the block on the far table: every pick needs a base pose
+    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
+                     '  table1: {class: tamp_table, pose: "0.78 0 0"}\n'
+                     '  plate:  {class: plate, on: table1, at: "0.7 0"}\n'
+                     '  table2: {class: tamp_table, pose: "0.78 3 0"}\n'
+                     '  b1:     {class: tamp_block, on: table2, at: "0.62 2.8"}\n')
+    kb = load_kb([tmp_path], use_env=False)
+    load_scene(kb, scene, robot="pr2_tethered")
+    res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False})
+    assert not res.success and res.failures == (("unreachable", "b1", "l_arm"),)
+    (failure,) = kb.world.failures()
+    assert failure.reason.kind == "out_of_reach" and failure.step == 1
+    assert "no base pose lets l_arm reach b1" in failure.reason.text
+    picks = res.trace.plans[0].attempts
+    assert picks and all(a.step == 0 and not a.ok for a in picks)
+    for a in picks:  # each grasp: not from where it stands, nor from the base poses within bounds (in the table)
+        why = a.why
+        assert isinstance(why, Reason) and why.kind == "no_stance" and why.family == "out_of_reach"
+        assert why.value is not None and why.value >= 1 and why.status == "collision"
+        assert why.detail.count("deg) collision") == int(why.value)  # each pose tried, with how it failed
+    assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
