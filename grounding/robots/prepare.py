@@ -264,11 +264,13 @@ def _structure(desc: RobotDescription, tree: _Tree, *, raising: bool, errors: li
         moved = {lk for c in chains.values() for lk in c.links}
         d, ang = desc.base.distance(Pose())
         based = d > 1e-12 or ang > 1e-12 or desc.mobile is not None
-        taken = [n for n in (BASE_LINK, *(f"{j}_link" for j in BASE_JOINTS[:2])) if n in tree.links] + \
-            [n for n in BASE_JOINTS if desc.mobile is not None and n in tree.joints]
-        if based and taken:
-            raise desc.where("basePose").error(f"robot {desc.name}: {desc.urdf.name} already has a link or joint "
-                                               f"{taken[0]!r}", "link_taken", desc.name)
+        mobile = desc.mobile is not None
+        clash = [n for n in (BASE_LINK, *(f"{j}_link" for j in BASE_JOINTS[:2] if mobile)) if n in tree.links] + \
+            [n for n in BASE_JOINTS if mobile and n in tree.joints]
+        if based and clash:
+            raise desc.where("mobileBase" if mobile else "basePose").error(
+                f"robot {desc.name}: {desc.urdf.name} already has a link or joint {clash[0]!r}", "link_taken",
+                desc.name)
     except RobotError as e:
         problem(e)
         moved, based = {lk for c in chains.values() for lk in c.links}, False

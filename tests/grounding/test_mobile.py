@@ -1,7 +1,7 @@
 """Mobile bases: described in Turtle, placed by sampling around the target, driven in physics.
 
-One physics run (the mobile PR2 fetching a block from one table and placing it on a plate on a
-table 3 m away, seed 0) is shared by the tests that look at it; the failure case grounds without
+One physics run per mobile robot (the mobile PR2 and the mobile justin fetching a block from one
+table and placing it on a plate on a table 3 m away, seed 0); the failure case grounds without
 executing, and the description tests only read the processed files.
 """
 
@@ -24,7 +24,7 @@ from kb import Pose, RobotError, load_kb, load_scene
 from reasoner.run import RunResult, run_task
 
 ROOT = Path(__file__).resolve().parents[2]
-SCENE = ROOT / "scenes" / "two_tables_pr2.yaml"
+SCENE = ROOT / "scenes" / "two_tables.yaml"
 GOAL = "(on b1 plate)"
 BASE = ("pragmata_base_x", "pragmata_base_y", "pragmata_base_yaw")
 
@@ -44,11 +44,13 @@ def mobile() -> RobotModel:
     return load_robot(load_kb(use_env=False), "pr2_mobile")
 
 
-@pytest.fixture(scope="module")
-def fetched() -> tuple[object, RunResult]:
+@pytest.fixture(scope="module", params=[("pr2_mobile", "r_arm"), ("justin_mobile", "right_arm")],
+                ids=["pr2_mobile", "justin_mobile"])
+def fetched(request: pytest.FixtureRequest) -> tuple[object, RunResult, str]:
+    robot, arm = request.param
     kb = load_kb(use_env=False)
-    load_scene(kb, SCENE)
-    return kb, run_task(kb, GOAL, seed=0, scene="two_tables_pr2")
+    load_scene(kb, SCENE, robot=robot)
+    return kb, run_task(kb, GOAL, seed=0, scene="two_tables"), arm
 
 
 def test_the_description_adds_planar_joints_to_the_urdf(mobile: RobotModel) -> None:
@@ -104,10 +106,11 @@ def test_stances_ring_the_target_within_bounds_nearest_first(mobile: RobotModel)
         assert ahead == pytest.approx(math.hypot(goal.p[0] - px, goal.p[1] - py), abs=1e-6)  # facing it
 
 
-def test_the_mobile_pr2_drives_to_the_far_table_and_places_the_block(fetched: tuple[object, RunResult]) -> None:
-    kb, res = fetched
+def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
+        fetched: tuple[object, RunResult, str]) -> None:
+    kb, res, arm = fetched
     assert res.success, res.message
-    assert [str(s) for s in res.steps] == ["_object.pick b1 r_arm table1", "_object.place b1 plate r_arm"]
+    assert [str(s) for s in res.steps] == [f"_object.pick b1 {arm} table1", f"_object.place b1 plate {arm}"]
     assert ("on", "b1", "plate") in kb.world.facts()  # type: ignore[attr-defined]
     (plan,) = res.trace.plans
     pick = next(a for a in plan.attempts if a.ok and a.step == 0)
@@ -115,6 +118,7 @@ def test_the_mobile_pr2_drives_to_the_far_table_and_places_the_block(fetched: tu
     assert "base" not in pick.params  # the block is within reach where the robot stands
     x, y, yaw = place.params["base"]
     assert 2.0 < y < 2.9 and -0.5 < x < 0.5 and place.params["stance"] >= 1  # before the second table
+    assert place.params["parked"] == [arm]
     assert res.final_robot["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
     data = json.loads(json.dumps(res.trace.to_json()))
     validate(data)
@@ -122,12 +126,14 @@ def test_the_mobile_pr2_drives_to_the_far_table_and_places_the_block(fetched: tu
     (drive,) = drives
     assert drive["kind"] == "path" and drive["arms"] == ["base"] and drive["step"] == 1
     rows = drive["rows"]["base"]
-    assert rows[0] == pytest.approx([0.05, 0.0, 0.0], abs=1e-6) and rows[-1][1] == pytest.approx(y, abs=1e-3)
+    start = kb.robot(kb.world.robot()).base  # type: ignore[attr-defined]  # where pc:basePose stands it
+    assert rows[0] == pytest.approx([start.p[0], start.p[1], math.radians(start.rpy_deg()[2])], abs=1e-6)
+    assert rows[-1][1] == pytest.approx(y, abs=1e-3)
     # executed in physics: the measured base joints followed the path and ended where it ends
     measured = drive["measured"]["positions"]["base"]
     assert measured[-1] == pytest.approx(rows[-1], abs=0.01) and drive["measured"]["max_error"] < 0.02
     parks = [s for s in data["motion"]["segments"] if s["op"] == "park" and s["step"] == 1]
-    assert parks and parks[0]["arms"] == ["r_arm"]  # the arm holding the block goes to its travel pose first
+    assert parks and parks[0]["arms"] == [arm]  # the arm holding the block goes to its travel pose first
     assert res.execution is not None and res.execution.deviations["b1"][0] < 0.02
     assert res.stats is not None and res.stats.counts["base_motion_checks"] > 0
 

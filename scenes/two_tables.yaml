@@ -1,10 +1,10 @@
-# A mobile PR2 (ontology/robots/pr2.ttl, pr2_mobile) fetches a block from one
+# A mobile PR2 (ontology/robots/pr2.ttl, pr2_mobile; or --robot justin_mobile) fetches a block from one
 # table and puts it on a plate on a second table 3 m away. The plate is out of
 # reach from where the robot stands: grounding finds no placement there,
 # samples base poses around the plate (nearest first), drives there with its
 # arms in their travel pose and places the block. PDDLStream's tables (0.6 x
 # 1.2 m, 0.73 m high) and block (0.07 x 0.07 x 0.10 m, top grasps).
-description: Fetch a block from one table and place it on a plate on a table 3 m away (mobile PR2)
+description: Fetch a block from one table and place it on a plate on a table 3 m away (a mobile robot)
 robot: pr2_mobile
 goal: (on b1 plate)
 objects:
