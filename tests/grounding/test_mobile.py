@@ -120,6 +120,10 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     assert 2.0 < y < 2.9 and -0.5 < x < 0.5 and place.params["stance"] >= 1  # before the second table
     assert place.params["parked"] == [arm]
     assert res.final_robot["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
+    # the keyframes that films and the 3D view draw carry the base's joints: the drive is one of them
+    k = next(i for i, label in enumerate(res.motion_labels) if label == "2 place: move_base")
+    assert res.motion[k - 1][0]["pragmata_base_y"] < 0.5 and \
+        res.motion[k][0]["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
     data = json.loads(json.dumps(res.trace.to_json()))
     validate(data)
     drives = [s for s in data["motion"]["segments"] if s["op"] == "move_base"]
