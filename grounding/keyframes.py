@@ -228,6 +228,7 @@ def motion_record(robot: Robot, start: SimState, chosen: Sequence[ChosenStep],
                 state = state.replace(removed=state.removed | {seg.obj})
             out["objects"] = _changed(before, state)
             segments.append(out)
-    arms = {a: {"joints": list(model.arm(a).joints), "fingers": list(model.arm(a).finger_joints)} for a in model.arms}
+    arms = {a: {"joints": list(m.joints), "fingers": list(m.finger_joints)}  # a mobile base's joints too
+            for a, m in model.manipulators.items()}
     return {"robot": model.name, "arms": arms, "start": _state_json(start), "segments": segments,
             "final": _state_json(state)}

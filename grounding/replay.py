@@ -239,9 +239,9 @@ def check_motion(motion: Mapping[str, Any], model: "RobotModel") -> None:
 
     joints_of: dict[str, list[str]] = {}
     for arm, spec in motion["arms"].items():
-        if arm not in model.arms:
+        if arm not in model.manipulators:  # the arms, and a mobile base
             raise _bad(f"trace motion/arms: unknown arm {arm!r} of robot {model.name} "
-                                 f"(its arms: {', '.join(model.arms)})")
+                                 f"(its arms: {', '.join(model.manipulators)})")
         for name in [*spec["joints"], *spec.get("fingers", [])]:
             if name not in joint_limits:
                 raise _bad(f"trace motion/arms/{arm}: unknown joint {name!r} of robot {model.name}"
