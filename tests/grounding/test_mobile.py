@@ -17,6 +17,7 @@ import pytest
 
 from grounding.base import reach, shoulder, stances
 from grounding.reasons import Reason
+from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
 from grounding.trace import validate
 from grounding.world_scene import load_robot
@@ -136,6 +137,9 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     # executed in physics: the measured base joints followed the path and ended where it ends
     measured = drive["measured"]["positions"]["base"]
     assert measured[-1] == pytest.approx(rows[-1], abs=0.01) and drive["measured"]["max_error"] < 0.02
+    frames = replay(data)  # the trace alone rebuilds the drive: the block rides to the plate
+    assert final_robot_mismatch(data, frames) == []
+    assert final_poses(frames)["b1"].distance(kb.world.pose("b1"))[0] < 1e-3  # type: ignore[attr-defined]
     parks = [s for s in data["motion"]["segments"] if s["op"] == "park" and s["step"] == 1]
     assert parks and parks[0]["arms"] == [arm]  # the arm holding the block goes to its travel pose first
     assert res.execution is not None and res.execution.deviations["b1"][0] < 0.02
