@@ -78,13 +78,16 @@ def test_the_description_adds_planar_joints_to_the_urdf(mobile: RobotModel) -> N
     assert fixed.fk("r_arm", q).distance(here)[0] < 1e-6  # the fixed PR2 is the same robot standing still
 
 
-def test_a_malformed_mobile_base_is_refused_at_its_line(tmp_path: Path) -> None:
+@pytest.mark.parametrize("statement, kind", [('pc:baseBounds "1 -1 -1 2"', "malformed"),
+                                             ('pc:baseBounds "-1 -1 1 2" ; pc:baseSpeed "0 1"', "malformed"),
+                                             ('pc:baseSpeed "1 1"', "missing_statement")])
+def test_a_malformed_mobile_base_is_refused_at_its_line(statement: str, kind: str, tmp_path: Path) -> None:
     ttl = tmp_path / "bad.ttl"
-    ttl.write_text(TETHERED.format(bounds="1 -1 -1 2"))
+    ttl.write_text(TETHERED.replace('pc:baseBounds "{bounds}" ; pc:baseSpeed "1 1"', statement))
     kb = load_kb([tmp_path], use_env=False)
     with pytest.raises(RobotError) as err:
         kb.robot("pr2_tethered")
-    assert err.value.kind == "malformed" and Path(err.value.path) == ttl and err.value.line == 7
+    assert err.value.kind == kind and Path(err.value.path) == ttl and err.value.line == 7
 
 
 def test_stances_ring_the_target_within_bounds_nearest_first(mobile: RobotModel) -> None:
