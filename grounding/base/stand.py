@@ -23,7 +23,12 @@ its segments are the parks, the base path (a ``path`` segment of the
 manipulator ``base``, ``op`` ``move_base``) and the operations'. When none
 passes, the failure is a ``no_stance`` reason (family ``out_of_reach``) whose
 ``value`` is the number of base poses tried, ``status`` the commonest way
-they failed and ``detail`` every one of them with how it failed.
+they failed and ``detail`` every one of them with how it failed — unless the
+alternative failed on a collision where the robot stands: that failure
+stays, since it names what is in the way (a blocker the planner may move
+first), and the base poses tried go into the attempt's parameters
+(``stances``: ``tried``, ``status``, ``poses`` as x, y, yaw in degrees and
+outcome) either way.
 """
 
 from __future__ import annotations
@@ -50,7 +55,8 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
              removes: Sequence[str] = (), settings: StanceSettings = StanceSettings()
              ) -> tuple[Simulation, dict[str, Any]]:
     """Simulate ``ops`` (see the module docstring); the outcome and what to add to the attempt's parameters
-    (``base``: the base pose stood at, x, y in metres and yaw in degrees; ``stance``: its rank)."""
+    (``base``: the base pose stood at, x, y in metres and yaw in degrees; ``stance``: its rank; on a failure
+    after base poses were tried, ``stances``)."""
     first = robot.simulate(state, ops, rng=rng, grasp=grasp, removes=removes)
     if first.ok or not robot.model.mobile:
         return first, {}
@@ -83,11 +89,17 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
                  "stance": k + 1}
         return replace(sim, segments=drive + sim.segments, parked=sorted({*sim.parked, *parks})), extra
     kinds = Counter(kind for _, kind in tried)
+    status = kinds.most_common(1)[0][0] if kinds else ""
     listed = "; ".join(f"({p[0]:.2f}, {p[1]:.2f}, {np.degrees(p[2]):.0f} deg) {kind}" for p, kind in tried)
-    why = Reason("no_stance", arm=arm, obj=obj, target=tool.p, value=float(len(tried)),
-                 status=kinds.most_common(1)[0][0] if kinds else "", detail=listed)
+    record = {"stances": {"tried": len(tried), "status": status,
+                          "poses": [[round(p[0], 4), round(p[1], 4), round(float(np.degrees(p[2])), 2), kind]
+                                    for p, kind in tried]}}
+    if first.why is not None and first.why.family == "collision":  # what is in the way where it stands: that
+        return first, record  # names the obstacle (a symbolic remedy may move it), and stays the failure
+    why = Reason("no_stance", arm=arm, obj=obj, target=tool.p, value=float(len(tried)), status=status,
+                 detail=listed)
     return Simulation(False, state, (), why.text(), f"move_base({arm}, {obj})", 0, arm, obj, "", why, (),
-                      state), {}
+                      state), record
 
 
 def _first_goal(robot: Robot, state: SimState, ops: Sequence[Op]) -> tuple[str, str, Pose] | None:

@@ -171,4 +171,6 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
         assert isinstance(why, Reason) and why.kind == "no_stance" and why.family == "out_of_reach"
         assert why.value is not None and why.value >= 1 and why.status == "collision"
         assert why.detail.count("deg) collision") == int(why.value)  # each pose tried, with how it failed
+        poses = a.params["stances"]["poses"]  # and, as data, in the attempt's parameters
+        assert len(poses) == int(why.value) and all(p[3] == "collision" for p in poses)
     assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
