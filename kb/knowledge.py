@@ -57,6 +57,8 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "hand": ("hand", False, None),
     "pumpStroke": ("pumpStroke", False, None),
     "servingHeight": ("servingHeight", False, None),
+    "elasticModulus": ("elasticModulus", False, None),
+    "flatFaceWidth": ("flatFaceWidth", False, None),
     "maxOpening": ("maxOpening", False, None),
     "fingerDepth": ("fingerDepth", False, None),
     "tcpInset": ("tcpInset", False, None),
@@ -90,6 +92,8 @@ LITERALS: dict[str, Callable[[Any, str], Any]] = {
     "mass": limits.mass,
     "pumpStroke": limits.length,
     "servingHeight": limits.coordinate,
+    "elasticModulus": limits.modulus,
+    "flatFaceWidth": limits.length,
 }
 
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)

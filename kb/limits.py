@@ -20,8 +20,8 @@ from typing import Any
 
 from .pose import Pose
 
-__all__ = ["MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_RDF_FILE_BYTES", "MAX_SCENE_BYTES",
-           "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "nonnegative", "number",
+__all__ = ["MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_MODULUS", "MAX_RDF_FILE_BYTES", "MAX_SCENE_BYTES",
+           "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "modulus", "nonnegative", "number",
            "parse_pose", "probability", "shown"]
 
 #: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this
@@ -96,6 +96,18 @@ def mass(value: Any, what: str = "mass") -> float:
     x = number(value, what)
     if not 0.0 < x <= MAX_MASS:
         raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MASS:g} kg")
+    return x
+
+
+#: pascals: the stiffest material (diamond) has about 1.2e12
+MAX_MODULUS = 1e13
+
+
+def modulus(value: Any, what: str = "elastic modulus") -> float:
+    """An elastic modulus in pascals: positive and at most :data:`MAX_MODULUS`."""
+    x = number(value, what)
+    if not 0.0 < x <= MAX_MODULUS:
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MODULUS:g} Pa")
     return x
 
 

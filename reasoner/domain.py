@@ -42,6 +42,7 @@ from .pddl import (Action, And, Atom, Domain, DomainTextError, Not, Predicate, P
                    parse_goal)
 from .obstacles import obstacle_guards
 from .relevance import Fact, relevant_objects
+from .substitution import Substitution, guard_name, offer, substitute_action
 from .supertypes import encode_supertypes
 from .templates import Template, load_templates, ontology_predicates, ontology_types
 
@@ -68,6 +69,9 @@ class Task:
     #: the actions with the ontology's parameter types, where the domain widened some
     #: (a class with several superclasses, :mod:`reasoner.supertypes`); use :meth:`action`
     typed_actions: dict[str, Action] = field(default_factory=dict)
+    #: substitution by properties (:mod:`reasoner.substitution`): per template parameter whose type the
+    #: world lacks and that states property needs, the objects offered in its place and those refused
+    substitutions: tuple[Substitution, ...] = ()
 
     def action(self, name: str) -> Action:
         """The action ``name`` with the ontology's parameter types (a domain's may be widened)."""
@@ -133,19 +137,36 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     templates = load_templates(kb)
     chosen: list[Template] = []
     excluded: list[tuple[str, str]] = []
+    substituted: list[tuple[Template, list[Substitution]]] = []
+    substitutions: list[Substitution] = []
     for t in templates:
         missing = [typ for _, typ in t.action.params if typ not in present]
+        subs: list[Substitution | None] = []
         if missing:
-            excluded.append((t.name, f"no {missing[0]} in the world"))
-            continue
+            subs = _substitutes(kb, t, present, pred_map, classes)
+            substitutions.extend(s for s in subs if s is not None)
+            if not all(s is not None and s.accepted for s in subs):
+                why = f"no {missing[0]} in the world"
+                refused = [c.text() for s in subs if s is not None for c in s.refused]
+                excluded.append((t.name, why + (f"; no substitute ({'; '.join(refused)})" if refused else "")))
+                continue
         k = sum(1 for _, typ in t.action.params if typ in kb.classes and kb.is_subclass(typ, MANIPULATOR))
         if k > len(manipulators):
             have = f"{len(manipulators)} ({', '.join(manipulators)})" if manipulators else "none"
             excluded.append((t.name, f"{t.name} needs {k} manipulators; {robot} has {have}"))
             continue
-        chosen.append(t)
+        if subs:
+            substituted.append((t, [s for s in subs if s is not None]))
+        else:
+            chosen.append(t)
 
     actions, extra_preds, extra_init = _overrides(kb, templates, chosen, present, classes, excluded)
+    for t, subs in substituted:  # no instance of the template's own class: its action takes the substitutes
+        act, guard_preds, guard_init = substitute_action(t, subs)
+        actions.append(act)
+        extra_preds = [*extra_preds, *guard_preds]
+        extra_init = extra_init | guard_init
+        chosen.append(t)
     facts = kb.world.facts()
     basis = tuple(sorted((f.node, f.fingerprint) for f in kb.world.failures(expired=False)))
     actions = _failure_guards(kb, actions, facts, pred_map)
@@ -161,7 +182,8 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     if prune:
         hierarchy = TypeHierarchy(all_types)
         goal_lits = [(a, True) for a in goal_formula.positive] + [(a, False) for a in goal_formula.negative]
-        rel = relevant_objects(actions, init, goal_lits, objects, hierarchy.fits, manipulators)
+        rel = relevant_objects(actions, init, goal_lits, objects, hierarchy.fits, manipulators,
+                               offers={guard_name(t.name) for t, _ in substituted})
         objects = {o: c for o, c in objects.items() if o in rel.objects}
         kept_types: set[str] = set()
         for c in set(objects.values()):
@@ -189,7 +211,14 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
     stats["type_predicates"] = len(enc.type_predicates)
     return Task(domain, problem, {a.name: by_name[variants.get(a.name, (a.name, 0))[0]] for a in actions},
                 goal or "", tuple(excluded), prune, stats, hopeless, basis, variants,
-                {a.name: a for a in actions} if enc.type_predicates else {})
+                {a.name: a for a in actions} if enc.type_predicates else {}, tuple(substitutions))
+
+
+def _substitutes(kb: KnowledgeBase, t: Template, present: set[str], preds: dict[str, Predicate],
+                 classes: dict[str, str]) -> list[Substitution | None]:
+    """For each parameter of ``t`` whose type has no instance: what may stand in for it
+    (``None`` for a parameter without property needs; :mod:`reasoner.substitution`)."""
+    return [offer(kb, t, var, preds, classes) for var, typ in t.action.params if typ not in present]
 
 
 def _derived(kb: KnowledgeBase, classes: dict[str, str]) -> set[Fact]:

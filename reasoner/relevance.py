@@ -20,6 +20,10 @@ one variable at a time (never grounding whole actions):
 * each precondition then becomes a new pattern, once per candidate of one of
   its unbound variables (or as it is, when all its variables are bound).
 
+A variable guarded by a substitution (``(<template>-substitute ?h)``,
+:mod:`reasoner.substitution`) takes the objects the guard's init facts offer:
+the stone standing in for the missing hammer, which no other rule would find.
+
 Manipulators are always kept. A pattern about manipulators only (``(free
 right_arm)``) is expanded with init's objects alone: freeing a hand brings in
 what it holds in init (and a place to put it, by rule 2); a hand that becomes
@@ -114,7 +118,7 @@ class _Objects:
 
 def relevant_objects(actions: Iterable[Action], init: Iterable[Fact], goal: Iterable[tuple[Atom, bool]],
                      object_types: dict[str, str], fits: Fits, manipulators: Iterable[str],
-                     *, limit: int = 100_000) -> Relevance:
+                     *, limit: int = 100_000, offers: Iterable[str] = ()) -> Relevance:
     """The objects a plan for ``goal`` is likely to involve (see the module docstring).
 
     :param actions: the domain's actions (after overrides and failure guards)
@@ -124,6 +128,8 @@ def relevant_objects(actions: Iterable[Action], init: Iterable[Fact], goal: Iter
     :param fits: ``fits(type, wanted_type)`` subtype test
     :param manipulators: the robot's manipulators (always kept)
     :param limit: stop after expanding this many patterns (what was found so far is kept)
+    :param offers: static guard predicates whose init facts offer their objects to an unbound variable
+        (the substitution guards)
     """
     actions = list(actions)
     index = _InitIndex(init)
@@ -142,6 +148,7 @@ def relevant_objects(actions: Iterable[Action], init: Iterable[Fact], goal: Iter
     for atom, positive in reversed(list(goal)):
         push((atom.pred, tuple(atom.args), positive))
     manips = set(manipulators)
+    offer_set = frozenset(offers)
     expanded = 0
     while work and expanded < limit:
         pred, args, positive = work.pop()
@@ -157,7 +164,7 @@ def relevant_objects(actions: Iterable[Action], init: Iterable[Fact], goal: Iter
                 binding = _bind(action, eff, args, objects)
                 if binding is None:
                     continue
-                cands = _candidates(action, binding, index, objects, init_only=hands_only)
+                cands = _candidates(action, binding, index, objects, init_only=hands_only, offers=offer_set)
                 if cands is None:
                     continue
                 for objs in cands.values():
@@ -187,7 +194,7 @@ def _bind(action: Action, eff: Atom, args: tuple[str | None, ...], objects: _Obj
 
 
 def _candidates(action: Action, binding: dict[str, str], index: _InitIndex, objects: _Objects,
-                *, init_only: bool = False) -> dict[str, list[str]] | None:
+                *, init_only: bool = False, offers: frozenset[str] = frozenset()) -> dict[str, list[str]] | None:
     """Objects each unbound variable of ``action`` may take, given ``binding`` (rules 1-3).
 
     With ``init_only``, a variable that shares a precondition with a bound one
@@ -203,7 +210,7 @@ def _candidates(action: Action, binding: dict[str, str], index: _InitIndex, obje
             if var not in pre.args:
                 continue
             pattern = tuple(binding.get(a) for a in pre.args)
-            if all(p is None for p in pattern):
+            if all(p is None for p in pattern) and pre.pred not in offers:
                 continue  # nothing bound in this atom: it does not narrow the variable
             narrowed = True
             for args in index.matches(pre.pred, pattern):
