@@ -135,7 +135,8 @@ def property_needs(kb: "KnowledgeBase") -> list[PropertyNeed]:
         if bound != bound:  # NaN: absent or not a number
             raise OntologyError(f"template {name}: pc:needs pc:{prop_name} needs a number as pc:value "
                                 f"(a typed literal such as \"0.3\"^^xsd:double)", path=file, line=line)
-        out.append(PropertyNeed(name, str(param.value), prop_name, cmp_name, bound, file, line))
+        at = (text_line(file, f"pc:property pc:{prop_name}", after=line or 0) if file else None) or line
+        out.append(PropertyNeed(name, str(param.value), prop_name, cmp_name, bound, file, at))
     return out
 
 

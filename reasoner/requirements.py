@@ -50,7 +50,7 @@ from kb.ontology import graph_file
 if TYPE_CHECKING:
     from .templates import LintIssue, Template
 
-__all__ = ["Requirement", "check_requirements", "read_requirements", "require_ok"]
+__all__ = ["Requirement", "check_requirements", "read_requirements", "require_ok", "unmet"]
 
 _REQUIRES = """
 SELECT DISTINCT ?t ?r ?g WHERE { GRAPH ?g { ?t pc:requires ?r } GRAPH ?g2 { ?t a pc:ActionTemplate } } ORDER BY ?t
@@ -218,6 +218,12 @@ def _missing(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", par
     except OntologyError as e:  # a value that does not convert (a grasp pattern that cannot size itself)
         return e.message if hasattr(e, "message") else str(e)
     return None
+
+
+def unmet(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", *, world: bool = True) -> str | None:
+    """Why ``cls`` does not meet ``req`` of template ``tpl`` (``None`` if it does): the check lint and
+    ``plan`` make, for a class that may bind the parameter (a substitute, :mod:`reasoner.substitution`)."""
+    return _missing(kb, cls, req, tpl, dict(tpl.action.params), world)
 
 
 class _Warning(str):

@@ -117,7 +117,7 @@ def offer(kb: KnowledgeBase, template: Template, var: str, preds: dict[str, Pred
              if n.template == template.name and n.parameter == var]
     if not needs:
         return None
-    from .requirements import _missing, read_requirements
+    from .requirements import read_requirements, unmet as unmet_requirement
 
     params = dict(template.action.params)
     bases = [t for t in _header_types(template, var, preds) if t in kb.classes]
@@ -125,17 +125,22 @@ def offer(kb: KnowledgeBase, template: Template, var: str, preds: dict[str, Pred
     widened = max(bases, key=lambda t: len(kb.ancestors(t)), default=None)
     reqs = [r for r in _memo(kb, "requirements", lambda: read_requirements(kb)[0]) if r.template == template.name and r.parameter == var]
     accepted, refused = [], []
+    verdicts: dict[str, tuple[tuple[NeedCheck, ...], tuple[tuple[str, str], ...]]] = {}  # per class, once
     for obj, cls in sorted(classes.items()):
         if cls not in kb.classes or kb.is_subclass(cls, params[var]):
             continue
         if any(not kb.is_subclass(cls, b) for b in bases):
             continue  # the header could not take it (a manipulator, a content)
-        unmet = []
-        for r in reqs:
-            why = _missing(kb, cls, r, template, params, True)
-            if why is not None:
-                unmet.append((r.key, f"{r.describe()}: {why}"))
-        cand = Candidate(obj, cls, tuple(check_needs(kb, cls, needs)), tuple(unmet))
+        if cls not in verdicts:
+            checks = tuple(check_needs(kb, cls, needs))
+            unmet = []
+            if all(c.ok for c in checks):  # requirements (grasps for the hand) only for what meets the needs
+                for r in reqs:
+                    why = unmet_requirement(kb, cls, r, template)
+                    if why is not None:
+                        unmet.append((r.key, f"{r.describe()}: {why}"))
+            verdicts[cls] = (checks, tuple(unmet))
+        cand = Candidate(obj, cls, *verdicts[cls])
         (accepted if cand.ok else refused).append(cand)
     return Substitution(template.name, var, params[var], widened or "object", tuple(accepted), tuple(refused))
 

@@ -12,7 +12,11 @@ executed afterwards (its experience records).
 :func:`explain_attempt` finds one attempt in a trace's JSON (``pragmata run
 --trace``): its plan and step, what was tried, how it went and why, why it came
 where it did (``ordered_by``), what it continued from, whether it was executed,
-and the failure fact its plan wrote.
+and the failure fact its plan wrote (and, for a substitute, the needs it met).
+
+:func:`explain_substitutions` answers, for a world (a scene), which objects
+stand in for a class the world lacks and which are refused, need by need
+(:mod:`reasoner.substitution`).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from kb.errors import PragmataError
 from kb.namespaces import PREFIXES
 from kb.experience import order_number
 
-__all__ = ["QUERIES", "explain_attempt", "explain_world"]
+__all__ = ["QUERIES", "explain_attempt", "explain_substitutions", "explain_world"]
 
 #: the SPARQL queries behind ``pragmata why`` (prefixes pc:, p:, w: are bound); ``?f`` is a failure node
 QUERIES: dict[str, str] = {
@@ -208,7 +212,10 @@ def explain_attempt(trace: Mapping[str, Any] | Path, attempt: str) -> str:
             params = a.get("params", {}) or {}
             if params.get("ordered_by"):
                 lines.append(f"  tried when it was because of experience: {params['ordered_by']}")
-            shown = {k: v for k, v in params.items() if k != "ordered_by"}
+            if params.get("substitution"):
+                lines.append(f"  a substitute (no {params.get('substitute_for', '?')} in the world): "
+                             f"{params['substitution']}")
+            shown = {k: v for k, v in params.items() if k not in ("ordered_by", "substitution")}
             if shown:
                 lines.append(f"  parameters: {json.dumps(shown, sort_keys=True)}")
             lines.append(f"  continued from: {a.get('parent') or 'the start state'}")
@@ -222,3 +229,37 @@ def explain_attempt(trace: Mapping[str, Any] | Path, attempt: str) -> str:
             return "\n".join(lines) + "\n"
     near = ", ".join(i for i in ids if i.split("_")[0] == attempt.split("_")[0])[:300]
     raise PragmataError(f"{name}: no attempt {attempt!r}; attempts: {near or ', '.join(ids)[:300] or 'none'}")
+
+
+def explain_substitutions(kb: KnowledgeBase, obj: str | None = None) -> str:
+    """Which objects of the world stand in for a template's missing class, and which are refused and why
+    (every need with the class's value and the bound, the need's file and line); ``obj`` keeps one object.
+
+    :raises PragmataError: for an ``obj`` the world does not have.
+    """
+    from .domain import build_task
+
+    if obj is not None and not kb.world.has(obj):
+        raise PragmataError(f"no object {obj!r} in the world")
+    task = build_task(kb, None)
+    out: list[str] = []
+    for sub in task.substitutions:
+        cands = [c for c in (*sub.accepted, *sub.refused) if obj is None or c.obj == obj]
+        if not cands:
+            continue
+        out.append(f"{sub.template} {sub.parameter}: the world has no {sub.stands_for}; objects the header admits "
+                   f"({sub.widened_to}) checked against its needs:")
+        for c in cands:
+            verdict = f"substitutes for {sub.stands_for}" if c.ok else "refused"
+            out.append(f"  {c.obj} ({c.cls}): {verdict}")
+            for chk in c.checks:
+                n = chk.need
+                place = f" [{n.file.name}:{n.line}]" if n.file is not None and n.line else ""
+                out.append(f"    {'ok  ' if chk.ok else 'FAIL'} {chk.text()}{place}")
+            for kind, why in c.unmet:
+                out.append(f"    FAIL {why} [{kind}]")
+    if not out:
+        who = f" for {obj}" if obj is not None else ""
+        out.append(f"no substitution{who}: every template whose class the world lacks states no property needs, "
+                   "or the world has an object of each class a template needs")
+    return "\n".join(out) + "\n"

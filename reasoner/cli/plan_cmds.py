@@ -149,6 +149,10 @@ def plan(scene: Path, goal: str | None, planner: str, robot: str | None, no_prun
         raise click.exceptions.Exit(1)
     for step in outcome.steps:
         echo(str(step))
+    used = {s.template for s in outcome.steps}
+    for sub in outcome.task.substitutions:  # the reason for a substitute, as a plan-file comment
+        if sub.template in used:
+            echo("\n".join(f"; {line}" for line in sub.lines() if "refused" not in line))
     if not outcome.steps:
         echo(outcome.message, err=True)
     st, times = outcome.task.stats, outcome.times

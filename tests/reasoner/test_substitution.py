@@ -1,0 +1,113 @@
+"""Substitution by properties at the planning level: which object stands in for a missing class, which is
+refused and why, and that nothing stands in when the class itself is present."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from kb import KnowledgeBase, load_kb, load_scene
+from kb.errors import OntologyError
+from kb.substitutes import property_needs
+from reasoner.domain import build_task
+from reasoner.solve import plan_goal
+from reasoner.why import explain_substitutions
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENES = ROOT / "scenes"
+FIX = ROOT / "tests" / "fixtures" / "reasoner" / "substitution"
+
+
+def _world(scene: Path, extra: list[Path] | None = None) -> KnowledgeBase:
+    k = load_kb(extra or [], use_env=False)
+    load_scene(k, scene)
+    return k
+
+
+@pytest.fixture(scope="module")
+def stone_kb() -> KnowledgeBase:
+    return _world(SCENES / "knock_nail_stone.yaml")
+
+
+@pytest.fixture(scope="module")
+def sponge_kb() -> KnowledgeBase:
+    return _world(SCENES / "knock_nail_sponge.yaml")
+
+
+def test_the_knock_needs_are_read_from_turtle_with_typed_values(kb: KnowledgeBase) -> None:
+    needs = {(n.template, n.parameter, n.prop): (n.comparison, n.value) for n in property_needs(kb)}
+    assert needs == {("_hammer.knock", "?h", "mass"): ("atLeast", 0.3),
+                     ("_hammer.knock", "?h", "elasticModulus"): ("atLeast", 1.0e9),
+                     ("_hammer.knock", "?h", "flatFaceWidth"): ("atLeast", 0.02)}
+    lines = {n.prop: n.line for n in property_needs(kb)}
+    text = (ROOT / "ontology" / "substitution.ttl").read_text().splitlines()
+    for prop, line in lines.items():
+        assert f"pc:property pc:{prop}" in text[line - 1]
+
+
+def test_a_stone_stands_in_for_the_missing_hammer(stone_kb: KnowledgeBase) -> None:
+    outcome = plan_goal(stone_kb, "(knocked nail)")
+    assert outcome.solved
+    assert [str(s) for s in outcome.steps] == ["_object.pick stone right_arm table",
+                                               "_hammer.knock stone nail right_arm"]
+    (sub,) = outcome.task.substitutions
+    assert (sub.template, sub.parameter, sub.stands_for, sub.widened_to) == ("_hammer.knock", "?h", "_hammer",
+                                                                           "_object")
+    assert [c.obj for c in sub.accepted] == ["stone"]
+    assert {c.need.prop: c.have for c in sub.accepted[0].checks} == {"mass": 0.73, "elasticModulus": 5.0e10,
+                                                                     "flatFaceWidth": 0.06}
+    # the substituting action takes any _object, guarded by the accepted ones only
+    act = outcome.task.domain.action_map["_hammer.knock"]
+    assert dict(act.params)["?h"] == "_object"
+    guards = {a.args for a in outcome.task.problem.init if a.pred == "_hammer.knock-substitute"}
+    assert guards == {("stone",)}
+
+
+def test_the_sponge_is_refused_naming_the_properties_that_fail(stone_kb: KnowledgeBase,
+                                                               sponge_kb: KnowledgeBase) -> None:
+    (sub,) = build_task(stone_kb, "(knocked nail)").substitutions
+    sponge = next(c for c in sub.refused if c.obj == "sponge")
+    assert {(c.need.prop, c.kind, c.have) for c in sponge.failing} == {("mass", "too_low", 0.02),
+                                                                        ("elasticModulus", "too_low", 1.0e5)}
+    outcome = plan_goal(sponge_kb, "(knocked nail)")
+    assert not outcome.solved
+    assert outcome.task.substitutions[0].accepted == ()
+    assert "_hammer.knock could reach it but is not available: no _hammer in the world; no substitute" in \
+        outcome.message
+    assert "sponge (sponge) refused: pc:elasticModulus 100000 Pa < 1e+09 Pa; pc:mass 0.02 kg < 0.3 kg" in \
+        outcome.message
+
+
+def test_a_hammer_present_is_used_and_nothing_stands_in(tmp_path: Path) -> None:
+    scene = tmp_path / "hammer.yaml"
+    scene.write_text((SCENES / "knock_nail_stone.yaml").read_text().replace(
+        "  sponge: {class: sponge, on: table, at: \"0.65 0.3\"}",
+        "  hammer: {class: claw_hammer, on: table, at: \"0.55 0.3\"}"))
+    k = _world(scene)
+    outcome = plan_goal(k, "(knocked nail)")
+    assert [str(s) for s in outcome.steps] == ["_object.pick hammer left_arm table",
+                                               "_hammer.knock hammer nail left_arm"]
+    assert outcome.task.substitutions == ()
+    assert dict(outcome.task.domain.action_map["_hammer.knock"].params)["?h"] == "_hammer"
+
+
+def test_why_explains_a_substitution_need_by_need(stone_kb: KnowledgeBase, sponge_kb: KnowledgeBase) -> None:
+    text = explain_substitutions(stone_kb, "stone")
+    assert "_hammer.knock ?h: the world has no _hammer" in text
+    assert "stone (stone): substitutes for _hammer" in text
+    assert "ok   pc:mass 0.73 kg >= 0.3 kg [substitution.ttl:" in text
+    text = explain_substitutions(sponge_kb, "sponge")
+    assert "sponge (sponge): refused" in text
+    assert "FAIL pc:elasticModulus 100000 Pa < 1e+09 Pa" in text and "ok   pc:flatFaceWidth 0.07 m" in text
+    with pytest.raises(Exception, match="no object 'pebble' in the world"):
+        explain_substitutions(stone_kb, "pebble")
+
+
+def test_a_need_on_a_property_pragmata_does_not_read_is_refused_at_its_line() -> None:
+    k = load_kb([FIX / "bad_property"], use_env=False)
+    with pytest.raises(OntologyError, match=r"needs\.ttl:1[0-9]: template _hammer.knock_heavy: pc:needs compares "
+                                            r"property 'weight', which pragmata does not read") as e:
+        property_needs(k)
+    assert e.value.line is not None and "pc:property pc:weight" in \
+        (FIX / "bad_property" / "needs.ttl").read_text().splitlines()[e.value.line - 1]
