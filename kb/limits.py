@@ -99,15 +99,15 @@ def mass(value: Any, what: str = "mass") -> float:
     return x
 
 
-#: pascals: the stiffest material (diamond) has about 1.2e12
-MAX_MODULUS = 1e13
+#: megapascals: the stiffest material (diamond) has about 1.2e6
+MAX_MODULUS = 1e7
 
 
 def modulus(value: Any, what: str = "elastic modulus") -> float:
-    """An elastic modulus in pascals: positive and at most :data:`MAX_MODULUS`."""
+    """An elastic modulus in megapascals: positive and at most :data:`MAX_MODULUS`."""
     x = number(value, what)
     if not 0.0 < x <= MAX_MODULUS:
-        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MODULUS:g} Pa")
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MODULUS:g} MPa")
     return x
 
 

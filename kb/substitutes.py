@@ -4,7 +4,7 @@ A template states what it needs of the object one of its parameters binds as
 ``pc:PropertyNeed`` nodes (``ontology/substitution.ttl``)::
 
     p:_hammer.knock pc:needs [ a pc:PropertyNeed ; pc:parameter "?h" ; pc:property pc:mass ;
-                               pc:comparison pc:atLeast ; pc:value "0.3"^^xsd:double ] .
+                               pc:comparison pc:atLeast ; pc:value 0.3 ] .
 
 :func:`property_needs` finds them with SPARQL (each with its file and line);
 :func:`check_needs` compares a class's own values (inheritance and overrides
@@ -39,7 +39,7 @@ COMPARISONS = {"atLeast": (">=", lambda have, bound: have >= bound),
                "atMost": ("<=", lambda have, bound: have <= bound)}
 
 #: units of the properties needs compare, for sentences (the vocabulary's comments say the same)
-UNITS = {"mass": "kg", "elasticModulus": "Pa", "flatFaceWidth": "m", "pumpStroke": "m", "servingHeight": "m"}
+UNITS = {"mass": "kg", "elasticModulus": "MPa", "flatFaceWidth": "m", "pumpStroke": "m", "servingHeight": "m"}
 
 _NEEDS = """
 SELECT ?t ?need ?param ?prop ?cmp ?value ?g WHERE {
@@ -134,7 +134,7 @@ def property_needs(kb: "KnowledgeBase") -> list[PropertyNeed]:
             bound = float("nan")
         if bound != bound:  # NaN: absent or not a number
             raise OntologyError(f"template {name}: pc:needs pc:{prop_name} needs a number as pc:value "
-                                f"(a typed literal such as \"0.3\"^^xsd:double)", path=file, line=line)
+                                f"(a typed literal such as 0.3)", path=file, line=line)
         at = (text_line(file, f"pc:property pc:{prop_name}", after=line or 0) if file else None) or line
         out.append(PropertyNeed(name, str(param.value), prop_name, cmp_name, bound, file, at))
     return out

@@ -1,5 +1,5 @@
 # Knock in a nail with only a sponge at hand: the sponge is graspable and
-# flat, but its mass (0.02 kg) and elastic modulus (1e5 Pa) fall short of what
+# flat, but its mass (0.02 kg) and elastic modulus (0.1 MPa) fall short of what
 # the knock needs (ontology/substitution.ttl), so nothing stands in for the
 # missing hammer and there is no plan; the message names both properties.
 description: Knock a nail with only a sponge at hand (refused)

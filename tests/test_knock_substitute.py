@@ -52,7 +52,7 @@ def test_the_trace_and_why_carry_the_substitutes_reason(knock: tuple[KnowledgeBa
     data = result.trace.to_json()
     (att,) = [a for p in data["plans"] for a in p["attempts"] if a["template"] == "_hammer.knock"]
     assert att["params"]["substitute_for"] == "_hammer"
-    assert att["params"]["substitution"] == ("stone (stone) stands in for _hammer: pc:elasticModulus 5e+10 Pa >= "
-                                             "1e+09 Pa, pc:flatFaceWidth 0.06 m >= 0.02 m, pc:mass 0.73 kg >= 0.3 kg")
+    assert att["params"]["substitution"] == ("stone (stone) stands in for _hammer: pc:elasticModulus 50000 MPa >= "
+                                             "1000 MPa, pc:flatFaceWidth 0.06 m >= 0.02 m, pc:mass 0.73 kg >= 0.3 kg")
     text = explain_attempt(data, att["id"])
     assert "a substitute (no _hammer in the world): stone (stone) stands in for _hammer" in text

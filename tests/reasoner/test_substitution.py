@@ -38,7 +38,7 @@ def sponge_kb() -> KnowledgeBase:
 def test_the_knock_needs_are_read_from_turtle_with_typed_values(kb: KnowledgeBase) -> None:
     needs = {(n.template, n.parameter, n.prop): (n.comparison, n.value) for n in property_needs(kb)}
     assert needs == {("_hammer.knock", "?h", "mass"): ("atLeast", 0.3),
-                     ("_hammer.knock", "?h", "elasticModulus"): ("atLeast", 1.0e9),
+                     ("_hammer.knock", "?h", "elasticModulus"): ("atLeast", 1000.0),
                      ("_hammer.knock", "?h", "flatFaceWidth"): ("atLeast", 0.02)}
     lines = {n.prop: n.line for n in property_needs(kb)}
     text = (ROOT / "ontology" / "substitution.ttl").read_text().splitlines()
@@ -55,7 +55,7 @@ def test_a_stone_stands_in_for_the_missing_hammer(stone_kb: KnowledgeBase) -> No
     assert (sub.template, sub.parameter, sub.stands_for, sub.widened_to) == ("_hammer.knock", "?h", "_hammer",
                                                                            "_object")
     assert [c.obj for c in sub.accepted] == ["stone"]
-    assert {c.need.prop: c.have for c in sub.accepted[0].checks} == {"mass": 0.73, "elasticModulus": 5.0e10,
+    assert {c.need.prop: c.have for c in sub.accepted[0].checks} == {"mass": 0.73, "elasticModulus": 50000.0,
                                                                      "flatFaceWidth": 0.06}
     # the substituting action takes any _object, guarded by the accepted ones only
     act = outcome.task.domain.action_map["_hammer.knock"]
@@ -69,13 +69,13 @@ def test_the_sponge_is_refused_naming_the_properties_that_fail(stone_kb: Knowled
     (sub,) = build_task(stone_kb, "(knocked nail)").substitutions
     sponge = next(c for c in sub.refused if c.obj == "sponge")
     assert {(c.need.prop, c.kind, c.have) for c in sponge.failing} == {("mass", "too_low", 0.02),
-                                                                        ("elasticModulus", "too_low", 1.0e5)}
+                                                                        ("elasticModulus", "too_low", 0.1)}
     outcome = plan_goal(sponge_kb, "(knocked nail)")
     assert not outcome.solved
     assert outcome.task.substitutions[0].accepted == ()
     assert "_hammer.knock could reach it but is not available: no _hammer in the world; no substitute" in \
         outcome.message
-    assert "sponge (sponge) refused: pc:elasticModulus 100000 Pa < 1e+09 Pa; pc:mass 0.02 kg < 0.3 kg" in \
+    assert "sponge (sponge) refused: pc:elasticModulus 0.1 MPa < 1000 MPa; pc:mass 0.02 kg < 0.3 kg" in \
         outcome.message
 
 
@@ -99,7 +99,7 @@ def test_why_explains_a_substitution_need_by_need(stone_kb: KnowledgeBase, spong
     assert "ok   pc:mass 0.73 kg >= 0.3 kg [substitution.ttl:" in text
     text = explain_substitutions(sponge_kb, "sponge")
     assert "sponge (sponge): refused" in text
-    assert "FAIL pc:elasticModulus 100000 Pa < 1e+09 Pa" in text and "ok   pc:flatFaceWidth 0.07 m" in text
+    assert "FAIL pc:elasticModulus 0.1 MPa < 1000 MPa" in text and "ok   pc:flatFaceWidth 0.07 m" in text
     with pytest.raises(Exception, match="no object 'pebble' in the world"):
         explain_substitutions(stone_kb, "pebble")
 

@@ -1,0 +1,61 @@
+"""Every query of docs/knowledge-queries.md runs and gives the answer the page states."""
+
+from __future__ import annotations
+
+import re
+from decimal import Decimal
+from pathlib import Path
+
+import pytest
+
+from kb import KnowledgeBase, load_kb, load_scene
+
+ROOT = Path(__file__).resolve().parents[2]
+DOC = ROOT / "docs" / "knowledge-queries.md"
+BLOCK = re.compile(r"<!-- query: (\w+)(?: scene=(\w+))? -->\n```sparql\n(.*?)```", re.S)
+
+#: the answers the page states, as rows of lexical values (prefixed names for IRIs)
+ANSWERS = {
+    "substitutes": [("w:stone",)],
+    "heavy_and_flat": [("p:stone", "0.73", "0.06")],
+    "grasps_fit_8cm": [("p:hedge_shear", "handle1_top", "0.08"), ("p:hedge_shear", "handle2_under", "0.08")],
+    "grasps_fit_hand": [("p:hedge_shear", "handle1_top", "0.08", "0.12"),
+                        ("p:hedge_shear", "handle2_under", "0.08", "0.12"),
+                        ("p:ketchup_dispenser", "pump_top", "0.09", "0.12")],
+    "load": [("w:table", "0.755", "3")],
+}
+
+QUERIES = BLOCK.findall(DOC.read_text())
+
+
+def _shown(term: object) -> str:
+    value = getattr(term, "value", str(term))
+    for prefix, ns in (("p", "https://w3id.org/pragmata/object#"), ("w", "https://w3id.org/pragmata/world#")):
+        if value.startswith(ns):
+            return f"{prefix}:{value[len(ns):]}"
+    try:
+        return str(Decimal(value).normalize()) if re.fullmatch(r"-?[\d.]+", value) else value
+    except ArithmeticError:
+        return value
+
+
+def test_the_page_has_every_query() -> None:
+    assert sorted(name for name, _, _ in QUERIES) == sorted(ANSWERS)
+
+
+@pytest.fixture(scope="module")
+def worlds() -> dict[str, KnowledgeBase]:
+    out = {}
+    for scene in sorted({s for _, s, _ in QUERIES if s}):
+        k = load_kb(use_env=False)
+        load_scene(k, ROOT / "scenes" / f"{scene}.yaml")
+        out[scene] = k
+    return out
+
+
+@pytest.mark.parametrize("name,scene,text", QUERIES, ids=[q[0] for q in QUERIES])
+def test_query_gives_the_stated_answer(name: str, scene: str, text: str, kb: KnowledgeBase,
+                                       worlds: dict[str, KnowledgeBase]) -> None:
+    k = worlds[scene] if scene else kb
+    rows = [tuple(_shown(t) for t in row) for row in k.query(text).rows]
+    assert rows == ANSWERS[name]
