@@ -61,8 +61,51 @@ def scalar(fields: Fields, key: str, kind: Callable[[Any], Any] = float, default
 _KINDS: dict[Any, str] = {float: "finite number", int: "whole number", bool: "boolean (true or false)", str: "text"}
 
 
+#: node types of typed structured numbers (docs/typed-knowledge.md) and their components, in order;
+#: an absent component is 0
+VALUE_NODES: dict[str, tuple[str, ...]] = {"Pose": ("x", "y", "z", "roll", "pitch", "yaw"),
+                                           "Extent": ("x", "y", "z"), "Vector": ("x", "y", "z")}
+
+
+@dataclass(frozen=True)
+class Components:
+    """A typed structured number read from a node (``[ a pc:Extent ; pc:x 0.14 ; pc:y 0.055 ]``)."""
+
+    kind: str  # a key of VALUE_NODES
+    values: tuple[tuple[str, Any], ...]  # (component, value as read), in the node's order
+
+    def get(self, name: str) -> Any:
+        return next((v for k, v in self.values if k == name), 0.0)
+
+    def numbers(self, names: tuple[str, ...], what: str) -> tuple[float, ...]:
+        """The components ``names`` as finite floats; :class:`ValueError_` for text or a stray component."""
+        stray = sorted(k for k, _ in self.values if k not in names)
+        if stray:
+            raise ValueError_(f"{what}: a pc:{self.kind} here has {', '.join('pc:' + k for k in names)} only, "
+                              f"not {', '.join('pc:' + k for k in stray)}")
+        try:
+            return tuple(limits.number(self.get(k), f"{what}: pc:{k}") for k in names)
+        except ValueError as e:
+            raise ValueError_(str(e)) from None
+
+
+def _components(store: Any, node: Any, kind: str) -> Components:
+    vals = []
+    for q in store.quads(node, None, None, None):
+        pred = q.predicate.value
+        if pred.startswith(CORE):
+            vals.append((pred[len(CORE):], literal_value(q.object) if isinstance(q.object, ox.Literal) else q.object))
+    return Components(kind, tuple(sorted(vals, key=lambda kv: VALUE_NODES[kind].index(kv[0])
+                                         if kv[0] in VALUE_NODES[kind] else 99)))
+
+
 def numbers(text: Any, n: int, what: str) -> tuple[float, ...]:
-    """Exactly ``n`` numbers from ``"x y z"`` text; :class:`ValueError_` naming ``what`` otherwise."""
+    """Exactly ``n`` numbers from a typed node (``pc:Extent``, ``pc:Vector``: x, y[, z]) or ``"x y z"`` text;
+    :class:`ValueError_` naming ``what`` otherwise."""
+    if isinstance(text, Components):
+        if text.kind == "Pose":
+            raise ValueError_(f"{what} takes a pc:Extent or pc:Vector, not a pc:Pose")
+        return text.numbers(("x", "y", "z")[:n], what)
     parts = str(text).replace(",", " ").split()
     try:
         nums = tuple(limits.number(s, what) for s in parts)
@@ -80,10 +123,27 @@ def pose(fields: Fields, key: str, default: Pose | None = None) -> Pose:
         if default is None:
             raise ValueError_(f"missing pc:{key}")
         return default
+    v = vals[0]
     try:
-        return limits.parse_pose(vals[0], f"pc:{key}")
+        if isinstance(v, Components):
+            if v.kind != "Pose":
+                raise ValueError_(f"pc:{key} takes a pc:Pose, not a pc:{v.kind}")
+            xyz = [limits.coordinate(c, f"pc:{key}: coordinate") for c in v.numbers(VALUE_NODES["Pose"][:3] +
+                                                                                     VALUE_NODES["Pose"][3:],
+                                                                                     f"pc:{key}")[:3]]
+            rpy = [limits.angle(v.get(k), f"pc:{key}: angle") for k in VALUE_NODES["Pose"][3:]]
+            return Pose.from_xyz_rpy(xyz, rpy)
+        return limits.parse_pose(v, f"pc:{key}")
     except ValueError as e:
         raise ValueError_(str(e)) from None
+
+
+def vector_value(fields: Fields, key: str, default: Any = ...) -> Any:
+    """The value of ``pc:key`` for :func:`numbers`: a typed node's components or text (``default`` if absent)."""
+    vals = fields.get(key, [])
+    if vals and isinstance(vals[0], Components):
+        return vals[0]
+    return scalar(fields, key, str, default)
 
 
 def node_type(fields: Fields) -> str | None:
@@ -161,7 +221,7 @@ def to_shapes(fields: Fields, base: Path | None = None) -> list[Shape]:
     offset = pose(fields, "offset", Pose())
     link = scalar(fields, "link", str, "base")
     if kind == "Box":
-        size = numbers(scalar(fields, "size", str), 3, "pc:size")
+        size = numbers(vector_value(fields, "size"), 3, "pc:size")
         return [Shape("box", offset, size=size, link=link)]  # type: ignore[arg-type]
     if kind == "Cylinder":
         return [Shape("cylinder", offset, radius=scalar(fields, "radius"), height=scalar(fields, "height"), link=link)]
@@ -195,13 +255,13 @@ def to_footprint(fields: Fields) -> Footprint:
     if kind == "Circle":
         return Footprint("circle", radius=scalar(fields, "radius"))
     if kind == "Rectangle":
-        return Footprint("rectangle", size=numbers(scalar(fields, "size", str), 2, "pc:size"))  # type: ignore[arg-type]
+        return Footprint("rectangle", size=numbers(vector_value(fields, "size"), 2, "pc:size"))  # type: ignore[arg-type]
     raise ValueError_(f"a pc:footprint must be a pc:Circle or pc:Rectangle, got {kind!r}")
 
 
 def to_support(fields: Fields) -> SupportArea:
     """A support area: a rectangle at an offset (the top surface)."""
-    size = numbers(scalar(fields, "size", str), 2, "pc:size")
+    size = numbers(vector_value(fields, "size"), 2, "pc:size")
     return SupportArea(size, pose(fields, "offset", Pose()))  # type: ignore[arg-type]
 
 
@@ -217,7 +277,7 @@ def to_joint(fields: Fields) -> Joint:
         return Joint(
             name=name, kind=scalar(fields, "type", str), parent=scalar(fields, "parent", str, "base"),
             child=scalar(fields, "child", str), origin=pose(fields, "origin", Pose()),
-            axis=numbers(scalar(fields, "axis", str, "0 0 1"), 3, "pc:axis"),  # type: ignore[arg-type]
+            axis=numbers(vector_value(fields, "axis", "0 0 1"), 3, "pc:axis"),  # type: ignore[arg-type]
             lower=scalar(fields, "lower", float, 0.0), upper=scalar(fields, "upper", float, 0.0),
             rest=scalar(fields, "rest", float, 0.0), stiffness=scalar(fields, "stiffness", float, 0.0),
         )
@@ -451,6 +511,18 @@ def literal_value(term: Any) -> Any:
         return v
 
 
+def _value_node(store: Any, node: Any) -> str | None:
+    """The :data:`VALUE_NODES` kind of a node (``Extent``), or ``None`` for any other node."""
+    for q in store.quads(node, _TYPE, None, None):
+        t = q.object.value
+        if t.startswith(CORE) and t[len(CORE):] in VALUE_NODES:
+            return t[len(CORE):]
+    return None
+
+
+_TYPE = ox.NamedNode(RDF + "type")
+
+
 def read_fields(store: Any, node: Any) -> Fields:
     """The ``pc:`` fields of a structured value node (one level), with ``@type``."""
     fields: Fields = {}
@@ -462,7 +534,11 @@ def read_fields(store: Any, node: Any) -> Fields:
         elif pred.startswith(CORE):
             key = pred[len(CORE):]
             obj = q.object
-            fields.setdefault(key, []).append(obj if isinstance(obj, (ox.BlankNode, ox.NamedNode)) else literal_value(obj))
+            if isinstance(obj, (ox.BlankNode, ox.NamedNode)):
+                kind = _value_node(store, obj)
+                fields.setdefault(key, []).append(obj if kind is None else _components(store, obj, kind))
+            else:
+                fields.setdefault(key, []).append(literal_value(obj))
     return fields
 
 

@@ -14,6 +14,7 @@
     <uri id="objects-tamp" name="https://w3id.org/pragmata/objects/tamp" uri="objects/tamp.ttl"/>
     <uri id="objects-tools" name="https://w3id.org/pragmata/objects/tools" uri="objects/tools.ttl"/>
     <uri id="objects-ycb" name="https://w3id.org/pragmata/objects/ycb" uri="objects/ycb.ttl"/>
+    <uri id="values" name="https://w3id.org/pragmata/values" uri="values.ttl"/>
     <uri id="substitution" name="https://w3id.org/pragmata/substitution" uri="substitution.ttl"/>
     <uri id="objects-knock" name="https://w3id.org/pragmata/objects/knock" uri="objects/knock.ttl"/>
 </catalog>

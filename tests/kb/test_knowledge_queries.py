@@ -23,6 +23,8 @@ ANSWERS = {
                         ("p:hedge_shear", "handle2_under", "0.08", "0.12"),
                         ("p:ketchup_dispenser", "pump_top", "0.09", "0.12")],
     "load": [("w:table", "0.755", "3")],
+    "wide_boxes": [("p:sponge", "0.07"), ("p:stone", "0.06")],
+    "box_tops": [("p:claw_hammer", "0.03"), ("p:sponge", "0.04"), ("p:stone", "0.05")],
 }
 
 QUERIES = BLOCK.findall(DOC.read_text())
@@ -59,3 +61,10 @@ def test_query_gives_the_stated_answer(name: str, scene: str, text: str, kb: Kno
     k = worlds[scene] if scene else kb
     rows = [tuple(_shown(t) for t in row) for row in k.query(text).rows]
     assert rows == ANSWERS[name]
+
+
+def test_box_tops_agree_with_the_kbs_geometry(kb: KnowledgeBase) -> None:
+    text = next(t for n, _, t in QUERIES if n == "box_tops")
+    for cls, top in kb.query(text).rows:
+        name = cls.value.rsplit("#", 1)[-1]
+        assert float(top.value) == pytest.approx(kb.get_prop(name, "geometry").height())
