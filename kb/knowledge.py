@@ -59,6 +59,7 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "servingHeight": ("servingHeight", False, None),
     "elasticModulus": ("elasticModulus", False, None),
     "flatFaceWidth": ("flatFaceWidth", False, None),
+    "capacity": ("capacity", False, None),
     "maxOpening": ("maxOpening", False, None),
     "fingerDepth": ("fingerDepth", False, None),
     "tcpInset": ("tcpInset", False, None),
@@ -94,6 +95,7 @@ LITERALS: dict[str, Callable[[Any, str], Any]] = {
     "servingHeight": limits.coordinate,
     "elasticModulus": limits.modulus,
     "flatFaceWidth": limits.length,
+    "capacity": limits.length,
 }
 
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)

@@ -39,7 +39,7 @@ COMPARISONS = {"atLeast": (">=", lambda have, bound: have >= bound),
                "atMost": ("<=", lambda have, bound: have <= bound)}
 
 #: units of the properties needs compare, for sentences (the vocabulary's comments say the same)
-UNITS = {"mass": "kg", "elasticModulus": "MPa", "flatFaceWidth": "m", "pumpStroke": "m", "servingHeight": "m"}
+UNITS = {"mass": "kg", "elasticModulus": "MPa", "flatFaceWidth": "m", "capacity": "l", "pumpStroke": "m", "servingHeight": "m"}
 
 _NEEDS = """
 SELECT ?t ?need ?param ?prop ?cmp ?value ?g WHERE {

@@ -17,4 +17,5 @@
     <uri id="values" name="https://w3id.org/pragmata/values" uri="values.ttl"/>
     <uri id="substitution" name="https://w3id.org/pragmata/substitution" uri="substitution.ttl"/>
     <uri id="objects-knock" name="https://w3id.org/pragmata/objects/knock" uri="objects/knock.ttl"/>
+    <uri id="objects-pour" name="https://w3id.org/pragmata/objects/pour" uri="objects/pour.ttl"/>
 </catalog>

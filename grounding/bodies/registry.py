@@ -106,7 +106,7 @@ def origin(name: str) -> str:
 
 
 def _load_builtin() -> None:
-    from . import knock, manipulation, serving, tools  # noqa: F401  (registers on import)
+    from . import knock, manipulation, pour, serving, tools  # noqa: F401  (registers on import)
 
 
 @dataclass(frozen=True)

@@ -189,7 +189,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_lint_plan_and_classes_answer_for_a_3000_level_chain(chain: Path) -> None:
-    assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 12 templates, 12 predicates"
+    assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 13 templates, 12 predicates"
     out, _ = run("plan", str(chain / "scene.yaml"), "--ontology", str(chain))
     assert out == "_object.pick bottle right_arm table\n_object.place bottle tray right_arm\n"
     out, _ = run("classes", "--ontology", str(chain))

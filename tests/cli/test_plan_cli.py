@@ -138,8 +138,8 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
-    assert out == ("bodies: dispenser.serve, hammer.knock, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
-                   "planners: fd, pyperplan\nok: 12 templates, 12 predicates\n")
+    assert out == ("bodies: dispenser.serve, hammer.knock, jug.pour, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
+                   "planners: fd, pyperplan\nok: 13 templates, 12 predicates\n")
 
 
 def test_lint_reports_every_bad_header() -> None:
@@ -152,9 +152,9 @@ def test_lint_reports_every_bad_header() -> None:
         assert f"{name}:" in line.split(": ", 1)[0]
     assert any("unbalanced.ttl:12: template _object.lint_unbalanced: header does not parse" in x for x in lines)
     assert any("unknown_body.ttl:9: template _object.lint_body: unknown template body 'object.pik'; registered "
-               "bodies: dispenser.serve, hammer.knock, object.pick, object.place, shear.cut, squeeze_bottle.serve" in x
+               "bodies: dispenser.serve, hammer.knock, jug.pour, object.pick, object.place, shear.cut, squeeze_bottle.serve" in x
                for x in lines)
-    assert err == f"{len(files)} problem(s) in 20 template(s)\n"
+    assert err == f"{len(files)} problem(s) in 21 template(s)\n"
 
 
 def test_plan_with_a_bad_ontology_names_file_and_line() -> None:

@@ -111,3 +111,17 @@ def test_a_need_on_a_property_pragmata_does_not_read_is_refused_at_its_line() ->
         property_needs(k)
     assert e.value.line is not None and "pc:property pc:weight" in \
         (FIX / "bad_property" / "needs.ttl").read_text().splitlines()[e.value.line - 1]
+
+
+def test_a_cup_stands_in_for_the_missing_jug() -> None:
+    k = _world(SCENES / "pour_from_cup.yaml")
+    outcome = plan_goal(k, "(filled bowl water)")
+    assert [str(s) for s in outcome.steps] == ["_object.pick cup right_arm table",
+                                               "_jug.pour cup bowl water right_arm"]
+    sub = next(s for s in outcome.task.substitutions if s.template == "_jug.pour")
+    assert (sub.stands_for, sub.widened_to) == ("_jug", "_container")  # (filled ?j ?l) takes a _container
+    assert [c.obj for c in sub.accepted] == ["cup"]
+    assert {(c.need.prop, c.need.comparison, c.have, c.ok) for c in sub.accepted[0].checks} == {
+        ("capacity", "atLeast", 0.3, True), ("mass", "atMost", 0.2, True)}
+    (bowl,) = sub.refused
+    assert [(c.need.prop, c.kind) for c in bowl.failing] == [("capacity", "missing")]
