@@ -9,7 +9,7 @@ goal: (filled bowl water)
 objects:
   table: {class: table, pose: "0.85 0 0"}
   bowl:  {class: bowl, on: table, at: "0.6 0.0"}
-  cup:   {class: cup, on: table, at: "0.58 -0.3"}
+  cup:   {class: drinking_cup, on: table, at: "0.58 -0.3"}
   water: {class: water}
 facts:
   - (filled cup water)

@@ -32,7 +32,7 @@ def stone_kb() -> KnowledgeBase:
 
 @pytest.fixture(scope="module")
 def sponge_kb() -> KnowledgeBase:
-    return _world(SCENES / "knock_nail_sponge.yaml")
+    return _world(FIX / "sponge_only.yaml")
 
 
 def test_the_knock_needs_are_read_from_turtle_with_typed_values(kb: KnowledgeBase) -> None:
