@@ -161,8 +161,8 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
             chosen.append(t)
 
     actions, extra_preds, extra_init = _overrides(kb, templates, chosen, present, classes, excluded)
-    for t, subs in substituted:  # no instance of the template's own class: its action takes the substitutes
-        act, guard_preds, guard_init = substitute_action(t, subs)
+    for t, offered in substituted:  # no instance of the template's own class: its action takes the substitutes
+        act, guard_preds, guard_init = substitute_action(t, offered)
         actions.append(act)
         extra_preds = [*extra_preds, *guard_preds]
         extra_init = extra_init | guard_init

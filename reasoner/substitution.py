@@ -124,7 +124,8 @@ def offer(kb: KnowledgeBase, template: Template, var: str, preds: dict[str, Pred
     # the most specific of the header's types (they lie on one chain when the header type-checks)
     widened = max(bases, key=lambda t: len(kb.ancestors(t)), default=None)
     reqs = [r for r in _memo(kb, "requirements", lambda: read_requirements(kb)[0]) if r.template == template.name and r.parameter == var]
-    accepted, refused = [], []
+    accepted: list[Candidate] = []
+    refused: list[Candidate] = []
     verdicts: dict[str, tuple[tuple[NeedCheck, ...], tuple[tuple[str, str], ...]]] = {}  # per class, once
     for obj, cls in sorted(classes.items()):
         if cls not in kb.classes or kb.is_subclass(cls, params[var]):

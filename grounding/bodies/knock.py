@@ -47,6 +47,20 @@ TURNS = (0.0, 90.0, 180.0, 270.0)
 BOTTOM = Pose((0.0, 0.0, 0.0), quat_from_axis_angle((1.0, 0.0, 0.0), math.pi))
 
 
+def next_turn(ctx: BodyContext, turns: tuple[float, ...]) -> float | None:
+    """The first of ``turns`` (degrees) not yet in the step's history (recorded there), ``None`` when all were."""
+    todo = [t for t in turns if f"turn {t:g}" not in ctx.history]
+    if not todo:
+        return None
+    ctx.history.append(f"turn {todo[0]:g}")
+    return todo[0]
+
+
+def turned(axis: tuple[float, float, float], deg: float) -> Pose:
+    """A rotation by ``deg`` degrees about ``axis``."""
+    return Pose((0.0, 0.0, 0.0), quat_from_axis_angle(axis, math.radians(deg)))
+
+
 def face_of(ctx: BodyContext, tool: str) -> tuple[str, Pose]:
     """The striking face of ``tool`` in its frame: its ``strike`` task frame, or its bottom face."""
     strike = ctx.kb.get_prop(tool, "taskFrame", key="strike", default=None)
@@ -70,17 +84,13 @@ def substitution_params(ctx: BodyContext, tool: str, var: str = "?h") -> dict[st
 @register("hammer.knock")
 def knock(ctx: BodyContext, h: str, n: str, m: str) -> Alternative | None:
     """Bring ``h``'s face above ``n``'s head, lower it onto the head, lift it back."""
-    todo = [t for t in TURNS if f"turn {t:g}" not in ctx.history]
-    if not todo:
+    turn = next_turn(ctx, TURNS)
+    if turn is None:
         return None
-    turn = todo[0]
-    ctx.history.append(f"turn {turn:g}")
     which, face = face_of(ctx, h)
     head = ctx.pose(n) * ctx.kb.get_prop(n, "taskFrame", key="head").pose
     # the face's frame over the head: its z against the head's, turned about the head's axis
-    over = head * Pose((0.0, 0.0, ABOVE)) * Pose((0.0, 0.0, 0.0), quat_from_axis_angle((0.0, 0.0, 1.0),
-                                                                                        math.radians(turn))) \
-        * Pose((0.0, 0.0, 0.0), quat_from_axis_angle((1.0, 0.0, 0.0), math.pi))
+    over = head * Pose((0.0, 0.0, ABOVE)) * turned((0.0, 0.0, 1.0), turn) * turned((1.0, 0.0, 0.0), 180.0)
     above = over * face.inv()  # the tool's own frame
     up = np.asarray(head.apply((0.0, 0.0, 1.0)), float) - np.asarray(head.apply((0.0, 0.0, 0.0)), float)
     drop = ABOVE - GAP

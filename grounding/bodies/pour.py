@@ -20,12 +20,10 @@ Alternatives: the pouring direction turned about the vertical by each of
 
 from __future__ import annotations
 
-import math
-
-from kb.pose import Pose, quat_from_axis_angle
+from kb.pose import Pose
 
 from ..ops import Alternative, Target, plan_to
-from .knock import substitution_params
+from .knock import next_turn, substitution_params, turned
 from .registry import BodyContext, register
 
 #: clearance between the upright container's bottom and the goal's fill frame (m): the pouring point
@@ -35,10 +33,6 @@ ABOVE = 0.06
 TILT = 100.0
 #: pouring directions tried about the vertical, degrees
 TURNS = (0.0, 90.0, -90.0, 180.0)
-
-
-def _rot(axis: tuple[float, float, float], deg: float) -> Pose:
-    return Pose((0.0, 0.0, 0.0), quat_from_axis_angle(axis, math.radians(deg)))
 
 
 def pour_point(ctx: BodyContext, j: str) -> tuple[str, tuple[float, float, float]]:
@@ -55,17 +49,15 @@ def pour_point(ctx: BodyContext, j: str) -> tuple[str, tuple[float, float, float
 @register("jug.pour")
 def pour(ctx: BodyContext, j: str, g: str, l: str, m: str) -> Alternative | None:  # noqa: E741 - the header's ?l
     """Bring ``j``'s pouring point above ``g``'s fill frame, tilt it there, turn it back."""
-    todo = [t for t in TURNS if f"turn {t:g}" not in ctx.history]
-    if not todo:
+    turn = next_turn(ctx, TURNS)
+    if turn is None:
         return None
-    turn = todo[0]
-    ctx.history.append(f"turn {turn:g}")
     which, point = pour_point(ctx, j)
     fill = ctx.pose(g) * ctx.kb.get_prop(g, "taskFrame", key="fill").pose
-    at = Pose((fill.p[0], fill.p[1], fill.p[2] + ABOVE + point[2])) * _rot((0.0, 0.0, 1.0), turn)
+    at = Pose((fill.p[0], fill.p[1], fill.p[2] + ABOVE + point[2])) * turned((0.0, 0.0, 1.0), turn)
     to_point = Pose((-point[0], -point[1], -point[2]))
     upright = at * to_point
-    tilted = at * _rot((0.0, 1.0, 0.0), TILT) * to_point
+    tilted = at * turned((0.0, 1.0, 0.0), TILT) * to_point
     ops = (
         plan_to(m, Target(upright, moving=j)),
         plan_to(m, Target(tilted, moving=j)),
