@@ -59,6 +59,10 @@ def test_override_ontology_option() -> None:
                                "current world", "  no action in the domain reaches it",
                                "  _dispenser.serve could reach it but is not available: _dispenser.serve needs 2 "
                                "manipulators; single_arm has 1 (arm)",
+                               "  _jug.pour could reach it but is not available: no _jug in the world; no substitute "
+                               "(bowl (bowl) refused: bowl states no pc:capacity (needs >= 0.15 l); ketchup_dispenser "
+                               "(ketchup_dispenser) refused: ketchup_dispenser states no pc:capacity (needs >= 0.15 l); "
+                               "pc:mass 3 kg > 1.5 kg)",
                                "  _squeeze_bottle.serve could reach it but is not available: no _squeeze_bottle in "
                                "the world"]),
     (str(ROOT / "scenes" / "cut_ribbon.yaml"), "single_arm",

@@ -36,7 +36,8 @@ def sponge_kb() -> KnowledgeBase:
 
 
 def test_the_knock_needs_are_read_from_turtle_with_typed_values(kb: KnowledgeBase) -> None:
-    needs = {(n.template, n.parameter, n.prop): (n.comparison, n.value) for n in property_needs(kb)}
+    needs = {(n.template, n.parameter, n.prop): (n.comparison, n.value) for n in property_needs(kb)
+             if n.template == "_hammer.knock"}
     assert needs == {("_hammer.knock", "?h", "mass"): ("atLeast", 0.3),
                      ("_hammer.knock", "?h", "elasticModulus"): ("atLeast", 1000.0),
                      ("_hammer.knock", "?h", "flatFaceWidth"): ("atLeast", 0.02)}
@@ -51,7 +52,7 @@ def test_a_stone_stands_in_for_the_missing_hammer(stone_kb: KnowledgeBase) -> No
     assert outcome.solved
     assert [str(s) for s in outcome.steps] == ["_object.pick stone right_arm table",
                                                "_hammer.knock stone nail right_arm"]
-    (sub,) = outcome.task.substitutions
+    (sub,) = [s for s in outcome.task.substitutions if s.template == "_hammer.knock"]
     assert (sub.template, sub.parameter, sub.stands_for, sub.widened_to) == ("_hammer.knock", "?h", "_hammer",
                                                                            "_object")
     assert [c.obj for c in sub.accepted] == ["stone"]
@@ -66,13 +67,13 @@ def test_a_stone_stands_in_for_the_missing_hammer(stone_kb: KnowledgeBase) -> No
 
 def test_the_sponge_is_refused_naming_the_properties_that_fail(stone_kb: KnowledgeBase,
                                                                sponge_kb: KnowledgeBase) -> None:
-    (sub,) = build_task(stone_kb, "(knocked nail)").substitutions
+    (sub,) = [s for s in build_task(stone_kb, "(knocked nail)").substitutions if s.template == "_hammer.knock"]
     sponge = next(c for c in sub.refused if c.obj == "sponge")
     assert {(c.need.prop, c.kind, c.have) for c in sponge.failing} == {("mass", "too_low", 0.02),
                                                                         ("elasticModulus", "too_low", 0.1)}
     outcome = plan_goal(sponge_kb, "(knocked nail)")
     assert not outcome.solved
-    assert outcome.task.substitutions[0].accepted == ()
+    assert [s.accepted for s in outcome.task.substitutions if s.template == "_hammer.knock"] == [()]
     assert "_hammer.knock could reach it but is not available: no _hammer in the world; no substitute" in \
         outcome.message
     assert "sponge (sponge) refused: pc:elasticModulus 0.1 MPa < 1000 MPa; pc:mass 0.02 kg < 0.3 kg" in \
@@ -88,7 +89,7 @@ def test_a_hammer_present_is_used_and_nothing_stands_in(tmp_path: Path) -> None:
     outcome = plan_goal(k, "(knocked nail)")
     assert [str(s) for s in outcome.steps] == ["_object.pick hammer left_arm table",
                                                "_hammer.knock hammer nail left_arm"]
-    assert outcome.task.substitutions == ()
+    assert [s for s in outcome.task.substitutions if s.template == "_hammer.knock"] == []
     assert dict(outcome.task.domain.action_map["_hammer.knock"].params)["?h"] == "_hammer"
 
 
