@@ -27,6 +27,8 @@ a hammer, and nothing stands in for it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from kb import KnowledgeBase
 from kb.substitutes import NeedCheck, check_needs, property_needs
@@ -34,7 +36,10 @@ from kb.substitutes import NeedCheck, check_needs, property_needs
 from .pddl import Action, And, Atom, Predicate
 from .templates import Template
 
-__all__ = ["Candidate", "Substitution", "offer", "substitute_action"]
+if TYPE_CHECKING:
+    from .templates import LintIssue
+
+__all__ = ["Candidate", "Substitution", "lint_needs", "offer", "substitute_action"]
 
 
 @dataclass(frozen=True)
@@ -167,3 +172,39 @@ def substitute_action(template: Template, subs: list[Substitution]) -> tuple[Act
     action = Action(template.action.name, params, And(*template.action.precondition.parts, *guards),
                     template.action.effect)
     return action, [pred], init
+
+
+def lint_needs(kb: KnowledgeBase, templates: list[Template]) -> list["LintIssue"]:
+    """The property needs' problems, as lint issues at their file and line: a need that does not read
+    (``bad_need``), one about a parameter the header lacks (``bad_need``), and a physical class of the
+    parameter's own type that fails its template's need (a warning, ``own_class_fails_need``: the
+    template's own objects would not qualify as substitutes of themselves)."""
+    from kb.errors import OntologyError
+
+    from .templates import LintIssue
+
+    try:
+        needs = property_needs(kb)
+    except OntologyError as e:
+        return [LintIssue(Path(e.path) if e.path else None, e.line, "pc:needs", e.message, kind="bad_need")]
+    by_name = {t.name: t for t in templates}
+    issues = []
+    for n in needs:
+        tpl = by_name.get(n.template)
+        if tpl is None:
+            continue  # the template itself is broken: lint says so
+        params = dict(tpl.action.params)
+        if n.parameter not in params:
+            issues.append(LintIssue(n.file, n.line, f"template {n.template}",
+                                    f"pc:needs names parameter {n.parameter} that the header does not have "
+                                    f"(parameters: {' '.join(params)})", kind="bad_need"))
+            continue
+        for cls in kb.subclasses(params[n.parameter]) if params[n.parameter] in kb.classes else []:
+            if cls.startswith("_"):
+                continue
+            (check,) = check_needs(kb, cls, [n])
+            if not check.ok:
+                issues.append(LintIssue(n.file, n.line, f"template {n.template}",
+                                        f"its own class {cls} fails {n.describe()}: {check.text()}",
+                                        kind="own_class_fails_need", severity="warning"))
+    return issues

@@ -222,7 +222,8 @@ def _body_line(kb: KnowledgeBase, rec: TemplateRecord) -> int | None:
 
 
 def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
-    """Every problem of every template and predicate signature, and every unmet template requirement.
+    """Every problem of every template and predicate signature, every unmet template requirement, and every
+    property need that does not read or that the template's own classes fail (:mod:`reasoner.substitution`).
 
     :param world: check requirements for the classes of the world's instances (a scene is loaded)
         instead of every physical class (:mod:`reasoner.requirements`).
@@ -230,6 +231,7 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
     from grounding.bodies import resolve
 
     from .requirements import check_requirements
+    from .substitution import lint_needs
 
     types = ontology_types(kb)
     preds, issues = _predicates(kb)
@@ -253,6 +255,7 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
                 issues.append(LintIssue(rec.file, _body_line(kb, rec), f"template {rec.name}",
                                         e.message.split(": ", 1)[-1]))
     issues.extend(check_requirements(kb, parsed, world=world))
+    issues.extend(lint_needs(kb, parsed))
     issues.extend(robot_issues(kb))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))
 

@@ -126,3 +126,20 @@ def test_a_cup_stands_in_for_the_missing_jug() -> None:
         ("capacity", "atLeast", 0.3, True), ("mass", "atMost", 0.2, True)}
     (bowl,) = sub.refused
     assert [(c.need.prop, c.kind) for c in bowl.failing] == [("capacity", "missing")]
+
+
+def test_lint_reports_bad_needs_and_own_classes_that_fail_them() -> None:
+    """What ``pragmata lint`` adds for property needs (the rest of lint is tested on its own)."""
+    from reasoner.substitution import lint_needs
+    from reasoner.templates import load_templates
+
+    k = load_kb([FIX / "bad_property"], use_env=False)
+    (bad,) = lint_needs(k, load_templates(k))
+    assert bad.kind == "bad_need" and bad.severity == "error"
+    assert bad.file is not None and bad.file.name == "needs.ttl" and bad.line is not None
+    assert "pc:property pc:weight" in bad.file.read_text().splitlines()[bad.line - 1]
+    k = load_kb([FIX / "heavy_need"], use_env=False)
+    (warn,) = lint_needs(k, load_templates(k))
+    assert (warn.kind, warn.severity, warn.subject) == ("own_class_fails_need", "warning",
+                                                        "template _hammer.knock_heavy")
+    assert warn.message == "its own class claw_hammer fails pc:mass >= 2 kg: pc:mass 0.6 kg < 2 kg"
