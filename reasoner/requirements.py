@@ -50,7 +50,7 @@ from kb.ontology import graph_file
 if TYPE_CHECKING:
     from .templates import LintIssue, Template
 
-__all__ = ["Requirement", "check_requirements", "read_requirements", "require_ok", "unmet"]
+__all__ = ["Requirement", "check_requirements", "read_requirements", "parameter_issue", "require_ok", "unmet"]
 
 _REQUIRES = """
 SELECT DISTINCT ?t ?r ?g WHERE { GRAPH ?g { ?t pc:requires ?r } GRAPH ?g2 { ?t a pc:ActionTemplate } } ORDER BY ?t
@@ -143,10 +143,9 @@ def check_requirements(kb: KnowledgeBase, templates: list["Template"], *, world:
         if tpl is None:
             continue  # the template itself is broken: lint reports that
         params = dict(tpl.action.params)
-        if req.parameter not in params:
-            issues.append(LintIssue(req.file, req.line, f"template {req.template}",
-                                    f"pc:requires names parameter {req.parameter} that the header does not have "
-                                    f"(parameters: {' '.join(params)})", kind="bad_requirement"))
+        unknown = parameter_issue(tpl, req.parameter, "pc:requires", "bad_requirement", req.file, req.line)
+        if unknown is not None:
+            issues.append(unknown)
             continue
         if req.key == "graspSetFor" and str(req.value) not in params:
             issues.append(LintIssue(req.file, req.line, f"template {req.template}",
@@ -167,6 +166,18 @@ def check_requirements(kb: KnowledgeBase, templates: list["Template"], *, world:
                                     f"binds {req.parameter} of {req.template}, which requires {req.describe()} "
                                     f"({where_req}): {missing}", kind=KINDS[req.key], severity=severity))
     return issues
+
+
+def parameter_issue(tpl: "Template", parameter: str, term: str, kind: str, file: Path | None,
+                    line: int | None) -> "LintIssue | None":
+    """A lint issue when ``term`` (``pc:requires``, ``pc:needs``) names a parameter ``tpl``'s header lacks."""
+    from .templates import LintIssue
+
+    params = dict(tpl.action.params)
+    if parameter in params:
+        return None
+    return LintIssue(file, line, f"template {tpl.name}", f"{term} names parameter {parameter} that the header does "
+                     f"not have (parameters: {' '.join(params)})", kind=kind)
 
 
 def _missing(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", params: dict[str, str],

@@ -181,6 +181,7 @@ def lint_needs(kb: KnowledgeBase, templates: list[Template]) -> list["LintIssue"
     template's own objects would not qualify as substitutes of themselves)."""
     from kb.errors import OntologyError
 
+    from .requirements import parameter_issue
     from .templates import LintIssue
 
     try:
@@ -194,10 +195,9 @@ def lint_needs(kb: KnowledgeBase, templates: list[Template]) -> list["LintIssue"
         if tpl is None:
             continue  # the template itself is broken: lint says so
         params = dict(tpl.action.params)
-        if n.parameter not in params:
-            issues.append(LintIssue(n.file, n.line, f"template {n.template}",
-                                    f"pc:needs names parameter {n.parameter} that the header does not have "
-                                    f"(parameters: {' '.join(params)})", kind="bad_need"))
+        unknown = parameter_issue(tpl, n.parameter, "pc:needs", "bad_need", n.file, n.line)
+        if unknown is not None:
+            issues.append(unknown)
             continue
         for cls in kb.subclasses(params[n.parameter]) if params[n.parameter] in kb.classes else []:
             if cls.startswith("_"):
