@@ -57,6 +57,9 @@ PROPS: dict[str, tuple[str, bool, Callable[..., Any] | None]] = {
     "hand": ("hand", False, None),
     "pumpStroke": ("pumpStroke", False, None),
     "servingHeight": ("servingHeight", False, None),
+    "elasticModulus": ("elasticModulus", False, None),
+    "flatFaceWidth": ("flatFaceWidth", False, None),
+    "capacity": ("capacity", False, None),
     "maxOpening": ("maxOpening", False, None),
     "fingerDepth": ("fingerDepth", False, None),
     "tcpInset": ("tcpInset", False, None),
@@ -91,6 +94,9 @@ LITERALS: dict[str, Callable[[Any, str], Any]] = {
     "mass": limits.mass,
     "pumpStroke": limits.length,
     "servingHeight": limits.coordinate,
+    "elasticModulus": limits.modulus,
+    "flatFaceWidth": limits.length,
+    "capacity": limits.length,
 }
 
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
