@@ -15,11 +15,11 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping, Sequence
 
 from .engine import ChosenStep
-from .sim import ExecutionResult, ExecutionStatus, Executor, ObjectSpec, RobotModel, SimScene
+from .sim import PHYSICS, ExecutionResult, ExecutionStatus, Executor, ObjectSpec, Physics, RobotModel, SimScene
 from .sim.execute import Track
 from .simstate import Segment, SimState
 
@@ -53,20 +53,24 @@ class ExecutionReport:
 
 
 def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequence[ChosenStep], expected: SimState,
-                 *, tolerance: float = 0.02, settle: float = 0.5,
+                 *, tolerance: float = 0.02, settle: float = 0.5, physics: Physics = PHYSICS["fast"],
                  progress: Callable[[str], None] | None = None) -> ExecutionReport:
     """Run the chosen alternatives in a new physics scene and compare object poses with ``expected``.
 
     :param tolerance: largest accepted distance (m) between an executed and a simulated pose.
-    :param settle: simulated seconds to let things come to rest before and after.
+    :param settle: at most this many simulated seconds to let things come to rest before and after
+        (:meth:`~grounding.sim.SimScene.settle`: less once nothing moves).
+    :param physics: the physics of the scene (:data:`~grounding.physics.PHYSICS`); at its
+        ``closed_chain_rate`` if two hands hold one object at once somewhere in the plan.
     :param progress: called with a line of text as each step starts executing.
     """
     t0 = time.perf_counter()
-    sim = SimScene(model, specs)
+    if closed_chain(chosen):
+        physics = replace(physics, rate=physics.closed_chain_rate)
+    sim = SimScene(model, specs, physics=physics)
     ex = Executor(sim)
     steps = int(settle / sim.timestep)
-    sim.step(steps)
-    clock = steps * sim.timestep
+    clock = sim.settle(steps) * sim.timestep
     problems: list[str] = []
     tracks: list[Track] = []
     for n, c in enumerate(chosen, start=1):
@@ -84,8 +88,7 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
                 if problem:
                     problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {seg.arms[0] if seg.arms else ''}: "
                                     f"{problem}")
-    sim.step(steps)
-    clock += steps * sim.timestep
+    clock += sim.settle(steps) * sim.timestep
     deviations: dict[str, tuple[float, float]] = {}
     for name in sim.objects:
         if name in expected.removed or name not in expected.poses:
@@ -105,6 +108,21 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
         message = "execution: every object ended where the simulation put it"
     return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems),
                            tuple(tracks))
+
+
+def closed_chain(chosen: Sequence[ChosenStep]) -> bool:
+    """Whether two hands hold one object at once somewhere in the plan (binds and releases in order)."""
+    held: dict[str, str] = {}
+    for c in chosen:
+        for seg in c.segments:
+            arm = seg.arms[0] if seg.arms else ""
+            if seg.kind == "bind" and not seg.fixed:
+                if seg.obj in held.values():
+                    return True
+                held[arm] = seg.obj
+            elif seg.kind == "release":
+                held.pop(arm, None)
+    return False
 
 
 def run_segment(ex: Executor, seg: Segment) -> ExecutionResult | None:

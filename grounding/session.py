@@ -22,6 +22,7 @@ from .engine import GroundingResult, Grounder, StepSpec
 from .faults import FaultModel
 from .keyframes import Keyframe, motion_keyframes, motion_record
 from .monitor import MonitoredExecution, MonitorReport
+from .physics import PHYSICS
 from .playback import ExecutionReport, execute_plan
 from .robot import Robot
 from .simstate import Settings, SimState, Stats
@@ -102,7 +103,8 @@ class Grounding:
         :param progress: called with a line of text as each step starts executing.
         """
         return execute_plan(self.robot.model, self.specs, result.chosen, result.final,
-                            tolerance=self.settings.deviation, progress=progress)
+                            tolerance=self.settings.deviation, physics=PHYSICS[self.settings.physics],
+                            progress=progress)
 
     def execute_monitored(self, result: GroundingResult) -> MonitorReport:
         """Execute the grounded plan step by step in the run's physics scene, with the seeded faults of

@@ -186,6 +186,8 @@ class Settings:
     :param contact_tolerance: metres of gap or overlap that still count as contact when a loaded
         world is checked for being physically possible (:mod:`kb.physical`; the robot at its start
         configuration is checked when grounding starts).
+    :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
+        (``fine``: 480 Hz and SAPIEN's default solver, as before; ``fast``: 120 Hz).
     """
 
     filter_first: bool = True
@@ -205,6 +207,7 @@ class Settings:
     max_recoveries: int = 3
     #: gaps and overlaps up to this many metres count as contact in the physical checks of a world
     contact_tolerance: float = CONTACT_TOLERANCE
+    physics: str = "fast"
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

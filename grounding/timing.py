@@ -101,6 +101,35 @@ class TimedPath:
         pos, vel, _acc = self.pieces[k].at_time(t - float(self.row_times[k]))  # type: ignore[attr-defined]
         return np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
 
+    def at_steps(self, dt: float, count: int) -> tuple[list[list[float]], list[list[float]]]:
+        """Positions and velocities at ``dt, 2 dt, ..., count dt`` as lists of floats (the values :meth:`at`
+        gives at those times, held at the ends): one pass over the pieces for a physics loop that sets drive
+        targets every step, without a search and an array per step."""
+        dofs = self.rows.shape[1]
+        zero = [0.0] * dofs
+        first, last = self.rows[0].tolist(), self.rows[-1].tolist()
+        pos: list[list[float]] = []
+        vel: list[list[float]] = []
+        duration = self.duration
+        starts = [float(t) for t in self.row_times]
+        k = 0
+        for n in range(1, count + 1):
+            t = n * dt
+            if not self.pieces or t <= 0:
+                pos.append(list(first))
+                vel.append(list(zero))
+                continue
+            if t >= duration:
+                pos.append(list(last))
+                vel.append(list(zero))
+                continue
+            while k + 1 < len(self.pieces) and starts[k + 1] <= t:
+                k += 1
+            p, v, _acc = self.pieces[k].at_time(t - starts[k])  # type: ignore[attr-defined]
+            pos.append([float(x) for x in p])
+            vel.append([float(x) for x in v])
+        return pos, vel
+
     def samples(self, period: float = SAMPLE_PERIOD) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(times, positions, velocities)`` every ``period`` s and at every waypoint, in time order."""
         times = np.union1d(np.arange(0.0, self.duration, period), self.row_times)

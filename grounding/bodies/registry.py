@@ -183,11 +183,14 @@ _TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
 def setting_types() -> dict[str, tuple[type, tuple[str, ...]]]:
     """Every settable name (grounding's :class:`~grounding.simstate.Settings`, the declared body
     settings, :data:`RUN_SETTINGS`) with its type and allowed values (empty: any of the type)."""
+    from ..physics import PHYSICS
     from ..simstate import Settings
 
     registered()  # the built-in bodies and installed plugins declare theirs on import
     hints = typing.get_type_hints(Settings)
-    out: dict[str, tuple[type, tuple[str, ...]]] = {f.name: (hints[f.name], ()) for f in fields(Settings)}
+    choices = {"physics": tuple(PHYSICS)}
+    out: dict[str, tuple[type, tuple[str, ...]]] = {f.name: (hints[f.name], choices.get(f.name, ()))
+                                                    for f in fields(Settings)}
     out.update({n: (t, ()) for n, t in RUN_SETTINGS.items()})
     out.update({n: (b.kind, b.choices) for n, b in BODY_SETTINGS.items()})
     return out

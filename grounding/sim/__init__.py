@@ -32,14 +32,16 @@ from .motion import densify as densify
 from .motion import linear_poses as linear_poses
 from .robot import Manipulator as Manipulator
 from .robot import RobotModel as RobotModel
+from .scene import PHYSICS as PHYSICS
 from .scene import Attachment as Attachment
 from .scene import ObjectSpec as ObjectSpec
+from .scene import Physics as Physics
 from .scene import SimScene as SimScene
 from .scene import Snapshot as Snapshot
 
 __all__ = [
-    "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
+    "PHYSICS", "Allow", "Attachment", "CollisionResult", "CollisionStatus", "CollisionWorld", "ExecutionResult",
     "ExecutionStatus", "Executor", "Manipulator", "MotionPlanner", "MotionResult", "MotionSafetyTimeout",
-    "MotionStatus", "ObjectSpec", "RobotModel", "SimScene", "Snapshot", "check_scene",
+    "MotionStatus", "ObjectSpec", "Physics", "RobotModel", "SimScene", "Snapshot", "check_scene",
     "densify", "linear_poses",
 ]

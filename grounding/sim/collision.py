@@ -115,6 +115,10 @@ class CollisionWorld:
         self.acm = self.world.get_allowed_collision_matrix()
         self._parts: dict[str, list[str]] = {}  # object -> its FCL object names
         self._held: dict[str, Attachment] = {}
+        self._built: dict[str, tuple[object, ...]] = {}  # object -> what its FCL objects were made from
+        #: :meth:`sync` calls, and objects it (re)built because they were new or had moved
+        self.syncs = 0
+        self.rebuilt = 0
         self._add_ground()
         self.set_robot_values(robot.home_values())
 
@@ -154,6 +158,7 @@ class CollisionWorld:
                 self.world.remove_object(p)
         self._parts.clear()
         self._held.clear()
+        self._built.clear()
 
     def set_object(self, name: str, geometry: Geometry, link_poses: Mapping[str, Pose]) -> None:
         """Add or replace object ``name``; ``link_poses`` are world poses of its links (``base`` at least)."""
@@ -181,6 +186,7 @@ class CollisionWorld:
         for p in self._parts.pop(name, []):
             self.world.remove_object(p)
         self._held.pop(name, None)
+        self._built.pop(name, None)
 
     def attach(self, att: Attachment, geometry: Geometry, joint_values: Mapping[str, float] | None = None) -> None:
         """Hold object ``att.obj`` rigidly in ``att.arm``'s hand, its *object frame* at ``att.relative``
@@ -209,19 +215,33 @@ class CollisionWorld:
     def sync(self, scene: SimScene, *, attachments: Mapping[str, Attachment] | None = None,
              robot: bool = True) -> None:
         """Mirror ``scene``: objects at their current poses and joint values, held objects, and
-        (with ``robot``) the robot's configuration. ``attachments`` overrides ``scene.attachments``."""
-        self.clear_objects()
+        (with ``robot``) the robot's configuration. ``attachments`` overrides ``scene.attachments``.
+
+        An object whose geometry, poses, joint values and holding hands are what the world already has
+        is kept as it is (the answers are the same as after building it again); the others are built
+        again (:attr:`rebuilt` counts them)."""
+        self.syncs += 1
         held = dict(scene.attachments if attachments is None else attachments)
         by_obj: dict[str, list[Attachment]] = {}
         for arm in self.robot.arms:  # arm order makes the choice below deterministic
             if arm in held:
                 by_obj.setdefault(held[arm].obj, []).append(held[arm])
+        for name in [n for n in self._parts if n not in scene.objects]:
+            self.remove_object(name)
         for name in scene.objects:
             geom = scene.spec(name).geometry
             values = scene.joint_values(name)
             atts = by_obj.get(name)
             if not atts:
-                self.set_object(name, geom, {lk: scene.link_pose(name, lk) for lk in geom.links})
+                poses = {lk: scene.link_pose(name, lk) for lk in geom.links}
+                key: tuple[object, ...] = (geom, tuple(sorted(poses.items())))
+                if self._built.get(name) != key:
+                    self.set_object(name, geom, poses)
+                    self._built[name] = key
+                    self.rebuilt += 1
+                continue
+            key = (geom, tuple(sorted(values.items())), tuple(atts))
+            if self._built.get(name) == key:
                 continue
             # the geometry rides with one hand (the one holding the base, else the first arm);
             # a second hand on another link may touch that link
@@ -233,6 +253,8 @@ class CollisionWorld:
                     part = part_name(name, other.link)
                     if part in self._parts[name]:
                         self.acm.set_entry(part, list(self.robot.arm(other.arm).hand_links), True)
+            self._built[name] = key
+            self.rebuilt += 1
         if robot:
             self.set_robot_values(scene.robot_values())
 

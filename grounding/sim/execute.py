@@ -182,19 +182,23 @@ class Executor:
         track_t: list[float] = []
         track_q: list[np.ndarray] = []
         track_e: list[float] = []
+        targets, speeds = timed.at_steps(dt, total)
+        drives = [j for a in arms for j in joints[a]]
 
         def measure(step: int) -> None:
             if step % self.sample_every == 0:
                 q = np.hstack([sim.arm_q(a) for a in arms])
                 track_t.append(round(step * dt, 6))
                 track_q.append(q)
-                track_e.append(float(np.max(np.abs(q - timed.at(step * dt)[0]))))
+                want = targets[step - 1] if 0 < step <= total else timed.at(step * dt)[0]
+                track_e.append(float(np.max(np.abs(q - want))))
 
         steps = 0
         measure(0)
         for steps in range(1, total + 1):
-            pos, vel = timed.at(steps * dt)
-            self._set_targets(arms, joints, pos, vel)
+            for j, p, v in zip(drives, targets[steps - 1], speeds[steps - 1]):
+                j.set_drive_target(p)
+                j.set_drive_velocity_target(v)
             sim.step()
             measure(steps)
         self._set_targets(arms, joints, final, np.zeros(len(final)))

@@ -33,11 +33,13 @@ import sapien
 from kb.errors import GroundingError
 from kb.pose import Pose
 
+from ..physics import PHYSICS, Physics
 from .objects import (GROUND, ObjectSpec, add_shape, build_articulation, from_sapien, mass_properties, part_name,
                       shape_volume, to_sapien)
 from .robot import JointValues, RobotModel, load_articulation
 
-__all__ = ["GROUND", "Attachment", "ObjectSpec", "SimScene", "Snapshot", "from_sapien", "part_name", "to_sapien"]
+__all__ = ["GROUND", "PHYSICS", "Attachment", "ObjectSpec", "Physics", "SimScene", "Snapshot", "from_sapien",
+           "part_name", "to_sapien"]
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,8 @@ class SimScene:
 
     :param robot: a :class:`RobotModel` or the name of a robot of the packaged ontology.
     :param objects: objects to add.
-    :param timestep: physics step in seconds (default 1/480 s).
+    :param timestep: physics step in seconds (default 1/480 s; ``physics`` gives it otherwise).
+    :param physics: rate, solver and settling rule (default: :data:`PHYSICS` ``["fine"]`` at ``timestep``).
     :param ground: add the floor plane at ``z = 0``.
     :param finger_friction: friction coefficient of the finger links.
     :param arm_drive: ``(stiffness, damping)`` of the arm joint drives.
@@ -71,8 +74,10 @@ class SimScene:
 
     def __init__(self, robot: RobotModel | str, objects: Iterable[ObjectSpec] = (), *,
                  timestep: float = 1.0 / 480.0, ground: bool = True, finger_friction: float = 1.5,
-                 arm_drive: tuple[float, float] = (4000.0, 400.0)) -> None:
+                 arm_drive: tuple[float, float] = (4000.0, 400.0), physics: Physics | None = None) -> None:
         self.robot = robot if isinstance(robot, RobotModel) else RobotModel(robot)
+        self.physics = physics or Physics()
+        timestep = self.physics.timestep if physics is not None else timestep
         self.scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
         self.scene.set_timestep(timestep)
         self.timestep = timestep
@@ -343,6 +348,23 @@ class SimScene:
         """Advance the physics by ``n`` steps."""
         for _ in range(n):
             self.scene.step()
+
+    def settle(self, max_steps: int) -> int:
+        """Step until the scene has settled (:class:`Physics`: every dynamic body and robot joint slower than
+        ``settle_speed`` for ``settle_quiet`` steps in a row), at most ``max_steps`` steps; the steps taken.
+        A count of steps bounds it, never the clock."""
+        bodies = [b for b in self.scene.physx_system.get_rigid_dynamic_components() if not b.kinematic]
+        links = [lk for a in self._arts.values() for lk in a.get_links()]
+        limit, quiet = self.physics.settle_speed, 0
+        for n in range(max_steps):
+            self.scene.step()
+            fast = float(np.max(np.abs(self.articulation.get_qvel()), initial=0.0)) > limit or any(
+                float(np.max(np.abs(b.get_linear_velocity()))) > limit
+                or float(np.max(np.abs(b.get_angular_velocity()))) > limit for b in (*bodies, *links))
+            quiet = 0 if fast else quiet + 1
+            if quiet >= self.physics.settle_quiet:
+                return n + 1
+        return max_steps
 
     def contacts(self, name: str, *, tol: float = 1e-3) -> set[str]:
         """Names of bodies touching ``name`` (or any part ``name/...``) after the last step."""

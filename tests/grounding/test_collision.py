@@ -105,3 +105,21 @@ def test_padding_grows_objects(sim: SimScene) -> None:
     q = ik(sim, "right_arm", side_grasp(0.45 - 0.025 - 0.02 - 0.005, -0.4, 0.85), exact)  # fingertips 5 mm short
     assert exact.check_arm("right_arm", q).ok
     assert padded.check_arm("right_arm", q).involves("post")
+
+
+def test_a_second_sync_keeps_what_did_not_move_and_rebuilds_what_did(sim: SimScene) -> None:
+    q = ik(sim, "right_arm", top_grasp(0.65, -0.2, 0.9))  # palm inside the bottle's top
+    world = CollisionWorld(sim.robot)
+    world.sync(sim)
+    assert world.rebuilt == 3 and not world.check_arm("right_arm", q).ok
+    world.sync(sim)
+    assert (world.syncs, world.rebuilt) == (2, 3) and not world.check_arm("right_arm", q).ok
+    sim.set_pose("bottle", Pose((0.65, 0.0, TABLE_TOP)))
+    world.sync(sim)
+    assert world.rebuilt == 4 and world.check_arm("right_arm", q).ok  # the moved bottle was built again
+    Executor(sim).bind("right_arm", "bottle", constraint=False)  # held: rides with the hand
+    world.sync(sim)
+    assert world.rebuilt == 5 and world.held.keys() == {"bottle"}
+    sim.remove_object("bottle")
+    world.sync(sim)
+    assert world.rebuilt == 5 and not world.held and world.check_arm("right_arm", q).ok

@@ -41,3 +41,14 @@ def test_limits_come_from_the_urdf_and_a_missing_one_is_an_error(tmp_path: Path)
         velocity_limits(urdf, ["a", "b"])
     with pytest.raises(GroundingError, match="3 joints but 2 velocity"):
         time_path(ROWS, VMAX[:2])
+
+
+def test_the_physics_loop_gets_the_same_targets_as_at_every_step() -> None:
+    timed = time_path(np.vstack([ROWS[:2], ROWS[1:2], ROWS[2:]]), VMAX)  # a repeated waypoint: a piece of 0 s
+    dt = 1 / 120
+    count = int(np.ceil(timed.duration / dt)) + 3  # past the end: held at the last row
+    pos, vel = timed.at_steps(dt, count)
+    for n in range(1, count + 1):
+        p, v = timed.at(n * dt)
+        assert pos[n - 1] == p.tolist() and vel[n - 1] == v.tolist()
+    assert pos[-1] == ROWS[-1].tolist() and vel[-1] == [0.0, 0.0, 0.0]
