@@ -36,6 +36,7 @@ def check_robot_start(kb: KnowledgeBase, scene: PlanningScene, state: SimState, 
 
     :raises PhysicalError: kind ``penetration``, objects ``(object, robot)``, the depth as ``distance``.
     """
+    from kb import mplib_core  # noqa: F401  (mplib's core without its planner)
     from mplib.pymp.collision_detection import fcl
 
     tol = contact_tolerance(tolerance)

@@ -5,7 +5,7 @@ physical checks of a loaded world (:mod:`kb.physical`) build their FCL objects
 here, so both see the same bodies: a box, cylinder or sphere as the FCL
 primitive, a mesh as its convex parts (:func:`kb.convex.convex_parts`, the
 same parts the physics scene uses). FCL is mplib's bundled copy; importing
-this module costs the import of mplib (about 2 s on this machine kind), so
+this module costs the import of mplib's core (:mod:`kb.mplib_core`), so
 :mod:`kb.physical` imports it only when a pair of bodies is close enough to
 need it.
 """
@@ -16,6 +16,8 @@ import functools
 from typing import Sequence
 
 import numpy as np
+
+from . import mplib_core as _mplib_core  # noqa: F401  (before mplib.pymp: mplib's planner is not imported)
 from mplib.pymp import Pose as MPose
 from mplib.pymp.collision_detection import fcl
 

@@ -339,6 +339,7 @@ def always_colliding(urdf_path: Path, srdf_text: str, samples: int = 2000, seed:
     """Link pairs (not yet disabled) that collide in every sampled configuration (mplib/FCL)."""
     import tempfile
 
+    from kb import mplib_core  # noqa: F401  (mplib's core without its planner)
     from mplib.pymp import ArticulatedModel
 
     with tempfile.NamedTemporaryFile("w", suffix=".srdf", delete=False) as f:

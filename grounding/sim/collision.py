@@ -39,6 +39,8 @@ from enum import Enum
 from typing import Iterable, Iterator, Mapping, Union
 
 import numpy as np
+
+from kb import mplib_core as _mplib_core  # noqa: F401  (before mplib.pymp: mplib's planner is not imported)
 from mplib.pymp import ArticulatedModel, PlanningWorld
 from mplib.pymp.collision_detection import AllowedCollision
 
