@@ -15,7 +15,7 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
 from .engine import ChosenStep
@@ -60,13 +60,13 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     :param tolerance: largest accepted distance (m) between an executed and a simulated pose.
     :param settle: at most this many simulated seconds to let things come to rest before and after
         (:meth:`~grounding.sim.SimScene.settle`: less once nothing moves).
-    :param physics: the physics of the scene (:data:`~grounding.physics.PHYSICS`); at its
-        ``closed_chain_rate`` if two hands hold one object at once somewhere in the plan.
+    :param physics: the physics of the scene (:data:`~grounding.physics.PHYSICS`); its ``closed_chain``
+        physics if two hands hold one object at once somewhere in the plan.
     :param progress: called with a line of text as each step starts executing.
     """
     t0 = time.perf_counter()
-    if closed_chain(chosen):
-        physics = replace(physics, rate=physics.closed_chain_rate)
+    if closed_chain(chosen) and physics.closed_chain is not None:
+        physics = physics.closed_chain
     sim = SimScene(model, specs, physics=physics)
     ex = Executor(sim)
     steps = int(settle / sim.timestep)

@@ -152,6 +152,11 @@ class CollisionWorld:
         """The current full configuration in mplib's joint order (a copy)."""
         return self._q.copy()
 
+    def set_full_q(self, q: np.ndarray) -> None:
+        """Set the full configuration (mplib's joint order, as :meth:`full_q` gives it)."""
+        self._q = np.array(q, dtype=float)
+        self.model.set_qpos(self._q, True)
+
     # -- objects --------------------------------------------------------------------
     def clear_objects(self) -> None:
         """Remove every object and held object (the ground stays)."""
@@ -305,6 +310,11 @@ class CollisionWorld:
 
     def _name(self, obj: str, link: str) -> str:
         return link if obj == self.robot.name else obj
+
+    def colliding(self) -> bool:
+        """Whether anything collides at the current configuration (ACM applied): :meth:`colliding_pairs`
+        without naming them, about a fifth cheaper."""
+        return bool(self.world.is_state_colliding())
 
     def colliding_pairs(self) -> tuple[tuple[str, str], ...]:
         """Colliding pairs at the current configuration (ACM applied), sorted."""

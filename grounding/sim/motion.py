@@ -197,16 +197,18 @@ class MotionPlanner:
         arms = list(paths)
         stacked = np.hstack([np.asarray(paths[a], dtype=float) for a in arms])
         dense = densify(stacked, step or self.check_step)
-        joints = [j for a in arms for j in self.robot.arm(a).joints]
-        saved = w.robot_values()
+        idx = np.concatenate([w.arm_indices(a) for a in arms])
+        saved = w.full_q()
+        q = saved.copy()
         try:
             with w.allowing(allow):
                 for row in dense:
-                    w.set_robot_values(dict(zip(joints, row)))
-                    if w.colliding_pairs():
+                    q[idx] = row
+                    w.set_full_q(q)
+                    if w.colliding():
                         return w.check()
         finally:
-            w.set_robot_values(saved)
+            w.set_full_q(saved)
         return None
 
     def _segment_free(self, w: CollisionWorld, arm: str, a: np.ndarray, b: np.ndarray) -> bool:

@@ -67,6 +67,7 @@ class SimScene:
     :param objects: objects to add.
     :param timestep: physics step in seconds (default 1/480 s; ``physics`` gives it otherwise).
     :param physics: rate, solver and settling rule (default: :data:`PHYSICS` ``["fine"]`` at ``timestep``).
+        The solver is chosen when the scene is made; SAPIEN's global default is left as it was.
     :param ground: add the floor plane at ``z = 0``.
     :param finger_friction: friction coefficient of the finger links.
     :param arm_drive: ``(stiffness, damping)`` of the arm joint drives.
@@ -78,7 +79,16 @@ class SimScene:
         self.robot = robot if isinstance(robot, RobotModel) else RobotModel(robot)
         self.physics = physics or Physics()
         timestep = self.physics.timestep if physics is not None else timestep
-        self.scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
+        config = sapien.physx.get_scene_config()
+        default_tgs = config.enable_tgs
+        config.enable_tgs = self.physics.tgs  # read when the system is made
+        sapien.physx.set_scene_config(config)
+        try:
+            system = sapien.physx.PhysxCpuSystem()
+        finally:
+            config.enable_tgs = default_tgs
+            sapien.physx.set_scene_config(config)
+        self.scene = sapien.Scene([system])
         self.scene.set_timestep(timestep)
         self.timestep = timestep
         if ground:

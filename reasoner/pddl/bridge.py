@@ -48,6 +48,22 @@ class Located(Exception):
 
 # --------------------------------------------------------------------------- lark
 
+def _grammar_cache(start: str) -> str | bool:
+    """Where Lark keeps the analysed grammar for ``start`` (pragmata's cache folder; ``False``: nowhere).
+
+    Building the LALR tables costs each process about 0.3 s idle and 2-4 s on a loaded machine; Lark
+    loads them back from this file when the grammar, the files it imports and the options are unchanged
+    (it checks their hashes, and rebuilds on a file it cannot read)."""
+    from kb.compose import cache_dir
+
+    try:
+        folder = cache_dir().parent / "grammars"
+        folder.mkdir(exist_ok=True)
+    except OSError:
+        return False
+    return str(folder / f"pddl-{start}.lark")
+
+
 @cache
 def _lark(start: str) -> Lark:
     return Lark(
@@ -56,6 +72,7 @@ def _lark(start: str) -> Lark:
         import_paths=[PARSERS_DIRECTORY],
         start=start,
         propagate_positions=True,
+        cache=_grammar_cache(start),
     )
 
 
