@@ -16,16 +16,19 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 from .engine import ChosenStep
 from .sim import PHYSICS, ExecutionResult, ExecutionStatus, Executor, ObjectSpec, Physics, RobotModel, SimScene
 from .sim.execute import Track
 from .simstate import Segment, SimState
 
-__all__ = ["ExecutionReport", "execute_plan"]
+__all__ = ["ExecutionReport", "closed_chain", "execute_plan"]
 
 log = logging.getLogger(__name__)
+
+#: the arm joints are measured along every path this many times per simulated second, at any physics rate
+TRACK_RATE = 20
 
 
 @dataclass(frozen=True)
@@ -65,10 +68,10 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
     :param progress: called with a line of text as each step starts executing.
     """
     t0 = time.perf_counter()
-    if closed_chain(chosen) and physics.closed_chain is not None:
+    if physics.closed_chain is not None and closed_chain(s for c in chosen for s in c.segments):
         physics = physics.closed_chain
     sim = SimScene(model, specs, physics=physics)
-    ex = Executor(sim)
+    ex = Executor(sim, sample_every=max(1, round(physics.rate / TRACK_RATE)))
     steps = int(settle / sim.timestep)
     clock = sim.settle(steps) * sim.timestep
     problems: list[str] = []
@@ -110,18 +113,18 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
                            tuple(tracks))
 
 
-def closed_chain(chosen: Sequence[ChosenStep]) -> bool:
-    """Whether two hands hold one object at once somewhere in the plan (binds and releases in order)."""
+def closed_chain(segments: Iterable[Segment]) -> bool:
+    """Whether two hands hold one object at once somewhere in a plan's segments (binds and releases in
+    order; a hand on a fixed object holds nothing that moves)."""
     held: dict[str, str] = {}
-    for c in chosen:
-        for seg in c.segments:
-            arm = seg.arms[0] if seg.arms else ""
-            if seg.kind == "bind" and not seg.fixed:
-                if seg.obj in held.values():
-                    return True
-                held[arm] = seg.obj
-            elif seg.kind == "release":
-                held.pop(arm, None)
+    for seg in segments:
+        arm = seg.arms[0] if seg.arms else ""
+        if seg.kind == "bind" and not seg.fixed:
+            if seg.obj in held.values():
+                return True
+            held[arm] = seg.obj
+        elif seg.kind == "release":
+            held.pop(arm, None)
     return False
 
 

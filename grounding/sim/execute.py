@@ -3,7 +3,8 @@
 :class:`Executor` drives the robot of a :class:`~grounding.sim.scene.SimScene`
 through SAPIEN's PD joint drives (``set_drive_property`` / ``set_drive_target``
 on the articulation joints, found by name), stepping the physics at the
-scene's rate (480 Hz by default). Paths are timed within the URDF's velocity
+scene's rate (480 Hz by default; a grounded plan executes with the physics its
+settings name, :data:`grounding.physics.PHYSICS`). Paths are timed within the URDF's velocity
 limits (:mod:`grounding.timing`, Ruckig); every physics step the drives get the
 trajectory's position and velocity; then the arm is allowed to settle. The arm
 joints are measured every ``sample_every`` physics steps (simulated time, never
