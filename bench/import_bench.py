@@ -1,7 +1,7 @@
 """What each command's process imports, before and after, in one run (``python -X importtime``).
 
-Each command runs as ``python -X importtime -m reasoner.cli -q ...`` in a
-process of its own with ``PYTHONPATH`` at one tree or the other (the *before*
+Each command runs as ``python -X importtime -m reasoner.cli -q ...`` (or
+``-c`` with the imports of ``pragmata run``, without the run) in a process of its own with ``PYTHONPATH`` at one tree or the other (the *before*
 tree, ``--before``, e.g. ``git archive BASE | tar -x -C DIR``, and this
 repository), alternating, ``--repeat`` times. Per command and tree: the median
 seconds of all imports (the sum of the top-level imports' cumulative times, the
@@ -18,21 +18,24 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
 PNP = "scenes/pick_and_place.yaml"
+#: what runs after ``python -X importtime``: commands of the CLI, and what ``pragmata run`` imports before and
+#: while it works (the run itself, SAPIEN's URDF loader that its first scene imports), without the run
 COMMANDS = {
-    "query": ["query", "SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }"],
-    "plan": ["plan", PNP],
-    "lint": ["lint"],
-    "run (packed, justin)": ["run", "scenes/packed.yaml", "--robot", "justin", "--set", "placement=packing"],
+    "query": ["-m", "reasoner.cli", "-q", "query", "SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }"],
+    "plan": ["-m", "reasoner.cli", "-q", "plan", PNP],
+    "lint": ["-m", "reasoner.cli", "-q", "lint"],
+    "run's imports": ["-c", "import reasoner.cli, reasoner.run, grounding.session, grounding.sim;"
+                            "import sapien.wrapper.urdf_loader"],
 }
 WATCH = ("sapien", "mplib.planner", "toppra", "matplotlib", "scipy", "trimesh")
 _LINE = re.compile(r"^import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)$")
@@ -40,13 +43,14 @@ _LINE = re.compile(r"^import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)$")
 
 def imports(tree: Path, args: list[str]) -> dict[str, object]:
     """One process of ``tree`` running ``args``: import seconds, wall, watched modules, costliest imports."""
-    with tempfile.TemporaryDirectory() as tmp:
-        extra = ["--trace", str(Path(tmp) / "t.json")] if args[0] == "run" else []
-        env = {**os.environ, "PYTHONPATH": str(tree), "PRAGMATA_QUIET": "1"}
-        t0 = time.perf_counter()
-        done = subprocess.run([sys.executable, "-X", "importtime", "-m", "reasoner.cli", "-q", *args, *extra],
-                              cwd=tree, env=env, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
+    env = {**os.environ, "PYTHONPATH": str(tree), "PRAGMATA_QUIET": "1"}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, "-X", "importtime", *args], cwd=tree, env=env, capture_output=True,
+                          text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     top: dict[str, float] = {}
     seen: set[str] = set()
     for line in done.stderr.splitlines():
@@ -55,7 +59,7 @@ def imports(tree: Path, args: list[str]) -> dict[str, object]:
             seen.add(m.group(4))
             if not m.group(3).strip(" ") and len(m.group(3)) == 1:  # a top-level import: one space of indent
                 top[m.group(4)] = top.get(m.group(4), 0.0) + int(m.group(2)) / 1e6
-    return {"rc": done.returncode, "seconds": sum(top.values()), "wall": wall,
+    return {"rc": done.returncode, "seconds": sum(top.values()), "wall": wall, "cpu": cpu,
             "watched": sorted(w for w in WATCH if w in seen),
             "costliest": sorted(top.items(), key=lambda kv: -kv[1])[:3]}
 
@@ -67,23 +71,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="*", default=list(COMMANDS))
     args = ap.parse_args(argv)
     trees = {"before": args.before.resolve(), "after": ROOT}
-    print("| command | tree | imports s | process wall s | imported | costliest top-level imports |")
-    print("|---|---|---|---|---|---|")
+    print("| command | tree | imports s | process wall s | process CPU s | imported | costliest top-level imports |")
+    print("|---|---|---|---|---|---|---|")
     for name in args.only:
         got: dict[str, list[dict[str, object]]] = {t: [] for t in trees}
         for k in range(args.repeat):
             for t in (("before", "after") if k % 2 == 0 else ("after", "before")):
                 got[t].append(imports(trees[t], COMMANDS[name]))
-        med = {t: (statistics.median(float(r["seconds"]) for r in rs),  # type: ignore[arg-type]
-                   statistics.median(float(r["wall"]) for r in rs)) for t, rs in got.items()}  # type: ignore[arg-type]
+        med = {t: tuple(statistics.median(float(r[k]) for r in rs)  # type: ignore[arg-type]
+                        for k in ("seconds", "wall", "cpu")) for t, rs in got.items()}
         for t, rs in got.items():
             last = rs[-1]
             costly = ", ".join(f"{m} {s:.2f}" for m, s in last["costliest"])  # type: ignore[attr-defined]
             bad = "" if all(r["rc"] == 0 for r in rs) else " (exit code " + str(rs[-1]["rc"]) + ")"
-            print(f"| {name}{bad} | {t} | {med[t][0]:.2f} | {med[t][1]:.2f} | "
+            print(f"| {name}{bad} | {t} | {med[t][0]:.2f} | {med[t][1]:.2f} | {med[t][2]:.2f} | "
                   f"{', '.join(last['watched']) or '-'} | {costly} |")  # type: ignore[arg-type]
         print(f"| {name} | after/before | {med['after'][0] / med['before'][0]:.2f} | "
-              f"{med['after'][1] / med['before'][1]:.2f} | | |", flush=True)
+              f"{med['after'][1] / med['before'][1]:.2f} | {med['after'][2] / med['before'][2]:.2f} | | |", flush=True)
     return 0
 
 

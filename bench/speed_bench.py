@@ -60,7 +60,8 @@ def one_run(tree: Path, scene: str, robot: str, seed: int, settings: dict[str, o
     times = data.get("times", {})
     return {"ok": bool(data.get("success")), "rc": done.returncode, "process": wall, "cpu": cpu,
             "run": float(times.get("total", 0.0)), "execution": float(times.get("execution", 0.0)),
-            "attempts": len(data.get("attempts", [])), "error": done.stderr.strip().splitlines()[-1:]}
+            "attempts": sum(len(p.get("attempts", [])) for p in data.get("plans", [])),
+            "error": done.stderr.strip().splitlines()[-1:]}
 
 
 def med(rows: list[dict[str, object]], key: str) -> float:
