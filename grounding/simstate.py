@@ -187,7 +187,8 @@ class Settings:
         world is checked for being physically possible (:mod:`kb.physical`; the robot at its start
         configuration is checked when grounding starts).
     :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
-        (``fine``: 480 Hz and SAPIEN's default solver, as before; ``fast``: 120 Hz).
+        (``fine``: 480 Hz and SAPIEN's default solver, as before; ``fast``: 120 Hz). Monitored step-by-step
+        execution (``faults``, ``monitor``) keeps ``fine``.
     """
 
     filter_first: bool = True
