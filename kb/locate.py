@@ -70,9 +70,10 @@ def statement_line(path: str | Path, subject: str, predicate: str | None = None)
 
 def text_line(path: str | Path, needle: str, after: int = 0) -> int | None:
     """1-based line of the first occurrence of ``needle`` at or after line ``after``."""
-    for i, line in enumerate(_file(path)[0], 1):
-        if i >= after and needle in line:
-            return i
+    lines = _file(path)[0]
+    for i in range(max(after, 1) - 1, len(lines)):  # from ``after`` on: robots ask once per statement
+        if needle in lines[i]:
+            return i + 1
     return None
 
 
