@@ -16,16 +16,19 @@ import logging
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Sequence
+from typing import Callable, Iterable, Mapping, Sequence
 
 from .engine import ChosenStep
-from .sim import ExecutionResult, ExecutionStatus, Executor, ObjectSpec, RobotModel, SimScene
+from .sim import PHYSICS, ExecutionResult, ExecutionStatus, Executor, ObjectSpec, Physics, RobotModel, SimScene
 from .sim.execute import Track
 from .simstate import Segment, SimState
 
-__all__ = ["ExecutionReport", "execute_plan"]
+__all__ = ["ExecutionReport", "closed_chain", "execute_plan"]
 
 log = logging.getLogger(__name__)
+
+#: the arm joints are measured along every path this many times per simulated second, at any physics rate
+TRACK_RATE = 20
 
 
 @dataclass(frozen=True)
@@ -53,20 +56,24 @@ class ExecutionReport:
 
 
 def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequence[ChosenStep], expected: SimState,
-                 *, tolerance: float = 0.02, settle: float = 0.5,
+                 *, tolerance: float = 0.02, settle: float = 0.5, physics: Physics = PHYSICS["fast"],
                  progress: Callable[[str], None] | None = None) -> ExecutionReport:
     """Run the chosen alternatives in a new physics scene and compare object poses with ``expected``.
 
     :param tolerance: largest accepted distance (m) between an executed and a simulated pose.
-    :param settle: simulated seconds to let things come to rest before and after.
+    :param settle: at most this many simulated seconds to let things come to rest before and after
+        (:meth:`~grounding.sim.SimScene.settle`: less once nothing moves).
+    :param physics: the physics of the scene (:data:`~grounding.physics.PHYSICS`); its ``closed_chain``
+        physics if two hands hold one object at once somewhere in the plan.
     :param progress: called with a line of text as each step starts executing.
     """
     t0 = time.perf_counter()
-    sim = SimScene(model, specs)
-    ex = Executor(sim)
+    if physics.closed_chain is not None and closed_chain(s for c in chosen for s in c.segments):
+        physics = physics.closed_chain
+    sim = SimScene(model, specs, physics=physics)
+    ex = Executor(sim, sample_every=max(1, round(physics.rate / TRACK_RATE)))
     steps = int(settle / sim.timestep)
-    sim.step(steps)
-    clock = steps * sim.timestep
+    clock = sim.settle(steps) * sim.timestep
     problems: list[str] = []
     tracks: list[Track] = []
     for n, c in enumerate(chosen, start=1):
@@ -84,8 +91,7 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
                 if problem:
                     problems.append(f"step {c.step + 1} ({c.attempt}) {seg.kind} {seg.arms[0] if seg.arms else ''}: "
                                     f"{problem}")
-    sim.step(steps)
-    clock += steps * sim.timestep
+    clock += sim.settle(steps) * sim.timestep
     deviations: dict[str, tuple[float, float]] = {}
     for name in sim.objects:
         if name in expected.removed or name not in expected.poses:
@@ -105,6 +111,21 @@ def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequenc
         message = "execution: every object ended where the simulation put it"
     return ExecutionReport(not far, message, deviations, time.perf_counter() - t0, clock, tuple(problems),
                            tuple(tracks))
+
+
+def closed_chain(segments: Iterable[Segment]) -> bool:
+    """Whether two hands hold one object at once somewhere in a plan's segments (binds and releases in
+    order; a hand on a fixed object holds nothing that moves)."""
+    held: dict[str, str] = {}
+    for seg in segments:
+        arm = seg.arms[0] if seg.arms else ""
+        if seg.kind == "bind" and not seg.fixed:
+            if seg.obj in held.values():
+                return True
+            held[arm] = seg.obj
+        elif seg.kind == "release":
+            held.pop(arm, None)
+    return False
 
 
 def run_segment(ex: Executor, seg: Segment) -> ExecutionResult | None:

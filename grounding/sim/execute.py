@@ -3,7 +3,8 @@
 :class:`Executor` drives the robot of a :class:`~grounding.sim.scene.SimScene`
 through SAPIEN's PD joint drives (``set_drive_property`` / ``set_drive_target``
 on the articulation joints, found by name), stepping the physics at the
-scene's rate (480 Hz by default). Paths are timed within the URDF's velocity
+scene's rate (480 Hz by default; a grounded plan executes with the physics its
+settings name, :data:`grounding.physics.PHYSICS`). Paths are timed within the URDF's velocity
 limits (:mod:`grounding.timing`, Ruckig); every physics step the drives get the
 trajectory's position and velocity; then the arm is allowed to settle. The arm
 joints are measured every ``sample_every`` physics steps (simulated time, never
@@ -182,19 +183,23 @@ class Executor:
         track_t: list[float] = []
         track_q: list[np.ndarray] = []
         track_e: list[float] = []
+        targets, speeds = timed.at_steps(dt, total)
+        drives = [j for a in arms for j in joints[a]]
 
         def measure(step: int) -> None:
             if step % self.sample_every == 0:
                 q = np.hstack([sim.arm_q(a) for a in arms])
                 track_t.append(round(step * dt, 6))
                 track_q.append(q)
-                track_e.append(float(np.max(np.abs(q - timed.at(step * dt)[0]))))
+                want = targets[step - 1] if 0 < step <= total else timed.at(step * dt)[0]
+                track_e.append(float(np.max(np.abs(q - want))))
 
         steps = 0
         measure(0)
         for steps in range(1, total + 1):
-            pos, vel = timed.at(steps * dt)
-            self._set_targets(arms, joints, pos, vel)
+            for j, p, v in zip(drives, targets[steps - 1], speeds[steps - 1]):
+                j.set_drive_target(p)
+                j.set_drive_velocity_target(v)
             sim.step()
             measure(steps)
         self._set_targets(arms, joints, final, np.zeros(len(final)))
