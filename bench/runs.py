@@ -21,7 +21,7 @@ def timed_run(path: Path, seed: int, *, robot: str | None = None, **run_args: An
     """Load a fresh kb and the scene file (its robot replaced by ``robot`` if given), run its goal; the result
     and the wall time of ``run_task`` alone."""
     kb = load_kb(use_env=False)
-    sc = load_scene(kb, path, robot=robot)
+    sc = load_scene(kb, path, robot=robot, seed=seed)
     t0 = time.perf_counter()
     res = run_task(kb, sc.goal or "", robot=robot, seed=seed, scene=sc.name, **run_args)
     return res, time.perf_counter() - t0

@@ -8,6 +8,8 @@ problems:
   - {scene: ../scenes/packed.yaml, label: packed-uniform}  # the uniform sampler of the paper scenes
   - {scene: ../scenes/blocked.yaml, label: blocked}  # the blocker must be moved first (closing the loop)
   - {scene: ../scenes/nonmonotonic.yaml, label: nonmonotonic}  # Lagriffoul et al.: the blocker leaves its goal and comes back
+  - {scene: ../scenes/packed_peer.yaml, label: packed-peer, set: {placement: packing}}  # the peer's layout, drawn per seed
+  - {scene: ../scenes/blocked_peer.yaml, label: blocked-peer}  # the peer's geometry: boxes, walls 0.30 m apart
 robots: [justin, pr2, panda]
 seeds: 20
 run: {max_replans: 3}

@@ -42,7 +42,8 @@ from .worldfile import FORMATS as SAVED_WORLD_FORMATS
 SAVED_WORLD_SUFFIXES = tuple(SAVED_WORLD_FORMATS)
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
-TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name"}
+TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name", "layout"}
+LAYOUT_KEYS = {"draw", "table"}
 
 
 @dataclass(frozen=True)
@@ -125,13 +126,15 @@ def support_top(kb: KnowledgeBase, support: str) -> Pose:
 
 
 def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None,
-               contact_tolerance: float = CONTACT_TOLERANCE) -> Scene:
+               contact_tolerance: float = CONTACT_TOLERANCE, seed: int = 0) -> Scene:
     """Create the world of a scene file in ``kb.world`` (which should be empty).
 
     ``robot`` replaces the robot the scene names (e.g. ``single_arm``). A
     world saved by ``pragmata run --save-world`` (``.trig`` or ``.nq``: every
     graph, with its failure facts and experience; ``.ttl``: the world graph
     only, see :mod:`kb.worldfile`) is loaded as it is, and has no goal.
+
+    A scene with ``layout:`` draws its objects from ``seed`` (:mod:`kb.layouts`); other scenes ignore it.
 
     Either way the world must be physically true (:func:`kb.physical.check_physical`, with
     ``contact_tolerance`` metres of gap or overlap counted as contact) before it is kept.
@@ -147,7 +150,7 @@ def load_scene(kb: KnowledgeBase, path: str | Path, *, robot: str | None = None,
     snap = kb.world.snapshot()
     try:
         lines: dict[Any, int] = {}
-        scene = _load_yaml(kb, path, override, lines)
+        scene = _load_yaml(kb, path, override, lines, seed)
         check_physical(kb, tolerance=contact_tolerance, path=path, lines=lines)
         return scene
     except PragmataError:
@@ -187,7 +190,7 @@ def _compose(path: Path) -> yaml.Node:
     return root
 
 
-def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[Any, int]) -> Scene:
+def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[Any, int], seed: int = 0) -> Scene:
     """The scene's world; ``lines`` gets the line of each object and of each ``on`` fact."""
     doc = _Doc(path)
     pairs = doc.mapping(_compose(path), "the scene")
@@ -195,7 +198,7 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
     for k, _ in pairs:
         if k.value not in TOP_KEYS:
             raise doc.error(f"unknown key {k.value!r}{closest(k.value, TOP_KEYS)}", k)
-    if "objects" not in top:
+    if "objects" not in top and "layout" not in top:
         raise SceneError("a scene needs 'objects:' (name: {class: ..., pose: ...}, one per line)", path=path, line=1)
     world = kb.world
     robot = doc.text(top["robot"], "'robot'", "justin") if "robot" in top else None
@@ -221,7 +224,9 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
         except ValueError as e:
             raise doc.error(f"robot_pose: {e}", top["robot_pose"]) from None
     names: list[str] = []
-    for key, node in doc.mapping(top["objects"], "'objects'"):
+    if "layout" in top:
+        names.extend(_add_layout(kb, doc, top["layout"], lines, seed))
+    for key, node in doc.mapping(top["objects"], "'objects'") if "objects" in top else ():
         names.append(key.value)
         _add_object(kb, doc, key.value, key, node, lines)
     facts = top.get("facts")
@@ -235,6 +240,46 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
     desc = doc.text(top["description"], "'description'", "a sentence") if "description" in top else ""
     name = doc.text(top["name"], "'name'", "pick_and_place") if "name" in top else path.stem
     return Scene(name, path, robot, goal, desc, tuple(names))
+
+
+def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, int], seed: int) -> list[str]:
+    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}}``: the objects drawn (:mod:`kb.layouts`)."""
+    from .layouts import LAYOUTS, draw
+
+    pairs = doc.mapping(node, "'layout'")
+    fields = {k.value: v for k, v in pairs}
+    for k, _ in pairs:
+        if k.value not in LAYOUT_KEYS:
+            raise doc.error(f"layout: unknown key {k.value!r}{closest(k.value, LAYOUT_KEYS)}", k)
+    for need in ("draw", "table"):
+        if need not in fields:
+            raise doc.error(f"layout needs {need!r} ({', '.join(sorted(LAYOUT_KEYS))})", node)
+    name = doc.text(fields["draw"], "layout: 'draw'", "peer_packed")
+    if name not in LAYOUTS:
+        raise doc.error(f"layout: unknown layout {name!r}{closest(name, LAYOUTS)} (known: {', '.join(LAYOUTS)})",
+                        fields["draw"])
+    tables = {k.value: v for k, v in doc.mapping(fields["table"], "layout: 'table'")}
+    robot = kb.world.robot()
+    if robot not in tables:
+        raise doc.error(f"layout: no table pose for robot {robot!r} (given for {', '.join(sorted(tables))})",
+                        fields["table"])
+    try:
+        table = limits.parse_pose(doc.text(tables[robot], f"layout: table for {robot}", "'0.7 0 0'"), "table")
+    except ValueError as e:
+        raise doc.error(f"layout: table for {robot}: {e}", tables[robot]) from None
+    drawn = draw(name, table, seed, path=doc.path, line=_line(fields["draw"]))
+    for d in drawn:
+        try:
+            check_instance_name(kb, d.name, d.cls)
+            kb.world.add_instance(d.name, d.cls, pose=d.pose)
+            if d.on is not None:
+                kb.world.assert_fact("on", d.name, d.on)
+        except (WorldError, OntologyError) as e:
+            raise doc.error(f"layout {name}: {e}", fields["draw"]) from None
+        lines[d.name] = _line(fields["draw"])
+        if d.on is not None:
+            lines[("on", d.name, d.on)] = _line(fields["draw"])
+    return [d.name for d in drawn]
 
 
 def _below(kb: KnowledgeBase, name: str) -> list[str]:

@@ -448,8 +448,9 @@ def run_script(scene_file: str | Path, argv: Sequence[str] = (), *,
               f"got {' '.join(argv)!r})", file=sys.stderr)
         return 2
     kb = load_kb()
-    scene = load_scene(kb, Path(scene_file))
-    result = run_task(kb, scene.goal or "", seed=int(argv[0]) if argv else 0, scene=scene.name,
+    seed = int(argv[0]) if argv else 0
+    scene = load_scene(kb, Path(scene_file), seed=seed)
+    result = run_task(kb, scene.goal or "", seed=seed, scene=scene.name,
                       settings=dict(settings or {}), progress=to_stderr())
     print(report(result, kb))
     return 0 if result.success else 1

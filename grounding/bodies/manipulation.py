@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 from collections import Counter
+from typing import Iterable
 
 from kb import ExperienceRecord
 from kb.errors import PragmataError
@@ -19,6 +20,12 @@ from .registry import BodyContext, declare_setting, register
 LIFT = 0.08
 #: clearance between a placed object's bottom and the surface
 PLACE_CLEARANCE = 0.002
+#: how far the held object's bottom passes above the top of a neighbour of about the approach's height
+APPROACH_MARGIN = 0.03
+#: a neighbour counts for the approach height when its footprint comes this close to the placed one (m)
+APPROACH_NEAR = 0.05
+#: default gap (m) between a placed object's footprint and its neighbours' (uniform and learned spots)
+PLACE_GAP = 0.01
 
 
 def usable_grasps(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - list[Grasp]
@@ -159,6 +166,14 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     ``o``'s class was put by ``m`` before is tried first if it is free now; draws near spots that
     failed there are drawn again (for the first half of the draws).
 
+    A rectangular footprint turned against the support is put down square to it (its nearest quarter
+    turn), so that it packs as a rectangle, not as its enclosing circle.
+
+    The approach pose is :func:`approach_height` above the goal (the fixed lift, unless a neighbour
+    near the spot is about as tall), and a spot keeps ``place_gap`` (default 1 cm) to the footprints
+    of the short neighbours standing on the surface (those no taller than the lift plus
+    :data:`APPROACH_MARGIN`, which the held object passes over on its way in and could push).
+
     The free surface is the support area, shrunk by ``o``'s footprint so that it
     stays inside, without the footprints of what already stands there (each
     grown by ``o``'s footprint): the paper's "surface of the tray and footprint
@@ -189,12 +204,21 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     top = ctx.pose(t) * area.offset
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]
-    me = _extent(mine, _yaw_in(top, current))
+    rel = _yaw_in(top, current)
+    if mine.kind != "circle" and abs(((rel + 45.0) % 90.0) - 45.0) > 1.0:
+        turn = ((rel + 45.0) % 90.0) - 45.0  # put a turned box square to the support: it packs as a rectangle
+        yaw, rel = yaw - turn, rel - turn
+    me = _extent(mine, rel)
     standing = _standing_on(ctx, t, o, top, area)
     blocked = [e for _, e in standing]
 
+    # a gap to the short neighbours (those the held object passes over on its way in, and could push)
+    gapped = _grown(me, float(ctx.setting("place_gap", PLACE_GAP)))
+    short = {n for n, _ in standing if _rise(ctx, n, top.p[2]) < LIFT + APPROACH_MARGIN}
+    keep = [(gapped if n in short else me, e) for n, e in standing]
+
     def fits(x: float, y: float) -> bool:
-        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), me, other) for other in blocked)
+        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep)
 
     good, bad = learned_spots(ctx, o, t, m)
     spot_xy, why, learned = None, "", False
@@ -228,7 +252,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     k = len(ctx.history)
     spot = top * Pose((spot_xy[0], spot_xy[1], 0.0))
     goal = Pose.from_xyz_rpy((spot.p[0], spot.p[1], spot.p[2] + PLACE_CLEARANCE), (0, 0, yaw))
-    above = Pose((goal.p[0], goal.p[1], goal.p[2] + LIFT), goal.q)
+    lift = approach_height(_neighbour_tops(ctx, o, t, top, spot_xy, me, goal.p[2]))
+    above = Pose((goal.p[0], goal.p[1], goal.p[2] + lift), goal.q)
     held = ctx.holding(m)
     opening = ctx.kb.get_prop(o, "graspSet", key=m)
     pre = next((g.pre_grasp for g in opening if held and g.name == held[1]), 0.08)
@@ -241,6 +266,7 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     )
     label = f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
     params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k,
+              **({"approach": round(lift, 4)} if lift != LIFT else {}),
               "offset": (round(spot_xy[0], 4), round(spot_xy[1], 4)), **({"ordered_by": why} if why else {})}
     return Alternative(label, ops, params)
 
@@ -297,6 +323,8 @@ declare_setting("placement", str, "uniform", "how place draws spots: uniformly o
                 "spots of a lattice in packing order (for filling a surface)", choices=("uniform", "packing"))
 declare_setting("packing_gap", float, PACKING_GAP, "gap (m) between neighbouring spots of the packing lattice",
                 low=0.0, high=MAX_PACKING_GAP, what=f"a number of metres from 0 to {MAX_PACKING_GAP:g}")
+declare_setting("place_gap", float, PLACE_GAP, "gap (m) a placement keeps to the footprints of its neighbours",
+                low=0.0, high=MAX_PACKING_GAP, what=f"a number of metres from 0 to {MAX_PACKING_GAP:g}")
 declare_setting("use_experience", bool, True, "try grasps and spots that worked before first, avoid those that failed")
 
 
@@ -316,6 +344,58 @@ def _lattice(free_x: float, free_y: float, me: Extent, gap: float) -> list[tuple
         return [0.0] if n == 1 else [free - i * 2 * free / (n - 1) for i in range(n)]
 
     return [(x, y) for x in axis(free_x, ax) for y in axis(free_y, ay)]
+
+
+def approach_height(tops: Iterable[float], *, lift: float = LIFT, margin: float = APPROACH_MARGIN) -> float:
+    """How high above its goal (m) the held object's bottom is at the place approach.
+
+    ``lift`` unless a neighbour's top (``tops``: heights above the goal's bottom) is within ``margin``
+    of that height: the path to the approach would then carry the object over the neighbour's top
+    with almost no clearance (planning holds it rigidly on its path; the physics lags and sags),
+    so the approach rises to that top plus ``margin``, and again for the next neighbour it then
+    comes near. A neighbour taller than the approach by ``margin`` or more stands beside the
+    descent, not under the path to it, and leaves the height as it is.
+    """
+    h = lift
+    for t in sorted(tops):
+        if h - margin < t < h + margin:
+            h = t + margin
+    return h
+
+
+def _neighbour_tops(ctx: BodyContext, o: str, t: str, top: Pose, spot: tuple[float, float], me: Extent,
+                    bottom: float) -> list[float]:
+    """Heights above ``bottom`` (world z) of the tops of the objects whose footprints come within
+    :data:`APPROACH_NEAR` of ``me`` put at ``spot`` (in ``t``'s support frame), ``t`` and ``o`` aside."""
+    near = _grown(me, APPROACH_NEAR)
+    out = []
+    for name in ctx.kb.world.instances():
+        if name in (t, o):
+            continue
+        fp = ctx.kb.get_prop(name, "footprint", default=None)
+        try:
+            pose = ctx.pose(name)
+        except PragmataError:
+            continue  # not in the simulation
+        rise = _rise(ctx, name, bottom)
+        if fp is None or rise <= 0:
+            continue
+        local = top.inv() * pose
+        if not _apart(spot, near, _extent(fp, _yaw_in(top, pose), local.p[0], local.p[1])):
+            out.append(rise)
+    return out
+
+
+def _rise(ctx: BodyContext, name: str, z: float) -> float:
+    """How far the top of ``name`` (upright, as it stands in the simulation) is above height ``z``;
+    0 for an object without a shape."""
+    geo = ctx.kb.get_prop(name, "geometry", default=None)
+    return 0.0 if geo is None else ctx.pose(name).p[2] + geo.height() - z
+
+
+def _grown(e: Extent, by: float) -> Extent:
+    """``e`` grown by ``by`` on every side (a rectangle stays one: the grown corners are square)."""
+    return (e[0], e[1], e[2], e[3] + by, e[4] + by)
 
 
 def _yaw_in(top: Pose, pose: Pose) -> float:

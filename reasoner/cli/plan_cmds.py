@@ -51,9 +51,10 @@ def _pddl_options(f: F) -> F:
 
 
 def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None, *,
-               contact_tolerance: float = CONTACT_TOLERANCE) -> Scene:
+               contact_tolerance: float = CONTACT_TOLERANCE, seed: int = 0) -> Scene:
     """Load ``scene`` into the kb's world, with ``robot`` replacing the scene's robot if given, and check
-    that it is physically possible (:mod:`kb.physical`, within ``contact_tolerance`` metres).
+    that it is physically possible (:mod:`kb.physical`, within ``contact_tolerance`` metres); a scene
+    with a ``layout`` draws it from ``seed``.
 
     :raises SceneError: for a missing or malformed scene file (file and line)
     """
@@ -61,7 +62,7 @@ def open_scene(kb: KnowledgeBase, scene: Path, robot: str | None = None, *,
         raise SceneError("no such scene file", path=scene)
     if shared_url() is not None:  # the world is the server's: the scene gives goal and robot
         return scene_header(kb, scene, robot)
-    return load_scene(kb, scene, robot=robot, contact_tolerance=contact_tolerance)
+    return load_scene(kb, scene, robot=robot, contact_tolerance=contact_tolerance, seed=seed)
 
 
 def scene_goal(scene: Scene, goal: str | None) -> str:

@@ -171,7 +171,8 @@ def run(scene: Path, goal: str | None, robot: str | None, seed: int, planner: st
         raise fail(str(e), 2) from None
     with handle_errors():
         kb = open_kb(ontology)
-        sc = open_scene(kb, scene, robot, contact_tolerance=settings.get("contact_tolerance", CONTACT_TOLERANCE))
+        sc = open_scene(kb, scene, robot, contact_tolerance=settings.get("contact_tolerance", CONTACT_TOLERANCE),
+                        seed=seed)
         if save_world is not None:  # its format now, and what it holds: a save refuses if another run changed it
             kb.world.expect_file(save_world)
         args = dict(seed=seed, planner=planner, max_replans=max_replans, settings=settings, scene=sc.name,

@@ -103,7 +103,7 @@ def replay(trace: Path, animate: Path | None, scene: Path | None, fps: float, ma
             from .plan_cmds import open_scene
 
             kb = open_kb(ontology)
-            open_scene(kb, scene, data["robot"])
+            open_scene(kb, scene, data["robot"], seed=int(data.get("seed", 0)))
             film(kb, data, animate, fps=fps, max_frames=max_frames)
     echo(f"replayed {len(frames)} frames, {frames[-1].time:.1f} s of motion, from {trace}")
     echo(table_text(["object", "final position (m)", "off the recorded pose (mm)"], rows))
@@ -140,7 +140,7 @@ def report(trace: Path, output: Path, animation: Path | None, image: tuple[Path,
                 from .plan_cmds import open_scene
 
                 kb = open_kb(ontology)
-                open_scene(kb, scene, data["robot"])
+                open_scene(kb, scene, data["robot"], seed=int(data.get("seed", 0)))
                 drawn = run_pictures(kb, data, tmp)
             else:
                 from grounding.plots import plot_attempt_tree
@@ -167,7 +167,7 @@ def view(trace: Path, scene: Path, output: Path, fps: float, max_frames: int, on
         from .plan_cmds import open_scene
 
         kb = open_kb(ontology)
-        open_scene(kb, scene, data["robot"])
+        open_scene(kb, scene, data["robot"], seed=int(data.get("seed", 0)))
         try:
             out = write_view(kb, data, output, fps=fps, max_frames=max_frames)
         except GroundingError as e:

@@ -107,7 +107,7 @@ def run_one(spec: RunSpec) -> Outcome:
         from reasoner.run import run_task
 
         kb = load_kb(use_env=False)
-        sc = load_scene(kb, Path(spec.scene), robot=spec.robot)
+        sc = load_scene(kb, Path(spec.scene), robot=spec.robot, seed=spec.seed)
         t0 = time.perf_counter()
         res = run_task(kb, sc.goal or "", robot=spec.robot, seed=spec.seed, planner=spec.planner,
                        max_replans=spec.max_replans, settings=dict(spec.settings), scene=sc.name, progress=None)
