@@ -17,6 +17,7 @@ a :class:`LayoutError`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -94,6 +95,9 @@ def rect_distance(a: tuple[float, float, float, float, float], b: tuple[float, f
     Written here (16 lines of numpy) rather than with FCL (:mod:`kb.collide`, which imports mplib): the
     bodies stand upright on one surface, so their distance is that of their footprints.
     """
+    centres = math.hypot(a[0] - b[0], a[1] - b[1])
+    if centres <= min(a[3:]) + min(b[3:]):  # the inscribed circles overlap
+        return 0.0
     pa, pb = _corners(*a), _corners(*b)
     if _overlap(pa, pb):
         return 0.0
@@ -101,13 +105,20 @@ def rect_distance(a: tuple[float, float, float, float, float], b: tuple[float, f
                for ps, q in ((pa, pb), (pb, pa)))
 
 
+def _apart(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float]) -> bool:
+    """At least :data:`MIN_DISTANCE` between two rectangles (their enclosing circles decide most pairs)."""
+    if math.hypot(a[0] - b[0], a[1] - b[1]) >= math.hypot(*a[3:]) + math.hypot(*b[3:]) + MIN_DISTANCE:
+        return True
+    return rect_distance(a, b) >= MIN_DISTANCE
+
+
 def _on_table(table: Pose, x: float, y: float, yaw_deg: float = 0.0) -> Pose:
     """A pose on the table's top at ``(x, y)`` in the table's frame, turned by ``yaw_deg``."""
     return table * Pose.from_xyz_rpy((x, y, TABLE[2]), (0.0, 0.0, yaw_deg))
 
 
-def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0) -> list[Drawn]:
-    """PDDLStream's ``packed``: the plate at the table's centre, five blocks at random poses and yaw.
+def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0, blocks: int = BLOCKS) -> list[Drawn]:
+    """PDDLStream's ``packed``: the plate at the table's centre, ``blocks`` (five) blocks at random poses and yaw.
 
     Each block in turn: a yaw uniform over the full turn, then a position uniform over the spots where
     its turned footprint stays on the table, until it stands at least :data:`MIN_DISTANCE` from the
@@ -117,7 +128,7 @@ def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0) -> list
     out = [Drawn("counter", "tamp_table", None, table), Drawn("plate", "plate", "counter", _on_table(table, 0.0, 0.0))]
     taken = [(0.0, 0.0, 0.0, PLATE / 2, PLATE / 2)]
     half = BLOCK / 2
-    for i in range(1, BLOCKS + 1):
+    for i in range(1, blocks + 1):
         name = f"b{i}"
         for _ in range(MAX_DRAWS):
             yaw = float(rng.uniform(0.0, 2 * np.pi))
@@ -125,7 +136,7 @@ def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0) -> list
             x = float(rng.uniform(-TABLE[0] / 2 + reach, TABLE[0] / 2 - reach))
             y = float(rng.uniform(-TABLE[1] / 2 + reach, TABLE[1] / 2 - reach))
             me = (x, y, yaw, half, half)
-            if all(rect_distance(me, other) >= MIN_DISTANCE for other in taken):
+            if all(_apart(me, other) for other in taken):
                 taken.append(me)
                 out.append(Drawn(name, "tamp_block", "counter", _on_table(table, x, y, float(np.degrees(yaw)))))
                 break

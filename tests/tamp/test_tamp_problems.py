@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from grounding.bodies.manipulation import PACKING_GAP, _lattice
+from grounding.bodies.manipulation import APPROACH_MARGIN, LIFT, PACKING_GAP, _lattice, approach_height
 from grounding.bodies.registry import BODIES, registered
 from kb import KnowledgeBase, load_kb, load_scene
 from reasoner.run import RunResult, run_task
@@ -117,6 +117,27 @@ def test_sorting_in_clutter_puts_each_block_on_its_colour() -> None:
         assert abs(x) <= 0.08 and abs(y) <= 0.08
     for can in ("can1", "can2", "can3", "can4"):  # distractors stay
         assert kb.world.holds("on", can, "counter")
+
+
+def test_place_approach_clears_a_neighbour_of_about_its_height() -> None:
+    # sorting's 8 cm blocks (tops 7.8 cm above a goal 2 mm over the mat): the approach rises above them
+    assert approach_height([0.078]) == pytest.approx(0.078 + APPROACH_MARGIN)
+    assert approach_height([0.068, 0.078]) == pytest.approx(0.078 + APPROACH_MARGIN)  # a can, then the block
+    # the paper's big bottle (26 cm) stands beside the descent: the approach stays at the lift
+    assert approach_height([0.26]) == LIFT and approach_height([]) == LIFT
+    assert approach_height([0.01]) == LIFT  # a flat neighbour lies far below
+
+
+def test_sorting_seed_that_pushed_a_block_executes_exactly() -> None:
+    """justin, seed 1: with the approach a fixed 8 cm above the goal, r1 ended 37 mm from its simulated pose
+    (the held block passed 2 mm over its neighbour's top, and the physics lags)."""
+    kb, result = run("sorting", seed=1)
+    assert result.success, result.message
+    ex = result.execution
+    assert ex is not None and ex.ok, ex.message if ex else "not executed"
+    assert max(d for d, _ in ex.deviations.values()) < 0.01
+    raised = [a for a in result.trace.attempts if a.ok and "approach" in a.params]
+    assert raised and all(a.params["approach"] > LIFT for a in raised)
 
 
 def test_kitchen_task_script_solves_and_reports() -> None:
