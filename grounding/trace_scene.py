@@ -73,11 +73,11 @@ def scene_record(path: str | Path) -> dict[str, Any]:
     return {"path": str(src), "sha256": _digest(raw), "bytes": len(raw), "text": text}
 
 
-def _load(kb: "KnowledgeBase", path: Path, robot: str | None, shown: str) -> SceneUnavailable | None:
+def _load(kb: "KnowledgeBase", path: Path, robot: str | None, shown: str, seed: int) -> SceneUnavailable | None:
     from kb import load_scene
 
     try:
-        load_scene(kb, path, robot=robot)
+        load_scene(kb, path, robot=robot, seed=seed)  # a drawn layout is drawn again from the run's seed
     except LocatedError as e:
         where = f"{shown}:{e.line}" if e.line is not None else shown
         return SceneUnavailable("does_not_load", f"the scene {where} does not load: {e.message}")
@@ -96,6 +96,7 @@ def open_trace_scene(kb: "KnowledgeBase", trace: Mapping[str, Any], scene: str |
         or cannot be read.
     """
     robot = str(trace["robot"]) if trace.get("robot") else None
+    seed = int(trace.get("seed", 0))
     rec = trace.get("scene_file")
     if scene is not None:
         given = Path(scene)
@@ -107,7 +108,7 @@ def open_trace_scene(kb: "KnowledgeBase", trace: Mapping[str, Any], scene: str |
                 raise GroundingError(f"{given} is not the scene this trace was made from: its SHA-256 is "
                                      f"{digest[:12]}..., the trace records {rec['sha256'][:12]}... "
                                      f"({rec['path']})")
-        return _load(kb, given, robot, str(given))
+        return _load(kb, given, robot, str(given), seed)
     if not rec:
         return SceneUnavailable("not_recorded", "the trace records no scene (it was written before traces held "
                                 "their scene): give --scene SCENE")
@@ -116,7 +117,7 @@ def open_trace_scene(kb: "KnowledgeBase", trace: Mapping[str, Any], scene: str |
         with tempfile.TemporaryDirectory(prefix="pragmata-scene-") as tmp:
             copy = Path(tmp) / Path(recorded).name
             copy.write_text(str(rec["text"]), encoding="utf-8")
-            return _load(kb, copy, robot, f"{recorded} (as the trace holds it)")
+            return _load(kb, copy, robot, f"{recorded} (as the trace holds it)", seed)
     path = Path(recorded)
     if not path.is_file():
         return SceneUnavailable("missing", f"the scene file {recorded} recorded in the trace (too large to be "
@@ -124,4 +125,4 @@ def open_trace_scene(kb: "KnowledgeBase", trace: Mapping[str, Any], scene: str |
     if _digest(path.read_bytes()) != rec["sha256"]:
         return SceneUnavailable("changed", f"the scene file {recorded} has changed since the run (its SHA-256 "
                                 "is not the one the trace records): give the run's scene with --scene SCENE")
-    return _load(kb, path, robot, recorded)
+    return _load(kb, path, robot, recorded, seed)

@@ -145,7 +145,7 @@ def run_one(spec: RunSpec, before: Outcome | None = None) -> Outcome:
         from reasoner.run import run_task
 
         kb = load_kb(use_env=False)
-        sc = load_scene(kb, Path(spec.scene), robot=spec.robot)
+        sc = load_scene(kb, Path(spec.scene), robot=spec.robot, seed=spec.seed)
         if given:
             _start_from(kb, given)
         elif spec.start:
