@@ -95,9 +95,9 @@ def _numbers(reason: Reason) -> tuple[tuple[str, float], ...]:
 def fact_reason(reason: Reason, objects: set[str]) -> FailureReason:
     """What a failure fact stores of an operation's :class:`~grounding.reasons.Reason`: its coarse kind
     (:attr:`~grounding.reasons.Reason.family`), sentence, colliding pair, the obstacle (the world instance
-    in ``objects`` the pair names, else the other arm in the way, ``Reason.blocker``) and its measured value."""
-    obstacle = (_obstacle(reason.pair, objects) if reason.pair is not None else "") or reason.blocker
-    return FailureReason(reason.family, reason.text(), reason.pair or (), obstacle, _numbers(reason))
+    in ``objects`` the pair names), its measured value and the other arm in the way (``Reason.blocker``)."""
+    obstacle = _obstacle(reason.pair, objects) if reason.pair is not None else ""
+    return FailureReason(reason.family, reason.text(), reason.pair or (), obstacle, _numbers(reason), reason.blocker)
 
 
 @dataclass(frozen=True)
@@ -156,7 +156,7 @@ class Failure:
         """The failure fact ``(unreachable obj manipulator)`` with its provenance, for :meth:`kb.World.add_failure`."""
         numbers = _numbers(self.cause) if self.cause is not None and self.cause.family == self.kind else ()
         reason = FailureReason(self.kind, self.reason, self.pair or (), self.obstacles[0] if self.obstacles else "",
-                               numbers)
+                               numbers, self.cause.blocker if self.cause is not None else "")
         return FailureRecord(self.fact[0], self.fact[1:], reason, self.alternatives, self.depends_on, self.step + 1,
                              self.template, run, seed)
 
@@ -353,8 +353,9 @@ class Grounder:
             kinds[fr.kind] += 1
             if a.why.pair is not None:
                 pairs[a.why.pair] += 1
-            if fr.obstacle and fr.obstacle not in obstacles:
-                obstacles.append(fr.obstacle)
+            for x in (fr.obstacle, fr.blocker):
+                if x and x not in obstacles:
+                    obstacles.append(x)
         kind = kinds.most_common(1)[0][0] if kinds else "no_alternative"
         top = pairs.most_common(1)[0][0] if pairs and kind == "collision" else None
         if top is not None:  # the most frequent obstacle first

@@ -33,12 +33,16 @@ class Target:
 
     With ``moving`` set, the pose is for the held object's frame instead of
     the tool frame; the robot composes it with the grasp it holds the object by.
+    ``backoff``: further poses in the same frame, tried in order only when
+    ``pose`` has IK solutions that all collide (a pre-grasp moved farther back
+    along its approach axis, from which the straight approach is longer).
     """
 
     pose: Pose
     ref: str | None = None
     link: str = "base"
     moving: str | None = None
+    backoff: tuple[Pose, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,8 @@ Kinds (:data:`KINDS`):
 
 ``no_ik``
     no inverse kinematics solution for ``arm`` at ``target`` (``at``: ``line`` along a
-    straight line, ``follow`` following ``object``).
+    straight line, ``follow`` following ``object``, ``rest``: no rest pose of an arm in the way
+    farther from ``target`` than its home).
 ``collision``
     ``pair`` collides (``more`` further pairs); ``at``: ``goal``, ``start``, ``path``,
     ``end``, ``closing`` / ``opening`` (the hand), ``pregrasp`` (``value``: the opening, m),
@@ -37,7 +38,8 @@ Kinds (:data:`KINDS`):
 Any kind may name ``blocker``: another manipulator of the same robot whose
 links (or the object it holds) are in the colliding pair (an idle arm standing
 where it last placed something). The robot moves such an arm to its home
-configuration and tries again (:meth:`grounding.robot.Robot.simulate`); a
+configuration and tries again, and if it is still in the way, to a rest pose
+away from the other arm's goal (:meth:`grounding.robot.Robot.simulate`); a
 reason that still names a blocker is one where that did not help (``detail``:
 what failed with the arm parked, or nothing when it could not be parked).
 
@@ -84,6 +86,8 @@ def _no_ik(r: "Reason") -> str:
         return f"no IK for {r.arm} along the straight line to {_xyz(r.target)}"
     if r.at == "follow":
         return f"no IK for {r.arm} following {r.obj} to {_xyz(r.target)}"
+    if r.at == "rest":
+        return f"no rest pose of {r.arm} farther from {_xyz(r.target)} than its home"
     return f"no IK for {r.arm} at {_xyz(r.target)}"
 
 

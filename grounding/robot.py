@@ -150,6 +150,24 @@ class Robot(PlanningScene):
         m, target = op.manipulators[0], op.args[0]
         if not isinstance(target, Target):
             raise GroundingError(f"plan_to needs a Target, got {target!r}")
+        if not target.backoff:
+            return self._plan_to(state, m, target, ctx)
+        # the pose, then its backoffs while every IK solution collides (the same one in both passes)
+        goals = (target.pose, *target.backoff)
+        first: OpOutcome | None = None
+        start = int(ctx.memo["backoff"][0]) if "backoff" in ctx.memo else 0
+        for k in range(start, len(goals)):
+            out = self._plan_to(state, m, replace(target, pose=goals[k], backoff=()), ctx)
+            if out.ok:
+                ctx.memo["backoff"] = np.array([k])
+                return out
+            first = first or out
+            if out.why is None or out.why.kind != "collision" or out.why.at != "ik":
+                break
+        assert first is not None
+        return first
+
+    def _plan_to(self, state: SimState, m: str, target: Target, ctx: OpContext) -> OpOutcome:
         obj = target.moving or target.ref or ""
         goal, why = self.tool_goal(state, m, target)
         if goal is None:
@@ -291,14 +309,25 @@ class Robot(PlanningScene):
         return next((n for n in self.model.arms if n != arm for part in why.pair
                      if part in self.model.arm(n).links or (n in held and part.split("/")[0] == held[n])), "")
 
-    def park(self, state: SimState, arm: str, ctx: OpContext) -> OpOutcome:
-        """Move ``arm`` (with what it holds) to its home configuration (``pc:home``) out of another arm's way:
-        a collision-checked goal, and in the planning pass an RRT-Connect path like any other motion."""
-        q = np.asarray(self.model.arm(arm).home, dtype=float)
+    def park(self, state: SimState, arm: str, ctx: OpContext,
+             away: tuple[float, float, float] | None = None) -> OpOutcome:
+        """Move ``arm`` (with what it holds) out of another arm's way: to its home configuration
+        (``pc:home``), or with ``away`` (the other arm's goal) to the first collision-free of
+        :meth:`~grounding.sim.RobotModel.rest_poses`, farthest from it. A collision-checked goal, and in the
+        planning pass an RRT-Connect path like any other motion."""
         allow = self.allowed(state, (arm,), consumed=ctx.consumed)
-        after = self.with_arm(state, arm, q)
-        hit = self.check(after, allow)
-        if not hit.ok:
+        goals = [np.asarray(self.model.arm(arm).home, dtype=float)] if away is None else \
+            self.model.rest_poses(arm, away)
+        q, after, hit = None, state, None
+        for cand in goals:
+            after = self.with_arm(state, arm, cand)
+            hit = self.check(after, allow)
+            if hit.ok:
+                q = cand
+                break
+        if q is None:
+            if hit is None:  # no rest pose farther from ``away`` than home
+                return OpOutcome.failed(state, Reason("no_ik", arm=arm, target=away, at="rest"), arm)
             return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=self.tcp(after, arm).p), arm)
         if ctx.dry:
             return OpOutcome(True, after)
@@ -335,17 +364,19 @@ class Robot(PlanningScene):
         **The other arm in the way**: when an operation of one arm fails on a collision with the
         links of another arm of the robot (:meth:`blocker`) that is not at home and holds nothing or
         an object of its own (:meth:`_parkable`) — an idle arm left where it last placed something,
-        or waiting with a block in hand — that arm is parked
+        or waiting with a block in hand — that arm is parked at its home
         (:meth:`park`, a planned motion executed like any other, its segments' ``op`` is ``park``)
         before the failed operation, and the alternative is simulated again from the start with
-        the same random draws for its own operations. Each arm is parked at most once per
-        alternative. A park is kept only if the alternative then works: otherwise (the park itself
+        the same random draws for its own operations. If it is in the way again at home (the PR2's
+        home is in front of its torso), it is parked instead at the rest pose farthest from the
+        failed operation's goal (:meth:`~grounding.sim.RobotModel.rest_poses`) and the alternative simulated once more. Each
+        arm is parked at most once per simulation, and moved to at most two rest poses per alternative. A park is kept only if the alternative then works: otherwise (the park itself
         failed, or the alternative failed again — on the parked arm at home, or on anything else)
         the failure is the one without parking, its reason naming the arm in the way
         (``Reason.blocker``; ``detail``: what happened with it parked), and ``parked`` says it was tried.
         """
         seeds = rng.integers(2**62, size=len(ops))
-        parks: list[tuple[int, str]] = []  # (before operation k, arm)
+        parks: list[tuple[int, str, tuple[float, float, float] | None]] = []  # (before op k, arm, away or home)
         first: Simulation | None = None  # the failure without any arm parked
         while True:
             sim = self._simulate(state, ops, seeds, parks, grasp, removes)
@@ -353,8 +384,13 @@ class Robot(PlanningScene):
                 return sim
             first = first or sim
             n = "" if sim.phase == "park" else self.blocker(sim.why, sim.manipulator, sim.before)
-            if n and all(a != n for _, a in parks) and sim.before is not None and self._parkable(sim.before, n):
-                parks.append((sim.op_index, n))
+            if n and all(a != n for _, a, _ in parks) and sim.before is not None and self._parkable(sim.before, n):
+                parks.append((sim.op_index, n, None))
+                continue
+            at_home = next((i for i, (_, a, away) in enumerate(parks) if a == n and away is None), None)
+            if n and at_home is not None and sim.why is not None and sim.why.target is not None:
+                # parked at home and still in the way: a rest pose away from the goal it is in the way of
+                parks[at_home] = (parks[at_home][0], n, sim.why.target)
                 continue
             # nothing (more) to park, or parking did not make the alternative work: the failure as it
             # was without parking, naming the arm in the way and, if one was parked, what happened then
@@ -365,7 +401,8 @@ class Robot(PlanningScene):
             why = replace(first.why, blocker=blocker, detail=sim.why.text() if parks else first.why.detail)
             return replace(first, why=why, reason=why.text(), parked=sim.parked)
 
-    def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str]],
+    def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray,
+                  parks: Sequence[tuple[int, str, tuple[float, float, float] | None]],
                   grasp: str, removes: Sequence[str]) -> Simulation:
         """One simulation of ``ops`` with the arms of ``parks`` parked before their operations.
 
@@ -376,16 +413,16 @@ class Robot(PlanningScene):
         passes = (True, False) if self.settings.filter_first else (False,)
         memos: list[dict[str, np.ndarray]] = [{} for _ in ops]
         rngs = [np.random.default_rng(int(x)) for x in seeds]  # one per operation, shared by both passes:
-        park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a) in enumerate(parks)}
-        parked = sorted({a for _, a in parks})
+        park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a, _) in enumerate(parks)}
+        parked = sorted({a for _, a, _ in parks})
         for dry in passes:  # the same draws with and without filter-first
             s = state
             segments: list[Segment] = []
             for k, op in enumerate(ops):
-                for kk, a in parks:
+                for kk, a, away in parks:
                     if kk != k:
                         continue
-                    out = self.park(s, a, OpContext(park_rngs[(kk, a)], dry, consumed=tuple(removes)))
+                    out = self.park(s, a, OpContext(park_rngs[(kk, a)], dry, consumed=tuple(removes)), away)
                     if not out.ok:
                         return Simulation(False, state, (), out.reason, f"park({a})", k, a, "", "park", out.why,
                                           parked, s)

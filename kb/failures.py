@@ -69,7 +69,7 @@ P = {name: _pc(name) for name in (
     "factPredicate", "status", "changed", "robotChanged", "reason", "kind", "text", "pairA", "pairB", "obstacle",
     "measure", "name", "value", "step", "template", "alternativesTried", "triedAlternative", "attempt",
     "alternative", "outcome", "op", "dependsOn", "instance", "position", "robot", "basePose", "fingerprint", "run",
-    "seed", "recordedAt", "rank", "fromExperience")}
+    "seed", "recordedAt", "rank", "fromExperience", "blocker")}
 ARG = [_pc(f"arg{i}") for i in range(1, MAX_ARGS + 1)]
 
 
@@ -114,6 +114,8 @@ def _reason_quads(node: ox.NamedNode, reason: FailureReason) -> list[ox.Quad]:
         out += [ox.Quad(node, P["pairA"], _lit(reason.pair[0]), g), ox.Quad(node, P["pairB"], _lit(reason.pair[1]), g)]
     if reason.obstacle:
         out.append(ox.Quad(node, P["obstacle"], ox.NamedNode(WORLD + reason.obstacle), g))
+    if reason.blocker:
+        out.append(ox.Quad(node, P["blocker"], ox.NamedNode(WORLD + reason.blocker), g))
     for k, (name, value) in enumerate(reason.numbers, start=1):
         m = ox.NamedNode(f"{node.value}_m{k}")
         out += [ox.Quad(node, P["measure"], m, g), ox.Quad(m, P["name"], _lit(name), g),
@@ -219,7 +221,7 @@ def _reason(nodes: Mapping[str, Mapping[str, list[Any]]], iri: str) -> FailureRe
         numbers.append((_one(mp, "name"), float(_one(mp, "value", "nan"))))
     kind = _one(r, "kind", "other")
     return FailureReason(kind, _one(r, "text"), pair, _local(r["obstacle"][0], WORLD) if r.get("obstacle") else "",
-                         tuple(sorted(numbers)))
+                         tuple(sorted(numbers)), _local(r["blocker"][0], WORLD) if r.get("blocker") else "")
 
 
 def read_failures(world: "World") -> list[FailureFact]:

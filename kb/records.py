@@ -90,6 +90,9 @@ class FailureReason:
     :param pair: the colliding pair (robot link or held part first), for ``collision``.
     :param obstacle: the world instance the pair names, if any (``cubby`` for ``cubby/roof``).
     :param numbers: measured values, by name (``distance`` in metres, ...).
+    :param blocker: another manipulator of the robot that was in the way of the one the fact is about
+        (moving it to its home and to a rest pose away did not help): the fact then says less about that
+        manipulator's reach than about where the other one stood.
     """
 
     kind: str
@@ -97,6 +100,7 @@ class FailureReason:
     pair: tuple[str, ...] = ()
     obstacle: str = ""
     numbers: tuple[tuple[str, float], ...] = ()
+    blocker: str = ""
 
     def __post_init__(self) -> None:
         if self.kind not in REASON_KINDS:

@@ -265,6 +265,6 @@ def obstacle_failure(kb: KnowledgeBase, action: Action, args: tuple[str, ...], r
                    f"it covers the free surface of {support}")
             text = f"{found.name} is in the way of {action.name} {' '.join(args)}: {how}; {r.text}"
             reason = FailureReason("collision" if pairs else r.kind, text, pair, found.name,
-                                   (("hits", float(found.hits)),))
+                                   (("hits", float(found.hits)),), r.blocker)
             return obstacle_record(pred, found, obj, support, record, reason)
     return None

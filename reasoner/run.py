@@ -258,7 +258,7 @@ class _Run(Doubts):
             self._confirm(fact)
             failure_json = dict(self.plans[-1].failure or {})
             failure_json.update(fact=_fact(fact), predicate=record.predicate, reason=record.reason.text,
-                                obstacle=record.reason.obstacle or None)
+                                obstacle=record.reason.obstacle or None, blocker=record.reason.blocker or None)
             self.plans[-1] = replace(self.plans[-1], failure=failure_json)
             self.say(f"  {_fact(fact)} written: {record.reason.text}")
         facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written))

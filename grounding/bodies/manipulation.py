@@ -6,6 +6,8 @@ import json
 import math
 from collections import Counter
 
+import numpy as np
+
 from kb import ExperienceRecord
 from kb.errors import PragmataError
 from kb.pose import Pose
@@ -132,6 +134,20 @@ def no_fit_reason(ctx: BodyContext, obj: str, manip: str) -> Reason | None:
                   detail=f"{first.text()} (hand type {hand!r}; {len(bad)} grasp(s) or pattern(s), none fits)")
 
 
+#: how much farther back along its approach axis a pre-grasp is tried when all its IK solutions collide (m)
+BACKOFFS = (0.02, 0.04)
+
+
+def backoffs(grasp: Pose, approach: Pose) -> tuple[Pose, ...]:
+    """The approach frame moved :data:`BACKOFFS` farther from the grasp frame along the line between them
+    (same orientation): pre-grasps the robot tries when the approach frame's IK solutions all collide."""
+    axis = np.subtract(approach.p, grasp.p)
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        return ()
+    return tuple(Pose(tuple(np.add(approach.p, axis / length * d)), approach.q) for d in BACKOFFS)
+
+
 @register("object.pick")
 def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     """Grasp ``o`` standing on ``t`` with ``m``: next grasp of the grasp set, approach, close, lift."""
@@ -141,7 +157,7 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     g, why = found
     ops = (
         move_hand(m, g.approach_hand),
-        plan_to(m, Target(g.approach_frame, ref=o, link=g.link)),
+        plan_to(m, Target(g.approach_frame, ref=o, link=g.link, backoff=backoffs(g.grasp_frame, g.approach_frame))),
         plan_to(m, Target(g.grasp_frame, ref=o, link=g.link)),
         bind(m, o, g.link),
         move_hand(m, g.pre_grasp),

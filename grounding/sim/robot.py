@@ -257,6 +257,35 @@ class RobotModel:
             raise GroundingError(f"fk of {arm!r} needs {m.dof} joint values, got {len(q)}")
         return self.link_pose(m.tcp_link, dict(zip(m.joints, q)))
 
+    def rest_poses(self, arm: str, away: tuple[float, float, float]) -> list[np.ndarray]:
+        """Rest configurations of ``arm`` other than its home, farthest from the point ``away`` first.
+
+        Derived from the robot's description alone: ``pc:home`` with one of the two joints nearest the
+        chain's root (the shoulder) moved to either of its limits or half way there, the arm's other
+        joints at home; joints another arm shares are left alone. A candidate is scored by the smallest
+        distance of the arm's links (their frames, by forward kinematics) to ``away`` (the goal of the
+        arm it was in the way of); only those farther than home's are returned (at most 8; ties keep the
+        joint order: deterministic)."""
+        m = self.arm(arm)
+        home = np.asarray(m.home, dtype=float)
+        shared = {j for n in self.arms if n != arm for j in self.arm(n).joints}
+        values = self.home_values()
+        point = np.asarray(away, dtype=float)
+
+        def clearance(q: np.ndarray) -> float:
+            v = {**values, **dict(zip(m.joints, (float(x) for x in q)))}
+            return min(float(np.linalg.norm(np.asarray(self.link_pose(lk, v).p) - point)) for lk in m.links)
+
+        found: list[tuple[float, int, np.ndarray]] = []
+        for j in [j for j in range(m.dof) if m.joints[j] not in shared][:2]:
+            for v in (m.lower[j], m.upper[j], (m.lower[j] + home[j]) / 2, (m.upper[j] + home[j]) / 2):
+                q = home.copy()
+                q[j] = v
+                if abs(v - home[j]) > 1e-6:
+                    found.append((clearance(q), len(found), q))
+        base = clearance(home)
+        return [q for c, _, q in sorted(found, key=lambda t: (-t[0], t[1])) if c > base + 1e-6]
+
     def ik(
         self,
         arm: str,
