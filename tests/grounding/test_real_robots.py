@@ -98,3 +98,25 @@ def test_a_processed_robot_is_cached_by_content(panda: RobotModel, tmp_path: Pat
     assert again.urdf.is_relative_to(tmp_path) and again.joint_names == panda.joint_names
     _processed(again)  # mesh paths rewritten for this folder
     assert RobotModel(panda.description).urdf == again.urdf  # same inputs, same folder
+
+
+def test_pr2_rest_pose_swings_the_idle_arm_away_from_the_other_arms_goal(pr2: RobotModel) -> None:
+    # the PR2's tower, seed 0: l_arm stacks b3 at about (0.6, -0.22, 0.95), over r_arm's home (in front of
+    # the torso, its links 13 cm from there); the rest poses are derived from the URDF (the shoulder's limits)
+    arm = pr2.arm("r_arm")
+    away = (0.6, -0.22, 0.95)
+
+    def clearance(q: np.ndarray) -> float:
+        values = {**pr2.home_values(), **dict(zip(arm.joints, q))}
+        return min(float(np.linalg.norm(np.subtract(pr2.link_pose(lk, values).p, away))) for lk in arm.links)
+
+    rests = pr2.rest_poses("r_arm", away)
+    home = np.asarray(arm.home)
+    assert clearance(home) < 0.15
+    assert rests and all(np.count_nonzero(np.abs(q - home) > 1e-9) == 1 for q in rests)  # one shoulder joint
+    assert all(clearance(q) > clearance(home) for q in rests)
+    assert [clearance(q) for q in rests] == sorted((clearance(q) for q in rests), reverse=True)
+    first = rests[0]  # the shoulder pan at its outer limit: 0.6 m from the goal, free of self-collision
+    assert first[0] == pytest.approx(arm.lower[0]) and clearance(first) > 0.5
+    assert CollisionWorld(pr2).check({**pr2.home_values(), **dict(zip(arm.joints, first))}).ok
+    assert all(np.array_equal(a, b) for a, b in zip(rests, pr2.rest_poses("r_arm", away)))  # deterministic

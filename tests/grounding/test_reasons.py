@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import jsonschema
 import pytest
@@ -87,3 +88,15 @@ def test_a_failure_fact_records_the_reasons_family_pair_obstacle_and_value() -> 
     fr = fact_reason(Reason("collision", arm="right_arm", obj="bowl", pair=("right_arm_finger1", "bowl"),
                             at="pregrasp", value=0.08), {"bowl"})
     assert (fr.obstacle, fr.numbers) == ("bowl", (("opening", 0.08),))
+
+
+def test_the_arm_in_the_way_is_the_failure_facts_blocker_not_its_obstacle() -> None:
+    from grounding.engine import fact_reason
+
+    # the PR2's tower: l_arm's fingers hit b3's neighbour with r_arm in the way
+    why = Reason("collision", arm="l_arm", pair=("l_forearm_link", "r_gripper_l_finger_link"), at="goal",
+                 blocker="r_arm")
+    fr = fact_reason(why, {"b1", "b2", "b3"})
+    assert (fr.kind, fr.obstacle, fr.blocker) == ("collision", "", "r_arm")
+    fr = fact_reason(replace(why, pair=("l_forearm_link", "b3")), {"b1", "b2", "b3"})
+    assert (fr.obstacle, fr.blocker) == ("b3", "r_arm")

@@ -122,3 +122,19 @@ def test_the_queries_of_the_guide_answer(kb: KnowledgeBase) -> None:
     kb.world.set_pose("cubby", Pose.from_xyz_rpy((0.65, -0.6, 0.75)))
     kb.world.refresh_failures()
     assert [(r["o"], r["changed"]) for r in kb.query(queries[2]).values()] == [("w:small_bottle", "w:cubby")]
+
+
+def test_the_arm_in_the_way_is_a_term_of_its_own() -> None:
+    # a failure of right_arm with left_arm in the way: the record names left_arm as data (pc:blocker),
+    # answerable by SPARQL and read back, not only in the sentence
+    k = load_kb(use_env=False)
+    load_scene(k, ROOT / "scenes" / "pick_and_place_unreachable.yaml")
+    why = FailureReason("collision", "collision between right_arm_link4 and left_arm_link5 (left_arm in the way)",
+                        ("right_arm_link4", "left_arm_link5"), "", (), "left_arm")
+    k.world.add_failure(FailureRecord("unreachable", ("small_bottle", "right_arm"), why, (), ("table",), 1,
+                                      "_object.pick", "r1", 0))
+    rows = k.query("""SELECT ?m ?blocker WHERE { GRAPH w:failures {
+        ?f a pc:Failure ; pc:arg2 ?m ; pc:reason [ pc:blocker ?blocker ] } }""").values()
+    assert rows == [{"m": "w:right_arm", "blocker": "w:left_arm"}]
+    (f,) = k.world.failures()
+    assert f.reason.blocker == "left_arm" and f.reason.obstacle == ""

@@ -75,11 +75,16 @@ def test_tower_is_stacked_in_the_given_order() -> None:
     kb, result = run("tower", robot="pr2")
     assert result.success, result.message
     # the first plan stacks b3 with l_arm past r_arm, which stacked b2: parking r_arm at the PR2's home
-    # does not clear the way (its home is in front of the torso), and each failure says so as data
-    first = result.trace.to_json()["plans"][0]
-    blocked = [a for a in first["attempts"] if a["reason"] and a["reason"].get("blocker")]
-    assert blocked and all(a["reason"]["blocker"] == "r_arm" and a["params"]["parked"] == ["r_arm"]
-                           and a["reason"]["arm"] == "l_arm" for a in blocked)
+    # does not clear the way (its home is in front of the torso; before, 24 backtracks and a false
+    # (unreachable b3 l_arm)), so r_arm swings to a rest pose away from the stack, and the first plan grounds
+    trace = result.trace.to_json()
+    assert result.failures == () and trace["replans"] == 0 and trace["backtracks"] == 0
+    (first,) = trace["plans"]
+    parked = [a for a in first["attempts"] if a["params"].get("parked")]
+    assert [(a["template"], a["params"]["parked"]) for a in parked] == [("_block.stack", ["r_arm"])]
+    assert all(a["reason"] is None for a in first["attempts"])
+    park = [s for s in trace["motion"]["segments"] if s["op"] == "park"]
+    assert park and park[0]["arms"] == ["r_arm"]
     assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
     assert {s.template for s in result.steps} >= {"_block.stack"}
     assert result.execution is not None and result.execution.ok  # executed poses = simulated ones (2 cm)
