@@ -186,3 +186,32 @@ def test_panda_stacks_the_tower_with_its_own_hand_type() -> None:
     for upper, lower in (("b2", "b1"), ("b3", "b2")):
         x, y, z = local_xy(kb, upper, lower)
         assert abs(x) < 0.005 and abs(y) < 0.005 and z == pytest.approx(0.0, abs=0.005), upper
+
+
+def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_collides() -> None:
+    # the non-monotonic problem on the PR2, seed 0: r_arm's pre-grasp ring_135 of the target, in its U of
+    # walls, has IK solutions that all hit the walls; 2 or 4 cm farther back along the approach axis it has
+    # a free one (IK and collision checks only, no motion planning)
+    import numpy as np
+
+    from grounding.bodies.manipulation import BACKOFFS, backoffs
+    from grounding.ops import Target, plan_to
+    from grounding.session import Grounding
+    from grounding.simstate import OpContext
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="pr2")
+    g = Grounding(kb, "pr2", settings={"execute": False})
+    (grasp,) = [x for x in kb.get_prop("target", "graspSet", key="r_arm") if x.name == "ring_135"]
+    plain = Target(grasp.approach_frame, ref="target", link=grasp.link)
+    out = g.robot.run(g.start, plan_to("r_arm", plain), OpContext(np.random.default_rng(0), True))
+    assert not out.ok and out.why is not None and (out.why.kind, out.why.at) == ("collision", "ik")
+    poses = backoffs(grasp.grasp_frame, grasp.approach_frame)
+    assert [round(p.distance(grasp.approach_frame)[0], 6) for p in poses] == list(BACKOFFS)
+    ctx = OpContext(np.random.default_rng(0), True)
+    out = g.robot.run(g.start, plan_to("r_arm", Target(grasp.approach_frame, ref="target", link=grasp.link,
+                                                       backoff=poses)), ctx)
+    assert out.ok and int(ctx.memo["backoff"][0]) in (1, 2)
+    reached = g.robot.tcp(out.state, "r_arm")
+    goal = g.start.pose("target") * poses[int(ctx.memo["backoff"][0]) - 1]
+    assert reached.distance(goal)[0] < 0.006
