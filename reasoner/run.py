@@ -38,6 +38,7 @@ from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingRe
                        PlanTrace, Stats, StepSpec, Trace)
 from grounding.engine import NO_FACT_KINDS
 from grounding.keyframes import with_measured
+from grounding.reach_check import out_of_reach
 from grounding.trace import attempt_count
 from grounding.robots.check import require_robot
 from grounding.world_scene import robot_description, robot_of
@@ -51,7 +52,7 @@ from .recovery import observe_into_world
 from .pddl import apply_step
 from .requirements import require_ok
 from .progress import log_progress
-from .solve import PlanOutcome, PlanStep, plan_from_file, plan_goal
+from .solve import PlanOutcome, PlanStep, goal_movers, plan_from_file, plan_goal
 
 __all__ = ["ENDINGS", "EXPERIENCE_GRAPH", "Keyframe", "RunResult", "report", "run_script", "run_task"]
 
@@ -64,9 +65,10 @@ Progress = Callable[[str], None]
 #: (other) plan, replanning returned a plan already tried, a grounding failure had no object and
 #: manipulator to blame, no grasp of an object fits the hand or the knowledge lacks what a body needs
 #: (no fact is written for either), the attempt budget ran out (no fact is written then), the replans or
-#: recoveries were used up, or execution in physics deviated
+#: recoveries were used up, or execution in physics deviated; or, before any search, an object the goal
+#: moves is out of every manipulator's reach (:mod:`grounding.reach_check`)
 ENDINGS = ("solved", "holds", "no_plan", "plan_repeated", "no_blame", "no_grasp_fits", "knowledge",
-           "budget_used_up", "replans_used_up", "recoveries_used_up", "execution_failed")
+           "budget_used_up", "replans_used_up", "recoveries_used_up", "execution_failed", "out_of_reach")
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,6 +172,9 @@ class _Run(Doubts):
         self.grounding = grounding = Grounding(kb, self.robot, seed=self.seed, settings=self.raw_settings,
                                                progress=self.say)
         self.robot_name, self.settings, self.stats = grounding.robot_name, grounding.settings, grounding.stats
+        far = out_of_reach(kb, grounding.robot, grounding.start, goal_movers(kb, self.goal), seed=self.seed)
+        if far:  # no arm reaches a grasp of an object the goal moves: a proof before any search
+            return self._finish(False, (), "; ".join(f.text() for f in far), ending="out_of_reach")
         tried: set[tuple[str, ...]] = set()
         last = ""
         failed = 0  # replans after a geometric failure (bounded by max_replans)

@@ -95,6 +95,15 @@ def plan_goal(kb: KnowledgeBase, goal: str, *, planner: str = "pyperplan", prune
     return PlanOutcome(True, _plan_steps(task, steps), task, planner, "", times, prune)
 
 
+def goal_movers(kb: KnowledgeBase, goal: str) -> list[str]:
+    """The objects ``goal`` must move: the first arguments of its atoms of a predicate that obstacle facts
+    are declared for (``pc:obstacleFor``: ``on``) that do not hold now, in the goal's order."""
+    preds = {q for rec in kb.predicates() for q in rec.obstacle_for}
+    task = build_task(kb, goal, prune=False)
+    return list(dict.fromkeys(a.args[0] for a in task.problem.goal.positive
+                              if a.pred in preds and a.args and a not in task.problem.init))
+
+
 def _plan_steps(task: Task, steps: Sequence[tuple[str, Sequence[str]]]) -> tuple[PlanStep, ...]:
     """The template steps of a valid plan: a clearing variant is its action with one more argument
     (:mod:`reasoner.obstacles`)."""

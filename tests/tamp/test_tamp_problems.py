@@ -215,3 +215,18 @@ def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_
     reached = g.robot.tcp(out.state, "r_arm")
     goal = g.start.pose("target") * poses[int(ctx.memo["backoff"][0]) - 1]
     assert reached.distance(goal)[0] < 0.006
+
+
+def test_an_object_out_of_every_arms_reach_is_refused_before_planning() -> None:
+    # the Panda's blocked problem with the target 1.5 m farther away: no grasp of it has an IK solution
+    # within the joint limits; the run says so before the planner runs (no attempt, no failure fact)
+    from kb import Pose
+
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, SCENES / "blocked.yaml", robot="panda")
+    p = kb.world.pose("target")
+    kb.world.set_pose("target", Pose((p.p[0] + 1.5, p.p[1], p.p[2]), p.q))
+    result = run_task(kb, sc.goal or "", robot="panda", seed=0, settings={"execute": False})
+    assert not result.success and result.ending == "out_of_reach"
+    assert not result.trace.plans
+    assert result.failures == () and "target is out of reach" in result.message and "arm" in result.message
