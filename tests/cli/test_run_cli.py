@@ -68,20 +68,14 @@ def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> Non
 
 
 def test_a_goal_out_of_reach_exits_1_with_the_reason(tmp_path: Path) -> None:
+    # beyond both arms' kinematic reach: refused before planning, and no failure fact is saved
     saved = tmp_path / "world.nq"
     out, err = run("run", OUT_OF_REACH, "--save-world", str(saved), "--save-on-failure", code=1)
-    assert "error: plan 3 (_object.pick small_bottle right_arm table" in err
-    assert "known failures: (unreachable small_bottle left_arm), (unreachable small_bottle right_arm); after " \
-           "(unreachable small_bottle right_arm), (unreachable small_bottle left_arm); " in err
-    # each fact that leaves the goal without a plan was re-examined once before the run answered "no plan"
-    assert "were re-examined: planned and grounded without each, grounding failed again" in err
-    assert "replans: 4" in out
+    assert "small_bottle is out of reach" in err and "right_arm" in err and "left_arm" in err
+    assert "refused before planning" in err
     kb = load_kb(use_env=False)
     kb.world.load(saved)
-    assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "left_arm"),
-                                                    ("unreachable", "small_bottle", "right_arm")}
-    assert all(not f.expired and f.reason.kind in ("collision", "no_ik", "no_path", "out_of_reach")
-               for f in kb.world.failures())
+    assert list(kb.world.failures()) == []
 
 
 def test_bad_input_is_an_error_not_a_traceback(tmp_path: Path) -> None:

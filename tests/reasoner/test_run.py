@@ -195,21 +195,15 @@ def test_unreachable_right_arm_is_written_and_the_left_arm_replans(
     assert ("on", "small_bottle", "tray") in kb.world.facts()
 
 
-def test_a_goal_out_of_reach_ends_with_facts_and_a_message() -> None:
+def test_a_goal_out_of_reach_is_refused_before_planning_with_why() -> None:
+    # the small bottle beyond both arms' reach: no grasp frame of it has an IK solution for either arm, so the
+    # run says so before any search (it used to plan, ground, write both unreachable facts and re-examine them)
     kb = world(FIXTURES / "grounding" / "out_of_reach.yaml")
     res = run_task(kb, GOAL, seed=0, max_replans=3)
-    assert not res.success
-    assert {f.fact for f in kb.world.failures()} == {("unreachable", "small_bottle", "right_arm"),
-                                                    ("unreachable", "small_bottle", "left_arm")}
-    assert "no plan" in res.message and "known failures" in res.message and res.ending == "no_plan"
-    # each fact that left the goal without a plan was re-examined once (planned and grounded without it) and
-    # confirmed; the answer names them
-    assert res.reexamined == ({"fact": "(unreachable small_bottle left_arm)", "outcome": "confirmed"},
-                              {"fact": "(unreachable small_bottle right_arm)", "outcome": "confirmed"})
-    assert "(unreachable small_bottle left_arm), (unreachable small_bottle right_arm) leave the goal without a " \
-           "plan and were re-examined" in res.message
-    assert res.trace.replans == 4  # two failures, two re-examinations
-    assert res.ending == "no_plan"  # the same, as data
+    assert not res.success and res.ending == "out_of_reach"
+    assert not res.trace.plans and res.failures == () and list(kb.world.failures()) == []
+    assert "small_bottle is out of reach" in res.message
+    assert "right_arm" in res.message and "left_arm" in res.message
     assert ("on", "small_bottle", "table") in kb.world.facts()  # nothing else changed
 
 
