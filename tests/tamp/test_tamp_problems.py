@@ -75,11 +75,16 @@ def test_tower_is_stacked_in_the_given_order() -> None:
     kb, result = run("tower", robot="pr2")
     assert result.success, result.message
     # the first plan stacks b3 with l_arm past r_arm, which stacked b2: parking r_arm at the PR2's home
-    # does not clear the way (its home is in front of the torso), and each failure says so as data
-    first = result.trace.to_json()["plans"][0]
-    blocked = [a for a in first["attempts"] if a["reason"] and a["reason"].get("blocker")]
-    assert blocked and all(a["reason"]["blocker"] == "r_arm" and a["params"]["parked"] == ["r_arm"]
-                           and a["reason"]["arm"] == "l_arm" for a in blocked)
+    # does not clear the way (its home is in front of the torso; before, 24 backtracks and a false
+    # (unreachable b3 l_arm)), so r_arm swings to a rest pose away from the stack, and the first plan grounds
+    trace = result.trace.to_json()
+    assert result.failures == () and trace["replans"] == 0 and trace["backtracks"] == 0
+    (first,) = trace["plans"]
+    parked = [a for a in first["attempts"] if a["params"].get("parked")]
+    assert [(a["template"], a["params"]["parked"]) for a in parked] == [("_block.stack", ["r_arm"])]
+    assert all(a["reason"] is None for a in first["attempts"])
+    park = [s for s in trace["motion"]["segments"] if s["op"] == "park"]
+    assert park and park[0]["arms"] == ["r_arm"]
     assert kb.world.holds("on", "b2", "b1") and kb.world.holds("on", "b3", "b2")
     assert {s.template for s in result.steps} >= {"_block.stack"}
     assert result.execution is not None and result.execution.ok  # executed poses = simulated ones (2 cm)
@@ -202,3 +207,47 @@ def test_panda_stacks_the_tower_with_its_own_hand_type() -> None:
     for upper, lower in (("b2", "b1"), ("b3", "b2")):
         x, y, z = local_xy(kb, upper, lower)
         assert abs(x) < 0.005 and abs(y) < 0.005 and z == pytest.approx(0.0, abs=0.005), upper
+
+
+def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_collides() -> None:
+    # the non-monotonic problem on the PR2, seed 0: r_arm's pre-grasp ring_135 of the target, in its U of
+    # walls, has IK solutions that all hit the walls; 2 or 4 cm farther back along the approach axis it has
+    # a free one (IK and collision checks only, no motion planning)
+    import numpy as np
+
+    from grounding.bodies.manipulation import BACKOFFS, backoffs
+    from grounding.ops import Target, plan_to
+    from grounding.session import Grounding
+    from grounding.simstate import OpContext
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="pr2")
+    g = Grounding(kb, "pr2", settings={"execute": False})
+    (grasp,) = [x for x in kb.get_prop("target", "graspSet", key="r_arm") if x.name == "ring_135"]
+    plain = Target(grasp.approach_frame, ref="target", link=grasp.link)
+    out = g.robot.run(g.start, plan_to("r_arm", plain), OpContext(np.random.default_rng(0), True))
+    assert not out.ok and out.why is not None and (out.why.kind, out.why.at) == ("collision", "ik")
+    poses = backoffs(grasp.grasp_frame, grasp.approach_frame)
+    assert [round(p.distance(grasp.approach_frame)[0], 6) for p in poses] == list(BACKOFFS)
+    ctx = OpContext(np.random.default_rng(0), True)
+    out = g.robot.run(g.start, plan_to("r_arm", Target(grasp.approach_frame, ref="target", link=grasp.link,
+                                                       backoff=poses)), ctx)
+    assert out.ok and int(ctx.memo["backoff"][0]) in (1, 2)
+    reached = g.robot.tcp(out.state, "r_arm")
+    goal = g.start.pose("target") * poses[int(ctx.memo["backoff"][0]) - 1]
+    assert reached.distance(goal)[0] < 0.006
+
+
+def test_an_object_out_of_every_arms_reach_is_refused_before_planning() -> None:
+    # the Panda's blocked problem with the target 1.5 m farther away: no grasp of it has an IK solution
+    # within the joint limits; the run says so before the planner runs (no attempt, no failure fact)
+    from kb import Pose
+
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, SCENES / "blocked.yaml", robot="panda")
+    p = kb.world.pose("target")
+    kb.world.set_pose("target", Pose((p.p[0] + 1.5, p.p[1], p.p[2]), p.q))
+    result = run_task(kb, sc.goal or "", robot="panda", seed=0, settings={"execute": False})
+    assert not result.success and result.ending == "out_of_reach"
+    assert not result.trace.plans
+    assert result.failures == () and "target is out of reach" in result.message and "arm" in result.message
