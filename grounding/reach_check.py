@@ -11,7 +11,9 @@ planner runs (ending ``out_of_reach``) with the object, the manipulators, the
 grasps tried and the nearest each tool frame came (its distance from the
 nearest grasp frame, as data), instead of a search that ends in ``unreachable``
 facts. Collisions are not considered: an object reachable only through a wall
-still goes to the search, which finds that out.
+still goes to the search, which finds that out. A robot whose base moves
+(``pc:mobileBase``) is not checked: where it stands is chosen in grounding, so
+the start pose proves nothing.
 """
 
 from __future__ import annotations
@@ -58,6 +60,8 @@ def out_of_reach(kb: KnowledgeBase, scene: PlanningScene, state: SimState, objec
     Deterministic: the IK restarts come from a generator seeded with ``seed`` per object and manipulator.
     """
     model, settings = scene.model, scene.settings
+    if model.mobile:  # it may drive to the object: reach from where it starts proves nothing
+        return []
     out = []
     for k, obj in enumerate(objects):
         if obj not in scene.specs:
