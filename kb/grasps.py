@@ -40,6 +40,7 @@ test and the hand filters are written here.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -291,8 +292,36 @@ def antipodal_grasps(geo: Geometry, hand: HandSpec, *, samples: int = 200, count
                      tags: frozenset[str] = frozenset(), rank0: int = 0, source: str = "") -> list[Grasp]:
     """The best ``count`` antipodal grasps among ``samples`` seeded surface samples (see the module docstring).
 
-    :raises ValueError: for bad parameters, or when no sample gives a grasp the hand can make.
+    The outcome is a pure function of the arguments (seeded sampling; a mesh file is read once per process,
+    :func:`kb.meshes.load_raw`), so it is computed once per process and argument set: every knowledge base
+    loaded in one process (a server, a sweep, tests) shares it instead of casting the rays again.
+
+    :raises ValueError: for bad parameters, or when no sample gives a grasp the hand can make
+        (:class:`NoFit` when the object is wider than the hand opens).
     """
+    outcome = _antipodal_outcome(geo, hand, samples, count, seed, friction, approaches, approach, tags, rank0,
+                                 source)
+    if isinstance(outcome, NoFit):
+        raise NoFit(str(outcome), outcome.misfit)  # a new exception each time: a cached one would keep its traceback
+    if isinstance(outcome, ValueError):
+        raise ValueError(str(outcome))
+    return list(outcome)
+
+
+@functools.lru_cache(maxsize=256)
+def _antipodal_outcome(geo: Geometry, hand: HandSpec, samples: int, count: int, seed: int, friction: float,
+                       approaches: int, approach: float, tags: frozenset[str], rank0: int, source: str
+                       ) -> tuple[Grasp, ...] | ValueError:
+    """:func:`antipodal_grasps`' grasps, or the error it raises, as a value that can be cached."""
+    try:
+        return tuple(_antipodal(geo, hand, samples=samples, count=count, seed=seed, friction=friction,
+                                approaches=approaches, approach=approach, tags=tags, rank0=rank0, source=source))
+    except ValueError as e:
+        return e
+
+
+def _antipodal(geo: Geometry, hand: HandSpec, *, samples: int, count: int, seed: int, friction: float,
+               approaches: int, approach: float, tags: frozenset[str], rank0: int, source: str) -> list[Grasp]:
     import trimesh
     from trimesh.ray.ray_triangle import RayMeshIntersector
 
