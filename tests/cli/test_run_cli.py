@@ -16,12 +16,7 @@ PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 OUT_OF_REACH = str(ROOT / "tests" / "fixtures" / "grounding" / "out_of_reach.yaml")
 
 
-@pytest.fixture(scope="module")
-def pnp_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str, Path, Path]:
-    folder = tmp_path_factory.mktemp("run")
-    trace, saved = folder / "trace.json", folder / "world.trig"
-    out, err = run("run", PNP, "--seed", "0", "--no-execute", "--trace", str(trace), "--save-world", str(saved))
-    return out, err, trace, saved
+# pnp_run (tests/cli/conftest.py): the run of PNP, seed 0, with --trace and --save-world
 
 
 def test_summary_shows_plan_tree_counts_and_times(pnp_run: tuple[str, str, Path, Path]) -> None:

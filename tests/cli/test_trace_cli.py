@@ -17,11 +17,10 @@ ROOT = Path(__file__).resolve().parent.parent.parent
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 
 
-@pytest.fixture(scope="module")
-def trace(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    path = tmp_path_factory.mktemp("trace") / "trace.json"
-    run("run", PNP, "--seed", "0", "--no-execute", "--trace", str(path))
-    return path
+@pytest.fixture
+def trace(pnp_run: tuple[str, str, Path, Path]) -> Path:
+    """The trace of ``pragmata run --trace`` on PNP, seed 0 (shared: tests only read it)."""
+    return pnp_run[2]
 
 
 def test_the_written_trace_validates(trace: Path) -> None:
