@@ -11,6 +11,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Callable
 
 import pytest
 from pddl.parser.domain import DomainParser
@@ -54,9 +55,29 @@ def _fast_downward(domain: Path, problem: Path) -> Path:
     return plan
 
 
+Planned = Callable[[Path, str], tuple[Path, Path, Path]]
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory: pytest.TempPathFactory) -> Planned:
+    """``planned(scene, planner)``: the scene's portable domain and problem files and the plan file that
+    ``planner`` (``pyperplan`` or ``fd``) wrote for them, each made once in this module (tests only read them)."""
+    files: dict[Path, tuple[Path, Path]] = {}
+    plans: dict[tuple[Path, str], Path] = {}
+
+    def get(scene: Path, planner: str) -> tuple[Path, Path, Path]:
+        if scene not in files:
+            files[scene] = _portable(scene, tmp_path_factory.mktemp(scene.stem))
+        if (scene, planner) not in plans:
+            plans[scene, planner] = {"pyperplan": _pyperplan, "fd": _fast_downward}[planner](*files[scene])
+        return (*files[scene], plans[scene, planner])
+
+    return get
+
+
 @pytest.mark.parametrize("scene", SCENES, ids=[s.stem for s in SCENES])
-def test_portable_pddl_is_accepted_solved_and_maps_back(scene: Path, tmp_path: Path) -> None:
-    domain, problem = _portable(scene, tmp_path)
+def test_portable_pddl_is_accepted_solved_and_maps_back(scene: Path, planned: Planned) -> None:
+    domain, problem, _ = planned(scene, "pyperplan")
     pre = [ln for ln in domain.read_text().splitlines() if ln.strip().startswith(":precondition")]
     assert pre and not any("(not " in ln for ln in pre), pre
     assert ":negative-preconditions" not in domain.read_text()
@@ -65,7 +86,7 @@ def test_portable_pddl_is_accepted_solved_and_maps_back(scene: Path, tmp_path: P
     assert parsed.name == "pragmata" and parsed_problem.name == "pragmata-task"
     for name in [t for t in parsed.types] + [a.name for a in parsed.actions]:
         assert not str(name).startswith("_") and "." not in str(name)
-    for plan_file in (_pyperplan(domain, problem), _fast_downward(domain, problem)):
+    for plan_file in (planned(scene, "pyperplan")[2], planned(scene, "fd")[2]):
         out, err = run("plan", str(scene), "--from-plan", str(plan_file))
         steps = out.splitlines()
         assert steps and all(s.split()[0].startswith("_") for s in steps), out  # templates' own names again
@@ -142,13 +163,12 @@ PAPER_FD = ["serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon"]
 
 @pytest.mark.parametrize(("name", "planner"), [("pick_and_place", "pyperplan"), ("pick_and_place", "fd"),
                                                *((n, "fd") for n in PAPER_FD)])
-def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path) -> None:
+def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path, planned: Planned) -> None:
     """``run --from-plan`` grounds the external plan's own steps; one of them is executed in physics."""
     import json
 
     scene = ROOT / "scenes" / f"{name}.yaml"
-    domain, problem = _portable(scene, tmp_path)
-    plan_file = (_pyperplan if planner == "pyperplan" else _fast_downward)(domain, problem)
+    _, _, plan_file = planned(scene, planner)
     given, _ = run("plan", str(scene), "--from-plan", str(plan_file))
     trace = tmp_path / "trace.json"
     execute = [] if (name, planner) == ("pick_and_place", "fd") else ["--no-execute"]
