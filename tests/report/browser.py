@@ -97,8 +97,10 @@ class Browser:
         raise RuntimeError(f"no answer to {method} in {MESSAGES} messages")
 
     def open(self, path: Path) -> None:
-        """Navigate to a local file and wait for its load event."""
+        """Navigate to a local file and wait for its load event; :attr:`errors` are then this page's only
+        (one browser serves several pages)."""
         self.events.clear()
+        self.errors.clear()
         self.call("Page.navigate", url=path.resolve().as_uri())
         for _ in range(MESSAGES):
             if any(e.get("method") == "Page.loadEventFired" for e in self.events):

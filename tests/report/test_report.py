@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import imageio.v3 as iio
 import numpy as np
@@ -31,6 +31,13 @@ def pnp(tmp_path_factory: pytest.TempPathFactory) -> tuple[KnowledgeBase, dict[s
     path = tmp_path_factory.mktemp("trace") / "trace.json"
     path.write_text(json.dumps(data))
     return kb, data, path
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    """One headless Chromium for the page tests of this module (each opens its own page)."""
+    with Browser() as b:
+        yield b
 
 
 def test_animation_is_deterministic_and_moves(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
@@ -66,46 +73,44 @@ def test_animation_mp4_and_bad_suffix(pnp: tuple[KnowledgeBase, dict[str, Any], 
 
 
 def test_report_loads_in_chromium_and_shows_the_tree(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
-                                                     tmp_path: Path) -> None:
+                                                     tmp_path: Path, browser: Browser) -> None:
     kb, data, trace = pnp
     film = animate(kb, data, tmp_path / "run.gif", max_frames=3, size=(96, 72))
     page = write_report(trace, tmp_path / "run.html", animation=film, images=[film])
     attempts = [a for p in data["plans"] for a in p["attempts"]]
     failed = [a for a in attempts if a["outcome"] == "failed"]
-    with Browser() as browser:
-        browser.open(page)
-        assert browser.errors == []
-        assert browser.evaluate("document.querySelectorAll('li.attempt').length") == len(attempts)
-        assert browser.evaluate("document.querySelectorAll('li.attempt[data-outcome=failed]').length") == len(failed)
-        executed = browser.evaluate("[...document.querySelectorAll('li.attempt[data-executed]')]"
-                                    ".map(e => e.dataset.id)")
-        assert executed == [x["attempt"] for x in data["learned"]]
-        assert browser.evaluate("document.getElementById('count').textContent") == \
-            f"{len(attempts)} attempts, {len(failed)} failed"  # the page's script ran
-        first = failed[0]
-        sel = f"li.attempt[data-id={first['id']}]>details"
-        assert browser.evaluate(f"document.querySelector('{sel}').open") is False
-        browser.evaluate(f"document.querySelector('{sel}>summary').click()")
-        assert browser.evaluate(f"document.querySelector('{sel}').open") is True
-        assert browser.evaluate(f"document.querySelector('{sel} .why p').textContent") == first["reason"]["text"]
-        assert first["reason"]["text"] in browser.evaluate(f"document.querySelector('{sel}>summary').title")
-        # the tree: every attempt's node sits under its parent's node
-        for a in attempts:
-            parent = browser.evaluate(f"(n => n && n.dataset.id)(document.querySelector('li.attempt[data-id={a['id']}]')"
-                                      ".parentElement.closest('li.attempt'))")
-            assert parent == a["parent"]
-        sources = browser.evaluate("[...document.querySelectorAll('[src],link[href]')].map(e => e.src || e.href)")
-        assert len(sources) == 2 and all(s.startswith("data:") for s in sources)  # nothing from the network
-        assert browser.errors == []
+    browser.open(page)
+    assert browser.errors == []
+    assert browser.evaluate("document.querySelectorAll('li.attempt').length") == len(attempts)
+    assert browser.evaluate("document.querySelectorAll('li.attempt[data-outcome=failed]').length") == len(failed)
+    executed = browser.evaluate("[...document.querySelectorAll('li.attempt[data-executed]')]"
+                                ".map(e => e.dataset.id)")
+    assert executed == [x["attempt"] for x in data["learned"]]
+    assert browser.evaluate("document.getElementById('count').textContent") == \
+        f"{len(attempts)} attempts, {len(failed)} failed"  # the page's script ran
+    first = failed[0]
+    sel = f"li.attempt[data-id={first['id']}]>details"
+    assert browser.evaluate(f"document.querySelector('{sel}').open") is False
+    browser.evaluate(f"document.querySelector('{sel}>summary').click()")
+    assert browser.evaluate(f"document.querySelector('{sel}').open") is True
+    assert browser.evaluate(f"document.querySelector('{sel} .why p').textContent") == first["reason"]["text"]
+    assert first["reason"]["text"] in browser.evaluate(f"document.querySelector('{sel}>summary').title")
+    # the tree: every attempt's node sits under its parent's node
+    for a in attempts:
+        parent = browser.evaluate(f"(n => n && n.dataset.id)(document.querySelector('li.attempt[data-id={a['id']}]')"
+                                  ".parentElement.closest('li.attempt'))")
+        assert parent == a["parent"]
+    sources = browser.evaluate("[...document.querySelectorAll('[src],link[href]')].map(e => e.src || e.href)")
+    assert len(sources) == 2 and all(s.startswith("data:") for s in sources)  # nothing from the network
+    assert browser.errors == []
 
 
-def test_the_browser_harness_sees_errors(tmp_path: Path) -> None:
+def test_the_browser_harness_sees_errors(tmp_path: Path, browser: Browser) -> None:
     bad = tmp_path / "bad.html"
     bad.write_text("<!DOCTYPE html><html><body><script>console.error('oops'); throw new Error('boom');</script>"
                    "</body></html>")
-    with Browser() as browser:
-        browser.open(bad)
-        assert any("oops" in e for e in browser.errors) and any("boom" in e for e in browser.errors)
+    browser.open(bad)
+    assert any("oops" in e for e in browser.errors) and any("boom" in e for e in browser.errors)
 
 
 def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
@@ -120,7 +125,7 @@ def test_report_rejects_a_trace_that_is_not_one(tmp_path: Path) -> None:
 
 
 def test_3d_view_plays_the_trajectories_in_chromium(pnp: tuple[KnowledgeBase, dict[str, Any], Path],
-                                                    tmp_path: Path) -> None:
+                                                    tmp_path: Path, browser: Browser) -> None:
     from grounding.view3d import scene_data, write_view
 
     kb, data, _ = pnp
@@ -128,18 +133,17 @@ def test_3d_view_plays_the_trajectories_in_chromium(pnp: tuple[KnowledgeBase, di
     scene = scene_data(kb, data, max_frames=20)
     final = data["motion"]["final"]["objects"]["small_bottle"]["p"]
     start = data["motion"]["start"]["objects"]["small_bottle"]["p"]
-    with Browser() as browser:
-        browser.open(page)
-        assert browser.errors == []
-        assert browser.evaluate("[pragmataViewer.meshes, pragmataViewer.frames]") == [len(scene["meshes"]), 20]
-        for k, expect in ((0, start), (19, final)):
-            browser.evaluate(f"pragmataViewer.show({k})")
-            x, y, z, visible = browser.evaluate("pragmataViewer.pose('small_bottle')")
-            assert visible and np.allclose([x, y, z], expect, atol=1e-4)
-        colours = browser.evaluate("""(() => { const c = document.createElement('canvas'); c.width = 200;
-            c.height = 150; const g = c.getContext('2d'); g.drawImage(pragmataViewer.canvas, 0, 0, 200, 150);
-            const d = g.getImageData(0, 0, 200, 150).data; const s = new Set();
-            for (let i = 0; i < d.length; i += 4) s.add(d[i] + ',' + d[i + 1] + ',' + d[i + 2]);
-            return s.size; })()""")
-        assert colours > 20  # WebGL drew the scene, not an empty canvas
-        assert browser.errors == []
+    browser.open(page)
+    assert browser.errors == []
+    assert browser.evaluate("[pragmataViewer.meshes, pragmataViewer.frames]") == [len(scene["meshes"]), 20]
+    for k, expect in ((0, start), (19, final)):
+        browser.evaluate(f"pragmataViewer.show({k})")
+        x, y, z, visible = browser.evaluate("pragmataViewer.pose('small_bottle')")
+        assert visible and np.allclose([x, y, z], expect, atol=1e-4)
+    colours = browser.evaluate("""(() => { const c = document.createElement('canvas'); c.width = 200;
+        c.height = 150; const g = c.getContext('2d'); g.drawImage(pragmataViewer.canvas, 0, 0, 200, 150);
+        const d = g.getImageData(0, 0, 200, 150).data; const s = new Set();
+        for (let i = 0; i < d.length; i += 4) s.add(d[i] + ',' + d[i + 1] + ',' + d[i + 2]);
+        return s.size; })()""")
+    assert colours > 20  # WebGL drew the scene, not an empty canvas
+    assert browser.errors == []
