@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
+from functools import lru_cache
 from typing import Any
 
 from kb.errors import DomainError, TemplateError
@@ -210,10 +211,19 @@ def parse_action_header(
     :param predicates: the declared predicates
     :param check: also report what :func:`~reasoner.pddl.model.check_action` finds
     :raises HeaderError: with ``text_line``/``text_column`` within ``header_text``
+
+    A header parses to the same action whenever its text, types and predicates are the same (the models
+    are frozen), so the result is kept once per process: every knowledge base loaded in one process (a
+    server, a sweep, tests) parses each unchanged header once. Errors are not kept.
     """
+    return _parse_action_header(name, header_text, tuple(types), tuple(predicates), check)
+
+
+@lru_cache(maxsize=1024)
+def _parse_action_header(name: str, header_text: str, types: tuple[Type, ...], predicates: tuple[Predicate, ...],
+                         check: bool) -> Action:
+    """:func:`parse_action_header` with its declarations as tuples (the cache's key)."""
     what = f"action template {name}"
-    types = tuple(types)
-    predicates = tuple(predicates)
 
     def fail(detail: str, offset: int | None) -> HeaderError:
         msg, line, col = _message(what, header_text, offset, detail)
