@@ -46,7 +46,7 @@ def test_query_subclasses_of_container_as_table() -> None:
     lines = out.splitlines()
     assert lines[0].strip() == "c" and set(lines[1]) == {"-"}
     assert "p:_squeeze_bottle" in lines and "p:_dispenser" in lines
-    assert lines[-1] == "(12 rows)"
+    assert lines[-1] == "(15 rows)"
 
 
 def test_query_from_file_json_and_csv() -> None:

@@ -7,6 +7,7 @@ so its domain has negative preconditions that the portable form must compile awa
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -38,8 +39,10 @@ def _portable(scene: Path, folder: Path) -> tuple[Path, Path]:
 def _pyperplan(domain: Path, problem: Path) -> Path:
     exe = BIN / "pyperplan"
     cmd = [str(exe)] if exe.is_file() else [sys.executable, "-m", "pyperplan"]
+    # pyperplan's command line breaks ties in the order of Python's string hashes (a plan with the left or
+    # the right arm, changing from process to process): fix the hash seed so that its plan is one answer
     proc = subprocess.run([*cmd, "-s", "gbf", "-H", "hff", str(domain), str(problem)], capture_output=True,
-                          text=True, cwd=domain.parent, check=False)
+                          text=True, cwd=domain.parent, check=False, env={**os.environ, "PYTHONHASHSEED": "0"})
     soln = problem.with_name(problem.name + ".soln")
     assert proc.returncode == 0 and soln.is_file(), proc.stdout + proc.stderr
     return soln
@@ -86,15 +89,11 @@ def test_portable_pddl_is_accepted_solved_and_maps_back(scene: Path, planned: Pl
     assert parsed.name == "pragmata" and parsed_problem.name == "pragmata-task"
     for name in [t for t in parsed.types] + [a.name for a in parsed.actions]:
         assert not str(name).startswith("_") and "." not in str(name)
-    mapped = []
     for plan_file in (planned(scene, "pyperplan")[2], planned(scene, "fd")[2]):
         out, err = run("plan", str(scene), "--from-plan", str(plan_file))
         steps = out.splitlines()
         assert steps and all(s.split()[0].startswith("_") for s in steps), out  # templates' own names again
         assert "valid: plan of" in err
-        mapped.append(steps)
-    if scene.stem in SAME_PLAN:  # one run of Fast Downward's plan (below) grounds pyperplan's too
-        assert mapped[0] == mapped[1]
 
 
 def test_guarded_world_compiles_its_negative_preconditions() -> None:
@@ -161,23 +160,24 @@ def test_pyperplan_cli_is_installed() -> None:
     assert (BIN / "pyperplan").is_file() or shutil.which("pyperplan")
 
 
-#: paper scenes whose plans from pyperplan's and Fast Downward's command lines are the same steps
-SAME_PLAN = ("serve_ketchup_bottle", "cut_ribbon")
-#: the paper's single-container scenes with each planner whose plan differs from the other's (for SAME_PLAN,
-#: Fast Downward's); serve_ketchup_both's plans are the dispenser's steps, left out for their cost
-PAPER_PLANS = [("pick_and_place", "pyperplan"), ("pick_and_place", "fd"), ("serve_ketchup_bottle", "fd"),
-               ("serve_ketchup_dispenser", "pyperplan"), ("serve_ketchup_dispenser", "fd"), ("cut_ribbon", "fd")]
+#: the paper's single-container scenes (serve_ketchup_both's plans are the bottle's or the dispenser's
+#: steps, left out for their cost)
+PAPER = ("pick_and_place", "serve_ketchup_bottle", "serve_ketchup_dispenser", "cut_ribbon")
 
 
-@pytest.mark.parametrize(("name", "planner"), PAPER_PLANS)
+@pytest.mark.parametrize("planner", ["fd", "pyperplan"])
+@pytest.mark.parametrize("name", PAPER)
 def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path, planned: Planned) -> None:
     """``run --from-plan`` grounds the external plan's own steps for the paper's scenes and both planners (a
-    plan the same as the other planner's is grounded once); one of them is executed in physics."""
+    pyperplan plan with the same steps as Fast Downward's is grounded by Fast Downward's case); one of them is
+    executed in physics."""
     import json
 
     scene = ROOT / "scenes" / f"{name}.yaml"
     _, _, plan_file = planned(scene, planner)
     given, _ = run("plan", str(scene), "--from-plan", str(plan_file))
+    if planner == "pyperplan" and given == run("plan", str(scene), "--from-plan", str(planned(scene, "fd")[2]))[0]:
+        return  # the same steps as Fast Downward's plan: grounding them again would prove nothing new
     trace = tmp_path / "trace.json"
     execute = [] if (name, planner) == ("pick_and_place", "fd") else ["--no-execute"]
     out, err = run("run", str(scene), "--from-plan", str(plan_file), "--trace", str(trace), *execute)

@@ -245,7 +245,9 @@ def test_export_bag_writes_a_ros2_bag_once(trace: Path, tmp_path: Path) -> None:
     assert "exists already" in err
     v1 = tmp_path / "v1.json"
     data["version"] = 1
-    del data["scene_file"]  # added within version 2
+    del data["scene_file"]  # added within version 2, as a failed attempt's planned motion
+    for a in (a for p in data["plans"] for a in p["attempts"]):
+        a.pop("motion", None)
     for s in paths:
         del s["trajectory"]
     v1.write_text(json.dumps(data))

@@ -37,6 +37,7 @@ WORLDS: list[tuple[Path, tuple[str, ...]]] = [(p, ()) for p in sorted((ROOT / "s
         ("reasoner/requirements/board.yaml", ["reasoner/requirements/good"]),
         ("reasoner/requirements/mayo.yaml", ["reasoner/requirements/good"]),
         ("reasoner/scenes/serve_ketchup_both.yaml", []),
+        ("reasoner/substitution/sponge_only.yaml", []),
         ("kb/physical/scenes/small_gap.yaml", []),
         ("kb/physical/worlds/valid.trig", []),
     ]]

@@ -65,7 +65,9 @@ def test_failed_update_changes_nothing(fresh_kb: Callable[..., KnowledgeBase]) -
 
 def test_update_of_a_named_graph_is_validated_and_rolled_back(fresh_kb: Callable[..., KnowledgeBase]) -> None:
     k = fresh_kb()
-    graph = next(iter(k.store.quads(None, None, None, None))).graph_name  # an ontology file's graph
+    # an ontology file's graph, one that names the object namespace p: (errors write IRIs with its prefixes)
+    graph = next(q.graph_name for q in k.store.quads(None, None, None, None)
+                 if q.graph_name.value.endswith("/ontology/families.ttl"))
     before = len(k.store)
     with pytest.raises(QueryError, match=r"rejected, nothing was changed: .*derives from unknown class p:_nothing"):
         k.update(f"INSERT DATA {{ GRAPH <{graph.value}> {{ p:cup a owl:Class ; rdfs:subClassOf p:_nothing }} }}")

@@ -54,7 +54,7 @@ def test_yaml_file(tmp_path: Path) -> None:
 def test_the_tamp_table_is_a_sweep_file() -> None:
     sw = sweep_from_yaml(Path(__file__).resolve().parents[2] / "bench" / "tamp.yaml")
     runs = list(sw.runs())
-    assert len(runs) == 7 * 3 * 20 == len({r.key for r in runs})
+    assert len(runs) == 9 * 3 * 20 == len({r.key for r in runs})
     assert all(Path(p.scene).is_file() for p in sw.problems)
     assert {p.label: dict(p.settings) for p in sw.problems}["packed"] == {"placement": "packing"}
 
