@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -43,10 +44,29 @@ from reasoner.sweep.results import SUMMARY_HEAD, summary_rows  # noqa: E402
 TABLE = sweep_from_yaml(ROOT / "bench" / "tamp.yaml")
 #: PDDLStream on this machine kind (measured here, rebuilt from source; docs/benchmarks.md):
 #: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
+#: PDDLStream (adaptive, its mobile PR2, kinematic replay, no physics) on this machine kind, one process at a
+#: time, seeds 0-4: (successes, median process wall s, median planning s, plan length); docs/benchmarks.md
 PDDLSTREAM = {
-    "packed": "PDDLStream (PR2, no physics): 6/7 in 120 s, median 69 s (40-114 s), plan length 20",
-    "blocked": "PDDLStream (PR2, no physics): 5/5, median 48 s (18-100 s), plan length 8-16",
+    "packed": ("5/5", 36.5, 34.1, "20 (10 base motions)"),
+    "blocked": ("5/5", 20.4, 18.0, "8"),
 }
+
+
+def peer_rows(rows: list[Row]) -> list[list[str]]:
+    """Per problem and robot whose problem the peer ran (``packed*``, ``blocked*``): pragmata's median in-process
+    run time (what ``run_task`` takes: planning, grounding and physics) and its ratio to the peer's median
+    planning time; the target is at most 0.1 (a tenth of the peer's time)."""
+    groups: dict[tuple[str, str], list[Row]] = {}
+    for r in rows:
+        if r.problem.split("-")[0] in PDDLSTREAM:
+            groups.setdefault((r.problem, r.robot), []).append(r)
+    out = []
+    for (problem, robot), group in groups.items():
+        ok, _, planning, _ = PDDLSTREAM[problem.split("-")[0]]
+        wall = statistics.median(r.wall for r in group)
+        out.append([problem, robot, f"{sum(r.success for r in group)}/{len(group)}", f"{wall:.1f}",
+                    f"{ok}, {planning:.1f}", f"{wall / planning:.2f}"])
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -97,9 +117,13 @@ def main(argv: list[str] | None = None) -> int:
     shown = {r.problem.split("-")[0] for r in rows}
     peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
     if peers:
-        print("\nPublished peer on the same problem (measured on this machine kind, docs/benchmarks.md):\n")
-        for k, v in peers:
-            print(f"- {k}: {v}")
+        print("\nThe peer on the same problem (PDDLStream, measured on this machine kind, docs/benchmarks.md):\n")
+        for k, (ok, wall, planning, length) in peers:
+            print(f"- {k}: {ok}, median process wall {wall} s, median planning {planning} s, plan length {length}")
+        print("\n| problem | robot | success | run median (s) | peer success, planning median (s) "
+              "| run / peer planning (target <= 0.1) |\n|---|---|---|---|---|---|")
+        for cells in peer_rows(rows):
+            print("| " + " | ".join(cells) + " |")
     failed = [(r.problem, r.robot, r.seed, r.why) for r in rows if not r.success]
     if failed:
         print("\nFailed runs:\n")
