@@ -72,8 +72,13 @@ def sweep(sweep_file: Path | None, scenes: tuple[Path, ...], robots: tuple[str, 
                      experience=experience if experience is not None else bool(base and base.experience),
                      experience_from=str(experience_from.absolute()) if experience_from is not None
                      else (base.experience_from if base else None))
-        if spec.experience_from is not None and not Path(spec.experience_from).is_file():
-            raise SweepError(f"experience file {spec.experience_from} not found")
+        if spec.experience_from is not None:
+            if not Path(spec.experience_from).is_file():
+                raise SweepError(f"experience file {spec.experience_from} not found")
+            from kb import load_kb
+
+            # read as every run will (a saved world, its errors at file:line) before any cluster starts
+            load_kb(use_env=False).world.load(spec.experience_from)
         chains = spec.chains()
         shown = SweepProgress(sum(len(c) for c in chains)) if progress() is not None else None
         try:

@@ -38,7 +38,7 @@ def write_plots(rows: Sequence[Row], folder: Path) -> list[Path]:
     for i, robot in enumerate(robots):
         xs = [j + i * width for j, p in enumerate(problems) if (p, robot) in by]
         rates = [sum(r.success for r in by[(p, robot)]) / len(by[(p, robot)]) for p in problems if (p, robot) in by]
-        ax.bar(xs, rates, width, label=robot)
+        ax.bar(xs, rates, width, label=robot or "the scene's robot")
     ax.set_xticks([j + width * (len(robots) - 1) / 2 for j in range(len(problems))], problems, rotation=25,
                   ha="right", fontsize=8)
     ax.set_ylim(0, 1.05)

@@ -65,3 +65,8 @@ def test_bad_input_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert "none.yaml not found" in capsys.readouterr().err
     assert main(["sweep", "-s", PNP, "--experience-from", str(tmp_path / "none.nq"), "-o", str(tmp_path)]) == 1
     assert f"experience file {tmp_path / 'none.nq'} not found" in capsys.readouterr().err
+    bad = tmp_path / "learned.nq"
+    bad.write_text("<urn:a> <urn:b> <urn:c> <urn:g> .\nnot a quad\n")
+    assert main(["sweep", "-s", PNP, "--experience-from", str(bad), "-o", str(tmp_path / "out")]) == 1
+    assert f"{bad}:2: world file does not parse" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()  # refused before any run: nothing written
