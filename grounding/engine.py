@@ -54,7 +54,7 @@ import numpy as np
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, OntologyError, PragmataError
 
-from .base import simulate as stand
+from .base import StanceSettings, simulate as stand
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
@@ -298,7 +298,8 @@ class Grounder:
             aid = f"{step.action}_{self.counters[step.action]}"
             try:
                 sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
-                                      grasp=str(alt.params.get("grasp", "")), removes=alt.removes)
+                                      grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
+                                      settings=StanceSettings.from_settings(self.body_settings))
             except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
                 raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
                                           arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e

@@ -15,12 +15,14 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import Any, Mapping
 
 import numpy as np
 
 from kb.pose import Pose
 from kb.robots import MOBILE_BASE
 
+from ..bodies.registry import declare_setting
 from ..sim.robot import RobotModel
 
 __all__ = ["StanceSettings", "reach", "shoulder", "stances"]
@@ -40,6 +42,19 @@ class StanceSettings:
     per_ring: int = 8
     tries: int = 8
     turn_weight: float = 0.3
+
+    @classmethod
+    def from_settings(cls, given: "Mapping[str, Any]") -> "StanceSettings":
+        """The defaults, with the run's ``stance_per_ring`` and ``stance_tries`` where given (``--set``)."""
+        base = cls()
+        return cls(base.rings, int(given.get("stance_per_ring", base.per_ring)),
+                   int(given.get("stance_tries", base.tries)), base.turn_weight)
+
+
+declare_setting("stance_per_ring", int, StanceSettings.per_ring, "base poses sampled per ring around the target "
+                "(a mobile robot)", low=1, high=64, what="a whole number of poses from 1 to 64")
+declare_setting("stance_tries", int, StanceSettings.tries, "base poses tried per alternative, nearest first "
+                "(a mobile robot)", low=1, high=64, what="a whole number of poses from 1 to 64")
 
 
 def _chain_points(model: RobotModel, arm: str) -> list[np.ndarray]:

@@ -187,6 +187,7 @@ def setting_types() -> dict[str, tuple[type, tuple[str, ...]]]:
     from ..simstate import Settings
 
     registered()  # the built-in bodies and installed plugins declare theirs on import
+    from ..base import stance  # noqa: F401  (declares where a mobile robot may stand)
     hints = typing.get_type_hints(Settings)
     choices = {"physics": tuple(PHYSICS)}
     out: dict[str, tuple[type, tuple[str, ...]]] = {f.name: (hints[f.name], choices.get(f.name, ()))

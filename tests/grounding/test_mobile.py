@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grounding.base import reach, shoulder, stances
+from grounding.base import StanceSettings, reach, shoulder, stances
 from grounding.reasons import Reason
 from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
@@ -149,7 +149,8 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     assert res.stats is not None and res.stats.counts["base_motion_checks"] > 0
 
 
-def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path) -> None:
+@pytest.mark.parametrize("tries", [None, 1])
+def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path, tries: int | None) -> None:
     (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds="-1 -1 1 2.3"))  # it cannot get near table2
     scene = tmp_path / "far_block.yaml"  # the block on the far table: every pick needs a base pose
     scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
@@ -159,7 +160,8 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
                      '  b1:     {class: tamp_block, on: table2, at: "0.62 2.8"}\n')
     kb = load_kb([tmp_path], use_env=False)
     load_scene(kb, scene, robot="pr2_tethered")
-    res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False})
+    given = {} if tries is None else {"stance_tries": tries}  # --set stance_tries=N bounds the poses tried
+    res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False, **given})
     assert not res.success and res.failures == (("unreachable", "b1", "l_arm"),)
     (failure,) = kb.world.failures()
     assert failure.reason.kind == "out_of_reach" and failure.step == 1
@@ -173,4 +175,6 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
         assert why.detail.count("deg) collision") == int(why.value)  # each pose tried, with how it failed
         poses = a.params["stances"]["poses"]  # and, as data, in the attempt's parameters
         assert len(poses) == int(why.value) and all(p[3] == "collision" for p in poses)
+        # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
+        assert len(poses) == 1 if tries == 1 else 1 < len(poses) <= StanceSettings.tries
     assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
