@@ -219,6 +219,7 @@ class Grounder:
         self.seed = int(seed)
         self.body_settings = dict(body_settings or {})
         self.body_settings.setdefault("place_samples", robot.settings.place_samples)
+        self.stance = StanceSettings.from_settings(self.body_settings)  # where a mobile base may stand
         self.progress = progress or (lambda text: None)
         self.counters: Counter[str] = Counter()
         self.motions_kept = 0  # failed attempts whose planned motion the trace holds (:data:`MAX_ATTEMPT_MOTIONS`)
@@ -299,7 +300,7 @@ class Grounder:
             try:
                 sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
                                       grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
-                                      settings=StanceSettings.from_settings(self.body_settings))
+                                      settings=self.stance)
             except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
                 raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
                                           arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Iterable, Iterator, Protocol, TypeVar
 
 from kb import KnowledgeBase
 from kb.errors import OntologyError, RequirementError
@@ -50,7 +50,7 @@ from kb.ontology import graph_file
 if TYPE_CHECKING:
     from .templates import LintIssue, Template
 
-__all__ = ["Requirement", "check_requirements", "read_requirements", "parameter_issue", "require_ok", "unmet"]
+__all__ = ["Requirement", "check_requirements", "read_requirements", "bound", "require_ok", "unmet"]
 
 _REQUIRES = """
 SELECT DISTINCT ?t ?r ?g WHERE { GRAPH ?g { ?t pc:requires ?r } GRAPH ?g2 { ?t a pc:ActionTemplate } } ORDER BY ?t
@@ -137,16 +137,7 @@ def check_requirements(kb: KnowledgeBase, templates: list["Template"], *, world:
     from .templates import LintIssue
 
     reqs, issues = read_requirements(kb)
-    by_name = {t.name: t for t in templates}
-    for req in reqs:
-        tpl = by_name.get(req.template)
-        if tpl is None:
-            continue  # the template itself is broken: lint reports that
-        params = dict(tpl.action.params)
-        unknown = parameter_issue(tpl, req.parameter, "pc:requires", "bad_requirement", req.file, req.line)
-        if unknown is not None:
-            issues.append(unknown)
-            continue
+    for req, tpl, params in bound(reqs, templates, "pc:requires", "bad_requirement", issues):
         if req.key == "graspSetFor" and str(req.value) not in params:
             issues.append(LintIssue(req.file, req.line, f"template {req.template}",
                                     f"pc:graspSetFor names parameter {req.value} that the header does not have",
@@ -168,16 +159,44 @@ def check_requirements(kb: KnowledgeBase, templates: list["Template"], *, world:
     return issues
 
 
-def parameter_issue(tpl: "Template", parameter: str, term: str, kind: str, file: Path | None,
-                    line: int | None) -> "LintIssue | None":
-    """A lint issue when ``term`` (``pc:requires``, ``pc:needs``) names a parameter ``tpl``'s header lacks."""
+class _OnTemplate(Protocol):
+    """A statement about a template's parameter (a requirement, a need), where it was made."""
+
+    @property
+    def template(self) -> str: ...
+
+    @property
+    def parameter(self) -> str: ...
+
+    @property
+    def file(self) -> Path | None: ...
+
+    @property
+    def line(self) -> int | None: ...
+
+
+S = TypeVar("S", bound=_OnTemplate)
+
+
+def bound(statements: Iterable[S], templates: list["Template"], term: str, kind: str,
+          issues: list["LintIssue"]) -> Iterator[tuple[S, "Template", dict[str, str]]]:
+    """Each statement with its template and the header's parameters; a statement naming a parameter the
+    header lacks is added to ``issues`` (of ``kind``) instead, one about a broken template is left to lint's
+    own check of the template."""
     from .templates import LintIssue
 
-    params = dict(tpl.action.params)
-    if parameter in params:
-        return None
-    return LintIssue(file, line, f"template {tpl.name}", f"{term} names parameter {parameter} that the header does "
-                     f"not have (parameters: {' '.join(params)})", kind=kind)
+    by_name = {t.name: t for t in templates}
+    for st in statements:
+        tpl = by_name.get(st.template)
+        if tpl is None:
+            continue
+        params = dict(tpl.action.params)
+        if st.parameter in params:
+            yield st, tpl, params
+        else:
+            issues.append(LintIssue(st.file, st.line, f"template {tpl.name}", f"{term} names parameter "
+                                    f"{st.parameter} that the header does not have (parameters: {' '.join(params)})",
+                                    kind=kind))
 
 
 def _missing(kb: KnowledgeBase, cls: str, req: Requirement, tpl: "Template", params: dict[str, str],

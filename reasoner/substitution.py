@@ -181,24 +181,15 @@ def lint_needs(kb: KnowledgeBase, templates: list[Template]) -> list["LintIssue"
     template's own objects would not qualify as substitutes of themselves)."""
     from kb.errors import OntologyError
 
-    from .requirements import parameter_issue
+    from .requirements import bound
     from .templates import LintIssue
 
     try:
         needs = property_needs(kb)
     except OntologyError as e:
         return [LintIssue(Path(e.path) if e.path else None, e.line, "pc:needs", e.message, kind="bad_need")]
-    by_name = {t.name: t for t in templates}
-    issues = []
-    for n in needs:
-        tpl = by_name.get(n.template)
-        if tpl is None:
-            continue  # the template itself is broken: lint says so
-        params = dict(tpl.action.params)
-        unknown = parameter_issue(tpl, n.parameter, "pc:needs", "bad_need", n.file, n.line)
-        if unknown is not None:
-            issues.append(unknown)
-            continue
+    issues: list[LintIssue] = []
+    for n, _, params in bound(needs, templates, "pc:needs", "bad_need", issues):
         for cls in kb.subclasses(params[n.parameter]) if params[n.parameter] in kb.classes else []:
             if cls.startswith("_"):
                 continue
