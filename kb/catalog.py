@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import pyoxigraph as ox
+
 from .errors import OntologyError
 from .locate import statement_line, text_line
 from .namespaces import OBJ
@@ -62,7 +64,7 @@ def read_templates(kb: "KnowledgeBase") -> list[TemplateRecord]:
         out.append(TemplateRecord(
             name=name, owner=owner_name,
             action=action.value if action is not None else name.rsplit(".", 1)[-1],
-            body=body.value if body is not None else "",
+            body="" if body is None else body.value if isinstance(body, ox.Literal) else kb._reference(body),
             header=header.value, file=file, line=line, header_line=line,
         ))
     return out

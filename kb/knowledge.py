@@ -42,6 +42,7 @@ from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
 from .robots import RobotDescription, read_robot
 from .store import QueryResult, Store
 from .grasps import HandSpec
+from .typedform import BODY, REFERENCES
 from .validate import check_imports, check_world, instance_line, validate_classes
 from .values import Footprint, Geometry, Grasp, TaskFrame
 
@@ -270,8 +271,18 @@ class KnowledgeBase:
 
     # raw class knowledge -------------------------------------------------------
     def fields(self, node: Any) -> Fields:
-        """The ``pc:`` fields of a structured value node (a shape, a grasp, ...)."""
-        return read_fields(self.store, node)
+        """The ``pc:`` fields of a structured value node (a shape, a grasp, ...); a reference (``pc:hand
+        p:two_finger``) as the name it stands for (:data:`kb.typedform.REFERENCES`)."""
+        fields = read_fields(self.store, node)
+        for term in REFERENCES.keys() & fields.keys():
+            fields[term] = [self._reference(v) for v in fields[term]]
+        return fields
+
+    def _reference(self, v: Any) -> Any:
+        """The name an IRI stands for: a class's name, or a body's (``object.pick``); other values unchanged."""
+        if not isinstance(v, ox.NamedNode):
+            return v
+        return v.value[len(BODY):] if v.value.startswith(BODY) else self.names.local(v.value)
 
     _fields = fields
 
@@ -308,7 +319,8 @@ class KnowledgeBase:
         term, many, conv = PROPS[prop]
         try:
             if conv is None:
-                vals = [literal_value(o) if isinstance(o, ox.Literal) else o for o, _ in items]
+                vals = [literal_value(o) if isinstance(o, ox.Literal) else
+                        self._reference(o) if term in REFERENCES else o for o, _ in items]
                 check = LITERALS.get(prop)
                 if check is not None:
                     vals = [check(v, "value") for v in vals]

@@ -64,7 +64,9 @@ _KINDS: dict[Any, str] = {float: "finite number", int: "whole number", bool: "bo
 #: node types of typed structured numbers (docs/typed-knowledge.md) and their components, in order;
 #: an absent component is 0
 VALUE_NODES: dict[str, tuple[str, ...]] = {"Pose": ("x", "y", "z", "roll", "pitch", "yaw"),
-                                           "Extent": ("x", "y", "z"), "Vector": ("x", "y", "z")}
+                                           "Extent": ("x", "y", "z"), "Vector": ("x", "y", "z"),
+                                           "Bounds": ("xmin", "ymin", "xmax", "ymax"),
+                                           "Speed": ("linear", "angular")}
 
 
 @dataclass(frozen=True)
@@ -103,8 +105,8 @@ def numbers(text: Any, n: int, what: str) -> tuple[float, ...]:
     """Exactly ``n`` numbers from a typed node (``pc:Extent``, ``pc:Vector``: x, y[, z]) or ``"x y z"`` text;
     :class:`ValueError_` naming ``what`` otherwise."""
     if isinstance(text, Components):
-        if text.kind == "Pose":
-            raise ValueError_(f"{what} takes a pc:Extent or pc:Vector, not a pc:Pose")
+        if text.kind not in ("Extent", "Vector"):
+            raise ValueError_(f"{what} takes a pc:Extent or pc:Vector, not a pc:{text.kind}")
         return text.numbers(("x", "y", "z")[:n], what)
     parts = str(text).replace(",", " ").split()
     try:
@@ -123,19 +125,31 @@ def pose(fields: Fields, key: str, default: Pose | None = None) -> Pose:
         if default is None:
             raise ValueError_(f"missing pc:{key}")
         return default
-    v = vals[0]
+    return pose_value(vals[0], f"pc:{key}")
+
+
+def pose_value(v: Any, what: str) -> Pose:
+    """A pose from a ``pc:Pose`` node's :class:`Components` (or old ``"x y z [roll pitch yaw]"`` text)."""
     try:
         if isinstance(v, Components):
             if v.kind != "Pose":
-                raise ValueError_(f"pc:{key} takes a pc:Pose, not a pc:{v.kind}")
-            xyz = [limits.coordinate(c, f"pc:{key}: coordinate") for c in v.numbers(VALUE_NODES["Pose"][:3] +
-                                                                                     VALUE_NODES["Pose"][3:],
-                                                                                     f"pc:{key}")[:3]]
-            rpy = [limits.angle(v.get(k), f"pc:{key}: angle") for k in VALUE_NODES["Pose"][3:]]
+                raise ValueError_(f"{what} takes a pc:Pose, not a pc:{v.kind}")
+            xyz = [limits.coordinate(c, f"{what}: coordinate") for c in v.numbers(VALUE_NODES["Pose"], what)[:3]]
+            rpy = [limits.angle(v.get(k), f"{what}: angle") for k in VALUE_NODES["Pose"][3:]]
             return Pose.from_xyz_rpy(xyz, rpy)
-        return limits.parse_pose(v, f"pc:{key}")
+        if not isinstance(v, (str, int, float)):
+            raise ValueError_(f"{what} takes a pc:Pose ([ a pc:Pose ; pc:x ... ; pc:y ... ; pc:z ... ])")
+        return limits.parse_pose(v, what)
     except ValueError as e:
         raise ValueError_(str(e)) from None
+
+
+def components(store: Any, node: Any) -> "Components | None":
+    """The :class:`Components` of a typed value node (``pc:Pose``, ``pc:Extent``, ...), ``None`` for any other."""
+    if not isinstance(node, (ox.BlankNode, ox.NamedNode)):
+        return None
+    kind = _value_node(store, node)
+    return None if kind is None else _components(store, node, kind)
 
 
 def vector_value(fields: Fields, key: str, default: Any = ...) -> Any:

@@ -5,12 +5,17 @@ A robot is a subclass of ``p:_robot`` described in Turtle only::
     p:panda a owl:Class ; rdfs:subClassOf p:_robot ;
         pc:urdf "package://example-robot-data/robots/panda_description/urdf/panda.urdf" ;
         pc:srdf "package://example-robot-data/robots/panda_description/srdf/panda.srdf" ;
-        pc:basePose "0 0 0.75" ;
+        pc:basePose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.75 ] ;
         pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:panda_arm ; pc:rank 0 ;
-            pc:root "panda_link0" ; pc:tip "panda_hand" ; pc:tcp "0 0 0.1034" ;
-            pc:gripperJoint "panda_finger_joint1 0.04 0" , "panda_finger_joint2 0.04 0" ;
+            pc:root "panda_link0" ; pc:tip "panda_hand" ; pc:tcp [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.1034 ] ;
+            pc:gripperJoint [ a pc:GripperJoint ; pc:joint "panda_finger_joint1" ; pc:open 0.04 ; pc:closed 0.0 ] ;
             pc:fingerLink "panda_leftfinger" , "panda_rightfinger" ;
-            pc:home "0 -0.785 0 -2.356 0 1.571 0.785" ] .
+            pc:home [ a pc:JointValue ; pc:joint "panda_joint1" ; pc:value 0.0 ] ,
+                    [ a pc:JointValue ; pc:joint "panda_joint2" ; pc:value -0.785 ] , ... ] .
+
+Values are typed (docs/typed-knowledge.md, :mod:`kb.typedform`): poses are ``pc:Pose``
+nodes, a home configuration is one ``pc:JointValue`` per joint keyed by the joint's
+name (ordered here by the URDF chain, root to tip), a gripper joint a ``pc:GripperJoint``.
 
 File names are relative to the Turtle file that states them, or
 ``package://<package>/<path>`` (ROS style). A package is looked up in the
@@ -46,8 +51,8 @@ from .errors import RobotError
 from .locate import statement_line, subject_line, text_line
 from .ontology import closest
 from .pose import Pose
-from .props import ValueError_, scalar
-from .urdf import read_urdf, shoulder
+from .props import Components, ValueError_, components, pose_value, scalar
+from .urdf import MOVABLE, read_urdf, shoulder
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -249,6 +254,86 @@ def _floats(text: Any, what: str) -> tuple[float, ...]:
         raise ValueError_(f"{what} {text!r} is not a list of numbers") from None
 
 
+def _pose(kb: "KnowledgeBase", value: Any, what: str) -> Pose:
+    """A pose stated as a ``pc:Pose`` node (a :class:`~kb.props.Components` or the node itself)."""
+    if isinstance(value, Components):
+        return pose_value(value, what)
+    found = components(kb.store, value)
+    return pose_value(found if found is not None else value, what)
+
+
+def _typed_numbers(kb: "KnowledgeBase", value: Any, kind: str, what: str) -> tuple[float, ...]:
+    """The components of a ``pc:Bounds`` or ``pc:Speed`` node as numbers (old text: split)."""
+    from .props import VALUE_NODES
+
+    found = value if isinstance(value, Components) else components(kb.store, value)
+    if found is None:
+        if not isinstance(value, str):
+            raise ValueError_(f"{what} takes a pc:{kind}")
+        return _floats(value, what)
+    if found.kind != kind:
+        raise ValueError_(f"{what} takes a pc:{kind}, not a pc:{found.kind}")
+    return found.numbers(VALUE_NODES[kind], what)
+
+
+def _joint_value(kb: "KnowledgeBase", node: Any, what: str, names: tuple[str, ...]) -> tuple[str, ...]:
+    """A ``pc:JointValue`` or ``pc:GripperJoint`` node's joint name and the values ``names`` it states, as
+    text parts (old text form: its words), so both forms are checked by one reader."""
+    if isinstance(node, str):
+        return tuple(node.split())
+    f = kb.fields(node)
+    joint = f.get("joint", [])
+    if len(joint) != 1 or not isinstance(joint[0], str):
+        raise ValueError_(f"{what} needs one pc:joint (the URDF joint's name as text)")
+    out = [joint[0]]
+    for n in names:
+        if n in f:
+            v = f[n][0]
+            if isinstance(v, (bool, str)) or not isinstance(v, (int, float)):
+                raise ValueError_(f"{what}: pc:{n} {v!r} is not a number")
+            out.append(repr(float(v)))
+    return tuple(out)
+
+
+def chain_joints(urdf: Path, root: str, tip: str, mounts: tuple[str, ...] = ()) -> tuple[str, ...] | None:
+    """The movable joints of the chain ``root`` to ``tip`` in ``urdf``, root to tip (a home's joints);
+    ``None`` if the URDF cannot be read or holds no such chain. With a hand mounted from another URDF, the
+    arm's part of the chain ends at the link the hand is mounted on."""
+    try:
+        tree = read_urdf(urdf)
+    except (OSError, ET.ParseError, ValueError):
+        return None
+    if tip not in tree.links:
+        tip = next((m for m in mounts if m in tree.links), tip)
+    path = tree.path(root, tip)
+    if path is None:
+        return None
+    return tuple(j.get("name", "") for j in path if j.get("type") in MOVABLE)
+
+
+def _home(kb: "KnowledgeBase", values: list[Any], chain: tuple[str, ...] | None) -> tuple[float, ...]:
+    """A home configuration in chain order: one ``pc:JointValue`` per joint (old text: by position)."""
+    if len(values) == 1 and isinstance(values[0], str):
+        return _floats(values[0], "pc:home")
+    stated: dict[str, float] = {}
+    for node in values:
+        parts = _joint_value(kb, node, "pc:home", ("value",))
+        if len(parts) != 2:
+            raise ValueError_(f"pc:home: a pc:JointValue needs pc:joint and pc:value (joint {parts[0]!r})")
+        if parts[0] in stated:
+            raise ValueError_(f"pc:home states joint {parts[0]!r} twice")
+        stated[parts[0]] = float(parts[1])
+    if chain is None:  # the URDF cannot be read: grounding's checks say why
+        return tuple(stated[k] for k in sorted(stated))
+    stray = [j for j in stated if j not in chain]
+    missing = [j for j in chain if j not in stated]
+    if stray or missing:
+        raise ValueError_(f"pc:home must give one pc:JointValue for each joint of the chain ({', '.join(chain)})"
+                          + (f"; not in the chain: {', '.join(stray)}" if stray else "")
+                          + (f"; missing: {', '.join(missing)}" if missing else ""))
+    return tuple(stated[j] for j in chain)
+
+
 class _Lines:
     """Lines of the statements of one robot block (see :mod:`kb.locate`)."""
 
@@ -301,17 +386,22 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
         if key not in f:
             raise fail("name", f"missing pc:{key}", "missing_statement")
     try:
-        tcp = Pose.parse(str(f["tcp"][0])) if "tcp" in f else Pose()
+        tcp = _pose(kb, f["tcp"][0], "pc:tcp") if "tcp" in f else Pose()
     except ValueError as e:
-        raise fail("tcp", f"pc:tcp: {e}") from None
+        raise fail("tcp", str(e)) from None
     grippers = []
-    for text in sorted(str(v) for v in f.get("gripperJoint", [])):
-        parts = text.split()
-        needle = (f'"{parts[0]}"' if len(parts) == 1 else f'"{parts[0]} ') if parts else "pc:gripperJoint"
+    try:
+        stated = sorted(_joint_value(kb, v, "pc:gripperJoint", ("open", "closed")) for v in f.get("gripperJoint", []))
+    except ValueError_ as e:
+        raise fail("gripperJoint", str(e)) from None
+    for parts in stated:
+        text = " ".join(parts)
+        needle = (f'"{parts[0]}"' if len(parts) == 1 or not isinstance(f["gripperJoint"][0], str)
+                  else f'"{parts[0]} ') if parts else "pc:gripperJoint"
         at = lines.after(start, needle)
         if len(parts) not in (1, 3):
-            raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint {text!r} must be "
-                           "'<joint>' (open and closed at its limits) or '<joint> <open value> <closed value>'",
+            raise at.error(f"robot {robot}, manipulator {name}: pc:gripperJoint of {parts[0]!r} states pc:open "
+                           "or pc:closed alone: give both, or neither (open and closed at its limits)",
                            "malformed", robot)
         if len(parts) == 1:
             grippers.append(GripperJoint(parts[0], None, None, at))
@@ -330,12 +420,12 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
     if "shoulder" in f:
         raise fail("shoulder", "pc:shoulder is not stated: where an arm is mounted is derived from the URDF "
                    "(the frame of its chain's first movable joint); remove the statement", "derived")
+    root, tip = str(f["root"][0]), str(f["tip"][0])
     try:
-        home = _floats(f["home"][0], "pc:home")
+        home = _home(kb, f["home"], chain_joints(urdf, root, tip, mounts))
         rank = scalar(f, "rank", int, 0)
     except ValueError_ as e:
         raise fail("home", str(e)) from None
-    root, tip = str(f["root"][0]), str(f["tip"][0])
     return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers), fingers, home,
                           _shoulder(urdf, root, tip, fixed, mounts), tuple(here.items()))  # type: ignore[arg-type]
 
@@ -359,19 +449,23 @@ def read_robot(kb: "KnowledgeBase", name: str) -> RobotDescription:
     urdf = resolve_file(str(urdf_text), info.file)
     srdf = None if srdf_text is None else resolve_file(str(srdf_text), info.file)
     try:
-        base = Pose.parse(str(kb.get_prop(name, "basePose", default="0 0 0")))
+        stated_base = kb.get_prop(name, "basePose", default=None)
+        base = Pose() if stated_base is None else _pose(kb, stated_base, "pc:basePose")
     except ValueError as e:
-        raise lines.robot("pc:basePose").error(f"robot {name}: pc:basePose: {e}", "malformed", name) from None
+        raise lines.robot("pc:basePose").error(f"robot {name}: {e}", "malformed", name) from None
     fixed = []
-    for text in sorted(str(v) for v in kb.get_prop(name, "fixedJoint", default=[])):
-        parts = text.split()
+    for node in kb.get_prop(name, "fixedJoint", default=[]):
         try:
+            parts = _joint_value(kb, node, "pc:fixedJoint", ("value",))
             if len(parts) != 2:
                 raise ValueError
             fixed.append((parts[0], float(parts[1])))
         except ValueError:
-            raise lines.after(lines.start, f'"{text}"').error(
-                f"robot {name}: pc:fixedJoint {text!r} must be '<joint> <value>'", "malformed", name) from None
+            text = node if isinstance(node, str) else "pc:fixedJoint"
+            raise lines.after(lines.start, f'"{text}"' if isinstance(node, str) else text).error(
+                f"robot {name}: pc:fixedJoint needs a pc:JointValue with pc:joint and pc:value", "malformed",
+                name) from None
+    fixed.sort()
     where_of = {k: lines.robot(f"pc:{k}") for k in ("urdf", "srdf", "basePose", "fixedJoint", "manipulator",
                                                     "operation", "mountedHand", "mobileBase")}
     mounts = tuple(_mount(kb, node, name, info.file, where_of["mountedHand"])
@@ -410,21 +504,23 @@ MOBILE_BASE = "base"
 def _mobile(kb: "KnowledgeBase", node: Any, robot: str, at: Where) -> MobileBase:
     f = kb.fields(node)
     try:
-        bounds = _floats(f["baseBounds"][0], "pc:baseBounds") if "baseBounds" in f else ()
-        speed = _floats(f["baseSpeed"][0], "pc:baseSpeed") if "baseSpeed" in f else (0.5, 1.0)
+        bounds = _typed_numbers(kb, f["baseBounds"][0], "Bounds", "pc:baseBounds") if "baseBounds" in f else ()
+        speed = _typed_numbers(kb, f["baseSpeed"][0], "Speed", "pc:baseSpeed") if "baseSpeed" in f else (0.5, 1.0)
     except ValueError_ as e:
         raise at.error(f"robot {robot}: pc:mobileBase: {e}", "malformed", robot) from None
     if len(bounds) != 4:
-        raise at.error(f"robot {robot}: pc:mobileBase needs pc:baseBounds 'xmin ymin xmax ymax' (metres)",
+        raise at.error(f"robot {robot}: pc:mobileBase needs pc:baseBounds [ a pc:Bounds ; pc:xmin ... ; pc:ymin ... ; "
+                       "pc:xmax ... ; pc:ymax ... ] (metres)",
                        "missing_statement" if not bounds else "malformed", robot)
     if len(speed) != 2:
-        raise at.error(f"robot {robot}: pc:baseSpeed must be '<m/s> <rad/s>'", "malformed", robot)
+        raise at.error(f"robot {robot}: pc:baseSpeed must be [ a pc:Speed ; pc:linear <m/s> ; pc:angular <rad/s> ]",
+                       "malformed", robot)
     x0, y0, x1, y1 = bounds
     if not (x0 < x1 and y0 < y1):
-        raise at.error(f"robot {robot}: pc:baseBounds {f['baseBounds'][0]!s} must be 'xmin ymin xmax ymax' with "
-                       "xmin < xmax and ymin < ymax", "malformed", robot)
+        raise at.error(f"robot {robot}: pc:baseBounds ({x0:g}, {y0:g}, {x1:g}, {y1:g}) must have xmin < xmax and "
+                       "ymin < ymax", "malformed", robot)
     if min(speed) <= 0:
-        raise at.error(f"robot {robot}: pc:baseSpeed {f['baseSpeed'][0]!s} must be two speeds above 0",
+        raise at.error(f"robot {robot}: pc:baseSpeed ({speed[0]:g}, {speed[1]:g}) must be two speeds above 0",
                        "malformed", robot)
     return MobileBase((x0, y0, x1, y1), (speed[0], speed[1]), at)
 
@@ -437,9 +533,9 @@ def _mount(kb: "KnowledgeBase", node: Any, robot: str, file: Path | None, at: Wh
                            "the arm link it is mounted on; pc:srdf and pc:mountPose are optional)",
                            "missing_statement", robot)
     try:
-        pose = Pose.parse(str(f["mountPose"][0])) if "mountPose" in f else Pose()
+        pose = _pose(kb, f["mountPose"][0], "pc:mountPose") if "mountPose" in f else Pose()
     except ValueError as e:
-        raise at.error(f"robot {robot}: pc:mountedHand pc:mountPose: {e}", "malformed", robot) from None
+        raise at.error(f"robot {robot}: pc:mountedHand {e}", "malformed", robot) from None
     srdf = resolve_file(str(f["srdf"][0]), file) if "srdf" in f else None
     return MountedHand(resolve_file(str(f["urdf"][0]), file), srdf, str(f["root"][0]), str(f["mountLink"][0]),
                        pose, at)

@@ -5,10 +5,14 @@ Format (YAML)::
     robot: justin                       # a subclass of p:_robot
     goal: (on small_bottle tray)        # optional default goal, a PDDL formula
     objects:                            # name -> description, in order
-      table:  {class: table, pose: "0.8 0 0"}             # pose: "x y z [roll pitch yaw]"
-      tray:   {class: tray, on: table, at: "0.6 -0.2"}    # at: "x y [yaw]" on the support's top
+      table:  {class: table, pose: {x: 0.8, y: 0, z: 0}}  # pose: x y z [roll pitch yaw]
+      tray:   {class: tray, on: table, at: {x: 0.6, y: -0.2}}   # at: x y [yaw] on the support's top
       ketchup: {class: ketchup}                           # a content has no pose
-      dispenser: {class: ketchup_dispenser, on: table, at: "0.8 0 180", joints: {pump_joint: 0}}
+      dispenser: {class: ketchup_dispenser, on: table, at: {x: 0.8, y: 0, yaw: 180}, joints: {pump_joint: 0}}
+
+A pose is a mapping of numbers (metres, degrees; an absent component is 0), named
+like the components of a ``pc:Pose`` in Turtle (docs/typed-knowledge.md); the old
+text form (``pose: "0.8 0 0"``) is refused at its line with the new form.
     facts:
       - (filled dispenser ketchup)
 
@@ -35,6 +39,7 @@ from .locate import text_line
 from .ontology import closest
 from .physical import CONTACT_TOLERANCE, check_physical, saved_world_lines
 from .pose import Pose
+from .typedform import SCENE_KEYS
 from .validate import check_instance_name, check_world
 from .worldfile import FORMATS as SAVED_WORLD_FORMATS
 
@@ -219,8 +224,7 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
             raise doc.error(e.message, top["robot"]) from None
     if "robot_pose" in top and override is None:  # a pose for the scene's robot; another keeps its own
         try:
-            world.set_robot_base(limits.parse_pose(doc.text(top["robot_pose"], "'robot_pose'", "'0 0 0.7'"),
-                                                   "robot_pose"))
+            world.set_robot_base(_pose(doc, top["robot_pose"], "robot_pose", "'robot_pose'"))
         except ValueError as e:
             raise doc.error(f"robot_pose: {e}", top["robot_pose"]) from None
     names: list[str] = []
@@ -264,7 +268,7 @@ def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, 
         raise doc.error(f"layout: no table pose for robot {robot!r} (given for {', '.join(sorted(tables))})",
                         fields["table"])
     try:
-        table = limits.parse_pose(doc.text(tables[robot], f"layout: table for {robot}", "'0.7 0 0'"), "table")
+        table = _pose(doc, tables[robot], "table", f"layout: table for {robot}")
     except ValueError as e:
         raise doc.error(f"layout: table for {robot}: {e}", tables[robot]) from None
     drawn = draw(name, table, seed, path=doc.path, line=_line(fields["draw"]))
@@ -350,7 +354,7 @@ def _add_object(kb: KnowledgeBase, doc: _Doc, name: str, key: yaml.Node, node: y
     pose = None
     try:
         if "pose" in fields:
-            pose = limits.parse_pose(doc.text(fields["pose"], f"object {name!r}: 'pose'", "'0.8 0 0'"), "pose")
+            pose = _pose(doc, fields["pose"], "pose", f"object {name!r}: 'pose'")
         elif "at" in fields:
             pose = _at(kb, doc, name, support, fields["at"])
     except ValueError as e:
@@ -377,14 +381,46 @@ def _at(kb: KnowledgeBase, doc: _Doc, name: str, support: str | None, node: yaml
     """``at: "x y [yaw]"``: a pose on the top of the support (x, y in the world, in range)."""
     if support is None:
         raise doc.error(f"object {name!r}: 'at' needs 'on' (the support whose top it is on)", node)
-    at = doc.text(node, f"object {name!r}: 'at'", "'0.6 -0.2'")
-    parts = at.replace(",", " ").split()
-    if len(parts) not in (2, 3):
-        raise ValueError(f"at {at!r} must be 'x y [yaw_degrees]'")
-    x, y = (limits.coordinate(v, f"at {at!r}: coordinate") for v in parts[:2])
-    yaw = limits.angle(parts[2], f"at {at!r}: yaw") if len(parts) == 3 else 0.0
+    if isinstance(node, yaml.MappingNode):
+        parts = _numbers(doc, node, "at", f"object {name!r}: 'at'")
+        at = "at"
+        x, y = (limits.coordinate(parts.get(k, 0.0), f"at: {k}") for k in ("x", "y"))
+        yaw = limits.angle(parts.get("yaw", 0.0), "at: yaw")
+    else:
+        at = doc.text(node, f"object {name!r}: 'at'", "{x: 0.6, y: -0.2}")
+        words = at.replace(",", " ").split()
+        if len(words) not in (2, 3):
+            raise ValueError(f"at {at!r} must be 'x y [yaw_degrees]'")
+        x, y = (limits.coordinate(v, f"at {at!r}: coordinate") for v in words[:2])
+        yaw = limits.angle(words[2], f"at {at!r}: yaw") if len(words) == 3 else 0.0
+        at = f"at {at!r}"
     top = support_top(kb, support)
-    return limits.check_pose(Pose.from_xyz_rpy((x, y, top.p[2]), (0, 0, yaw)), f"at {at!r}")
+    return limits.check_pose(Pose.from_xyz_rpy((x, y, top.p[2]), (0, 0, yaw)), at)
+
+
+def _numbers(doc: _Doc, node: yaml.Node, key: str, what: str) -> dict[str, float]:
+    """The components of a typed pose mapping (``{x: 0.6, y: -0.2, yaw: 90}``): known names, numbers only."""
+    names = [n for n, _ in SCENE_KEYS[key]]
+    out: dict[str, float] = {}
+    for k, v in doc.mapping(node, what):
+        if k.value not in names:
+            raise doc.error(f"{what}: unknown component {k.value!r}{closest(k.value, names)}; it has "
+                            f"{', '.join(names)}", k)
+        value = doc.scalar(v, f"{what}: {k.value}", "0.6")
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise doc.error(f"{what}: {k.value} {limits.shown(value)} is not a number", v)
+        out[k.value] = limits.number(value, f"{what}: {k.value}")
+    return out
+
+
+def _pose(doc: _Doc, node: yaml.Node, key: str, what: str) -> Pose:
+    """A world pose: ``{x: .., y: .., z: .., roll: .., pitch: .., yaw: ..}`` (metres, degrees; absent: 0)."""
+    if isinstance(node, yaml.MappingNode):
+        parts = _numbers(doc, node, key, what)
+        xyz = [limits.coordinate(parts.get(k, 0.0), f"{key}: {k}") for k in ("x", "y", "z")]
+        rpy = [limits.angle(parts.get(k, 0.0), f"{key}: {k}") for k in ("roll", "pitch", "yaw")]
+        return Pose.from_xyz_rpy(xyz, rpy)
+    return limits.parse_pose(doc.text(node, what, "{x: 0.8, y: 0, z: 0}"), key)
 
 
 def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) -> dict[str, float]:

@@ -69,7 +69,7 @@ COMMANDS: dict[str, str] = {
     "domain": "plan_cmds", "problem": "plan_cmds", "plan": "plan_cmds", "lint": "plan_cmds",
     "run": "run_cmds", "sweep": "sweep_cmds", "replay": "trace_cmds", "report": "trace_cmds", "view": "trace_cmds",
     "export-bag": "trace_cmds",
-    "serve": "server_cmds", "why": "why_cmds",
+    "serve": "server_cmds", "why": "why_cmds", "migrate": "migrate_cmds",
 }
 
 

@@ -1,0 +1,52 @@
+"""CLI command ``migrate``: rewrite old text forms of values into the typed form (:mod:`kb.migrate`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .common import PATH, app, echo, fail, progress
+
+
+@app.command()
+@click.argument("paths", nargs=-1, required=True, type=PATH)
+@click.option("--check", is_flag=True, help="Only list every old form (file:line, old -> new); write nothing; "
+              "exit 1 if there is one.")
+def migrate(paths: tuple[Path, ...], check: bool) -> None:
+    """Rewrite old text forms of values in Turtle and scene files into the typed form, in place.
+
+    PATHS are files or folders (searched for *.ttl, *.yaml, *.yml). Only the value spans change
+    (pc:size "0.14 0.055 0.20" becomes pc:size [ a pc:Extent ; pc:x 0.14 ; pc:y 0.055 ; pc:z 0.20 ],
+    at: "0.6 -0.2" becomes at: {x: 0.6, y: -0.2}); comments, order and layout stay. A file is written
+    (through a temporary file and a rename) only if its knowledge reads the same before and after;
+    otherwise it is left as it was and the command exits 1. Running it again changes nothing.
+    See docs/typed-knowledge.md.
+    """
+    from kb.migrate import is_yaml, migrate as run
+
+    for p in paths:
+        if not p.exists():
+            raise fail(f"{p}: no such file or folder", 2)
+    report = run(paths, check=check, progress=progress())
+    if check:
+        for f in report.found:
+            echo(f.text(is_yaml(f.path)))
+        n, files = len(report.found), len({f.path for f in report.found})
+        echo(f"{n} old form{'s' if n != 1 else ''} in {files} file{'s' if files != 1 else ''}"
+             if n else "no old forms")
+        if n:
+            raise click.exceptions.Exit(1)
+        return
+    for path in report.written:
+        echo(f"migrated {path}")
+    for path, why in report.skipped:
+        echo(f"skipped {path}: {why}", err=True)
+    for f in report.left:
+        echo(f"left {f.text(is_yaml(f.path))}", err=True)
+    for e in report.refused:
+        echo(f"error: {e}", err=True)
+    echo(f"{len(report.written)} file(s) migrated, {len(report.refused)} refused, "
+         f"{len(report.left)} old form(s) left")
+    if report.refused or report.left:
+        raise click.exceptions.Exit(1)
