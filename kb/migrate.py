@@ -313,14 +313,17 @@ def write_atomic(path: Path, text: str) -> None:
 
 
 def migrate(paths: Sequence[str | Path], *, check: bool = False, verify: bool = True,
-            progress: Callable[[str], Any] | None = None) -> MigrationReport:
+            progress: Callable[[str], Any] | None = None,
+            rewriter: Callable[[str, Sequence[Found]], str] | None = None) -> MigrationReport:
     """Rewrite the old text forms of the files in ``paths`` (files or folders) in place.
 
     Files are checked in groups that load together (:func:`kb.migrate_check.groups`); a file whose
     knowledge would read differently is refused (:class:`MigrateError` in the report) and left as it was.
 
     :param check: only find the old forms (nothing is written).
-    :param verify: compare the knowledge before and after (off only for tests of the comparison itself).
+    :param verify: compare the knowledge before and after.
+    :param rewriter: how the new text is made from the old and its old forms (:func:`rewrite`; another one
+        only to check that the comparison refuses a rewrite that changes the knowledge).
     """
     from .migrate_check import Context, groups
 
@@ -339,7 +342,7 @@ def migrate(paths: Sequence[str | Path], *, check: bool = False, verify: bool = 
             found = find_old_forms(path, text, chains=ctx.chains(path), iri_of=ctx.iri_of(path, text))
             report.found += found
             if not check and any(f.new for f in found):
-                ctx.stage(path, text, rewrite(text, found), found)
+                ctx.stage(path, text, (rewriter or rewrite)(text, found), found)
         if check:
             continue
         if progress is not None and ctx.staged:

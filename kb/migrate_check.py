@@ -33,6 +33,7 @@ import numpy as np
 from .errors import PragmataError
 from .namespaces import CORE
 from .ontology import PACKAGED_ONTOLOGY, ontology_files
+from .typedform import reading_old_forms
 
 __all__ = ["Context", "Group", "groups"]
 
@@ -129,25 +130,30 @@ class Context:
         problems: dict[Path, str] = {}
         if self.verify:
             for path, (old, new, found) in self.staged.items():
-                if path.suffix == ".ttl":
-                    p = _graph_problem(path, old, new, found)
-                    if p:
-                        problems[path] = p
-            problems.update(self._knowledge_problems())
+                p = _graph_problem(path, old, new, found) if path.suffix == ".ttl" else _yaml_problem(old, new)
+                if p:
+                    problems[path] = p
+            rest = [p for p in self.staged if p not in problems]  # a changed graph needs no loading to refuse
+            for path, problem in self._knowledge_problems(rest).items():
+                problems[path] = problem
         for path, (_, new, _) in self.staged.items():
             yield path, new, problems.get(path)
 
-    def _knowledge_problems(self) -> dict[Path, str]:
+    def _knowledge_problems(self, paths: Sequence[Path]) -> dict[Path, str]:
+        if not paths:
+            return {}
         temps: dict[Path, Path] = {}
         try:
-            for path, (_, new, _) in self.staged.items():
+            for path in paths:
+                new = self.staged[path][1]
                 fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=f".migrate{path.suffix}")
                 with os.fdopen(fd, "w", encoding="utf-8") as f:
                     f.write(new)
                 temps[path] = Path(tmp)
             names = {str(t): str(p) for p, t in temps.items()}
             names.update({str(t.resolve()): str(p.resolve()) for p, t in temps.items()})
-            before = _state(self.group.context, {p: p for p in temps}, {})
+            with reading_old_forms():  # the files as they are, read as they always were
+                before = _state(self.group.context, {p: p for p in temps}, {})
             by_real = {p.resolve(): t for p, t in temps.items()}
             after = _state([by_real.get(f.resolve(), f) for f in self.group.context], temps, names)
         finally:
@@ -289,6 +295,52 @@ def _canon(x: Any, names: dict[str, str]) -> Any:
     if isinstance(x, (int, float, bool)) or x is None:
         return x
     return repr(x)
+
+
+# --- a scene's document -------------------------------------------------------------------
+def _yaml_problem(old: str, new: str) -> str | None:
+    """``None`` if the new scene document is the old one with each pose read as the old reader read it."""
+    import yaml
+
+    from .typedform import CannotConvert, scene_value
+
+    def numbers(key: str, v: Any) -> Any:
+        if isinstance(v, str):
+            try:
+                return {k: float(x) for k, x in scene_value(key, v).items()}
+            except (CannotConvert, ValueError):
+                return v
+        if isinstance(v, dict):
+            return {k: float(x) if isinstance(x, (int, float)) and not isinstance(x, bool) else x for k, x in v.items()}
+        return v
+
+    def read(text: str) -> Any:
+        doc = yaml.safe_load(text)
+        if not isinstance(doc, dict):
+            return doc
+        if "robot_pose" in doc:
+            doc["robot_pose"] = numbers("robot_pose", doc["robot_pose"])
+        layout = doc.get("layout")
+        if isinstance(layout, dict) and isinstance(layout.get("table"), dict):
+            layout["table"] = {k: numbers("table", v) for k, v in layout["table"].items()}
+        for obj in (doc.get("objects") or {}).values() if isinstance(doc.get("objects"), dict) else ():
+            if isinstance(obj, dict):
+                for key in ("pose", "at"):
+                    if key in obj:
+                        obj[key] = numbers(key, obj[key])
+        return doc
+
+    try:
+        before = read(old)
+    except yaml.YAMLError:
+        return None
+    try:
+        after = read(new)
+    except yaml.YAMLError as e:
+        return f"the migrated text does not parse as YAML ({e}); the file was left as it was"
+    if before != after:
+        return "the migrated scene's values differ from the old ones; the file was left as it was"
+    return None
 
 
 # --- the graph ---------------------------------------------------------------------------

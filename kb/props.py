@@ -134,8 +134,8 @@ def pose_value(v: Any, what: str) -> Pose:
         if isinstance(v, Components):
             if v.kind != "Pose":
                 raise ValueError_(f"{what} takes a pc:Pose, not a pc:{v.kind}")
-            xyz = [limits.coordinate(c, f"{what}: coordinate") for c in v.numbers(VALUE_NODES["Pose"], what)[:3]]
-            rpy = [limits.angle(v.get(k), f"{what}: angle") for k in VALUE_NODES["Pose"][3:]]
+            xyz = [limits.coordinate(c, f"{what}: pc:{k}") for k, c in zip("xyz", v.numbers(VALUE_NODES["Pose"], what))]
+            rpy = [limits.angle(v.get(k), f"{what}: pc:{k}") for k in VALUE_NODES["Pose"][3:]]
             return Pose.from_xyz_rpy(xyz, rpy)
         if not isinstance(v, (str, int, float)):
             raise ValueError_(f"{what} takes a pc:Pose ([ a pc:Pose ; pc:x ... ; pc:y ... ; pc:z ... ])")

@@ -311,6 +311,10 @@ def chain_joints(urdf: Path, root: str, tip: str, mounts: tuple[str, ...] = ()) 
     return tuple(j.get("name", "") for j in path if j.get("type") in MOVABLE)
 
 
+class _HomeJoints(ValueError_):
+    """A home whose joints are not the chain's (kind ``home_joints``)."""
+
+
 def _home(kb: "KnowledgeBase", values: list[Any], chain: tuple[str, ...] | None) -> tuple[float, ...]:
     """A home configuration in chain order: one ``pc:JointValue`` per joint (old text: by position)."""
     if len(values) == 1 and isinstance(values[0], str):
@@ -328,7 +332,7 @@ def _home(kb: "KnowledgeBase", values: list[Any], chain: tuple[str, ...] | None)
     stray = [j for j in stated if j not in chain]
     missing = [j for j in chain if j not in stated]
     if stray or missing:
-        raise ValueError_(f"pc:home must give one pc:JointValue for each joint of the chain ({', '.join(chain)})"
+        raise _HomeJoints(f"pc:home must give one pc:JointValue for each joint of the chain ({', '.join(chain)})"
                           + (f"; not in the chain: {', '.join(stray)}" if stray else "")
                           + (f"; missing: {', '.join(missing)}" if missing else ""))
     return tuple(stated[j] for j in chain)
@@ -424,6 +428,8 @@ def _arm(kb: "KnowledgeBase", node: Any, lines: _Lines, urdf: Path, fixed: tuple
     try:
         home = _home(kb, f["home"], chain_joints(urdf, root, tip, mounts))
         rank = scalar(f, "rank", int, 0)
+    except _HomeJoints as e:
+        raise fail("home", str(e), "home_joints") from None
     except ValueError_ as e:
         raise fail("home", str(e)) from None
     return ArmDescription(name, cls, str(hand), rank, root, tip, tcp, tuple(grippers), fingers, home,

@@ -33,13 +33,13 @@ from typing import Any
 import yaml
 
 from . import limits
-from .errors import OntologyError, PragmataError, RobotError, SceneError, WorldError
+from .errors import OldSceneFormError, OntologyError, PragmataError, RobotError, SceneError, WorldError
 from .knowledge import KnowledgeBase
 from .locate import text_line
 from .ontology import closest
 from .physical import CONTACT_TOLERANCE, check_physical, saved_world_lines
 from .pose import Pose
-from .typedform import SCENE_KEYS
+from .typedform import SCENE_KEYS, old_form, old_forms_read, refusal, scene_value
 from .validate import check_instance_name, check_world
 from .worldfile import FORMATS as SAVED_WORLD_FORMATS
 
@@ -398,10 +398,25 @@ def _at(kb: KnowledgeBase, doc: _Doc, name: str, support: str | None, node: yaml
     return limits.check_pose(Pose.from_xyz_rpy((x, y, top.p[2]), (0, 0, yaw)), at)
 
 
-def _numbers(doc: _Doc, node: yaml.Node, key: str, what: str) -> dict[str, float]:
+def _numbers(doc: _Doc, node: yaml.Node, key: str, what: str) -> dict[str, Any]:
     """The components of a typed pose mapping (``{x: 0.6, y: -0.2, yaw: 90}``): known names, numbers only."""
     names = [n for n, _ in SCENE_KEYS[key]]
-    out: dict[str, float] = {}
+    if isinstance(node, yaml.ScalarNode):
+        value = doc.value(node)
+        if isinstance(value, str) and old_forms_read():  # pragmata migrate reads the file as it was
+            try:
+                return {k: float(v) for k, v in scene_value(key, value).items()}
+            except ValueError as e:
+                raise doc.error(f"{key} {value!r}: {e}", node) from None
+        if isinstance(value, str):  # the old text form: refused with the new form
+            found = old_form(key, value, yaml=True)
+            owner = what.rsplit(": ", 1)[0] + ": " if ": " in what else ""  # "object 'table': "
+            raise OldSceneFormError(f"{owner}{refusal(found, yaml=True)}", term=key, old=value, new=found.new,
+                                    path=doc.path, line=_line(node))
+    if not isinstance(node, yaml.MappingNode):
+        raise doc.error(f"{what} must be a mapping of numbers such as {{{', '.join(f'{n}: 0' for n in names)}}}, "
+                        f"not {_KIND[type(node)]}", node)
+    out: dict[str, Any] = {}
     for k, v in doc.mapping(node, what):
         if k.value not in names:
             raise doc.error(f"{what}: unknown component {k.value!r}{closest(k.value, names)}; it has "
@@ -409,18 +424,17 @@ def _numbers(doc: _Doc, node: yaml.Node, key: str, what: str) -> dict[str, float
         value = doc.scalar(v, f"{what}: {k.value}", "0.6")
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise doc.error(f"{what}: {k.value} {limits.shown(value)} is not a number", v)
-        out[k.value] = limits.number(value, f"{what}: {k.value}")
+        limits.number(value, f"{key}: {k.value}")
+        out[k.value] = value
     return out
 
 
 def _pose(doc: _Doc, node: yaml.Node, key: str, what: str) -> Pose:
     """A world pose: ``{x: .., y: .., z: .., roll: .., pitch: .., yaw: ..}`` (metres, degrees; absent: 0)."""
-    if isinstance(node, yaml.MappingNode):
-        parts = _numbers(doc, node, key, what)
-        xyz = [limits.coordinate(parts.get(k, 0.0), f"{key}: {k}") for k in ("x", "y", "z")]
-        rpy = [limits.angle(parts.get(k, 0.0), f"{key}: {k}") for k in ("roll", "pitch", "yaw")]
-        return Pose.from_xyz_rpy(xyz, rpy)
-    return limits.parse_pose(doc.text(node, what, "{x: 0.8, y: 0, z: 0}"), key)
+    parts = _numbers(doc, node, key, what)
+    xyz = [limits.coordinate(parts.get(k, 0.0), f"{key}: {k}") for k in ("x", "y", "z")]
+    rpy = [limits.angle(parts.get(k, 0.0), f"{key}: {k}") for k in ("roll", "pitch", "yaw")]
+    return Pose.from_xyz_rpy(xyz, rpy)
 
 
 def _joints(kb: KnowledgeBase, doc: _Doc, name: str, cls: str, node: yaml.Node) -> dict[str, float]:

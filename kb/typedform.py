@@ -18,10 +18,12 @@ they are not 0.
 
 from __future__ import annotations
 
+import contextlib
 import re
+from contextvars import ContextVar
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
-from typing import Sequence
+from typing import Iterator, Sequence
 
 from .namespaces import OBJ, XSD
 
@@ -56,6 +58,26 @@ SCENE_KEYS: dict[str, tuple[tuple[str, bool], ...]] = {
     "pose": COMPONENTS["Pose"], "robot_pose": COMPONENTS["Pose"], "table": COMPONENTS["Pose"],
     "at": (("x", True), ("y", True), ("yaw", False)),
 }
+
+#: whether the readers read the old text form instead of refusing it: only while ``pragmata migrate`` reads a
+#: file as it was, to compare it with the file migrated (:func:`reading_old_forms`)
+_READ_OLD: ContextVar[bool] = ContextVar("read_old_forms", default=False)
+
+
+@contextlib.contextmanager
+def reading_old_forms() -> Iterator[None]:
+    """Within this block the readers read old text forms as they always did, instead of refusing them."""
+    token = _READ_OLD.set(True)
+    try:
+        yield
+    finally:
+        _READ_OLD.reset(token)
+
+
+def old_forms_read() -> bool:
+    """Whether old text forms are read (inside :func:`reading_old_forms`) rather than refused."""
+    return _READ_OLD.get()
+
 
 _PLAIN = re.compile(r"[+-]?(0|[1-9][0-9]*)(\.[0-9]+)?")
 _DOUBLE = f"<{XSD}double>"
@@ -268,7 +290,7 @@ def old_form(term: str, text: str, *, joints: Sequence[str] | None = None, yaml:
 def refusal(found: OldForm, yaml: bool = False) -> str:
     """The message of an ``old_form`` error: what was found, the new form, and ``pragmata migrate``."""
     if yaml:
-        old = f"{found.term}: {found.old!r}"
+        old = f"{found.term}: {_literal(found.old)}"
         use = f"use {found.term}: {found.new}" if found.new else \
             f"write it as a mapping of numbers ({_example(found.term)}; {found.reason})"
     else:

@@ -12,6 +12,10 @@ before anything of it is added. Each is an error at the file and line, never a s
   otherwise be read as 500 kilograms): the datatypes :data:`kb.props.DATATYPES` converts;
 - **a literal where a structured value is needed** (``pc:shape "cylinder"``): the properties of
   :data:`NODE_VALUED` on a class, the patterns and grasps of a grasp set, a robot's manipulators;
+- **a value in the old text form** (``pc:size "0.14 0.055 0.20"``, ``pc:hand "two_finger"``): the terms of
+  :data:`kb.typedform.TERMS` take a typed node and those of :data:`kb.typedform.REFERENCES` an IRI; the error
+  (:class:`~kb.errors.OldFormError`, kind ``old_form``) shows the new form computed from the old value, as
+  ``pragmata migrate`` would write it;
 - **class statements in a saved world** (``p:small_bottle pc:mass -1000``): a saved world holds
   instances, failure facts and experience; what a class is belongs in an ontology folder
   (``--ontology``), where it is checked like every other class.
@@ -25,11 +29,12 @@ from typing import TYPE_CHECKING, Iterable
 
 import pyoxigraph as ox
 
-from .errors import OntologyError, WorldError, where
+from .errors import OldFormError, OntologyError, WorldError, where
 from .locate import statement_line, term_line
 from .namespaces import CORE, OBJ, ONTOLOGY_GRAPH, RDF, shorten
 from .ontology import graph_file
 from .props import DATATYPES
+from .typedform import REFERENCES, TERMS, OldForm, old_form, old_forms_read, refusal
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -99,11 +104,42 @@ def check_terms(kb: "KnowledgeBase") -> None:
     suspects = list(_core_quads(store))
     known = declared_terms(store) if suspects else frozenset()
     for q in suspects:
+        _refuse_old_form(q)
         found = _problem(q, known)
         if found is not None:
             file = graph_file(q.graph_name) if isinstance(q.graph_name, ox.NamedNode) else None
             term = q.predicate.value[len(CORE):]
             raise OntologyError(found[0], path=file, line=_line(file, q.subject, term, found[1]))
+
+
+def _refuse_old_form(q: ox.Quad) -> None:
+    """An old text form (a literal where the typed form has a node or an IRI) is refused with its new form."""
+    term = q.predicate.value[len(CORE):]
+    if not isinstance(q.object, ox.Literal) or (term not in TERMS and term not in REFERENCES) or old_forms_read():
+        return
+    file = graph_file(q.graph_name) if isinstance(q.graph_name, ox.NamedNode) else None
+    text = q.object.value
+    found = _as_migrate_writes(file, term, text) or old_form(term, text)
+    raise OldFormError(f"{_subject_text(q.subject)}{refusal(found)}", term=term, old=text, new=found.new,
+                       path=file, line=_line(file, q.subject, term, f'"{text}"'))
+
+
+def _as_migrate_writes(file: Path | None, term: str, text: str) -> "OldForm | None":
+    """The old form as ``pragmata migrate`` finds it in ``file`` (a home's joints from the robot's URDF)."""
+    if file is None:
+        return None
+    from .migrate import find_old_forms
+    from .migrate_check import Context, Group
+    try:
+        ctx = Context(Group("", (file,), ()), verify=False)
+        body = file.read_text(encoding="utf-8")
+        hits = [f for f in find_old_forms(file, body, chains=ctx.chains(file), iri_of=ctx.iri_of(file, body))
+                if f.term == term and f.old == text]
+    except (OSError, UnicodeDecodeError):
+        return None
+    if not hits:
+        return None
+    return OldForm(term, text, " ".join(hits[0].new.split()), hits[0].reason)
 
 
 def _core_quads(store: object) -> Iterable[ox.Quad]:
@@ -114,11 +150,13 @@ def _core_quads(store: object) -> Iterable[ox.Quad]:
     datatypes = ", ".join(f"<{d}>" for d in DATATYPES)
     anywhere = ", ".join(f"pc:{t}" for t in NODE_VALUED_ANYWHERE)
     on_class = ", ".join(f"pc:{t}" for t in NODE_VALUED)
+    typed = ", ".join(f"pc:{t}" for t in (*TERMS, *REFERENCES))
     rows = store.query(  # type: ignore[attr-defined]
         f"SELECT ?s ?p ?o ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} "
         f"FILTER(STRSTARTS(STR(?g), \"{ONTOLOGY_GRAPH}\") && STRSTARTS(STR(?p), \"{CORE}\")) "
         f"FILTER(NOT EXISTS {{ ?p a ?type }} || (isLiteral(?o) && (DATATYPE(?o) NOT IN ({datatypes}) "
-        f"|| ?p IN ({anywhere}) || (?p IN ({on_class}) && isIRI(?s) && STRSTARTS(STR(?s), \"{OBJ}\"))))) }}").rows
+        f"|| ?p IN ({anywhere}) || ?p IN ({typed}) "
+        f"|| (?p IN ({on_class}) && isIRI(?s) && STRSTARTS(STR(?s), \"{OBJ}\"))))) }}").rows
     for s, p, o, g in sorted(rows, key=lambda r: tuple(map(str, r))):
         yield ox.Quad(s, p, o, g)
 
