@@ -10,8 +10,8 @@ description: The blocked problem (a blocker in the opening must be moved first)
 robot: justin
 goal: (on target tray)
 objects:
-  table:     {class: table, pose: "0.85 0 0"}
-  walls:     {class: u_walls, on: table, at: "0.66 -0.06"}
-  target:    {class: can, on: table, at: "0.66 -0.06"}
-  blocker:   {class: can, on: table, at: "0.51 -0.06"}
-  tray:      {class: tray, on: table, at: "0.60 0.30"}
+  table:     {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  walls:     {class: u_walls, on: table, at: {x: 0.66, y: -0.06}}
+  target:    {class: can, on: table, at: {x: 0.66, y: -0.06}}
+  blocker:   {class: can, on: table, at: {x: 0.51, y: -0.06}}
+  tray:      {class: tray, on: table, at: {x: 0.60, y: 0.30}}

@@ -7,4 +7,4 @@ robot: justin
 goal: (on target wide_plate)
 layout:
   draw: peer_blocked
-  table: {justin: "0.70 0 0", pr2: "0.72 0 0", panda: "0.55 -0.15 0"}
+  table: {justin: {x: 0.70, y: 0, z: 0}, pr2: {x: 0.72, y: 0, z: 0}, panda: {x: 0.55, y: -0.15, z: 0}}

@@ -5,8 +5,8 @@ description: Cut a ribbon with a hedge shear (tool use, two hands)
 robot: justin
 goal: (cut ribbon)
 objects:
-  table:       {class: table, pose: "0.85 0 0"}
-  post_left:   {class: post, on: table, at: "0.95 0.24"}
-  post_right:  {class: post, on: table, at: "0.95 -0.24"}
-  ribbon:      {class: ribbon, pose: "0.95 0 0.97"}
-  hedge_shear: {class: hedge_shear, on: table, at: "0.8 -0.3"}
+  table:       {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  post_left:   {class: post, on: table, at: {x: 0.95, y: 0.24}}
+  post_right:  {class: post, on: table, at: {x: 0.95, y: -0.24}}
+  ribbon:      {class: ribbon, pose: {x: 0.95, y: 0, z: 0.97}}
+  hedge_shear: {class: hedge_shear, on: table, at: {x: 0.8, y: -0.3}}

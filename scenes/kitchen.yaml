@@ -7,7 +7,7 @@ description: Clean the cabbage in the sink, then cook it on the stove
 robot: justin
 goal: (cooked cabbage)
 objects:
-  counter: {class: tamp_table, pose: "0.78 0 0"}
-  sink:    {class: sink, on: counter, at: "0.62 -0.26"}
-  stove:   {class: stove, on: counter, at: "0.62 0.02"}
-  cabbage: {class: cabbage, on: counter, at: "0.56 -0.48"}
+  counter: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  sink:    {class: sink, on: counter, at: {x: 0.62, y: -0.26}}
+  stove:   {class: stove, on: counter, at: {x: 0.62, y: 0.02}}
+  cabbage: {class: cabbage, on: counter, at: {x: 0.56, y: -0.48}}

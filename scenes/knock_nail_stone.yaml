@@ -8,7 +8,7 @@ description: Knock a nail in with a stone when no hammer is present
 robot: justin
 goal: (knocked nail)
 objects:
-  table:  {class: table, pose: "0.85 0 0"}
-  nail:   {class: nail, on: table, at: "0.6 0.05"}
-  stone:  {class: stone, on: table, at: "0.6 -0.25"}
-  sponge: {class: sponge, on: table, at: "0.65 0.3"}
+  table:  {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  nail:   {class: nail, on: table, at: {x: 0.6, y: 0.05}}
+  stone:  {class: stone, on: table, at: {x: 0.6, y: -0.25}}
+  sponge: {class: sponge, on: table, at: {x: 0.65, y: 0.3}}

@@ -13,9 +13,9 @@ description: A non-monotonic problem (the blocker must leave its goal and come b
 robot: justin
 goal: (and (on target plate) (on blocker spot))
 objects:
-  table:     {class: table, pose: "0.85 0 0"}
-  walls:     {class: u_walls, on: table, at: "0.66 -0.06"}
-  target:    {class: can, on: table, at: "0.66 -0.06"}
-  spot:      {class: goal_spot, on: table, at: "0.51 -0.06"}
-  blocker:   {class: can, on: spot, at: "0.51 -0.06"}
-  plate:     {class: plate, on: table, at: "0.62 -0.38"}
+  table:     {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  walls:     {class: u_walls, on: table, at: {x: 0.66, y: -0.06}}
+  target:    {class: can, on: table, at: {x: 0.66, y: -0.06}}
+  spot:      {class: goal_spot, on: table, at: {x: 0.51, y: -0.06}}
+  blocker:   {class: can, on: spot, at: {x: 0.51, y: -0.06}}
+  plate:     {class: plate, on: table, at: {x: 0.62, y: -0.38}}

@@ -9,10 +9,10 @@ description: PDDLStream's packed - five blocks onto a plate that barely holds th
 robot: justin
 goal: (and (on b1 plate) (on b2 plate) (on b3 plate) (on b4 plate) (on b5 plate))
 objects:
-  counter: {class: tamp_table, pose: "0.78 0 0"}
-  plate: {class: plate, on: counter, at: "0.62 0"}
-  b1:    {class: tamp_block, on: counter, at: "0.54 -0.24"}
-  b2:    {class: tamp_block, on: counter, at: "0.68 -0.27"}
-  b3:    {class: tamp_block, on: counter, at: "0.58 -0.37"}
-  b4:    {class: tamp_block, on: counter, at: "0.55 0.24"}
-  b5:    {class: tamp_block, on: counter, at: "0.67 0.30"}
+  counter: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  plate: {class: plate, on: counter, at: {x: 0.62, y: 0}}
+  b1:    {class: tamp_block, on: counter, at: {x: 0.54, y: -0.24}}
+  b2:    {class: tamp_block, on: counter, at: {x: 0.68, y: -0.27}}
+  b3:    {class: tamp_block, on: counter, at: {x: 0.58, y: -0.37}}
+  b4:    {class: tamp_block, on: counter, at: {x: 0.55, y: 0.24}}
+  b5:    {class: tamp_block, on: counter, at: {x: 0.67, y: 0.30}}

@@ -8,4 +8,4 @@ robot: justin
 goal: (and (on b1 plate) (on b2 plate) (on b3 plate) (on b4 plate) (on b5 plate))
 layout:
   draw: peer_packed
-  table: {justin: "0.70 0 0", pr2: "0.69 0 0", panda: "0.55 -0.15 0"}
+  table: {justin: {x: 0.70, y: 0, z: 0}, pr2: {x: 0.69, y: 0, z: 0}, panda: {x: 0.55, y: -0.15, z: 0}}

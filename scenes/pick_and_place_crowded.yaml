@@ -10,8 +10,8 @@ description: Pick and place on a crowded tray (the obstacle must be moved first)
 robot: justin
 goal: (on small_bottle narrow_tray)
 objects:
-  table:        {class: table, pose: "0.85 0 0"}
-  narrow_tray:  {class: narrow_tray, on: table, at: "0.62 -0.02"}
-  side_tray:    {class: tray, on: table, at: "0.60 0.34"}
-  medium_bottle: {class: medium_bottle, on: narrow_tray, at: "0.62 -0.02"}
-  small_bottle: {class: small_bottle, on: table, at: "0.58 -0.42 -135"}
+  table:        {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  narrow_tray:  {class: narrow_tray, on: table, at: {x: 0.62, y: -0.02}}
+  side_tray:    {class: tray, on: table, at: {x: 0.60, y: 0.34}}
+  medium_bottle: {class: medium_bottle, on: narrow_tray, at: {x: 0.62, y: -0.02}}
+  small_bottle: {class: small_bottle, on: table, at: {x: 0.58, y: -0.42, yaw: -135}}

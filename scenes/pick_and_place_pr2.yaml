@@ -7,7 +7,7 @@ description: Pick and place with geometric backtracking on the PR2
 robot: pr2
 goal: (on small_bottle tray)
 objects:
-  table:        {class: table, pose: "0.85 0 0"}
-  tray:         {class: tray, on: table, at: "0.64 -0.06"}
-  big_bottle:   {class: big_bottle, on: tray, at: "0.67 -0.06"}
-  small_bottle: {class: small_bottle, on: table, at: "0.58 -0.42 135"}
+  table:        {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  tray:         {class: tray, on: table, at: {x: 0.64, y: -0.06}}
+  big_bottle:   {class: big_bottle, on: tray, at: {x: 0.67, y: -0.06}}
+  small_bottle: {class: small_bottle, on: table, at: {x: 0.58, y: -0.42, yaw: 135}}

@@ -9,7 +9,7 @@ description: Pick and place where the right arm cannot reach (replanning after a
 robot: justin
 goal: (on small_bottle tray)
 objects:
-  table:        {class: table, pose: "0.85 0 0"}
-  tray:         {class: tray, on: table, at: "0.60 0.36"}
-  cubby:        {class: cubby, on: table, at: "0.65 -0.05"}
-  small_bottle: {class: small_bottle, on: table, at: "0.65 -0.05"}
+  table:        {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  tray:         {class: tray, on: table, at: {x: 0.60, y: 0.36}}
+  cubby:        {class: cubby, on: table, at: {x: 0.65, y: -0.05}}
+  small_bottle: {class: small_bottle, on: table, at: {x: 0.65, y: -0.05}}

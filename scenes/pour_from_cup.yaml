@@ -7,9 +7,9 @@ description: Pour water from a cup into a bowl when there is no jug
 robot: justin
 goal: (filled bowl water)
 objects:
-  table: {class: table, pose: "0.85 0 0"}
-  bowl:  {class: bowl, on: table, at: "0.6 0.0"}
-  cup:   {class: drinking_cup, on: table, at: "0.58 -0.3"}
+  table: {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  bowl:  {class: bowl, on: table, at: {x: 0.6, y: 0.0}}
+  cup:   {class: drinking_cup, on: table, at: {x: 0.58, y: -0.3}}
   water: {class: water}
 facts:
   - (filled cup water)

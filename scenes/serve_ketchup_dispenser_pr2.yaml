@@ -7,9 +7,9 @@ description: Serve ketchup with a dispenser (two hands)
 robot: pr2
 goal: (filled bowl ketchup)
 objects:
-  table:             {class: table, pose: "0.85 0 0"}
-  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: "0.72 -0.05"}
-  bowl:              {class: bowl, on: table, at: "0.6 -0.27"}
+  table:             {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: {x: 0.72, y: -0.05}}
+  bowl:              {class: bowl, on: table, at: {x: 0.6, y: -0.27}}
   ketchup:           {class: ketchup}
 facts:
   - (filled ketchup_dispenser ketchup)

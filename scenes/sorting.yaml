@@ -7,14 +7,14 @@ description: Sort coloured blocks from a cluttered table into their regions
 robot: justin
 goal: (and (on r1 red_mat) (on r2 red_mat) (on u1 blue_mat) (on u2 blue_mat))
 objects:
-  counter:  {class: tamp_table, pose: "0.78 0 0"}
-  red_mat:  {class: red_region, on: counter, at: "0.60 -0.15"}
-  blue_mat: {class: blue_region, on: counter, at: "0.60 0.15"}
-  r1:       {class: red_block, on: counter, at: "0.56 -0.40"}
-  u1:       {class: blue_block, on: counter, at: "0.57 0.38"}
-  r2:       {class: red_block, on: counter, at: "0.68 -0.34 90"}
-  u2:       {class: blue_block, on: counter, at: "0.68 0.30"}
-  can1:     {class: clutter_can, on: counter, at: "0.60 -0.49"}
-  can2:     {class: clutter_can, on: counter, at: "0.56 -0.27"}
-  can3:     {class: clutter_can, on: counter, at: "0.67 0.42"}
-  can4:     {class: clutter_can, on: counter, at: "0.53 0.27"}
+  counter:  {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  red_mat:  {class: red_region, on: counter, at: {x: 0.60, y: -0.15}}
+  blue_mat: {class: blue_region, on: counter, at: {x: 0.60, y: 0.15}}
+  r1:       {class: red_block, on: counter, at: {x: 0.56, y: -0.40}}
+  u1:       {class: blue_block, on: counter, at: {x: 0.57, y: 0.38}}
+  r2:       {class: red_block, on: counter, at: {x: 0.68, y: -0.34, yaw: 90}}
+  u2:       {class: blue_block, on: counter, at: {x: 0.68, y: 0.30}}
+  can1:     {class: clutter_can, on: counter, at: {x: 0.60, y: -0.49}}
+  can2:     {class: clutter_can, on: counter, at: {x: 0.56, y: -0.27}}
+  can3:     {class: clutter_can, on: counter, at: {x: 0.67, y: 0.42}}
+  can4:     {class: clutter_can, on: counter, at: {x: 0.53, y: 0.27}}

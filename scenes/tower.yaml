@@ -8,10 +8,10 @@ description: Stack three blocks in a given order
 robot: justin
 goal: (and (on b2 b1) (on b3 b2))
 objects:
-  counter: {class: tamp_table, pose: "0.78 0 0"}
-  b1:      {class: stack_block, on: counter, at: "0.60 -0.22"}
-  b2:      {class: stack_block, on: counter, at: "0.56 -0.36"}
-  b3:      {class: stack_block, on: counter, at: "0.64 0.20"}
+  counter: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  b1:      {class: stack_block, on: counter, at: {x: 0.60, y: -0.22}}
+  b2:      {class: stack_block, on: counter, at: {x: 0.56, y: -0.36}}
+  b3:      {class: stack_block, on: counter, at: {x: 0.64, y: 0.20}}
 facts:
   - (clear b1)
   - (clear b2)

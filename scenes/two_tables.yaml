@@ -8,7 +8,7 @@ description: Fetch a block from one table and place it on a plate on a table 3 m
 robot: pr2_mobile
 goal: (on b1 plate)
 objects:
-  table1: {class: tamp_table, pose: "0.78 0 0"}
-  b1:     {class: tamp_block, on: table1, at: "0.58 -0.2"}
-  table2: {class: tamp_table, pose: "0.78 3 0"}
-  plate:  {class: plate, on: table2, at: "0.7 3"}
+  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  b1:     {class: tamp_block, on: table1, at: {x: 0.58, y: -0.2}}
+  table2: {class: tamp_table, pose: {x: 0.78, y: 3, z: 0}}
+  plate:  {class: plate, on: table2, at: {x: 0.7, y: 3}}

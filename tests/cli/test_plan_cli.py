@@ -133,7 +133,7 @@ def test_unknown_robot() -> None:
 
 def test_scene_without_goal(tmp_path: Path) -> None:
     scene = tmp_path / "no_goal.yaml"
-    scene.write_text("robot: justin\nobjects:\n  table: {class: table, pose: '0.85 0 0'}\n")
+    scene.write_text("robot: justin\nobjects:\n  table: {class: table, pose: {x: 0.85, y: 0, z: 0}}\n")
     _, err = run("plan", str(scene), code=1)
     assert "no goal: give --goal '(...)' or put 'goal:' in the scene file" in err
     out, _ = run("domain", str(scene))

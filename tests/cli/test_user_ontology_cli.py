@@ -30,18 +30,18 @@ MYLAB = HEAD + """@prefix my:   <http://example.org/mylab#> .
 my:_pouch a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ; rdfs:comment "A soft pouch, served by squeezing." .
 my:mustard_bottle a owl:Class ; rdfs:subClassOf my:_pouch ;
     pc:mass 0.3 ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset "0 0 0.095" ] ;
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ] ] ;
     pc:footprint [ a pc:Circle ; pc:radius 0.03 ] ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 my:mustard a owl:Class ; rdfs:subClassOf p:_content .
 my:sauce_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset "0 0 0.095" ] ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ] ] ;
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 
 my:_pouch.serve a owl:NamedIndividual, pc:ActionTemplate ;
     pc:templateOf my:_pouch ;
     pc:action "serve" ;
-    pc:body "squeeze_bottle.serve" ;
+    pc:body <https://w3id.org/pragmata/body#squeeze_bottle.serve> ;
     pc:requires [ a pc:Requirement ; pc:parameter "?s" ; pc:taskFrame "outlet" ] ;
     pc:header \"\"\"
         :parameters (?s - my._pouch ?g - _container ?l - _content ?m - _manipulator)
@@ -53,10 +53,10 @@ SCENE = """description: Serve mustard from my lab's pouch; the YCB mustard bottl
 robot: justin
 goal: (filled bowl mustard)
 objects:
-  table:       {class: table, pose: "0.85 0 0"}
-  bowl:        {class: bowl, on: table, at: "0.6 0.0"}
-  my_mustard:  {class: my.mustard_bottle, on: table, at: "0.58 -0.3"}
-  ycb_mustard: {class: mustard_bottle, on: table, at: "0.75 0.3"}
+  table:       {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  bowl:        {class: bowl, on: table, at: {x: 0.6, y: 0.0}}
+  my_mustard:  {class: my.mustard_bottle, on: table, at: {x: 0.58, y: -0.3}}
+  ycb_mustard: {class: mustard_bottle, on: table, at: {x: 0.75, y: 0.3}}
   mustard:     {class: my.mustard}
 facts:
   - (filled my_mustard mustard)

@@ -137,8 +137,9 @@ def test_a_robot_whose_urdf_does_not_load_names_the_file(tmp_path: Path) -> None
 p:broken_bot a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "broken_bot" ;
     pc:urdf "{bad}" ; pc:srdf "{tmp_path / 'broken.srdf'}" ;
     pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:rank 0 ;
-                     pc:root "arm_link0" ; pc:tip "arm_palm" ; pc:gripperJoint "f1 0.06 0" ;
-                     pc:fingerLink "f1", "f2" ; pc:home "0 0 0 0 0 0 0" ] ;
+                     pc:root "arm_link0" ; pc:tip "arm_palm" ; pc:gripperJoint [ a pc:GripperJoint ; pc:joint "f1" ; pc:open 0.06 ; pc:closed 0.0 ] ;
+                     pc:fingerLink "f1", "f2" ;
+                     pc:home [ a pc:JointValue ; pc:joint "arm_joint1" ; pc:value 0.0 ] ] ;
     pc:operation "move_hand", "plan_to" .
 """)
     kb = load_kb([onto], use_env=False)

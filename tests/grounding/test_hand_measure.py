@@ -22,6 +22,7 @@ from grounding.robots.prepare import prepare
 from kb import KnowledgeBase, load_kb
 from kb.errors import HandError, OntologyError
 from kb.robots import resolve_file
+from kb.typedform import new_turtle
 
 PANDA_URDF = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
 PANDA_SRDF = "package://example-robot-data/robots/panda_description/srdf/panda.srdf"
@@ -100,14 +101,15 @@ def _panda_copy(tmp_path: Path, lower: float) -> Path:
 
 def _robot_ttl(name: str, urdf: Path, gripper: str, fingers: str, *, arm_class: str = "panda_arm",
                root: str = "panda_link0", tip: str = "panda_hand", tcp: str = "0 0 0.1034",
-               home: str = "0 -0.785 0 -2.356 0 1.571 0.785", srdf: str = PANDA_SRDF) -> str:
+               home: str = "0 -0.785 0 -2.356 0 1.571 0.785", srdf: str = PANDA_SRDF, joint: str = "panda_joint") -> str:
+    home = new_turtle("home", home, joints=[f"{joint}{i}" for i in range(1, 8)])
     return (f'p:{name} a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "{name}" ;\n'
-            f'    pc:urdf "{urdf}" ; pc:srdf "{srdf}" ; pc:basePose "0.2 -0.15 0.75" ;\n'
+            f'    pc:urdf "{urdf}" ; pc:srdf "{srdf}" ; pc:basePose [ a pc:Pose ; pc:x 0.2 ; pc:y -0.15 ; pc:z 0.75 ] ;\n'
             f'    pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:{arm_class} ; pc:rank 0 ;\n'
-            f'                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp "{tcp}" ;\n'
+            f'                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp {new_turtle("tcp", tcp)} ;\n'
             f'                     pc:gripperJoint {gripper} ;\n'
             f'                     pc:fingerLink {fingers} ;\n'
-            f'                     pc:home "{home}" ] ;\n'
+            f'                     pc:home {home} ] ;\n'
             '    pc:operation "move_hand", "plan_to", "bind", "release", "squeeze", "follow", "retreat" .\n')
 
 
@@ -121,17 +123,19 @@ def own_robots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Knowledg
     fingers = '"panda_leftfinger" , "panda_rightfinger"'
     ttl = tmp / "own.ttl"
     ttl.write_text(PREFIXES
-                   + 'p:narrow_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "narrow_panda" .\n'
-                   + 'p:narrow_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; pc:hand "narrow_hand" .\n'
-                   + 'p:twice_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "panda" ;\n'
+                   + 'p:narrow_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:narrow_panda .\n'
+                   + 'p:narrow_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; pc:hand p:narrow_hand .\n'
+                   + 'p:twice_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:panda ;\n'
                    + '    pc:maxOpening 0.08 .\n'
-                   + 'p:lost_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn "pandaa" .\n'
-                   + _robot_ttl("narrow_panda", narrow, '"panda_finger_joint1 0.04 0.008" , "panda_finger_joint2 0.04 0.008"',
+                   + 'p:lost_hand a owl:Class ; rdfs:subClassOf p:two_finger ; pc:measuredOn p:pandaa .\n'
+                   + _robot_ttl("narrow_panda", narrow, '[ a pc:GripperJoint ; pc:joint "panda_finger_joint1" ; pc:open 0.04 ; pc:closed 0.008 ] , '
+                                '[ a pc:GripperJoint ; pc:joint "panda_finger_joint2" ; pc:open 0.04 ; pc:closed 0.008 ]',
                                 fingers, arm_class="narrow_arm")
-                   + _robot_ttl("driver_only_panda", narrow, '"panda_finger_joint1"', fingers)
-                   + _robot_ttl("fixed_gripper", fixed, '"arm_finger_joint1 0.06 0" , "arm_finger_joint2 0.06 0"',
+                   + _robot_ttl("driver_only_panda", narrow, '[ a pc:GripperJoint ; pc:joint "panda_finger_joint1" ]', fingers)
+                   + _robot_ttl("fixed_gripper", fixed, '[ a pc:GripperJoint ; pc:joint "arm_finger_joint1" ; pc:open 0.06 ; pc:closed 0.0 ] , '
+                                '[ a pc:GripperJoint ; pc:joint "arm_finger_joint2" ; pc:open 0.06 ; pc:closed 0.0 ]',
                                 '"arm_finger1" , "arm_finger2"', arm_class="lwr_arm", root="arm_link0",
-                                tip="arm_palm", tcp="0 0 0.095", home="0 0 0 0 0 0 0",
+                                tip="arm_palm", tcp="0 0 0.095", home="0 0 0 0 0 0 0", joint="arm_joint",
                                 srdf="package://grounding/robots/single_arm.srdf"))
     return ttl, load_kb([tmp], use_env=False)
 

@@ -22,6 +22,7 @@ from grounding.sim import RobotModel
 from grounding.trace import validate
 from grounding.world_scene import load_robot
 from kb import Pose, RobotError, load_kb, load_scene
+from kb.typedform import new_turtle
 from reasoner.run import RunResult, run_task
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,7 +37,7 @@ TETHERED = """\
 @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
 
 p:pr2_tethered a owl:Class ; rdfs:subClassOf p:pr2 ; rdfs:label "pr2_tethered" ;
-    pc:mobileBase [ a pc:MobileBase ; pc:baseBounds "{bounds}" ; pc:baseSpeed "1 1" ] .
+    pc:mobileBase [ a pc:MobileBase ; pc:baseBounds {bounds} ; pc:baseSpeed [ a pc:Speed ; pc:linear 1.0 ; pc:angular 1.0 ] ] .
 """
 
 
@@ -78,12 +79,12 @@ def test_the_description_adds_planar_joints_to_the_urdf(mobile: RobotModel) -> N
     assert fixed.fk("r_arm", q).distance(here)[0] < 1e-6  # the fixed PR2 is the same robot standing still
 
 
-@pytest.mark.parametrize("statement, kind", [('pc:baseBounds "1 -1 -1 2"', "malformed"),
-                                             ('pc:baseBounds "-1 -1 1 2" ; pc:baseSpeed "0 1"', "malformed"),
-                                             ('pc:baseSpeed "1 1"', "missing_statement")])
+@pytest.mark.parametrize("statement, kind", [('pc:baseBounds [ a pc:Bounds ; pc:xmin 1.0 ; pc:ymin -1.0 ; pc:xmax -1.0 ; pc:ymax 2.0 ]', "malformed"),
+                                             ('pc:baseBounds [ a pc:Bounds ; pc:xmin -1.0 ; pc:ymin -1.0 ; pc:xmax 1.0 ; pc:ymax 2.0 ] ; pc:baseSpeed [ a pc:Speed ; pc:linear 0.0 ; pc:angular 1.0 ]', "malformed"),
+                                             ('pc:baseSpeed [ a pc:Speed ; pc:linear 1.0 ; pc:angular 1.0 ]', "missing_statement")])
 def test_a_malformed_mobile_base_is_refused_at_its_line(statement: str, kind: str, tmp_path: Path) -> None:
     ttl = tmp_path / "bad.ttl"
-    ttl.write_text(TETHERED.replace('pc:baseBounds "{bounds}" ; pc:baseSpeed "1 1"', statement))
+    ttl.write_text(TETHERED.replace('pc:baseBounds {bounds} ; pc:baseSpeed [ a pc:Speed ; pc:linear 1.0 ; pc:angular 1.0 ]', statement))
     kb = load_kb([tmp_path], use_env=False)
     with pytest.raises(RobotError) as err:
         kb.robot("pr2_tethered")
@@ -151,13 +152,13 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
 
 @pytest.mark.parametrize("tries", [None, 1])
 def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path, tries: int | None) -> None:
-    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds="-1 -1 1 2.3"))  # it cannot get near table2
+    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", "-1 -1 1 2.3")))  # it cannot get near table2
     scene = tmp_path / "far_block.yaml"  # the block on the far table: every pick needs a base pose
     scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
-                     '  table1: {class: tamp_table, pose: "0.78 0 0"}\n'
-                     '  plate:  {class: plate, on: table1, at: "0.7 0"}\n'
-                     '  table2: {class: tamp_table, pose: "0.78 3 0"}\n'
-                     '  b1:     {class: tamp_block, on: table2, at: "0.62 2.8"}\n')
+                     '  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n'
+                     '  plate:  {class: plate, on: table1, at: {x: 0.7, y: 0}}\n'
+                     '  table2: {class: tamp_table, pose: {x: 0.78, y: 3, z: 0}}\n'
+                     '  b1:     {class: tamp_block, on: table2, at: {x: 0.62, y: 2.8}}\n')
     kb = load_kb([tmp_path], use_env=False)
     load_scene(kb, scene, robot="pr2_tethered")
     given = {} if tries is None else {"stance_tries": tries}  # --set stance_tries=N bounds the poses tried

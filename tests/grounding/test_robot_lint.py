@@ -18,6 +18,7 @@ import pytest
 from click.testing import CliRunner
 
 from kb import RobotError, load_kb, load_scene
+from kb.typedform import new_turtle
 from reasoner import lint
 from reasoner.cli import app
 from reasoner.run import run_task
@@ -53,24 +54,33 @@ def robot_file(name: str, old: str = "", new: str = "") -> str:
     return body
 
 
+def _home(values: str) -> str:
+    """The shipped single arm's home as ontology/robots.ttl writes it: one pc:JointValue per joint and line."""
+    return new_turtle("home", values, joints=[f"arm_joint{i}" for i in range(1, 8)],
+                      sep=" ,\n" + " " * len("                     pc:home "))
+
+
 #: robot name, text replaced, replacement, kind, text on the line the error must point at
 CASES: list[tuple[str, str, str, str, str]] = [
     ("lab_missing_gripper", '"arm_finger_joint2"', '"arm_finger_joint9"', "unknown_gripper_joint", "arm_finger_joint9"),
     ("lab_fixed_gripper", '"arm_finger_joint2"', '"arm_palm_joint"', "no_movable_gripper_joint", "arm_palm_joint"),
     ("lab_link_typo", 'pc:tip "arm_palm"', 'pc:tip "arm_plam"', "unknown_link", "arm_plam"),
-    ("lab_home_limits", 'pc:home "-1.93', 'pc:home "-3.5', "home_limits", 'pc:home "-3.5'),
-    ("lab_home_length", ' -0.33" ]', '" ]', "home_length", "pc:home"),
-    ("lab_closed_limits", '"arm_finger_joint1"', '"arm_finger_joint1 0.06 -0.01"', "gripper_limits", "0.06 -0.01"),
-    ("lab_hand_typo", 'pc:hand "two_finger"', 'pc:hand "two_fingr"', "unknown_hand", 'pc:hand "two_fingr"'),
-    ("lab_home_collision", '"-1.93 0.98 -1.21 1.78 -0.32 1.57 -0.33"', '"0 0 0 2.5 0 0 0"', "home_collision",
-     'pc:home "0 0 0 2.5'),
+    ("lab_home_limits", '"arm_joint1" ; pc:value -1.93 ]', '"arm_joint1" ; pc:value -3.5 ]', "home_limits",
+     'pc:home [ a pc:JointValue ; pc:joint "arm_joint1" ; pc:value -3.5 ]'),
+    ("lab_home_joints", ' ,\n                             [ a pc:JointValue ; pc:joint "arm_joint7" ; pc:value -0.33 ]', '',
+     "home_joints", "pc:home"),
+    ("lab_closed_limits", 'pc:joint "arm_finger_joint1" ]', 'pc:joint "arm_finger_joint1" ; pc:open 0.06 ; pc:closed -0.01 ]',
+     "gripper_limits", "pc:closed -0.01"),
+    ("lab_hand_typo", 'pc:hand p:two_finger', 'pc:hand p:two_fingr', "unknown_hand", 'pc:hand p:two_fingr'),
+    ("lab_home_collision", _home("-1.93 0.98 -1.21 1.78 -0.32 1.57 -0.33"), _home("0 0 0 2.5 0 0 0"), "home_collision",
+     'pc:home [ a pc:JointValue ; pc:joint "arm_joint1"'),
     # beyond what a run checked before: forward kinematics of the hand, and the operations
-    ("lab_tcp_outside", 'pc:tcp "0 0 0.095"', 'pc:tcp "0 0 0.3"', "tcp_not_between_pads", 'pc:tcp "0 0 0.3"'),
-    ("lab_opening", 'pc:hand "two_finger" .', 'pc:hand "lab_wide_hand" .\n'
+    ("lab_tcp_outside", 'pc:tcp [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ]', 'pc:tcp [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.3 ]', "tcp_not_between_pads", 'pc:tcp [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.3 ]'),
+    ("lab_opening", 'pc:hand p:two_finger .', 'pc:hand p:lab_wide_hand .\n'
      'p:lab_wide_hand a owl:Class ; rdfs:subClassOf p:two_finger ; rdfs:label "lab_wide_hand" ;\n'
      '    pc:maxOpening 0.10 ; pc:fingerDepth 0.065 ; pc:fingerWidth 0.025 ; pc:tcpInset 0.02 .',
      "opening_mismatch", "pc:gripperJoint"),
-    ("lab_operation_typo", ' -0.33" ] .', ' -0.33" ] ;\n    pc:operation "move_hand", "plan_too" .',
+    ("lab_operation_typo", 'pc:value -0.33 ] ] .', 'pc:value -0.33 ] ] ;\n    pc:operation "move_hand", "plan_too" .',
      "unknown_operation", 'pc:operation "move_hand", "plan_too"'),
 ]
 IDS = [c[0] for c in CASES]
@@ -157,4 +167,4 @@ def test_a_misspelt_hand_is_one_error_at_the_robot(robots: Path) -> None:
         load_scene(kb, ROOT / "scenes" / "pick_and_place.yaml", robot="lab_hand_typo")
     path = robots / "lab_hand_typo.ttl"
     assert (err.value.kind, Path(str(err.value.path)), err.value.line) == \
-        ("unknown_hand", path, _line(path, 'pc:hand "two_fingr"'))
+        ("unknown_hand", path, _line(path, 'pc:hand p:two_fingr'))

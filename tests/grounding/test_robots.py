@@ -12,6 +12,7 @@ from grounding.sim import CollisionWorld, RobotModel
 from grounding.world_scene import load_robot
 from kb import load_kb
 from kb.errors import GroundingError, OntologyError
+from kb.typedform import new_turtle
 
 
 @pytest.mark.parametrize("name", sorted(build.ROBOT_SPECS))
@@ -48,22 +49,32 @@ p:bad_{n} a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "bad_{n}" ;
     pc:urdf "{urdf}" ;
     pc:srdf "package://grounding/robots/single_arm.srdf" ;
     pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:rank 0 ;
-                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp "0 0 0.095" ;
-                     pc:gripperJoint "{finger} 0.06 0" , "arm_finger_joint2 0.06 0" ;
+                     pc:root "{root}" ; pc:tip "{tip}" ; pc:tcp [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ] ;
+                     pc:gripperJoint [ a pc:GripperJoint ; pc:joint "{finger}" ; pc:open 0.06 ; pc:closed 0.0 ] ,
+                                     [ a pc:GripperJoint ; pc:joint "arm_finger_joint2" ; pc:open 0.06 ; pc:closed 0.0 ] ;
                      pc:fingerLink "arm_finger1" , "arm_finger2" ;
-                     pc:home "{home}" ] .
+                     pc:home {home} ] .
 """
+
+
+def _home(values: str) -> str:
+    """A home configuration of the single arm's first joints in the typed form (one pc:JointValue per joint)."""
+    words = values.split()
+    return new_turtle("home", values, joints=[f"arm_joint{i}" for i in range(1, len(words) + 1)])
+
+
 _GOOD = dict(urdf="package://grounding/robots/single_arm.urdf", root="arm_link0", tip="arm_palm",
-             finger="arm_finger_joint1", home="0 0 0 0 0 0 0")
+             finger="arm_finger_joint1", home=_home("0 0 0 0 0 0 0"))
 _BAD = {  # robot -> (what differs from a good description, the statement the error names, message)
     "missing_file": ({"urdf": "no_such_robot.urdf"}, "pc:urdf", r"URDF file .*no_such_robot\.urdf not found"),
     "unknown_link": ({"root": "arm_link99"}, "pc:root", r"has no link 'arm_link99'"),
     "not_a_chain": ({"root": "arm_palm", "tip": "arm_link3"}, "pc:tip",
                     r"pc:root 'arm_palm' is not an ancestor of pc:tip 'arm_link3'"),
-    "no_gripper_joint": ({"finger": "arm_thumb_joint"}, '"arm_thumb_joint ',
+    "no_gripper_joint": ({"finger": "arm_thumb_joint"}, '"arm_thumb_joint"',
                          r"gripper joint 'arm_thumb_joint' does not exist"),
-    "short_home": ({"home": "0 0 0"}, "pc:home", r"pc:home has 3 values; the chain .* has 7 joints"),
-    "home_outside_limits": ({"home": "0 0 0 3.0 0 0 0"}, "pc:home",
+    "short_home": ({"home": _home("0 0 0")}, "pc:home",
+                   r"pc:home must give one pc:JointValue for each joint of the chain .*missing: arm_joint4"),
+    "home_outside_limits": ({"home": _home("0 0 0 3.0 0 0 0")}, "pc:home",
                             r"pc:home value 3 of joint 'arm_joint4' is outside its limits"),
 }
 
@@ -174,7 +185,7 @@ def test_a_scene_may_stand_the_robot_elsewhere(tmp_path: Path) -> None:
     from kb import SceneError, load_scene
 
     scene = tmp_path / "moved.yaml"
-    scene.write_text('robot: single_arm\nrobot_pose: "0.1 0.2 0 0 0 90"\nobjects:\n  table: {class: table, pose: "0.85 0 0"}\n')
+    scene.write_text('robot: single_arm\nrobot_pose: {x: 0.1, y: 0.2, z: 0, yaw: 90}\nobjects:\n  table: {class: table, pose: {x: 0.85, y: 0, z: 0}}\n')
     kb = load_kb(use_env=False)
     load_scene(kb, scene)
     model = load_robot(kb, "single_arm")

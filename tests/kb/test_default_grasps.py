@@ -23,16 +23,16 @@ HEAD = ("@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3
 
 OBJECTS = """
 p:plain_box a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 0.2 ;
-    pc:shape [ a pc:Box ; pc:size "0.04 0.07 0.12" ; pc:offset "0 0 0.06" ] .
+    pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.04 ; pc:y 0.07 ; pc:z 0.12 ] ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.06 ] ] .
 p:plain_can a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 0.2 ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.12 ; pc:offset "0 0 0.06" ] .
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.12 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.06 ] ] .
 p:scanned_squeeze a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ; pc:mass 0.3 ;
     pc:shape [ a pc:Mesh ; pc:mesh "squeeze.stl" ; pc:anchor "bottom" ] ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.15" ] .
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.15 ] ] .
 p:top_only_box a owl:Class ; rdfs:subClassOf p:plain_box ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ; pc:pattern [ a pc:BoxGrasps ; pc:faces "top" ] ] .
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:two_finger ; pc:pattern [ a pc:BoxGrasps ; pc:faces "top" ] ] .
 p:untouchable_box a owl:Class ; rdfs:subClassOf p:plain_box ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ] .
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:two_finger ] .
 p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
     pc:maxOpening 0.0577 ; pc:fingerDepth 0.05 ; pc:fingerWidth 0.02 ; pc:tcpInset 0.01 .
 """
@@ -121,10 +121,10 @@ def test_show_hand_lists_written_grasps_at_their_line(tmp_path: Path,
     folder.mkdir()
     (folder / "x.ttl").write_text(HEAD + """
 p:handled_box a owl:Class ; rdfs:subClassOf p:_object ;
-    pc:shape [ a pc:Box ; pc:size "0.05 0.05 0.1" ; pc:offset "0 0 0.05" ] ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ;
-        pc:grasp [ a pc:Grasp ; pc:name "by_hand" ; pc:graspFrame "0 0 0.07 180 0 0" ;
-                   pc:approachFrame "0 0 0.17 180 0 0" ; pc:approachHand 0.08 ; pc:preGrasp 0.078 ;
+    pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.05 ; pc:y 0.05 ; pc:z 0.1 ] ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.05 ] ] ;
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:two_finger ;
+        pc:grasp [ a pc:Grasp ; pc:name "by_hand" ; pc:graspFrame [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.07 ; pc:roll 180.0 ] ;
+                   pc:approachFrame [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.17 ; pc:roll 180.0 ] ; pc:approachHand 0.08 ; pc:preGrasp 0.078 ;
                    pc:graspWidth 0.06 ] ] .
 p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
     pc:maxOpening 0.0577 ; pc:fingerDepth 0.05 ; pc:fingerWidth 0.02 ; pc:tcpInset 0.01 .
@@ -147,7 +147,7 @@ def test_a_bad_for_shape_is_an_error_at_its_line(tmp_path: Path, fresh_kb: Calla
     folder.mkdir()
     (folder / "x.ttl").write_text(HEAD + """
 p:cone_thing a owl:Class ; rdfs:subClassOf p:_object ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ; pc:pattern [ a pc:BoxGrasps ; pc:forShape pc:Cone ] ] .
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:two_finger ; pc:pattern [ a pc:BoxGrasps ; pc:forShape pc:Cone ] ] .
 """)
     with pytest.raises(OntologyError, match=r"x\.ttl:7: .*pc:forShape 'Cone' must be one of pc:Box"):
         fresh_kb(extra=[folder])

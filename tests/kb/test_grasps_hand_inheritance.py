@@ -46,9 +46,9 @@ def test_a_hand_types_own_set_wins_over_the_inherited_one(tmp_path: Path,
     folder.mkdir()
     (folder / "x.ttl").write_text(HEAD + """
 p:own_block a owl:Class ; rdfs:subClassOf p:tamp_block ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "panda_hand" ;
-        pc:grasp [ a pc:Grasp ; pc:name "only_this" ; pc:graspFrame "0 0 0.07 180 0 0" ;
-                   pc:approachFrame "0 0 0.17 180 0 0" ; pc:approachHand 0.08 ; pc:preGrasp 0.078 ;
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:panda_hand ;
+        pc:grasp [ a pc:Grasp ; pc:name "only_this" ; pc:graspFrame [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.07 ; pc:roll 180.0 ] ;
+                   pc:approachFrame [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.17 ; pc:roll 180.0 ] ; pc:approachHand 0.08 ; pc:preGrasp 0.078 ;
                    pc:graspWidth 0.06 ] ] .
 """)
     kb = fresh_kb(extra=[folder])

@@ -61,12 +61,12 @@ def test_hand_type_geometry_comes_from_the_ontology(tmp_path: Path, fresh_kb: Ca
 p:narrow_hand a owl:Class ; rdfs:subClassOf p:_hand ; pc:maxOpening 0.05 ; pc:fingerDepth 0.04 ; pc:tcpInset 0.01 .
 p:wide_hand a owl:Class ; rdfs:subClassOf p:_hand ; pc:maxOpening 0.2 ; pc:fingerDepth 0.08 ; pc:tcpInset 0.01 .
 p:flat_box a owl:Class ; rdfs:subClassOf p:_object ;
-    pc:shape [ a pc:Box ; pc:size "0.06 0.15 0.22" ; pc:offset "0 0 0.11" ] ;
+    pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.06 ; pc:y 0.15 ; pc:z 0.22 ] ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.11 ] ] ;
 """
     def folder(name: str, hand: str) -> Path:
         path = tmp_path / name
         path.mkdir()
-        (path / "x.ttl").write_text(HEAD + hands + f'    pc:graspSet [ a pc:GraspSet ; pc:hand "{hand}" ; '
+        (path / "x.ttl").write_text(HEAD + hands + f'    pc:graspSet [ a pc:GraspSet ; pc:hand p:{hand} ; '
                                     f'pc:pattern [ a pc:BoxGrasps ] ] .\n')
         return path
 
@@ -109,7 +109,7 @@ def test_antipodal_grasps_of_a_scanned_mesh(kb: KnowledgeBase) -> None:
 def test_antipodal_grasps_are_seeded(tmp_path: Path, fresh_kb: Callable[..., KnowledgeBase]) -> None:
     folder = extra(tmp_path, """
 p:mustard_seed1 a owl:Class ; rdfs:subClassOf p:mustard_bottle ;
-    pc:graspSet [ a pc:GraspSet ; pc:hand "two_finger" ;
+    pc:graspSet [ a pc:GraspSet ; pc:hand p:two_finger ;
         pc:pattern [ a pc:AntipodalGrasps ; pc:samples 300 ; pc:count 16 ; pc:seed 1 ] ] .
 """)
     a = fresh_kb(extra=[folder])

@@ -200,13 +200,13 @@ def write_chain(folder: Path, depth: int) -> Path:
     for i in range(depth):
         lines.append(f"p:_deep{i} a owl:Class ; rdfs:subClassOf {'p:_bottle' if i == 0 else f'p:_deep{i - 1}'} .\n")
     lines.append(f"p:deep_bottle a owl:Class ; rdfs:subClassOf p:_deep{depth - 1} ; pc:mass 0.3 ;\n"
-                 "    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.2 ; pc:offset \"0 0 0.1\" ] .\n")
+                 "    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.2 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.1 ] ] .\n")
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "chain.ttl").write_text("".join(lines))
     (folder / "scene.yaml").write_text(
-        "robot: justin\ngoal: (on bottle tray)\nobjects:\n  table: {class: table, pose: \"0.85 0 0\"}\n"
-        "  tray: {class: tray, on: table, at: \"0.64 -0.06\"}\n"
-        "  bottle: {class: deep_bottle, on: table, at: \"0.58 -0.42\"}\n")
+        "robot: justin\ngoal: (on bottle tray)\nobjects:\n  table: {class: table, pose: {x: 0.85, y: 0, z: 0}}\n"
+        "  tray: {class: tray, on: table, at: {x: 0.64, y: -0.06}}\n"
+        "  bottle: {class: deep_bottle, on: table, at: {x: 0.58, y: -0.42}}\n")
     return folder
 
 

@@ -28,14 +28,14 @@ my:_pouch a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
     rdfs:comment "A soft pouch, served by squeezing." .
 my:mustard_bottle a owl:Class ; rdfs:subClassOf my:_pouch ;
     pc:mass 0.3 ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset "0 0 0.095" ] ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ] ] ;
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 my:mustard a owl:Class ; rdfs:subClassOf p:_content .
 
 my:_pouch.serve a owl:NamedIndividual, pc:ActionTemplate ;
     pc:templateOf my:_pouch ;
     pc:action "serve" ;
-    pc:body "squeeze_bottle.serve" ;
+    pc:body <https://w3id.org/pragmata/body#squeeze_bottle.serve> ;
     pc:header \"\"\"
         :parameters (?s - my._pouch ?g - _container ?l - _content ?m - _manipulator)
         :precondition (and (bound ?s ?m) (filled ?s ?l))
@@ -45,12 +45,12 @@ my:_pouch.serve a owl:NamedIndividual, pc:ActionTemplate ;
 #: line 6 declares the packaged class again
 SQUEEZE = HEAD + """
 p:mustard_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 """
 REFINE = HEAD + """
 p:mustard_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
     pc:refinement "our mustard comes in a squeeze bottle" ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 """
 YCB = PACKAGED_ONTOLOGY / "objects" / "ycb.ttl"
 

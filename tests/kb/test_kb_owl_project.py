@@ -65,9 +65,12 @@ def test_the_root_imports_every_file() -> None:
 def test_every_used_entity_is_declared_in_the_files_closure(path: Path) -> None:
     closure, ontology_iris = _closure_graph(path)
     declared = {str(s) for s, t in closure.subject_objects(RDF.type) if t in DECLARATIONS}
+    annotations = {p for p, t in closure.subject_objects(RDF.type) if t == OWL.AnnotationProperty}
     used = set()
-    for triple in _graph(path):
-        for term in triple:
+    for s, p, o in _graph(path):
+        # the value of an annotation may be any IRI (OWL 2: an annotation value is an IRI, not an entity use):
+        # pc:body <...body#object.pick>, pc:measuredOn p:panda
+        for term in (s, p) if p in annotations else (s, p, o):
             if isinstance(term, rdflib.URIRef) and not str(term).startswith(BUILTIN):
                 used.add(str(term))
     undeclared = sorted(used - declared - ontology_iris)

@@ -23,8 +23,18 @@ ANSWERS = {
                         ("p:hedge_shear", "handle2_under", "0.08", "0.12"),
                         ("p:ketchup_dispenser", "pump_top", "0.09", "0.12")],
     "load": [("w:table", "0.755", "3")],
-    "wide_boxes": [("p:sponge", "0.07"), ("p:stone", "0.06")],
-    "box_tops": [("p:claw_hammer", "0.03"), ("p:sponge", "0.04"), ("p:stone", "0.05")],
+    "wide_boxes": [("p:blue_region", "0.16"), ("p:cabbage", "0.07"), ("p:cubby", "0.3"), ("p:goal_spot", "0.07"),
+                   ("p:ketchup_dispenser", "0.22"), ("p:ketchup_dispenser", "0.12"), ("p:narrow_tray", "0.16"),
+                   ("p:plate", "0.27"), ("p:red_region", "0.16"), ("p:sink", "0.2"), ("p:sponge", "0.07"),
+                   ("p:stack_block", "0.06"), ("p:stone", "0.06"), ("p:stove", "0.2"), ("p:table", "0.7"),
+                   ("p:tall_block", "0.07"), ("p:tamp_block", "0.07"), ("p:tamp_table", "0.6"), ("p:tray", "0.2"),
+                   ("p:wide_plate", "0.6")],
+    "box_tops": [("p:blue_block", "0.08"), ("p:blue_region", "0.002"), ("p:cabbage", "0.1"),
+                 ("p:claw_hammer", "0.03"), ("p:cubby", "0.38"), ("p:goal_spot", "0.002"), ("p:narrow_tray", "0.03"),
+                 ("p:peer_u_walls", "0.14"), ("p:plate", "0.01"), ("p:red_block", "0.08"), ("p:red_region", "0.002"),
+                 ("p:sink", "0.01"), ("p:sponge", "0.04"), ("p:stack_block", "0.06"), ("p:stone", "0.05"),
+                 ("p:stove", "0.02"), ("p:table", "0.75"), ("p:tall_block", "0.14"), ("p:tamp_block", "0.1"),
+                 ("p:tamp_table", "0.73"), ("p:tray", "0.03"), ("p:u_walls", "0.14"), ("p:wide_plate", "0.01")],
 }
 
 QUERIES = BLOCK.findall(DOC.read_text())

@@ -36,18 +36,18 @@ def test_files_resolve_relative_to_the_turtle_file_or_a_package(tmp_path: Path) 
 
 
 @pytest.mark.parametrize("statement, line, message", [
-    ('pc:gripperJoint "f1 0.06"', 8,
-     r"pc:gripperJoint 'f1 0.06' must be '<joint>' \(open and closed at its limits\) or "
-     r"'<joint> <open value> <closed value>'"),
-    ('pc:gripperJoint "f1 wide 0"', 8, r"open and closed values must be numbers"),
-    ('pc:tcp "0 0"', 8, r"pc:tcp"),
+    ('pc:gripperJoint [ a pc:GripperJoint ; pc:joint "f1" ; pc:open 0.06 ]', 8,
+     r"pc:gripperJoint of 'f1' states pc:open or pc:closed alone: give both, or neither"),
+    ('pc:gripperJoint [ a pc:GripperJoint ; pc:joint "f1" ; pc:open "wide" ; pc:closed 0.0 ]', 8,
+     r"pc:gripperJoint: pc:open 'wide' is not a number"),
+    ('pc:tcp [ a pc:Extent ; pc:x 0.0 ; pc:y 0.0 ]', 8, r"pc:tcp takes a pc:Pose, not a pc:Extent"),
 ])
 def test_malformed_statements_name_their_line(tmp_path: Path, statement: str, line: int, message: str) -> None:
     (tmp_path / "bot.ttl").write_text(PREFIXES + f"""p:bot a owl:Class ; rdfs:subClassOf p:_robot ; rdfs:label "bot" ;
     pc:urdf "bot.urdf" ;
     pc:manipulator [ a pc:Manipulator ; pc:name "arm" ; pc:class p:lwr_arm ; pc:root "a" ; pc:tip "b" ;
                      {statement} ;
-                     pc:fingerLink "f1" , "f2" ; pc:home "0" ] .
+                     pc:fingerLink "f1" , "f2" ; pc:home [ a pc:JointValue ; pc:joint "j1" ; pc:value 0.0 ] ] .
 """)
     kb = load_kb([tmp_path], use_env=False)
     with pytest.raises(OntologyError, match=message) as err:

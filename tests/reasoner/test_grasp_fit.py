@@ -26,27 +26,27 @@ HANDS = HEAD + """
 p:tiny_gripper a owl:Class ; rdfs:subClassOf p:two_finger ;
     pc:maxOpening 0.0577 ;
     pc:fingerDepth 0.065 ; pc:fingerWidth 0.025 ; pc:tcpInset 0.02 .
-p:tiny_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; rdfs:label "tiny_arm" ; pc:hand "tiny_gripper" .
+p:tiny_arm a owl:Class ; rdfs:subClassOf p:_manipulator ; rdfs:label "tiny_arm" ; pc:hand p:tiny_gripper .
 """ + (Path(__file__).resolve().parents[2] / "ontology" / "robots.ttl").read_text(encoding="utf-8").split(
     "p:justin a owl:Class", 1)[1].split("p:single_arm a owl:Class", 1)[0].join(["p:tiny_justin a owl:Class", ""]) \
     .replace('rdfs:label "justin"', 'rdfs:label "tiny_justin"').replace("p:lwr_arm", "p:tiny_arm") \
-    .replace('"right_arm_finger_joint1" , "right_arm_finger_joint2"',
-             '"right_arm_finger_joint1 0.02885 0" , "right_arm_finger_joint2 0.02885 0"') \
-    .replace('"left_arm_finger_joint1" , "left_arm_finger_joint2"',
-             '"left_arm_finger_joint1 0.02885 0" , "left_arm_finger_joint2 0.02885 0"')
+    .replace('pc:joint "right_arm_finger_joint1" ]', 'pc:joint "right_arm_finger_joint1" ; pc:open 0.02885 ; pc:closed 0.0 ]') \
+    .replace('pc:joint "right_arm_finger_joint2" ]', 'pc:joint "right_arm_finger_joint2" ; pc:open 0.02885 ; pc:closed 0.0 ]') \
+    .replace('pc:joint "left_arm_finger_joint1" ]', 'pc:joint "left_arm_finger_joint1" ; pc:open 0.02885 ; pc:closed 0.0 ]') \
+    .replace('pc:joint "left_arm_finger_joint2" ]', 'pc:joint "left_arm_finger_joint2" ; pc:open 0.02885 ; pc:closed 0.0 ]')
 OBJECTS = HEAD + """
 p:fat_bottle a owl:Class ; rdfs:subClassOf p:_bottle ; pc:mass 0.3 ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.16 ; pc:offset "0 0 0.08" ] .
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.16 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.08 ] ] .
 p:plain_box a owl:Class ; rdfs:subClassOf p:_object ; pc:mass 0.2 ;
-    pc:shape [ a pc:Box ; pc:size "0.05 0.06 0.12" ; pc:offset "0 0 0.06" ] .
+    pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.05 ; pc:y 0.06 ; pc:z 0.12 ] ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.06 ] ] .
 """
 SCENE = """description: a bottle too wide for the hand
 robot: tiny_justin
 goal: (on fat_bottle tray)
 objects:
-  table:      {class: table, pose: "0.85 0 0"}
-  tray:       {class: tray, on: table, at: "0.64 -0.06"}
-  fat_bottle: {class: fat_bottle, on: table, at: "0.58 -0.42"}
+  table:      {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  tray:       {class: tray, on: table, at: {x: 0.64, y: -0.06}}
+  fat_bottle: {class: fat_bottle, on: table, at: {x: 0.58, y: -0.42}}
 """
 
 

@@ -31,34 +31,34 @@ HEAD = """@prefix pc:   <https://w3id.org/pragmata/core#> .
 REFINE = HEAD + """
 p:mustard_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle ;
     pc:refinement "our mustard comes in a squeeze bottle" ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 p:mustard a owl:Class ; rdfs:subClassOf p:_content .
 """
 HOOK = HEAD + """
 my:_hangable a owl:Class ; rdfs:subClassOf p:_object ; rdfs:comment "Hangs from a hook." .
 my:hook_bottle a owl:Class ; rdfs:subClassOf p:_squeeze_bottle, my:_hangable ;
-    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset "0 0 0.095" ] ;
-    pc:taskFrame [ pc:name "outlet" ; pc:pose "0 0 0.19" ] .
+    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.19 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.095 ] ] ;
+    pc:taskFrame [ pc:name "outlet" ; pc:pose [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.19 ] ] .
 my:sauce a owl:Class ; rdfs:subClassOf p:_content .
 p:hanging a owl:ObjectProperty ; pc:predicate "(hanging ?h - my._hangable ?t - _tray)" .
 my:_hangable.hang a owl:NamedIndividual, pc:ActionTemplate ;
     pc:templateOf my:_hangable ;
     pc:action "hang" ;
-    pc:body "object.place" ;
+    pc:body <https://w3id.org/pragmata/body#object.place> ;
     pc:header \"\"\"
         :parameters (?h - my._hangable ?t - _tray ?m - _manipulator)
         :precondition (and (bound ?h ?m))
         :effect (and (hanging ?h ?t) (free ?m) (not (bound ?h ?m)))
     \"\"\" .
 """
-TABLE = 'table: {class: table, pose: "0.85 0 0"}'
+TABLE = 'table: {class: table, pose: {x: 0.85, y: 0, z: 0}}'
 SCENES = {
     "refine": (REFINE, f"""robot: justin
 goal: (filled bowl mustard)
 objects:
   {TABLE}
-  bowl: {{class: bowl, on: table, at: "0.6 0.0"}}
-  mustard_bottle: {{class: mustard_bottle, on: table, at: "0.58 -0.3"}}
+  bowl: {{class: bowl, on: table, at: {{x: 0.6, y: 0.0}}}}
+  mustard_bottle: {{class: mustard_bottle, on: table, at: {{x: 0.58, y: -0.3}}}}
   mustard: {{class: mustard}}
 facts: ["(filled mustard_bottle mustard)"]
 """),
@@ -66,8 +66,8 @@ facts: ["(filled mustard_bottle mustard)"]
 goal: (and (filled bowl sauce) (hanging hook table))
 objects:
   {TABLE}
-  bowl: {{class: bowl, on: table, at: "0.6 0.0"}}
-  hook: {{class: my.hook_bottle, on: table, at: "0.58 -0.3"}}
+  bowl: {{class: bowl, on: table, at: {{x: 0.6, y: 0.0}}}}
+  hook: {{class: my.hook_bottle, on: table, at: {{x: 0.58, y: -0.3}}}}
   sauce: {{class: my.sauce}}
 facts: ["(filled hook sauce)"]
 """),

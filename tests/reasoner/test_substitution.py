@@ -83,8 +83,8 @@ def test_the_sponge_is_refused_naming_the_properties_that_fail(stone_kb: Knowled
 def test_a_hammer_present_is_used_and_nothing_stands_in(tmp_path: Path) -> None:
     scene = tmp_path / "hammer.yaml"
     scene.write_text((SCENES / "knock_nail_stone.yaml").read_text().replace(
-        "  sponge: {class: sponge, on: table, at: \"0.65 0.3\"}",
-        "  hammer: {class: claw_hammer, on: table, at: \"0.55 0.3\"}"))
+        "  sponge: {class: sponge, on: table, at: {x: 0.65, y: 0.3}}",
+        "  hammer: {class: claw_hammer, on: table, at: {x: 0.55, y: 0.3}}"))
     k = _world(scene)
     outcome = plan_goal(k, "(knocked nail)")
     assert [str(s) for s in outcome.steps] == ["_object.pick hammer left_arm table",
