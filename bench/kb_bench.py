@@ -52,7 +52,7 @@ def build(folder: Path, n_classes: int, n_instances: int, seed: int = 7) -> int:
             f"p:bc{i} a owl:Class ; rdfs:subClassOf {parent} ; rdfs:label \"bc{i}\" ;\n"
             f"    pc:mass {rnd.uniform(0.1, 5):.3f} ;\n"
             f"    pc:shape [ a pc:Cylinder ; pc:radius {rnd.uniform(0.02, 0.1):.3f} ; "
-            f"pc:height {rnd.uniform(0.05, 0.4):.3f} ; pc:offset \"0 0 0.1\" ] .\n")
+            f"pc:height {rnd.uniform(0.05, 0.4):.3f} ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.1 ] ] .\n")
     (folder / "classes.ttl").write_text("".join(lines))
     per_file = 2500
     for start in range(0, n_instances, per_file):
@@ -118,9 +118,9 @@ def fmt(seconds: float) -> str:
 CHAIN_SCENE = """robot: justin
 goal: (on deep_bottle_1 tray)
 objects:
-  table: {class: table, pose: "0.85 0 0"}
-  tray: {class: tray, on: table, at: "0.64 -0.06"}
-  deep_bottle_1: {class: deep_bottle, on: table, at: "0.58 -0.42"}
+  table: {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  tray: {class: tray, on: table, at: {x: 0.64, y: -0.06}}
+  deep_bottle_1: {class: deep_bottle, on: table, at: {x: 0.58, y: -0.42}}
 """
 
 
@@ -131,7 +131,7 @@ def build_chain(folder: Path, depth: int) -> Path:
         parent = "p:_bottle" if i == 0 else f"p:_deep{i - 1}"
         lines.append(f"p:_deep{i} a owl:Class ; rdfs:subClassOf {parent} .\n")
     lines.append(f"p:deep_bottle a owl:Class ; rdfs:subClassOf p:_deep{depth - 1} ; pc:mass 0.3 ;\n"
-                 "    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.2 ; pc:offset \"0 0 0.1\" ] .\n")
+                 "    pc:shape [ a pc:Cylinder ; pc:radius 0.03 ; pc:height 0.2 ; pc:offset [ a pc:Pose ; pc:x 0.0 ; pc:y 0.0 ; pc:z 0.1 ] ] .\n")
     folder.mkdir()
     (folder / "chain.ttl").write_text("".join(lines))
     (folder / "scene.yaml").write_text(CHAIN_SCENE)
