@@ -354,3 +354,50 @@ def migrate(paths: Sequence[str | Path], *, check: bool = False, verify: bool = 
             write_atomic(path, new_text)
             report.written.append(path)
     return report
+
+
+# --- Turtle and YAML inside other text (tests, documentation) ----------------------------------
+_EMBEDDED_TTL = re.compile(r'pc:(' + "|".join(sorted((*TERMS, *REFERENCES), key=len, reverse=True))
+                           + r')(\s+)(\\?")([^"\\\n{}]*)(\\?")')
+_ON_PURPOSE = re.compile(r"old (text )?form", re.I)
+_EMBEDDED_YAML = re.compile(r'(?<![\w-])(pose|at|robot_pose)(:\s*)(\\?["\'])([-+0-9. ,eE]+)(\3)')
+
+
+def migrate_embedded(path: Path, text: str) -> tuple[str, list[Found]]:
+    """Old forms written inside other text (a Turtle or YAML snippet in a Python test or a Markdown page).
+
+    Matched line by line (``pc:size "0.1 0.2 0.3"``, ``at: "0.6 -0.2"``, quotes escaped or not); inside a
+    line with ``{{`` (a Python format string) the new YAML braces are doubled. A home configuration needs
+    its chain's joints and is left (reported). A line that says "old form" or "old text form" shows the old
+    form on purpose and is kept. Nothing is checked: review the result.
+    """
+    out_lines, found = [], []
+    for n, line in enumerate(text.split("\n"), 1):
+        if _ON_PURPOSE.search(line):
+            out_lines.append(line)
+            continue
+        def turtle(m: re.Match[str]) -> str:
+            term, old = m.group(1), m.group(4)
+            try:
+                if term == "home":
+                    raise CannotConvert(f"pc:home {old!r}: the joints of its chain are not known here")
+                new = _new_turtle(term, old, "", 0, {"p": OBJ}, None, _default_iri({"p": OBJ}))
+            except CannotConvert as e:
+                found.append(Found(path, n, term, old, "", m.start(), m.end(), str(e)))
+                return m.group(0)
+            found.append(Found(path, n, term, old, new, m.start(), m.end()))
+            return f"pc:{term}{m.group(2)}{new}"
+
+        def scene(m: re.Match[str]) -> str:
+            try:
+                new = yaml_text(scene_value(m.group(1), m.group(4)))
+            except CannotConvert as e:
+                found.append(Found(path, n, m.group(1), m.group(4), "", m.start(), m.end(), str(e)))
+                return m.group(0)
+            if "{{" in line or "}}" in line:
+                new = "{" + new + "}"
+            found.append(Found(path, n, m.group(1), m.group(4), new, m.start(), m.end()))
+            return f"{m.group(1)}{m.group(2)}{new}"
+
+        out_lines.append(_EMBEDDED_YAML.sub(scene, _EMBEDDED_TTL.sub(turtle, line)))
+    return "\n".join(out_lines), found

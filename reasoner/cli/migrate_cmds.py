@@ -13,7 +13,9 @@ from .common import PATH, app, echo, fail, progress
 @click.argument("paths", nargs=-1, required=True, type=PATH)
 @click.option("--check", is_flag=True, help="Only list every old form (file:line, old -> new); write nothing; "
               "exit 1 if there is one.")
-def migrate(paths: tuple[Path, ...], check: bool) -> None:
+@click.option("--embedded", is_flag=True, help="PATHS are other files (*.py tests, *.md pages) with Turtle or YAML "
+              "snippets inside: rewrite the old forms found line by line, unchecked; review the result.")
+def migrate(paths: tuple[Path, ...], check: bool, embedded: bool) -> None:
     """Rewrite old text forms of values in Turtle and scene files into the typed form, in place.
 
     PATHS are files or folders (searched for *.ttl, *.yaml, *.yml). Only the value spans change
@@ -28,6 +30,9 @@ def migrate(paths: tuple[Path, ...], check: bool) -> None:
     for p in paths:
         if not p.exists():
             raise fail(f"{p}: no such file or folder", 2)
+    if embedded:
+        _embedded(paths, check)
+        return
     report = run(paths, check=check, progress=progress())
     if check:
         for f in report.found:
@@ -49,4 +54,24 @@ def migrate(paths: tuple[Path, ...], check: bool) -> None:
     echo(f"{len(report.written)} file(s) migrated, {len(report.refused)} refused, "
          f"{len(report.left)} old form(s) left")
     if report.refused or report.left:
+        raise click.exceptions.Exit(1)
+
+
+def _embedded(paths: tuple[Path, ...], check: bool) -> None:
+    from kb.migrate import migrate_embedded, write_atomic
+
+    files = [f for p in paths for f in (sorted(p.rglob("*")) if p.is_dir() else [p])
+             if f.is_file() and f.suffix in (".py", ".md")]
+    left = listed = 0
+    for f in files:
+        text = f.read_text(encoding="utf-8")
+        new, found = migrate_embedded(f, text)
+        for item in found:
+            echo(("left " if not item.new else "") + item.text(item.term in ("pose", "at", "robot_pose")))
+        left += sum(1 for item in found if not item.new)
+        listed += len(found)
+        if new != text and not check:
+            write_atomic(f, new)
+    echo(f"{listed} old form(s) in snippets, {left} left" if listed else "no old forms")
+    if left or (check and listed):
         raise click.exceptions.Exit(1)

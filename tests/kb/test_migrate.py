@@ -88,9 +88,8 @@ def test_check_lists_every_old_form_and_writes_nothing(tmp_path: Path) -> None:
     res = CliRunner().invoke(app, ["migrate", "--check", str(tmp_path)])
     assert res.exit_code == 1
     lines = res.stdout.splitlines()
-    assert f'{ttl}:13: pc:size "0.14 0.055 0.20" -> [ a pc:Extent ; pc:x 0.14 ; pc:y 0.055 ; pc:z 0.20 ]' in lines
-    assert f'{scene}:5: at: "0.6 -0.2 90" -> {{x: 0.6, y: -0.2, yaw: 90}}' not in lines  # line 6
-    assert f'{scene}:6: at: "0.6 -0.2 90" -> {{x: 0.6, y: -0.2, yaw: 90}}' in lines
+    assert f'{ttl}:13: pc:size "0.14 0.055 0.20" -> [ a pc:Extent ; pc:x 0.14 ; pc:y 0.055 ; pc:z 0.20 ]' in lines  # old form
+    assert f'{scene}:6: at: "0.6 -0.2 90" -> {{x: 0.6, y: -0.2, yaw: 90}}' in lines  # the old form and the new
     assert lines[-1] == "15 old forms in 2 files"
     assert {p: p.read_bytes() for p in (ttl, scene)} == texts
 
@@ -146,3 +145,17 @@ def test_a_rewrite_that_would_change_a_value_is_refused_and_the_file_left(tmp_pa
     assert "values differ" in next(e.message for e in report.refused if e.path == str(scene))
     assert {p: p.read_bytes() for p in (ttl, scene)} == texts
     assert not [p for p in tmp_path.rglob("*") if ".migrate" in p.name]  # no temporary file is left
+
+
+def test_embedded_snippets_are_rewritten_line_by_line(tmp_path: Path) -> None:
+    test = tmp_path / "test_x.py"
+    test.write_text('TTL = """p:cup pc:shape [ a pc:Box ; pc:size "0.1 0.2 0.3" ] ; pc:hand "two_finger" ."""\n'
+                    'SCENE = f"  cup: {{class: cup, on: table, at: \\"0.6 -0.2\\"}}"\n'
+                    'ROBOT = \'pc:home "0 0 0"\'\n')
+    res = CliRunner().invoke(app, ["migrate", "--embedded", str(tmp_path)])
+    assert res.exit_code == 1 and f"left {test}:3: pc:home" in res.stdout  # a home needs its chain's joints
+    assert test.read_text().splitlines() == [
+        'TTL = """p:cup pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.1 ; pc:y 0.2 ; pc:z 0.3 ] ] ; '
+        'pc:hand p:two_finger ."""',
+        'SCENE = f"  cup: {{class: cup, on: table, at: {{x: 0.6, y: -0.2}}}}"',
+        'ROBOT = \'pc:home "0 0 0"\'']
