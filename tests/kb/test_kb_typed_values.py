@@ -14,6 +14,8 @@ FIX = Path(__file__).resolve().parents[1] / "fixtures" / "kb" / "typed_values"
 
 
 def test_a_typed_class_reads_as_its_text_twin() -> None:
+    """``text_drawer`` was written in the text form and converted by ``pragmata migrate``; ``node_drawer``
+    was written typed by hand: the two read the same."""
     k = load_kb([FIX / "good"], use_env=False)
     for prop in ("geometry", "footprint", "supportArea", "taskFrame"):
         text, node = k.get_prop("text_drawer", prop), k.get_prop("node_drawer", prop)
