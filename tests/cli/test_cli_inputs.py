@@ -115,7 +115,7 @@ def test_a_failed_run_writes_no_trace_and_leaves_the_saved_world(tmp_path: Path)
     world.write_text("# an earlier world\n")
     bad = INPUTS / "scenes" / "nan_at.yaml"
     _, err = run("run", str(bad), "--trace", str(trace), "--save-world", str(world), code=1)
-    assert err.startswith(f"error: {where(bad, 7)}: object 'small_bottle': at 'nan -0.42'")
+    assert err.startswith(f"error: {where(bad, 7)}: object 'small_bottle': at: x nan is not a finite number")
     assert not trace.exists() and world.read_text() == "# an earlier world\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["world.ttl"]  # no temp or probe file left
 
