@@ -168,7 +168,7 @@ def test_a_gripper_without_a_movable_joint_says_what_is_supported(own_robots: tu
     lines = ttl.read_text().splitlines()
     assert err.value.kind == "no_movable_gripper_joint" and err.value.subject == "fixed_gripper.arm"
     assert Path(err.value.path or "").name == ttl.name
-    assert '"arm_finger_joint1 0.06 0"' in lines[(err.value.line or 0) - 1]
+    assert 'pc:joint "arm_finger_joint1" ; pc:open 0.06' in lines[(err.value.line or 0) - 1]
     with pytest.raises(HandError, match=r"is a fixed joint\. Supported: ") as again:  # loading says the same
         prepare(kb.robot("fixed_gripper"))
     assert (again.value.kind, again.value.line) == (err.value.kind, err.value.line)
