@@ -149,13 +149,13 @@ def test_a_rewrite_that_would_change_a_value_is_refused_and_the_file_left(tmp_pa
 
 def test_embedded_snippets_are_rewritten_line_by_line(tmp_path: Path) -> None:
     test = tmp_path / "test_x.py"
-    test.write_text('TTL = """p:cup pc:shape [ a pc:Box ; pc:size "0.1 0.2 0.3" ] ; pc:hand "two_finger" ."""\n'
+    test.write_text('TTL = """p:cup pc:shape [ a pc:Box ; pc:size "0.1 0.2 0.3" ] ; pc:hand "two_finger" ."""\n'  # old form
                     'SCENE = f"  cup: {{class: cup, on: table, at: \\"0.6 -0.2\\"}}"\n'
-                    'ROBOT = \'pc:home "0 0 0"\'\n')
+                    'ROBOT = \'pc:home "0 0 0"\'\n')  # old form
     res = CliRunner().invoke(app, ["migrate", "--embedded", str(tmp_path)])
     assert res.exit_code == 1 and f"left {test}:3: pc:home" in res.stdout  # a home needs its chain's joints
     assert test.read_text().splitlines() == [
         'TTL = """p:cup pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x 0.1 ; pc:y 0.2 ; pc:z 0.3 ] ] ; '
         'pc:hand p:two_finger ."""',
         'SCENE = f"  cup: {{class: cup, on: table, at: {{x: 0.6, y: -0.2}}}}"',
-        'ROBOT = \'pc:home "0 0 0"\'']
+        'ROBOT = \'pc:home "0 0 0"\'']  # the old form, left
