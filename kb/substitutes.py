@@ -18,6 +18,7 @@ value, the bound, whether it holds), and its sentence is rendered from it.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -32,7 +33,7 @@ from .ontology import closest, graph_file
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
 
-__all__ = ["COMPARISONS", "NeedCheck", "PropertyNeed", "check_needs", "needs_of", "property_needs"]
+__all__ = ["COMPARISONS", "NeedCheck", "PropertyNeed", "check_needs", "needs_of", "parameter_type", "property_needs"]
 
 #: comparison IRIs (local names in ``pc:``) -> (symbol, test)
 COMPARISONS = {"atLeast": (">=", lambda have, bound: have >= bound),
@@ -143,6 +144,20 @@ def property_needs(kb: "KnowledgeBase") -> list[PropertyNeed]:
 def needs_of(kb: "KnowledgeBase", template: str, parameter: str | None = None) -> list[PropertyNeed]:
     """The property needs of one template (of one of its parameters when given)."""
     return [n for n in property_needs(kb) if n.template == template and (parameter is None or n.parameter == parameter)]
+
+
+def parameter_type(kb: "KnowledgeBase", template: str, parameter: str) -> str | None:
+    """The type a template's header gives ``parameter`` (``_hammer`` for ``?h`` of ``_hammer.knock``),
+    read from its ``:parameters`` list; ``None`` if the template or the parameter is not there."""
+    from .world import Signature
+
+    rec = next((t for t in kb.templates() if t.name == template), None)
+    found = re.search(r":parameters\s*\(([^)]*)\)", rec.header) if rec is not None else None
+    if found is None:
+        return None
+    names = re.findall(r"\?[^\s)]+", found.group(1))
+    types = Signature.parse(f"(p {found.group(1)})").types
+    return dict(zip(names, types)).get(parameter)
 
 
 def check_needs(kb: "KnowledgeBase", cls: str, needs: list[PropertyNeed]) -> list[NeedCheck]:

@@ -18,4 +18,5 @@
     <uri id="substitution" name="https://w3id.org/pragmata/substitution" uri="substitution.ttl"/>
     <uri id="objects-knock" name="https://w3id.org/pragmata/objects/knock" uri="objects/knock.ttl"/>
     <uri id="objects-pour" name="https://w3id.org/pragmata/objects/pour" uri="objects/pour.ttl"/>
+    <uri id="objects-mug" name="https://w3id.org/pragmata/objects/mug" uri="objects/mug.ttl"/>
 </catalog>

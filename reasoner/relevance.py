@@ -27,7 +27,10 @@ the stone standing in for the missing hammer, which no other rule would find.
 Manipulators are always kept. A pattern about manipulators only (``(free
 right_arm)``) is expanded with init's objects alone: freeing a hand brings in
 what it holds in init (and a place to put it, by rule 2); a hand that becomes
-busy during a plan holds what the plan picked, which is relevant already.
+busy during a plan holds what the plan picked, which is relevant already, so a
+pattern that leaves the object open (``(bound ? right_arm)``) is not expanded
+(expanding it offered every relevant object for pick, and every tray to put
+each down on, by rule 3, whenever no tray was relevant yet).
 
 The analysis is deliberately *not* complete. A sound backward relevance
 analysis keeps every object that can stand in a relevant atom; for
@@ -155,6 +158,8 @@ def relevant_objects(actions: Iterable[Action], init: Iterable[Fact], goal: Iter
         if all(a is None for a in args) and args:
             continue
         hands_only = all(a is None or a in manips for a in args)
+        if hands_only and None in args:
+            continue  # (bound ? right_arm): what a hand comes to hold is what the plan picked, relevant already
         expanded += 1
         for action in actions:
             effects = action.add_effects if positive else action.del_effects

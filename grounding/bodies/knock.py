@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from kb.pose import Pose, quat_from_axis_angle
-from kb.substitutes import check_needs, needs_of
+from kb.substitutes import check_needs, needs_of, parameter_type
 
 from ..ops import Alternative, Target, plan_to, retreat
 from .registry import BodyContext, register
@@ -70,14 +70,14 @@ def face_of(ctx: BodyContext, tool: str) -> tuple[str, Pose]:
     return "bottom", BOTTOM
 
 
-def substitution_params(ctx: BodyContext, tool: str, var: str = "?h") -> dict[str, object]:
-    """``substitute_for`` and the needs met, when ``tool`` is not of the template owner's class."""
-    owner = next((t.owner for t in ctx.kb.templates() if t.name == ctx.template), None)
-    cls = ctx.kb.world.class_of(tool)
-    if owner is None or ctx.kb.is_subclass(cls, owner):
+def substitution_params(ctx: BodyContext, obj: str, var: str = "?h") -> dict[str, object]:
+    """``substitute_for`` and the needs met, when ``obj`` is not of the type the header gives ``var``."""
+    stands_for = parameter_type(ctx.kb, ctx.template, var)
+    cls = ctx.kb.world.class_of(obj)
+    if stands_for is None or stands_for not in ctx.kb.classes or ctx.kb.is_subclass(cls, stands_for):
         return {}
     checks = check_needs(ctx.kb, cls, needs_of(ctx.kb, ctx.template, var))
-    return {"substitute_for": owner, "substitution": f"{tool} ({cls}) stands in for {owner}: " +
+    return {"substitute_for": stands_for, "substitution": f"{obj} ({cls}) stands in for {stands_for}: " +
             ", ".join(c.text() for c in checks)}
 
 

@@ -16,6 +16,7 @@ from kb.errors import GroundingError
 from kb.pose import Pose
 
 from ..ops import Alternative, Target, Waypoint, bind, follow, move_hand, plan_to, release, squeeze
+from .knock import substitution_params
 from .manipulation import next_grasp
 from .registry import BodyContext, register
 
@@ -118,4 +119,5 @@ def serve_dispenser(ctx: BodyContext, s: str, g: str, l: str, m1: str, m2: str) 
         plan_to(m2, Target(pump.approach_frame, ref=s, link=pump.link)),
     )
     yaw = round(math.degrees(2 * math.atan2(held.q[3], held.q[0])), 1)
-    return Alternative(f"pump grasp {pump.name}", ops, {"pump_grasp": pump.name, "stroke": stroke, "bowl_yaw": yaw})
+    return Alternative(f"pump grasp {pump.name}", ops, {"pump_grasp": pump.name, "stroke": stroke, "bowl_yaw": yaw,
+                                                        **substitution_params(ctx, g, "?g")})
