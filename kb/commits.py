@@ -15,7 +15,8 @@ A commit (:class:`CommitRequest`) carries
 - ``removed`` / ``added``: the statements of the world state it changes.
 - ``basis``: the version of each object it depends on, as the client read it.
   Every statement of the world state belongs to one *object*, its subject
-  (:func:`object_of`). The store keeps, per object, the number of the last
+  or the instance that owns its subject (:func:`object_of`: the pose node
+  ``w:stone.pose`` belongs to ``w:stone``). The store keeps, per object, the number of the last
   commit that touched it (graph :data:`VERSIONS_GRAPH`; ``0`` = never). A
   commit applies only if every object of its basis is still at the version
   read; then every object it touches gets the commit's number. Runs that
@@ -40,6 +41,7 @@ import pyoxigraph as ox
 from .errors import RemoteError
 from .namespaces import CORE, WORLD
 from .world import STATE_GRAPHS
+from .worldnodes import owner
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -64,8 +66,9 @@ def term_value(term: object) -> str:
 
 
 def object_of(quad: ox.Quad) -> str:
-    """The object a statement of the world state belongs to: its subject's IRI."""
-    return term_value(quad.subject)
+    """The object a statement of the world state belongs to: its subject's IRI, or the instance that owns
+    the subject (``w:stone`` for ``w:stone.pose``, :func:`kb.worldnodes.owner`): a pose is part of its object."""
+    return owner(term_value(quad.subject))
 
 
 def quad_text(quads: Iterable[ox.Quad]) -> str:

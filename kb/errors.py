@@ -89,6 +89,22 @@ class WorldError(PragmataError):
     """A world-graph operation on something that does not exist or does not fit."""
 
 
+class WorldFormatError(WorldError):
+    """A saved world file in a format version this pragmata does not read.
+
+    ``kind`` is ``old_format`` (older than :data:`needed`) or ``new_format`` (newer); ``found`` is the
+    file's version (1 for a file without one: written before saved worlds had versions), ``needed``
+    the version read, ``path`` the file.
+    """
+
+    def __init__(self, message: str, *, path: str | Path, found: int, needed: int) -> None:
+        super().__init__(message)
+        self.path = str(path)
+        self.found = found
+        self.needed = needed
+        self.kind = "old_format" if found < needed else "new_format"
+
+
 class TemplateError(LocatedError):
     """An action template whose header or body is wrong (parse, types, body name)."""
 

@@ -6,8 +6,14 @@ nowhere (``pc:outcome "dead_end"``) — in the named graph
 :data:`~kb.namespaces.EXPERIENCE_GRAPH`::
 
     w:experience_3_9f2c… a pc:Experience ; pc:template p:_object.pick ; pc:class p:small_bottle ;
-        pc:alternative "grasp ring_180" ; pc:params "{\\"grasp\\": \\"ring_180\\"}" ;
-        pc:args "small_bottle right_arm table" ; pc:seed "0" ; pc:run "…" .
+        pc:alternative "grasp ring_180" ; pc:param w:experience_3_9f2c…_param1 ;
+        pc:args "small_bottle right_arm table" ; pc:seed 0 ; pc:run "…" .
+    w:experience_3_9f2c…_param1 pc:name "grasp" ; pc:value "ring_180" .
+
+Parameters are nodes, one per parameter (:func:`kb.worldnodes.param_quads`: a
+number is an ``xsd:decimal`` or ``xsd:integer``, a list one node per item with
+``pc:index``); the seed is an ``xsd:integer``. :class:`~kb.records.ExperienceRecord`
+still hands the parameters to Python as JSON text (sorted keys).
 
 Nodes are numbered in the order written, and named by the number and the run
 (``w:experience_3_<run>``): two robots that write at once make distinct nodes,
@@ -17,12 +23,14 @@ recent first (by number, then name).
 
 from __future__ import annotations
 
+import json
 import uuid
 from typing import TYPE_CHECKING
 
 import pyoxigraph as ox
 
-from .namespaces import CORE, EXPERIENCE_GRAPH, RDF, WORLD
+from . import worldnodes
+from .namespaces import CORE, EXPERIENCE_GRAPH, RDF, WORLD, XSD
 from .records import ExperienceRecord
 
 if TYPE_CHECKING:
@@ -33,8 +41,10 @@ __all__ = ["order_number", "read", "write"]
 GRAPH = ox.NamedNode(EXPERIENCE_GRAPH)
 TYPE = ox.NamedNode(RDF + "type")
 KIND = ox.NamedNode(CORE + "Experience")
-_P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "params", "args", "seed", "run",
+_P = {n: ox.NamedNode(CORE + n) for n in ("template", "class", "alternative", "args", "seed", "run",
                                            "outcome", "op", "attempt")}
+PARAM = ox.NamedNode(CORE + "param")
+_INTEGER = ox.NamedNode(XSD + "integer")
 
 
 def order_number(iri: str) -> int:
@@ -58,10 +68,10 @@ def write(world: "World", records: list[ExperienceRecord]) -> None:
                   ox.Quad(node, _P["template"], ox.NamedNode(world.kb.names.iri(r.template)), GRAPH),
                   ox.Quad(node, _P["class"], ox.NamedNode(world.kb.names.iri(r.cls)), GRAPH),
                   ox.Quad(node, _P["alternative"], lit(r.alternative), GRAPH),
-                  ox.Quad(node, _P["params"], lit(r.params), GRAPH),
+                  *worldnodes.param_quads(node, json.loads(r.params or "{}"), GRAPH),
                   ox.Quad(node, _P["args"], lit(" ".join(r.args)), GRAPH)]
         if r.seed is not None:
-            quads.append(ox.Quad(node, _P["seed"], lit(str(r.seed)), GRAPH))
+            quads.append(ox.Quad(node, _P["seed"], lit(str(int(r.seed)), datatype=_INTEGER), GRAPH))
         if r.run:
             quads.append(ox.Quad(node, _P["run"], lit(r.run), GRAPH))
         if r.outcome != "ok":  # a record without pc:outcome is a success (older worlds have only those)
@@ -76,22 +86,29 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
     """The experience records (of ``template`` and ``cls`` if given), most recent first."""
     store = world.kb.store
     out: list[tuple[int, ExperienceRecord]] = []
+    by_node: dict[str, dict[str, list[object]]] = {}
+    for q in store.quads(None, None, None, GRAPH):
+        if q.predicate.value.startswith(CORE):
+            by_node.setdefault(q.subject.value, {}).setdefault(q.predicate.value[len(CORE):], []).append(q.object)
     for q in store.quads(None, TYPE, KIND, GRAPH):
         node = q.subject
         if not isinstance(node, ox.NamedNode):
             continue
         props: dict[str, str] = {}
-        for name, pred in _P.items():
-            vals = list(store.quads(node, pred, None, GRAPH))
-            if vals and isinstance(vals[0].object, (ox.NamedNode, ox.Literal)):
-                props[name] = vals[0].object.value
+        mine = by_node.get(node.value, {})
+        for name in _P:
+            vals = mine.get(name, [])
+            if vals and isinstance(vals[0], (ox.NamedNode, ox.Literal)):
+                props[name] = vals[0].value
+        params = worldnodes.read_params(by_node.get(p.value, {}) for p in mine.get("param", [])
+                                        if isinstance(p, ox.NamedNode))
         names = world.kb.names
         t = names.name(props.get("template", "")) or ""
         c = names.name(props.get("class", "")) or ""
         if (template is not None and t != template) or (cls is not None and c != cls):
             continue
         seed = props.get("seed")
-        rec = ExperienceRecord(t, c, props.get("alternative", ""), props.get("params", "{}"),
+        rec = ExperienceRecord(t, c, props.get("alternative", ""), json.dumps(params, sort_keys=True),
                                tuple(props.get("args", "").split()),
                                int(seed) if seed and seed.lstrip("-").isdigit() else None, props.get("run", ""),
                                node.value, props.get("outcome", "ok"), props.get("op", ""),

@@ -11,8 +11,8 @@ SPARQL examples is ``docs/failure-facts.md``)::
         pc:reason w:failure_3f2a…_reason ;         # pc:kind "collision" ; pc:pairA ; pc:pairB ; pc:obstacle w:cubby
         pc:step 1 ; pc:template p:_object.pick ; pc:alternativesTried 8 ;
         pc:triedAlternative w:failure_3f2a…_tried_1 , … ;   # pc:attempt, pc:alternative, pc:outcome, pc:reason
-        pc:dependsOn w:failure_3f2a…_dep_1 , … ;            # pc:instance w:cubby ; pc:position "0.650 -0.050 0.750 0.0 0.0 0.0"
-        pc:robot "justin" ; pc:basePose "0.000 0.000 0.000 0.0 0.0 0.0" ;
+        pc:dependsOn w:failure_3f2a…_dep1 , … ;   # pc:instance w:cubby ; pc:position w:failure_3f2a…_dep1_pose
+        pc:robot "justin" ; pc:basePose w:failure_3f2a…_base ;   # rounded pose nodes (a pc:Pose, xsd:decimal)
         pc:fingerprint "…" ; pc:run "…" ; pc:seed 0 ; pc:recordedAt "…"^^xsd:dateTime .
 
 Every node has an IRI of its own (no blank nodes), so a saved world round-trips
@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING, Any, Iterable, Mapping
 
 import pyoxigraph as ox
 
+from . import worldnodes
 from .namespaces import CORE, FAILURES_GRAPH, OBJ, RDF, WORLD, XSD
 from .pose import Pose
 from .records import Dependency, Evidence, FailureFact, FailureReason, FailureRecord, TriedAlternative
@@ -73,17 +74,43 @@ P = {name: _pc(name) for name in (
 ARG = [_pc(f"arg{i}") for i in range(1, MAX_ARGS + 1)]
 
 
+def _fmt(x: float, digits: int) -> str:
+    text = f"{round(x, digits) + 0.0:.{digits}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
+def _rounded_text(values: Iterable[float]) -> str:
+    """Six numbers as the rounded lexical pose: metres to 1 mm, degrees to 0.1°."""
+    nums = list(values)
+    return " ".join([*(_fmt(c, POSITION_DIGITS) for c in nums[:3]), *(_fmt(a, ANGLE_DIGITS) for a in nums[3:])])
+
+
 def round_pose(pose: Pose) -> str:
     """A pose as ``"x y z roll pitch yaw"`` rounded to 1 mm and 0.1° (``-0.0`` is ``0.0``, ``-180`` is ``180``)."""
-    def fmt(x: float, digits: int) -> str:
-        text = f"{round(x, digits) + 0.0:.{digits}f}"
-        return text[1:] if text.startswith("-") and float(text) == 0 else text
-
     angles = []
     for a in pose.rpy_deg():
         r = round(a, ANGLE_DIGITS)
         angles.append(180.0 if math.isclose(r, -180.0) else r)
-    return " ".join([*(fmt(c, POSITION_DIGITS) for c in pose.p), *(fmt(a, ANGLE_DIGITS) for a in angles)])
+    return _rounded_text([*pose.p, *angles])
+
+
+def _rounded_quads(owner: ox.NamedNode, pred: ox.NamedNode, node: ox.NamedNode, text: str) -> list[ox.Quad]:
+    """``owner pred node`` and ``node`` as a pc:Pose whose decimals are the rounded pose ``text``."""
+    g = GRAPH
+    nums = [float(t) for t in text.split()]
+    digits = [POSITION_DIGITS] * 3 + [ANGLE_DIGITS] * 3
+    return [ox.Quad(owner, pred, node, g), ox.Quad(node, TYPE, _pc("Pose"), g),
+            *(ox.Quad(node, _pc(c), worldnodes.decimal(v, d), g) for c, v, d in zip(worldnodes.COMPONENTS, nums, digits))]
+
+
+def _rounded_read(nodes: Mapping[str, Mapping[str, list[Any]]], term: Any) -> str:
+    """The rounded lexical pose a pose node gives (text of the older form as it is; ``""`` for none)."""
+    if term is None:
+        return ""
+    if isinstance(term, ox.Literal):
+        return term.value
+    comps = nodes.get(_value(term), {})
+    return _rounded_text(float(_one(comps, c, "0")) for c in worldnodes.COMPONENTS)
 
 
 def fingerprint(robot: str, base: str, deps: Iterable[Dependency]) -> str:
@@ -103,7 +130,7 @@ def _lit(value: Any) -> ox.Literal:
     if isinstance(value, int):
         return ox.Literal(str(value), datatype=ox.NamedNode(XSD + "integer"))
     if isinstance(value, float):
-        return ox.Literal(repr(value), datatype=ox.NamedNode(XSD + "double"))
+        return worldnodes.decimal(value) if math.isfinite(value) else ox.Literal(repr(value), datatype=ox.NamedNode(XSD + "double"))
     return ox.Literal(str(value))
 
 
@@ -158,7 +185,7 @@ def write_failure(world: "World", rec: FailureRecord, *, recorded: datetime | No
              *(ox.Quad(node, ARG[i], ox.NamedNode(WORLD + a), g) for i, a in enumerate(rec.args)),
              ox.Quad(node, P["status"], _lit(ACTIVE), g),
              ox.Quad(node, P["robot"], _lit(robot), g),
-             ox.Quad(node, P["basePose"], _lit(base), g),
+             *_rounded_quads(node, P["basePose"], ox.NamedNode(f"{node.value}_base"), base),
              ox.Quad(node, P["fingerprint"], _lit(fp), g),
              ox.Quad(node, P["run"], _lit(run), g),
              ox.Quad(node, P["recordedAt"], ox.Literal(when, datatype=ox.NamedNode(XSD + "dateTime")), g),
@@ -174,8 +201,9 @@ def write_failure(world: "World", rec: FailureRecord, *, recorded: datetime | No
     quads += [ox.Quad(node, P["reason"], reason, g), *_reason_quads(reason, rec.reason)]
     for k, d in enumerate(deps, start=1):
         dn = ox.NamedNode(f"{node.value}_dep{k}")
-        quads += [ox.Quad(node, P["dependsOn"], dn, g), ox.Quad(dn, P["instance"], ox.NamedNode(WORLD + d.instance), g),
-                  ox.Quad(dn, P["position"], _lit(d.pose), g)]
+        quads += [ox.Quad(node, P["dependsOn"], dn, g), ox.Quad(dn, P["instance"], ox.NamedNode(WORLD + d.instance), g)]
+        if d.pose:  # an instance without a pose (a content) has no pc:position
+            quads += _rounded_quads(dn, P["position"], ox.NamedNode(f"{dn.value}_pose"), d.pose)
     for k, t in enumerate(rec.tried, start=1):
         tn = ox.NamedNode(f"{node.value}_tried{k}")
         quads += [ox.Quad(node, P["triedAlternative"], tn, g), ox.Quad(tn, P["rank"], _lit(k), g),
@@ -257,7 +285,8 @@ def _read_nodes(world: "World") -> list[FailureFact]:
         for d in props.get("dependsOn", []):
             dp = nodes.get(_value(d), {})
             name = _local(dp["instance"][0], WORLD) if dp.get("instance") else ""
-            deps.append(Dependency(name, _one(dp, "position"), current_pose(world, name) if name else None))
+            deps.append(Dependency(name, _rounded_read(nodes, (dp.get("position") or [None])[0]),
+                                   current_pose(world, name) if name else None))
         tried = []
         for t in props.get("triedAlternative", []):
             tp = nodes.get(_value(t), {})
@@ -265,7 +294,7 @@ def _read_nodes(world: "World") -> list[FailureFact]:
                 _one(tp, "attempt"), _one(tp, "alternative"), _one(tp, "outcome"),
                 _reason(nodes, _one(tp, "reason")) if tp.get("reason") else None, _one(tp, "op"))))
         robot = _one(props, "robot")
-        base = _one(props, "basePose")
+        base = _rounded_read(nodes, (props.get("basePose") or [None])[0])
         seed = _one(props, "seed")
         out.append(FailureFact(
             iri, _local(props["factPredicate"][0], OBJ) if props.get("factPredicate") else "", args,

@@ -59,6 +59,7 @@ from .errors import ConflictError, QueryError, RemoteError
 from .namespaces import CORE, PREFIXES, WORLD
 from .store import QueryResult
 from .world import STATE_GRAPHS, Snapshot
+from .worldnodes import owner
 
 if TYPE_CHECKING:
     from .knowledge import KnowledgeBase
@@ -414,7 +415,7 @@ class SharedWorld:
             (touched if q.graph_name in _RECORD_GRAPHS else checked).add(object_of(q))
         for q in added:
             if isinstance(q.graph_name, ox.DefaultGraph) and isinstance(q.object, ox.NamedNode) and q.object in instances:
-                checked.add(q.object.value)
+                checked.add(owner(q.object.value))
         return {k: self.versions.get(k, 0) for k in sorted(checked)}, frozenset(touched | checked)
 
     def push(self) -> Commit | None:

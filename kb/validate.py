@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING, Any
 
 import pyoxigraph as ox
 
-from . import limits
+from . import limits, worldnodes
 from .errors import KbWarning, OntologyError, WorldError, where
 from .locate import statement_line, subject_line, text_line
 from .namespaces import CORE, OBJ, WORLD, shorten
@@ -222,6 +222,8 @@ _TYPE = ox.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type")
 _POSITION = ox.NamedNode(CORE + "position")
 _PROBABILITY = ox.NamedNode(CORE + "probability")
 _JOINTS = ox.NamedNode(CORE + "jointValues")
+_JOINT = ox.NamedNode(CORE + "joint")
+_VALUE = ox.NamedNode(CORE + "value")
 _DEFAULT = ox.DefaultGraph()
 
 
@@ -266,7 +268,7 @@ def check_world(kb: "KnowledgeBase") -> None:
             if not subject.startswith(WORLD):
                 continue
             try:
-                check(getattr(q.object, "value", str(q.object)))
+                check(store, q.object)
             except ValueError as e:
                 raise _instance_error(subject[len(WORLD):], str(e)) from None
 
@@ -286,20 +288,39 @@ def _no_class_statements(kb: "KnowledgeBase") -> None:
                          "about a class or the vocabulary; class knowledge belongs in an ontology file")
 
 
-def _pose(text: str) -> None:
-    limits.parse_pose(text, "position")
+def _pose(store: object, term: object) -> None:
+    """A pose node whose components are finite numbers in range, or a pose in text (the older form)."""
+    if isinstance(term, ox.Literal):
+        limits.parse_pose(term.value, "position")
+        return
+    for k, c in enumerate(worldnodes.COMPONENTS):
+        vals = [q.object for q in store.quads(term, ox.NamedNode(CORE + c), None, _DEFAULT)]  # type: ignore[attr-defined]
+        if len(vals) > 1:
+            raise ValueError(f"position: pc:{c} is stated {len(vals)} times")
+        if vals:
+            worldnodes.number(vals[0], f"position: pc:{c}")  # a number, not text
+            (limits.coordinate if k < 3 else limits.angle)(vals[0].value, f"position: pc:{c}")  # type: ignore[attr-defined]
 
 
-def _probability(text: str) -> None:
-    limits.probability(text)
+def _probability(store: object, term: object) -> None:
+    limits.probability(getattr(term, "value", str(term)))
 
 
-def _joints(text: str) -> None:
-    for kv in text.split():
-        key, sep, value = kv.partition("=")
-        if not sep or not key:
-            raise ValueError(f"joint values {text!r} must be 'name=value ...'")
-        limits.coordinate(value, f"joint value {key}")
+def _joints(store: object, term: object) -> None:
+    """A ``pc:JointValue`` node (``pc:joint`` and a numeric ``pc:value``), or ``'name=value ...'`` text."""
+    if isinstance(term, ox.Literal):
+        text = term.value
+        for kv in text.split():
+            key, sep, value = kv.partition("=")
+            if not sep or not key:
+                raise ValueError(f"joint values {text!r} must be 'name=value ...'")
+            limits.coordinate(value, f"joint value {key}")
+        return
+    joint = [q.object for q in store.quads(term, _JOINT, None, _DEFAULT)]  # type: ignore[attr-defined]
+    value = [q.object for q in store.quads(term, _VALUE, None, _DEFAULT)]  # type: ignore[attr-defined]
+    if len(joint) != 1 or len(value) != 1:
+        raise ValueError(f"joint value {getattr(term, 'value', term)} needs one pc:joint and one pc:value")
+    limits.coordinate(worldnodes.number(value[0], f"joint value {joint[0].value}"), f"joint value {joint[0].value}")
 
 
 def instance_line(kb: "KnowledgeBase", name: str) -> tuple[str | None, int | None]:

@@ -2,9 +2,17 @@
 
 Stored in the store's default graph (``w:`` namespace)::
 
-    w:small_bottle a p:small_bottle ; pc:position "0.55 -0.35 0.75 0 0 0" ; pc:probability 1.0 .
+    w:small_bottle a p:small_bottle ; pc:position w:small_bottle.pose ; pc:probability 1.0 .
+    w:small_bottle.pose a pc:Pose ; pc:x 0.55 ; pc:y -0.35 ; pc:z 0.75 ; pc:roll 0 ; pc:pitch 0 ; pc:yaw 0 .
     w:small_bottle p:on w:table .          # a binary predicate is a triple
     w:right_arm p:free true .              # a unary predicate has the value true
+
+Poses and joint values are nodes with ``xsd:decimal`` components that the
+instance owns (:mod:`kb.worldnodes`): setting a pose rewrites the statements
+of ``w:small_bottle.pose`` only. A pose stated as text (``pc:position "0.55
+-0.35 0.75"``, the form before typed values, still written by hand in
+ontology files and SPARQL updates) is read as well until those files are
+converted; pragmata itself writes only nodes.
 
 Failure facts written by grounding are ``pc:Failure`` nodes in their own named
 graph (:data:`kb.namespaces.FAILURES_GRAPH`) with why, what was tried and the
@@ -21,7 +29,7 @@ from typing import TYPE_CHECKING, Iterable
 
 import pyoxigraph as ox
 
-from . import experience, failures
+from . import experience, failures, worldnodes
 from .errors import WorldError
 from .limits import check_pose
 from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, RESERVED, WORLD, XSD
@@ -41,6 +49,8 @@ JOINTS = ox.NamedNode(CORE + "jointValues")
 ROBOT = ox.NamedNode(CORE + "robot")
 OF_ROBOT = ox.NamedNode(CORE + "ofRobot")
 ROBOT_BASE = ox.NamedNode(CORE + "robotBase")
+JOINT = ox.NamedNode(CORE + "joint")
+VALUE = ox.NamedNode(CORE + "value")
 TRUE = ox.Literal("true", datatype=ox.NamedNode(XSD + "boolean"))
 DEFAULT = ox.DefaultGraph()
 FAILURES = ox.NamedNode(FAILURES_GRAPH)
@@ -208,8 +218,7 @@ class World:
             raise WorldError(f"probability {probability} of {name!r} must be within 0..1")
         node = inst(name)
         quads = [ox.Quad(node, TYPE, ox.NamedNode(self.kb.names.iri(cls)), DEFAULT),
-                 ox.Quad(node, PROBABILITY, ox.Literal(repr(float(probability)), datatype=ox.NamedNode(XSD + "double")),
-                         DEFAULT)]
+                 ox.Quad(node, PROBABILITY, worldnodes.decimal(float(probability)), DEFAULT)]
         self.kb.store.add(quads)
         if pose is not None:
             self.set_pose(name, pose)
@@ -224,15 +233,8 @@ class World:
         self.class_of(name)
         node = inst(name)
         store = self.kb.store
-        store.remove(list(store.quads(node, None, None, DEFAULT)))
+        store.remove(worldnodes.owned(store, node) + list(store.quads(node, None, None, DEFAULT)))
         store.remove(list(store.quads(None, None, node, DEFAULT)))
-
-    def _set(self, name: str, pred: ox.NamedNode, value: ox.Literal) -> None:
-        self.class_of(name)
-        node = inst(name)
-        store = self.kb.store
-        store.remove(list(store.quads(node, pred, None, DEFAULT)))
-        store.add([ox.Quad(node, pred, value, DEFAULT)])
 
     def set_pose(self, name: str, pose: Pose) -> None:
         """Set the world pose of an instance (replacing the old one).
@@ -244,24 +246,47 @@ class World:
             check_pose(pose, f"pose of {name!r}")
         except ValueError as e:
             raise WorldError(str(e)) from None
-        self._set(name, POSITION, ox.Literal(pose.lexical()))
+        self.class_of(name)
+        self._set_pose_node(inst(name), POSITION, pose)
+
+    def _set_pose_node(self, subject: ox.NamedNode, pred: ox.NamedNode, pose: Pose, part: str = "pose") -> None:
+        """``subject pred <subject>.<part>`` with the pose's components, replacing an earlier one (node or text)."""
+        store = self.kb.store
+        node = worldnodes.pose_node(subject, part)
+        links = list(store.quads(subject, pred, None, DEFAULT))
+        old = [q for link in links if isinstance(link.object, ox.NamedNode)
+               for q in store.quads(link.object, None, None, DEFAULT)]
+        store.remove([*old, *(q for q in links if q.object != node)])
+        store.add([ox.Quad(subject, pred, node, DEFAULT), *worldnodes.pose_quads(node, pose, DEFAULT)])
+
+    def _pose_of(self, subject: ox.NamedNode, pred: ox.NamedNode, what: str) -> Pose | None:
+        vals = list(self.kb.store.quads(subject, pred, None, DEFAULT))
+        if not vals:
+            return None
+        try:
+            return worldnodes.read_pose_term(self.kb.store, vals[0].object, what)
+        except ValueError as e:
+            raise WorldError(str(e)) from None
 
     def clear_pose(self, name: str) -> None:
         """Remove the pose of an instance (an object a step consumed stays, without a place)."""
         self.class_of(name)
-        self.kb.store.remove(list(self.kb.store.quads(inst(name), POSITION, None, DEFAULT)))
+        store = self.kb.store
+        links = list(store.quads(inst(name), POSITION, None, DEFAULT))
+        store.remove([*(q for link in links if isinstance(link.object, ox.NamedNode)
+                        for q in store.quads(link.object, None, None, DEFAULT)), *links])
 
     def pose(self, name: str) -> Pose:
         """The world pose of an instance; :class:`WorldError` if it has none."""
         self.class_of(name)
-        vals = self.kb.store.objects(inst(name), POSITION)
-        if not vals:
+        pose = self._pose_of(inst(name), POSITION, f"pose of {name!r}")
+        if pose is None:
             raise WorldError(f"instance {name!r} has no pose")
-        return Pose.parse(vals[0].value)
+        return pose
 
     def has_pose(self, name: str) -> bool:
         """Whether instance ``name`` has a pose (contents such as ketchup have none)."""
-        return bool(self.kb.store.objects(inst(name), POSITION))
+        return any(True for _ in self.kb.store.quads(inst(name), POSITION, None, DEFAULT))
 
     def probability(self, name: str) -> float:
         """The location probability of an instance (1.0 unless stated)."""
@@ -269,15 +294,44 @@ class World:
         return float(vals[0].value) if vals else 1.0
 
     def set_joint_values(self, name: str, values: dict[str, float]) -> None:
-        """Set the joint values of an articulated instance (replacing the old ones)."""
-        self._set(name, JOINTS, ox.Literal(" ".join(f"{k}={v:.6g}" for k, v in sorted(values.items()))))
+        """Set the joint values of an articulated instance (replacing the old ones): one
+        ``pc:JointValue`` node per joint, keyed by the joint (:func:`kb.worldnodes.joint_node`).
+
+        :raises WorldError: for a value that is not finite.
+        """
+        self.class_of(name)
+        node = inst(name)
+        store = self.kb.store
+        try:
+            new = worldnodes.joint_quads(node, JOINTS, {k: float(v) for k, v in values.items()}, DEFAULT)
+        except ValueError as e:
+            raise WorldError(f"joint values of {name!r}: {e}") from None
+        links = list(store.quads(node, JOINTS, None, DEFAULT))
+        store.remove([*(q for link in links if isinstance(link.object, ox.NamedNode)
+                        for q in store.quads(link.object, None, None, DEFAULT)), *links])
+        store.add(new)
 
     def joint_values(self, name: str) -> dict[str, float]:
-        """The joint values of an instance (empty when none were set)."""
-        vals = self.kb.store.objects(inst(name), JOINTS)
-        if not vals:
-            return {}
-        return {k: float(v) for k, v in (kv.split("=") for kv in vals[0].value.split())}
+        """The joint values of an instance (empty when none were set).
+
+        :raises WorldError: for a joint value node without a joint or a number.
+        """
+        store = self.kb.store
+        out: dict[str, float] = {}
+        for link in store.quads(inst(name), JOINTS, None, DEFAULT):
+            o = link.object
+            if isinstance(o, ox.Literal):  # the text form 'name=value ...'
+                out.update({k: float(v) for k, v in (kv.split("=") for kv in o.value.split())})
+                continue
+            joint = [q.object for q in store.quads(o, JOINT, None, DEFAULT)]
+            value = [q.object for q in store.quads(o, VALUE, None, DEFAULT)]
+            if len(joint) != 1 or len(value) != 1:
+                raise WorldError(f"joint value {_text(o)} of {name!r} needs one pc:joint and one pc:value")
+            try:
+                out[_text(joint[0])] = worldnodes.number(value[0], f"joint value {_text(joint[0])} of {name!r}")
+            except ValueError as e:
+                raise WorldError(str(e)) from None
+        return out
 
     # robot ------------------------------------------------------------------
     def set_robot(self, robot: str) -> list[str]:
@@ -301,15 +355,13 @@ class World:
         return vals[0].value if vals else None
 
     def set_robot_base(self, pose: Pose) -> None:
-        """Stand the robot at ``pose`` in this world (instead of its description's ``pc:basePose``)."""
-        store = self.kb.store
-        store.remove(list(store.quads(WORLD_NODE, ROBOT_BASE, None, DEFAULT)))
-        store.add([ox.Quad(WORLD_NODE, ROBOT_BASE, ox.Literal(pose.lexical()), DEFAULT)])
+        """Stand the robot at ``pose`` in this world (instead of its description's ``pc:basePose``):
+        ``w:world pc:robotBase w:world.base``, a pose node."""
+        self._set_pose_node(WORLD_NODE, ROBOT_BASE, pose, "base")
 
     def robot_base(self) -> Pose | None:
         """Where this world stands the robot, if it says so (else the description's ``pc:basePose`` holds)."""
-        vals = self.kb.store.objects(WORLD_NODE, ROBOT_BASE)
-        return Pose.parse(vals[0].value) if vals else None
+        return self._pose_of(WORLD_NODE, ROBOT_BASE, "the world's robot base")
 
     # facts ------------------------------------------------------------------
     def _fact_quad(self, pred: str, args: tuple[str, ...], graph: ox.NamedNode | ox.DefaultGraph) -> ox.Quad:

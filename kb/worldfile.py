@@ -12,6 +12,15 @@ Formats, chosen by the file's suffix:
   with a clear error: its failure facts have no geometry fingerprint and could
   never expire.
 
+**Format version.** A saved world states the version of its format in its
+default graph: ``w:savedWorld pc:formatVersion 2`` (:data:`FORMAT_VERSION`;
+version 2 writes poses, joint values and experience parameters as typed
+nodes, the seed as an ``xsd:integer``: ``docs/typed-knowledge.md``). A file
+without one was written before (version 1: poses and parameters as text) and
+is refused, as is a newer one (:class:`~kb.errors.WorldFormatError` with the
+version found and the version needed): run the scene again and save anew.
+The statement describes the file, not the world: loading removes it.
+
 **Writes are atomic** (a temp file in the same folder, fsync, then rename): a
 failed save leaves an existing file exactly as it was. A save that is killed
 leaves its temp file behind; the next save of the same file removes it (a temp
@@ -40,14 +49,14 @@ from typing import TYPE_CHECKING
 
 import pyoxigraph as ox
 
-from .errors import WorldError, where
-from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, PREFIXES, RDF
+from .errors import WorldError, WorldFormatError, where
+from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, PREFIXES, RDF, WORLD, XSD
 from .vocabulary import check_world_terms
 
 if TYPE_CHECKING:
     from .world import World
 
-__all__ = ["FORMATS", "WorldFiles", "file_format"]
+__all__ = ["FORMATS", "FORMAT_VERSION", "WorldFiles", "file_format", "format_quad", "without_format"]
 
 #: file suffix -> (format, keeps named graphs)
 FORMATS: dict[str, tuple[ox.RdfFormat, bool]] = {
@@ -60,6 +69,45 @@ DEFAULT = ox.DefaultGraph()
 GRAPHS = (DEFAULT, ox.NamedNode(FAILURES_GRAPH), ox.NamedNode(EXPERIENCE_GRAPH))
 _ABSENT = "absent"
 _OLD_TYPES = {CORE + "Failure", CORE + "Experience"}
+#: the version of the saved-world format this pragmata writes and reads
+FORMAT_VERSION = 2
+SAVED_WORLD = ox.NamedNode(WORLD + "savedWorld")
+FORMAT = ox.NamedNode(CORE + "formatVersion")
+
+
+def format_quad() -> ox.Quad:
+    """``w:savedWorld pc:formatVersion 2`` in the default graph: what every saved world states."""
+    return ox.Quad(SAVED_WORLD, FORMAT, ox.Literal(str(FORMAT_VERSION), datatype=ox.NamedNode(XSD + "integer")),
+                   DEFAULT)
+
+
+def without_format(quads: list[ox.Quad], path: Path | str) -> list[ox.Quad]:
+    """``quads`` of a saved world without its format statement, once that says :data:`FORMAT_VERSION`.
+
+    :raises WorldFormatError: for a file of another version (one without the statement is version 1),
+        naming the file, the version it has, the version needed and what to do.
+    """
+    stated = [q for q in quads if q.subject == SAVED_WORLD and q.predicate == FORMAT]
+    values = {q.object.value for q in stated if isinstance(q.object, ox.Literal)}
+    try:
+        found = int(values.pop()) if len(values) == 1 else (1 if not stated else -1)
+    except ValueError:
+        found = -1
+    if found == FORMAT_VERSION:
+        return [q for q in quads if q.subject != SAVED_WORLD]
+    if found == -1:
+        raise WorldFormatError(f"{where(path)}: w:savedWorld pc:formatVersion must be one whole number, not "
+                               f"{sorted(str(q.object) for q in stated)}", path=path, found=-1, needed=FORMAT_VERSION)
+    if found < FORMAT_VERSION:
+        what = ("it states no pc:formatVersion, so it was written before saved worlds had versions: "
+                "version 1, poses, joint values and parameters as text" if found == 1 else f"version {found}")
+        raise WorldFormatError(f"{where(path)}: a saved world of format version {found} ({what}); this pragmata "
+                               f"reads version {FORMAT_VERSION} (typed nodes: docs/typed-knowledge.md); nothing was "
+                               "loaded: run the scene again and save the world anew (--save-world FILE.trig)",
+                               path=path, found=found, needed=FORMAT_VERSION)
+    raise WorldFormatError(f"{where(path)}: a saved world of format version {found}, newer than this pragmata "
+                           f"reads ({FORMAT_VERSION}); nothing was loaded: use the pragmata that wrote it",
+                           path=path, found=found, needed=FORMAT_VERSION)
 
 
 def file_format(path: Path) -> tuple[ox.RdfFormat, bool]:
@@ -105,7 +153,7 @@ class WorldFiles:
     def serialize(self, fmt: ox.RdfFormat, named: bool) -> bytes:
         store = self.world.kb.store
         graphs = GRAPHS if named else (DEFAULT,)
-        quads = sorted((q for g in graphs for q in store.quads(None, None, None, g)), key=str)
+        quads = sorted((*(q for g in graphs for q in store.quads(None, None, None, g)), format_quad()), key=str)
         prefixes = {**{k: v for k, v in PREFIXES.items() if k in ("pc", "p", "w", "xsd")}, **self.world.kb.names.prefixes}
         if named:
             data = ox.serialize(quads, format=fmt, prefixes=prefixes) if fmt is ox.RdfFormat.TRIG else \
@@ -177,7 +225,8 @@ class WorldFiles:
         """Add the world saved in ``path`` (format by suffix); on any error nothing is added.
 
         :raises WorldError: naming the file (and line) if it cannot be read or parsed, holds a graph
-            that is not one of the world's, is an old flattened Turtle world, or names an unknown class.
+            that is not one of the world's, is an old flattened Turtle world, or names an unknown class;
+            :class:`~kb.errors.WorldFormatError` for a file of another format version.
         """
         p = Path(path)
         fmt, named = file_format(p)
@@ -204,6 +253,7 @@ class WorldFiles:
                                  "fingerprint and cannot be loaded: run the scene again and save with "
                                  "--save-world NAME.trig")
             quads = [ox.Quad(q.subject, q.predicate, q.object, DEFAULT) for q in quads]
+        quads = without_format(quads, p)
         world = self.world
         check_world_terms(world.kb, quads, p)  # no class statements, declared pc: terms, known datatypes
         snap = world.snapshot()

@@ -109,13 +109,15 @@ def error_row(spec: RunSpec, error: BaseException) -> Row:
 
 
 def learned_quads(kb: Any) -> str:
-    """``kb``'s failure and experience graphs as N-Quads, one quad a line, sorted."""
+    """``kb``'s failure and experience graphs as N-Quads, one quad a line, sorted, with the saved-world format
+    statement (``learned.nq`` loads as a saved world)."""
     import pyoxigraph as ox
 
     from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH
+    from kb.worldfile import format_quad
 
-    quads = sorted((q for g in (FAILURES_GRAPH, EXPERIENCE_GRAPH)
-                    for q in kb.store.quads(None, None, None, ox.NamedNode(g))), key=str)
+    quads = sorted((*(q for g in (FAILURES_GRAPH, EXPERIENCE_GRAPH)
+                      for q in kb.store.quads(None, None, None, ox.NamedNode(g))), format_quad()), key=str)
     return (ox.serialize(quads, format=ox.RdfFormat.N_QUADS) or b"").decode()
 
 
@@ -123,7 +125,9 @@ def _start_from(kb: Any, learned: str) -> None:
     """Add the failure and experience graphs of the run before (N-Quads) and decide the facts' status here."""
     import pyoxigraph as ox
 
-    kb.store.add(list(ox.parse(learned.encode(), format=ox.RdfFormat.N_QUADS)))
+    from kb.worldfile import without_format
+
+    kb.store.add(without_format(list(ox.parse(learned.encode(), format=ox.RdfFormat.N_QUADS)), "the run before"))
     kb.world.refresh_failures()
 
 

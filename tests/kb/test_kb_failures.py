@@ -117,7 +117,7 @@ def test_the_queries_of_the_guide_answer(kb: KnowledgeBase) -> None:
     assert why[0]["kind"] == "collision" and why[0]["obstacle"] == "w:cubby" and why[0]["status"] == "active"
     assert tried == [{"rank": "1", "attempt": "pick_1", "alternative": "grasp ring_180", "kind": "collision",
                       "obstacle": "w:cubby"}]
-    assert expired == [] and depends[0]["was"] == "0.650 -0.050 0.750 0.0 0.0 0.0"
+    assert expired == [] and (depends[0]["x"], depends[0]["y"], depends[0]["z"]) == ("0.65", "-0.05", "0.75")
     assert obstacles == [{"m": "w:right_arm", "obstacle": "w:cubby", "hits": "1"}]
     kb.world.set_pose("cubby", Pose.from_xyz_rpy((0.65, -0.6, 0.75)))
     kb.world.refresh_failures()

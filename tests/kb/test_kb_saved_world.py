@@ -11,7 +11,9 @@ import pytest
 
 from kb import (ExperienceRecord, FailureReason, FailureRecord, KnowledgeBase, SceneError, TriedAlternative,
                 WorldError, load_kb, load_scene)
+from kb.errors import WorldFormatError
 from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH
+from kb.worldfile import format_quad
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -64,7 +66,9 @@ def test_turtle_export_has_the_world_graph_only(tmp_path: Path) -> None:
     parsed = set(ox.parse(saved.read_bytes(), format=ox.RdfFormat.TURTLE))
     world_only = {ox.Triple(q.subject, q.predicate, q.object)
                   for q in kb.store.quads(None, None, None, ox.DefaultGraph())}
-    assert {ox.Triple(q.subject, q.predicate, q.object) for q in parsed} == world_only
+    stated = format_quad()  # the file says its format version; loading drops it
+    assert {ox.Triple(q.subject, q.predicate, q.object) for q in parsed} == \
+        world_only | {ox.Triple(stated.subject, stated.predicate, stated.object)}
     kb2 = load_kb(use_env=False)
     load_scene(kb2, saved)
     assert kb2.world.failures() == [] and kb2.world.experience() == []
@@ -164,3 +168,46 @@ def test_a_killed_saves_temp_file_is_removed_by_the_next_save_and_a_live_one_is_
                                                           "world.trig"]
     kb.world.save(target)  # the other save has died meanwhile (its lock is gone): its file goes too
     assert sorted(p.name for p in tmp_path.iterdir()) == [".other.trig.dead.tmp", "world.trig"]
+
+
+def test_a_saved_world_is_typed_and_says_its_format_version(tmp_path: Path) -> None:
+    kb = _world()
+    kb.world.set_joint_values("table", {"leaf": 0.25})  # any instance may carry joint values
+    saved = kb.world.save(tmp_path / "world.trig")
+    quads = list(ox.parse(saved.read_bytes(), format=ox.RdfFormat.TRIG))
+    pc = "https://w3id.org/pragmata/core#"
+    assert not [q for q in quads if q.predicate.value in (pc + "position", pc + "basePose", pc + "jointValues")
+                and isinstance(q.object, ox.Literal)]  # poses and joint values are nodes, never text
+    assert not [q for q in quads if q.predicate.value == pc + "params"]  # parameters are nodes, never JSON text
+    (version,) = [q.object for q in quads if q.predicate.value == pc + "formatVersion"]
+    assert (version.value, version.datatype.value) == ("2", "http://www.w3.org/2001/XMLSchema#integer")
+    kb2 = load_kb(use_env=False)
+    kb2.world.load(saved)
+    assert set(kb2.world.quads()) == set(kb.world.quads())  # the format statement is not part of the world
+    assert kb2.world.joint_values("table") == {"leaf": 0.25}
+    (exp,) = kb2.world.experience()
+    assert (json.loads(exp.params), exp.seed) == ({"grasp": "ring_90"}, 0)
+    rows = kb2.query("""SELECT ?x ?seed ?grasp WHERE { w:cubby pc:position [ pc:x ?x ] .
+        GRAPH w:experience { ?e pc:seed ?seed ; pc:param [ pc:name "grasp" ; pc:value ?grasp ] } }""").rows
+    ((x, seed, grasp),) = rows
+    assert (x.datatype.value, seed.datatype.value) == ("http://www.w3.org/2001/XMLSchema#decimal",
+                                                       "http://www.w3.org/2001/XMLSchema#integer")
+    assert (float(x.value), int(seed.value), grasp.value) == (kb.world.pose("cubby").p[0], 0, "ring_90")
+
+
+@pytest.mark.parametrize("statement, found", [("", 1), ("w:savedWorld pc:formatVersion 3 .", 3)])
+def test_a_world_of_another_format_version_is_refused_saying_both_versions(tmp_path: Path, statement: str,
+                                                                            found: int) -> None:
+    old = tmp_path / "old.trig"
+    old.write_text("@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix w: <https://w3id.org/pragmata/world#> .\n"
+                   "@prefix p: <https://w3id.org/pragmata/object#> .\n"
+                   f"w:table a p:table ; pc:position \"0.85 0 0 0 0 0\" .\n{statement}\n")
+    kb = load_kb(use_env=False)
+    with pytest.raises(WorldFormatError) as err:
+        kb.world.load(old)
+    e = err.value
+    assert (e.found, e.needed, e.kind) == (found, 2, "old_format" if found == 1 else "new_format")
+    assert f"old.trig: a saved world of format version {found}" in str(e)
+    if found == 1:
+        assert "reads version 2" in str(e) and "run the scene again and save the world anew" in str(e)
+    assert kb.world.instances() == []  # nothing of it was added

@@ -177,6 +177,7 @@ def test_load_a_broken_world_file(fresh_kb: Callable[..., KnowledgeBase], tmp_pa
     with pytest.raises(WorldError, match=r"world.ttl:\d+: world file does not parse"):
         k.world.load(bad)
     bad.write_text("@prefix w: <https://w3id.org/pragmata/world#> .\n"
+                   "@prefix pc: <https://w3id.org/pragmata/core#> .\nw:savedWorld pc:formatVersion 2 .\n"
                    "@prefix p: <https://w3id.org/pragmata/object#> .\nw:a a p:bowel .\n")
     with pytest.raises(WorldError, match=r"world.ttl: instance 'a' is of unknown class 'bowel'"):
         k.world.load(bad)

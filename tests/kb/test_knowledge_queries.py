@@ -1,4 +1,5 @@
-"""Every query of docs/knowledge-queries.md runs and gives the answer the page states."""
+"""Every query of docs/knowledge-queries.md runs and gives the answer the page states (the one asked at a
+shared-world server, marked ``server=``, runs on a real server in ``tests/server/test_typed_world.py``)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from kb import KnowledgeBase, load_kb, load_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "knowledge-queries.md"
-BLOCK = re.compile(r"<!-- query: (\w+)(?: scene=(\w+))? -->\n```sparql\n(.*?)```", re.S)
+BLOCK = re.compile(r"<!-- query: (\w+)(?: (scene|server)=(\w+))? -->\n```sparql\n(.*?)```", re.S)
 
 #: the answers the page states, as rows of lexical values (prefixed names for IRIs)
 ANSWERS = {
@@ -25,9 +26,13 @@ ANSWERS = {
     "load": [("w:table", "0.755", "3")],
     "wide_boxes": [("p:sponge", "0.07"), ("p:stone", "0.06")],
     "box_tops": [("p:claw_hammer", "0.03"), ("p:sponge", "0.04"), ("p:stone", "0.05")],
+    "near_point": [("w:small_bottle", "0.3741"), ("w:tray", "0.4185")],
 }
+#: the queries asked at a server, run by tests/server/test_typed_world.py
+SERVER_QUERIES = ("failures_since",)
 
-QUERIES = BLOCK.findall(DOC.read_text())
+BLOCKS = BLOCK.findall(DOC.read_text())
+QUERIES = [(name, scene, text) for name, where, scene, text in BLOCKS if where != "server"]
 
 
 def _shown(term: object) -> str:
@@ -43,6 +48,7 @@ def _shown(term: object) -> str:
 
 def test_the_page_has_every_query() -> None:
     assert sorted(name for name, _, _ in QUERIES) == sorted(ANSWERS)
+    assert tuple(name for name, where, _, _ in BLOCKS if where == "server") == SERVER_QUERIES
 
 
 @pytest.fixture(scope="module")
@@ -68,3 +74,17 @@ def test_box_tops_agree_with_the_kbs_geometry(kb: KnowledgeBase) -> None:
     for cls, top in kb.query(text).rows:
         name = cls.value.rsplit("#", 1)[-1]
         assert float(top.value) == pytest.approx(kb.get_prop(name, "geometry").height())
+
+
+def test_the_point_is_the_right_shoulder_and_nothing_is_within_half_a_metre(worlds: dict[str, KnowledgeBase]) -> None:
+    k = worlds["pick_and_place"]
+    text = next(t for n, _, t in QUERIES if n == "near_point")
+    (arm,) = [m for m in k.robot(k.world.robot() or "").manipulators if m.name == "right_arm"]
+    assert arm.shoulder is not None
+    shoulder = k.world.base_pose().apply(arm.shoulder)
+    stated = re.search(r"VALUES \(\?px \?py \?pz \?r\) \{ \(([-\d.]+) ([-\d.]+) ([-\d.]+) 0\.65\) \}", text)
+    assert stated is not None
+    assert [float(v) for v in stated.groups()] == pytest.approx(list(shoulder), abs=1e-9)
+    for name, d2 in ANSWERS["near_point"]:  # the squared distances, from the typed poses
+        assert float(d2) == pytest.approx(float(((k.world.pose(name[2:]).p - shoulder) ** 2).sum()), abs=1e-9)
+    assert not k.query(text.replace(" 0.65) }", " 0.5) }")).rows

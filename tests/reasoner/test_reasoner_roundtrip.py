@@ -62,7 +62,7 @@ def test_world_types_and_facts() -> None:
     types = {t.name: t.parent for t in task.domain.types}
     assert types["ketchup_dispenser"] == "_dispenser" and types["_dispenser"] == "_container"
     assert types["_container"] == "_object" and types["_object"] is None
-    assert types["bowl"] == "_vessel" and types["lwr_arm"] == "_manipulator"
+    assert types["bowl"] == "_bowl" and types["_bowl"] == "_vessel" and types["lwr_arm"] == "_manipulator"
     assert "hedge_shear" not in types and "_shear" not in types and "_squeeze_bottle" not in types
     assert dict(task.problem.objects)["ketchup_dispenser"] == "ketchup_dispenser"
     init = {str(a) for a in task.problem.init}
