@@ -88,7 +88,7 @@ def read(world: "World", template: str | None = None, cls: str | None = None) ->
     out: list[tuple[int, ExperienceRecord]] = []
     by_node: dict[str, dict[str, list[object]]] = {}
     for q in store.quads(None, None, None, GRAPH):
-        if q.predicate.value.startswith(CORE):
+        if q.predicate.value.startswith(CORE) and isinstance(q.subject, (ox.NamedNode, ox.BlankNode)):
             by_node.setdefault(q.subject.value, {}).setdefault(q.predicate.value[len(CORE):], []).append(q.object)
     for q in store.quads(None, TYPE, KIND, GRAPH):
         node = q.subject

@@ -316,11 +316,12 @@ def _joints(store: object, term: object) -> None:
                 raise ValueError(f"joint values {text!r} must be 'name=value ...'")
             limits.coordinate(value, f"joint value {key}")
         return
-    joint = [q.object for q in store.quads(term, _JOINT, None, _DEFAULT)]  # type: ignore[attr-defined]
-    value = [q.object for q in store.quads(term, _VALUE, None, _DEFAULT)]  # type: ignore[attr-defined]
-    if len(joint) != 1 or len(value) != 1:
+    joints = [q.object for q in store.quads(term, _JOINT, None, _DEFAULT)]  # type: ignore[attr-defined]
+    values = [q.object for q in store.quads(term, _VALUE, None, _DEFAULT)]  # type: ignore[attr-defined]
+    if len(joints) != 1 or len(values) != 1:
         raise ValueError(f"joint value {getattr(term, 'value', term)} needs one pc:joint and one pc:value")
-    limits.coordinate(worldnodes.number(value[0], f"joint value {joint[0].value}"), f"joint value {joint[0].value}")
+    what = f"joint value {getattr(joints[0], 'value', joints[0])}"
+    limits.coordinate(worldnodes.number(values[0], what), what)
 
 
 def instance_line(kb: "KnowledgeBase", name: str) -> tuple[str | None, int | None]:

@@ -165,7 +165,12 @@ def test_an_instance_named_like_another_class_is_refused_everywhere(fresh_kb: Ca
     ("INSERT DATA { p:small_bottle pc:mass -1000 }",
      "the world graph states p:small_bottle pc:mass '-1000', a statement about a class or the vocabulary; class "
      "knowledge belongs in an ontology file"),
-], ids=["nan-position", "absurd-position", "negative-probability", "class-statement"])
+    ('DELETE { ?p pc:x ?x } INSERT { ?p pc:x "0.6" } WHERE { w:tray pc:position ?p . ?p pc:x ?x }',
+     "instance 'tray': position: pc:x '0.6' is not a number (a typed literal such as 0.6)"),
+    ('DELETE { ?p pc:z ?z } INSERT { ?p pc:z 2000.0 } WHERE { w:tray pc:position ?p . ?p pc:z ?z }',
+     "instance 'tray': position: pc:z '2000' is out of range: coordinates lie within ±1000 m"),
+], ids=["nan-position", "absurd-position", "negative-probability", "class-statement", "text-component",
+        "absurd-component"])
 def test_an_update_cannot_write_a_bad_value_into_the_world(update: str, error: str,
                                                            fresh_kb: Callable[..., KnowledgeBase]) -> None:
     k = fresh_kb("pick_and_place")

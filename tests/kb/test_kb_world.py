@@ -9,6 +9,7 @@ from typing import Callable
 import pytest
 
 from kb import FailureReason, FailureRecord, KnowledgeBase, OntologyError, Pose, WorldError
+from kb.namespaces import WORLD, XSD
 
 
 def unreachable(obj: str, arm: str, kind: str = "no_ik", *depends: str) -> FailureRecord:
@@ -192,3 +193,23 @@ def test_scene_robot_override(fresh_kb: Callable[..., KnowledgeBase]) -> None:
     assert scene.robot == "single_arm" and k.world.instances("_manipulator") == ["arm"]
     with pytest.raises(SceneError, match=r"unknown robot 'single_armm' \(did you mean 'single_arm'\?\)"):
         load_scene(fresh_kb(), "scenes/pick_and_place.yaml", robot="single_armm")
+
+
+def test_a_pose_and_joint_values_are_typed_nodes_the_instance_owns(fresh_kb: Callable[..., KnowledgeBase]) -> None:
+    k = fresh_kb("serve_ketchup_dispenser")
+    before = set(k.world.quads())
+    k.world.set_pose("bowl", Pose.from_xyz_rpy((0.6, -0.2, 0.75), (0, 0, 30)))
+    assert {q.subject.value for q in set(k.world.quads()) ^ before} == {WORLD + "bowl.pose"}  # one subject
+    ((x, yaw),) = k.query("SELECT ?x ?yaw WHERE { w:bowl pc:position [ a pc:Pose ; pc:x ?x ; pc:yaw ?yaw ] }").rows
+    assert (x.value, yaw.value, x.datatype.value) == ("0.6", "30", XSD + "decimal")
+    k.world.set_joint_values("ketchup_dispenser", {"pump_joint": 0.02})
+    ((joint, value),) = k.query("SELECT ?j ?v WHERE { w:ketchup_dispenser pc:jointValues [ a pc:JointValue ; "
+                                "pc:joint ?j ; pc:value ?v ] }").rows
+    assert (joint.value, value.value) == ("pump_joint", "0.02")
+    assert k.world.joint_values("ketchup_dispenser") == {"pump_joint": 0.02}
+    k.world.set_robot_base(Pose.from_xyz_rpy((0.1, 0, 0)))
+    assert k.world.robot_base() == Pose.from_xyz_rpy((0.1, 0, 0)) and k.world.base_pose().p == (0.1, 0.0, 0.0)
+    k.world.remove_instance("ketchup_dispenser")  # its joint value nodes go with it
+    k.world.clear_pose("bowl")  # and a cleared pose leaves no node behind
+    left = {q.subject.value for q in k.world.quads()}
+    assert not {s for s in left if s.startswith((WORLD + "ketchup_dispenser", WORLD + "bowl."))}

@@ -46,8 +46,7 @@ def test_a_failure_fact_constrains_the_plan_until_its_obstacle_moves(tmp_path: P
     assert "unreachable" in format_domain(plan.task.domain) and plan.task.failure_basis == ((f.node, f.fingerprint),)
 
     # Someone moves the cubby out of the way (an edit of the saved world through SPARQL) ...
-    loaded.update("""DELETE { w:cubby pc:position ?p } INSERT { w:cubby pc:position "0.65 -0.60 0.75 0 0 0" }
-                     WHERE { w:cubby pc:position ?p }""")
+    loaded.update("""DELETE { ?p pc:y ?y } INSERT { ?p pc:y -0.60 } WHERE { w:cubby pc:position ?p . ?p pc:y ?y }""")
     # ... the fact expires: queryable as expired with its provenance, no longer in the domain or problem
     again = plan_goal(loaded, GOAL)
     assert [str(s) for s in again.steps] == ["_object.pick small_bottle right_arm table",
