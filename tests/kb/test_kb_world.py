@@ -213,3 +213,24 @@ def test_a_pose_and_joint_values_are_typed_nodes_the_instance_owns(fresh_kb: Cal
     k.world.clear_pose("bowl")  # and a cleared pose leaves no node behind
     left = {q.subject.value for q in k.world.quads()}
     assert not {s for s in left if s.startswith((WORLD + "ketchup_dispenser", WORLD + "bowl."))}
+
+
+def test_experience_parameters_are_typed_nodes_and_read_back_the_same(fresh_kb: Callable[..., KnowledgeBase]) -> None:
+    import json
+
+    from kb import ExperienceRecord
+
+    k = fresh_kb("pick_and_place")
+    params = {"placement": [0.6123, -0.2], "sample": 3, "flipped": False, "grasp": "ring_90", "yaw": 1e-07,
+              "extra": {"nested": [1, "a"]}}
+    k.world.record_experience([ExperienceRecord("_object.place", "small_bottle", "sample 3", json.dumps(params),
+                                                ("small_bottle", "tray", "right_arm"), 7, "r1")])
+    (rec,) = k.world.experience()
+    assert json.loads(rec.params) == params and rec.seed == 7
+    rows = k.query("""SELECT ?i ?v WHERE { GRAPH w:experience { ?e pc:param ?p .
+        ?p pc:name "placement" ; pc:index ?i ; pc:value ?v } } ORDER BY ?i""").rows
+    assert [(i.value, v.value, v.datatype.value) for i, v in rows] == [("0", "0.6123", XSD + "decimal"),
+                                                                      ("1", "-0.2", XSD + "decimal")]
+    ((seed, small),) = k.query("""SELECT ?s ?v WHERE { GRAPH w:experience { ?e pc:seed ?s ; pc:param ?p .
+        ?p pc:name "yaw" ; pc:value ?v } }""").rows
+    assert (seed.datatype.value, small.value) == (XSD + "integer", "0.0000001")  # a decimal has no exponent
