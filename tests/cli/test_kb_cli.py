@@ -45,8 +45,8 @@ def test_query_subclasses_of_container_as_table() -> None:
     out, _ = run("query", CONTAINERS)
     lines = out.splitlines()
     assert lines[0].strip() == "c" and set(lines[1]) == {"-"}
-    assert "p:_squeeze_bottle" in lines and "p:_dispenser" in lines
-    assert lines[-1] == "(15 rows)"
+    assert "p:_squeeze_bottle" in lines and "p:_dispenser" in lines and "p:_bowl" in lines and "p:coffee_mug" in lines
+    assert lines[-1] == "(17 rows)"
 
 
 def test_query_from_file_json_and_csv() -> None:
