@@ -2,12 +2,21 @@
 
 Builds a synthetic knowledge base of about 100k triples as Turtle files in a
 temporary folder: a few hundred functional object classes in a ternary tree
-below ``p:_object`` (each with a mass and a shape), and 10k instances with a
-pose, a probability and symbolic facts. Then times, as medians of several
-runs, loading, a subclass-closure query and point lookups through pragmata's
-API (``load_kb``, ``kb.query``, ``world.pose``, ``kb.get_prop``) beside the
-same operations on a plain :class:`pyoxigraph.Store`, and prints a table with
-the ratios (pragmata / raw).
+below ``p:_object`` (each with a mass and a shape in the typed form: a box
+node with an extent node and a pose node), and 10k instances with a pose, a
+probability and symbolic facts. Then times, as medians of several runs,
+loading, a subclass-closure query and point lookups through pragmata's API
+(``load_kb``, ``kb.query``, ``world.pose``, ``kb.get_prop``) beside the same
+operations on a plain :class:`pyoxigraph.Store`, and prints a table with the
+ratios (pragmata / raw).
+
+Loading is timed twice: *cold* (an empty cache folder: every file parsed and
+every value checked, the cache entry written) and *warm* (the entry of an
+earlier load of the same files, :mod:`kb.loadcache`: every file parsed, the
+checks skipped). Raw loads the same files into one store. A *first* lookup is
+the first ``get_prop`` of each class on a knowledge base just loaded warm
+(nothing read yet); a warm load leaves every class readable, and the bench
+checks that each class's effective properties equal those of a cold load.
 
 A second table shows how the cost grows with the depth of the class
 hierarchy: a physical bottle class below a chain of ``--depth`` abstract
@@ -22,6 +31,7 @@ Run: ``python bench/kb_bench.py [--classes 300] [--instances 10000] [--depth 300
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import statistics
 import sys
@@ -34,7 +44,7 @@ import pyoxigraph as ox
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from kb import KnowledgeBase, load_kb  # noqa: E402
+from kb import KnowledgeBase, load_kb, loadcache  # noqa: E402
 from kb.namespaces import CORE, OBJ, PREFIXES, WORLD  # noqa: E402
 from kb.ontology import PACKAGED_ONTOLOGY, ontology_files  # noqa: E402
 
@@ -51,8 +61,9 @@ def build(folder: Path, n_classes: int, n_instances: int, seed: int = 7) -> int:
         lines.append(
             f"p:bc{i} a owl:Class ; rdfs:subClassOf {parent} ; rdfs:label \"bc{i}\" ;\n"
             f"    pc:mass {rnd.uniform(0.1, 5):.3f} ;\n"
-            f"    pc:shape [ a pc:Cylinder ; pc:radius {rnd.uniform(0.02, 0.1):.3f} ; "
-            f"pc:height {rnd.uniform(0.05, 0.4):.3f} ; pc:offset \"0 0 0.1\" ] .\n")
+            f"    pc:shape [ a pc:Box ; pc:size [ a pc:Extent ; pc:x {rnd.uniform(0.02, 0.1):.3f} ; "
+            f"pc:y {rnd.uniform(0.02, 0.1):.3f} ; pc:z {rnd.uniform(0.05, 0.4):.3f} ] ;\n"
+            f"               pc:offset [ a pc:Pose ; pc:z 0.1 ] ] .\n")
     (folder / "classes.ttl").write_text("".join(lines))
     per_file = 2500
     for start in range(0, n_instances, per_file):
@@ -175,6 +186,65 @@ def depth_rows(root: Path, depth: int, runs: int) -> list[tuple[str, list[float]
     return list(out.items())
 
 
+def load_rows(folder: Path, caches: Path, files: list[Path], runs: int
+              ) -> tuple[list[tuple[str, float, float]], KnowledgeBase]:
+    """Cold, warm and raw loads, interleaved run by run (each run's cache folder under ``caches`` starts
+    empty); the last warm knowledge base."""
+    cold: list[float] = []
+    warm: list[float] = []
+    raw: list[float] = []
+    last: list[KnowledgeBase] = []
+    for i in range(runs):
+        t0 = time.perf_counter()
+        raw_load(files)
+        raw.append(time.perf_counter() - t0)
+        os.environ["PRAGMATA_CACHE"] = str(caches / str(i))  # empty: a cold load
+        t0 = time.perf_counter()
+        k = load_kb([folder], use_env=False)
+        cold.append(time.perf_counter() - t0)
+        assert not k.cached
+        t0 = time.perf_counter()
+        k = load_kb([folder], use_env=False)
+        warm.append(time.perf_counter() - t0)
+        assert k.cached
+        last[:] = [k]
+    t_raw = statistics.median(raw)
+    return [("load, cold (empty cache: parse, check every value, write the entry)", statistics.median(cold), t_raw),
+            ("load, warm (cache entry of the same files: parse, no checks)", statistics.median(warm), t_raw)], last[0]
+
+
+def first_lookups(folder: Path, classes: list[str], prop: str, runs: int) -> float:
+    """Median over ``runs`` fresh (warm-loaded) knowledge bases of the mean time of each class's first
+    ``get_prop(class, prop)``."""
+    times = []
+    for _ in range(runs):
+        k = load_kb([folder], use_env=False)
+        t0 = time.perf_counter()
+        for c in classes:
+            k.get_prop(c, prop)
+        times.append((time.perf_counter() - t0) / len(classes))
+    return statistics.median(times)
+
+
+def raw_node(store: ox.Store, subject: ox.NamedNode, pred: ox.NamedNode) -> list[ox.Quad]:
+    """Every quad of the values of ``subject pred``, down through nested blank nodes (what reading
+    one typed value takes on the raw store)."""
+    out = list(store.quads_for_pattern(subject, pred, None))
+    todo = [q.object for q in out if isinstance(q.object, ox.BlankNode)]
+    while todo:
+        found = list(store.quads_for_pattern(todo.pop(), None, None))
+        out += found
+        todo += [q.object for q in found if isinstance(q.object, ox.BlankNode)]
+    return out
+
+
+def same_end_state(cold: KnowledgeBase, warm: KnowledgeBase, classes: list[str]) -> None:
+    """Every class's effective properties read the same after a cold and after a warm load."""
+    for c in classes:
+        a, b = cold.effective_props(c), warm.effective_props(c)
+        assert {k: (repr(v), s) for k, (v, s) in a.items()} == {k: (repr(v), s) for k, (v, s) in b.items()}, c
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--classes", type=int, default=300)
@@ -184,25 +254,20 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     with tempfile.TemporaryDirectory(prefix="pragmata-bench-") as tmp:
-        folder = Path(tmp)
+        folder = Path(tmp) / "kb"
+        folder.mkdir()
+        os.environ["PRAGMATA_CACHE"] = str(Path(tmp) / "caches" / "warm-up")
         t0 = time.perf_counter()
         n = build(folder, args.classes, args.instances)
         files = ontology_files([PACKAGED_ONTOLOGY]) + sorted(folder.glob("*.ttl"))
         print(f"synthetic kb: {n} triples ({args.classes} classes, {args.instances} instances), "
               f"built in {time.perf_counter() - t0:.1f} s; {args.runs} runs per measurement\n")
-
-        rows: list[tuple[str, float, float]] = []
-        kb_holder: list[KnowledgeBase] = []
-
-        def load_pragmata() -> None:
-            kb_holder[:] = [load_kb([folder], use_env=False)]
-
-        t_kb = median_time(load_pragmata, args.runs)
+        load_kb([folder], use_env=False)  # imports and the code's fingerprint, before any timing
         raw = raw_load(files)
-        t_raw = median_time(lambda: raw_load(files), args.runs)
-        rows.append(("load (all Turtle files)", t_kb, t_raw))
-        kb = kb_holder[0]
+        rows, kb = load_rows(folder, Path(tmp) / "caches", files, args.runs)
         assert len(kb.store) == len(raw), (len(kb.store), len(raw))
+        classes = [f"bc{i}" for i in range(args.classes)]
+        same_end_state(load_kb([folder], use_env=False, cache=False), kb, classes)
 
         closure = "SELECT ?x WHERE { ?x a/rdfs:subClassOf* p:bc1 }"
         expect = len(list(raw_rows(raw, SPARQL_PREFIXES + closure)))
@@ -222,22 +287,19 @@ def main(argv: list[str] | None = None) -> int:
                      per_call(kb.world.pose, names, args.runs),
                      per_call(lambda nm: list(raw.quads_for_pattern(ox.NamedNode(WORLD + nm), position, None)),
                               names, args.runs)))
-        classes = [f"bc{i}" for i in range(args.classes)]
-        mass = ox.NamedNode(CORE + "mass")
-
-        def cold_get_prop() -> None:
-            kb._values.clear()
-            kb._raw.clear()
-            for c in classes:
-                kb.get_prop(c, "mass")
-
-        t_cold = median_time(cold_get_prop, args.runs) / len(classes)
-        t_warm = per_call(lambda c: kb.get_prop(c, "mass"), classes, args.runs)
+        mass, shape = ox.NamedNode(CORE + "mass"), ox.NamedNode(CORE + "shape")
         t_rawp = per_call(lambda c: list(raw.quads_for_pattern(ox.NamedNode(OBJ + c), mass, None)), classes,
                           args.runs)
-        rows.append(("get_prop(class, 'mass'), first lookup per class", t_cold, t_rawp))
-        rows.append(("get_prop(class, 'mass'), cached", t_warm, t_rawp))
-        deep = depth_rows(folder, args.depth, max(1, args.runs // 2)) if args.depth > 0 else []
+        rows.append(("get_prop(class, 'mass'), first lookup per class", first_lookups(folder, classes, "mass", args.runs),
+                     t_rawp))
+        rows.append(("get_prop(class, 'mass'), cached", per_call(lambda c: kb.get_prop(c, "mass"), classes, args.runs),
+                     t_rawp))
+        assert len(raw_node(raw, ox.NamedNode(OBJ + "bc0"), shape)) == 10  # box, extent, pose
+        rows.append(("get_prop(class, 'shape'), first lookup (typed: box, extent and pose nodes) vs their 3 nodes",
+                     first_lookups(folder, classes, "shape", args.runs),
+                     per_call(lambda c: raw_node(raw, ox.NamedNode(OBJ + c), shape), classes, args.runs)))
+        os.environ[loadcache.ENV_VAR] = "off"  # the depth rows measure the checks themselves
+        deep = depth_rows(Path(tmp), args.depth, max(1, args.runs // 2)) if args.depth > 0 else []
 
     width = max(len(r[0]) for r in rows)
     print(f"{'operation'.ljust(width)}  {'pragmata':>10}  {'raw pyoxigraph':>14}  {'ratio':>7}")
@@ -246,11 +308,19 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name.ljust(width)}  {fmt(a):>10}  {fmt(b):>14}  {a / b:>6.2f}x")
     print("\nratio = pragmata / raw pyoxigraph (same store engine; the difference is pragmata's own work: "
           "named graphs per file, hierarchy and world checks, parsing values, caching)")
+
+    def ratio(prefix: str) -> float:
+        return next(a / b for name, a, b in rows if name.startswith(prefix))
+
+    first = ratio("get_prop(class, 'mass'), first")
+    print(f"\nthe two ratios: load {ratio('load, cold'):.2f}x cold, {ratio('load, warm'):.2f}x warm (target 1.5x); "
+          f"first property lookup {first:.2f}x (target 5x)")
     if deep:
         ds = depths(args.depth)
         heads = [f"depth {d}" for d in ds]
         width = max(len(r[0]) for r in deep)
-        print(f"\nsubclass chain depth, same run (a physical class below N abstract levels), medians\n")
+        print("\nsubclass chain depth, same run (a physical class below N abstract levels), medians, "
+              "kb cache off\n")
         print(f"{'operation'.ljust(width)}  " + "  ".join(f"{h:>11}" for h in heads)
               + f"  {'ratio ' + str(ds[-1]) + '/' + str(ds[0]):>14}  {'ratio ' + str(ds[-1]) + '/' + str(ds[-2]):>14}")
         print(f"{'-' * width}  " + "  ".join("-" * 11 for _ in heads) + f"  {'-' * 14}  {'-' * 14}")

@@ -35,7 +35,9 @@ from .catalog import read_predicates, read_templates, templates_for
 from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, PREFIXES, ClassNames
-from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
+from . import loadcache
+from .ontology import (ClassInfo, Hierarchy, closest, graph_file, linearize, ontology_dirs, ontology_files,
+                       read_hierarchy)
 from .props import (BodyDims, Fields, body_dims, footprint_of, literal_value, read_fields, support_of,
                     to_articulation, to_footprint, to_joint, to_shapes, to_support, to_task_frame)
 from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
@@ -112,42 +114,62 @@ class KnowledgeBase:
         or a bad value (:mod:`kb.validate`), at its file and line.
     """
 
-    def __init__(self, files: Sequence[Path]) -> None:
+    def __init__(self, files: Sequence[Path], *, cache: bool = True) -> None:
         from .world import World
 
-        self.store = Store()
-        for f in files:
+        paths = [Path(f) for f in files]
+        data = []
+        for f in paths:
             try:
-                limits.check_file(Path(f), limits.MAX_RDF_FILE_BYTES, "ontology file")
+                limits.check_file(f, limits.MAX_RDF_FILE_BYTES, "ontology file")
             except ValueError as e:
                 raise OntologyError(str(e), path=f) from None
-            self.store.load_file(f)
+            data.append(Store.read_file(f))
+        real = [f.resolve() for f in paths]
+        key = loadcache.key(real, data) if cache and loadcache.enabled() else None
+        entry = loadcache.read(key, len(paths)) if key is not None else None
+        self.store = _fill(paths, data, entry.layouts if entry is not None else None)
         self.files = tuple(files)
-        self._order = {Path(f).resolve(): i for i, f in enumerate(self.files)}
+        self._order = {f: i for i, f in enumerate(real)}
         #: bumped whenever the ontology part changes (caches keyed on it must be dropped)
         self.generation = 0
         #: what loading accepted but a person should know (values overridden by a later file, imports)
         self.warnings: tuple[KbWarning, ...] = ()
-        self._reset_caches()
+        #: whether this load used what an earlier load of the same files found (:mod:`kb.loadcache`)
+        self.cached = entry is not None
+        self._reset_caches(entry.hierarchy if entry is not None else None)
         self.world = World(self)
-        self._validate()
+        if entry is not None:
+            self._warn(entry.warnings)
+            return
+        meshes: list[Path] = []
+        self._validate(meshes)
         try:
             check_world(self)
         except WorldError as e:
             file, line = instance_line(self, getattr(e, "instance", ""))
             raise OntologyError(str(e), path=file, line=line) from None
+        if key is not None:
+            hierarchy = Hierarchy(self.classes, self.names, self._class_warnings)
+            loadcache.write(key, loadcache.Entry(tuple(self.store.layouts), hierarchy, self.warnings,
+                                                 tuple(sorted({m.as_posix() for m in meshes}))))
 
-    def _validate(self) -> None:
-        """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
+    def _validate(self, meshes: list[Path] | None = None) -> None:
+        """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings.
+
+        :param meshes: collects the mesh files the classes name.
+        """
         read_predicates(self)  # a predicate outside p: is refused at its line now, not at the first plan
-        found = tuple([*self._class_warnings, *validate_classes(self), *check_imports(self)])
+        self._warn((*self._class_warnings, *validate_classes(self, meshes), *check_imports(self)))
+
+    def _warn(self, found: tuple[KbWarning, ...]) -> None:
         for w in found:
             if w not in self.warnings:
                 log.warning("%s", w)
         self.warnings = found
 
-    def _reset_caches(self) -> None:
-        hierarchy = read_hierarchy(self.store)
+    def _reset_caches(self, hierarchy: Hierarchy | None = None) -> None:
+        hierarchy = hierarchy or read_hierarchy(self.store)
         self.classes: dict[str, ClassInfo] = hierarchy.classes
         #: class (and template) names to IRIs and back: ``p:`` and users' namespaces
         self.names: ClassNames = hierarchy.names
@@ -591,6 +613,24 @@ class KnowledgeBase:
         return read_robot(self, name)
 
 
+def _fill(files: list[Path], data: list[bytes], layouts: Sequence[str] | None) -> Store:
+    """A store holding ``files``: in the ``layouts`` an earlier load found, or guessed and checked.
+
+    A guess that put a file whole into one graph when its statements belong in two
+    (:meth:`kb.store.Store.misplaced`) is undone by loading again, that file ``split``.
+    """
+    store = Store()
+    for f, d, lay in zip(files, data, layouts or [None] * len(files)):
+        store.load_file(f, d, lay)
+    wrong = store.misplaced() if layouts is None else []
+    if not wrong:
+        return store
+    again = Store()
+    for f, d, lay in zip(files, data, store.layouts):
+        again.load_file(f, d, "split" if f in wrong else lay)
+    return again
+
+
 def derive_footprint(geo: Geometry) -> Footprint:
     """The footprint of a geometry whose class gives none (:func:`kb.props.footprint_of`).
 
@@ -602,11 +642,12 @@ def derive_footprint(geo: Geometry) -> Footprint:
         raise OntologyError(str(e)) from None
 
 
-def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> KnowledgeBase:
+def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True, cache: bool = True) -> KnowledgeBase:
     """Load the packaged ontology, the ``PRAGMATA_ONTOLOGY_PATH`` folders and ``extra`` folders.
 
     :param extra: further ontology folders (``--ontology DIR``), loaded last.
     :param use_env: read ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated folders).
+    :param cache: use and keep what an earlier load of the same files found (:mod:`kb.loadcache`).
     :raises OntologyError: for a missing folder or a bad file (naming file and line).
     """
-    return KnowledgeBase(ontology_files(ontology_dirs(extra, use_env=use_env)))
+    return KnowledgeBase(ontology_files(ontology_dirs(extra, use_env=use_env)), cache=cache)

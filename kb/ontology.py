@@ -67,8 +67,9 @@ def ontology_files(dirs: Iterable[Path]) -> list[Path]:
     seen: set[Path] = set()
     for d in dirs:
         for f in sorted(d.rglob("*.ttl")):
-            if f.resolve() not in seen:
-                seen.add(f.resolve())
+            real = f.resolve()
+            if real not in seen:
+                seen.add(real)
                 files.append(f)
     return files
 
@@ -146,7 +147,7 @@ def _reserved(iri: str) -> bool:
 def _curie_in(store: Store, file: Path | None, iri: str) -> str:
     """How ``file`` writes ``iri`` (its longest matching ``@prefix``), for locating lines."""
     best = ("", "")
-    for prefix, ns in store.file_prefixes.get(file, {}).items() if file else ():
+    for prefix, ns in store.prefixes_of(file).items():
         if iri.startswith(ns) and len(ns) > len(best[1]):
             best = (prefix, ns)
     return f"{best[0]}:{iri[len(best[1]):]}" if best[1] else f"<{iri}>"
@@ -172,7 +173,7 @@ def _namespaces(store: Store, declared: dict[str, list[Path | None]], rank: Call
         if iri.startswith(OBJ):
             continue
         file = files[0]
-        options = [(p, ns) for p, ns in (store.file_prefixes.get(file, {}) if file else {}).items()
+        options = [(p, ns) for p, ns in store.prefixes_of(file).items()
                    if iri.startswith(ns) and len(iri) > len(ns)]
         if not options:
             raise ClassDeclarationError(
@@ -216,7 +217,7 @@ def read_hierarchy(store: Store) -> Hierarchy:
     :raises ClassDeclarationError: a class declared twice without ``pc:refinement``, a refinement of
         nothing, a namespace without a usable prefix, a bad local name
     """
-    order = {f.resolve(): i for i, f in enumerate(store.files)}
+    order = {f: i for i, f in enumerate(store.resolved)}
 
     def rank(f: Path | None) -> int:
         return order.get(f, len(order)) if f is not None else -1

@@ -26,7 +26,30 @@ Term = ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple
 Row = tuple[Any, ...]
 _T = TypeVar("_T")
 
-__all__ = ["QueryResult", "Row", "Store", "Term", "is_update", "term_text"]
+__all__ = ["LAYOUTS", "QueryResult", "Row", "Store", "Term", "graph_of", "guess_layout", "is_update", "term_text"]
+
+#: how a file goes into the store: ``graph`` (pyoxigraph loads it into the file's named graph),
+#: ``world`` (pyoxigraph loads it into the world graph), ``split`` (quad by quad: blank nodes
+#: renamed in written order, ``w:`` subjects to the world graph, the rest to the file's graph)
+LAYOUTS = ("graph", "world", "split")
+#: Turtle's blank node syntax (``[``, a collection's ``(``, ``_:``); it may also match inside a
+#: string, which only costs the slower ``split`` load
+_BLANK_SYNTAX = re.compile(rb"[\[(]|_:")
+_NOT_WORLD = f'ASK {{ ?s ?p ?o FILTER(!isIRI(?s) || !STRSTARTS(STR(?s), "{WORLD}")) }}'
+_WORLD_IN_GRAPHS = f'SELECT DISTINCT ?g {{ GRAPH ?g {{ ?s ?p ?o FILTER(isIRI(?s) && STRSTARTS(STR(?s), "{WORLD}")) }} }}'
+
+
+def graph_of(path: Path, *, resolved: bool = False) -> ox.NamedNode:
+    """The named graph an ontology file is loaded into (``resolved``: ``path`` is resolved already)."""
+    return ox.NamedNode(ONTOLOGY_GRAPH + (path if resolved else path.resolve()).as_posix().lstrip("/"))
+
+
+def guess_layout(data: bytes) -> str:
+    """The layout (:data:`LAYOUTS`) a Turtle file's text suggests: ``split`` if it may hold blank nodes
+    (their written order must be kept), ``world`` if it names the world namespace, else ``graph``."""
+    if _BLANK_SYNTAX.search(data):
+        return "split"
+    return "world" if WORLD.encode() in data else "graph"
 
 
 @dataclass(frozen=True)
@@ -148,34 +171,71 @@ class Store:
     def __init__(self) -> None:
         self.ox = ox.Store()
         self.files: list[Path] = []
-        #: world instances declared in ontology files: IRI -> the file
-        self.world_sources: dict[str, Path] = {}
-        #: the ``@prefix`` declarations of each ontology file: file -> prefix -> namespace IRI
-        self.file_prefixes: dict[Path, dict[str, str]] = {}
+        #: the resolved paths of :attr:`files`
+        self.resolved: list[Path] = []
+        #: how each file was loaded (:data:`LAYOUTS`), in the order of :attr:`files`
+        self.layouts: list[str] = []
+        self._world_sources: dict[str, Path] = {}
+        self._prefixes: dict[Path, dict[str, str]] = {}
         #: bound in every query and update: the project's prefixes and those of users' class namespaces
         self.prefixes: dict[str, str] = dict(PREFIXES)
 
     # loading -------------------------------------------------------------
-    def load_file(self, path: Path) -> ox.NamedNode:
-        """Load a Turtle file into its own named graph (``w:`` subjects into the world graph).
+    @staticmethod
+    def read_file(path: Path) -> bytes:
+        """The bytes of an ontology file.
 
-        :raises OntologyError: naming the file and line of a syntax error or an undefined prefix.
+        :raises OntologyError: naming the file when it cannot be read.
         """
-        graph = ox.NamedNode(ONTOLOGY_GRAPH + path.resolve().as_posix().lstrip("/"))
         try:
-            data = path.read_bytes()
+            return path.read_bytes()
         except OSError as e:
             raise OntologyError(f"cannot read ontology file: {e.strerror}", path=path) from None
+
+    def load_file(self, path: Path, data: bytes | None = None, layout: str | None = None) -> ox.NamedNode:
+        """Load a Turtle file into its own named graph (``w:`` subjects into the world graph).
+
+        Files without blank nodes are parsed and stored by pyoxigraph alone: a file that never
+        names the world namespace goes into its named graph, one that does into the world graph
+        (:data:`LAYOUTS`). Whether that guess held is checked once all files are loaded
+        (:meth:`misplaced`). Files with blank nodes, and files a check found mixed, go through
+        the parser quad by quad (``split``).
+
+        :param data: the file's bytes, if already read (:meth:`read_file`).
+        :param layout: one of :data:`LAYOUTS`, as found by an earlier load of the same bytes;
+            guessed from the text when ``None``.
+        :raises OntologyError: naming the file and line of a syntax error or an undefined prefix.
+        """
+        real = path.resolve()
+        graph = graph_of(real, resolved=True)
+        data = self.read_file(path) if data is None else data
+        layout = layout or guess_layout(data)
+        if layout not in LAYOUTS:
+            raise ValueError(f"layout {layout!r} is not one of {', '.join(LAYOUTS)}")
+        if layout == "split":
+            self._load_split(path, real, data, graph)
+        else:
+            try:
+                self.ox.load(data, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri(),
+                             to_graph=graph if layout == "graph" else None)
+            except SyntaxError as e:
+                raise turtle_error(path, e) from None
+        self.files.append(path)
+        self.resolved.append(real)
+        self.layouts.append(layout)
+        return graph
+
+    def _load_split(self, path: Path, real: Path, data: bytes, graph: ox.NamedNode) -> None:
         # Blank nodes get ids unique to this file that sort in file order (values keep their written
         # order); statements about w: individuals go to the world graph. The loop is the hot path of
-        # loading, hence the local names.
+        # loading such files, hence the local names.
         bnodes: dict[ox.BlankNode, ox.BlankNode] = {}
         tag = f"f{len(self.files):04d}n"
         blank, named, quad, default = ox.BlankNode, ox.NamedNode, ox.Quad, ox.DefaultGraph()
         world_subject: dict[Any, bool] = {}
         out: list[ox.Quad] = []
         add = out.append
-        parser = ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri())
+        parser = ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri())
         try:
             for q in parser:
                 subj, obj = q.subject, q.object
@@ -190,14 +250,55 @@ class Store:
                 if is_world is None:
                     is_world = world_subject[subj] = type(subj) is named and subj.value.startswith(WORLD)
                     if is_world:
-                        self.world_sources.setdefault(subj.value, path)
+                        self._world_sources.setdefault(subj.value, path)
                 add(quad(subj, q.predicate, obj, default if is_world else graph))
         except SyntaxError as e:
             raise turtle_error(path, e) from None
         self.ox.extend(out)
-        self.files.append(path)
-        self.file_prefixes[path.resolve()] = dict(parser.prefixes)
-        return graph
+        self._prefixes[real] = dict(parser.prefixes)
+
+    def misplaced(self) -> list[Path]:
+        """The files loaded whole into one graph whose statements belong in two (:meth:`load_file`).
+
+        Called once after loading: a file guessed ``world`` that states something about a subject
+        outside ``w:``, a file guessed ``graph`` that states something about a ``w:`` individual.
+        Reload those ``split``; the others' layouts are then known for their bytes.
+        """
+        out: list[Path] = []
+        if "world" in self.layouts and self.ox.query(_NOT_WORLD):
+            out += [f for f, lay in zip(self.files, self.layouts) if lay == "world"]
+        if "graph" in self.layouts:
+            graphs = {g.value for (g,) in self.ox.query(_WORLD_IN_GRAPHS)}  # type: ignore[misc, union-attr]
+            out += [f for f, real, lay in zip(self.files, self.resolved, self.layouts)
+                    if lay == "graph" and graph_of(real, resolved=True).value in graphs]
+        return out
+
+    def prefixes_of(self, file: Path | None) -> dict[str, str]:
+        """The ``@prefix`` declarations of a loaded ontology file (its resolved path): prefix -> namespace
+        IRI; empty for any other file. Read from the file when first asked for one pyoxigraph loaded whole."""
+        if file is None:
+            return {}
+        if file not in self._prefixes:
+            whole = [f for f, lay in zip(self.resolved, self.layouts) if lay != "split" and f == file]
+            if not whole:
+                return {}
+            parser = ox.parse(path=file, format=ox.RdfFormat.TURTLE, base_iri=file.as_uri())
+            for _ in parser:
+                pass
+            self._prefixes[file] = dict(parser.prefixes)
+        return self._prefixes[file]
+
+    def world_source(self, iri: str) -> Path | None:
+        """The ontology file that describes the world individual ``iri`` (the first, in load order), or
+        ``None``. Files pyoxigraph loaded whole are read again here: only messages ask."""
+        node = ox.NamedNode(iri)
+        for f, real, lay in zip(self.files, self.resolved, self.layouts):
+            if lay == "split" and self._world_sources.get(iri) == f:
+                return f
+            if lay == "world" and any(t.subject == node for t in ox.parse(
+                    path=real, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri())):
+                return f
+        return None
 
     # SPARQL ----------------------------------------------------------------
     def query(self, text: str, *, substitutions: dict[str, Term] | None = None) -> QueryResult:

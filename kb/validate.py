@@ -81,9 +81,10 @@ def _override(cls: str, what: str, term: str, files: list[Path | None], needle: 
                      line=_line(winner, cls, term, needle), others=tuple(earlier))
 
 
-def validate_classes(kb: "KnowledgeBase") -> list[KbWarning]:
+def validate_classes(kb: "KnowledgeBase", meshes: list[Path] | None = None) -> list[KbWarning]:
     """Convert and check every value every class states; the warnings about overridden values.
 
+    :param meshes: collects the mesh files the classes name (checked to exist, not read).
     :raises OntologyError: at the file and line of the first bad value.
     """
     from .knowledge import PROPS
@@ -105,7 +106,7 @@ def validate_classes(kb: "KnowledgeBase") -> list[KbWarning]:
                 if not many and len(_files(items)) > 1:
                     warnings.append(_override(cls, f"pc:{term}", term, _files(items)))
                 if prop == "shape" and _meshes(kb, chosen):
-                    _check_meshes(kb, cls, chosen)  # fields and file only: the mesh is read when needed
+                    _check_meshes(kb, cls, chosen, meshes)  # fields and file only: the mesh is read when needed
                     continue
                 value = kb._convert(cls, prop, chosen)
                 if prop == "joint":
@@ -125,10 +126,12 @@ def _has_mesh(kb: "KnowledgeBase", cls: str) -> bool:
     return any(_meshes(kb, kb._items(c, "shape")) for c in kb.ancestors(cls))
 
 
-def _check_meshes(kb: "KnowledgeBase", cls: str, items: list[Item]) -> None:
+def _check_meshes(kb: "KnowledgeBase", cls: str, items: list[Item], found: list[Path] | None) -> None:
     for node, file in _meshes(kb, items):
         try:
-            check_mesh_fields(kb.fields(node), file.parent if file else None)
+            path = check_mesh_fields(kb.fields(node), file.parent if file else None)[0]
+            if found is not None:
+                found.append(path)
         except ValueError as e:
             raise OntologyError(f"p:{cls} pc:shape: {e}", path=file, line=_line(file, cls, "shape")) from None
 
@@ -304,6 +307,6 @@ def _joints(text: str) -> None:
 
 def instance_line(kb: "KnowledgeBase", name: str) -> tuple[str | None, int | None]:
     """The ontology file and line where a world instance declared in an ontology file is described."""
-    file = kb.store.world_sources.get(WORLD + name)
+    file = kb.store.world_source(WORLD + name)
     return (None if file is None else str(file)), (subject_line(file, f"w:{name}") if file else None)
 
