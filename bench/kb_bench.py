@@ -48,6 +48,9 @@ from kb import KnowledgeBase, load_kb, loadcache  # noqa: E402
 from kb.namespaces import CORE, OBJ, PREFIXES, WORLD  # noqa: E402
 from kb.ontology import PACKAGED_ONTOLOGY, ontology_files  # noqa: E402
 
+#: the clock of every measurement: wall time, or with ``--clock cpu`` this process's CPU time (steadier
+#: on a machine other work loads; pyoxigraph parses and queries in the calling thread)
+clock: Callable[[], float] = time.perf_counter
 HEADER = "".join(f"@prefix {k}: <{v}> .\n" for k, v in PREFIXES.items()) + "\n"
 SPARQL_PREFIXES = "".join(f"PREFIX {k}: <{v}>\n" for k, v in PREFIXES.items())
 
@@ -88,9 +91,9 @@ def median_time(fn: Callable[[], object], runs: int) -> float:
     """Median wall time of ``runs`` calls of ``fn``, in seconds."""
     times = []
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times)
 
 
@@ -195,17 +198,17 @@ def load_rows(folder: Path, caches: Path, files: list[Path], runs: int
     raw: list[float] = []
     last: list[KnowledgeBase] = []
     for i in range(runs):
-        t0 = time.perf_counter()
+        t0 = clock()
         raw_load(files)
-        raw.append(time.perf_counter() - t0)
+        raw.append(clock() - t0)
         os.environ["PRAGMATA_CACHE"] = str(caches / str(i))  # empty: a cold load
-        t0 = time.perf_counter()
+        t0 = clock()
         k = load_kb([folder], use_env=False)
-        cold.append(time.perf_counter() - t0)
+        cold.append(clock() - t0)
         assert not k.cached
-        t0 = time.perf_counter()
+        t0 = clock()
         k = load_kb([folder], use_env=False)
-        warm.append(time.perf_counter() - t0)
+        warm.append(clock() - t0)
         assert k.cached
         last[:] = [k]
     t_raw = statistics.median(raw)
@@ -213,17 +216,22 @@ def load_rows(folder: Path, caches: Path, files: list[Path], runs: int
             ("load, warm (cache entry of the same files: parse, no checks)", statistics.median(warm), t_raw)], last[0]
 
 
-def first_lookups(folder: Path, classes: list[str], prop: str, runs: int) -> float:
-    """Median over ``runs`` fresh (warm-loaded) knowledge bases of the mean time of each class's first
-    ``get_prop(class, prop)``."""
-    times = []
+def first_lookups(folder: Path, classes: list[str], prop: str, runs: int,
+                  raw: Callable[[str], object]) -> tuple[float, float]:
+    """Medians over ``runs`` fresh (warm-loaded) knowledge bases of the mean time of each class's first
+    ``get_prop(class, prop)``, and of ``raw(class)`` timed right after it in the same run."""
+    times, raws = [], []
     for _ in range(runs):
         k = load_kb([folder], use_env=False)
-        t0 = time.perf_counter()
+        t0 = clock()
         for c in classes:
             k.get_prop(c, prop)
-        times.append((time.perf_counter() - t0) / len(classes))
-    return statistics.median(times)
+        times.append((clock() - t0) / len(classes))
+        t0 = clock()
+        for c in classes:
+            raw(c)
+        raws.append((clock() - t0) / len(classes))
+    return statistics.median(times), statistics.median(raws)
 
 
 def raw_node(store: ox.Store, subject: ox.NamedNode, pred: ox.NamedNode) -> list[ox.Quad]:
@@ -251,17 +259,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--instances", type=int, default=10_000)
     ap.add_argument("--runs", type=int, default=5, help="runs per measurement (median)")
     ap.add_argument("--depth", type=int, default=3000, help="levels of the deep subclass chain (0: skip)")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="wall time, or this process's CPU time (steadier on a loaded machine)")
     args = ap.parse_args(argv)
+    global clock
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
 
     with tempfile.TemporaryDirectory(prefix="pragmata-bench-") as tmp:
         folder = Path(tmp) / "kb"
         folder.mkdir()
         os.environ["PRAGMATA_CACHE"] = str(Path(tmp) / "caches" / "warm-up")
-        t0 = time.perf_counter()
+        t0 = clock()
         n = build(folder, args.classes, args.instances)
         files = ontology_files([PACKAGED_ONTOLOGY]) + sorted(folder.glob("*.ttl"))
         print(f"synthetic kb: {n} triples ({args.classes} classes, {args.instances} instances), "
-              f"built in {time.perf_counter() - t0:.1f} s; {args.runs} runs per measurement\n")
+              f"built in {clock() - t0:.1f} s; {args.runs} runs per measurement\n")
         load_kb([folder], use_env=False)  # imports and the code's fingerprint, before any timing
         raw = raw_load(files)
         rows, kb = load_rows(folder, Path(tmp) / "caches", files, args.runs)
@@ -288,20 +300,23 @@ def main(argv: list[str] | None = None) -> int:
                      per_call(lambda nm: list(raw.quads_for_pattern(ox.NamedNode(WORLD + nm), position, None)),
                               names, args.runs)))
         mass, shape = ox.NamedNode(CORE + "mass"), ox.NamedNode(CORE + "shape")
-        t_rawp = per_call(lambda c: list(raw.quads_for_pattern(ox.NamedNode(OBJ + c), mass, None)), classes,
-                          args.runs)
-        rows.append(("get_prop(class, 'mass'), first lookup per class", first_lookups(folder, classes, "mass", args.runs),
-                     t_rawp))
+
+        def raw_mass(c: str) -> object:
+            return list(raw.quads_for_pattern(ox.NamedNode(OBJ + c), mass, None))
+
+        rows.append(("get_prop(class, 'mass'), first lookup per class", *first_lookups(folder, classes, "mass",
+                                                                                      args.runs, raw_mass)))
         rows.append(("get_prop(class, 'mass'), cached", per_call(lambda c: kb.get_prop(c, "mass"), classes, args.runs),
-                     t_rawp))
+                     per_call(raw_mass, classes, args.runs)))
         assert len(raw_node(raw, ox.NamedNode(OBJ + "bc0"), shape)) == 10  # box, extent, pose
-        rows.append(("get_prop(class, 'shape'), first lookup (typed: box, extent and pose nodes) vs their 3 nodes",
-                     first_lookups(folder, classes, "shape", args.runs),
-                     per_call(lambda c: raw_node(raw, ox.NamedNode(OBJ + c), shape), classes, args.runs)))
+        rows.append(("get_prop(class, 'shape'), first lookup (typed: box, extent, pose) vs reading their quads",
+                     *first_lookups(folder, classes, "shape", args.runs,
+                                    lambda c: raw_node(raw, ox.NamedNode(OBJ + c), shape))))
         os.environ[loadcache.ENV_VAR] = "off"  # the depth rows measure the checks themselves
         deep = depth_rows(Path(tmp), args.depth, max(1, args.runs // 2)) if args.depth > 0 else []
 
     width = max(len(r[0]) for r in rows)
+    print(f"{args.clock} clock, medians\n")
     print(f"{'operation'.ljust(width)}  {'pragmata':>10}  {'raw pyoxigraph':>14}  {'ratio':>7}")
     print(f"{'-' * width}  {'-' * 10}  {'-' * 14}  {'-' * 7}")
     for name, a, b in rows:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import logging
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -101,6 +102,10 @@ LITERALS: dict[str, Callable[[Any, str], Any]] = {
     "capacity": limits.length,
 }
 
+#: properties :meth:`KnowledgeBase._compute` does more for than look up the most specific class's value
+_COMPUTED = frozenset({"geometry", "footprint", "supportArea", "taskFrame", "joint", "graspSet"})
+#: pc: term -> its IRI node (filled as terms are looked up)
+_TERMS: dict[str, ox.NamedNode] = {}
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
 log = logging.getLogger(__name__)
 Item = tuple[Any, Path | None]
@@ -176,7 +181,10 @@ class KnowledgeBase:
         self._class_warnings = hierarchy.warnings
         self.store.prefixes = {**PREFIXES, **self.names.prefixes}
         self._raw: dict[str, dict[str, list[Item]]] = {}
-        self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource] | None] = {}
+        self._terms: dict[tuple[str, str], list[Item]] = {}
+        #: (class, property, key) -> (value, source) or None; a plain lookup keeps (class, term, file) as its
+        #: source until it is asked for (:meth:`get_prop_with_source`)
+        self._values: dict[tuple[str, str, str | None], tuple[Any, Any] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
         self._children: dict[str, list[str]] = {c: [] for c in self.classes}
         for c, info in sorted(self.classes.items()):
@@ -298,25 +306,47 @@ class KnowledgeBase:
     _fields = fields
 
     def _class_raw(self, cls: str) -> dict[str, list[Item]]:
+        """Every ``pc:`` statement of ``cls`` in an ontology file: term -> (object, file), in order."""
         if cls not in self._raw:
             raw: dict[str, list[Item]] = {}
             for q in self.store.quads(ox.NamedNode(self.names.iri(cls)), None, None, None):
                 pred = q.predicate.value
                 if pred.startswith(CORE) and isinstance(q.graph_name, ox.NamedNode):
                     raw.setdefault(pred[len(CORE):], []).append((q.object, graph_file(q.graph_name)))
-            for items in raw.values():  # file load order, then written order (blank node ids sort so)
-                items.sort(key=lambda it: (self._order.get(it[1], -1) if it[1] is not None else -1, str(it[0])))
+            for items in raw.values():
+                items.sort(key=self._item_order)
             self._raw[cls] = raw
         return self._raw[cls]
 
+    def _item_order(self, item: Item) -> tuple[int, str]:
+        """File load order, then written order (blank node ids sort so)."""
+        return (self._order.get(item[1], -1) if item[1] is not None else -1), str(item[0])
+
+    def _term_raw(self, cls: str, term: str) -> list[Item]:
+        """The statements of one ``pc:`` term of ``cls`` (:meth:`_class_raw` of that term, read alone: a
+        lookup of one property reads only its statements)."""
+        raw = self._raw.get(cls)
+        if raw is not None:
+            return raw.get(term, [])
+        found = self._terms.get((cls, term))
+        if found is None:
+            node = _TERMS.get(term) or _TERMS.setdefault(term, ox.NamedNode(CORE + term))
+            found = [(q.object, graph_file(g)) for q in self.store.ox.quads_for_pattern(
+                ox.NamedNode(self.names.iri(cls)), node, None, None) if type(g := q.graph_name) is ox.NamedNode]
+            if len(found) > 1:
+                found.sort(key=self._item_order)
+            self._terms[(cls, term)] = found
+        return found
+
     def _source(self, cls: str, term: str, file: Path | None, note: str = "") -> PropSource:
-        return PropSource(cls, file, statement_line(file, self.names.curie(cls), f"pc:{term}") if file else None, note)
+        """Where ``cls`` states ``term`` in ``file`` (the line is found when asked for)."""
+        return PropSource(cls, file, (self.names.curie(cls), f"pc:{term}") if file else None, note)
 
     def _items(self, cls: str, prop: str) -> list[Item]:
         """The statements of ``prop`` on ``cls`` that count: all of them, or the last file's single one."""
         term, many, _ = PROPS[prop]
-        items = self._class_raw(cls).get(term, [])
-        if many or not items:
+        items = self._term_raw(cls, term)
+        if many or len(items) < 2:
             return items
         last = items[-1][1]
         mine = [it for it in items if it[1] == last]
@@ -347,13 +377,24 @@ class KnowledgeBase:
             src = self._source(cls, term, items[-1][1])
             raise OntologyError(f"{self.names.curie(cls)} pc:{term}: {e}", path=src.file, line=src.line) from None
 
-    def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
-        """The most specific class's value of ``prop`` for ``cls`` (no key)."""
-        for c in self.ancestors(cls):
+    def _stated(self, cls: str, prop: str) -> tuple[str, list[Item]] | None:
+        """The most specific class of ``cls``'s ancestors that states ``prop``, and its statements."""
+        items = self._items(cls, prop)  # the class itself first: its ancestors are not needed then
+        if items:
+            return cls, items
+        for c in self.ancestors(cls)[1:]:
             items = self._items(c, prop)
             if items:
-                return self._convert(c, prop, items), self._source(c, PROPS[prop][0], items[-1][1])
+                return c, items
         return None
+
+    def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
+        """The most specific class's value of ``prop`` for ``cls`` (no key)."""
+        found = self._stated(cls, prop)
+        if found is None:
+            return None
+        c, items = found
+        return self._convert(c, prop, items), self._source(c, PROPS[prop][0], items[-1][1])
 
     # properties ------------------------------------------------------------
     def get_prop(self, subject: str, prop: str, key: str | None = None, default: Any = _MISSING) -> Any:
@@ -373,34 +414,42 @@ class KnowledgeBase:
         :raises OntologyError: for an unknown class, instance or property, a key on an
             unkeyed property, or a missing value without ``default``.
         """
-        value, _ = self.get_prop_with_source(subject, prop, key, default)
-        return value
+        return self._get(subject, prop, key, default)[0]
 
     def get_prop_with_source(self, subject: str, prop: str, key: str | None = None,
                              default: Any = _MISSING) -> tuple[Any, PropSource | None]:
         """Like :meth:`get_prop`, also returning where the value was defined (``None`` for a default)."""
-        cls = self.class_of(subject)
+        value, src, cache_key = self._get(subject, prop, key, default)
+        if type(src) is tuple:  # a plain lookup's statement: its source is made when first asked for
+            src = self._source(*src)
+            self._values[cache_key] = (self._values[cache_key][0], src)  # type: ignore[index]
+        return value, src
+
+    def _get(self, subject: str, prop: str, key: str | None, default: Any
+             ) -> tuple[Any, PropSource | tuple[str, str, Path | None] | None, tuple[str, str, str | None]]:
+        """The value, its source (or the statement's class, term and file), and the cache key."""
+        cls = subject if subject in self.classes else self.class_of(subject)
         prop = ALIASES.get(prop, prop)
-        if prop not in PROPS and prop not in DERIVED:
-            raise OntologyError(f"unknown property {prop!r}{closest(prop, [*PROPS, *DERIVED])}")
-        if key is not None and prop not in KEYED:
-            raise OntologyError(f"property {prop!r} takes no key (keyed properties: {', '.join(KEYED)}); "
-                                f"got key {key!r}")
         if prop == "graspSet" and key is not None:
             key = self._hand_key(key)
         cache_key = (cls, prop, key)
         if cache_key not in self._values:  # absent values are cached too: a deep chain is walked once
+            if prop not in PROPS and prop not in DERIVED:
+                raise OntologyError(f"unknown property {prop!r}{closest(prop, [*PROPS, *DERIVED])}")
+            if key is not None and prop not in KEYED:
+                raise OntologyError(f"property {prop!r} takes no key (keyed properties: {', '.join(KEYED)}); "
+                                    f"got key {key!r}")
             self._values[cache_key] = self._compute(cls, prop, key)
         found = self._values[cache_key]
         if found is None:
             if default is not _MISSING:
-                return default, None
+                return default, None, cache_key
             what = f" for {key!r}" if key is not None else ""
             chain = self.ancestors(cls)
             looked = ", ".join(chain) if len(chain) <= 12 else f"{', '.join(chain[:10])}, ... ({len(chain)} classes)"
             raise OntologyError(f"{cls} has no {prop}{what} (looked in {looked})")
         value, src = found
-        return (list(value) if isinstance(value, list) else value), src
+        return (list(value) if isinstance(value, list) else value), src, cache_key
 
     def _hand_key(self, key: str) -> str:
         if key in self.classes and "_manipulator" in self.classes and self.is_subclass(key, "_manipulator"):
@@ -409,7 +458,14 @@ class KnowledgeBase:
             return self.hand_of(key)
         return key
 
-    def _compute(self, cls: str, prop: str, key: str | None) -> tuple[Any, PropSource] | None:
+    def _compute(self, cls: str, prop: str, key: str | None
+                 ) -> tuple[Any, PropSource | tuple[str, str, Path | None]] | None:
+        if prop not in _COMPUTED:
+            stated = self._stated(cls, prop)
+            if stated is None:
+                return None
+            c, items = stated
+            return self._convert(c, prop, items), (c, PROPS[prop][0], items[-1][1])
         if prop == "geometry":
             shapes = self._lookup(cls, "shape")
             if shapes is None:
@@ -428,7 +484,7 @@ class KnowledgeBase:
             if geo is None:
                 return None
             src = geo[1]
-            return derive_footprint(geo[0]), PropSource(src.cls, src.file, src.line, "derived from pc:shape")
+            return derive_footprint(geo[0]), replace(src, note="derived from pc:shape")
         if prop == "supportArea":
             found = self._lookup(cls, "supportArea")
             if found is not None:
@@ -438,7 +494,7 @@ class KnowledgeBase:
                 return None
             area, how = support_of(geo[0])
             src = geo[1]
-            return (area, PropSource(src.cls, src.file, src.line, f"derived: {how}")) if area is not None else None
+            return (area, replace(src, note=f"derived: {how}")) if area is not None else None
         if prop == "taskFrame":
             frames = self.task_frames(cls)
             if key is None:

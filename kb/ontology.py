@@ -21,7 +21,6 @@ import heapq
 import re
 import os
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
@@ -75,15 +74,21 @@ def ontology_files(dirs: Iterable[Path]) -> list[Path]:
 
 
 def graph_file(graph: ox.NamedNode | ox.DefaultGraph | None) -> Path | None:
-    """The ontology file a named graph was loaded from."""
+    """The ontology file a named graph was loaded from (remembered per graph: lookups ask for every quad)."""
+    try:
+        return _GRAPH_FILES[graph]
+    except KeyError:
+        pass
+    found = None
     if isinstance(graph, ox.NamedNode) and graph.value.startswith(ONTOLOGY_GRAPH):
-        return _graph_path(graph.value)
-    return None
+        found = Path("/" + graph.value[len(ONTOLOGY_GRAPH):])
+    if len(_GRAPH_FILES) >= 4096:  # a process that loads many folders (the tests)
+        _GRAPH_FILES.clear()
+    _GRAPH_FILES[graph] = found
+    return found
 
 
-@lru_cache(maxsize=1024)
-def _graph_path(iri: str) -> Path:
-    return Path("/" + iri[len(ONTOLOGY_GRAPH):])
+_GRAPH_FILES: dict[ox.NamedNode | ox.DefaultGraph | None, Path | None] = {}
 
 
 @dataclass(frozen=True)

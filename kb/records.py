@@ -4,9 +4,11 @@ failure facts and experience (robots: :mod:`kb.robots`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 from .errors import where
+from .locate import statement_line
 
 __all__ = ["REASON_KINDS", "Dependency", "ExperienceRecord", "FailureFact", "FailureReason", "FailureRecord",
            "PredicateRecord", "PropSource", "TemplateRecord", "TemplateUse", "TriedAlternative"]
@@ -16,14 +18,22 @@ __all__ = ["REASON_KINDS", "Dependency", "ExperienceRecord", "FailureFact", "Fai
 class PropSource:
     """Where an effective property value was defined: the class, its file and line.
 
+    ``statement`` is how the file writes the statement's subject and predicate
+    (``("p:cup", "pc:mass")``); :attr:`line` finds it in the file when first
+    asked (:func:`kb.locate.statement_line`), so a lookup does not read the file.
     ``note`` says how a value was obtained when it is not written literally
     (``derived from pc:shape`` for a footprint computed from the shapes).
     """
 
     cls: str
     file: Path | None
-    line: int | None
+    statement: tuple[str, str] | None = None
     note: str = ""
+
+    @cached_property
+    def line(self) -> int | None:
+        """The line of the statement in :attr:`file` (``None`` when unknown)."""
+        return statement_line(self.file, *self.statement) if self.file is not None and self.statement else None
 
     def __str__(self) -> str:
         text = f"{where(self.file, self.line)} ({self.cls})"
