@@ -150,7 +150,7 @@ class KnowledgeBase:
         meshes: list[Path] = []
         self._validate(meshes)
         try:
-            check_world(self)
+            check_world(self, loaded=True)
         except WorldError as e:
             file, line = instance_line(self, getattr(e, "instance", ""))
             raise OntologyError(str(e), path=file, line=line) from None

@@ -35,7 +35,9 @@ LAYOUTS = ("graph", "world", "split")
 #: Turtle's blank node syntax (``[``, a collection's ``(``, ``_:``); it may also match inside a
 #: string, which only costs the slower ``split`` load
 _BLANK_SYNTAX = re.compile(rb"[\[(]|_:")
-_NOT_WORLD = f'ASK {{ ?s ?p ?o FILTER(!isIRI(?s) || !STRSTARTS(STR(?s), "{WORLD}")) }}'
+_PREFIX_DECL = re.compile(rb"(?im)^[ \t]*@?prefix[ \t]+([A-Za-z][\w.-]*)?:[ \t]*<([^>]*)>")
+#: subjects of the world graph outside ``w:`` (only a file guessed ``world`` can have put them there)
+_NOT_WORLD = f'SELECT DISTINCT ?s {{ ?s ?p ?o FILTER(!isIRI(?s) || !STRSTARTS(STR(?s), "{WORLD}")) }} LIMIT 256'
 _WORLD_IN_GRAPHS = f'SELECT DISTINCT ?g {{ GRAPH ?g {{ ?s ?p ?o FILTER(isIRI(?s) && STRSTARTS(STR(?s), "{WORLD}")) }} }}'
 
 
@@ -44,12 +46,31 @@ def graph_of(path: Path, *, resolved: bool = False) -> ox.NamedNode:
     return ox.NamedNode(ONTOLOGY_GRAPH + (path if resolved else path.resolve()).as_posix().lstrip("/"))
 
 
+def _may_state(data: bytes | None, subjects: set[str]) -> bool:
+    """Whether Turtle text may state something about one of ``subjects`` (IRIs): it names one's local
+    name (a prefixed name or an IRI contains it verbatim unless escaped) or escapes characters."""
+    if data is None or b"\\" in data or len(subjects) >= 256:
+        return True
+    for iri in subjects:
+        local = iri[max(iri.rfind("#"), iri.rfind("/")) + 1:].encode()
+        if not local or local in data:
+            return True
+    return False
+
+
 def guess_layout(data: bytes) -> str:
     """The layout (:data:`LAYOUTS`) a Turtle file's text suggests: ``split`` if it may hold blank nodes
-    (their written order must be kept), ``world`` if it names the world namespace, else ``graph``."""
+    (their written order must be kept), ``world`` if a line starts with a ``w:`` name (a statement about
+    a world individual, as the files are written), else ``graph``. A wrong guess costs a second load
+    (:meth:`Store.misplaced`), never a statement in the wrong graph."""
     if _BLANK_SYNTAX.search(data):
         return "split"
-    return "world" if WORLD.encode() in data else "graph"
+    world = WORLD.encode()
+    if world not in data:
+        return "graph"
+    heads = [b"<" + world] + [(m.group(1) or b"") + b":" for m in _PREFIX_DECL.finditer(data) if m.group(2) == world]
+    starts = re.compile(rb"(?m)^[ \t]*(?:" + b"|".join(re.escape(h) for h in heads) + rb")")
+    return "world" if starts.search(data) else "graph"
 
 
 @dataclass(frozen=True)
@@ -177,6 +198,7 @@ class Store:
         self.layouts: list[str] = []
         self._world_sources: dict[str, Path] = {}
         self._prefixes: dict[Path, dict[str, str]] = {}
+        self._world_data: dict[Path, bytes] = {}
         #: bound in every query and update: the project's prefixes and those of users' class namespaces
         self.prefixes: dict[str, str] = dict(PREFIXES)
 
@@ -209,6 +231,7 @@ class Store:
         real = path.resolve()
         graph = graph_of(real, resolved=True)
         data = self.read_file(path) if data is None else data
+        guessed = layout is None
         layout = layout or guess_layout(data)
         if layout not in LAYOUTS:
             raise ValueError(f"layout {layout!r} is not one of {', '.join(LAYOUTS)}")
@@ -223,6 +246,8 @@ class Store:
         self.files.append(path)
         self.resolved.append(real)
         self.layouts.append(layout)
+        if layout == "world" and guessed:
+            self._world_data[path] = data  # for :meth:`misplaced`
         return graph
 
     def _load_split(self, path: Path, real: Path, data: bytes, graph: ox.NamedNode) -> None:
@@ -265,8 +290,12 @@ class Store:
         Reload those ``split``; the others' layouts are then known for their bytes.
         """
         out: list[Path] = []
-        if "world" in self.layouts and self.ox.query(_NOT_WORLD):
-            out += [f for f, lay in zip(self.files, self.layouts) if lay == "world"]
+        if "world" in self.layouts:
+            strays = {s.value if isinstance(s, ox.NamedNode) else ""  # "": may be anywhere
+                      for (s,) in self.ox.query(_NOT_WORLD)}  # type: ignore[misc, union-attr]
+            out += [f for f, lay in zip(self.files, self.layouts)
+                    if lay == "world" and strays and _may_state(self._world_data.get(f), strays)]
+        self._world_data.clear()
         if "graph" in self.layouts:
             graphs = {g.value for (g,) in self.ox.query(_WORLD_IN_GRAPHS)}  # type: ignore[misc, union-attr]
             out += [f for f, real, lay in zip(self.files, self.resolved, self.layouts)

@@ -253,13 +253,16 @@ def check_instance_name(kb: "KnowledgeBase", name: str, cls: str) -> None:
         raise err
 
 
-def check_world(kb: "KnowledgeBase") -> None:
+def check_world(kb: "KnowledgeBase", *, loaded: bool = False) -> None:
     """The world graph's instances, poses, probabilities and joint values are sound.
 
+    :param loaded: the world graph holds only what loading put there: statements about ``w:``
+        individuals (:meth:`kb.store.Store.misplaced`), so none about a class needs looking for.
     :raises WorldError: naming the instance (its ``instance`` attribute holds the name).
     """
     kb.world.check()
-    _no_class_statements(kb)
+    if not loaded:
+        _no_class_statements(kb)
     for name, cls in kb.world.classes().items():
         check_instance_name(kb, name, cls)
     store = kb.store
