@@ -420,9 +420,12 @@ class KnowledgeBase:
                              default: Any = _MISSING) -> tuple[Any, PropSource | None]:
         """Like :meth:`get_prop`, also returning where the value was defined (``None`` for a default)."""
         value, src, cache_key = self._get(subject, prop, key, default)
-        if type(src) is tuple:  # a plain lookup's statement: its source is made when first asked for
-            src = self._source(*src)
-            self._values[cache_key] = (self._values[cache_key][0], src)  # type: ignore[index]
+        if isinstance(src, tuple):  # a plain lookup's statement: its source is made when first asked for
+            made = self._source(*src)
+            stored = self._values[cache_key]
+            assert stored is not None
+            self._values[cache_key] = (stored[0], made)
+            return value, made
         return value, src
 
     def _get(self, subject: str, prop: str, key: str | None, default: Any
@@ -467,20 +470,12 @@ class KnowledgeBase:
             c, items = stated
             return self._convert(c, prop, items), (c, PROPS[prop][0], items[-1][1])
         if prop == "geometry":
-            shapes = self._lookup(cls, "shape")
-            if shapes is None:
-                return None
-            joints = self._lookup(cls, "joint")
-            try:
-                return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
-            except ValueError as e:
-                src = joints[1] if joints else shapes[1]
-                raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
+            return self._geometry(cls)
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
             if found is not None:
                 return found
-            geo = self._compute(cls, "geometry", None)
+            geo = self._geometry(cls)
             if geo is None:
                 return None
             src = geo[1]
@@ -489,7 +484,7 @@ class KnowledgeBase:
             found = self._lookup(cls, "supportArea")
             if found is not None:
                 return found
-            geo = self._compute(cls, "geometry", None)
+            geo = self._geometry(cls)
             if geo is None:
                 return None
             area, how = support_of(geo[0])
@@ -508,6 +503,17 @@ class KnowledgeBase:
         if prop == "graspSet":
             return self._grasps(cls, key)
         return self._lookup(cls, prop)
+
+    def _geometry(self, cls: str) -> tuple[Geometry, PropSource] | None:
+        shapes = self._lookup(cls, "shape")
+        if shapes is None:
+            return None
+        joints = self._lookup(cls, "joint")
+        try:
+            return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
+        except ValueError as e:
+            src = joints[1] if joints else shapes[1]
+            raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
 
     def task_frames(self, subject: str) -> list[tuple[TaskFrame, PropSource]]:
         """Every task frame of a class or instance, merged by name (most specific class wins)."""
@@ -676,7 +682,8 @@ def _fill(files: list[Path], data: list[bytes], layouts: Sequence[str] | None) -
     (:meth:`kb.store.Store.misplaced`) is undone by loading again, that file ``split``.
     """
     store = Store()
-    for f, d, lay in zip(files, data, layouts or [None] * len(files)):
+    given: Sequence[str | None] = layouts if layouts is not None else [None] * len(files)
+    for f, d, lay in zip(files, data, given):
         store.load_file(f, d, lay)
     wrong = store.misplaced() if layouts is None else []
     if not wrong:
