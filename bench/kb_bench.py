@@ -44,10 +44,13 @@ import pyoxigraph as ox
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from kb import KnowledgeBase, load_kb, loadcache  # noqa: E402
+from kb import KnowledgeBase, load_kb  # noqa: E402
 from kb.namespaces import CORE, OBJ, PREFIXES, WORLD  # noqa: E402
 from kb.ontology import PACKAGED_ONTOLOGY, ontology_files  # noqa: E402
 
+#: the environment variable that turns the kb cache off (:data:`kb.loadcache.ENV_VAR`; named here so that the
+#: bench also runs on code from before the cache, for a before/after table)
+CACHE_SWITCH = "PRAGMATA_KB_CACHE"
 #: the clock of every measurement: wall time, or with ``--clock cpu`` this process's CPU time (steadier
 #: on a machine other work loads; pyoxigraph parses and queries in the calling thread)
 clock: Callable[[], float] = time.perf_counter
@@ -205,11 +208,11 @@ def load_rows(folder: Path, caches: Path, files: list[Path], runs: int
         t0 = clock()
         k = load_kb([folder], use_env=False)
         cold.append(clock() - t0)
-        assert not k.cached
+        assert not getattr(k, "cached", False)  # (code without the cache: both loads are cold)
         t0 = clock()
         k = load_kb([folder], use_env=False)
         warm.append(clock() - t0)
-        assert k.cached
+        assert getattr(k, "cached", True)
         last[:] = [k]
     t_raw = statistics.median(raw)
     return [("load, cold (empty cache: parse, check every value, write the entry)", statistics.median(cold), t_raw),
@@ -218,19 +221,19 @@ def load_rows(folder: Path, caches: Path, files: list[Path], runs: int
 
 def first_lookups(folder: Path, classes: list[str], prop: str, runs: int,
                   raw: Callable[[str], object]) -> tuple[float, float]:
-    """Medians over ``runs`` fresh (warm-loaded) knowledge bases of the mean time of each class's first
-    ``get_prop(class, prop)``, and of ``raw(class)`` timed right after it in the same run."""
+    """Each class's first ``get_prop(class, prop)`` on ``runs`` fresh (warm-loaded) knowledge bases, each
+    timed alone and followed by ``raw(class)``: the medians of both over every call. Pairs and medians,
+    not sums: on a loaded machine one wait for the CPU would otherwise outweigh hundreds of calls."""
     times, raws = [], []
     for _ in range(runs):
         k = load_kb([folder], use_env=False)
-        t0 = clock()
         for c in classes:
+            t0 = clock()
             k.get_prop(c, prop)
-        times.append((clock() - t0) / len(classes))
-        t0 = clock()
-        for c in classes:
+            t1 = clock()
             raw(c)
-        raws.append((clock() - t0) / len(classes))
+            times.append(t1 - t0)
+            raws.append(clock() - t1)
     return statistics.median(times), statistics.median(raws)
 
 
@@ -279,7 +282,9 @@ def main(argv: list[str] | None = None) -> int:
         rows, kb = load_rows(folder, Path(tmp) / "caches", files, args.runs)
         assert len(kb.store) == len(raw), (len(kb.store), len(raw))
         classes = [f"bc{i}" for i in range(args.classes)]
-        same_end_state(load_kb([folder], use_env=False, cache=False), kb, classes)
+        os.environ[CACHE_SWITCH] = "off"
+        same_end_state(load_kb([folder], use_env=False), kb, classes)
+        del os.environ[CACHE_SWITCH]
 
         closure = "SELECT ?x WHERE { ?x a/rdfs:subClassOf* p:bc1 }"
         expect = len(list(raw_rows(raw, SPARQL_PREFIXES + closure)))
@@ -312,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(("get_prop(class, 'shape'), first lookup (typed: box, extent, pose) vs reading their quads",
                      *first_lookups(folder, classes, "shape", args.runs,
                                     lambda c: raw_node(raw, ox.NamedNode(OBJ + c), shape))))
-        os.environ[loadcache.ENV_VAR] = "off"  # the depth rows measure the checks themselves
+        os.environ[CACHE_SWITCH] = "off"  # the depth rows measure the checks themselves
         deep = depth_rows(Path(tmp), args.depth, max(1, args.runs // 2)) if args.depth > 0 else []
 
     width = max(len(r[0]) for r in rows)
