@@ -18,7 +18,9 @@ it is an error. Several-valued properties (shapes, joints) add up. Task
 frames merge by name and grasp sets by hand, again most specific first.
 
 Every value is checked when the knowledge base is built (:mod:`kb.validate`),
-so every command reports a bad value at its file and line.
+so every command reports a bad value at its file and line; a load of files an
+earlier load already checked, byte for byte, reads that load's outcome from
+:mod:`kb.loadcache` instead of checking again.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """Checks a knowledge base runs when it is built: class values, values stated twice, imports, the world.
 
-They run once when the knowledge base loads (and again after a SPARQL UPDATE),
-so every command (``show``, ``query``, ``plan``, ``run``) reports a bad value
+They run once when the knowledge base loads (and again after a SPARQL UPDATE;
+a load of the very files an earlier load checked reads its outcome from
+:mod:`kb.loadcache`), so every command (``show``, ``query``, ``plan``, ``run``) reports a bad value
 at its file and line, not only the command that happens to read it:
 
 - every ``pc:`` statement uses a term the vocabulary declares, a datatype pragmata reads and a
