@@ -135,7 +135,7 @@ class KnowledgeBase:
         real = [f.resolve() for f in paths]
         key = loadcache.key(real, data) if cache and loadcache.enabled() else None
         entry = loadcache.read(key, len(paths)) if key is not None else None
-        self.store = _fill(paths, data, entry.layouts if entry is not None else None)
+        self.store = Store.filled(paths, data, entry.layouts if entry is not None else None)
         self.files = tuple(files)
         self._order = {f: i for i, f in enumerate(real)}
         #: bumped whenever the ontology part changes (caches keyed on it must be dropped)
@@ -675,25 +675,6 @@ class KnowledgeBase:
         :raises OntologyError: for an unknown robot or a malformed statement (file and line).
         """
         return read_robot(self, name)
-
-
-def _fill(files: list[Path], data: list[bytes], layouts: Sequence[str] | None) -> Store:
-    """A store holding ``files``: in the ``layouts`` an earlier load found, or guessed and checked.
-
-    A guess that put a file whole into one graph when its statements belong in two
-    (:meth:`kb.store.Store.misplaced`) is undone by loading again, that file ``split``.
-    """
-    store = Store()
-    given: Sequence[str | None] = layouts if layouts is not None else [None] * len(files)
-    for f, d, lay in zip(files, data, given):
-        store.load_file(f, d, lay)
-    wrong = store.misplaced() if layouts is None else []
-    if not wrong:
-        return store
-    again = Store()
-    for f, d, lay in zip(files, data, store.layouts):
-        again.load_file(f, d, "split" if f in wrong else lay)
-    return again
 
 
 def derive_footprint(geo: Geometry) -> Footprint:

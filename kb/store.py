@@ -250,6 +250,25 @@ class Store:
             self._world_data[path] = data  # for :meth:`misplaced`
         return graph
 
+    @classmethod
+    def filled(cls, files: Sequence[Path], data: Sequence[bytes], layouts: Sequence[str] | None) -> "Store":
+        """A store holding ``files``: in the ``layouts`` an earlier load found, or guessed and checked.
+
+        A guess that put a file whole into one graph when its statements belong in two
+        (:meth:`misplaced`) is undone by loading again, that file ``split``.
+        """
+        store = cls()
+        given: Sequence[str | None] = layouts if layouts is not None else [None] * len(files)
+        for f, d, lay in zip(files, data, given):
+            store.load_file(f, d, lay)
+        wrong = store.misplaced() if layouts is None else []
+        if not wrong:
+            return store
+        again = cls()
+        for f, d, lay in zip(files, data, store.layouts):
+            again.load_file(f, d, "split" if f in wrong else lay)
+        return again
+
     def _load_split(self, path: Path, real: Path, data: bytes, graph: ox.NamedNode) -> None:
         # Blank nodes get ids unique to this file that sort in file order (values keep their written
         # order); statements about w: individuals go to the world graph. The loop is the hot path of
