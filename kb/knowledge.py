@@ -18,13 +18,16 @@ it is an error. Several-valued properties (shapes, joints) add up. Task
 frames merge by name and grasp sets by hand, again most specific first.
 
 Every value is checked when the knowledge base is built (:mod:`kb.validate`),
-so every command reports a bad value at its file and line.
+so every command reports a bad value at its file and line; a load of files an
+earlier load already checked, byte for byte, reads that load's outcome from
+:mod:`kb.loadcache` instead of checking again.
 """
 
 from __future__ import annotations
 
 import logging
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -35,7 +38,9 @@ from .catalog import read_predicates, read_templates, templates_for
 from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
 from .namespaces import CORE, OBJ, PREFIXES, ClassNames
-from .ontology import ClassInfo, closest, graph_file, linearize, ontology_dirs, ontology_files, read_hierarchy
+from . import loadcache
+from .ontology import (ClassInfo, Hierarchy, closest, graph_file, linearize, ontology_dirs, ontology_files,
+                       read_hierarchy)
 from .props import (BodyDims, Fields, body_dims, footprint_of, literal_value, read_fields, support_of,
                     to_articulation, to_footprint, to_joint, to_shapes, to_support, to_task_frame)
 from .records import PredicateRecord, PropSource, TemplateRecord, TemplateUse
@@ -100,6 +105,10 @@ LITERALS: dict[str, Callable[[Any, str], Any]] = {
     "capacity": limits.length,
 }
 
+#: properties :meth:`KnowledgeBase._compute` does more for than look up the most specific class's value
+_COMPUTED = frozenset({"geometry", "footprint", "supportArea", "taskFrame", "joint", "graspSet"})
+#: pc: term -> its IRI node (filled as terms are looked up)
+_TERMS: dict[str, ox.NamedNode] = {}
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
 log = logging.getLogger(__name__)
 Item = tuple[Any, Path | None]
@@ -113,49 +122,72 @@ class KnowledgeBase:
         or a bad value (:mod:`kb.validate`), at its file and line.
     """
 
-    def __init__(self, files: Sequence[Path]) -> None:
+    def __init__(self, files: Sequence[Path], *, cache: bool = True) -> None:
         from .world import World
 
-        self.store = Store()
-        for f in files:
+        paths = [Path(f) for f in files]
+        data = []
+        for f in paths:
             try:
-                limits.check_file(Path(f), limits.MAX_RDF_FILE_BYTES, "ontology file")
+                limits.check_file(f, limits.MAX_RDF_FILE_BYTES, "ontology file")
             except ValueError as e:
                 raise OntologyError(str(e), path=f) from None
-            self.store.load_file(f)
+            data.append(Store.read_file(f))
+        real = [f.resolve() for f in paths]
+        key = loadcache.key(real, data) if cache and loadcache.enabled() else None
+        entry = loadcache.read(key, len(paths)) if key is not None else None
+        self.store = Store.filled(paths, data, entry.layouts if entry is not None else None)
         self.files = tuple(files)
-        self._order = {Path(f).resolve(): i for i, f in enumerate(self.files)}
+        self._order = {f: i for i, f in enumerate(real)}
         #: bumped whenever the ontology part changes (caches keyed on it must be dropped)
         self.generation = 0
         #: what loading accepted but a person should know (values overridden by a later file, imports)
         self.warnings: tuple[KbWarning, ...] = ()
-        self._reset_caches()
+        #: whether this load used what an earlier load of the same files found (:mod:`kb.loadcache`)
+        self.cached = entry is not None
+        self._reset_caches(entry.hierarchy if entry is not None else None)
         self.world = World(self)
-        self._validate()
+        if entry is not None:
+            self._warn(entry.warnings)
+            return
+        meshes: list[Path] = []
+        self._validate(meshes)
         try:
-            check_world(self)
+            check_world(self, loaded=True)
         except WorldError as e:
             file, line = instance_line(self, getattr(e, "instance", ""))
             raise OntologyError(str(e), path=file, line=line) from None
+        if key is not None:
+            hierarchy = Hierarchy(self.classes, self.names, self._class_warnings)
+            loadcache.write(key, loadcache.Entry(tuple(self.store.layouts), hierarchy, self.warnings,
+                                                 tuple(sorted({m.as_posix() for m in meshes}))))
 
-    def _validate(self) -> None:
-        """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings."""
+    def _validate(self, meshes: list[Path] | None = None) -> None:
+        """Check every class value (:func:`kb.validate.validate_classes`) and collect the warnings.
+
+        :param meshes: collects the mesh files the classes name.
+        """
         read_predicates(self)  # a predicate outside p: is refused at its line now, not at the first plan
-        found = tuple([*self._class_warnings, *validate_classes(self), *check_imports(self)])
+        self._warn((*self._class_warnings, *validate_classes(self, meshes), *check_imports(self)))
+
+    def _warn(self, found: tuple[KbWarning, ...]) -> None:
         for w in found:
             if w not in self.warnings:
                 log.warning("%s", w)
         self.warnings = found
 
-    def _reset_caches(self) -> None:
-        hierarchy = read_hierarchy(self.store)
+    def _reset_caches(self, hierarchy: Hierarchy | None = None) -> None:
+        hierarchy = hierarchy or read_hierarchy(self.store)
         self.classes: dict[str, ClassInfo] = hierarchy.classes
         #: class (and template) names to IRIs and back: ``p:`` and users' namespaces
         self.names: ClassNames = hierarchy.names
         self._class_warnings = hierarchy.warnings
         self.store.prefixes = {**PREFIXES, **self.names.prefixes}
         self._raw: dict[str, dict[str, list[Item]]] = {}
-        self._values: dict[tuple[str, str, str | None], tuple[Any, PropSource] | None] = {}
+        self._terms: dict[tuple[str, str], list[Item]] = {}
+        #: (class, property, key) -> (value, source) or None; a plain lookup keeps (class, term, file) as its
+        #: source until it is asked for (:meth:`get_prop_with_source`)
+        self._values: dict[tuple[str, str, str | None], tuple[Any, Any] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
         self._children: dict[str, list[str]] = {c: [] for c in self.classes}
         for c, info in sorted(self.classes.items()):
@@ -287,25 +319,47 @@ class KnowledgeBase:
     _fields = fields
 
     def _class_raw(self, cls: str) -> dict[str, list[Item]]:
+        """Every ``pc:`` statement of ``cls`` in an ontology file: term -> (object, file), in order."""
         if cls not in self._raw:
             raw: dict[str, list[Item]] = {}
             for q in self.store.quads(ox.NamedNode(self.names.iri(cls)), None, None, None):
                 pred = q.predicate.value
                 if pred.startswith(CORE) and isinstance(q.graph_name, ox.NamedNode):
                     raw.setdefault(pred[len(CORE):], []).append((q.object, graph_file(q.graph_name)))
-            for items in raw.values():  # file load order, then written order (blank node ids sort so)
-                items.sort(key=lambda it: (self._order.get(it[1], -1) if it[1] is not None else -1, str(it[0])))
+            for items in raw.values():
+                items.sort(key=self._item_order)
             self._raw[cls] = raw
         return self._raw[cls]
 
+    def _item_order(self, item: Item) -> tuple[int, str]:
+        """File load order, then written order (blank node ids sort so)."""
+        return (self._order.get(item[1], -1) if item[1] is not None else -1), str(item[0])
+
+    def _term_raw(self, cls: str, term: str) -> list[Item]:
+        """The statements of one ``pc:`` term of ``cls`` (:meth:`_class_raw` of that term, read alone: a
+        lookup of one property reads only its statements)."""
+        raw = self._raw.get(cls)
+        if raw is not None:
+            return raw.get(term, [])
+        found = self._terms.get((cls, term))
+        if found is None:
+            node = _TERMS.get(term) or _TERMS.setdefault(term, ox.NamedNode(CORE + term))
+            found = [(q.object, graph_file(g)) for q in self.store.ox.quads_for_pattern(
+                ox.NamedNode(self.names.iri(cls)), node, None, None) if type(g := q.graph_name) is ox.NamedNode]
+            if len(found) > 1:
+                found.sort(key=self._item_order)
+            self._terms[(cls, term)] = found
+        return found
+
     def _source(self, cls: str, term: str, file: Path | None, note: str = "") -> PropSource:
-        return PropSource(cls, file, statement_line(file, self.names.curie(cls), f"pc:{term}") if file else None, note)
+        """Where ``cls`` states ``term`` in ``file`` (the line is found when asked for)."""
+        return PropSource(cls, file, (self.names.curie(cls), f"pc:{term}") if file else None, note)
 
     def _items(self, cls: str, prop: str) -> list[Item]:
         """The statements of ``prop`` on ``cls`` that count: all of them, or the last file's single one."""
         term, many, _ = PROPS[prop]
-        items = self._class_raw(cls).get(term, [])
-        if many or not items:
+        items = self._term_raw(cls, term)
+        if many or len(items) < 2:
             return items
         last = items[-1][1]
         mine = [it for it in items if it[1] == last]
@@ -337,13 +391,24 @@ class KnowledgeBase:
             src = self._source(cls, term, items[-1][1])
             raise OntologyError(f"{self.names.curie(cls)} pc:{term}: {e}", path=src.file, line=src.line) from None
 
-    def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
-        """The most specific class's value of ``prop`` for ``cls`` (no key)."""
-        for c in self.ancestors(cls):
+    def _stated(self, cls: str, prop: str) -> tuple[str, list[Item]] | None:
+        """The most specific class of ``cls``'s ancestors that states ``prop``, and its statements."""
+        items = self._items(cls, prop)  # the class itself first: its ancestors are not needed then
+        if items:
+            return cls, items
+        for c in self.ancestors(cls)[1:]:
             items = self._items(c, prop)
             if items:
-                return self._convert(c, prop, items), self._source(c, PROPS[prop][0], items[-1][1])
+                return c, items
         return None
+
+    def _lookup(self, cls: str, prop: str) -> tuple[Any, PropSource] | None:
+        """The most specific class's value of ``prop`` for ``cls`` (no key)."""
+        found = self._stated(cls, prop)
+        if found is None:
+            return None
+        c, items = found
+        return self._convert(c, prop, items), self._source(c, PROPS[prop][0], items[-1][1])
 
     # properties ------------------------------------------------------------
     def get_prop(self, subject: str, prop: str, key: str | None = None, default: Any = _MISSING) -> Any:
@@ -363,34 +428,45 @@ class KnowledgeBase:
         :raises OntologyError: for an unknown class, instance or property, a key on an
             unkeyed property, or a missing value without ``default``.
         """
-        value, _ = self.get_prop_with_source(subject, prop, key, default)
-        return value
+        return self._get(subject, prop, key, default)[0]
 
     def get_prop_with_source(self, subject: str, prop: str, key: str | None = None,
                              default: Any = _MISSING) -> tuple[Any, PropSource | None]:
         """Like :meth:`get_prop`, also returning where the value was defined (``None`` for a default)."""
-        cls = self.class_of(subject)
+        value, src, cache_key = self._get(subject, prop, key, default)
+        if isinstance(src, tuple):  # a plain lookup's statement: its source is made when first asked for
+            made = self._source(*src)
+            stored = self._values[cache_key]
+            assert stored is not None
+            self._values[cache_key] = (stored[0], made)
+            return value, made
+        return value, src
+
+    def _get(self, subject: str, prop: str, key: str | None, default: Any
+             ) -> tuple[Any, PropSource | tuple[str, str, Path | None] | None, tuple[str, str, str | None]]:
+        """The value, its source (or the statement's class, term and file), and the cache key."""
+        cls = subject if subject in self.classes else self.class_of(subject)
         prop = ALIASES.get(prop, prop)
-        if prop not in PROPS and prop not in DERIVED:
-            raise OntologyError(f"unknown property {prop!r}{closest(prop, [*PROPS, *DERIVED])}")
-        if key is not None and prop not in KEYED:
-            raise OntologyError(f"property {prop!r} takes no key (keyed properties: {', '.join(KEYED)}); "
-                                f"got key {key!r}")
         if prop == "graspSet" and key is not None:
             key = self._hand_key(key)
         cache_key = (cls, prop, key)
         if cache_key not in self._values:  # absent values are cached too: a deep chain is walked once
+            if prop not in PROPS and prop not in DERIVED:
+                raise OntologyError(f"unknown property {prop!r}{closest(prop, [*PROPS, *DERIVED])}")
+            if key is not None and prop not in KEYED:
+                raise OntologyError(f"property {prop!r} takes no key (keyed properties: {', '.join(KEYED)}); "
+                                    f"got key {key!r}")
             self._values[cache_key] = self._compute(cls, prop, key)
         found = self._values[cache_key]
         if found is None:
             if default is not _MISSING:
-                return default, None
+                return default, None, cache_key
             what = f" for {key!r}" if key is not None else ""
             chain = self.ancestors(cls)
             looked = ", ".join(chain) if len(chain) <= 12 else f"{', '.join(chain[:10])}, ... ({len(chain)} classes)"
             raise OntologyError(f"{cls} has no {prop}{what} (looked in {looked})")
         value, src = found
-        return (list(value) if isinstance(value, list) else value), src
+        return (list(value) if isinstance(value, list) else value), src, cache_key
 
     def _hand_key(self, key: str) -> str:
         if key in self.classes and "_manipulator" in self.classes and self.is_subclass(key, "_manipulator"):
@@ -399,36 +475,35 @@ class KnowledgeBase:
             return self.hand_of(key)
         return key
 
-    def _compute(self, cls: str, prop: str, key: str | None) -> tuple[Any, PropSource] | None:
-        if prop == "geometry":
-            shapes = self._lookup(cls, "shape")
-            if shapes is None:
+    def _compute(self, cls: str, prop: str, key: str | None
+                 ) -> tuple[Any, PropSource | tuple[str, str, Path | None]] | None:
+        if prop not in _COMPUTED:
+            stated = self._stated(cls, prop)
+            if stated is None:
                 return None
-            joints = self._lookup(cls, "joint")
-            try:
-                return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
-            except ValueError as e:
-                src = joints[1] if joints else shapes[1]
-                raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
+            c, items = stated
+            return self._convert(c, prop, items), (c, PROPS[prop][0], items[-1][1])
+        if prop == "geometry":
+            return self._geometry(cls)
         if prop == "footprint":
             found = self._lookup(cls, "footprint")
             if found is not None:
                 return found
-            geo = self._compute(cls, "geometry", None)
+            geo = self._geometry(cls)
             if geo is None:
                 return None
             src = geo[1]
-            return derive_footprint(geo[0]), PropSource(src.cls, src.file, src.line, "derived from pc:shape")
+            return derive_footprint(geo[0]), replace(src, note="derived from pc:shape")
         if prop == "supportArea":
             found = self._lookup(cls, "supportArea")
             if found is not None:
                 return found
-            geo = self._compute(cls, "geometry", None)
+            geo = self._geometry(cls)
             if geo is None:
                 return None
             area, how = support_of(geo[0])
             src = geo[1]
-            return (area, PropSource(src.cls, src.file, src.line, f"derived: {how}")) if area is not None else None
+            return (area, replace(src, note=f"derived: {how}")) if area is not None else None
         if prop == "taskFrame":
             frames = self.task_frames(cls)
             if key is None:
@@ -442,6 +517,17 @@ class KnowledgeBase:
         if prop == "graspSet":
             return self._grasps(cls, key)
         return self._lookup(cls, prop)
+
+    def _geometry(self, cls: str) -> tuple[Geometry, PropSource] | None:
+        shapes = self._lookup(cls, "shape")
+        if shapes is None:
+            return None
+        joints = self._lookup(cls, "joint")
+        try:
+            return Geometry(tuple(shapes[0]), tuple(joints[0]) if joints else ()), shapes[1]
+        except ValueError as e:
+            src = joints[1] if joints else shapes[1]
+            raise OntologyError(f"{self.names.curie(src.cls)}: {e}", path=src.file, line=src.line) from None
 
     def task_frames(self, subject: str) -> list[tuple[TaskFrame, PropSource]]:
         """Every task frame of a class or instance, merged by name (most specific class wins)."""
@@ -614,11 +700,12 @@ def derive_footprint(geo: Geometry) -> Footprint:
         raise OntologyError(str(e)) from None
 
 
-def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True) -> KnowledgeBase:
+def load_kb(extra: Sequence[str | Path] = (), *, use_env: bool = True, cache: bool = True) -> KnowledgeBase:
     """Load the packaged ontology, the ``PRAGMATA_ONTOLOGY_PATH`` folders and ``extra`` folders.
 
     :param extra: further ontology folders (``--ontology DIR``), loaded last.
     :param use_env: read ``PRAGMATA_ONTOLOGY_PATH`` (``:``-separated folders).
+    :param cache: use and keep what an earlier load of the same files found (:mod:`kb.loadcache`).
     :raises OntologyError: for a missing folder or a bad file (naming file and line).
     """
-    return KnowledgeBase(ontology_files(ontology_dirs(extra, use_env=use_env)))
+    return KnowledgeBase(ontology_files(ontology_dirs(extra, use_env=use_env)), cache=cache)

@@ -21,7 +21,6 @@ import heapq
 import re
 import os
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
@@ -67,22 +66,29 @@ def ontology_files(dirs: Iterable[Path]) -> list[Path]:
     seen: set[Path] = set()
     for d in dirs:
         for f in sorted(d.rglob("*.ttl")):
-            if f.resolve() not in seen:
-                seen.add(f.resolve())
+            real = f.resolve()
+            if real not in seen:
+                seen.add(real)
                 files.append(f)
     return files
 
 
 def graph_file(graph: ox.NamedNode | ox.DefaultGraph | None) -> Path | None:
-    """The ontology file a named graph was loaded from."""
+    """The ontology file a named graph was loaded from (remembered per graph: lookups ask for every quad)."""
+    try:
+        return _GRAPH_FILES[graph]
+    except KeyError:
+        pass
+    found = None
     if isinstance(graph, ox.NamedNode) and graph.value.startswith(ONTOLOGY_GRAPH):
-        return _graph_path(graph.value)
-    return None
+        found = Path("/" + graph.value[len(ONTOLOGY_GRAPH):])
+    if len(_GRAPH_FILES) >= 4096:  # a process that loads many folders (the tests)
+        _GRAPH_FILES.clear()
+    _GRAPH_FILES[graph] = found
+    return found
 
 
-@lru_cache(maxsize=1024)
-def _graph_path(iri: str) -> Path:
-    return Path("/" + iri[len(ONTOLOGY_GRAPH):])
+_GRAPH_FILES: dict[ox.NamedNode | ox.DefaultGraph | None, Path | None] = {}
 
 
 @dataclass(frozen=True)
@@ -146,7 +152,7 @@ def _reserved(iri: str) -> bool:
 def _curie_in(store: Store, file: Path | None, iri: str) -> str:
     """How ``file`` writes ``iri`` (its longest matching ``@prefix``), for locating lines."""
     best = ("", "")
-    for prefix, ns in store.file_prefixes.get(file, {}).items() if file else ():
+    for prefix, ns in store.prefixes_of(file).items():
         if iri.startswith(ns) and len(ns) > len(best[1]):
             best = (prefix, ns)
     return f"{best[0]}:{iri[len(best[1]):]}" if best[1] else f"<{iri}>"
@@ -172,7 +178,7 @@ def _namespaces(store: Store, declared: dict[str, list[Path | None]], rank: Call
         if iri.startswith(OBJ):
             continue
         file = files[0]
-        options = [(p, ns) for p, ns in (store.file_prefixes.get(file, {}) if file else {}).items()
+        options = [(p, ns) for p, ns in store.prefixes_of(file).items()
                    if iri.startswith(ns) and len(iri) > len(ns)]
         if not options:
             raise ClassDeclarationError(
@@ -216,7 +222,7 @@ def read_hierarchy(store: Store) -> Hierarchy:
     :raises ClassDeclarationError: a class declared twice without ``pc:refinement``, a refinement of
         nothing, a namespace without a usable prefix, a bad local name
     """
-    order = {f.resolve(): i for i, f in enumerate(store.files)}
+    order = {f: i for i, f in enumerate(store.resolved)}
 
     def rank(f: Path | None) -> int:
         return order.get(f, len(order)) if f is not None else -1

@@ -26,7 +26,51 @@ Term = ox.NamedNode | ox.BlankNode | ox.Literal | ox.Triple
 Row = tuple[Any, ...]
 _T = TypeVar("_T")
 
-__all__ = ["QueryResult", "Row", "Store", "Term", "is_update", "term_text"]
+__all__ = ["LAYOUTS", "QueryResult", "Row", "Store", "Term", "graph_of", "guess_layout", "is_update", "term_text"]
+
+#: how a file goes into the store: ``graph`` (pyoxigraph loads it into the file's named graph),
+#: ``world`` (pyoxigraph loads it into the world graph), ``split`` (quad by quad: blank nodes
+#: renamed in written order, ``w:`` subjects to the world graph, the rest to the file's graph)
+LAYOUTS = ("graph", "world", "split")
+#: Turtle's blank node syntax (``[``, a collection's ``(``, ``_:``); it may also match inside a
+#: string, which only costs the slower ``split`` load
+_BLANK_SYNTAX = re.compile(rb"[\[(]|_:")
+_PREFIX_DECL = re.compile(rb"(?im)^[ \t]*@?prefix[ \t]+([A-Za-z][\w.-]*)?:[ \t]*<([^>]*)>")
+#: subjects of the world graph outside ``w:`` (only a file guessed ``world`` can have put them there)
+_NOT_WORLD = f'SELECT DISTINCT ?s {{ ?s ?p ?o FILTER(!isIRI(?s) || !STRSTARTS(STR(?s), "{WORLD}")) }} LIMIT 256'
+_WORLD_IN_GRAPHS = f'SELECT DISTINCT ?g {{ GRAPH ?g {{ ?s ?p ?o FILTER(isIRI(?s) && STRSTARTS(STR(?s), "{WORLD}")) }} }}'
+
+
+def graph_of(path: Path, *, resolved: bool = False) -> ox.NamedNode:
+    """The named graph an ontology file is loaded into (``resolved``: ``path`` is resolved already)."""
+    return ox.NamedNode(ONTOLOGY_GRAPH + (path if resolved else path.resolve()).as_posix().lstrip("/"))
+
+
+def _may_state(data: bytes | None, subjects: set[str]) -> bool:
+    """Whether Turtle text may state something about one of ``subjects`` (IRIs): it names one's local
+    name (a prefixed name or an IRI contains it verbatim unless escaped) or escapes characters."""
+    if data is None or b"\\" in data or len(subjects) >= 256:
+        return True
+    for iri in subjects:
+        local = iri[max(iri.rfind("#"), iri.rfind("/")) + 1:].encode()
+        if not local or local in data:
+            return True
+    return False
+
+
+def guess_layout(data: bytes) -> str:
+    """The layout (:data:`LAYOUTS`) a Turtle file's text suggests: ``split`` if it may hold blank nodes
+    (their written order must be kept), ``world`` if a line starts with a ``w:`` name (a statement about
+    a world individual, as the files are written), else ``graph``. A wrong guess costs a second load
+    (:meth:`Store.misplaced`), never a statement in the wrong graph."""
+    if _BLANK_SYNTAX.search(data):
+        return "split"
+    world = WORLD.encode()
+    if world not in data:
+        return "graph"
+    heads = [b"<" + world] + [(m.group(1) or b"") + b":" for m in _PREFIX_DECL.finditer(data) if m.group(2) == world]
+    starts = re.compile(rb"(?m)^[ \t]*(?:" + b"|".join(re.escape(h) for h in heads) + rb")")
+    return "world" if starts.search(data) else "graph"
 
 
 @dataclass(frozen=True)
@@ -148,34 +192,94 @@ class Store:
     def __init__(self) -> None:
         self.ox = ox.Store()
         self.files: list[Path] = []
-        #: world instances declared in ontology files: IRI -> the file
-        self.world_sources: dict[str, Path] = {}
-        #: the ``@prefix`` declarations of each ontology file: file -> prefix -> namespace IRI
-        self.file_prefixes: dict[Path, dict[str, str]] = {}
+        #: the resolved paths of :attr:`files`
+        self.resolved: list[Path] = []
+        #: how each file was loaded (:data:`LAYOUTS`), in the order of :attr:`files`
+        self.layouts: list[str] = []
+        self._world_sources: dict[str, Path] = {}
+        self._prefixes: dict[Path, dict[str, str]] = {}
+        self._world_data: dict[Path, bytes] = {}
         #: bound in every query and update: the project's prefixes and those of users' class namespaces
         self.prefixes: dict[str, str] = dict(PREFIXES)
 
     # loading -------------------------------------------------------------
-    def load_file(self, path: Path) -> ox.NamedNode:
-        """Load a Turtle file into its own named graph (``w:`` subjects into the world graph).
+    @staticmethod
+    def read_file(path: Path) -> bytes:
+        """The bytes of an ontology file.
 
-        :raises OntologyError: naming the file and line of a syntax error or an undefined prefix.
+        :raises OntologyError: naming the file when it cannot be read.
         """
-        graph = ox.NamedNode(ONTOLOGY_GRAPH + path.resolve().as_posix().lstrip("/"))
         try:
-            data = path.read_bytes()
+            return path.read_bytes()
         except OSError as e:
             raise OntologyError(f"cannot read ontology file: {e.strerror}", path=path) from None
+
+    def load_file(self, path: Path, data: bytes | None = None, layout: str | None = None) -> ox.NamedNode:
+        """Load a Turtle file into its own named graph (``w:`` subjects into the world graph).
+
+        Files without blank nodes are parsed and stored by pyoxigraph alone: a file that never
+        names the world namespace goes into its named graph, one that does into the world graph
+        (:data:`LAYOUTS`). Whether that guess held is checked once all files are loaded
+        (:meth:`misplaced`). Files with blank nodes, and files a check found mixed, go through
+        the parser quad by quad (``split``).
+
+        :param data: the file's bytes, if already read (:meth:`read_file`).
+        :param layout: one of :data:`LAYOUTS`, as found by an earlier load of the same bytes;
+            guessed from the text when ``None``.
+        :raises OntologyError: naming the file and line of a syntax error or an undefined prefix.
+        """
+        real = path.resolve()
+        graph = graph_of(real, resolved=True)
+        data = self.read_file(path) if data is None else data
+        guessed = layout is None
+        layout = layout or guess_layout(data)
+        if layout not in LAYOUTS:
+            raise ValueError(f"layout {layout!r} is not one of {', '.join(LAYOUTS)}")
+        if layout == "split":
+            self._load_split(path, real, data, graph)
+        else:
+            try:
+                self.ox.load(data, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri(),
+                             to_graph=graph if layout == "graph" else None)
+            except SyntaxError as e:
+                raise turtle_error(path, e) from None
+        self.files.append(path)
+        self.resolved.append(real)
+        self.layouts.append(layout)
+        if layout == "world" and guessed:
+            self._world_data[path] = data  # for :meth:`misplaced`
+        return graph
+
+    @classmethod
+    def filled(cls, files: Sequence[Path], data: Sequence[bytes], layouts: Sequence[str] | None) -> "Store":
+        """A store holding ``files``: in the ``layouts`` an earlier load found, or guessed and checked.
+
+        A guess that put a file whole into one graph when its statements belong in two
+        (:meth:`misplaced`) is undone by loading again, that file ``split``.
+        """
+        store = cls()
+        given: Sequence[str | None] = layouts if layouts is not None else [None] * len(files)
+        for f, d, lay in zip(files, data, given):
+            store.load_file(f, d, lay)
+        wrong = store.misplaced() if layouts is None else []
+        if not wrong:
+            return store
+        again = cls()
+        for f, d, lay in zip(files, data, store.layouts):
+            again.load_file(f, d, "split" if f in wrong else lay)
+        return again
+
+    def _load_split(self, path: Path, real: Path, data: bytes, graph: ox.NamedNode) -> None:
         # Blank nodes get ids unique to this file that sort in file order (values keep their written
         # order); statements about w: individuals go to the world graph. The loop is the hot path of
-        # loading, hence the local names.
+        # loading such files, hence the local names.
         bnodes: dict[ox.BlankNode, ox.BlankNode] = {}
         tag = f"f{len(self.files):04d}n"
         blank, named, quad, default = ox.BlankNode, ox.NamedNode, ox.Quad, ox.DefaultGraph()
         world_subject: dict[Any, bool] = {}
         out: list[ox.Quad] = []
         add = out.append
-        parser = ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=path.resolve().as_uri())
+        parser = ox.parse(data, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri())
         try:
             for q in parser:
                 subj, obj = q.subject, q.object
@@ -190,14 +294,59 @@ class Store:
                 if is_world is None:
                     is_world = world_subject[subj] = type(subj) is named and subj.value.startswith(WORLD)
                     if is_world:
-                        self.world_sources.setdefault(subj.value, path)
+                        self._world_sources.setdefault(subj.value, path)
                 add(quad(subj, q.predicate, obj, default if is_world else graph))
         except SyntaxError as e:
             raise turtle_error(path, e) from None
         self.ox.extend(out)
-        self.files.append(path)
-        self.file_prefixes[path.resolve()] = dict(parser.prefixes)
-        return graph
+        self._prefixes[real] = dict(parser.prefixes)
+
+    def misplaced(self) -> list[Path]:
+        """The files loaded whole into one graph whose statements belong in two (:meth:`load_file`).
+
+        Called once after loading: a file guessed ``world`` that states something about a subject
+        outside ``w:``, a file guessed ``graph`` that states something about a ``w:`` individual.
+        Reload those ``split``; the others' layouts are then known for their bytes.
+        """
+        out: list[Path] = []
+        if "world" in self.layouts:
+            strays = {s.value if isinstance(s, ox.NamedNode) else ""  # "": may be anywhere
+                      for (s,) in self.ox.query(_NOT_WORLD)}  # type: ignore[misc, union-attr]
+            out += [f for f, lay in zip(self.files, self.layouts)
+                    if lay == "world" and strays and _may_state(self._world_data.get(f), strays)]
+        self._world_data.clear()
+        if "graph" in self.layouts:
+            graphs = {g.value for (g,) in self.ox.query(_WORLD_IN_GRAPHS)}  # type: ignore[misc, union-attr]
+            out += [f for f, real, lay in zip(self.files, self.resolved, self.layouts)
+                    if lay == "graph" and graph_of(real, resolved=True).value in graphs]
+        return out
+
+    def prefixes_of(self, file: Path | None) -> dict[str, str]:
+        """The ``@prefix`` declarations of a loaded ontology file (its resolved path): prefix -> namespace
+        IRI; empty for any other file. Read from the file when first asked for one pyoxigraph loaded whole."""
+        if file is None:
+            return {}
+        if file not in self._prefixes:
+            whole = [f for f, lay in zip(self.resolved, self.layouts) if lay != "split" and f == file]
+            if not whole:
+                return {}
+            parser = ox.parse(path=file, format=ox.RdfFormat.TURTLE, base_iri=file.as_uri())
+            for _ in parser:
+                pass
+            self._prefixes[file] = dict(parser.prefixes)
+        return self._prefixes[file]
+
+    def world_source(self, iri: str) -> Path | None:
+        """The ontology file that describes the world individual ``iri`` (the first, in load order), or
+        ``None``. Files pyoxigraph loaded whole are read again here: only messages ask."""
+        node = ox.NamedNode(iri)
+        for f, real, lay in zip(self.files, self.resolved, self.layouts):
+            if lay == "split" and self._world_sources.get(iri) == f:
+                return f
+            if lay == "world" and any(t.subject == node for t in ox.parse(
+                    path=real, format=ox.RdfFormat.TURTLE, base_iri=real.as_uri())):
+                return f
+        return None
 
     # SPARQL ----------------------------------------------------------------
     def query(self, text: str, *, substitutions: dict[str, Term] | None = None) -> QueryResult:
