@@ -1,13 +1,15 @@
-"""Layouts drawn from a seed: the peer's (PDDLStream's) ``packed`` and ``blocked`` on a table.
+"""Layouts drawn from a seed: the peer's (PDDLStream's) ``packed`` and ``blocked`` on a table (or two, metres apart).
 
 A scene file names a layout instead of (or besides) listing its objects::
 
     layout:
       draw: peer_packed                          # a name of LAYOUTS
       table: {justin: "0.70 0 0", panda: "0.55 -0.15 0"}   # where the table stands, per robot
+      robot: {pr2_mobile: "2.5 0 0"}             # optional: where the robot starts, per robot
 
 The layout puts the table where the scene says for the robot that runs it
-(the robots' bases stand still; the peer's PR2 drives to its table) and draws
+(a fixed base stands where it reaches the table; a mobile one starts where
+``robot`` says, as the peer's PR2 does, and drives to the table) and draws
 everything on it with the peer's geometry and rules (``docs/tamp.md``,
 "Drawn layouts"). Drawing is deterministic: one ``numpy.random.Generator``
 seeded from the run's seed, at most :data:`MAX_DRAWS` draws per object, never
@@ -27,7 +29,8 @@ import numpy as np
 from .errors import SceneError
 from .pose import Pose
 
-__all__ = ["LAYOUTS", "MAX_DRAWS", "Drawn", "LayoutError", "draw", "peer_blocked", "peer_packed", "rect_distance"]
+__all__ = ["LAYOUTS", "MAX_DRAWS", "Drawn", "LayoutError", "draw", "peer_blocked", "peer_blocked_apart", "peer_packed",
+           "rect_distance"]
 
 #: draws of a pose per object before the layout is refused
 MAX_DRAWS = 1000
@@ -38,6 +41,9 @@ TABLE = (0.6, 1.2, 0.73)
 PLATE, BLOCK, BLOCKS, MIN_DISTANCE = 0.27, 0.07, 5, 0.05
 #: ``blocked``: the plate's and the target's centres across the table (y), and the blocker's distance in front
 BLOCKED_PLATE_Y, BLOCKED_TARGET_Y, BLOCKER_AHEAD = -0.3, 0.3, 0.15
+#: ``blocked`` for a mobile robot: the second table's centre from the first's (x; PDDLStream's tables at x = +-4.5 m),
+#: and the least distance of a spare target to the other spares (PDDLStream's ``sample_placements`` default)
+TABLES_APART, SPARE_DISTANCE = -9.0, 0.01
 #: the stream of the layout's generator beside the run's seed (the run's samplers use others)
 STREAM = 0x1A
 
@@ -105,11 +111,12 @@ def rect_distance(a: tuple[float, float, float, float, float], b: tuple[float, f
                for ps, q in ((pa, pb), (pb, pa)))
 
 
-def _apart(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float]) -> bool:
-    """At least :data:`MIN_DISTANCE` between two rectangles (their enclosing circles decide most pairs)."""
-    if math.hypot(a[0] - b[0], a[1] - b[1]) >= math.hypot(*a[3:]) + math.hypot(*b[3:]) + MIN_DISTANCE:
+def _apart(a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float],
+           least: float = MIN_DISTANCE) -> bool:
+    """At least ``least`` between two rectangles (their enclosing circles decide most pairs)."""
+    if math.hypot(a[0] - b[0], a[1] - b[1]) >= math.hypot(*a[3:]) + math.hypot(*b[3:]) + least:
         return True
-    return rect_distance(a, b) >= MIN_DISTANCE
+    return rect_distance(a, b) >= least
 
 
 def _on_table(table: Pose, x: float, y: float, yaw_deg: float = 0.0) -> Pose:
@@ -163,8 +170,48 @@ def peer_blocked(rng: np.random.Generator, table: Pose, *, seed: int = 0) -> lis
     ]
 
 
-#: the layouts a scene file may name (``layout: {draw: NAME}``)
-LAYOUTS: dict[str, Callable[..., list[Drawn]]] = {"peer_packed": peer_packed, "peer_blocked": peer_blocked}
+def peer_blocked_apart(rng: np.random.Generator, table: Pose, *, seed: int = 0, spares: int = 0) -> list[Drawn]:
+    """PDDLStream's ``blocked`` as its mobile PR2 meets it: :func:`peer_blocked` on the first table, a second
+    table :data:`TABLES_APART` metres behind it (9 m apart), and ``spares`` spare targets drawn on the second.
+
+    Each spare (``s1``, ``s2``, ...) in turn: a yaw uniform over the full turn, then a position uniform over the
+    second table's top where its turned footprint stays on it, until it stands at least
+    :data:`SPARE_DISTANCE` from the spares drawn before, at most :data:`MAX_DRAWS` draws.
+    """
+    far = table * Pose.from_xyz_rpy((TABLES_APART, 0.0, 0.0), (0.0, 0.0, 0.0))
+    out = peer_blocked(rng, table, seed=seed) + [Drawn("counter2", "tamp_table", None, far)]
+    taken: list[tuple[float, float, float, float, float]] = []
+    half = BLOCK / 2
+    for i in range(1, spares + 1):
+        name = f"s{i}"
+        for _ in range(MAX_DRAWS):
+            yaw = float(rng.uniform(0.0, 2 * np.pi))
+            reach = half * (abs(np.cos(yaw)) + abs(np.sin(yaw)))
+            x = float(rng.uniform(-TABLE[0] / 2 + reach, TABLE[0] / 2 - reach))
+            y = float(rng.uniform(-TABLE[1] / 2 + reach, TABLE[1] / 2 - reach))
+            me = (x, y, yaw, half, half)
+            if all(_apart(me, other, SPARE_DISTANCE) for other in taken):
+                taken.append(me)
+                out.append(Drawn(name, "tall_block", "counter2", _on_table(far, x, y, float(np.degrees(yaw)))))
+                break
+        else:
+            raise LayoutError(f"layout peer_blocked_apart, seed {seed}: no spot for {name} at least "
+                              f"{SPARE_DISTANCE:g} m from the {i - 1} spare(s) before it after {MAX_DRAWS} draws",
+                              layout="peer_blocked_apart", obj=name, draws=MAX_DRAWS, seed=seed)
+    return out
+
+
+def _with_spares(n: int) -> Callable[..., list[Drawn]]:
+    def layout(rng: np.random.Generator, table: Pose, *, seed: int = 0) -> list[Drawn]:
+        return peer_blocked_apart(rng, table, seed=seed, spares=n)
+    return layout
+
+
+#: the layouts a scene file may name (``layout: {draw: NAME}``); ``peer_blocked_spare`` is PDDLStream's default
+#: ``blocked`` (``num=1``: one spare target on the second table)
+LAYOUTS: dict[str, Callable[..., list[Drawn]]] = {"peer_packed": peer_packed, "peer_blocked": peer_blocked,
+                                                  "peer_blocked_apart": peer_blocked_apart,
+                                                  "peer_blocked_spare": _with_spares(1)}
 
 
 def draw(name: str, table: Pose, seed: int, *, path: str | Path | None = None, line: int | None = None) -> list[Drawn]:

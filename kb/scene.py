@@ -43,7 +43,7 @@ SAVED_WORLD_SUFFIXES = tuple(SAVED_WORLD_FORMATS)
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
 TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name", "layout"}
-LAYOUT_KEYS = {"draw", "table"}
+LAYOUT_KEYS = {"draw", "table", "robot"}
 
 
 @dataclass(frozen=True)
@@ -243,7 +243,8 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
 
 
 def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, int], seed: int) -> list[str]:
-    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}}``: the objects drawn (:mod:`kb.layouts`)."""
+    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}, robot: {ROBOT: POSE}}``: the objects drawn
+    (:mod:`kb.layouts`), and where the robot starts when ``robot`` names it."""
     from .layouts import LAYOUTS, draw
 
     pairs = doc.mapping(node, "'layout'")
@@ -267,6 +268,13 @@ def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, 
         table = limits.parse_pose(doc.text(tables[robot], f"layout: table for {robot}", "'0.7 0 0'"), "table")
     except ValueError as e:
         raise doc.error(f"layout: table for {robot}: {e}", tables[robot]) from None
+    starts = {k.value: v for k, v in doc.mapping(fields["robot"], "layout: 'robot'")} if "robot" in fields else {}
+    if robot in starts:  # where this robot starts (a mobile robot drives to the table from there)
+        try:
+            kb.world.set_robot_base(limits.parse_pose(doc.text(starts[robot], f"layout: robot {robot}", "'2.5 0 0'"),
+                                                      "robot"))
+        except ValueError as e:
+            raise doc.error(f"layout: robot {robot}: {e}", starts[robot]) from None
     drawn = draw(name, table, seed, path=doc.path, line=_line(fields["draw"]))
     for d in drawn:
         try:

@@ -34,7 +34,7 @@ class StanceSettings:
 
     :param rings: ring radii as fractions of the arm's reach (3-D distance from the shoulder to the target).
     :param per_ring: base poses per ring.
-    :param tries: candidates tried per alternative (nearest first), collision-free or not.
+    :param tries: candidates tried per alternative: the collision-free ones nearest first, then the others.
     :param turn_weight: metres of driving one radian of turning counts as, when ordering candidates.
     """
 
@@ -89,12 +89,14 @@ def _near_angle(a: float, to: float) -> float:
 
 
 def stances(model: RobotModel, arm: str, goal: Pose, current: tuple[float, float, float],
-            rng: np.random.Generator, settings: StanceSettings = StanceSettings()) -> list[tuple[float, float, float]]:
+            rng: np.random.Generator, settings: StanceSettings = StanceSettings(), *,
+            every: bool = False) -> list[tuple[float, float, float]]:
     """Base poses ``(x, y, yaw)`` from which ``arm`` may reach ``goal``'s position, nearest to ``current`` first.
 
     :param goal: the tool frame's world goal (only its position is used).
     :param current: the base joints' values now (x, y, yaw).
     :param rng: draws the rings' angular offset.
+    :param every: all candidates within the bounds, not only the first ``settings.tries``.
     """
     sx, sy, sz = shoulder(model, arm)
     length = reach(model, arm)
@@ -120,4 +122,5 @@ def stances(model: RobotModel, arm: str, goal: Pose, current: tuple[float, float
     def cost(p: tuple[float, float, float]) -> float:
         return math.hypot(p[0] - current[0], p[1] - current[1]) + settings.turn_weight * abs(p[2] - current[2])
 
-    return sorted(out, key=cost)[:settings.tries]
+    ordered = sorted(out, key=cost)
+    return ordered if every else ordered[:settings.tries]

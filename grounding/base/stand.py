@@ -68,18 +68,24 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
     travel, parks = _travel(robot, state)
     seed = int(rng.integers(2**62))
     with robot.stats.timing("base_placement"):
-        cands = stances(robot.model, arm, tool, (here[0], here[1], here[2]), np.random.default_rng(seed), settings)
+        every = stances(robot.model, arm, tool, (here[0], here[1], here[2]), np.random.default_rng(seed), settings,
+                        every=True)
+        allow = robot.allowed(travel, (MOBILE_BASE,))
+        free = [robot.check(robot.with_arm(travel, MOBILE_BASE, np.asarray(p)), allow).ok for p in every]
+    # the collision-free poses first (nearest first), then the others: a pose in the table is not worth a try
+    cands = ([p for p, ok in zip(every, free) if ok] + [p for p, ok in zip(every, free) if not ok])[:settings.tries]
     tried: list[tuple[tuple[float, float, float], str]] = []
+    blocked: Simulation | None = None  # the first base pose's failure on a collision with an object
     for k, pose in enumerate(cands):
-        at = robot.with_arm(travel, MOBILE_BASE, np.asarray(pose))
-        with robot.stats.timing("base_placement"):
-            hit = robot.check(at, robot.allowed(travel, (MOBILE_BASE,)))
-        if not hit.ok:
+        if not free[every.index(pose)]:
             tried.append((pose, "collision"))
             continue
+        at = robot.with_arm(travel, MOBILE_BASE, np.asarray(pose))
         sim = robot.simulate(at, ops, rng=np.random.default_rng([seed, k]), grasp=grasp, removes=removes)
         if not sim.ok:
             tried.append((pose, sim.why.family if sim.why is not None else "other"))
+            if blocked is None and sim.why is not None and sim.why.family == "collision" and sim.why.pair:
+                blocked = sim
             continue
         drive = _drive(robot, state, parks, pose, np.random.default_rng([seed, k, 1]))
         if isinstance(drive, Reason):
@@ -96,6 +102,8 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
                                     for p, kind in tried]}}
     if first.why is not None and first.why.family == "collision":  # what is in the way where it stands: that
         return first, record  # names the obstacle (a symbolic remedy may move it), and stays the failure
+    if blocked is not None:  # out of reach here, and where it could reach, an object is in the way: that names it
+        return replace(blocked, state=state, segments=(), before=state), record
     why = Reason("no_stance", arm=arm, obj=obj, target=tool.p, value=float(len(tried)), status=status,
                  detail=listed)
     return Simulation(False, state, (), why.text(), f"move_base({arm}, {obj})", 0, arm, obj, "", why, (),
