@@ -18,4 +18,5 @@
     <uri id="substitution" name="https://w3id.org/pragmata/substitution" uri="substitution.ttl"/>
     <uri id="objects-knock" name="https://w3id.org/pragmata/objects/knock" uri="objects/knock.ttl"/>
     <uri id="objects-pour" name="https://w3id.org/pragmata/objects/pour" uri="objects/pour.ttl"/>
+    <uri id="objects-rooms" name="https://w3id.org/pragmata/objects/rooms" uri="objects/rooms.ttl"/>
 </catalog>

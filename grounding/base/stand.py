@@ -33,6 +33,7 @@ outcome) either way.
 
 from __future__ import annotations
 
+import time
 from collections import Counter
 from dataclasses import replace
 from typing import Any, Sequence
@@ -67,11 +68,15 @@ def simulate(robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random
     here = tuple(float(v) for v in robot.arm_q(state, MOBILE_BASE))
     travel, parks = _travel(robot, state)
     seed = int(rng.integers(2**62))
+    t0 = time.perf_counter()
     with robot.stats.timing("base_placement"):
         every = stances(robot.model, arm, tool, (here[0], here[1], here[2]), np.random.default_rng(seed), settings,
                         every=True)
         allow = robot.allowed(travel, (MOBILE_BASE,))
         free = [robot.check(robot.with_arm(travel, MOBILE_BASE, np.asarray(p)), allow).ok for p in every]
+    # sampling and checking the base poses, their collision checks included (the timing above excludes them)
+    robot.stats.record_work("base_placement", "free" if any(free) else "none_free", len(every),
+                            time.perf_counter() - t0)
     # the collision-free poses first (nearest first), then the others: a pose in the table is not worth a try
     cands = ([p for p, ok in zip(every, free) if ok] + [p for p, ok in zip(every, free) if not ok])[:settings.tries]
     tried: list[tuple[tuple[float, float, float], str]] = []
