@@ -118,7 +118,13 @@ def main(argv: list[str] | None = None) -> int:
     failed: list[Run] = []
     for problem in args.only or list(PROBLEMS):
         for robot in args.robots:
-            runs = [run_one(problem, robot, seed) for seed in range(args.seeds)]
+            runs = []
+            for seed in range(args.seeds):
+                r = run_one(problem, robot, seed)
+                runs.append(r)
+                print(f"  {problem} ({robot}) seed {seed}: {'ok' if r.success else 'FAILED ' + r.why} {r.wall:.1f} s, "
+                      f"{r.attempts} attempts, {r.replans} replans, {r.drives} base moves, plan {r.length}; "
+                      + ", ".join(f"{k} {v:.2f}" for k, v in r.parts.items()), file=sys.stderr, flush=True)
             failed += [r for r in runs if not r.success]
             print("| " + " | ".join(row(runs)) + " |", flush=True)
     print("\nPDDLStream on the same problems (its mobile PR2, kinematic replay only, no physics):\n")

@@ -178,3 +178,22 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
         # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
         assert len(poses) == 1 if tries == 1 else 1 < len(poses) <= StanceSettings.tries
     assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
+
+
+def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm_reaches() -> None:
+    """PDDLStream's ``blocked`` in its own layout (scenes/blocked_mobile.yaml, the target 2 m from where the robot
+    starts): out of reach where it stands, and at the base poses before the table the target's grasps hit the
+    walls or the blocker. That collision, not "no base pose", is the failure: the planner moves the blocker."""
+    kb = load_kb(use_env=False)
+    load_scene(kb, ROOT / "scenes" / "blocked_mobile.yaml", robot="justin_mobile")
+    assert kb.world.base_pose().p == pytest.approx((2.5, 0.0, 0.0))  # the layout's start, 2 m before the table
+    res = run_task(kb, "(on target wide_plate)", seed=0, max_replans=1, settings={"execute": False})
+    assert res.success and res.failures == (("obstructs", "blocker", "target", "counter"),)
+    assert [str(s) for s in res.steps][:2] == ["_object.pick blocker left_arm counter",
+                                              "_object.place blocker wide_plate left_arm"]
+    first, second = res.trace.plans
+    assert all(not a.ok and a.why is not None and a.why.kind == "collision" for a in first.attempts)
+    assert all("stances" in a.params for a in first.attempts)  # the base poses tried, as data
+    pick = next(a for a in second.attempts if a.ok)
+    x, y, yaw = pick.params["base"]  # it drove to the first table (x = 4.5 m; its near edge at 4.2 m)
+    assert 3.0 < x < 4.2 and abs(y) < 1.0
