@@ -8,7 +8,9 @@ with the project's rasterizer (:func:`grounding.render.scene_parts` and
 ``imageio`` (GIF through Pillow; MP4 through ``imageio-ffmpeg``, which ships
 its own ffmpeg). Each frame names the step and the attempt being executed
 (``2 place: plan_to (place_8)``) and the time, drawn with Pillow's built-in
-font.
+font. The named views stand the robot at the origin; a mobile robot's film
+moves the view with its base (by the base joints' x and y in each frame), so
+the robot stays in the picture wherever it drives.
 
 The geometry comes from the knowledge base (``kb``: the object shapes), the
 motion from the trace only. Deterministic: the same trace gives the same
@@ -17,6 +19,7 @@ frames; a GIF's bytes are the same too (tested).
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
@@ -29,7 +32,9 @@ from .replay import ReplayFrame, frames_at, replay
 if TYPE_CHECKING:
     from kb.knowledge import KnowledgeBase
 
-__all__ = ["FORMATS", "animate", "frame_view", "render_motion"]
+    from .render_raster import Camera
+
+__all__ = ["FORMATS", "animate", "following", "frame_view", "render_motion"]
 
 #: file suffixes :func:`animate` writes
 FORMATS = (".gif", ".mp4")
@@ -61,6 +66,20 @@ def frame_view(kb: "KnowledgeBase", frame: ReplayFrame) -> dict[str, Any]:
             "omit": {n for n in drawable if n not in frame.poses and kb.world.has_pose(n)}}
 
 
+def following(view: str, robot_values: Mapping[str, float]) -> "str | Camera":
+    """The named ``view`` moved by a mobile base's x and y in ``robot_values`` (the view itself for a robot
+    without base joints): a :class:`grounding.render.Camera`, or the name."""
+    from .render import VIEWS
+    from .robots.prepare import BASE_JOINTS
+
+    if BASE_JOINTS[0] not in robot_values or view not in VIEWS:
+        return view
+    cam = VIEWS[view]
+    dx, dy = float(robot_values[BASE_JOINTS[0]]), float(robot_values.get(BASE_JOINTS[1], 0.0))
+    return dataclasses.replace(cam, eye=(cam.eye[0] + dx, cam.eye[1] + dy, cam.eye[2]),
+                               target=(cam.target[0] + dx, cam.target[1] + dy, cam.target[2]))
+
+
 def render_motion(kb: "KnowledgeBase", frames: Sequence[ReplayFrame], *, size: tuple[int, int] = (480, 360),
                   view: str = "front_left", title: str = "", robot: str | None = None) -> list[np.ndarray]:
     """Each replayed frame drawn as a ``(height, width, 3)`` uint8 image with its caption.
@@ -73,7 +92,7 @@ def render_motion(kb: "KnowledgeBase", frames: Sequence[ReplayFrame], *, size: t
     images = []
     for f in frames:
         parts = scene_parts(kb, robot=robot, states=False, **frame_view(kb, f))
-        rgb = render_image(parts, view=view, size=size, supersample=2)
+        rgb = render_image(parts, view=following(view, f.robot), size=size, supersample=2)
         image = (np.clip(rgb, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
         lines = [title] if title else []
         lines.append(f"t = {f.time:5.2f} s   {f.caption}")

@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from grounding.animate import following
 from grounding.base import StanceSettings, reach, shoulder, stances
+from grounding.render import VIEWS, Camera
 from grounding.reasons import Reason
 from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
@@ -128,6 +130,10 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     k = next(i for i, label in enumerate(res.motion_labels) if label == "2 place: move_base")
     assert res.motion[k - 1][0]["pragmata_base_y"] < 0.5 and \
         res.motion[k][0]["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
+    # the film's view follows the base: after the drive it looks at the second table
+    view = following("front_left", res.motion[k][0])
+    assert isinstance(view, Camera) and view.target[1] == pytest.approx(VIEWS["front_left"].target[1] + y, abs=1e-3)
+    assert following("front_left", {"r_shoulder_pan_joint": 0.0}) == "front_left"  # a robot that stands still
     data = json.loads(json.dumps(res.trace.to_json()))
     validate(data)
     drives = [s for s in data["motion"]["segments"] if s["op"] == "move_base"]
