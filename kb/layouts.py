@@ -124,6 +124,16 @@ def _on_table(table: Pose, x: float, y: float, yaw_deg: float = 0.0) -> Pose:
     return table * Pose.from_xyz_rpy((x, y, TABLE[2]), (0.0, 0.0, yaw_deg))
 
 
+def _spot(rng: np.random.Generator, half: float) -> tuple[float, float, float, float, float]:
+    """A square footprint of half side ``half`` on the table top: a yaw uniform over the full turn, then a
+    position uniform over the spots where the turned footprint stays on the top (``(x, y, yaw, half, half)``)."""
+    yaw = float(rng.uniform(0.0, 2 * np.pi))
+    reach = half * (abs(np.cos(yaw)) + abs(np.sin(yaw)))  # half the turned footprint's box
+    x = float(rng.uniform(-TABLE[0] / 2 + reach, TABLE[0] / 2 - reach))
+    y = float(rng.uniform(-TABLE[1] / 2 + reach, TABLE[1] / 2 - reach))
+    return (x, y, yaw, half, half)
+
+
 def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0, blocks: int = BLOCKS) -> list[Drawn]:
     """PDDLStream's ``packed``: the plate at the table's centre, ``blocks`` (five) blocks at random poses and yaw.
 
@@ -138,11 +148,8 @@ def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0, blocks:
     for i in range(1, blocks + 1):
         name = f"b{i}"
         for _ in range(MAX_DRAWS):
-            yaw = float(rng.uniform(0.0, 2 * np.pi))
-            reach = half * (abs(np.cos(yaw)) + abs(np.sin(yaw)))  # half the turned footprint's box
-            x = float(rng.uniform(-TABLE[0] / 2 + reach, TABLE[0] / 2 - reach))
-            y = float(rng.uniform(-TABLE[1] / 2 + reach, TABLE[1] / 2 - reach))
-            me = (x, y, yaw, half, half)
+            me = _spot(rng, half)
+            x, y, yaw = me[:3]
             if all(_apart(me, other) for other in taken):
                 taken.append(me)
                 out.append(Drawn(name, "tamp_block", "counter", _on_table(table, x, y, float(np.degrees(yaw)))))
@@ -185,11 +192,8 @@ def peer_blocked_apart(rng: np.random.Generator, table: Pose, *, seed: int = 0, 
     for i in range(1, spares + 1):
         name = f"s{i}"
         for _ in range(MAX_DRAWS):
-            yaw = float(rng.uniform(0.0, 2 * np.pi))
-            reach = half * (abs(np.cos(yaw)) + abs(np.sin(yaw)))
-            x = float(rng.uniform(-TABLE[0] / 2 + reach, TABLE[0] / 2 - reach))
-            y = float(rng.uniform(-TABLE[1] / 2 + reach, TABLE[1] / 2 - reach))
-            me = (x, y, yaw, half, half)
+            me = _spot(rng, half)
+            x, y, yaw = me[:3]
             if all(_apart(me, other, SPARE_DISTANCE) for other in taken):
                 taken.append(me)
                 out.append(Drawn(name, "tall_block", "counter2", _on_table(far, x, y, float(np.degrees(yaw)))))
