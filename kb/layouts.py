@@ -134,6 +134,29 @@ def _spot(rng: np.random.Generator, half: float) -> tuple[float, float, float, f
     return (x, y, yaw, half, half)
 
 
+def _scatter(rng: np.random.Generator, names: list[str], cls: str, on: str, top: Pose,
+             taken: list[tuple[float, float, float, float, float]], least: float, after: Callable[[int], str], *,
+             layout: str, seed: int) -> list[Drawn]:
+    """Each of ``names`` in turn (blocks of :data:`BLOCK`) at a spot of the table at ``top`` (:func:`_spot`) at
+    least ``least`` from every footprint in ``taken``, which it extends; at most :data:`MAX_DRAWS` draws each.
+
+    :param after: what the ``k`` footprints drawn before are, for the error (``the 2 spare(s) before it``).
+    """
+    out = []
+    for k, name in enumerate(names):
+        for _ in range(MAX_DRAWS):
+            me = _spot(rng, BLOCK / 2)
+            if all(_apart(me, other, least) for other in taken):
+                taken.append(me)
+                out.append(Drawn(name, cls, on, _on_table(top, me[0], me[1], float(np.degrees(me[2])))))
+                break
+        else:
+            raise LayoutError(f"layout {layout}, seed {seed}: no spot for {name} at least {least:g} m from "
+                              f"{after(k)} after {MAX_DRAWS} draws", layout=layout, obj=name, draws=MAX_DRAWS,
+                              seed=seed)
+    return out
+
+
 def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0, blocks: int = BLOCKS) -> list[Drawn]:
     """PDDLStream's ``packed``: the plate at the table's centre, ``blocks`` (five) blocks at random poses and yaw.
 
@@ -144,20 +167,8 @@ def peer_packed(rng: np.random.Generator, table: Pose, *, seed: int = 0, blocks:
     """
     out = [Drawn("counter", "tamp_table", None, table), Drawn("plate", "plate", "counter", _on_table(table, 0.0, 0.0))]
     taken = [(0.0, 0.0, 0.0, PLATE / 2, PLATE / 2)]
-    half = BLOCK / 2
-    for i in range(1, blocks + 1):
-        name = f"b{i}"
-        for _ in range(MAX_DRAWS):
-            me = _spot(rng, half)
-            x, y, yaw = me[:3]
-            if all(_apart(me, other) for other in taken):
-                taken.append(me)
-                out.append(Drawn(name, "tamp_block", "counter", _on_table(table, x, y, float(np.degrees(yaw)))))
-                break
-        else:
-            raise LayoutError(f"layout peer_packed, seed {seed}: no spot for {name} at least {MIN_DISTANCE:g} m from "
-                              f"the plate and the {i - 1} block(s) before it after {MAX_DRAWS} draws",
-                              layout="peer_packed", obj=name, draws=MAX_DRAWS, seed=seed)
+    out += _scatter(rng, [f"b{i}" for i in range(1, blocks + 1)], "tamp_block", "counter", table, taken, MIN_DISTANCE,
+                    lambda k: f"the plate and the {k} block(s) before it", layout="peer_packed", seed=seed)
     return out
 
 
@@ -187,21 +198,8 @@ def peer_blocked_apart(rng: np.random.Generator, table: Pose, *, seed: int = 0, 
     """
     far = table * Pose.from_xyz_rpy((TABLES_APART, 0.0, 0.0), (0.0, 0.0, 0.0))
     out = peer_blocked(rng, table, seed=seed) + [Drawn("counter2", "tamp_table", None, far)]
-    taken: list[tuple[float, float, float, float, float]] = []
-    half = BLOCK / 2
-    for i in range(1, spares + 1):
-        name = f"s{i}"
-        for _ in range(MAX_DRAWS):
-            me = _spot(rng, half)
-            x, y, yaw = me[:3]
-            if all(_apart(me, other, SPARE_DISTANCE) for other in taken):
-                taken.append(me)
-                out.append(Drawn(name, "tall_block", "counter2", _on_table(far, x, y, float(np.degrees(yaw)))))
-                break
-        else:
-            raise LayoutError(f"layout peer_blocked_apart, seed {seed}: no spot for {name} at least "
-                              f"{SPARE_DISTANCE:g} m from the {i - 1} spare(s) before it after {MAX_DRAWS} draws",
-                              layout="peer_blocked_apart", obj=name, draws=MAX_DRAWS, seed=seed)
+    out += _scatter(rng, [f"s{i}" for i in range(1, spares + 1)], "tall_block", "counter2", far, [], SPARE_DISTANCE,
+                    lambda k: f"the {k} spare(s) before it", layout="peer_blocked_apart", seed=seed)
     return out
 
 
