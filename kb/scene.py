@@ -48,7 +48,7 @@ SAVED_WORLD_SUFFIXES = tuple(SAVED_WORLD_FORMATS)
 
 OBJECT_KEYS = {"class", "pose", "on", "at", "probability", "joints"}
 TOP_KEYS = {"robot", "robot_pose", "goal", "objects", "facts", "description", "name", "layout"}
-LAYOUT_KEYS = {"draw", "table"}
+LAYOUT_KEYS = {"draw", "table", "robot"}
 
 
 @dataclass(frozen=True)
@@ -247,7 +247,8 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
 
 
 def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, int], seed: int) -> list[str]:
-    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}}``: the objects drawn (:mod:`kb.layouts`)."""
+    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}, robot: {ROBOT: POSE}}``: the objects drawn
+    (:mod:`kb.layouts`), and where the robot starts when ``robot`` names it."""
     from .layouts import LAYOUTS, draw
 
     pairs = doc.mapping(node, "'layout'")
@@ -271,6 +272,13 @@ def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, 
         table = _pose(doc, tables[robot], "table", f"layout: table for {robot}")
     except ValueError as e:
         raise doc.error(f"layout: table for {robot}: {e}", tables[robot]) from None
+    starts = {k.value: v for k, v in doc.mapping(fields["robot"], "layout: 'robot'")} if "robot" in fields else {}
+    if robot in starts:  # where this robot starts (a mobile robot drives to the table from there)
+        try:
+            kb.world.set_robot_base(limits.parse_pose(doc.text(starts[robot], f"layout: robot {robot}", "'2.5 0 0'"),
+                                                      "robot"))
+        except ValueError as e:
+            raise doc.error(f"layout: robot {robot}: {e}", starts[robot]) from None
     drawn = draw(name, table, seed, path=doc.path, line=_line(fields["draw"]))
     for d in drawn:
         try:

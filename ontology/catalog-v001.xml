@@ -19,4 +19,5 @@
     <uri id="objects-knock" name="https://w3id.org/pragmata/objects/knock" uri="objects/knock.ttl"/>
     <uri id="objects-pour" name="https://w3id.org/pragmata/objects/pour" uri="objects/pour.ttl"/>
     <uri id="objects-mug" name="https://w3id.org/pragmata/objects/mug" uri="objects/mug.ttl"/>
+    <uri id="objects-rooms" name="https://w3id.org/pragmata/objects/rooms" uri="objects/rooms.ttl"/>
 </catalog>

@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from grounding.animate import following
 from grounding.base import StanceSettings, reach, shoulder, stances
+from grounding.render import VIEWS, Camera
 from grounding.reasons import Reason
 from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
@@ -129,6 +131,10 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     k = next(i for i, label in enumerate(res.motion_labels) if label == "2 place: move_base")
     assert res.motion[k - 1][0]["pragmata_base_y"] < 0.5 and \
         res.motion[k][0]["pragmata_base_y"] == pytest.approx(y, abs=1e-3)
+    # the film's view follows the base: after the drive it looks at the second table
+    view = following("front_left", res.motion[k][0])
+    assert isinstance(view, Camera) and view.target[1] == pytest.approx(VIEWS["front_left"].target[1] + y, abs=1e-3)
+    assert following("front_left", {"r_shoulder_pan_joint": 0.0}) == "front_left"  # a robot that stands still
     data = json.loads(json.dumps(res.trace.to_json()))
     validate(data)
     drives = [s for s in data["motion"]["segments"] if s["op"] == "move_base"]
@@ -179,3 +185,22 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
         # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
         assert len(poses) == 1 if tries == 1 else 1 < len(poses) <= StanceSettings.tries
     assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
+
+
+def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm_reaches() -> None:
+    """PDDLStream's ``blocked`` in its own layout (scenes/blocked_mobile.yaml, the target 2 m from where the robot
+    starts): out of reach where it stands, and at the base poses before the table the target's grasps hit the
+    walls or the blocker. That collision, not "no base pose", is the failure: the planner moves the blocker."""
+    kb = load_kb(use_env=False)
+    load_scene(kb, ROOT / "scenes" / "blocked_mobile.yaml", robot="justin_mobile")
+    assert kb.world.base_pose().p == pytest.approx((2.5, 0.0, 0.0))  # the layout's start, 2 m before the table
+    res = run_task(kb, "(on target wide_plate)", seed=0, max_replans=1, settings={"execute": False})
+    assert res.success and res.failures == (("obstructs", "blocker", "target", "counter"),)
+    assert [str(s) for s in res.steps][:2] == ["_object.pick blocker left_arm counter",
+                                              "_object.place blocker wide_plate left_arm"]
+    first, second = res.trace.plans
+    assert all(not a.ok and a.why is not None and a.why.kind == "collision" for a in first.attempts)
+    assert all("stances" in a.params for a in first.attempts)  # the base poses tried, as data
+    pick = next(a for a in second.attempts if a.ok)
+    x, y, yaw = pick.params["base"]  # it drove to the first table (x = 4.5 m; its near edge at 4.2 m)
+    assert 3.0 < x < 4.2 and abs(y) < 1.0
