@@ -44,6 +44,7 @@ from grounding.robots.prepare import PreparedRobot, prepare
 from kb.errors import GroundingError, PragmataError
 from kb.pose import Pose
 from kb.robots import MOBILE_BASE, RobotDescription
+from kb.lazy_import import lazy
 
 log = logging.getLogger(__name__)
 
@@ -502,6 +503,7 @@ def load_articulation(scene: sapien.Scene, urdf: Path, srdf: Path, *, fingers: S
     """
     if not Path(urdf).is_file():
         raise GroundingError(f"{urdf}: robot file not found")
+    lazy("trimesh")  # the loader imports it but reads meshes by file name: executed only if something uses it
     loader = scene.create_urdf_loader()
     loader.fix_root_link = True
     if finger_friction is not None:
