@@ -11,8 +11,10 @@ successes, the median process wall (interpreter start to exit: imports, kb,
 scene, run, trace), the median in-process run (what ``run_task`` takes, from
 the trace: ``times.total``), its execution part, the process's CPU seconds
 (user + system, less sensitive to other processes than the wall), and the
-ratio after/before of each. The targets (a tenth of PDDLStream's planning time
-in process, a fifth of its process wall; docs/benchmarks.md) are printed beside.
+ratio after/before of each, and the simulated seconds of physics per second of
+execution. The targets (a tenth of PDDLStream's planning time in process, a
+fifth of its process wall; docs/benchmarks.md) are printed beside, with
+whether the medians meet them here.
 
 Run: ``python bench/speed_bench.py --before /tmp/base [--seeds 5] [--only packed blocked] [--robots justin pr2]``
 (long: run it in the background with output to a file).
@@ -58,8 +60,10 @@ def one_run(tree: Path, scene: str, robot: str, seed: int, settings: dict[str, o
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
         data = json.loads(trace.read_text()) if trace.is_file() else {}
     times = data.get("times", {})
+    executed = data.get("execution") or {}
     return {"ok": bool(data.get("success")), "rc": done.returncode, "process": wall, "cpu": cpu,
             "run": float(times.get("total", 0.0)), "execution": float(times.get("execution", 0.0)),
+            "simulated": float(executed.get("simulated_seconds", 0.0)),
             "attempts": sum(len(p.get("attempts", [])) for p in data.get("plans", [])),
             "error": done.stderr.strip().splitlines()[-1:]}
 
@@ -90,21 +94,31 @@ def main(argv: list[str] | None = None) -> int:
                           f"run {r['run']:.1f} s, execution {r['execution']:.1f} s, cpu {r['cpu']:.1f} s, "
                           f"{r['attempts']} attempts {r['error'] if not r['ok'] else ''}", file=sys.stderr, flush=True)
     keys = ("process", "run", "execution", "cpu")
-    print("| problem | robot | tree | successes | process wall | run | execution | CPU | attempts |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| problem | robot | tree | successes | process wall | run | execution | CPU | simulated s per "
+          "execution s | attempts |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    verdicts = []
     for p in problems:
         for robot in args.robots:
             rows = {t: results.get((p.label, robot, t), []) for t in trees}
             for t in trees:
                 rs = rows[t]
+                rate = med(rs, "simulated") / med(rs, "execution") if med(rs, "execution") else 0.0
                 print(f"| {p.label} | {robot} | {t} | {sum(bool(r['ok']) for r in rs)}/{len(rs)} | "
-                      + " | ".join(f"{med(rs, k):.2f}" for k in keys) + f" | {med(rs, 'attempts'):.0f} |")
+                      + " | ".join(f"{med(rs, k):.2f}" for k in keys) + f" | {rate:.1f} | {med(rs, 'attempts'):.0f} |")
             ratio = [med(rows['after'], k) / med(rows['before'], k) if med(rows['before'], k) else 0.0 for k in keys]
-            print(f"| {p.label} | {robot} | after/before | | " + " | ".join(f"{x:.2f}" for x in ratio) + " | |")
+            print(f"| {p.label} | {robot} | after/before | | " + " | ".join(f"{x:.2f}" for x in ratio) + " | | |")
             if p.label in TARGETS:
                 run_t, proc_t = TARGETS[p.label]
-                print(f"| {p.label} | {robot} | after/target | | {med(rows['after'], 'process') / proc_t:.2f} "
-                      f"(target {proc_t} s) | {med(rows['after'], 'run') / run_t:.2f} (target {run_t} s) | | | |")
+                proc, run = med(rows['after'], 'process'), med(rows['after'], 'run')
+                print(f"| {p.label} | {robot} | after/target | | {proc / proc_t:.2f} (target {proc_t} s) | "
+                      f"{run / run_t:.2f} (target {run_t} s) | | | | |")
+                verdicts.append(f"- {p.label} {robot}: run {run:.2f} s against {run_t} s "
+                                f"({'met' if run <= run_t else 'not met'}), process {proc:.2f} s against {proc_t} s "
+                                f"({'met' if proc <= proc_t else 'not met'}) on this machine now")
+    if verdicts:
+        print("\nThe targets, measured here (a loaded machine inflates every time; the ratios compare):\n")
+        print("\n".join(verdicts))
     return 0
 
 

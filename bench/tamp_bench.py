@@ -18,7 +18,11 @@ The runs are a sweep (:mod:`reasoner.sweep`, ``pragmata sweep``) on a local
 Dask cluster of ``--workers`` processes (1 by default: one run at a time, as
 before); ``--out DIR`` also writes its CSV, Parquet, traces and plots.
 
-Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin pr2 panda] [--workers 2]``
+With ``--experience`` the seeds of a problem and robot run as a chain that reuses what the runs before
+learned (failure facts, the alternatives that worked: the sweep's ``experience: true``).
+
+Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin pr2 panda] [--workers 2]
+[--experience]``
 (long: run it in the background with output to a file).
 """
 
@@ -81,6 +85,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=1, help="worker processes of the local Dask cluster (default 1)")
     ap.add_argument("--out", type=Path, help="also write the sweep's results.csv, results.parquet, traces and plots here")
     ap.add_argument("--quiet", "-q", action="store_true", help="no progress lines on stderr (also PRAGMATA_QUIET=1)")
+    ap.add_argument("--experience", action="store_true", help="experience reused across seeds: the runs of a "
+                    "problem and robot form a chain, each starting with the failure facts and experience of the "
+                    "one before it (the sweep's `experience: true`)")
     args = ap.parse_args(argv)
     say = to_stderr(args.quiet) or (lambda text: None)
     logging.disable(logging.WARNING)
@@ -91,7 +98,10 @@ def main(argv: list[str] | None = None) -> int:
           f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
           " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
     problems = tuple(p for p in TABLE.problems if not args.only or p.label in args.only)
-    sweep = Sweep(problems, tuple(args.robots), tuple(range(args.seeds)), (budget,), max_replans=args.max_replans)
+    sweep = Sweep(problems, tuple(args.robots), tuple(range(args.seeds)), (budget,), max_replans=args.max_replans,
+                  experience=args.experience)
+    if args.experience:
+        print("Experience reused across seeds: seed k starts with what seeds 0 .. k-1 learned.\n")
 
     print("| " + " | ".join(SUMMARY_HEAD) + " |")
     print("|" + "---|" * len(SUMMARY_HEAD), flush=True)
@@ -108,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
             (cells,) = summary_rows(sorted(group, key=lambda x: x.seed))
             print("| " + " | ".join(cells) + " |", flush=True)
 
-    outcomes = run_sweep(list(sweep.runs()), workers=args.workers, done=done)
+    outcomes = run_sweep(sweep.chains(), workers=args.workers, done=done)
     rows = [o.row for o in outcomes]
     if args.out is not None:
         write_results(outcomes, args.out)

@@ -49,8 +49,12 @@ _FINE = Physics()
 #: the physics of a scene by name. ``fine``: SAPIEN's default solver at 480 Hz (every measured fact about
 #: grasping in :mod:`grounding.sim.execute`). ``fast``: projected Gauss-Seidel at 120 Hz, and ``fine`` for a
 #: plan with a closed chain (at 120 Hz a shear's two arms ended up to 0.03 rad off their targets; with the
-#: temporal solver at 120 or 240 Hz so did the PR2's arm). Executed plans of the paper scenes and the TAMP
-#: problems: every object ended where the simulation said, at a third to a fifth of the CPU time
-#: (docs/benchmarks.md, "Physics")
-PHYSICS: Mapping[str, Physics] = MappingProxyType({"fine": _FINE, "fast": Physics(rate=120, tgs=False,
-                                                                                  closed_chain=_FINE)})
+#: temporal solver at 120 or 240 Hz so did the PR2's arm). ``quick`` (the default): the same at 60 Hz.
+#: Executed plans of the paper scenes and the TAMP problems: every object ended where the simulation said
+#: under each, ``fast`` at a third to a fifth of ``fine``'s CPU time and ``quick`` at half to two thirds of
+#: ``fast``'s, every deviation below 3.4 mm (docs/benchmarks.md, "Physics")
+PHYSICS: Mapping[str, Physics] = MappingProxyType({
+    "fine": _FINE,
+    "fast": Physics(rate=120, tgs=False, closed_chain=_FINE),
+    "quick": Physics(rate=60, tgs=False, closed_chain=_FINE),
+})

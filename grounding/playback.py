@@ -56,7 +56,7 @@ class ExecutionReport:
 
 
 def execute_plan(model: RobotModel, specs: Sequence[ObjectSpec], chosen: Sequence[ChosenStep], expected: SimState,
-                 *, tolerance: float = 0.02, settle: float = 0.5, physics: Physics = PHYSICS["fast"],
+                 *, tolerance: float = 0.02, settle: float = 0.5, physics: Physics = PHYSICS["quick"],
                  progress: Callable[[str], None] | None = None) -> ExecutionReport:
     """Run the chosen alternatives in a new physics scene and compare object poses with ``expected``.
 

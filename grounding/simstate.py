@@ -187,8 +187,8 @@ class Settings:
         world is checked for being physically possible (:mod:`kb.physical`; the robot at its start
         configuration is checked when grounding starts).
     :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
-        (``fine``: 480 Hz and SAPIEN's default solver, as before; ``fast``: 120 Hz). Monitored step-by-step
-        execution (``faults``, ``monitor``) keeps ``fine``.
+        (``fine``: 480 Hz and SAPIEN's default solver; ``fast``: 120 Hz; ``quick``, the default: 60 Hz).
+        Monitored step-by-step execution (``faults``, ``monitor``) keeps ``fine``.
     """
 
     filter_first: bool = True
@@ -208,7 +208,7 @@ class Settings:
     max_recoveries: int = 3
     #: gaps and overlaps up to this many metres count as contact in the physical checks of a world
     contact_tolerance: float = CONTACT_TOLERANCE
-    physics: str = "fast"
+    physics: str = "quick"
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

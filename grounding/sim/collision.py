@@ -109,6 +109,7 @@ class CollisionWorld:
         self._names = list(pin.get_joint_names())
         self._index = {n: i for i, n in enumerate(self._names)}
         self._links = list(pin.get_link_names())
+        self._collision_links = frozenset(self.model.get_fcl_model().get_collision_link_names())
         self._q = np.zeros(len(self._names))
         missing = set(arm.joints) - set(self.model.get_move_group_joint_names())
         if missing:
@@ -297,16 +298,58 @@ class CollisionWorld:
                             self.acm.set_entry(x, y, True)
             yield
         finally:
-            for kind, x, y, prior in reversed(undo):
-                if kind == "default":
-                    if prior is None:
-                        self.acm.remove_default_entry(x)
-                    else:
-                        self.acm.set_default_entry(x, prior == AllowedCollision.ALWAYS)
-                elif prior is None:
-                    self.acm.remove_entry(x, y)
+            self._undo(undo)
+
+    def moving_names(self, arms: Iterable[str]) -> frozenset[str] | None:
+        """The collision-world names whose poses follow the joints of ``arms``: their links and the object
+        parts they hold (``None`` for a manipulator that is not an arm, a mobile base: everything follows it)."""
+        arms = set(arms)
+        if not arms <= set(self.robot.arms):
+            return None
+        links = {lk for a in arms for lk in self.robot.arm(a).links}
+        held = {p for obj, att in self._held.items() if att.arm in arms for p in self._parts.get(obj, ())}
+        return frozenset(links | held)
+
+    @contextlib.contextmanager
+    def only_moving(self, arms: Iterable[str]) -> Iterator[bool]:
+        """Within, check only the pairs with a body that moves with ``arms``' joints (:meth:`moving_names`);
+        yields whether it narrowed anything (restored on exit).
+
+        Every other pair (two links that do not move with them, or one of those and an object or what
+        another arm holds) keeps its geometry whatever ``arms``' joints do: for every configuration that
+        differs from the present one in those joints only, such a pair collides exactly when it collides
+        now. So where the present configuration was found free, every check within answers as without
+        this, at less cost (the other arm's links against the torso and every object, for one). Use it only
+        there, and only while nothing but ``arms``' joints changes.
+        """
+        moving = self.moving_names(arms)
+        if moving is None:
+            yield False
+            return
+        fixed = sorted({n for n in self._collision_links if n not in moving}
+                       | {p for obj in self._held for p in self._parts.get(obj, ()) if p not in moving})
+        world = sorted({GROUND} | {p for obj, parts in self._parts.items() if obj not in self._held for p in parts})
+        undo: list[tuple[str, str, str, AllowedCollision | None]] = []
+        try:
+            for i, x in enumerate(fixed):
+                for y in (*fixed[i + 1:], *world):  # two world objects are never checked against each other
+                    undo.append(("pair", x, y, self.acm.get_entry(x, y)))
+                    self.acm.set_entry(x, y, True)
+            yield bool(undo)
+        finally:
+            self._undo(undo)
+
+    def _undo(self, undo: list[tuple[str, str, str, AllowedCollision | None]]) -> None:
+        for kind, x, y, prior in reversed(undo):
+            if kind == "default":
+                if prior is None:
+                    self.acm.remove_default_entry(x)
                 else:
-                    self.acm.set_entry(x, y, prior == AllowedCollision.ALWAYS)
+                    self.acm.set_default_entry(x, prior == AllowedCollision.ALWAYS)
+            elif prior is None:
+                self.acm.remove_entry(x, y)
+            else:
+                self.acm.set_entry(x, y, prior == AllowedCollision.ALWAYS)
 
     def _name(self, obj: str, link: str) -> str:
         return link if obj == self.robot.name else obj

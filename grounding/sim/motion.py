@@ -31,6 +31,7 @@ time-bounded); our shortcutting and post-check are deterministic.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass, field
@@ -205,14 +206,21 @@ class MotionPlanner:
         q = saved.copy()
         try:
             with w.allowing(allow):
-                for row in dense:
-                    q[idx] = row
-                    w.set_full_q(q)
-                    if w.colliding():
-                        return w.check()
+                q[idx] = dense[0]
+                w.set_full_q(q)
+                if w.colliding():
+                    return w.check()
+                with w.only_moving(arms):  # the start is free: only what the arms move can collide further on
+                    for row in dense[1:]:
+                        q[idx] = row
+                        w.set_full_q(q)
+                        if w.colliding():
+                            break
+                    else:
+                        return None
+            return w.check()  # the first row that collides, its pairs named with every pair checked
         finally:
             w.set_full_q(saved)
-        return None
 
     def _segment_free(self, w: CollisionWorld, arm: str, a: np.ndarray, b: np.ndarray) -> bool:
         return self.check_path({arm: np.vstack([a, b])}, world=w, step=self.shortcut_step) is None
@@ -264,7 +272,7 @@ class MotionPlanner:
         last: CollisionResult | None = None
         checks = 0
         for attempt in range(self.retries + 1):
-            with w.allowing(plan_allow):
+            with w.allowing(plan_allow), w.only_moving([arm]) if not w.colliding() else contextlib.nullcontext():
                 run = rrt_connect(w, arm, start, goal, seed=ompl_seed(seed, attempt), budget=self.budget,
                                   step=self.rrt_step, rrt_range=self.rrt_range, safety_time=self.safety_time)
                 checks += run.checks

@@ -123,3 +123,34 @@ def test_a_second_sync_keeps_what_did_not_move_and_rebuilds_what_did(sim: SimSce
     sim.remove_object("bottle")
     world.sync(sim)
     assert world.rebuilt == 5 and not world.held and world.check_arm("right_arm", q).ok
+
+
+def test_only_what_the_arm_moves_is_checked_within_only_moving_and_everything_again_after(sim: SimScene) -> None:
+    world = CollisionWorld(sim.robot)
+    world.sync(sim)
+    bottle = ik(sim, "right_arm", top_grasp(0.65, -0.2, 0.9), world, allow=(("bottle", "right_arm"),))  # palm in it
+    into = ik(sim, "left_arm", side_grasp(0.65, 0.25, 0.95))  # the left hand inside the dispenser
+    world.set_arm_q("left_arm", into)
+    assert world.check().involves("dispenser")
+    with world.only_moving(["right_arm"]) as narrowed:
+        assert narrowed and {"right_arm_link7", "right_arm_link3"} <= world.moving_names(["right_arm"])
+        assert world.check().ok  # the left arm does not move with the right: its pairs are not checked
+        assert world.check_arm("right_arm", bottle).pairs[0][0] == "bottle"  # what the right arm moves is
+    assert world.check().involves("dispenser")  # every pair again, as before
+    assert world.moving_names(["no_such_arm"]) is None
+
+
+def test_a_path_check_names_the_first_collision_as_a_check_of_every_row_does(sim: SimScene) -> None:
+    from grounding.sim import MotionPlanner
+    from grounding.sim.motion import densify
+
+    planner = MotionPlanner(sim.robot, check_step=0.02)
+    planner.sync(sim)
+    start = np.asarray(sim.arm_q("right_arm"))
+    through = ik(sim, "right_arm", top_grasp(0.65, -0.2, 0.9), planner.exact, allow=(("bottle", "right_arm"),))
+    beyond = ik(sim, "right_arm", side_grasp(0.45, -0.45, 0.95))
+    for path in (np.vstack([start, beyond]), np.vstack([start, through, beyond])):
+        rows = densify(path, planner.check_step)
+        first = next((r for r in (planner.exact.check_arm("right_arm", row) for row in rows) if not r.ok), None)
+        assert planner.check_path({"right_arm": path}) == first
+    assert first is not None  # the second path collides (the arm meets the torso before the bottle)
