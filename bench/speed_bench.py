@@ -11,7 +11,8 @@ successes, the median process wall (interpreter start to exit: imports, kb,
 scene, run, trace), the median in-process run (what ``run_task`` takes, from
 the trace: ``times.total``), its execution part, the process's CPU seconds
 (user + system, less sensitive to other processes than the wall), and the
-ratio after/before of each, and the simulated seconds of physics per second of
+ratio after/before of each (and in how many seeds the trace's plans, every attempt and
+its outcome, are the same in both trees), and the simulated seconds of physics per second of
 execution. The targets (a tenth of PDDLStream's planning time in process, a
 fifth of its process wall; docs/benchmarks.md) are printed beside, with
 whether the medians meet them here.
@@ -23,6 +24,7 @@ Run: ``python bench/speed_bench.py --before /tmp/base [--seeds 5] [--only packed
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import resource
@@ -65,6 +67,7 @@ def one_run(tree: Path, scene: str, robot: str, seed: int, settings: dict[str, o
             "run": float(times.get("total", 0.0)), "execution": float(times.get("execution", 0.0)),
             "simulated": float(executed.get("simulated_seconds", 0.0)),
             "attempts": sum(len(p.get("attempts", [])) for p in data.get("plans", [])),
+            "plans": hashlib.sha256(json.dumps(data.get("plans"), sort_keys=True).encode()).hexdigest(),
             "error": done.stderr.strip().splitlines()[-1:]}
 
 
@@ -107,7 +110,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"| {p.label} | {robot} | {t} | {sum(bool(r['ok']) for r in rs)}/{len(rs)} | "
                       + " | ".join(f"{med(rs, k):.2f}" for k in keys) + f" | {rate:.1f} | {med(rs, 'attempts'):.0f} |")
             ratio = [med(rows['after'], k) / med(rows['before'], k) if med(rows['before'], k) else 0.0 for k in keys]
-            print(f"| {p.label} | {robot} | after/before | | " + " | ".join(f"{x:.2f}" for x in ratio) + " | | |")
+            same = sum(a["plans"] == b["plans"] for a, b in zip(rows["after"], rows["before"]))
+            print(f"| {p.label} | {robot} | after/before | same plans and attempts: {same}/{len(rows['after'])} | "
+                  + " | ".join(f"{x:.2f}" for x in ratio) + " | | |")
             if p.label in TARGETS:
                 run_t, proc_t = TARGETS[p.label]
                 proc, run = med(rows['after'], 'process'), med(rows['after'], 'run')
