@@ -36,6 +36,10 @@ COMMANDS = {
     "lint": ["-m", "reasoner.cli", "-q", "lint"],
     "run's imports": ["-c", "import reasoner.cli, reasoner.run, grounding.session, grounding.sim;"
                             "import sapien.wrapper.urdf_loader"],
+    # what a run imports up to its first robot: the kb, the run, and loading the robot (SAPIEN's URDF loader)
+    "run's imports and robot": ["-c", "import reasoner.cli, reasoner.run, grounding.session, grounding.sim;"
+                                      "from kb import load_kb; from grounding.world_scene import load_robot;"
+                                      "load_robot(load_kb(use_env=False), 'justin')"],
 }
 WATCH = ("sapien", "mplib.planner", "toppra", "matplotlib", "scipy", "trimesh")
 _LINE = re.compile(r"^import time:\s+(\d+) \|\s+(\d+) \|( *)(\S+)$")
