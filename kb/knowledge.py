@@ -31,6 +31,7 @@ from typing import Any, Callable, Sequence
 import pyoxigraph as ox
 
 from . import limits
+from .shacl import literal_kinds
 from .catalog import read_predicates, read_templates, templates_for
 from .errors import KbWarning, OntologyError, PragmataError, QueryError, WorldError, where
 from .locate import statement_line, subject_line
@@ -90,14 +91,9 @@ DERIVED = ("geometry",)
 KEYED = ("graspSet", "taskFrame", "joint")
 
 #: literal properties and the check their value must pass (value, what) -> value
-LITERALS: dict[str, Callable[[Any, str], Any]] = {
-    "mass": limits.mass,
-    "pumpStroke": limits.length,
-    "servingHeight": limits.coordinate,
-    "elasticModulus": limits.modulus,
-    "flatFaceWidth": limits.length,
-    "capacity": limits.length,
-}
+#: (which value kind each is comes from the SHACL shapes' ``pcs:ClassKnowledge``: :func:`kb.shacl.literal_kinds`)
+LITERALS: dict[str, Callable[[Any, str], Any]] = {prop: limits.BY_KIND[kind]
+                                                  for prop, kind in sorted(literal_kinds().items())}
 
 _TOUCHES_NAMED = re.compile(r"\b(GRAPH|NAMED|ALL)\b", re.IGNORECASE)
 log = logging.getLogger(__name__)

@@ -8,6 +8,13 @@ collisions and false ``(unreachable ...)`` facts. The checks raise
 ``ValueError`` with a message naming the value; the caller adds the file and
 line. The list for users is ``docs/input-limits.md``.
 
+The ranges are not stated here: each is a value kind of the SHACL shapes
+(``kb/shapes/pragmata.ttl``: ``pcs:Coordinate``, ``pcs:Length``, ``pcs:Mass``, ...),
+which ``pragmata lint`` validates the files against, and this module reads
+their bounds (:func:`kb.shacl.bounds`), so a bound is stated once. What stays
+here is what a shape cannot say about a value already converted: a float that
+is NaN or infinite (a decimal never is), a pose's rotation, the file sizes.
+
 Comparisons are written ``not lo <= x <= hi`` so that NaN (which compares
 false with everything) is rejected too.
 """
@@ -19,19 +26,22 @@ from pathlib import Path
 from typing import Any
 
 from .pose import Pose
+from .shacl import bounds
 
 __all__ = ["MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_MODULUS", "MAX_RDF_FILE_BYTES", "MAX_SCENE_BYTES",
-           "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "modulus", "nonnegative", "number",
-           "parse_pose", "probability", "shown"]
+           "BY_KIND", "MAX_VOLUME", "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "modulus", "nonnegative", "number",
+           "parse_pose", "probability", "shown", "volume"]
 
-#: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this
-MAX_COORDINATE = 1_000.0
-#: degrees: roll, pitch and yaw lie within ±this (ten full turns)
-MAX_ANGLE = 3_600.0
-#: kilograms
-MAX_MASS = 10_000.0
+#: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this (``pcs:Coordinate``)
+MAX_COORDINATE = float(bounds("Coordinate")[1] or 0.0)
+#: degrees: roll, pitch and yaw lie within ±this (ten full turns; ``pcs:Angle``)
+MAX_ANGLE = float(bounds("Angle")[1] or 0.0)
+#: kilograms (``pcs:Mass``)
+MAX_MASS = float(bounds("Mass")[1] or 0.0)
 #: how many grasps a pattern may generate, segments a ring wall may have, steps an articulation may take
-MAX_COUNT = 10_000
+MAX_COUNT = int(bounds("Count")[1] or 0)
+#: litres (``pcs:Volume``)
+MAX_VOLUME = float(bounds("Volume")[1] or 0.0)
 #: bytes of one YAML scene file (PyYAML parses about 0.1-0.3 MB/s on this machine kind: ~15k objects)
 MAX_SCENE_BYTES = 1 << 20
 #: bytes of one Turtle ontology file or saved world (pyoxigraph reads ~1 MB/s with pragmata's bookkeeping)
@@ -99,8 +109,8 @@ def mass(value: Any, what: str = "mass") -> float:
     return x
 
 
-#: megapascals: the stiffest material (diamond) has about 1.2e6
-MAX_MODULUS = 1e7
+#: megapascals: the stiffest material (diamond) has about 1.2e6 (``pcs:Modulus``)
+MAX_MODULUS = float(bounds("Modulus")[1] or 0.0)
 
 
 def modulus(value: Any, what: str = "elastic modulus") -> float:
@@ -109,6 +119,19 @@ def modulus(value: Any, what: str = "elastic modulus") -> float:
     if not 0.0 < x <= MAX_MODULUS:
         raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MODULUS:g} MPa")
     return x
+
+
+def volume(value: Any, what: str = "capacity") -> float:
+    """A capacity in litres: positive and at most :data:`MAX_VOLUME`."""
+    x = number(value, what)
+    if not 0.0 < x <= MAX_VOLUME:
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_VOLUME:g} l")
+    return x
+
+
+#: value kinds of the shapes (``pcs:checks`` of a class-knowledge property) -> the check of this module
+BY_KIND = {"Coordinate": coordinate, "Angle": angle, "Length": length, "NonNegative": nonnegative,
+           "Mass": mass, "Modulus": modulus, "Volume": volume}
 
 
 def probability(value: Any, what: str = "probability") -> float:

@@ -24,7 +24,7 @@ from .pddl import Action, HeaderError, Predicate, Type, check_action, parse_acti
 ROOT_TYPE = "object"
 
 __all__ = ["LintIssue", "ROOT_TYPE", "Template", "lint", "load_templates", "mentioned_types", "ontology_predicates",
-           "ontology_types", "parse_template"]
+           "ontology_types", "parse_template", "shape_issues"]
 
 _T = TypeVar("_T")
 #: per knowledge base: (generation, {what: value}); dropped with the kb, invalidated when its ontology changes
@@ -258,6 +258,16 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
     issues.extend(lint_needs(kb, parsed))
     issues.extend(robot_issues(kb))
     return sorted(issues, key=lambda i: (str(i.file), i.line or 0))
+
+
+def shape_issues(extra: list[Path]) -> list[LintIssue]:
+    """Every statement of the ontology files (the packaged folder and ``extra``) that does not fit the SHACL
+    shapes (:mod:`kb.shacl`), as lint issues with the shape's kind, at the file and line of the statement."""
+    from kb.ontology import ontology_dirs, ontology_files
+    from kb.shacl import validate_files
+
+    return [LintIssue(v.file, v.line, v.subject, f"{v.message} [{v.kind}]", kind=v.kind, severity=v.severity)
+            for v in validate_files(ontology_files(ontology_dirs(extra)))]
 
 
 def robot_issues(kb: KnowledgeBase) -> list[LintIssue]:

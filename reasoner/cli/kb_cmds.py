@@ -297,13 +297,23 @@ def show_cmd(name: str, hand: str | None, scene: Path | None, ontology: tuple[Pa
 @scene_option
 @ontology_option
 def check_cmd(scene: Path | None, ontology: tuple[Path, ...]) -> None:
-    """Run the OWL reasoner HermiT (through owlready2; needs Java) over ontology + world.
+    """Validate the ontology files against the SHACL shapes, then run the OWL reasoner HermiT (through
+    owlready2; needs Java) over ontology + world.
 
-    Exits 1 when the knowledge base is inconsistent or a class is unsatisfiable.
+    Exits 1 when a statement does not fit the shapes (each at its file and line), the knowledge base is
+    inconsistent or a class is unsatisfiable.
     """
+    from ..templates import shape_issues
+
     with handle_errors():
         from kb.owl import check_owl  # owlready2: only for this command
 
+        shaped = [i for i in shape_issues(list(ontology)) if i.severity == "error"]
+        for issue in shaped:
+            echo(str(issue))
+        if shaped:
+            echo(f"{len(shaped)} statement(s) do not fit the shapes (kb/shapes/pragmata.ttl)", err=True)
+            raise click.exceptions.Exit(1)
         kb = open_kb(ontology, scene)
         say = progress()
         if say is not None:

@@ -172,12 +172,19 @@ def lint(ontology: tuple[Path, ...], scene: Path | None, contact_tolerance: floa
     that can bind its parameters; with a scene, also every object no hand of its robot can hold;
     list the bodies and planners and where they come from."""
     from ..fit import check_fit
-    from ..templates import lint as lint_templates
+    from ..templates import lint as lint_templates, shape_issues
 
     with handle_errors():
+        shaped = shape_issues(list(ontology))  # every violation at once, before the loader stops at the first
+        if any(i.severity == "error" for i in shaped):
+            for issue in shaped:
+                echo(str(issue))
+            echo(f"{sum(i.severity == 'error' for i in shaped)} statement(s) do not fit the shapes "
+                 "(kb/shapes/pragmata.ttl)", err=True)
+            raise click.exceptions.Exit(1)
         kb = open_kb(ontology)
         sc = open_scene(kb, scene, contact_tolerance=contact_tolerance) if scene is not None else None
-        issues = lint_templates(kb, world=scene is not None)
+        issues = shaped + lint_templates(kb, world=scene is not None)
         if sc is not None:
             issues += check_fit(kb, sc.goal or "")
         n = len(kb.templates())

@@ -1,0 +1,313 @@
+"""Validate ontology files against pragmata's SHACL shapes, each violation at its file and line.
+
+The shapes (``kb/shapes/pragmata.ttl``, package data) are the one schema of the
+typed knowledge: the value kinds (a coordinate, a length, a mass: datatype and
+range), the structured values (``pc:Pose``, ``pc:Extent``, ``pc:Vector``,
+``pc:JointValue``), which kind of node each property takes, and what a
+template's ``pc:requires`` and ``pc:needs`` nodes must say. pyshacl does the
+validation; this module only reads the files, hands them over as one graph
+(a shape such as ``sh:class pc:Shape`` needs the vocabulary's subclass
+statements), and turns each result into a :class:`ShapeViolation`: the file
+and line of the offending statement (found with :mod:`kb.locate` from the
+named subject down the chain of properties to the value), the chain itself
+(``u:brick pc:shape pc:size pc:x``), the value, the sentence of the shape,
+and a ``kind`` for callers:
+
+- ``out_of_range``, ``not_a_number``, ``not_a_flag``, ``not_text``, ``bad_parameter``: a literal
+  that is not of its value kind (the kind's own name: see the shapes);
+- ``wrong_value_kind``: another kind of node where a node belongs (a pose where a size belongs);
+- ``text_form``: text where a typed node belongs (``pc:size "0.14 0.055 0.20"``), the form the files had
+  before the typed form; its severity is :data:`TEXT_FORM_SEVERITY`;
+- ``missing``, ``too_many``: a component or field stated too few or too many times;
+- ``unknown_component``: a component a closed node does not have (``pc:w`` on a ``pc:Pose``);
+- ``not_allowed``: a value outside a fixed list (a joint type, a comparison);
+- ``bad_requirement``, ``bad_need``, ``bad_template``: a malformed template requirement, need or header link.
+
+:func:`bounds` gives a value kind's range, which :mod:`kb.limits` reads, so a bound is stated once.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+import pyoxigraph as ox
+
+from .errors import where
+from .locate import statement_line, text_line
+
+__all__ = ["SHAPES_NS", "TEXT_FORM_SEVERITY", "ShapeViolation", "bounds", "literal_kinds", "shapes_text", "validate_files"]
+
+SHAPES_NS = "https://w3id.org/pragmata/shapes#"
+_SH = "http://www.w3.org/ns/shacl#"
+_XSD = "http://www.w3.org/2001/XMLSchema#"
+#: severity of text where a typed node belongs: a warning while the packaged files are converted to the typed form
+TEXT_FORM_SEVERITY = "warning"
+#: SHACL constraint component (local name) -> kind, where the shape itself names none
+_COMPONENT_KINDS = {"MinCountConstraintComponent": "missing", "MaxCountConstraintComponent": "too_many",
+                    "ClosedConstraintComponent": "unknown_component", "InConstraintComponent": "not_allowed",
+                    "ClassConstraintComponent": "wrong_value_kind", "NodeKindConstraintComponent": "wrong_value_kind",
+                    "DatatypeConstraintComponent": "wrong_datatype", "OrConstraintComponent": "not_a_number"}
+
+
+def shapes_text() -> str:
+    """The shapes file's Turtle text (package data)."""
+    return importlib.resources.files("kb").joinpath("shapes/pragmata.ttl").read_text(encoding="utf-8")
+
+
+@lru_cache(maxsize=1)
+def _shapes_store() -> ox.Store:
+    store = ox.Store()
+    store.load(shapes_text().encode("utf-8"), format=ox.RdfFormat.TURTLE)
+    return store
+
+
+def bounds(kind: str) -> tuple[float | None, float | None, bool, bool]:
+    """The range of the value kind ``pcs:<kind>``: ``(low, high, low_inclusive, high_inclusive)``.
+
+    ``None`` where the shape states no bound on that side.
+
+    :raises KeyError: when the shapes define no such value kind with a bound.
+    """
+    store = _shapes_store()
+    node = ox.NamedNode(SHAPES_NS + kind)
+    out: dict[str, float] = {}
+    for name in ("minInclusive", "minExclusive", "maxInclusive", "maxExclusive"):
+        for q in store.quads_for_pattern(node, ox.NamedNode(_SH + name), None):
+            out[name] = float(q.object.value)
+    if not out:
+        raise KeyError(f"the shapes state no range for pcs:{kind}")
+    low = out.get("minInclusive", out.get("minExclusive"))
+    high = out.get("maxInclusive", out.get("maxExclusive"))
+    return low, high, "minExclusive" not in out, "maxExclusive" not in out
+
+
+def literal_kinds() -> dict[str, str]:
+    """Class-knowledge literal properties and the value kind their value passes (``{"mass": "Mass", ...}``),
+    from the ``pcs:checks`` of the property shapes of ``pcs:ClassKnowledge``."""
+    rows = _shapes_store().query(
+        f"SELECT ?p ?k WHERE {{ <{SHAPES_NS}ClassKnowledge> <{_SH}property> ?s . ?s <{_SH}path> ?p ; "
+        f"<{SHAPES_NS}checks> ?k }}")
+    assert isinstance(rows, ox.QuerySolutions)
+    core = "https://w3id.org/pragmata/core#"
+    return {r["p"].value[len(core):]: r["k"].value[len(SHAPES_NS):] for r in rows}
+
+
+@dataclass(frozen=True)
+class ShapeViolation:
+    """One statement that does not fit the shapes, located in its file."""
+
+    file: Path | None
+    line: int | None
+    subject: str  # the chain from the named subject to the value: "u:brick pc:shape pc:size pc:x"
+    message: str
+    kind: str
+    value: str | None = None
+
+    @property
+    def severity(self) -> str:
+        """``"error"``, or :data:`TEXT_FORM_SEVERITY` for the text form."""
+        return TEXT_FORM_SEVERITY if self.kind == "text_form" else "error"
+
+    def __str__(self) -> str:
+        return f"{where(self.file, self.line)}: {self.subject}: {self.message}"
+
+
+def _graphs(files: Sequence[Path]) -> list[tuple[Path, Any]]:
+    import rdflib
+
+    out = []
+    for f in files:
+        g = rdflib.Graph()
+        g.parse(str(f), format="turtle")
+        out.append((Path(f), g))
+    return out
+
+
+def validate_files(files: Sequence[Path]) -> list[ShapeViolation]:
+    """Every violation of the shapes by the statements of ``files`` (Turtle), sorted by file and line.
+
+    The files are validated together (one file's class may refine another's), as the knowledge base
+    loads them. A file that does not parse is left to the loader, which reports it at its line. The
+    answer is kept per process for the same files unchanged (path, size and modification time).
+    """
+    stamp = []
+    for f in files:
+        try:
+            st = Path(f).stat()
+        except OSError:
+            continue
+        stamp.append((str(Path(f).resolve()), st.st_size, st.st_mtime_ns))
+    return list(_validate(tuple(stamp)))
+
+
+@lru_cache(maxsize=8)
+def _validate(stamp: tuple[tuple[str, int, int], ...]) -> tuple[ShapeViolation, ...]:
+    files = [Path(s[0]) for s in stamp]
+    import pyshacl
+    import rdflib
+
+    per_file = []
+    for f in files:
+        try:
+            per_file.extend(_graphs([f]))
+        except Exception:  # noqa: BLE001 - rdflib raises many kinds; the loader says where the syntax breaks
+            continue
+    data = rdflib.Graph()
+    for _, g in per_file:
+        data += g
+    shapes = rdflib.Graph().parse(data=shapes_text(), format="turtle")
+    _, report, _ = pyshacl.validate(data, shacl_graph=shapes, inference="none", allow_warnings=True)
+    found = {_violation(report, shapes, r, per_file) for r in report.subjects(rdflib.RDF.type,
+                                                                               rdflib.URIRef(_SH + "ValidationResult"))
+             if (None, rdflib.URIRef(_SH + "detail"), r) not in report}
+    return tuple(sorted(found, key=lambda v: (str(v.file), v.line or 0, v.subject, v.message)))
+
+
+def _one(graph: Any, s: Any, local: str, ns: str = _SH) -> Any:
+    import rdflib
+
+    return graph.value(s, rdflib.URIRef(ns + local))
+
+
+def _deepest(report: Any, result: Any) -> Any:
+    """The innermost detail of a result (a value kind's own sentence), else the result."""
+    while (d := _one(report, result, "detail")) is not None:
+        result = d
+    return result
+
+
+def _kind(report: Any, shapes: Any, result: Any, inner: Any) -> str:
+    for r in (inner, result):
+        shape = _one(report, r, "sourceShape")
+        k = _one(shapes, shape, "kind", SHAPES_NS) if shape is not None else None
+        if k is not None:
+            return str(k)
+    comp = str(_one(report, inner, "sourceConstraintComponent") or "")
+    return _COMPONENT_KINDS.get(comp.rsplit("#", 1)[-1], "shape")
+
+
+def _violation(report: Any, shapes: Any, result: Any, per_file: list[tuple[Path, Any]]) -> ShapeViolation:
+    import rdflib
+
+    inner = _deepest(report, result)
+    located = result  # the innermost result about a statement (a value kind's result is about a literal alone)
+    while (d := _one(report, located, "detail")) is not None and _one(report, d, "resultPath") is not None:
+        located = d
+    focus = _one(report, located, "focusNode")
+    path = _one(report, located, "resultPath")
+    value = _one(report, located, "value")
+    kind = _kind(report, shapes, result, inner)
+    file, graph = _home(per_file, focus, path)
+    chain, root = _chain(graph, focus) if graph is not None else ([], focus)
+    terms = [*chain, path] if path is not None else chain
+    names = [_curie(graph, t) for t in terms]
+    subject = " ".join([_curie(graph, root), *names]) if root is not None else " ".join(names)
+    stated = terms if kind not in ("missing",) else chain  # a missing value is at the node that lacks it
+    line = _line(file, graph, root, stated, value) if file is not None else None
+    if kind == "wrong_value_kind" and isinstance(value, rdflib.Literal):
+        kind = "text_form"
+    return ShapeViolation(file, line, subject, _message(report, shapes, result, inner, kind, path, value, graph),
+                          kind, None if value is None else str(value))
+
+
+def _message(report: Any, shapes: Any, result: Any, inner: Any, kind: str, path: Any, value: Any,
+             graph: Any) -> str:
+    import rdflib
+
+    name = _curie(graph, path) if path is not None else "it"
+    if kind == "missing":
+        return f"{name} is missing"
+    if kind == "too_many":
+        return f"{name} is stated more than once; it takes one value"
+    if kind == "unknown_component":
+        return f"{name} is not one of this node's components (a closed shape: see kb/shapes/pragmata.ttl)"
+    shape = _one(report, inner, "sourceShape")
+    own = _one(shapes, shape, "message") if shape is not None else None
+    text = str(own) if own is not None else str(_one(report, inner, "resultMessage") or "does not fit the shapes")
+    if value is None or path is None:  # a constraint on the node itself: the shape's sentence says it
+        return text
+    shown = repr(str(value)) if isinstance(value, rdflib.Literal) and value.datatype is None else (
+        _curie(graph, value) if isinstance(value, rdflib.URIRef) else
+        _node(graph, value) if isinstance(value, rdflib.BNode) else _literal(value))
+    return f"{shown} is not {text}"
+
+
+def _node(graph: Any, node: Any) -> str:
+    """``a pc:Extent node`` (its types), or ``a node``."""
+    import rdflib
+
+    types = sorted(_curie(graph, t) for t in graph.objects(node, rdflib.RDF.type)) if graph is not None else []
+    return f"a {' '.join(types)} node" if types else "a node"
+
+
+def _literal(value: Any) -> str:
+    dt = str(value.datatype or "")
+    suffix = f"^^xsd:{dt[len(_XSD):]}" if dt.startswith(_XSD) and dt[len(_XSD):] not in ("decimal", "integer",
+                                                                                           "boolean", "string") else ""
+    return f"{value}{suffix}"
+
+
+def _home(per_file: list[tuple[Path, Any]], focus: Any, path: Any) -> tuple[Path | None, Any]:
+    """The file stating ``focus path ...`` (the last one, as the loader's last file wins), else one naming ``focus``."""
+    best: tuple[Path | None, Any] = (None, None)
+    for file, g in per_file:
+        if path is not None and (focus, path, None) in g:
+            best = (file, g)
+    if best[0] is None:
+        for file, g in per_file:
+            if (focus, None, None) in g:
+                best = (file, g)
+    return best
+
+
+def _chain(graph: Any, node: Any) -> tuple[list[Any], Any]:
+    """The properties from the named subject down to the blank node ``node`` (and that subject)."""
+    import rdflib
+
+    chain: list[Any] = []
+    seen = set()
+    while isinstance(node, rdflib.BNode) and node not in seen:
+        seen.add(node)
+        up = next(iter(graph.subject_predicates(node)), None)
+        if up is None:
+            return chain, None
+        node, pred = up
+        chain.insert(0, pred)
+    return chain, node
+
+
+def _curie(graph: Any, term: Any) -> str:
+    text = str(term)
+    if graph is not None:
+        best = ("", "")
+        for prefix, ns in graph.namespace_manager.namespaces():
+            if text.startswith(str(ns)) and len(str(ns)) > len(best[1]) and prefix:
+                best = (prefix, str(ns))
+        if best[1]:
+            return f"{best[0]}:{text[len(best[1]):]}"
+    return f"<{text}>"
+
+
+def _line(file: Path, graph: Any, root: Any, terms: Iterable[Any], value: Any) -> int | None:
+    """The line of the offending statement: the subject's statement of the first property, then each
+    further property (and the value, when its text is found) on or after it."""
+    terms = list(terms)
+    if root is None:
+        return None
+    line = statement_line(file, _curie(graph, root), _curie(graph, terms[0]) if terms else None)
+    if line is None:
+        return None
+    for t in terms[1:]:
+        line = text_line(file, _curie(graph, t), after=line) or line
+    if value is not None and terms:
+        import rdflib
+
+        if isinstance(value, rdflib.Literal):
+            term = _curie(graph, terms[-1])
+            line = text_line(file, f'{term} "{value}"', after=line) or text_line(file, f"{term} {value}", after=line) \
+                or line
+    return line
