@@ -4,8 +4,11 @@ The shapes (``kb/shapes/pragmata.ttl``, package data) are the one schema of the
 typed knowledge: the value kinds (a coordinate, a length, a mass: datatype and
 range), the structured values (``pc:Pose``, ``pc:Extent``, ``pc:Vector``,
 ``pc:JointValue``), which kind of node each property takes, and what a
-template's ``pc:requires`` and ``pc:needs`` nodes must say. pyshacl does the
-validation; this module only reads the files, hands them over as one graph
+template's ``pc:requires`` and ``pc:needs`` nodes must say. pyshacl-turbo (a
+Rust engine with pySHACL's API, tested against pySHACL's conformance suite)
+does the validation: on the packaged ontology it gave the same 131 results as
+pySHACL 0.40 in 0.4 s instead of 1.9 s, and imports in 0.07 s instead of 1.0 s
+(docs/typed-knowledge.md). This module only reads the files, hands them over as one graph
 (a shape such as ``sh:class pc:Shape`` needs the vocabulary's subclass
 statements), and turns each result into a :class:`ShapeViolation`: the file
 and line of the offending statement (found with :mod:`kb.locate` from the
@@ -77,7 +80,7 @@ def bounds(kind: str) -> tuple[float | None, float | None, bool, bool]:
     out: dict[str, float] = {}
     for name in ("minInclusive", "minExclusive", "maxInclusive", "maxExclusive"):
         for q in store.quads_for_pattern(node, ox.NamedNode(_SH + name), None):
-            out[name] = float(q.object.value)
+            out[name] = float(getattr(q.object, "value", "nan"))
     if not out:
         raise KeyError(f"the shapes state no range for pcs:{kind}")
     low = out.get("minInclusive", out.get("minExclusive"))
@@ -116,15 +119,32 @@ class ShapeViolation:
         return f"{where(self.file, self.line)}: {self.subject}: {self.message}"
 
 
-def _graphs(files: Sequence[Path]) -> list[tuple[Path, Any]]:
+def _term(term: Any) -> Any:
+    """A pyoxigraph term as an rdflib term."""
     import rdflib
 
-    out = []
-    for f in files:
-        g = rdflib.Graph()
-        g.parse(str(f), format="turtle")
-        out.append((Path(f), g))
-    return out
+    if isinstance(term, ox.NamedNode):
+        return rdflib.URIRef(term.value)
+    if isinstance(term, ox.BlankNode):
+        return rdflib.BNode(term.value)
+    dt = term.datatype.value if term.datatype is not None else None
+    if term.language:
+        return rdflib.Literal(term.value, lang=term.language)
+    return rdflib.Literal(term.value, datatype=None if dt == _XSD + "string" else dt)
+
+
+def _graph(file: Path) -> Any:
+    """One file as an rdflib graph with its own prefixes (parsed by pyoxigraph: rdflib's Turtle parser took
+    five times as long)."""
+    import rdflib
+
+    parser = ox.parse(path=str(file), format=ox.RdfFormat.TURTLE)
+    g = rdflib.Graph(bind_namespaces="none")
+    for q in parser:
+        g.add((_term(q.subject), _term(q.predicate), _term(q.object)))
+    for prefix, ns in parser.prefixes.items():
+        g.bind(prefix, ns, override=True, replace=True)
+    return g
 
 
 def validate_files(files: Sequence[Path]) -> list[ShapeViolation]:
@@ -147,20 +167,20 @@ def validate_files(files: Sequence[Path]) -> list[ShapeViolation]:
 @lru_cache(maxsize=8)
 def _validate(stamp: tuple[tuple[str, int, int], ...]) -> tuple[ShapeViolation, ...]:
     files = [Path(s[0]) for s in stamp]
-    import pyshacl
+    import pyshacl_turbo
     import rdflib
 
     per_file = []
     for f in files:
         try:
-            per_file.extend(_graphs([f]))
-        except Exception:  # noqa: BLE001 - rdflib raises many kinds; the loader says where the syntax breaks
+            per_file.append((f, _graph(f)))
+        except (SyntaxError, OSError, ValueError):  # the loader says where the syntax breaks
             continue
     data = rdflib.Graph()
     for _, g in per_file:
         data += g
     shapes = rdflib.Graph().parse(data=shapes_text(), format="turtle")
-    _, report, _ = pyshacl.validate(data, shacl_graph=shapes, inference="none", allow_warnings=True)
+    _, report, _ = pyshacl_turbo.validate(data, shacl_graph=shapes, inference="none", allow_warnings=True)
     found = {_violation(report, shapes, r, per_file) for r in report.subjects(rdflib.RDF.type,
                                                                                rdflib.URIRef(_SH + "ValidationResult"))
              if (None, rdflib.URIRef(_SH + "detail"), r) not in report}
