@@ -181,10 +181,20 @@ def _validate(stamp: tuple[tuple[str, int, int], ...]) -> tuple[ShapeViolation, 
         data += g
     shapes = rdflib.Graph().parse(data=shapes_text(), format="turtle")
     _, report, _ = pyshacl_turbo.validate(data, shacl_graph=shapes, inference="none", allow_warnings=True)
+    focus = rdflib.URIRef(_SH + "focusNode")
     found = {_violation(report, shapes, r, per_file) for r in report.subjects(rdflib.RDF.type,
                                                                                rdflib.URIRef(_SH + "ValidationResult"))
-             if (None, rdflib.URIRef(_SH + "detail"), r) not in report}
+             if (None, rdflib.URIRef(_SH + "detail"), r) not in report  # a detail belongs to its result
+             and _in(data, report.value(r, focus))}
     return tuple(sorted(found, key=lambda v: (str(v.file), v.line or 0, v.subject, v.message)))
+
+
+def _in(data: Any, node: Any) -> bool:
+    """Whether a result's focus node is a node of the data (the engine also reports the inner check of a value
+    kind on a literal on its own, which the result about the statement holding the literal already says)."""
+    import rdflib
+
+    return not isinstance(node, rdflib.Literal) and ((node, None, None) in data or (None, None, node) in data)
 
 
 def _one(graph: Any, s: Any, local: str, ns: str = _SH) -> Any:
@@ -193,19 +203,35 @@ def _one(graph: Any, s: Any, local: str, ns: str = _SH) -> Any:
     return graph.value(s, rdflib.URIRef(ns + local))
 
 
-def _deepest(report: Any, result: Any) -> Any:
-    """The innermost detail of a result (a value kind's own sentence), else the result."""
-    while (d := _one(report, result, "detail")) is not None:
-        result = d
-    return result
+def _details(report: Any, result: Any) -> list[Any]:
+    """The result and all its details (a result may have several), outermost first."""
+    import rdflib
+
+    out = [result]
+    for r in out:
+        out.extend(d for d in sorted(report.objects(r, rdflib.URIRef(_SH + "detail")), key=str) if d not in out)
+    return out
+
+
+def _said(report: Any, shapes: Any, chain: list[Any], term: str, ns: str) -> Any:
+    """The innermost result of ``chain`` whose shape states ``term`` (its sentence, its kind), else ``None``."""
+    for r in reversed(chain):
+        shape = _one(report, r, "sourceShape")
+        if shape is not None and _one(shapes, shape, term, ns) is not None:
+            return r
+    return None
+
+
+def _deepest(report: Any, shapes: Any, result: Any) -> Any:
+    """The result whose shape has a sentence of its own (a value kind's), else the innermost detail."""
+    chain = _details(report, result)
+    return _said(report, shapes, chain, "message", _SH) or chain[-1]
 
 
 def _kind(report: Any, shapes: Any, result: Any, inner: Any) -> str:
-    for r in (inner, result):
-        shape = _one(report, r, "sourceShape")
-        k = _one(shapes, shape, "kind", SHAPES_NS) if shape is not None else None
-        if k is not None:
-            return str(k)
+    r = _said(report, shapes, _details(report, result), "kind", SHAPES_NS)
+    if r is not None:
+        return str(_one(shapes, _one(report, r, "sourceShape"), "kind", SHAPES_NS))
     comp = str(_one(report, inner, "sourceConstraintComponent") or "")
     return _COMPONENT_KINDS.get(comp.rsplit("#", 1)[-1], "shape")
 
@@ -213,9 +239,10 @@ def _kind(report: Any, shapes: Any, result: Any, inner: Any) -> str:
 def _violation(report: Any, shapes: Any, result: Any, per_file: list[tuple[Path, Any]]) -> ShapeViolation:
     import rdflib
 
-    inner = _deepest(report, result)
+    inner = _deepest(report, shapes, result)
     located = result  # the innermost result about a statement (a value kind's result is about a literal alone)
-    while (d := _one(report, located, "detail")) is not None and _one(report, d, "resultPath") is not None:
+    while (d := _one(report, located, "detail")) is not None and _one(report, d, "resultPath") is not None \
+            and not isinstance(_one(report, d, "focusNode"), rdflib.Literal):
         located = d
     focus = _one(report, located, "focusNode")
     path = _one(report, located, "resultPath")
@@ -228,7 +255,7 @@ def _violation(report: Any, shapes: Any, result: Any, per_file: list[tuple[Path,
     subject = " ".join([_curie(graph, root), *names]) if root is not None else " ".join(names)
     stated = terms if kind not in ("missing",) else chain  # a missing value is at the node that lacks it
     line = _line(file, graph, root, stated, value) if file is not None else None
-    if kind == "wrong_value_kind" and isinstance(value, rdflib.Literal):
+    if kind in ("wrong_value_kind", "wrong_reference") and isinstance(value, rdflib.Literal):
         kind = "text_form"
     return ShapeViolation(file, line, subject, _message(report, shapes, result, inner, kind, path, value, graph),
                           kind, None if value is None else str(value))
