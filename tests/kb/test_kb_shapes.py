@@ -10,13 +10,17 @@ import owlready2
 import pytest
 from kbcases import KB_FIX
 
-from kb import check_owl, limits, load_kb
+from kb import KnowledgeBase, check_owl, limits, load_kb, owl_world
+from kb.namespaces import CORE
 from kb.knowledge import LITERALS
 from kb.ontology import ontology_dirs, ontology_files
 from kb.shacl import ShapeViolation, bounds, literal_kinds, validate_files
 
 SHAPES = KB_FIX / "shapes"
 ROOT = Path(__file__).resolve().parents[2]
+#: the annotation properties left: statements about a term or an OWL property, not about an object
+ANNOTATIONS = {"refinement", "shoulder", "predicate", "forbids", "unless", "obstacleFor", "gripperJoint", "baseBounds",
+               "baseSpeed"}
 #: the ontology files written in the typed form from the start
 TYPED = {"substitution.ttl", "knock.ttl", "pour.ttl", "values.ttl", "core.ttl"}
 
@@ -72,6 +76,21 @@ def test_lint_reports_every_violation_before_loading(found: list[ShapeViolation]
     lines = [ln for ln in result.stdout.splitlines() if "shapes/bad/lab.ttl:" in ln]
     assert len(lines) == 9 and lines[0].endswith("[out_of_range]") and "lab.ttl:32:" in lines[-1]
     assert "11 statement(s) do not fit the shapes" in result.stderr  # 9 here, 2 in owl_misuse
+
+
+def test_owl_tools_see_properties_with_domains_and_ranges(kb: KnowledgeBase) -> None:
+    """The packaged root as an OWL tool reads it: datatype and object properties on the classes; annotation
+    properties only for what describes a term or a property."""
+    ns = owl_world(kb, include_world=False)
+    try:
+        core = ns.world.get_namespace(CORE)
+        assert isinstance(core.mass, owlready2.DataPropertyClass)
+        assert isinstance(core.size, owlready2.ObjectPropertyClass) and core.size.range == [core.Extent]
+        assert set(core.size.domain[0].Classes) == {core.Box, core.Rectangle}
+        assert core.roll.domain == [core.Pose] and core.requires.range == [core.Requirement]
+        assert {p.name for p in ns.world.annotation_properties()} == ANNOTATIONS
+    finally:
+        ns.world.close()
 
 
 def test_ranges_come_from_the_shapes() -> None:
