@@ -20,7 +20,7 @@ and a ``kind`` for callers:
   that is not of its value kind (the kind's own name: see the shapes);
 - ``wrong_value_kind``: another kind of node where a node belongs (a pose where a size belongs);
 - ``text_form``: text where a typed node belongs (``pc:size "0.14 0.055 0.20"``), the form the files had
-  before the typed form; its severity is :data:`TEXT_FORM_SEVERITY`;
+  before the typed form (lint leaves it to the readers, whose error shows the new form);
 - ``missing``, ``too_many``: a component or field stated too few or too many times;
 - ``unknown_component``: a component a closed node does not have (``pc:w`` on a ``pc:Pose``);
 - ``not_allowed``: a value outside a fixed list (a joint type, a comparison);
@@ -42,13 +42,11 @@ import pyoxigraph as ox
 from .errors import where
 from .locate import statement_line, text_line
 
-__all__ = ["SHAPES_NS", "TEXT_FORM_SEVERITY", "ShapeViolation", "bounds", "literal_kinds", "shapes_text", "validate_files"]
+__all__ = ["SHAPES_NS", "ShapeViolation", "bounds", "literal_kinds", "shapes_text", "validate_files"]
 
 SHAPES_NS = "https://w3id.org/pragmata/shapes#"
 _SH = "http://www.w3.org/ns/shacl#"
 _XSD = "http://www.w3.org/2001/XMLSchema#"
-#: severity of text where a typed node belongs: a warning while the packaged files are converted to the typed form
-TEXT_FORM_SEVERITY = "warning"
 #: SHACL constraint component (local name) -> kind, where the shape itself names none
 _COMPONENT_KINDS = {"MinCountConstraintComponent": "missing", "MaxCountConstraintComponent": "too_many",
                     "ClosedConstraintComponent": "unknown_component", "InConstraintComponent": "not_allowed",
@@ -109,11 +107,6 @@ class ShapeViolation:
     message: str
     kind: str
     value: str | None = None
-
-    @property
-    def severity(self) -> str:
-        """``"error"``, or :data:`TEXT_FORM_SEVERITY` for the text form."""
-        return TEXT_FORM_SEVERITY if self.kind == "text_form" else "error"
 
     def __str__(self) -> str:
         return f"{where(self.file, self.line)}: {self.subject}: {self.message}"

@@ -262,12 +262,16 @@ def lint(kb: KnowledgeBase, *, world: bool = False) -> list[LintIssue]:
 
 def shape_issues(extra: list[Path]) -> list[LintIssue]:
     """Every statement of the ontology files (the packaged folder and ``extra``) that does not fit the SHACL
-    shapes (:mod:`kb.shacl`), as lint issues with the shape's kind, at the file and line of the statement."""
+    shapes (:mod:`kb.shacl`), as lint issues with the shape's kind, at the file and line of the statement.
+
+    Text where a typed node belongs (kind ``text_form``) is left to the readers, which refuse the old text
+    form at its line with the new form computed from the old value (docs/typed-knowledge.md).
+    """
     from kb.ontology import ontology_dirs, ontology_files
     from kb.shacl import validate_files
 
-    return [LintIssue(v.file, v.line, v.subject, f"{v.message} [{v.kind}]", kind=v.kind, severity=v.severity)
-            for v in validate_files(ontology_files(ontology_dirs(extra)))]
+    return [LintIssue(v.file, v.line, v.subject, f"{v.message} [{v.kind}]", kind=v.kind)
+            for v in validate_files(ontology_files(ontology_dirs(extra))) if v.kind != "text_form"]
 
 
 def robot_issues(kb: KnowledgeBase) -> list[LintIssue]:

@@ -54,13 +54,21 @@ def test_a_bad_setting_is_a_usage_error_before_any_work(case: dict[str, Any], tm
     assert list(tmp_path.iterdir()) == []  # nothing ran, nothing was written
 
 
-@pytest.mark.parametrize("command", [["show", "cup"], ["show", "small_bottle"], ["classes"], ["lint"],
+@pytest.mark.parametrize("command", [["show", "cup"], ["show", "small_bottle"], ["classes"],
                                      ["query", "ASK { ?s ?p ?o }"], ["plan", PNP], ["domain", PNP]],
                          ids=lambda c: c[0] + ("-cup" if c[-1] == "cup" else ""))
 def test_every_command_reports_a_negative_mass(command: list[str]) -> None:
     _, err = run(*command, "--ontology", str(NEGATIVE_MASS), code=1)
     assert err == (f"error: {where(NEGATIVE_MASS / 'cup.ttl', 9)}: p:cup pc:mass: value -0.5 must be positive and "
                    "at most 10000 kg\n")
+
+
+def test_lint_reports_a_negative_mass_from_the_shapes() -> None:
+    """lint validates the files against the SHACL shapes first and reports every violation, with its kind."""
+    out, err = run("lint", "--ontology", str(NEGATIVE_MASS), code=1)
+    assert out == (f"{where(NEGATIVE_MASS / 'cup.ttl', 9)}: p:cup pc:mass: -0.5 is not a mass: a positive decimal of "
+                   "at most 10000 kg [out_of_range]\n")
+    assert err == "1 statement(s) do not fit the shapes (kb/shapes/pragmata.ttl)\n"
 
 
 def test_a_folder_given_as_a_scene() -> None:

@@ -39,7 +39,7 @@ def test_typed_files_conform(found: list[ShapeViolation]) -> None:
     assert [v for v in found if v.file == lab] == []
     assert [v for v in found if v.file is not None and v.file.name in TYPED and v.kind != "text_form"] == []
     packaged = [v for v in found if v.file is not None and ROOT / "ontology" in v.file.parents]
-    assert {v.kind for v in packaged} <= {"text_form"} and all(v.severity == "warning" for v in packaged)
+    assert {v.kind for v in packaged} <= {"text_form"}
 
 
 def test_each_violation_at_its_line_with_its_kind(found: list[ShapeViolation]) -> None:
