@@ -78,6 +78,20 @@ def test_lint_reports_every_violation_before_loading(found: list[ShapeViolation]
     assert "11 statement(s) do not fit the shapes" in result.stderr  # 9 here, 2 in owl_misuse
 
 
+def test_check_reports_the_shapes_before_running_hermit(found: list[ShapeViolation],
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """HermiT says whether the ontology is consistent, not where; check first says where (and runs no Java)."""
+    from click.testing import CliRunner
+
+    from reasoner.cli import app
+
+    monkeypatch.delenv("PRAGMATA_ONTOLOGY_PATH", raising=False)
+    result = CliRunner().invoke(app, ["check", "--ontology", str(SHAPES)])
+    assert result.exit_code == 1 and "HermiT" not in result.output
+    assert "shapes/owl_misuse/lab.ttl:15: lab:crate pc:taskFrame pc:name: " in result.stdout
+    assert result.stderr == "11 statement(s) do not fit the shapes (kb/shapes/pragmata.ttl)\n"
+
+
 def test_owl_tools_see_properties_with_domains_and_ranges(kb: KnowledgeBase) -> None:
     """The packaged root as an OWL tool reads it: datatype and object properties on the classes; annotation
     properties only for what describes a term or a property."""
