@@ -285,10 +285,11 @@ def _node(graph: Any, node: Any) -> str:
 
 
 def _literal(value: Any) -> str:
+    """A literal as written: a bare numeral or flag, else with its datatype (``1e+308^^xsd:double``)."""
     dt = str(value.datatype or "")
-    suffix = f"^^xsd:{dt[len(_XSD):]}" if dt.startswith(_XSD) and dt[len(_XSD):] not in ("decimal", "integer",
-                                                                                           "boolean", "string") else ""
-    return f"{value}{suffix}"
+    if not dt or dt[len(_XSD):] in ("decimal", "integer", "boolean") and dt.startswith(_XSD):
+        return str(value)
+    return f"{value}^^xsd:{dt[len(_XSD):]}" if dt.startswith(_XSD) else f'"{value}"^^<{dt}>'
 
 
 def _home(per_file: list[tuple[Path, Any]], focus: Any, path: Any) -> tuple[Path | None, Any]:

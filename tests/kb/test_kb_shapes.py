@@ -19,10 +19,7 @@ from kb.shacl import ShapeViolation, bounds, literal_kinds, validate_files
 SHAPES = KB_FIX / "shapes"
 ROOT = Path(__file__).resolve().parents[2]
 #: the annotation properties left: statements about a term or an OWL property, not about an object
-ANNOTATIONS = {"refinement", "shoulder", "predicate", "forbids", "unless", "obstacleFor", "gripperJoint", "baseBounds",
-               "baseSpeed"}
-#: the ontology files written in the typed form from the start
-TYPED = {"substitution.ttl", "knock.ttl", "pour.ttl", "values.ttl", "core.ttl"}
+ANNOTATIONS = {"refinement", "shoulder", "predicate", "forbids", "unless", "obstacleFor"}
 
 
 @pytest.fixture(scope="module")
@@ -33,13 +30,11 @@ def found() -> list[ShapeViolation]:
 
 
 def test_typed_files_conform(found: list[ShapeViolation]) -> None:
-    """The packaged files written typed, and a lab's typed file in its own namespace, fit every shape; what does
-    not fit in the other packaged files is only the text form the conversion replaces."""
+    """Every packaged file, and a lab's typed file in its own namespace, fits every shape."""
     lab = (SHAPES / "good" / "lab.ttl").resolve()
     assert [v for v in found if v.file == lab] == []
-    assert [v for v in found if v.file is not None and v.file.name in TYPED and v.kind != "text_form"] == []
-    packaged = [v for v in found if v.file is not None and ROOT / "ontology" in v.file.parents]
-    assert {v.kind for v in packaged} <= {"text_form"}
+    assert [v for v in found if v.file is not None and ROOT / "ontology" in v.file.parents] == []
+    assert {v.file.parent.name for v in found if v.file is not None} == {"bad", "owl_misuse"}
 
 
 def test_each_violation_at_its_line_with_its_kind(found: list[ShapeViolation]) -> None:
