@@ -174,11 +174,14 @@ def _validate(stamp: tuple[tuple[str, int, int], ...]) -> tuple[ShapeViolation, 
         data += g
     shapes = rdflib.Graph().parse(data=shapes_text(), format="turtle")
     _, report, _ = pyshacl_turbo.validate(data, shacl_graph=shapes, inference="none", allow_warnings=True)
-    focus = rdflib.URIRef(_SH + "focusNode")
-    found = {_violation(report, shapes, r, per_file) for r in report.subjects(rdflib.RDF.type,
-                                                                               rdflib.URIRef(_SH + "ValidationResult"))
-             if (None, rdflib.URIRef(_SH + "detail"), r) not in report  # a detail belongs to its result
-             and _in(data, report.value(r, focus))}
+    focus, detail = rdflib.URIRef(_SH + "focusNode"), rdflib.URIRef(_SH + "detail")
+    results = set(report.subjects(rdflib.RDF.type, rdflib.URIRef(_SH + "ValidationResult")))
+    # the engine also reports a value shape's inner checks on their own: the result with details says them
+    covered = {report.value(r, rdflib.URIRef(_SH + "value")) for r in results if (r, detail, None) in report}
+    found = {_violation(report, shapes, r, per_file) for r in results
+             if (None, detail, r) not in report  # a detail belongs to its result
+             and _in(data, report.value(r, focus))
+             and ((r, detail, None) in report or report.value(r, focus) not in covered)}
     return tuple(sorted(found, key=lambda v: (str(v.file), v.line or 0, v.subject, v.message)))
 
 
@@ -210,9 +213,19 @@ def _said(report: Any, shapes: Any, chain: list[Any], term: str, ns: str) -> Any
     """The innermost result of ``chain`` whose shape states ``term`` (its sentence, its kind), else ``None``."""
     for r in reversed(chain):
         shape = _one(report, r, "sourceShape")
-        if shape is not None and _one(shapes, shape, term, ns) is not None:
+        if shape is not None and _owner(shapes, shape, term, ns) is not None:
             return r
     return None
+
+
+def _owner(shapes: Any, shape: Any, term: str, ns: str) -> Any:
+    """``shape`` if it states ``term``, else the node shape it is a property of when that one does."""
+    import rdflib
+
+    if _one(shapes, shape, term, ns) is not None:
+        return shape
+    return next((s for s in shapes.subjects(rdflib.URIRef(_SH + "property"), shape)
+                 if _one(shapes, s, term, ns) is not None), None)
 
 
 def _deepest(report: Any, shapes: Any, result: Any) -> Any:
@@ -224,7 +237,7 @@ def _deepest(report: Any, shapes: Any, result: Any) -> Any:
 def _kind(report: Any, shapes: Any, result: Any, inner: Any) -> str:
     r = _said(report, shapes, _details(report, result), "kind", SHAPES_NS)
     if r is not None:
-        return str(_one(shapes, _one(report, r, "sourceShape"), "kind", SHAPES_NS))
+        return str(_one(shapes, _owner(shapes, _one(report, r, "sourceShape"), "kind", SHAPES_NS), "kind", SHAPES_NS))
     comp = str(_one(report, inner, "sourceConstraintComponent") or "")
     return _COMPONENT_KINDS.get(comp.rsplit("#", 1)[-1], "shape")
 
@@ -240,6 +253,11 @@ def _violation(report: Any, shapes: Any, result: Any, per_file: list[tuple[Path,
     focus = _one(report, located, "focusNode")
     path = _one(report, located, "resultPath")
     value = _one(report, located, "value")
+    if not isinstance(path, rdflib.URIRef) and not any((focus, None, None) in g for _, g in per_file):
+        # a check of a value node itself (a hand type's superclasses): about the statement holding the value
+        holder = next((sp for _, g in per_file for sp in g.subject_predicates(focus)), None)
+        if holder is not None:
+            focus, path, value = holder[0], holder[1], focus
     kind = _kind(report, shapes, result, inner)
     file, graph = _home(per_file, focus, path)
     chain, root = _chain(graph, focus) if graph is not None else ([], focus)
@@ -266,7 +284,8 @@ def _message(report: Any, shapes: Any, result: Any, inner: Any, kind: str, path:
     if kind == "unknown_component":
         return f"{name} is not one of this node's components (a closed shape: see kb/shapes/pragmata.ttl)"
     shape = _one(report, inner, "sourceShape")
-    own = _one(shapes, shape, "message") if shape is not None else None
+    owner = _owner(shapes, shape, "message", _SH) if shape is not None else None
+    own = _one(shapes, owner, "message") if owner is not None else None
     text = str(own) if own is not None else str(_one(report, inner, "resultMessage") or "does not fit the shapes")
     if value is None or path is None:  # a constraint on the node itself: the shape's sentence says it
         return text

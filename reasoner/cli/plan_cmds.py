@@ -16,7 +16,7 @@ from typing import Any, Callable, TypeVar
 import click
 
 from kb import KnowledgeBase, Scene, load_scene
-from kb.errors import SceneError
+from kb.errors import PragmataError, SceneError
 from kb.physical import CONTACT_TOLERANCE
 
 from .common import PATH, app, echo, fail, handle_errors, ontology_option, open_kb, scene_option, tolerance_option
@@ -175,14 +175,16 @@ def lint(ontology: tuple[Path, ...], scene: Path | None, contact_tolerance: floa
     from ..templates import lint as lint_templates, shape_issues
 
     with handle_errors():
-        shaped = shape_issues(list(ontology))  # every violation at once, before the loader stops at the first
-        if any(i.severity == "error" for i in shaped):
+        shaped = shape_issues(list(ontology))  # every violation at once: the loader stops at the first
+        try:
+            kb = open_kb(ontology)
+        except PragmataError:
+            if not shaped:
+                raise
             for issue in shaped:
                 echo(str(issue))
-            echo(f"{sum(i.severity == 'error' for i in shaped)} statement(s) do not fit the shapes "
-                 "(kb/shapes/pragmata.ttl)", err=True)
-            raise click.exceptions.Exit(1)
-        kb = open_kb(ontology)
+            echo(f"{len(shaped)} statement(s) do not fit the shapes (kb/shapes/pragmata.ttl)", err=True)
+            raise click.exceptions.Exit(1) from None
         sc = open_scene(kb, scene, contact_tolerance=contact_tolerance) if scene is not None else None
         issues = shaped + lint_templates(kb, world=scene is not None)
         if sc is not None:

@@ -140,7 +140,11 @@ def test_the_cli_exits_non_zero_with_each_place(robots: Path) -> None:
     for name, _old, _new, _kind, needle in CASES:
         path = robots / f"{name}.ttl"
         assert re.search(rf"{re.escape(name)}\.ttl:{_line(path, needle)}: robot {name}: ", out), out
-    assert "lab_ok" not in out and f"{len(CASES)} problem(s)" in err
+    # the misspelt hand is also the SHACL shapes' violation at its statement (a hand type is a p:_hand subclass)
+    typo = robots / "lab_hand_typo.ttl"
+    assert re.search(rf"lab_hand_typo\.ttl:{_line(typo, 'pc:hand p:two_fingr')}: .* pc:hand: p:two_fingr is not a "
+                     r"hand type: .*\[wrong_reference\]", out), out
+    assert "lab_ok" not in out and f"{len(CASES) + 1} problem(s)" in err
 
 
 def test_a_robot_the_project_does_not_ship_passes(tmp_path: Path) -> None:
