@@ -245,8 +245,9 @@ def _yaml_found(path: Path, text: str) -> list[Found]:
     layout = top.get("layout")
     if isinstance(layout, yaml.MappingNode):
         for k, v in layout.value:
-            if getattr(k, "value", None) == "table" and isinstance(v, yaml.MappingNode):
-                spots += [("table", t) for _, t in v.value]
+            key = getattr(k, "value", None)
+            if key in ("table", "robot") and isinstance(v, yaml.MappingNode):  # a pose per robot
+                spots += [(key, t) for _, t in v.value]
     objects = top.get("objects")
     if isinstance(objects, yaml.MappingNode):
         for _, obj in objects.value:

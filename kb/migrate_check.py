@@ -321,8 +321,9 @@ def _yaml_problem(old: str, new: str) -> str | None:
         if "robot_pose" in doc:
             doc["robot_pose"] = numbers("robot_pose", doc["robot_pose"])
         layout = doc.get("layout")
-        if isinstance(layout, dict) and isinstance(layout.get("table"), dict):
-            layout["table"] = {k: numbers("table", v) for k, v in layout["table"].items()}
+        for key in ("table", "robot"):  # a pose per robot
+            if isinstance(layout, dict) and isinstance(layout.get(key), dict):
+                layout[key] = {k: numbers(key, v) for k, v in layout[key].items()}
         for obj in (doc.get("objects") or {}).values() if isinstance(doc.get("objects"), dict) else ():
             if isinstance(obj, dict):
                 for key in ("pose", "at"):

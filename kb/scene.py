@@ -247,7 +247,7 @@ def _load_yaml(kb: KnowledgeBase, path: Path, override: str | None, lines: dict[
 
 
 def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, int], seed: int) -> list[str]:
-    """``layout: {draw: NAME, table: {ROBOT: "x y z [roll pitch yaw]"}, robot: {ROBOT: POSE}}``: the objects drawn
+    """``layout: {draw: NAME, table: {ROBOT: {x: .., y: .., z: ..}}, robot: {ROBOT: POSE}}``: the objects drawn
     (:mod:`kb.layouts`), and where the robot starts when ``robot`` names it."""
     from .layouts import LAYOUTS, draw
 
@@ -275,8 +275,7 @@ def _add_layout(kb: KnowledgeBase, doc: _Doc, node: yaml.Node, lines: dict[Any, 
     starts = {k.value: v for k, v in doc.mapping(fields["robot"], "layout: 'robot'")} if "robot" in fields else {}
     if robot in starts:  # where this robot starts (a mobile robot drives to the table from there)
         try:
-            kb.world.set_robot_base(limits.parse_pose(doc.text(starts[robot], f"layout: robot {robot}", "'2.5 0 0'"),
-                                                      "robot"))
+            kb.world.set_robot_base(_pose(doc, starts[robot], "robot", f"layout: robot for {robot}"))
         except ValueError as e:
             raise doc.error(f"layout: robot {robot}: {e}", starts[robot]) from None
     drawn = draw(name, table, seed, path=doc.path, line=_line(fields["draw"]))

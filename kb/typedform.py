@@ -56,6 +56,7 @@ COMPONENTS: dict[str, tuple[tuple[str, bool], ...]] = {
 #: scene keys with a pose (YAML mapping keys, in order, and whether each is stated when 0)
 SCENE_KEYS: dict[str, tuple[tuple[str, bool], ...]] = {
     "pose": COMPONENTS["Pose"], "robot_pose": COMPONENTS["Pose"], "table": COMPONENTS["Pose"],
+    "robot": COMPONENTS["Pose"],  # a layout's start of a robot
     "at": (("x", True), ("y", True), ("yaw", False)),
 }
 

@@ -9,5 +9,5 @@ robot: pr2_mobile
 goal: (on s1 wide_plate)
 layout:
   draw: peer_blocked_spare
-  table: {pr2_mobile: "4.5 0 0", justin_mobile: "4.5 0 0"}
-  robot: {pr2_mobile: "2.5 0 0", justin_mobile: "2.5 0 0"}
+  table: {pr2_mobile: {x: 4.5, y: 0, z: 0}, justin_mobile: {x: 4.5, y: 0, z: 0}}
+  robot: {pr2_mobile: {x: 2.5, y: 0, z: 0}, justin_mobile: {x: 2.5, y: 0, z: 0}}

@@ -6,9 +6,9 @@ description: Clean the cabbage in the sink, then cook it on the stove, on three 
 robot: pr2_mobile
 goal: (cooked cabbage)
 objects:
-  counter:       {class: tamp_table, pose: "0.78 0 0"}
-  cabbage:       {class: cabbage, on: counter, at: "0.62 -0.2"}
-  sink_counter:  {class: tamp_table, pose: "0.78 3.0 0"}
-  sink:          {class: sink, on: sink_counter, at: "0.72 3.0"}
-  stove_counter: {class: tamp_table, pose: "-2.5 1.5 0 0 0 90"}
-  stove:         {class: stove, on: stove_counter, at: "-2.5 1.4"}
+  counter:       {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}
+  cabbage:       {class: cabbage, on: counter, at: {x: 0.62, y: -0.2}}
+  sink_counter:  {class: tamp_table, pose: {x: 0.78, y: 3.0, z: 0}}
+  sink:          {class: sink, on: sink_counter, at: {x: 0.72, y: 3.0}}
+  stove_counter: {class: tamp_table, pose: {x: -2.5, y: 1.5, z: 0, yaw: 90}}
+  stove:         {class: stove, on: stove_counter, at: {x: -2.5, y: 1.4}}

@@ -8,5 +8,5 @@ robot: pr2_mobile
 goal: (and (on b1 plate) (on b2 plate) (on b3 plate) (on b4 plate) (on b5 plate))
 layout:
   draw: peer_packed
-  table: {pr2_mobile: "0 0 0", justin_mobile: "0 0 0"}
-  robot: {pr2_mobile: "-1.0 0 0", justin_mobile: "-1.0 0 0"}
+  table: {pr2_mobile: {x: 0, y: 0, z: 0}, justin_mobile: {x: 0, y: 0, z: 0}}
+  robot: {pr2_mobile: {x: -1.0, y: 0, z: 0}, justin_mobile: {x: -1.0, y: 0, z: 0}}

@@ -7,9 +7,9 @@ description: Serve ketchup with a dispenser into a mug when there is no bowl
 robot: justin
 goal: (filled coffee_mug ketchup)
 objects:
-  table:             {class: table, pose: "0.85 0 0"}
-  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: "0.84 -0.05"}
-  coffee_mug:        {class: coffee_mug, on: table, at: "0.6 -0.27"}
+  table:             {class: table, pose: {x: 0.85, y: 0, z: 0}}
+  ketchup_dispenser: {class: ketchup_dispenser, on: table, at: {x: 0.84, y: -0.05}}
+  coffee_mug:        {class: coffee_mug, on: table, at: {x: 0.6, y: -0.27}}
   ketchup:           {class: ketchup}
 facts:
   - (filled ketchup_dispenser ketchup)

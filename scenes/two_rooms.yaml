@@ -10,9 +10,9 @@ description: Fetch a block from a table in the next room and serve it on a plate
 robot: pr2_mobile
 goal: (on b1 plate)
 objects:
-  wall_south: {class: partition_wall, pose: "-1.5 -2.8 0"}
-  wall_north: {class: partition_wall, pose: "-1.5 2.8 0"}
-  table_b:    {class: tamp_table, pose: "-3.6 -2.0 0"}
-  b1:         {class: tamp_block, on: table_b, at: "-3.45 -2.1"}
-  table_a:    {class: tamp_table, pose: "1.2 2.2 0 0 0 90"}
-  plate:      {class: plate, on: table_a, at: "1.2 2.05"}
+  wall_south: {class: partition_wall, pose: {x: -1.5, y: -2.8, z: 0}}
+  wall_north: {class: partition_wall, pose: {x: -1.5, y: 2.8, z: 0}}
+  table_b:    {class: tamp_table, pose: {x: -3.6, y: -2.0, z: 0}}
+  b1:         {class: tamp_block, on: table_b, at: {x: -3.45, y: -2.1}}
+  table_a:    {class: tamp_table, pose: {x: 1.2, y: 2.2, z: 0, yaw: 90}}
+  plate:      {class: plate, on: table_a, at: {x: 1.2, y: 2.05}}

@@ -63,8 +63,8 @@ def test_packed_for_a_mobile_robot_starts_it_one_metre_before_the_table() -> Non
 def test_a_bad_robot_start_is_refused_at_its_line(tmp_path: Path) -> None:
     scene = tmp_path / "bad_start.yaml"
     scene.write_text("robot: pr2_mobile\ngoal: (on target wide_plate)\nlayout:\n  draw: peer_blocked_apart\n"
-                     '  table: {pr2_mobile: "4.5 0 0"}\n  robot: {pr2_mobile: "2.5 zero 0"}\n')
+                     '  table: {pr2_mobile: {x: 4.5, y: 0, z: 0}}\n  robot: {pr2_mobile: {x: 2.5, y: zero}}\n')
     kb = load_kb(use_env=False)
-    with pytest.raises(SceneError, match=r"bad_start\.yaml:6: layout: robot pr2_mobile"):
+    with pytest.raises(SceneError, match=r"bad_start\.yaml:6: layout: robot for pr2_mobile"):
         load_scene(kb, scene)
     assert not kb.world.instances() and kb.world.robot_base() is None
