@@ -35,7 +35,10 @@ from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResul
 from .sim.scene import part_name
 from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
 
-__all__ = ["PlanningScene"]
+__all__ = ["IK_DISTINCT", "PlanningScene"]
+
+#: two IK solutions closer than this (radians) in every joint are the same solution (an IK retry skips them)
+IK_DISTINCT = 0.2
 
 
 class PlanningScene:
@@ -199,14 +202,20 @@ class PlanningScene:
         return Reason("no_path", arm=arm, target=goal.p, status=res.status.value, detail=res.reason)
 
     def _ik(self, state: SimState, arm: str, goal: Pose, allow: Sequence[Allow],
-            rng: np.random.Generator) -> tuple[np.ndarray | None, Reason | None]:
-        """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none."""
+            rng: np.random.Generator, avoid: np.ndarray | None = None) -> tuple[np.ndarray | None, Reason | None]:
+        """A collision-free IK solution for ``goal`` (the most comfortable of ``best_of``), or why there is none.
+
+        ``avoid``: configurations (one per row) tried before; a solution within :data:`IK_DISTINCT` of one
+        of them in every joint is the same solution and is not taken."""
         self.apply(state)
         w = self.planner.exact
         w.sync(self.scene, attachments=self.attachments(state))
         hits: list[CollisionResult] = []
 
         def accept(q: np.ndarray) -> bool:
+            if avoid is not None and len(avoid) and \
+                    bool(np.any(np.max(np.abs(np.asarray(avoid) - q), axis=1) < IK_DISTINCT)):
+                return False
             with self.stats.timing("collision"):
                 r = w.check_arm(arm, q, allow=list(allow))
             if not r.ok:
@@ -254,7 +263,7 @@ class PlanningScene:
                 if not hit.ok:
                     return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=goal.p), arm)
                 return OpOutcome(True, after)
-            q, why = self._ik(state, arm, goal, allow, ctx.rng)
+            q, why = self._ik(state, arm, goal, allow, ctx.rng, ctx.memo.get("avoid"))
             if q is None:
                 assert why is not None
                 return OpOutcome.failed(state, why, arm)

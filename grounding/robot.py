@@ -50,6 +50,12 @@ from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 __all__ = ["OPERATIONS", "OpContext", "Robot", "Simulation"]
 
 
+#: where a failure of a straight motion or a hand's follows from the configuration an IK query chose before it
+#: (:attr:`Reason.at <grounding.reasons.Reason.at>`): no IK along the line, a collision at its end or on it,
+#: fingers that hit something as they open or close, or cut into the object at the pre-grasp opening
+FOLLOWS_FROM_IK = ("line", "goal", "path", "opening", "closing", "pregrasp")
+
+
 @dataclass(frozen=True, eq=False)
 class Simulation:
     """The outcome of simulating one alternative's operations in order."""
@@ -362,6 +368,14 @@ class Robot(PlanningScene):
         generator for both passes, so the variants make the same choices: they differ only in
         when a goal that cannot be reached is found out.
 
+        **Another IK solution**: in the filter pass, when a straight motion or a hand's operation fails
+        from the configuration an earlier ``plan_to`` of the same arm chose by IK (the forearm on the
+        table at the end of the approach, no IK along the lift), that ``plan_to`` draws another solution,
+        unlike those tried (:data:`~grounding.planning.IK_DISTINCT`), from a generator of its own seed and
+        the retry's number, and the operations after it are simulated again: at most
+        ``Settings.ik_retries`` times per operation (:meth:`_retry_from`). A count, so the same seed
+        gives the same solutions.
+
         **The other arm in the way**: when an operation of one arm fails on a collision with the
         links of another arm of the robot (:meth:`blocker`) that is not at home and holds nothing or
         an object of its own (:meth:`_parkable`) — an idle arm left where it last placed something,
@@ -402,24 +416,59 @@ class Robot(PlanningScene):
             why = replace(first.why, blocker=blocker, detail=sim.why.text() if parks else first.why.detail)
             return replace(first, why=why, reason=why.text(), parked=sim.parked)
 
+    def check_goals(self, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator, grasp: str = "",
+                    removes: Sequence[str] = ()) -> Simulation:
+        """The filter pass of :meth:`simulate` alone, no arm parked: every operation's goal configuration
+        (IK, straight lines tracked, collision checks), with the same draws and IK retries, and no motion
+        planned. A geometric question that needs no motion planning (which grasp an arm can take)."""
+        return self._simulate(state, ops, rng.integers(2**62, size=len(ops)), (), grasp, removes, goals_only=True)
+
+    def _retry_from(self, ops: Sequence[Op], memos: Sequence[Mapping[str, np.ndarray]], retries: Sequence[int],
+                    k: int, out: OpOutcome) -> int | None:
+        """The operation whose IK solution to replace after operation ``k`` failed in the filter pass, or
+        ``None``.
+
+        It is the latest earlier operation of the same arm that chose its goal configuration by IK (its
+        ``memo`` holds it), when every operation after it up to ``k`` moves that arm in a straight line or
+        moves its hand (they follow from that configuration alone), ``k`` failed there (a straight motion
+        with no IK along it or ending in a collision, a hand that hit something: :data:`FOLLOWS_FROM_IK`),
+        and fewer than ``Settings.ik_retries`` other solutions were tried for it.
+        """
+        why = out.why
+        if why is None or why.at not in FOLLOWS_FROM_IK or not ops[k].manipulators:
+            return None
+        arm = ops[k].manipulators[0]
+        for j in range(k - 1, -1, -1):
+            if tuple(ops[j].manipulators[:1]) != (arm,):
+                return None
+            if "goal" in memos[j]:
+                return j if retries[j] < self.settings.ik_retries else None
+        return None
+
     def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray,
                   parks: Sequence[tuple[int, str, tuple[float, float, float] | None]],
-                  grasp: str, removes: Sequence[str]) -> Simulation:
-        """One simulation of ``ops`` with the arms of ``parks`` parked before their operations.
+                  grasp: str, removes: Sequence[str], *, goals_only: bool = False) -> Simulation:
+        """One simulation of ``ops`` with the arms of ``parks`` parked before their operations (``goals_only``:
+        the filter pass alone).
 
         A failed :class:`Simulation` has ``before``, the state before the failed operation;
         ``phase`` is ``park`` when parking failed (``manipulator``: the arm parked)."""
         pregrasp = {k for k, (op, nxt) in enumerate(zip(ops, ops[1:])) if op.name == nxt.name == "move_hand"
                     and op.manipulators == nxt.manipulators and float(nxt.args[0]) < float(op.args[0])}
-        passes = (True, False) if self.settings.filter_first else (False,)
+        passes = (True,) if goals_only else (True, False) if self.settings.filter_first else (False,)
         memos: list[dict[str, np.ndarray]] = [{} for _ in ops]
         rngs = [np.random.default_rng(int(x)) for x in seeds]  # one per operation, shared by both passes:
         park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a, _) in enumerate(parks)}
         parked = sorted({a for _, a, _ in parks})
+        retries = [0] * len(ops)  # other IK solutions tried per operation (the filter pass only)
         for dry in passes:  # the same draws with and without filter-first
             s = state
             segments: list[Segment] = []
-            for k, op in enumerate(ops):
+            before: list[SimState] = [state] * len(ops)  # the state before each operation (and its parks)
+            k = 0
+            while k < len(ops):
+                op = ops[k]
+                before[k] = s
                 for kk, a, away in parks:
                     if kk != k:
                         continue
@@ -430,12 +479,25 @@ class Robot(PlanningScene):
                     s = out.state
                     segments.extend(replace(seg, op="park") for seg in out.segments)
                 out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
+                if not out.ok and dry:
+                    j = self._retry_from(ops, memos, retries, k, out)
+                    if j is not None:  # another IK solution for operation j, then on from there
+                        memos[j] = {"avoid": np.vstack([*memos[j].get("avoid", ()), memos[j]["goal"]])}
+                        retries[j] += 1
+                        rngs[j] = np.random.default_rng([int(seeds[j]), retries[j]])
+                        for i in range(j + 1, k + 1):
+                            memos[i], rngs[i] = {}, np.random.default_rng(int(seeds[i]))
+                        park_rngs.update({(kk, a): np.random.default_rng([int(seeds[kk]), n + 1])
+                                          for n, (kk, a, _) in enumerate(parks) if j <= kk <= k})
+                        s, k = before[j], j
+                        continue
                 if not out.ok:  # what was planned before the failed operation (nothing in the filter pass)
                     return Simulation(False, state, () if dry else tuple(segments), out.reason, str(op), k,
                                       out.manipulator, out.obj, "filter" if dry else "", out.why, parked, s)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
-            if not dry:
+                k += 1
+            if not dry or goals_only:
                 if removes:
                     s = s.replace(removed=s.removed | frozenset(removes))
                     segments += [Segment("remove", obj=r) for r in removes]

@@ -169,6 +169,9 @@ class Settings:
     :param place_samples: placement samples per ``place`` call (the paper's three).
     :param max_attempts: bound on the alternatives simulated per plan.
     :param ik_attempts: CLIK restarts per IK query; ``best_of``: solutions compared for comfort.
+    :param ik_retries: with ``filter_first``, how many other IK solutions of a ``plan_to`` goal are tried
+        when a straight motion of the same arm right after it (an approach, a descent, a lift) fails
+        from the one chosen (:meth:`grounding.robot.Robot.simulate`); 0: none.
     :param cartesian_reach: a ``plan_to`` whose goal is nearer than this (metres, and within
         ``cartesian_angle`` degrees) moves in a straight line instead of planning a path.
     :param motion_budget: collision checks an RRT-Connect attempt may spend before a motion query
@@ -196,6 +199,7 @@ class Settings:
     max_attempts: int = 60
     ik_attempts: int = 40
     best_of: int = 4
+    ik_retries: int = 3
     cartesian_reach: float = 0.16
     cartesian_angle: float = 30.0
     motion_budget: int = 10_000
@@ -243,6 +247,7 @@ SETTING_RANGES: dict[str, tuple[float, float, bool, str]] = {
     "max_attempts": (1, 10_000, True, "a positive whole number of alternatives, at most 10000"),
     "ik_attempts": (1, 1_000, True, "a positive whole number of restarts, at most 1000"),
     "best_of": (1, 1_000, True, "a positive whole number of solutions, at most 1000"),
+    "ik_retries": (0, 100, True, "a whole number of other IK solutions, 0 or more, at most 100"),
     "cartesian_reach": (0, 10, True, "a number of metres, 0 or more, at most 10"),
     "cartesian_angle": (0, 180, True, "a number of degrees from 0 to 180"),
     "motion_budget": (1, 10_000_000, True, "a positive whole number of collision checks, at most 10000000"),
