@@ -24,7 +24,7 @@ import pytest
 
 from grounding.bodies.manipulation import APPROACH_MARGIN, LIFT, PACKING_GAP, _lattice, approach_height
 from grounding.bodies.registry import BODIES, registered
-from kb import KnowledgeBase, load_kb, load_scene
+from kb import KnowledgeBase, Pose, load_kb, load_scene
 from reasoner.run import RunResult, run_task
 from reasoner.templates import load_templates
 
@@ -209,7 +209,17 @@ def test_panda_stacks_the_tower_with_its_own_hand_type() -> None:
         assert abs(x) < 0.005 and abs(y) < 0.005 and z == pytest.approx(0.0, abs=0.005), upper
 
 
-def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_collides() -> None:
+@pytest.fixture(scope="module")
+def pr2_nonmonotonic():  # noqa: ANN201 - tuple[KnowledgeBase, Grounding]
+    """The non-monotonic problem's world on the PR2 and its grounding (no execution), for geometric checks."""
+    from grounding.session import Grounding
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="pr2")
+    return kb, Grounding(kb, "pr2", settings={"execute": False})
+
+
+def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_collides(pr2_nonmonotonic) -> None:
     # the non-monotonic problem on the PR2, seed 0: r_arm's pre-grasp ring_135 of the target, in its U of
     # walls, has IK solutions that all hit the walls; 2 or 4 cm farther back along the approach axis it has
     # a free one (IK and collision checks only, no motion planning)
@@ -217,12 +227,9 @@ def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_
 
     from grounding.bodies.manipulation import BACKOFFS, backoffs
     from grounding.ops import Target, plan_to
-    from grounding.session import Grounding
     from grounding.simstate import OpContext
 
-    kb = load_kb(use_env=False)
-    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="pr2")
-    g = Grounding(kb, "pr2", settings={"execute": False})
+    kb, g = pr2_nonmonotonic
     (grasp,) = [x for x in kb.get_prop("target", "graspSet", key="r_arm") if x.name == "ring_135"]
     plain = Target(grasp.approach_frame, ref="target", link=grasp.link)
     out = g.robot.run(g.start, plan_to("r_arm", plain), OpContext(np.random.default_rng(0), True))
@@ -238,11 +245,42 @@ def test_pr2_pre_grasp_backs_off_along_the_approach_axis_when_every_ik_solution_
     assert reached.distance(goal)[0] < 0.006
 
 
+def test_pr2_takes_another_ik_solution_when_the_approach_from_the_first_ends_in_a_collision(
+        pr2_nonmonotonic, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the non-monotonic problem on the PR2, seed 0, once the blocker is on the plate: r_arm takes the target
+    # through the opening (grasp ring_180). The most comfortable IK solution of the pre-grasp drawn from this
+    # generator is free, but the straight approach from it ends with the forearm on the spot; before, the
+    # grasp failed there (and the run with it, out of replans). Now the pre-grasp draws another solution,
+    # unlike the first, and the approach from it is free (the filter pass only: IK and collision checks).
+    from dataclasses import replace
+
+    import numpy as np
+
+    from grounding.bodies.registry import BodyContext
+    from grounding.bodies.manipulation import pick
+
+    kb, g = pr2_nonmonotonic
+    b = g.start.pose("blocker")
+    start = g.start.replace(poses={**g.start.poses, "blocker": Pose((0.62, -0.38, b.p[2] + 0.01), b.q)})  # on the plate
+    names = [x.name for x in kb.get_prop("target", "graspSet", key="r_arm")]
+    ctx = BodyContext(kb, "_object.pick", "_object.pick", names[:names.index("ring_180")], np.random.default_rng(0),
+                      start.pose, lambda o: {}, lambda m: None)
+    alt = pick(ctx, "target", "r_arm", "table")  # the body's own operations for the grasp
+    assert alt is not None and alt.params["grasp"] == "ring_180"
+    ops = alt.ops
+    monkeypatch.setattr(g.robot, "settings", replace(g.robot.settings, ik_retries=0))
+    before = g.robot.check_goals(start, ops, rng=np.random.default_rng(2))
+    assert not before.ok and before.op_index == 2 and before.why is not None  # the approach, not the pre-grasp
+    assert (before.why.kind, before.why.at, before.why.pair) == ("collision", "goal", ("r_forearm_link", "spot"))
+    monkeypatch.setattr(g.robot, "settings", replace(g.robot.settings, ik_retries=3))
+    after = g.robot.check_goals(start, ops, rng=np.random.default_rng(2))
+    assert after.ok, after.reason
+    assert kb.world.pose("blocker").p[0] == pytest.approx(0.51)  # the world itself is as loaded
+
+
 def test_an_object_out_of_every_arms_reach_is_refused_before_planning() -> None:
     # the Panda's blocked problem with the target 1.5 m farther away: no grasp of it has an IK solution
     # within the joint limits; the run says so before the planner runs (no attempt, no failure fact)
-    from kb import Pose
-
     kb = load_kb(use_env=False)
     sc = load_scene(kb, SCENES / "blocked.yaml", robot="panda")
     p = kb.world.pose("target")
