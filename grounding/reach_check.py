@@ -5,7 +5,12 @@ declared for (``pc:obstacleFor``: ``on``), where that atom does not hold yet,
 has to be taken by some manipulator. :func:`out_of_reach` asks the robot's
 kinematics alone — IK with the joint limits, no collision check — whether any
 manipulator reaches the grasp frame of any grasp of the object's grasp set at
-the object's start pose, with the same IK restarts grounding uses. Where none
+the object's start pose, with the same IK restarts grounding uses, and as
+exactly as the straight approach to a grasp frame must reach it: within the
+tolerances of the tracking solver of straight motions
+(:meth:`~grounding.sim.RobotModel.track`; the IK's own are looser). justin's
+``packed_peer`` seed 3 has a block whose grasp frames the left arm reaches
+within 3.7 mm and no closer: every approach to it failed along the line. Where none
 does, no plan can work, whatever the search: the run is refused before the
 planner runs (ending ``out_of_reach``) with the object, the manipulators, the
 grasps tried and the nearest each tool frame came (its distance from the
@@ -26,6 +31,7 @@ from kb import KnowledgeBase
 from kb.pose import Pose
 
 from .planning import PlanningScene
+from .sim.robot import TRACK_ANG_TOL, TRACK_POS_TOL
 from .simstate import SimState
 
 __all__ = ["OutOfReach", "out_of_reach"]
@@ -48,9 +54,10 @@ class OutOfReach:
     nearest: tuple[tuple[str, float], ...]
 
     def text(self) -> str:
-        near = ", ".join(f"{a} {d:.2f} m short" for a, d in self.nearest)
+        near = ", ".join(f"{a} {d:.3f} m short" for a, d in self.nearest)
         return (f"{self.obj} is out of reach: no grasp frame of it ({self.grasps} tried) has an IK solution within "
-                f"the joint limits for any of {', '.join(self.arms)} (nearest: {near}); refused before planning")
+                f"the joint limits, as exact as a straight approach needs, for any of {', '.join(self.arms)} "
+                f"(nearest: {near}); refused before planning")
 
 
 def out_of_reach(kb: KnowledgeBase, scene: PlanningScene, state: SimState, objects: list[str], *,
@@ -75,11 +82,12 @@ def out_of_reach(kb: KnowledgeBase, scene: PlanningScene, state: SimState, objec
             rng = np.random.default_rng([seed, k, j])
             for g in grasps:
                 goal = scene.link_world(state, obj, g.link) * g.grasp_frame
-                q = model.ik(arm, goal, seed_q=scene.arm_q(state, arm), rng=rng, attempts=settings.ik_attempts)
+                q = model.ik(arm, goal, seed_q=scene.arm_q(state, arm), rng=rng, attempts=settings.ik_attempts,
+                             pos_tol=TRACK_POS_TOL, ang_tol=TRACK_ANG_TOL)
                 if q is not None:
                     best = 0.0
                     break
-                best = min(best, _shortfall(scene, arm, goal))
+                best = min(best, _shortfall(scene, arm, goal, rng, settings.ik_attempts))
             if best == 0.0:
                 break
             nearest.append((arm, best))
@@ -89,11 +97,17 @@ def out_of_reach(kb: KnowledgeBase, scene: PlanningScene, state: SimState, objec
     return out
 
 
-def _shortfall(scene: PlanningScene, arm: str, goal: Pose) -> float:
-    """How far the arm's tool frame stays from ``goal``'s position when IK runs without the tolerances: the
-    tracking solver from home, a measure of how far out of reach the goal is (metres)."""
+def _shortfall(scene: PlanningScene, arm: str, goal: Pose, rng: np.random.Generator, attempts: int) -> float:
+    """How far the arm's tool frame stays from ``goal``'s position at best (metres): the nearest of the IK's
+    restarts run without the tolerances (each solution within the joint limits, measured by FK)."""
     m = scene.model.arm(arm)
-    q = scene.model.ik(arm, goal, rng=np.random.default_rng(0), attempts=1, pos_tol=10.0, ang_tol=10.0)
-    if q is None:
-        q = np.asarray(m.home, dtype=float)
-    return float(np.linalg.norm(np.subtract(scene.model.fk(arm, q).p, goal.p)))
+    found: list[float] = []
+
+    def near(q: np.ndarray) -> bool:
+        found.append(float(np.linalg.norm(np.subtract(scene.model.fk(arm, q).p, goal.p))))
+        return False  # keep going: the nearest of all restarts
+
+    scene.model.ik(arm, goal, rng=rng, attempts=attempts, pos_tol=10.0, ang_tol=10.0, accept=near)
+    if not found:
+        return float(np.linalg.norm(np.subtract(scene.model.fk(arm, np.asarray(m.home, dtype=float)).p, goal.p)))
+    return min(found)

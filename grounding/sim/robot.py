@@ -48,6 +48,8 @@ from kb.robots import MOBILE_BASE, RobotDescription
 log = logging.getLogger(__name__)
 
 TWO_PI = 2.0 * math.pi
+#: how exactly :meth:`RobotModel.track` (straight motions) reaches each pose: metres, radians
+TRACK_POS_TOL, TRACK_ANG_TOL = 0.001, math.radians(0.5)
 
 JointValues = Union[Sequence[float], np.ndarray]
 """Joint values of one arm, root to tip: a sequence or a 1-D array."""
@@ -397,8 +399,8 @@ class RobotModel:
         q0: JointValues,
         *,
         iterations: int = 100,
-        pos_tol: float = 0.001,
-        ang_tol: float = math.radians(0.5),
+        pos_tol: float = TRACK_POS_TOL,
+        ang_tol: float = TRACK_ANG_TOL,
         null_gain: float = 0.1,
         damping: float = 1e-3,
         base: Mapping[str, float] | None = None,

@@ -278,6 +278,18 @@ def test_pr2_takes_another_ik_solution_when_the_approach_from_the_first_ends_in_
     assert kb.world.pose("blocker").p[0] == pytest.approx(0.51)  # the world itself is as loaded
 
 
+def test_a_block_reached_only_within_the_ik_tolerance_is_refused_before_planning() -> None:
+    # justin's packed_peer, seed 3: block b3, drawn at the table's far corner, has IK solutions for the left
+    # arm within the IK's 5 mm and none closer (3.7 mm); every straight approach to it failed along the line,
+    # and the run used up its budget. The reach check now asks for what the approach needs, before planning.
+    kb = load_kb(use_env=False)
+    sc = load_scene(kb, SCENES / "packed_peer.yaml", robot="justin", seed=3)
+    result = run_task(kb, sc.goal or "", robot="justin", seed=3, settings={"execute": False, "placement": "packing"})
+    assert not result.success and result.ending == "out_of_reach" and not result.trace.plans
+    assert result.message.startswith("b3 is out of reach") and "left_arm 0.004 m short" in result.message
+    assert result.failures == ()
+
+
 def test_an_object_out_of_every_arms_reach_is_refused_before_planning() -> None:
     # the Panda's blocked problem with the target 1.5 m farther away: no grasp of it has an IK solution
     # within the joint limits; the run says so before the planner runs (no attempt, no failure fact)
