@@ -117,9 +117,10 @@ def test_saved_world_keeps_what_worked(pnp_run: tuple[str, str, Path, Path]) -> 
 
 def test_set_gives_a_body_setting_that_reaches_the_place_body(tmp_path: Path) -> None:
     trace = tmp_path / "trace.json"
-    # the lattice's three spots nearest the far corner do not work for justin on this tray: exit 1, trace written
+    # the lattice's spots from the far corner: with the first grasp none works for justin on this tray, with the
+    # third grasp the third spot does (from another IK solution of its approach than the first): exit 0
     run("-q", "run", PNP, "--no-execute", "--max-replans", "0", "--set", "placement=packing",
-        "--set", "packing_gap=0.02", "--trace", str(trace), code=1)
+        "--set", "packing_gap=0.02", "--trace", str(trace), code=0)
     places = [a for p in json.loads(trace.read_text())["plans"] for a in p["attempts"]
               if a["template"] == "_object.place"]
     kb = load_kb([], use_env=False)
