@@ -18,8 +18,9 @@ from kb.shacl import ShapeViolation, bounds, literal_kinds, validate_files
 
 SHAPES = KB_FIX / "shapes"
 ROOT = Path(__file__).resolve().parents[2]
-#: the annotation properties left: statements about a term or an OWL property, not about an object
-ANNOTATIONS = {"refinement", "shoulder", "predicate", "forbids", "unless", "obstacleFor"}
+#: what describes a term or a property, or names what is not an entity of the ontology (a body names code; a
+#: hand type names the robot it is measured on, whose file imports the hand's)
+ANNOTATIONS = {"refinement", "shoulder", "predicate", "forbids", "unless", "obstacleFor", "body", "measuredOn"}
 
 
 @pytest.fixture(scope="module")
