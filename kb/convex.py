@@ -67,11 +67,11 @@ def convex_parts(shape: Shape) -> list[Path]:
     names = []
     for i, (v, f) in enumerate(parts):
         name = f"part{i}.obj"
-        tmp = folder / (name + ".tmp")
+        tmp = folder / f"{name}.{os.getpid()}.tmp"  # per process: two processes may decompose one mesh at once
         trimesh.Trimesh(np.asarray(v), np.asarray(f), process=False).export(str(tmp), file_type="obj")
         os.replace(tmp, folder / name)
         names.append(name)
-    tmp = folder / "parts.json.tmp"
+    tmp = folder / f"parts.json.{os.getpid()}.tmp"
     tmp.write_text(json.dumps(names))
     os.replace(tmp, done)
     return [folder / n for n in names]

@@ -185,6 +185,7 @@ class KnowledgeBase:
         #: source until it is asked for (:meth:`get_prop_with_source`)
         self._values: dict[tuple[str, str, str | None], tuple[Any, Any] | None] = {}
         self._ancestors: dict[str, tuple[str, ...]] = {}
+        self._hands: dict[str, HandSpec] = {}
         self._children: dict[str, list[str]] = {c: [] for c in self.classes}
         for c, info in sorted(self.classes.items()):
             for parent in info.parents:
@@ -598,6 +599,11 @@ class KnowledgeBase:
         :raises OntologyError: if there is no such class, it lacks pc:maxOpening / pc:fingerDepth, or its
             pc:measuredOn robot does not have it.
         """
+        if hand not in self._hands:  # kept until the ontology changes (lint asks once per class and hand)
+            self._hands[hand] = self._hand_spec(hand)
+        return self._hands[hand]
+
+    def _hand_spec(self, hand: str) -> HandSpec:
         if hand not in self.classes or "_hand" not in self.classes or not self.is_subclass(hand, "_hand"):
             raise OntologyError(f"hand type {hand!r} has no class p:{hand} (a subclass of p:_hand with "
                                 f"pc:maxOpening and pc:fingerDepth){closest(hand, self.classes)}")
