@@ -79,10 +79,11 @@ def build(folder: Path, n_classes: int, n_instances: int, seed: int = 7) -> int:
             near = " , ".join(f"w:o{rnd.randrange(n_instances)}" for _ in range(4))
             out.append(
                 f"w:o{i} a p:bc{cls} ; rdfs:label \"object {i}\" ; rdfs:comment \"synthetic\" ;\n"
-                f"    pc:position \"{rnd.uniform(-5, 5):.4f} {rnd.uniform(-5, 5):.4f} 0.75 0 0 "
-                f"{rnd.uniform(-180, 180):.2f}\" ;\n"
+                f"    pc:position w:o{i}.pose ;\n"
                 f"    pc:probability {rnd.random():.3f} ; p:on w:o{rnd.randrange(n_instances)} ;\n"
-                f"    p:near {near} .\n")
+                f"    p:near {near} .\n"
+                f"w:o{i}.pose a pc:Pose ; pc:x {rnd.uniform(-5, 5):.4f} ; pc:y {rnd.uniform(-5, 5):.4f} ; pc:z 0.75 ; "
+                f"pc:yaw {rnd.uniform(-180, 180):.2f} .\n")
         (folder / f"world_{start // per_file:02d}.ttl").write_text("".join(out))
     store = ox.Store()
     for f in sorted(folder.glob("*.ttl")):

@@ -36,8 +36,9 @@ LAYOUTS = ("graph", "world", "split")
 #: string, which only costs the slower ``split`` load
 _BLANK_SYNTAX = re.compile(rb"[\[(]|_:")
 _PREFIX_DECL = re.compile(rb"(?im)^[ \t]*@?prefix[ \t]+([A-Za-z][\w.-]*)?:[ \t]*<([^>]*)>")
-#: subjects of the world graph outside ``w:`` (only a file guessed ``world`` can have put them there)
-_NOT_WORLD = f'SELECT DISTINCT ?s {{ ?s ?p ?o FILTER(!isIRI(?s) || !STRSTARTS(STR(?s), "{WORLD}")) }} LIMIT 256'
+#: subjects of the world graph outside ``w:`` (only a file guessed ``world`` can have put them there; a blank
+#: node there is one a world individual owns, moved by a ``split`` load: a file guessed ``world`` has none)
+_NOT_WORLD = f'SELECT DISTINCT ?s {{ ?s ?p ?o FILTER(isIRI(?s) && !STRSTARTS(STR(?s), "{WORLD}")) }} LIMIT 256'
 _WORLD_IN_GRAPHS = f'SELECT DISTINCT ?g {{ GRAPH ?g {{ ?s ?p ?o FILTER(isIRI(?s) && STRSTARTS(STR(?s), "{WORLD}")) }} }}'
 
 
@@ -298,6 +299,8 @@ class Store:
                 add(quad(subj, q.predicate, obj, default if is_world else graph))
         except SyntaxError as e:
             raise turtle_error(path, e) from None
+        if world_subject and any(world_subject.values()):
+            out = _world_nodes_to_world(out, default)
         self.ox.extend(out)
         self._prefixes[real] = dict(parser.prefixes)
 
@@ -426,3 +429,16 @@ def turtle_error(path: Path, e: SyntaxError) -> OntologyError:
         hint = f" (add: @prefix {m.group(1)}: <{known}> .)" if known else ""
         return OntologyError(f"undefined prefix '{m.group(1)}:'{col}{hint}", path=path, line=line)
     return OntologyError(f"Turtle syntax error{col}: {msg[:1].lower() + msg[1:]}", path=path, line=line)
+
+
+def _world_nodes_to_world(quads: list[ox.Quad], default: ox.DefaultGraph) -> list[ox.Quad]:
+    """The statements of blank nodes a world individual owns (``w:cup pc:position [ a pc:Pose ; pc:x 0.5 ]``),
+    moved to the world graph with their owner's statements, transitively (a node's own nodes too)."""
+    owned = {q.object for q in quads if q.graph_name == default and isinstance(q.object, ox.BlankNode)}
+    while True:
+        more = {q.object for q in quads if q.subject in owned and isinstance(q.object, ox.BlankNode)} - owned
+        if not more:
+            break
+        owned |= more
+    return [ox.Quad(q.subject, q.predicate, q.object, default) if q.subject in owned else q for q in quads]
+

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from typing import Iterator, Sequence
 
+from .errors import WorldError
 from .namespaces import OBJ, XSD
 
 __all__ = ["BODY", "CannotConvert", "OldForm", "REFERENCES", "SCENE_KEYS", "TERMS", "TypedValue", "convert",
@@ -311,3 +312,34 @@ def _example(term: str) -> str:
                                                           else ["joint", "open", "closed"])
     return f"[ a pc:{kind} ; " + " ; ".join(f"pc:{n} ..." for n in names) + " ]" + \
         (" per joint" if term == "home" else "")
+
+
+class OldWorldValue(ValueError):
+    """A world statement in the old text form (``pc:position "0.5 0 0.75"``, ``pc:jointValues "pump_joint=0"``),
+    refused with its new form; ``found`` is its :class:`OldForm`. A world graph is written by pragmata in the
+    typed form only, so such a statement comes from a hand-written UPDATE or instance file."""
+
+    def __init__(self, found: OldForm) -> None:
+        use = f"use pc:{found.term} {found.new}" if found.new else f"write it as typed nodes ({found.reason})"
+        super().__init__(f"pc:{found.term} {_literal(found.old)} is the old text form: {use}")
+        self.found = found
+
+
+def world_old_form(term: str, text: str) -> OldWorldValue:
+    """The refusal of a world pose (``position``, ``robotBase``) or joint values (``jointValues``) in text."""
+    if term == "jointValues":
+        parts = [kv.partition("=") for kv in text.split()]
+        if parts and all(k and sep and v for k, sep, v in parts):
+            new = " , ".join(f'[ a pc:JointValue ; pc:joint "{k}" ; pc:value {v} ]' for k, _, v in parts)
+            return OldWorldValue(OldForm(term, text, new))
+        return OldWorldValue(OldForm(term, text, "", "one pc:JointValue node per joint"))
+    found = old_form("pose", text)
+    return OldWorldValue(OldForm(term, text, found.new, found.reason))
+
+
+def old_world_error(what: str, e: OldWorldValue) -> WorldError:
+    """A :class:`WorldError` for a world statement in the old text form, its new form as data (``kind``
+    ``old_form``, ``term``, ``old``, ``new``)."""
+    err = WorldError(f"{what}: {e}")
+    err.kind, err.term, err.old, err.new = "old_form", e.found.term, e.found.old, e.found.new  # type: ignore[attr-defined]
+    return err

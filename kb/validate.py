@@ -45,6 +45,7 @@ from .namespaces import CORE, OBJ, WORLD, shorten
 from .object_names import name_problem
 from .ontology import closest, graph_file
 from .props import check_mesh_fields, check_pattern, node_type, scalar, to_grasp
+from .typedform import OldWorldValue, old_forms_read, old_world_error, world_old_form
 from .vocabulary import check_terms
 
 if TYPE_CHECKING:
@@ -277,7 +278,12 @@ def check_world(kb: "KnowledgeBase", *, loaded: bool = False) -> None:
             try:
                 check(store, q.object)
             except ValueError as e:
-                raise _instance_error(subject[len(WORLD):], str(e)) from None
+                name = subject[len(WORLD):]
+                if isinstance(e, OldWorldValue):  # its new form as data: kind, term, old, new
+                    err = old_world_error(f"instance {name!r}", e)
+                    err.instance = name  # type: ignore[attr-defined]
+                    raise err from None
+                raise _instance_error(name, str(e)) from None
 
 
 _CLASS_STATEMENT = (f'SELECT ?s ?p ?o WHERE {{ ?s ?p ?o FILTER(STRSTARTS(STR(?s), "{OBJ}") || '
@@ -296,8 +302,11 @@ def _no_class_statements(kb: "KnowledgeBase") -> None:
 
 
 def _pose(store: object, term: object) -> None:
-    """A pose node whose components are finite numbers in range, or a pose in text (the older form)."""
+    """A pose node whose components are finite numbers in range (text, the older form, only while
+    ``pragmata migrate`` reads a file as it was)."""
     if isinstance(term, ox.Literal):
+        if not old_forms_read():
+            raise world_old_form("position", term.value)
         limits.parse_pose(term.value, "position")
         return
     for k, c in enumerate(worldnodes.COMPONENTS):
@@ -314,9 +323,12 @@ def _probability(store: object, term: object) -> None:
 
 
 def _joints(store: object, term: object) -> None:
-    """A ``pc:JointValue`` node (``pc:joint`` and a numeric ``pc:value``), or ``'name=value ...'`` text."""
+    """A ``pc:JointValue`` node (``pc:joint`` and a numeric ``pc:value``); ``'name=value ...'`` text only
+    while ``pragmata migrate`` reads a file as it was."""
     if isinstance(term, ox.Literal):
         text = term.value
+        if not old_forms_read():
+            raise world_old_form("jointValues", text)
         for kv in text.split():
             key, sep, value = kv.partition("=")
             if not sep or not key:

@@ -9,10 +9,9 @@ Stored in the store's default graph (``w:`` namespace)::
 
 Poses and joint values are nodes with ``xsd:decimal`` components that the
 instance owns (:mod:`kb.worldnodes`): setting a pose rewrites the statements
-of ``w:small_bottle.pose`` only. A pose stated as text (``pc:position "0.55
--0.35 0.75"``, the form before typed values, still written by hand in
-ontology files and SPARQL updates) is read as well until those files are
-converted; pragmata itself writes only nodes.
+of ``w:small_bottle.pose`` only. A pose or joint values stated as text
+(``pc:position "0.55 -0.35 0.75"``, the form before typed values) are
+refused, with the node to write instead (:func:`kb.typedform.world_old_form`).
 
 Failure facts written by grounding are ``pc:Failure`` nodes in their own named
 graph (:data:`kb.namespaces.FAILURES_GRAPH`) with why, what was tried and the
@@ -35,6 +34,7 @@ from .limits import check_pose
 from .namespaces import CORE, EXPERIENCE_GRAPH, FAILURES_GRAPH, OBJ, RDF, RESERVED, WORLD, XSD
 from .ontology import closest
 from .pose import Pose
+from .typedform import OldWorldValue, old_forms_read, old_world_error, world_old_form
 from .records import ExperienceRecord, FailureFact, FailureRecord
 from .worldfile import WorldFiles
 
@@ -254,7 +254,7 @@ class World:
         store = self.kb.store
         node = worldnodes.pose_node(subject, part)
         links = list(store.quads(subject, pred, None, DEFAULT))
-        old = [q for link in links if isinstance(link.object, ox.NamedNode)
+        old = [q for link in links if isinstance(link.object, (ox.NamedNode, ox.BlankNode))
                for q in store.quads(link.object, None, None, DEFAULT)]
         store.remove([*old, *(q for q in links if q.object != node)])
         store.add([ox.Quad(subject, pred, node, DEFAULT), *worldnodes.pose_quads(node, pose, DEFAULT)])
@@ -264,7 +264,9 @@ class World:
         if not vals:
             return None
         try:
-            return worldnodes.read_pose_term(self.kb.store, vals[0].object, what)
+            return worldnodes.read_pose_term(self.kb.store, vals[0].object, what, prop=pred.value[len(CORE):])
+        except OldWorldValue as e:
+            raise old_world_error(what, e) from None
         except ValueError as e:
             raise WorldError(str(e)) from None
 
@@ -273,7 +275,7 @@ class World:
         self.class_of(name)
         store = self.kb.store
         links = list(store.quads(inst(name), POSITION, None, DEFAULT))
-        store.remove([*(q for link in links if isinstance(link.object, ox.NamedNode)
+        store.remove([*(q for link in links if isinstance(link.object, (ox.NamedNode, ox.BlankNode))
                         for q in store.quads(link.object, None, None, DEFAULT)), *links])
 
     def pose(self, name: str) -> Pose:
@@ -307,7 +309,7 @@ class World:
         except ValueError as e:
             raise WorldError(f"joint values of {name!r}: {e}") from None
         links = list(store.quads(node, JOINTS, None, DEFAULT))
-        store.remove([*(q for link in links if isinstance(link.object, ox.NamedNode)
+        store.remove([*(q for link in links if isinstance(link.object, (ox.NamedNode, ox.BlankNode))
                         for q in store.quads(link.object, None, None, DEFAULT)), *links])
         store.add(new)
 
@@ -320,7 +322,9 @@ class World:
         out: dict[str, float] = {}
         for link in store.quads(inst(name), JOINTS, None, DEFAULT):
             o = link.object
-            if isinstance(o, ox.Literal):  # the text form 'name=value ...'
+            if isinstance(o, ox.Literal):  # the older text form 'name=value ...': refused, but while migrate reads
+                if not old_forms_read():
+                    raise old_world_error(f"joint values of {name!r}", world_old_form("jointValues", o.value))
                 out.update({k: float(v) for k, v in (kv.split("=") for kv in o.value.split())})
                 continue
             joint = [q.object for q in store.quads(o, JOINT, None, DEFAULT)]

@@ -29,6 +29,7 @@ import pyoxigraph as ox
 
 from .namespaces import CORE, RDF, WORLD, XSD
 from .pose import Pose
+from .typedform import old_forms_read, world_old_form
 
 __all__ = ["COMPONENTS", "decimal", "joint_node", "joint_quads", "number", "owner", "param_quads", "pose_node",
            "owned", "pose_quads", "read_params", "read_pose", "read_pose_term", "value_literal"]
@@ -215,12 +216,15 @@ def owned(store: object, node: ox.NamedNode, graph: ox.NamedNode | ox.DefaultGra
     return out
 
 
-def read_pose_term(store: object, term: object, what: str, graph: ox.NamedNode | ox.DefaultGraph = _DEFAULT) -> Pose:
+def read_pose_term(store: object, term: object, what: str, graph: ox.NamedNode | ox.DefaultGraph = _DEFAULT, *,
+                   prop: str = "position") -> Pose:
     """The pose a ``pc:position``-like statement's object gives: a pose node, or text of the older form.
 
     :raises ValueError: naming ``what`` for a component that is no number, or text that is no pose.
     """
-    if isinstance(term, ox.Literal):
+    if isinstance(term, ox.Literal):  # the older text form: refused, read only while migrate reads a file as it was
+        if not old_forms_read():
+            raise world_old_form(prop, term.value)
         return Pose.parse(term.value)
     found: dict[str, list[object]] = {}
     for q in store.quads(term, None, None, graph):  # type: ignore[attr-defined]

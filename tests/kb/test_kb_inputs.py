@@ -155,11 +155,11 @@ def test_an_instance_named_like_another_class_is_refused_everywhere(fresh_kb: Ca
 # --- the world after an update ------------------------------------------------------------------
 
 @pytest.mark.parametrize("update, error", [
-    ('DELETE { w:tray pc:position ?p } INSERT { w:tray pc:position "0.6 nan 0.75" } WHERE { w:tray pc:position ?p }',
-     "instance 'tray': position '0.6 nan 0.75': coordinate 'nan' is not a finite number"),
-    ('DELETE { w:tray pc:position ?p } INSERT { w:tray pc:position "1e308 0 0.75" } WHERE { w:tray pc:position ?p }',
-     "instance 'tray': position '1e308 0 0.75': coordinate '1e308' is out of range: coordinates lie within "
-     "±1000 m"),
+    ('DELETE { w:tray pc:position ?p } INSERT { w:tray pc:position "0.6 0.1 0.75" } WHERE { w:tray pc:position ?p }',
+     "instance 'tray': pc:position \"0.6 0.1 0.75\" is the old text form: use pc:position [ a pc:Pose ; "
+     "pc:x 0.6 ; pc:y 0.1 ; pc:z 0.75 ]"),
+    ('DELETE { ?p pc:y ?y } INSERT { ?p pc:y "NaN"^^xsd:double } WHERE { w:tray pc:position ?p . ?p pc:y ?y }',
+     "instance 'tray': position: pc:y 'NaN' is not a finite number"),
     ('DELETE { w:tray pc:probability ?p } INSERT { w:tray pc:probability -0.5 } WHERE { w:tray pc:probability ?p }',
      "instance 'tray': probability '-0.5' must be within 0..1"),
     ("INSERT DATA { p:small_bottle pc:mass -1000 }",
@@ -169,7 +169,7 @@ def test_an_instance_named_like_another_class_is_refused_everywhere(fresh_kb: Ca
      "instance 'tray': position: pc:x '0.6' is not a number (a typed literal such as 0.6)"),
     ('DELETE { ?p pc:z ?z } INSERT { ?p pc:z 2000.0 } WHERE { w:tray pc:position ?p . ?p pc:z ?z }',
      "instance 'tray': position: pc:z '2000' is out of range: coordinates lie within ±1000 m"),
-], ids=["nan-position", "absurd-position", "negative-probability", "class-statement", "text-component",
+], ids=["old-text-position", "nan-component", "negative-probability", "class-statement", "text-component",
         "absurd-component"])
 def test_an_update_cannot_write_a_bad_value_into_the_world(update: str, error: str,
                                                            fresh_kb: Callable[..., KnowledgeBase]) -> None:

@@ -127,8 +127,8 @@ def test_a_vanished_mesh_file_checks_again(tmp_path: Path, cache: Path) -> None:
 
 
 def test_each_file_goes_where_its_statements_belong(tmp_path: Path, cache: Path) -> None:
-    world = HEAD + 'w:cup_1 a p:cup ; pc:position "0.5 0 0.75" .\nw:cup_2 a p:cup ;\n    pc:probability 2.0 .\n'
-    mixed = HEAD + 'p:mug a owl:Class ; rdfs:subClassOf p:_object .\nw:mug_1 a p:mug ; pc:position "1 0 0" .\n'
+    world = HEAD + 'w:cup_1 a p:cup ; pc:position w:cup_1.pose .\nw:cup_1.pose a pc:Pose ; pc:x 0.5 ; pc:y 0 ; pc:z 0.75 .\nw:cup_2 a p:cup ;\n    pc:probability 2.0 .\n'
+    mixed = HEAD + 'p:mug a owl:Class ; rdfs:subClassOf p:_object .\nw:mug_1 a p:mug ; pc:position w:mug_1.pose .\nw:mug_1.pose a pc:Pose ; pc:x 1 .\n'
     mine = HEAD + "@prefix my: <http://example.org/mylab#> .\nmy:pouch a owl:Class ; rdfs:subClassOf p:_object .\n"
     files = kb_files(tmp_path / "kb", a=CUP, mine=mine, mixed=mixed, world=world.replace("2.0", "0.5"))
     cold = KnowledgeBase(files)
@@ -148,4 +148,4 @@ def test_each_file_goes_where_its_statements_belong(tmp_path: Path, cache: Path)
     (tmp_path / "kb" / "world.ttl").write_text(world)  # a bad value in a world file: found at its line
     with pytest.raises(OntologyError, match="cup_2") as e:
         KnowledgeBase(files)
-    assert (Path(str(e.value.path)).resolve(), e.value.line) == (files[5].resolve(), 7)
+    assert (Path(str(e.value.path)).resolve(), e.value.line) == (files[5].resolve(), 8)

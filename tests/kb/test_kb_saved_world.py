@@ -201,7 +201,7 @@ def test_a_world_of_another_format_version_is_refused_saying_both_versions(tmp_p
     old = tmp_path / "old.trig"
     old.write_text("@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix w: <https://w3id.org/pragmata/world#> .\n"
                    "@prefix p: <https://w3id.org/pragmata/object#> .\n"
-                   f"w:table a p:table ; pc:position \"0.85 0 0 0 0 0\" .\n{statement}\n")
+                   f"w:table a p:table ; pc:position [ a pc:Pose ; pc:x 0.85 ; pc:y 0 ; pc:z 0 ] .\n{statement}\n")
     kb = load_kb(use_env=False)
     with pytest.raises(WorldFormatError) as err:
         kb.world.load(old)
