@@ -36,6 +36,7 @@ import os
 import sys
 from dataclasses import dataclass
 from functools import lru_cache
+from importlib import resources
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -91,9 +92,13 @@ def folder() -> Path | None:
 
 @lru_cache(maxsize=1)
 def _code() -> str:
-    """The kb package's code: what the checks are (read once per process)."""
+    """The kb package's code and its SHACL shapes (where the ranges come from): what the checks are (read
+    once per process)."""
     h = hashlib.sha256()
-    for f in sorted(Path(__file__).resolve().parent.glob("*.py")):
+    package = resources.files("kb")
+    files = [f for f in package.iterdir() if f.name.endswith(".py")]
+    files += [f for f in package.joinpath("shapes").iterdir() if f.name.endswith(".ttl")]
+    for f in sorted(files, key=lambda f: f.name):
         h.update(f.name.encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()
 
