@@ -58,13 +58,10 @@ class RobotError(OntologyError):
         self.severity = severity
 
 
-class OldFormError(OntologyError):
-    """A value in the old text form (``pc:size "0.14 0.055 0.20"``), refused with its new form.
-
-    ``kind`` is ``old_form``; ``term`` the ``pc:`` term, ``old`` the old value's text, ``new`` the new form
-    (``[ a pc:Extent ; pc:x 0.14 ; ... ]``, or ``""`` when it cannot be computed). ``pragmata migrate``
-    rewrites old forms in place.
-    """
+class OldTextFormError(LocatedError):
+    """A value in the old text form, refused with its new form: ``kind`` is ``old_form``; ``term`` the ``pc:``
+    term or scene key, ``old`` the old value's text, ``new`` the new form (``""`` when it cannot be computed).
+    ``pragmata migrate`` rewrites old forms in place."""
 
     def __init__(self, message: str, *, term: str, old: str, new: str, path: str | Path | None = None,
                  line: int | None = None) -> None:
@@ -73,25 +70,20 @@ class OldFormError(OntologyError):
         self.term = term
         self.old = old
         self.new = new
+
+
+class OldFormError(OldTextFormError, OntologyError):
+    """An ontology value in the old text form (``pc:size "0.14 0.055 0.20"``), refused with its new form
+    (``[ a pc:Extent ; pc:x 0.14 ; ... ]``); fields as :class:`OldTextFormError`."""
 
 
 class SceneError(LocatedError):
     """A malformed scene file or a scene that names what the ontology lacks."""
 
 
-class OldSceneFormError(SceneError):
-    """A scene value in the old text form (``at: "0.6 -0.2"``), refused with its new form (``{x: 0.6, y: -0.2}``).
-
-    Fields as :class:`OldFormError`: ``kind`` ``old_form``, ``term`` (the scene key), ``old``, ``new``.
-    """
-
-    def __init__(self, message: str, *, term: str, old: str, new: str, path: str | Path | None = None,
-                 line: int | None = None) -> None:
-        super().__init__(message, path=path, line=line)
-        self.kind = "old_form"
-        self.term = term
-        self.old = old
-        self.new = new
+class OldSceneFormError(OldTextFormError, SceneError):
+    """A scene value in the old text form (``at: "0.6 -0.2"``), refused with its new form (``{x: 0.6, y: -0.2}``);
+    fields as :class:`OldTextFormError`."""
 
 
 class PhysicalError(SceneError):
