@@ -28,9 +28,9 @@ from typing import Any
 from .pose import Pose
 from .shacl import bounds
 
-__all__ = ["MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_MODULUS", "MAX_RDF_FILE_BYTES", "MAX_SCENE_BYTES",
-           "BY_KIND", "MAX_VOLUME", "angle", "check_file", "check_pose", "coordinate", "count", "length", "mass", "modulus", "nonnegative", "number",
-           "parse_pose", "probability", "shown", "volume"]
+__all__ = ["BY_KIND", "MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "MAX_MODULUS", "MAX_RDF_FILE_BYTES",
+           "MAX_SCENE_BYTES", "MAX_VOLUME", "angle", "check_file", "check_pose", "coordinate", "count", "length",
+           "mass", "modulus", "nonnegative", "number", "parse_pose", "probability", "shown", "volume"]
 
 #: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this (``pcs:Coordinate``)
 MAX_COORDINATE = float(bounds("Coordinate")[1] or 0.0)
@@ -85,12 +85,17 @@ def angle(value: Any, what: str) -> float:
     return x
 
 
+def _positive(value: Any, what: str, limit: float, unit: str) -> float:
+    """A positive quantity of at most ``limit`` (in ``unit``)."""
+    x = number(value, what)
+    if not 0.0 < x <= limit:
+        raise ValueError(f"{what} {shown(value)} must be positive and at most {limit:g} {unit}")
+    return x
+
+
 def length(value: Any, what: str) -> float:
     """A size, radius or distance in metres: positive and at most :data:`MAX_COORDINATE`."""
-    x = number(value, what)
-    if not 0.0 < x <= MAX_COORDINATE:
-        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_COORDINATE:g} m")
-    return x
+    return _positive(value, what, MAX_COORDINATE, "m")
 
 
 def nonnegative(value: Any, what: str) -> float:
@@ -103,10 +108,7 @@ def nonnegative(value: Any, what: str) -> float:
 
 def mass(value: Any, what: str = "mass") -> float:
     """A mass in kilograms: positive and at most :data:`MAX_MASS`."""
-    x = number(value, what)
-    if not 0.0 < x <= MAX_MASS:
-        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MASS:g} kg")
-    return x
+    return _positive(value, what, MAX_MASS, "kg")
 
 
 #: megapascals: the stiffest material (diamond) has about 1.2e6 (``pcs:Modulus``)
@@ -115,18 +117,12 @@ MAX_MODULUS = float(bounds("Modulus")[1] or 0.0)
 
 def modulus(value: Any, what: str = "elastic modulus") -> float:
     """An elastic modulus in megapascals: positive and at most :data:`MAX_MODULUS`."""
-    x = number(value, what)
-    if not 0.0 < x <= MAX_MODULUS:
-        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_MODULUS:g} MPa")
-    return x
+    return _positive(value, what, MAX_MODULUS, "MPa")
 
 
 def volume(value: Any, what: str = "capacity") -> float:
     """A capacity in litres: positive and at most :data:`MAX_VOLUME`."""
-    x = number(value, what)
-    if not 0.0 < x <= MAX_VOLUME:
-        raise ValueError(f"{what} {shown(value)} must be positive and at most {MAX_VOLUME:g} l")
-    return x
+    return _positive(value, what, MAX_VOLUME, "l")
 
 
 #: value kinds of the shapes (``pcs:checks`` of a class-knowledge property) -> the check of this module
