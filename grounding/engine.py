@@ -21,7 +21,7 @@ A failed attempt that had planned motions before its failed operation
 (:func:`grounding.keyframes.attempt_motion`), for the first
 :data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
 
-A motion query stopped by its wall-clock safety net
+A motion query stopped by its CPU-time safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
 neither a failed alternative nor a reason to backtrack: it aborts the
 grounding (the exception propagates, naming the step and alternative), and no

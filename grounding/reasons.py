@@ -53,7 +53,7 @@ what failed with the arm parked, or nothing when it could not be parked).
 kinds a failure fact records (``kb.records.REASON_KINDS``), so the world's
 failure graph is derived from the same reasons, never from their sentences.
 
-A motion query stopped by its wall-clock safety net (``MotionStatus.SAFETY_TIMEOUT``)
+A motion query stopped by its CPU-time safety net (``MotionStatus.SAFETY_TIMEOUT``)
 is no reason: it has no answer, so it aborts the run
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) instead of failing an
 alternative. A ``no_path`` keeps the planner's status (``no_path``: the RRT spent

@@ -180,7 +180,7 @@ class Settings:
         a median of about 300 checks and at most 6,881; the hard query of ``test_engine_robot``
         (closed fingers just beside a bottle) 1,126-17,591 by seed. A failed plan costs the budget
         (about 0.6 s at 60 µs a check).
-    :param motion_safety_time: wall-clock safety net per RRT-Connect attempt (s). It never decides an
+    :param motion_safety_time: safety net per RRT-Connect attempt, in CPU seconds of the planning thread. It never decides an
         attempt: when it fires the run stops with an error (:class:`grounding.sim.motion.MotionSafetyTimeout`).
     :param execute: execute the plan in a physics scene after grounding.
     :param deviation: largest accepted distance (m) between simulated and executed object poses.

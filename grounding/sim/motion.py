@@ -21,8 +21,8 @@ its own budget).
 Determinism: a query's result depends only on the scene, the start and goal,
 its ``seed`` and the settings, never on the machine's speed. The RRT is bounded
 by its budget of collision checks (the work unit reported in
-:attr:`MotionResult.checks`); a wall-clock limit (``safety_time``, 60 s) is
-only a safety net: when it fires the result is
+:attr:`MotionResult.checks`); a limit on the thread's CPU time (``safety_time``, 60 s; CPU, so a
+loaded machine does not fire it) is only a safety net: when it fires the result is
 :attr:`MotionStatus.SAFETY_TIMEOUT`, which callers must not read as a
 geometric failure (the grounding layer aborts the run with
 :class:`MotionSafetyTimeout`). OMPL's own simplifier is not used (it is
@@ -54,7 +54,7 @@ _DEFAULTS = Settings()
 
 
 class MotionSafetyTimeout(GroundingError):
-    """A motion query hit the wall-clock safety net: no answer, not a geometric failure.
+    """A motion query hit the CPU-time safety net: no answer, not a geometric failure.
 
     :param arm: the arm planned for.
     :param seconds: how long the query ran.
@@ -79,7 +79,7 @@ class MotionStatus(Enum):
     GOAL_IN_COLLISION = "goal_in_collision"
     NO_PATH = "no_path"  # the RRT spent its budget of collision checks
     COLLISION = "collision"
-    SAFETY_TIMEOUT = "safety_timeout"  # the wall-clock safety net fired: no answer either way
+    SAFETY_TIMEOUT = "safety_timeout"  # the CPU-time safety net fired: no answer either way
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,7 +159,7 @@ class MotionPlanner:
         checks along an edge (0.03 rad cost 2.5x the checks with the same post-check failures).
     :param budget: collision checks per RRT attempt; a query with no path found within it is ``NO_PATH``
         (default: ``Settings.motion_budget``).
-    :param safety_time: wall-clock safety net per RRT attempt (seconds); ``SAFETY_TIMEOUT`` when it fires
+    :param safety_time: CPU-time safety net per RRT attempt (seconds of the thread's CPU time); ``SAFETY_TIMEOUT`` when it fires
         (default: ``Settings.motion_safety_time``).
     :param retries: further seeds tried when a path fails the post-check.
     """

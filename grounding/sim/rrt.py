@@ -7,8 +7,11 @@ checked in a :class:`~grounding.sim.collision.CollisionWorld` (the padded
 planning world, with the allowed contacts of the query already applied), and
 each check is one unit of work. The planner stops when it found a path, or
 when ``budget`` checks are spent (``NO_PATH``), or — only as a safety net for
-a pathological query — when ``safety_time`` seconds have passed
-(``SAFETY_TIMEOUT``, never to be taken for a geometric answer).
+a pathological query — when the run has used ``safety_time`` seconds of its
+thread's CPU time (``SAFETY_TIMEOUT``, never to be taken for a geometric
+answer). CPU time, not wall time: a machine loaded by other work slows the
+run's wall clock, not its CPU time, so the net fires on the query, never on
+the load (a sweep at load 35 fired a 60 s wall-clock net once).
 
 Determinism. What a run returns depends only on the world, start, goal,
 ``seed`` and ``budget``:
@@ -61,7 +64,7 @@ class RRTStatus(Enum):
 
     FOUND = "found"
     BUDGET = "budget"  # the budget of collision checks is spent: no path
-    SAFETY_TIMEOUT = "safety_timeout"  # the wall-clock safety net fired: no answer
+    SAFETY_TIMEOUT = "safety_timeout"  # the CPU-time safety net fired: no answer
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,7 +104,7 @@ def rrt_connect(world: CollisionWorld, arm: str, start: np.ndarray, goal: np.nda
     :param budget: collision checks after which the run gives up (``RRTStatus.BUDGET``).
     :param step: largest joint-space distance (Euclidean, radians) between two checked states of an edge.
     :param rrt_range: RRT extension length (radians); 0 lets OMPL choose (a fifth of the space's extent).
-    :param safety_time: wall-clock safety net (seconds); when it fires the result is ``SAFETY_TIMEOUT``.
+    :param safety_time: safety net in CPU seconds of the calling thread; when it fires the result is ``SAFETY_TIMEOUT``.
     """
     level = ou.getLogLevel()
     ou.setLogLevel(ou.LOG_WARN)  # OMPL's info and debug lines would go to stdout
@@ -151,14 +154,14 @@ def _run(world: CollisionWorld, arm: str, start: np.ndarray, goal: np.ndarray, s
         planner.setRange(rrt_range)
     planner.setProblemDefinition(pdef)
     planner.setup()
-    deadline = t0 + safety_time
+    deadline = time.thread_time() + safety_time
     timed_out = False
 
     def stop() -> bool:
         nonlocal timed_out
         if checks >= budget:
             return True
-        if time.perf_counter() > deadline:
+        if time.thread_time() > deadline:
             timed_out = True
             return True
         return False
