@@ -197,6 +197,10 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     ``FREE_DRAWS`` draws); at most ``place_samples`` samples (the paper uses
     three) are drawn per call. Whether the *hand* fits is for the robot to find out.
 
+    Where the free area is one point (a spot the size of the footprint) a round footprint still gets
+    ``place_samples`` samples: the same spot, the object turned about the vertical by :func:`_turn`
+    (0, +45, -45 degrees), which brings the hand in from another side; any other footprint gets one.
+
     With the body setting ``placement: packing`` the samples are instead the free
     spots of a lattice over the free area (:func:`_lattice`, ``packing_gap``
     between footprints, default 3 cm), in packing order: for filling a surface
@@ -215,7 +219,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     if free_x < 0 or free_y < 0:
         ctx.history.append("too small")
         return None  # the object does not fit on this surface at all
-    if free_x < POINT and free_y < POINT and ctx.history:
+    point = free_x < POINT and free_y < POINT
+    turns = point and mine.kind == "circle"  # one spot, a round footprint: the yaw is what is left to vary
+    if point and ctx.history and not turns:
         return None  # the free area is one spot (a block on a block of its size): one sample is all there is
     top = ctx.pose(t) * area.offset
     current = ctx.pose(o)
@@ -224,6 +230,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     if mine.kind != "circle" and abs(((rel + 45.0) % 90.0) - 45.0) > 1.0:
         turn = ((rel + 45.0) % 90.0) - 45.0  # put a turned box square to the support: it packs as a rectangle
         yaw, rel = yaw - turn, rel - turn
+    spin = _turn(len(ctx.history)) if turns else 0.0
+    yaw += spin
     me = _extent(mine, rel)
     standing = _standing_on(ctx, t, o, top, area)
     blocked = [e for _, e in standing]
@@ -280,11 +288,24 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         release(m, o),
         retreat(m, (0.0, 0.0, -LIFT), "tool"),
     )
-    label = f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
-    params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k,
+    label = (f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})" +
+             (f" turned {spin:.0f} deg" if spin else ""))
+    params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k, **({"turn": spin} if spin else {}),
               **({"approach": round(lift, 4)} if lift != LIFT else {}),
               "offset": (round(spot_xy[0], 4), round(spot_xy[1], 4)), **({"ordered_by": why} if why else {})}
     return Alternative(label, ops, params)
+
+
+#: the step (degrees) between the turns a round object is put down with on a spot that is one point
+TURN_STEP = 45.0
+
+
+def _turn(k: int) -> float:
+    """The ``k``-th turn (degrees) about the vertical of a round object put on a one-point spot: the smallest
+    first, alternating in sign (0, +45, -45, +90, ...), so that the hand comes in from nearly the direction
+    it carried the object from before from farther round (at the non-monotonic problem's spot in the opening
+    of the walls, the Panda's turns of 120 degrees put its wrist into the walls)."""
+    return math.copysign(TURN_STEP * ((k + 1) // 2), 1.0 if k % 2 else -1.0) if k else 0.0
 
 
 #: a drawn placement closer than this (metres, in the support frame) to one that failed before is drawn again

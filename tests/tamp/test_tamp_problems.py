@@ -301,3 +301,29 @@ def test_an_object_out_of_every_arms_reach_is_refused_before_planning() -> None:
     assert not result.success and result.ending == "out_of_reach"
     assert not result.trace.plans
     assert result.failures == () and "target is out of reach" in result.message and "arm" in result.message
+
+
+def test_panda_puts_the_round_blocker_back_on_its_spot_turned() -> None:
+    # the non-monotonic problem on the Panda, seed 1, where its run used up the 60 alternatives: the target
+    # and the blocker on the plate where that run put them; the only grasp of the blocker the plate leaves free
+    # (ring_180) brings the hand to the spot, one footprint wide and 0.31 m ahead of the base, from where its
+    # links hit each other for every IK solution. The spot is one point, but the can is round: it may go down
+    # turned (0, +45, -45 degrees), and turned it goes down (ground only).
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="panda")
+    for obj, (x, y) in (("target", (0.541, -0.468)), ("blocker", (0.627, -0.319))):
+        p = kb.world.pose(obj)
+        top = kb.world.pose("plate") * kb.get_prop("plate", "supportArea").offset
+        kb.world.set_pose(obj, Pose((x, y, top.p[2] + 0.002), p.q))
+    kb.world.retract_fact("on", "target", "table")
+    kb.world.retract_fact("on", "blocker", "spot")
+    kb.world.assert_fact("on", "target", "plate")
+    kb.world.assert_fact("on", "blocker", "plate")
+    result = run_task(kb, "(on blocker spot)", robot="panda", seed=1, settings={"execute": False})
+    assert result.success, result.message
+    places = [a for p in result.trace.plans for a in p.attempts if a.template == "_object.place"]
+    assert places[0].outcome == "failed" and places[0].why is not None and places[0].why.kind == "collision"
+    assert "turn" not in places[0].params
+    assert places[-1].outcome == "ok" and places[-1].params["turn"] in (45.0, -45.0)
+    assert [a.params.get("turn", 0.0) for a in places] == [0.0, 45.0, -45.0][:len(places)]
+    assert kb.world.holds("on", "blocker", "spot")
