@@ -221,8 +221,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         return None  # the object does not fit on this surface at all
     point = free_x < POINT and free_y < POINT
     turns = point and mine.kind == "circle"  # one spot, a round footprint: the yaw is what is left to vary
-    if point and ctx.history and not turns:
-        return None  # the free area is one spot (a block on a block of its size): one sample is all there is
+    if point and ctx.history and (not turns or len(ctx.history) >= round(360.0 / TURN_STEP)):
+        return None  # the free area is one spot (a block on a block of its size): one sample is all there is,
+        # or one per turn of a round object (more would repeat a turn)
     top = ctx.pose(t) * area.offset
     current = ctx.pose(o)
     yaw = current.rpy_deg()[2]

@@ -327,3 +327,26 @@ def test_panda_puts_the_round_blocker_back_on_its_spot_turned() -> None:
     assert places[-1].outcome == "ok" and places[-1].params["turn"] in (45.0, -45.0)
     assert [a.params.get("turn", 0.0) for a in places] == [0.0, 45.0, -45.0][:len(places)]
     assert kb.world.holds("on", "blocker", "spot")
+
+
+def test_a_one_point_spot_gives_a_round_object_each_turn_once() -> None:
+    # the body alone (no robot): on the non-monotonic spot, the size of the can, the samples are the one point
+    # with the can turned 0, +45, -45, 90, ... degrees, at most one per distinct turn whatever place_samples says
+    import numpy as np
+
+    from grounding.bodies.manipulation import place
+    from grounding.bodies.registry import BodyContext
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "nonmonotonic.yaml", robot="panda")
+    ctx = BodyContext(kb, "_object.place", "_object.place", [], np.random.default_rng(0), kb.world.pose,
+                      lambda o: {}, lambda m: None, settings={"place_samples": 20})
+    yaw = kb.world.pose("blocker").rpy_deg()[2]
+    turns = []
+    while (alt := place(ctx, "blocker", "spot", "arm")) is not None:
+        assert alt.params["placement"] == pytest.approx((0.51, -0.06), abs=1e-4)
+        turn = alt.params.get("turn", 0.0)
+        goal = alt.ops[1].args[0].pose  # where the object goes down
+        assert (goal.rpy_deg()[2] - yaw - turn + 180.0) % 360.0 - 180.0 == pytest.approx(0.0, abs=1e-6)
+        turns.append(turn)
+    assert turns == [0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0]
