@@ -21,6 +21,14 @@ A failed attempt that had planned motions before its failed operation
 (:func:`grounding.keyframes.attempt_motion`), for the first
 :data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
 
+An alternative that failed before in this run on geometry that has not
+changed since (the filter pass's IK and collision checks: the same step's
+objects, every object a failed check named, the hands' loads and the joints
+the alternative does not move all as they were) is not simulated again: its
+failure is taken over (:mod:`grounding.repeats`; the attempt counts and says
+``repeats`` in its ``params``). Backtracking re-enters a ``pick`` after a
+``place`` ran out of samples and asks for the same grasps again.
+
 A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
 neither a failed alternative nor a reason to backtrack: it aborts the
@@ -58,7 +66,8 @@ from .base import StanceSettings, simulate as stand
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
-from .robot import Robot
+from .repeats import RepeatedFailures
+from .robot import Robot, Simulation
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
@@ -223,6 +232,8 @@ class Grounder:
         self.progress = progress or (lambda text: None)
         self.counters: Counter[str] = Counter()
         self.motions_kept = 0  # failed attempts whose planned motion the trace holds (:data:`MAX_ATTEMPT_MOTIONS`)
+        #: filter-pass failures of this run, taken over where their geometry is unchanged (:mod:`grounding.repeats`)
+        self.repeats = RepeatedFailures({a: robot.model.arm(a).joints for a in robot.model.arms})
 
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         return np.random.default_rng([self.seed, replan, step, call, which])
@@ -297,15 +308,13 @@ class Grounder:
                 break
             self.counters[step.action] += 1
             aid = f"{step.action}_{self.counters[step.action]}"
-            try:
-                sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
-                                      grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
-                                      settings=self.stance)
-            except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
-                raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
-                                          arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
-            except PragmataError as e:
-                raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
+            repeated = self.repeats.find(step.template, step.args, alt, state)
+            if repeated is not None:  # failed before on the same geometry: taken over, not simulated again
+                sim, standing = repeated[1], {"repeats": repeated[0]}
+            else:
+                sim, standing = self._simulate(where, step, alt, state, robot_rng)
+                if not self.robot.model.mobile:  # a mobile base chooses where it stands per attempt
+                    self.repeats.note(step.template, step.args, alt, state, sim, self.robot.touched, standing, aid)
             # arms moved out of the way, and where a mobile base stood
             params = {**alt.params, **standing, **({"parked": list(sim.parked)} if sim.parked else {})}
             motion = None
@@ -319,7 +328,8 @@ class Grounder:
                               sim.why, sim.op, active[i - 1] if i > 0 else None, motion)
             attempts.append(attempt)
             self.progress(f"  {where}: {aid} [{alt.label}] " +
-                          ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
+                          ("ok" if sim.ok else f"failed{f' (as {repeated[0]})' if repeated else ''}: "
+                                               f"{sim.op.split('(')[0]}: {sim.reason}"))
             if not sim.ok:
                 failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
                 causes[i].append(sim.why)
@@ -338,6 +348,20 @@ class Grounder:
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
+
+    def _simulate(self, where: str, step: StepSpec, alt: Alternative, state: SimState,
+                  rng: np.random.Generator) -> tuple[Simulation, dict[str, Any]]:
+        """Simulate ``alt`` from ``state`` (a mobile base's stance chosen first): the simulation and where
+        the base stood; what the failed collision checks named is in ``self.robot.touched`` afterwards."""
+        self.robot.touched.clear()
+        try:
+            return stand(self.robot, state, alt.ops, rng=rng, grasp=str(alt.params.get("grasp", "")),
+                         removes=alt.removes, settings=self.stance)
+        except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
+            raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
+                                      arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
+        except PragmataError as e:
+            raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
                  causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,

@@ -66,6 +66,9 @@ class PlanningScene:
                                      safety_time=self.settings.motion_safety_time)
         self._present = set(self.specs)
         self._applied: SimState | None = None
+        #: world objects named by the failed collision checks since the caller last cleared it
+        #: (what a failure depends on: :mod:`grounding.repeats`)
+        self.touched: set[str] = set()
 
     # -- state -------------------------------------------------------------------------
     def initial_state(self) -> SimState:
@@ -144,7 +147,14 @@ class PlanningScene:
         w = self.planner.exact
         w.sync(self.scene, attachments=self.attachments(state))
         with self.stats.timing("collision"):
-            return w.check(allow=list(allow))
+            res = w.check(allow=list(allow))
+        if not res.ok:
+            self._touch(res)
+        return res
+
+    def _touch(self, res: CollisionResult) -> None:
+        """Add the world objects of ``res``'s pairs (``walls`` for ``walls/back``) to :attr:`touched`."""
+        self.touched.update(o for pair in res.pairs for o in (x.split("/")[0] for x in pair) if o in self.specs)
 
     def _robot_link(self, name: str) -> bool:
         return name in self.model.link_names
@@ -220,6 +230,7 @@ class PlanningScene:
                 r = w.check_arm(arm, q, allow=list(allow))
             if not r.ok:
                 hits.append(r)
+                self._touch(r)
             return r.ok
 
         s = self.settings

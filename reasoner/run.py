@@ -39,6 +39,7 @@ from grounding import (ExecutionReport, GeometricEffects, Grounding, GroundingRe
 from grounding.engine import NO_FACT_KINDS
 from grounding.keyframes import with_measured
 from grounding.reach_check import out_of_reach
+from grounding.threads import one_blas_thread
 from grounding.trace import attempt_count
 from grounding.robots.check import require_robot
 from grounding.world_scene import robot_description, robot_of
@@ -139,8 +140,9 @@ def run_task(kb: KnowledgeBase, goal: str, *, robot: str | None = None, seed: in
     recorded = None if scene_file is None else scene_record(scene_file)
     snap = kb.world.snapshot()
     try:
-        result = _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
-                      None if plan_file is None else Path(plan_file), run_id).run()
+        with one_blas_thread():  # small matrices: BLAS threads only wait for each other (grounding.threads)
+            result = _Run(kb, goal, robot, seed, planner, max_replans, dict(settings or {}), progress, scene,
+                          None if plan_file is None else Path(plan_file), run_id).run()
         return result if recorded is None else replace(result, trace=replace(result.trace, scene_file=recorded))
     except BaseException:
         kb.world.restore(snap)

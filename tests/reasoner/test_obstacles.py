@@ -10,6 +10,7 @@ import json
 import pytest
 from pddl.parser.domain import DomainParser
 from pddl.parser.problem import ProblemParser
+from threadpoolctl import threadpool_info
 
 from grounding.trace import validate
 
@@ -97,8 +98,20 @@ def test_crowded_tray_solved_by_moving_the_medium_bottle_first(tmp_path: Path) -
 
 def test_blocked_solved_by_moving_the_blocker_first(tmp_path: Path) -> None:
     kb = world("blocked.yaml")
-    res = run_task(kb, "(on target tray)", seed=0, scene="blocked")
+    threads: list[int] = []  # BLAS threads while the run says what it does (grounding/threads.py)
+    res = run_task(kb, "(on target tray)", seed=0, scene="blocked", progress=lambda line: threads.extend(
+        i["num_threads"] for i in ([] if threads else threadpool_info()) if i["user_api"] == "blas"))
     assert res.success, res.message
+    assert threads and set(threads) == {1}
+    # the second entry into the target's pick (the blocker placed elsewhere on the tray) takes over the
+    # grasps that failed on the walls at the first (grounding/repeats.py): same grasp, same reason
+    attempts = {a.id: a for p in res.trace.plans for a in p.attempts}
+    repeated = [a for a in attempts.values() if "repeats" in a.params]
+    assert len(repeated) >= 5
+    for a in repeated:
+        was = attempts[a.params["repeats"]]
+        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
+        assert "blocker" not in a.reason
     assert res.failures == (("obstructs", "blocker", "target", "table"),)
     first, second = res.trace.plans
     assert first.failure is not None and first.failure["fact"] == "(obstructs blocker target table)"
