@@ -69,6 +69,8 @@ class PlanningScene:
         #: world objects named by the failed collision checks since the caller last cleared it
         #: (what a failure depends on: :mod:`grounding.repeats`)
         self.touched: set[str] = set()
+        self.last_hit: CollisionResult | None = None  # the last failed check of :meth:`check`
+        self._rigid: dict[str, frozenset[str]] = {}  # links rigid with each arm's tool frame (grounding.rigid)
 
     # -- state -------------------------------------------------------------------------
     def initial_state(self) -> SimState:
@@ -150,6 +152,7 @@ class PlanningScene:
             res = w.check(allow=list(allow))
         if not res.ok:
             self._touch(res)
+            self.last_hit = res
         return res
 
     def _touch(self, res: CollisionResult) -> None:

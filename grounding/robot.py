@@ -44,6 +44,7 @@ from kb.pose import Pose
 from .ops import Op, Target
 from .planning import PlanningScene
 from .reasons import Reason
+from .rigid import repeats_at_goal, tcp_rigid_links
 from .sim.collision import Allow
 from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 
@@ -438,12 +439,26 @@ class Robot(PlanningScene):
         if why is None or why.at not in FOLLOWS_FROM_IK or not ops[k].manipulators:
             return None
         arm = ops[k].manipulators[0]
+        if why.kind == "collision" and why.at == "goal" and self._rigid_hit(arm, why):
+            return None  # where the tool frame ends, those links end with any solution (grounding.rigid)
         for j in range(k - 1, -1, -1):
             if tuple(ops[j].manipulators[:1]) != (arm,):
                 return None
             if "goal" in memos[j]:
                 return j if retries[j] < self.settings.ik_retries else None
         return None
+
+    def _rigid_hit(self, arm: str, why: Reason) -> bool:
+        """Whether the goal collision ``why`` names (the last failed check) comes back with any IK solution
+        (:func:`~grounding.rigid.repeats_at_goal`)."""
+        hit = self.last_hit
+        if hit is None or why.pair is None or not hit.pairs or sorted(why.pair) != sorted(hit.pairs[0]):
+            return False
+        if arm not in self._rigid:
+            self._rigid[arm] = tcp_rigid_links(self.model, arm)
+        held = self._applied.held if self._applied is not None else {}
+        return repeats_at_goal(hit.pairs, self._rigid[arm], {h.obj for a, h in held.items() if a == arm and not h.fixed},
+                               set(self.specs) - {h.obj for h in held.values()}, self.model.link_names)
 
     def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray,
                   parks: Sequence[tuple[int, str, tuple[float, float, float] | None]],
