@@ -16,11 +16,6 @@ per (step, attempt), derived from the run seed, the replan number, the step
 and the number of times the step's body was called; the same world, plan and
 seed give the same attempts.
 
-A failed attempt that had planned motions before its failed operation
-(the filter pass plans none) keeps them as its ``motion``
-(:func:`grounding.keyframes.attempt_motion`), for the first
-:data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
-
 An alternative that failed before in this run on geometry that has not
 changed since (the filter pass's IK and collision checks: the same step's
 objects, every object a failed check named, the hands' loads and the joints
@@ -28,6 +23,11 @@ the alternative does not move all as they were) is not simulated again: its
 failure is taken over (:mod:`grounding.repeats`; the attempt counts and says
 ``repeats`` in its ``params``). Backtracking re-enters a ``pick`` after a
 ``place`` ran out of samples and asks for the same grasps again.
+
+A failed attempt that had planned motions before its failed operation
+(the filter pass plans none) keeps them as its ``motion``
+(:func:`grounding.keyframes.attempt_motion`), for the first
+:data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
 
 A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
