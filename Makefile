@@ -31,8 +31,9 @@ chromium:
 	  apt-get install -y chromium || { apt-get update && apt-get install -y chromium; } || \
 	  { echo "could not install chromium; as root run: apt-get install -y chromium"; exit 1; }; }
 
+# one worker per core (pytest-xdist), each test file on one worker: a file's module fixtures are built once
 test: $(STAMP) chromium
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python bench/kb_bench.py
