@@ -186,6 +186,11 @@ def test_an_overridden_value_is_a_warning_naming_both_files() -> None:
 
 # --- deep hierarchies -------------------------------------------------------------------------------
 
+#: levels of the chain: deeper than Python's recursion limit, so that a command walking the hierarchy by
+#: recursion fails (the library's own test, tests/kb/test_kb_inputs.py, walks 3000 levels)
+DEPTH = 1500
+
+
 @pytest.fixture(scope="module")
 def chain(tmp_path_factory: pytest.TempPathFactory) -> Path:
     import sys
@@ -193,14 +198,17 @@ def chain(tmp_path_factory: pytest.TempPathFactory) -> Path:
     sys.path.insert(0, str(ROOT / "tests" / "kb"))
     from test_kb_inputs import write_chain
 
-    return write_chain(tmp_path_factory.mktemp("chain") / "deep", 3000)
+    return write_chain(tmp_path_factory.mktemp("chain") / "deep", DEPTH)
 
 
-def test_lint_plan_and_classes_answer_for_a_3000_level_chain(chain: Path) -> None:
+def test_lint_plan_and_classes_answer_for_a_chain_deeper_than_the_recursion_limit(chain: Path) -> None:
+    import sys
+
+    assert DEPTH > sys.getrecursionlimit()
     assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 13 templates, 12 predicates"
     out, _ = run("plan", str(chain / "scene.yaml"), "--ontology", str(chain))
     assert out == "_object.pick bottle right_arm table\n_object.place bottle tray right_arm\n"
     out, _ = run("classes", "--ontology", str(chain))
     lines = out.splitlines()
     deepest = next(line for line in lines if line.endswith("deep_bottle"))
-    assert deepest.index("deep_bottle") > 4 * 3000  # drawn 3000 levels deep, without a recursion error
+    assert deepest.index("deep_bottle") > 4 * DEPTH  # drawn DEPTH levels deep, without a recursion error

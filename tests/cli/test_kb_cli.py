@@ -202,11 +202,22 @@ def test_turtle_error_through_the_cli() -> None:
 
 
 # --- check --------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def checked_with_defined() -> tuple[str, str]:
+    """``(stdout, stderr)`` of ``check`` over the packaged ontology, the defined classes of ``owl/defined`` and
+    the pick-and-place scene: one HermiT run for two tests. That folder only adds classes and axioms (it
+    overrides no value, so stderr says nothing but the run), and OWL is monotonic: this whole being consistent
+    with no unsatisfiable class means the packaged ontology with the scene is so too."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.delenv("PRAGMATA_ONTOLOGY_PATH", raising=False)
+        return run("check", "-O", str(FIX / "owl" / "defined"), "--scene", PNP)
+
+
 @needs_java
-def test_check_packaged_ontology_is_consistent() -> None:
-    out, err = run("check", "--scene", PNP)
+def test_check_packaged_ontology_is_consistent(checked_with_defined: tuple[str, str]) -> None:
+    out, err = checked_with_defined
     assert out.startswith("HermiT: consistent")
-    assert err.startswith("running HermiT over the root ontology and 6 instance(s)")
+    assert err == "running HermiT over the root ontology and 6 instance(s) ...\n"
     assert "unsatisfiable classes: none" in out and "small_bottle" in out
 
 
@@ -220,8 +231,8 @@ def test_check_reports_inconsistency() -> None:
 
 
 @needs_java
-def test_check_reports_inferences() -> None:
-    out, _ = run("check", "-O", str(FIX / "owl" / "defined"), "--scene", PNP)
+def test_check_reports_inferences(checked_with_defined: tuple[str, str]) -> None:
+    out, _ = checked_with_defined
     assert "jug subClassOf _heavy_bottle" in out and "big_bottle a _on_tray" in out
 
 
