@@ -46,9 +46,12 @@ def test_quiet_turns_progress_off(monkeypatch: pytest.MonkeyPatch) -> None:
     out, err = run("-q", "run", PNP, "--seed", "0", "--no-execute")
     assert "planning (on small_bottle tray)" not in err and "place_1 [sample 1 at" not in err
     assert "success: 2 step(s) grounded" in out  # the summary is unchanged
+    # the environment variable, on a run whose goal holds already (its only progress line is the planning one)
+    holds = ("run", PNP, "--goal", "(on small_bottle table)", "--no-execute")
+    assert run(*holds)[1] == "planning (on small_bottle table)\n"
     monkeypatch.setenv("PRAGMATA_QUIET", "1")
-    _, err = run("run", PNP, "--seed", "0", "--no-execute")
-    assert "planning (on small_bottle tray)" not in err
+    out, err = run(*holds)
+    assert err == "" and "the goal holds already" in out
 
 
 def test_trace_json_and_saved_world(pnp_run: tuple[str, str, Path, Path]) -> None:
