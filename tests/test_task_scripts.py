@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import os
+import runpy
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -24,11 +27,22 @@ def test_serve_ketchup_bottle_script_solves_and_reports() -> None:
     assert "libvulkan" not in out.stderr and "Warning" not in out.stderr
 
 
-def test_a_task_script_refuses_a_bad_seed_before_any_work() -> None:
+def test_a_task_script_refuses_a_bad_seed_before_any_work(capsys: pytest.CaptureFixture[str],
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    """The script as a process once (its exit code), then the script itself run in this interpreter for the
+    other bad arguments (the same file as ``__main__``, without paying for a new interpreter)."""
+    script = ROOT / "scenes" / "pick_and_place.py"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    for args in (["-1"], ["abc"], ["0", "1"]):
-        out = subprocess.run([sys.executable, str(ROOT / "scenes" / "pick_and_place.py"), *args],
-                             capture_output=True, text=True, env=env, cwd=ROOT)
-        assert out.returncode == 2, out.stderr[-2000:]
-        assert out.stdout == "" and "usage: pick_and_place.py [SEED]" in out.stderr
-        assert "planning" not in out.stderr and "Traceback" not in out.stderr
+    out = subprocess.run([sys.executable, str(script), "-1"], capture_output=True, text=True, env=env, cwd=ROOT)
+    assert out.returncode == 2, out.stderr[-2000:]
+    said = [(out.stdout, out.stderr)]
+    monkeypatch.setattr(sys, "path", list(sys.path))  # the script puts the repository first on it
+    for args in (["abc"], ["0", "1"]):
+        monkeypatch.setattr(sys, "argv", [str(script), *args])
+        with pytest.raises(SystemExit) as exited:
+            runpy.run_path(str(script), run_name="__main__")
+        assert exited.value.code == 2
+        said.append(capsys.readouterr())
+    for stdout, stderr in said:
+        assert stdout == "" and "usage: pick_and_place.py [SEED]" in stderr
+        assert "planning" not in stderr and "Traceback" not in stderr
