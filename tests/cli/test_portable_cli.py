@@ -169,8 +169,8 @@ PAPER = ("pick_and_place", "serve_ketchup_bottle", "serve_ketchup_dispenser", "c
 @pytest.mark.parametrize("name", PAPER)
 def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Path, planned: Planned) -> None:
     """``run --from-plan`` grounds the external plan's own steps for the paper's scenes and both planners (a
-    pyperplan plan with the same steps as Fast Downward's is grounded by Fast Downward's case); one of them is
-    executed in physics."""
+    pyperplan plan with the same steps as Fast Downward's is grounded by Fast Downward's case, and a plan with
+    pragmata's own steps by ``pragmata run`` itself); one of them is executed in physics."""
     import json
 
     scene = ROOT / "scenes" / f"{name}.yaml"
@@ -178,6 +178,8 @@ def test_run_grounds_another_planners_plan(name: str, planner: str, tmp_path: Pa
     given, _ = run("plan", str(scene), "--from-plan", str(plan_file))
     if planner == "pyperplan" and given == run("plan", str(scene), "--from-plan", str(planned(scene, "fd")[2]))[0]:
         return  # the same steps as Fast Downward's plan: grounding them again would prove nothing new
+    if (name, planner) != ("pick_and_place", "fd") and given == run("plan", str(scene))[0]:
+        return  # pragmata's own plan: grounding it is what ``pragmata run`` of the scene does (the task scripts)
     trace = tmp_path / "trace.json"
     execute = [] if (name, planner) == ("pick_and_place", "fd") else ["--no-execute"]
     out, err = run("run", str(scene), "--from-plan", str(plan_file), "--trace", str(trace), *execute)
