@@ -1,10 +1,14 @@
 """A command whose optional part (a pip extra) is not installed says which extra to install, before any work.
 
-Each case runs ``pragmata`` in a subprocess in which the extra's modules are
+Each case runs ``pragmata`` in a process in which the extra's modules are
 hidden from the import system (every finder on ``sys.meta_path`` is wrapped
 so that it does not find them): imports fail with
 :class:`ModuleNotFoundError` and :func:`importlib.util.find_spec` answers
-``None``, exactly as when the distribution is not installed.
+``None``, exactly as when the distribution is not installed. The cases' processes
+are forked from one interpreter that has imported the entry point (:mod:`forked`;
+it imports none of the hidden modules, which the forked process checks before it
+hides them), so each starts as a new ``pragmata`` would; :func:`_pragmata_without`
+runs a new interpreter, for the test elsewhere.
 """
 
 from __future__ import annotations
@@ -13,43 +17,51 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Callable, Iterator
 
 import pytest
+from forked import WITHOUT, Forked, Forker
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 SCENE = ROOT / "scenes" / "pick_and_place.yaml"
 
-HIDE = """
-import sys
-
-HIDDEN = set(sys.argv[1].split(","))
-
-
-class Without:
-    def __init__(self, finder):
-        self.finder = finder
-
-    def __getattr__(self, name):  # find_distributions, invalidate_caches, ...
-        return getattr(self.finder, name)
-
-    def find_spec(self, name, path=None, target=None):
-        if name.split(".")[0] in HIDDEN:
-            return None
-        return self.finder.find_spec(name, path, target)
-
-
-sys.meta_path[:] = [Without(f) for f in sys.meta_path]
+#: what a new interpreter runs: the finder wrapper over every finder, then pragmata (the hidden names, then
+#: pragmata's arguments)
+HIDE = WITHOUT + """
+sys.meta_path[:] = [Without(f, set(sys.argv[1].split(","))) for f in sys.meta_path]
 from reasoner.cli import main
 
 sys.exit(main(sys.argv[2:]))
 """
 
 
-def _pragmata_without(hidden: str, *args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+def _env() -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if k not in ("PRAGMATA_ONTOLOGY_PATH", "PRAGMATA_KB")}
     env.update(PYTHONPATH=str(ROOT), PRAGMATA_QUIET="1")
+    return env
+
+
+def _pragmata_without(hidden: str, *args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    """``pragmata *args`` in a new interpreter in ``cwd`` with the comma-separated ``hidden`` modules hidden."""
     return subprocess.run([sys.executable, "-c", HIDE, hidden, *args], capture_output=True, text=True, cwd=cwd,
-                          env=env)
+                          env=_env())
+
+
+Hiding = Callable[..., Forked]
+
+
+@pytest.fixture(scope="module")
+def without(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Hiding]:
+    """``without(hidden, *args, cwd=folder)``: as :func:`_pragmata_without`, in a process forked from one
+    interpreter that imported the entry point (:mod:`forked`)."""
+    forker = Forker(tmp_path_factory.mktemp("without"), _env())
+
+    def run(hidden: str, *args: str, cwd: Path) -> Forked:
+        return forker.run(*args, cwd=cwd, hidden=tuple(hidden.split(",")))
+
+    yield run
+    forker.close()
+    assert forker.import_stderr.read_text() == ""  # the import printed nothing
 
 
 @pytest.mark.parametrize(("hidden", "args", "extra", "module"), [
@@ -58,8 +70,9 @@ def _pragmata_without(hidden: str, *args: str, cwd: Path) -> subprocess.Complete
     ("owlready2", ("check",), "owl", "owlready2"),
 ])
 def test_a_command_missing_an_extra_names_it_and_exits_1(hidden: str, args: tuple[str, ...], extra: str,
-                                                        module: str | None, tmp_path: Path) -> None:
-    out = _pragmata_without(hidden, *args, cwd=tmp_path)
+                                                        module: str | None, tmp_path: Path,
+                                                        without: Hiding) -> None:
+    out = without(hidden, *args, cwd=tmp_path)
     assert out.returncode == 1, out.stdout + out.stderr
     assert "Traceback" not in out.stderr
     (line,) = out.stderr.splitlines()  # refused before any work: no progress, no other output
@@ -71,11 +84,11 @@ def test_a_command_missing_an_extra_names_it_and_exits_1(hidden: str, args: tupl
     assert not (tmp_path / "film.gif").exists()
 
 
-def test_the_fast_downward_planner_missing_names_the_fd_extra(tmp_path: Path) -> None:
-    out = _pragmata_without("up_fast_downward", "plan", str(SCENE), "--planner", "fd", cwd=tmp_path)
+def test_the_fast_downward_planner_missing_names_the_fd_extra(tmp_path: Path, without: Hiding) -> None:
+    out = without("up_fast_downward", "plan", str(SCENE), "--planner", "fd", cwd=tmp_path)
     assert out.returncode == 1, out.stdout + out.stderr
     assert out.stderr.strip().endswith("fd: Fast Downward (up-fast-downward) is not installed "
                                        "(install it with: pip install 'pragmata[fd]')"), out.stderr
-    ok = _pragmata_without("up_fast_downward", "plan", str(SCENE), cwd=tmp_path)  # pyperplan is in the core
+    ok = without("up_fast_downward", "plan", str(SCENE), cwd=tmp_path)  # pyperplan is in the core
     assert ok.returncode == 0, ok.stderr
     assert "_object.place small_bottle tray right_arm" in ok.stdout

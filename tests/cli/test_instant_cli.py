@@ -1,8 +1,11 @@
 """The commands that do not simulate import nothing of the simulator, and print no library warnings.
 
-Each command runs in a fresh interpreter (a subprocess), through the same
-entry point as the ``pragmata`` script; afterwards the interpreter lists the
-top-level packages it imported. None of the simulator's may be among them.
+Each command runs in a fresh process through the same entry point as the
+``pragmata`` script; afterwards the process lists the top-level packages it
+imported. None of the simulator's may be among them. The processes are forked
+from one interpreter that has only imported that entry point (:mod:`forked`),
+so each command starts as a new interpreter would; what the import itself
+prints is checked too.
 """
 
 from __future__ import annotations
@@ -13,9 +16,11 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Iterator
 
 import owlready2
 import pytest
+from forked import Forked, Forker
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
@@ -23,15 +28,6 @@ PNP = str(ROOT / "scenes" / "pick_and_place.yaml")
 #: top-level packages of the simulator and motion stack (and what only they pull in)
 SIMULATOR = ("sapien", "mplib", "toppra", "matplotlib", "ompl", "trimesh", "coacd", "imageio", "grounding.sim",
              "grounding.engine", "scipy")
-
-_PROBE = """
-import json, sys
-from reasoner.cli import main
-code = main(sys.argv[2:])
-mods = sorted(m for m in sys.modules if m.split('.')[0] in {tops!r} or m in {full!r})
-with open(sys.argv[1], 'w') as f:
-    json.dump({{'code': code, 'modules': mods}}, f)
-"""
 
 COMMANDS = [
     ["query", "SELECT ?c WHERE { ?c rdfs:subClassOf* p:_container }", "--format", "json"],
@@ -52,16 +48,21 @@ GEOMETRY = {"lint": ("trimesh", "scipy")}
 needs_java = pytest.mark.skipif(shutil.which(owlready2.JAVA_EXE) is None, reason="HermiT needs Java")
 
 
-def _probe(args: list[str], tmp_path: Path) -> tuple[dict[str, object], subprocess.CompletedProcess[str]]:
-    tops = tuple(sorted({m.split(".")[0] for m in SIMULATOR if "." not in m}))
-    full = tuple(sorted(m for m in SIMULATOR if "." in m))
-    out = tmp_path / "probe.json"
+@pytest.fixture(scope="module")
+def forker(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Forker]:
     env = {k: v for k, v in os.environ.items() if k not in ("PRAGMATA_ONTOLOGY_PATH", "PYTHONWARNINGS")}
     env["PYTHONPATH"] = str(ROOT)
-    proc = subprocess.run([sys.executable, "-c", _PROBE.format(tops=tops, full=full), str(out), *args],
-                          capture_output=True, text=True, cwd=ROOT, env=env, check=False)
-    assert out.is_file(), proc.stderr
-    return json.loads(out.read_text()), proc
+    f = Forker(tmp_path_factory.mktemp("forked"), env)
+    yield f
+    f.close()
+
+
+def _probe(args: list[str], forker: Forker) -> Forked:
+    """``pragmata *args`` in a fresh process (:mod:`forked`); the import of the entry point printed no warning."""
+    probed = forker.run(*args, listed=SIMULATOR)
+    imported = forker.import_stderr.read_text()
+    assert "Warning" not in imported and "warn" not in imported.lower(), imported
+    return probed
 
 
 def _checked_robots() -> None:
@@ -75,22 +76,22 @@ def _checked_robots() -> None:
 
 
 @pytest.mark.parametrize("args", COMMANDS, ids=[" ".join(a[:1] + a[2:]) for a in COMMANDS])
-def test_command_imports_no_simulator(args: list[str], tmp_path: Path) -> None:
+def test_command_imports_no_simulator(args: list[str], forker: Forker) -> None:
     if args[0] == "lint":
         _checked_robots()
-    data, proc = _probe(args, tmp_path)
-    assert data["code"] == 0, proc.stderr
+    probed = _probe(args, forker)
+    assert probed.returncode == 0, probed.stderr
     allowed = GEOMETRY.get(args[0], ())
-    modules = [m for m in data["modules"] if m.split(".")[0] not in allowed]  # type: ignore[attr-defined]
+    modules = [m for m in probed.modules if m.split(".")[0] not in allowed]
     assert modules == [], f"pragmata {args[0]} imported {modules}"
-    assert "Warning" not in proc.stderr and "warn" not in proc.stderr.lower(), proc.stderr
+    assert "Warning" not in probed.stderr and "warn" not in probed.stderr.lower(), probed.stderr
 
 
 @needs_java
-def test_check_imports_no_simulator(tmp_path: Path) -> None:
-    data, proc = _probe(["check"], tmp_path)
-    assert data["code"] == 0, proc.stderr
-    assert data["modules"] == []
+def test_check_imports_no_simulator(forker: Forker) -> None:
+    probed = _probe(["check"], forker)
+    assert probed.returncode == 0, probed.stderr
+    assert probed.modules == []
 
 
 def test_query_prints_nothing_on_stderr() -> None:
