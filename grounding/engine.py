@@ -11,10 +11,20 @@ entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
 simulated alternatives is bounded (``Settings.max_attempts``).
 
-Determinism: the body and the robot get one ``numpy.random.Generator`` each
-per (step, attempt), derived from the run seed, the replan number, the step
-and the number of times the step's body was called; the same world, plan and
-seed give the same attempts.
+Determinism: every random draw comes from a generator derived from the run
+seed, in one of two ways (the setting ``seeding``). ``per_call``, the default:
+the body and the robot get one generator each per call of the step's body,
+from the run seed, the replan number, the step's index and how often its body
+was called. ``per_alternative``: from the identity of what is drawn for
+(:mod:`grounding.seeding`): a body's from its step (template, arguments,
+which occurrence of that step in the plan) and the alternatives chosen at the
+steps before it, the robot's for one alternative from the step and the
+alternative's key (a grasp's name, a placement's spot); not from the replan
+number nor from how often a step was entered, so removing, adding or
+reordering one alternative moves no other alternative's geometry, and an
+alternative tried again from the same state goes the same way (in another
+plan, in the next run). Either way the same world, plan, seed and settings
+give the same attempts.
 
 A failed attempt that had planned motions before its failed operation
 (the filter pass plans none) keeps them as its ``motion``
@@ -59,6 +69,7 @@ from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
 from .robot import Robot
+from .seeding import derive
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
@@ -225,11 +236,23 @@ class Grounder:
         self.motions_kept = 0  # failed attempts whose planned motion the trace holds (:data:`MAX_ATTEMPT_MOTIONS`)
 
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
+        """The generator of ``seeding: per_call``: of the body (``which`` 0) or the robot (1) at one call."""
         return np.random.default_rng([self.seed, replan, step, call, which])
+
+    @staticmethod
+    def _step_keys(steps: Sequence[StepSpec]) -> list[tuple[str, int]]:
+        """Each step's identity for seeding: its text and which occurrence of that text in the plan it is."""
+        seen: Counter[str] = Counter()
+        out = []
+        for s in steps:
+            out.append((str(s), seen[str(s)]))
+            seen[str(s)] += 1
+        return out
 
     def ground(self, steps: Sequence[StepSpec], start: SimState, *, replan: int = 0) -> GroundingResult:
         """Ground ``steps`` from ``start`` with backtracking (see the module docstring).
 
+        :param replan: which plan of the run this is (the draws of ``seeding: per_call`` depend on it).
         :raises GroundingError: when a body raises or returns something other than an
             alternative, or an operation meets bad input — naming the template and step.
         :raises MotionSafetyTimeout: when a motion query hits the safety net (see the module docstring).
@@ -238,7 +261,9 @@ class Grounder:
         bodies = [resolve(s.body, template=s.template) for s in steps]
         states: list[SimState | None] = [start] + [None] * n
         histories: list[list[str] | None] = [None] * n
-        calls = [0] * n
+        keys = self._step_keys(steps)
+        per_alternative = self.robot.settings.seeding == "per_alternative"
+        calls = [0] * n  # body calls per step (the generators of ``seeding: per_call``)
         ever_ok = [False] * n
         active: list[str | None] = [None] * n
         chosen: list[ChosenStep | None] = [None] * n
@@ -257,10 +282,15 @@ class Grounder:
                 histories[i] = []
             history = histories[i]
             assert history is not None
-            body_rng, robot_rng = self._rng(replan, i, calls[i], 0), self._rng(replan, i, calls[i], 1)
+            if per_alternative:
+                path = tuple(c.alternative.identity for c in chosen[:i] if c is not None)
+                body_key: tuple[Any, ...] = ("body", *keys[i], path)
+                body_rng = derive(self.seed, *body_key, len(history))
+            else:
+                body_key, body_rng = (), self._rng(replan, i, calls[i], 0)
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
-                              state.joint_values, state.holding, dict(self.body_settings))
+                              state.joint_values, state.holding, dict(self.body_settings), seed=self.seed, key=body_key)
             where = f"step {i + 1} ({step})"
             try:
                 alt = bodies[i](ctx, *step.args)
@@ -297,6 +327,8 @@ class Grounder:
                 break
             self.counters[step.action] += 1
             aid = f"{step.action}_{self.counters[step.action]}"
+            robot_rng = derive(self.seed, "robot", *keys[i], alt.identity) if per_alternative else \
+                self._rng(replan, i, calls[i] - 1, 1)
             try:
                 sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
                                       grasp=str(alt.params.get("grasp", "")), removes=alt.removes,

@@ -115,10 +115,21 @@ class Alternative:
 
     ``params`` records the chosen parameters (grasp name, placement sample) so a
     successful run can store them; ``removes`` names objects the step takes out
-    of the world geometrically (a cut ribbon).
+    of the world geometrically (a cut ribbon). ``key`` is what identifies the
+    alternative within its step whatever else is tried (a grasp's name, a
+    placement's spot on its support; default: the label): the robot's random
+    draws for it are derived from the run seed, the step and this key
+    (:mod:`grounding.seeding`), so it goes the same way from the same state
+    wherever it comes in the search, and in the next run.
     """
 
     label: str
     ops: tuple[Op, ...]
     params: dict[str, Any] = field(default_factory=dict)
     removes: tuple[str, ...] = ()
+    key: str = ""
+
+    @property
+    def identity(self) -> str:
+        """:attr:`key`, or the label when the body gave none."""
+        return self.key or self.label

@@ -192,6 +192,10 @@ class Settings:
     :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
         (``fine``: 480 Hz and SAPIEN's default solver; ``fast``: 120 Hz; ``quick``, the default: 60 Hz).
         Monitored step-by-step execution (``faults``, ``monitor``) keeps ``fine``.
+    :param seeding: where grounding's random draws come from, one of :data:`grounding.seeding.SEEDINGS`:
+        ``per_call`` (the default) one generator per call of a step's body, from the run seed, the replan
+        number, the step's index and how often its body was called; ``per_alternative`` one per
+        alternative, from the run seed and the alternative's identity (:mod:`grounding.seeding`).
     """
 
     filter_first: bool = True
@@ -213,6 +217,7 @@ class Settings:
     #: gaps and overlaps up to this many metres count as contact in the physical checks of a world
     contact_tolerance: float = CONTACT_TOLERANCE
     physics: str = "quick"
+    seeding: str = "per_call"
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

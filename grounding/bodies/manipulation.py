@@ -193,8 +193,10 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     The free surface is the support area, shrunk by ``o``'s footprint so that it
     stays inside, without the footprints of what already stands there (each
     grown by ``o``'s footprint): the paper's "surface of the tray and footprint
-    of the small bottle". A sample is drawn by rejection from the rng (at most
-    ``FREE_DRAWS`` draws); at most ``place_samples`` samples (the paper uses
+    of the small bottle". A sample is drawn by rejection (at most ``FREE_DRAWS``
+    draws) from a generator of its own, the n-th uniform sample of the step's
+    (:meth:`BodyContext.rng_for`), so a learned spot tried before it moves none
+    of the samples; at most ``place_samples`` samples (the paper uses
     three) are drawn per call. Whether the *hand* fits is for the robot to find out.
 
     With the body setting ``placement: packing`` the samples are instead the free
@@ -244,15 +246,16 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
             ctx.history.append(label)
             spot_xy, why, learned = (x, y), reason, True
             break
+    tried = sum(1 for h in ctx.history if h.startswith("sample"))  # samples this step drew before (not learned)
     if spot_xy is None and ctx.setting("placement", "uniform") == "packing":
         spots = [xy for xy in _lattice(free_x, free_y, me, float(ctx.setting("packing_gap", PACKING_GAP)))
                  if all(_apart(xy, me, other) for other in blocked)]
-        tried = sum(1 for h in ctx.history if h.startswith("sample"))
         spot_xy = spots[tried] if tried < len(spots) else None
     if spot_xy is None:  # uniform draws; after the lattice too: a surface is full only if no draw fits either
+        rng = ctx.rng_for("sample", tried)  # the n-th sample's own draws: a learned spot before it moves none
         for draw in range(FREE_DRAWS):
-            x = float(ctx.rng.uniform(-free_x, free_x))
-            y = float(ctx.rng.uniform(-free_y, free_y))
+            x = float(rng.uniform(-free_x, free_x))
+            y = float(rng.uniform(-free_y, free_y))
             near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
             if fits(x, y) and not near_bad:
                 spot_xy = (x, y)
@@ -281,10 +284,13 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         retreat(m, (0.0, 0.0, -LIFT), "tool"),
     )
     label = f"sample {k}{' (learned)' if learned else ''} at ({goal.p[0]:.3f}, {goal.p[1]:.3f})"
+    offset = (round(spot_xy[0], 4), round(spot_xy[1], 4))
     params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k,
               **({"approach": round(lift, 4)} if lift != LIFT else {}),
-              "offset": (round(spot_xy[0], 4), round(spot_xy[1], 4)), **({"ordered_by": why} if why else {})}
-    return Alternative(label, ops, params)
+              "offset": offset, **({"ordered_by": why} if why else {})}
+    # its identity is the spot on the support (not the sample's number): a learned spot is the same alternative
+    # as the sample that found it, and gets the same draws of the robot
+    return Alternative(label, ops, params, key=f"spot {offset[0]:.4f} {offset[1]:.4f}")
 
 
 #: a drawn placement closer than this (metres, in the support frame) to one that failed before is drawn again

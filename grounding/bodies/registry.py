@@ -21,6 +21,7 @@ from kb.ontology import closest
 from kb.plugins import EntryPointRegistry
 
 from ..ops import Alternative
+from ..seeding import SEEDINGS, derive
 
 if typing.TYPE_CHECKING:  # pragma: no cover
     from ..reasons import Reason
@@ -31,8 +32,12 @@ class BodyContext:
     """What a body may read while it grounds one step.
 
     ``history`` is the step's object history (labels of alternatives already
-    tried, the paper's ``self.history``); ``rng`` is seeded per step and
-    attempt by the grounding engine; ``pose``/``joints``/``holding`` read the
+    tried, the paper's ``self.history``); ``rng`` is the generator of the
+    alternative this call gives (the ``len(history)``-th of the step, after the
+    alternatives chosen before it); :meth:`rng_for` gives a generator for any
+    name the body chooses (the place body draws its ``("sample", n)``-th uniform
+    sample from one), both derived from the run seed and :attr:`key`
+    (:mod:`grounding.seeding`); ``pose``/``joints``/``holding`` read the
     *simulated* world as it stands before the step.
     """
 
@@ -52,6 +57,19 @@ class BodyContext:
     #: object fits the hand: :func:`grounding.bodies.manipulation.next_grasp_why`); the engine then
     #: stops grounding with it and no failure fact is derived from it
     why_none: "Reason | None" = None
+    #: the run seed, and the identity of this call's step (template, arguments, occurrence in the plan, the
+    #: alternatives chosen at the steps before it) that :meth:`rng_for` derives generators from
+    seed: int = 0
+    key: tuple[Any, ...] = ()
+
+    def rng_for(self, *what: Any) -> np.random.Generator:
+        """A generator for ``what`` (e.g. ``("sample", 2)``) at this step: the same in every call and run with
+        the same seed and step, whatever other alternatives were drawn or tried before
+        (:func:`grounding.seeding.derive`). Without a :attr:`key` (the setting ``seeding: per_call``) it is
+        this call's :attr:`rng`."""
+        if not self.key:
+            return self.rng
+        return derive(self.seed, *self.key, *what)
 
     def setting(self, name: str, default: Any) -> Any:
         return self.settings.get(name, default)
@@ -189,7 +207,7 @@ def setting_types() -> dict[str, tuple[type, tuple[str, ...]]]:
     registered()  # the built-in bodies and installed plugins declare theirs on import
     from ..base import stance  # noqa: F401  (declares where a mobile robot may stand)
     hints = typing.get_type_hints(Settings)
-    choices = {"physics": tuple(PHYSICS)}
+    choices = {"physics": tuple(PHYSICS), "seeding": SEEDINGS}
     out: dict[str, tuple[type, tuple[str, ...]]] = {f.name: (hints[f.name], choices.get(f.name, ()))
                                                     for f in fields(Settings)}
     out.update({n: (t, ()) for n, t in RUN_SETTINGS.items()})

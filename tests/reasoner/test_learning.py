@@ -1,12 +1,16 @@
 """Experience makes the next run cheaper: what worked, what failed and what led nowhere reorders the
-alternatives of the next run, each with the experience that caused its place (dispenser scene, seed 0)."""
+alternatives of the next run, each with the experience that caused its place (dispenser scene and the
+crowded tray, seed 0)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from kb import load_kb, load_scene
-from reasoner.run import run_task
+import pyoxigraph as ox
+
+from kb import KnowledgeBase, load_kb, load_scene
+from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH
+from reasoner.run import RunResult, run_task
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 GOAL = "(filled bowl ketchup)"
@@ -38,3 +42,29 @@ def test_the_second_run_of_the_dispenser_needs_at_most_half_the_attempts() -> No
     failed = {r.alternative for r in records if r.outcome == "failed" and r.template == "_object.pick"}
     assert failed and not failed & set(tried)  # ... and those that failed for geometry are not reached
     assert "ordered_by" not in {k for r in again.world.experience() for k in r.params}  # not kept as a parameter
+
+
+def test_the_second_run_of_the_crowded_tray_needs_at_most_half_the_attempts(
+        crowded_run: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, first = crowded_run
+    assert first.success and first.trace.replans == 1, first.message  # it had to find the obstacle
+    # what a saved world keeps besides the world: the failure facts and the experience, onto the scene's start
+    learned = [q for g in (FAILURES_GRAPH, EXPERIENCE_GRAPH) for q in kb.store.quads(None, None, None, ox.NamedNode(g))]
+    again = load_kb(use_env=False)
+    load_scene(again, SCENES / "pick_and_place_crowded.yaml")
+    again.store.add(learned)
+    again.world.refresh_failures()
+    assert again.world.holds("obstructs", "medium_bottle", "small_bottle", "narrow_tray")  # the same geometry
+    second = run_task(again, "(on small_bottle narrow_tray)", seed=0, settings={"execute": False})
+    assert second.success, second.message
+    n1, n2 = len(first.trace.attempts), len(second.trace.attempts)
+    assert n1 > 2 * len(first.steps) and n2 <= n1 / 2, (n1, n2)
+    assert second.trace.replans == 0 and [str(s) for s in second.steps] == [str(s) for s in first.steps]
+    # each step's first alternative is the one that was executed in the first run, and it works again
+    executed = {x["template"] + " " + " ".join(x["args"]): x["params"] for x in first.trace.learned}
+    for a in second.trace.attempts:
+        assert a.ok and "worked" in a.params["ordered_by"], (a.id, a.alternative, a.reason)
+    for item in second.trace.learned:
+        before = executed[item["template"] + " " + " ".join(item["args"])]
+        assert item["params"].get("grasp") == before.get("grasp")
+        assert item["params"].get("offset") == before.get("offset")

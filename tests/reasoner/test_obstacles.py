@@ -17,7 +17,7 @@ from kb import FailureReason, FailureRecord, KnowledgeBase, WorldError, load_kb,
 from reasoner.obstacles import blame, movable
 from reasoner.pddl import check_plan, format_domain, portable_task
 from reasoner.pddl.portable import format_portable_domain, format_portable_problem
-from reasoner.run import run_task
+from reasoner.run import RunResult, run_task
 from reasoner.solve import plan_goal
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
@@ -73,9 +73,9 @@ def check_saved(kb: KnowledgeBase, path: Path, fact: dict[str, str]) -> None:
     assert rows[0]["status"] == "expired"
 
 
-def test_crowded_tray_solved_by_moving_the_medium_bottle_first(tmp_path: Path) -> None:
-    kb = world("pick_and_place_crowded.yaml")
-    res = run_task(kb, CROWDED_GOAL, seed=0, scene="pick_and_place_crowded")
+def test_crowded_tray_solved_by_moving_the_medium_bottle_first(
+        tmp_path: Path, crowded_run: tuple[KnowledgeBase, RunResult]) -> None:
+    kb, res = crowded_run
     assert res.success, res.message
     assert res.failures == (("obstructs", "medium_bottle", "small_bottle", "narrow_tray"),)
     first, second = res.trace.plans
