@@ -12,7 +12,9 @@ that keeps a false one from doing harm:
 - when grounding fails after alternatives tried first because experience said
   they worked (:func:`from_experience`), no fact is written yet: that experience
   loses rank (a newer ``dead_end`` record of each such alternative) and grounding
-  goes on without experience (:meth:`Doubts._demote`).
+  goes on without experience (:meth:`Doubts._demote`) — unless the failure is
+  one no order of alternatives could change (:func:`covered_regardless`: a
+  surface covered by what no earlier step moved).
 """
 
 from __future__ import annotations
@@ -32,13 +34,22 @@ def _fact(f: tuple[str, ...]) -> str:
 if TYPE_CHECKING:
     from grounding import Grounding
 
-__all__ = ["Doubts", "from_experience"]
+__all__ = ["Doubts", "covered_regardless", "from_experience"]
 
 
 def from_experience(attempt: Any) -> bool:
     """Whether an attempt's alternative was tried first because experience said it worked before."""
     why = str(attempt.params.get("ordered_by", ""))
     return ": worked" in why and "no later step" not in why
+
+
+def covered_regardless(failure: Any, steps: Sequence[Any]) -> bool:
+    """Whether a grounding ``failure`` is one no order of alternatives could change: its step had no
+    alternative at all because what stands on the surface covers it (``in_the_way``), and no earlier step of
+    the plan moved any of that. Experience only reorders the earlier steps' alternatives, so it cannot have
+    caused such a failure, and it is not doubted."""
+    moved = {s.args[0] for s in steps[:failure.step] if s.args}
+    return failure.kind == "no_alternative" and bool(failure.in_the_way) and not moved & set(failure.in_the_way)
 
 
 class Doubts:

@@ -47,7 +47,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
 from .obstacles import obstacle_failure
-from .doubts import Doubts, _fact, from_experience
+from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
 from .requirements import require_ok
@@ -240,7 +240,7 @@ class _Run(Doubts):
                 continue
             f = res.failure
             assert f is not None
-            misled = [a for a in res.attempts if from_experience(a)]
+            misled = [] if covered_regardless(f, outcome.steps) else [a for a in res.attempts if from_experience(a)]
             if misled and f.manipulator and f.obj and not self.experience_off:
                 self._demote(outcome, misled)  # no fact yet: first the same without experience
                 tried.discard(key)

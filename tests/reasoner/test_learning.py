@@ -68,3 +68,24 @@ def test_the_second_run_of_the_crowded_tray_needs_at_most_half_the_attempts(
         before = executed[item["template"] + " " + " ".join(item["args"])]
         assert item["params"].get("grasp") == before.get("grasp")
         assert item["params"].get("offset") == before.get("offset")
+
+
+def test_experience_alone_is_not_doubted_for_a_tray_that_no_order_of_grasps_could_free(
+        crowded_run: tuple[KnowledgeBase, RunResult]) -> None:
+    # the experience without the failure facts: the obstacle is found again (every grasp, then no free spot on
+    # the tray), and the grasps experience put first did not cause that; before, the run grounded the plan once
+    # more without experience and went on without it (22 attempts against the first run's 18)
+    kb, first = crowded_run
+    again = load_kb(use_env=False)
+    load_scene(again, SCENES / "pick_and_place_crowded.yaml")
+    again.store.add(list(kb.store.quads(None, None, None, ox.NamedNode(EXPERIENCE_GRAPH))))
+    second = run_task(again, "(on small_bottle narrow_tray)", seed=0, settings={"execute": False})
+    assert second.success, second.message
+    assert second.failures == (("obstructs", "medium_bottle", "small_bottle", "narrow_tray"),)
+    found, solved = second.trace.plans  # no plan grounded again without experience
+    assert found.failure is not None and found.failure["in_the_way"] == ["medium_bottle"]
+    assert all(a.ok and "worked" in a.params["ordered_by"] for a in solved.attempts)  # experience still on
+    assert len(second.trace.attempts) < len(first.trace.attempts)
+    facts = again.query("""SELECT ?e WHERE { GRAPH w:failures { ?f a pc:Failure ; pc:factPredicate p:obstructs ;
+        pc:fromExperience ?e } }""").values()
+    assert facts == []  # not blamed on experience
