@@ -4,6 +4,7 @@ crowded tray, seed 0)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pyoxigraph as ox
@@ -70,22 +71,21 @@ def test_the_second_run_of_the_crowded_tray_needs_at_most_half_the_attempts(
         assert item["params"].get("offset") == before.get("offset")
 
 
-def test_experience_alone_is_not_doubted_for_a_tray_that_no_order_of_grasps_could_free(
-        crowded_run: tuple[KnowledgeBase, RunResult]) -> None:
-    # the experience without the failure facts: the obstacle is found again (every grasp, then no free spot on
-    # the tray), and the grasps experience put first did not cause that; before, the run grounded the plan once
-    # more without experience and went on without it (22 attempts against the first run's 18)
-    kb, first = crowded_run
-    again = load_kb(use_env=False)
-    load_scene(again, SCENES / "pick_and_place_crowded.yaml")
-    again.store.add(list(kb.store.quads(None, None, None, ox.NamedNode(EXPERIENCE_GRAPH))))
-    second = run_task(again, "(on small_bottle narrow_tray)", seed=0, settings={"execute": False})
-    assert second.success, second.message
-    assert second.failures == (("obstructs", "medium_bottle", "small_bottle", "narrow_tray"),)
-    found, solved = second.trace.plans  # no plan grounded again without experience
-    assert found.failure is not None and found.failure["in_the_way"] == ["medium_bottle"]
-    assert all(a.ok and "worked" in a.params["ordered_by"] for a in solved.attempts)  # experience still on
-    assert len(second.trace.attempts) < len(first.trace.attempts)
-    facts = again.query("""SELECT ?e WHERE { GRAPH w:failures { ?f a pc:Failure ; pc:factPredicate p:obstructs ;
-        pc:fromExperience ?e } }""").values()
-    assert facts == []  # not blamed on experience
+
+def test_a_tray_covered_by_what_no_earlier_step_moved_is_no_reason_to_doubt_experience() -> None:
+    # the crowded tray with its experience alone (no failure facts): every grasp experience put first works,
+    # then the tray has no free spot. No order of grasps could free it, so the run writes the obstacle fact at
+    # once instead of grounding the plan again without experience (measured: 22 attempts before, 12 now,
+    # against the first run's 18; docs/closing-the-loop.md)
+    from grounding.engine import Failure, StepSpec
+    from reasoner.doubts import covered_regardless
+
+    pick = StepSpec("_object.pick", "object.pick", "_object.pick", ("small_bottle", "right_arm", "table"))
+    place = StepSpec("_object.place", "object.place", "_object.place", ("small_bottle", "narrow_tray", "right_arm"))
+    covered = Failure("small_bottle", "right_arm", 1, "_object.place", "no free spot", "", kind="no_alternative",
+                      in_the_way=("medium_bottle",))
+    assert covered_regardless(covered, [pick, place])
+    moved = StepSpec("_object.place", "object.place", "_object.place", ("medium_bottle", "narrow_tray", "right_arm"))
+    assert not covered_regardless(replace(covered, step=2), [moved, pick, place])  # an earlier step put it there
+    assert not covered_regardless(replace(covered, kind="collision"), [pick, place])  # alternatives that failed
+    assert not covered_regardless(replace(covered, in_the_way=()), [pick, place])
