@@ -1,8 +1,11 @@
 """Random generators per alternative: derived from the run seed and a stable key, not from the search order.
 
-Every random draw of grounding (a placement sample, the IK restarts, an RRT
-run's seed, where a mobile base may stand) comes from a generator made by
-:func:`derive` from the run seed and the *identity* of what it is drawn for:
+With the setting ``seeding: per_alternative`` (:class:`grounding.simstate.Settings`;
+the default ``per_call`` keeps one generator per call of a step's body, see
+:mod:`grounding.engine`) every random draw of grounding (a placement sample,
+the IK restarts, an RRT run's seed, where a mobile base may stand) comes from
+a generator made by :func:`derive` from the run seed and the *identity* of
+what it is drawn for:
 
 * a body's draws (:meth:`grounding.bodies.BodyContext.rng_for`): the step
   (template and arguments, and which occurrence of that step in the plan it
