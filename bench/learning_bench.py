@@ -10,7 +10,7 @@ expire, the experience stays); run 4 is run 3 without any experience, for compar
 attempts and the time spent in IK, collision checks and motion planning are
 what experience changes. Seed 0 (``--seed``). Prints a Markdown table.
 
-Run: ``python bench/learning_bench.py [--only pick_and_place ...] [--shift 0.03]``.
+Run: ``python bench/learning_bench.py [--only pick_and_place ...] [--shift 0.03] [--set seeding=per_alternative]``.
 """
 
 from __future__ import annotations
@@ -64,21 +64,26 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--shift", type=float, default=0.03)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--set", dest="assignments", action="append", default=[], metavar="NAME=VALUE",
+                    help="a grounding or body setting for every run (e.g. seeding=per_alternative)")
     args = ap.parse_args(argv)
+    from grounding.bodies.registry import parse_setting
+
+    settings = {"execute": False, **dict(parse_setting(a) for a in args.assignments)}
     logging.basicConfig(level=logging.ERROR)
     rows = []
     for scene in SCENES:
         if args.only and scene not in args.only:
             continue
         kb, goal = fresh(scene, [])
-        first = run_task(kb, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        first = run_task(kb, goal, seed=args.seed, scene=scene, settings=settings)
         learned = learned_graphs(kb)
         kb2, _ = fresh(scene, learned)
-        second = run_task(kb2, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        second = run_task(kb2, goal, seed=args.seed, scene=scene, settings=settings)
         kb3, _ = fresh(scene, learned, args.shift)
-        moved = run_task(kb3, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        moved = run_task(kb3, goal, seed=args.seed, scene=scene, settings=settings)
         kb4, _ = fresh(scene, [], args.shift)
-        alone = run_task(kb4, goal, seed=args.seed, scene=scene, settings={"execute": False})
+        alone = run_task(kb4, goal, seed=args.seed, scene=scene, settings=settings)
         cells = [scene, str(len(first.steps))]
         for r in (first, second, moved, alone):
             cells.append(f"{len(r.trace.attempts)}{'' if r.success else ' (failed)'}")
