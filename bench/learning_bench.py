@@ -95,8 +95,8 @@ def main(argv: list[str] | None = None) -> None:
             "grounding s run 1", "run 2", "moved", "moved, no experience"]
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join("---" for _ in head) + "|")
-    for r in rows:
-        print("| " + " | ".join(r) + " |")
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":
