@@ -29,6 +29,12 @@ load, so that no two libraries see different robots:
 * mesh file names (``package://``, relative or absolute) are rewritten
   relative to the output folder, because mplib resolves them against the URDF's
   folder even when they are absolute;
+* a ``<collision>`` mesh becomes its convex hull (:func:`_hull_file`, written
+  into the output folder): SAPIEN collides a link's mesh as its convex hull,
+  mplib's FCL as the triangles themselves, so a concave link (the PR2's
+  forearm: 1.98 l of mesh, 2.71 l of hull) let planning pass an obstacle
+  through a hollow that the physics fills (the PR2 pushed a tray 16 mm
+  placing a can beside its rim). With the hull in the file both see one shape;
 * the SRDF keeps only its ``disable_collisions`` pairs (of links that exist)
   and adds every parent–child pair; it is for mplib. SAPIEN gets an SRDF
   without pairs (``physics.srdf``): its loader encodes at most 31 pairs, and
@@ -63,7 +69,7 @@ from kb.urdf import MOVABLE, Tree, child_attr, joint_limits, joint_motion, joint
 
 __all__ = ["ArmChain", "PreparedRobot", "cache_dir", "check", "prepare"]
 
-VERSION = "4"  # bump when the processing changes: it is part of the cache key
+VERSION = "6"  # bump when the processing changes: it is part of the cache key
 BASE_LINK = "pragmata_base"
 #: the joints a mobile base gets, in chain order from the world-fixed root
 BASE_JOINTS = ("pragmata_base_x", "pragmata_base_y", "pragmata_base_yaw")
@@ -332,9 +338,12 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
         for vis in link.findall("visual"):
             if not visuals:
                 link.remove(vis)
+        hulls = {id(m) for c in link.findall("collision") for m in c.iter("mesh")}
         for mesh in link.iter("mesh"):
             fn = mesh.get("filename", "")
             src = resolve_file(fn, desc.urdf)
+            if id(mesh) in hulls:
+                src = _hull_file(src, out, desc.name)
             mesh.set("filename", os.path.relpath(src, out))
     for j in root.findall("joint"):
         for m in j.findall("mimic"):
@@ -374,6 +383,30 @@ def prepare(desc: RobotDescription, *, visuals: bool = False) -> PreparedRobot:
     _write(srdf_out, _srdf(desc, srdf_bytes, set(tree.links), tree))
     _write(physics_out, f'<?xml version="1.0"?>\n<robot name="{desc.name}" />\n')
     return prepared
+
+
+def _hull_file(mesh: Path, out: Path, robot: str) -> Path:
+    """The convex hull of the mesh file ``mesh`` as an STL file in ``out/hulls`` (one per source file).
+
+    What the physics collides with (SAPIEN builds a link's collision mesh as its convex hull), written
+    so that the planner's FCL model is built from the same shape. The mesh's ``scale`` stays on the
+    ``<mesh>`` element: the hull of a scaled mesh is the scaled hull.
+    """
+    import trimesh
+
+    target = out / "hulls" / f"{hashlib.sha256(str(mesh).encode()).hexdigest()[:12]}-{mesh.stem}.stl"
+    if target.is_file():
+        return target
+    try:
+        loaded: trimesh.Trimesh = trimesh.load(str(mesh), force="mesh")  # type: ignore[assignment]
+    except (ValueError, OSError) as e:
+        raise RobotError(f"{mesh}: cannot read this collision mesh ({type(e).__name__}: {e})",
+                         kind="unreadable_file", robot=robot) from None
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_suffix(f".{os.getpid()}.tmp")
+    loaded.convex_hull.export(str(tmp), file_type="stl")
+    os.replace(tmp, target)
+    return target
 
 
 def _base_start(desc: RobotDescription) -> tuple[float, float, float]:

@@ -6,7 +6,8 @@ files land in the cache folder, not in site-packages, carry no visuals,
 transmissions or mimic tags, and point at meshes that exist; the joint
 chains, limits (continuous joints as ±π), fixed torso, gripper opening and
 tool frame are what the description says; home is collision-free; IK
-solutions respect the joint limits.
+solutions respect the joint limits; planning and physics collide the same
+(convex) link shapes.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grounding.sim import CollisionWorld, RobotModel
-from grounding.world_scene import load_robot
-from kb import Pose, load_kb
+from grounding.sim import CollisionWorld, RobotModel, SimScene
+from grounding.world_scene import load_robot, object_specs
+from kb import Pose, load_kb, load_scene
 
 
 @pytest.fixture(scope="module")
@@ -120,3 +121,23 @@ def test_pr2_rest_pose_swings_the_idle_arm_away_from_the_other_arms_goal(pr2: Ro
     assert first[0] == pytest.approx(arm.lower[0]) and clearance(first) > 0.5
     assert CollisionWorld(pr2).check({**pr2.home_values(), **dict(zip(arm.joints, first))}).ok
     assert all(np.array_equal(a, b) for a, b in zip(rests, pr2.rest_poses("r_arm", away)))  # deterministic
+
+
+def test_pr2_planning_collides_its_links_as_the_physics_does(pr2: RobotModel) -> None:
+    # the PR2's blocked problem, seed 2: r_arm puts the blocker down beside the tray's near rim; at the end
+    # of that descent its forearm touched the tray in the physics (which collides a mesh as its convex
+    # hull) while planning (FCL on the concave mesh) called it free, and execution pushed the tray 21 mm
+    import trimesh
+
+    for mesh in _processed(pr2).iter("mesh"):  # every collision mesh is convex: one shape for both
+        assert trimesh.load(pr2.urdf.parent / mesh.get("filename", ""), force="mesh").is_convex
+    kb = load_kb(use_env=False)
+    load_scene(kb, Path(__file__).parents[2] / "scenes" / "blocked.yaml", robot="pr2")
+    sim = SimScene(pr2, [s for s in object_specs(kb) if s.name in ("table", "tray")])
+    world = CollisionWorld(pr2)
+    world.sync(sim)
+    q = [0.5987, 0.8677, -0.1615, -1.3263, -2.9952, -0.4497, -0.0274]
+    assert ("r_forearm_link", "tray") in world.check_arm("r_arm", q).pairs
+    sim.set_arm_q("r_arm", q)
+    sim.step()
+    assert "r_forearm_link" in sim.contacts("tray")
