@@ -148,9 +148,18 @@ def run_segment(ex: Executor, seg: Segment) -> ExecutionResult | None:
 
 
 def segment_problem(res: ExecutionResult, segments: Sequence[Segment], k: int) -> str:
-    """What went wrong in segment ``k`` (``""`` if nothing: a hand closing on in two commands may miss first)."""
-    closing_on = segments[k].kind == "hand" and k + 1 < len(segments) and segments[k + 1].kind == "hand"
-    if res.ok or (res.status is ExecutionStatus.MISSED and closing_on):
+    """What went wrong in segment ``k`` (``""`` if nothing).
+
+    A hand that misses (its fingers do not both touch what it holds) is no problem when it does not go on
+    holding: a hand closing on in two commands may miss with the first, and a hand opening to let go (the
+    next segment releases the object) may measure a wider gap than the one commanded (the PR2 holding a
+    7 cm block measures 82 mm: its fingers' inner links touch it, not the tips) and so count as closing.
+    """
+    seg = segments[k]
+    after = segments[k + 1] if k + 1 < len(segments) else None
+    closing_on = seg.kind == "hand" and after is not None and after.kind == "hand"
+    letting_go = seg.kind == "hand" and after is not None and after.kind == "release" and after.arms == seg.arms
+    if res.ok or (res.status is ExecutionStatus.MISSED and (closing_on or letting_go)):
         return ""
     return res.reason
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from sim_fixtures import TABLE_TOP, bottle_geometry, side_grasp, table_geometry
 
+from grounding.playback import segment_problem
 from grounding.sim import (
     ExecutionStatus,
     Executor,
@@ -14,6 +15,7 @@ from grounding.sim import (
     SimScene,
     linear_poses,
 )
+from grounding.simstate import Segment
 from kb.pose import Pose
 
 BOTTLE = Pose((0.65, -0.2, TABLE_TOP))
@@ -128,4 +130,11 @@ def test_closing_on_nothing_is_reported() -> None:
     res = ex.close("right_arm")
     assert res.status is ExecutionStatus.MISSED and "do not both touch bottle" in res.reason
     assert sim.opening("right_arm") < 0.002
+    # a miss is a problem of the plan's execution only if the hand goes on holding: not before a second
+    # close, nor before letting go (the PR2's packed runs: opening to the pre-grasp before a release)
+    hand, arm = Segment("hand", ("right_arm",), value=0.0), ("right_arm",)
+    assert segment_problem(res, [hand, Segment("hand", arm, value=0.0)], 0) == ""
+    assert segment_problem(res, [hand, Segment("release", arm, obj="bottle")], 0) == ""
+    assert segment_problem(res, [hand, Segment("release", ("left_arm",), obj="cup")], 0) == res.reason
+    assert segment_problem(res, [hand, Segment("path", arm)], 0) == res.reason
     assert ex.open("right_arm").ok and sim.opening("right_arm") == pytest.approx(0.12, abs=0.002)
