@@ -54,11 +54,11 @@ import numpy as np
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, OntologyError, PragmataError
 
-from .base import StanceSettings, simulate as stand
+from .base import StanceSettings, Stances, base_params
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
-from .robot import Robot
+from .robot import Robot, Simulation
 from .sim.motion import MotionSafetyTimeout
 from .simstate import Segment, SimState
 from .trace import Attempt
@@ -246,8 +246,15 @@ class Grounder:
         causes: list[list[Reason | None]] = [[] for _ in range(n)]
         attempts: list[Attempt] = []
         in_the_way: list[list[str]] = [[] for _ in range(n)]
+        # per step: the current alternative's stances (where it stands, then a mobile base's poses), the
+        # alternative, its attempts' ids; and every alternative that failed at every stance, with its failure
+        stances: list[Stances | None] = [None] * n
+        current: list[Alternative | None] = [None] * n
+        ids: list[list[str]] = [[] for _ in range(n)]
+        given: list[list[TriedAlternative]] = [[] for _ in range(n)]
         backtracks = 0
         budget = self.robot.settings.max_attempts
+        alternatives = 0  # the bodies' alternatives simulated: the budget counts these (their stances: StanceSettings)
         exhausted = False
         i = 0
         while 0 <= i < n:
@@ -257,11 +264,22 @@ class Grounder:
                 histories[i] = []
             history = histories[i]
             assert history is not None
+            where = f"step {i + 1} ({step})"
+            group = stances[i]
+            if group is not None and group.more():  # the same alternative from another base pose
+                alt = current[i]
+                assert alt is not None
+                sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given)
+                if sim is not None:
+                    ever_ok[i] = True
+                    chosen[i] = ChosenStep(i, attempts[-1].id, alt, sim.segments, sim.state)
+                    states[i + 1] = sim.state
+                    i += 1
+                continue
             body_rng, robot_rng = self._rng(replan, i, calls[i], 0), self._rng(replan, i, calls[i], 1)
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
                               state.joint_values, state.holding, dict(self.body_settings))
-            where = f"step {i + 1} ({step})"
             try:
                 alt = bodies[i](ctx, *step.args)
             except OntologyError as e:  # the knowledge lacks what the body needs: a failure of its own kind
@@ -284,6 +302,7 @@ class Grounder:
                                        f"grounding failed: {why.text()}")
             if alt is None:
                 histories[i] = None
+                stances[i] = current[i] = None
                 if i > 0:
                     backtracks += 1
                     self.progress(f"  {where}: no alternative left; back to step {i}")
@@ -292,41 +311,19 @@ class Grounder:
             if not isinstance(alt, Alternative):
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} returned "
                                      f"{type(alt).__name__}, not an Alternative or None")
-            if len(attempts) >= budget:
+            if alternatives >= budget:
                 exhausted = True
                 break
-            self.counters[step.action] += 1
-            aid = f"{step.action}_{self.counters[step.action]}"
-            try:
-                sim, standing = stand(self.robot, state, alt.ops, rng=robot_rng,
-                                      grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
-                                      settings=self.stance)
-            except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
-                raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
-                                          arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
-            except PragmataError as e:
-                raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
-            # arms moved out of the way, and where a mobile base stood
-            params = {**alt.params, **standing, **({"parked": list(sim.parked)} if sim.parked else {})}
-            motion = None
-            if not sim.ok and self.motions_kept < MAX_ATTEMPT_MOTIONS and any(g.kind == "path" for g in sim.segments):
-                from .keyframes import attempt_motion  # keyframes imports this module
-
-                motion = attempt_motion(self.robot, state, ChosenStep(i, aid, alt, sim.segments),
-                                        step.template.split(".")[-1])
-                self.motions_kept += 1
-            attempt = Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
-                              sim.why, sim.op, active[i - 1] if i > 0 else None, motion)
-            attempts.append(attempt)
-            self.progress(f"  {where}: {aid} [{alt.label}] " +
-                          ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
-            if not sim.ok:
-                failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
-                causes[i].append(sim.why)
+            alternatives += 1
+            group = stances[i] = Stances(self.robot, state, alt.ops, rng=robot_rng,
+                                         grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
+                                         settings=self.stance)
+            current[i], ids[i] = alt, []
+            sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given)
+            if sim is None:
                 continue
             ever_ok[i] = True
-            active[i] = aid
-            chosen[i] = ChosenStep(i, aid, alt, sim.segments, sim.state)
+            chosen[i] = ChosenStep(i, attempts[-1].id, alt, sim.segments, sim.state)
             states[i + 1] = sim.state
             i += 1
         if i == n:
@@ -334,19 +331,68 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way)
+        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way, given)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
+    def _stance(self, i: int, step: StepSpec, state: SimState, alt: Alternative, group: Stances, ids: list[str],
+                active: list[str | None], attempts: list[Attempt], failed: list[list[tuple[str, str, str, str]]],
+                causes: list[list[Reason | None]], given: list[list[TriedAlternative]]) -> Simulation | None:
+        """Simulate ``alt``'s next stance at step ``i`` (where the robot stands, then a mobile base's poses) as an
+        attempt of its own; the simulation if it worked. Once the alternative has failed at every stance, its one
+        failure (:meth:`~grounding.base.Stances.failure`) is what the step's failure facts are derived from."""
+        where = f"step {i + 1} ({step})"
+        self.counters[step.action] += 1
+        aid = f"{step.action}_{self.counters[step.action]}"
+        try:
+            stance = group.next()
+        except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
+            raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
+                                      arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
+        except PragmataError as e:
+            raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
+        sim = stance.sim
+        ids.append(aid)
+        # where a mobile base stood (and which attempt's alternative it is), arms moved out of the way
+        params: dict[str, Any] = {**alt.params, **stance.params, **({"of": ids[0]} if stance.rank else {}),
+                                  **({"parked": list(sim.parked)} if sim.parked else {})}
+        last = not sim.ok and not group.worked and not group.more()  # the alternative failed at every stance
+        failure = group.failure() if last else None
+        if failure is not None and group.record():
+            assert failure.why is not None
+            params["stances"] = {**group.record(ids[1:]), "failure": failure.why.to_json()}
+        motion = None
+        if not sim.ok and self.motions_kept < MAX_ATTEMPT_MOTIONS and any(g.kind == "path" for g in sim.segments):
+            from .keyframes import attempt_motion  # keyframes imports this module
+
+            motion = attempt_motion(self.robot, state, ChosenStep(i, aid, alt, sim.segments),
+                                    step.template.split(".")[-1])
+            self.motions_kept += 1
+        attempts.append(Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
+                                sim.why, sim.op, active[i - 1] if i > 0 else None, motion))
+        at = f", base pose {stance.rank} {tuple(stance.params['base'])}" if stance.rank else ""
+        self.progress(f"  {where}: {aid} [{alt.label}{at}] " +
+                      ("ok" if sim.ok else f"failed: {sim.op.split('(')[0]}: {sim.reason}"))
+        if failure is not None:
+            failed[i].append((failure.manipulator, failure.obj, failure.reason, failure.op))
+            causes[i].append(failure.why)
+            fr = None if failure.why is None else fact_reason(failure.why, set(self.robot.specs))
+            given[i].append(TriedAlternative(ids[0], alt.label, "failed", fr, failure.op.split("(")[0]))
+        if not sim.ok:
+            return None
+        active[i] = aid
+        return sim
+
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
                  causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,
-                 budget: int, in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
+                 budget: int, in_the_way: Sequence[Sequence[str]] = (),
+                 given: Sequence[Sequence[TriedAlternative]] = ()) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
         arms = [a for a in step.args if a in self.robot.model.arms]
-        tried = [a for a in attempts if a.step == k]
+        tried = given[k] if k < len(given) else ()  # the step's alternatives, each with its one failure
         if failed[k]:
             manip = Counter(m for m, _, _, _ in failed[k] if m).most_common(1)
             m = manip[0][0] if manip else (arms[0] if arms else "")
@@ -364,15 +410,14 @@ class Grounder:
             why += f" (stopped after {budget} attempts)"
         summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
         objects = set(self.robot.specs)
-        alternatives, kinds, pairs, obstacles = [], Counter[str](), Counter[tuple[str, str]](), []
-        for a in tried:  # each failed attempt's Reason is the one source of what the failure fact records
-            fr = None if a.why is None else fact_reason(a.why, objects)
-            alternatives.append(TriedAlternative(a.id, a.alternative, a.outcome, fr, a.op.split("(")[0]))
-            if a.why is None or fr is None:
+        kinds, pairs, obstacles = Counter[str](), Counter[tuple[str, str]](), []
+        for t in tried:  # each failed alternative's Reason is the one source of what the failure fact records
+            fr = t.reason
+            if fr is None:
                 continue
             kinds[fr.kind] += 1
-            if a.why.pair is not None:
-                pairs[a.why.pair] += 1
+            if fr.pair:
+                pairs[(fr.pair[0], fr.pair[1])] += 1
             for x in (fr.obstacle, fr.blocker):
                 if x and x not in obstacles:
                     obstacles.append(x)
@@ -385,5 +430,5 @@ class Grounder:
                 obstacles.insert(0, first)
         way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
         depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
-        return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(alternatives),
+        return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(tried),
                        tuple(obstacles), tuple(dict.fromkeys(depends)), way, exhausted)

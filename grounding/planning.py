@@ -295,6 +295,22 @@ class PlanningScene:
             return OpOutcome.failed(state, self._motion_reason(res, arm, goal), arm)
         return self._moved(state, {arm: res.path})
 
+    def move_joints(self, state: SimState, arm: str, q: np.ndarray, rng: np.random.Generator, *,
+                    allow: Sequence[Allow], goal: Pose, kind: str = "motion") -> OpOutcome:
+        """Plan ``arm`` (with what it holds) from where ``state`` has it to the configuration ``q``: RRT-Connect,
+        bounded by work (``Settings.motion_budget``), timed and its work recorded as ``kind`` (``motion``; a
+        mobile base's drive: ``base_motion``). ``goal``: the tool frame there, what a failure names."""
+        self.apply(state)
+        seed = int(rng.integers(1, 2**31 - 1))
+        with self.stats.timing(kind):
+            res = self.planner.plan(self.scene, arm, q, start_q=self.arm_q(state, arm), seed=seed, allow=allow,
+                                    attachments=self.attachments(state))
+        if res.checks:
+            self.stats.record_work(kind, res.status.value, res.checks, res.seconds)
+        if not res.ok:  # a safety timeout raises here (see _motion_reason)
+            return OpOutcome.failed(state, self._motion_reason(res, arm, goal), arm)
+        return self._moved(state, {arm: res.path})
+
     def _moved(self, state: SimState, paths: Mapping[str, np.ndarray]) -> OpOutcome:
         after = state
         for arm, path in paths.items():

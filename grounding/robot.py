@@ -338,18 +338,9 @@ class Robot(PlanningScene):
             return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=self.tcp(after, arm).p), arm)
         if ctx.dry:
             return OpOutcome(True, after)
-        self.apply(state)
-        seed = int(ctx.rng.integers(1, 2**31 - 1))
-        with self.stats.timing("motion"):
-            res = self.planner.plan(self.scene, arm, q, start_q=self.arm_q(state, arm), seed=seed, allow=allow,
-                                    attachments=self.attachments(state))
-        if res.checks:
-            self.stats.record_work("motion", res.status.value, res.checks, res.seconds)
-        if not res.ok:
-            return OpOutcome.failed(state, self._motion_reason(res, arm, self.tcp(after, arm)), arm)
-        return self._moved(state, {arm: res.path})
+        return self.move_joints(state, arm, q, ctx.rng, allow=allow, goal=self.tcp(after, arm))
 
-    def _parkable(self, state: SimState, arm: str) -> bool:
+    def parkable(self, state: SimState, arm: str) -> bool:
         """Whether ``arm`` may be parked: it is not at home already, and its hand is empty or holds an
         object alone that moves with it (not a fixed link, not an object in both hands)."""
         home = np.asarray(self.model.arm(arm).home, dtype=float)
@@ -378,7 +369,7 @@ class Robot(PlanningScene):
 
         **The other arm in the way**: when an operation of one arm fails on a collision with the
         links of another arm of the robot (:meth:`blocker`) that is not at home and holds nothing or
-        an object of its own (:meth:`_parkable`) — an idle arm left where it last placed something,
+        an object of its own (:meth:`parkable`) — an idle arm left where it last placed something,
         or waiting with a block in hand — that arm is parked at its home
         (:meth:`park`, a planned motion executed like any other, its segments' ``op`` is ``park``)
         before the failed operation, and the alternative is simulated again from the start with
@@ -399,7 +390,7 @@ class Robot(PlanningScene):
                 return sim
             first = first or sim
             n = "" if sim.phase == "park" else self.blocker(sim.why, sim.manipulator, sim.before)
-            if n and all(a != n for _, a, _ in parks) and sim.before is not None and self._parkable(sim.before, n):
+            if n and all(a != n for _, a, _ in parks) and sim.before is not None and self.parkable(sim.before, n):
                 parks.append((sim.op_index, n, None))
                 continue
             at_home = next((i for i, (_, a, away) in enumerate(parks) if a == n and away is None), None)

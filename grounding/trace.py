@@ -46,7 +46,14 @@ unlike ``times`` it does not depend on the machine.
 
 Attempt ids number per action name across a run (``pick_1``, ``pick_2``, ...,
 ``place_8``); ``parent`` is the attempt of the previous step whose result the
-attempt continued from.
+attempt continued from. On a mobile robot an alternative is tried where the
+robot stands and then from base poses, each an attempt of its own whose
+``params`` add ``base`` (x, y in metres, yaw in degrees), ``stance`` (its
+rank) and ``of`` (the id of the alternative's first attempt); the last
+attempt of an alternative that failed at every stance lists them in
+``stances`` (``tried``, ``status``, ``poses``, and the alternative's
+``failure``, the reason its failure facts are derived from;
+:mod:`grounding.base.stand`).
 """
 
 from __future__ import annotations
@@ -201,7 +208,7 @@ class PlanTrace:
         def label(a: Attempt) -> str:
             mark = " *" if a.id in chosen else ""
             why = "ok" if a.ok else f"failed: {a.op.split('(')[0] + ': ' if a.op else ''}{a.reason}"
-            return f"{a.id} [{a.alternative}] {why}{mark}"
+            return f"{a.id} [{a.alternative}{_stood(a)}] {why}{mark}"
 
         def walk(parent: str | None, prefix: str) -> None:
             kids = children.get(parent, [])
@@ -213,6 +220,14 @@ class PlanTrace:
 
         walk(None, "")
         return "\n".join(lines)
+
+
+def _stood(a: Attempt) -> str:
+    """Where a mobile base stood for an attempt at a base pose of its own (``""`` where the robot stood)."""
+    base = a.params.get("base")
+    if not isinstance(base, (list, tuple)) or len(base) != 3:
+        return ""
+    return f", base pose {a.params.get('stance', '?')} at ({base[0]:.2f}, {base[1]:.2f}, {base[2]:.0f} deg)"
 
 
 def plan_label(replan: int) -> str:

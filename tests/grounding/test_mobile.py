@@ -175,16 +175,55 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
     assert "no base pose lets l_arm reach b1" in failure.reason.text
     picks = res.trace.plans[0].attempts
     assert picks and all(a.step == 0 and not a.ok for a in picks)
-    for a in picks:  # each grasp: not from where it stands, nor from the base poses within bounds (in the table)
-        why = a.why
-        assert isinstance(why, Reason) and why.kind == "no_stance" and why.family == "out_of_reach"
-        assert why.value is not None and why.value >= 1 and why.status == "collision"
-        assert why.detail.count("deg) collision") == int(why.value)  # each pose tried, with how it failed
-        poses = a.params["stances"]["poses"]  # and, as data, in the attempt's parameters
-        assert len(poses) == int(why.value) and all(p[3] == "collision" for p in poses)
+    heads = [a for a in picks if "of" not in a.params]  # each grasp where the robot stands ...
+    for head in heads:  # ... then from every base pose, each an attempt of its own with its reason
+        mine = [a for a in picks if a.params.get("of") == head.id]
+        assert "base" not in head.params and head.why is not None and head.why.kind != "no_stance"
+        assert [a.params["stance"] for a in mine] == list(range(1, len(mine) + 1))
+        for a in mine:  # the base poses within the bounds all stand in the table (the travel pose collides)
+            assert a.alternative == head.alternative and len(a.params["base"]) == 3
+            assert a.why is not None and a.why.kind == "collision" and a.why.pair is not None
         # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
-        assert len(poses) == 1 if tries == 1 else 1 < len(poses) <= StanceSettings.tries
-    assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
+        assert len(mine) == 1 if tries == 1 else 1 < len(mine) <= StanceSettings.tries
+        record = (mine or [head])[-1].params["stances"]  # the alternative's last attempt: what it tried, as data
+        assert record["tried"] == len(mine) and record["status"] == "collision"
+        assert [p[3:] for p in record["poses"]] == [["collision", a.id] for a in mine]
+        why = Reason.from_json(record["failure"])  # the alternative's one failure: no base pose works
+        assert why.kind == "no_stance" and why.family == "out_of_reach" and why.value == len(mine)
+        assert why.detail.count("deg) collision") == len(mine)  # each pose tried, with how it failed
+    assert len(picks) == sum(1 + len([a for a in picks if a.params.get("of") == h.id]) for h in heads)
+    # the failure fact's alternatives are the grasps, each with that failure
+    assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(heads)
+    assert [t.attempt for t in failure.tried] == [h.id for h in heads]
+
+
+def test_when_a_later_step_fails_the_step_before_goes_on_to_its_next_base_pose(tmp_path: Path) -> None:
+    """Base poses are alternatives of their own: the pick works where the robot stands, the place finds no base
+    pose within the bounds, and backtracking tries the same grasp from the pick's next base pose before the
+    body's next grasp (one base pose a grasp, one placement sample; the budget ends the search)."""
+    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", "-1 -1 1 1")))
+    scene = tmp_path / "far_plate.yaml"
+    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
+                     '  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n'
+                     '  b1:     {class: tamp_block, on: table1, at: {x: 0.58, y: -0.2}}\n'
+                     '  table2: {class: tamp_table, pose: {x: 0.78, y: 3.5, z: 0}}\n'
+                     '  plate:  {class: plate, on: table2, at: {x: 0.7, y: 3.5}}\n')
+    kb = load_kb([tmp_path], use_env=False)
+    load_scene(kb, scene, robot="pr2_tethered")
+    res = run_task(kb, GOAL, seed=0, max_replans=0, settings={
+        "execute": False, "stance_tries": 1, "place_samples": 1, "max_attempts": 3})
+    assert not res.success
+    picks = [a for a in res.trace.plans[0].attempts if a.step == 0]
+    places = [a for a in res.trace.plans[0].attempts if a.step == 1]
+    assert [a.ok for a in picks] == [True, True]  # where it stands, then the same grasp from a base pose
+    here, moved = picks
+    assert "base" not in here.params and moved.params["of"] == here.id and moved.params["stance"] == 1
+    assert moved.alternative == here.alternative
+    assert [a.parent for a in places] == [here.id, moved.id]  # each place continued from its own pick
+    for a in places:  # no base pose near the plate lies within the bounds
+        why = Reason.from_json(a.params["stances"]["failure"])
+        assert not a.ok and why.kind == "no_stance" and why.value == 0
+    assert "base pose 1 at (" in res.trace.plans[0].tree()  # the tree shows where the base stood
 
 
 def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm_reaches() -> None:
@@ -199,8 +238,11 @@ def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm
     assert [str(s) for s in res.steps][:2] == ["_object.pick blocker left_arm counter",
                                               "_object.place blocker wide_plate left_arm"]
     first, second = res.trace.plans
-    assert all(not a.ok and a.why is not None and a.why.kind == "collision" for a in first.attempts)
-    assert all("stances" in a.params for a in first.attempts)  # the base poses tried, as data
+    heads = [a for a in first.attempts if "of" not in a.params]
+    assert heads and all(not a.ok for a in first.attempts)
+    for head in heads:  # each grasp failed where it stands and at every base pose; the one failure: a collision
+        last = [a for a in first.attempts if a.id == head.id or a.params.get("of") == head.id][-1]
+        assert Reason.from_json(last.params["stances"]["failure"]).kind == "collision"  # the base poses, as data
     pick = next(a for a in second.attempts if a.ok)
     x, y, yaw = pick.params["base"]  # it drove to the first table (x = 4.5 m; its near edge at 4.2 m)
     assert 3.0 < x < 4.2 and abs(y) < 1.0
