@@ -23,8 +23,14 @@ with an orbit control, and needs no server — unlike viser or meshcat, which
 serve the scene from a running Python process over a websocket, so a page of
 theirs is not a file one can keep beside a trace. The page exposes
 ``window.pragmataViewer`` (``meshes``, ``frames``, ``show(k)``, ``pose(name)``,
-``attempts``, ``select(id)``, ``chosen``)
+``attempts``, ``select(id)``, ``chosen``, ``target``)
 for tests and scripts.
+
+A mobile robot's base drives metres away: the camera follows it as the
+films do (:func:`grounding.animate.following`). Each frame carries where the
+base stands (:func:`base_path`, its x and y joints), and the page moves the
+camera and its orbit target by the base's displacement since the frame shown
+before, so the view the user orbited to rides along with the robot.
 """
 
 from __future__ import annotations
@@ -46,7 +52,7 @@ from .replay import frames_at, replay
 if TYPE_CHECKING:
     from kb.knowledge import KnowledgeBase
 
-__all__ = ["scene_data", "view_html", "write_view"]
+__all__ = ["base_path", "scene_data", "view_html", "write_view"]
 
 VENDOR = package_path("grounding", "vendor", "three")  # package data
 
@@ -67,11 +73,23 @@ def _failed_attempts(trace: Mapping[str, Any]) -> list[tuple[str, Mapping[str, A
             if a["outcome"] == "failed"]
 
 
+def base_path(frames: Any) -> list[list[float]] | None:
+    """Per frame, where a mobile base stands (its x and y joint values, metres): what the camera follows;
+    ``None`` for a robot without base joints, whose camera stays where the user puts it."""
+    from .robots.prepare import BASE_JOINTS
+
+    frames = list(frames)
+    if not frames or not any(BASE_JOINTS[0] in f.robot for f in frames):
+        return None
+    return [_q((f.robot.get(BASE_JOINTS[0], 0.0), f.robot.get(BASE_JOINTS[1], 0.0)), 4) for f in frames]
+
+
 def scene_data(kb: "KnowledgeBase", trace: Mapping[str, Any], *, fps: float = 10.0,
                max_frames: int = 200) -> dict[str, Any]:
     """Meshes (name, colour, triangles in the mesh frame); per frame of the executed motion, time, caption and
     every mesh's pose; and the failed attempts (``attempts``: id, plan, step, alternative, operation, reason,
-    and the frames of the motion it planned before it failed, if any).
+    and the frames of the motion it planned before it failed, if any). A mobile robot's frames carry where its
+    base stands (``base``: x, y; :func:`base_path`), what the camera follows.
 
     A pose is ``[x, y, z, qw, qx, qy, qz]``, or ``null`` while the mesh's object is out of the world.
 
@@ -126,6 +144,8 @@ def scene_data(kb: "KnowledgeBase", trace: Mapping[str, Any], *, fps: float = 10
                 p = f.poses[name] * geometries[name].link_pose(link, dict(f.joints.get(name, {})))
                 poses.append(_q((*p.p, *p.q)))
             out.append({"t": round(f.time, 3), "caption": f.caption, "poses": poses})
+        for frame, at in zip(out, base_path(fs) or ()):
+            frame["base"] = at
         return out
 
     attempts = []
@@ -191,8 +211,18 @@ data.attempts.forEach(a => {
   choice.appendChild(o);
 });
 if (!data.frames.length) choice.querySelector('option[value=run]').disabled = true;
+let followed = [0, 0];  // where the base stood in the frame shown before: the camera moves with it
+function follow(f) {
+  if (!f.base) return;
+  const dx = f.base[0] - followed[0], dy = f.base[1] - followed[1];
+  camera.position.x += dx; camera.position.y += dy;
+  controls.target.x += dx; controls.target.y += dy;
+  controls.update();
+  followed = f.base;
+}
 function show(k) {
   const f = frames[k];
+  follow(f);
   f.poses.forEach((p, i) => {
     const mesh = meshes[i];
     mesh.visible = p !== null;
@@ -238,7 +268,7 @@ window.pragmataViewer = {
   pose: name => { const m = scene.getObjectByName(name);
                   return m ? [m.position.x, m.position.y, m.position.z, m.visible] : null; },
   canvas: renderer.domElement, select: select, get chosen() { return chosen; },
-  attempts: data.attempts.map(a => a.id),
+  attempts: data.attempts.map(a => a.id), get target() { return controls.target.toArray(); },
 };
 """
 

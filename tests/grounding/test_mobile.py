@@ -7,6 +7,7 @@ executing, and the description tests only read the processed files.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import xml.etree.ElementTree as ET
@@ -22,6 +23,7 @@ from grounding.reasons import Reason
 from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
 from grounding.trace import validate
+from grounding.view3d import base_path
 from grounding.world_scene import load_robot
 from kb import Pose, RobotError, load_kb, load_scene
 from kb.typedform import new_turtle
@@ -149,6 +151,12 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     assert measured[-1] == pytest.approx(rows[-1], abs=0.01) and drive["measured"]["max_error"] < 0.02
     frames = replay(data)  # the trace alone rebuilds the drive: the block rides to the plate
     assert final_robot_mismatch(data, frames) == []
+    # the 3D view's camera follows the base as the films' does: from where it started to before the plate
+    path = base_path(frames)
+    assert path is not None and path[0] == pytest.approx(rows[0][:2], abs=1e-3)
+    assert path[-1] == pytest.approx([res.final_robot["pragmata_base_x"], y], abs=1e-3)
+    assert base_path([dataclasses.replace(f, robot={k: v for k, v in f.robot.items() if k not in BASE})
+                      for f in frames[:3]]) is None  # a robot that stands still: the camera stays put
     assert final_poses(frames)["b1"].distance(kb.world.pose("b1"))[0] < 1e-3  # type: ignore[attr-defined]
     parks = [s for s in data["motion"]["segments"] if s["op"] == "park" and s["step"] == 1]
     assert parks and parks[0]["arms"] == [arm]  # the arm holding the block goes to its travel pose first
