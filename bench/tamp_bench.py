@@ -8,11 +8,16 @@ simulated alternatives per plan, ``max_replans`` replans, and
 ``motion_budget`` collision checks per RRT-Connect attempt (the defaults of
 :class:`grounding.simstate.Settings` unless given). Printed as a Markdown
 table: success rate, median and max wall time, the medians of its parts
-(symbolic planning, IK, collision checks, motion planning, execution), of
-attempts, backtracks, replans, failure facts written (``unreachable``) and
-obstacle facts (``obstructs``), and the plan
-length; where PDDLStream was measured on the same problem (docs/benchmarks.md),
-its result is printed beside, with its source.
+(symbolic planning, IK, collision checks, the arms' motion planning, a mobile
+base's placement and motion, execution), of attempts, backtracks, replans,
+failure facts written (``unreachable``), obstacle facts (``obstructs``) and
+base moves, and the plan length; where PDDLStream was measured on the same
+problem (docs/benchmarks.md), its result is printed beside, with its source.
+
+``--sweep FILE`` runs another sweep file: ``bench/tamp_mobile.yaml`` holds the
+mobile problems (PDDLStream's ``packed`` and ``blocked`` in their own layout,
+``blocked`` with a spare, the kitchen on three counters, two rooms) on the
+mobile PR2 and the mobile justin (docs/mobile.md).
 
 The runs are a sweep (:mod:`reasoner.sweep`, ``pragmata sweep``) on a local
 Dask cluster of ``--workers`` processes (1 by default: one run at a time, as
@@ -21,8 +26,8 @@ before); ``--out DIR`` also writes its CSV, Parquet, traces and plots.
 With ``--experience`` the seeds of a problem and robot run as a chain that reuses what the runs before
 learned (failure facts, the alternatives that worked: the sweep's ``experience: true``).
 
-Run: ``python bench/tamp_bench.py [--seeds 20] [--only packed ...] [--robots justin pr2 panda] [--workers 2]
-[--experience]``
+Run: ``python bench/tamp_bench.py [--sweep bench/tamp_mobile.yaml] [--seeds 20] [--only packed ...]
+[--robots justin pr2 panda] [--workers 2] [--experience]``
 (long: run it in the background with output to a file).
 """
 
@@ -44,11 +49,10 @@ from reasoner.sweep import Outcome, Row, Sweep, run_sweep, sweep_from_yaml, writ
 from reasoner.sweep.plots import write_pages  # noqa: E402
 from reasoner.sweep.results import SUMMARY_HEAD, summary_rows  # noqa: E402
 
-#: the problems, robots and seeds: the sweep file ``pragmata sweep`` runs too
-TABLE = sweep_from_yaml(ROOT / "bench" / "tamp.yaml")
-#: PDDLStream on this machine kind (measured here, rebuilt from source; docs/benchmarks.md):
-#: adaptive, ff-wastar3, its PR2 with a mobile base, IKFast, kinematic replay only, no physics
-#: PDDLStream (adaptive, its mobile PR2, kinematic replay, no physics) on this machine kind, one process at a
+#: the problems, robots and seeds by default: the sweep file ``pragmata sweep`` runs too
+DEFAULT = ROOT / "bench" / "tamp.yaml"
+#: PDDLStream (adaptive, ff-wastar3, its mobile PR2, IKFast, kinematic replay, no physics; rebuilt from source)
+#: on this machine kind, one process at a
 #: time, seeds 0-4: (successes, median process wall s, median planning s, plan length); docs/benchmarks.md
 PDDLSTREAM = {
     "packed": ("5/5", 36.5, 34.1, "20 (10 base motions)"),
@@ -56,17 +60,24 @@ PDDLSTREAM = {
 }
 
 
+def peer_of(label: str) -> str | None:
+    """The peer's problem a label is a version of (``packed``, ``packed-peer``, ``blocked-mobile``: its first
+    word), or ``None``: the peer ran ``blocked`` without spare targets, so a ``spare`` version is not its."""
+    words = label.split("-")
+    return words[0] if words[0] in PDDLSTREAM and "spare" not in words else None
+
+
 def peer_rows(rows: list[Row]) -> list[list[str]]:
-    """Per problem and robot whose problem the peer ran (``packed*``, ``blocked*``): pragmata's median in-process
+    """Per problem and robot whose problem the peer ran (:func:`peer_of`): pragmata's median in-process
     run time (what ``run_task`` takes: planning, grounding and physics) and its ratio to the peer's median
     planning time; the target is at most 0.1 (a tenth of the peer's time)."""
     groups: dict[tuple[str, str], list[Row]] = {}
     for r in rows:
-        if r.problem.split("-")[0] in PDDLSTREAM:
+        if peer_of(r.problem) is not None:
             groups.setdefault((r.problem, r.robot), []).append(r)
     out = []
     for (problem, robot), group in groups.items():
-        ok, _, planning, _ = PDDLSTREAM[problem.split("-")[0]]
+        ok, _, planning, _ = PDDLSTREAM[peer_of(problem) or ""]
         wall = statistics.median(r.wall for r in group)
         out.append([problem, robot, f"{sum(r.success for r in group)}/{len(group)}", f"{wall:.1f}",
                     f"{ok}, {planning:.1f}", f"{wall / planning:.2f}"])
@@ -74,13 +85,18 @@ def peer_rows(rows: list[Row]) -> list[list[str]]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--sweep", type=Path, default=DEFAULT)
+    table = sweep_from_yaml(pre.parse_known_args(argv)[0].sweep)  # the defaults below come from it
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--seeds", type=int, default=len(TABLE.seeds), help="seeds 0 .. N-1 per problem and robot")
-    ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p.label for p in TABLE.problems) + ")")
-    ap.add_argument("--robots", nargs="*", default=list(TABLE.robots), help="robots (default: "
-                    + " ".join(str(r) for r in TABLE.robots) + ")")
+    ap.add_argument("--sweep", type=Path, default=DEFAULT, help="the sweep file of problems, robots and seeds "
+                    "(default bench/tamp.yaml; the mobile problems: bench/tamp_mobile.yaml)")
+    ap.add_argument("--seeds", type=int, default=len(table.seeds), help="seeds 0 .. N-1 per problem and robot")
+    ap.add_argument("--only", nargs="*", help="only these problems (" + ", ".join(p.label for p in table.problems) + ")")
+    ap.add_argument("--robots", nargs="*", default=list(table.robots), help="robots (default: "
+                    + " ".join(str(r) for r in table.robots) + ")")
     ap.add_argument("--max-attempts", type=int, default=Settings.max_attempts)
-    ap.add_argument("--max-replans", type=int, default=TABLE.max_replans)
+    ap.add_argument("--max-replans", type=int, default=table.max_replans)
     ap.add_argument("--motion-budget", type=int, default=Settings.motion_budget)
     ap.add_argument("--workers", type=int, default=1, help="worker processes of the local Dask cluster (default 1)")
     ap.add_argument("--out", type=Path, help="also write the sweep's results.csv, results.parquet, traces and plots here")
@@ -96,8 +112,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{args.seeds} seeds (0-{args.seeds - 1}) per problem and robot. Budget per run: at most"
           f" {args.max_attempts} simulated alternatives per plan, {args.max_replans} replans,"
           f" {args.motion_budget} collision checks per RRT-Connect attempt (no wall-clock limit). Times in seconds:"
-          " wall median and max, parts as medians (collision = checks outside IK and motion planning).\n")
-    problems = tuple(p for p in TABLE.problems if not args.only or p.label in args.only)
+          " wall median and max, parts as medians (collision = checks outside IK and motion planning, base"
+          " placement's included; arm motion = the arms' motion plans; base placement and base motion: a mobile"
+          " base's).\n")
+    problems = tuple(p for p in table.problems if not args.only or p.label in args.only)
     sweep = Sweep(problems, tuple(args.robots), tuple(range(args.seeds)), (budget,), max_replans=args.max_replans,
                   experience=args.experience)
     if args.experience:
@@ -124,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
         write_results(outcomes, args.out)
         write_pages(rows, args.out)
     print(f"\ntotal {time.perf_counter() - t_all:.0f} s")
-    shown = {r.problem.split("-")[0] for r in rows}
+    shown = {peer_of(r.problem) for r in rows}
     peers = [(k, v) for k, v in PDDLSTREAM.items() if k in shown]
     if peers:
         print("\nThe peer on the same problem (PDDLStream, measured on this machine kind, docs/benchmarks.md):\n")

@@ -1,9 +1,10 @@
 """A sweep's results: the table of rows as CSV (and Parquet with pyarrow), per-run traces, a summary per problem and robot.
 
 The summary has the TAMP benchmark's columns (``bench/tamp_bench.py``):
-success rate, wall median and max, the medians of the parts of a run's time,
-of attempts, backtracks, replans, failure and obstacle facts, and the plan
-lengths of the successful runs.
+success rate, wall median and max, the medians of the parts of a run's time
+(planning, IK, collision checks, arm motion, a mobile base's placement and
+motion, execution), of attempts, backtracks, replans, failure and obstacle
+facts and base moves, and the plan lengths of the successful runs.
 
 With experience, ``learned.nq`` merges what every chain learned: the failure
 and experience graphs of each chain's last run (which started from those of
@@ -28,10 +29,12 @@ from .task import COLUMNS, Outcome, Row, row_dict
 __all__ = ["PARTS", "SUMMARY_HEAD", "csv_text", "groups", "merge_learned", "summary_rows", "summary_table",
            "write_results"]
 
-#: the parts of a run's time, as the trace names them
-PARTS = ("planning", "ik", "collision", "motion", "execution")
-SUMMARY_HEAD = ("problem", "robot", "success", "wall median", "wall max", *PARTS, "attempts", "backtracks",
-                "replans", "unreachable facts", "obstacle facts", "plan length")
+#: the parts of a run's time, as the rows name them (``motion``: the arms'; a mobile base's placement and motion
+#: are 0 for a robot that stands still; base placement's collision checks are also in ``collision``)
+PARTS = ("planning", "ik", "collision", "motion", "base_placement", "base_motion", "execution")
+SUMMARY_HEAD = ("problem", "robot", "success", "wall median", "wall max", "planning", "ik", "collision",
+                "arm motion", "base placement", "base motion", "execution", "attempts", "backtracks",
+                "replans", "unreachable facts", "obstacle facts", "base moves", "plan length")
 
 
 def _median(values: Iterable[float]) -> float:
@@ -56,7 +59,7 @@ def summary_rows(rows: Sequence[Row]) -> list[list[str]]:
                     f"{max(r.wall for r in rs):.1f}",
                     *(f"{_median(getattr(r, k) for r in rs):.2f}" for k in PARTS),
                     *(f"{_median(float(getattr(r, k)) for r in rs):g}"
-                      for k in ("attempts", "backtracks", "replans", "unreachable", "obstacles")),
+                      for k in ("attempts", "backtracks", "replans", "unreachable", "obstacles", "base_moves")),
                     ("-".join(str(n) for n in sorted({lengths[0], lengths[-1]})) if lengths else "-")])
     return out
 

@@ -55,8 +55,13 @@ class Row:
     planning: float
     ik: float
     collision: float
-    motion: float
+    motion: float  # the arms' motion plans
     grounding: float  # ik + collision + motion
+    #: a mobile base's parts (0 for a robot that stands still): sampling base poses and checking the robot there,
+    #: those checks included (they are also in ``collision``); planning its drives
+    base_placement: float
+    base_motion: float
+    base_moves: int  # the drives of the executed motion
     execution: float
     total: float
     why: str
@@ -103,7 +108,8 @@ def error_row(spec: RunSpec, error: BaseException) -> Row:
     return Row(problem=spec.label, scene=spec.scene, robot=spec.robot or "", seed=spec.seed,
                settings=json.dumps(dict(spec.settings), sort_keys=True), prior_runs=spec.prior_runs, success=False, ending="error",
                plan_length=0, attempts=0, backtracks=0, replans=0, unreachable=0, obstacles=0, wall=0.0,
-               planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, execution=0.0, total=0.0,
+               planning=0.0, ik=0.0, collision=0.0, motion=0.0, grounding=0.0, base_placement=0.0,
+               base_motion=0.0, base_moves=0, execution=0.0, total=0.0,
                why=f"error: {error}"[:200], error_kind=str(getattr(error, "kind", "") or type(error).__name__),
                error=str(error))
 
@@ -164,11 +170,16 @@ def run_one(spec: RunSpec, before: Outcome | None = None) -> Outcome:
     data = res.trace.to_json()
     t = data["times"]
     kinds = [f[0] for f in res.failures]
+    stats = res.stats
+    placement = sum(w.seconds for w in stats.work if w.kind == "base_placement") if stats is not None else 0.0
+    driving = float(stats.seconds.get("base_motion", 0.0)) if stats is not None else 0.0
+    drives = sum(1 for s in (data.get("motion") or {}).get("segments", ()) if s.get("op") == "move_base")
     row = Row(**{**base, "robot": data["robot"]}, success=res.success, ending=res.ending, plan_length=len(res.steps),
               attempts=len(res.trace.attempts), backtracks=res.trace.backtracks, replans=res.trace.replans,
               unreachable=kinds.count("unreachable"), obstacles=kinds.count("obstructs"), wall=round(wall, 6),
               planning=t["planning"], ik=t["ik"], collision=t["collision"], motion=t["motion"],
-              grounding=round(t["ik"] + t["collision"] + t["motion"], 6), execution=t["execution"], total=t["total"],
+              grounding=round(t["ik"] + t["collision"] + t["motion"], 6), base_placement=round(placement, 6),
+              base_motion=round(driving, 6), base_moves=drives, execution=t["execution"], total=t["total"],
               why="" if res.success else _why(res), error_kind="", error="")
     return Outcome(spec.key, row, data, learned_quads(kb) if spec.learn else None)
 

@@ -59,6 +59,26 @@ def test_the_tamp_table_is_a_sweep_file() -> None:
     assert {p.label: dict(p.settings) for p in sw.problems}["packed"] == {"placement": "packing"}
 
 
+def test_the_mobile_table_is_a_sweep_file_and_the_peer_sits_beside_its_own_problems() -> None:
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[2]
+    sw = sweep_from_yaml(root / "bench" / "tamp_mobile.yaml")
+    runs = list(sw.runs())
+    assert len(runs) == 5 * 2 * 20 == len({r.key for r in runs}) and sw.robots == ("justin_mobile", "pr2_mobile")
+    assert sorted(Path(p.scene).name for p in sw.problems) == [
+        "blocked_mobile.yaml", "blocked_mobile_spare.yaml", "kitchen_mobile.yaml", "packed_mobile.yaml",
+        "two_rooms.yaml"]
+    spec = importlib.util.spec_from_file_location("tamp_bench", root / "bench" / "tamp_bench.py")
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    # PDDLStream ran packed and blocked without spare targets: its numbers sit beside those rows only
+    assert {p.label: bench.peer_of(p.label) for p in sw.problems} == {
+        "packed-mobile": "packed", "blocked-mobile": "blocked", "blocked-mobile-spare": None,
+        "kitchen-mobile": None, "two-rooms": None}
+
+
 def test_experience_makes_chains_in_seed_order_per_problem_robot_and_variant(tmp_path: Path) -> None:
     f = tmp_path / "s.yaml"
     f.write_text("scenes: [a.yaml, b.yaml]\nrobots: [justin]\nseeds: [3, 1, 2]\nexperience: true\n")
