@@ -36,19 +36,23 @@ class StanceSettings:
     :param per_ring: base poses per ring.
     :param tries: candidates tried per alternative: the collision-free ones nearest first, then the others.
     :param turn_weight: metres of driving one radian of turning counts as, when ordering candidates.
+    :param outer: farther rings whose collision-free poses are tried after those of ``rings`` and before any
+        pose in collision: a base that is large beside the arm's reach (the PR2's 0.67 m base, its 1.0 m arm)
+        stands in the table on the nearer rings when the target lies deep on it.
     """
 
     rings: tuple[float, ...] = (0.55, 0.7)
     per_ring: int = 8
     tries: int = 8
     turn_weight: float = 0.3
+    outer: tuple[float, ...] = (0.85,)
 
     @classmethod
     def from_settings(cls, given: "Mapping[str, Any]") -> "StanceSettings":
         """The defaults, with the run's ``stance_per_ring`` and ``stance_tries`` where given (``--set``)."""
         base = cls()
         return cls(base.rings, int(given.get("stance_per_ring", base.per_ring)),
-                   int(given.get("stance_tries", base.tries)), base.turn_weight)
+                   int(given.get("stance_tries", base.tries)), base.turn_weight, base.outer)
 
 
 declare_setting("stance_per_ring", int, StanceSettings.per_ring, "base poses sampled per ring around the target "

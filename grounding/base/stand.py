@@ -214,15 +214,18 @@ class Stances:
         # the timer's own time is the sampling's: the collision checks inside it count as collision time
         # (Stats timers are exclusive); the work record's seconds are the whole, checks included
         with robot.stats.timing("base_placement"):
-            every = stances(robot.model, arm, tool, (here[0], here[1], here[2]),
-                            np.random.default_rng(self._seed), self.settings, every=True)
+            rings = [stances(robot.model, arm, tool, (here[0], here[1], here[2]), np.random.default_rng(self._seed),
+                             replace(self.settings, rings=radii), every=True)
+                     for radii in (self.settings.rings, self.settings.outer)]
             allow = robot.allowed(self._travel, (MOBILE_BASE,))
-            hits = [robot.check(robot.with_arm(self._travel, MOBILE_BASE, np.asarray(p)), allow) for p in every]
-        robot.stats.record_work("base_placement", "free" if any(h.ok for h in hits) else "none_free", len(every),
-                                time.perf_counter() - t0)
-        cands = [_Candidate(p, h) for p, h in zip(every, hits)]
-        # the collision-free poses first (nearest first), then the others: a pose in the table is not worth a try
-        self._cands = ([c for c in cands if c.hit.ok] + [c for c in cands if not c.hit.ok])[:self.settings.tries]
+            near, far = ([_Candidate(p, robot.check(robot.with_arm(self._travel, MOBILE_BASE, np.asarray(p)), allow))
+                          for p in poses] for poses in rings)
+        robot.stats.record_work("base_placement", "free" if any(c.hit.ok for c in near + far) else "none_free",
+                                len(near) + len(far), time.perf_counter() - t0)
+        # the collision-free poses first (nearest first; the outer rings' after the others'), then those in
+        # collision: a pose in the table is not worth a simulation
+        free = [c for c in near if c.hit.ok] + [c for c in far if c.hit.ok]
+        self._cands = (free + [c for c in near if not c.hit.ok])[:self.settings.tries]
 
 
 def _first_goal(robot: Robot, state: SimState, ops: Sequence[Op]) -> tuple[str, str, Pose] | None:

@@ -188,17 +188,18 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
         mine = [a for a in picks if a.params.get("of") == head.id]
         assert "base" not in head.params and head.why is not None and head.why.kind != "no_stance"
         assert [a.params["stance"] for a in mine] == list(range(1, len(mine) + 1))
-        for a in mine:  # the base poses within the bounds all stand in the table (the travel pose collides)
-            assert a.alternative == head.alternative and len(a.params["base"]) == 3
-            assert a.why is not None and a.why.kind == "collision" and a.why.pair is not None
-        # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
+        for a in mine:  # within the bounds the base stands in the table (its pair), or the block is too far
+            assert a.alternative == head.alternative and len(a.params["base"]) == 3 and a.why is not None
+            assert a.why.kind == "no_ik" or a.why.kind == "collision" and a.why.pair is not None
+        assert tries == 1 or any(a.why.kind == "collision" for a in mine if a.why is not None)
+        # by default every candidate within the bounds is tried; --set stance_tries=1: one
         assert len(mine) == 1 if tries == 1 else 1 < len(mine) <= StanceSettings.tries
         record = (mine or [head])[-1].params["stances"]  # the alternative's last attempt: what it tried, as data
-        assert record["tried"] == len(mine) and record["status"] == "collision"
-        assert [p[3:] for p in record["poses"]] == [["collision", a.id] for a in mine]
+        assert record["tried"] == len(mine) and record["status"] in {a.why.family for a in mine if a.why is not None}
+        assert [p[3:] for p in record["poses"]] == [[a.why.family, a.id] for a in mine if a.why is not None]
         why = Reason.from_json(record["failure"])  # the alternative's one failure: no base pose works
         assert why.kind == "no_stance" and why.family == "out_of_reach" and why.value == len(mine)
-        assert why.detail.count("deg) collision") == len(mine)  # each pose tried, with how it failed
+        assert why.status == record["status"] and why.detail.count("deg) ") == len(mine)  # each pose, how it failed
     assert len(picks) == sum(1 + len([a for a in picks if a.params.get("of") == h.id]) for h in heads)
     # the failure fact's alternatives are the grasps, each with that failure
     assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(heads)
