@@ -25,7 +25,7 @@ from grounding.sim import RobotModel
 from grounding.trace import validate
 from grounding.view3d import base_path
 from grounding.world_scene import load_robot
-from kb import Pose, RobotError, load_kb, load_scene
+from kb import KnowledgeBase, Pose, RobotError, load_kb, load_scene
 from kb.typedform import new_turtle
 from reasoner.run import RunResult, run_task
 
@@ -43,6 +43,22 @@ TETHERED = """\
 p:pr2_tethered a owl:Class ; rdfs:subClassOf p:pr2 ; rdfs:label "pr2_tethered" ;
     pc:mobileBase [ a pc:MobileBase ; pc:baseBounds {bounds} ; pc:baseSpeed [ a pc:Speed ; pc:linear 1.0 ; pc:angular 1.0 ] ] .
 """
+
+
+def tethered(tmp_path: Path, bounds: str, on: dict[str, str], *, far: float = 3.0) -> KnowledgeBase:
+    """A kb with the PR2 on a short tether (``bounds``: its pc:baseBounds) and two tables, the second ``far``
+    metres away; ``on``: the block's and the plate's ``"table: at"``."""
+    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", bounds)))
+    classes = {"b1": "tamp_block", "plate": "plate"}
+    scene = tmp_path / "tethered.yaml"
+    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
+                     "  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n"
+                     f"  table2: {{class: tamp_table, pose: {{x: 0.78, y: {far}, z: 0}}}}\n"
+                     + "".join(f"  {name}: {{class: {classes[name]}, on: {where.split(':')[0]}, at: "
+                               f"{where.split(':', 1)[1].strip()}}}\n" for name, where in on.items()))
+    kb = load_kb([tmp_path], use_env=False)
+    load_scene(kb, scene, robot="pr2_tethered")
+    return kb
 
 
 @pytest.fixture(scope="module")
@@ -166,15 +182,8 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
 
 @pytest.mark.parametrize("tries", [None, 1])
 def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path, tries: int | None) -> None:
-    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", "-1 -1 1 2.3")))  # it cannot get near table2
-    scene = tmp_path / "far_block.yaml"  # the block on the far table: every pick needs a base pose
-    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
-                     '  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n'
-                     '  plate:  {class: plate, on: table1, at: {x: 0.7, y: 0}}\n'
-                     '  table2: {class: tamp_table, pose: {x: 0.78, y: 3, z: 0}}\n'
-                     '  b1:     {class: tamp_block, on: table2, at: {x: 0.62, y: 2.8}}\n')
-    kb = load_kb([tmp_path], use_env=False)
-    load_scene(kb, scene, robot="pr2_tethered")
+    # the block on the far table, which the base cannot get near: every pick needs a base pose
+    kb = tethered(tmp_path, "-1 -1 1 2.3", {"plate": "table1: {x: 0.7, y: 0}", "b1": "table2: {x: 0.62, y: 2.8}"})
     given = {} if tries is None else {"stance_tries": tries}  # --set stance_tries=N bounds the poses tried
     res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False, **given})
     assert not res.success and res.failures == (("unreachable", "b1", "l_arm"),)
@@ -210,15 +219,8 @@ def test_when_a_later_step_fails_the_step_before_goes_on_to_its_next_base_pose(t
     """Base poses are alternatives of their own: the pick works where the robot stands, the place finds no base
     pose within the bounds, and backtracking tries the same grasp from the pick's next base pose before the
     body's next grasp (one base pose a grasp, one placement sample; the budget ends the search)."""
-    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", "-1 -1 1 1")))
-    scene = tmp_path / "far_plate.yaml"
-    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
-                     '  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n'
-                     '  b1:     {class: tamp_block, on: table1, at: {x: 0.58, y: -0.2}}\n'
-                     '  table2: {class: tamp_table, pose: {x: 0.78, y: 3.5, z: 0}}\n'
-                     '  plate:  {class: plate, on: table2, at: {x: 0.7, y: 3.5}}\n')
-    kb = load_kb([tmp_path], use_env=False)
-    load_scene(kb, scene, robot="pr2_tethered")
+    kb = tethered(tmp_path, "-1 -1 1 1", {"b1": "table1: {x: 0.58, y: -0.2}", "plate": "table2: {x: 0.7, y: 3.5}"},
+                  far=3.5)
     res = run_task(kb, GOAL, seed=0, max_replans=0, settings={
         "execute": False, "stance_tries": 1, "place_samples": 1, "max_attempts": 3})
     assert not res.success
