@@ -9,7 +9,17 @@ step that still has one — the states before each step are kept, so going back
 undoes the later steps' effects — and continues forward from there. A step
 entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
-simulated alternatives is bounded (``Settings.max_attempts``).
+the bodies' alternatives simulated is bounded (``Settings.max_attempts``).
+
+Each alternative is simulated at its *stances* (:class:`grounding.base.Stances`):
+where the robot stands, and on a mobile robot then base poses around its
+first target, each an attempt of its own (``params``: ``base``, ``stance``,
+``of``) and bounded in number per alternative (``stance_tries``). A stance
+that fails moves on to the next; going back to a step tries its current
+alternative's remaining stances before the body's next alternative. An
+alternative that failed at every stance has one failure
+(:meth:`~grounding.base.Stances.failure`), and the step's failure is derived
+from those, one per alternative, as on a robot that stands still.
 
 Determinism: the body and the robot get one ``numpy.random.Generator`` each
 per (step, attempt), derived from the run seed, the replan number, the step
