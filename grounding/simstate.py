@@ -167,7 +167,8 @@ class Settings:
         collision-free IK) and plans its motion as it comes, so an alternative whose last goal
         is unreachable has its first motions planned for nothing.
     :param place_samples: placement samples per ``place`` call (the paper's three).
-    :param max_attempts: bound on the alternatives simulated per plan.
+    :param max_attempts: bound on the alternatives simulated per plan (the bodies' alternatives: a mobile robot's
+        base poses for one alternative, at most ``stance_tries``, count once).
     :param ik_attempts: CLIK restarts per IK query; ``best_of``: solutions compared for comfort.
     :param ik_retries: with ``filter_first``, how many other IK solutions of a ``plan_to`` goal are tried
         when a straight motion of the same arm right after it (an approach, a descent, a lift) fails
