@@ -69,7 +69,7 @@ from kb.resources import package_path
 from .reasons import Reason
 
 __all__ = ["FORMAT", "MAX_TRACE_BYTES", "MAX_TRACE_DEPTH", "SCHEMA_PATH", "VERSION", "VERSIONS", "Attempt", "PlanTrace",
-           "Trace", "attempt_count", "jsonable", "load_json", "plan_label", "read_trace", "schema", "validate"]
+           "Trace", "attempt_count", "jsonable", "load_json", "plan_label", "read_trace", "schema", "stood", "validate"]
 
 FORMAT = "pragmata-trace"
 VERSION = 2
@@ -208,7 +208,7 @@ class PlanTrace:
         def label(a: Attempt) -> str:
             mark = " *" if a.id in chosen else ""
             why = "ok" if a.ok else f"failed: {a.op.split('(')[0] + ': ' if a.op else ''}{a.reason}"
-            return f"{a.id} [{a.alternative}{_stood(a)}] {why}{mark}"
+            return f"{a.id} [{a.alternative}{stood(a.params)}] {why}{mark}"
 
         def walk(parent: str | None, prefix: str) -> None:
             kids = children.get(parent, [])
@@ -222,12 +222,13 @@ class PlanTrace:
         return "\n".join(lines)
 
 
-def _stood(a: Attempt) -> str:
-    """Where a mobile base stood for an attempt at a base pose of its own (``""`` where the robot stood)."""
-    base = a.params.get("base")
+def stood(params: Mapping[str, Any]) -> str:
+    """Where a mobile base stood for an attempt at a base pose of its own, from its ``params``, as the tree and the
+    3D view show it after the alternative (``""`` where the robot stood)."""
+    base = params.get("base")
     if not isinstance(base, (list, tuple)) or len(base) != 3:
         return ""
-    return f", base pose {a.params.get('stance', '?')} at ({base[0]:.2f}, {base[1]:.2f}, {base[2]:.0f} deg)"
+    return f", base pose {params.get('stance', '?')} at ({base[0]:.2f}, {base[1]:.2f}, {base[2]:.0f} deg)"
 
 
 def plan_label(replan: int) -> str:

@@ -48,6 +48,7 @@ from kb.resources import package_path
 from kb.values import Geometry
 
 from .replay import frames_at, replay
+from .trace import stood
 
 if TYPE_CHECKING:
     from kb.knowledge import KnowledgeBase
@@ -151,7 +152,8 @@ def scene_data(kb: "KnowledgeBase", trace: Mapping[str, Any], *, fps: float = 10
     attempts = []
     for plan, a in failed:
         reason = a.get("reason") or {}
-        attempts.append({"id": a["id"], "plan": plan, "step": a["step"], "alternative": a["alternative"],
+        attempts.append({"id": a["id"], "plan": plan, "step": a["step"],
+                         "alternative": a["alternative"] + stood(a.get("params") or {}),
                          "op": a.get("op", ""), "kind": reason.get("kind", ""), "reason": reason.get("text", ""),
                          "frames": posed(planned.get(a["id"], ()))})
     return {"title": f"{trace.get('scene') or 'run'}: {trace.get('goal', '')}", "robot": robot, "meshes": meshes,
