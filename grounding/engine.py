@@ -15,8 +15,9 @@ Each alternative is simulated at its *stances* (:class:`grounding.base.Stances`)
 where the robot stands, and on a mobile robot then base poses around its
 first target, each an attempt of its own (``params``: ``base``, ``stance``,
 ``of``) and bounded in number per alternative (``stance_tries``). A stance
-that fails moves on to the next; going back to a step tries its current
-alternative's remaining stances before the body's next alternative. An
+that fails moves on to the next; going back to a step asks the body for its
+next alternative (with ``stance_backtrack``, the current alternative's
+remaining stances come first). An
 alternative that failed at every stance has one failure
 (:meth:`~grounding.base.Stances.failure`), and the step's failure is derived
 from those, one per alternative, as on a robot that stands still.
@@ -276,7 +277,9 @@ class Grounder:
             assert history is not None
             where = f"step {i + 1} ({step})"
             group = stances[i]
-            if group is not None and group.more():  # the same alternative from another base pose
+            # the same alternative from its next base pose: after a failed stance, and on going back to the step
+            # when the stances' settings say so (``stance_backtrack``)
+            if group is not None and (not group.worked or self.stance.backtrack) and group.more():
                 alt = current[i]
                 assert alt is not None
                 sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given)

@@ -39,6 +39,10 @@ class StanceSettings:
     :param outer: farther rings whose collision-free poses are tried after those of ``rings`` and before any
         pose in collision: a base that is large beside the arm's reach (the PR2's 0.67 m base, its 1.0 m arm)
         stands in the table on the nearer rings when the target lies deep on it.
+    :param backtrack: going back to a step whose alternative worked at a stance also tries its remaining base
+        poses before the body's next alternative. Off by default: the later step searches base poses of its
+        own from wherever the robot stands, so the earlier step's other base poses change little but where
+        that search starts, and on the mobile PR2's ``packed`` they multiplied the search past its budget.
     """
 
     rings: tuple[float, ...] = (0.55, 0.7)
@@ -46,17 +50,22 @@ class StanceSettings:
     tries: int = 8
     turn_weight: float = 0.3
     outer: tuple[float, ...] = (0.85,)
+    backtrack: bool = False
 
     @classmethod
     def from_settings(cls, given: "Mapping[str, Any]") -> "StanceSettings":
-        """The defaults, with the run's ``stance_per_ring`` and ``stance_tries`` where given (``--set``)."""
+        """The defaults, with the run's ``stance_per_ring``, ``stance_tries`` and ``stance_backtrack`` where given
+        (``--set``)."""
         base = cls()
         return cls(base.rings, int(given.get("stance_per_ring", base.per_ring)),
-                   int(given.get("stance_tries", base.tries)), base.turn_weight, base.outer)
+                   int(given.get("stance_tries", base.tries)), base.turn_weight, base.outer,
+                   bool(given.get("stance_backtrack", base.backtrack)))
 
 
 declare_setting("stance_per_ring", int, StanceSettings.per_ring, "base poses sampled per ring around the target "
                 "(a mobile robot)", low=1, high=64, what="a whole number of poses from 1 to 64")
+declare_setting("stance_backtrack", bool, StanceSettings.backtrack, "going back to a step also tries the base "
+                "poses left of an alternative that worked, before the next alternative (a mobile robot)")
 declare_setting("stance_tries", int, StanceSettings.tries, "base poses tried per alternative, nearest first "
                 "(a mobile robot)", low=1, high=64, what="a whole number of poses from 1 to 64")
 

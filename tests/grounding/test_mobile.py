@@ -215,26 +215,32 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
     assert [t.attempt for t in failure.tried] == [h.id for h in heads]
 
 
-def test_when_a_later_step_fails_the_step_before_goes_on_to_its_next_base_pose(tmp_path: Path) -> None:
+@pytest.mark.parametrize("backtrack", [True, False], ids=["stance_backtrack", "default"])
+def test_when_a_later_step_fails_the_step_before_goes_on_to_its_next_base_pose(tmp_path: Path,
+                                                                               backtrack: bool) -> None:
     """Base poses are alternatives of their own: the pick works where the robot stands, the place finds no base
-    pose within the bounds, and backtracking tries the same grasp from the pick's next base pose before the
-    body's next grasp (one base pose a grasp, one placement sample; the budget ends the search)."""
+    pose within the bounds. With ``stance_backtrack`` going back tries the same grasp from the pick's next base
+    pose before the body's next grasp; by default the body's next grasp comes next (one base pose a grasp, one
+    placement sample; the budget ends the search)."""
     kb = tethered(tmp_path, "-1 -1 1 1", {"b1": "table1: {x: 0.58, y: -0.2}", "plate": "table2: {x: 0.7, y: 3.5}"},
                   far=3.5)
     res = run_task(kb, GOAL, seed=0, max_replans=0, settings={
-        "execute": False, "stance_tries": 1, "place_samples": 1, "max_attempts": 3})
+        "execute": False, "stance_tries": 1, "place_samples": 1, "max_attempts": 3, "stance_backtrack": backtrack})
     assert not res.success
     picks = [a for a in res.trace.plans[0].attempts if a.step == 0]
     places = [a for a in res.trace.plans[0].attempts if a.step == 1]
     assert [a.ok for a in picks] == [True, True]  # where it stands, then the same grasp from a base pose
-    here, moved = picks
-    assert "base" not in here.params and moved.params["of"] == here.id and moved.params["stance"] == 1
-    assert moved.alternative == here.alternative
-    assert [a.parent for a in places] == [here.id, moved.id]  # each place continued from its own pick
+    here, then = picks
+    assert "base" not in here.params  # each place from its pick (the budget stops the default's second place)
+    assert [a.parent for a in places] == ([here.id, then.id] if backtrack else [here.id])
     for a in places:  # no base pose near the plate lies within the bounds
         why = Reason.from_json(a.params["stances"]["failure"])
         assert not a.ok and why.kind == "no_stance" and why.value == 0
-    assert "base pose 1 at (" in res.trace.plans[0].tree()  # the tree shows where the base stood
+    if backtrack:  # the same grasp, from its first base pose
+        assert then.params["of"] == here.id and then.params["stance"] == 1 and then.alternative == here.alternative
+        assert "base pose 1 at (" in res.trace.plans[0].tree()  # the tree shows where the base stood
+    else:  # the body's next grasp, where the robot stands
+        assert "base" not in then.params and then.alternative != here.alternative
 
 
 def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm_reaches() -> None:
