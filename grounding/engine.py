@@ -9,7 +9,18 @@ step that still has one — the states before each step are kept, so going back
 undoes the later steps' effects — and continues forward from there. A step
 entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
-simulated alternatives is bounded (``Settings.max_attempts``).
+the bodies' alternatives simulated is bounded (``Settings.max_attempts``).
+
+Each alternative is simulated at its *stances* (:class:`grounding.base.Stances`):
+where the robot stands, and on a mobile robot then base poses around its
+first target, each an attempt of its own (``params``: ``base``, ``stance``,
+``of``) and bounded in number per alternative (``stance_tries``). A stance
+that fails moves on to the next; going back to a step asks the body for its
+next alternative (with ``stance_backtrack``, the current alternative's
+remaining stances come first). An
+alternative that failed at every stance has one failure
+(:meth:`~grounding.base.Stances.failure`), and the step's failure is derived
+from those, one per alternative, as on a robot that stands still.
 
 Determinism: every random draw comes from a generator derived from the run
 seed, in one of two ways (the setting ``seeding``). ``per_call``, the default:
@@ -39,7 +50,7 @@ A failed attempt that had planned motions before its failed operation
 (:func:`grounding.keyframes.attempt_motion`), for the first
 :data:`MAX_ATTEMPT_MOTIONS` such attempts of a run: the trace stays bounded.
 
-A motion query stopped by its CPU-time safety net
+A motion query stopped by its wall-clock safety net
 (:class:`~grounding.sim.motion.MotionSafetyTimeout`) has no answer, so it is
 neither a failed alternative nor a reason to backtrack: it aborts the
 grounding (the exception propagates, naming the step and alternative), and no
@@ -72,7 +83,7 @@ import numpy as np
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, OntologyError, PragmataError
 
-from .base import StanceSettings, simulate as stand
+from .base import StanceSettings, Stances, base_params
 from .bodies import BodyContext, resolve
 from .ops import Alternative
 from .reasons import Reason
@@ -243,6 +254,7 @@ class Grounder:
         self.progress = progress or (lambda text: None)
         self.counters: Counter[str] = Counter()
         self.motions_kept = 0  # failed attempts whose planned motion the trace holds (:data:`MAX_ATTEMPT_MOTIONS`)
+
         #: filter-pass failures of this run, taken over where their geometry is unchanged (:mod:`grounding.repeats`)
         self.repeats = RepeatedFailures({a: robot.model.arm(a).joints for a in robot.model.arms})
 
@@ -282,8 +294,15 @@ class Grounder:
         causes: list[list[Reason | None]] = [[] for _ in range(n)]
         attempts: list[Attempt] = []
         in_the_way: list[list[str]] = [[] for _ in range(n)]
+        # per step: the current alternative's stances (where it stands, then a mobile base's poses), the
+        # alternative, its attempts' ids; and every alternative that failed at every stance, with its failure
+        stances: list[Stances | None] = [None] * n
+        current: list[Alternative | None] = [None] * n
+        ids: list[list[str]] = [[] for _ in range(n)]
+        given: list[list[TriedAlternative]] = [[] for _ in range(n)]
         backtracks = 0
         budget = self.robot.settings.max_attempts
+        alternatives = 0  # the bodies' alternatives simulated: the budget counts these (their stances: StanceSettings)
         exhausted = False
         i = 0
         while 0 <= i < n:
@@ -293,6 +312,20 @@ class Grounder:
                 histories[i] = []
             history = histories[i]
             assert history is not None
+            where = f"step {i + 1} ({step})"
+            group = stances[i]
+            # the same alternative from its next base pose: after a failed stance, and on going back to the step
+            # when the stances' settings say so (``stance_backtrack``)
+            if group is not None and (not group.worked or self.stance.backtrack) and group.more():
+                alt = current[i]
+                assert alt is not None
+                sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given)
+                if sim is not None:
+                    ever_ok[i] = True
+                    chosen[i] = ChosenStep(i, attempts[-1].id, alt, sim.segments, sim.state)
+                    states[i + 1] = sim.state
+                    i += 1
+                continue
             if per_alternative:
                 path = tuple(c.alternative.identity for c in chosen[:i] if c is not None)
                 body_key: tuple[Any, ...] = ("body", *keys[i], path)
@@ -302,7 +335,6 @@ class Grounder:
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
                               state.joint_values, state.holding, dict(self.body_settings), seed=self.seed, key=body_key)
-            where = f"step {i + 1} ({step})"
             try:
                 alt = bodies[i](ctx, *step.args)
             except OntologyError as e:  # the knowledge lacks what the body needs: a failure of its own kind
@@ -325,6 +357,7 @@ class Grounder:
                                        f"grounding failed: {why.text()}")
             if alt is None:
                 histories[i] = None
+                stances[i] = current[i] = None
                 if i > 0:
                     backtracks += 1
                     self.progress(f"  {where}: no alternative left; back to step {i}")
@@ -333,42 +366,25 @@ class Grounder:
             if not isinstance(alt, Alternative):
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} returned "
                                      f"{type(alt).__name__}, not an Alternative or None")
-            if len(attempts) >= budget:
+            if alternatives >= budget:
                 exhausted = True
                 break
-            self.counters[step.action] += 1
-            aid = f"{step.action}_{self.counters[step.action]}"
+            alternatives += 1
             robot_rng = derive(self.seed, "robot", *keys[i], alt.identity) if per_alternative else \
                 self._rng(replan, i, calls[i] - 1, 1)
-            repeated = self.repeats.find(step.template, step.args, alt, state)
-            if repeated is not None:  # failed before on the same geometry: taken over, not simulated again
-                sim, standing = repeated[1], {"repeats": repeated[0]}
-            else:
-                sim, standing = self._simulate(where, step, alt, state, robot_rng)
-                if not self.robot.model.mobile:  # a mobile base chooses where it stands per attempt
-                    self.repeats.note(step.template, step.args, alt, state, sim, self.robot.touched, standing, aid)
-            # arms moved out of the way, and where a mobile base stood
-            params = {**alt.params, **standing, **({"parked": list(sim.parked)} if sim.parked else {})}
-            motion = None
-            if not sim.ok and self.motions_kept < MAX_ATTEMPT_MOTIONS and any(g.kind == "path" for g in sim.segments):
-                from .keyframes import attempt_motion  # keyframes imports this module
-
-                motion = attempt_motion(self.robot, state, ChosenStep(i, aid, alt, sim.segments),
-                                        step.template.split(".")[-1])
-                self.motions_kept += 1
-            attempt = Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
-                              sim.why, sim.op, active[i - 1] if i > 0 else None, motion)
-            attempts.append(attempt)
-            self.progress(f"  {where}: {aid} [{alt.label}] " +
-                          ("ok" if sim.ok else f"failed{f' (as {repeated[0]})' if repeated else ''}: "
-                                               f"{sim.op.split('(')[0]}: {sim.reason}"))
-            if not sim.ok:
-                failed[i].append((sim.manipulator, sim.obj, sim.reason, sim.op))
-                causes[i].append(sim.why)
+            # failed before on the same geometry: taken over, not simulated again (a mobile base chooses where it
+            # stands per attempt: never taken over)
+            repeated = None if self.robot.model.mobile else self.repeats.find(step.template, step.args, alt, state)
+            group = stances[i] = Stances(self.robot, state, alt.ops, rng=robot_rng,
+                                         grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
+                                         settings=self.stance, first=repeated[1] if repeated else None)
+            current[i], ids[i] = alt, []
+            sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given,
+                               repeats=repeated[0] if repeated else "")
+            if sim is None:
                 continue
             ever_ok[i] = True
-            active[i] = aid
-            chosen[i] = ChosenStep(i, aid, alt, sim.segments, sim.state)
+            chosen[i] = ChosenStep(i, attempts[-1].id, alt, sim.segments, sim.state)
             states[i + 1] = sim.state
             i += 1
         if i == n:
@@ -376,33 +392,77 @@ class Grounder:
             assert final is not None
             return GroundingResult(True, tuple(attempts), backtracks, final,
                                    tuple(c for c in chosen if c is not None))
-        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way)
+        failure = self._failure(steps, ever_ok, failed, causes, attempts, exhausted, budget, in_the_way, given)
         what = f"the budget of {budget} attempts is used up" if exhausted else "no geometric alternative is left"
         msg = f"grounding failed: {what}; {failure.reason}"
         return GroundingResult(False, tuple(attempts), backtracks, start, (), failure, msg)
 
-    def _simulate(self, where: str, step: StepSpec, alt: Alternative, state: SimState,
-                  rng: np.random.Generator) -> tuple[Simulation, dict[str, Any]]:
-        """Simulate ``alt`` from ``state`` (a mobile base's stance chosen first): the simulation and where
-        the base stood; what the failed collision checks named is in ``self.robot.touched`` afterwards."""
+    def _stance(self, i: int, step: StepSpec, state: SimState, alt: Alternative, group: Stances, ids: list[str],
+                active: list[str | None], attempts: list[Attempt], failed: list[list[tuple[str, str, str, str]]],
+                causes: list[list[Reason | None]], given: list[list[TriedAlternative]], *,
+                repeats: str = "") -> Simulation | None:
+        """Simulate ``alt``'s next stance at step ``i`` (where the robot stands, then a mobile base's poses) as an
+        attempt of its own; the simulation if it worked. Once the alternative has failed at every stance, its one
+        failure (:meth:`~grounding.base.Stances.failure`) is what the step's failure facts are derived from.
+
+        :param repeats: the earlier attempt whose failure the first stance takes over (:mod:`grounding.repeats`).
+        """
+        where = f"step {i + 1} ({step})"
+        self.counters[step.action] += 1
+        aid = f"{step.action}_{self.counters[step.action]}"
         self.robot.touched.clear()
         try:
-            return stand(self.robot, state, alt.ops, rng=rng, grasp=str(alt.params.get("grasp", "")),
-                         removes=alt.removes, settings=self.stance)
+            stance = group.next()
         except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
             raise MotionSafetyTimeout(f"{where}: template {step.template}, alternative {alt.label!r}: {e}",
                                       arm=e.arm, seconds=e.seconds, checks=e.checks, limit=e.limit) from e
         except PragmataError as e:
             raise GroundingError(f"{where}: template {step.template}, alternative {alt.label!r}: {e}") from e
+        sim = stance.sim
+        if not stance.rank and not repeats and not self.robot.model.mobile:
+            self.repeats.note(step.template, step.args, alt, state, sim, self.robot.touched, stance.params, aid)
+        ids.append(aid)
+        # where a mobile base stood (and which attempt's alternative it is), arms moved out of the way
+        params: dict[str, Any] = {**alt.params, **stance.params, **({"of": ids[0]} if stance.rank else {}),
+                                  **({"parked": list(sim.parked)} if sim.parked else {}),
+                                  **({"repeats": repeats} if repeats and not stance.rank else {})}
+        last = not sim.ok and not group.worked and not group.more()  # the alternative failed at every stance
+        failure = group.failure() if last else None
+        if failure is not None and group.record():
+            assert failure.why is not None
+            params["stances"] = {**group.record(ids[1:]), "failure": failure.why.to_json()}
+        motion = None
+        if not sim.ok and self.motions_kept < MAX_ATTEMPT_MOTIONS and any(g.kind == "path" for g in sim.segments):
+            from .keyframes import attempt_motion  # keyframes imports this module
+
+            motion = attempt_motion(self.robot, state, ChosenStep(i, aid, alt, sim.segments),
+                                    step.template.split(".")[-1])
+            self.motions_kept += 1
+        attempts.append(Attempt(aid, i, step.template, alt.label, params, "ok" if sim.ok else "failed",
+                                sim.why, sim.op, active[i - 1] if i > 0 else None, motion))
+        at = f", base pose {stance.rank} {tuple(stance.params['base'])}" if stance.rank else ""
+        self.progress(f"  {where}: {aid} [{alt.label}{at}] " +
+                      ("ok" if sim.ok else f"failed{f' (as {repeats})' if repeats and not stance.rank else ''}: "
+                                           f"{sim.op.split('(')[0]}: {sim.reason}"))
+        if failure is not None:
+            failed[i].append((failure.manipulator, failure.obj, failure.reason, failure.op))
+            causes[i].append(failure.why)
+            fr = None if failure.why is None else fact_reason(failure.why, set(self.robot.specs))
+            given[i].append(TriedAlternative(ids[0], alt.label, "failed", fr, failure.op.split("(")[0]))
+        if not sim.ok:
+            return None
+        active[i] = aid
+        return sim
 
     def _failure(self, steps: Sequence[StepSpec], ever_ok: list[bool], failed: list[list[tuple[str, str, str, str]]],
                  causes: list[list[Reason | None]], attempts: list[Attempt], exhausted: bool,
-                 budget: int, in_the_way: Sequence[Sequence[str]] = ()) -> Failure:
+                 budget: int, in_the_way: Sequence[Sequence[str]] = (),
+                 given: Sequence[Sequence[TriedAlternative]] = ()) -> Failure:
         """The (object, manipulator) pair to blame: at the deepest step reached, what failed most."""
         k = next((j for j, ok in enumerate(ever_ok) if not ok), len(steps) - 1)
         step = steps[k]
         arms = [a for a in step.args if a in self.robot.model.arms]
-        tried = [a for a in attempts if a.step == k]
+        tried = given[k] if k < len(given) else ()  # the step's alternatives, each with its one failure
         if failed[k]:
             manip = Counter(m for m, _, _, _ in failed[k] if m).most_common(1)
             m = manip[0][0] if manip else (arms[0] if arms else "")
@@ -420,15 +480,14 @@ class Grounder:
             why += f" (stopped after {budget} attempts)"
         summary = "; ".join(f"{a.id} {a.alternative}: {a.outcome}" for a in attempts)
         objects = set(self.robot.specs)
-        alternatives, kinds, pairs, obstacles = [], Counter[str](), Counter[tuple[str, str]](), []
-        for a in tried:  # each failed attempt's Reason is the one source of what the failure fact records
-            fr = None if a.why is None else fact_reason(a.why, objects)
-            alternatives.append(TriedAlternative(a.id, a.alternative, a.outcome, fr, a.op.split("(")[0]))
-            if a.why is None or fr is None:
+        kinds, pairs, obstacles = Counter[str](), Counter[tuple[str, str]](), []
+        for t in tried:  # each failed alternative's Reason is the one source of what the failure fact records
+            fr = t.reason
+            if fr is None:
                 continue
             kinds[fr.kind] += 1
-            if a.why.pair is not None:
-                pairs[a.why.pair] += 1
+            if fr.pair:
+                pairs[(fr.pair[0], fr.pair[1])] += 1
             for x in (fr.obstacle, fr.blocker):
                 if x and x not in obstacles:
                     obstacles.append(x)
@@ -441,5 +500,5 @@ class Grounder:
                 obstacles.insert(0, first)
         way = tuple(x for x in (in_the_way[k] if k < len(in_the_way) else ()) if x in objects)
         depends = [x for x in (*step.args, *obstacles, *way) if x in objects or x in self.robot.model.arms]
-        return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(alternatives),
+        return Failure(obj, m, k, step.template, why, summary, cause, kind, top, tuple(tried),
                        tuple(obstacles), tuple(dict.fromkeys(depends)), way, exhausted)

@@ -7,6 +7,7 @@ executing, and the description tests only read the processed files.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import xml.etree.ElementTree as ET
@@ -22,8 +23,9 @@ from grounding.reasons import Reason
 from grounding.replay import final_poses, final_robot_mismatch, replay
 from grounding.sim import RobotModel
 from grounding.trace import validate
+from grounding.view3d import base_path
 from grounding.world_scene import load_robot
-from kb import Pose, RobotError, load_kb, load_scene
+from kb import KnowledgeBase, Pose, RobotError, load_kb, load_scene
 from kb.typedform import new_turtle
 from reasoner.run import RunResult, run_task
 
@@ -41,6 +43,22 @@ TETHERED = """\
 p:pr2_tethered a owl:Class ; rdfs:subClassOf p:pr2 ; rdfs:label "pr2_tethered" ;
     pc:mobileBase [ a pc:MobileBase ; pc:baseBounds {bounds} ; pc:baseSpeed [ a pc:Speed ; pc:linear 1.0 ; pc:angular 1.0 ] ] .
 """
+
+
+def tethered(tmp_path: Path, bounds: str, on: dict[str, str], *, far: float = 3.0) -> KnowledgeBase:
+    """A kb with the PR2 on a short tether (``bounds``: its pc:baseBounds) and two tables, the second ``far``
+    metres away; ``on``: the block's and the plate's ``"table: at"``."""
+    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", bounds)))
+    classes = {"b1": "tamp_block", "plate": "plate"}
+    scene = tmp_path / "tethered.yaml"
+    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
+                     "  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n"
+                     f"  table2: {{class: tamp_table, pose: {{x: 0.78, y: {far}, z: 0}}}}\n"
+                     + "".join(f"  {name}: {{class: {classes[name]}, on: {where.split(':')[0]}, at: "
+                               f"{where.split(':', 1)[1].strip()}}}\n" for name, where in on.items()))
+    kb = load_kb([tmp_path], use_env=False)
+    load_scene(kb, scene, robot="pr2_tethered")
+    return kb
 
 
 @pytest.fixture(scope="module")
@@ -149,6 +167,12 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
     assert measured[-1] == pytest.approx(rows[-1], abs=0.01) and drive["measured"]["max_error"] < 0.02
     frames = replay(data)  # the trace alone rebuilds the drive: the block rides to the plate
     assert final_robot_mismatch(data, frames) == []
+    # the 3D view's camera follows the base as the films' does: from where it started to before the plate
+    path = base_path(frames)
+    assert path is not None and path[0] == pytest.approx(rows[0][:2], abs=1e-3)
+    assert path[-1] == pytest.approx([res.final_robot["pragmata_base_x"], y], abs=1e-3)
+    assert base_path([dataclasses.replace(f, robot={k: v for k, v in f.robot.items() if k not in BASE})
+                      for f in frames[:3]]) is None  # a robot that stands still: the camera stays put
     assert final_poses(frames)["b1"].distance(kb.world.pose("b1"))[0] < 1e-3  # type: ignore[attr-defined]
     parks = [s for s in data["motion"]["segments"] if s["op"] == "park" and s["step"] == 1]
     assert parks and parks[0]["arms"] == [arm]  # the arm holding the block goes to its travel pose first
@@ -158,15 +182,8 @@ def test_a_mobile_robot_drives_to_the_far_table_and_places_the_block(
 
 @pytest.mark.parametrize("tries", [None, 1])
 def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_path: Path, tries: int | None) -> None:
-    (tmp_path / "tethered.ttl").write_text(TETHERED.format(bounds=new_turtle("baseBounds", "-1 -1 1 2.3")))  # it cannot get near table2
-    scene = tmp_path / "far_block.yaml"  # the block on the far table: every pick needs a base pose
-    scene.write_text("robot: pr2_mobile\ngoal: (on b1 plate)\nobjects:\n"
-                     '  table1: {class: tamp_table, pose: {x: 0.78, y: 0, z: 0}}\n'
-                     '  plate:  {class: plate, on: table1, at: {x: 0.7, y: 0}}\n'
-                     '  table2: {class: tamp_table, pose: {x: 0.78, y: 3, z: 0}}\n'
-                     '  b1:     {class: tamp_block, on: table2, at: {x: 0.62, y: 2.8}}\n')
-    kb = load_kb([tmp_path], use_env=False)
-    load_scene(kb, scene, robot="pr2_tethered")
+    # the block on the far table, which the base cannot get near: every pick needs a base pose
+    kb = tethered(tmp_path, "-1 -1 1 2.3", {"plate": "table1: {x: 0.7, y: 0}", "b1": "table2: {x: 0.62, y: 2.8}"})
     given = {} if tries is None else {"stance_tries": tries}  # --set stance_tries=N bounds the poses tried
     res = run_task(kb, GOAL, seed=0, max_replans=0, settings={"execute": False, **given})
     assert not res.success and res.failures == (("unreachable", "b1", "l_arm"),)
@@ -175,16 +192,55 @@ def test_no_base_pose_that_works_is_a_failure_fact_saying_what_was_tried(tmp_pat
     assert "no base pose lets l_arm reach b1" in failure.reason.text
     picks = res.trace.plans[0].attempts
     assert picks and all(a.step == 0 and not a.ok for a in picks)
-    for a in picks:  # each grasp: not from where it stands, nor from the base poses within bounds (in the table)
-        why = a.why
-        assert isinstance(why, Reason) and why.kind == "no_stance" and why.family == "out_of_reach"
-        assert why.value is not None and why.value >= 1 and why.status == "collision"
-        assert why.detail.count("deg) collision") == int(why.value)  # each pose tried, with how it failed
-        poses = a.params["stances"]["poses"]  # and, as data, in the attempt's parameters
-        assert len(poses) == int(why.value) and all(p[3] == "collision" for p in poses)
-        # by default every candidate within the bounds (two of them here) is tried; --set stance_tries=1: one
-        assert len(poses) == 1 if tries == 1 else 1 < len(poses) <= StanceSettings.tries
-    assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(picks)
+    heads = [a for a in picks if "of" not in a.params]  # each grasp where the robot stands ...
+    for head in heads:  # ... then from every base pose, each an attempt of its own with its reason
+        mine = [a for a in picks if a.params.get("of") == head.id]
+        assert "base" not in head.params and head.why is not None and head.why.kind != "no_stance"
+        assert [a.params["stance"] for a in mine] == list(range(1, len(mine) + 1))
+        for a in mine:  # within the bounds the base stands in the table (its pair), or the block is too far
+            assert a.alternative == head.alternative and len(a.params["base"]) == 3 and a.why is not None
+            assert a.why.kind == "no_ik" or a.why.kind == "collision" and a.why.pair is not None
+        assert tries == 1 or any(a.why.kind == "collision" for a in mine if a.why is not None)
+        # by default every candidate within the bounds is tried; --set stance_tries=1: one
+        assert len(mine) == 1 if tries == 1 else 1 < len(mine) <= StanceSettings.tries
+        record = (mine or [head])[-1].params["stances"]  # the alternative's last attempt: what it tried, as data
+        assert record["tried"] == len(mine) and record["status"] in {a.why.family for a in mine if a.why is not None}
+        assert [p[3:] for p in record["poses"]] == [[a.why.family, a.id] for a in mine if a.why is not None]
+        why = Reason.from_json(record["failure"])  # the alternative's one failure: no base pose works
+        assert why.kind == "no_stance" and why.family == "out_of_reach" and why.value == len(mine)
+        assert why.status == record["status"] and why.detail.count("deg) ") == len(mine)  # each pose, how it failed
+    assert len(picks) == sum(1 + len([a for a in picks if a.params.get("of") == h.id]) for h in heads)
+    # the failure fact's alternatives are the grasps, each with that failure
+    assert [t.reason.kind for t in failure.tried if t.reason is not None] == ["out_of_reach"] * len(heads)
+    assert [t.attempt for t in failure.tried] == [h.id for h in heads]
+
+
+@pytest.mark.parametrize("backtrack", [True, False], ids=["stance_backtrack", "default"])
+def test_when_a_later_step_fails_the_step_before_goes_on_to_its_next_base_pose(tmp_path: Path,
+                                                                               backtrack: bool) -> None:
+    """Base poses are alternatives of their own: the pick works where the robot stands, the place finds no base
+    pose within the bounds. With ``stance_backtrack`` going back tries the same grasp from the pick's next base
+    pose before the body's next grasp; by default the body's next grasp comes next (one base pose a grasp, one
+    placement sample; the budget ends the search)."""
+    kb = tethered(tmp_path, "-1 -1 1 1", {"b1": "table1: {x: 0.58, y: -0.2}", "plate": "table2: {x: 0.7, y: 3.5}"},
+                  far=3.5)
+    res = run_task(kb, GOAL, seed=0, max_replans=0, settings={
+        "execute": False, "stance_tries": 1, "place_samples": 1, "max_attempts": 3, "stance_backtrack": backtrack})
+    assert not res.success
+    picks = [a for a in res.trace.plans[0].attempts if a.step == 0]
+    places = [a for a in res.trace.plans[0].attempts if a.step == 1]
+    assert [a.ok for a in picks] == [True, True]  # where it stands, then the same grasp from a base pose
+    here, then = picks
+    assert "base" not in here.params  # each place from its pick (the budget stops the default's second place)
+    assert [a.parent for a in places] == ([here.id, then.id] if backtrack else [here.id])
+    for a in places:  # no base pose near the plate lies within the bounds
+        why = Reason.from_json(a.params["stances"]["failure"])
+        assert not a.ok and why.kind == "no_stance" and why.value == 0
+    if backtrack:  # the same grasp, from its first base pose
+        assert then.params["of"] == here.id and then.params["stance"] == 1 and then.alternative == here.alternative
+        assert "base pose 1 at (" in res.trace.plans[0].tree()  # the tree shows where the base stood
+    else:  # the body's next grasp, where the robot stands
+        assert "base" not in then.params and then.alternative != here.alternative
 
 
 def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm_reaches() -> None:
@@ -199,8 +255,11 @@ def test_blocked_with_the_tables_apart_names_the_blocker_seen_from_where_the_arm
     assert [str(s) for s in res.steps][:2] == ["_object.pick blocker left_arm counter",
                                               "_object.place blocker wide_plate left_arm"]
     first, second = res.trace.plans
-    assert all(not a.ok and a.why is not None and a.why.kind == "collision" for a in first.attempts)
-    assert all("stances" in a.params for a in first.attempts)  # the base poses tried, as data
+    heads = [a for a in first.attempts if "of" not in a.params]
+    assert heads and all(not a.ok for a in first.attempts)
+    for head in heads:  # each grasp failed where it stands and at every base pose; the one failure: a collision
+        last = [a for a in first.attempts if a.id == head.id or a.params.get("of") == head.id][-1]
+        assert Reason.from_json(last.params["stances"]["failure"]).kind == "collision"  # the base poses, as data
     pick = next(a for a in second.attempts if a.ok)
     x, y, yaw = pick.params["base"]  # it drove to the first table (x = 4.5 m; its near edge at 4.2 m)
     assert 3.0 < x < 4.2 and abs(y) < 1.0
