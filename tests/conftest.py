@@ -1,4 +1,5 @@
-"""Shared fixtures: the packaged knowledge base (session-scoped, read-only) and fresh ones to change."""
+"""Shared fixtures: the packaged knowledge base (session-scoped, read-only), scene worlds shared by a module's
+tests that only read them, and fresh ones to change."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ from typing import Callable
 
 import pytest
 
-from kb import KnowledgeBase, load_kb, load_scene
+from kb import KnowledgeBase, Scene, load_kb, load_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -32,3 +33,23 @@ def fresh_kb() -> Callable[..., KnowledgeBase]:
         return k
 
     return make
+
+
+@pytest.fixture(scope="module")
+def shared_world() -> Callable[..., tuple[KnowledgeBase, Scene]]:
+    """``shared_world(path, robot=None, ontology=())``: the scene's world and its :class:`Scene`, loaded once per
+    module and (scene, robot, extra ontology folders), for tests that only read it (build tasks, plan, query).
+
+    A test that changes its world (a fact, a failure, a run) uses ``fresh_kb`` instead.
+    """
+    cache: dict[tuple[Path, str | None, tuple[Path, ...]], tuple[KnowledgeBase, Scene]] = {}
+
+    def get(scene: Path, *, robot: str | None = None,
+            ontology: tuple[Path, ...] = ()) -> tuple[KnowledgeBase, Scene]:
+        key = (Path(scene), robot, tuple(ontology))
+        if key not in cache:
+            k = load_kb(list(ontology), use_env=False)
+            cache[key] = (k, load_scene(k, key[0], robot=robot))
+        return cache[key]
+
+    return get

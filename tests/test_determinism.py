@@ -3,10 +3,12 @@
 The same scene, goal and seed give byte-identical traces (the ``times`` aside)
 whether the machine is idle or both cores are kept busy by other processes:
 every search is bounded by work (RRT-Connect by collision checks, IK by
-restarts, placements by samples), never by the clock. Each compared run is a
-fresh ``pragmata run`` process, so nothing a process did before can hide a
-difference; grounding only (``--no-execute``), since execution is replay in
-the physics and not a search.
+restarts, placements by samples), never by the clock. The idle runs are
+``pragmata run`` in this process, one after another; the loaded ones are fresh
+``pragmata run`` processes, all at once, beside two busy processes. So no state
+is shared between two compared runs (whatever this process did before cannot
+hide a difference: it would show as one). Grounding only (``--no-execute``),
+since execution is replay in the physics and not a search.
 """
 
 from __future__ import annotations
@@ -20,17 +22,26 @@ from typing import Any, Iterator
 
 import pytest
 
+from reasoner.cli import main
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ("pick_and_place.yaml", "pick_and_place_unreachable.yaml", "serve_ketchup_dispenser.yaml")
 BURNERS = 2  # the machine kind has two cores
+#: loop turns of each busy process: about the work of one of the loaded runs, so that they are busy while the
+#: runs are (it scales with the machine like the runs do); a bound on the burners, never a verdict
+BURN = 10 ** 8
+
+
+def args(scene: str, trace: Path) -> list[str]:
+    """The arguments of ``pragmata run SCENE --seed 0 --no-execute --trace FILE``."""
+    return ["run", str(ROOT / "scenes" / scene), "--seed", "0", "--no-execute", "--trace", str(trace)]
 
 
 def start(scene: str, trace: Path) -> subprocess.Popen[str]:
-    """Start ``pragmata run SCENE --seed 0 --no-execute --trace FILE`` in a fresh process."""
+    """Start ``pragmata run`` of ``scene`` (:func:`args`) in a fresh process."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "reasoner.cli", "run", str(ROOT / "scenes" / scene), "--seed", "0",
-                             "--no-execute", "--trace", str(trace)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, "-m", "reasoner.cli", *args(scene, trace)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
 def traces(runs: dict[str, tuple[subprocess.Popen[str], Path]]) -> dict[str, dict[str, Any]]:
@@ -48,8 +59,9 @@ def timeless(trace: dict[str, Any]) -> bytes:
 
 @pytest.fixture()
 def busy_cores() -> Iterator[None]:
-    """Both cores kept busy by other processes while the test body runs (killed afterwards)."""
-    burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(BURNERS)]
+    """Both cores kept busy by other processes (a bounded count of loop turns each) while the test body runs;
+    killed afterwards if they are still busy."""
+    burners = [subprocess.Popen([sys.executable, "-c", f"for _ in range({BURN}): pass"]) for _ in range(BURNERS)]
     try:
         yield
     finally:
@@ -59,10 +71,12 @@ def busy_cores() -> Iterator[None]:
             p.wait()
 
 
-def test_same_trace_idle_and_under_load(tmp_path: Path, request: pytest.FixtureRequest) -> None:
+def test_same_trace_idle_and_under_load(tmp_path: Path, request: pytest.FixtureRequest,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
     idle = {}
     for s in SCENES:  # one at a time: as idle as the machine is
-        idle.update(traces({s: (start(s, tmp_path / f"idle_{s}.json"), tmp_path / f"idle_{s}.json")}))
+        assert main(args(s, tmp_path / f"idle_{s}.json")) == 0, capsys.readouterr().err[-2000:]
+        idle[s] = json.loads((tmp_path / f"idle_{s}.json").read_text(encoding="utf-8"))
     request.getfixturevalue("busy_cores")  # from here on both cores are busy ...
     loaded = traces({s: (start(s, tmp_path / f"loaded_{s}.json"), tmp_path / f"loaded_{s}.json")
                      for s in SCENES})  # ... and the three runs compete with the burners and each other

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import yaml
 
@@ -18,6 +18,8 @@ SCENES = sorted((ROOT / "scenes").glob("*.yaml"))
 OVERRIDE = FIXTURES / "override"
 BOTH = FIXTURES / "scenes" / "serve_ketchup_both.yaml"
 PLANNER_NAMES = sorted(PLANNERS)
+#: the type of the ``shared_world`` fixture (tests/conftest.py): read-only scene worlds, one per module
+World = Callable[..., tuple[KnowledgeBase, Scene]]
 
 
 @dataclass(frozen=True)

@@ -2,22 +2,38 @@
 
 Covers the paper's plans, polymorphism (both ``serve`` actions), the
 manipulator count, overrides with ``-applies`` guards and failure guards.
+The tests only read the case's world (build tasks, plan): each is built once for the module.
 """
 
 from __future__ import annotations
 
 import re
+from typing import Callable
 
 import pytest
 from reasoner_cases import PLANNER_NAMES, PlanCase, case_world, plan_cases
 
-from kb import PlanningError
+from kb import KnowledgeBase, PlanningError
 from reasoner.domain import build_task
 from reasoner.pddl import Domain, DomainTextError, validate_plan
 from reasoner.pddl.text import format_formula
 from reasoner.solve import plan_goal
 
 CASES = plan_cases()
+Worlds = Callable[[PlanCase], tuple[KnowledgeBase, str]]
+
+
+@pytest.fixture(scope="module")
+def worlds() -> Worlds:
+    """``worlds(case)``: the case's world (with its failure facts) and goal, built once for the module."""
+    cache: dict[str, tuple[KnowledgeBase, str]] = {}
+
+    def get(case: PlanCase) -> tuple[KnowledgeBase, str]:
+        if case.id not in cache:
+            cache[case.id] = case_world(case)
+        return cache[case.id]
+
+    return get
 
 
 def _check_domain(case: PlanCase, domain: Domain) -> None:
@@ -34,15 +50,15 @@ def _check_domain(case: PlanCase, domain: Domain) -> None:
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
 @pytest.mark.parametrize("prune", [True, False], ids=["pruned", "full"])
-def test_domain(case: PlanCase, prune: bool) -> None:
-    kb, goal = case_world(case)
+def test_domain(case: PlanCase, prune: bool, worlds: Worlds) -> None:
+    kb, goal = worlds(case)
     _check_domain(case, build_task(kb, goal, prune=prune).domain)
 
 
 @pytest.mark.parametrize("planner", PLANNER_NAMES)
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
-def test_plan(case: PlanCase, planner: str) -> None:
-    kb, goal = case_world(case)
+def test_plan(case: PlanCase, planner: str, worlds: Worlds) -> None:
+    kb, goal = worlds(case)
     outcome = plan_goal(kb, goal, planner=planner)
     if case.no_plan is not None:
         assert not outcome.solved and outcome.steps == ()
@@ -72,15 +88,15 @@ def test_plan(case: PlanCase, planner: str) -> None:
      r"undeclared predicate 'onn' \(did you mean 'on'\?\)"),
     ("(on small_bottle tray", 1, 1, r"'\(' is never closed"),
 ])
-def test_bad_goal_is_located(goal: str, line: int, column: int, message: str) -> None:
+def test_bad_goal_is_located(goal: str, line: int, column: int, message: str, worlds: Worlds) -> None:
     case = next(c for c in CASES if c.id == "paper-pick-and-place")
-    kb, _ = case_world(case)
+    kb, _ = worlds(case)
     with pytest.raises(DomainTextError, match=f"line {line}, column {column}: .*{message}") as info:
         build_task(kb, goal)
     assert (info.value.text_line, info.value.text_column) == (line, column)
 
 
-def test_unknown_planner() -> None:
-    kb, goal = case_world(CASES[0])
+def test_unknown_planner(worlds: Worlds) -> None:
+    kb, goal = worlds(CASES[0])
     with pytest.raises(PlanningError, match="unknown planner 'ff'; valid planners: fd, pyperplan"):
         plan_goal(kb, goal, planner="ff")

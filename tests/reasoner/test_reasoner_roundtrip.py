@@ -1,12 +1,14 @@
 """Every scene: the generated domain and problem parse back to the same model, and both planners
-return a plan that :func:`validate_plan` accepts (the planner's own plan, before manipulator renaming)."""
+return a plan that :func:`validate_plan` accepts (the planner's own plan, before manipulator renaming).
+
+The tests only read their worlds: each scene is loaded once for the module (``shared_world``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-from reasoner_cases import BOTH, OVERRIDE, PLANNER_NAMES, ROOT, SCENES, scene_world
+from reasoner_cases import BOTH, OVERRIDE, PLANNER_NAMES, ROOT, SCENES, World
 
 from reasoner.domain import build_task
 from reasoner.pddl import format_domain, format_problem, get_planner, parse_domain, parse_problem, validate_plan
@@ -23,8 +25,8 @@ def test_every_user_scene_is_covered() -> None:
 
 @pytest.mark.parametrize("prune", [True, False], ids=["pruned", "full"])
 @pytest.mark.parametrize(("scene", "ontology"), WORLDS, ids=IDS)
-def test_round_trip(scene: Path, ontology: tuple[Path, ...], prune: bool) -> None:
-    kb, sc = scene_world(scene, ontology=ontology)
+def test_round_trip(scene: Path, ontology: tuple[Path, ...], prune: bool, shared_world: World) -> None:
+    kb, sc = shared_world(scene, ontology=ontology)
     task = build_task(kb, sc.goal, prune=prune)
     text = format_domain(task.domain)
     assert parse_domain(text) == task.domain
@@ -36,8 +38,9 @@ def test_round_trip(scene: Path, ontology: tuple[Path, ...], prune: bool) -> Non
 
 @pytest.mark.parametrize("planner", PLANNER_NAMES)
 @pytest.mark.parametrize(("scene", "ontology"), WORLDS, ids=IDS)
-def test_both_planners_plan_every_scene(scene: Path, ontology: tuple[Path, ...], planner: str) -> None:
-    kb, sc = scene_world(scene, ontology=ontology)
+def test_both_planners_plan_every_scene(scene: Path, ontology: tuple[Path, ...], planner: str,
+                                        shared_world: World) -> None:
+    kb, sc = shared_world(scene, ontology=ontology)
     task = build_task(kb, sc.goal)
     result = get_planner(planner).solve(task.domain, task.problem)
     assert result.solved, result.reason
@@ -46,8 +49,8 @@ def test_both_planners_plan_every_scene(scene: Path, ontology: tuple[Path, ...],
     assert len(result.steps) >= 2
 
 
-def test_no_goal_is_the_whole_world() -> None:
-    kb, _ = scene_world(ROOT / "scenes" / "pick_and_place.yaml")
+def test_no_goal_is_the_whole_world(shared_world: World) -> None:
+    kb, _ = shared_world(ROOT / "scenes" / "pick_and_place.yaml")
     task = build_task(kb, None)
     assert not task.pruned and task.problem.goal.parts == ()
     assert {o for o, _ in task.problem.objects} == {"table", "tray", "big_bottle", "small_bottle", "left_arm",
@@ -55,9 +58,9 @@ def test_no_goal_is_the_whole_world() -> None:
     assert [a.name for a in task.domain.actions] == ["_object.pick", "_object.place"]
 
 
-def test_world_types_and_facts() -> None:
+def test_world_types_and_facts(shared_world: World) -> None:
     """Types are the classes present and their ancestors; init is the world's facts."""
-    kb, sc = scene_world(ROOT / "scenes" / "serve_ketchup_dispenser.yaml")
+    kb, sc = shared_world(ROOT / "scenes" / "serve_ketchup_dispenser.yaml")
     task = build_task(kb, sc.goal, prune=False)
     types = {t.name: t.parent for t in task.domain.types}
     assert types["ketchup_dispenser"] == "_dispenser" and types["_dispenser"] == "_container"

@@ -1,4 +1,5 @@
-"""A real ``pragmata serve`` on 127.0.0.1 (a free port, a database folder of the test's own) per test."""
+"""A real ``pragmata serve`` on 127.0.0.1 (a free port, a database folder of the test's own) per test, and one
+per module for the tests that leave its world as it was (``pristine``)."""
 
 from __future__ import annotations
 
@@ -37,6 +38,22 @@ def serve(tmp_path: Path) -> Iterator[Callable[..., ServeProcess]]:
     finally:
         for srv in started:
             srv.stop()
+
+
+@pytest.fixture(scope="module")
+def pristine(tmp_path_factory: pytest.TempPathFactory) -> Iterator[ServeProcess]:
+    """A running server with the pick-and-place world, shared by the tests of one module that leave that world as
+    it was: they read it, or send writes it must refuse (and check that it did; a write let through fails that
+    test, and the tests after it that read). Its database is on disk, in a folder of the module's own."""
+    srv = ServeProcess(tmp_path_factory.mktemp("pristine") / "db", args=["--scene", str(SCENES / "pick_and_place.yaml")],
+                       env={"PRAGMATA_QUIET": "1"})
+    srv.start()
+    try:
+        assert srv.token is not None
+        TOKENS[srv.url] = srv.token
+        yield srv
+    finally:
+        srv.stop()
 
 
 @pytest.fixture

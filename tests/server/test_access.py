@@ -1,10 +1,12 @@
 """Access control of the shared world's server, with forged requests: a cross-site form post, a foreign
-Host (DNS rebinding), no or a wrong token, a private server, a token file others may read."""
+Host (DNS rebinding), no or a wrong token, a private server, a token file others may read. The forged requests go
+to the module's ``pristine`` server: each must be refused, and each test checks that the world is unchanged."""
 
 from __future__ import annotations
 
 import http.client
 import json
+import shutil
 import urllib.parse
 from pathlib import Path
 
@@ -39,8 +41,8 @@ def _raw(url: str, method: str, path: str, body: bytes = b"", **headers: str) ->
         return resp.status, {"body": raw.decode("utf-8", "replace")}
 
 
-def test_a_cross_site_form_post_is_refused_and_changes_nothing(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_a_cross_site_form_post_is_refused_and_changes_nothing(pristine: ServeProcess) -> None:
+    srv = pristine
     before = state_quads(client(srv.url).dataset())
     form = urllib.parse.urlencode({"update": UPDATE}).encode()
     for path in ("/update", "/commit", "/query"):
@@ -54,8 +56,8 @@ def test_a_cross_site_form_post_is_refused_and_changes_nothing(served) -> None: 
     assert state_quads(client(srv.url).dataset()) == before
 
 
-def test_a_foreign_host_header_is_refused_no_dns_rebinding(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_a_foreign_host_header_is_refused_no_dns_rebinding(pristine: ServeProcess) -> None:
+    srv = pristine
     port = srv.bind.rsplit(":", 1)[1]
     query = "/query?" + urllib.parse.urlencode({"query": "SELECT * WHERE { ?s ?p ?o }"})
     for host in (f"evil.example:{port}", "evil.example", f"127.0.0.1:{int(port) + 1}"):
@@ -68,8 +70,8 @@ def test_a_foreign_host_header_is_refused_no_dns_rebinding(served) -> None:  # n
     assert code == 200  # and its own origin
 
 
-def test_a_commit_without_the_token_or_with_a_wrong_one_is_refused(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_a_commit_without_the_token_or_with_a_wrong_one_is_refused(pristine: ServeProcess) -> None:
+    srv = pristine
     before = state_quads(client(srv.url).dataset())
     for c in (client(srv.url, token=False), client(srv.url)):
         if c.token is not None:
@@ -91,12 +93,12 @@ def test_a_private_server_needs_the_token_for_reads_too(serve) -> None:  # noqa:
     assert client(srv.url).query("ASK { w:small_bottle ?p ?o }").boolean is True
 
 
-def test_the_token_file_is_the_owners_only_and_one_others_may_read_is_refused(tmp_path: Path) -> None:
-    srv = ServeProcess(tmp_path / "db").start()
-    try:
-        assert srv.token_file is not None and srv.token_file.stat().st_mode & 0o777 == 0o600
-    finally:
-        srv.stop()
-    srv.token_file.chmod(0o644)
+def test_the_token_file_is_the_owners_only_and_one_others_may_read_is_refused(pristine: ServeProcess,
+                                                                             tmp_path: Path) -> None:
+    assert pristine.token_file is not None and pristine.token_file.stat().st_mode & 0o777 == 0o600
+    assert pristine.token_file.read_text().strip() == pristine.token  # the running server's token, owner-only
+    readable = tmp_path / "db.token"  # a token file of the same kind that others may read
+    shutil.copyfile(pristine.token_file, readable)
+    readable.chmod(0o644)
     with pytest.raises(RemoteError, match=r"may be read by others \(mode 644\): chmod 600"):
-        ServeProcess(tmp_path / "db", token_file=srv.token_file).start()
+        ServeProcess(tmp_path / "db", token_file=readable).start()

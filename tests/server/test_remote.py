@@ -1,4 +1,7 @@
-"""The same kb API over a SPARQL server: one-query reads, one-update commits, conflicts, ontology checks."""
+"""The same kb API over a SPARQL server: one-query reads, one-update commits, conflicts, ontology checks.
+
+The tests that only read (or are refused) share the module's ``pristine`` server; those that commit start their own.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ from kb.errors import ConflictError, RemoteError
 from kb.namespaces import FAILURES_GRAPH, WORLD
 from kb.remote import SharedWorld, SparqlClient, state_quads
 from kb.world import Snapshot
+from reasoner.cli.serve_process import ServeProcess
 from server_cases import client, reason_texts, shifted, unreachable
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -20,8 +24,8 @@ SCENES = ROOT / "scenes"
 QUERY = "SELECT ?o ?s WHERE { ?o p:on ?s } ORDER BY ?o"
 
 
-def test_a_served_world_reads_back_like_the_embedded_one(served, robot) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_a_served_world_reads_back_like_the_embedded_one(pristine: ServeProcess, robot) -> None:  # noqa: ANN001
+    srv = pristine
     kb, shared = robot(srv.url)
     local = load_kb(use_env=False)
     load_scene(local, SCENES / "pick_and_place.yaml")
@@ -125,24 +129,24 @@ def test_work_that_raises_writes_nothing(served, robot) -> None:  # noqa: ANN001
     assert client(srv.url).dataset() == before
 
 
-def test_a_client_with_another_ontology_is_refused(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_a_client_with_another_ontology_is_refused(pristine: ServeProcess) -> None:
+    srv = pristine
     other = load_kb([ROOT / "tests" / "fixtures" / "kb" / "ontology"], use_env=False)
     with pytest.raises(RemoteError, match="another ontology") as e:
         SharedWorld(other, client(srv.url)).pull()
     assert e.value.kind == "mismatch"
 
 
-def test_the_ontology_is_on_the_server_too(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_the_ontology_is_on_the_server_too(pristine: ServeProcess) -> None:
+    srv = pristine
     res = client(srv.url).query(
         "ASK { GRAPH ?g { p:small_bottle rdfs:subClassOf+ ?c } ?b a p:small_bottle }")
     assert res.boolean is True
 
 
-def test_server_side_query_errors_are_query_errors(server) -> None:  # noqa: ANN001
+def test_server_side_query_errors_are_query_errors(pristine: ServeProcess) -> None:
     with pytest.raises(QueryError, match="rejected the query"):
-        client(server.url).query("SELECT ?x WHERE { ?x")
+        client(pristine.url).query("SELECT ?x WHERE { ?x")
     with pytest.raises(RemoteError, match="must look like http"):
         SparqlClient("ftp://example.org")
 

@@ -1,4 +1,5 @@
-"""``pragmata serve`` and ``pragmata --kb URL <command>`` (also ``PRAGMATA_KB``) against a real server."""
+"""``pragmata serve`` and ``pragmata --kb URL <command>`` (also ``PRAGMATA_KB``) against a real server (the
+module's ``pristine`` one where the world must stay as it was)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from click.testing import CliRunner
 from server_cases import client, stop
 
 from reasoner.cli import app
-from reasoner.cli.serve_process import free_port
+from reasoner.cli.serve_process import ServeProcess, free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENE = str(ROOT / "scenes" / "pick_and_place.yaml")
@@ -118,8 +119,8 @@ def test_serve_runs_the_server_until_it_is_stopped(tmp_path: Path) -> None:
     assert not client(url).ping()
 
 
-def test_an_update_of_the_ontology_is_refused_on_a_shared_world(served) -> None:  # noqa: ANN001
-    srv = served("pick_and_place")
+def test_an_update_of_the_ontology_is_refused_on_a_shared_world(pristine: ServeProcess) -> None:
+    srv = pristine
     before = client(srv.url).dataset()
     _, err = cli("--kb", srv.url, "query", "DELETE { GRAPH ?g { p:bowl pc:mass ?m } } INSERT { GRAPH ?g { p:bowl "
                  "pc:mass 9.0 } } WHERE { GRAPH ?g { p:bowl pc:mass ?m } }", code=1,
