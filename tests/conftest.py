@@ -1,5 +1,5 @@
 """Shared fixtures: the packaged knowledge base (session-scoped, read-only), scene worlds shared by a module's
-tests that only read them, and fresh ones to change."""
+tests that only read them, fresh ones to change, and the session's executed pick-and-place run."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Callable
 import pytest
 
 from kb import KnowledgeBase, Scene, load_kb, load_scene
+from paper_runs import Run, run_scene
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = ROOT / "tests" / "fixtures"
@@ -53,3 +54,10 @@ def shared_world() -> Callable[..., tuple[KnowledgeBase, Scene]]:
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def pick_and_place_run() -> Run:
+    """The pick-and-place scene's goal run once per session (seed 0, grounded and executed in SAPIEN, joints
+    recorded): the tests of the paper's experiments and of the run loop read it. Read-only."""
+    return run_scene("pick_and_place")

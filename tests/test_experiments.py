@@ -11,60 +11,18 @@ plans or "no plan" messages of the single-arm robot.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterator
 
 import pytest
 
-from grounding.sim import Executor, SimScene
+from grounding.sim import SimScene
 from grounding.world_scene import load_robot, object_specs, robot_of
-from kb import KnowledgeBase, load_kb, load_scene
-from reasoner.run import RunResult, run_task
+from kb import KnowledgeBase
+from paper_runs import Run, run_scene
 
-SCENES = Path(__file__).resolve().parent.parent / "scenes"
-SEED = 0
 #: deepest interpenetration (m) accepted between two objects at their final poses
 PENETRATION = 0.002
-
-
-@dataclass(frozen=True)
-class Run:
-    """A finished run: its knowledge base (world graph afterwards), result, and the joint values
-    of every articulated object after each arm motion executed in the physics."""
-
-    kb: KnowledgeBase
-    result: RunResult
-    joints: tuple[dict[str, dict[str, float]], ...]
-
-    def steps(self) -> list[str]:
-        return [str(s) for s in self.result.steps]
-
-    def holds(self, *fact: str) -> bool:
-        return self.kb.world.holds(*fact)
-
-    def joint_range(self, obj: str, joint: str) -> tuple[float, float]:
-        values = [j[obj][joint] for j in self.joints if obj in j]
-        return min(values), max(values)
-
-
-def run_scene(scene: str, robot: str | None = None) -> Run:
-    """Run a scene's goal with ``run_task``, recording articulated joints after each executed path."""
-    kb = load_kb(use_env=False)
-    sc = load_scene(kb, SCENES / f"{scene}.yaml", robot=robot)
-    record: list[dict[str, dict[str, float]]] = []
-    follow = Executor.follow
-
-    def recording(self: Executor, *args: Any, **kwargs: Any) -> Any:
-        out = follow(self, *args, **kwargs)
-        sim = self.scene
-        record.append({n: sim.joint_values(n) for n in sim.objects if sim.is_articulated(n)})
-        return out
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(Executor, "follow", recording)
-        result = run_task(kb, sc.goal or "", robot=robot, seed=SEED, scene=sc.name)
-    return Run(kb, result, tuple(record))
 
 
 def overlaps(kb: KnowledgeBase) -> list[tuple[str, str, float]]:
@@ -103,7 +61,12 @@ dispenser = scene_fixture("serve_ketchup_dispenser")
 ribbon = scene_fixture("cut_ribbon")
 both = scene_fixture("serve_ketchup_both")
 both_one_arm = scene_fixture("serve_ketchup_both", "single_arm")
-pick_place = scene_fixture("pick_and_place")
+
+
+@pytest.fixture(scope="module")
+def pick_place(pick_and_place_run: Run) -> Run:
+    """The session's run of the pick-and-place scene (tests/conftest.py; tests/reasoner/test_run.py reads it too)."""
+    return pick_and_place_run
 
 
 # -- serve ketchup with a squeeze bottle --------------------------------------------------------

@@ -14,6 +14,7 @@ from grounding.trace import validate
 from grounding.sim import SimScene
 from grounding.world_scene import object_specs
 from kb import GroundingError, KnowledgeBase, load_kb, load_scene
+from paper_runs import Run
 from reasoner.run import EXPERIENCE_GRAPH, RunResult, run_task
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,9 +31,10 @@ def world(scene: Path, extra: list[Path] | None = None) -> KnowledgeBase:
 
 
 @pytest.fixture(scope="module")
-def pnp() -> tuple[KnowledgeBase, RunResult]:
-    kb = world(SCENES / "pick_and_place.yaml")
-    return kb, run_task(kb, GOAL, seed=0, scene="pick_and_place")
+def pnp(pick_and_place_run: Run) -> tuple[KnowledgeBase, RunResult]:
+    """The session's executed pick-and-place run (tests/conftest.py: its goal is :data:`GOAL`, seed 0)."""
+    assert pick_and_place_run.result.trace.goal == GOAL
+    return pick_and_place_run.kb, pick_and_place_run.result
 
 
 @pytest.fixture(scope="module")
