@@ -15,8 +15,7 @@
 from __future__ import annotations
 
 import itertools
-import os
-import subprocess
+import runpy
 import sys
 from pathlib import Path
 
@@ -145,14 +144,20 @@ def test_sorting_seed_that_pushed_a_block_executes_exactly() -> None:
     assert raised and all(a.params["approach"] > LIFT for a in raised)
 
 
-def test_kitchen_task_script_solves_and_reports() -> None:
-    root = SCENES.parent
-    env = {**os.environ, "PYTHONPATH": str(root), "PRAGMATA_QUIET": "1"}
-    out = subprocess.run([sys.executable, str(SCENES / "kitchen.py"), "0"], capture_output=True, text=True, env=env,
-                         cwd=root)
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert "_food.clean cabbage sink right_arm" in out.stdout and "_food.cook cabbage stove right_arm" in out.stdout
-    assert "(cooked cabbage)" in out.stdout.split("final facts:")[1]
+def test_kitchen_task_script_solves_and_reports(monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    """The script as a user runs it (``python scenes/kitchen.py 0``), here in this process: its own code from its
+    first line, with its arguments, in the repository's folder."""
+    monkeypatch.chdir(SCENES.parent)
+    monkeypatch.setenv("PRAGMATA_QUIET", "1")
+    monkeypatch.setattr(sys, "argv", [str(SCENES / "kitchen.py"), "0"])
+    monkeypatch.setattr(sys, "path", list(sys.path))  # the script puts the repository first
+    with pytest.raises(SystemExit) as ended:
+        runpy.run_path(str(SCENES / "kitchen.py"), run_name="__main__")
+    out = capsys.readouterr()
+    assert ended.value.code == 0, out.err[-2000:]
+    assert "_food.clean cabbage sink right_arm" in out.out and "_food.cook cabbage stove right_arm" in out.out
+    assert "(cooked cabbage)" in out.out.split("final facts:")[1]
 
 
 def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
