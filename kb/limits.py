@@ -32,16 +32,27 @@ __all__ = ["BY_KIND", "MAX_ANGLE", "MAX_COORDINATE", "MAX_COUNT", "MAX_MASS", "M
            "MAX_SCENE_BYTES", "MAX_VOLUME", "angle", "check_file", "check_pose", "coordinate", "count", "length",
            "mass", "modulus", "nonnegative", "number", "parse_pose", "probability", "shown", "volume"]
 
+
+def _upper(kind: str) -> float:
+    """The upper bound of the shapes' value kind ``pcs:<kind>``; the import fails, naming it, if there is none
+    (a missing bound would otherwise refuse every value of the kind, far from its cause)."""
+    high = bounds(kind)[1]
+    if high is None:
+        raise KeyError(f"kb/shapes/pragmata.ttl states no upper bound (sh:maxInclusive or sh:maxExclusive) "
+                       f"for pcs:{kind}, which kb.limits needs")
+    return float(high)
+
+
 #: metres: every position coordinate (poses, offsets, frames, ``at:``) lies within ±this (``pcs:Coordinate``)
-MAX_COORDINATE = float(bounds("Coordinate")[1] or 0.0)
+MAX_COORDINATE = _upper("Coordinate")
 #: degrees: roll, pitch and yaw lie within ±this (ten full turns; ``pcs:Angle``)
-MAX_ANGLE = float(bounds("Angle")[1] or 0.0)
+MAX_ANGLE = _upper("Angle")
 #: kilograms (``pcs:Mass``)
-MAX_MASS = float(bounds("Mass")[1] or 0.0)
+MAX_MASS = _upper("Mass")
 #: how many grasps a pattern may generate, segments a ring wall may have, steps an articulation may take
-MAX_COUNT = int(bounds("Count")[1] or 0)
+MAX_COUNT = int(_upper("Count"))
 #: litres (``pcs:Volume``)
-MAX_VOLUME = float(bounds("Volume")[1] or 0.0)
+MAX_VOLUME = _upper("Volume")
 #: bytes of one YAML scene file (PyYAML parses about 0.1-0.3 MB/s on this machine kind: ~15k objects)
 MAX_SCENE_BYTES = 1 << 20
 #: bytes of one Turtle ontology file or saved world (pyoxigraph reads ~1 MB/s with pragmata's bookkeeping)
@@ -112,7 +123,7 @@ def mass(value: Any, what: str = "mass") -> float:
 
 
 #: megapascals: the stiffest material (diamond) has about 1.2e6 (``pcs:Modulus``)
-MAX_MODULUS = float(bounds("Modulus")[1] or 0.0)
+MAX_MODULUS = _upper("Modulus")
 
 
 def modulus(value: Any, what: str = "elastic modulus") -> float:

@@ -113,6 +113,8 @@ def test_ranges_come_from_the_shapes() -> None:
         limits.mass(limits.MAX_MASS * 1.001)
     assert literal_kinds()["capacity"] == "Volume" and LITERALS["capacity"] is limits.volume
     assert LITERALS["mass"] is limits.mass and set(LITERALS) == set(literal_kinds())
+    with pytest.raises(KeyError, match="no upper bound .* for pcs:Positive"):  # a kind bounded below only
+        limits._upper("Positive")
 
 
 @pytest.mark.skipif(shutil.which(owlready2.JAVA_EXE) is None, reason="HermiT needs Java")
