@@ -51,12 +51,14 @@ def serve(location: Path | None, bind: str, scene: Path | None, robot: str | Non
         if detach:
             _detach(location, bind, scene, robot, tokens, private, ontology)
             return
+        # the token file first: one others may read refuses the start before the knowledge base loads or a
+        # database folder is made
+        token = token_for(tokens, create=True)
         kb = load_kb(list(ontology))
         store, fresh = open_store(kb, location)
         if scene is not None:
             commit_scene(store, kb, scene, robot=robot)
         store.fault = _fault()  # armed for the commits of clients only
-        token = token_for(tokens, create=True)
         server = WorldServer(store, bind, token=token, private=private)
 
     def _stop(signum: int, frame: FrameType | None) -> None:

@@ -102,3 +102,4 @@ def test_the_token_file_is_the_owners_only_and_one_others_may_read_is_refused(pr
     readable.chmod(0o644)
     with pytest.raises(RemoteError, match=r"may be read by others \(mode 644\): chmod 600"):
         ServeProcess(tmp_path / "db", token_file=readable).start()
+    assert not (tmp_path / "db").exists()  # refused before any database folder was made
