@@ -12,6 +12,15 @@ only the IK's seed), the same checks meet the same geometry: the failure is
 taken over instead of simulated again — the same rule by which a failure fact
 holds while the geometry it depends on is unchanged.
 
+What is assumed: the IK's random restarts. Simulated again, the alternative
+would draw other restarts (with ``seeding: per_call`` its generator depends on
+how often the step's body was called), and a goal whose restarts all failed
+may, rarely, have a solution other restarts find. Taking the failure over
+treats "no (collision-free) IK from this many restarts" as a property of the
+geometry, as a failure fact does; checked on the TAMP problems by simulating
+every taken-over attempt beside it (17 of 17 failed the same way). The outcome
+stays a function of the inputs and the seed.
+
 The repeated attempt still counts (in the attempt budget and the trace); its
 ``params`` say ``repeats``: the attempt whose failure it takes over. Only
 failures of the kinds ``collision`` and ``no_ik`` found in the filter pass are
