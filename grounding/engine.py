@@ -425,7 +425,7 @@ class Grounder:
         # where a mobile base stood (and which attempt's alternative it is), arms moved out of the way
         params: dict[str, Any] = {**alt.params, **stance.params, **({"of": ids[0]} if stance.rank else {}),
                                   **({"parked": list(sim.parked)} if sim.parked else {}),
-                                  **({"repeats": repeats} if repeats and not stance.rank else {})}
+                                  **({"repeats": repeats} if repeats else {})}
         last = not sim.ok and not group.worked and not group.more()  # the alternative failed at every stance
         failure = group.failure() if last else None
         if failure is not None and group.record():
@@ -442,7 +442,7 @@ class Grounder:
                                 sim.why, sim.op, active[i - 1] if i > 0 else None, motion))
         at = f", base pose {stance.rank} {tuple(stance.params['base'])}" if stance.rank else ""
         self.progress(f"  {where}: {aid} [{alt.label}{at}] " +
-                      ("ok" if sim.ok else f"failed{f' (as {repeats})' if repeats and not stance.rank else ''}: "
+                      ("ok" if sim.ok else f"failed{f' (as {repeats})' if repeats else ''}: "
                                            f"{sim.op.split('(')[0]}: {sim.reason}"))
         if failure is not None:
             failed[i].append((failure.manipulator, failure.obj, failure.reason, failure.op))
