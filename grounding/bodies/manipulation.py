@@ -310,9 +310,9 @@ TURN_STEP = 45.0
 
 def _turn(k: int) -> float:
     """The ``k``-th turn (degrees) about the vertical of a round object put on a one-point spot: the smallest
-    first, alternating in sign (0, +45, -45, +90, ...), so that the hand comes in from nearly the direction
-    it carried the object from before from farther round (at the non-monotonic problem's spot in the opening
-    of the walls, the Panda's turns of 120 degrees put its wrist into the walls)."""
+    first, alternating in sign (0, +45, -45, +90, ...): the hand tries directions near the one it carried the
+    object in before those farther round (at the non-monotonic problem's spot in the opening of the walls,
+    the Panda's turns of 120 degrees put its wrist into the walls)."""
     return math.copysign(TURN_STEP * ((k + 1) // 2), 1.0 if k % 2 else -1.0) if k else 0.0
 
 
