@@ -241,6 +241,15 @@ class FailureFact:
         return bool(self.changed)
 
 
+#: an alternative's parameter that says, for people, why it came where it did (the experience record that put it there)
+ORDERED_BY = "ordered_by"
+#: an alternative's parameter that holds, as data, the :attr:`ExperienceRecord.outcome` of the record that put
+#: it where it came (``ok``: it worked before)
+ORDERED_OUTCOME = "ordered_by_outcome"
+#: the parameters about an alternative's order, not about the alternative: experience does not keep them
+ORDER_PARAMS = (ORDERED_BY, ORDERED_OUTCOME)
+
+
 @dataclass(frozen=True)
 class ExperienceRecord:
     """A grounded alternative and how it went: template, object class, the alternative and its parameters.

@@ -20,10 +20,11 @@ that keeps a false one from doing harm:
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Collection, Sequence
 
 from kb import ExperienceRecord, FailureFact, KnowledgeBase
 from kb.failures import fact_quads
+from kb.records import ORDERED_OUTCOME
 
 from .solve import PlanOutcome, plan_goal
 
@@ -38,18 +39,20 @@ __all__ = ["Doubts", "covered_regardless", "from_experience"]
 
 
 def from_experience(attempt: Any) -> bool:
-    """Whether an attempt's alternative was tried first because experience said it worked before."""
-    why = str(attempt.params.get("ordered_by", ""))
-    return ": worked" in why and "no later step" not in why
+    """Whether an attempt's alternative was tried first because experience said it worked before: the
+    outcome of the experience record that ordered it, which the body puts into the alternative's
+    parameters as data (:data:`kb.records.ORDERED_OUTCOME`), is
+    ``ok`` (a ``dead_end`` record worked, but nothing after it did: it did not put the alternative first)."""
+    return attempt.params.get(ORDERED_OUTCOME) == "ok"
 
 
-def covered_regardless(failure: Any, steps: Sequence[Any]) -> bool:
+def covered_regardless(failure: Any, moved: Collection[str]) -> bool:
     """Whether a grounding ``failure`` is one no order of alternatives could change: its step had no
     alternative at all because what stands on the surface covers it (``in_the_way``), and no earlier step of
-    the plan moved any of that. Experience only reorders the earlier steps' alternatives, so it cannot have
-    caused such a failure, and it is not doubted."""
-    moved = {s.args[0] for s in steps[:failure.step] if s.args}
-    return failure.kind == "no_alternative" and bool(failure.in_the_way) and not moved & set(failure.in_the_way)
+    the plan moved any of that (``moved``: what the steps before the failed one move, read from their
+    actions' effects by :func:`reasoner.obstacles.moved_objects`). Experience only reorders the earlier
+    steps' alternatives, so it cannot have caused such a failure, and it is not doubted."""
+    return failure.kind == "no_alternative" and bool(failure.in_the_way) and not set(moved) & set(failure.in_the_way)
 
 
 class Doubts:

@@ -76,13 +76,18 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
 
 from kb import FailureReason, FailureRecord, KnowledgeBase
 from kb.errors import DomainError
 
 from .pddl import Action, And, Atom, Not, Predicate
 
-__all__ = ["Obstacle", "blame", "obstacle_guards", "obstacle_predicates"]
+if TYPE_CHECKING:
+    from .domain import Task
+    from .solve import PlanStep
+
+__all__ = ["Obstacle", "blame", "moved_objects", "obstacle_guards", "obstacle_predicates"]
 
 #: the extra parameters of a clearing variant: what the obstacle was in the way of, and where
 EXTRA, FROM = "?obstructed", "?obstructed_at"
@@ -94,6 +99,32 @@ OBSTACLE, OBSTACLE_AT, FREED_AT = "?obstacle", "?obstacle_at", "?freed_at"
 def obstacle_predicates(kb: KnowledgeBase) -> dict[str, tuple[str, ...]]:
     """Failure predicates declared with ``pc:obstacleFor``, to the predicates they are obstacles for."""
     return {rec.name: rec.obstacle_for for rec in kb.predicates() if rec.obstacle_for}
+
+
+def moved_objects(kb: KnowledgeBase, task: Task, steps: Sequence[PlanStep]) -> tuple[str, ...]:
+    """The objects ``steps`` move, in order, read from their actions' declared effects (not from the order
+    of their arguments): each argument in the first place (``?o``) of an atom the action adds or deletes
+    whose predicate says where things stand — one that an obstacle predicate is declared for
+    (``pc:obstacleFor``: ``on``). A pick deletes ``(on ?o ?t)``, a place adds it: both move ``?o``; a
+    dispenser's serve changes no ``on`` and moves nothing that stays moved.
+
+    :raises DomainError: when no predicate is declared a place where things stand (no ``pc:obstacleFor``
+        in the ontology): what a step moves cannot be read then.
+    """
+    stands = {q for qs in obstacle_predicates(kb).values() for q in qs}
+    if not stands:
+        raise DomainError("no predicate says where things stand (none is named by pc:obstacleFor): "
+                          "which objects a plan step moves cannot be read from its action's effects")
+    out: list[str] = []
+    for step in steps:
+        action = task.action(step.template)
+        binding = dict(zip(action.variables, step.args))
+        for atom in (*action.add_effects, *action.del_effects):
+            if atom.pred in stands and atom.args:
+                x = binding.get(atom.args[0], atom.args[0])
+                if x not in out:
+                    out.append(x)
+    return tuple(out)
 
 
 def _fits(kb: KnowledgeBase, have: str, want: str) -> bool:

@@ -46,8 +46,9 @@ from grounding.world_scene import robot_description, robot_of
 from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
+from kb.records import ORDER_PARAMS
 
-from .obstacles import obstacle_failure
+from .obstacles import moved_objects, obstacle_failure
 from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
@@ -242,7 +243,8 @@ class _Run(Doubts):
                 continue
             f = res.failure
             assert f is not None
-            misled = [] if covered_regardless(f, outcome.steps) else [a for a in res.attempts if from_experience(a)]
+            moved = moved_objects(kb, outcome.task, outcome.steps[:f.step])  # what the steps before it move
+            misled = [] if covered_regardless(f, moved) else [a for a in res.attempts if from_experience(a)]
             if misled and f.manipulator and f.obj and not self.experience_off:
                 self._demote(outcome, misled)  # no fact yet: first the same without experience
                 tried.discard(key)
@@ -261,7 +263,6 @@ class _Run(Doubts):
                                     ending="no_blame")
             record = replace(f.record(seed=self.seed, run=self.run_id), from_experience=bool(misled))
             failed_step = outcome.steps[f.step]
-            moved = tuple(dict.fromkeys(s.args[0] for s in outcome.steps[:f.step] if s.args))  # acted on before
             obstacle = obstacle_failure(kb, outcome.task.action(failed_step.template), failed_step.args,
                                         record, f.obj, f.in_the_way, moved)
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
@@ -487,7 +488,7 @@ def report(result: RunResult, kb: KnowledgeBase) -> str:
 
 def _recorded(params: Mapping[str, Any]) -> dict[str, Any]:
     """An alternative's parameters as experience keeps them (without why it was ordered where it was)."""
-    return {k: v for k, v in params.items() if k != "ordered_by"}
+    return {k: v for k, v in params.items() if k not in ORDER_PARAMS}
 
 
 def _plain(value: Any) -> Any:

@@ -30,6 +30,7 @@ from kb import KnowledgeBase
 from kb.errors import PragmataError
 from kb.namespaces import PREFIXES
 from kb.experience import order_number
+from kb.records import ORDER_PARAMS
 
 __all__ = ["QUERIES", "explain_attempt", "explain_substitutions", "explain_world"]
 
@@ -218,7 +219,7 @@ def explain_attempt(trace: Mapping[str, Any] | Path, attempt: str) -> str:
             if params.get("substitution"):
                 lines.append(f"  a substitute (no {params.get('substitute_for', '?')} in the world): "
                              f"{params['substitution']}")
-            shown = {k: v for k, v in params.items() if k not in ("ordered_by", "substitution")}
+            shown = {k: v for k, v in params.items() if k not in (*ORDER_PARAMS, "substitution")}
             if shown:
                 lines.append(f"  parameters: {json.dumps(shown, sort_keys=True)}")
             lines.append(f"  continued from: {a.get('parent') or 'the start state'}")

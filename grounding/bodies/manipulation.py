@@ -12,6 +12,7 @@ import numpy as np
 from kb import ExperienceRecord
 from kb.errors import PragmataError
 from kb.pose import Pose
+from kb.records import ORDERED_BY, ORDERED_OUTCOME
 from kb.values import Footprint, SupportArea
 
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
@@ -63,9 +64,10 @@ EXPERIENCE_GROUPS = {"ok": 0, None: 1, "dead_end": 2, "failed": 3}
 
 
 def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
-                     names: list[str]) -> list[tuple[str, str]]:
+                     names: list[str]) -> list[tuple[str, str, str]]:
     """``names`` (values of parameter ``key``, in their own rank order) ordered by experience, each with
-    the reason for its place (``""`` if no experience speaks of it).
+    the reason for its place (``""`` if no experience speaks of it) and the outcome of the record that
+    put it there (``ok``, ``dead_end``, ``failed``; ``""`` if none).
 
     The most recent record of each value for this template, ``obj``'s class and manipulator ``manip``
     decides its group: it worked (first, most recent first), never recorded (in rank order), it worked
@@ -73,7 +75,7 @@ def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
     experience node, so the trace says why an alternative came where it did.
     """
     if not ctx.setting("use_experience", True):
-        return [(n, "") for n in names]
+        return [(n, "", "") for n in names]
     cls = ctx.kb.world.class_of(obj)
     latest: dict[str, tuple[int, ExperienceRecord]] = {}
     for age, rec in enumerate(ctx.kb.world.experience(ctx.template, cls)):  # most recent first
@@ -95,10 +97,17 @@ def experience_order(ctx: BodyContext, obj: str, manip: str, key: str,
             how = {"ok": "worked", "dead_end": "worked, but no later step could follow",
                    "failed": f"failed at {rec.op or 'an operation'}"}.get(outcome, outcome)
             why = f"{node}: {how} (attempt {rec.attempt or '?'}, seed {rec.seed})"
-            ranked.append(((EXPERIENCE_GROUPS.get(outcome, 1), age if outcome == "ok" else rank), n, why))
+            ranked.append(((EXPERIENCE_GROUPS.get(outcome, 1), age if outcome == "ok" else rank), n, why, outcome))
         else:
-            ranked.append(((1, rank), n, ""))
-    return [(n, why) for _, n, why in sorted(ranked, key=lambda t: t[0])]
+            ranked.append(((1, rank), n, "", ""))
+    return [(n, why, outcome) for _, n, why, outcome in sorted(ranked, key=lambda t: t[0])]
+
+
+def ordered(why: str, outcome: str) -> dict[str, str]:
+    """An alternative's parameters that say why it came where it did: the sentence (:data:`kb.records.ORDERED_BY`)
+    and, as data, the outcome of the experience record that put it there (:data:`~kb.records.ORDERED_OUTCOME`: ``ok``
+    when it worked before); none when nothing ordered it."""
+    return {**({ORDERED_BY: why} if why else {}), **({ORDERED_OUTCOME: outcome} if outcome else {})}
 
 
 def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp | None
@@ -107,8 +116,9 @@ def next_grasp(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - Grasp 
     return None if found is None else found[0]
 
 
-def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str] | None
-    """The first grasp not yet in the step's history (and record it there), with why it comes now.
+def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tuple[Grasp, str, str] | None
+    """The first grasp not yet in the step's history (and record it there), with why it comes now and the
+    outcome of the experience that put it there (:func:`experience_order`).
 
     The grasp set's rank order, reordered by experience (:func:`experience_order`): grasps that
     worked before for this template, object class and manipulator first, those that failed last.
@@ -116,11 +126,11 @@ def next_grasp_why(ctx: BodyContext, obj: str, manip: str):  # noqa: ANN201 - tu
     grasps = {g.name: g for g in usable_grasps(ctx, obj, manip)}
     if not grasps:
         ctx.why_none = no_fit_reason(ctx, obj, manip)
-    for name, why in experience_order(ctx, obj, manip, "grasp", list(grasps)):
+    for name, why, outcome in experience_order(ctx, obj, manip, "grasp", list(grasps)):
         if name in ctx.history:
             continue
         ctx.history.append(name)
-        return grasps[name], why
+        return grasps[name], why, outcome
     return None
 
 
@@ -161,7 +171,7 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
     found = next_grasp_why(ctx, o, m)
     if found is None:
         return None  # no more alternatives
-    g, why = found
+    g, why, outcome = found
     ops = (
         move_hand(m, g.approach_hand),
         plan_to(m, Target(g.approach_frame, ref=o, link=g.link, backoff=backoffs(g.grasp_frame, g.approach_frame))),
@@ -171,7 +181,7 @@ def pick(ctx: BodyContext, o: str, m: str, t: str) -> Alternative | None:
         move_hand(m, g.grasp),
         retreat(m, (0.0, 0.0, LIFT)),
     )
-    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name, **({"ordered_by": why} if why else {})})
+    return Alternative(f"grasp {g.name}", ops, {"grasp": g.name, **ordered(why, outcome)})
 
 
 @register("object.place")
@@ -297,7 +307,7 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     offset = (round(spot_xy[0], 4), round(spot_xy[1], 4))
     params = {"placement": (round(goal.p[0], 4), round(goal.p[1], 4)), "sample": k, **({"turn": spin} if spin else {}),
               **({"approach": round(lift, 4)} if lift != LIFT else {}),
-              "offset": offset, **({"ordered_by": why} if why else {})}
+              "offset": offset, **ordered(why, "ok" if learned else "")}
     # its identity is the spot on the support (not the sample's number): a learned spot is the same alternative
     # as the sample that found it, and gets the same draws of the robot
     return Alternative(label, ops, params,

@@ -4,6 +4,7 @@ crowded tray, seed 0)."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -11,6 +12,8 @@ import pyoxigraph as ox
 
 from kb import KnowledgeBase, load_kb, load_scene
 from kb.namespaces import EXPERIENCE_GRAPH, FAILURES_GRAPH
+from kb.records import ORDER_PARAMS, ORDERED_BY, ORDERED_OUTCOME
+from reasoner.doubts import from_experience
 from reasoner.run import RunResult, run_task
 
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
@@ -39,10 +42,12 @@ def test_the_second_run_of_the_dispenser_needs_at_most_half_the_attempts() -> No
     worked = next(r for r in records if r.outcome == "ok" and r.template == "_object.pick")
     assert pick.alternative == worked.alternative  # the grasp that worked comes first ...
     assert "worked" in pick.params["ordered_by"] and worked.node.rsplit("#", 1)[-1] in pick.params["ordered_by"]
+    assert pick.params[ORDERED_OUTCOME] == "ok" and from_experience(pick)  # the outcome as data, not the sentence
     tried = [a.alternative for a in second.trace.attempts if a.template == "_object.pick"]
     failed = {r.alternative for r in records if r.outcome == "failed" and r.template == "_object.pick"}
     assert failed and not failed & set(tried)  # ... and those that failed for geometry are not reached
-    assert "ordered_by" not in {k for r in again.world.experience() for k in r.params}  # not kept as a parameter
+    kept = {k for r in again.world.experience() for k in json.loads(r.params)}
+    assert kept and not kept & set(ORDER_PARAMS)  # not kept as parameters
 
 
 def test_the_second_run_of_the_crowded_tray_needs_at_most_half_the_attempts(
@@ -65,6 +70,7 @@ def test_the_second_run_of_the_crowded_tray_needs_at_most_half_the_attempts(
     executed = {x["template"] + " " + " ".join(x["args"]): x["params"] for x in first.trace.learned}
     for a in second.trace.attempts:
         assert a.ok and "worked" in a.params["ordered_by"], (a.id, a.alternative, a.reason)
+        assert from_experience(a)
     for item in second.trace.learned:
         before = executed[item["template"] + " " + " ".join(item["args"])]
         assert item["params"].get("grasp") == before.get("grasp")
@@ -77,15 +83,52 @@ def test_a_tray_covered_by_what_no_earlier_step_moved_is_no_reason_to_doubt_expe
     # then the tray has no free spot. No order of grasps could free it, so the run writes the obstacle fact at
     # once instead of grounding the plan again without experience (measured: 22 attempts before, 12 now,
     # against the first run's 18; docs/closing-the-loop.md)
-    from grounding.engine import Failure, StepSpec
+    from grounding.engine import Failure
     from reasoner.doubts import covered_regardless
+    from reasoner.obstacles import moved_objects
+    from reasoner.solve import PlanStep, plan_goal
 
-    pick = StepSpec("_object.pick", "object.pick", "_object.pick", ("small_bottle", "right_arm", "table"))
-    place = StepSpec("_object.place", "object.place", "_object.place", ("small_bottle", "narrow_tray", "right_arm"))
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "pick_and_place_crowded.yaml")
+    task = plan_goal(kb, "(on small_bottle narrow_tray)").task
+    pick = PlanStep("_object.pick", ("small_bottle", "right_arm", "table"))
+    moved = PlanStep("_object.place", ("medium_bottle", "narrow_tray", "right_arm"))
     covered = Failure("small_bottle", "right_arm", 1, "_object.place", "no free spot", "", kind="no_alternative",
                       in_the_way=("medium_bottle",))
-    assert covered_regardless(covered, [pick, place])
-    moved = StepSpec("_object.place", "object.place", "_object.place", ("medium_bottle", "narrow_tray", "right_arm"))
-    assert not covered_regardless(replace(covered, step=2), [moved, pick, place])  # an earlier step put it there
-    assert not covered_regardless(replace(covered, kind="collision"), [pick, place])  # alternatives that failed
-    assert not covered_regardless(replace(covered, in_the_way=()), [pick, place])
+    assert covered_regardless(covered, moved_objects(kb, task, [pick]))
+    assert moved_objects(kb, task, [moved, pick]) == ("medium_bottle", "small_bottle")  # the ?o of their (on ?o ?t)
+    assert not covered_regardless(covered, moved_objects(kb, task, [moved, pick]))  # an earlier step put it there
+    assert not covered_regardless(replace(covered, kind="collision"), ())  # alternatives that failed
+    assert not covered_regardless(replace(covered, in_the_way=()), ())
+
+
+def test_what_a_step_moves_is_read_from_its_actions_effects_not_from_its_first_argument() -> None:
+    # the dispenser's serve is about the dispenser (its first parameter) and changes no (on ?o ?t): it moves
+    # nothing that stays moved; the pick of the bowl moves the bowl
+    from reasoner.obstacles import moved_objects
+    from reasoner.solve import PlanStep, plan_goal
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "serve_ketchup_dispenser.yaml")
+    outcome = plan_goal(kb, GOAL)
+    assert outcome.solved, outcome.message
+    serve = next(s for s in outcome.steps if s.template == "_dispenser.serve")
+    assert moved_objects(kb, outcome.task, [serve]) == ()
+    picks = [s for s in outcome.steps if s.template == "_object.pick"]
+    assert picks and moved_objects(kb, outcome.task, picks) == tuple(dict.fromkeys(s.args[0] for s in picks))
+    assert moved_objects(kb, outcome.task, [PlanStep(serve.template, serve.args)]) == ()
+
+
+def test_what_experience_said_of_an_alternative_is_read_from_its_data_not_its_sentence() -> None:
+    from grounding.trace import Attempt
+
+    def attempt(**params: str) -> Attempt:
+        return Attempt("pick_1", 0, "_object.pick", "grasp ring_0", {"grasp": "ring_0", **params}, "ok")
+
+    assert from_experience(attempt(**{ORDERED_BY: "experience_3_ab: worked (attempt pick_2, seed 0)",
+                                      ORDERED_OUTCOME: "ok"}))
+    # a record that worked but led nowhere, or one that failed, did not put it first, whatever the sentence says
+    assert not from_experience(attempt(**{ORDERED_BY: "experience_3_ab: worked (attempt pick_2, seed 0)",
+                                          ORDERED_OUTCOME: "dead_end"}))
+    assert not from_experience(attempt(**{ORDERED_BY: "drawn away from 2 spot(s) that failed before"}))
+    assert not from_experience(attempt())
