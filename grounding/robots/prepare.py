@@ -399,12 +399,15 @@ def _hull_file(mesh: Path, out: Path, robot: str) -> Path:
         return target
     try:
         loaded: trimesh.Trimesh = trimesh.load(str(mesh), force="mesh")  # type: ignore[assignment]
+        if not len(loaded.vertices):  # trimesh reads a file that is no mesh as an empty one
+            raise ValueError("no vertices in it")
+        hull = loaded.convex_hull
     except (ValueError, OSError) as e:
         raise RobotError(f"{mesh}: cannot read this collision mesh ({type(e).__name__}: {e})",
                          kind="unreadable_file", robot=robot) from None
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_suffix(f".{os.getpid()}.tmp")
-    loaded.convex_hull.export(str(tmp), file_type="stl")
+    hull.export(str(tmp), file_type="stl")
     os.replace(tmp, target)
     return target
 

@@ -11,7 +11,7 @@ from grounding.robots import ROBOT_DIR, build
 from grounding.sim import CollisionWorld, RobotModel
 from grounding.world_scene import load_robot
 from kb import load_kb
-from kb.errors import GroundingError, OntologyError
+from kb.errors import GroundingError, OntologyError, RobotError
 from kb.typedform import new_turtle
 
 
@@ -115,6 +115,33 @@ def test_broken_urdf_names_the_file(tmp_path: Path) -> None:
     with pytest.raises(OntologyError, match=r"broken\.urdf is not a readable URDF") as err:
         load_robot(load_kb([onto], use_env=False), "bad_xml")
     assert err.value.line == 7
+
+
+def test_an_unreadable_collision_mesh_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the single arm's URDF with its base's collision cylinder replaced by a mesh file that is no mesh: the hull
+    # step refuses it as a RobotError of kind unreadable_file naming the file (trimesh reads it as an empty mesh,
+    # whose hull raised a bare ValueError before)
+    from grounding.robots.prepare import prepare
+    from grounding.world_scene import robot_description
+
+    monkeypatch.setenv("PRAGMATA_CACHE", str(tmp_path / "cache"))
+    source = Path(__file__).resolve().parents[2] / "grounding" / "robots" / "single_arm.urdf"
+    text = source.read_text()
+    cylinder = '<cylinder radius="0.1" length="0.94" />'
+    assert text.count(cylinder) == 2  # the base's visual and collision
+    at = text.index(cylinder, text.index("<collision>"))
+    (tmp_path / "bad.stl").write_bytes(b"not a mesh at all")
+    urdf = tmp_path / "single_arm_mesh.urdf"
+    urdf.write_text(text[:at] + '<mesh filename="bad.stl" />' + text[at + len(cylinder):])
+    onto = tmp_path / "onto"
+    onto.mkdir()
+    (onto / "mesh.ttl").write_text(
+        "@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3id.org/pragmata/object#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
+        + _ROBOT.format(n="mesh", **{**_GOOD, "urdf": str(urdf)}))
+    with pytest.raises(RobotError, match=r"bad\.stl: cannot read this collision mesh") as err:
+        prepare(robot_description(load_kb([onto], use_env=False), "bad_mesh"))
+    assert (err.value.kind, err.value.robot) == ("unreadable_file", "bad_mesh")
 
 
 def test_manipulators_by_name(justin: RobotModel, single_arm: RobotModel) -> None:
