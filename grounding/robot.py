@@ -376,7 +376,8 @@ class Robot(PlanningScene):
         before the failed operation, and the alternative is simulated again from the start with
         the same random draws for its own operations. If it is in the way again at home (the PR2's
         home is in front of its torso), it is parked instead at the rest pose farthest from the
-        failed operation's goal (:meth:`~grounding.sim.RobotModel.rest_poses`) and the alternative simulated once more. Each
+        failed operation's goal (:meth:`~grounding.sim.RobotModel.rest_poses`; not with ``Settings.park_away`` off)
+        and the alternative simulated once more. Each
         arm is parked at most once per simulation, and moved to at most two rest poses per alternative. A park is kept only if the alternative then works: otherwise (the park itself
         failed, or the alternative failed again — on the parked arm at home, or on anything else)
         the failure is the one without parking, its reason naming the arm in the way
@@ -395,7 +396,8 @@ class Robot(PlanningScene):
                 parks.append((sim.op_index, n, None))
                 continue
             at_home = next((i for i, (_, a, away) in enumerate(parks) if a == n and away is None), None)
-            if n and at_home is not None and sim.why is not None and sim.why.target is not None:
+            if n and at_home is not None and self.settings.park_away and sim.why is not None \
+                    and sim.why.target is not None:
                 # parked at home and still in the way: a rest pose away from the goal it is in the way of
                 parks[at_home] = (parks[at_home][0], n, sim.why.target)
                 continue

@@ -193,6 +193,9 @@ class Settings:
     :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
         (``fine``: 480 Hz and SAPIEN's default solver; ``fast``: 120 Hz; ``quick``, the default: 60 Hz).
         Monitored step-by-step execution (``faults``, ``monitor``) keeps ``fine``.
+    :param park_away: an idle arm parked at its home and still in the way is parked at a rest pose away
+        from the other arm's goal (:meth:`grounding.robot.Robot.simulate`); off: at its home only, as before
+        rest poses existed (to compare, and to meet an arm that stays in the way).
     :param seeding: where grounding's random draws come from, one of :data:`grounding.seeding.SEEDINGS`:
         ``per_call`` (the default) one generator per call of a step's body, from the run seed, the replan
         number, the step's index and how often its body was called; ``per_alternative`` one per
@@ -219,6 +222,7 @@ class Settings:
     contact_tolerance: float = CONTACT_TOLERANCE
     physics: str = "quick"
     seeding: str = "per_call"
+    park_away: bool = True
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":

@@ -12,7 +12,9 @@
   to the ancestor's template.
 * **Failure guards**: a predicate declared with ``pc:forbids Q`` (``unreachable``
   forbids ``bound``) adds ``(not (P ?x ?y))`` to every action that needs or makes
-  ``(Q ?x ?y)`` — only while the world holds some ``P`` fact. Only failure facts
+  ``(Q ?x ?y)`` — only while the world holds some ``P`` fact; a ``P`` with more
+  parameters (``(hinders ?n ?o ?m)``) forbids ``Q`` over those named as ``Q``'s,
+  through a helper ``P-forbids-Q`` of its facts. Only failure facts
   that have not expired count (:meth:`kb.World.facts`: a fact whose geometry
   fingerprint no longer matches the world is left out); the ones used are the
   task's :attr:`Task.failure_basis`.
@@ -169,10 +171,10 @@ def build_task(kb: KnowledgeBase, goal: str | None, *, prune: bool = True, name:
         chosen.append(t)
     facts = kb.world.facts()
     basis = tuple(sorted((f.node, f.fingerprint) for f in kb.world.failures(expired=False)))
-    actions = _failure_guards(kb, actions, facts, pred_map)
+    actions, guard_preds, guard_init = _failure_guards(kb, actions, facts, pred_map)
     actions, obstacle_preds, obstacle_init, variants = obstacle_guards(kb, actions, facts, pred_map)
-    extra_preds = [*extra_preds, *obstacle_preds]
-    extra_init = extra_init | obstacle_init
+    extra_preds = [*extra_preds, *guard_preds, *obstacle_preds]
+    extra_init = extra_init | guard_init | obstacle_init
 
     init: set[Fact] = ({(f[0], tuple(f[1:])) for f in facts} | {(a.pred, a.args) for a in extra_init} |
                        _derived(kb, classes))
@@ -277,22 +279,47 @@ def _overrides(kb: KnowledgeBase, templates: list[Template], chosen: list[Templa
 
 
 def _failure_guards(kb: KnowledgeBase, actions: list[Action], facts: list[tuple[str, ...]],
-                    preds: dict[str, Predicate]) -> list[Action]:
-    """Add ``(not (P ...))`` for failure predicates P that forbid a predicate the action needs or makes."""
+                    preds: dict[str, Predicate]) -> tuple[list[Action], list[Predicate], set[Atom]]:
+    """Add ``(not (P ...))`` for failure predicates P that forbid a predicate Q the action needs or makes.
+
+    A P of Q's arity forbids Q argument by argument (``unreachable`` forbids ``bound``). A P with more
+    parameters forbids Q over those of its parameters named as Q's are (``(hinders ?n ?o ?m)`` forbids
+    ``(bound ?o ?m)``): its active facts, projected onto them, become the static helper ``P-forbids-Q``,
+    and the guard is ``(not (P-forbids-Q ...))``.
+
+    :returns: the guarded actions, the helper predicates and their init atoms.
+    :raises DomainError: for a P with fewer parameters than Q, or one that lacks a parameter named as Q's.
+    """
     present = {f[0] for f in facts}
     rules = [(rec.name, q) for rec in kb.predicates() for q in rec.forbids if rec.name in present]
     if not rules:
-        return actions
+        return actions, [], set()
+    guard: dict[tuple[str, str], str] = {}
+    helpers: list[Predicate] = []
+    init: set[Atom] = set()
+    for p, q in rules:
+        if p not in preds or q not in preds or preds[p].arity < preds[q].arity:
+            raise DomainError(f"predicate {p} forbids {q}, but has fewer parameters")
+        guard[(p, q)] = p
+        if preds[p].arity == preds[q].arity:
+            continue
+        names = [v for v, _ in preds[p].params]
+        missing = [v for v, _ in preds[q].params if v not in names]
+        if missing:
+            raise DomainError(f"predicate {p} forbids {q}, which has more parameters: {p} must name {q}'s "
+                              f"parameters as {q} does (it has no {', '.join(missing)})")
+        at = [names.index(v) for v, _ in preds[q].params]
+        guard[(p, q)] = f"{p}-forbids-{q}"
+        helpers.append(Predicate(guard[(p, q)], preds[q].params))
+        init |= {Atom(guard[(p, q)], tuple(f[1 + i] for i in at)) for f in facts if f[0] == p}
     out = []
     for act in actions:
         extra = []
         for p, q in rules:
-            if p not in preds or q not in preds or preds[p].arity != preds[q].arity:
-                raise DomainError(f"predicate {p} forbids {q}, but their arities differ")
             for atom in (*act.precondition.positive, *act.add_effects):
                 if atom.pred == q:
-                    extra.append(Not(Atom(p, atom.args)))
+                    extra.append(Not(Atom(guard[(p, q)], atom.args)))
         if extra:
             act = Action(act.name, act.params, And(*act.precondition.parts, *extra), act.effect)
         out.append(act)
-    return out
+    return out, helpers, init

@@ -48,6 +48,7 @@ from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 from kb.records import ORDER_PARAMS
 
+from .hinders import hinders_failure
 from .obstacles import moved_objects, obstacle_failure
 from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
@@ -268,6 +269,8 @@ class _Run(Doubts):
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
                 # (an obstacle fact already known did not help: then the step is unreachable)
                 record = replace(obstacle, from_experience=bool(misled))
+            else:  # every alternative failed on the other arm, parked or not: that arm is named, not the moving one
+                record = hinders_failure(kb, record) or record
             try:
                 kb.world.add_failure(record)
             except WorldError as e:
