@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from kb import KnowledgeBase
-from kb.errors import DomainError
+from kb.errors import DomainError, OntologyError
 from kb.ontology import closest
 
 from .pddl import (Action, And, Atom, Domain, DomainTextError, Not, Predicate, Problem, Type, TypeHierarchy,
@@ -288,10 +288,12 @@ def _failure_guards(kb: KnowledgeBase, actions: list[Action], facts: list[tuple[
     and the guard is ``(not (P-forbids-Q ...))``.
 
     :returns: the guarded actions, the helper predicates and their init atoms.
-    :raises DomainError: for a P with fewer parameters than Q, or one that lacks a parameter named as Q's.
+    :raises DomainError: for a P with fewer parameters than Q.
+    :raises OntologyError: for a P with more that lacks a parameter named as Q's (its file and line).
     """
     present = {f[0] for f in facts}
-    rules = [(rec.name, q) for rec in kb.predicates() for q in rec.forbids if rec.name in present]
+    declared = {rec.name: rec for rec in kb.predicates()}
+    rules = [(rec.name, q) for rec in declared.values() for q in rec.forbids if rec.name in present]
     if not rules:
         return actions, [], set()
     guard: dict[tuple[str, str], str] = {}
@@ -306,8 +308,9 @@ def _failure_guards(kb: KnowledgeBase, actions: list[Action], facts: list[tuple[
         names = [v for v, _ in preds[p].params]
         missing = [v for v, _ in preds[q].params if v not in names]
         if missing:
-            raise DomainError(f"predicate {p} forbids {q}, which has more parameters: {p} must name {q}'s "
-                              f"parameters as {q} does (it has no {', '.join(missing)})")
+            raise OntologyError(f"predicate {p} forbids {q}, which has fewer parameters: {p} must name {q}'s "
+                                f"parameters as {q} does (it has no {', '.join(missing)})",
+                                path=declared[p].file, line=declared[p].line)
         at = [names.index(v) for v, _ in preds[q].params]
         guard[(p, q)] = f"{p}-forbids-{q}"
         helpers.append(Predicate(guard[(p, q)], preds[q].params))

@@ -7,7 +7,10 @@ into the failure graph with its structured reason, what was tried and the
 geometry it depended on (:meth:`kb.World.add_failure`), and plans again — the
 failure guards of the domain then keep the planner away from that pairing
 while the geometry matches (a fact whose objects moved expires). After a
-bounded number of replans it gives up with a message naming what failed.
+bounded number of replans it gives up with a message naming what failed. A
+failure caused by a movable object in the way is written as an obstacle fact
+instead (:mod:`reasoner.obstacles`), and one whose every alternative had the
+robot's other arm in the way as ``(hinders ?n ?o ?m)`` (:mod:`reasoner.hinders`).
 
 On success the plan's symbolic effects (the domain's action effects) and its
 geometric effects (final object poses and joint values from the simulation;
@@ -269,7 +272,7 @@ class _Run(Doubts):
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
                 # (an obstacle fact already known did not help: then the step is unreachable)
                 record = replace(obstacle, from_experience=bool(misled))
-            else:  # every alternative failed on the other arm, parked or not: that arm is named, not the moving one
+            else:  # the other arm in the way of every alternative: the fact names it (reasoner.hinders)
                 record = hinders_failure(kb, record) or record
             try:
                 kb.world.add_failure(record)

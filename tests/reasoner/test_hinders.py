@@ -6,7 +6,10 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative, load_kb, load_scene
+from kb.errors import OntologyError
 from reasoner.hinders import arm_in_the_way, hinders_failure
 from reasoner.pddl import format_domain, format_problem
 from reasoner.run import run_task
@@ -26,14 +29,14 @@ def _tried(n: int, blocker: str, *, clean: int = 0) -> tuple[TriedAlternative, .
     hit = FailureReason("collision", "collision between l_forearm_link and r_gripper_l_finger_link",
                         ("l_forearm_link", "r_gripper_l_finger_link"), "", (), blocker)
     wall = FailureReason("no_ik", "no IK for l_arm", (), "", (), "")
-    return (tuple(TriedAlternative(f"stack_{i}", f"grasp {i}", "failed", hit, "plan_to") for i in range(n)) +
-            tuple(TriedAlternative(f"stack_{n + i}", f"grasp {n + i}", "failed", wall, "plan_to") for i in range(clean)))
+    return tuple(TriedAlternative(f"stack_{i}", f"grasp {i}", "failed", hit if i < n else wall, "plan_to")
+                 for i in range(n + clean))
 
 
 def test_only_a_failure_whose_every_alternative_names_the_arm_is_written_as_hinders() -> None:
     kb = _kb("tower", "pr2")
-    reason = FailureReason("collision", "16 alternative(s) of step 4 failed", ("l_forearm_link", "r_gripper_l_finger_link"),
-                           "", (), "r_arm")
+    reason = FailureReason("collision", "16 alternative(s) of step 4 failed",
+                           ("l_forearm_link", "r_gripper_l_finger_link"), "", (), "r_arm")
     record = FailureRecord("unreachable", ("b3", "l_arm"), reason, _tried(3, "r_arm"), ("b3", "b2", "counter", "r_arm"),
                            4, "_block.stack", "r1", 0)
     assert arm_in_the_way(record) == "r_arm"
@@ -84,3 +87,21 @@ def test_the_pr2_tower_names_the_arm_in_the_way_and_gives_it_the_block() -> None
     assert first.failure is not None and first.failure["fact"] == "(hinders r_arm b3 l_arm)"
     assert [str(s) for s in result.steps][2:] == ["_block.pick b3 r_arm counter", "_block.stack b3 b2 r_arm"]
     assert not kb.world.facts("unreachable")
+
+
+def test_a_longer_failure_predicate_must_name_the_parameters_it_forbids(tmp_path: Path) -> None:
+    # (stuck ?a ?x ?y) forbids bound (?o ?m) but names neither ?o nor ?m: refused, saying what it lacks
+    (tmp_path / "stuck.ttl").write_text(
+        "@prefix pc: <https://w3id.org/pragmata/core#> .\n@prefix p: <https://w3id.org/pragmata/object#> .\n"
+        "@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+        'p:stuck a owl:ObjectProperty ; pc:predicate "(stuck ?a - _manipulator ?x - _object ?y - _manipulator)" ;\n'
+        "    pc:forbids p:bound .\n")
+    kb = load_kb([tmp_path], use_env=False)
+    load_scene(kb, SCENES / "pick_and_place.yaml")
+    why = FailureReason("collision", "left_arm in the way", (), "", (), "left_arm")
+    kb.world.add_failure(FailureRecord("stuck", ("left_arm", "small_bottle", "right_arm"), why, (),
+                                       ("small_bottle",), 1, "_object.pick", "r1", 0))
+    with pytest.raises(OntologyError, match=r"stuck must name bound's parameters as bound does \(it has no \?o, \?m\)") \
+            as err:
+        plan_goal(kb, "(on small_bottle tray)")
+    assert (Path(err.value.path or "").name, err.value.line) == ("stuck.ttl", 4)
