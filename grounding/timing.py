@@ -2,12 +2,23 @@
 
 A motion planner's path is a list of waypoints (rows of joint values) whose
 straight segments in joint space were checked for collisions. :func:`time_path`
-times it with **Ruckig** (``ruckig``): each segment is a rest-to-rest,
-phase-synchronised trajectory (every joint of every arm moves along the
-straight line to the next waypoint, starts and stops together), time-optimal
-within the joints' velocity and acceleration limits (jerk unbounded). Because
-each segment stays on its line, the timed motion passes only through
-configurations the planner checked.
+times it with **Ruckig** (``ruckig``): each segment is a rest-to-rest
+trajectory of one parameter ``s`` from 0 to 1 along the straight line to the
+next waypoint (``q = a + s (b - a)``: every joint starts and stops together),
+time-optimal within the joints' velocity and acceleration limits (jerk
+unbounded): the limits of ``s`` are the tightest of ``limit / |b - a|`` over
+the joints. Because each segment stays on its line, the timed motion passes
+only through configurations the planner checked.
+
+Why one parameter and not Ruckig's own phase synchronisation of all joints
+(``Synchronization.Phase``): Ruckig scales the profile of the joint that needs
+longest alone, and where that profile would take another joint past its own
+limit it falls back to time synchronisation *without saying so*, each joint
+on its own profile, off the line. Measured on justin's transport of b2 in
+``packed`` (the uniform sampler, seed 19): joints 4 and 5 move 3.34 and
+3.45 rad with limits of 2.2 and 2.6 rad/s; scaled from joint 5, joint 4 would
+need 2.52 rad/s, so the trajectory left its line by up to 0.098 rad and the
+held block hit a block the planner had passed at 5 cm.
 
 Why Ruckig rather than TOPP-RA (``toppra`` 0.6, measured on random 7-joint
 paths of eight waypoints up to 4 rad apart): TOPP-RA times a cubic spline
@@ -30,7 +41,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
@@ -83,7 +94,7 @@ class TimedPath:
     :param row_times: the time (s from the start) each waypoint is reached (``row_times[0] == 0``).
     """
 
-    pieces: tuple[object, ...]  # ruckig.Trajectory, one per segment
+    pieces: tuple["_Line", ...]  # one per segment
     rows: np.ndarray
     row_times: np.ndarray
 
@@ -98,8 +109,8 @@ class TimedPath:
         if t >= self.duration:
             return self.rows[-1].copy(), np.zeros(self.rows.shape[1])
         k = int(np.searchsorted(self.row_times, t, side="right")) - 1
-        pos, vel, _acc = self.pieces[k].at_time(t - float(self.row_times[k]))  # type: ignore[attr-defined]
-        return np.asarray(pos, dtype=float), np.asarray(vel, dtype=float)
+        pos, vel, _acc = self.pieces[k].at_time(t - float(self.row_times[k]))
+        return pos, vel
 
     def at_steps(self, dt: float, count: int) -> tuple[list[list[float]], list[list[float]]]:
         """Positions and velocities at ``dt, 2 dt, ..., count dt`` as lists of floats (the values :meth:`at`
@@ -125,9 +136,9 @@ class TimedPath:
                 continue
             while k + 1 < len(self.pieces) and starts[k + 1] <= t:
                 k += 1
-            p, v, _acc = self.pieces[k].at_time(t - starts[k])  # type: ignore[attr-defined]
-            pos.append([float(x) for x in p])
-            vel.append([float(x) for x in v])
+            p, v, _acc = self.pieces[k].at_time(t - starts[k])
+            pos.append(p.tolist())
+            vel.append(v.tolist())
         return pos, vel
 
     def samples(self, period: float = SAMPLE_PERIOD) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -147,32 +158,57 @@ def time_path(rows: np.ndarray, max_velocity: Sequence[float],
     :param max_acceleration: per joint (default :data:`DEFAULT_ACCELERATION` for all).
     :raises GroundingError: when Ruckig finds no trajectory (the message names the segment and Ruckig's result).
     """
-    from ruckig import InputParameter, Result, Ruckig, Synchronization, Trajectory
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
 
     rows = np.atleast_2d(np.asarray(rows, dtype=float))
     dofs = rows.shape[1]
-    vmax = [float(v) for v in max_velocity]
-    amax = [float(a) for a in max_acceleration] if max_acceleration is not None else [DEFAULT_ACCELERATION] * dofs
+    vmax = np.array([float(v) for v in max_velocity])
+    amax = (np.array([float(a) for a in max_acceleration]) if max_acceleration is not None
+            else np.full(dofs, DEFAULT_ACCELERATION))
     if len(vmax) != dofs or len(amax) != dofs:
         raise GroundingError(f"time_path: {dofs} joints but {len(vmax)} velocity and {len(amax)} acceleration limits")
-    otg = Ruckig(dofs)
-    pieces = []
+    otg = Ruckig(1)
+    pieces: list[_Line] = []
     times = [0.0]
     for k, (a, b) in enumerate(zip(rows[:-1], rows[1:])):
-        inp = InputParameter(dofs)
-        inp.current_position = a.tolist()
-        inp.target_position = b.tolist()
-        inp.max_velocity = vmax
-        inp.max_acceleration = amax
-        inp.max_jerk = [math.inf] * dofs
-        inp.synchronization = Synchronization.Phase
-        traj = Trajectory(dofs)
-        result = otg.calculate(inp, traj)
-        if result not in (Result.Working, Result.Finished):
-            raise GroundingError(f"time_path: Ruckig found no trajectory for segment {k} ({result.name})")
-        pieces.append(traj)
-        times.append(times[-1] + float(traj.duration))
+        step = b - a
+        moving = np.abs(step) > 0
+        traj = Trajectory(1)
+        if moving.any():
+            inp = InputParameter(1)
+            inp.current_position = [0.0]
+            inp.target_position = [1.0]
+            inp.max_velocity = [float(np.min(vmax[moving] / np.abs(step[moving])))]
+            inp.max_acceleration = [float(np.min(amax[moving] / np.abs(step[moving])))]
+            inp.max_jerk = [math.inf]
+            result = otg.calculate(inp, traj)
+            if result not in (Result.Working, Result.Finished):
+                raise GroundingError(f"time_path: Ruckig found no trajectory for segment {k} ({result.name})")
+        pieces.append(_Line(traj if moving.any() else None, a, step))
+        times.append(times[-1] + pieces[-1].duration)
     return TimedPath(tuple(pieces), rows, np.asarray(times))
+
+
+@dataclass(frozen=True, eq=False)
+class _Line:
+    """One segment of a :class:`TimedPath`: ``start + s(t) * step``, ``s`` timed by a 1-DoF Ruckig trajectory
+    (``None``: a repeated waypoint, 0 s)."""
+
+    traj: Any  # ruckig.Trajectory (untyped), or None
+    start: np.ndarray
+    step: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        return 0.0 if self.traj is None else float(self.traj.duration)
+
+    def at_time(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration ``t`` s into the segment."""
+        if self.traj is None:
+            zero = np.zeros(len(self.step))
+            return self.start.copy(), zero, zero.copy()
+        (s,), (ds,), (dds,) = self.traj.at_time(t)
+        return self.start + s * self.step, ds * self.step, dds * self.step
 
 
 def time_arms(model: "RobotModel", paths: Mapping[str, np.ndarray], *, max_speed: float | None = None) -> TimedPath:

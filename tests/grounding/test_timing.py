@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
@@ -52,3 +53,22 @@ def test_the_physics_loop_gets_the_same_targets_as_at_every_step() -> None:
         p, v = timed.at(n * dt)
         assert pos[n - 1] == p.tolist() and vel[n - 1] == v.tolist()
     assert pos[-1] == ROWS[-1].tolist() and vel[-1] == [0.0, 0.0, 0.0]
+
+
+def test_a_segment_whose_slowest_joint_is_not_the_one_at_its_limit_stays_on_its_line() -> None:
+    """justin's right arm carrying b2 in ``packed`` (the uniform sampler, seed 19): joints 4 and 5 move 3.34 and
+    3.45 rad with limits of 2.2 and 2.6 rad/s. Ruckig's phase synchronisation, scaled from joint 5, would drive
+    joint 4 at 2.52 rad/s, so it fell back to timing each joint on its own: the arm left the planned line by
+    0.098 rad and the held block knocked over a block the plan passed at 5 cm."""
+    urdf = files("grounding.robots") / "justin.urdf"
+    vmax = velocity_limits(str(urdf), [f"right_arm_joint{i}" for i in range(1, 8)])
+    rows = np.array([[-0.7851, 1.5306, 1.7221, 1.6628, 1.8454, 1.6954, 0.6838],
+                     [0.2568, 1.4423, 1.9269, -1.6797, -1.6028, -1.5931, -0.176]])
+    timed = time_path(rows, vmax)
+    times, pos, vel = timed.samples(0.01)
+    a, b = rows
+    f = (pos - a) @ (b - a) / float((b - a) @ (b - a))
+    assert np.max(np.abs(pos - (a + np.outer(f, b - a)))) < 1e-9  # on the line
+    assert np.all(np.abs(vel) <= np.asarray(vmax) + 1e-9)
+    assert np.max(np.abs(vel[:, 3])) == pytest.approx(vmax[3])  # joint 4 is the one at its limit
+    assert timed.duration > 3.34 / 2.2  # longer than joint 5 alone would need (2.63 s): joint 4 paces it
