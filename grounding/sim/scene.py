@@ -104,6 +104,7 @@ class SimScene:
                                               finger_friction=finger_friction)
         for link in self.articulation.get_links():
             link.disable_gravity = True
+        self.articulation.set_solver_position_iterations(self.physics.robot_iterations)
         self._joints = {j.name: j for j in self.articulation.get_active_joints()}
         self._joint_order = [j.name for j in self.articulation.get_active_joints()]
         if tuple(self._joint_order) != self.robot.joint_names:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from sim_fixtures import TABLE_TOP, bottle_geometry, side_grasp, table_geometry
 
+from grounding.physics import PHYSICS
 from grounding.playback import segment_problem
 from grounding.sim import (
     ExecutionStatus,
@@ -138,3 +139,30 @@ def test_closing_on_nothing_is_reported() -> None:
     assert segment_problem(res, [hand, Segment("release", ("left_arm",), obj="cup")], 0) == res.reason
     assert segment_problem(res, [hand, Segment("path", arm)], 0) == res.reason
     assert ex.open("right_arm").ok and sim.opening("right_arm") == pytest.approx(0.12, abs=0.002)
+
+
+#: justin's right arm at its grasp of the non-monotonic problem's can on its spot (seed 5) and where the 8 cm
+#: lift after it ends, as that run planned them
+CAN_GRASP = (-1.1256, -0.0785, 0.279, 2.1575, 1.9941, 0.965, -1.8585)
+CAN_LIFTED = (-1.028, 0.0075, 0.2531, 2.2976, 2.1695, 1.01, -2.1336)
+
+
+@pytest.mark.parametrize("preset", ["quick", "fast"])
+def test_an_arm_holding_a_can_reaches_its_target(preset: str) -> None:
+    """The non-monotonic problem on justin, seed 5: with SAPIEN's 10 solver iterations for the robot the lifted
+    can kept the shoulder 0.016 rad (``quick``; ``fast`` 0.008) off its target, the can went down 13 mm from its
+    planned spot, and the hand that came back for it pushed it over."""
+    sim = SimScene("justin", [ObjectSpec("table", table_geometry(), Pose((0.7, 0, 0)), static=True),
+                              ObjectSpec("can", bottle_geometry(0.035, 0.14), Pose((0.51, -0.06, TABLE_TOP)), mass=0.3)],
+                   physics=PHYSICS[preset])
+    ex = Executor(sim)
+    sim.set_opening("right_arm", 0.11)
+    sim.set_arm_q("right_arm", CAN_GRASP)
+    sim.settle(30)
+    ex.bind("right_arm", "can")
+    for opening in (0.082, 0.06):  # as the pick body closes
+        ex.close("right_arm", opening)
+    assert {"right_arm_finger1", "right_arm_finger2"} <= sim.contacts("can")
+    lifted = ex.follow({"right_arm": np.array([CAN_GRASP, CAN_LIFTED])})
+    assert lifted.ok, lifted.reason
+    assert lifted.error["right_arm"] < 0.005
