@@ -104,7 +104,7 @@ class SimScene:
                                               finger_friction=finger_friction)
         for link in self.articulation.get_links():
             link.disable_gravity = True
-        self.articulation.set_solver_position_iterations(self.physics.robot_iterations)
+        self._free_iterations = self.articulation.solver_position_iterations  # SAPIEN's default
         self._joints = {j.name: j for j in self.articulation.get_active_joints()}
         self._joint_order = [j.name for j in self.articulation.get_active_joints()]
         if tuple(self._joint_order) != self.robot.joint_names:
@@ -342,6 +342,7 @@ class SimScene:
             drive.set_drive_target(sapien.Pose())
             self._grasp_drives[arm] = drive
         self._held[arm] = att
+        self.articulation.set_solver_position_iterations(self.physics.holding_iterations)
         return att
 
     def remeasure(self, arm: str) -> Attachment | None:
@@ -359,7 +360,10 @@ class SimScene:
         drive = self._grasp_drives.pop(arm, None)
         if drive is not None:
             drive.entity.remove_component(drive)
-        return self._held.pop(arm, None)
+        att = self._held.pop(arm, None)
+        if not self._held:
+            self.articulation.set_solver_position_iterations(self._free_iterations)
+        return att
 
     # -- physics -----------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
