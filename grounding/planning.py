@@ -32,6 +32,7 @@ from kb.values import SupportArea
 from .reasons import Reason
 from .sim import (Allow, Attachment, CollisionResult, MotionPlanner, MotionResult, MotionSafetyTimeout,
                   MotionStatus, ObjectSpec, RobotModel, SimScene, linear_poses)
+from .sim.motion import LINE_BISECTIONS, track_line
 from .sim.scene import part_name
 from .simstate import OpContext, OpOutcome, Segment, Settings, SimState, Stats
 
@@ -249,17 +250,14 @@ class PlanningScene:
         return None, Reason("no_ik", arm=arm, target=goal.p)
 
     def _track_line(self, arm: str, poses: Sequence[Pose], q0: np.ndarray, max_jump: float = 0.25, *,
-                    base: Mapping[str, float] | None = None) -> np.ndarray | None:
+                    base: Mapping[str, float] | None = None, together: bool = False) -> np.ndarray | None:
         """The configuration at the end of tracking ``poses`` from ``q0`` as the straight-line planner does
-        (``base``: a mobile base's joint values)."""
-        q = q0
+        (:func:`~grounding.sim.motion.track_line`; ``base``: a mobile base's joint values; ``together``: the arm
+        moves in step with another, whose steps the planner does not halve)."""
         with self.stats.timing("ik"):
-            for pose in poses:
-                nxt = self.model.track(arm, pose, q, base=base)
-                if nxt is None or float(np.max(np.abs(nxt - q))) > max_jump:
-                    return None
-                q = nxt
-        return q
+            rows = track_line(self.model, arm, poses, q0, max_jump=max_jump, base=base,
+                              bisections=0 if together else LINE_BISECTIONS)
+        return None if rows is None else rows[-1]
 
     def move_arm(self, state: SimState, arm: str, goal: Pose, ctx: OpContext, *, allow: Sequence[Allow],
                  line: bool | None = None) -> OpOutcome:

@@ -280,7 +280,8 @@ class Robot(PlanningScene):
         if ctx.dry:
             after = state
             for a in arms:
-                q = self._track_line(a, poses[a], self.arm_q(state, a), base=self.model.base_of(state.robot))
+                q = self._track_line(a, poses[a], self.arm_q(state, a), base=self.model.base_of(state.robot),
+                                     together=len(arms) > 1)
                 if q is None:
                     return OpOutcome.failed(state, Reason("no_ik", arm=a, obj=obj, target=poses[a][-1].p,
                                                           at="follow"), a, obj)

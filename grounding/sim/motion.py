@@ -121,6 +121,59 @@ def densify(path: np.ndarray, step: float) -> np.ndarray:
     return np.array(rows)
 
 
+#: how often a straight-line step whose joints would jump more than ``max_jump`` is halved and tracked again
+LINE_BISECTIONS = 4
+
+
+def _halfway(a: Pose, b: Pose) -> Pose:
+    """The pose halfway between ``a`` and ``b``: the midpoint, and the rotation halfway (the normalized sum of
+    the quaternions, which is the spherical midpoint)."""
+    qa, qb = np.asarray(a.q, dtype=float), np.asarray(b.q, dtype=float)
+    if np.dot(qa, qb) < 0:
+        qb = -qb
+    q = qa + qb
+    return Pose(tuple((np.asarray(a.p, dtype=float) + np.asarray(b.p, dtype=float)) / 2),
+                tuple(q / np.linalg.norm(q)))
+
+
+def track_line(robot: RobotModel, arm: str, poses: Sequence[Pose], q0: JointValues, *, max_jump: float = 0.25,
+               base: Mapping[str, float] | None = None, bisections: int = LINE_BISECTIONS) -> list[np.ndarray] | None:
+    """The rows of ``arm`` following tool ``poses`` from ``q0`` (``q0`` first), or ``None``.
+
+    Each pose is solved from the previous row by :meth:`RobotModel.track` (no random restart, so the path stays
+    continuous). A step that would move a joint more than ``max_jump`` rad is halved (a row for the pose halfway,
+    then one for the pose) up to ``bisections`` times before it counts as a failure: where two joint axes come
+    close to each other (the Panda's first and third folded close to its base) a 1 cm step can swing the pair
+    by up to 1.3 rad of motion that hardly moves the tool (within 3.4 mm of the line, measured), and the halved
+    steps stay within ``max_jump``. Where no step jumps, the rows are exactly one per pose, as without halving.
+    """
+    q = np.asarray(q0, dtype=float)
+    rows = [q]
+    prev: Pose | None = None
+
+    def step(qa: np.ndarray, a: Pose | None, b: Pose, depth: int) -> list[np.ndarray] | None:
+        nxt = robot.track(arm, b, qa, base=base)
+        if nxt is not None and float(np.max(np.abs(nxt - qa))) <= max_jump:
+            return [nxt]
+        if nxt is None or depth == 0:
+            return None
+        a = a if a is not None else robot.fk(arm, qa, base=base)
+        mid = _halfway(a, b)
+        first = step(qa, a, mid, depth - 1)
+        if first is None:
+            return None
+        rest = step(first[-1], mid, b, depth - 1)
+        return None if rest is None else first + rest
+
+    for pose in poses:
+        got = step(q, prev, pose, bisections)
+        if got is None:
+            return None
+        rows.extend(got)
+        q, prev = got[-1], pose
+    return rows
+
+
 def linear_poses(start: Pose, goal: Pose, *, step: float = 0.01, angle_step: float = 0.05) -> list[Pose]:
     """Tool poses on the straight line (and shortest rotation) from ``start`` to ``goal``,
     at most ``step`` metres / ``angle_step`` radians apart, excluding ``start``."""
@@ -350,8 +403,17 @@ class MotionPlanner:
         self.sync(scene, attachments)
         paths: dict[str, np.ndarray] = {}
         base = self.robot.base_of(scene.robot_values())
+        one = len(poses) == 1  # arms moving together need rows in step: only a single arm's steps are halved
         for arm, seq in poses.items():
             q = np.asarray(scene.arm_q(arm) if not start_q or arm not in start_q else start_q[arm], dtype=float)
+            if one:
+                rows = track_line(self.robot, arm, seq, q, max_jump=max_jump, base=base)
+                if rows is None:
+                    return MotionResult(MotionStatus.NO_IK, f"{arm}: no IK, or a joint jump over {max_jump:g} rad "
+                                        f"after {LINE_BISECTIONS} halvings, along the line to {seq[-1]}",
+                                        seconds=time.perf_counter() - t0)
+                paths[arm] = np.array(rows)
+                continue
             rows = [q]
             for k, pose in enumerate(seq):
                 nxt = self.robot.track(arm, pose, q, base=base)

@@ -283,6 +283,35 @@ def test_pr2_takes_another_ik_solution_when_the_approach_from_the_first_ends_in_
     assert kb.world.pose("blocker").p[0] == pytest.approx(0.51)  # the world itself is as loaded
 
 
+def test_panda_takes_a_block_near_its_base_with_halved_line_steps(monkeypatch: pytest.MonkeyPatch) -> None:
+    # the Panda's packed_peer, seed 9: block b5 stands 0.12 m ahead of the base, where the arm folds with its
+    # first and third joint axes nearly in line. Every straight descent from the pre-grasp to the grasp had a
+    # 1 cm step that swung those joints by more than the 0.25 rad a step may move (up to 1.3 rad, the tool
+    # within 3.4 mm of the line), so every grasp of b5 failed and the run used up its 60 attempts. A step that
+    # jumps is now halved and tracked again (the filter pass only: IK, straight lines, collision checks).
+    import numpy as np
+
+    import grounding.planning
+    from grounding.bodies.manipulation import pick
+    from grounding.bodies.registry import BodyContext
+    from grounding.session import Grounding
+
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENES / "packed_peer.yaml", robot="panda", seed=9)
+    g = Grounding(kb, "panda", seed=9, settings={"execute": False})
+    names = [x.name for x in kb.get_prop("b5", "graspSet", key="arm")]
+    ctx = BodyContext(kb, "_object.pick", "_object.pick", names[:names.index("box_top_1b")],
+                      np.random.default_rng(0), g.start.pose, lambda o: {}, lambda m: None)
+    alt = pick(ctx, "b5", "arm", "counter")
+    assert alt is not None and alt.params["grasp"] == "box_top_1b"
+    monkeypatch.setattr(grounding.planning, "LINE_BISECTIONS", 0)  # steps as before: one row per 1 cm pose
+    before = g.robot.check_goals(g.start, alt.ops, rng=np.random.default_rng(2))
+    assert not before.ok and before.why is not None and before.why.kind == "no_ik"
+    monkeypatch.undo()
+    after = g.robot.check_goals(g.start, alt.ops, rng=np.random.default_rng(2))
+    assert after.ok, after.reason
+
+
 def test_a_block_reached_only_within_the_ik_tolerance_is_refused_before_planning() -> None:
     # justin's packed_peer, seed 3: block b3, drawn at the table's far corner, has IK solutions for the left
     # arm within the IK's 5 mm and none closer (3.7 mm); every straight approach to it failed along the line,
