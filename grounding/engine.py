@@ -76,7 +76,7 @@ from __future__ import annotations
 import logging
 from collections import Counter
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -85,6 +85,7 @@ from kb.errors import GroundingError, OntologyError, PragmataError
 
 from .base import StanceSettings, Stances, base_params
 from .bodies import BodyContext, resolve
+from .lookahead import LookAhead
 from .ops import Alternative
 from .reasons import Reason
 from .repeats import RepeatedFailures
@@ -257,6 +258,8 @@ class Grounder:
 
         #: filter-pass failures of this run, taken over where their geometry is unchanged (:mod:`grounding.repeats`)
         self.repeats = RepeatedFailures({a: robot.model.arm(a).joints for a in robot.model.arms})
+        #: the next step's goals checked before an alternative's motions are planned (:mod:`grounding.lookahead`)
+        self.ahead = LookAhead(robot, self.repeats)
 
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         """The generator of ``seeding: per_call``: of the body (``which`` 0) or the robot (1) at one call."""
@@ -304,6 +307,27 @@ class Grounder:
         budget = self.robot.settings.max_attempts
         alternatives = 0  # the bodies' alternatives simulated: the budget counts these (their stances: StanceSettings)
         exhausted = False
+        unplanned = [False] * n  # steps whose chosen alternative has no motions planned (grounding.lookahead)
+        s = self.robot.settings
+        looks = s.look_ahead and s.filter_first and not per_alternative and not self.robot.model.mobile
+
+        def ahead(i: int) -> Callable[[SimState], bool] | None:
+            """Step ``i``'s look-ahead: whether the motions of its alternative are worth planning."""
+            if not looks or i + 1 >= n:
+                return None
+            nxt, room = steps[i + 1], budget - alternatives
+
+            def plan(after: SimState) -> bool:
+                def context(j: int, history: list[str]) -> BodyContext:
+                    return BodyContext(self.kb, nxt.template, nxt.action, history,
+                                       self._rng(replan, i + 1, calls[i + 1] + j, 0), after.pose, after.joint_values,
+                                       after.holding, dict(self.body_settings), seed=self.seed)
+
+                return not self.ahead.fails(i + 1, nxt.template, nxt.args, bodies[i + 1], after,
+                                            first_call=calls[i + 1], room=room, context=context,
+                                            robot_rng=lambda j: self._rng(replan, i + 1, calls[i + 1] + j, 1))
+            return plan
+
         i = 0
         while 0 <= i < n:
             step, state = steps[i], states[i]
@@ -375,14 +399,22 @@ class Grounder:
             # failed before on the same geometry: taken over, not simulated again (a mobile base chooses where it
             # stands per attempt: never taken over)
             repeated = None if self.robot.model.mobile else self.repeats.find(step.template, step.args, alt, state)
+            known = None if repeated or not looks else self.ahead.known(i, calls[i] - 1, alt, state)
+            first = repeated[1] if repeated else known.sim if known else None
             group = stances[i] = Stances(self.robot, state, alt.ops, rng=robot_rng,
                                          grasp=str(alt.params.get("grasp", "")), removes=alt.removes,
-                                         settings=self.stance, first=repeated[1] if repeated else None)
+                                         settings=self.stance, first=first, ahead=ahead(i))
             current[i], ids[i] = alt, []
             sim = self._stance(i, step, state, alt, group, ids[i], active, attempts, failed, causes, given,
-                               repeats=repeated[0] if repeated else "")
+                               repeats=repeated[0] if repeated else "", touched=known.touched if known else ())
             if sim is None:
                 continue
+            if i > 0 and unplanned[i - 1]:  # the look-ahead said this step fails at every alternative
+                raise GroundingError(f"{where}: {attempts[-1].id} worked after step {i} was left unplanned "
+                                     "(the look-ahead's checks differ from the step's own: a bug)")
+            unplanned[i] = sim.phase == "unplanned"
+            if unplanned[i]:
+                self.ahead.commit()
             ever_ok[i] = True
             chosen[i] = ChosenStep(i, attempts[-1].id, alt, sim.segments, sim.state)
             states[i + 1] = sim.state
@@ -400,17 +432,20 @@ class Grounder:
     def _stance(self, i: int, step: StepSpec, state: SimState, alt: Alternative, group: Stances, ids: list[str],
                 active: list[str | None], attempts: list[Attempt], failed: list[list[tuple[str, str, str, str]]],
                 causes: list[list[Reason | None]], given: list[list[TriedAlternative]], *,
-                repeats: str = "") -> Simulation | None:
+                repeats: str = "", touched: Iterable[str] = ()) -> Simulation | None:
         """Simulate ``alt``'s next stance at step ``i`` (where the robot stands, then a mobile base's poses) as an
         attempt of its own; the simulation if it worked. Once the alternative has failed at every stance, its one
         failure (:meth:`~grounding.base.Stances.failure`) is what the step's failure facts are derived from.
 
         :param repeats: the earlier attempt whose failure the first stance takes over (:mod:`grounding.repeats`).
+        :param touched: the objects the failed checks of a failure found by the look-ahead named
+            (:mod:`grounding.lookahead`: the first stance takes that failure over).
         """
         where = f"step {i + 1} ({step})"
         self.counters[step.action] += 1
         aid = f"{step.action}_{self.counters[step.action]}"
         self.robot.touched.clear()
+        self.robot.touched.update(touched)
         try:
             stance = group.next()
         except MotionSafetyTimeout as e:  # no answer at all: abort, never a failed alternative
@@ -425,6 +460,7 @@ class Grounder:
         # where a mobile base stood (and which attempt's alternative it is), arms moved out of the way
         params: dict[str, Any] = {**alt.params, **stance.params, **({"of": ids[0]} if stance.rank else {}),
                                   **({"parked": list(sim.parked)} if sim.parked else {}),
+                                  **({"motion": "not planned"} if sim.phase == "unplanned" else {}),
                                   **({"repeats": repeats} if repeats else {})}
         last = not sim.ok and not group.worked and not group.more()  # the alternative failed at every stance
         failure = group.failure() if last else None

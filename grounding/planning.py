@@ -300,6 +300,8 @@ class PlanningScene:
                 assert why is not None
                 return OpOutcome.failed(state, why, arm)
             q = found
+        if ctx.lines:
+            return self.unplanned(state, arm, q)
         seed = int(ctx.rng.integers(1, 2**31 - 1))
         with self.stats.timing("motion"):
             res = self.planner.plan(self.scene, arm, q, start_q=q0, seed=seed, allow=allow, attachments=atts)
@@ -308,6 +310,12 @@ class PlanningScene:
         if not res.ok:  # a safety timeout raises here (see _motion_reason)
             return OpOutcome.failed(state, self._motion_reason(res, arm, goal), arm)
         return self._moved(state, {arm: res.path})
+
+    def unplanned(self, state: SimState, arm: str, q: np.ndarray) -> OpOutcome:
+        """Where an RRT-Connect query of ``arm`` to ``q`` ends, without planning it (``OpContext.lines``): its
+        path's last row is the goal within the joint limits (:meth:`~grounding.sim.MotionPlanner.plan`)."""
+        m = self.model.arm(arm)
+        return OpOutcome(True, self.with_arm(state, arm, np.clip(np.asarray(q, dtype=float), m.lower, m.upper)))
 
     def move_joints(self, state: SimState, arm: str, q: np.ndarray, rng: np.random.Generator, *,
                     allow: Sequence[Allow], goal: Pose, kind: str = "motion") -> OpOutcome:

@@ -33,8 +33,9 @@ How the operations are done:
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
-from typing import Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -70,10 +71,38 @@ class Simulation:
     op_index: int = -1
     manipulator: str = ""
     obj: str = ""
-    phase: str = ""  # "filter" when the goal check before motion planning failed
+    #: "filter" when the goal check before motion planning failed; "unplanned" for a success whose motions were
+    #: not planned (the next step fails at every alternative from its goals: :mod:`grounding.lookahead`)
+    phase: str = ""
     why: Reason | None = None  # the failure as data (``reason`` is its sentence)
     parked: Sequence[str] = ()  # other arms parked out of the way (:meth:`Robot.simulate`)
     before: SimState | None = None  # for a failure: the state before the failed operation
+
+
+@dataclass(frozen=True, eq=False)
+class _Goals:
+    """A filter pass that passed (``goals_only``), kept so that the same alternative's full simulation from the
+    same state plans its motions without checking its goals again: what the motion pass continues from."""
+
+    state: SimState
+    ops: tuple[Op, ...]
+    seeds: tuple[int, ...]
+    parks: tuple[tuple[int, str, tuple[float, float, float] | None], ...]
+    grasp: str
+    removes: tuple[str, ...]
+    memos: tuple[dict[str, np.ndarray], ...]
+    rngs: tuple[np.random.Generator, ...]
+    park_rngs: dict[tuple[int, str], np.random.Generator]
+    end: SimState
+
+    def fits(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str, tuple[
+            float, float, float] | None]], grasp: str, removes: Sequence[str]) -> bool:
+        try:
+            same_ops = bool(self.ops == tuple(ops))
+        except ValueError:  # an argument that cannot say so (an array): not the same
+            same_ops = False
+        return (state is self.state or state == self.state) and same_ops and self.seeds == tuple(int(x) for x in seeds) and \
+            self.parks == tuple(parks) and self.grasp == grasp and self.removes == tuple(removes)
 
 
 class Robot(PlanningScene):
@@ -81,6 +110,9 @@ class Robot(PlanningScene):
 
     Construction as :class:`~grounding.planning.PlanningScene`.
     """
+
+    #: the last filter pass of :meth:`simulate` with ``goals_only`` that passed (reused by the next full one)
+    _goals: _Goals | None = None
 
     # -- operations ----------------------------------------------------------------------
     def run(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -339,6 +371,8 @@ class Robot(PlanningScene):
             return OpOutcome.failed(state, self.collision(hit, "goal", arm=arm, target=self.tcp(after, arm).p), arm)
         if ctx.dry:
             return OpOutcome(True, after)
+        if ctx.lines:
+            return self.unplanned(state, arm, q)
         return self.move_joints(state, arm, q, ctx.rng, allow=allow, goal=self.tcp(after, arm))
 
     def parkable(self, state: SimState, arm: str) -> bool:
@@ -351,7 +385,8 @@ class Robot(PlanningScene):
         return float(np.max(np.abs(self.arm_q(state, arm) - home))) > 1e-6
 
     def simulate(self, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator, grasp: str = "",
-                 removes: Sequence[str] = ()) -> Simulation:
+                 removes: Sequence[str] = (), goals_only: bool = False,
+                 ahead: Callable[[SimState], bool] | None = None) -> Simulation:
         """Simulate an alternative's operations in order.
 
         With ``Settings.filter_first`` a first pass checks only the goal configuration of every
@@ -381,12 +416,18 @@ class Robot(PlanningScene):
         failed, or the alternative failed again — on the parked arm at home, or on anything else)
         the failure is the one without parking, its reason naming the arm in the way
         (``Reason.blocker``; ``detail``: what happened with it parked), and ``parked`` says it was tried.
+
+        ``goals_only``: every simulation of the loop is the filter pass alone (a success then means that the goal
+        configurations pass, with the arms parked as they were); the last such pass that passed is kept, and the
+        same alternative simulated next from the same state (the same generator) continues from it to its motions. ``ahead``: called with the state after the
+        filter pass before any motion is planned (:mod:`grounding.lookahead`); when it says no, the alternative
+        is returned grounded without motion (``phase`` ``unplanned``, no segments).
         """
         seeds = rng.integers(2**62, size=len(ops))
         parks: list[tuple[int, str, tuple[float, float, float] | None]] = []  # (before op k, arm, away or home)
         first: Simulation | None = None  # the failure without any arm parked
         while True:
-            sim = self._simulate(state, ops, seeds, parks, grasp, removes)
+            sim = self._simulate(state, ops, seeds, parks, grasp, removes, goals_only=goals_only, ahead=ahead)
             if sim.ok:
                 return sim
             first = first or sim
@@ -453,7 +494,8 @@ class Robot(PlanningScene):
 
     def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray,
                   parks: Sequence[tuple[int, str, tuple[float, float, float] | None]],
-                  grasp: str, removes: Sequence[str], *, goals_only: bool = False) -> Simulation:
+                  grasp: str, removes: Sequence[str], *, goals_only: bool = False,
+                  ahead: Callable[[SimState], bool] | None = None) -> Simulation:
         """One simulation of ``ops`` with the arms of ``parks`` parked before their operations (``goals_only``:
         the filter pass alone).
 
@@ -461,30 +503,48 @@ class Robot(PlanningScene):
         ``phase`` is ``park`` when parking failed (``manipulator``: the arm parked)."""
         pregrasp = {k for k, (op, nxt) in enumerate(zip(ops, ops[1:])) if op.name == nxt.name == "move_hand"
                     and op.manipulators == nxt.manipulators and float(nxt.args[0]) < float(op.args[0])}
-        passes = (True,) if goals_only else (True, False) if self.settings.filter_first else (False,)
+        modes = ["goals"] if goals_only else ["goals", "motion"] if self.settings.filter_first else ["motion"]
         memos: list[dict[str, np.ndarray]] = [{} for _ in ops]
         rngs = [np.random.default_rng(int(x)) for x in seeds]  # one per operation, shared by both passes:
         park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a, _) in enumerate(parks)}
         parked = sorted({a for _, a, _ in parks})
         retries = [0] * len(ops)  # other IK solutions tried per operation (the filter pass only)
-        for dry in passes:  # the same draws with and without filter-first
+        kept = self._goals
+        after: SimState | None = None  # where the goals pass ended (with ``ahead``)
+        saved: tuple[Any, ...] = ()  # the draws after the goals pass, for the motion pass after a lines pass
+        m = 0
+        while m < len(modes):  # the same draws with and without filter-first
+            mode, m = modes[m], m + 1
+            dry, lines = mode == "goals", mode == "lines"
             s = state
             segments: list[Segment] = []
             before: list[SimState] = [state] * len(ops)  # the state before each operation (and its parks)
             k = 0
+            if dry and not goals_only and kept is not None and kept.fits(state, ops, seeds, parks, grasp, removes):
+                # its goals passed just now (a look-ahead): the same draws, continued from where that pass ended
+                memos, rngs, park_rngs = _copied(kept.memos, kept.rngs, kept.park_rngs)
+                s, k, self._goals = kept.end, len(ops), None
             while k < len(ops):
                 op = ops[k]
                 before[k] = s
+                out = OpOutcome(True, s)
                 for kk, a, away in parks:
                     if kk != k:
                         continue
-                    out = self.park(s, a, OpContext(park_rngs[(kk, a)], dry, consumed=tuple(removes)), away)
+                    out = self.park(s, a, OpContext(park_rngs[(kk, a)], dry, consumed=tuple(removes), lines=lines),
+                                    away)
                     if not out.ok:
-                        return Simulation(False, state, (), out.reason, f"park({a})", k, a, "", "park", out.why,
-                                          parked, s)
+                        break
                     s = out.state
                     segments.extend(replace(seg, op="park") for seg in out.segments)
-                out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp))
+                if parks and not out.ok and not lines:
+                    return Simulation(False, state, (), out.reason, f"park({out.manipulator})", k, out.manipulator,
+                                      "", "park", out.why, parked, s)
+                if out.ok:
+                    out = self.run(s, op, OpContext(rngs[k], dry, grasp, tuple(removes), memos[k], k in pregrasp,
+                                                    lines))
+                if not out.ok and lines:
+                    break  # found without its RRT queries: the motion pass finds it with them
                 if not out.ok and dry:
                     j = self._retry_from(ops, memos, retries, k, out)
                     if j is not None:  # another IK solution for operation j, then on from there
@@ -503,12 +563,37 @@ class Robot(PlanningScene):
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
                 k += 1
+            if goals_only:
+                kept_memos, kept_rngs, kept_parks = _copied(memos, rngs, park_rngs)
+                self._goals = _Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
+                                     tuple(removes), tuple(kept_memos), tuple(kept_rngs), kept_parks, s)
+            if lines:
+                end = s.replace(removed=s.removed | frozenset(removes)) if removes else s
+                if k == len(ops) and end == after:  # it ends where its goals did: the next step's look-ahead holds
+                    assert after is not None
+                    return Simulation(True, after, (), parked=parked, phase="unplanned")
+                memos, rngs, park_rngs = _copied(*saved)  # plan every motion (the draws as after the goals)
+                continue
             if not dry or goals_only:
                 if removes:
                     s = s.replace(removed=s.removed | frozenset(removes))
                     segments += [Segment("remove", obj=r) for r in removes]
                 return Simulation(True, s, tuple(segments), parked=parked)
+            if ahead is not None:  # the goals pass: is the next step worth planning these motions for?
+                after = s.replace(removed=s.removed | frozenset(removes)) if removes else s
+                if not ahead(after):  # no: its straight lines and checks alone (cheap), then perhaps the motions
+                    saved = _copied(memos, rngs, park_rngs)
+                    modes.insert(m, "lines")
         raise AssertionError("unreachable")  # pragma: no cover
+
+def _copied(memos: Sequence[Mapping[str, np.ndarray]], rngs: Sequence[np.random.Generator],
+            park_rngs: Mapping[tuple[int, str], np.random.Generator]) -> tuple[
+                list[dict[str, np.ndarray]], list[np.random.Generator], dict[tuple[int, str], np.random.Generator]]:
+    """Copies of a simulation's goal memos and generators (a pass that continues from them leaves these as
+    they were)."""
+    return ([{n: v.copy() for n, v in mm.items()} for mm in memos], [copy.deepcopy(r) for r in rngs],
+            {key: copy.deepcopy(r) for key, r in park_rngs.items()})
+
 
 Operation = Callable[[Robot, SimState, Op, OpContext], OpOutcome]
 

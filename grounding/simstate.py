@@ -193,6 +193,10 @@ class Settings:
     :param physics: the physics that executes a grounded plan, a name of :data:`grounding.physics.PHYSICS`
         (``fine``: 480 Hz and SAPIEN's default solver; ``fast``: 120 Hz; ``quick``, the default: 60 Hz).
         Monitored step-by-step execution (``faults``, ``monitor``) keeps ``fine``.
+    :param look_ahead: with ``filter_first`` and ``seeding: per_call``, before an alternative's motions are
+        planned, check the goal configurations of the next step's alternatives from the state it leaves
+        (:mod:`grounding.lookahead`); when none passes, its motions are not planned (the same attempts and
+        outcomes, fewer motion plans). Off: every alternative that passes its goals has its motions planned.
     :param seeding: where grounding's random draws come from, one of :data:`grounding.seeding.SEEDINGS`:
         ``per_call`` (the default) one generator per call of a step's body, from the run seed, the replan
         number, the step's index and how often its body was called; ``per_alternative`` one per
@@ -219,6 +223,7 @@ class Settings:
     contact_tolerance: float = CONTACT_TOLERANCE
     physics: str = "quick"
     seeding: str = "per_call"
+    look_ahead: bool = True
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any] | None) -> "Settings":
@@ -363,3 +368,6 @@ class OpContext:
     #: found first is the one planned to, so both passes see the same states
     memo: dict[str, np.ndarray] = field(default_factory=dict)
     pregrasp: bool = False  # a closing move_hand that a narrower one follows: the fingers must stay clear
+    #: a planning pass without its RRT-Connect queries (they end where their goal is): every straight line and
+    #: check planned as in the full pass, for an alternative whose motions are left unplanned (grounding.lookahead)
+    lines: bool = False

@@ -43,7 +43,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from dataclasses import dataclass, replace
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -103,8 +103,9 @@ class Stances:
 
     def __init__(self, robot: Robot, state: SimState, ops: Sequence[Op], *, rng: np.random.Generator,
                  grasp: str = "", removes: Sequence[str] = (), settings: StanceSettings = StanceSettings(),
-                 first: Simulation | None = None) -> None:
+                 first: Simulation | None = None, ahead: Callable[[SimState], bool] | None = None) -> None:
         self.robot, self.state, self.ops = robot, state, tuple(ops)
+        self._ahead = ahead  # where it stands: the look-ahead before its motions (grounding.lookahead)
         self.grasp, self.removes, self.settings = grasp, tuple(removes), settings
         self._rng = rng
         #: where it stands, known already (a failure taken over, :mod:`grounding.repeats`): not simulated again
@@ -136,7 +137,7 @@ class Stances:
         """Simulate the next stance (where it stands first); call only while :meth:`more`."""
         if self._first is None:
             self._first = self._known or self.robot.simulate(self.state, self.ops, rng=self._rng, grasp=self.grasp,
-                                                             removes=self.removes)
+                                                             removes=self.removes, ahead=self._ahead)
             self.worked = self._first.ok
             return Stance(self._first)
         self._prepare()

@@ -1,0 +1,133 @@
+"""One step ahead before planning motions: the next step's goals, checked from where an alternative ends.
+
+An alternative whose goal configurations pass (the filter pass of
+:meth:`grounding.robot.Robot.simulate`) ends in a state known before any of
+its motions is planned: the motions go to exactly those configurations. Before
+they are planned, the engine asks the *next* step's body for its alternatives
+from that state, exactly as it would on entering the step (a fresh history,
+the generators of ``seeding: per_call`` that its calls would get), and checks
+their goal configurations (the filter pass alone, another arm parked as
+``simulate`` parks it). When every one of them fails there, the next step would
+fail at every alternative whatever path led to it, and the engine would come
+back to this step: this alternative's motions are then not planned
+(``phase`` ``unplanned``). The engine still enters the next step and records
+its attempts, whose failures are the ones found here, handed over instead of
+simulated again (:meth:`LookAhead.known`); so the attempts, their outcomes and
+the failure facts are the same as with every motion planned, and only the
+motion plans for nothing are left out. A pick whose fingers, at the place,
+lie across a neighbouring block is one (``packed`` on the PR2).
+
+The answer is "plan" (the motions are planned as before) as soon as one
+alternative of the next step passes its goals, when the next step's body has
+no alternative of its own kind (``why_none``) or raises, and when the attempt
+budget would run out before the next step's alternatives do.
+
+What is assumed: the filter pass is a function of the state, the operations
+and the generator (IK restarts and straight lines tracked from the start
+configuration; the collision worlds' caches change no answer), so the next
+step's real attempts meet what the look-ahead met. The engine refuses a
+success of a step after an unplanned one (it would be a bug, not a run).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .bodies import BodyContext
+from .bodies.registry import Body
+from .ops import Alternative
+from .repeats import RepeatedFailures, _same_ops
+from .robot import Robot, Simulation
+from .simstate import SimState
+
+__all__ = ["Known", "LookAhead"]
+
+
+@dataclass(frozen=True, eq=False)
+class Known:
+    """A next step's alternative whose goals failed in the look-ahead: what its real attempt takes over."""
+
+    label: str
+    ops: tuple[object, ...]
+    state: SimState
+    sim: Simulation
+    #: the world objects its failed collision checks named (what :class:`RepeatedFailures` keeps with it)
+    touched: frozenset[str]
+
+
+class LookAhead:
+    """The look-ahead of one plan's grounding: the next step's failures found before a motion was planned.
+
+    :param robot: the robot whose filter pass checks the goals.
+    :param repeats: the run's failures taken over (a next step's alternative found there fails as it did).
+    """
+
+    def __init__(self, robot: Robot, repeats: RepeatedFailures) -> None:
+        self.robot = robot
+        self.repeats = repeats
+        self._known: dict[tuple[int, int], Known] = {}
+        self._pending: dict[tuple[int, int], Known] = {}  # the last look-ahead's, until :meth:`commit`
+        #: alternatives whose motions the look-ahead left unplanned (for the run's statistics)
+        self.unplanned = 0
+
+    def fails(self, step: int, template: str, args: Sequence[str], body: Body, state: SimState, *,
+              first_call: int, room: int, context: Callable[[int, list[str]], BodyContext],
+              robot_rng: Callable[[int], np.random.Generator]) -> bool:
+        """Whether every alternative of step ``step`` (its body ``body``, its ``template`` and ``args``) fails
+        its goals from ``state``; their failures are then kept for the step's real attempts once the engine
+        leaves the alternative before it unplanned (:meth:`commit`, :meth:`known`).
+
+        :param first_call: the number of the step's body call that entering the step makes first.
+        :param room: how many alternatives the attempt budget leaves.
+        :param context: the body's context of a call (its number after ``first_call``, the history).
+        :param robot_rng: the robot's generator for the alternative of a call (its number after ``first_call``).
+        """
+        history: list[str] = []
+        found: dict[tuple[int, int], Known] = {}
+        self._pending = {}
+        saved = set(self.robot.touched)
+        try:
+            for j in range(room + 1):
+                ctx = context(j, history)
+                try:
+                    alt = body(ctx, *args)
+                except Exception:  # noqa: BLE001 - the engine's own call raises it again, with the step named
+                    return False
+                if alt is None:
+                    if ctx.why_none is not None:
+                        return False
+                    self._pending = found
+                    return True
+                if not isinstance(alt, Alternative) or j == room:
+                    return False
+                if self.repeats.find(template, args, alt, state) is not None:
+                    continue  # the engine takes that failure over itself
+                self.robot.touched.clear()
+                sim = self.robot.simulate(state, alt.ops, rng=robot_rng(j), grasp=str(alt.params.get("grasp", "")),
+                                          removes=alt.removes, goals_only=True)
+                if sim.ok:
+                    return False
+                found[(step, first_call + j)] = Known(alt.label, tuple(alt.ops), state, sim,
+                                                      frozenset(self.robot.touched))
+            return False
+        finally:
+            self.robot.touched.clear()
+            self.robot.touched.update(saved)
+
+    def commit(self) -> None:
+        """The last look-ahead's failures are what the next step's attempts take over: the alternative it
+        looked ahead from was left unplanned (its straight lines passed and it ends where its goals did)."""
+        self._known.update(self._pending)
+        self._pending = {}
+        self.unplanned += 1
+
+    def known(self, step: int, call: int, alt: Alternative, state: SimState) -> Known | None:
+        """The look-ahead's failure of ``alt`` at call ``call`` of step ``step`` from ``state`` (``None`` if it
+        checked none such)."""
+        k = self._known.pop((step, call), None)
+        if k is None or k.state is not state or k.label != alt.label or not _same_ops(k.ops, tuple(alt.ops)):
+            return None
+        return k
