@@ -45,6 +45,11 @@ failure is taken over (:mod:`grounding.repeats`; the attempt counts and says
 ``repeats`` in its ``params``). Backtracking re-enters a ``pick`` after a
 ``place`` ran out of samples and asks for the same grasps again.
 
+Before an alternative's motions are planned, the next step's alternatives are checked at their goals from
+where it ends (:mod:`grounding.lookahead`, the setting ``look_ahead``): when none passes there, and its
+straight lines and checks do, its RRT-Connect queries are not planned (``params``: ``motion: not planned``);
+the next step's attempts then take over the failures found, so every attempt is as with every motion planned.
+
 A failed attempt that had planned motions before its failed operation
 (the filter pass plans none) keeps them as its ``motion``
 (:func:`grounding.keyframes.attempt_motion`), for the first
@@ -259,7 +264,7 @@ class Grounder:
         #: filter-pass failures of this run, taken over where their geometry is unchanged (:mod:`grounding.repeats`)
         self.repeats = RepeatedFailures({a: robot.model.arm(a).joints for a in robot.model.arms})
         #: the next step's goals checked before an alternative's motions are planned (:mod:`grounding.lookahead`)
-        self.ahead = LookAhead(robot, self.repeats)
+        self.ahead = LookAhead(robot, self.repeats, kb, self.body_settings, self.seed)
 
     def _rng(self, replan: int, step: int, call: int, which: int) -> np.random.Generator:
         """The generator of ``seeding: per_call``: of the body (``which`` 0) or the robot (1) at one call."""
@@ -315,18 +320,9 @@ class Grounder:
             """Step ``i``'s look-ahead: whether the motions of its alternative are worth planning."""
             if not looks or i + 1 >= n:
                 return None
-            nxt, room = steps[i + 1], budget - alternatives
-
-            def plan(after: SimState) -> bool:
-                def context(j: int, history: list[str]) -> BodyContext:
-                    return BodyContext(self.kb, nxt.template, nxt.action, history,
-                                       self._rng(replan, i + 1, calls[i + 1] + j, 0), after.pose, after.joint_values,
-                                       after.holding, dict(self.body_settings), seed=self.seed)
-
-                return not self.ahead.fails(i + 1, nxt.template, nxt.args, bodies[i + 1], after,
-                                            first_call=calls[i + 1], room=room, context=context,
-                                            robot_rng=lambda j: self._rng(replan, i + 1, calls[i + 1] + j, 1))
-            return plan
+            nxt = steps[i + 1]
+            return self.ahead.planner(i + 1, nxt.template, nxt.action, nxt.args, bodies[i + 1], calls,
+                                      budget - alternatives, lambda call, which: self._rng(replan, i + 1, call, which))
 
         i = 0
         while 0 <= i < n:

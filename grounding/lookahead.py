@@ -32,14 +32,17 @@ success of a step after an unplanned one (it would be a bug, not a run).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+
+from kb import KnowledgeBase
 
 from .bodies import BodyContext
 from .bodies.registry import Body
 from .ops import Alternative
-from .repeats import RepeatedFailures, _same_ops
+from .goalpass import same_ops
+from .repeats import RepeatedFailures
 from .robot import Robot, Simulation
 from .simstate import SimState
 
@@ -63,15 +66,39 @@ class LookAhead:
 
     :param robot: the robot whose filter pass checks the goals.
     :param repeats: the run's failures taken over (a next step's alternative found there fails as it did).
+    :param kb: the knowledge base the bodies read; ``settings``: the bodies' settings; ``seed``: the run seed.
     """
 
-    def __init__(self, robot: Robot, repeats: RepeatedFailures) -> None:
+    def __init__(self, robot: Robot, repeats: RepeatedFailures, kb: KnowledgeBase, settings: Mapping[str, Any],
+                 seed: int) -> None:
         self.robot = robot
         self.repeats = repeats
+        self.kb, self.settings, self.seed = kb, dict(settings), seed
         self._known: dict[tuple[int, int], Known] = {}
         self._pending: dict[tuple[int, int], Known] = {}  # the last look-ahead's, until :meth:`commit`
         #: alternatives whose motions the look-ahead left unplanned (for the run's statistics)
         self.unplanned = 0
+
+    def planner(self, step: int, template: str, action: str, args: Sequence[str], body: Body, calls: Sequence[int],
+                room: int, rng: Callable[[int, int], np.random.Generator]) -> Callable[[SimState], bool]:
+        """What :meth:`grounding.robot.Robot.simulate` asks before the motions of an alternative of the step
+        before ``step``: whether to plan them (not when :meth:`fails`).
+
+        :param calls: the engine's body calls per step (read when asked: the next call's number).
+        :param room: how many alternatives the attempt budget leaves.
+        :param rng: the generator of ``seeding: per_call`` of a call of the step's body (``which`` 0) or of the
+            robot for its alternative (1).
+        """
+        def plan(after: SimState) -> bool:
+            first = calls[step]
+
+            def context(j: int, history: list[str]) -> BodyContext:
+                return BodyContext(self.kb, template, action, history, rng(first + j, 0), after.pose,
+                                   after.joint_values, after.holding, dict(self.settings), seed=self.seed)
+
+            return not self.fails(step, template, args, body, after, first_call=first, room=room, context=context,
+                                  robot_rng=lambda j: rng(first + j, 1))
+        return plan
 
     def fails(self, step: int, template: str, args: Sequence[str], body: Body, state: SimState, *,
               first_call: int, room: int, context: Callable[[int, list[str]], BodyContext],
@@ -128,6 +155,6 @@ class LookAhead:
         """The look-ahead's failure of ``alt`` at call ``call`` of step ``step`` from ``state`` (``None`` if it
         checked none such)."""
         k = self._known.pop((step, call), None)
-        if k is None or k.state is not state or k.label != alt.label or not _same_ops(k.ops, tuple(alt.ops)):
+        if k is None or k.state is not state or k.label != alt.label or not same_ops(k.ops, tuple(alt.ops)):
             return None
         return k

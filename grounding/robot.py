@@ -33,7 +33,6 @@ How the operations are done:
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Mapping, Sequence
 
@@ -46,6 +45,7 @@ from .ops import Op, Target
 from .planning import PlanningScene
 from .reasons import Reason
 from .rigid import repeats_at_goal, tcp_rigid_links
+from .goalpass import Goals, copied
 from .sim.collision import Allow
 from .simstate import Held, OpContext, OpOutcome, Segment, SimState
 
@@ -79,32 +79,6 @@ class Simulation:
     before: SimState | None = None  # for a failure: the state before the failed operation
 
 
-@dataclass(frozen=True, eq=False)
-class _Goals:
-    """A filter pass that passed (``goals_only``), kept so that the same alternative's full simulation from the
-    same state plans its motions without checking its goals again: what the motion pass continues from."""
-
-    state: SimState
-    ops: tuple[Op, ...]
-    seeds: tuple[int, ...]
-    parks: tuple[tuple[int, str, tuple[float, float, float] | None], ...]
-    grasp: str
-    removes: tuple[str, ...]
-    memos: tuple[dict[str, np.ndarray], ...]
-    rngs: tuple[np.random.Generator, ...]
-    park_rngs: dict[tuple[int, str], np.random.Generator]
-    end: SimState
-
-    def fits(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str, tuple[
-            float, float, float] | None]], grasp: str, removes: Sequence[str]) -> bool:
-        try:
-            same_ops = bool(self.ops == tuple(ops))
-        except ValueError:  # an argument that cannot say so (an array): not the same
-            same_ops = False
-        return (state is self.state or state == self.state) and same_ops and self.seeds == tuple(int(x) for x in seeds) and \
-            self.parks == tuple(parks) and self.grasp == grasp and self.removes == tuple(removes)
-
-
 class Robot(PlanningScene):
     """One robot's operations (:data:`OPERATIONS`) against the objects of its planning scene.
 
@@ -112,7 +86,7 @@ class Robot(PlanningScene):
     """
 
     #: the last filter pass of :meth:`simulate` with ``goals_only`` that passed (reused by the next full one)
-    _goals: _Goals | None = None
+    _goals: Goals | None = None
 
     # -- operations ----------------------------------------------------------------------
     def run(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -522,7 +496,7 @@ class Robot(PlanningScene):
             k = 0
             if dry and not goals_only and kept is not None and kept.fits(state, ops, seeds, parks, grasp, removes):
                 # its goals passed just now (a look-ahead): the same draws, continued from where that pass ended
-                memos, rngs, park_rngs = _copied(kept.memos, kept.rngs, kept.park_rngs)
+                memos, rngs, park_rngs = copied(kept.memos, kept.rngs, kept.park_rngs)
                 s, k, self._goals = kept.end, len(ops), None
             while k < len(ops):
                 op = ops[k]
@@ -564,15 +538,15 @@ class Robot(PlanningScene):
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
                 k += 1
             if goals_only:
-                kept_memos, kept_rngs, kept_parks = _copied(memos, rngs, park_rngs)
-                self._goals = _Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
+                kept_memos, kept_rngs, kept_parks = copied(memos, rngs, park_rngs)
+                self._goals = Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
                                      tuple(removes), tuple(kept_memos), tuple(kept_rngs), kept_parks, s)
             if lines:
                 end = s.replace(removed=s.removed | frozenset(removes)) if removes else s
                 if k == len(ops) and end == after:  # it ends where its goals did: the next step's look-ahead holds
                     assert after is not None
                     return Simulation(True, after, (), parked=parked, phase="unplanned")
-                memos, rngs, park_rngs = _copied(*saved)  # plan every motion (the draws as after the goals)
+                memos, rngs, park_rngs = copied(*saved)  # plan every motion (the draws as after the goals)
                 continue
             if not dry or goals_only:
                 if removes:
@@ -582,18 +556,9 @@ class Robot(PlanningScene):
             if ahead is not None:  # the goals pass: is the next step worth planning these motions for?
                 after = s.replace(removed=s.removed | frozenset(removes)) if removes else s
                 if not ahead(after):  # no: its straight lines and checks alone (cheap), then perhaps the motions
-                    saved = _copied(memos, rngs, park_rngs)
+                    saved = copied(memos, rngs, park_rngs)
                     modes.insert(m, "lines")
         raise AssertionError("unreachable")  # pragma: no cover
-
-def _copied(memos: Sequence[Mapping[str, np.ndarray]], rngs: Sequence[np.random.Generator],
-            park_rngs: Mapping[tuple[int, str], np.random.Generator]) -> tuple[
-                list[dict[str, np.ndarray]], list[np.random.Generator], dict[tuple[int, str], np.random.Generator]]:
-    """Copies of a simulation's goal memos and generators (a pass that continues from them leaves these as
-    they were)."""
-    return ([{n: v.copy() for n, v in mm.items()} for mm in memos], [copy.deepcopy(r) for r in rngs],
-            {key: copy.deepcopy(r) for key, r in park_rngs.items()})
-
 
 Operation = Callable[[Robot, SimState, Op, OpContext], OpOutcome]
 
