@@ -289,6 +289,7 @@ class Grounder:
         :raises MotionSafetyTimeout: when a motion query hits the safety net (see the module docstring).
         """
         n = len(steps)
+        self.ahead.reset()
         bodies = [resolve(s.body, template=s.template) for s in steps]
         states: list[SimState | None] = [start] + [None] * n
         histories: list[list[str] | None] = [None] * n

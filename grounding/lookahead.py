@@ -9,24 +9,37 @@ the generators of ``seeding: per_call`` that its calls would get), and checks
 their goal configurations (the filter pass alone, another arm parked as
 ``simulate`` parks it). When every one of them fails there, the next step would
 fail at every alternative whatever path led to it, and the engine would come
-back to this step: this alternative's motions are then not planned
-(``phase`` ``unplanned``). The engine still enters the next step and records
-its attempts, whose failures are the ones found here, handed over instead of
-simulated again (:meth:`LookAhead.known`); so the attempts, their outcomes and
-the failure facts are the same as with every motion planned, and only the
-motion plans for nothing are left out. A pick whose fingers, at the place,
-lie across a neighbouring block is one (``packed`` on the PR2).
+back to this step. Then its straight lines and checks are planned (cheap: a
+descent that collides still fails as it did), without its RRT-Connect
+queries, which end where their goals are; if those pass and it ends where its
+goals did, its motions are not planned (``phase`` ``unplanned``). The engine
+still enters the next step and records its attempts: every failure the
+look-ahead found is handed over to the real attempt of the same call from the
+same state instead of simulated again (:meth:`LookAhead.known`; also when the
+answer was "plan", and then the next step's attempts from the planned state,
+equal to the goals' state, take them over). So the attempts, their outcomes and
+the failure facts are the same as with every motion planned, and only motion
+plans for nothing are left out. A pick whose fingers, at the place, lie across
+a neighbouring block is one (``packed`` on the PR2); the first grasp of the
+paper's pick-and-place scene, whose three placements meet the big bottle, another.
 
 The answer is "plan" (the motions are planned as before) as soon as one
-alternative of the next step passes its goals, when the next step's body has
-no alternative of its own kind (``why_none``) or raises, and when the attempt
+alternative of the next step passes its goals (that pass is kept and not done
+again: :mod:`grounding.goalpass`), when the next step's body has no
+alternative of its own kind (``why_none``) or raises, and when the attempt
 budget would run out before the next step's alternatives do.
 
 What is assumed: the filter pass is a function of the state, the operations
 and the generator (IK restarts and straight lines tracked from the start
 configuration; the collision worlds' caches change no answer), so the next
-step's real attempts meet what the look-ahead met. The engine refuses a
-success of a step after an unplanned one (it would be a bug, not a run).
+step's real attempts meet what the look-ahead met; and an RRT-Connect query
+between two collision-free configurations that is left unplanned would have
+found a path (if it would not, the attempt that was recorded as grounded
+without motion would have failed, and the search goes on differently). No
+such query failed in the runs compared (docs/benchmarks.md); the failures of
+motions seen there were all straight lines, which are planned. The engine
+refuses a success of a step after an unplanned one (it would be a bug, not a
+run).
 """
 
 from __future__ import annotations
@@ -75,7 +88,6 @@ class LookAhead:
         self.repeats = repeats
         self.kb, self.settings, self.seed = kb, dict(settings), seed
         self._known: dict[tuple[int, int], Known] = {}
-        self._pending: dict[tuple[int, int], Known] = {}  # the last look-ahead's, until :meth:`commit`
         #: alternatives whose motions the look-ahead left unplanned (for the run's statistics)
         self.unplanned = 0
 
@@ -104,8 +116,9 @@ class LookAhead:
               first_call: int, room: int, context: Callable[[int, list[str]], BodyContext],
               robot_rng: Callable[[int], np.random.Generator]) -> bool:
         """Whether every alternative of step ``step`` (its body ``body``, its ``template`` and ``args``) fails
-        its goals from ``state``; their failures are then kept for the step's real attempts once the engine
-        leaves the alternative before it unplanned (:meth:`commit`, :meth:`known`).
+        its goals from ``state``. Each failure found is kept for the step's real attempt of the same call from
+        the same state (:meth:`known`), whatever the answer: a function of the state, the operations and the
+        generator, it is what that attempt would find again.
 
         :param first_call: the number of the step's body call that entering the step makes first.
         :param room: how many alternatives the attempt budget leaves.
@@ -113,8 +126,6 @@ class LookAhead:
         :param robot_rng: the robot's generator for the alternative of a call (its number after ``first_call``).
         """
         history: list[str] = []
-        found: dict[tuple[int, int], Known] = {}
-        self._pending = {}
         saved = set(self.robot.touched)
         try:
             for j in range(room + 1):
@@ -124,10 +135,7 @@ class LookAhead:
                 except Exception:  # noqa: BLE001 - the engine's own call raises it again, with the step named
                     return False
                 if alt is None:
-                    if ctx.why_none is not None:
-                        return False
-                    self._pending = found
-                    return True
+                    return ctx.why_none is None
                 if not isinstance(alt, Alternative) or j == room:
                     return False
                 if self.repeats.find(template, args, alt, state) is not None:
@@ -137,24 +145,25 @@ class LookAhead:
                                           removes=alt.removes, goals_only=True)
                 if sim.ok:
                     return False
-                found[(step, first_call + j)] = Known(alt.label, tuple(alt.ops), state, sim,
-                                                      frozenset(self.robot.touched))
+                self._known[(step, first_call + j)] = Known(alt.label, tuple(alt.ops), state, sim,
+                                                            frozenset(self.robot.touched))
             return False
         finally:
             self.robot.touched.clear()
             self.robot.touched.update(saved)
 
+    def reset(self) -> None:
+        """Forget the failures kept: a plan's grounding starts (its draws depend on which plan it is)."""
+        self._known.clear()
+
     def commit(self) -> None:
-        """The last look-ahead's failures are what the next step's attempts take over: the alternative it
-        looked ahead from was left unplanned (its straight lines passed and it ends where its goals did)."""
-        self._known.update(self._pending)
-        self._pending = {}
+        """Count an alternative left unplanned (its straight lines passed and it ends where its goals did)."""
         self.unplanned += 1
 
     def known(self, step: int, call: int, alt: Alternative, state: SimState) -> Known | None:
         """The look-ahead's failure of ``alt`` at call ``call`` of step ``step`` from ``state`` (``None`` if it
         checked none such)."""
         k = self._known.pop((step, call), None)
-        if k is None or k.state is not state or k.label != alt.label or not same_ops(k.ops, tuple(alt.ops)):
+        if k is None or (k.state is not state and k.state != state) or k.label != alt.label or not same_ops(k.ops, tuple(alt.ops)):
             return None
         return k
