@@ -1,23 +1,27 @@
 """A filter pass that passed, kept: the same alternative simulated again from the same state continues from it.
 
 The look-ahead (:mod:`grounding.lookahead`) checks the next step's alternatives at their goals only
-(:meth:`grounding.robot.Robot.simulate` with ``goals_only``). When one passes, the engine then simulates that
-alternative in full from the same state with the same generator: its goals pass would be the same work again.
-:class:`Goals` holds what the motion pass continues from (each operation's goal memo and generator as the goals
-pass left them, and the parked arms' generators); :func:`copied` copies them so that a pass continuing from them
-leaves them as they were.
+(:meth:`grounding.robot.Robot.simulate` with ``goals_only``, which parks another arm in the way and checks
+again). When one passes, the engine then simulates that alternative in full from the same state with the
+same generator: its goals passes would be the same work again. :class:`Goals` holds each pass: a failed one's
+failure (the full simulation takes it over: a failed goals pass is where it stops too), or what the motion
+pass continues from (each operation's goal memo and generator as the goals pass left them, and the parked
+arms' generators); :func:`copied` copies those so that a pass continuing from them leaves them as they were.
 """
 
 from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 
 from .ops import Op
 from .simstate import SimState
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .robot import Simulation
 
 __all__ = ["Goals", "copied", "same_ops"]
 
@@ -32,8 +36,9 @@ def same_ops(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
 
 @dataclass(frozen=True, eq=False)
 class Goals:
-    """A filter pass that passed (``goals_only``), kept so that the same alternative's full simulation from the
-    same state plans its motions without checking its goals again: what the motion pass continues from."""
+    """A filter pass (``goals_only``) kept so that the same alternative's full simulation from the same state
+    does not check its goals again: what the motion pass continues from, or the failure (``failed``) with the
+    world objects its failed checks named (``touched``)."""
 
     state: SimState
     ops: tuple[Op, ...]
@@ -45,6 +50,8 @@ class Goals:
     rngs: tuple[np.random.Generator, ...]
     park_rngs: dict[tuple[int, str], np.random.Generator]
     end: SimState
+    failed: "Simulation | None" = None
+    touched: frozenset[str] = frozenset()
 
     def fits(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray, parks: Sequence[tuple[int, str, tuple[
             float, float, float] | None]], grasp: str, removes: Sequence[str]) -> bool:

@@ -86,7 +86,7 @@ class Robot(PlanningScene):
     """
 
     #: the last filter pass of :meth:`simulate` with ``goals_only`` that passed (reused by the next full one)
-    _goals: Goals | None = None
+    _goals: tuple[Goals, ...] = ()
 
     # -- operations ----------------------------------------------------------------------
     def run(self, state: SimState, op: Op, ctx: OpContext) -> OpOutcome:
@@ -392,16 +392,25 @@ class Robot(PlanningScene):
         (``Reason.blocker``; ``detail``: what happened with it parked), and ``parked`` says it was tried.
 
         ``goals_only``: every simulation of the loop is the filter pass alone (a success then means that the goal
-        configurations pass, with the arms parked as they were); the last such pass that passed is kept, and the
-        same alternative simulated next from the same state (the same generator) continues from it to its motions. ``ahead``: called with the state after the
+        configurations pass, with the arms parked as they were); the passes of the last such call are kept
+        (:mod:`grounding.goalpass`), and the same alternative simulated next from the same state with the same
+        generator takes a failed one over and continues from the one that passed to its motions. ``ahead``:
+        called with the state after the
         filter pass before any motion is planned (:mod:`grounding.lookahead`); when it says no, the alternative
         is returned grounded without motion (``phase`` ``unplanned``, no segments).
         """
         seeds = rng.integers(2**62, size=len(ops))
         parks: list[tuple[int, str, tuple[float, float, float] | None]] = []  # (before op k, arm, away or home)
         first: Simulation | None = None  # the failure without any arm parked
+        if goals_only:
+            self._goals = ()
         while True:
-            sim = self._simulate(state, ops, seeds, parks, grasp, removes, goals_only=goals_only, ahead=ahead)
+            touched = set(self.touched)
+            sim = self._simulate(state, ops, seeds, parks, grasp, removes, goals_only=goals_only, ahead=ahead,
+                                 keep=goals_only)
+            if goals_only and not sim.ok:  # kept with what its failed checks named (grounding.repeats reads it)
+                self._goals += (Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
+                                      tuple(removes), (), (), {}, state, sim, frozenset(self.touched - touched)),)
             if sim.ok:
                 return sim
             first = first or sim
@@ -469,9 +478,9 @@ class Robot(PlanningScene):
     def _simulate(self, state: SimState, ops: Sequence[Op], seeds: np.ndarray,
                   parks: Sequence[tuple[int, str, tuple[float, float, float] | None]],
                   grasp: str, removes: Sequence[str], *, goals_only: bool = False,
-                  ahead: Callable[[SimState], bool] | None = None) -> Simulation:
+                  ahead: Callable[[SimState], bool] | None = None, keep: bool = False) -> Simulation:
         """One simulation of ``ops`` with the arms of ``parks`` parked before their operations (``goals_only``:
-        the filter pass alone).
+        the filter pass alone; ``keep``: keep a pass that passed, :mod:`grounding.goalpass`).
 
         A failed :class:`Simulation` has ``before``, the state before the failed operation;
         ``phase`` is ``park`` when parking failed (``manipulator``: the arm parked)."""
@@ -483,7 +492,12 @@ class Robot(PlanningScene):
         park_rngs = {(k, a): np.random.default_rng([int(seeds[k]), j + 1]) for j, (k, a, _) in enumerate(parks)}
         parked = sorted({a for _, a, _ in parks})
         retries = [0] * len(ops)  # other IK solutions tried per operation (the filter pass only)
-        kept = self._goals
+        reuse = not goals_only and self.settings.filter_first
+        kept = None if not reuse else next((g for g in self._goals if g.fits(state, ops, seeds, parks, grasp, removes)),
+                                            None)
+        if kept is not None and kept.failed is not None:  # failed just now (a look-ahead): the same failure
+            self.touched.update(kept.touched)
+            return kept.failed
         after: SimState | None = None  # where the goals pass ended (with ``ahead``)
         saved: tuple[Any, ...] = ()  # the draws after the goals pass, for the motion pass after a lines pass
         m = 0
@@ -494,10 +508,11 @@ class Robot(PlanningScene):
             segments: list[Segment] = []
             before: list[SimState] = [state] * len(ops)  # the state before each operation (and its parks)
             k = 0
-            if dry and not goals_only and kept is not None and kept.fits(state, ops, seeds, parks, grasp, removes):
+            if dry and kept is not None:
                 # its goals passed just now (a look-ahead): the same draws, continued from where that pass ended
                 memos, rngs, park_rngs = copied(kept.memos, kept.rngs, kept.park_rngs)
-                s, k, self._goals = kept.end, len(ops), None
+                s, k = kept.end, len(ops)
+                self._goals = tuple(g for g in self._goals if g is not kept)
             while k < len(ops):
                 op = ops[k]
                 before[k] = s
@@ -537,10 +552,10 @@ class Robot(PlanningScene):
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
                 k += 1
-            if goals_only:
+            if keep:  # kept for the same alternative's full simulation (grounding.goalpass)
                 kept_memos, kept_rngs, kept_parks = copied(memos, rngs, park_rngs)
-                self._goals = Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
-                                     tuple(removes), tuple(kept_memos), tuple(kept_rngs), kept_parks, s)
+                self._goals += (Goals(state, tuple(ops), tuple(int(x) for x in seeds), tuple(parks), grasp,
+                                      tuple(removes), tuple(kept_memos), tuple(kept_rngs), kept_parks, s),)
             if lines:
                 end = s.replace(removed=s.removed | frozenset(removes)) if removes else s
                 if k == len(ops) and end == after:  # it ends where its goals did: the next step's look-ahead holds
