@@ -17,6 +17,7 @@ from kb.values import Footprint, SupportArea
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
 from ..reasons import Reason
 from .registry import BodyContext, declare_setting, register
+from .room import Coming, leaves_room, still_to_come
 
 #: how far a picked object is lifted, and how far the hand backs off after placing
 LIFT = 0.08
@@ -247,6 +248,11 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     def fits(x: float, y: float) -> bool:
         return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep)
 
+    uniform = ctx.setting("placement", "uniform") == "uniform"  # the lattice packs by its own order
+    coming = _coming(ctx, o, t, top, [n for n, _ in standing]) if uniform else []
+    placed = [(e, n in short) for n, e in standing]
+    mine_short = _height(ctx, o) < LIFT + APPROACH_MARGIN
+
     good, bad = learned_spots(ctx, o, t, m)
     spot_xy, why, learned = None, "", False
     for (x, y), reason in good:  # a spot that worked before, relative to the support, if it is free now
@@ -256,21 +262,32 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
             spot_xy, why, learned = (x, y), reason, True
             break
     tried = sum(1 for h in ctx.history if h.startswith("sample"))  # samples this step drew before (not learned)
-    if spot_xy is None and ctx.setting("placement", "uniform") == "packing":
+    if spot_xy is None and not uniform:
         spots = [xy for xy in _lattice(free_x, free_y, me, float(ctx.setting("packing_gap", PACKING_GAP)))
                  if all(_apart(xy, me, other) for other in blocked)]
         spot_xy = spots[tried] if tried < len(spots) else None
     if spot_xy is None:  # uniform draws; after the lattice too: a surface is full only if no draw fits either
         rng = ctx.rng_for("sample", tried)  # the n-th sample's own draws: a learned spot before it moves none
+        first, crowded = None, 0  # the first free draw; free draws that left no room for what is to come
         for draw in range(FREE_DRAWS):
             x = float(rng.uniform(-free_x, free_x))
             y = float(rng.uniform(-free_y, free_y))
             near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
             if fits(x, y) and not near_bad:
+                first = first or (x, y)
+                if not leaves_room(placed + [((me[0], x, y, me[3], me[4]), mine_short)], coming):
+                    crowded += 1
+                    if crowded < ROOM_DRAWS:
+                        continue
+                    break  # no draw leaves room (or the packing does not find it): the first free one, as before
                 spot_xy = (x, y)
                 if bad:
                     why = f"drawn away from {len(bad)} spot(s) that failed before"
+                if crowded:
+                    why = (f"{why}; " if why else "") + \
+                        f"drawn again {crowded} time(s): no room left for {', '.join(c.name for c in coming)}"
                 break
+        spot_xy = spot_xy or first
     if spot_xy is None:
         ctx.history.append("no free spot")
         ctx.in_the_way.extend(n for n, _ in standing if n not in ctx.in_the_way)
@@ -345,6 +362,35 @@ def learned_spots(ctx: BodyContext, o: str, t: str, m: str
         else:
             bad.append(xy)
     return good, bad
+
+
+#: free draws of one sample that leave no room for the objects still to come before the first free one is taken
+ROOM_DRAWS = 50
+
+
+def _height(ctx: BodyContext, name: str) -> float:
+    """How tall ``name`` is (0 without a shape)."""
+    geo = ctx.kb.get_prop(name, "geometry", default=None)
+    return 0.0 if geo is None else float(geo.height())
+
+
+def _coming(ctx: BodyContext, o: str, t: str, top: Pose, standing: list[str]) -> list[Coming]:
+    """What the plan's later steps put on ``t`` with this template (:func:`.room.still_to_come`), each as it
+    will be put down: square to the support (a box), keeping ``place_gap`` to short neighbours."""
+    gap = float(ctx.setting("place_gap", PLACE_GAP))
+    size = ctx.kb.get_prop(t, "supportArea").size
+    out = []
+    for name in still_to_come(ctx.later, ctx.template, o, t, standing):
+        fp = ctx.kb.get_prop(name, "footprint", default=None)
+        if fp is None:
+            continue
+        rel = _yaw_in(top, ctx.pose(name))
+        rel -= 0.0 if fp.kind == "circle" else ((rel + 45.0) % 90.0) - 45.0
+        hx, hy = fp.half_extents()
+        if size[0] / 2 >= hx and size[1] / 2 >= hy:  # one that does not fit at all fails at its own step
+            out.append(Coming(name, _extent(fp, rel), size[0] / 2 - hx, size[1] / 2 - hy,
+                              _height(ctx, name) < LIFT + APPROACH_MARGIN, gap))
+    return out
 
 
 #: a free area narrower than this (m) both ways is a single spot: it gets one sample, not ``place_samples``

@@ -61,6 +61,9 @@ class BodyContext:
     #: alternatives chosen at the steps before it) that :meth:`rng_for` derives generators from
     seed: int = 0
     key: tuple[Any, ...] = ()
+    #: the plan's steps after this one, each as its template and arguments (a placement looks ahead at what
+    #: the plan puts on the same surface later)
+    later: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     def rng_for(self, *what: Any) -> np.random.Generator:
         """A generator for ``what`` (e.g. ``("sample", 2)``) at this step: the same in every call and run with

@@ -1,0 +1,111 @@
+"""Whether a placement leaves room on its surface for the objects the plan puts there after it.
+
+The place body draws spots uniformly over a surface's free area. With several
+objects for one surface (PDDLStream's ``packed``: five blocks onto a plate that
+barely holds them) a spot drawn in the middle can leave no room for the last
+ones; grounding then finds "no free spot" only at the last placement and
+backtracks through every pick and place in between. :func:`leaves_room` looks
+ahead instead: it packs the objects still to come into what the drawn spot
+leaves free, on a grid of candidate spots (:data:`GRID`), greedily from each
+corner of the free area in turn. A packing it finds is a proof that there is
+room for the footprints (not that an arm reaches them); one it does not find
+may still exist, so the caller prefers a spot that leaves room and falls back
+to the first free one.
+
+Extents are the place body's footprints in a support frame:
+``("circle", x, y, r, r)`` or ``("rect", x, y, hx, hy)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+#: spacing (m) of the grid of candidate spots the packing tries for each object still to come
+GRID = 0.005
+
+#: ("circle", x, y, r, r) or ("rect", x, y, hx, hy), as the place body writes them
+Extent = tuple[str, float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Coming:
+    """An object the plan puts on the surface later (``name``): its footprint at the origin (``x = y = 0``), how far its
+    centre may go from the surface's centre (``free_x``, ``free_y``), whether it is short (a neighbour keeps
+    ``gap`` to it), and the gap it keeps itself to short neighbours."""
+
+    name: str
+    extent: Extent
+    free_x: float
+    free_y: float
+    short: bool
+    gap: float
+
+
+def apart(xs: np.ndarray, ys: np.ndarray, me: Extent, other: Extent) -> np.ndarray:
+    """Per spot ``(xs[k], ys[k])``: whether ``me`` put there and ``other`` do not overlap (the place body's
+    test, for many spots at once)."""
+    kind, _, _, ax, ay = me
+    okind, ox, oy, bx, by = other
+    dx, dy = np.abs(xs - ox), np.abs(ys - oy)
+    if kind == "rect" and okind == "rect":
+        return (dx >= ax + bx) | (dy >= ay + by)
+    if kind == "circle" and okind == "circle":
+        return np.hypot(dx, dy) >= ax + bx
+    r, (hx, hy) = (ax, (bx, by)) if kind == "circle" else (bx, (ax, ay))
+    return np.hypot(np.maximum(dx - hx, 0.0), np.maximum(dy - hy, 0.0)) >= r
+
+
+def _grid(free_x: float, free_y: float) -> tuple[np.ndarray, np.ndarray]:
+    """Candidate centres over ``[-free_x, free_x] x [-free_y, free_y]``, the edges included."""
+    gx = np.linspace(-free_x, free_x, int(np.ceil(2 * free_x / GRID)) + 1) if free_x > 0 else np.zeros(1)
+    gy = np.linspace(-free_y, free_y, int(np.ceil(2 * free_y / GRID)) + 1) if free_y > 0 else np.zeros(1)
+    xs, ys = np.meshgrid(gx, gy, indexing="ij")
+    return xs.ravel(), ys.ravel()
+
+
+def _grown(e: Extent, by: float) -> Extent:
+    return (e[0], e[1], e[2], e[3] + by, e[4] + by)
+
+
+def _pack(placed: list[tuple[Extent, bool]], coming: Sequence[Coming], corner: tuple[float, float]) -> bool:
+    """Put each of ``coming`` in turn on the free grid spot nearest ``corner`` (a corner of the free area,
+    as signs of x and y); whether all found one. ``placed``: the footprints on the surface and whether
+    each is short."""
+    placed = list(placed)
+    for c in coming:
+        xs, ys = _grid(c.free_x, c.free_y)
+        ok = np.ones(xs.shape, dtype=bool)
+        for e, short in placed:
+            ok &= apart(xs, ys, _grown(c.extent, c.gap) if short else c.extent, e)
+        if not ok.any():
+            return False
+        key = corner[0] * xs[ok] * 1e3 + corner[1] * ys[ok]  # the corner's row first, then along it
+        k = int(np.argmax(key))
+        x, y = float(xs[ok][k]), float(ys[ok][k])
+        placed.append(((c.extent[0], x, y, c.extent[3], c.extent[4]), c.short))
+    return True
+
+
+def leaves_room(placed: Sequence[tuple[Extent, bool]], coming: Sequence[Coming]) -> bool:
+    """Whether the objects ``coming`` (in the plan's order) fit beside ``placed`` (the footprints on the
+    surface, the drawn spot's among them, each with whether it is short): a greedy packing from one of the
+    free area's four corners finds a spot for each. ``True`` when nothing is to come."""
+    if not coming:
+        return True
+    return any(_pack(list(placed), coming, corner) for corner in ((1, 1), (1, -1), (-1, 1), (-1, -1)))
+
+
+def still_to_come(later: Sequence[tuple[str, tuple[str, ...]]], template: str, obj: str, support: str,
+                  standing: Sequence[str]) -> list[str]:
+    """The objects that the plan's later steps (``later``: template and arguments) put on ``support`` with
+    ``template`` (whose arguments are object, support, ...), in plan order, ``obj`` and those ``standing``
+    there already aside."""
+    out: list[str] = []
+    for name, args in later:
+        if name == template and len(args) > 1 and args[1] == support and args[0] != obj \
+                and args[0] not in standing and args[0] not in out:
+            out.append(args[0])
+    return out
