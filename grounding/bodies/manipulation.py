@@ -252,6 +252,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     coming = _coming(ctx, o, t, top, [n for n, _ in standing]) if uniform else []
     placed = [(e, n in short) for n, e in standing]
     mine_short = _height(ctx, o) < LIFT + APPROACH_MARGIN
+    if coming and not leaves_room(placed, [Coming(o, (me[0], 0.0, 0.0, me[3], me[4]), free_x, free_y, mine_short,
+                                                  gapped[3] - me[3])] + coming):
+        coming = []  # no spot of o leaves room for them (that the search finds): o draws as if none were to come
 
     good, bad = learned_spots(ctx, o, t, m)
     spot_xy, why, learned = None, "", False
@@ -279,7 +282,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
                     crowded += 1
                     if crowded < ROOM_DRAWS:
                         continue
-                    break  # no draw leaves room (or the packing does not find it): the first free one, as before
+                    why = f"no draw of {ROOM_DRAWS} left room for {', '.join(c.name for c in coming)}"
+                    break  # the first free one, as without them
                 spot_xy = (x, y)
                 if bad:
                     why = f"drawn away from {len(bad)} spot(s) that failed before"

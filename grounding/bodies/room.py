@@ -19,6 +19,7 @@ Extents are the place body's footprints in a support frame:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
@@ -58,44 +59,66 @@ def apart(xs: np.ndarray, ys: np.ndarray, me: Extent, other: Extent) -> np.ndarr
     return np.hypot(np.maximum(dx - hx, 0.0), np.maximum(dy - hy, 0.0)) >= r
 
 
+@lru_cache(maxsize=16)
 def _grid(free_x: float, free_y: float) -> tuple[np.ndarray, np.ndarray]:
-    """Candidate centres over ``[-free_x, free_x] x [-free_y, free_y]``, the edges included."""
+    """Candidate centres over ``[-free_x, free_x] x [-free_y, free_y]``, the edges included (shared: read only)."""
     gx = np.linspace(-free_x, free_x, int(np.ceil(2 * free_x / GRID)) + 1) if free_x > 0 else np.zeros(1)
     gy = np.linspace(-free_y, free_y, int(np.ceil(2 * free_y / GRID)) + 1) if free_y > 0 else np.zeros(1)
-    xs, ys = np.meshgrid(gx, gy, indexing="ij")
-    return xs.ravel(), ys.ravel()
+    xs, ys = (a.ravel() for a in np.meshgrid(gx, gy, indexing="ij"))
+    xs.flags.writeable = ys.flags.writeable = False
+    return xs, ys
 
 
 def _grown(e: Extent, by: float) -> Extent:
     return (e[0], e[1], e[2], e[3] + by, e[4] + by)
 
 
-def _pack(placed: list[tuple[Extent, bool]], coming: Sequence[Coming], corner: tuple[float, float]) -> bool:
-    """Put each of ``coming`` in turn on the free grid spot nearest ``corner`` (a corner of the free area,
-    as signs of x and y); whether all found one. ``placed``: the footprints on the surface and whether
-    each is short."""
-    placed = list(placed)
-    for c in coming:
-        xs, ys = _grid(c.free_x, c.free_y)
-        ok = np.ones(xs.shape, dtype=bool)
-        for e, short in placed:
-            ok &= apart(xs, ys, _grown(c.extent, c.gap) if short else c.extent, e)
-        if not ok.any():
-            return False
-        key = corner[0] * xs[ok] * 1e3 + corner[1] * ys[ok]  # the corner's row first, then along it
-        k = int(np.argmax(key))
-        x, y = float(xs[ok][k]), float(ys[ok][k])
-        placed.append(((c.extent[0], x, y, c.extent[3], c.extent[4]), c.short))
-    return True
+#: the most packings :func:`leaves_room` tries (spots tried for one object each) before it gives up
+NODES = 200
+
+#: the directions a packing pushes each object to: a corner of the free area, along one side first
+CORNERS = tuple((sx, sy, major) for sx in (1, -1) for sy in (1, -1) for major in (0, 1))
+
+
+def _spots(placed: Sequence[tuple[Extent, bool]], c: Coming) -> list[tuple[float, float]]:
+    """Where ``c`` may go beside ``placed``: of its free grid spots, the one farthest into each corner
+    along each side (:data:`CORNERS`), without repeats."""
+    xs, ys = _grid(c.free_x, c.free_y)
+    ok = np.ones(xs.shape, dtype=bool)
+    for e, short in placed:
+        ok &= apart(xs, ys, _grown(c.extent, c.gap) if short else c.extent, e)
+    fx, fy = xs[ok], ys[ok]
+    out: list[tuple[float, float]] = []
+    if fx.size:
+        for sx, sy, major in CORNERS:
+            key = sx * fx * 1e3 + sy * fy if major == 0 else sx * fx + sy * fy * 1e3  # one side, then along it
+            k = int(np.argmax(key))
+            xy = (float(fx[k]), float(fy[k]))
+            if xy not in out:
+                out.append(xy)
+    return out
 
 
 def leaves_room(placed: Sequence[tuple[Extent, bool]], coming: Sequence[Coming]) -> bool:
     """Whether the objects ``coming`` (in the plan's order) fit beside ``placed`` (the footprints on the
-    surface, the drawn spot's among them, each with whether it is short): a greedy packing from one of the
-    free area's four corners finds a spot for each. ``True`` when nothing is to come."""
-    if not coming:
-        return True
-    return any(_pack(list(placed), coming, corner) for corner in ((1, 1), (1, -1), (-1, 1), (-1, -1)))
+    surface, the drawn spot's among them, each with whether it is short): a search that pushes each object
+    in turn into a corner of what is left (:func:`_spots`), depth first, trying at most :data:`NODES`
+    spots. ``True`` when nothing is to come."""
+    budget = [NODES]
+
+    def pack(placed: list[tuple[Extent, bool]], j: int) -> bool:
+        if j == len(coming):
+            return True
+        c = coming[j]
+        for x, y in _spots(placed, c):
+            if budget[0] <= 0:
+                return False
+            budget[0] -= 1
+            if pack(placed + [((c.extent[0], x, y, c.extent[3], c.extent[4]), c.short)], j + 1):
+                return True
+        return False
+
+    return pack(list(placed), 0)
 
 
 def still_to_come(later: Sequence[tuple[str, tuple[str, ...]]], template: str, obj: str, support: str,
