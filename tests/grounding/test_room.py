@@ -81,3 +81,17 @@ def test_packed_uniform_justin_seed_6_is_grounded_without_backtracking() -> None
     assert plan.backtracks == 0 and len(result.trace.plans) == 1
     assert any("no room left" in str(a.params.get("ordered_by", "")) for a in plan.attempts)
     assert all(kb.world.holds("on", b, "plate") for b in ("b1", "b2", "b3", "b4", "b5"))
+
+
+def test_the_many_spots_overlap_test_agrees_with_the_place_bodys() -> None:
+    # room.apart is the place body's _apart for a grid of spots at once (kept scalar there: one draw at a time)
+    from grounding.bodies.manipulation import _apart
+    from grounding.bodies.room import apart
+
+    rng = np.random.default_rng(0)
+    xs, ys = rng.uniform(-0.2, 0.2, 400), rng.uniform(-0.2, 0.2, 400)
+    for me in (("rect", 0.0, 0.0, 0.035, 0.05), ("circle", 0.0, 0.0, 0.04, 0.04)):
+        for other in (("rect", 0.03, -0.02, 0.06, 0.02), ("circle", -0.05, 0.01, 0.03, 0.03)):
+            many = apart(xs, ys, me, other)  # type: ignore[arg-type]
+            assert list(many) == [_apart((float(x), float(y)), me, other) for x, y in zip(xs, ys)]  # type: ignore[arg-type]
+            assert 0 < many.sum() < len(xs)  # both answers occur
