@@ -90,8 +90,10 @@ def test_the_many_spots_overlap_test_agrees_with_the_place_bodys() -> None:
 
     rng = np.random.default_rng(0)
     xs, ys = rng.uniform(-0.2, 0.2, 400), rng.uniform(-0.2, 0.2, 400)
-    for me in (("rect", 0.0, 0.0, 0.035, 0.05), ("circle", 0.0, 0.0, 0.04, 0.04)):
-        for other in (("rect", 0.03, -0.02, 0.06, 0.02), ("circle", -0.05, 0.01, 0.03, 0.03)):
-            many = apart(xs, ys, me, other)  # type: ignore[arg-type]
-            assert list(many) == [_apart((float(x), float(y)), me, other) for x, y in zip(xs, ys)]  # type: ignore[arg-type]
+    shapes: list[Extent] = [("rect", 0.0, 0.0, 0.035, 0.05), ("circle", 0.0, 0.0, 0.04, 0.04),
+                            ("rect", 0.03, -0.02, 0.06, 0.02), ("circle", -0.05, 0.01, 0.03, 0.03)]
+    for me in shapes[:2]:
+        for other in shapes[2:]:
+            many = apart(xs, ys, me, other)
+            assert list(many) == [_apart((float(x), float(y)), me, other) for x, y in zip(xs, ys)]
             assert 0 < many.sum() < len(xs)  # both answers occur
