@@ -200,6 +200,11 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     of the samples; at most ``place_samples`` samples (the paper uses
     three) are drawn per call. Whether the *hand* fits is for the robot to find out.
 
+    A draw that would leave no room for the objects the plan's later steps put on ``t``
+    (:mod:`grounding.bodies.room`) is drawn again, at most :data:`ROOM_DRAWS` times; where the plan
+    puts nothing more on ``t`` (each paper scene), or no spot of ``o`` leaves room, the first free
+    draw is taken as without them.
+
     Where the free area is one point (a spot the size of the footprint) a round footprint still gets
     ``place_samples`` samples: the same spot, the object turned about the vertical by :func:`_turn`
     (0, +45, -45 degrees), which brings the hand in from another side; any other footprint gets one.
