@@ -385,8 +385,10 @@ def _height(ctx: BodyContext, name: str) -> float:
 
 def _coming(ctx: BodyContext, o: str, t: str, top: Pose, standing: list[str]) -> list[Coming]:
     """What the plan's later steps put on ``t`` with this template (:func:`.room.still_to_come`), each as it
-    will be put down: square to the support (a box), keeping ``place_gap`` to short neighbours."""
-    gap = float(ctx.setting("place_gap", PLACE_GAP))
+    will be put down: square to the support (a box), with room for a hand's fingers beside it (``packing_gap``,
+    the lattice's, or ``place_gap`` if wider) to short neighbours: with ``place_gap`` alone the PR2's open
+    fingers hit the neighbours of the last block's spot (``packed``, seed 19)."""
+    gap = max(float(ctx.setting("place_gap", PLACE_GAP)), float(ctx.setting("packing_gap", PACKING_GAP)))
     size = ctx.kb.get_prop(t, "supportArea").size
     out = []
     for name in still_to_come(ctx.later, ctx.template, o, t, standing):
