@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from grounding.bodies.manipulation import place
 from grounding.bodies.registry import BodyContext
@@ -97,3 +98,20 @@ def test_the_many_spots_overlap_test_agrees_with_the_place_bodys() -> None:
             many = apart(xs, ys, me, other)
             assert list(many) == [_apart((float(x), float(y)), me, other) for x, y in zip(xs, ys)]
             assert 0 < many.sum() < len(xs)  # both answers occur
+
+
+def test_the_room_kept_for_later_blocks_has_room_for_the_pr2s_fingers() -> None:
+    # the PR2 at seed 19: b1, b2, b3 drawn here left room for b4 and b5 with 1 cm between footprints, and
+    # every sample of b5 then had the open fingers hit b1 or b2; with the lattice's 3 cm there is none
+    from grounding.bodies.manipulation import PACKING_GAP, _coming
+
+    crowd = [block(0.086, -0.003), block(-0.023, 0.076), block(-0.066, -0.062)]
+    assert leaves_room(crowd, [BLOCK] * 2)
+    assert not leaves_room(crowd, [Coming("b", BLOCK.extent, 0.10, 0.10, True, PACKING_GAP)] * 2)
+    kb = load_kb(use_env=False)
+    load_scene(kb, SCENE, robot="pr2")
+    ctx = BodyContext(kb, "_object.place", "_object.place", [], np.random.default_rng(0), kb.world.pose,
+                      lambda o: {}, lambda m: None, {}, later=(("_object.place", ("b5", "plate", "l_arm")),))
+    top = kb.world.pose("plate") * kb.get_prop("plate", "supportArea").offset
+    (b5,) = _coming(ctx, "b4", "plate", top, [])
+    assert b5.name == "b5" and b5.gap == PACKING_GAP and (b5.free_x, b5.free_y) == pytest.approx((0.10, 0.10))
