@@ -18,7 +18,7 @@ from kb.values import Footprint, SupportArea
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
 from ..reasons import Reason
 from .registry import BodyContext, declare_setting, register
-from .room import Coming, leaves_room, still_to_come
+from .room import Coming, apart, leaves_room, still_to_come
 
 #: how far a picked object is lifted, and how far the hand backs off after placing
 LIFT = 0.08
@@ -530,17 +530,8 @@ def _extent(fp: Footprint, yaw: float, x: float = 0.0, y: float = 0.0) -> Extent
 
 
 def _apart(xy: tuple[float, float], me: Extent, other: Extent) -> bool:
-    """Whether ``me`` put at ``xy`` and ``other`` do not overlap."""
-    kind, _, _, ax, ay = me
-    okind, ox, oy, bx, by = other
-    dx, dy = xy[0] - ox, xy[1] - oy
-    if kind == "rect" and okind == "rect":
-        return abs(dx) >= ax + bx or abs(dy) >= ay + by
-    if kind == "circle" and okind == "circle":
-        return math.hypot(dx, dy) >= ax + bx
-    r, (hx, hy) = (ax, (bx, by)) if kind == "circle" else (bx, (ax, ay))
-    qx, qy = max(abs(dx) - hx, 0.0), max(abs(dy) - hy, 0.0)
-    return math.hypot(qx, qy) >= r
+    """Whether ``me`` put at ``xy`` and ``other`` do not overlap (:func:`.room.apart` for one spot)."""
+    return bool(apart(np.array([xy[0]]), np.array([xy[1]]), me, other)[0])
 
 
 def _standing_on(ctx: BodyContext, t: str, o: str, top: Pose, area: SupportArea) -> list[tuple[str, Extent]]:

@@ -46,8 +46,8 @@ class Coming:
 
 
 def apart(xs: np.ndarray, ys: np.ndarray, me: Extent, other: Extent) -> np.ndarray:
-    """Per spot ``(xs[k], ys[k])``: whether ``me`` put there and ``other`` do not overlap (the place body's
-    ``_apart``, which tests one draw at a time, for many spots at once; a test holds the two to the same answers)."""
+    """Per spot ``(xs[k], ys[k])``: whether ``me`` put there and ``other`` do not overlap (one rule for the
+    place body's single draws and the room search's grid)."""
     kind, _, _, ax, ay = me
     okind, ox, oy, bx, by = other
     dx, dy = np.abs(xs - ox), np.abs(ys - oy)

@@ -84,20 +84,20 @@ def test_packed_uniform_justin_seed_6_is_grounded_without_backtracking() -> None
     assert all(kb.world.holds("on", b, "plate") for b in ("b1", "b2", "b3", "b4", "b5"))
 
 
-def test_the_many_spots_overlap_test_agrees_with_the_place_bodys() -> None:
-    # room.apart is the place body's _apart for a grid of spots at once (kept scalar there: one draw at a time)
-    from grounding.bodies.manipulation import _apart
+def test_the_overlap_rule_separates_rectangles_circles_and_a_circle_at_a_corner() -> None:
+    # one rule for the place body's single draws and the room search's grid: answers worked out by hand
     from grounding.bodies.room import apart
 
-    rng = np.random.default_rng(0)
-    xs, ys = rng.uniform(-0.2, 0.2, 400), rng.uniform(-0.2, 0.2, 400)
-    shapes: list[Extent] = [("rect", 0.0, 0.0, 0.035, 0.05), ("circle", 0.0, 0.0, 0.04, 0.04),
-                            ("rect", 0.03, -0.02, 0.06, 0.02), ("circle", -0.05, 0.01, 0.03, 0.03)]
-    for me in shapes[:2]:
-        for other in shapes[2:]:
-            many = apart(xs, ys, me, other)
-            assert list(many) == [_apart((float(x), float(y)), me, other) for x, y in zip(xs, ys)]
-            assert 0 < many.sum() < len(xs)  # both answers occur
+    box: Extent = ("rect", 0.0, 0.0, 0.05, 0.05)        # me: half sides 5 cm
+    other_box: Extent = ("rect", 0.0, 0.0, 0.05, 0.05)  # at the origin
+    can: Extent = ("circle", 0.0, 0.0, 0.04, 0.04)      # me: radius 4 cm
+    other_can: Extent = ("circle", 0.0, 0.0, 0.04, 0.04)
+    xs, ys = np.array([0.099, 0.101, 0.07, 0.07]), np.array([0.0, 0.0, 0.07, 0.0])
+    assert list(apart(xs, ys, box, other_box)) == [False, True, False, False]
+    assert list(apart(xs, ys, can, other_can)) == [True, True, True, False]  # 9.9 cm, 10.1 cm, hypot(7, 7) = 9.9 cm apart: >= 8 cm
+    # a can of 4 cm by a box's corner (5, 5): its centre at (0.07, 0.07) is hypot(0.02, 0.02) = 2.8 cm away
+    assert list(apart(xs, ys, can, other_box)) == [True, True, False, False]
+    assert list(apart(np.array([0.08]), np.array([0.08]), can, other_box)) == [True]  # 4.2 cm from the corner
 
 
 def test_the_room_kept_for_later_blocks_has_room_for_the_pr2s_fingers() -> None:
