@@ -233,6 +233,34 @@ class GroundingResult:
     message: str = ""
 
 
+def _culprit(states: Sequence[SimState | None], i: int, tried: Sequence[TriedAlternative]) -> tuple[int, str] | None:
+    """The earlier step to go back to when step ``i`` has no alternative left, if not the one before it.
+
+    When every alternative ``tried`` at step ``i`` (since it was last entered) collided with an object that an
+    earlier step of the plan moved, what step ``i`` needs is another outcome of the latest step that moved one of
+    them (the placement of an obstacle the plan put in the way), not another alternative of the steps between:
+    ``(that step, the objects hit)``. ``None`` when some alternative failed otherwise or on an object the plan
+    did not move, or when that step is the one before ``i``.
+    """
+    hit = [t.reason.obstacle if t.reason is not None and t.reason.kind == "collision" else "" for t in tried]
+    if not hit or not all(hit):
+        return None
+    movers = []
+    for x in dict.fromkeys(hit):
+        steps = [j for j in range(i) if x in _moved(states, j)]
+        if not steps:
+            return None
+        movers.append(steps[-1])
+    back = max(movers)
+    return None if back >= i - 1 else (back, ", ".join(dict.fromkeys(hit)))
+
+
+def _moved(states: Sequence[SimState | None], j: int) -> list[str]:
+    """The objects step ``j`` moved (its state before and after)."""
+    before, after = states[j], states[j + 1]
+    return [] if before is None or after is None else after.moved(before)
+
+
 class Grounder:
     """Grounds plans for one run: attempt ids count per action name across all its plans.
 
@@ -300,6 +328,7 @@ class Grounder:
         current: list[Alternative | None] = [None] * n
         ids: list[list[str]] = [[] for _ in range(n)]
         given: list[list[TriedAlternative]] = [[] for _ in range(n)]
+        entered = [0] * n  # per step: how many failed alternatives it had when it was last entered
         backtracks = 0
         budget = self.robot.settings.max_attempts
         alternatives = 0  # the bodies' alternatives simulated: the budget counts these (their stances: StanceSettings)
@@ -310,6 +339,7 @@ class Grounder:
             assert state is not None
             if histories[i] is None:
                 histories[i] = []
+                entered[i] = len(given[i])  # the alternatives that fail from here on are this entry's
             history = histories[i]
             assert history is not None
             where = f"step {i + 1} ({step})"
@@ -356,12 +386,20 @@ class Grounder:
                 return GroundingResult(False, tuple(attempts), backtracks, start, (), failure,
                                        f"grounding failed: {why.text()}")
             if alt is None:
-                histories[i] = None
-                stances[i] = current[i] = None
+                back = i - 1
                 if i > 0:
                     backtracks += 1
-                    self.progress(f"  {where}: no alternative left; back to step {i}")
-                i -= 1
+                    culprit = _culprit(states, i, given[i][entered[i]:])
+                    if culprit is not None:  # skip the steps between: none of them moved what was hit
+                        back, hit = culprit
+                        self.progress(f"  {where}: no alternative left; every one collided with {hit}, which "
+                                      f"step {back + 1} put there: back to step {back + 1}")
+                    else:
+                        self.progress(f"  {where}: no alternative left; back to step {i}")
+                for j in range(back + 1, i + 1):  # the steps after the one gone back to are entered anew
+                    histories[j] = None
+                    stances[j] = current[j] = None
+                i = back
                 continue
             if not isinstance(alt, Alternative):
                 raise GroundingError(f"{where}: template {step.template}, body {step.body!r} returned "

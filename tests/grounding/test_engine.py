@@ -181,3 +181,24 @@ def test_a_body_missing_knowledge_is_a_failure_of_its_own_kind(world: tuple[Know
     assert f.kind == "knowledge" and not f.writes_fact and f.step == 1 and f.obj == "small_bottle"
     assert f.cause is not None and f.cause.kind == "knowledge" and "no_such_frame" in f.cause.detail
     assert f.to_json()["fact"] == "" and "lacks what the step needs" in res.message
+
+
+def test_a_step_whose_alternatives_all_hit_what_an_earlier_step_moved_goes_back_to_that_step() -> None:
+    from grounding.engine import _culprit
+    from grounding.simstate import SimState
+    from kb import FailureReason, TriedAlternative
+
+    def state(**at: float) -> SimState:
+        return SimState({n: Pose((x, 0.0, 0.0)) for n, x in at.items()}, {}, {})
+
+    # steps: pick b, place b (b moves), pick t (t moves); step 3 (place t) then fails
+    states = [state(b=0.0, t=1.0), state(b=0.5, t=1.0), state(b=0.9, t=1.0), state(b=0.9, t=1.5), None]
+
+    def hit(x: str, kind: str = "collision") -> TriedAlternative:
+        return TriedAlternative("place_1", "sample 1", "failed", FailureReason(kind, "", ("arm_link", x), x))
+
+    assert _culprit(states, 3, [hit("b"), hit("b")]) == (1, "b")  # the placement of b, not the pick of t
+    assert _culprit(states, 3, [hit("b"), hit("walls")]) is None  # something the plan did not move was hit too
+    assert _culprit(states, 3, [hit("b"), hit("", "no_ik")]) is None  # one failed otherwise
+    assert _culprit(states, 3, []) is None
+    assert _culprit(states, 2, [hit("b")]) is None  # the step before: the usual way back

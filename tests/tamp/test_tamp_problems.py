@@ -355,3 +355,15 @@ def test_a_one_point_spot_gives_a_round_object_each_turn_once() -> None:
         assert (goal.rpy_deg()[2] - yaw - turn + 180.0) % 360.0 - 180.0 == pytest.approx(0.0, abs=1e-6)
         turns.append(turn)
     assert turns == [0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0]
+
+
+def test_blocked_tries_the_blockers_next_spot_when_every_placement_of_the_target_hits_it() -> None:
+    # justin, seed 10 (ran out of its 60 attempts trying the target's other grasps while the blocker, put on
+    # the tray's near middle, stood in the way of every placement behind it): after the third such placement
+    # the next attempt is the blocker's next spot. Grounding only, 8 attempts per plan.
+    _, res = run("blocked", "justin", seed=10, max_replans=1, settings={"execute": False, "max_attempts": 8})
+    plan = res.trace.plans[1]
+    steps = [a.step for a in plan.attempts]
+    assert steps[:6] == [0, 1, 2, 3, 3, 3], steps
+    assert all(a.why is not None and a.why.pair is not None and "blocker" in a.why.pair for a in plan.attempts[3:6])
+    assert steps[6] == 1 and plan.attempts[6].alternative.startswith("sample 2")
