@@ -82,7 +82,7 @@ from kb.errors import DomainError
 
 from .pddl import Action, And, Atom, Not, Predicate
 
-__all__ = ["Obstacle", "blame", "obstacle_guards", "obstacle_predicates"]
+__all__ = ["Obstacle", "blame", "obstacle_guards", "obstacle_predicates", "placed_in_the_way"]
 
 #: the extra parameters of a clearing variant: what the obstacle was in the way of, and where
 EXTRA, FROM = "?obstructed", "?obstructed_at"
@@ -268,3 +268,18 @@ def obstacle_failure(kb: KnowledgeBase, action: Action, args: tuple[str, ...], r
                                    (("hits", float(found.hits)),), r.blocker)
             return obstacle_record(pred, found, obj, support, record, reason)
     return None
+
+
+def placed_in_the_way(record: FailureRecord, moved: tuple[str, ...]) -> tuple[str, ...]:
+    """The objects the plan moved that every alternative of the failed step collided with, or ``()``.
+
+    Non-empty when each alternative ``record`` tried failed on a collision with one of ``moved`` (the objects
+    the plan's earlier steps acted on): the failure then depends on where the plan put them, which the world
+    graph does not have (it still has them where they were), so ``(unreachable ?o ?m)`` fingerprinted with the
+    world's poses would say something false about the world (the target on ``blocked``, whose every placement
+    on the tray hit the blocker the plan had just put there).
+    """
+    hit = [t.reason.obstacle if t.reason is not None and t.reason.kind == "collision" else "" for t in record.tried]
+    if not hit or not all(x in moved for x in hit):
+        return ()
+    return tuple(dict.fromkeys(hit))

@@ -47,7 +47,7 @@ from kb import ExperienceRecord, KnowledgeBase
 from kb.errors import GroundingError, WorldError
 from kb.namespaces import EXPERIENCE_GRAPH
 
-from .obstacles import obstacle_failure
+from .obstacles import obstacle_failure, placed_in_the_way
 from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
@@ -267,6 +267,14 @@ class _Run(Doubts):
             if obstacle is not None and (obstacle.predicate, *obstacle.args) not in set(kb.world.facts(obstacle.predicate)):
                 # (an obstacle fact already known did not help: then the step is unreachable)
                 record = replace(obstacle, from_experience=bool(misled))
+            placed = () if record.predicate != "unreachable" else placed_in_the_way(record, moved)
+            if placed and self.settings.seeding == "per_call" and self.examining is None:
+                # it failed on where this plan put them: nothing about the world; the same plan, the next draws
+                self.say(f"  no fact written: every alternative of step {f.step + 1} collided with "
+                         f"{', '.join(placed)}, which the plan had moved; grounding the plan again with new draws")
+                self.plans[-1] = replace(self.plans[-1], failure={**(self.plans[-1].failure or {}), "fact": ""})
+                tried.discard(key)
+                continue
             try:
                 kb.world.add_failure(record)
             except WorldError as e:
@@ -280,7 +288,7 @@ class _Run(Doubts):
                                 obstacle=record.reason.obstacle or None, blocker=record.reason.blocker or None)
             self.plans[-1] = replace(self.plans[-1], failure=failure_json)
             self.say(f"  {_fact(fact)} written: {record.reason.text}")
-        facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written))
+        facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written)) or "none"
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
                             ending="replans_used_up")
 

@@ -367,3 +367,16 @@ def test_blocked_tries_the_blockers_next_spot_when_every_placement_of_the_target
     assert steps[:6] == [0, 1, 2, 3, 3, 3], steps
     assert all(a.why is not None and a.why.pair is not None and "blocker" in a.why.pair for a in plan.attempts[3:6])
     assert steps[6] == 1 and plan.attempts[6].alternative.startswith("sample 2")
+
+
+def test_blocked_writes_no_fact_when_every_placement_hit_the_blocker_the_plan_put_there() -> None:
+    # justin, seed 10, one placement sample per call: every placement of the target on the tray collided with
+    # the blocker the plan had put there, which the world still has on the table; (unreachable target right_arm)
+    # fingerprinted with that pose would be false (right_arm picks and places the target). No fact is written
+    # and the same plan is grounded again with the next plan's draws. Grounding only.
+    _, res = run("blocked", "justin", seed=10, max_replans=2,
+                 settings={"execute": False, "place_samples": 1})
+    one, two = res.trace.plans[1:3]
+    assert one.steps == two.steps and (one.failure or {}).get("fact") == ""
+    assert [f[0] for f in res.failures] == ["obstructs"]
+    assert {a.alternative for a in one.attempts if a.step == 1} != {a.alternative for a in two.attempts if a.step == 1}
