@@ -11,6 +11,17 @@ entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
 the bodies' alternatives simulated is bounded (``Settings.max_attempts``).
 
+Going back skips steps when the failure says which earlier step caused it
+(:func:`_culprit`): when every alternative a step tried since it was entered
+collided with objects that earlier steps of the plan moved, the engine goes
+back to the latest step that moved one of them (the placement of the blocker
+the target's placements all hit) instead of the step just before (another
+grasp of the target, which leaves the blocker where it is); the steps between
+are entered anew from there. Alternatives of those steps under the old
+outcome of the step gone back to are not tried: a search order for the
+attempt budget, not a proof (on ``blocked``, justin seeds 8 and 10 spent the
+60 attempts on the target's grasps while the blocker's spot was in the way).
+
 Each alternative is simulated at its *stances* (:class:`grounding.base.Stances`):
 where the robot stands, and on a mobile robot then base poses around its
 first target, each an attempt of its own (``params``: ``base``, ``stance``,
