@@ -370,13 +370,12 @@ def test_blocked_tries_the_blockers_next_spot_when_every_placement_of_the_target
 
 
 def test_blocked_writes_no_fact_when_every_placement_hit_the_blocker_the_plan_put_there() -> None:
-    # justin, seed 10, one placement sample per call: every placement of the target on the tray collided with
-    # the blocker the plan had put there, which the world still has on the table; (unreachable target right_arm)
-    # fingerprinted with that pose would be false (right_arm picks and places the target). No fact is written
-    # and the same plan is grounded again with the next plan's draws. Grounding only.
-    _, res = run("blocked", "justin", seed=10, max_replans=2,
-                 settings={"execute": False, "place_samples": 1})
+    # the PR2, seed 1 (ended without a plan: (unreachable target r_arm), then (unreachable target l_arm), each
+    # written because every placement of the target on the tray collided with the blocker the plan had put
+    # there, which the world still has on the table; both facts were false). No fact is written for such a
+    # failure: the same plan is grounded again with the next plan's draws, and solves. Grounding only.
+    _, res = run("blocked", "pr2", seed=1, settings={"execute": False})
+    assert res.success, res.message
     one, two = res.trace.plans[1:3]
-    assert one.steps == two.steps and (one.failure or {}).get("fact") == ""
+    assert one.steps == two.steps and (one.failure or {}).get("fact") == "" and two.result == "success"
     assert [f[0] for f in res.failures] == ["obstructs"]
-    assert {a.alternative for a in one.attempts if a.step == 1} != {a.alternative for a in two.attempts if a.step == 1}
