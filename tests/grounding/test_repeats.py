@@ -1,8 +1,8 @@
 """Failures taken over where their geometry is unchanged (grounding/repeats.py), and one BLAS thread while grounding.
 
 Plain values, no simulation: the rule alone. That the engine takes failures over
-in a real run (the blocked scene's re-entered pick of the target) is asserted in
-tests/reasoner/test_obstacles.py.
+in a real run (the non-monotonic problem's re-entered picks, justin seed 0) is asserted in
+tests/tamp/test_tamp_problems.py.
 """
 
 from __future__ import annotations

@@ -163,6 +163,14 @@ def test_kitchen_task_script_solves_and_reports(monkeypatch: pytest.MonkeyPatch,
 def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
     kb, result = run("nonmonotonic")
     assert result.success, result.message
+    # re-entered picks take over the alternatives that failed before on unchanged geometry
+    # (grounding/repeats.py): same alternative, same reason
+    attempts = {a.id: a for p in result.trace.plans for a in p.attempts}
+    repeated = [a for a in attempts.values() if "repeats" in a.params]
+    assert len(repeated) >= 4
+    for a in repeated:
+        was = attempts[a.params["repeats"]]
+        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
     # the first plan fails on the blocker, which is blamed: its obstacle fact makes the second plan move it
     assert result.failures == (("obstructs", "blocker", "target", "table"),) and result.trace.replans == 1
     steps = [str(s) for s in result.steps]
