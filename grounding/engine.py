@@ -13,8 +13,8 @@ the bodies' alternatives simulated is bounded (``Settings.max_attempts``).
 
 Going back skips steps when the failure says which earlier step caused it
 (:func:`_culprit`): when every alternative a step tried since it was entered
-collided with objects that earlier steps of the plan moved, the engine goes
-back to the latest step that moved one of them (the placement of the blocker
+collided with one object that an earlier step of the plan moved, the engine
+goes back to the latest step that moved it (the placement of the blocker
 the target's placements all hit) instead of the step just before (another
 grasp of the target, which leaves the blocker where it is); the steps between
 are entered anew from there. Alternatives of those steps under the old
@@ -247,23 +247,19 @@ class GroundingResult:
 def _culprit(states: Sequence[SimState | None], i: int, tried: Sequence[TriedAlternative]) -> tuple[int, str] | None:
     """The earlier step to go back to when step ``i`` has no alternative left, if not the one before it.
 
-    When every alternative ``tried`` at step ``i`` (since it was last entered) collided with an object that an
-    earlier step of the plan moved, what step ``i`` needs is another outcome of the latest step that moved one of
-    them (the placement of an obstacle the plan put in the way), not another alternative of the steps between:
-    ``(that step, the objects hit)``. ``None`` when some alternative failed otherwise or on an object the plan
-    did not move, or when that step is the one before ``i``.
+    When every alternative ``tried`` at step ``i`` (since it was last entered) collided with one and the same
+    object that an earlier step of the plan moved, what step ``i`` needs is another outcome of the latest step
+    that moved it (the placement of an obstacle the plan put in the way), not another alternative of the steps
+    between: ``(that step, the object)``. ``None`` when some alternative failed otherwise, on an object the plan
+    did not move or on another object too (on the Panda's packed plate, whose placements hit b1, b2 and b3, the
+    next grasp of the block in hand is what works), or when that step is the one before ``i``.
     """
-    hit = [t.reason.obstacle if t.reason is not None and t.reason.kind == "collision" else "" for t in tried]
-    if not hit or not all(hit):
+    hit = {t.reason.obstacle if t.reason is not None and t.reason.kind == "collision" else "" for t in tried}
+    if len(hit) != 1 or "" in hit:  # several objects hit (a crowded surface): the steps between may matter
         return None
-    movers = []
-    for x in dict.fromkeys(hit):
-        steps = [j for j in range(i) if x in _moved(states, j)]
-        if not steps:
-            return None
-        movers.append(steps[-1])
-    back = max(movers)
-    return None if back >= i - 1 else (back, ", ".join(dict.fromkeys(hit)))
+    (x,) = hit
+    steps = [j for j in range(i) if x in _moved(states, j)]
+    return None if not steps or steps[-1] >= i - 1 else (steps[-1], x)
 
 
 def _moved(states: Sequence[SimState | None], j: int) -> list[str]:

@@ -199,6 +199,7 @@ def test_a_step_whose_alternatives_all_hit_what_an_earlier_step_moved_goes_back_
 
     assert _culprit(states, 3, [hit("b"), hit("b")]) == (1, "b")  # the placement of b, not the pick of t
     assert _culprit(states, 3, [hit("b"), hit("walls")]) is None  # something the plan did not move was hit too
+    assert _culprit(states, 3, [hit("b"), hit("t")]) is None  # two objects the plan moved: no one step to blame
     assert _culprit(states, 3, [hit("b"), hit("", "no_ik")]) is None  # one failed otherwise
     assert _culprit(states, 3, []) is None
     assert _culprit(states, 2, [hit("b")]) is None  # the step before: the usual way back
