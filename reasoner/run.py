@@ -52,7 +52,7 @@ from kb.namespaces import EXPERIENCE_GRAPH
 from kb.records import ORDER_PARAMS
 
 from .hinders import hinders_failure
-from .obstacles import moved_objects, obstacle_failure
+from .obstacles import moved_objects, obstacle_failure, placed_in_the_way
 from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
@@ -274,6 +274,14 @@ class _Run(Doubts):
                 record = replace(obstacle, from_experience=bool(misled))
             else:  # the other arm in the way of every alternative: the fact names it (reasoner.hinders)
                 record = hinders_failure(kb, record) or record
+            placed = () if record.predicate != "unreachable" else placed_in_the_way(record, moved)
+            if placed and self.settings.seeding == "per_call" and self.examining is None:
+                # it failed on where this plan put them: nothing about the world; the same plan, the next draws
+                self.say(f"  no fact written: every alternative of step {f.step + 1} collided with "
+                         f"{', '.join(placed)}, which the plan had moved; grounding the plan again with new draws")
+                self.plans[-1] = replace(self.plans[-1], failure={**(self.plans[-1].failure or {}), "fact": ""})
+                tried.discard(key)
+                continue
             try:
                 kb.world.add_failure(record)
             except WorldError as e:
@@ -287,7 +295,7 @@ class _Run(Doubts):
                                 obstacle=record.reason.obstacle or None, blocker=record.reason.blocker or None)
             self.plans[-1] = replace(self.plans[-1], failure=failure_json)
             self.say(f"  {_fact(fact)} written: {record.reason.text}")
-        facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written))
+        facts = ", ".join(_fact(f) for f in dict.fromkeys(self.written)) or "none"
         return self._finish(False, (), f"{last}\ngave up after {self.max_replans} replan(s); failures written: {facts}",
                             ending="replans_used_up")
 

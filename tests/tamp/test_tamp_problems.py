@@ -163,6 +163,14 @@ def test_kitchen_task_script_solves_and_reports(monkeypatch: pytest.MonkeyPatch,
 def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
     kb, result = run("nonmonotonic")
     assert result.success, result.message
+    # re-entered picks take over the alternatives that failed before on unchanged geometry
+    # (grounding/repeats.py): same alternative, same reason
+    attempts = {a.id: a for p in result.trace.plans for a in p.attempts}
+    repeated = [a for a in attempts.values() if "repeats" in a.params]
+    assert len(repeated) >= 4
+    for a in repeated:
+        was = attempts[a.params["repeats"]]
+        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
     # the first plan fails on the blocker, which is blamed: its obstacle fact makes the second plan move it
     assert result.failures == (("obstructs", "blocker", "target", "table"),) and result.trace.replans == 1
     steps = [str(s) for s in result.steps]
@@ -384,3 +392,27 @@ def test_a_one_point_spot_gives_a_round_object_each_turn_once() -> None:
         assert (goal.rpy_deg()[2] - yaw - turn + 180.0) % 360.0 - 180.0 == pytest.approx(0.0, abs=1e-6)
         turns.append(turn)
     assert turns == [0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0]
+
+
+def test_blocked_tries_the_blockers_next_spot_when_every_placement_of_the_target_hits_it() -> None:
+    # justin, seed 10 (ran out of its 60 attempts trying the target's other grasps while the blocker, put on
+    # the tray's near middle, stood in the way of every placement behind it): after the third such placement
+    # the next attempt is the blocker's next spot. Grounding only, 8 attempts per plan.
+    _, res = run("blocked", "justin", seed=10, max_replans=1, settings={"execute": False, "max_attempts": 8})
+    plan = res.trace.plans[1]
+    steps = [a.step for a in plan.attempts]
+    assert steps[:6] == [0, 1, 2, 3, 3, 3], steps
+    assert all(a.why is not None and a.why.pair is not None and "blocker" in a.why.pair for a in plan.attempts[3:6])
+    assert steps[6] == 1 and plan.attempts[6].alternative.startswith("sample 2")
+
+
+def test_blocked_writes_no_fact_when_every_placement_hit_the_blocker_the_plan_put_there() -> None:
+    # the PR2, seed 1 (ended without a plan: (unreachable target r_arm), then (unreachable target l_arm), each
+    # written because every placement of the target on the tray collided with the blocker the plan had put
+    # there, which the world still has on the table; both facts were false). No fact is written for such a
+    # failure: the same plan is grounded again with the next plan's draws, and solves. Grounding only.
+    _, res = run("blocked", "pr2", seed=1, settings={"execute": False})
+    assert res.success, res.message
+    one, two = res.trace.plans[1:3]
+    assert one.steps == two.steps and (one.failure or {}).get("fact") == "" and two.result == "success"
+    assert [f[0] for f in res.failures] == ["obstructs"]
