@@ -283,6 +283,49 @@ def test_pr2_takes_another_ik_solution_when_the_approach_from_the_first_ends_in_
     assert kb.world.pose("blocker").p[0] == pytest.approx(0.51)  # the world itself is as loaded
 
 
+def test_pr2_approach_that_failed_from_one_ik_draw_is_not_taken_over_as_a_fact_of_the_geometry(
+        pr2_nonmonotonic) -> None:
+    # the non-monotonic problem on the PR2, seed 3: with the blocker on the plate where that run put it, r_arm's
+    # straight approach to the target through the opening (ring_180) ended with the forearm on the spot, from
+    # the IK solutions that attempt drew; the failure was taken over for every later placement of the blocker,
+    # and the run used up its budget. Other draws find a free approach, so such a failure (one that follows
+    # from the IK solution drawn before it) is no longer taken over: it is simulated again (filter pass only).
+    import numpy as np
+
+    from grounding.bodies.manipulation import pick
+    from grounding.bodies.registry import BodyContext
+    from grounding.repeats import RepeatedFailures
+
+    kb, g = pr2_nonmonotonic
+    b = g.start.pose("blocker")
+    top = kb.world.pose("plate") * kb.get_prop("plate", "supportArea").offset
+    start = g.start.replace(poses={**g.start.poses, "blocker": Pose((0.693, -0.325, top.p[2] + 0.002), b.q)})
+    names = [x.name for x in kb.get_prop("target", "graspSet", key="r_arm")]
+    ctx = BodyContext(kb, "_object.pick", "_object.pick", names[:names.index("ring_180")], np.random.default_rng(0),
+                      start.pose, lambda o: {}, lambda m: None)
+    alt = pick(ctx, "target", "r_arm", "table")
+    assert alt is not None and alt.params["grasp"] == "ring_180"
+    sims = [g.robot.check_goals(start, alt.ops, rng=np.random.default_rng(k)) for k in range(10)]
+    failed = [s for s in sims if not s.ok]
+    assert failed and any(s.ok for s in sims)  # it depends on the draw, not on the geometry alone
+    why = failed[0].why
+    assert why is not None and (why.kind, why.at, why.pair[0]) == ("collision", "goal", "r_forearm_link")
+    repeats = RepeatedFailures({a: g.robot.model.arm(a).joints for a in g.robot.model.arms})
+    args = ("target", "r_arm", "table")
+    assert failed[0].phase == "filter"
+    repeats.note("_object.pick", args, alt, start, failed[0], set(), {}, "pick_11")
+    assert repeats.find("_object.pick", args, alt, start) is None
+    # a grasp with no IK solution at all (ring_0, beyond the walls' back) is still taken over
+    ctx = BodyContext(kb, "_object.pick", "_object.pick", names[:names.index("ring_0")], np.random.default_rng(0),
+                      start.pose, lambda o: {}, lambda m: None)
+    far = pick(ctx, "target", "r_arm", "table")
+    assert far is not None and far.params["grasp"] == "ring_0"
+    none = g.robot.check_goals(start, far.ops, rng=np.random.default_rng(0))
+    assert not none.ok and none.why is not None and none.why.kind == "no_ik" and none.phase == "filter"
+    repeats.note("_object.pick", args, far, start, none, set(), {}, "pick_15")
+    assert repeats.find("_object.pick", args, far, start) == ("pick_15", none)
+
+
 def test_a_block_reached_only_within_the_ik_tolerance_is_refused_before_planning() -> None:
     # justin's packed_peer, seed 3: block b3, drawn at the table's far corner, has IK solutions for the left
     # arm within the IK's 5 mm and none closer (3.7 mm); every straight approach to it failed along the line,
