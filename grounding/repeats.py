@@ -24,9 +24,12 @@ stays a function of the inputs and the seed.
 That assumption holds for a goal with no IK solution, or none free of
 collisions, among all the restarts; it does not hold for a failure that
 follows from *which* solution was drawn for an earlier operation (a straight
-line from it with no IK along it or ending in a collision, its hand hitting
-something: ``grounding.robot.FOLLOWS_FROM_IK``), where the robot tried only
-``Settings.ik_retries`` other solutions. Taken over, one unlucky draw made
+line from it with no IK along it or ending in a collision of a link that
+another solution moves, its hand hitting something: ``Simulation.drawn``, the
+failures the robot draws another solution for), where the robot tried only
+``Settings.ik_retries`` other solutions. (A collision at a straight line's end
+of a link that rides rigidly with the tool frame, :mod:`grounding.rigid`,
+comes back with every solution: it is still taken over.) Taken over, one unlucky draw made
 such a failure permanent: the PR2's straight approach to the non-monotonic
 target through the opening of its walls ended with the forearm on the spot
 in front of it at seed 3, and every later placement of the blocker met the
@@ -36,7 +39,8 @@ generators find a free approach there. Such failures are simulated again.
 The repeated attempt still counts (in the attempt budget and the trace); its
 ``params`` say ``repeats``: the attempt whose failure it takes over. Only
 failures of the kinds ``collision`` and ``no_ik`` found in the filter pass are
-taken over, not those that follow from the IK solution drawn before them; none whose simulation parked another arm or named one in the
+taken over, not those that follow from the IK solution drawn before them;
+none whose simulation parked another arm or named one in the
 way, none of a mobile base's stance (where it stands is chosen per attempt),
 and none that planned a motion (an RRT's answer depends on its start).
 """
@@ -47,7 +51,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 from .ops import Alternative
-from .robot import FOLLOWS_FROM_IK, Simulation
+from .robot import Simulation
 from .simstate import SimState
 
 __all__ = ["REPEATABLE_KINDS", "RepeatedFailures"]
@@ -89,7 +93,7 @@ class RepeatedFailures:
         """
         why = sim.why
         if sim.ok or why is None or sim.phase != "filter" or why.family not in REPEATABLE_KINDS or why.blocker \
-                or why.at in FOLLOWS_FROM_IK or sim.parked or standing:
+                or sim.drawn or sim.parked or standing:
             return
         depends = frozenset(touched) | {a for a in args if a in state.poses}
         seen = _Seen(attempt, tuple(alt.ops), state, depends, self._moving(alt), sim)

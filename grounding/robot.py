@@ -74,6 +74,9 @@ class Simulation:
     why: Reason | None = None  # the failure as data (``reason`` is its sentence)
     parked: Sequence[str] = ()  # other arms parked out of the way (:meth:`Robot.simulate`)
     before: SimState | None = None  # for a failure: the state before the failed operation
+    #: a filter-pass failure that followed from the IK solution drawn for an earlier operation, which the
+    #: robot would draw again were any of its ``Settings.ik_retries`` left (another draw may avoid it)
+    drawn: bool = False
 
 
 class Robot(PlanningScene):
@@ -426,6 +429,13 @@ class Robot(PlanningScene):
         with no IK along it or ending in a collision, a hand that hit something: :data:`FOLLOWS_FROM_IK`),
         and fewer than ``Settings.ik_retries`` other solutions were tried for it.
         """
+        j = self._drawn_from(ops, memos, k, out)
+        return j if j is not None and retries[j] < self.settings.ik_retries else None
+
+    def _drawn_from(self, ops: Sequence[Op], memos: Sequence[Mapping[str, np.ndarray]], k: int,
+                    out: OpOutcome) -> int | None:
+        """The operation whose IK solution operation ``k``'s failure followed from (see :meth:`_retry_from`,
+        whatever the retries left), or ``None``."""
         why = out.why
         if why is None or why.at not in FOLLOWS_FROM_IK or not ops[k].manipulators:
             return None
@@ -436,7 +446,7 @@ class Robot(PlanningScene):
             if tuple(ops[j].manipulators[:1]) != (arm,):
                 return None
             if "goal" in memos[j]:
-                return j if retries[j] < self.settings.ik_retries else None
+                return j
         return None
 
     def _rigid_hit(self, arm: str, why: Reason) -> bool:
@@ -499,7 +509,8 @@ class Robot(PlanningScene):
                         continue
                 if not out.ok:  # what was planned before the failed operation (nothing in the filter pass)
                     return Simulation(False, state, () if dry else tuple(segments), out.reason, str(op), k,
-                                      out.manipulator, out.obj, "filter" if dry else "", out.why, parked, s)
+                                      out.manipulator, out.obj, "filter" if dry else "", out.why, parked, s,
+                                      drawn=dry and self._drawn_from(ops, memos, k, out) is not None)
                 s = out.state
                 segments.extend(replace(seg, op=op.name) for seg in out.segments)
                 k += 1

@@ -312,7 +312,7 @@ def test_pr2_approach_that_failed_from_one_ik_draw_is_not_taken_over_as_a_fact_o
     assert why is not None and (why.kind, why.at, why.pair[0]) == ("collision", "goal", "r_forearm_link")
     repeats = RepeatedFailures({a: g.robot.model.arm(a).joints for a in g.robot.model.arms})
     args = ("target", "r_arm", "table")
-    assert failed[0].phase == "filter"
+    assert failed[0].phase == "filter" and failed[0].drawn  # the robot would draw another solution for it
     repeats.note("_object.pick", args, alt, start, failed[0], set(), {}, "pick_11")
     assert repeats.find("_object.pick", args, alt, start) is None
     # a grasp with no IK solution at all (ring_0, beyond the walls' back) is still taken over
@@ -322,6 +322,7 @@ def test_pr2_approach_that_failed_from_one_ik_draw_is_not_taken_over_as_a_fact_o
     assert far is not None and far.params["grasp"] == "ring_0"
     none = g.robot.check_goals(start, far.ops, rng=np.random.default_rng(0))
     assert not none.ok and none.why is not None and none.why.kind == "no_ik" and none.phase == "filter"
+    assert not none.drawn
     repeats.note("_object.pick", args, far, start, none, set(), {}, "pick_15")
     assert repeats.find("_object.pick", args, far, start) == ("pick_15", none)
 
