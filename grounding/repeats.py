@@ -29,8 +29,8 @@ another solution moves, its hand hitting something: ``Simulation.drawn``, the
 failures the robot draws another solution for), where the robot tried only
 ``Settings.ik_retries`` other solutions. (A collision at a straight line's end
 of a link that rides rigidly with the tool frame, :mod:`grounding.rigid`,
-comes back with every solution: it is still taken over.) Taken over, one unlucky draw made
-such a failure permanent: the PR2's straight approach to the non-monotonic
+comes back with every solution: it is still taken over.) Taken over, one
+unlucky draw made such a failure permanent: the PR2's straight approach to the non-monotonic
 target through the opening of its walls ended with the forearm on the spot
 in front of it at seed 3, and every later placement of the blocker met the
 same taken-over failure (the run used up its budget), while 8 of 10 other
