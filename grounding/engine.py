@@ -285,7 +285,6 @@ class Grounder:
         states: list[SimState | None] = [start] + [None] * n
         histories: list[list[str] | None] = [None] * n
         keys = self._step_keys(steps)
-        later = [frozenset(s.args[0] for s in steps[j + 1:] if s.args) for j in range(n)]  # BodyContext.later
         per_alternative = self.robot.settings.seeding == "per_alternative"
         calls = [0] * n  # body calls per step (the generators of ``seeding: per_call``)
         ever_ok = [False] * n
@@ -335,8 +334,7 @@ class Grounder:
                 body_key, body_rng = (), self._rng(replan, i, calls[i], 0)
             calls[i] += 1
             ctx = BodyContext(self.kb, step.template, step.action, history, body_rng, state.pose,
-                              state.joint_values, state.holding, dict(self.body_settings), seed=self.seed, key=body_key,
-                              later=later[i])
+                              state.joint_values, state.holding, dict(self.body_settings), seed=self.seed, key=body_key)
             try:
                 alt = bodies[i](ctx, *step.args)
             except OntologyError as e:  # the knowledge lacks what the body needs: a failure of its own kind

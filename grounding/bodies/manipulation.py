@@ -244,12 +244,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     short = {n for n, _ in standing if _rise(ctx, n, top.p[2]) < LIFT + APPROACH_MARGIN}
     keep = [(gapped if n in short else me, e) for n, e in standing]
 
-    # room for the hand around a neighbour that a later step of the plan takes again (hand_room)
-    roomy = [(_grown(me, room), e) for n, e in standing if n in ctx.later and (room := hand_room(ctx, n, m)) > 0]
-
-    def fits(x: float, y: float, room: bool = False) -> bool:
-        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep) \
-            and (not room or all(_apart((x, y), mine_, other) for mine_, other in roomy))
+    def fits(x: float, y: float) -> bool:
+        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep)
 
     good, bad = learned_spots(ctx, o, t, m)
     spot_xy, why, learned = None, "", False
@@ -269,9 +265,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         for draw in range(FREE_DRAWS):
             x = float(rng.uniform(-free_x, free_x))
             y = float(rng.uniform(-free_y, free_y))
-            first_half = draw < FREE_DRAWS // 2
-            near_bad = first_half and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
-            if fits(x, y, room=first_half) and not near_bad:
+            near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
+            if fits(x, y) and not near_bad:
                 spot_xy = (x, y)
                 if bad:
                     why = f"drawn away from {len(bad)} spot(s) that failed before"
@@ -307,21 +302,6 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     # as the sample that found it, and gets the same draws of the robot
     return Alternative(label, ops, params,
                        key=f"spot {offset[0]:.4f} {offset[1]:.4f}" + (f" turn {spin:.0f}" if spin else ""))
-
-
-def hand_room(ctx: BodyContext, n: str, m: str) -> float:
-    """How much room (m) beyond its footprint ``n`` needs for ``m``'s hand to come in: the farthest its grasps'
-    approach frames stand from their grasp frames across the surface (0 if it has no grasps for ``m``).
-
-    A placement keeps this room to a neighbour that a later step of the plan takes again (for the first half
-    of its draws, as for :data:`AVOID`): put right beside it, it would stand where the hand comes in from its
-    pre-grasp, and the neighbour could be left with no grasp the robot reaches (at the non-monotonic problem's
-    plate, the target put in front of the blocker on the robot's side, where the walls and the arm's reach
-    leave it its only grasps).
-    """
-    grasps = ctx.kb.get_prop(n, "graspSet", key=m, default=None) or ()
-    return max((math.hypot(g.approach_frame.p[0] - g.grasp_frame.p[0], g.approach_frame.p[1] - g.grasp_frame.p[1])
-                for g in grasps), default=0.0)
 
 
 #: the step (degrees) between the turns a round object is put down with on a spot that is one point

@@ -61,9 +61,6 @@ class BodyContext:
     #: alternatives chosen at the steps before it) that :meth:`rng_for` derives generators from
     seed: int = 0
     key: tuple[Any, ...] = ()
-    #: the objects a later step of the plan acts on (each later step's first argument, the object of its
-    #: template): a placement keeps room for the hand around those of them that stand beside it
-    later: frozenset[str] = frozenset()
 
     def rng_for(self, *what: Any) -> np.random.Generator:
         """A generator for ``what`` (e.g. ``("sample", 2)``) at this step: the same in every call and run with
