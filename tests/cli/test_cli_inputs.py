@@ -205,7 +205,7 @@ def test_lint_plan_and_classes_answer_for_a_chain_deeper_than_the_recursion_limi
     import sys
 
     assert DEPTH > sys.getrecursionlimit()
-    assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 13 templates, 12 predicates"
+    assert run("lint", "--ontology", str(chain))[0].splitlines()[-1] == "ok: 13 templates, 13 predicates"
     out, _ = run("plan", str(chain / "scene.yaml"), "--ontology", str(chain))
     assert out == "_object.pick bottle right_arm table\n_object.place bottle tray right_arm\n"
     out, _ = run("classes", "--ontology", str(chain))

@@ -143,7 +143,7 @@ def test_scene_without_goal(tmp_path: Path) -> None:
 def test_lint_packaged_ontology_is_clean() -> None:
     out, _ = run("lint")
     assert out == ("bodies: dispenser.serve, hammer.knock, jug.pour, object.pick, object.place, shear.cut, squeeze_bottle.serve\n"
-                   "planners: fd, pyperplan\nok: 13 templates, 12 predicates\n")
+                   "planners: fd, pyperplan\nok: 13 templates, 13 predicates\n")
 
 
 def test_lint_reports_every_bad_header() -> None:

@@ -49,7 +49,7 @@ def test_lint_cli_fails_with_file_and_line() -> None:
 def test_correct_extension_passes_lint() -> None:
     assert [i for i in lint(load_kb([REQ / "good"], use_env=False)) if i.severity == "error"] == []
     out, _ = cli("lint", "-O", str(REQ / "good"))
-    assert out.strip().endswith("ok: 13 templates, 12 predicates")
+    assert out.strip().endswith("ok: 13 templates, 13 predicates")
 
 
 def test_plan_and_run_stop_before_planning() -> None:
@@ -111,4 +111,4 @@ def test_lint_lists_bodies_and_planners_from_entry_points(plugins_on_path: Path)
     assert "warning: entry point 'broken.body' of broken-lab 1.0 (pragmata.bodies)" in out
     assert "no_such_module_anywhere:body cannot be loaded: ModuleNotFoundError" in out
     assert "entry point 'object.pick' of broken-lab 1.0 (pragmata.bodies): the name is taken by pragmata" in out
-    assert out.strip().endswith("ok: 14 templates, 12 predicates")
+    assert out.strip().endswith("ok: 14 templates, 13 predicates")
