@@ -100,7 +100,7 @@ from kb import FailureReason, FailureRecord, KnowledgeBase, TriedAlternative
 from kb.errors import GroundingError, OntologyError, PragmataError
 
 from .base import StanceSettings, Stances, base_params
-from .bodies import BodyContext, resolve
+from .bodies import BodyContext, LaterStep, resolve
 from .lookahead import LookAhead
 from .ops import Alternative
 from .reasons import Reason
@@ -126,12 +126,14 @@ Progress = Callable[[str], None]
 
 @dataclass(frozen=True)
 class StepSpec:
-    """One plan step as grounding needs it: template, its body and action name, the arguments."""
+    """One plan step as grounding needs it: template, its body and action name, the arguments, and the objects
+    it moves (read by the reasoner from its action's effects: :func:`reasoner.obstacles.moved_objects`)."""
 
     template: str
     body: str
     action: str
     args: tuple[str, ...]
+    moves: tuple[str, ...] = ()
 
     def __str__(self) -> str:
         return " ".join((self.template, *self.args))
@@ -329,7 +331,7 @@ class Grounder:
         states: list[SimState | None] = [start] + [None] * n
         histories: list[list[str] | None] = [None] * n
         keys = self._step_keys(steps)
-        later = [tuple((s.template, s.args) for s in steps[k + 1:]) for k in range(n)]
+        later = [tuple(LaterStep(s.template, s.args, frozenset(s.moves)) for s in steps[k + 1:]) for k in range(n)]
         per_alternative = self.robot.settings.seeding == "per_alternative"
         calls = [0] * n  # body calls per step (the generators of ``seeding: per_call``)
         ever_ok = [False] * n

@@ -52,7 +52,7 @@ from kb.namespaces import EXPERIENCE_GRAPH
 from kb.records import ORDER_PARAMS
 
 from .hinders import hinders_failure
-from .obstacles import moved_objects, obstacle_failure, placed_in_the_way
+from .obstacles import moved_objects, obstacle_failure, obstacle_predicates, placed_in_the_way
 from .doubts import Doubts, _fact, covered_regardless, from_experience
 from .recovery import observe_into_world
 from .pddl import apply_step
@@ -232,8 +232,10 @@ class _Run(Doubts):
                                     f"({'; '.join(key)}); giving up", ending="plan_repeated")
             tried.add(key)
             self.say("plan: " + "; ".join(key))
+            stands = bool(obstacle_predicates(kb))  # what a step moves is read only where a predicate says it
             steps = [StepSpec(s.template, outcome.task.templates[s.template].body,
-                              outcome.task.templates[s.template].action_name, s.args) for s in outcome.steps]
+                              outcome.task.templates[s.template].action_name, s.args,
+                              moved_objects(kb, outcome.task, [s]) if stands else ()) for s in outcome.steps]
             res = grounding.ground(steps, replan=replan)
             self.backtracks += res.backtracks
             self.plans.append(PlanTrace(replan, key, "success" if res.success else "failed", res.attempts,

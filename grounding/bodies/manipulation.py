@@ -18,7 +18,7 @@ from kb.values import Footprint, SupportArea
 from ..ops import Alternative, Target, bind, move_hand, plan_to, release, retreat
 from ..reasons import Reason
 from .registry import BodyContext, declare_setting, register
-from .room import Coming, apart, leaves_room, still_to_come
+from .room import Coming, apart, hand_room, leaves_room, still_to_come
 
 #: how far a picked object is lifted, and how far the hand backs off after placing
 LIFT = 0.08
@@ -213,7 +213,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     A draw that would leave no room for the objects the plan's later steps put on ``t``
     (:mod:`grounding.bodies.room`) is drawn again, at most :data:`ROOM_DRAWS` times; where the plan
     puts nothing more on ``t`` (each paper scene), or no spot of ``o`` leaves room, the first free
-    draw is taken as without them.
+    draw is taken as without them. For the first half of its draws a spot also keeps the hand's room
+    (:func:`.room.hand_room`, the grasps' approach distance) to a neighbour that a later step of the plan
+    moves (:attr:`BodyContext.later`), so that the hand can still come in to take it.
 
     Where the free area is one point (a spot the size of the footprint) a round footprint still gets
     ``place_samples`` samples: the same spot, the object turned about the vertical by :func:`_turn`
@@ -260,8 +262,13 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     short = {n for n, _ in standing if _rise(ctx, n, top.p[2]) < LIFT + APPROACH_MARGIN}
     keep = [(gapped if n in short else me, e) for n, e in standing]
 
-    def fits(x: float, y: float) -> bool:
-        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep)
+    # room for the hand around a neighbour that a later step of the plan moves (room.hand_room)
+    again = {x for step in ctx.later for x in step.moves}
+    roomy = [(_grown(me, room), e) for n, e in standing if n in again and (room := hand_room(ctx.kb, n, m)) > 0]
+
+    def fits(x: float, y: float, room: bool = False) -> bool:
+        return abs(x) <= free_x and abs(y) <= free_y and all(_apart((x, y), mine_, other) for mine_, other in keep) \
+            and (not room or all(_apart((x, y), mine_, other) for mine_, other in roomy))
 
     uniform = ctx.setting("placement", "uniform") == "uniform"  # the lattice packs by its own order
     coming = _coming(ctx, o, t, top, [n for n, _ in standing]) if uniform else []
@@ -290,8 +297,9 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         for draw in range(FREE_DRAWS):
             x = float(rng.uniform(-free_x, free_x))
             y = float(rng.uniform(-free_y, free_y))
-            near_bad = draw < FREE_DRAWS // 2 and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
-            if fits(x, y) and not near_bad:
+            first_half = draw < FREE_DRAWS // 2
+            near_bad = first_half and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
+            if fits(x, y, room=first_half) and not near_bad:
                 first = first or (x, y)
                 if not leaves_room(placed + [((me[0], x, y, me[3], me[4]), mine_short)], coming):
                     crowded += 1

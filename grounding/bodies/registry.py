@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import typing
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping, NamedTuple
 
 import numpy as np
 
@@ -25,6 +25,15 @@ from ..seeding import SEEDINGS, derive
 
 if typing.TYPE_CHECKING:  # pragma: no cover
     from ..reasons import Reason
+
+
+class LaterStep(NamedTuple):
+    """A step of the plan after the one a body grounds: its template, its arguments, and the objects it moves
+    (read by the reasoner from its action's effects: :func:`reasoner.obstacles.moved_objects`)."""
+
+    template: str
+    args: tuple[str, ...]
+    moves: frozenset[str] = frozenset()
 
 
 @dataclass
@@ -61,9 +70,9 @@ class BodyContext:
     #: alternatives chosen at the steps before it) that :meth:`rng_for` derives generators from
     seed: int = 0
     key: tuple[Any, ...] = ()
-    #: the plan's steps after this one, each as its template and arguments (a placement looks ahead at what
-    #: the plan puts on the same surface later)
-    later: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: the plan's steps after this one (a placement looks ahead at what the plan puts on the same surface later,
+    #: and keeps the hand's room around a neighbour that a later step moves)
+    later: tuple[LaterStep, ...] = ()
 
     def rng_for(self, *what: Any) -> np.random.Generator:
         """A generator for ``what`` (e.g. ``("sample", 2)``) at this step: the same in every call and run with

@@ -18,11 +18,16 @@ Extents are the place body's footprints in a support frame:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
+
+from kb import KnowledgeBase
+
+from .registry import LaterStep
 
 #: spacing (m) of the grid of candidate spots the packing tries for each object still to come
 GRID = 0.005
@@ -121,14 +126,28 @@ def leaves_room(placed: Sequence[tuple[Extent, bool]], coming: Sequence[Coming])
     return pack(list(placed), 0)
 
 
-def still_to_come(later: Sequence[tuple[str, tuple[str, ...]]], template: str, obj: str, support: str,
+def still_to_come(later: Sequence[LaterStep], template: str, obj: str, support: str,
                   standing: Sequence[str]) -> list[str]:
-    """The objects that the plan's later steps (``later``: template and arguments) put on ``support`` with
+    """The objects that the plan's later steps (``later``) put on ``support`` with
     ``template`` (whose arguments are object, support, ...), in plan order, ``obj`` and those ``standing``
     there already aside."""
     out: list[str] = []
-    for name, args in later:
+    for name, args, _ in later:
         if name == template and len(args) > 1 and args[1] == support and args[0] != obj \
                 and args[0] not in standing and args[0] not in out:
             out.append(args[0])
     return out
+
+
+def hand_room(kb: KnowledgeBase, name: str, manipulator: str) -> float:
+    """How much room (m) beyond its footprint ``name`` needs for ``manipulator``'s hand to come in: the farthest
+    its grasps' approach frames stand from their grasp frames across the surface (0 if it has no grasps for it).
+
+    A placement keeps this room to a neighbour that a later step of the plan moves (for the first half of its
+    draws): put right beside it, it would stand where the hand comes in from its pre-grasp, and the neighbour
+    could be left with no grasp the robot reaches (at the non-monotonic problem's plate, the target put in front
+    of the blocker on the robot's side, where the walls and the arm's reach leave it its only grasps).
+    """
+    grasps = kb.get_prop(name, "graspSet", key=manipulator, default=None) or ()
+    return max((math.hypot(g.approach_frame.p[0] - g.grasp_frame.p[0], g.approach_frame.p[1] - g.grasp_frame.p[1])
+                for g in grasps), default=0.0)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from grounding.bodies.manipulation import place
-from grounding.bodies.registry import BodyContext
+from grounding.bodies.registry import BodyContext, LaterStep
 from grounding.bodies.room import Coming, Extent, leaves_room
 from kb import KnowledgeBase, Pose, load_kb, load_scene
 from reasoner.run import run_task
@@ -43,7 +43,7 @@ def _plate(kb: KnowledgeBase, at: dict[str, tuple[float, float]]) -> None:
         kb.world.set_pose(o, top * Pose((x, y, 0.002), kb.world.pose(o).q))
 
 
-def _spot(kb: KnowledgeBase, later: tuple[tuple[str, tuple[str, ...]], ...], **settings: object) -> dict:
+def _spot(kb: KnowledgeBase, later: tuple[LaterStep, ...], **settings: object) -> dict:
     ctx = BodyContext(kb, "_object.place", "_object.place", [], np.random.default_rng(0), kb.world.pose,
                       lambda o: {}, lambda m: ("b2", "box_top_0a"), dict(settings), seed=6,
                       key=("body", "_object.place b2 plate right_arm", 0, ("grasp box_top_0a",)), later=later)
@@ -56,12 +56,12 @@ def test_a_placement_is_drawn_again_only_when_it_leaves_no_room_for_later_blocks
     kb = load_kb(use_env=False)
     load_scene(kb, SCENE, robot="justin")
     _plate(kb, {"b1": (0.056, -0.046)})
-    rest = tuple(("_object.place", (b, "plate", "left_arm")) for b in ("b3", "b4", "b5"))
+    rest = tuple(LaterStep("_object.place", (b, "plate", "left_arm")) for b in ("b3", "b4", "b5"))
     alone = _spot(kb, ())
     assert "ordered_by" not in alone
     # nothing more for the plate (the paper scenes' plans: one object per surface), or only for another
     # surface: the same draw
-    assert _spot(kb, (("_object.place", ("b3", "counter", "left_arm")),)) == alone
+    assert _spot(kb, (LaterStep("_object.place", ("b3", "counter", "left_arm")),)) == alone
     # this draw leaves no room for the three blocks still to come: drawn again, to one that does
     assert not leaves_room([block(0.056, -0.046), block(*alone["offset"])], [BLOCK] * 3)
     ahead = _spot(kb, rest)
@@ -111,7 +111,7 @@ def test_the_room_kept_for_later_blocks_has_room_for_the_pr2s_fingers() -> None:
     kb = load_kb(use_env=False)
     load_scene(kb, SCENE, robot="pr2")
     ctx = BodyContext(kb, "_object.place", "_object.place", [], np.random.default_rng(0), kb.world.pose,
-                      lambda o: {}, lambda m: None, {}, later=(("_object.place", ("b5", "plate", "l_arm")),))
+                      lambda o: {}, lambda m: None, {}, later=(LaterStep("_object.place", ("b5", "plate", "l_arm")),))
     top = kb.world.pose("plate") * kb.get_prop("plate", "supportArea").offset
     (b5,) = _coming(ctx, "b4", "plate", top, [])
     assert b5.name == "b5" and b5.gap == PACKING_GAP and (b5.free_x, b5.free_y) == pytest.approx((0.10, 0.10))
