@@ -362,7 +362,8 @@ class Grounder:
                 return None
             nxt = steps[i + 1]
             return self.ahead.planner(i + 1, nxt.template, nxt.action, nxt.args, bodies[i + 1], calls,
-                                      budget - alternatives, lambda call, which: self._rng(replan, i + 1, call, which))
+                                      budget - alternatives, lambda call, which: self._rng(replan, i + 1, call, which),
+                                      later[i + 1])
 
         i = 0
         while 0 <= i < n:

@@ -51,7 +51,7 @@ import numpy as np
 
 from kb import KnowledgeBase
 
-from .bodies import BodyContext
+from .bodies import BodyContext, LaterStep
 from .bodies.registry import Body
 from .ops import Alternative
 from .goalpass import same_ops
@@ -92,7 +92,8 @@ class LookAhead:
         self.unplanned = 0
 
     def planner(self, step: int, template: str, action: str, args: Sequence[str], body: Body, calls: Sequence[int],
-                room: int, rng: Callable[[int, int], np.random.Generator]) -> Callable[[SimState], bool]:
+                room: int, rng: Callable[[int, int], np.random.Generator], later: tuple[LaterStep, ...] = ()
+                ) -> Callable[[SimState], bool]:
         """What :meth:`grounding.robot.Robot.simulate` asks before the motions of an alternative of the step
         before ``step``: whether to plan them (not when :meth:`fails`).
 
@@ -100,13 +101,14 @@ class LookAhead:
         :param room: how many alternatives the attempt budget leaves.
         :param rng: the generator of ``seeding: per_call`` of a call of the step's body (``which`` 0) or of the
             robot for its alternative (1).
+        :param later: the plan's steps after ``step``, as the step's own body sees them (:attr:`BodyContext.later`).
         """
         def plan(after: SimState) -> bool:
             first = calls[step]
 
             def context(j: int, history: list[str]) -> BodyContext:
                 return BodyContext(self.kb, template, action, history, rng(first + j, 0), after.pose,
-                                   after.joint_values, after.holding, dict(self.settings), seed=self.seed)
+                                   after.joint_values, after.holding, dict(self.settings), seed=self.seed, later=later)
 
             return not self.fails(step, template, args, body, after, first_call=first, room=room, context=context,
                                   robot_rng=lambda j: rng(first + j, 1))
