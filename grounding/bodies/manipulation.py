@@ -213,7 +213,8 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
     A draw that would leave no room for the objects the plan's later steps put on ``t``
     (:mod:`grounding.bodies.room`) is drawn again, at most :data:`ROOM_DRAWS` times; where the plan
     puts nothing more on ``t`` (each paper scene), or no spot of ``o`` leaves room, the first free
-    draw is taken as without them. For the first half of its draws a spot also keeps the hand's room
+    draw is taken as without them. For the first half of its draws every other sample (the first, the third, ...)
+    also keeps the hand's room
     (:func:`.room.hand_room`, the grasps' approach distance) to a neighbour that a later step of the plan
     moves (:attr:`BodyContext.later`), so that the hand can still come in to take it.
 
@@ -293,13 +294,16 @@ def place(ctx: BodyContext, o: str, t: str, m: str) -> Alternative | None:
         spot_xy = spots[tried] if tried < len(spots) else None
     if spot_xy is None:  # uniform draws; after the lattice too: a surface is full only if no draw fits either
         rng = ctx.rng_for("sample", tried)  # the n-th sample's own draws: a learned spot before it moves none
+        # every other sample keeps the hand's room (the first, third, ...): a spot that keeps it may be beyond the
+        # arm's reach (the PR2's left arm at the plate on its right, seed 10), and the others are drawn as without it
+        roomy_sample = tried % 2 == 0
         first, crowded = None, 0  # the first free draw; free draws that left no room for what is to come
         for draw in range(FREE_DRAWS):
             x = float(rng.uniform(-free_x, free_x))
             y = float(rng.uniform(-free_y, free_y))
             first_half = draw < FREE_DRAWS // 2
             near_bad = first_half and any(math.hypot(x - bx, y - by) < AVOID for bx, by in bad)
-            if fits(x, y, room=first_half) and not near_bad:
+            if fits(x, y, room=first_half and roomy_sample) and not near_bad:
                 first = first or (x, y)
                 if not leaves_room(placed + [((me[0], x, y, me[3], me[4]), mine_short)], coming):
                     crowded += 1
