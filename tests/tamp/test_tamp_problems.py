@@ -163,14 +163,9 @@ def test_kitchen_task_script_solves_and_reports(monkeypatch: pytest.MonkeyPatch,
 def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
     kb, result = run("nonmonotonic")
     assert result.success, result.message
-    # re-entered picks take over the alternatives that failed before on unchanged geometry
-    # (grounding/repeats.py): same alternative, same reason
-    attempts = {a.id: a for p in result.trace.plans for a in p.attempts}
-    repeated = [a for a in attempts.values() if "repeats" in a.params]
-    assert len(repeated) >= 4
-    for a in repeated:
-        was = attempts[a.params["repeats"]]
-        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
+    # the target, put on the plate with the hand's room to the blocker, is put down at once: no pick re-entered
+    assert result.trace.backtracks == 0 and not any("repeats" in a.params for p in result.trace.plans
+                                                     for a in p.attempts)
     # the first plan fails on the blocker, which is blamed: its obstacle fact makes the second plan move it
     assert result.failures == (("obstructs", "blocker", "target", "table"),) and result.trace.replans == 1
     steps = [str(s) for s in result.steps]
@@ -188,6 +183,20 @@ def test_nonmonotonic_blocker_leaves_its_goal_and_comes_back() -> None:
     (fact,) = kb.world.failures()
     assert fact.fact == ("obstructs", "blocker", "target", "table") and fact.expired and "target" in fact.changed
     assert not kb.world.facts("obstructs")
+
+
+def test_nonmonotonic_re_entered_picks_take_over_what_failed_before_on_unchanged_geometry() -> None:
+    # the Panda, seed 18, grounded only: the pick of the blocker from the plate, re-entered after another
+    # placement of the target, takes over the alternatives that failed before on geometry that is unchanged for
+    # them (grounding/repeats.py): same alternative, same reason, not simulated again
+    _, result = run("nonmonotonic", robot="panda", seed=18, settings={"execute": False})
+    assert result.success, result.message
+    attempts = {a.id: a for p in result.trace.plans for a in p.attempts}
+    repeated = [a for a in attempts.values() if "repeats" in a.params]
+    assert len(repeated) >= 4
+    for a in repeated:
+        was = attempts[a.params["repeats"]]
+        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
 
 
 def test_justin_parks_the_idle_arm_above_the_tower() -> None:
