@@ -11,7 +11,8 @@ entered anew (after an earlier step changed) starts with a fresh history,
 so a re-entered ``place`` gets its three samples again. The total number of
 the bodies' alternatives simulated is bounded (``Settings.max_attempts``).
 
-Going back skips steps when the failure says which earlier step caused it
+With the setting ``culprit_jump`` (off by default), going back skips steps
+when the failure says which earlier step caused it
 (:func:`_culprit`): when every alternative a step tried since it was entered
 collided with one object that an earlier step of the plan moved, the engine
 goes back to the latest step that moved it (the placement of the blocker
@@ -21,6 +22,10 @@ are entered anew from there. Alternatives of those steps under the old
 outcome of the step gone back to are not tried: a search order for the
 attempt budget, not a proof (on ``blocked``, justin seeds 8 and 10 spent the
 60 attempts on the target's grasps while the blocker's spot was in the way).
+It is off by default because together with the room kept for later blocks
+(:mod:`grounding.bodies.room`) it cost more than it gave on the TAMP table:
+``packed-uniform`` PR2 seeds 3, 5, 7, 17 and Panda seed 3 used up their budget
+with it, against ``blocked`` justin seeds 8 and 10 solved (docs/tamp.md).
 
 Each alternative is simulated at its *stances* (:class:`grounding.base.Stances`):
 where the robot stands, and on a mobile robot then base poses around its
@@ -101,6 +106,7 @@ from kb.errors import GroundingError, OntologyError, PragmataError
 
 from .base import StanceSettings, Stances, base_params
 from .bodies import BodyContext, LaterStep, resolve
+from .bodies.registry import declare_setting
 from .lookahead import LookAhead
 from .ops import Alternative
 from .reasons import Reason
@@ -250,6 +256,10 @@ class GroundingResult:
     chosen: tuple[ChosenStep, ...] = ()
     failure: Failure | None = None
     message: str = ""
+
+
+declare_setting("culprit_jump", bool, False, "going back from a step whose every alternative collided with one "
+                "object an earlier step moved goes to that step, skipping the steps between (a search order)")
 
 
 def _culprit(states: Sequence[SimState | None], i: int, tried: Sequence[TriedAlternative]) -> tuple[int, str] | None:
@@ -422,7 +432,8 @@ class Grounder:
                 back = i - 1
                 if i > 0:
                     backtracks += 1
-                    culprit = _culprit(states, i, given[i][entered[i]:])
+                    culprit = _culprit(states, i, given[i][entered[i]:]) if self.body_settings.get("culprit_jump") \
+                        else None
                     if culprit is not None:  # skip the steps between: none of them moved what was hit
                         back, hit = culprit
                         self.progress(f"  {where}: no alternative left; every one collided with {hit}, which "

@@ -103,10 +103,15 @@ def test_blocked_solved_by_moving_the_blocker_first(tmp_path: Path) -> None:
         i["num_threads"] for i in ([] if threads else threadpool_info()) if i["user_api"] == "blas"))
     assert res.success, res.message
     assert threads and set(threads) == {1}
-    # every placement of the target on the tray hit the blocker the plan had put there: grounding went back
-    # straight to the blocker's placement (grounding/engine.py), not to the target's other grasps
-    order = [a.step for a in res.trace.plans[1].attempts]
-    assert any(order[j:j + 4] == [3, 3, 3, 1] for j in range(len(order))), order
+    # the second entry into the target's pick (the blocker placed elsewhere on the tray) takes over the
+    # grasps that failed on the walls at the first (grounding/repeats.py): same grasp, same reason
+    attempts = {a.id: a for p in res.trace.plans for a in p.attempts}
+    repeated = [a for a in attempts.values() if "repeats" in a.params]
+    assert len(repeated) >= 5
+    for a in repeated:
+        was = attempts[a.params["repeats"]]
+        assert not a.ok and not was.ok and a.alternative == was.alternative and a.why == was.why
+        assert "blocker" not in a.reason
     assert res.failures == (("obstructs", "blocker", "target", "table"),)
     first, second = res.trace.plans
     assert first.failure is not None and first.failure["fact"] == "(obstructs blocker target table)"

@@ -450,8 +450,10 @@ def test_a_one_point_spot_gives_a_round_object_each_turn_once() -> None:
 def test_blocked_tries_the_blockers_next_spot_when_every_placement_of_the_target_hits_it() -> None:
     # justin, seed 10 (ran out of its 60 attempts trying the target's other grasps while the blocker, put on
     # the tray's near middle, stood in the way of every placement behind it): after the third such placement
-    # the next attempt is the blocker's next spot. Grounding only, 8 attempts per plan.
-    _, res = run("blocked", "justin", seed=10, max_replans=1, settings={"execute": False, "max_attempts": 8})
+    # the next attempt is the blocker's next spot (with culprit_jump; off by default). Grounding only, 8 attempts
+    # per plan; without the setting the next attempt is the target's next grasp.
+    _, res = run("blocked", "justin", seed=10, max_replans=1,
+                 settings={"execute": False, "max_attempts": 8, "culprit_jump": True})
     plan = res.trace.plans[1]
     steps = [a.step for a in plan.attempts]
     assert steps[:6] == [0, 1, 2, 3, 3, 3], steps
