@@ -50,6 +50,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
+from .goalpass import same_ops
 from .ops import Alternative
 from .robot import Simulation
 from .simstate import SimState
@@ -102,17 +103,9 @@ class RepeatedFailures:
     def find(self, template: str, args: Sequence[str], alt: Alternative, state: SimState) -> tuple[str, Simulation] | None:
         """The earlier attempt whose failure ``alt`` from ``state`` repeats, and that failure; ``None`` if none."""
         for seen in self._seen.get((template, tuple(args), alt.label), ()):
-            if _same_ops(seen.ops, tuple(alt.ops)) and _same(seen, state):
+            if same_ops(seen.ops, tuple(alt.ops)) and _same(seen, state):
                 return seen.attempt, seen.sim
         return None
-
-
-def _same_ops(a: tuple[Any, ...], b: tuple[Any, ...]) -> bool:
-    """Whether two alternatives' operations are equal (an argument that cannot say so, an array: not equal)."""
-    try:
-        return bool(a == b)
-    except ValueError:
-        return False
 
 
 def _same(seen: _Seen, state: SimState) -> bool:
