@@ -143,8 +143,8 @@ def hand_room(kb: KnowledgeBase, name: str, manipulator: str) -> float:
     """How much room (m) beyond its footprint ``name`` needs for ``manipulator``'s hand to come in: the farthest
     its grasps' approach frames stand from their grasp frames across the surface (0 if it has no grasps for it).
 
-    A placement keeps this room to a neighbour that a later step of the plan moves (for the first half of its
-    draws): put right beside it, it would stand where the hand comes in from its pre-grasp, and the neighbour
+    A placement keeps this room to a neighbour that a later step of the plan moves (on every other sample, for
+    the first half of its draws): put right beside it, it would stand where the hand comes in from its pre-grasp, and the neighbour
     could be left with no grasp the robot reaches (at the non-monotonic problem's plate, the target put in front
     of the blocker on the robot's side, where the walls and the arm's reach leave it its only grasps).
     """
